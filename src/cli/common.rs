@@ -1,0 +1,225 @@
+//! Pieces shared by the subcommands: class options, output files, thread
+//! pools, progress bars, and the error type that maps to exit codes.
+
+use std::io::IsTerminal;
+use std::path::{Path, PathBuf};
+
+use clap::{Args, ValueEnum};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use affmetrics::report::Format;
+use affmetrics::{ClassSet, Preset};
+
+/// An error of the command line, with the exit code it maps to.
+#[derive(Debug)]
+pub enum CliError {
+    /// Bad input data or a failed read/write: exit code 1.
+    Data(anyhow::Error),
+    /// Arguments that do not fit together: exit code 2.
+    Usage(String),
+}
+
+impl CliError {
+    /// The process exit code.
+    pub fn exit_code(&self) -> u8 {
+        match self {
+            CliError::Data(_) => 1,
+            CliError::Usage(_) => 2,
+        }
+    }
+}
+
+impl std::fmt::Display for CliError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CliError::Data(e) => write!(f, "{e:#}"),
+            CliError::Usage(s) => write!(f, "{s}"),
+        }
+    }
+}
+
+impl From<affmetrics::Error> for CliError {
+    fn from(e: affmetrics::Error) -> Self {
+        CliError::Data(e.into())
+    }
+}
+
+impl From<anyhow::Error> for CliError {
+    fn from(e: anyhow::Error) -> Self {
+        CliError::Data(e)
+    }
+}
+
+/// A usage error.
+pub fn usage(msg: impl Into<String>) -> CliError {
+    CliError::Usage(msg.into())
+}
+
+/// Output formats on stdout.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FormatArg {
+    /// Aligned text table, percent with two decimals.
+    Table,
+    /// Markdown table, percent with two decimals.
+    Markdown,
+    /// CSV with fractions at full precision.
+    Csv,
+    /// The JSON summary document.
+    Json,
+}
+
+impl From<FormatArg> for Format {
+    fn from(f: FormatArg) -> Self {
+        match f {
+            FormatArg::Table => Format::Table,
+            FormatArg::Markdown => Format::Markdown,
+            FormatArg::Csv => Format::Csv,
+            FormatArg::Json => Format::Json,
+        }
+    }
+}
+
+/// Preset class sets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PresetArg {
+    /// UMD: background, grasp, cut, scoop, contain, pound, support, wrap-grasp.
+    Umd,
+    /// CHOC-AFF / hand-occluded sets: background, graspable, contain, arm.
+    Choc,
+}
+
+/// How the classes are given (exactly one of the three).
+#[derive(Debug, Clone, Args)]
+#[group(required = true, multiple = false)]
+pub struct ClassChoice {
+    /// Number of classes (ids 0..N-1, named class0, class1, …).
+    #[arg(long, value_name = "N")]
+    pub classes: Option<usize>,
+    /// Comma-separated class names in id order (the count is implied).
+    #[arg(long, value_name = "A,B,C", value_delimiter = ',')]
+    pub class_names: Option<Vec<String>>,
+    /// A preset class set.
+    #[arg(long, value_enum)]
+    pub preset: Option<PresetArg>,
+}
+
+/// Class options shared by the commands that read label masks.
+#[derive(Debug, Clone, Args)]
+pub struct ClassArgs {
+    #[command(flatten)]
+    pub choice: ClassChoice,
+    /// The background class id, left out of means and of the default table
+    /// rows; `none` makes every class count.
+    #[arg(long, value_name = "ID|none", default_value = "0")]
+    pub background: String,
+    /// Annotation pixels with this id count in no measure (e.g. 255). It must
+    /// not be a class id.
+    #[arg(long, value_name = "ID")]
+    pub ignore_index: Option<u16>,
+}
+
+impl ClassArgs {
+    /// Builds the class set, or a usage error explaining what does not fit.
+    pub fn class_set(&self) -> Result<ClassSet, CliError> {
+        let c = &self.choice;
+        let set = if let Some(n) = c.classes {
+            if n == 0 {
+                return Err(usage("--classes must be at least 1"));
+            }
+            ClassSet::numbered(n)
+        } else if let Some(names) = &c.class_names {
+            ClassSet::named(names.iter().map(|s| s.trim().to_string()).collect())
+        } else {
+            Ok(ClassSet::preset(match c.preset {
+                Some(PresetArg::Choc) => Preset::Choc,
+                _ => Preset::Umd,
+            }))
+        }
+        .map_err(|e| usage(e.to_string()))?;
+        let background = match self.background.trim() {
+            "none" | "None" | "" => None,
+            s => Some(s.parse::<u16>().map_err(|_| {
+                usage(format!(
+                    "--background takes a class id or `none`, not {s:?}"
+                ))
+            })?),
+        };
+        set.with_background(background)
+            .and_then(|s| s.with_ignore(self.ignore_index))
+            .map_err(|e| usage(e.to_string()))
+    }
+}
+
+/// Builds the rayon pool for `--jobs` (0 = one thread per core).
+pub fn thread_pool(jobs: usize) -> Result<rayon::ThreadPool, CliError> {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(jobs)
+        .build()
+        .map_err(|e| CliError::Data(anyhow::anyhow!("cannot start {jobs} threads: {e}")))
+}
+
+/// A progress bar on stderr when it is a terminal and not `--quiet`.
+pub fn progress_bar(len: u64, quiet: bool, what: &str) -> ProgressBar {
+    if quiet || !std::io::stderr().is_terminal() {
+        return ProgressBar::hidden();
+    }
+    let bar = ProgressBar::new(len);
+    let style = ProgressStyle::with_template(&format!(
+        "{{spinner}} {what} [{{bar:30}}] {{pos}}/{{len}} ({{per_sec}}, eta {{eta}})"
+    ))
+    .unwrap_or_else(|_| ProgressStyle::default_bar())
+    .progress_chars("=> ");
+    bar.set_style(style);
+    bar
+}
+
+/// Checks that the output files are distinct, and that none of them is one of
+/// the input paths (we never overwrite what the user gave us to read).
+pub fn check_outputs(outputs: &[&Path], inputs: &[&Path]) -> Result<(), CliError> {
+    let canon = |p: &Path| -> PathBuf {
+        let parent = p
+            .parent()
+            .filter(|q| !q.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
+        match (parent.canonicalize(), p.file_name()) {
+            (Ok(dir), Some(name)) => dir.join(name),
+            _ => p.to_path_buf(),
+        }
+    };
+    for (i, a) in outputs.iter().enumerate() {
+        if a.is_dir() {
+            return Err(usage(format!(
+                "{} is a directory, expected a file path",
+                a.display()
+            )));
+        }
+        let parent = a.parent().filter(|q| !q.as_os_str().is_empty());
+        if let Some(dir) = parent {
+            if !dir.is_dir() {
+                return Err(usage(format!(
+                    "cannot write {}: directory {} does not exist",
+                    a.display(),
+                    dir.display()
+                )));
+            }
+        }
+        for b in &outputs[..i] {
+            if canon(a) == canon(b) {
+                return Err(usage(format!(
+                    "{} is named as two different outputs",
+                    a.display()
+                )));
+            }
+        }
+        for input in inputs {
+            let ci = input.canonicalize().unwrap_or_else(|_| input.to_path_buf());
+            if canon(a) == ci {
+                return Err(usage(format!(
+                    "refusing to overwrite the input {} with an output",
+                    a.display()
+                )));
+            }
+        }
+    }
+    Ok(())
+}

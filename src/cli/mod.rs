@@ -1,0 +1,39 @@
+//! The command line: clap definitions and one small module per subcommand.
+//! No maths lives here: each subcommand parses, calls the library, renders.
+
+mod common;
+mod score;
+
+use clap::{Parser, Subcommand};
+
+pub use common::CliError;
+
+/// Exact, fast evaluation of segmentation masks.
+///
+/// affmetrics scores folders of predicted label masks against annotations
+/// with the measures segmentation papers report: per-class Jaccard index
+/// (IoU), precision, recall, Dice, and the weighted F-beta measure.
+#[derive(Debug, Parser)]
+#[command(name = "affmetrics", version, about, long_about = None)]
+#[command(
+    after_help = "Examples:\n  affmetrics score preds/ gt/ --preset umd\n  affmetrics score preds/ gt/ --classes 8 --per-image per_image.csv --json summary.json\n\nRun `affmetrics <command> --help` for the options of each command."
+)]
+pub struct Cli {
+    /// The command to run.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Score predicted masks against annotations (J, P, R, Dice per class).
+    Score(score::ScoreArgs),
+}
+
+/// Runs the parsed command line.
+pub fn run(cli: Cli) -> Result<(), CliError> {
+    match cli.command {
+        Command::Score(args) => score::run(args),
+    }
+}

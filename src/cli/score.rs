@@ -1,0 +1,175 @@
+//! `affmetrics score PRED_DIR GT_DIR`: pair, evaluate, summarise, render.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use clap::Args;
+use serde_json::json;
+
+use affmetrics::io::AtomicFile;
+use affmetrics::report::{self, LegacyCsvWriter, LongCsvWriter, RunInfo, TableOptions};
+use affmetrics::summary::MetricSet;
+use affmetrics::{EvalOptions, Evaluator, PairOptions, pair_directories};
+
+use super::common::{
+    ClassArgs, CliError, FormatArg, check_outputs, progress_bar, thread_pool, usage,
+};
+
+/// Score predicted label masks against annotations.
+///
+/// Files are paired by relative path without extension (`a/0001.png` pairs
+/// with `a/0001.npy`); masks are 8/16-bit grayscale or palette PNGs (read as
+/// palette indices) or 2-D NPY arrays of class ids. Dataset-level values sum
+/// the per-image counts first, then divide (J = ΣTP / (ΣTP+ΣFP+ΣFN)); the
+/// mean is over the non-background classes whose value is defined.
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Examples:\n  affmetrics score preds/ gt/ --preset umd\n  affmetrics score preds/ gt/ --class-names background,graspable,contain,arm --per-image per_image.csv --json summary.json\n  affmetrics score preds/ gt/ --classes 8 --gt-suffix _label --per-image-legacy legacy.csv --format markdown"
+)]
+pub struct ScoreArgs {
+    /// Directory of predicted masks (searched recursively).
+    pub pred_dir: PathBuf,
+    /// Directory of annotation masks (searched recursively).
+    pub gt_dir: PathBuf,
+    #[command(flatten)]
+    pub classes: ClassArgs,
+    /// Show the background class as a table row (it never counts in the mean).
+    #[arg(long)]
+    pub show_background: bool,
+    /// Suffix stripped from prediction file stems before pairing.
+    #[arg(long, value_name = "SUFFIX")]
+    pub pred_suffix: Option<String>,
+    /// Suffix stripped from annotation file stems before pairing (UMD: `_label`).
+    #[arg(long, value_name = "SUFFIX")]
+    pub gt_suffix: Option<String>,
+    /// Score the pairs found and report unpaired files instead of failing.
+    #[arg(long)]
+    pub allow_missing: bool,
+    /// What to print on stdout.
+    #[arg(long, value_enum, default_value_t = FormatArg::Table)]
+    pub format: FormatArg,
+    /// Also write the JSON summary to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// Write per-image, per-class values (image,class,tp,fp,fn,tn,iou) to FILE.
+    #[arg(long, value_name = "FILE.csv")]
+    pub per_image: Option<PathBuf>,
+    /// Write per-image values in the paper evaluator's wide layout to FILE.
+    #[arg(long, value_name = "FILE.csv")]
+    pub per_image_legacy: Option<PathBuf>,
+    /// Worker threads (0 = one per core).
+    #[arg(long, short = 'j', value_name = "N", default_value_t = 0)]
+    pub jobs: usize,
+    /// No progress bar or warnings on stderr.
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
+pub fn run(args: ScoreArgs) -> Result<(), CliError> {
+    let classes = args.classes.class_set()?;
+    let outputs: Vec<&std::path::Path> = [&args.json, &args.per_image, &args.per_image_legacy]
+        .into_iter()
+        .flatten()
+        .map(PathBuf::as_path)
+        .collect();
+    check_outputs(&outputs, &[&args.pred_dir, &args.gt_dir])?;
+    if args.pred_dir.canonicalize().ok()
+        == Some(args.gt_dir.clone()).and_then(|p| p.canonicalize().ok())
+        && args.pred_dir.exists()
+    {
+        return Err(usage("PRED_DIR and GT_DIR are the same directory"));
+    }
+
+    let pairing = pair_directories(
+        &args.pred_dir,
+        &args.gt_dir,
+        &PairOptions {
+            pred_suffix: args.pred_suffix.clone(),
+            gt_suffix: args.gt_suffix.clone(),
+            allow_missing: args.allow_missing,
+        },
+    )?;
+    let skipped = (pairing.unpaired_pred.len(), pairing.unpaired_gt.len());
+    if (skipped.0 > 0 || skipped.1 > 0) && !args.quiet {
+        eprintln!(
+            "warning: skipped {} unpaired prediction(s) and {} unpaired annotation(s) (--allow-missing)",
+            skipped.0, skipped.1
+        );
+    }
+
+    let metrics = MetricSet {
+        jaccard: true,
+        fwb: false,
+    };
+    let evaluator = Evaluator::new(EvalOptions {
+        classes: classes.clone(),
+        metrics,
+    });
+
+    let mut long = match &args.per_image {
+        Some(p) => Some(LongCsvWriter::new(AtomicFile::create(p)?, &classes)?),
+        None => None,
+    };
+    let mut legacy = match &args.per_image_legacy {
+        Some(p) => Some(LegacyCsvWriter::new(AtomicFile::create(p)?, &classes)?),
+        None => None,
+    };
+
+    let bar = progress_bar(pairing.pairs.len() as u64, args.quiet, "scoring");
+    let pool = thread_pool(args.jobs)?;
+    let acc = pool.install(|| {
+        evaluator.run(&pairing.pairs, &|| bar.inc(1), |rec| {
+            if let Some(w) = long.as_mut() {
+                w.write(rec)?;
+            }
+            if let Some(w) = legacy.as_mut() {
+                w.write(rec)?;
+            }
+            Ok(())
+        })
+    });
+    bar.finish_and_clear();
+    let acc = acc?;
+    let summary = acc.finish(&classes);
+
+    let info = RunInfo {
+        config: json!({
+            "pred_dir": args.pred_dir,
+            "gt_dir": args.gt_dir,
+            "classes": classes.names(),
+            "background": classes.background(),
+            "ignore_index": classes.ignore(),
+            "pred_suffix": args.pred_suffix,
+            "gt_suffix": args.gt_suffix,
+            "metrics": metrics,
+        }),
+        extra: [(
+            "unpaired".to_string(),
+            json!({"predictions": skipped.0, "annotations": skipped.1}),
+        )]
+        .into_iter()
+        .collect(),
+    };
+    let table_opts = TableOptions {
+        show_background: args.show_background,
+    };
+    // Everything computed: commit the files, then print.
+    if let Some(w) = long {
+        w.finish()?.commit()?;
+    }
+    if let Some(w) = legacy {
+        w.finish()?.commit()?;
+    }
+    if let Some(p) = &args.json {
+        let text = report::render(&summary, report::Format::Json, table_opts, &info);
+        let mut f = AtomicFile::create(p)?;
+        f.write_all(text.as_bytes())
+            .map_err(|e| affmetrics::Error::io(p, e))?;
+        f.commit()?;
+    }
+    let text = report::render(&summary, args.format.into(), table_opts, &info);
+    let mut stdout = std::io::stdout().lock();
+    // A closed pipe (e.g. `| head`) is not an error worth reporting.
+    let _ = stdout.write_all(text.as_bytes());
+    Ok(())
+}

@@ -1,0 +1,204 @@
+//! Pairing prediction and annotation files by relative path without extension.
+//!
+//! Both directories are walked recursively; a file `a/b/0001.png` under the
+//! prediction root pairs with `a/b/0001.npy` (or `.png`) under the annotation
+//! root. Optional suffixes are stripped from stems first (UMD annotations are
+//! named `xxx_label.png`). Pairs come out sorted by key, so every run sees the
+//! same order.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use crate::error::{Error, Result};
+use crate::io::is_mask_file;
+
+/// One prediction/annotation pair.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Pair {
+    /// Relative path without extension, `/`-separated (after suffix stripping).
+    pub key: String,
+    /// The prediction file.
+    pub pred: PathBuf,
+    /// The annotation file.
+    pub gt: PathBuf,
+}
+
+/// How to pair the two directories.
+#[derive(Debug, Clone, Default)]
+pub struct PairOptions {
+    /// Suffix stripped from prediction stems (e.g. `_pred`).
+    pub pred_suffix: Option<String>,
+    /// Suffix stripped from annotation stems (e.g. `_label`).
+    pub gt_suffix: Option<String>,
+    /// Score the pairs found and report unpaired files instead of failing.
+    pub allow_missing: bool,
+}
+
+/// The result of pairing: the pairs (sorted by key) and the unpaired files.
+#[derive(Debug, Clone, Default)]
+pub struct Pairing {
+    /// Paired files, sorted by key.
+    pub pairs: Vec<Pair>,
+    /// Predictions without an annotation.
+    pub unpaired_pred: Vec<PathBuf>,
+    /// Annotations without a prediction.
+    pub unpaired_gt: Vec<PathBuf>,
+}
+
+/// Lists the mask files under `root` by key (relative stem, suffix stripped).
+///
+/// Errors if `root` is not a readable directory, holds no mask file, or holds
+/// two files with the same key (e.g. `x.png` and `x.npy`).
+pub fn list_masks(root: &Path, suffix: Option<&str>) -> Result<BTreeMap<String, PathBuf>> {
+    let meta = std::fs::metadata(root).map_err(|e| Error::io(root, e))?;
+    if !meta.is_dir() {
+        return Err(Error::Pairing(format!(
+            "{} is not a directory",
+            root.display()
+        )));
+    }
+    let mut out = BTreeMap::new();
+    for entry in walkdir::WalkDir::new(root)
+        .follow_links(true)
+        .sort_by_file_name()
+    {
+        let entry = entry.map_err(|e| {
+            let path = e.path().unwrap_or(root).to_path_buf();
+            Error::io(path, e.into())
+        })?;
+        let path = entry.path();
+        if !entry.file_type().is_file() || !is_mask_file(path) {
+            continue;
+        }
+        if path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .is_some_and(|n| n.starts_with('.'))
+        {
+            continue;
+        }
+        let key = key_of(root, path, suffix)?;
+        if let Some(previous) = out.insert(key.clone(), path.to_path_buf()) {
+            return Err(Error::Pairing(format!(
+                "two masks in {} have the key {key:?}: {} and {} (keep one)",
+                root.display(),
+                previous.display(),
+                path.display()
+            )));
+        }
+    }
+    if out.is_empty() {
+        return Err(Error::Pairing(format!(
+            "{} holds no mask files (.png or .npy)",
+            root.display()
+        )));
+    }
+    Ok(out)
+}
+
+/// The key of `path` under `root`: the relative path, `/`-separated, without
+/// the extension and without `suffix` at the end of the stem.
+pub fn key_of(root: &Path, path: &Path, suffix: Option<&str>) -> Result<String> {
+    let rel = path.strip_prefix(root).unwrap_or(path).with_extension("");
+    let parts: Vec<&str> = rel
+        .components()
+        .map(|c| {
+            c.as_os_str().to_str().ok_or_else(|| {
+                Error::Pairing(format!("{}: file name is not valid UTF-8", path.display()))
+            })
+        })
+        .collect::<Result<_>>()?;
+    let mut key = parts.join("/");
+    if let Some(s) = suffix.filter(|s| !s.is_empty()) {
+        if let Some(stripped) = key.strip_suffix(s) {
+            key.truncate(stripped.len());
+        }
+    }
+    Ok(key)
+}
+
+/// Pairs the mask files of `pred_root` and `gt_root` by key.
+///
+/// Unpaired files are an error listing them (the first 10 per side and a
+/// count) unless [`PairOptions::allow_missing`] is set, in which case they are
+/// returned in [`Pairing`]. Finding no pair at all is always an error.
+pub fn pair_directories(pred_root: &Path, gt_root: &Path, opts: &PairOptions) -> Result<Pairing> {
+    let preds = list_masks(pred_root, opts.pred_suffix.as_deref())?;
+    let mut gts = list_masks(gt_root, opts.gt_suffix.as_deref())?;
+    let mut pairing = Pairing::default();
+    for (key, pred) in preds {
+        match gts.remove(&key) {
+            Some(gt) => pairing.pairs.push(Pair { key, pred, gt }),
+            None => pairing.unpaired_pred.push(pred),
+        }
+    }
+    pairing.unpaired_gt = gts.into_values().collect();
+    let unpaired = !pairing.unpaired_pred.is_empty() || !pairing.unpaired_gt.is_empty();
+    if pairing.pairs.is_empty() {
+        return Err(Error::Pairing(format!(
+            "no prediction in {} has an annotation in {} with the same relative name{}\n{}",
+            pred_root.display(),
+            gt_root.display(),
+            suffix_hint(opts),
+            describe_unpaired(&pairing, pred_root, gt_root)
+        )));
+    }
+    if unpaired && !opts.allow_missing {
+        return Err(Error::Pairing(format!(
+            "unpaired files (use --allow-missing to score only the pairs{}):\n{}",
+            suffix_hint(opts),
+            describe_unpaired(&pairing, pred_root, gt_root)
+        )));
+    }
+    Ok(pairing)
+}
+
+fn suffix_hint(opts: &PairOptions) -> &'static str {
+    if opts.pred_suffix.is_none() && opts.gt_suffix.is_none() {
+        "; if names differ by a suffix such as `_label`, use --gt-suffix / --pred-suffix"
+    } else {
+        ""
+    }
+}
+
+fn describe_unpaired(p: &Pairing, pred_root: &Path, gt_root: &Path) -> String {
+    let side = |name: &str, root: &Path, files: &[PathBuf]| {
+        if files.is_empty() {
+            return String::new();
+        }
+        let mut s = format!(
+            "  {} {name} file(s) in {} have no partner:\n",
+            files.len(),
+            root.display()
+        );
+        for f in files.iter().take(10) {
+            s.push_str(&format!("    {}\n", f.display()));
+        }
+        if files.len() > 10 {
+            s.push_str(&format!("    … and {} more\n", files.len() - 10));
+        }
+        s
+    };
+    let mut s = side("prediction", pred_root, &p.unpaired_pred);
+    s.push_str(&side("annotation", gt_root, &p.unpaired_gt));
+    s.trim_end().to_string()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keys_strip_extension_and_suffix() {
+        let root = Path::new("/data/gt");
+        let k = key_of(
+            root,
+            Path::new("/data/gt/a/b/0001_label.png"),
+            Some("_label"),
+        )
+        .unwrap();
+        assert_eq!(k, "a/b/0001");
+        let k = key_of(root, Path::new("/data/gt/x.npy"), None).unwrap();
+        assert_eq!(k, "x");
+    }
+}

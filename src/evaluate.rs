@@ -1,0 +1,135 @@
+//! The [`Evaluator`]: reads each pair, validates it, computes the per-image
+//! measures in parallel, and streams the records in key order to a callback
+//! while accumulating the dataset-level summary.
+
+use std::path::PathBuf;
+
+use rayon::prelude::*;
+
+use crate::classes::ClassSet;
+use crate::dataset::Pair;
+use crate::error::{Error, Result};
+use crate::io::{Mask, MaskReader};
+use crate::metrics::{ClassCounts, LabelError, class_counts};
+use crate::summary::{Accumulator, MetricSet};
+
+/// Pairs evaluated per parallel batch: big enough to keep every thread busy,
+/// small enough that memory does not grow with the dataset.
+const BATCH: usize = 256;
+
+/// What to compute.
+#[derive(Debug, Clone)]
+pub struct EvalOptions {
+    /// The classes (with background and ignore ids).
+    pub classes: ClassSet,
+    /// Which measures to compute.
+    pub metrics: MetricSet,
+}
+
+/// The measures of one image pair.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImageRecord {
+    /// The pair's key (relative path without extension).
+    pub key: String,
+    /// The prediction file.
+    pub pred: PathBuf,
+    /// The annotation file.
+    pub gt: PathBuf,
+    /// Width and height in pixels.
+    pub size: (usize, usize),
+    /// Per-class confusion counts, when the Jaccard family was computed.
+    pub counts: Option<Vec<ClassCounts>>,
+}
+
+/// Runs the measures of [`EvalOptions`] over pairs of mask files.
+#[derive(Debug, Clone)]
+pub struct Evaluator {
+    opts: EvalOptions,
+}
+
+impl Evaluator {
+    /// An evaluator with the given options.
+    pub fn new(opts: EvalOptions) -> Self {
+        Self { opts }
+    }
+
+    /// The options.
+    pub fn options(&self) -> &EvalOptions {
+        &self.opts
+    }
+
+    /// Reads one pair and computes its measures.
+    pub fn evaluate_pair(&self, pair: &Pair, reader: &mut MaskReader) -> Result<ImageRecord> {
+        let gt = reader.read(&pair.gt)?;
+        let pred = reader.read(&pair.pred)?;
+        self.evaluate_masks(pair, &pred, &gt)
+    }
+
+    /// Computes the measures of an already decoded pair.
+    pub fn evaluate_masks(&self, pair: &Pair, pred: &Mask, gt: &Mask) -> Result<ImageRecord> {
+        if pred.dim() != gt.dim() {
+            return Err(Error::SizeMismatch {
+                pred: pair.pred.clone(),
+                pred_w: pred.ncols(),
+                pred_h: pred.nrows(),
+                gt: pair.gt.clone(),
+                gt_w: gt.ncols(),
+                gt_h: gt.nrows(),
+            });
+        }
+        let classes = &self.opts.classes;
+        // Validation (and the counts) come from one pass over the pixels; it
+        // runs even when only F-beta is asked for, so bad labels never pass.
+        let counts = class_counts(pred.view(), gt.view(), classes.len(), classes.ignore())
+            .map_err(|e| self.label_error(pair, e))?;
+        Ok(ImageRecord {
+            key: pair.key.clone(),
+            pred: pair.pred.clone(),
+            gt: pair.gt.clone(),
+            size: (gt.ncols(), gt.nrows()),
+            counts: self.opts.metrics.jaccard.then_some(counts),
+        })
+    }
+
+    fn label_error(&self, pair: &Pair, e: LabelError) -> Error {
+        Error::LabelOutOfRange {
+            path: if e.in_prediction {
+                pair.pred.clone()
+            } else {
+                pair.gt.clone()
+            },
+            classes: self.opts.classes.len(),
+            ignore: self.opts.classes.ignore(),
+            offending: e.offending,
+        }
+    }
+
+    /// Evaluates every pair on the current rayon pool, calling `on_record`
+    /// with each record in the order of `pairs`, and `progress` once per
+    /// finished pair (from any thread). Stops at the first error (the first
+    /// in `pairs` order among those evaluated).
+    pub fn run(
+        &self,
+        pairs: &[Pair],
+        progress: &(dyn Fn() + Sync),
+        mut on_record: impl FnMut(&ImageRecord) -> Result<()>,
+    ) -> Result<Accumulator> {
+        let mut acc = Accumulator::new(self.opts.classes.len(), self.opts.metrics);
+        for batch in pairs.chunks(BATCH) {
+            let records: Vec<Result<ImageRecord>> = batch
+                .par_iter()
+                .map_init(MaskReader::new, |reader, pair| {
+                    let r = self.evaluate_pair(pair, reader);
+                    progress();
+                    r
+                })
+                .collect();
+            for record in records {
+                let record = record?;
+                acc.add_image(record.counts.as_deref(), None);
+                on_record(&record)?;
+            }
+        }
+        Ok(acc)
+    }
+}

@@ -1,0 +1,152 @@
+//! Label-mask decoding: 8/16-bit grayscale PNG, palette PNG (as indices), NPY.
+
+use std::fs::File;
+use std::io::BufReader;
+use std::path::Path;
+
+use ndarray::Array2;
+use png::{BitDepth, ColorType, Transformations};
+
+use crate::error::{Error, Result};
+
+/// A label mask: `H × W` (rows × columns) class ids.
+pub type Mask = Array2<u16>;
+
+/// Extensions read as masks (lower case).
+const MASK_EXTENSIONS: [&str; 2] = ["png", "npy"];
+
+/// Whether `path` has an extension affmetrics reads as a mask (`.png`, `.npy`,
+/// any case).
+pub fn is_mask_file(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| MASK_EXTENSIONS.iter().any(|m| e.eq_ignore_ascii_case(m)))
+}
+
+/// Reads one label mask, dispatching on the file extension.
+///
+/// * PNG: 1/2/4/8/16-bit grayscale; palette (indexed) PNGs are read as their
+///   palette **indices**, never as colours. RGB, RGBA and gray+alpha images are
+///   refused: a label mask has one channel.
+/// * NPY: a 2-D array of `u1`, `u2`, `u4`, `i1`, `i2`, `i4`, `i8` or `u8`
+///   (either byte order, C or Fortran order) whose values fit in `0..=65535`.
+///
+/// Convenience wrapper around [`MaskReader::read`]; use a `MaskReader` per
+/// thread to reuse its decode buffer.
+pub fn read_mask(path: &Path) -> Result<Mask> {
+    MaskReader::default().read(path)
+}
+
+/// Decodes masks, reusing one scratch buffer across calls.
+#[derive(Debug, Default)]
+pub struct MaskReader {
+    buf: Vec<u8>,
+}
+
+impl MaskReader {
+    /// A reader with an empty scratch buffer.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Reads the mask at `path` (see [`read_mask`] for the formats).
+    pub fn read(&mut self, path: &Path) -> Result<Mask> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase());
+        match ext.as_deref() {
+            Some("png") => self.read_png(path),
+            Some("npy") => {
+                let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+                super::npy::parse_npy(&bytes).map_err(|reason| Error::decode(path, reason))
+            }
+            _ => Err(Error::decode(
+                path,
+                "unsupported mask format (expected .png or .npy)",
+            )),
+        }
+    }
+
+    fn read_png(&mut self, path: &Path) -> Result<Mask> {
+        let file = File::open(path).map_err(|e| Error::io(path, e))?;
+        let mut decoder = png::Decoder::new(BufReader::new(file));
+        // Identity: palette images keep their indices, 16-bit stays 16-bit.
+        decoder.set_transformations(Transformations::IDENTITY);
+        decoder.set_ignore_text_chunk(true);
+        let bad = |e: png::DecodingError| Error::decode(path, format!("not a valid PNG file: {e}"));
+        let mut reader = decoder.read_info().map_err(bad)?;
+        let info = reader.info();
+        let (width, height) = (info.width as usize, info.height as usize);
+        let (color, depth) = (info.color_type, info.bit_depth);
+        match color {
+            ColorType::Grayscale | ColorType::Indexed => {}
+            ColorType::Rgb | ColorType::Rgba => {
+                return Err(Error::decode(
+                    path,
+                    format!(
+                        "is a colour image ({}, no palette), not a label mask: save one channel of \
+                         class ids as a grayscale or palette PNG (e.g. PIL: Image.fromarray(labels.astype('uint8')), \
+                         or an indexed image with mode 'P'), or convert colours to ids first",
+                        if color == ColorType::Rgb {
+                            "RGB"
+                        } else {
+                            "RGBA"
+                        }
+                    ),
+                ));
+            }
+            ColorType::GrayscaleAlpha => {
+                return Err(Error::decode(
+                    path,
+                    "is a grayscale+alpha image, not a label mask: save a single-channel grayscale or palette PNG",
+                ));
+            }
+        }
+        let size = reader
+            .output_buffer_size()
+            .ok_or_else(|| Error::decode(path, "image too large"))?;
+        self.buf.resize(size, 0);
+        let frame = reader
+            .next_frame(&mut self.buf)
+            .map_err(|e| Error::decode(path, format!("corrupt or truncated PNG data: {e}")))?;
+        let line = frame.line_size;
+        let data = &self.buf[..frame.buffer_size()];
+        let mut out = Array2::<u16>::zeros((height, width));
+        for (row, dst) in data.chunks_exact(line).zip(out.rows_mut()) {
+            let dst = dst.into_slice().expect("fresh array is contiguous");
+            unpack_row(row, depth, dst);
+        }
+        Ok(out)
+    }
+}
+
+/// Unpacks one PNG scanline of single-channel samples into `dst`.
+fn unpack_row(row: &[u8], depth: BitDepth, dst: &mut [u16]) {
+    match depth {
+        BitDepth::Eight => {
+            for (d, &s) in dst.iter_mut().zip(row) {
+                *d = u16::from(s);
+            }
+        }
+        BitDepth::Sixteen => {
+            for (d, s) in dst.iter_mut().zip(row.chunks_exact(2)) {
+                *d = u16::from_be_bytes([s[0], s[1]]);
+            }
+        }
+        BitDepth::One | BitDepth::Two | BitDepth::Four => {
+            let bits = match depth {
+                BitDepth::One => 1,
+                BitDepth::Two => 2,
+                _ => 4,
+            };
+            let per_byte = 8 / bits;
+            let mask = (1u8 << bits) - 1;
+            for (i, d) in dst.iter_mut().enumerate() {
+                let byte = row[i / per_byte];
+                let shift = 8 - bits * (i % per_byte + 1);
+                *d = u16::from((byte >> shift) & mask);
+            }
+        }
+    }
+}

@@ -1,0 +1,250 @@
+//! A reader for 2-D NumPy `.npy` arrays of integer class ids.
+//!
+//! Format: magic `\x93NUMPY`, version byte pair, header length (u16 for
+//! version 1, u32 for versions 2 and 3), a Python dict literal with `descr`,
+//! `fortran_order` and `shape`, then the raw little- or big-endian data.
+
+use ndarray::{Array2, ShapeBuilder};
+
+/// Parses an NPY file's bytes into a mask of `u16` class ids.
+///
+/// Accepts 2-D arrays of `bool`, `i1`, `u1`, `i2`, `u2`, `i4`, `u4`, `i8`,
+/// `u8` in either byte order and either memory order. Values must lie in
+/// `0..=65535`; the error says which value does not.
+///
+/// ```
+/// // A 1×2 little-endian uint8 array [[3, 4]] as NumPy writes it.
+/// let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+/// let mut header = "{'descr': '|u1', 'fortran_order': False, 'shape': (1, 2), }".to_string();
+/// while (10 + header.len() + 1) % 64 != 0 { header.push(' '); }
+/// header.push('\n');
+/// bytes.extend((header.len() as u16).to_le_bytes());
+/// bytes.extend(header.as_bytes());
+/// bytes.extend([3u8, 4]);
+/// let mask = affmetrics::io::parse_npy(&bytes).unwrap();
+/// assert_eq!(mask, ndarray::array![[3u16, 4]]);
+/// ```
+pub fn parse_npy(bytes: &[u8]) -> Result<Array2<u16>, String> {
+    const MAGIC: &[u8] = b"\x93NUMPY";
+    if bytes.len() < 10 || &bytes[..6] != MAGIC {
+        return Err("not an NPY file (missing the \\x93NUMPY magic)".into());
+    }
+    let major = bytes[6];
+    let (header_len, start) = match major {
+        1 => (usize::from(u16::from_le_bytes([bytes[8], bytes[9]])), 10),
+        2 | 3 => {
+            if bytes.len() < 12 {
+                return Err("truncated NPY header".into());
+            }
+            let n = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]);
+            (n as usize, 12)
+        }
+        v => return Err(format!("unsupported NPY format version {v}")),
+    };
+    let header = bytes
+        .get(start..start + header_len)
+        .ok_or("truncated NPY header")?;
+    let header = std::str::from_utf8(header).map_err(|_| "NPY header is not text")?;
+    let descr = dict_value(header, "descr").ok_or("NPY header has no 'descr'")?;
+    let descr = descr.trim_matches(|c| c == '\'' || c == '"');
+    let fortran = dict_value(header, "fortran_order").ok_or("NPY header has no 'fortran_order'")?;
+    let fortran = match fortran.trim() {
+        "True" => true,
+        "False" => false,
+        other => return Err(format!("bad fortran_order {other:?} in NPY header")),
+    };
+    let shape = dict_value(header, "shape").ok_or("NPY header has no 'shape'")?;
+    let dims: Vec<usize> = shape
+        .trim_matches(|c| c == '(' || c == ')')
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(|s| {
+            s.parse::<usize>()
+                .map_err(|_| format!("bad shape {shape:?}"))
+        })
+        .collect::<Result<_, _>>()?;
+    if dims.len() != 2 {
+        return Err(format!(
+            "NPY array has shape ({}), a label mask must be 2-D (height, width){}",
+            dims.iter()
+                .map(|d| d.to_string())
+                .collect::<Vec<_>>()
+                .join(", "),
+            if dims.len() == 3 && (dims[0] == 1 || dims[2] == 1) {
+                "; squeeze the channel axis before saving"
+            } else {
+                ""
+            }
+        ));
+    }
+    let (h, w) = (dims[0], dims[1]);
+    let (order, kind, size) = parse_descr(descr)?;
+    let n = h.checked_mul(w).ok_or("NPY shape too large")?;
+    let data = &bytes[start + header_len..];
+    let needed = n.checked_mul(size).ok_or("NPY shape too large")?;
+    if data.len() < needed {
+        return Err(format!(
+            "truncated NPY data: shape ({h}, {w}) of {descr} needs {needed} bytes, file holds {}",
+            data.len()
+        ));
+    }
+    let mut values = Vec::with_capacity(n);
+    for chunk in data[..needed].chunks_exact(size) {
+        let v = decode_value(chunk, order, kind);
+        if !(0..=i128::from(u16::MAX)).contains(&v) {
+            return Err(format!(
+                "NPY value {v} is not a class id in 0..=65535 (remap ignore labels such as -1 to e.g. 255)"
+            ));
+        }
+        values.push(v as u16);
+    }
+    let shape = if fortran {
+        (h, w).f()
+    } else {
+        (h, w).into_shape_with_order()
+    };
+    let array = Array2::from_shape_vec(shape, values).map_err(|e| e.to_string())?;
+    // Normalise to standard (C) layout so downstream code can use slices.
+    Ok(if fortran {
+        array.as_standard_layout().into_owned()
+    } else {
+        array
+    })
+}
+
+#[derive(Clone, Copy)]
+enum Order {
+    Little,
+    Big,
+}
+
+#[derive(Clone, Copy)]
+enum Kind {
+    Unsigned,
+    Signed,
+}
+
+fn parse_descr(descr: &str) -> Result<(Order, Kind, usize), String> {
+    let unsupported = || {
+        format!(
+            "NPY dtype {descr:?} is not an integer label type (use uint8, uint16, int32 or int64)"
+        )
+    };
+    if descr == "|b1" {
+        return Ok((Order::Little, Kind::Unsigned, 1));
+    }
+    let mut chars = descr.chars();
+    let order = match chars.next() {
+        Some('<' | '|' | '=') => Order::Little,
+        Some('>') => Order::Big,
+        _ => return Err(unsupported()),
+    };
+    let kind = match chars.next() {
+        Some('u') => Kind::Unsigned,
+        Some('i') => Kind::Signed,
+        _ => return Err(unsupported()),
+    };
+    let size: usize = chars.as_str().parse().map_err(|_| unsupported())?;
+    if ![1, 2, 4, 8].contains(&size) {
+        return Err(unsupported());
+    }
+    Ok((order, kind, size))
+}
+
+fn decode_value(chunk: &[u8], order: Order, kind: Kind) -> i128 {
+    let mut raw = [0u8; 8];
+    let n = chunk.len();
+    match order {
+        Order::Little => raw[..n].copy_from_slice(chunk),
+        Order::Big => {
+            for (i, b) in chunk.iter().rev().enumerate() {
+                raw[i] = *b;
+            }
+        }
+    }
+    let unsigned = u64::from_le_bytes(raw);
+    match kind {
+        Kind::Unsigned => i128::from(unsigned),
+        Kind::Signed => {
+            let shift = 64 - 8 * n as u32;
+            i128::from(((unsigned << shift) as i64) >> shift)
+        }
+    }
+}
+
+/// Finds the text of `key`'s value in a Python dict literal (values here are
+/// a quoted string, `True`/`False`, or a parenthesised tuple).
+fn dict_value<'a>(header: &'a str, key: &str) -> Option<&'a str> {
+    let pos = header
+        .find(&format!("'{key}'"))
+        .or_else(|| header.find(&format!("\"{key}\"")))?;
+    let rest = &header[pos + key.len() + 2..];
+    let rest = rest.trim_start().strip_prefix(':')?.trim_start();
+    let end = if rest.starts_with('(') {
+        rest.find(')')? + 1
+    } else if let Some(q) = rest.chars().next().filter(|c| *c == '\'' || *c == '"') {
+        rest[1..].find(q)? + 2
+    } else {
+        rest.find([',', '}'])?
+    };
+    Some(&rest[..end])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn npy(descr: &str, shape: &str, fortran: bool, data: &[u8]) -> Vec<u8> {
+        let mut header = format!(
+            "{{'descr': '{descr}', 'fortran_order': {}, 'shape': {shape}, }}",
+            if fortran { "True" } else { "False" }
+        );
+        while (10 + header.len() + 1) % 64 != 0 {
+            header.push(' ');
+        }
+        header.push('\n');
+        let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+        bytes.extend((header.len() as u16).to_le_bytes());
+        bytes.extend(header.as_bytes());
+        bytes.extend(data);
+        bytes
+    }
+
+    #[test]
+    fn reads_int64_and_big_endian_and_fortran() {
+        let data: Vec<u8> = [1i64, 2, 3, 4, 5, 6]
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
+        let m = parse_npy(&npy("<i8", "(2, 3)", false, &data)).unwrap();
+        assert_eq!(m, ndarray::array![[1u16, 2, 3], [4, 5, 6]]);
+        let data: Vec<u8> = [1u16, 2, 3, 4]
+            .iter()
+            .flat_map(|v| v.to_be_bytes())
+            .collect();
+        let m = parse_npy(&npy(">u2", "(2, 2)", false, &data)).unwrap();
+        assert_eq!(m, ndarray::array![[1u16, 2], [3, 4]]);
+        // Fortran order: column-major data [[1, 2], [3, 4]] is stored 1, 3, 2, 4.
+        let data: Vec<u8> = [1i32, 3, 2, 4]
+            .iter()
+            .flat_map(|v| v.to_le_bytes())
+            .collect();
+        let m = parse_npy(&npy("<i4", "(2, 2)", true, &data)).unwrap();
+        assert_eq!(m, ndarray::array![[1u16, 2], [3, 4]]);
+    }
+
+    #[test]
+    fn refuses_bad_arrays() {
+        let data: Vec<u8> = [-1i32, 0].iter().flat_map(|v| v.to_le_bytes()).collect();
+        let e = parse_npy(&npy("<i4", "(1, 2)", false, &data)).unwrap_err();
+        assert!(e.contains("-1"), "{e}");
+        let e = parse_npy(&npy("<f4", "(1, 1)", false, &[0; 4])).unwrap_err();
+        assert!(e.contains("not an integer"), "{e}");
+        let e = parse_npy(&npy("|u1", "(1, 2, 3)", false, &[0; 6])).unwrap_err();
+        assert!(e.contains("2-D"), "{e}");
+        let e = parse_npy(&npy("|u1", "(4, 4)", false, &[0; 3])).unwrap_err();
+        assert!(e.contains("truncated"), "{e}");
+        assert!(parse_npy(b"hello world").is_err());
+    }
+}

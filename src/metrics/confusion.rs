@@ -1,0 +1,329 @@
+//! Confusion counts per class, and the Jaccard index, precision, recall and
+//! Dice derived from them (METRICS.md §1).
+//!
+//! For a class `c`, with `Y = [G == c]` and `Ŷ = [P == c]`:
+//! `TP = Σ Y·Ŷ`, `FP = Σ (1−Y)·Ŷ`, `FN = Σ Y·(1−Ŷ)`, `TN = Σ (1−Y)(1−Ŷ)`.
+//! Pixels whose annotation is the ignore id count in none of them. A
+//! prediction pixel holding the ignore id predicts no class: it is a false
+//! negative for the annotated class and a true negative for every other.
+
+use ndarray::ArrayView2;
+use serde::{Deserialize, Serialize};
+
+/// Confusion counts of one class (over one image, or summed over many).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ClassCounts {
+    /// Pixels annotated and predicted as the class.
+    pub tp: u64,
+    /// Pixels predicted as the class but annotated otherwise.
+    pub fp: u64,
+    /// Pixels annotated as the class but predicted otherwise.
+    #[serde(rename = "fn")]
+    pub fn_: u64,
+    /// Pixels neither annotated nor predicted as the class.
+    pub tn: u64,
+}
+
+/// Divides, or `None` when the denominator is zero.
+fn ratio(num: u64, den: u64) -> Option<f64> {
+    (den > 0).then(|| num as f64 / den as f64)
+}
+
+impl ClassCounts {
+    /// Jaccard index (IoU) `TP / (TP + FP + FN)`; `None` when the class is
+    /// neither annotated nor predicted.
+    ///
+    /// ```
+    /// let c = affmetrics::ClassCounts { tp: 2, fp: 1, fn_: 1, tn: 6 };
+    /// assert_eq!(c.jaccard(), Some(0.5));
+    /// assert_eq!(affmetrics::ClassCounts::default().jaccard(), None);
+    /// ```
+    pub fn jaccard(&self) -> Option<f64> {
+        ratio(self.tp, self.tp + self.fp + self.fn_)
+    }
+
+    /// Precision `TP / (TP + FP)`; `None` when the class is never predicted.
+    pub fn precision(&self) -> Option<f64> {
+        ratio(self.tp, self.tp + self.fp)
+    }
+
+    /// Recall `TP / (TP + FN)`; `None` when the class is never annotated.
+    pub fn recall(&self) -> Option<f64> {
+        ratio(self.tp, self.tp + self.fn_)
+    }
+
+    /// Dice / F1 `2TP / (2TP + FP + FN)`; `None` when the class is neither
+    /// annotated nor predicted.
+    ///
+    /// ```
+    /// let c = affmetrics::ClassCounts { tp: 2, fp: 1, fn_: 1, tn: 6 };
+    /// assert_eq!(c.dice(), Some(4.0 / 6.0));
+    /// ```
+    pub fn dice(&self) -> Option<f64> {
+        ratio(2 * self.tp, 2 * self.tp + self.fp + self.fn_)
+    }
+
+    /// Pixels counted (`TP + FP + FN + TN`): every pixel not ignored.
+    pub fn total(&self) -> u64 {
+        self.tp + self.fp + self.fn_ + self.tn
+    }
+
+    /// Adds another set of counts to this one.
+    pub fn add(&mut self, other: &ClassCounts) {
+        self.tp += other.tp;
+        self.fp += other.fp;
+        self.fn_ += other.fn_;
+        self.tn += other.tn;
+    }
+}
+
+/// Ids outside the class range found in a mask, with their pixel counts.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LabelError {
+    /// True if the prediction holds them, false if the annotation does.
+    pub in_prediction: bool,
+    /// `(id, pixels)` ascending by id.
+    pub offending: Vec<(u16, u64)>,
+}
+
+/// Per-class confusion counts of one prediction against its annotation, in a
+/// single pass over the pixels (a full `(S+1)×(S+1)` confusion matrix whose
+/// extra row and column stand for the ignore id).
+///
+/// Every label must be `< classes` or equal to `ignore`; otherwise the error
+/// lists the offending ids.
+///
+/// ```
+/// use ndarray::array;
+/// let gt   = array![[0u16, 1, 1], [0, 2, 2]];
+/// let pred = array![[0u16, 1, 0], [1, 2, 2]];
+/// let c = affmetrics::metrics::class_counts(pred.view(), gt.view(), 3, None).unwrap();
+/// assert_eq!(c[1], affmetrics::ClassCounts { tp: 1, fp: 1, fn_: 1, tn: 3 });
+/// assert_eq!(c[2].jaccard(), Some(1.0));
+/// ```
+///
+/// # Panics
+/// If the two views differ in shape (callers check sizes first, with file names).
+pub fn class_counts(
+    pred: ArrayView2<u16>,
+    gt: ArrayView2<u16>,
+    classes: usize,
+    ignore: Option<u16>,
+) -> Result<Vec<ClassCounts>, LabelError> {
+    assert_eq!(
+        pred.dim(),
+        gt.dim(),
+        "prediction and annotation differ in size"
+    );
+    let s = classes;
+    let side = s + 1;
+    let mut hist = vec![0u64; side * side];
+    let slot = |l: u16| -> Option<usize> {
+        let l_us = usize::from(l);
+        if l_us < s {
+            Some(l_us)
+        } else if Some(l) == ignore {
+            Some(s)
+        } else {
+            None
+        }
+    };
+    let mut invalid = false;
+    let mut count_pair = |p: u16, g: u16| match (slot(g), slot(p)) {
+        (Some(gi), Some(pi)) => hist[gi * side + pi] += 1,
+        _ => invalid = true,
+    };
+    match (pred.as_slice(), gt.as_slice()) {
+        (Some(ps), Some(gs)) => {
+            for (&p, &g) in ps.iter().zip(gs) {
+                count_pair(p, g);
+            }
+        }
+        _ => {
+            for (&p, &g) in pred.iter().zip(gt.iter()) {
+                count_pair(p, g);
+            }
+        }
+    }
+    if invalid {
+        return Err(find_invalid(pred, gt, s, ignore));
+    }
+    // Row `s` (annotation = ignore id) counts nowhere.
+    let total: u64 = hist[..s * side].iter().sum();
+    let mut out = vec![ClassCounts::default(); s];
+    for (c, counts) in out.iter_mut().enumerate() {
+        let tp = hist[c * side + c];
+        let annotated: u64 = hist[c * side..(c + 1) * side].iter().sum();
+        let predicted: u64 = (0..s).map(|g| hist[g * side + c]).sum();
+        let fn_ = annotated - tp;
+        let fp = predicted - tp;
+        *counts = ClassCounts {
+            tp,
+            fp,
+            fn_,
+            tn: total - tp - fp - fn_,
+        };
+    }
+    Ok(out)
+}
+
+/// The slow path: which ids are out of range, and in which mask (the
+/// annotation is reported first).
+fn find_invalid(
+    pred: ArrayView2<u16>,
+    gt: ArrayView2<u16>,
+    classes: usize,
+    ignore: Option<u16>,
+) -> LabelError {
+    let bad = |m: ArrayView2<u16>| {
+        let mut counts = std::collections::BTreeMap::<u16, u64>::new();
+        for &l in m.iter() {
+            if usize::from(l) >= classes && Some(l) != ignore {
+                *counts.entry(l).or_default() += 1;
+            }
+        }
+        counts.into_iter().collect::<Vec<_>>()
+    };
+    let in_gt = bad(gt);
+    if !in_gt.is_empty() {
+        return LabelError {
+            in_prediction: false,
+            offending: in_gt,
+        };
+    }
+    LabelError {
+        in_prediction: true,
+        offending: bad(pred),
+    }
+}
+
+/// Confusion counts per class summed over any number of images: the
+/// mergeable accumulator behind the dataset-level J, P, R and Dice.
+///
+/// ```
+/// use ndarray::array;
+/// use affmetrics::Confusion;
+/// let gt = array![[0u16, 1], [1, 1]];
+/// let pred = array![[1u16, 1], [0, 1]];
+/// let mut a = Confusion::new(2);
+/// a.add_masks(pred.view(), gt.view(), None).unwrap();
+/// let mut b = Confusion::new(2);
+/// b.add_masks(gt.view(), gt.view(), None).unwrap();
+/// a.merge(&b);
+/// // Class 1 over both images: TP = 2 + 3, FP = 1, FN = 1.
+/// assert_eq!(a.class(1).jaccard(), Some(5.0 / 7.0));
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Confusion {
+    counts: Vec<ClassCounts>,
+}
+
+impl Confusion {
+    /// An empty accumulator for `classes` classes.
+    pub fn new(classes: usize) -> Self {
+        Self {
+            counts: vec![ClassCounts::default(); classes],
+        }
+    }
+
+    /// Number of classes.
+    pub fn classes(&self) -> usize {
+        self.counts.len()
+    }
+
+    /// Counts one image pair in; returns that image's per-class counts.
+    pub fn add_masks(
+        &mut self,
+        pred: ArrayView2<u16>,
+        gt: ArrayView2<u16>,
+        ignore: Option<u16>,
+    ) -> Result<Vec<ClassCounts>, LabelError> {
+        let counts = class_counts(pred, gt, self.classes(), ignore)?;
+        self.add_counts(&counts);
+        Ok(counts)
+    }
+
+    /// Adds one image's per-class counts (e.g. read back from a CSV).
+    ///
+    /// # Panics
+    /// If `counts` does not have one entry per class.
+    pub fn add_counts(&mut self, counts: &[ClassCounts]) {
+        assert_eq!(counts.len(), self.counts.len(), "class count mismatch");
+        for (a, b) in self.counts.iter_mut().zip(counts) {
+            a.add(b);
+        }
+    }
+
+    /// Merges another accumulator (same class count) into this one.
+    pub fn merge(&mut self, other: &Confusion) {
+        self.add_counts(&other.counts);
+    }
+
+    /// The summed counts of class `c`.
+    pub fn class(&self, c: usize) -> ClassCounts {
+        self.counts[c]
+    }
+
+    /// The summed counts of every class, in id order.
+    pub fn counts(&self) -> &[ClassCounts] {
+        &self.counts
+    }
+
+    /// Pixel accuracy `Σ_c TP_c / pixels counted`; `None` if no pixel counted.
+    pub fn pixel_accuracy(&self) -> Option<f64> {
+        let correct: u64 = self.counts.iter().map(|c| c.tp).sum();
+        ratio(correct, self.counts.first().map_or(0, ClassCounts::total))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use ndarray::array;
+
+    #[test]
+    fn ignore_in_annotation_and_prediction() {
+        let gt = array![[255u16, 1], [0, 1]];
+        let pred = array![[1u16, 255], [0, 1]];
+        let c = class_counts(pred.view(), gt.view(), 2, Some(255)).unwrap();
+        // Pixel (0,0) ignored; (0,1): annotated 1, predicted nothing.
+        assert_eq!(
+            c[1],
+            ClassCounts {
+                tp: 1,
+                fp: 0,
+                fn_: 1,
+                tn: 1
+            }
+        );
+        assert_eq!(
+            c[0],
+            ClassCounts {
+                tp: 1,
+                fp: 0,
+                fn_: 0,
+                tn: 2
+            }
+        );
+    }
+
+    #[test]
+    fn out_of_range_labels_are_reported() {
+        let gt = array![[0u16, 9], [9, 7]];
+        let pred = array![[0u16, 0], [0, 0]];
+        let e = class_counts(pred.view(), gt.view(), 3, None).unwrap_err();
+        assert!(!e.in_prediction);
+        assert_eq!(e.offending, vec![(7, 1), (9, 2)]);
+        let e = class_counts(gt.view(), pred.view(), 3, None).unwrap_err();
+        assert!(e.in_prediction);
+    }
+
+    #[test]
+    fn non_contiguous_views_agree() {
+        let gt = array![[0u16, 1, 2], [2, 1, 0], [1, 1, 1]];
+        let pred = array![[0u16, 1, 1], [2, 2, 0], [1, 0, 1]];
+        let a = class_counts(pred.t(), gt.t(), 3, None).unwrap();
+        let b = class_counts(pred.view(), gt.view(), 3, None).unwrap();
+        assert_eq!(a, b);
+    }
+}

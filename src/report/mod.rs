@@ -1,0 +1,51 @@
+//! Renderers: the summary as a terminal table, Markdown, CSV or JSON, and the
+//! per-image records as the tidy long CSV or the legacy wide CSV.
+
+mod json;
+mod numbers;
+mod per_image;
+mod table;
+
+pub use json::{RunInfo, summary_json};
+pub use numbers::{percent, python_float};
+pub use per_image::{LegacyCsvWriter, LongCsvWriter};
+pub use table::{render_csv, render_markdown, render_table};
+
+use crate::summary::Summary;
+
+/// How the summary is printed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Format {
+    /// An aligned plain-text table (percent, two decimals).
+    #[default]
+    Table,
+    /// A GitHub-flavoured Markdown table (percent, two decimals).
+    Markdown,
+    /// Machine-readable CSV (fractions, full precision, empty = undefined).
+    Csv,
+    /// The JSON summary document (fractions, `null` = undefined).
+    Json,
+}
+
+/// What the table renderers show.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct TableOptions {
+    /// Include the background class as a row (it never counts in the mean).
+    pub show_background: bool,
+}
+
+/// Renders `summary` in `format`. `info` supplies the JSON document's
+/// provenance fields.
+pub fn render(summary: &Summary, format: Format, opts: TableOptions, info: &RunInfo) -> String {
+    match format {
+        Format::Table => render_table(summary, opts),
+        Format::Markdown => render_markdown(summary, opts),
+        Format::Csv => render_csv(summary),
+        Format::Json => {
+            let mut s = serde_json::to_string_pretty(&summary_json(summary, info))
+                .unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+            s.push('\n');
+            s
+        }
+    }
+}

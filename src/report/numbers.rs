@@ -1,0 +1,93 @@
+//! Number formatting shared by the renderers.
+
+/// A fraction as a percentage with two decimals, or `n/a` when undefined.
+///
+/// ```
+/// assert_eq!(affmetrics::report::percent(Some(0.95476)), "95.48");
+/// assert_eq!(affmetrics::report::percent(None), "n/a");
+/// ```
+pub fn percent(v: Option<f64>) -> String {
+    match v {
+        Some(x) => format!("{:.2}", 100.0 * x),
+        None => "n/a".to_string(),
+    }
+}
+
+/// Formats `x` exactly as Python's `repr(float)` / `str(float)` does
+/// (shortest round-trip digits; `225894.0`, `0.5`, `1e-05`, `1e+16`), so
+/// the legacy CSV matches the paper's evaluator cell for cell.
+///
+/// ```
+/// use affmetrics::report::python_float;
+/// assert_eq!(python_float(225894.0), "225894.0");
+/// assert_eq!(python_float(-1.0), "-1.0");
+/// assert_eq!(python_float(0.0001), "0.0001");
+/// assert_eq!(python_float(1.5e-5), "1.5e-05");
+/// assert_eq!(python_float(1e16), "1e+16");
+/// ```
+pub fn python_float(x: f64) -> String {
+    if x.is_nan() {
+        return "nan".into();
+    }
+    if x.is_infinite() {
+        return if x > 0.0 { "inf".into() } else { "-inf".into() };
+    }
+    if x == 0.0 {
+        return if x.is_sign_negative() {
+            "-0.0".into()
+        } else {
+            "0.0".into()
+        };
+    }
+    // Shortest round-trip digits in scientific form, e.g. "-1.2345e-5".
+    let sci = format!("{x:e}");
+    let (mantissa, exp) = sci.split_once('e').unwrap_or((&sci, "0"));
+    let exp: i32 = exp.parse().unwrap_or(0);
+    let negative = mantissa.starts_with('-');
+    let digits: String = mantissa.chars().filter(|c| c.is_ascii_digit()).collect();
+    let sign = if negative { "-" } else { "" };
+    if !(-5 < exp && exp < 16) {
+        let (first, rest) = digits.split_at(1);
+        let mant = if rest.is_empty() {
+            first.to_string()
+        } else {
+            format!("{first}.{rest}")
+        };
+        let esign = if exp < 0 { '-' } else { '+' };
+        return format!("{sign}{mant}e{esign}{:02}", exp.abs());
+    }
+    let point = exp + 1; // digits before the decimal point
+    let body = if point <= 0 {
+        format!("0.{}{}", "0".repeat((-point) as usize), digits)
+    } else if (point as usize) >= digits.len() {
+        format!("{}{}.0", digits, "0".repeat(point as usize - digits.len()))
+    } else {
+        let (int, frac) = digits.split_at(point as usize);
+        format!("{int}.{frac}")
+    };
+    format!("{sign}{body}")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::python_float;
+
+    #[test]
+    fn matches_python_repr() {
+        // Values checked against CPython 3.11 repr().
+        for (x, s) in [
+            (0.1, "0.1"),
+            (1.0 / 3.0, "0.3333333333333333"),
+            (123456789012345.6, "123456789012345.6"),
+            (1234567890123456.0, "1234567890123456.0"),
+            (12345678901234567.0, "1.2345678901234568e+16"),
+            (0.00012, "0.00012"),
+            (0.000012, "1.2e-05"),
+            (2.5e-300, "2.5e-300"),
+            (-0.5, "-0.5"),
+            (100.0, "100.0"),
+        ] {
+            assert_eq!(python_float(x), s, "{x:e}");
+        }
+    }
+}

@@ -1,0 +1,129 @@
+//! Per-image CSV writers: the tidy long layout and the legacy wide layout.
+
+use std::io::Write;
+
+use super::numbers::python_float;
+use crate::classes::ClassSet;
+use crate::error::{Error, Result};
+use crate::evaluate::ImageRecord;
+
+fn io_err(e: std::io::Error) -> Error {
+    Error::io("<per-image output>", e)
+}
+
+/// Writes `image,class,tp,fp,fn,tn,iou`, one row per image and class: image
+/// is the pair's key, class the class name, empty cells where undefined or
+/// not computed.
+#[derive(Debug)]
+pub struct LongCsvWriter<W: Write> {
+    out: csv::Writer<W>,
+    names: Vec<String>,
+}
+
+impl<W: Write> LongCsvWriter<W> {
+    /// Writes the header.
+    pub fn new(out: W, classes: &ClassSet) -> Result<Self> {
+        let mut out = csv::Writer::from_writer(out);
+        out.write_record(["image", "class", "tp", "fp", "fn", "tn", "iou"])
+            .map_err(csv_err)?;
+        Ok(Self {
+            out,
+            names: classes.names().to_vec(),
+        })
+    }
+
+    /// Writes the rows of one image.
+    pub fn write(&mut self, rec: &ImageRecord) -> Result<()> {
+        for (c, name) in self.names.iter().enumerate() {
+            let k = rec.counts.as_ref().map(|v| v[c]);
+            let int = |f: fn(&crate::ClassCounts) -> u64| {
+                k.map(|k| f(&k).to_string()).unwrap_or_default()
+            };
+            let iou = k
+                .and_then(|k| k.jaccard())
+                .map(|v| v.to_string())
+                .unwrap_or_default();
+            self.out
+                .write_record([
+                    rec.key.as_str(),
+                    name,
+                    &int(|k| k.tp),
+                    &int(|k| k.fp),
+                    &int(|k| k.fn_),
+                    &int(|k| k.tn),
+                    &iou,
+                ])
+                .map_err(csv_err)?;
+        }
+        Ok(())
+    }
+
+    /// Flushes and returns the inner writer.
+    pub fn finish(self) -> Result<W> {
+        self.out
+            .into_inner()
+            .map_err(|e| io_err(std::io::Error::other(e.to_string())))
+    }
+}
+
+fn csv_err(e: csv::Error) -> Error {
+    io_err(std::io::Error::other(e.to_string()))
+}
+
+/// Writes the legacy wide layout of the paper's evaluator (METRICS.md §6):
+/// `Image, TP0, FP0, FN0, TN0, IOU0, TPw0, FPw0, FNw0, FWB0, TP1, …`; `Image`
+/// is the annotation's file name with extension, numbers are written as
+/// Python floats (`225894.0`), an undefined per-image IoU is `0.0`, and every
+/// value not computed is `-1.0`.
+#[derive(Debug)]
+pub struct LegacyCsvWriter<W: Write> {
+    out: W,
+    classes: usize,
+}
+
+impl<W: Write> LegacyCsvWriter<W> {
+    /// Writes the header.
+    pub fn new(mut out: W, classes: &ClassSet) -> Result<Self> {
+        let mut header = vec!["Image".to_string()];
+        for c in 0..classes.len() {
+            for name in ["TP", "FP", "FN", "TN", "IOU", "TPw", "FPw", "FNw", "FWB"] {
+                header.push(format!("{name}{c}"));
+            }
+        }
+        writeln!(out, "{}", header.join(",")).map_err(io_err)?;
+        Ok(Self {
+            out,
+            classes: classes.len(),
+        })
+    }
+
+    /// Writes the row of one image.
+    pub fn write(&mut self, rec: &ImageRecord) -> Result<()> {
+        let name = rec
+            .gt
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let mut cells = vec![super::table::csv_cell(&name)];
+        let missing = python_float(-1.0);
+        for c in 0..self.classes {
+            match rec.counts.as_ref().map(|v| v[c]) {
+                Some(k) => {
+                    for v in [k.tp, k.fp, k.fn_, k.tn] {
+                        cells.push(python_float(v as f64));
+                    }
+                    cells.push(python_float(k.jaccard().unwrap_or(0.0)));
+                }
+                None => cells.extend(std::iter::repeat_n(missing.clone(), 5)),
+            }
+            cells.extend(std::iter::repeat_n(missing.clone(), 4));
+        }
+        writeln!(self.out, "{}", cells.join(",")).map_err(io_err)
+    }
+
+    /// Flushes and returns the inner writer.
+    pub fn finish(mut self) -> Result<W> {
+        self.out.flush().map_err(io_err)?;
+        Ok(self.out)
+    }
+}

@@ -1,0 +1,195 @@
+//! Summary tables: aligned text, Markdown, CSV.
+
+use super::TableOptions;
+use super::numbers::percent;
+use crate::summary::{ClassSummary, Summary};
+
+/// A column: its header and how to read its value from a class row.
+type Column = (&'static str, fn(&ClassSummary) -> Option<f64>);
+
+/// Column headers and their values, for the measures the run computed.
+fn columns(summary: &Summary) -> Vec<Column> {
+    let mut cols: Vec<Column> = Vec::new();
+    if summary.metrics.jaccard {
+        cols.push(("J", |c| c.jaccard));
+        cols.push(("P", |c| c.precision));
+        cols.push(("R", |c| c.recall));
+        cols.push(("Dice", |c| c.dice));
+    }
+    if summary.metrics.fwb {
+        cols.push(("Fwb", |c| c.fwb));
+    }
+    cols
+}
+
+/// The rows shown: every class but the background (unless asked), then the mean.
+fn rows(summary: &Summary, opts: TableOptions) -> Vec<Vec<String>> {
+    let cols = columns(summary);
+    let mut out = Vec::new();
+    for c in &summary.classes {
+        if c.background && !opts.show_background {
+            continue;
+        }
+        let mut row = vec![c.id.to_string(), c.name.clone()];
+        row.extend(cols.iter().map(|(_, f)| percent(f(c))));
+        out.push(row);
+    }
+    let m = &summary.mean;
+    let mut row = vec![String::new(), "mean".to_string()];
+    for (h, _) in &cols {
+        row.push(percent(match *h {
+            "J" => m.jaccard,
+            "P" => m.precision,
+            "R" => m.recall,
+            "Dice" => m.dice,
+            _ => m.fwb,
+        }));
+    }
+    out.push(row);
+    out
+}
+
+fn header(summary: &Summary) -> Vec<String> {
+    let mut h = vec!["id".to_string(), "class".to_string()];
+    h.extend(columns(summary).iter().map(|(n, _)| n.to_string()));
+    h
+}
+
+fn footer(summary: &Summary) -> String {
+    let mut s = format!("{} images", summary.images);
+    if summary.metrics.jaccard {
+        s.push_str(&format!(
+            "; pixel accuracy {}%",
+            percent(summary.pixel_accuracy)
+        ));
+    }
+    s.push_str(
+        "; values in %, mean over non-background classes of the defined values (n/a = undefined)",
+    );
+    s
+}
+
+/// An aligned plain-text table: one row per class, J, P, R, Dice (and F^w_β)
+/// in percent with two decimals, a mean row, and the number of images.
+pub fn render_table(summary: &Summary, opts: TableOptions) -> String {
+    let header = header(summary);
+    let rows = rows(summary, opts);
+    let widths: Vec<usize> = (0..header.len())
+        .map(|i| {
+            rows.iter()
+                .map(|r| r[i].chars().count())
+                .chain([header[i].chars().count()])
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    let line = |cells: &[String]| {
+        let parts: Vec<String> = cells
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                if i == 1 {
+                    format!("{c:<w$}", w = widths[i])
+                } else {
+                    format!("{c:>w$}", w = widths[i])
+                }
+            })
+            .collect();
+        parts.join("  ").trim_end().to_string()
+    };
+    let mut out = String::new();
+    out.push_str(&line(&header));
+    out.push('\n');
+    let total: usize = widths.iter().sum::<usize>() + 2 * (widths.len() - 1);
+    let rule = "-".repeat(total);
+    out.push_str(&rule);
+    out.push('\n');
+    let n = rows.len();
+    for (i, r) in rows.iter().enumerate() {
+        if i + 1 == n {
+            out.push_str(&rule);
+            out.push('\n');
+        }
+        out.push_str(&line(r));
+        out.push('\n');
+    }
+    out.push_str(&footer(summary));
+    out.push('\n');
+    out
+}
+
+/// A Markdown table (percent, two decimals; the mean row in bold).
+pub fn render_markdown(summary: &Summary, opts: TableOptions) -> String {
+    let header = header(summary);
+    let rows = rows(summary, opts);
+    let mut out = format!("| {} |\n", header.join(" | "));
+    let align: Vec<&str> = (0..header.len())
+        .map(|i| if i == 1 { ":---" } else { "---:" })
+        .collect();
+    out.push_str(&format!("| {} |\n", align.join(" | ")));
+    let n = rows.len();
+    for (i, r) in rows.iter().enumerate() {
+        let cells: Vec<String> = if i + 1 == n {
+            r.iter()
+                .map(|c| {
+                    if c.is_empty() {
+                        c.clone()
+                    } else {
+                        format!("**{c}**")
+                    }
+                })
+                .collect()
+        } else {
+            r.clone()
+        };
+        out.push_str(&format!("| {} |\n", cells.join(" | ")));
+    }
+    out.push_str(&format!("\n{}\n", footer(summary)));
+    out
+}
+
+/// Machine-readable CSV: `class_id,class,jaccard,precision,recall,dice,fwb,
+/// tp,fp,fn,tn,fwb_images`, one row per class (background included) and a
+/// final `mean` row; fractions at full precision, empty cells where undefined.
+pub fn render_csv(summary: &Summary) -> String {
+    let f = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
+    let u = |v: Option<u64>| v.map(|x| x.to_string()).unwrap_or_default();
+    let mut out =
+        String::from("class_id,class,jaccard,precision,recall,dice,fwb,tp,fp,fn,tn,fwb_images\n");
+    for c in &summary.classes {
+        out.push_str(&format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{}\n",
+            c.id,
+            csv_cell(&c.name),
+            f(c.jaccard),
+            f(c.precision),
+            f(c.recall),
+            f(c.dice),
+            f(c.fwb),
+            u(c.tp),
+            u(c.fp),
+            u(c.fn_),
+            u(c.tn),
+            u(c.fwb_images)
+        ));
+    }
+    let m = &summary.mean;
+    out.push_str(&format!(
+        ",mean,{},{},{},{},{},,,,,\n",
+        f(m.jaccard),
+        f(m.precision),
+        f(m.recall),
+        f(m.dice),
+        f(m.fwb)
+    ));
+    out
+}
+
+/// Quotes a CSV cell when it needs it.
+pub(crate) fn csv_cell(s: &str) -> String {
+    if s.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}

@@ -1,0 +1,254 @@
+//! Dataset-level results: the mergeable [`Accumulator`] of per-image records
+//! and the [`Summary`] it finishes into. Undefined values are `None`, never
+//! `-1` or NaN; renderers decide how to show them.
+
+use serde::{Deserialize, Serialize};
+
+use crate::classes::ClassSet;
+use crate::metrics::{ClassCounts, Confusion, ExactSum};
+
+/// Which measures a run computed.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub struct MetricSet {
+    /// Confusion counts and the Jaccard index, precision, recall, Dice.
+    pub jaccard: bool,
+    /// Weighted F-beta.
+    pub fwb: bool,
+}
+
+impl Default for MetricSet {
+    fn default() -> Self {
+        Self {
+            jaccard: true,
+            fwb: true,
+        }
+    }
+}
+
+/// Sums everything the dataset-level numbers need: integer confusion counts
+/// and exact sums of per-image F-beta values. Adding images in any order and
+/// merging partial accumulators in any grouping gives identical results.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Accumulator {
+    metrics: MetricSet,
+    images: u64,
+    confusion: Confusion,
+    fwb_sum: Vec<ExactSum>,
+    fwb_images: Vec<u64>,
+}
+
+impl Accumulator {
+    /// An empty accumulator for `classes` classes.
+    pub fn new(classes: usize, metrics: MetricSet) -> Self {
+        Self {
+            metrics,
+            images: 0,
+            confusion: Confusion::new(classes),
+            fwb_sum: vec![ExactSum::default(); classes],
+            fwb_images: vec![0; classes],
+        }
+    }
+
+    /// Counts one image: its per-class confusion counts (if J was computed)
+    /// and its per-class F-beta values (`None` where the class is absent
+    /// from the annotation).
+    ///
+    /// # Panics
+    /// If a slice does not hold one entry per class.
+    pub fn add_image(&mut self, counts: Option<&[ClassCounts]>, fwb: Option<&[Option<f64>]>) {
+        self.images += 1;
+        if let Some(c) = counts {
+            self.confusion.add_counts(c);
+        }
+        if let Some(f) = fwb {
+            assert_eq!(f.len(), self.fwb_sum.len(), "class count mismatch");
+            for (c, v) in f.iter().enumerate() {
+                if let Some(v) = v {
+                    self.fwb_sum[c].add(*v);
+                    self.fwb_images[c] += 1;
+                }
+            }
+        }
+    }
+
+    /// Merges another accumulator of the same class count.
+    pub fn merge(&mut self, other: &Accumulator) {
+        self.images += other.images;
+        self.confusion.merge(&other.confusion);
+        for (a, b) in self.fwb_sum.iter_mut().zip(&other.fwb_sum) {
+            a.merge(b);
+        }
+        for (a, b) in self.fwb_images.iter_mut().zip(&other.fwb_images) {
+            *a += b;
+        }
+    }
+
+    /// Number of images counted.
+    pub fn images(&self) -> u64 {
+        self.images
+    }
+
+    /// The summed confusion counts.
+    pub fn confusion(&self) -> &Confusion {
+        &self.confusion
+    }
+
+    /// The measures this accumulator holds.
+    pub fn metrics(&self) -> MetricSet {
+        self.metrics
+    }
+
+    /// Finishes into dataset-level values (METRICS.md §1 and §2):
+    /// `J_c = ΣTP/(ΣTP+ΣFP+ΣFN)`, `P_c`, `R_c`, `Dice_c` from summed counts;
+    /// `F^w_β(c)` = mean over the images whose annotation holds `c`; means over
+    /// the classes that are not the background, of the defined values only.
+    pub fn finish(&self, classes: &ClassSet) -> Summary {
+        let bg = classes.background().map(usize::from);
+        let j = self.metrics.jaccard;
+        let rows: Vec<ClassSummary> = (0..self.confusion.classes())
+            .map(|c| {
+                let k = self.confusion.class(c);
+                let n = self.fwb_images[c];
+                ClassSummary {
+                    id: c,
+                    name: classes.name(c).to_string(),
+                    background: Some(c) == bg,
+                    jaccard: k.jaccard().filter(|_| j),
+                    precision: k.precision().filter(|_| j),
+                    recall: k.recall().filter(|_| j),
+                    dice: k.dice().filter(|_| j),
+                    tp: j.then_some(k.tp),
+                    fp: j.then_some(k.fp),
+                    fn_: j.then_some(k.fn_),
+                    tn: j.then_some(k.tn),
+                    fwb: (self.metrics.fwb && n > 0).then(|| self.fwb_sum[c].value() / n as f64),
+                    fwb_images: self.metrics.fwb.then_some(n),
+                }
+            })
+            .collect();
+        let mean_of = |f: fn(&ClassSummary) -> Option<f64>| {
+            let vals: Vec<f64> = rows
+                .iter()
+                .filter(|r| !r.background)
+                .filter_map(f)
+                .collect();
+            (!vals.is_empty()).then(|| vals.iter().sum::<f64>() / vals.len() as f64)
+        };
+        let mean = MeanSummary {
+            jaccard: mean_of(|r| r.jaccard),
+            precision: mean_of(|r| r.precision),
+            recall: mean_of(|r| r.recall),
+            dice: mean_of(|r| r.dice),
+            fwb: mean_of(|r| r.fwb),
+        };
+        Summary {
+            images: self.images,
+            metrics: self.metrics,
+            pixel_accuracy: self.confusion.pixel_accuracy().filter(|_| j),
+            classes: rows,
+            mean,
+        }
+    }
+}
+
+/// Dataset-level values of one class. Fractions in `[0, 1]`; `None` where
+/// undefined or not computed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ClassSummary {
+    /// Class id.
+    pub id: usize,
+    /// Class name.
+    pub name: String,
+    /// Whether this is the background class (left out of means).
+    pub background: bool,
+    /// Jaccard index `ΣTP/(ΣTP+ΣFP+ΣFN)`.
+    pub jaccard: Option<f64>,
+    /// Precision `ΣTP/(ΣTP+ΣFP)`: undefined if the class was never predicted.
+    pub precision: Option<f64>,
+    /// Recall `ΣTP/(ΣTP+ΣFN)`: undefined if the class was never annotated.
+    pub recall: Option<f64>,
+    /// Dice `2ΣTP/(2ΣTP+ΣFP+ΣFN)`.
+    pub dice: Option<f64>,
+    /// Summed true positives.
+    pub tp: Option<u64>,
+    /// Summed false positives.
+    pub fp: Option<u64>,
+    /// Summed false negatives.
+    #[serde(rename = "fn")]
+    pub fn_: Option<u64>,
+    /// Summed true negatives.
+    pub tn: Option<u64>,
+    /// Mean weighted F-beta over the images whose annotation holds the class.
+    pub fwb: Option<f64>,
+    /// Number of images whose annotation holds the class (F-beta's denominator).
+    pub fwb_images: Option<u64>,
+}
+
+/// Means over the non-background classes of the defined values.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MeanSummary {
+    /// Mean Jaccard index.
+    pub jaccard: Option<f64>,
+    /// Mean precision.
+    pub precision: Option<f64>,
+    /// Mean recall.
+    pub recall: Option<f64>,
+    /// Mean Dice.
+    pub dice: Option<f64>,
+    /// Mean weighted F-beta.
+    pub fwb: Option<f64>,
+}
+
+/// The dataset-level result of a run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// Number of image pairs scored.
+    pub images: u64,
+    /// Which measures were computed.
+    pub metrics: MetricSet,
+    /// `Σ_c ΣTP_c / pixels counted`.
+    pub pixel_accuracy: Option<f64>,
+    /// One entry per class, in id order (background included).
+    pub classes: Vec<ClassSummary>,
+    /// Means over the non-background classes.
+    pub mean: MeanSummary,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn undefined_values_stay_undefined_and_out_of_means() {
+        let classes = ClassSet::numbered(3).unwrap();
+        let mut acc = Accumulator::new(3, MetricSet::default());
+        let counts = [
+            ClassCounts {
+                tp: 5,
+                fp: 0,
+                fn_: 0,
+                tn: 5,
+            },
+            ClassCounts {
+                tp: 1,
+                fp: 1,
+                fn_: 2,
+                tn: 6,
+            },
+            ClassCounts {
+                tp: 0,
+                fp: 0,
+                fn_: 0,
+                tn: 10,
+            },
+        ];
+        acc.add_image(Some(&counts), Some(&[Some(1.0), Some(0.25), None]));
+        let s = acc.finish(&classes);
+        assert_eq!(s.classes[2].jaccard, None);
+        assert_eq!(s.classes[2].fwb, None);
+        assert_eq!(s.classes[1].jaccard, Some(0.25));
+        assert_eq!(s.mean.jaccard, Some(0.25));
+        assert_eq!(s.mean.fwb, Some(0.25));
+        assert_eq!(s.pixel_accuracy, Some(0.6));
+    }
+}
