@@ -213,10 +213,18 @@ pub fn check_outputs(outputs: &[&Path], inputs: &[&Path]) -> Result<(), CliError
         }
         for input in inputs {
             let ci = input.canonicalize().unwrap_or_else(|_| input.to_path_buf());
-            if canon(a) == ci {
+            let ca = canon(a);
+            if ca == ci {
                 return Err(usage(format!(
                     "refusing to overwrite the input {} with an output",
                     a.display()
+                )));
+            }
+            if ci.is_dir() && ca.starts_with(&ci) {
+                return Err(usage(format!(
+                    "refusing to write {} inside the input directory {}: choose a path outside it",
+                    a.display(),
+                    input.display()
                 )));
             }
         }

@@ -45,6 +45,11 @@ pub struct ScoreArgs {
     /// Score the pairs found and report unpaired files instead of failing.
     #[arg(long)]
     pub allow_missing: bool,
+    /// Measures to compute, comma-separated: `jaccard` (J, P, R, Dice and the
+    /// confusion counts), `fwb` (weighted F-beta), `all`, or `none` (only read
+    /// and validate the masks: the floor of the job's cost).
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "all")]
+    pub metrics: Vec<MetricArg>,
     /// What to print on stdout.
     #[arg(long, value_enum, default_value_t = FormatArg::Table)]
     pub format: FormatArg,
@@ -63,6 +68,27 @@ pub struct ScoreArgs {
     /// No progress bar or warnings on stderr.
     #[arg(long, short = 'q')]
     pub quiet: bool,
+}
+
+/// A measure for `--metrics`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum MetricArg {
+    /// Jaccard index, precision, recall, Dice, confusion counts.
+    Jaccard,
+    /// Weighted F-beta.
+    Fwb,
+    /// Everything.
+    All,
+    /// Nothing: read and validate only.
+    None,
+}
+
+fn metric_set(list: &[MetricArg]) -> MetricSet {
+    let has = |m| list.contains(&m) || list.contains(&MetricArg::All);
+    MetricSet {
+        jaccard: has(MetricArg::Jaccard),
+        fwb: has(MetricArg::Fwb),
+    }
 }
 
 pub fn run(args: ScoreArgs) -> Result<(), CliError> {
@@ -97,10 +123,7 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         );
     }
 
-    let metrics = MetricSet {
-        jaccard: true,
-        fwb: false,
-    };
+    let metrics = metric_set(&args.metrics);
     let evaluator = Evaluator::new(EvalOptions {
         classes: classes.clone(),
         metrics,

@@ -1,0 +1,320 @@
+//! `score` on bad input: exit code 1 for data errors, 2 for usage errors, a
+//! message naming the file and the problem, and no partial output files.
+
+mod common;
+
+use common::{affmetrics, files_below, tiny_dataset, write_gray, write_png};
+use predicates::prelude::*;
+
+fn score_in(dir: &std::path::Path) -> assert_cmd::Command {
+    let mut c = affmetrics();
+    c.current_dir(dir)
+        .args(["score", "pred", "gt", "--classes", "3", "--quiet"]);
+    c
+}
+
+#[test]
+fn tiny_dataset_scores_perfectly() {
+    let d = tiny_dataset();
+    score_in(d.path())
+        .args(["--format", "csv", "--metrics", "jaccard"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("1,class1,1,1,1,1,"));
+}
+
+#[test]
+fn colour_png_is_refused_with_a_hint() {
+    let d = tiny_dataset();
+    let p = d.path().join("pred/a.png");
+    write_png(
+        &p,
+        2,
+        2,
+        png::ColorType::Rgb,
+        png::BitDepth::Eight,
+        &[0; 12],
+    );
+    score_in(d.path())
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("pred/a.png"))
+        .stderr(predicate::str::contains("colour image"))
+        .stderr(predicate::str::contains("palette"));
+}
+
+#[test]
+fn truncated_and_garbage_files_name_the_file() {
+    let d = tiny_dataset();
+    let p = d.path().join("gt/a.png");
+    let bytes = std::fs::read(&p).unwrap();
+    std::fs::write(&p, &bytes[..bytes.len() - 20]).unwrap();
+    score_in(d.path())
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("gt/a.png"));
+    std::fs::write(&p, b"this is not a png").unwrap();
+    score_in(d.path())
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("gt/a.png"))
+        .stderr(predicate::str::contains("not a valid PNG"));
+    std::fs::remove_file(&p).unwrap();
+    std::fs::write(d.path().join("gt/a.npy"), b"\x93NUMPY\x01\x00garbage").unwrap();
+    score_in(d.path())
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("gt/a.npy"));
+}
+
+#[test]
+fn size_mismatch_names_both_files_and_sizes() {
+    let d = tiny_dataset();
+    write_gray(&d.path().join("gt/a.png"), &[vec![0, 1, 2]]);
+    score_in(d.path())
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("pred/a.png is 2x2"))
+        .stderr(predicate::str::contains("gt/a.png is 3x1"));
+}
+
+#[test]
+fn out_of_range_labels_name_ids_and_counts() {
+    let d = tiny_dataset();
+    write_gray(&d.path().join("gt/a.png"), &[vec![0, 7], vec![7, 9]]);
+    score_in(d.path())
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("gt/a.png"))
+        .stderr(predicate::str::contains("id 7 (2 px), id 9 (1 px)"));
+    // With an ignore id, that id is allowed.
+    write_gray(&d.path().join("gt/a.png"), &[vec![0, 255], vec![255, 1]]);
+    score_in(d.path())
+        .args(["--ignore-index", "255"])
+        .assert()
+        .success();
+}
+
+#[test]
+fn unpaired_files_are_listed_unless_allowed() {
+    let d = tiny_dataset();
+    write_gray(&d.path().join("pred/extra.png"), &[vec![0]]);
+    write_gray(&d.path().join("gt/sub/only_gt.png"), &[vec![0]]);
+    score_in(d.path())
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("1 prediction file(s)"))
+        .stderr(predicate::str::contains("extra.png"))
+        .stderr(predicate::str::contains("only_gt.png"))
+        .stderr(predicate::str::contains("--allow-missing"));
+    affmetrics()
+        .current_dir(d.path())
+        .args([
+            "score",
+            "pred",
+            "gt",
+            "--classes",
+            "3",
+            "--allow-missing",
+            "--format",
+            "json",
+        ])
+        .assert()
+        .success()
+        .stderr(predicate::str::contains(
+            "skipped 1 unpaired prediction(s) and 1 unpaired annotation(s)",
+        ))
+        .stdout(predicate::str::contains("\"images\": 1"));
+}
+
+#[test]
+fn suffixes_pair_umd_style_names() {
+    let d = tempfile::tempdir().unwrap();
+    write_gray(&d.path().join("pred/obj/0001.png"), &[vec![1]]);
+    write_gray(&d.path().join("gt/obj/0001_label.png"), &[vec![1]]);
+    score_in(d.path()).assert().code(1);
+    score_in(d.path())
+        .args(["--gt-suffix", "_label"])
+        .assert()
+        .success();
+}
+
+#[test]
+fn empty_directory_and_duplicate_stems_are_errors() {
+    let d = tiny_dataset();
+    std::fs::create_dir_all(d.path().join("empty")).unwrap();
+    affmetrics()
+        .current_dir(d.path())
+        .args(["score", "pred", "empty", "--classes", "3"])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("empty holds no mask files"));
+    let npy = {
+        let mut header = "{'descr': '|u1', 'fortran_order': False, 'shape': (2, 2), }".to_string();
+        while (10 + header.len() + 1) % 64 != 0 {
+            header.push(' ');
+        }
+        header.push('\n');
+        let mut b = b"\x93NUMPY\x01\x00".to_vec();
+        b.extend((header.len() as u16).to_le_bytes());
+        b.extend(header.as_bytes());
+        b.extend([0u8, 1, 1, 2]);
+        b
+    };
+    std::fs::write(d.path().join("pred/a.npy"), npy).unwrap();
+    score_in(d.path())
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("two masks"))
+        .stderr(predicate::str::contains("a.npy"));
+    affmetrics()
+        .args([
+            "score",
+            "/nonexistent/pred",
+            "/nonexistent/gt",
+            "--classes",
+            "3",
+        ])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("/nonexistent/pred"));
+}
+
+#[test]
+fn usage_errors_exit_2() {
+    let d = tiny_dataset();
+    // No class option.
+    affmetrics()
+        .current_dir(d.path())
+        .args(["score", "pred", "gt"])
+        .assert()
+        .code(2);
+    // Two class options.
+    affmetrics()
+        .current_dir(d.path())
+        .args(["score", "pred", "gt", "--classes", "3", "--preset", "umd"])
+        .assert()
+        .code(2);
+    score_in(d.path())
+        .args(["--ignore-index", "1"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("ignore id 1 is also class 1"));
+    score_in(d.path())
+        .args(["--background", "5"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("background id 5"));
+    score_in(d.path())
+        .args(["--format", "xml"])
+        .assert()
+        .code(2);
+    affmetrics()
+        .current_dir(d.path())
+        .args(["score", "pred", "gt", "--class-names", "a,a"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("appears twice"));
+    score_in(d.path())
+        .args(["--json", "out.json", "--per-image", "out.json"])
+        .assert()
+        .code(2);
+    score_in(d.path())
+        .args(["--json", "missing_dir/out.json"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("does not exist"));
+}
+
+#[test]
+fn no_partial_output_on_error() {
+    let d = tiny_dataset();
+    // Many good pairs, then a bad one late in key order.
+    for i in 0..600 {
+        let m = vec![vec![0u8, 1], vec![1, 2]];
+        write_gray(&d.path().join(format!("pred/b{i:04}.png")), &m);
+        write_gray(&d.path().join(format!("gt/b{i:04}.png")), &m);
+    }
+    write_gray(&d.path().join("gt/z.png"), &[vec![0, 1], vec![1, 9]]);
+    write_gray(&d.path().join("pred/z.png"), &[vec![0, 1], vec![1, 2]]);
+    std::fs::create_dir_all(d.path().join("out")).unwrap();
+    score_in(d.path())
+        .args([
+            "--per-image",
+            "out/pi.csv",
+            "--per-image-legacy",
+            "out/lg.csv",
+            "--json",
+            "out/s.json",
+        ])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("gt/z.png"));
+    assert!(
+        files_below(&d.path().join("out")).is_empty(),
+        "{:?}",
+        files_below(&d.path().join("out"))
+    );
+}
+
+#[test]
+fn an_input_is_never_overwritten() {
+    let d = tiny_dataset();
+    let before = std::fs::read(d.path().join("gt/a.png")).unwrap();
+    score_in(d.path())
+        .args(["--json", "gt/a.png"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("inside the input directory"));
+    assert_eq!(std::fs::read(d.path().join("gt/a.png")).unwrap(), before);
+}
+
+#[test]
+fn other_mask_encodings_read_as_ids() {
+    // 16-bit gray, palette (indices, not colours), 4-bit palette.
+    let d = tempfile::tempdir().unwrap();
+    let ids = [0u8, 1, 2, 1];
+    write_gray(
+        &d.path().join("gt/a.png"),
+        &[ids[..2].to_vec(), ids[2..].to_vec()],
+    );
+    let sixteen: Vec<u8> = ids.iter().flat_map(|&v| [0u8, v]).collect();
+    write_png(
+        &d.path().join("pred/a.png"),
+        2,
+        2,
+        png::ColorType::Grayscale,
+        png::BitDepth::Sixteen,
+        &sixteen,
+    );
+    write_gray(
+        &d.path().join("gt/b.png"),
+        &[ids[..2].to_vec(), ids[2..].to_vec()],
+    );
+    write_png(
+        &d.path().join("pred/b.png"),
+        2,
+        2,
+        png::ColorType::Indexed,
+        png::BitDepth::Eight,
+        &ids,
+    );
+    write_gray(
+        &d.path().join("gt/c.png"),
+        &[ids[..2].to_vec(), ids[2..].to_vec()],
+    );
+    // 4-bit: two pixels per byte, rows padded to a byte.
+    write_png(
+        &d.path().join("pred/c.png"),
+        2,
+        2,
+        png::ColorType::Indexed,
+        png::BitDepth::Four,
+        &[0x01, 0x21],
+    );
+    score_in(d.path())
+        .args(["--format", "csv", "--metrics", "jaccard"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains(",mean,1,1,1,1,"));
+}
