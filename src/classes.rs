@@ -1,7 +1,7 @@
 //! Class sets: names, the background id (left out of means) and the ignore id
 //! (pixels that count nowhere), with the presets of the paper's datasets.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
 
@@ -50,7 +50,7 @@ impl Preset {
 
 /// The classes of an evaluation: ids `0..len()`, their names, which id is the
 /// background and which (if any) is ignored.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct ClassSet {
     names: Vec<String>,
     background: Option<u16>,

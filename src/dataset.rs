@@ -202,3 +202,69 @@ mod tests {
         assert_eq!(k, "x");
     }
 }
+
+/// A shard `K/N` of a sorted pair list: the `K`-th of `N` contiguous, nearly
+/// equal slices (`K` from 1). The `N` shards partition the list exactly.
+///
+/// ```
+/// use affmetrics::dataset::Shard;
+/// let s: Shard = "2/3".parse().unwrap();
+/// let items: Vec<u32> = (0..10).collect();
+/// assert_eq!(s.range(items.len()), 3..6);
+/// let all: Vec<_> = (1..=3).flat_map(|k| Shard { index: k, count: 3 }.range(10)).collect();
+/// assert_eq!(all, items.iter().map(|&i| i as usize).collect::<Vec<_>>());
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+pub struct Shard {
+    /// Which shard, from 1.
+    pub index: usize,
+    /// How many shards.
+    pub count: usize,
+}
+
+impl Shard {
+    /// The index range of this shard in a list of `len` items:
+    /// `floor((K−1)·len/N) .. floor(K·len/N)`.
+    pub fn range(&self, len: usize) -> std::ops::Range<usize> {
+        let at = |k: usize| (k as u128 * len as u128 / self.count as u128) as usize;
+        at(self.index - 1)..at(self.index)
+    }
+}
+
+impl std::str::FromStr for Shard {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        let bad = || format!("a shard is K/N with 1 <= K <= N (e.g. 3/8), not {s:?}");
+        let (k, n) = s.split_once('/').ok_or_else(bad)?;
+        let (index, count) = (
+            k.trim().parse::<usize>().map_err(|_| bad())?,
+            n.trim().parse::<usize>().map_err(|_| bad())?,
+        );
+        if index == 0 || count == 0 || index > count {
+            return Err(bad());
+        }
+        Ok(Shard { index, count })
+    }
+}
+
+impl std::fmt::Display for Shard {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{}", self.index, self.count)
+    }
+}
+
+/// A fingerprint of the test set: SHA-256 (hex) of the sorted list of
+/// `key \t annotation file size` lines. Runs of different models on the same
+/// annotations share it; a different fingerprint means the runs did not see
+/// the same annotation files.
+pub fn fingerprint(pairs: &[Pair]) -> Result<String> {
+    use sha2::{Digest, Sha256};
+    let mut h = Sha256::new();
+    for p in pairs {
+        let size = std::fs::metadata(&p.gt)
+            .map(|m| m.len())
+            .map_err(|e| Error::io(&p.gt, e))?;
+        h.update(format!("{}\t{size}\n", p.key).as_bytes());
+    }
+    Ok(h.finalize().iter().map(|b| format!("{b:02x}")).collect())
+}

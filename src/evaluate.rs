@@ -10,7 +10,7 @@ use crate::classes::ClassSet;
 use crate::dataset::Pair;
 use crate::error::{Error, Result};
 use crate::io::{Mask, MaskReader};
-use crate::metrics::{ClassCounts, LabelError, class_counts};
+use crate::metrics::{ClassCounts, FbetaResult, LabelError, class_counts};
 use crate::summary::{Accumulator, MetricSet};
 
 /// Pairs evaluated per parallel batch: big enough to keep every thread busy,
@@ -39,6 +39,18 @@ pub struct ImageRecord {
     pub size: (usize, usize),
     /// Per-class confusion counts, when the Jaccard family was computed.
     pub counts: Option<Vec<ClassCounts>>,
+    /// Per-class weighted F-beta, when computed: `None` for the classes
+    /// absent from this image's annotation.
+    pub fwb: Option<Vec<Option<FbetaResult>>>,
+}
+
+impl ImageRecord {
+    /// The per-class F-beta values alone (what the accumulator needs).
+    pub fn fwb_values(&self) -> Option<Vec<Option<f64>>> {
+        self.fwb
+            .as_ref()
+            .map(|v| v.iter().map(|r| r.map(|r| r.fbeta)).collect())
+    }
 }
 
 /// Runs the measures of [`EvalOptions`] over pairs of mask files.
@@ -88,6 +100,7 @@ impl Evaluator {
             gt: pair.gt.clone(),
             size: (gt.ncols(), gt.nrows()),
             counts: self.opts.metrics.jaccard.then_some(counts),
+            fwb: None,
         })
     }
 
@@ -126,7 +139,7 @@ impl Evaluator {
                 .collect();
             for record in records {
                 let record = record?;
-                acc.add_image(record.counts.as_deref(), None);
+                acc.add_image(record.counts.as_deref(), record.fwb_values().as_deref());
                 on_record(&record)?;
             }
         }

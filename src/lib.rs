@@ -30,13 +30,17 @@
 #![warn(missing_docs)]
 
 pub mod classes;
+pub mod compare;
 pub mod dataset;
 pub mod error;
 pub mod evaluate;
 pub mod io;
 pub mod metrics;
+pub mod records;
 pub mod report;
+pub mod state;
 pub mod summary;
+pub mod sweep;
 
 pub use classes::{ClassSet, Preset};
 pub use dataset::{Pair, PairOptions, Pairing, pair_directories};

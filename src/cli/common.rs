@@ -32,7 +32,9 @@ impl CliError {
 impl std::fmt::Display for CliError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            CliError::Data(e) => write!(f, "{e:#}"),
+            // Library errors say everything in their own message (path and
+            // cause), so the chain of sources is not repeated.
+            CliError::Data(e) => write!(f, "{e}"),
             CliError::Usage(s) => write!(f, "{s}"),
         }
     }
@@ -88,9 +90,9 @@ pub enum PresetArg {
     Choc,
 }
 
-/// How the classes are given (exactly one of the three).
+/// How the classes are given (at most one of the three).
 #[derive(Debug, Clone, Args)]
-#[group(required = true, multiple = false)]
+#[group(required = false, multiple = false)]
 pub struct ClassChoice {
     /// Number of classes (ids 0..N-1, named class0, class1, …).
     #[arg(long, value_name = "N")]
@@ -120,9 +122,25 @@ pub struct ClassArgs {
 
 impl ClassArgs {
     /// Builds the class set, or a usage error explaining what does not fit.
+    /// One of `--classes`, `--class-names`, `--preset` is required.
     pub fn class_set(&self) -> Result<ClassSet, CliError> {
+        self.class_set_or(None)
+    }
+
+    /// Like [`ClassArgs::class_set`], but with names to fall back on (e.g.
+    /// read from a file) when no class option is given.
+    pub fn class_set_or(&self, fallback: Option<Vec<String>>) -> Result<ClassSet, CliError> {
         let c = &self.choice;
-        let set = if let Some(n) = c.classes {
+        let set = if c.classes.is_none() && c.class_names.is_none() && c.preset.is_none() {
+            match fallback {
+                Some(names) => ClassSet::named(names),
+                None => {
+                    return Err(usage(
+                        "say which classes the masks hold: --classes N, --class-names a,b,c, or --preset umd|choc",
+                    ));
+                }
+            }
+        } else if let Some(n) = c.classes {
             if n == 0 {
                 return Err(usage("--classes must be at least 1"));
             }
@@ -229,5 +247,25 @@ pub fn check_outputs(outputs: &[&Path], inputs: &[&Path]) -> Result<(), CliError
             }
         }
     }
+    Ok(())
+}
+
+/// Writes the JSON summary file (if asked, atomically) and prints the summary
+/// in `format` on stdout.
+pub fn write_summary_outputs(
+    summary: &affmetrics::Summary,
+    format: FormatArg,
+    table: affmetrics::report::TableOptions,
+    info: &affmetrics::report::RunInfo,
+    json: Option<&Path>,
+) -> Result<(), CliError> {
+    use std::io::Write;
+    if let Some(p) = json {
+        let text = affmetrics::report::render(summary, Format::Json, table, info);
+        affmetrics::io::write_atomic(p, text.as_bytes())?;
+    }
+    let text = affmetrics::report::render(summary, format.into(), table, info);
+    // A closed pipe (e.g. `| head`) is not an error worth reporting.
+    let _ = std::io::stdout().lock().write_all(text.as_bytes());
     Ok(())
 }

@@ -1,8 +1,12 @@
 //! The command line: clap definitions and one small module per subcommand.
 //! No maths lives here: each subcommand parses, calls the library, renders.
 
+mod aggregate;
 mod common;
+mod compare;
+mod merge;
 mod score;
+mod sweep;
 
 use clap::{Parser, Subcommand};
 
@@ -29,11 +33,23 @@ pub struct Cli {
 pub enum Command {
     /// Score predicted masks against annotations (J, P, R, Dice per class).
     Score(score::ScoreArgs),
+    /// Recompute the summary from saved per-image CSVs (ours or the legacy layout).
+    Aggregate(aggregate::AggregateArgs),
+    /// Compare models across test sets in one paper-style table.
+    Compare(compare::CompareArgs),
+    /// Score models on rescaled test sets and tabulate a measure against scale.
+    Sweep(sweep::SweepArgs),
+    /// Merge the partial states of sharded runs (`score --shard K/N --save-state`).
+    Merge(merge::MergeArgs),
 }
 
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> Result<(), CliError> {
     match cli.command {
         Command::Score(args) => score::run(args),
+        Command::Aggregate(args) => aggregate::run(args),
+        Command::Merge(args) => merge::run(args),
+        Command::Compare(args) => compare::run(args),
+        Command::Sweep(args) => sweep::run(args),
     }
 }

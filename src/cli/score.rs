@@ -1,18 +1,20 @@
 //! `affmetrics score PRED_DIR GT_DIR`: pair, evaluate, summarise, render.
 
-use std::io::Write;
 use std::path::PathBuf;
 
 use clap::Args;
 use serde_json::json;
 
+use affmetrics::dataset::{Shard, fingerprint};
 use affmetrics::io::AtomicFile;
-use affmetrics::report::{self, LegacyCsvWriter, LongCsvWriter, RunInfo, TableOptions};
+use affmetrics::report::{LegacyCsvWriter, LongCsvWriter, RunInfo, TableOptions};
+use affmetrics::state::{STATE_FORMAT, STATE_VERSION, SavedState};
 use affmetrics::summary::MetricSet;
 use affmetrics::{EvalOptions, Evaluator, PairOptions, pair_directories};
 
 use super::common::{
     ClassArgs, CliError, FormatArg, check_outputs, progress_bar, thread_pool, usage,
+    write_summary_outputs,
 };
 
 /// Score predicted label masks against annotations.
@@ -62,6 +64,14 @@ pub struct ScoreArgs {
     /// Write per-image values in the paper evaluator's wide layout to FILE.
     #[arg(long, value_name = "FILE.csv")]
     pub per_image_legacy: Option<PathBuf>,
+    /// Score only shard K of N: the K-th of N contiguous slices of the pairs
+    /// sorted by key (the N shards partition the set exactly).
+    #[arg(long, value_name = "K/N")]
+    pub shard: Option<Shard>,
+    /// Write the mergeable partial state (counts and exact F-beta sums) to
+    /// FILE; combine states with `affmetrics merge`.
+    #[arg(long, value_name = "FILE.json")]
+    pub save_state: Option<PathBuf>,
     /// Worker threads (0 = one per core).
     #[arg(long, short = 'j', value_name = "N", default_value_t = 0)]
     pub jobs: usize,
@@ -83,7 +93,8 @@ pub enum MetricArg {
     None,
 }
 
-fn metric_set(list: &[MetricArg]) -> MetricSet {
+/// The measures a `--metrics` list asks for.
+pub fn metric_set(list: &[MetricArg]) -> MetricSet {
     let has = |m| list.contains(&m) || list.contains(&MetricArg::All);
     MetricSet {
         jaccard: has(MetricArg::Jaccard),
@@ -93,17 +104,22 @@ fn metric_set(list: &[MetricArg]) -> MetricSet {
 
 pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     let classes = args.classes.class_set()?;
-    let outputs: Vec<&std::path::Path> = [&args.json, &args.per_image, &args.per_image_legacy]
-        .into_iter()
-        .flatten()
-        .map(PathBuf::as_path)
-        .collect();
+    let outputs: Vec<&std::path::Path> = [
+        &args.json,
+        &args.per_image,
+        &args.per_image_legacy,
+        &args.save_state,
+    ]
+    .into_iter()
+    .flatten()
+    .map(PathBuf::as_path)
+    .collect();
     check_outputs(&outputs, &[&args.pred_dir, &args.gt_dir])?;
-    if args.pred_dir.canonicalize().ok()
-        == Some(args.gt_dir.clone()).and_then(|p| p.canonicalize().ok())
+    if !args.quiet
         && args.pred_dir.exists()
+        && args.pred_dir.canonicalize().ok() == args.gt_dir.canonicalize().ok()
     {
-        return Err(usage("PRED_DIR and GT_DIR are the same directory"));
+        eprintln!("warning: PRED_DIR and GT_DIR are the same directory: every score will be perfect");
     }
 
     let pairing = pair_directories(
@@ -128,6 +144,33 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         classes: classes.clone(),
         metrics,
     });
+    let config = json!({
+        "pred_dir": args.pred_dir,
+        "gt_dir": args.gt_dir,
+        "classes": classes.names(),
+        "background": classes.background(),
+        "ignore_index": classes.ignore(),
+        "pred_suffix": args.pred_suffix,
+        "gt_suffix": args.gt_suffix,
+        "metrics": metrics,
+    });
+    let extra: serde_json::Map<String, serde_json::Value> = [
+        (
+            "unpaired".to_string(),
+            json!({"predictions": skipped.0, "annotations": skipped.1}),
+        ),
+        (
+            "input_sha256".to_string(),
+            json!(fingerprint(&pairing.pairs)?),
+        ),
+    ]
+    .into_iter()
+    .collect();
+    let total_pairs = pairing.pairs.len();
+    let pairs = match args.shard {
+        Some(shard) => &pairing.pairs[shard.range(total_pairs)],
+        None => &pairing.pairs[..],
+    };
 
     let mut long = match &args.per_image {
         Some(p) => Some(LongCsvWriter::new(AtomicFile::create(p)?, &classes)?),
@@ -138,10 +181,10 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         None => None,
     };
 
-    let bar = progress_bar(pairing.pairs.len() as u64, args.quiet, "scoring");
+    let bar = progress_bar(pairs.len() as u64, args.quiet, "scoring");
     let pool = thread_pool(args.jobs)?;
     let acc = pool.install(|| {
-        evaluator.run(&pairing.pairs, &|| bar.inc(1), |rec| {
+        evaluator.run(pairs, &|| bar.inc(1), |rec| {
             if let Some(w) = long.as_mut() {
                 w.write(rec)?;
             }
@@ -155,24 +198,25 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     let acc = acc?;
     let summary = acc.finish(&classes);
 
-    let info = RunInfo {
-        config: json!({
-            "pred_dir": args.pred_dir,
-            "gt_dir": args.gt_dir,
-            "classes": classes.names(),
-            "background": classes.background(),
-            "ignore_index": classes.ignore(),
-            "pred_suffix": args.pred_suffix,
-            "gt_suffix": args.gt_suffix,
-            "metrics": metrics,
-        }),
-        extra: [(
-            "unpaired".to_string(),
-            json!({"predictions": skipped.0, "annotations": skipped.1}),
-        )]
-        .into_iter()
-        .collect(),
-    };
+    let state = args.save_state.as_ref().map(|p| {
+        let state = SavedState {
+            format: STATE_FORMAT.to_string(),
+            version: STATE_VERSION,
+            affmetrics_version: env!("CARGO_PKG_VERSION").to_string(),
+            classes: classes.clone(),
+            config: config.clone(),
+            extra: extra.clone(),
+            shard: args.shard,
+            total_pairs,
+            accumulator: acc.clone(),
+        };
+        (p, state)
+    });
+    let mut extra = extra;
+    if let Some(shard) = args.shard {
+        extra.insert("shard".to_string(), json!(shard.to_string()));
+    }
+    let info = RunInfo { config, extra };
     let table_opts = TableOptions {
         show_background: args.show_background,
     };
@@ -183,16 +227,16 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     if let Some(w) = legacy {
         w.finish()?.commit()?;
     }
-    if let Some(p) = &args.json {
-        let text = report::render(&summary, report::Format::Json, table_opts, &info);
-        let mut f = AtomicFile::create(p)?;
-        f.write_all(text.as_bytes())
-            .map_err(|e| affmetrics::Error::io(p, e))?;
-        f.commit()?;
+    if let Some((p, state)) = state {
+        let text = serde_json::to_string(&state).map_err(|e| CliError::Data(e.into()))?;
+        affmetrics::io::write_atomic(p, text.as_bytes())?;
     }
-    let text = report::render(&summary, args.format.into(), table_opts, &info);
-    let mut stdout = std::io::stdout().lock();
-    // A closed pipe (e.g. `| head`) is not an error worth reporting.
-    let _ = stdout.write_all(text.as_bytes());
+    write_summary_outputs(
+        &summary,
+        args.format,
+        table_opts,
+        &info,
+        args.json.as_deref(),
+    )?;
     Ok(())
 }

@@ -1,15 +1,19 @@
 //! Renderers: the summary as a terminal table, Markdown, CSV or JSON, and the
 //! per-image records as the tidy long CSV or the legacy wide CSV.
 
+mod compare;
 mod json;
 mod numbers;
 mod per_image;
 mod table;
 
+pub use compare::{
+    compare_csv, compare_json, compare_latex, compare_markdown, compare_text, latex_escape,
+};
 pub use json::{RunInfo, summary_json};
 pub use numbers::{percent, python_float};
 pub use per_image::{LegacyCsvWriter, LongCsvWriter};
-pub use table::{render_csv, render_markdown, render_table};
+pub use table::{csv_cell, render_csv, render_markdown, render_table};
 
 use crate::summary::Summary;
 

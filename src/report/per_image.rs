@@ -11,9 +11,10 @@ fn io_err(e: std::io::Error) -> Error {
     Error::io("<per-image output>", e)
 }
 
-/// Writes `image,class,tp,fp,fn,tn,iou`, one row per image and class: image
-/// is the pair's key, class the class name, empty cells where undefined or
-/// not computed.
+/// Writes `image,class,tp,fp,fn,tn,iou,tpw,fpw,fnw,fwb`, one row per image
+/// and class: image is the pair's key, class the class name, empty cells where
+/// undefined or not computed. Floats are written with the shortest text that
+/// reads back to the same `f64`, so `aggregate` reproduces `score` exactly.
 #[derive(Debug)]
 pub struct LongCsvWriter<W: Write> {
     out: csv::Writer<W>,
@@ -24,8 +25,10 @@ impl<W: Write> LongCsvWriter<W> {
     /// Writes the header.
     pub fn new(out: W, classes: &ClassSet) -> Result<Self> {
         let mut out = csv::Writer::from_writer(out);
-        out.write_record(["image", "class", "tp", "fp", "fn", "tn", "iou"])
-            .map_err(csv_err)?;
+        out.write_record([
+            "image", "class", "tp", "fp", "fn", "tn", "iou", "tpw", "fpw", "fnw", "fwb",
+        ])
+        .map_err(csv_err)?;
         Ok(Self {
             out,
             names: classes.names().to_vec(),
@@ -43,6 +46,10 @@ impl<W: Write> LongCsvWriter<W> {
                 .and_then(|k| k.jaccard())
                 .map(|v| v.to_string())
                 .unwrap_or_default();
+            let w = rec.fwb.as_ref().and_then(|v| v[c]);
+            let wf = |f: fn(&crate::metrics::FbetaResult) -> f64| {
+                w.map(|w| f(&w).to_string()).unwrap_or_default()
+            };
             self.out
                 .write_record([
                     rec.key.as_str(),
@@ -52,6 +59,10 @@ impl<W: Write> LongCsvWriter<W> {
                     &int(|k| k.fn_),
                     &int(|k| k.tn),
                     &iou,
+                    &wf(|w| w.tpw),
+                    &wf(|w| w.fpw),
+                    &wf(|w| w.fnw),
+                    &wf(|w| w.fbeta),
                 ])
                 .map_err(csv_err)?;
         }
@@ -116,7 +127,14 @@ impl<W: Write> LegacyCsvWriter<W> {
                 }
                 None => cells.extend(std::iter::repeat_n(missing.clone(), 5)),
             }
-            cells.extend(std::iter::repeat_n(missing.clone(), 4));
+            match rec.fwb.as_ref().and_then(|v| v[c]) {
+                Some(w) => {
+                    for v in [w.tpw, w.fpw, w.fnw, w.fbeta] {
+                        cells.push(python_float(v));
+                    }
+                }
+                None => cells.extend(std::iter::repeat_n(missing.clone(), 4)),
+            }
         }
         writeln!(self.out, "{}", cells.join(",")).map_err(io_err)
     }

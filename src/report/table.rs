@@ -185,8 +185,8 @@ pub fn render_csv(summary: &Summary) -> String {
     out
 }
 
-/// Quotes a CSV cell when it needs it.
-pub(crate) fn csv_cell(s: &str) -> String {
+/// Quotes a CSV cell when it needs it (commas, quotes, line breaks).
+pub fn csv_cell(s: &str) -> String {
     if s.contains([',', '"', '\n', '\r']) {
         format!("\"{}\"", s.replace('"', "\"\""))
     } else {

@@ -1,0 +1,152 @@
+//! `affmetrics aggregate FILE…`: the dataset summary from saved per-image CSVs.
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+
+use clap::Args;
+use serde_json::json;
+
+use affmetrics::records::{Layout, read_per_image_csv};
+use affmetrics::report::{RunInfo, TableOptions};
+use affmetrics::summary::Accumulator;
+
+use super::common::{ClassArgs, CliError, FormatArg, check_outputs, usage, write_summary_outputs};
+
+/// Recompute the dataset summary from saved per-image CSV files.
+///
+/// Reads the tidy layout written by `score --per-image` and the legacy wide
+/// layout of the paper's evaluator (`Image,TP0,FP0,…,FWB{S-1}`), detected from
+/// the header; -1 cells in legacy files mean "not computed / undefined".
+/// Several files are concatenated (an image appearing twice is an error). The
+/// output is the same as `score` prints for the same data, bit for bit.
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Examples:\n  affmetrics aggregate m2f_chocb_per_image.csv --preset choc --format markdown\n  affmetrics aggregate shard1.csv shard2.csv --json summary.json"
+)]
+pub struct AggregateArgs {
+    /// Per-image CSV files (either layout; all files must use the same classes).
+    #[arg(required = true, value_name = "FILE")]
+    pub files: Vec<PathBuf>,
+    /// Class names/count (optional: long-layout files carry their names;
+    /// legacy files are named class0, class1, … unless given).
+    #[command(flatten)]
+    pub classes: ClassArgs,
+    /// Show the background class as a table row.
+    #[arg(long)]
+    pub show_background: bool,
+    /// What to print on stdout.
+    #[arg(long, value_enum, default_value_t = FormatArg::Table)]
+    pub format: FormatArg,
+    /// Also write the JSON summary to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// No notes on stderr.
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
+pub fn run(args: AggregateArgs) -> Result<(), CliError> {
+    let outputs: Vec<&std::path::Path> = args.json.iter().map(PathBuf::as_path).collect();
+    let inputs: Vec<&std::path::Path> = args.files.iter().map(PathBuf::as_path).collect();
+    check_outputs(&outputs, &inputs)?;
+
+    let mut acc: Option<Accumulator> = None;
+    let mut names_from_file: Option<Vec<String>> = None;
+    let mut seen: HashMap<String, PathBuf> = HashMap::new();
+    let mut layouts = Vec::new();
+    for file in &args.files {
+        let table = read_per_image_csv(file)?;
+        for im in &table.images {
+            if let Some(first) = seen.insert(im.key.clone(), file.clone()) {
+                return Err(CliError::Data(anyhow::anyhow!(
+                    "image {:?} appears twice: in {} and in {}",
+                    im.key,
+                    first.display(),
+                    file.display()
+                )));
+            }
+        }
+        if let Some(names) = &table.class_names {
+            match &names_from_file {
+                Some(prev) if prev != names => {
+                    return Err(CliError::Data(anyhow::anyhow!(
+                        "{}: classes {names:?} differ from {prev:?} in the earlier files",
+                        file.display()
+                    )));
+                }
+                _ => names_from_file = Some(names.clone()),
+            }
+        }
+        let part = table.accumulate();
+        match &mut acc {
+            None => acc = Some(part),
+            Some(a) => {
+                if a.confusion().classes() != part.confusion().classes() {
+                    return Err(CliError::Data(anyhow::anyhow!(
+                        "{}: {} classes, the earlier files have {}",
+                        file.display(),
+                        part.confusion().classes(),
+                        a.confusion().classes()
+                    )));
+                }
+                if a.metrics() != part.metrics() {
+                    return Err(CliError::Data(anyhow::anyhow!(
+                        "{}: holds {} but the earlier files hold {}",
+                        file.display(),
+                        describe(part.metrics()),
+                        describe(a.metrics())
+                    )));
+                }
+                a.merge(&part);
+            }
+        }
+        layouts.push(match table.layout {
+            Layout::Long => "long",
+            Layout::Legacy => "legacy",
+        });
+    }
+    let acc = acc.ok_or_else(|| usage("no input files"))?;
+    let n = acc.confusion().classes();
+    let fallback = names_from_file.or_else(|| Some((0..n).map(|i| format!("class{i}")).collect()));
+    let classes = args.classes.class_set_or(fallback)?;
+    if classes.len() != n {
+        return Err(usage(format!(
+            "the files hold {n} classes but the class options name {}",
+            classes.len()
+        )));
+    }
+    let metrics = acc.metrics();
+    if !args.quiet && !(metrics.jaccard && metrics.fwb) {
+        eprintln!("note: the input holds {} only", describe(metrics));
+    }
+    let summary = acc.finish(&classes);
+    let info = RunInfo {
+        config: json!({
+            "command": "aggregate",
+            "files": args.files,
+            "layouts": layouts,
+            "classes": classes.names(),
+            "background": classes.background(),
+            "metrics": metrics,
+        }),
+        extra: Default::default(),
+    };
+    write_summary_outputs(
+        &summary,
+        args.format,
+        TableOptions {
+            show_background: args.show_background,
+        },
+        &info,
+        args.json.as_deref(),
+    )
+}
+
+fn describe(m: affmetrics::summary::MetricSet) -> &'static str {
+    match (m.jaccard, m.fwb) {
+        (true, true) => "Jaccard-family and F-beta values",
+        (true, false) => "Jaccard-family values (no F-beta)",
+        (false, true) => "F-beta values (no Jaccard-family counts)",
+        (false, false) => "no measures",
+    }
+}

@@ -1,0 +1,230 @@
+//! `affmetrics compare --run MODEL:TESTSET=PATH …`: the paper-style table.
+
+use std::path::{Path, PathBuf};
+
+use clap::{Args, ValueEnum};
+
+use affmetrics::compare::{CompareTable, Metric, Run};
+use affmetrics::records::read_per_image_csv;
+use affmetrics::report;
+
+use super::common::{ClassArgs, CliError, check_outputs, usage};
+
+/// Output formats of `compare`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum CompareFormat {
+    /// Aligned text; best values marked with `*`.
+    Table,
+    /// Markdown; best values in bold.
+    Markdown,
+    /// LaTeX tabular (booktabs, multirow); best values in bold.
+    Latex,
+    /// Long CSV: test_set,model,class,metric,value,best.
+    Csv,
+    /// JSON.
+    Json,
+}
+
+/// Compare models across test sets in one table, like the paper's.
+///
+/// Each run is `MODEL:TESTSET=PATH`, where PATH is a summary JSON written by
+/// `score`/`aggregate`/`merge --json` or a per-image CSV (either layout). Rows
+/// are grouped by test set (in the order given), one row per model; columns
+/// are the chosen measures per class plus the overall mean. The best value of
+/// each column within a test set is marked; a class a run lacks shows as `-`
+/// and is never best (nor is that run's overall mean, taken over fewer classes).
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Example:\n  affmetrics compare --run M2F-AFF:CHOC-B=runs/m2f_chocb.json \\\n      --run ACANet:CHOC-B=runs/acanet_chocb.csv --format latex"
+)]
+pub struct CompareArgs {
+    /// A run: MODEL:TESTSET=PATH (repeat). `MODEL=PATH` puts it in an unnamed test set.
+    #[arg(long = "run", value_name = "MODEL:TESTSET=PATH", required = true)]
+    pub runs: Vec<String>,
+    /// Measures per class, comma-separated: precision, recall, jaccard, dice, fwb.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "precision,recall,jaccard"
+    )]
+    pub metrics: Vec<String>,
+    /// Measure of the overall column (default: jaccard if shown, else the first).
+    #[arg(long, value_name = "METRIC")]
+    pub overall: Option<String>,
+    /// Class names for per-image CSVs in the legacy layout (which carry none).
+    #[command(flatten)]
+    pub classes: ClassArgs,
+    /// Output format.
+    #[arg(long, value_enum, default_value_t = CompareFormat::Table)]
+    pub format: CompareFormat,
+    /// Also write the table as JSON to FILE (the input of `plot classes`).
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// No warnings on stderr.
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
+fn parse_metric(s: &str) -> Result<Metric, CliError> {
+    Metric::parse(s).ok_or_else(|| {
+        usage(format!(
+            "unknown metric {s:?}: use precision, recall, jaccard, dice or fwb"
+        ))
+    })
+}
+
+/// Splits `MODEL:TESTSET=PATH`.
+fn parse_run(spec: &str) -> Result<(String, String, PathBuf), CliError> {
+    let (label, path) = spec
+        .split_once('=')
+        .ok_or_else(|| usage(format!("--run {spec:?}: expected MODEL:TESTSET=PATH")))?;
+    let (model, set) = label.split_once(':').unwrap_or((label, ""));
+    if model.trim().is_empty() || path.trim().is_empty() {
+        return Err(usage(format!(
+            "--run {spec:?}: expected MODEL:TESTSET=PATH"
+        )));
+    }
+    Ok((
+        model.trim().to_string(),
+        set.trim().to_string(),
+        PathBuf::from(path),
+    ))
+}
+
+/// Loads a summary from a JSON document or a per-image CSV.
+pub fn load_summary(
+    path: &Path,
+    classes: &ClassArgs,
+) -> Result<(affmetrics::Summary, Option<String>), CliError> {
+    let is_json = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    if is_json {
+        let text = std::fs::read_to_string(path).map_err(|e| affmetrics::Error::io(path, e))?;
+        let doc: serde_json::Value = serde_json::from_str(&text)
+            .map_err(|e| affmetrics::Error::format(path, format!("not valid JSON: {e}")))?;
+        let hash = doc
+            .get("input_sha256")
+            .and_then(|v| v.as_str())
+            .map(String::from);
+        let summary: affmetrics::Summary = serde_json::from_value(doc).map_err(|e| {
+            affmetrics::Error::format(
+                path,
+                format!("not an affmetrics summary (write one with `score --json`): {e}"),
+            )
+        })?;
+        return Ok((summary, hash));
+    }
+    let table = read_per_image_csv(path)?;
+    let acc = table.accumulate();
+    let fallback = table
+        .class_names
+        .clone()
+        .or_else(|| Some((0..table.classes).map(|i| format!("class{i}")).collect()));
+    let set = classes.class_set_or(fallback)?;
+    if set.len() != table.classes {
+        return Err(usage(format!(
+            "{} holds {} classes but the class options name {}",
+            path.display(),
+            table.classes,
+            set.len()
+        )));
+    }
+    Ok((acc.finish(&set), None))
+}
+
+pub fn run(args: CompareArgs) -> Result<(), CliError> {
+    let metrics = args
+        .metrics
+        .iter()
+        .map(|s| parse_metric(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    if metrics.is_empty() {
+        return Err(usage("--metrics needs at least one measure"));
+    }
+    let overall = match &args.overall {
+        Some(s) => parse_metric(s)?,
+        None if metrics.contains(&Metric::Jaccard) => Metric::Jaccard,
+        None => metrics[0],
+    };
+    let specs = args
+        .runs
+        .iter()
+        .map(|s| parse_run(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let outputs: Vec<&Path> = args.json.iter().map(PathBuf::as_path).collect();
+    let inputs: Vec<&Path> = specs.iter().map(|s| s.2.as_path()).collect();
+    check_outputs(&outputs, &inputs)?;
+    let mut runs = Vec::new();
+    for (model, test_set, path) in specs {
+        if runs
+            .iter()
+            .any(|r: &Run| r.model == model && r.test_set == test_set)
+        {
+            return Err(usage(format!("run {model}:{test_set} is given twice")));
+        }
+        let (summary, input_sha256) = load_summary(&path, &args.classes)?;
+        for m in &metrics {
+            let has = match m {
+                Metric::Fwb => summary.metrics.fwb,
+                _ => summary.metrics.jaccard,
+            };
+            if !has && !args.quiet {
+                eprintln!(
+                    "warning: {} holds no {} values; its cells show -",
+                    path.display(),
+                    m.name()
+                );
+            }
+        }
+        runs.push(Run {
+            model,
+            test_set,
+            summary,
+            source: path,
+            input_sha256,
+        });
+    }
+    if !args.quiet {
+        warn_on_different_test_sets(&runs);
+    }
+    let table = CompareTable::build(&runs, &metrics, overall);
+    if let Some(p) = &args.json {
+        affmetrics::io::write_atomic(p, report::compare_json(&table).as_bytes())?;
+    }
+    let text = match args.format {
+        CompareFormat::Table => report::compare_text(&table),
+        CompareFormat::Markdown => report::compare_markdown(&table),
+        CompareFormat::Latex => report::compare_latex(&table),
+        CompareFormat::Csv => report::compare_csv(&table),
+        CompareFormat::Json => report::compare_json(&table),
+    };
+    use std::io::Write;
+    let _ = std::io::stdout().lock().write_all(text.as_bytes());
+    Ok(())
+}
+
+/// Warns when runs on the "same" test set saw different files or image counts.
+fn warn_on_different_test_sets(runs: &[Run]) {
+    for (i, a) in runs.iter().enumerate() {
+        for b in &runs[i + 1..] {
+            if a.test_set != b.test_set {
+                continue;
+            }
+            let differ = match (&a.input_sha256, &b.input_sha256) {
+                (Some(x), Some(y)) => x != y,
+                _ => a.summary.images != b.summary.images,
+            };
+            if differ {
+                eprintln!(
+                    "warning: {} ({} images) and {} ({} images) are both labelled {:?} but did not see the same files",
+                    a.source.display(),
+                    a.summary.images,
+                    b.source.display(),
+                    b.summary.images,
+                    a.test_set
+                );
+            }
+        }
+    }
+}

@@ -1,0 +1,86 @@
+//! `affmetrics merge STATE…`: combine the partial states of sharded runs.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use affmetrics::report::{RunInfo, TableOptions};
+use affmetrics::state::{SavedState, merge_states};
+
+use super::common::{CliError, FormatArg, check_outputs, write_summary_outputs};
+
+/// Merge the partial states written by `score --shard K/N --save-state FILE`.
+///
+/// The result (table, JSON) is identical, bit for bit, to a single run over
+/// the whole set: counts are integers and F-beta sums are exact. States made
+/// with different classes or settings are refused, and so is an incomplete
+/// set of shards unless `--allow-partial`.
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Example:\n  for k in 1 2 3 4; do affmetrics score preds/ gt/ --preset umd --shard $k/4 --save-state s$k.json; done\n  affmetrics merge s1.json s2.json s3.json s4.json --json summary.json"
+)]
+pub struct MergeArgs {
+    /// State files (from `score --save-state`).
+    #[arg(required = true, value_name = "STATE")]
+    pub states: Vec<PathBuf>,
+    /// Merge even if some shards are missing.
+    #[arg(long)]
+    pub allow_partial: bool,
+    /// Show the background class as a table row.
+    #[arg(long)]
+    pub show_background: bool,
+    /// What to print on stdout.
+    #[arg(long, value_enum, default_value_t = FormatArg::Table)]
+    pub format: FormatArg,
+    /// Also write the JSON summary to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// Write the merged state to FILE (to merge further later).
+    #[arg(long, value_name = "FILE.json")]
+    pub save_state: Option<PathBuf>,
+}
+
+pub fn run(args: MergeArgs) -> Result<(), CliError> {
+    let outputs: Vec<&std::path::Path> = [&args.json, &args.save_state]
+        .into_iter()
+        .flatten()
+        .map(PathBuf::as_path)
+        .collect();
+    let inputs: Vec<&std::path::Path> = args.states.iter().map(PathBuf::as_path).collect();
+    check_outputs(&outputs, &inputs)?;
+    let states = args
+        .states
+        .iter()
+        .map(|p| SavedState::load(p).map(|s| (p.clone(), s)))
+        .collect::<Result<Vec<_>, _>>()?;
+    let merged = merge_states(&states, args.allow_partial)?;
+    let summary = merged.accumulator.finish(&merged.classes);
+    let mut extra = merged.extra.clone();
+    if let Some(shard) = merged.shard {
+        extra.insert(
+            "shard".to_string(),
+            serde_json::json!(format!(
+                "partial merge of {} shard(s) of {}",
+                states.len(),
+                shard.count
+            )),
+        );
+    }
+    if let Some(p) = &args.save_state {
+        let text = serde_json::to_string(&merged).map_err(|e| CliError::Data(e.into()))?;
+        affmetrics::io::write_atomic(p, text.as_bytes())?;
+    }
+    let info = RunInfo {
+        config: merged.config.clone(),
+        extra,
+    };
+    write_summary_outputs(
+        &summary,
+        args.format,
+        TableOptions {
+            show_background: args.show_background,
+        },
+        &info,
+        args.json.as_deref(),
+    )
+}

@@ -1,0 +1,178 @@
+//! `affmetrics sweep`: score models on every rescaled test set and tabulate
+//! a measure against the scale factor.
+
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+
+use affmetrics::compare::Metric;
+use affmetrics::sweep::{SweepPoint, discover_sets, masks_dir, sweep_csv, sweep_pgfplots};
+use affmetrics::{EvalOptions, Evaluator, PairOptions, pair_directories};
+
+use super::common::{ClassArgs, CliError, check_outputs, progress_bar, thread_pool, usage};
+use super::score::{MetricArg, metric_set};
+
+/// Score models on rescaled test sets and tabulate a measure against scale.
+///
+/// GT_ROOT holds the sets that `affmetrics rescale --factors` wrote
+/// (`GT_ROOT/x0.5/masks`, `GT_ROOT/x1/masks`, …). Each model's PRED_ROOT holds
+/// its predictions on each set under the same folder names, either directly
+/// (`PRED_ROOT/x0.5/…`) or in a `masks` subfolder (`PRED_ROOT/x0.5/masks/…`),
+/// with the same file names as the annotations.
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Example:\n  affmetrics sweep --gt-root umd_scales/ --model CNN=preds/cnn/ --model M2F-AFF=preds/m2f/ \\\n      --preset umd --out sweep.csv --pgfplots sweep.txt"
+)]
+pub struct SweepArgs {
+    /// Root of the rescaled annotation sets (x0.5/, x1/, …).
+    #[arg(long, value_name = "DIR")]
+    pub gt_root: PathBuf,
+    /// A model and the root of its predictions: NAME=PRED_ROOT (repeat).
+    #[arg(long = "model", value_name = "NAME=PRED_ROOT", required = true)]
+    pub models: Vec<String>,
+    #[command(flatten)]
+    pub classes: ClassArgs,
+    /// Measures to compute (as in `score --metrics`).
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "all")]
+    pub metrics: Vec<MetricArg>,
+    /// The measure whose mean the pgfplots table and the printed table show.
+    #[arg(long, value_name = "METRIC", default_value = "jaccard")]
+    pub metric: String,
+    /// Write the long table (model,factor,class,jaccard,precision,recall,fwb).
+    #[arg(long, value_name = "FILE.csv")]
+    pub out: Option<PathBuf>,
+    /// Write the pgfplots table (CoID factor <models…>, mean in percent).
+    #[arg(long, value_name = "FILE")]
+    pub pgfplots: Option<PathBuf>,
+    /// Skip a factor folder a model lacks instead of failing.
+    #[arg(long)]
+    pub allow_missing: bool,
+    /// Suffix stripped from prediction file stems before pairing.
+    #[arg(long, value_name = "SUFFIX")]
+    pub pred_suffix: Option<String>,
+    /// Suffix stripped from annotation file stems before pairing.
+    #[arg(long, value_name = "SUFFIX")]
+    pub gt_suffix: Option<String>,
+    /// Worker threads (0 = one per core).
+    #[arg(long, short = 'j', value_name = "N", default_value_t = 0)]
+    pub jobs: usize,
+    /// No progress bar or warnings on stderr.
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
+pub fn run(args: SweepArgs) -> Result<(), CliError> {
+    let classes = args.classes.class_set()?;
+    let metric = Metric::parse(&args.metric).ok_or_else(|| {
+        usage(format!(
+            "unknown --metric {:?}: use jaccard, fwb, precision, recall or dice",
+            args.metric
+        ))
+    })?;
+    let metrics = metric_set(&args.metrics);
+    if matches!(metric, Metric::Fwb) && !metrics.fwb
+        || !matches!(metric, Metric::Fwb) && !metrics.jaccard
+    {
+        return Err(usage(format!(
+            "--metric {} is not among the --metrics computed",
+            metric.name()
+        )));
+    }
+    let mut models: Vec<(String, PathBuf)> = Vec::new();
+    for spec in &args.models {
+        let (name, root) = spec
+            .split_once('=')
+            .filter(|(n, r)| !n.trim().is_empty() && !r.trim().is_empty())
+            .ok_or_else(|| usage(format!("--model {spec:?}: expected NAME=PRED_ROOT")))?;
+        if models.iter().any(|(n, _)| n == name.trim()) {
+            return Err(usage(format!("model {name:?} is given twice")));
+        }
+        models.push((name.trim().to_string(), PathBuf::from(root.trim())));
+    }
+    let outputs: Vec<&Path> = [&args.out, &args.pgfplots]
+        .into_iter()
+        .flatten()
+        .map(PathBuf::as_path)
+        .collect();
+    let mut inputs: Vec<&Path> = vec![args.gt_root.as_path()];
+    inputs.extend(models.iter().map(|(_, p)| p.as_path()));
+    check_outputs(&outputs, &inputs)?;
+
+    let sets = discover_sets(&args.gt_root)?;
+    // Resolve every folder first, so a missing one fails before any work.
+    let mut jobs = Vec::new();
+    for (model, root) in &models {
+        for set in &sets {
+            let dir = root.join(&set.name);
+            if !dir.is_dir() {
+                if args.allow_missing {
+                    if !args.quiet {
+                        eprintln!(
+                            "warning: {model}: no folder {} (skipped, --allow-missing)",
+                            dir.display()
+                        );
+                    }
+                    continue;
+                }
+                return Err(CliError::Data(anyhow::anyhow!(
+                    "model {model}: folder {} is missing (predictions for set {}); use --allow-missing to skip it",
+                    dir.display(),
+                    set.name
+                )));
+            }
+            jobs.push((
+                model.clone(),
+                set.clone(),
+                masks_dir(&dir),
+                masks_dir(&args.gt_root.join(&set.name)),
+            ));
+        }
+    }
+    let evaluator = Evaluator::new(EvalOptions {
+        classes: classes.clone(),
+        metrics,
+    });
+    let pool = thread_pool(args.jobs)?;
+    let mut points = Vec::new();
+    for (model, set, pred_dir, gt_dir) in jobs {
+        let pairing = pair_directories(
+            &pred_dir,
+            &gt_dir,
+            &PairOptions {
+                pred_suffix: args.pred_suffix.clone(),
+                gt_suffix: args.gt_suffix.clone(),
+                allow_missing: false,
+            },
+        )?;
+        let bar = progress_bar(
+            pairing.pairs.len() as u64,
+            args.quiet,
+            &format!("{model} {}", set.name),
+        );
+        let acc = pool.install(|| evaluator.run(&pairing.pairs, &|| bar.inc(1), |_| Ok(())));
+        bar.finish_and_clear();
+        points.push(SweepPoint {
+            model,
+            set,
+            summary: acc?.finish(&classes),
+        });
+    }
+    let names: Vec<String> = models.iter().map(|(n, _)| n.clone()).collect();
+    let pgf = sweep_pgfplots(&names, &sets, &points, metric);
+    if let Some(p) = &args.out {
+        affmetrics::io::write_atomic(p, sweep_csv(&points).as_bytes())?;
+    }
+    if let Some(p) = &args.pgfplots {
+        affmetrics::io::write_atomic(p, pgf.as_bytes())?;
+    }
+    use std::io::Write;
+    let _ = std::io::stdout().lock().write_all(
+        format!(
+            "mean {} (%) per scale factor\n{}",
+            metric.short(),
+            pgf.replace(' ', "\t")
+        )
+        .as_bytes(),
+    );
+    Ok(())
+}

@@ -1,0 +1,275 @@
+//! Comparison tables across models and test sets, shaped like the paper's:
+//! rows grouped by test set, one row per model, columns per class and
+//! measure plus the overall mean, the best value per column marked.
+
+use std::path::PathBuf;
+
+use serde::Serialize;
+
+use crate::summary::{ClassSummary, MeanSummary, Summary};
+
+/// A dataset-level measure that a comparison can show.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Metric {
+    /// Precision `P`.
+    Precision,
+    /// Recall `R`.
+    Recall,
+    /// Jaccard index `J`.
+    Jaccard,
+    /// Dice.
+    Dice,
+    /// Weighted F-beta.
+    Fwb,
+}
+
+impl Metric {
+    /// Parses `precision|recall|jaccard|dice|fwb` (also `p`, `r`, `j`, `iou`).
+    pub fn parse(s: &str) -> Option<Self> {
+        Some(match s.trim().to_ascii_lowercase().as_str() {
+            "precision" | "p" => Metric::Precision,
+            "recall" | "r" => Metric::Recall,
+            "jaccard" | "j" | "iou" => Metric::Jaccard,
+            "dice" | "f1" => Metric::Dice,
+            "fwb" | "fbeta" | "wfb" => Metric::Fwb,
+            _ => return None,
+        })
+    }
+
+    /// The short column label: `P`, `R`, `J`, `Dice`, `Fwb`.
+    pub fn short(self) -> &'static str {
+        match self {
+            Metric::Precision => "P",
+            Metric::Recall => "R",
+            Metric::Jaccard => "J",
+            Metric::Dice => "Dice",
+            Metric::Fwb => "Fwb",
+        }
+    }
+
+    /// The full name used in keys and CSV columns.
+    pub fn name(self) -> &'static str {
+        match self {
+            Metric::Precision => "precision",
+            Metric::Recall => "recall",
+            Metric::Jaccard => "jaccard",
+            Metric::Dice => "dice",
+            Metric::Fwb => "fwb",
+        }
+    }
+
+    /// The value of this measure for one class.
+    pub fn of_class(self, c: &ClassSummary) -> Option<f64> {
+        match self {
+            Metric::Precision => c.precision,
+            Metric::Recall => c.recall,
+            Metric::Jaccard => c.jaccard,
+            Metric::Dice => c.dice,
+            Metric::Fwb => c.fwb,
+        }
+    }
+
+    /// The mean of this measure over the non-background classes.
+    pub fn of_mean(self, m: &MeanSummary) -> Option<f64> {
+        match self {
+            Metric::Precision => m.precision,
+            Metric::Recall => m.recall,
+            Metric::Jaccard => m.jaccard,
+            Metric::Dice => m.dice,
+            Metric::Fwb => m.fwb,
+        }
+    }
+}
+
+/// One model's results on one test set.
+#[derive(Debug, Clone)]
+pub struct Run {
+    /// Model label.
+    pub model: String,
+    /// Test-set label.
+    pub test_set: String,
+    /// The dataset-level summary.
+    pub summary: Summary,
+    /// Where it was read from.
+    pub source: PathBuf,
+    /// The test-set fingerprint recorded by `score`, when known.
+    pub input_sha256: Option<String>,
+}
+
+/// One cell of a comparison table.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Cell {
+    /// The value (a fraction), `None` when the run lacks it.
+    pub value: Option<f64>,
+    /// Whether it is the best of its column within its test set.
+    pub best: bool,
+}
+
+/// One model's row.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Row {
+    /// Model label.
+    pub model: String,
+    /// Cells: for each class, one per measure; then the overall mean.
+    pub cells: Vec<Cell>,
+}
+
+/// The rows of one test set.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Group {
+    /// Test-set label.
+    pub test_set: String,
+    /// One row per model, in the order given.
+    pub rows: Vec<Row>,
+}
+
+/// A comparison table.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct CompareTable {
+    /// Class names (columns), background excluded.
+    pub classes: Vec<String>,
+    /// Measures shown per class.
+    pub metrics: Vec<Metric>,
+    /// Measure of the overall column (mean over classes).
+    pub overall: Metric,
+    /// Test-set groups, in order of first appearance.
+    pub groups: Vec<Group>,
+}
+
+impl CompareTable {
+    /// Builds the table. Classes are the union (by name, in order of first
+    /// appearance) of the runs' non-background classes. A run that lacks a
+    /// class shows `None` in its cells, and `None` overall too (its mean is
+    /// over fewer classes, so it is not comparable). Best cells are the
+    /// largest values of a column within a test set, compared at the two
+    /// decimals of percent the tables print (ties are all marked); a test set
+    /// with a single run marks nothing.
+    pub fn build(runs: &[Run], metrics: &[Metric], overall: Metric) -> Self {
+        let mut classes: Vec<String> = Vec::new();
+        for r in runs {
+            for c in r.summary.classes.iter().filter(|c| !c.background) {
+                if !classes.contains(&c.name) {
+                    classes.push(c.name.clone());
+                }
+            }
+        }
+        let mut groups: Vec<Group> = Vec::new();
+        for r in runs {
+            let mut cells = Vec::with_capacity(classes.len() * metrics.len() + 1);
+            let mut complete = true;
+            for name in &classes {
+                let c = r
+                    .summary
+                    .classes
+                    .iter()
+                    .find(|c| !c.background && &c.name == name);
+                complete &= c.is_some();
+                for m in metrics {
+                    cells.push(Cell {
+                        value: c.and_then(|c| m.of_class(c)),
+                        best: false,
+                    });
+                }
+            }
+            cells.push(Cell {
+                value: overall.of_mean(&r.summary.mean).filter(|_| complete),
+                best: false,
+            });
+            let row = Row {
+                model: r.model.clone(),
+                cells,
+            };
+            match groups.iter_mut().find(|g| g.test_set == r.test_set) {
+                Some(g) => g.rows.push(row),
+                None => groups.push(Group {
+                    test_set: r.test_set.clone(),
+                    rows: vec![row],
+                }),
+            }
+        }
+        let shown = |v: f64| (v * 10000.0).round() as i64;
+        for g in groups.iter_mut().filter(|g| g.rows.len() > 1) {
+            let ncols = g.rows.first().map_or(0, |r| r.cells.len());
+            for col in 0..ncols {
+                let best = g
+                    .rows
+                    .iter()
+                    .filter_map(|r| r.cells[col].value)
+                    .map(shown)
+                    .max();
+                if let Some(b) = best {
+                    for r in &mut g.rows {
+                        let cell = &mut r.cells[col];
+                        cell.best = cell.value.map(shown) == Some(b);
+                    }
+                }
+            }
+        }
+        Self {
+            classes,
+            metrics: metrics.to_vec(),
+            overall,
+            groups,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::classes::ClassSet;
+    use crate::metrics::ClassCounts;
+    use crate::summary::{Accumulator, MetricSet};
+
+    fn run(model: &str, set: &str, names: &[&str], tps: &[u64]) -> Run {
+        let classes = ClassSet::named(names.iter().map(|s| s.to_string()).collect()).unwrap();
+        let mut acc = Accumulator::new(
+            names.len(),
+            MetricSet {
+                jaccard: true,
+                fwb: false,
+            },
+        );
+        let counts: Vec<ClassCounts> = tps
+            .iter()
+            .map(|&tp| ClassCounts {
+                tp,
+                fp: 10 - tp,
+                fn_: 10 - tp,
+                tn: 0,
+            })
+            .collect();
+        acc.add_image(Some(&counts), None);
+        Run {
+            model: model.into(),
+            test_set: set.into(),
+            summary: acc.finish(&classes),
+            source: PathBuf::new(),
+            input_sha256: None,
+        }
+    }
+
+    #[test]
+    fn best_per_column_within_a_test_set_and_missing_classes() {
+        let runs = vec![
+            run("A", "S1", &["bg", "x", "y"], &[5, 8, 2]),
+            run("B", "S1", &["bg", "x", "y"], &[5, 6, 4]),
+            run("C", "S1", &["bg", "x"], &[5, 9]),
+            run("A", "S2", &["bg", "x", "y"], &[5, 1, 1]),
+        ];
+        let t = CompareTable::build(&runs, &[Metric::Jaccard], Metric::Jaccard);
+        assert_eq!(t.classes, vec!["x", "y"]);
+        assert_eq!(t.groups.len(), 2);
+        let g = &t.groups[0];
+        // x: C has the best J; y: B; overall: C lacks y, so it is '-' and not best.
+        assert!(g.rows[2].cells[0].best && !g.rows[0].cells[0].best);
+        assert!(g.rows[1].cells[1].best);
+        assert_eq!(g.rows[2].cells[1].value, None);
+        assert_eq!(g.rows[2].cells[2].value, None);
+        assert!(!g.rows[2].cells[2].best);
+        assert_eq!(g.rows.iter().filter(|r| r.cells[2].best).count(), 1);
+        // A single row has nothing to be best against.
+        assert!(t.groups[1].rows[0].cells.iter().all(|c| !c.best));
+    }
+}

@@ -1,0 +1,458 @@
+//! Reading saved per-image results back: the tidy long CSV that `score
+//! --per-image` writes and the legacy wide CSV of the paper's evaluator
+//! (METRICS.md §6), auto-detected from the header.
+
+use std::path::Path;
+
+use crate::error::{Error, Result};
+use crate::metrics::ClassCounts;
+use crate::summary::{Accumulator, MetricSet};
+
+/// The per-image values the dataset-level numbers are made from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImageScores {
+    /// The image key (relative path without extension; the file name with its
+    /// extension in legacy files).
+    pub key: String,
+    /// Per-class confusion counts, when the Jaccard family was computed.
+    pub counts: Option<Vec<ClassCounts>>,
+    /// Per-class weighted F-beta (`None` where the class is absent from the
+    /// image's annotation), when F-beta was computed.
+    pub fwb: Option<Vec<Option<f64>>>,
+}
+
+/// Which per-image layout a file uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Layout {
+    /// `image,class,tp,fp,fn,tn,iou[,tpw,fpw,fnw,fwb]`, one row per image and class.
+    Long,
+    /// `Image,TP0,FP0,FN0,TN0,IOU0,TPw0,FPw0,FNw0,FWB0,TP1,…`, one row per image.
+    Legacy,
+}
+
+/// The contents of a per-image file.
+#[derive(Debug, Clone)]
+pub struct PerImageTable {
+    /// The detected layout.
+    pub layout: Layout,
+    /// Class names in id order (long layout; legacy files carry none).
+    pub class_names: Option<Vec<String>>,
+    /// Number of classes.
+    pub classes: usize,
+    /// Which measures the file holds.
+    pub metrics: MetricSet,
+    /// One entry per image, in file order.
+    pub images: Vec<ImageScores>,
+}
+
+impl PerImageTable {
+    /// Accumulates every image into a fresh [`Accumulator`].
+    pub fn accumulate(&self) -> Accumulator {
+        let mut acc = Accumulator::new(self.classes, self.metrics);
+        for im in &self.images {
+            acc.add_image(im.counts.as_deref(), im.fwb.as_deref());
+        }
+        acc
+    }
+}
+
+/// Reads a per-image CSV in either layout (detected from the header).
+pub fn read_per_image_csv(path: &Path) -> Result<PerImageTable> {
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .map_err(|e| csv_error(path, e))?;
+    let headers = reader.headers().map_err(|e| csv_error(path, e))?.clone();
+    let first = headers.get(0).unwrap_or("");
+    if first == "Image" {
+        read_legacy(path, &headers, reader)
+    } else if first == "image" && headers.get(1) == Some("class") {
+        read_long(path, &headers, reader)
+    } else {
+        Err(Error::format(
+            path,
+            "not a per-image CSV: expected a header starting with `image,class,` (affmetrics) or `Image,TP0,` (legacy layout)",
+        ))
+    }
+}
+
+fn csv_error(path: &Path, e: csv::Error) -> Error {
+    match e.kind() {
+        csv::ErrorKind::Io(_) => match e.into_kind() {
+            csv::ErrorKind::Io(io) => Error::io(path, io),
+            _ => unreachable!("kind checked above"),
+        },
+        _ => Error::format(path, e.to_string()),
+    }
+}
+
+/// Parses a count cell: an integer, or a float with no fraction (`225894.0`).
+fn parse_count(path: &Path, line: u64, col: &str, s: &str) -> Result<u64> {
+    if let Ok(v) = s.parse::<u64>() {
+        return Ok(v);
+    }
+    match s.parse::<f64>() {
+        Ok(v) if v >= 0.0 && v.fract() == 0.0 && v < 2f64.powi(53) => Ok(v as u64),
+        _ => Err(Error::format(
+            path,
+            format!("line {line}, column {col}: {s:?} is not a pixel count"),
+        )),
+    }
+}
+
+fn parse_float(path: &Path, line: u64, col: &str, s: &str) -> Result<f64> {
+    match s.parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        _ => Err(Error::format(
+            path,
+            format!("line {line}, column {col}: {s:?} is not a number"),
+        )),
+    }
+}
+
+fn check_fwb(path: &Path, line: u64, col: &str, v: f64) -> Result<f64> {
+    if (0.0..=1.0).contains(&v) {
+        Ok(v)
+    } else {
+        Err(Error::format(
+            path,
+            format!("line {line}, column {col}: F-beta {v} is outside [0, 1]"),
+        ))
+    }
+}
+
+const LEGACY_FIELDS: [&str; 9] = ["TP", "FP", "FN", "TN", "IOU", "TPw", "FPw", "FNw", "FWB"];
+
+fn read_legacy(
+    path: &Path,
+    headers: &csv::StringRecord,
+    mut reader: csv::Reader<std::fs::File>,
+) -> Result<PerImageTable> {
+    let n = headers.len().saturating_sub(1);
+    if n == 0 || n % 9 != 0 {
+        return Err(Error::format(
+            path,
+            format!("legacy layout needs 9 columns per class after `Image`, found {n} columns"),
+        ));
+    }
+    let classes = n / 9;
+    for c in 0..classes {
+        for (i, f) in LEGACY_FIELDS.iter().enumerate() {
+            let expected = format!("{f}{c}");
+            let got = headers.get(1 + 9 * c + i).unwrap_or("");
+            if got != expected {
+                return Err(Error::format(
+                    path,
+                    format!(
+                        "legacy header column {}: expected {expected}, found {got:?}",
+                        2 + 9 * c + i
+                    ),
+                ));
+            }
+        }
+    }
+    let mut images = Vec::new();
+    let (mut any_counts, mut any_fwb) = (false, false);
+    for (row, rec) in reader.records().enumerate() {
+        let rec = rec.map_err(|e| csv_error(path, e))?;
+        let line = row as u64 + 2;
+        if rec.len() != headers.len() {
+            return Err(Error::format(
+                path,
+                format!(
+                    "line {line}: {} cells, the header has {}",
+                    rec.len(),
+                    headers.len()
+                ),
+            ));
+        }
+        let mut counts = Vec::with_capacity(classes);
+        let mut fwb = Vec::with_capacity(classes);
+        let mut has_counts = true;
+        for c in 0..classes {
+            let cell = |i: usize| &rec[1 + 9 * c + i];
+            let col = |i: usize| format!("{}{c}", LEGACY_FIELDS[i]);
+            let raw: Vec<f64> = (0..4)
+                .map(|i| parse_float(path, line, &col(i), cell(i)))
+                .collect::<Result<_>>()?;
+            if raw.iter().all(|&v| v == -1.0) {
+                has_counts = false;
+            } else {
+                let k: Vec<u64> = (0..4)
+                    .map(|i| parse_count(path, line, &col(i), cell(i)))
+                    .collect::<Result<_>>()?;
+                counts.push(ClassCounts {
+                    tp: k[0],
+                    fp: k[1],
+                    fn_: k[2],
+                    tn: k[3],
+                });
+            }
+            let f = parse_float(path, line, &col(8), cell(8))?;
+            fwb.push(if f == -1.0 {
+                None
+            } else {
+                any_fwb = true;
+                Some(check_fwb(path, line, &col(8), f)?)
+            });
+        }
+        if has_counts && counts.len() != classes {
+            return Err(Error::format(
+                path,
+                format!("line {line}: some classes have counts and others -1"),
+            ));
+        }
+        any_counts |= has_counts;
+        images.push(ImageScores {
+            key: rec[0].to_string(),
+            counts: has_counts.then_some(counts),
+            fwb: Some(fwb),
+        });
+    }
+    finish_table(
+        path,
+        Layout::Legacy,
+        None,
+        classes,
+        images,
+        any_counts,
+        any_fwb,
+    )
+}
+
+fn read_long(
+    path: &Path,
+    headers: &csv::StringRecord,
+    mut reader: csv::Reader<std::fs::File>,
+) -> Result<PerImageTable> {
+    let col = |name: &str| headers.iter().position(|h| h == name);
+    let need = |name: &str| {
+        col(name).ok_or_else(|| Error::format(path, format!("missing column `{name}`")))
+    };
+    let (i_image, i_class) = (need("image")?, need("class")?);
+    let i_counts = [need("tp")?, need("fp")?, need("fn")?, need("tn")?];
+    let i_fwb = col("fwb");
+    let mut names: Vec<String> = Vec::new();
+    let mut images: Vec<ImageScores> = Vec::new();
+    let (mut any_counts, mut any_fwb) = (false, false);
+    // Rows of one image are consecutive, classes in id order.
+    let mut current: Option<(String, Vec<Option<ClassCounts>>, Vec<Option<f64>>)> = None;
+    let mut class_index = 0usize;
+    let mut rows: Vec<(String, String, Option<ClassCounts>, Option<f64>, u64)> = Vec::new();
+    for (row, rec) in reader.records().enumerate() {
+        let rec = rec.map_err(|e| csv_error(path, e))?;
+        let line = row as u64 + 2;
+        let get = |i: usize| rec.get(i).unwrap_or("");
+        let cells: Vec<&str> = i_counts.iter().map(|&i| get(i)).collect();
+        let counts = if cells.iter().all(|c| c.is_empty()) {
+            None
+        } else {
+            let k: Vec<u64> = cells
+                .iter()
+                .zip(["tp", "fp", "fn", "tn"])
+                .map(|(c, n)| parse_count(path, line, n, c))
+                .collect::<Result<_>>()?;
+            Some(ClassCounts {
+                tp: k[0],
+                fp: k[1],
+                fn_: k[2],
+                tn: k[3],
+            })
+        };
+        let fwb = match i_fwb.map(get).filter(|s| !s.is_empty()) {
+            Some(s) => Some(check_fwb(
+                path,
+                line,
+                "fwb",
+                parse_float(path, line, "fwb", s)?,
+            )?),
+            None => None,
+        };
+        rows.push((
+            get(i_image).to_string(),
+            get(i_class).to_string(),
+            counts,
+            fwb,
+            line,
+        ));
+    }
+    // Class order: the order of the first image's rows.
+    if let Some(first) = rows.first() {
+        for r in rows.iter().take_while(|r| r.0 == first.0) {
+            names.push(r.1.clone());
+        }
+    }
+    let classes = names.len();
+    for (key, class, counts, fwb, line) in rows {
+        if class_index == 0 {
+            if let Some((k, c, f)) = current.take() {
+                images.push(long_image(path, k, c, f)?);
+            }
+            current = Some((key.clone(), Vec::new(), Vec::new()));
+        }
+        let (k, c, f) = current.as_mut().expect("set above");
+        if *k != key || names[class_index] != class {
+            return Err(Error::format(
+                path,
+                format!(
+                    "line {line}: expected image {k:?} class {:?}, found image {key:?} class {class:?} (each image needs one row per class, in class order)",
+                    names[class_index]
+                ),
+            ));
+        }
+        any_counts |= counts.is_some();
+        any_fwb |= fwb.is_some();
+        c.push(counts);
+        f.push(fwb);
+        class_index = (class_index + 1) % classes;
+    }
+    if class_index != 0 {
+        return Err(Error::format(
+            path,
+            "the last image has rows for only some classes",
+        ));
+    }
+    if let Some((k, c, f)) = current.take() {
+        images.push(long_image(path, k, c, f)?);
+    }
+    finish_table(
+        path,
+        Layout::Long,
+        Some(names),
+        classes,
+        images,
+        any_counts,
+        any_fwb,
+    )
+}
+
+fn long_image(
+    path: &Path,
+    key: String,
+    counts: Vec<Option<ClassCounts>>,
+    fwb: Vec<Option<f64>>,
+) -> Result<ImageScores> {
+    let counts = if counts.iter().all(Option::is_some) {
+        Some(counts.into_iter().flatten().collect())
+    } else if counts.iter().all(Option::is_none) {
+        None
+    } else {
+        return Err(Error::format(
+            path,
+            format!("image {key:?}: some classes have counts and others are empty"),
+        ));
+    };
+    Ok(ImageScores {
+        key,
+        counts,
+        fwb: Some(fwb),
+    })
+}
+
+fn finish_table(
+    path: &Path,
+    layout: Layout,
+    class_names: Option<Vec<String>>,
+    classes: usize,
+    mut images: Vec<ImageScores>,
+    any_counts: bool,
+    any_fwb: bool,
+) -> Result<PerImageTable> {
+    if images.is_empty() {
+        return Err(Error::format(path, "no image rows"));
+    }
+    let metrics = MetricSet {
+        jaccard: any_counts,
+        fwb: any_fwb,
+    };
+    for im in &mut images {
+        if metrics.jaccard && im.counts.is_none() {
+            return Err(Error::format(
+                path,
+                format!("image {:?} has no confusion counts while others do", im.key),
+            ));
+        }
+        if !metrics.fwb {
+            im.fwb = None;
+        }
+    }
+    Ok(PerImageTable {
+        layout,
+        class_names,
+        classes,
+        metrics,
+        images,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn write(text: &str) -> tempfile::NamedTempFile {
+        let f = tempfile::NamedTempFile::new().unwrap();
+        std::fs::write(f.path(), text).unwrap();
+        f
+    }
+
+    #[test]
+    fn reads_both_layouts_to_the_same_values() {
+        let long = write(
+            "image,class,tp,fp,fn,tn,iou,tpw,fpw,fnw,fwb\n\
+             a,bg,3,1,0,0,0.75,,,,0.5\n\
+             a,cup,0,0,1,3,0,,,,0.25\n\
+             b,bg,4,0,0,0,1,,,,1\n\
+             b,cup,0,0,0,4,,,,,\n",
+        );
+        let legacy = write(
+            "Image,TP0,FP0,FN0,TN0,IOU0,TPw0,FPw0,FNw0,FWB0,TP1,FP1,FN1,TN1,IOU1,TPw1,FPw1,FNw1,FWB1\n\
+             a,3.0,1.0,0.0,0.0,0.75,1.0,1.0,1.0,0.5,0.0,0.0,1.0,3.0,0.0,1.0,1.0,1.0,0.25\n\
+             b,4.0,0.0,0.0,0.0,1.0,1.0,1.0,1.0,1.0,0.0,0.0,0.0,4.0,0.0,-1.0,-1.0,-1.0,-1.0\n",
+        );
+        let a = read_per_image_csv(long.path()).unwrap();
+        let b = read_per_image_csv(legacy.path()).unwrap();
+        assert_eq!(a.layout, Layout::Long);
+        assert_eq!(b.layout, Layout::Legacy);
+        assert_eq!(
+            a.class_names.as_deref(),
+            Some(&["bg".to_string(), "cup".to_string()][..])
+        );
+        assert_eq!(a.images, b.images);
+        assert_eq!(
+            a.metrics,
+            MetricSet {
+                jaccard: true,
+                fwb: true
+            }
+        );
+        assert_eq!(a.images[1].fwb, Some(vec![Some(1.0), None]));
+    }
+
+    #[test]
+    fn jaccard_only_and_errors() {
+        let legacy = write(
+            "Image,TP0,FP0,FN0,TN0,IOU0,TPw0,FPw0,FNw0,FWB0\nx.png,2.0,0.0,0.0,0.0,1.0,-1.0,-1.0,-1.0,-1.0\n",
+        );
+        let t = read_per_image_csv(legacy.path()).unwrap();
+        assert_eq!(
+            t.metrics,
+            MetricSet {
+                jaccard: true,
+                fwb: false
+            }
+        );
+        assert_eq!(t.images[0].fwb, None);
+        let bad = write("Image,TP0,FP0\nx,1,2\n");
+        let e = read_per_image_csv(bad.path()).unwrap_err().to_string();
+        assert!(e.contains("9 columns per class"), "{e}");
+        let bad = write("image,class,tp,fp,fn,tn,iou\na,bg,1,x,0,0,\n");
+        let e = read_per_image_csv(bad.path()).unwrap_err().to_string();
+        assert!(e.contains("line 2, column fp"), "{e}");
+        let bad =
+            write("image,class,tp,fp,fn,tn,iou\na,bg,1,0,0,0,\na,cup,1,0,0,0,\nb,bg,1,0,0,0,\n");
+        let e = read_per_image_csv(bad.path()).unwrap_err().to_string();
+        assert!(e.contains("only some classes"), "{e}");
+        let bad = write("hello,world\n1,2\n");
+        assert!(read_per_image_csv(bad.path()).is_err());
+    }
+}

@@ -1,0 +1,290 @@
+//! Renderers of comparison tables: text, Markdown, LaTeX (booktabs), CSV, JSON.
+
+use super::numbers::percent;
+use super::table::csv_cell;
+use crate::compare::{Cell, CompareTable};
+
+fn cell_text(c: &Cell) -> String {
+    match c.value {
+        Some(_) => percent(c.value),
+        None => "-".to_string(),
+    }
+}
+
+/// Header cells: `Testing set, Model, <class>:<metric>…, overall:<metric>`.
+fn flat_header(t: &CompareTable) -> Vec<String> {
+    let mut h = vec!["test set".to_string(), "model".to_string()];
+    for c in &t.classes {
+        for m in &t.metrics {
+            h.push(format!("{c} {}", m.short()));
+        }
+    }
+    h.push(format!("overall {}", t.overall.short()));
+    h
+}
+
+/// An aligned text table; the best value of each column within a test set is
+/// followed by `*`.
+pub fn compare_text(t: &CompareTable) -> String {
+    let header = flat_header(t);
+    let mut rows: Vec<Vec<String>> = Vec::new();
+    let mut group_starts = Vec::new();
+    for g in &t.groups {
+        group_starts.push(rows.len());
+        for (i, r) in g.rows.iter().enumerate() {
+            let mut row = vec![
+                if i == 0 {
+                    g.test_set.clone()
+                } else {
+                    String::new()
+                },
+                r.model.clone(),
+            ];
+            row.extend(r.cells.iter().map(|c| {
+                let mut s = cell_text(c);
+                s.push(if c.best { '*' } else { ' ' });
+                s
+            }));
+            rows.push(row);
+        }
+    }
+    let widths: Vec<usize> = (0..header.len())
+        .map(|i| {
+            rows.iter()
+                .map(|r| r[i].chars().count())
+                .chain([header[i].chars().count() + usize::from(i >= 2)])
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    let line = |cells: &[String], header_row: bool| {
+        let parts: Vec<String> = cells
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                if i < 2 {
+                    format!("{c:<w$}", w = widths[i])
+                } else if header_row {
+                    format!("{c:>w$}", w = widths[i] - 1) + " "
+                } else {
+                    format!("{c:>w$}", w = widths[i])
+                }
+            })
+            .collect();
+        parts.join("  ").trim_end().to_string()
+    };
+    let rule = "-".repeat(widths.iter().sum::<usize>() + 2 * (widths.len() - 1));
+    let mut out = line(&header, true) + "\n";
+    for (i, r) in rows.iter().enumerate() {
+        if group_starts.contains(&i) {
+            out.push_str(&rule);
+            out.push('\n');
+        }
+        out.push_str(&line(r, false));
+        out.push('\n');
+    }
+    out.push_str(&format!(
+        "values in %; * best in its column within a test set; - not available; overall = mean {} over the classes\n",
+        t.overall.short()
+    ));
+    out
+}
+
+/// A Markdown table; the best values are in bold.
+pub fn compare_markdown(t: &CompareTable) -> String {
+    let header = flat_header(t);
+    let mut out = format!("| {} |\n", header.join(" | "));
+    let align: Vec<&str> = (0..header.len())
+        .map(|i| if i < 2 { ":---" } else { "---:" })
+        .collect();
+    out.push_str(&format!("| {} |\n", align.join(" | ")));
+    for g in &t.groups {
+        for (i, r) in g.rows.iter().enumerate() {
+            let mut cells = vec![
+                if i == 0 {
+                    format!("**{}**", md_escape(&g.test_set))
+                } else {
+                    String::new()
+                },
+                md_escape(&r.model),
+            ];
+            cells.extend(r.cells.iter().map(|c| {
+                let s = cell_text(c);
+                if c.best { format!("**{s}**") } else { s }
+            }));
+            out.push_str(&format!("| {} |\n", cells.join(" | ")));
+        }
+    }
+    out.push_str(&format!(
+        "\nValues in %. **Bold**: best in its column within a test set. `-`: not available. Overall: mean {} over the classes.\n",
+        t.overall.short()
+    ));
+    out
+}
+
+fn md_escape(s: &str) -> String {
+    s.replace('|', "\\|")
+}
+
+/// Escapes LaTeX's special characters in a label.
+pub fn latex_escape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for ch in s.chars() {
+        match ch {
+            '\\' => out.push_str("\\textbackslash{}"),
+            '&' | '%' | '$' | '#' | '_' | '{' | '}' => {
+                out.push('\\');
+                out.push(ch);
+            }
+            '~' => out.push_str("\\textasciitilde{}"),
+            '^' => out.push_str("\\textasciicircum{}"),
+            _ => out.push(ch),
+        }
+    }
+    out
+}
+
+fn latex_metric(m: crate::compare::Metric) -> &'static str {
+    match m {
+        crate::compare::Metric::Precision => "$P$",
+        crate::compare::Metric::Recall => "$R$",
+        crate::compare::Metric::Jaccard => "$J$",
+        crate::compare::Metric::Dice => "Dice",
+        crate::compare::Metric::Fwb => "$F^w_\\beta$",
+    }
+}
+
+/// A LaTeX `tabular` in the paper's style: booktabs rules, class headers
+/// spanning their measures with `\cmidrule`, `\multirow` test-set labels,
+/// bold best values and a key line. Needs `booktabs` and `multirow`.
+pub fn compare_latex(t: &CompareTable) -> String {
+    let k = t.metrics.len();
+    let ncols = 2 + t.classes.len() * k + 1;
+    let mut spec = String::from("@{}lr");
+    for _ in &t.classes {
+        spec.push(' ');
+        spec.push_str(&"r".repeat(k));
+    }
+    spec.push_str(" r @{}");
+    let mut out = format!("\\begin{{tabular}}{{{spec}}}\n\\toprule\n");
+    let mut head = vec!["Testing set".to_string(), "Model".to_string()];
+    for c in &t.classes {
+        head.push(format!(
+            "\\multicolumn{{{k}}}{{c}}{{\\textit{{{}}}}}",
+            latex_escape(c)
+        ));
+    }
+    head.push("\\multicolumn{1}{c}{\\textit{overall}}".to_string());
+    out.push_str(&format!("{} \\\\\n", head.join(" & ")));
+    // With one measure per class the class headers say it all; with several,
+    // a rule under each class and a row naming the measures.
+    if k > 1 {
+        let rules: Vec<String> = (0..t.classes.len())
+            .map(|i| format!("\\cmidrule(lr){{{}-{}}}", 3 + i * k, 2 + (i + 1) * k))
+            .collect();
+        out.push_str(&rules.join(""));
+        out.push('\n');
+        let mut sub = vec![String::new(), String::new()];
+        for _ in &t.classes {
+            for m in &t.metrics {
+                sub.push(format!("\\multicolumn{{1}}{{c}}{{{}}}", latex_metric(*m)));
+            }
+        }
+        sub.push(format!(
+            "\\multicolumn{{1}}{{c}}{{{}}}",
+            latex_metric(t.overall)
+        ));
+        out.push_str(&format!("{} \\\\\n", sub.join(" & ")));
+    }
+    for g in &t.groups {
+        out.push_str("\\midrule\n");
+        out.push_str(&format!(
+            "\\multirow{{{}}}{{*}}{{{}}}\n",
+            g.rows.len(),
+            latex_escape(&g.test_set)
+        ));
+        for r in &g.rows {
+            let mut cells = vec![String::new(), latex_escape(&r.model)];
+            cells.extend(r.cells.iter().map(|c| {
+                let s = cell_text(c);
+                if c.best {
+                    format!("\\textbf{{{s}}}")
+                } else {
+                    s
+                }
+            }));
+            out.push_str(&format!("{} \\\\\n", cells.join(" & ")));
+        }
+    }
+    out.push_str("\\bottomrule\n\\addlinespace[\\belowrulesep]\n");
+    let keys: Vec<String> = t
+        .metrics
+        .iter()
+        .chain(std::iter::once(&t.overall))
+        .map(|m| match m {
+            crate::compare::Metric::Precision => "P: per-class precision",
+            crate::compare::Metric::Recall => "R: per-class recall",
+            crate::compare::Metric::Jaccard => "J: per-class Jaccard index",
+            crate::compare::Metric::Dice => "Dice: per-class Dice coefficient",
+            crate::compare::Metric::Fwb => "$F^w_\\beta$: weighted F-beta measure",
+        })
+        .fold(Vec::new(), |mut v, s| {
+            if !v.iter().any(|x: &String| x == s) {
+                v.push(s.to_string());
+            }
+            v
+        });
+    out.push_str(&format!(
+        "\\multicolumn{{{ncols}}}{{l}}{{\\parbox{{0.95\\columnwidth}}{{\\scriptsize{{Values in \\%. Highlighted in \\textbf{{bold}} the best result per column within a testing set; -: not available. KEY -- {}; overall: mean over the classes.}}}}}}\n",
+        keys.join(", ")
+    ));
+    out.push_str("\\end{tabular}\n");
+    out
+}
+
+/// Long CSV: `test_set,model,class,metric,value,best` (fractions, full
+/// precision; empty value when not available; class `overall` for the mean).
+pub fn compare_csv(t: &CompareTable) -> String {
+    let mut out = String::from("test_set,model,class,metric,value,best\n");
+    for g in &t.groups {
+        for r in &g.rows {
+            let mut i = 0;
+            for c in &t.classes {
+                for m in &t.metrics {
+                    let cell = &r.cells[i];
+                    out.push_str(&format!(
+                        "{},{},{},{},{},{}\n",
+                        csv_cell(&g.test_set),
+                        csv_cell(&r.model),
+                        csv_cell(c),
+                        m.name(),
+                        cell.value.map(|v| v.to_string()).unwrap_or_default(),
+                        cell.best
+                    ));
+                    i += 1;
+                }
+            }
+            let cell = &r.cells[i];
+            out.push_str(&format!(
+                "{},{},overall,{},{},{}\n",
+                csv_cell(&g.test_set),
+                csv_cell(&r.model),
+                t.overall.name(),
+                cell.value.map(|v| v.to_string()).unwrap_or_default(),
+                cell.best
+            ));
+        }
+    }
+    out
+}
+
+/// The table as JSON (fractions; `null` when not available).
+pub fn compare_json(t: &CompareTable) -> String {
+    let mut s = serde_json::to_string_pretty(&serde_json::json!({
+        "affmetrics_version": env!("CARGO_PKG_VERSION"),
+        "comparison": t,
+    }))
+    .unwrap_or_default();
+    s.push('\n');
+    s
+}

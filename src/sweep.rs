@@ -1,0 +1,171 @@
+//! Scale sweeps: score each model on every rescaled test set that `rescale
+//! --factors` made (`GT_ROOT/x0.5/masks`, …) and tabulate a measure against
+//! the scale factor.
+
+use std::path::{Path, PathBuf};
+
+use crate::compare::Metric;
+use crate::error::{Error, Result};
+use crate::report::csv_cell;
+use crate::summary::Summary;
+
+/// One rescaled test set found under a root.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FactorSet {
+    /// The folder name, e.g. `x0.667`.
+    pub name: String,
+    /// The factor as written in the name, e.g. `0.667`.
+    pub label: String,
+    /// Its value, for ordering.
+    pub value: f64,
+}
+
+/// The folder holding a set's masks: `DIR/masks` when it exists (the layout
+/// `rescale` writes), else `DIR` itself.
+pub fn masks_dir(dir: &Path) -> PathBuf {
+    let m = dir.join("masks");
+    if m.is_dir() { m } else { dir.to_path_buf() }
+}
+
+/// Parses a set folder name `x<F>` into its label and value.
+pub fn parse_set_name(name: &str) -> Option<FactorSet> {
+    let label = name.strip_prefix('x')?;
+    let value: f64 = label.parse().ok()?;
+    (value > 0.0 && value.is_finite()).then(|| FactorSet {
+        name: name.to_string(),
+        label: label.to_string(),
+        value,
+    })
+}
+
+/// Lists the `x<F>` folders directly under `root`, ascending by factor.
+pub fn discover_sets(root: &Path) -> Result<Vec<FactorSet>> {
+    let entries = std::fs::read_dir(root).map_err(|e| Error::io(root, e))?;
+    let mut sets = Vec::new();
+    for e in entries {
+        let e = e.map_err(|e| Error::io(root, e))?;
+        if !e.path().is_dir() {
+            continue;
+        }
+        if let Some(set) = e.file_name().to_str().and_then(parse_set_name) {
+            sets.push(set);
+        }
+    }
+    if sets.is_empty() {
+        return Err(Error::Pairing(format!(
+            "{} holds no rescaled sets (folders named x0.5, x1, …, as `affmetrics rescale --factors` writes)",
+            root.display()
+        )));
+    }
+    sets.sort_by(|a, b| a.value.total_cmp(&b.value));
+    Ok(sets)
+}
+
+/// The summary of one model on one rescaled set.
+#[derive(Debug, Clone)]
+pub struct SweepPoint {
+    /// Model label.
+    pub model: String,
+    /// The set.
+    pub set: FactorSet,
+    /// Its dataset-level summary.
+    pub summary: Summary,
+}
+
+/// Long CSV: `model,factor,class,jaccard,precision,recall,fwb` with one row
+/// per class (background included) and a `mean` row; fractions at full
+/// precision, empty where undefined.
+pub fn sweep_csv(points: &[SweepPoint]) -> String {
+    let f = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
+    let mut out = String::from("model,factor,class,jaccard,precision,recall,fwb\n");
+    for p in points {
+        for c in &p.summary.classes {
+            out.push_str(&format!(
+                "{},{},{},{},{},{},{}\n",
+                csv_cell(&p.model),
+                p.set.label,
+                csv_cell(&c.name),
+                f(c.jaccard),
+                f(c.precision),
+                f(c.recall),
+                f(c.fwb)
+            ));
+        }
+        let m = &p.summary.mean;
+        out.push_str(&format!(
+            "{},{},mean,{},{},{},{}\n",
+            csv_cell(&p.model),
+            p.set.label,
+            f(m.jaccard),
+            f(m.precision),
+            f(m.recall),
+            f(m.fwb)
+        ));
+    }
+    out
+}
+
+/// A column name pgfplots accepts: spaces and braces become `_`.
+pub fn pgfplots_name(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_whitespace() || "{}[],=%#\\".contains(c) {
+                '_'
+            } else {
+                c
+            }
+        })
+        .collect()
+}
+
+/// The table the paper's scale curves read (`\pgfplotstableread`):
+/// whitespace-separated, header `CoID factor <model>…`, one row per factor
+/// (CoID from 1), each model's mean of `metric` in percent (`nan` when
+/// undefined or missing).
+pub fn sweep_pgfplots(
+    models: &[String],
+    sets: &[FactorSet],
+    points: &[SweepPoint],
+    metric: Metric,
+) -> String {
+    let mut out = String::from("CoID factor");
+    for m in models {
+        out.push(' ');
+        out.push_str(&pgfplots_name(m));
+    }
+    out.push('\n');
+    for (i, s) in sets.iter().enumerate() {
+        out.push_str(&format!("{} {}", i + 1, s.label));
+        for m in models {
+            let v = points
+                .iter()
+                .find(|p| &p.model == m && p.set.name == s.name)
+                .and_then(|p| metric.of_mean(&p.summary.mean));
+            match v {
+                Some(v) => out.push_str(&format!(" {:.2}", 100.0 * v)),
+                None => out.push_str(" nan"),
+            }
+        }
+        out.push('\n');
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn set_names_parse_and_sort() {
+        let d = tempfile::tempdir().unwrap();
+        for n in ["x2", "x0.5", "x1", "x0.667", "notes", "x1.5", "xabc"] {
+            std::fs::create_dir(d.path().join(n)).unwrap();
+        }
+        std::fs::write(d.path().join("x3"), "a file, not a set").unwrap();
+        let sets = discover_sets(d.path()).unwrap();
+        let labels: Vec<&str> = sets.iter().map(|s| s.label.as_str()).collect();
+        assert_eq!(labels, ["0.5", "0.667", "1", "1.5", "2"]);
+        assert!(discover_sets(&d.path().join("notes")).is_err());
+        assert_eq!(pgfplots_name("M2F AFF{x}"), "M2F_AFF_x_");
+    }
+}
