@@ -1,0 +1,294 @@
+//! `compare` and `sweep` on fixture runs with known best cells.
+
+mod common;
+
+use std::path::Path;
+
+use common::{affmetrics, root};
+use predicates::prelude::*;
+
+fn fixture(sub: &str) -> std::path::PathBuf {
+    root().join("fixtures/umd-mini").join(sub)
+}
+
+fn run_ok(args: &[&str]) -> String {
+    let out = affmetrics().args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    for e in std::fs::read_dir(from).unwrap() {
+        let p = e.unwrap().path();
+        let dest = to.join(p.file_name().unwrap());
+        if p.is_dir() {
+            std::fs::create_dir_all(&dest).unwrap();
+            copy_dir(&p, &dest);
+        } else {
+            std::fs::create_dir_all(to).unwrap();
+            std::fs::copy(&p, &dest).unwrap();
+        }
+    }
+}
+
+/// Two runs on one test set: the fixture predictions ("Model") and the
+/// annotations scored against themselves ("Oracle", perfect where defined).
+fn two_runs(dir: &Path) -> (String, String) {
+    let model = dir.join("model.json");
+    let oracle = dir.join("oracle.json");
+    let (p, g) = (fixture("pred"), fixture("gt"));
+    run_ok(&[
+        "score",
+        "-q",
+        "--preset",
+        "umd",
+        p.to_str().unwrap(),
+        g.to_str().unwrap(),
+        "--json",
+        model.to_str().unwrap(),
+    ]);
+    run_ok(&[
+        "score",
+        "-q",
+        "--preset",
+        "umd",
+        g.to_str().unwrap(),
+        g.to_str().unwrap(),
+        "--json",
+        oracle.to_str().unwrap(),
+    ]);
+    (model.display().to_string(), oracle.display().to_string())
+}
+
+#[test]
+fn compare_marks_the_best_cells() {
+    let d = tempfile::tempdir().unwrap();
+    let (model, oracle) = two_runs(d.path());
+    let md = run_ok(&[
+        "compare",
+        "-q",
+        "--run",
+        &format!("Model:UMD-mini={model}"),
+        "--run",
+        &format!("Oracle:UMD-mini={oracle}"),
+        "--metrics",
+        "jaccard",
+        "--format",
+        "markdown",
+    ]);
+    let lines: Vec<&str> = md.lines().collect();
+    assert_eq!(
+        lines[0],
+        "| test set | model | grasp J | cut J | scoop J | contain J | pound J | support J | wrap-grasp J | overall J |"
+    );
+    // Model: scoop J is 0 (predicted, never annotated) and the oracle's scoop
+    // J is undefined, so the model's 0.00 is the column's best; support is
+    // undefined for both.
+    assert_eq!(
+        lines[2],
+        "| **UMD-mini** | Model | 53.20 | 60.75 | **0.00** | 56.85 | 0.00 | - | 74.35 | 40.86 |"
+    );
+    assert_eq!(
+        lines[3],
+        "|  | Oracle | **100.00** | **100.00** | - | **100.00** | **100.00** | - | **100.00** | **100.00** |"
+    );
+    let text = run_ok(&[
+        "compare",
+        "-q",
+        "--run",
+        &format!("Model:UMD-mini={model}"),
+        "--run",
+        &format!("Oracle:UMD-mini={oracle}"),
+    ]);
+    assert!(text.contains("100.00*"), "{text}");
+    let csv = run_ok(&[
+        "compare",
+        "-q",
+        "--run",
+        &format!("Model:S={model}"),
+        "--run",
+        &format!("Oracle:S={oracle}"),
+        "--format",
+        "csv",
+    ]);
+    assert!(csv.contains("S,Oracle,grasp,jaccard,1,true\n"), "{csv}");
+    assert!(
+        csv.contains("S,Model,overall,jaccard,0.4085789285439376,false\n"),
+        "{csv}"
+    );
+}
+
+#[test]
+fn compare_latex_snapshot() {
+    let d = tempfile::tempdir().unwrap();
+    let (model, oracle) = two_runs(d.path());
+    let tex = run_ok(&[
+        "compare",
+        "-q",
+        "--run",
+        &format!("Model_A:UMD & co={model}"),
+        "--run",
+        &format!("Oracle:UMD & co={oracle}"),
+        "--metrics",
+        "precision,recall,jaccard",
+        "--format",
+        "latex",
+    ]);
+    // Read by hand once; the structure a paper needs: booktabs rules, one
+    // \cmidrule per class, a \multirow test-set label, escaped names, bold best.
+    let expected_start = "\\begin{tabular}{@{}lr rrr rrr rrr rrr rrr rrr rrr r @{}}\n\\toprule\nTesting set & Model & \\multicolumn{3}{c}{\\textit{grasp}} & \\multicolumn{3}{c}{\\textit{cut}} & \\multicolumn{3}{c}{\\textit{scoop}} & \\multicolumn{3}{c}{\\textit{contain}} & \\multicolumn{3}{c}{\\textit{pound}} & \\multicolumn{3}{c}{\\textit{support}} & \\multicolumn{3}{c}{\\textit{wrap-grasp}} & \\multicolumn{1}{c}{\\textit{overall}} \\\\\n\\cmidrule(lr){3-5}\\cmidrule(lr){6-8}\\cmidrule(lr){9-11}\\cmidrule(lr){12-14}\\cmidrule(lr){15-17}\\cmidrule(lr){18-20}\\cmidrule(lr){21-23}\n";
+    assert!(tex.starts_with(expected_start), "{tex}");
+    assert!(
+        tex.contains(
+            "\\midrule\n\\multirow{2}{*}{UMD \\& co}\n & Model\\_A & 61.12 & 80.41 & 53.20 &"
+        ),
+        "{tex}"
+    );
+    assert!(
+        tex.contains(" & Oracle & \\textbf{100.00} & \\textbf{100.00} & \\textbf{100.00} &"),
+        "{tex}"
+    );
+    assert!(tex.ends_with("\\end{tabular}\n"));
+    for rule in ["\\toprule", "\\midrule", "\\bottomrule"] {
+        assert_eq!(tex.matches(rule).count(), 1, "{rule}");
+    }
+    let opens = tex.matches('{').count() - tex.matches("\\{").count();
+    let closes = tex.matches('}').count() - tex.matches("\\}").count();
+    assert_eq!(opens, closes, "balanced braces");
+    // Every body row has the header's number of cells.
+    for line in tex.lines().filter(|l| l.starts_with(" & ")) {
+        assert_eq!(line.matches(" & ").count(), 23, "{line}");
+    }
+}
+
+#[test]
+fn compare_errors() {
+    let d = tempfile::tempdir().unwrap();
+    let (model, _) = two_runs(d.path());
+    affmetrics()
+        .args(["compare", "--run", "no-equals-sign"])
+        .assert()
+        .code(2);
+    affmetrics()
+        .args([
+            "compare",
+            "--run",
+            &format!("A:S={model}"),
+            "--run",
+            &format!("A:S={model}"),
+        ])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("given twice"));
+    affmetrics()
+        .args([
+            "compare",
+            "--run",
+            &format!("A:S={model}"),
+            "--metrics",
+            "accuracy",
+        ])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("unknown metric"));
+    let junk = d.path().join("junk.json");
+    std::fs::write(&junk, "[1, 2]").unwrap();
+    affmetrics()
+        .args(["compare", "--run", &format!("A:S={}", junk.display())])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("junk.json"))
+        .stderr(predicate::str::contains("not an affmetrics summary"));
+    // Runs labelled with the same test set but made on different annotations.
+    let other = d.path().join("other.json");
+    let half = d.path().join("half");
+    copy_dir(&fixture("gt/knife_01"), &half);
+    run_ok(&[
+        "score",
+        "-q",
+        "--preset",
+        "umd",
+        half.to_str().unwrap(),
+        half.to_str().unwrap(),
+        "--json",
+        other.to_str().unwrap(),
+    ]);
+    affmetrics()
+        .args([
+            "compare",
+            "--run",
+            &format!("A:S={model}"),
+            "--run",
+            &format!("B:S={}", other.display()),
+        ])
+        .assert()
+        .success()
+        .stderr(predicate::str::contains("did not see the same files"));
+}
+
+#[test]
+fn sweep_tabulates_mean_jaccard_per_factor() {
+    let d = tempfile::tempdir().unwrap();
+    let gt_root = d.path().join("scales");
+    let pred_root = d.path().join("preds");
+    for set in ["x1", "x2", "x0.5"] {
+        copy_dir(&fixture("gt"), &gt_root.join(set).join("masks"));
+    }
+    // The model's predictions: the fixture at x1, perfect at x2 (in a
+    // `masks` subfolder, as `rescale --masks` writes), missing at x0.5.
+    copy_dir(&fixture("pred"), &pred_root.join("x1"));
+    copy_dir(&fixture("gt"), &pred_root.join("x2").join("masks"));
+    let (g, p) = (
+        gt_root.display().to_string(),
+        pred_root.display().to_string(),
+    );
+    affmetrics()
+        .args([
+            "sweep",
+            "--gt-root",
+            &g,
+            "--model",
+            &format!("M={p}"),
+            "--preset",
+            "umd",
+            "-q",
+        ])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("x0.5"))
+        .stderr(predicate::str::contains("--allow-missing"));
+    let out_csv = d.path().join("sweep.csv");
+    let pgf = d.path().join("sweep.txt");
+    run_ok(&[
+        "sweep",
+        "--gt-root",
+        &g,
+        "--model",
+        &format!("M={p}"),
+        "--model",
+        &format!("Same={p}"),
+        "--preset",
+        "umd",
+        "-q",
+        "--allow-missing",
+        "--out",
+        out_csv.to_str().unwrap(),
+        "--pgfplots",
+        pgf.to_str().unwrap(),
+        "--metrics",
+        "jaccard",
+    ]);
+    let table = std::fs::read_to_string(&pgf).unwrap();
+    assert_eq!(
+        table,
+        "CoID factor M Same\n1 0.5 nan nan\n2 1 40.86 40.86\n3 2 100.00 100.00\n"
+    );
+    let csv = std::fs::read_to_string(&out_csv).unwrap();
+    assert!(csv.starts_with("model,factor,class,jaccard,precision,recall,fwb\n"));
+    assert!(csv.contains("M,1,mean,0.4085789285439376,"), "{csv}");
+    assert_eq!(csv.lines().count(), 1 + 2 * 2 * 9);
+}
