@@ -23,6 +23,14 @@ impl CliError {
     /// The process exit code.
     pub fn exit_code(&self) -> u8 {
         match self {
+            CliError::Data(e)
+                if matches!(
+                    e.downcast_ref::<affmetrics::Error>(),
+                    Some(affmetrics::Error::Interrupted)
+                ) =>
+            {
+                130
+            }
             CliError::Data(_) => 1,
             CliError::Usage(_) => 2,
         }
@@ -268,4 +276,26 @@ pub fn write_summary_outputs(
     // A closed pipe (e.g. `| head`) is not an error worth reporting.
     let _ = std::io::stdout().lock().write_all(text.as_bytes());
     Ok(())
+}
+
+static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
+/// Installs the Ctrl-C handler: the first Ctrl-C asks the running command to
+/// stop at the next batch boundary (its temporary files are removed and no
+/// output is committed); a second one exits at once.
+pub fn install_interrupt_handler() {
+    let _ = ctrlc::set_handler(|| {
+        if INTERRUPTED.swap(true, std::sync::atomic::Ordering::SeqCst) {
+            std::process::exit(130);
+        }
+    });
+}
+
+/// `Err(Interrupted)` once Ctrl-C was pressed.
+pub fn check_interrupt() -> Result<(), affmetrics::Error> {
+    if INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst) {
+        Err(affmetrics::Error::Interrupted)
+    } else {
+        Ok(())
+    }
 }

@@ -45,6 +45,7 @@ pub enum Command {
 
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> Result<(), CliError> {
+    common::install_interrupt_handler();
     match cli.command {
         Command::Score(args) => score::run(args),
         Command::Aggregate(args) => aggregate::run(args),

@@ -13,8 +13,8 @@ use affmetrics::summary::MetricSet;
 use affmetrics::{EvalOptions, Evaluator, PairOptions, pair_directories};
 
 use super::common::{
-    ClassArgs, CliError, FormatArg, check_outputs, progress_bar, thread_pool, usage,
-    write_summary_outputs,
+    ClassArgs, CliError, FormatArg, check_interrupt, check_outputs, progress_bar, thread_pool,
+    usage, write_summary_outputs,
 };
 
 /// Score predicted label masks against annotations.
@@ -119,7 +119,9 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         && args.pred_dir.exists()
         && args.pred_dir.canonicalize().ok() == args.gt_dir.canonicalize().ok()
     {
-        eprintln!("warning: PRED_DIR and GT_DIR are the same directory: every score will be perfect");
+        eprintln!(
+            "warning: PRED_DIR and GT_DIR are the same directory: every score will be perfect"
+        );
     }
 
     let pairing = pair_directories(
@@ -185,6 +187,7 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     let pool = thread_pool(args.jobs)?;
     let acc = pool.install(|| {
         evaluator.run(pairs, &|| bar.inc(1), |rec| {
+            check_interrupt()?;
             if let Some(w) = long.as_mut() {
                 w.write(rec)?;
             }
@@ -196,6 +199,7 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     });
     bar.finish_and_clear();
     let acc = acc?;
+    check_interrupt()?;
     let summary = acc.finish(&classes);
 
     let state = args.save_state.as_ref().map(|p| {

@@ -9,7 +9,9 @@ use affmetrics::compare::Metric;
 use affmetrics::sweep::{SweepPoint, discover_sets, masks_dir, sweep_csv, sweep_pgfplots};
 use affmetrics::{EvalOptions, Evaluator, PairOptions, pair_directories};
 
-use super::common::{ClassArgs, CliError, check_outputs, progress_bar, thread_pool, usage};
+use super::common::{
+    ClassArgs, CliError, check_interrupt, check_outputs, progress_bar, thread_pool, usage,
+};
 use super::score::{MetricArg, metric_set};
 
 /// Score models on rescaled test sets and tabulate a measure against scale.
@@ -149,7 +151,12 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
             args.quiet,
             &format!("{model} {}", set.name),
         );
-        let acc = pool.install(|| evaluator.run(&pairing.pairs, &|| bar.inc(1), |_| Ok(())));
+        let acc = pool.install(|| {
+            evaluator.run(&pairing.pairs, &|| bar.inc(1), |_| {
+                check_interrupt()?;
+                Ok(())
+            })
+        });
         bar.finish_and_clear();
         points.push(SweepPoint {
             model,
