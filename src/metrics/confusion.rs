@@ -87,8 +87,8 @@ pub struct LabelError {
 }
 
 /// Per-class confusion counts of one prediction against its annotation, in a
-/// single pass over the pixels (a full `(S+1)×(S+1)` confusion matrix whose
-/// extra row and column stand for the ignore id).
+/// single pass over the pixels (a full confusion matrix whose extra rows and
+/// columns stand for the ignore id and for invalid ids).
 ///
 /// Every label must be `< classes` or equal to `ignore`; otherwise the error
 /// lists the offending ids.
@@ -116,36 +116,49 @@ pub fn class_counts(
         "prediction and annotation differ in size"
     );
     let s = classes;
-    let side = s + 1;
-    let mut hist = vec![0u64; side * side];
-    let slot = |l: u16| -> Option<usize> {
-        let l_us = usize::from(l);
-        if l_us < s {
-            Some(l_us)
-        } else if Some(l) == ignore {
-            Some(s)
+    // Slots: 0..s the classes, s the ignore id, s + 1 anything else (invalid).
+    let side = s + 2;
+    let ignore_slot = ignore.map_or(usize::MAX, usize::from);
+    let slot = |l: u16| -> usize {
+        let v = usize::from(l);
+        if v < s {
+            v
+        } else if v == ignore_slot {
+            s
         } else {
-            None
+            s + 1
         }
     };
-    let mut invalid = false;
-    let mut count_pair = |p: u16, g: u16| match (slot(g), slot(p)) {
-        (Some(gi), Some(pi)) => hist[gi * side + pi] += 1,
-        _ => invalid = true,
-    };
+    // Two interleaved histograms break the dependency between neighbouring
+    // pixels that hit the same bin (most pixels are background).
+    let mut hist = [vec![0u64; side * side], vec![0u64; side * side]];
     match (pred.as_slice(), gt.as_slice()) {
         (Some(ps), Some(gs)) => {
-            for (&p, &g) in ps.iter().zip(gs) {
-                count_pair(p, g);
+            let (h0, h1) = hist.split_at_mut(1);
+            let (h0, h1) = (&mut h0[0], &mut h1[0]);
+            let mut pairs = ps.chunks_exact(2).zip(gs.chunks_exact(2));
+            for (p2, g2) in &mut pairs {
+                h0[slot(g2[0]) * side + slot(p2[0])] += 1;
+                h1[slot(g2[1]) * side + slot(p2[1])] += 1;
+            }
+            if ps.len() % 2 == 1 {
+                let (p, g) = (ps[ps.len() - 1], gs[gs.len() - 1]);
+                h0[slot(g) * side + slot(p)] += 1;
             }
         }
         _ => {
             for (&p, &g) in pred.iter().zip(gt.iter()) {
-                count_pair(p, g);
+                hist[0][slot(g) * side + slot(p)] += 1;
             }
         }
     }
-    if invalid {
+    let [mut hist, h1] = hist;
+    for (a, b) in hist.iter_mut().zip(&h1) {
+        *a += b;
+    }
+    let invalid_row = &hist[(s + 1) * side..];
+    let invalid_col = (0..side).map(|g| hist[g * side + s + 1]);
+    if invalid_row.iter().any(|&n| n > 0) || invalid_col.into_iter().any(|n| n > 0) {
         return Err(find_invalid(pred, gt, s, ignore));
     }
     // Row `s` (annotation = ignore id) counts nowhere.
