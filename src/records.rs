@@ -232,13 +232,7 @@ fn read_long(
     let (i_image, i_class) = (need("image")?, need("class")?);
     let i_counts = [need("tp")?, need("fp")?, need("fn")?, need("tn")?];
     let i_fwb = col("fwb");
-    let mut names: Vec<String> = Vec::new();
-    let mut images: Vec<ImageScores> = Vec::new();
-    let (mut any_counts, mut any_fwb) = (false, false);
-    // Rows of one image are consecutive, classes in id order.
-    let mut current: Option<(String, Vec<Option<ClassCounts>>, Vec<Option<f64>>)> = None;
-    let mut class_index = 0usize;
-    let mut rows: Vec<(String, String, Option<ClassCounts>, Option<f64>, u64)> = Vec::new();
+    let mut rows: Vec<LongRow> = Vec::new();
     for (row, rec) in reader.records().enumerate() {
         let rec = rec.map_err(|e| csv_error(path, e))?;
         let line = row as u64 + 2;
@@ -268,52 +262,55 @@ fn read_long(
             )?),
             None => None,
         };
-        rows.push((
-            get(i_image).to_string(),
-            get(i_class).to_string(),
+        rows.push(LongRow {
+            key: get(i_image).to_string(),
+            class: get(i_class).to_string(),
             counts,
             fwb,
             line,
-        ));
+        });
     }
-    // Class order: the order of the first image's rows.
-    if let Some(first) = rows.first() {
-        for r in rows.iter().take_while(|r| r.0 == first.0) {
-            names.push(r.1.clone());
-        }
-    }
+    // Class order: the order of the first image's rows; every image has one
+    // row per class, consecutive, in that order.
+    let names: Vec<String> = match rows.first() {
+        Some(first) => rows
+            .iter()
+            .take_while(|r| r.key == first.key)
+            .map(|r| r.class.clone())
+            .collect(),
+        None => Vec::new(),
+    };
     let classes = names.len();
-    for (key, class, counts, fwb, line) in rows {
-        if class_index == 0 {
-            if let Some((k, c, f)) = current.take() {
-                images.push(long_image(path, k, c, f)?);
-            }
-            current = Some((key.clone(), Vec::new(), Vec::new()));
-        }
-        let (k, c, f) = current.as_mut().expect("set above");
-        if *k != key || names[class_index] != class {
-            return Err(Error::format(
-                path,
-                format!(
-                    "line {line}: expected image {k:?} class {:?}, found image {key:?} class {class:?} (each image needs one row per class, in class order)",
-                    names[class_index]
-                ),
-            ));
-        }
-        any_counts |= counts.is_some();
-        any_fwb |= fwb.is_some();
-        c.push(counts);
-        f.push(fwb);
-        class_index = (class_index + 1) % classes;
-    }
-    if class_index != 0 {
+    if classes > 0 && rows.len() % classes != 0 {
         return Err(Error::format(
             path,
             "the last image has rows for only some classes",
         ));
     }
-    if let Some((k, c, f)) = current.take() {
-        images.push(long_image(path, k, c, f)?);
+    let (any_counts, any_fwb) = (
+        rows.iter().any(|r| r.counts.is_some()),
+        rows.iter().any(|r| r.fwb.is_some()),
+    );
+    let mut images = Vec::with_capacity(rows.len() / classes.max(1));
+    for chunk in rows.chunks(classes.max(1)) {
+        let key = &chunk[0].key;
+        for (r, name) in chunk.iter().zip(&names) {
+            if &r.key != key || &r.class != name {
+                return Err(Error::format(
+                    path,
+                    format!(
+                        "line {}: expected image {key:?} class {name:?}, found image {:?} class {:?} (each image needs one row per class, in class order)",
+                        r.line, r.key, r.class
+                    ),
+                ));
+            }
+        }
+        images.push(long_image(
+            path,
+            key.clone(),
+            chunk.iter().map(|r| r.counts).collect(),
+            chunk.iter().map(|r| r.fwb).collect(),
+        )?);
     }
     finish_table(
         path,
@@ -324,6 +321,15 @@ fn read_long(
         any_counts,
         any_fwb,
     )
+}
+
+/// One row of the long layout.
+struct LongRow {
+    key: String,
+    class: String,
+    counts: Option<ClassCounts>,
+    fwb: Option<f64>,
+    line: u64,
 }
 
 fn long_image(

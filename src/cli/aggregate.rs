@@ -116,7 +116,7 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
         )));
     }
     let metrics = acc.metrics();
-    if !args.quiet && !(metrics.jaccard && metrics.fwb) {
+    if !(args.quiet || metrics.jaccard && metrics.fwb) {
         eprintln!("note: the input holds {} only", describe(metrics));
     }
     let summary = acc.finish(&classes);

@@ -5,6 +5,8 @@ mod aggregate;
 mod common;
 mod compare;
 mod merge;
+mod occupancy;
+mod rescale;
 mod score;
 mod sweep;
 
@@ -41,6 +43,10 @@ pub enum Command {
     Sweep(sweep::SweepArgs),
     /// Merge the partial states of sharded runs (`score --shard K/N --save-state`).
     Merge(merge::MergeArgs),
+    // The doc comments of these two live on their argument structs (first
+    // line: the summary; the rest: `--help`).
+    Rescale(rescale::RescaleArgs),
+    Occupancy(occupancy::OccupancyArgs),
 }
 
 /// Runs the parsed command line.
@@ -52,5 +58,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Merge(args) => merge::run(args),
         Command::Compare(args) => compare::run(args),
         Command::Sweep(args) => sweep::run(args),
+        Command::Rescale(args) => rescale::run(args),
+        Command::Occupancy(args) => occupancy::run(args),
     }
 }

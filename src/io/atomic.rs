@@ -32,9 +32,7 @@ impl AtomicFile {
             use std::os::unix::fs::PermissionsExt;
             builder.permissions(std::fs::Permissions::from_mode(0o666));
         }
-        let tmp = builder
-            .tempfile_in(dir)
-            .map_err(|e| Error::io(dir, e))?;
+        let tmp = builder.tempfile_in(dir).map_err(|e| Error::io(dir, e))?;
         Ok(Self {
             target: target.to_path_buf(),
             writer: BufWriter::with_capacity(1 << 16, tmp),

@@ -1,12 +1,13 @@
 //! Label-mask decoding: 8/16-bit grayscale PNG, palette PNG (as indices), NPY.
 
 use std::fs::File;
-use std::io::BufReader;
+use std::io::{BufRead, BufReader, Seek};
 use std::path::Path;
 
 use ndarray::Array2;
 use png::{BitDepth, ColorType, Transformations};
 
+use super::encode::{MaskFormat, PngMaskFormat};
 use crate::error::{Error, Result};
 
 /// A label mask: `H × W` (rows × columns) class ids.
@@ -68,9 +69,50 @@ impl MaskReader {
         }
     }
 
+    /// Reads the mask at `path` together with how it is stored (bit depth
+    /// and palette of a PNG, dtype and order of an NPY), so that a derived
+    /// mask can be written back the same way with
+    /// [`encode_mask`](super::encode_mask). Decoding is the same as
+    /// [`MaskReader::read`].
+    pub fn read_with_format(&mut self, path: &Path) -> Result<(Mask, MaskFormat)> {
+        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        self.decode_with_format(path, &bytes)
+    }
+
+    /// Decodes a mask file's `bytes` (`path` names it in errors and decides
+    /// the format by its extension), with its storage format.
+    pub fn decode_with_format(&mut self, path: &Path, bytes: &[u8]) -> Result<(Mask, MaskFormat)> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(|e| e.to_ascii_lowercase());
+        match ext.as_deref() {
+            Some("png") => {
+                let (mask, format) = self.decode_png(path, std::io::Cursor::new(bytes))?;
+                Ok((mask, MaskFormat::Png(format)))
+            }
+            Some("npy") => super::npy::parse_npy_with_format(bytes)
+                .map(|(mask, format)| (mask, MaskFormat::Npy(format)))
+                .map_err(|reason| Error::decode(path, reason)),
+            _ => Err(Error::decode(
+                path,
+                "unsupported mask format (expected .png or .npy)",
+            )),
+        }
+    }
+
     fn read_png(&mut self, path: &Path) -> Result<Mask> {
         let file = File::open(path).map_err(|e| Error::io(path, e))?;
-        let mut decoder = png::Decoder::new(BufReader::new(file));
+        self.decode_png(path, BufReader::new(file))
+            .map(|(mask, _)| mask)
+    }
+
+    fn decode_png<R: BufRead + Seek>(
+        &mut self,
+        path: &Path,
+        source: R,
+    ) -> Result<(Mask, PngMaskFormat)> {
+        let mut decoder = png::Decoder::new(source);
         // Identity: palette images keep their indices, 16-bit stays 16-bit.
         decoder.set_transformations(Transformations::IDENTITY);
         decoder.set_ignore_text_chunk(true);
@@ -79,6 +121,13 @@ impl MaskReader {
         let info = reader.info();
         let (width, height) = (info.width as usize, info.height as usize);
         let (color, depth) = (info.color_type, info.bit_depth);
+        let format = PngMaskFormat {
+            bit_depth: depth as u8,
+            palette: (color == ColorType::Indexed)
+                .then(|| info.palette.as_ref().map(|p| p.to_vec()))
+                .flatten(),
+            trns: info.trns.as_ref().map(|t| t.to_vec()),
+        };
         match color {
             ColorType::Grayscale | ColorType::Indexed => {}
             ColorType::Rgb | ColorType::Rgba => {
@@ -117,7 +166,7 @@ impl MaskReader {
             let dst = dst.into_slice().expect("fresh array is contiguous");
             unpack_row(row, depth, dst);
         }
-        Ok(out)
+        Ok((out, format))
     }
 }
 

@@ -25,6 +25,34 @@ use ndarray::{Array2, ShapeBuilder};
 /// assert_eq!(mask, ndarray::array![[3u16, 4]]);
 /// ```
 pub fn parse_npy(bytes: &[u8]) -> Result<Array2<u16>, String> {
+    parse_npy_with_format(bytes).map(|(mask, _)| mask)
+}
+
+/// The storage layout of an NPY mask, kept so that a rescaled mask can be
+/// written back the way it was read (see [`encode_npy`](super::encode_npy)).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct NpyFormat {
+    /// The dtype string, e.g. `<u2`, `|u1`, `>i8`, `|b1` (`=` read as `<`).
+    pub descr: String,
+    /// Whether the data is stored column-major.
+    pub fortran_order: bool,
+}
+
+/// [`parse_npy`], also returning the dtype and memory order of the file.
+///
+/// ```
+/// let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+/// let mut header = "{'descr': '<i8', 'fortran_order': False, 'shape': (1, 1), }".to_string();
+/// while (10 + header.len() + 1) % 64 != 0 { header.push(' '); }
+/// header.push('\n');
+/// bytes.extend((header.len() as u16).to_le_bytes());
+/// bytes.extend(header.as_bytes());
+/// bytes.extend(7i64.to_le_bytes());
+/// let (mask, format) = affmetrics::io::parse_npy_with_format(&bytes).unwrap();
+/// assert_eq!(mask, ndarray::array![[7u16]]);
+/// assert_eq!((format.descr.as_str(), format.fortran_order), ("<i8", false));
+/// ```
+pub fn parse_npy_with_format(bytes: &[u8]) -> Result<(Array2<u16>, NpyFormat), String> {
     const MAGIC: &[u8] = b"\x93NUMPY";
     if bytes.len() < 10 || &bytes[..6] != MAGIC {
         return Err("not an NPY file (missing the \\x93NUMPY magic)".into());
@@ -106,11 +134,23 @@ pub fn parse_npy(bytes: &[u8]) -> Result<Array2<u16>, String> {
     };
     let array = Array2::from_shape_vec(shape, values).map_err(|e| e.to_string())?;
     // Normalise to standard (C) layout so downstream code can use slices.
-    Ok(if fortran {
+    let array = if fortran {
         array.as_standard_layout().into_owned()
     } else {
         array
-    })
+    };
+    // `=` (native) is read as little-endian above; say so explicitly.
+    let descr = match descr.strip_prefix('=') {
+        Some(rest) => format!("<{rest}"),
+        None => descr.to_string(),
+    };
+    Ok((
+        array,
+        NpyFormat {
+            descr,
+            fortran_order: fortran,
+        },
+    ))
 }
 
 #[derive(Clone, Copy)]

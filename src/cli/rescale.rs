@@ -1,0 +1,380 @@
+//! `affmetrics rescale`: zoom-in / zoom-out test sets of images and masks,
+//! with the object occupancy of every set.
+
+use std::io::Write;
+use std::path::{Component, Path, PathBuf};
+
+use clap::{ArgGroup, Args, ValueEnum};
+use serde_json::json;
+
+use affmetrics::io::write_atomic;
+use affmetrics::occupancy::{BoxStats, Whiskers, pgfplots_table};
+use affmetrics::rescale::batch::{self, BatchOptions, Sources, Staging};
+use affmetrics::rescale::{Factor, ImageOptions, Interpolation, MaskOptions, NearestConvention};
+
+use super::common::{CliError, check_interrupt, check_outputs, progress_bar, thread_pool, usage};
+use super::occupancy::{ObjectArgs, StatsFormat, WhiskersArg, render_stats};
+
+/// Image resampling filters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum InterpArg {
+    /// Nearest neighbour.
+    Nearest,
+    /// Bilinear, pixel-centre aligned (OpenCV INTER_LINEAR).
+    Bilinear,
+    /// Box average (OpenCV INTER_AREA when shrinking): best for zoom-out.
+    Area,
+}
+
+/// Nearest-neighbour conventions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum NearestArg {
+    /// Source = floor((dst + 0.5) / s) (PIL, scikit-image).
+    #[value(alias = "center", alias = "pixel-centre", alias = "pixel-center")]
+    Centre,
+    /// Source = floor(dst / s) (OpenCV INTER_NEAREST).
+    Opencv,
+}
+
+/// Rescale test sets: zoom-out (s < 1) or zoom-in (s > 1) at the same size.
+///
+/// The content is resized to round(W·s) × round(H·s), then centred on a W×H
+/// canvas (zoom-out, padded with black / the pad label) or centre-cropped to
+/// W×H (zoom-in). Masks use nearest neighbour only, so they never gain a class
+/// id except the pad label. Files keep their relative paths, names and
+/// formats (8/16-bit gray, palette PNG, RGB, NPY; JPEG is re-encoded at
+/// --jpeg-quality, and copied byte for byte at s = 1). With masks, the output
+/// also holds occupancy.csv (set,image,occupancy) and occupancy_summary.csv
+/// (set,n,min,q1,median,q3,max,mean). Nothing appears in OUT until every file
+/// is done.
+#[derive(Debug, Args)]
+#[command(group(ArgGroup::new("scale").required(true).args(["factor", "factors"])))]
+#[command(
+    after_help = "Examples:\n  affmetrics rescale --factor 0.5 --images rgb/ --masks gt/ --out umd_x0.5/\n  affmetrics rescale --factors 0.5,2/3,1,1.5,2 --images rgb/ --masks gt/ --out umd_scales/\n  affmetrics rescale --factors 0.5,2/3 --masks gt/ --pad-label 255 --out scales/ --pgfplots occ.dat"
+)]
+pub struct RescaleArgs {
+    /// One factor (decimal or fraction, e.g. 0.5, 2/3): writes OUT/images, OUT/masks.
+    #[arg(long, value_name = "F")]
+    pub factor: Option<Factor>,
+    /// Several factors: writes OUT/x<F>/images, OUT/x<F>/masks per factor
+    /// (<F> rounded to 3 decimals: x0.5, x0.667, x1, x1.5, x2).
+    #[arg(long, value_name = "F1,F2,…", value_delimiter = ',')]
+    pub factors: Option<Vec<Factor>>,
+    /// Directory of images (.png, .jpg, .jpeg; searched recursively).
+    #[arg(long, value_name = "DIR")]
+    pub images: Option<PathBuf>,
+    /// Directory of label masks (.png, .npy; searched recursively).
+    #[arg(long, value_name = "DIR")]
+    pub masks: Option<PathBuf>,
+    /// Output directory.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    /// Suffix stripped from image stems before pairing (e.g. `_rgb`).
+    #[arg(long, value_name = "SUFFIX")]
+    pub image_suffix: Option<String>,
+    /// Suffix stripped from mask stems before pairing (e.g. `_label`).
+    #[arg(long, value_name = "SUFFIX")]
+    pub mask_suffix: Option<String>,
+    /// Rescale only the image/mask pairs found and report unpaired files.
+    #[arg(long)]
+    pub allow_missing: bool,
+    /// Image filter.
+    #[arg(long, value_enum, default_value_t = InterpArg::Bilinear)]
+    pub interp: InterpArg,
+    /// Nearest-neighbour convention (masks, and images with --interp nearest).
+    #[arg(long, value_enum, default_value_t = NearestArg::Centre)]
+    pub nearest_convention: NearestArg,
+    /// Mask label of the padding when zooming out (default: the background id).
+    #[arg(long, value_name = "ID")]
+    pub pad_label: Option<u16>,
+    #[command(flatten)]
+    pub objects: ObjectArgs,
+    /// JPEG quality of rescaled JPEG images (1–100).
+    #[arg(long, value_name = "Q", default_value_t = 95, value_parser = clap::value_parser!(u8).range(1..=100))]
+    pub jpeg_quality: u8,
+    /// Also write the occupancy box statistics (one row per set: original,
+    /// then each factor) as a pgfplots table `lw uw lq uq med` to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub pgfplots: Option<PathBuf>,
+    /// Whiskers of the pgfplots table.
+    #[arg(long, value_enum, default_value_t = WhiskersArg::Minmax)]
+    pub whiskers: WhiskersArg,
+    /// Write into OUT even if it is not empty (files of the same name are replaced).
+    #[arg(long)]
+    pub force: bool,
+    /// Skip bad input files (and report them) instead of stopping.
+    #[arg(long)]
+    pub keep_going: bool,
+    /// Worker threads (0 = one per core).
+    #[arg(long, short = 'j', value_name = "N", default_value_t = 0)]
+    pub jobs: usize,
+    /// No progress bar or summary on stderr.
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
+/// `p` made absolute with symbolic links resolved as far as it exists.
+fn resolved(p: &Path) -> PathBuf {
+    let abs = std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    let mut existing = abs.as_path();
+    let mut rest = Vec::new();
+    while !existing.exists() {
+        match (existing.parent(), existing.file_name()) {
+            (Some(parent), Some(name)) => {
+                rest.push(name.to_owned());
+                existing = parent;
+            }
+            _ => break,
+        }
+    }
+    let mut out = existing
+        .canonicalize()
+        .unwrap_or_else(|_| existing.to_path_buf());
+    for name in rest.iter().rev() {
+        out.push(name);
+    }
+    // Lexically remove `.` and `..` left in the part that does not exist.
+    let mut clean = PathBuf::new();
+    for c in out.components() {
+        match c {
+            Component::CurDir => {}
+            Component::ParentDir => {
+                clean.pop();
+            }
+            other => clean.push(other),
+        }
+    }
+    clean
+}
+
+/// Refuses an output directory that is (inside) an input directory or
+/// contains one, that is a file, or that is not empty (without `--force`).
+fn check_out_dir(out: &Path, inputs: &[&Path], force: bool) -> Result<(), CliError> {
+    let o = resolved(out);
+    for input in inputs {
+        let i = resolved(input);
+        if o == i {
+            return Err(usage(format!(
+                "the output directory {} is the input directory {}",
+                out.display(),
+                input.display()
+            )));
+        }
+        if o.starts_with(&i) {
+            return Err(usage(format!(
+                "the output directory {} lies inside the input directory {}",
+                out.display(),
+                input.display()
+            )));
+        }
+        if i.starts_with(&o) {
+            return Err(usage(format!(
+                "the input directory {} lies inside the output directory {}",
+                input.display(),
+                out.display()
+            )));
+        }
+    }
+    if out.exists() {
+        if !out.is_dir() {
+            return Err(usage(format!("{} is not a directory", out.display())));
+        }
+        let mut entries =
+            std::fs::read_dir(out).map_err(|e| CliError::from(affmetrics::Error::io(out, e)))?;
+        if entries.next().is_some() && !force {
+            return Err(usage(format!(
+                "the output directory {} is not empty (use --force to write into it)",
+                out.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
+fn checked_factors(args: &RescaleArgs) -> Result<(Vec<Factor>, bool), CliError> {
+    let (factors, per_dir) = match (&args.factor, &args.factors) {
+        (Some(f), None) => (vec![*f], false),
+        (None, Some(fs)) if !fs.is_empty() => (fs.clone(), true),
+        _ => return Err(usage("give --factor F or --factors F1,F2,…")),
+    };
+    let mut names: Vec<(String, Factor)> = Vec::new();
+    for &f in &factors {
+        let name = f.set_name().ok_or_else(|| {
+            usage(format!(
+                "factor {f} is below 0.0005: too small to name its set"
+            ))
+        })?;
+        if let Some((_, g)) = names.iter().find(|(n, _)| *n == name) {
+            return Err(usage(if *g == f {
+                format!("factor {f} is given twice")
+            } else {
+                format!("factors {g} and {f} both round to the set name {name}")
+            }));
+        }
+        names.push((name, f));
+    }
+    Ok((factors, per_dir))
+}
+
+pub fn run(args: RescaleArgs) -> Result<(), CliError> {
+    let (factors, per_factor_dirs) = checked_factors(&args)?;
+    if args.images.is_none() && args.masks.is_none() {
+        return Err(usage(
+            "nothing to rescale: give --images DIR and/or --masks DIR",
+        ));
+    }
+    let inputs: Vec<&Path> = [&args.images, &args.masks]
+        .into_iter()
+        .flatten()
+        .map(PathBuf::as_path)
+        .collect();
+    for i in &inputs {
+        if !i.is_dir() {
+            return Err(usage(format!("{} is not a directory", i.display())));
+        }
+    }
+    if let [a, b] = inputs[..] {
+        if resolved(a) == resolved(b) {
+            return Err(usage("--images and --masks are the same directory"));
+        }
+    }
+    check_out_dir(&args.out, &inputs, args.force)?;
+    if let Some(p) = &args.pgfplots {
+        if args.masks.is_none() {
+            return Err(usage(
+                "--pgfplots plots mask occupancy: it needs --masks DIR",
+            ));
+        }
+        check_outputs(&[p], &inputs)?;
+    }
+    let background = args.objects.background()?;
+    let pad_label = args.pad_label.or(background).unwrap_or(0);
+    let opts = BatchOptions {
+        factors,
+        per_factor_dirs,
+        mask: MaskOptions {
+            pad_label,
+            nearest: match args.nearest_convention {
+                NearestArg::Centre => NearestConvention::PixelCentre,
+                NearestArg::Opencv => NearestConvention::OpenCv,
+            },
+        },
+        image: ImageOptions {
+            interp: match args.interp {
+                InterpArg::Nearest => Interpolation::Nearest,
+                InterpArg::Bilinear => Interpolation::Bilinear,
+                InterpArg::Area => Interpolation::Area,
+            },
+            nearest: match args.nearest_convention {
+                NearestArg::Centre => NearestConvention::PixelCentre,
+                NearestArg::Opencv => NearestConvention::OpenCv,
+            },
+        },
+        jpeg_quality: args.jpeg_quality,
+        objects: args.objects.object_set(Some(pad_label))?,
+    };
+    let sources = Sources {
+        images: args.images.clone(),
+        masks: args.masks.clone(),
+        image_suffix: args.image_suffix.clone(),
+        mask_suffix: args.mask_suffix.clone(),
+        allow_missing: args.allow_missing,
+    };
+    let listing = batch::list_items(&sources)?;
+    let (ui, um) = (listing.unpaired_images.len(), listing.unpaired_masks.len());
+    if (ui > 0 || um > 0) && !args.quiet {
+        eprintln!(
+            "warning: skipped {ui} unpaired image(s) and {um} unpaired mask(s) (--allow-missing)"
+        );
+    }
+
+    let pool = thread_pool(args.jobs)?;
+    let staging = Staging::new(&args.out)?;
+    let bar = progress_bar(listing.items.len() as u64, args.quiet, "rescaling");
+    let outcome = pool.install(|| {
+        batch::run(
+            &listing.items,
+            &sources,
+            &opts,
+            staging.path(),
+            args.keep_going,
+            &|| bar.inc(1),
+            &check_interrupt,
+        )
+    });
+    bar.finish_and_clear();
+    let outcome = match outcome {
+        Ok(o) if !o.results.is_empty() => o,
+        Ok(o) => {
+            staging.abandon();
+            let first = o.failures.first().map(|(_, e)| format!(": {e:#}"));
+            return Err(CliError::Data(anyhow::anyhow!(
+                "every input file failed, nothing written{}",
+                first.unwrap_or_default()
+            )));
+        }
+        Err(e) => {
+            staging.abandon();
+            return Err(e.into());
+        }
+    };
+    if !outcome.failures.is_empty() {
+        eprintln!(
+            "warning: skipped {} bad item(s) (--keep-going):",
+            outcome.failures.len()
+        );
+        for (_, e) in &outcome.failures {
+            eprintln!("  {e}");
+        }
+    }
+
+    let names = opts.set_names();
+    let stats = batch::occupancy_stats(&names, &outcome.results);
+    if args.masks.is_some() {
+        let files = [
+            (
+                "occupancy.csv",
+                batch::occupancy_csv(&names, &outcome.results),
+            ),
+            (
+                "occupancy_summary.csv",
+                batch::occupancy_summary_csv(&names, &stats),
+            ),
+        ];
+        for (name, text) in files {
+            if let Err(e) = write_atomic(&staging.path().join(name), text.as_bytes()) {
+                staging.abandon();
+                return Err(e.into());
+            }
+        }
+    }
+    if let Err(e) = check_interrupt() {
+        staging.abandon();
+        return Err(e.into());
+    }
+    let written = staging.commit()?;
+    let whiskers: Whiskers = args.whiskers.into();
+    let rows: Vec<(String, BoxStats)> = names
+        .iter()
+        .zip(&stats)
+        .filter_map(|(n, b)| b.map(|b| (n.clone(), b)))
+        .collect();
+    if let Some(p) = &args.pgfplots {
+        let sets: Vec<BoxStats> = rows.iter().map(|(_, b)| *b).collect();
+        write_atomic(p, pgfplots_table(&sets, whiskers).as_bytes())?;
+    }
+    if !args.quiet {
+        eprintln!(
+            "wrote {written} file(s) for {} item(s) and {} factor(s) into {}",
+            outcome.results.len(),
+            opts.factors.len(),
+            args.out.display()
+        );
+    }
+    if !rows.is_empty() {
+        let text = render_stats(&rows, StatsFormat::Table, whiskers, json!({}));
+        // A closed pipe (e.g. `| head`) is not an error worth reporting.
+        let _ = std::io::stdout().lock().write_all(text.as_bytes());
+    }
+    Ok(())
+}

@@ -1,0 +1,182 @@
+//! The inputs of a rescaled set: listing image and mask files and pairing
+//! them by relative name (the same rules as `score`).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use crate::dataset::{key_of, list_masks};
+use crate::error::{Error, Result};
+use crate::io::is_image_file;
+
+/// Where the inputs are and how image and mask files pair up.
+#[derive(Debug, Clone, Default)]
+pub struct Sources {
+    /// Directory of images (`.png`, `.jpg`, `.jpeg`), searched recursively.
+    pub images: Option<PathBuf>,
+    /// Directory of label masks (`.png`, `.npy`), searched recursively.
+    pub masks: Option<PathBuf>,
+    /// Suffix stripped from image stems before pairing (UMD: `_rgb`).
+    pub image_suffix: Option<String>,
+    /// Suffix stripped from mask stems before pairing (UMD: `_label`).
+    pub mask_suffix: Option<String>,
+    /// Rescale only the pairs and report unpaired files instead of failing.
+    pub allow_missing: bool,
+}
+
+/// One unit of work: an image and/or a mask with the same key.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Item {
+    /// Relative path without extension (suffix stripped), `/`-separated.
+    pub key: String,
+    /// The image file, if images are rescaled.
+    pub image: Option<PathBuf>,
+    /// The mask file, if masks are rescaled.
+    pub mask: Option<PathBuf>,
+}
+
+/// The items to rescale (sorted by key) and the files left unpaired.
+#[derive(Debug, Clone, Default)]
+pub struct Listing {
+    /// Items sorted by key.
+    pub items: Vec<Item>,
+    /// Images without a mask (only with [`Sources::allow_missing`]).
+    pub unpaired_images: Vec<PathBuf>,
+    /// Masks without an image (only with [`Sources::allow_missing`]).
+    pub unpaired_masks: Vec<PathBuf>,
+}
+
+/// Lists the image files under `root` by key, like
+/// [`list_masks`](crate::dataset::list_masks) does for masks (dot files are
+/// skipped; two files with one key are an error).
+pub fn list_images(root: &Path, suffix: Option<&str>) -> Result<BTreeMap<String, PathBuf>> {
+    let meta = std::fs::metadata(root).map_err(|e| Error::io(root, e))?;
+    if !meta.is_dir() {
+        return Err(Error::Pairing(format!(
+            "{} is not a directory",
+            root.display()
+        )));
+    }
+    let mut out = BTreeMap::new();
+    for entry in walkdir::WalkDir::new(root)
+        .follow_links(true)
+        .sort_by_file_name()
+    {
+        let entry = entry.map_err(|e| {
+            let path = e.path().unwrap_or(root).to_path_buf();
+            Error::io(path, e.into())
+        })?;
+        let path = entry.path();
+        let hidden = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .is_some_and(|n| n.starts_with('.'));
+        if !entry.file_type().is_file() || !is_image_file(path) || hidden {
+            continue;
+        }
+        let key = key_of(root, path, suffix)?;
+        if let Some(previous) = out.insert(key.clone(), path.to_path_buf()) {
+            return Err(Error::Pairing(format!(
+                "two images in {} have the key {key:?}: {} and {} (keep one)",
+                root.display(),
+                previous.display(),
+                path.display()
+            )));
+        }
+    }
+    if out.is_empty() {
+        return Err(Error::Pairing(format!(
+            "{} holds no image files (.png, .jpg or .jpeg)",
+            root.display()
+        )));
+    }
+    Ok(out)
+}
+
+/// Lists the items of `sources`: every image, every mask, or (both given)
+/// the image/mask pairs with the same key. Unpaired files are an error naming
+/// them unless [`Sources::allow_missing`] is set.
+pub fn list_items(sources: &Sources) -> Result<Listing> {
+    let images = match &sources.images {
+        Some(dir) => Some(list_images(dir, sources.image_suffix.as_deref())?),
+        None => None,
+    };
+    let masks = match &sources.masks {
+        Some(dir) => Some(list_masks(dir, sources.mask_suffix.as_deref())?),
+        None => None,
+    };
+    let mut listing = Listing::default();
+    match (images, masks) {
+        (None, None) => {
+            return Err(Error::Config(
+                "nothing to rescale: give --images and/or --masks".into(),
+            ));
+        }
+        (Some(images), None) => {
+            listing.items = images
+                .into_iter()
+                .map(|(key, image)| Item {
+                    key,
+                    image: Some(image),
+                    mask: None,
+                })
+                .collect();
+        }
+        (None, Some(masks)) => {
+            listing.items = masks
+                .into_iter()
+                .map(|(key, mask)| Item {
+                    key,
+                    image: None,
+                    mask: Some(mask),
+                })
+                .collect();
+        }
+        (Some(images), Some(mut masks)) => {
+            for (key, image) in images {
+                match masks.remove(&key) {
+                    Some(mask) => listing.items.push(Item {
+                        key,
+                        image: Some(image),
+                        mask: Some(mask),
+                    }),
+                    None => listing.unpaired_images.push(image),
+                }
+            }
+            listing.unpaired_masks = masks.into_values().collect();
+            let unpaired = listing.unpaired_images.len() + listing.unpaired_masks.len();
+            if listing.items.is_empty() || (unpaired > 0 && !sources.allow_missing) {
+                return Err(Error::Pairing(describe_unpaired(sources, &listing)));
+            }
+        }
+    }
+    Ok(listing)
+}
+
+fn describe_unpaired(sources: &Sources, l: &Listing) -> String {
+    let mut s = if l.items.is_empty() {
+        "no image has a mask with the same relative name".to_string()
+    } else {
+        "unpaired files (use --allow-missing to rescale only the pairs)".to_string()
+    };
+    if sources.image_suffix.is_none() && sources.mask_suffix.is_none() {
+        s.push_str(
+            "; if names differ by a suffix such as `_rgb` / `_label`, use --image-suffix / --mask-suffix",
+        );
+    }
+    for (what, files) in [("image", &l.unpaired_images), ("mask", &l.unpaired_masks)] {
+        if files.is_empty() {
+            continue;
+        }
+        s.push_str(&format!(
+            "\n  {} {what} file(s) have no partner:",
+            files.len()
+        ));
+        for f in files.iter().take(10) {
+            s.push_str(&format!("\n    {}", f.display()));
+        }
+        if files.len() > 10 {
+            s.push_str(&format!("\n    … and {} more", files.len() - 10));
+        }
+    }
+    s
+}
