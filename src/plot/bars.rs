@@ -1,0 +1,115 @@
+//! Grouped vertical bars: one group per class (and the average), one bar per
+//! model, as in the paper's per-class comparison figures.
+
+use std::path::Path;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::axis::Fit;
+use super::frame::{AxesSpec, Frame, Orientation};
+use super::legend::{LegendEntry, Swatch};
+use super::options::{PlotError, PlotOptions};
+use super::render::{Figure, check, render};
+use super::series::{ModelSeries, prepare};
+use super::theme::{Theme, model_colour};
+
+/// Draws grouped vertical bars, one group per entry of `groups` (class names,
+/// typically ending with `"average"`) and one bar per model within a group,
+/// with a legend above the plot and horizontal grid lines, and writes a PNG
+/// or SVG chosen by the extension of `path`.
+///
+/// `series` holds `(model, values)` with one value per group, in percent;
+/// `None` (or a non-finite value) draws no bar, leaving its place empty so
+/// bars of one model stay at the same position in every group. Colours follow
+/// [`PlotOptions::model_order`]. Bars start at 0 (or at the bottom of a
+/// [`YRange::Fixed`](super::YRange::Fixed) range above 0).
+///
+/// ```no_run
+/// use std::path::Path;
+/// use affmetrics::plot::{PlotOptions, class_bars};
+///
+/// let groups = ["grasp", "cut", "wrap-grasp", "average"].map(String::from);
+/// let series = vec![
+///     ("CNN".to_string(), vec![Some(68.1), Some(55.0), None, Some(61.5)]),
+///     ("M2F-AFF".to_string(), vec![Some(74.9), Some(70.2), Some(80.3), Some(75.1)]),
+/// ];
+/// class_bars(&groups, &series, "J (%)", &PlotOptions::default(), Path::new("classes.png"))?;
+/// # Ok::<(), affmetrics::plot::PlotError>(())
+/// ```
+///
+/// # Errors
+/// An unsupported extension, no groups or models, a model whose value count
+/// differs from the group count, no finite value at all, a figure too small
+/// for its labels, or an I/O error; each names `path`.
+pub fn class_bars(
+    groups: &[String],
+    series: &[(String, Vec<Option<f64>>)],
+    y_label: &str,
+    opts: &PlotOptions,
+    path: &Path,
+) -> Result<(), PlotError> {
+    let format = check(opts, path)?;
+    let (models, data) = prepare(groups.len(), "classes", series, &opts.model_order, path)?;
+    let legend = models
+        .iter()
+        .map(|m| LegendEntry {
+            label: m.name.to_string(),
+            swatch: Swatch::Bar(model_colour(m.style_index)),
+        })
+        .collect();
+    let spec = AxesSpec {
+        orientation: Orientation::Vertical,
+        categories: groups,
+        category_label: opts.category_label.as_deref(),
+        value_label: y_label,
+        range: opts.y_range,
+        fit: Fit::Bars,
+        data,
+        category_inset: 0.5,
+        category_grid: false,
+        legend,
+        title: opts.title.as_deref(),
+    };
+    render(&Bars { models, spec }, format, opts, path)
+}
+
+struct Bars<'a> {
+    models: Vec<ModelSeries<'a>>,
+    spec: AxesSpec<'a>,
+}
+
+impl Figure for Bars<'_> {
+    fn spec(&self) -> &AxesSpec<'_> {
+        &self.spec
+    }
+
+    fn draw_data<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        theme: &Theme,
+        f: &Frame,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        let n = self.models.len() as f64;
+        let group = f.slot() * 0.8;
+        let bar = group / n;
+        let base = f.value_px(f.clamp(0.0)).round() as i32;
+        let outline = theme.bar_outline();
+        for (j, m) in self.models.iter().enumerate() {
+            let colour = model_colour(m.style_index);
+            for (i, v) in m.values.iter().enumerate() {
+                let Some(v) = v else { continue };
+                let x0 = f.category_px(i) - group / 2.0 + j as f64 * bar;
+                let (x0, x1) = (x0.round() as i32, (x0 + bar).round() as i32);
+                let top = f.value_px(f.clamp(*v)).round() as i32;
+                if top == base {
+                    continue;
+                }
+                let rect = [(x0, top), (x1, base)];
+                root.draw(&Rectangle::new(rect, colour.filled()))?;
+                root.draw(&Rectangle::new(rect, outline))?;
+            }
+        }
+        Ok(())
+    }
+}

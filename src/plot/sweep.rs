@@ -1,0 +1,186 @@
+//! Metric-versus-scale-factor curves, one line with markers per model, as in
+//! the paper's robustness figure.
+
+use std::path::Path;
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use super::axis::Fit;
+use super::frame::{AxesSpec, Frame, Orientation};
+use super::legend::{LegendEntry, Swatch};
+use super::options::{PlotError, PlotOptions};
+use super::render::{Figure, check, render};
+use super::series::{ModelSeries, prepare};
+use super::theme::{Marker, Theme, model_colour};
+
+/// Draws one line with markers per model over categorical x ticks (the scale
+/// factors, labelled exactly as given, e.g. `"0.5"`, `"0.667"`, `"1"`), with a
+/// legend above the plot and a grid, and writes a PNG or SVG chosen by the
+/// extension of `path`.
+///
+/// `series` holds `(model, values)` with one value per factor, in percent;
+/// `None` (or a non-finite value) leaves a gap in that model's line. Colours
+/// and markers follow [`PlotOptions::model_order`]; `y_label` names the
+/// metric, [`PlotOptions::category_label`] the x axis (e.g. "Scaling factor").
+///
+/// ```no_run
+/// use std::path::Path;
+/// use affmetrics::plot::{PlotOptions, YRange, sweep_curves};
+///
+/// let factors = ["0.5", "0.667", "1", "1.5", "2"].map(String::from);
+/// let series = vec![
+///     ("DRNAtt".to_string(), vec![Some(21.0), Some(35.5), Some(58.2), Some(64.0), Some(60.1)]),
+///     ("M2F-AFF".to_string(), vec![Some(18.4), None, Some(66.9), Some(73.2), Some(71.0)]),
+/// ];
+/// let opts = PlotOptions {
+///     y_range: YRange::Percent0To100,
+///     category_label: Some("Scaling factor".into()),
+///     ..Default::default()
+/// };
+/// sweep_curves(&factors, &series, "Average J (%)", &opts, Path::new("sweep.svg"))?;
+/// # Ok::<(), affmetrics::plot::PlotError>(())
+/// ```
+///
+/// # Errors
+/// An unsupported extension, no factors or models, a model whose value count
+/// differs from the factor count, no finite value at all, a figure too small
+/// for its labels, or an I/O error; each names `path`.
+pub fn sweep_curves(
+    factors: &[String],
+    series: &[(String, Vec<Option<f64>>)],
+    y_label: &str,
+    opts: &PlotOptions,
+    path: &Path,
+) -> Result<(), PlotError> {
+    let format = check(opts, path)?;
+    let (models, data) = prepare(
+        factors.len(),
+        "scale factors",
+        series,
+        &opts.model_order,
+        path,
+    )?;
+    let legend = models
+        .iter()
+        .map(|m| LegendEntry {
+            label: m.name.to_string(),
+            swatch: Swatch::Line(
+                model_colour(m.style_index),
+                Marker::for_index(m.style_index),
+            ),
+        })
+        .collect();
+    let spec = AxesSpec {
+        orientation: Orientation::Vertical,
+        categories: factors,
+        category_label: opts.category_label.as_deref(),
+        value_label: y_label,
+        range: opts.y_range,
+        fit: Fit::Spread,
+        data,
+        category_inset: 0.3,
+        category_grid: true,
+        legend,
+        title: opts.title.as_deref(),
+    };
+    render(&Curves { models, spec }, format, opts, path)
+}
+
+struct Curves<'a> {
+    models: Vec<ModelSeries<'a>>,
+    spec: AxesSpec<'a>,
+}
+
+impl Figure for Curves<'_> {
+    fn spec(&self) -> &AxesSpec<'_> {
+        &self.spec
+    }
+
+    fn draw_data<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        theme: &Theme,
+        f: &Frame,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        for m in &self.models {
+            let colour = model_colour(m.style_index);
+            let style = colour.stroke_width(theme.line_width);
+            let point = |i: usize, v: f64| (f.category_px(i), v);
+            // Consecutive defined values form a line; a gap breaks it.
+            for pair in m.values.windows(2).enumerate() {
+                if let (i, [Some(a), Some(b)]) = pair {
+                    let (x0, v0) = point(i, *a);
+                    let (x1, v1) = point(i + 1, *b);
+                    if let Some(((xa, va), (xb, vb))) =
+                        clip((x0, v0), (x1, v1), f.axis.lo, f.axis.hi)
+                    {
+                        let pa = (xa.round() as i32, f.value_px(va).round() as i32);
+                        let pb = (xb.round() as i32, f.value_px(vb).round() as i32);
+                        root.draw(&PathElement::new(vec![pa, pb], style))?;
+                    }
+                }
+            }
+            let marker = Marker::for_index(m.style_index);
+            for (i, v) in m.values.iter().enumerate() {
+                if let Some(v) = v.filter(|v| f.in_range(*v)) {
+                    let at = (
+                        f.category_px(i).round() as i32,
+                        f.value_px(v).round() as i32,
+                    );
+                    theme.marker(root, marker, at, &colour)?;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The part of the segment from `a` to `b` (x in pixels, value in data
+/// units) whose value lies in `lo..=hi`.
+type Point = (f64, f64);
+fn clip(a: Point, b: Point, lo: f64, hi: f64) -> Option<(Point, Point)> {
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    let dv = b.1 - a.1;
+    for (p, q) in [(-dv, a.1 - lo), (dv, hi - a.1)] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return None;
+            }
+        } else {
+            let r = q / p;
+            if p < 0.0 {
+                t0 = t0.max(r);
+            } else {
+                t1 = t1.min(r);
+            }
+        }
+    }
+    if t0 > t1 {
+        return None;
+    }
+    let at = |t: f64| (a.0 + t * (b.0 - a.0), a.1 + t * dv);
+    Some((at(t0), at(t1)))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::clip;
+
+    #[test]
+    fn clips_to_the_value_range() {
+        assert_eq!(
+            clip((0.0, 50.0), (10.0, 60.0), 0.0, 100.0),
+            Some(((0.0, 50.0), (10.0, 60.0)))
+        );
+        assert_eq!(
+            clip((0.0, 50.0), (10.0, 150.0), 0.0, 100.0),
+            Some(((0.0, 50.0), (5.0, 100.0)))
+        );
+        assert_eq!(clip((0.0, 110.0), (10.0, 120.0), 0.0, 100.0), None);
+        assert_eq!(
+            clip((0.0, -10.0), (10.0, 10.0), 0.0, 100.0),
+            Some(((5.0, 0.0), (10.0, 10.0)))
+        );
+    }
+}
