@@ -25,6 +25,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             jaccard: true,
             fwb: false,
         },
+        fbeta: Default::default(),
     });
 
     // Per-image records stream in key order; keep what this evaluator wants.

@@ -10,7 +10,10 @@ use crate::classes::ClassSet;
 use crate::dataset::Pair;
 use crate::error::{Error, Result};
 use crate::io::{Mask, MaskReader};
-use crate::metrics::{ClassCounts, FbetaResult, LabelError, class_counts};
+use crate::metrics::{
+    ClassCounts, FbetaParams, FbetaResult, FbetaScratch, LabelError, class_counts,
+    weighted_fbeta_all,
+};
 use crate::summary::{Accumulator, MetricSet};
 
 /// Pairs evaluated per parallel batch: big enough to keep every thread busy,
@@ -24,6 +27,8 @@ pub struct EvalOptions {
     pub classes: ClassSet,
     /// Which measures to compute.
     pub metrics: MetricSet,
+    /// Weighted F-beta parameters (used when `metrics.fwb`).
+    pub fbeta: FbetaParams,
 }
 
 /// The measures of one image pair.
@@ -53,6 +58,13 @@ impl ImageRecord {
     }
 }
 
+/// Per-thread buffers reused from one pair to the next.
+#[derive(Debug, Default)]
+pub struct EvalScratch {
+    reader: MaskReader,
+    fbeta: FbetaScratch,
+}
+
 /// Runs the measures of [`EvalOptions`] over pairs of mask files.
 #[derive(Debug, Clone)]
 pub struct Evaluator {
@@ -71,14 +83,20 @@ impl Evaluator {
     }
 
     /// Reads one pair and computes its measures.
-    pub fn evaluate_pair(&self, pair: &Pair, reader: &mut MaskReader) -> Result<ImageRecord> {
-        let gt = reader.read(&pair.gt)?;
-        let pred = reader.read(&pair.pred)?;
-        self.evaluate_masks(pair, &pred, &gt)
+    pub fn evaluate_pair(&self, pair: &Pair, scratch: &mut EvalScratch) -> Result<ImageRecord> {
+        let gt = scratch.reader.read(&pair.gt)?;
+        let pred = scratch.reader.read(&pair.pred)?;
+        self.evaluate_masks(pair, &pred, &gt, &mut scratch.fbeta)
     }
 
     /// Computes the measures of an already decoded pair.
-    pub fn evaluate_masks(&self, pair: &Pair, pred: &Mask, gt: &Mask) -> Result<ImageRecord> {
+    pub fn evaluate_masks(
+        &self,
+        pair: &Pair,
+        pred: &Mask,
+        gt: &Mask,
+        fbeta: &mut FbetaScratch,
+    ) -> Result<ImageRecord> {
         if pred.dim() != gt.dim() {
             return Err(Error::SizeMismatch {
                 pred: pair.pred.clone(),
@@ -100,7 +118,16 @@ impl Evaluator {
             gt: pair.gt.clone(),
             size: (gt.ncols(), gt.nrows()),
             counts: self.opts.metrics.jaccard.then_some(counts),
-            fwb: None,
+            fwb: self.opts.metrics.fwb.then(|| {
+                weighted_fbeta_all(
+                    pred.view(),
+                    gt.view(),
+                    classes.len(),
+                    classes.ignore(),
+                    &self.opts.fbeta,
+                    fbeta,
+                )
+            }),
         })
     }
 
@@ -131,8 +158,8 @@ impl Evaluator {
         for batch in pairs.chunks(BATCH) {
             let records: Vec<Result<ImageRecord>> = batch
                 .par_iter()
-                .map_init(MaskReader::new, |reader, pair| {
-                    let r = self.evaluate_pair(pair, reader);
+                .map_init(EvalScratch::default, |scratch, pair| {
+                    let r = self.evaluate_pair(pair, scratch);
                     progress();
                     r
                 })

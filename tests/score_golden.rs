@@ -228,3 +228,112 @@ fn table_shows_undefined_as_na_and_hides_background() {
     assert_eq!(&rows[6][1], "support");
     assert_eq!(&rows[6][2], "", "undefined is an empty cell");
 }
+
+/// Weighted F-beta of every image and class against the independent SciPy
+/// implementation (scripts/golden_fbeta.py), within 1e-9.
+#[test]
+fn per_image_fbeta_matches_scipy() {
+    let dir = tempfile::tempdir().unwrap();
+    let ours = dir.path().join("per_image.csv");
+    score(&["--per-image", ours.to_str().unwrap()]);
+    let ours = read_csv(&ours);
+    let golden = read_csv(&root().join("fixtures/umd-mini/expected/fbeta_per_image.csv"));
+    let mut checked = 0;
+    for o in &ours {
+        let id = UMD
+            .iter()
+            .position(|n| *n == o["class"])
+            .unwrap()
+            .to_string();
+        let g = golden
+            .iter()
+            .find(|g| g["image"] == o["image"] && g["class"] == id);
+        match g {
+            None => {
+                // Absent from the annotation: undefined, so empty.
+                assert_eq!(o["fwb"], "", "{} {}", o["image"], o["class"]);
+                let annotated: u64 =
+                    o["tp"].parse::<u64>().unwrap() + o["fn"].parse::<u64>().unwrap();
+                assert_eq!(annotated, 0);
+            }
+            Some(g) => {
+                for k in ["tpw", "fpw", "fnw", "fwb"] {
+                    let (a, b) = (num(&o[k]).unwrap(), num(&g[k]).unwrap());
+                    assert!(
+                        (a - b).abs() <= 1e-9,
+                        "{} {} {k}: {a} vs {b}",
+                        o["image"],
+                        o["class"]
+                    );
+                }
+                checked += 1;
+            }
+        }
+    }
+    assert_eq!(checked, golden.len());
+}
+
+#[test]
+fn dataset_fbeta_matches_scipy() {
+    let stdout = score(&["--format", "json"]);
+    let ours: Value = serde_json::from_str(&stdout).unwrap();
+    let golden: Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("fixtures/umd-mini/expected/fbeta_summary.json"))
+            .unwrap(),
+    )
+    .unwrap();
+    for (o, g) in ours["classes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(golden["classes"].as_array().unwrap())
+    {
+        assert_eq!(o["fwb_images"], g["images"], "class {}", g["id"]);
+        match (opt(&o["fwb"]), opt(&g["fwb"])) {
+            (Some(a), Some(b)) => assert!((a - b).abs() <= 1e-9, "class {}: {a} vs {b}", g["id"]),
+            (a, b) => assert_eq!(a, b, "class {}", g["id"]),
+        }
+    }
+    let (a, b) = (
+        opt(&ours["mean"]["fwb"]).unwrap(),
+        opt(&golden["mean"]["fwb"]).unwrap(),
+    );
+    assert!((a - b).abs() <= 1e-9, "mean: {a} vs {b}");
+}
+
+#[test]
+fn legacy_layout_with_fbeta_matches_numpy_and_scipy() {
+    let dir = tempfile::tempdir().unwrap();
+    let legacy = dir.path().join("legacy.csv");
+    score(&["--per-image-legacy", legacy.to_str().unwrap()]);
+    let ours = std::fs::read_to_string(&legacy).unwrap();
+    let jaccard_only =
+        std::fs::read_to_string(root().join("fixtures/umd-mini/expected/legacy.csv")).unwrap();
+    let golden = read_csv(&root().join("fixtures/umd-mini/expected/fbeta_per_image.csv"));
+    for (o, j) in ours.lines().zip(jaccard_only.lines()).skip(1) {
+        let (o, j): (Vec<&str>, Vec<&str>) = (o.split(',').collect(), j.split(',').collect());
+        assert_eq!(o[0], j[0]);
+        let key = golden
+            .iter()
+            .map(|g| g["image"].clone())
+            .find(|k| k.ends_with(o[0].trim_end_matches(".png")))
+            .unwrap_or_default();
+        for c in 0..8 {
+            // Counts and IoU exactly as the Jaccard-only golden file.
+            assert_eq!(o[1 + 9 * c..6 + 9 * c], j[1 + 9 * c..6 + 9 * c]);
+            let g = golden
+                .iter()
+                .find(|g| g["image"] == key && g["class"] == c.to_string());
+            let w = &o[6 + 9 * c..10 + 9 * c];
+            match g {
+                None => assert_eq!(w, ["-1.0"; 4], "{} class {c}", o[0]),
+                Some(g) => {
+                    for (cell, k) in w.iter().zip(["tpw", "fpw", "fnw", "fwb"]) {
+                        let (a, b) = (cell.parse::<f64>().unwrap(), num(&g[k]).unwrap());
+                        assert!((a - b).abs() <= 1e-9, "{} class {c} {k}", o[0]);
+                    }
+                }
+            }
+        }
+    }
+}

@@ -7,6 +7,7 @@ use serde_json::json;
 
 use affmetrics::dataset::{Shard, fingerprint};
 use affmetrics::io::AtomicFile;
+use affmetrics::metrics::FbetaParams;
 use affmetrics::report::{LegacyCsvWriter, LongCsvWriter, RunInfo, TableOptions};
 use affmetrics::state::{STATE_FORMAT, STATE_VERSION, SavedState};
 use affmetrics::summary::MetricSet;
@@ -52,6 +53,14 @@ pub struct ScoreArgs {
     /// and validate the masks: the floor of the job's cost).
     #[arg(long, value_enum, value_delimiter = ',', default_value = "all")]
     pub metrics: Vec<MetricArg>,
+    /// β of the weighted F-beta measure (β > 0; 1 weighs precision and
+    /// recall equally).
+    #[arg(long, value_name = "B", default_value_t = 1.0)]
+    pub beta: f64,
+    /// Use the original code's F-beta denominator `eps + R + β·P` instead of
+    /// the correct `eps + R + β²·P` (they agree at β = 1).
+    #[arg(long)]
+    pub fwb_legacy_beta: bool,
     /// What to print on stdout.
     #[arg(long, value_enum, default_value_t = FormatArg::Table)]
     pub format: FormatArg,
@@ -91,6 +100,20 @@ pub enum MetricArg {
     All,
     /// Nothing: read and validate only.
     None,
+}
+
+/// F-beta parameters from `--beta` and `--fwb-legacy-beta`.
+pub fn fbeta_params(beta: f64, legacy_beta: bool) -> Result<FbetaParams, CliError> {
+    if !(beta.is_finite() && beta > 0.0) {
+        return Err(usage(format!(
+            "--beta must be a positive number, not {beta}"
+        )));
+    }
+    Ok(FbetaParams {
+        beta,
+        legacy_beta,
+        ..FbetaParams::default()
+    })
 }
 
 /// The measures a `--metrics` list asks for.
@@ -142,9 +165,11 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     }
 
     let metrics = metric_set(&args.metrics);
+    let fbeta = fbeta_params(args.beta, args.fwb_legacy_beta)?;
     let evaluator = Evaluator::new(EvalOptions {
         classes: classes.clone(),
         metrics,
+        fbeta,
     });
     let config = json!({
         "pred_dir": args.pred_dir,
@@ -155,6 +180,7 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         "pred_suffix": args.pred_suffix,
         "gt_suffix": args.gt_suffix,
         "metrics": metrics,
+        "fwb": metrics.fwb.then_some(fbeta),
     });
     let extra: serde_json::Map<String, serde_json::Value> = [
         (

@@ -12,7 +12,7 @@ use affmetrics::{EvalOptions, Evaluator, PairOptions, pair_directories};
 use super::common::{
     ClassArgs, CliError, check_interrupt, check_outputs, progress_bar, thread_pool, usage,
 };
-use super::score::{MetricArg, metric_set};
+use super::score::{MetricArg, fbeta_params, metric_set};
 
 /// Score models on rescaled test sets and tabulate a measure against scale.
 ///
@@ -37,6 +37,12 @@ pub struct SweepArgs {
     /// Measures to compute (as in `score --metrics`).
     #[arg(long, value_enum, value_delimiter = ',', default_value = "all")]
     pub metrics: Vec<MetricArg>,
+    /// β of the weighted F-beta measure.
+    #[arg(long, value_name = "B", default_value_t = 1.0)]
+    pub beta: f64,
+    /// Use the original code's F-beta denominator (β instead of β²).
+    #[arg(long)]
+    pub fwb_legacy_beta: bool,
     /// The measure whose mean the pgfplots table and the printed table show.
     #[arg(long, value_name = "METRIC", default_value = "jaccard")]
     pub metric: String,
@@ -133,6 +139,7 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
     let evaluator = Evaluator::new(EvalOptions {
         classes: classes.clone(),
         metrics,
+        fbeta: fbeta_params(args.beta, args.fwb_legacy_beta)?,
     });
     let pool = thread_pool(args.jobs)?;
     let mut points = Vec::new();

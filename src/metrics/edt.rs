@@ -1,0 +1,442 @@
+//! Exact Euclidean distance transform of a binary map, with the nearest
+//! feature pixel of every pixel (METRICS.md §2 step 2).
+//!
+//! Algorithm: Felzenszwalb & Huttenlocher, "Distance Transforms of Sampled
+//! Functions", Theory of Computing 8 (2012): a 1-D pass down every column
+//! (nearest feature in the same column), then, along every row, the lower
+//! envelope of the parabolas `c ↦ f(j) + (c − j)²`. Linear time, integer
+//! arithmetic only, so distances are exact.
+//!
+//! **Tie rule.** Among equidistant nearest feature pixels the one with the
+//! smallest column is taken, then the smallest row — what SciPy's
+//! `distance_transform_edt(…, return_indices=True)` returns. The column pass
+//! keeps the upper of two equidistant features; the envelope pops a parabola
+//! on an equal intersection and the query only moves on to a strictly nearer
+//! one, which together give the smallest column.
+
+use ndarray::{Array2, ArrayView2};
+
+/// Marks "no feature in this column" in the column pass.
+const NONE: u32 = u32::MAX;
+
+/// Reusable exact Euclidean distance transform with nearest-pixel indices.
+///
+/// Keep one per thread and call [`compute`](Self::compute) (or
+/// [`compute_slice`](Self::compute_slice)) for every map: the buffers grow to
+/// the largest map seen and are then reused, so nothing is allocated per call.
+///
+/// ```
+/// use ndarray::array;
+/// use affmetrics::metrics::DistanceTransform;
+///
+/// let y = array![[false, false, true ],
+///                [false, false, false],
+///                [true,  false, false]];
+/// let mut dt = DistanceTransform::new();
+/// assert!(dt.compute(y.view()));
+/// // (1, 1), (0, 0) and (2, 2) are equidistant from (0, 2) and (2, 0):
+/// // the smallest column wins.
+/// assert_eq!(dt.nearest(1, 1), (2, 0));
+/// assert_eq!(dt.nearest(0, 0), (2, 0));
+/// assert_eq!(dt.nearest(2, 2), (2, 0));
+/// assert_eq!(dt.squared_distance(2, 2), 4);
+/// assert_eq!(dt.nearest(1, 2), (0, 2));
+/// assert_eq!(dt.distance(1, 1), 2f64.sqrt());
+/// // Same column, one above and one below: the smaller row wins.
+/// let v = array![[true], [false], [true]];
+/// assert!(dt.compute(v.view()));
+/// assert_eq!(dt.nearest(1, 0), (0, 0));
+/// // An empty map has no nearest pixel.
+/// assert!(!dt.compute(ndarray::Array2::from_elem((2, 2), false).view()));
+/// assert_eq!(dt.rows(), 0);
+/// ```
+#[derive(Debug, Clone, Default)]
+pub struct DistanceTransform {
+    rows: usize,
+    cols: usize,
+    /// Row of the nearest feature, row-major. In the column pass: the nearest
+    /// feature row within the pixel's own column (`NONE` if the column is empty).
+    col_pass: Vec<u32>,
+    near_row: Vec<u32>,
+    near_col: Vec<u32>,
+    /// Column-pass scratch: per column, the feature row last met in a sweep.
+    sweep: Vec<u32>,
+    /// Lower-envelope scratch: column `j`, `f(j)` and `f(j) + j²`.
+    env: Vec<(i64, i64, i64)>,
+}
+
+impl DistanceTransform {
+    /// An empty transform (buffers allocated on first use).
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Computes the transform of `features` (`true` = feature pixel, e.g.
+    /// `Y = 1`). Returns `false`, and leaves the transform empty
+    /// (`rows() == cols() == 0`), when no pixel is a feature: distances are
+    /// then undefined. A non-contiguous view is copied first.
+    pub fn compute(&mut self, features: ArrayView2<bool>) -> bool {
+        let (rows, cols) = features.dim();
+        match features.as_slice() {
+            Some(s) => self.compute_slice(s, rows, cols),
+            None => {
+                let owned: Vec<bool> = features.iter().copied().collect();
+                self.compute_slice(&owned, rows, cols)
+            }
+        }
+    }
+
+    /// As [`compute`](Self::compute), for a row-major `rows × cols` slice.
+    ///
+    /// # Panics
+    /// If `features.len() != rows * cols`, or a side is `≥ 2³¹`.
+    pub fn compute_slice(&mut self, features: &[bool], rows: usize, cols: usize) -> bool {
+        assert_eq!(
+            features.len(),
+            rows * cols,
+            "slice length is not rows × cols"
+        );
+        assert!(rows < 1 << 31 && cols < 1 << 31, "map too large");
+        self.rows = 0;
+        self.cols = 0;
+        let n = rows * cols;
+        if n == 0 || !features.contains(&true) {
+            return false;
+        }
+        self.column_pass(features, rows, cols);
+        self.near_row.resize(n, 0);
+        self.near_col.resize(n, 0);
+        let wide = rows.max(cols) >= 1 << 20;
+        for (r, ((vrow, nr), nc)) in self
+            .col_pass
+            .chunks_exact(cols)
+            .zip(self.near_row.chunks_exact_mut(cols))
+            .zip(self.near_col.chunks_exact_mut(cols))
+            .enumerate()
+        {
+            if wide {
+                Self::row_envelope::<true>(vrow, r, &mut self.env, nr, nc);
+            } else {
+                Self::row_envelope::<false>(vrow, r, &mut self.env, nr, nc);
+            }
+        }
+        self.rows = rows;
+        self.cols = cols;
+        true
+    }
+
+    /// For every pixel, the nearest feature row in its column; ties (one
+    /// above, one below at the same distance) go to the upper one.
+    fn column_pass(&mut self, features: &[bool], rows: usize, cols: usize) {
+        self.col_pass.resize(rows * cols, NONE);
+        self.sweep.clear();
+        self.sweep.resize(cols, NONE);
+        // Top-down: the last feature row at or above.
+        let above = &mut self.sweep[..cols];
+        for (r, (out, f)) in self
+            .col_pass
+            .chunks_exact_mut(cols)
+            .zip(features.chunks_exact(cols))
+            .enumerate()
+        {
+            let r32 = r as u32;
+            for ((o, a), &is_f) in out.iter_mut().zip(above.iter_mut()).zip(f) {
+                *a = if is_f { r32 } else { *a };
+                *o = *a;
+            }
+        }
+        // Bottom-up: the next feature row at or below; it replaces the one
+        // above only when strictly nearer. `NONE` below gives a distance
+        // ≥ 2³¹ (rows < 2³¹), `NONE` above the largest one.
+        let below = above;
+        below.fill(NONE);
+        for (r, (out, f)) in self
+            .col_pass
+            .chunks_exact_mut(cols)
+            .zip(features.chunks_exact(cols))
+            .enumerate()
+            .rev()
+        {
+            let r32 = r as u32;
+            for ((o, b), &is_f) in out.iter_mut().zip(below.iter_mut()).zip(f) {
+                *b = if is_f { r32 } else { *b };
+                let down = b.wrapping_sub(r32);
+                let up = if *o == NONE { u32::MAX } else { r32 - *o };
+                *o = if down < up { *b } else { *o };
+            }
+        }
+    }
+
+    /// Lower envelope along row `r` of the parabolas `c ↦ f(j) + (c − j)²` of
+    /// the non-empty columns `j` (`f(j)` = squared distance to the column's
+    /// nearest feature), then the nearest one for every column.
+    ///
+    /// `WIDE`: cross-multiply in `i128`, needed once a side reaches 2²⁰
+    /// (below that the products stay under 2⁶²).
+    fn row_envelope<const WIDE: bool>(
+        vrow: &[u32],
+        r: usize,
+        env: &mut Vec<(i64, i64, i64)>,
+        near_row: &mut [u32],
+        near_col: &mut [u32],
+    ) {
+        env.clear();
+        let r64 = r as i64;
+        for (j, &fr) in vrow.iter().enumerate() {
+            if fr == NONE {
+                continue;
+            }
+            let dr = i64::from(fr) - r64;
+            let q = j as i64;
+            let (f, g) = (dr * dr, dr * dr + q * q);
+            // Pop the top `b` while its interval is empty: the intersection of
+            // b and q lies at or left of the intersection of a and b, where
+            // s(p, q) = (g_q − g_p) / 2(q − p) with g = f + column²; compared
+            // by cross-multiplying the positive denominators. Popping on
+            // equality is safe: there a, b and q meet and a, the smallest
+            // column, wins.
+            while let [.., (a, _, ga), (b, _, gb)] = env[..] {
+                let empty = if WIDE {
+                    i128::from(g - gb) * i128::from(b - a)
+                        <= i128::from(gb - ga) * i128::from(q - b)
+                } else {
+                    (g - gb) * (b - a) <= (gb - ga) * (q - b)
+                };
+                if empty {
+                    env.pop();
+                } else {
+                    break;
+                }
+            }
+            env.push((q, f, g));
+        }
+        // Walk the envelope left to right, moving on only to a strictly
+        // nearer parabola (ties keep the smaller column).
+        let mut k = 0;
+        let (mut pc, mut pf, _) = env[0];
+        for (c, (nr, nc)) in near_row.iter_mut().zip(near_col.iter_mut()).enumerate() {
+            let ci = c as i64;
+            let mut best = pf + (ci - pc) * (ci - pc);
+            while let Some(&(qc, qf, _)) = env.get(k + 1) {
+                let d = qf + (ci - qc) * (ci - qc);
+                if d >= best {
+                    break;
+                }
+                (best, pc, pf, k) = (d, qc, qf, k + 1);
+            }
+            *nc = pc as u32;
+            *nr = vrow[pc as usize];
+        }
+    }
+
+    /// Rows of the last map computed (0 if it had no feature pixel).
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Columns of the last map computed (0 if it had no feature pixel).
+    pub fn cols(&self) -> usize {
+        self.cols
+    }
+
+    /// The nearest feature pixel `(row, col)` of pixel `(r, c)`.
+    ///
+    /// # Panics
+    /// If `(r, c)` lies outside the last map computed.
+    #[inline]
+    pub fn nearest(&self, r: usize, c: usize) -> (usize, usize) {
+        assert!(r < self.rows && c < self.cols, "pixel outside the map");
+        let i = r * self.cols + c;
+        (self.near_row[i] as usize, self.near_col[i] as usize)
+    }
+
+    /// The squared distance from `(r, c)` to its nearest feature pixel.
+    #[inline]
+    pub fn squared_distance(&self, r: usize, c: usize) -> u64 {
+        let (nr, nc) = self.nearest(r, c);
+        let (dr, dc) = (nr.abs_diff(r) as u64, nc.abs_diff(c) as u64);
+        dr * dr + dc * dc
+    }
+
+    /// The Euclidean distance from `(r, c)` to its nearest feature pixel:
+    /// the correctly rounded square root of the exact squared distance.
+    #[inline]
+    pub fn distance(&self, r: usize, c: usize) -> f64 {
+        (self.squared_distance(r, c) as f64).sqrt()
+    }
+
+    /// Rows of the nearest feature pixels, row-major (`rows × cols`).
+    pub fn nearest_rows(&self) -> &[u32] {
+        &self.near_row[..self.rows * self.cols]
+    }
+
+    /// Columns of the nearest feature pixels, row-major (`rows × cols`).
+    pub fn nearest_cols(&self) -> &[u32] {
+        &self.near_col[..self.rows * self.cols]
+    }
+}
+
+/// The distance of every pixel to its nearest feature pixel, and that
+/// pixel's `(row, col)`, as returned by [`distance_transform`].
+pub type DistanceMaps = (Array2<f64>, Array2<(usize, usize)>);
+
+/// Distance transform of `features` as arrays: the Euclidean distance of every
+/// pixel to its nearest feature pixel, and that pixel's `(row, col)`, with the
+/// tie rule of the module docs. `None` when no pixel is a feature.
+///
+/// Allocates its result; on a hot path use a [`DistanceTransform`].
+///
+/// ```
+/// use ndarray::array;
+/// let y = array![[true, false, false, false]];
+/// let (d, idx) = affmetrics::metrics::distance_transform(y.view()).unwrap();
+/// assert_eq!(d, array![[0.0, 1.0, 2.0, 3.0]]);
+/// assert_eq!(idx[[0, 3]], (0, 0));
+/// ```
+pub fn distance_transform(features: ArrayView2<bool>) -> Option<DistanceMaps> {
+    let mut dt = DistanceTransform::new();
+    if !dt.compute(features) {
+        return None;
+    }
+    let dim = features.dim();
+    let dist = Array2::from_shape_fn(dim, |(r, c)| dt.distance(r, c));
+    let idx = Array2::from_shape_fn(dim, |(r, c)| dt.nearest(r, c));
+    Some((dist, idx))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    /// Brute force: smallest squared distance, then smallest column, then row.
+    fn brute(y: &Array2<bool>) -> Option<Array2<(u64, usize, usize)>> {
+        let feats: Vec<(usize, usize)> = y
+            .indexed_iter()
+            .filter(|(_, v)| **v)
+            .map(|(p, _)| p)
+            .collect();
+        if feats.is_empty() {
+            return None;
+        }
+        Some(Array2::from_shape_fn(y.dim(), |(r, c)| {
+            feats
+                .iter()
+                .map(|&(fr, fc)| {
+                    let (dr, dc) = (fr.abs_diff(r) as u64, fc.abs_diff(c) as u64);
+                    (dr * dr + dc * dc, fc, fr)
+                })
+                .min()
+                .map(|(d, fc, fr)| (d, fr, fc))
+                .unwrap_or((0, 0, 0))
+        }))
+    }
+
+    fn check(y: &Array2<bool>, dt: &mut DistanceTransform) -> Result<(), TestCaseError> {
+        let expected = brute(y);
+        let found = dt.compute(y.view());
+        prop_assert_eq!(found, expected.is_some());
+        if let Some(exp) = expected {
+            for ((r, c), &(d2, er, ec)) in exp.indexed_iter() {
+                prop_assert_eq!(dt.nearest(r, c), (er, ec), "pixel ({}, {})", r, c);
+                prop_assert_eq!(dt.squared_distance(r, c), d2);
+            }
+        } else {
+            prop_assert_eq!(dt.rows(), 0);
+        }
+        Ok(())
+    }
+
+    /// A random mask of a given kind: 0 density noise, 1 single pixel, 2 thin
+    /// line, 3 full, 4 empty, 5 symmetric pairs (many ties).
+    fn mask_strategy() -> impl Strategy<Value = Array2<bool>> {
+        (1usize..14, 1usize..14, 0u8..6, 0.0f64..1.0, any::<u64>()).prop_map(
+            |(h, w, kind, dens, seed)| {
+                let mut s = seed | 1;
+                let mut next = move || {
+                    s ^= s << 13;
+                    s ^= s >> 7;
+                    s ^= s << 17;
+                    s
+                };
+                let mut y = Array2::from_elem((h, w), false);
+                match kind {
+                    0 => y.map_inplace(|v| *v = (next() % 1000) as f64 / 1000.0 < dens * dens),
+                    1 => y[[next() as usize % h, next() as usize % w]] = true,
+                    2 => {
+                        if next() % 2 == 0 {
+                            y.row_mut(next() as usize % h).fill(true)
+                        } else {
+                            y.column_mut(next() as usize % w).fill(true)
+                        }
+                    }
+                    3 => y.fill(true),
+                    4 => {}
+                    _ => {
+                        for _ in 0..1 + next() % 3 {
+                            let (r, c) = (next() as usize % h, next() as usize % w);
+                            y[[r, c]] = true;
+                            y[[h - 1 - r, w - 1 - c]] = true;
+                            y[[r, w - 1 - c]] = next() % 2 == 0;
+                        }
+                    }
+                }
+                y
+            },
+        )
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(2000))]
+        #[test]
+        fn equals_brute_force_with_ties(y in mask_strategy()) {
+            let mut dt = DistanceTransform::new();
+            check(&y, &mut dt)?;
+        }
+    }
+
+    #[test]
+    fn reused_buffers_across_sizes() {
+        let mut dt = DistanceTransform::new();
+        for (h, w) in [(9, 9), (3, 12), (12, 3), (1, 1), (7, 5)] {
+            let y = Array2::from_shape_fn((h, w), |(r, c)| (r * 7 + c * 3) % 5 == 0);
+            check(&y, &mut dt).unwrap();
+            let empty = Array2::from_elem((h, w), false);
+            check(&empty, &mut dt).unwrap();
+        }
+    }
+
+    #[test]
+    fn wide_maps_use_exact_wide_products() {
+        let cols = (1 << 20) + 5;
+        let feats = [3usize, 1000, 1001, 524_288, 524_300, cols - 2];
+        let mut y = vec![false; cols];
+        feats.iter().for_each(|&c| y[c] = true);
+        let mut dt = DistanceTransform::new();
+        assert!(dt.compute_slice(&y, 1, cols));
+        for c in (0..cols)
+            .step_by(997)
+            .chain([0, 500, 262_145, 262_146, cols - 1])
+        {
+            let want = feats.iter().map(|&f| (f.abs_diff(c), f)).min().map(|p| p.1);
+            assert_eq!(Some(dt.nearest(0, c).1), want, "column {c}");
+        }
+        // 524294 is equidistant from 524288 and 524300: the smaller column.
+        assert_eq!(dt.nearest(0, 524_294), (0, 524_288));
+        assert_eq!(dt.squared_distance(0, 524_294), 36);
+    }
+
+    #[test]
+    fn diagonal_line_and_transposed_view() {
+        let y = Array2::from_shape_fn((11, 8), |(r, c)| r == c + 2);
+        let mut dt = DistanceTransform::new();
+        check(&y, &mut dt).unwrap();
+        let t = y.t().to_owned();
+        check(&t, &mut dt).unwrap();
+        // A non-contiguous view gives the same as its owned copy.
+        assert!(dt.compute(y.t()));
+        let a: Vec<u32> = dt.nearest_cols().to_vec();
+        assert!(dt.compute(t.view()));
+        assert_eq!(a, dt.nearest_cols());
+    }
+}
