@@ -6,6 +6,8 @@ mod common;
 mod compare;
 mod merge;
 mod occupancy;
+#[cfg(feature = "plot")]
+mod plot;
 mod rescale;
 mod score;
 mod sweep;
@@ -41,6 +43,9 @@ pub enum Command {
     Compare(compare::CompareArgs),
     /// Score models on rescaled test sets and tabulate a measure against scale.
     Sweep(sweep::SweepArgs),
+    /// Draw a figure: occupancy box plots, scale curves, per-class bars.
+    #[cfg(feature = "plot")]
+    Plot(plot::PlotArgs),
     /// Merge the partial states of sharded runs (`score --shard K/N --save-state`).
     Merge(merge::MergeArgs),
     // The doc comments of these two live on their argument structs (first
@@ -58,6 +63,8 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Merge(args) => merge::run(args),
         Command::Compare(args) => compare::run(args),
         Command::Sweep(args) => sweep::run(args),
+        #[cfg(feature = "plot")]
+        Command::Plot(args) => plot::run(args),
         Command::Rescale(args) => rescale::run(args),
         Command::Occupancy(args) => occupancy::run(args),
     }

@@ -11,7 +11,7 @@ use serde_json::json;
 use affmetrics::dataset::{key_of, list_masks};
 use affmetrics::io::{MaskReader, write_atomic};
 use affmetrics::occupancy::{BoxStats, ObjectSet, Whiskers, occupancy, pgfplots_table};
-use affmetrics::report::python_float;
+use affmetrics::report::{csv_cell, python_float};
 
 use super::common::{CliError, check_interrupt, check_outputs, progress_bar, thread_pool, usage};
 
@@ -202,6 +202,32 @@ pub fn render_stats(
     }
 }
 
+/// The masks under `dir` (key, path; sorted by key) and the occupancy of
+/// each (`None` for a mask without pixels), read in parallel.
+pub fn mask_occupancies(
+    dir: &std::path::Path,
+    objects: &ObjectSet,
+    jobs: usize,
+    quiet: bool,
+) -> Result<(Vec<(String, PathBuf)>, Vec<Option<f64>>), CliError> {
+    let masks: Vec<(String, PathBuf)> = list_masks(dir, None)?.into_iter().collect();
+    let bar = progress_bar(masks.len() as u64, quiet, "reading");
+    let pool = thread_pool(jobs)?;
+    let values: Result<Vec<Option<f64>>, affmetrics::Error> = pool.install(|| {
+        masks
+            .par_iter()
+            .map_init(MaskReader::new, |reader, (_, path)| {
+                check_interrupt()?;
+                let m = reader.read(path)?;
+                bar.inc(1);
+                Ok(occupancy(m.view(), objects))
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    Ok((masks, values?))
+}
+
 pub fn run(args: OccupancyArgs) -> Result<(), CliError> {
     let objects = args.objects.object_set(None)?;
     let outputs: Vec<&std::path::Path> = [&args.per_image, &args.pgfplots]
@@ -210,23 +236,7 @@ pub fn run(args: OccupancyArgs) -> Result<(), CliError> {
         .map(PathBuf::as_path)
         .collect();
     check_outputs(&outputs, &[&args.mask_dir])?;
-    let masks: Vec<(String, PathBuf)> = list_masks(&args.mask_dir, None)?.into_iter().collect();
-
-    let bar = progress_bar(masks.len() as u64, args.quiet, "reading");
-    let pool = thread_pool(args.jobs)?;
-    let values: Result<Vec<Option<f64>>, affmetrics::Error> = pool.install(|| {
-        masks
-            .par_iter()
-            .map_init(MaskReader::new, |reader, (_, path)| {
-                check_interrupt()?;
-                let m = reader.read(path)?;
-                bar.inc(1);
-                Ok(occupancy(m.view(), &objects))
-            })
-            .collect()
-    });
-    bar.finish_and_clear();
-    let values = values?;
+    let (masks, values) = mask_occupancies(&args.mask_dir, &objects, args.jobs, args.quiet)?;
 
     let defined: Vec<f64> = values.iter().copied().flatten().collect();
     let stats = BoxStats::from_values(&defined).ok_or_else(|| {
@@ -247,7 +257,7 @@ pub fn run(args: OccupancyArgs) -> Result<(), CliError> {
             };
             s.push_str(&format!(
                 "{},{}\n",
-                csv_quote(&name),
+                csv_cell(&name),
                 v.map(python_float).unwrap_or_default()
             ));
         }
@@ -265,12 +275,4 @@ pub fn run(args: OccupancyArgs) -> Result<(), CliError> {
     let text = render_stats(&[(set, stats)], args.format, whiskers, info);
     let _ = std::io::stdout().lock().write_all(text.as_bytes());
     Ok(())
-}
-
-fn csv_quote(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
 }

@@ -179,14 +179,25 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
     if let Some(p) = &args.pgfplots {
         affmetrics::io::write_atomic(p, pgf.as_bytes())?;
     }
+    // The pgfplots table, aligned for the terminal (without the CoID column).
+    let rows: Vec<Vec<&str>> = pgf
+        .lines()
+        .map(|l| l.split(' ').skip(1).collect())
+        .collect();
+    let widths: Vec<usize> = (0..rows[0].len())
+        .map(|i| rows.iter().map(|r| r[i].len()).max().unwrap_or(0))
+        .collect();
+    let mut text = format!("mean {} (%) per scale factor\n", metric.short());
+    for r in &rows {
+        let cells: Vec<String> = r
+            .iter()
+            .zip(&widths)
+            .map(|(c, w)| format!("{c:>w$}"))
+            .collect();
+        text.push_str(&cells.join("  "));
+        text.push('\n');
+    }
     use std::io::Write;
-    let _ = std::io::stdout().lock().write_all(
-        format!(
-            "mean {} (%) per scale factor\n{}",
-            metric.short(),
-            pgf.replace(' ', "\t")
-        )
-        .as_bytes(),
-    );
+    let _ = std::io::stdout().lock().write_all(text.as_bytes());
     Ok(())
 }

@@ -1,0 +1,542 @@
+//! `affmetrics plot occupancy|sweep|classes`: figures from the files the
+//! other commands write (or from masks directly).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use clap::{Args, Subcommand, ValueEnum};
+
+use affmetrics::compare::Metric;
+use affmetrics::occupancy::{BoxStats, Whiskers};
+use affmetrics::plot::{self, BoxSeries, PlotOptions, YRange};
+
+use super::common::{CliError, check_outputs, usage};
+use super::occupancy::{ObjectArgs, WhiskersArg, mask_occupancies};
+
+/// Draw a figure (PNG or SVG, by the output's extension).
+#[derive(Debug, Args)]
+pub struct PlotArgs {
+    /// The kind of figure.
+    #[command(subcommand)]
+    pub figure: Figure,
+}
+
+/// The figures.
+#[derive(Debug, Subcommand)]
+pub enum Figure {
+    /// Horizontal box plots of object occupancy, one per set.
+    Occupancy(OccupancyPlot),
+    /// A measure against the scale factor, one line per model.
+    Sweep(SweepPlot),
+    /// Grouped bars per class (and the average), one bar per model.
+    Classes(ClassesPlot),
+}
+
+/// Options every figure takes.
+#[derive(Debug, Args)]
+pub struct FigureArgs {
+    /// Output file: `.png` or `.svg`.
+    #[arg(short = 'o', long = "output", value_name = "FILE")]
+    pub output: PathBuf,
+    /// Width in pixels.
+    #[arg(long, default_value_t = 800)]
+    pub width: u32,
+    /// Height in pixels.
+    #[arg(long, default_value_t = 500)]
+    pub height: u32,
+    /// A title above the plot (papers usually leave it to the caption).
+    #[arg(long)]
+    pub title: Option<String>,
+    /// Models in the order that fixes their colours (use the same list for
+    /// every figure of a paper).
+    #[arg(long, value_delimiter = ',', value_name = "A,B,C")]
+    pub model_order: Vec<String>,
+}
+
+/// Value-axis range of curves and bars.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum RangeArg {
+    /// 0 to 100 %.
+    Percent,
+    /// Fitted to the data.
+    Auto,
+}
+
+impl FigureArgs {
+    fn options(&self, category_label: Option<&str>, range: YRange) -> PlotOptions {
+        PlotOptions {
+            width: self.width,
+            height: self.height,
+            title: self.title.clone(),
+            y_range: range,
+            category_label: category_label.map(String::from),
+            model_order: self.model_order.clone(),
+        }
+    }
+}
+
+/// Box plots of object occupancy (x = occupancy in %), one per set, with
+/// whiskers at the minimum and maximum as in the paper (or Tukey fences).
+///
+/// INPUT is an `occupancy_summary.csv` (set,n,min,q1,median,q3,max,mean) or
+/// `occupancy.csv` (set,image,occupancy) written by `rescale`, a per-image
+/// file written by `occupancy --per-image` (image,occupancy), or a directory
+/// of masks. Several inputs draw one box each (labelled by file or folder
+/// name), top to bottom in the order given.
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Examples:\n  affmetrics plot occupancy umd_scales/occupancy_summary.csv -o occupancy.png\n  affmetrics plot occupancy umd_scales/occupancy.csv -o occupancy.svg --whiskers tukey\n  affmetrics plot occupancy gt_umd/ gt_ho3d/ -o occupancy.png"
+)]
+pub struct OccupancyPlot {
+    /// Summary CSV, per-image CSV, or mask directory (repeat for more sets).
+    #[arg(required = true, value_name = "INPUT")]
+    pub inputs: Vec<PathBuf>,
+    #[command(flatten)]
+    pub figure: FigureArgs,
+    /// Whiskers: `minmax` (the paper's) or `tukey` (1.5·IQR fences clipped to
+    /// the data, outliers as points; needs per-image values).
+    #[arg(long, value_enum, default_value_t = WhiskersArg::Minmax)]
+    pub whiskers: WhiskersArg,
+    #[command(flatten)]
+    pub objects: ObjectArgs,
+    /// Worker threads when reading masks (0 = one per core).
+    #[arg(long, short = 'j', default_value_t = 0)]
+    pub jobs: usize,
+    /// No progress bar.
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
+/// A measure against the scale factor from a `sweep --out` CSV: one line per
+/// model, categorical x ticks labelled with the factors.
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Example:\n  affmetrics plot sweep sweep.csv -o scale_curve.svg --metric jaccard"
+)]
+pub struct SweepPlot {
+    /// The long CSV written by `affmetrics sweep --out`.
+    #[arg(value_name = "SWEEP.csv")]
+    pub input: PathBuf,
+    #[command(flatten)]
+    pub figure: FigureArgs,
+    /// The measure: jaccard, precision, recall or fwb.
+    #[arg(long, default_value = "jaccard")]
+    pub metric: String,
+    /// The class to plot (`mean`: the mean over the classes).
+    #[arg(long, default_value = "mean")]
+    pub class: String,
+    /// Value axis range.
+    #[arg(long, value_enum, default_value_t = RangeArg::Percent)]
+    pub y_range: RangeArg,
+}
+
+/// Grouped per-class bars, one bar per model, from a `compare --json` table
+/// or several summary JSONs (`score --json`; model = file stem).
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Examples:\n  affmetrics plot classes compare.json -o per_class.png\n  affmetrics plot classes cnn.json m2f.json -o per_class.svg --metric fwb"
+)]
+pub struct ClassesPlot {
+    /// A compare JSON, or one summary JSON per model.
+    #[arg(required = true, value_name = "JSON")]
+    pub inputs: Vec<PathBuf>,
+    #[command(flatten)]
+    pub figure: FigureArgs,
+    /// The measure: jaccard, precision, recall, dice or fwb.
+    #[arg(long, default_value = "jaccard")]
+    pub metric: String,
+    /// With a compare JSON: the test set to draw (default: the first).
+    #[arg(long, value_name = "NAME")]
+    pub test_set: Option<String>,
+    /// Value axis range.
+    #[arg(long, value_enum, default_value_t = RangeArg::Percent)]
+    pub y_range: RangeArg,
+}
+
+fn range(r: RangeArg) -> YRange {
+    match r {
+        RangeArg::Percent => YRange::Percent0To100,
+        RangeArg::Auto => YRange::Auto,
+    }
+}
+
+fn plot_err(e: plot::PlotError) -> CliError {
+    CliError::Data(anyhow::anyhow!("{e}"))
+}
+
+fn data_err(path: &Path, msg: impl std::fmt::Display) -> CliError {
+    CliError::Data(anyhow::anyhow!("{}: {msg}", path.display()))
+}
+
+fn parse_metric(s: &str) -> Result<Metric, CliError> {
+    Metric::parse(s).ok_or_else(|| {
+        usage(format!(
+            "unknown --metric {s:?}: use jaccard, precision, recall, dice or fwb"
+        ))
+    })
+}
+
+pub fn run(args: PlotArgs) -> Result<(), CliError> {
+    match args.figure {
+        Figure::Occupancy(a) => occupancy(a),
+        Figure::Sweep(a) => sweep(a),
+        Figure::Classes(a) => classes(a),
+    }
+}
+
+/// Reads a CSV into its header and rows of cells.
+fn read_table(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>), CliError> {
+    let mut r = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .map_err(|e| data_err(path, e))?;
+    let header: Vec<String> = r
+        .headers()
+        .map_err(|e| data_err(path, e))?
+        .iter()
+        .map(String::from)
+        .collect();
+    let rows = r
+        .records()
+        .map(|rec| {
+            rec.map(|r| r.iter().map(String::from).collect())
+                .map_err(|e| data_err(path, e))
+        })
+        .collect::<Result<Vec<Vec<String>>, _>>()?;
+    Ok((header, rows))
+}
+
+fn number(path: &Path, line: usize, s: &str) -> Result<f64, CliError> {
+    s.parse::<f64>()
+        .ok()
+        .filter(|v| v.is_finite())
+        .ok_or_else(|| data_err(path, format!("line {}: {s:?} is not a number", line + 2)))
+}
+
+fn label_of(path: &Path) -> String {
+    path.file_stem()
+        .or_else(|| path.file_name())
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| path.display().to_string())
+}
+
+fn box_series(label: String, values: &[f64], whiskers: Whiskers) -> Option<BoxSeries> {
+    let s = BoxStats::from_values(values)?;
+    let (lo, hi) = s.whiskers(whiskers);
+    let outliers = if whiskers == Whiskers::Tukey {
+        values
+            .iter()
+            .copied()
+            .filter(|&v| v < lo || v > hi)
+            .collect()
+    } else {
+        Vec::new()
+    };
+    Some(BoxSeries {
+        label,
+        min: lo,
+        q1: s.q1,
+        median: s.median,
+        q3: s.q3,
+        max: hi,
+        outliers,
+    })
+}
+
+fn occupancy(a: OccupancyPlot) -> Result<(), CliError> {
+    let inputs: Vec<&Path> = a.inputs.iter().map(PathBuf::as_path).collect();
+    check_outputs(&[&a.figure.output], &inputs)?;
+    let whiskers: Whiskers = a.whiskers.into();
+    let mut series: Vec<BoxSeries> = Vec::new();
+    for input in &a.inputs {
+        if input.is_dir() {
+            let objects = a.objects.object_set(None)?;
+            let (_, values) = mask_occupancies(input, &objects, a.jobs, a.quiet)?;
+            let values: Vec<f64> = values.into_iter().flatten().collect();
+            let label = label_of(input);
+            series.push(
+                box_series(label, &values, whiskers)
+                    .ok_or_else(|| data_err(input, "no mask has any pixels"))?,
+            );
+            continue;
+        }
+        let (header, rows) = read_table(input)?;
+        let col = |n: &str| header.iter().position(|h| h == n);
+        if let (Some(is), Some(imin), Some(iq1), Some(imed), Some(iq3), Some(imax)) = (
+            col("set"),
+            col("min"),
+            col("q1"),
+            col("median"),
+            col("q3"),
+            col("max"),
+        ) {
+            if whiskers == Whiskers::Tukey {
+                return Err(usage(format!(
+                    "{} holds box statistics only; --whiskers tukey needs per-image values (occupancy.csv, or a mask directory)",
+                    input.display()
+                )));
+            }
+            for (i, r) in rows.iter().enumerate() {
+                let get = |c: usize| number(input, i, r.get(c).map_or("", String::as_str));
+                series.push(BoxSeries {
+                    label: r[is].clone(),
+                    min: get(imin)?,
+                    q1: get(iq1)?,
+                    median: get(imed)?,
+                    q3: get(iq3)?,
+                    max: get(imax)?,
+                    outliers: Vec::new(),
+                });
+            }
+        } else if let Some(iocc) = col("occupancy") {
+            // Per-image values, grouped by `set` when present (in file order).
+            let iset = col("set");
+            let mut groups: Vec<(String, Vec<f64>)> = Vec::new();
+            for (i, r) in rows.iter().enumerate() {
+                let cell = r.get(iocc).map_or("", String::as_str);
+                if cell.is_empty() {
+                    continue;
+                }
+                let v = number(input, i, cell)?;
+                let set = iset.map_or_else(|| label_of(input), |c| r[c].clone());
+                match groups.iter_mut().find(|g| g.0 == set) {
+                    Some(g) => g.1.push(v),
+                    None => groups.push((set, vec![v])),
+                }
+            }
+            for (set, values) in groups {
+                if let Some(b) = box_series(set, &values, whiskers) {
+                    series.push(b);
+                }
+            }
+        } else {
+            return Err(data_err(
+                input,
+                "not an occupancy file: expected the columns set,n,min,q1,median,q3,max,mean or image,occupancy",
+            ));
+        }
+    }
+    if series.is_empty() {
+        return Err(CliError::Data(anyhow::anyhow!(
+            "no occupancy values to plot"
+        )));
+    }
+    let opts = a.figure.options(Some("Set"), YRange::Auto);
+    plot::occupancy_boxes(&series, "Object occupancy (%)", &opts, &a.figure.output)
+        .map_err(plot_err)
+}
+
+fn sweep(a: SweepPlot) -> Result<(), CliError> {
+    check_outputs(&[&a.figure.output], &[&a.input])?;
+    let metric = parse_metric(&a.metric)?;
+    let (header, rows) = read_table(&a.input)?;
+    let col = |n: &str| {
+        header.iter().position(|h| h == n).ok_or_else(|| {
+            data_err(
+                &a.input,
+                format!("no column `{n}` (expected a `sweep --out` CSV)"),
+            )
+        })
+    };
+    let (im, ifac, icl, ival) = (
+        col("model")?,
+        col("factor")?,
+        col("class")?,
+        col(metric.name())?,
+    );
+    let mut factors: Vec<(f64, String)> = Vec::new();
+    let mut models: Vec<String> = Vec::new();
+    let mut values: BTreeMap<(String, String), Option<f64>> = BTreeMap::new();
+    for (i, r) in rows.iter().enumerate() {
+        if r[icl] != a.class {
+            continue;
+        }
+        let f = r[ifac].clone();
+        let fv = number(&a.input, i, &f)?;
+        if !factors.iter().any(|x| x.1 == f) {
+            factors.push((fv, f.clone()));
+        }
+        if !models.contains(&r[im]) {
+            models.push(r[im].clone());
+        }
+        let v = match r[ival].as_str() {
+            "" => None,
+            s => Some(100.0 * number(&a.input, i, s)?),
+        };
+        values.insert((r[im].clone(), f), v);
+    }
+    if models.is_empty() {
+        return Err(data_err(
+            &a.input,
+            format!("no rows for class {:?}", a.class),
+        ));
+    }
+    factors.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let ticks: Vec<String> = factors.iter().map(|f| f.1.clone()).collect();
+    let series: Vec<(String, Vec<Option<f64>>)> = models
+        .iter()
+        .map(|m| {
+            let vals = ticks
+                .iter()
+                .map(|f| values.get(&(m.clone(), f.clone())).copied().flatten())
+                .collect();
+            (m.clone(), vals)
+        })
+        .collect();
+    let what = if a.class == "mean" {
+        format!("Average {} (%)", metric.short())
+    } else {
+        format!("{} {} (%)", a.class, metric.short())
+    };
+    let opts = a.figure.options(Some("Scaling factor"), range(a.y_range));
+    plot::sweep_curves(&ticks, &series, &what, &opts, &a.figure.output).map_err(plot_err)
+}
+
+fn classes(a: ClassesPlot) -> Result<(), CliError> {
+    let inputs: Vec<&Path> = a.inputs.iter().map(PathBuf::as_path).collect();
+    check_outputs(&[&a.figure.output], &inputs)?;
+    let metric = parse_metric(&a.metric)?;
+    let mut groups: Vec<String> = Vec::new();
+    let mut series: Vec<(String, Vec<Option<f64>>)> = Vec::new();
+    for input in &a.inputs {
+        let text = std::fs::read_to_string(input).map_err(|e| data_err(input, e))?;
+        let doc: serde_json::Value = serde_json::from_str(&text)
+            .map_err(|e| data_err(input, format!("not valid JSON: {e}")))?;
+        if let Some(cmp) = doc.get("comparison") {
+            let table: CompareView = serde_json::from_value(cmp.clone())
+                .map_err(|e| data_err(input, format!("not a compare table: {e}")))?;
+            let k = table
+                .metrics
+                .iter()
+                .position(|m| m == metric.name())
+                .ok_or_else(|| {
+                    data_err(
+                        input,
+                        format!(
+                            "the table holds no {} values (it has {:?})",
+                            metric.name(),
+                            table.metrics
+                        ),
+                    )
+                })?;
+            let group = match &a.test_set {
+                Some(name) => table
+                    .groups
+                    .iter()
+                    .find(|g| &g.test_set == name)
+                    .ok_or_else(|| {
+                        data_err(
+                            input,
+                            format!(
+                                "no test set {name:?} (it has {:?})",
+                                table.groups.iter().map(|g| &g.test_set).collect::<Vec<_>>()
+                            ),
+                        )
+                    })?,
+                None => table
+                    .groups
+                    .first()
+                    .ok_or_else(|| data_err(input, "the table is empty"))?,
+            };
+            merge_groups(&mut groups, &table.classes);
+            for row in &group.rows {
+                let mut vals: Vec<Option<f64>> = (0..table.classes.len())
+                    .map(|c| {
+                        row.cells[c * table.metrics.len() + k]
+                            .value
+                            .map(|v| 100.0 * v)
+                    })
+                    .collect();
+                let overall = row.cells.last().and_then(|c| c.value);
+                vals.push(
+                    (table.overall == metric.name())
+                        .then_some(overall)
+                        .flatten()
+                        .map(|v| 100.0 * v),
+                );
+                series.push((row.model.clone(), align(&groups, &table.classes, vals)));
+            }
+        } else {
+            let summary: affmetrics::Summary = serde_json::from_value(doc).map_err(|e| {
+                data_err(
+                    input,
+                    format!("neither a compare table nor a summary JSON: {e}"),
+                )
+            })?;
+            let names: Vec<String> = summary
+                .classes
+                .iter()
+                .filter(|c| !c.background)
+                .map(|c| c.name.clone())
+                .collect();
+            merge_groups(&mut groups, &names);
+            let mut vals: Vec<Option<f64>> = summary
+                .classes
+                .iter()
+                .filter(|c| !c.background)
+                .map(|c| metric.of_class(c).map(|v| 100.0 * v))
+                .collect();
+            vals.push(metric.of_mean(&summary.mean).map(|v| 100.0 * v));
+            series.push((label_of(input), align(&groups, &names, vals)));
+        }
+    }
+    // Series made before later inputs added classes get their gaps filled.
+    let n = groups.len() + 1;
+    for (_, v) in &mut series {
+        if v.len() < n {
+            let avg = v.pop().flatten();
+            v.resize(n - 1, None);
+            v.push(avg);
+        }
+    }
+    let mut labels = groups.clone();
+    labels.push("average".to_string());
+    let opts = a.figure.options(None, range(a.y_range));
+    let ylabel = format!("{} (%)", metric.short());
+    plot::class_bars(&labels, &series, &ylabel, &opts, &a.figure.output).map_err(plot_err)
+}
+
+/// Adds classes not yet in `groups`, keeping the order of first appearance.
+fn merge_groups(groups: &mut Vec<String>, names: &[String]) {
+    for n in names {
+        if !groups.contains(n) {
+            groups.push(n.clone());
+        }
+    }
+}
+
+/// Reorders one run's per-class values (plus the average, last) to `groups`.
+fn align(groups: &[String], names: &[String], vals: Vec<Option<f64>>) -> Vec<Option<f64>> {
+    let mut out: Vec<Option<f64>> = groups
+        .iter()
+        .map(|g| names.iter().position(|n| n == g).and_then(|i| vals[i]))
+        .collect();
+    out.push(vals.last().copied().flatten());
+    out
+}
+
+/// The parts of a `compare --json` document the bar chart reads.
+#[derive(Debug, serde::Deserialize)]
+struct CompareView {
+    classes: Vec<String>,
+    metrics: Vec<String>,
+    overall: String,
+    groups: Vec<GroupView>,
+}
+
+#[derive(Debug, serde::Deserialize)]
+struct GroupView {
+    test_set: String,
+    rows: Vec<RowView>,
+}
+
+#[derive(Debug, serde::Deserialize)]
+struct RowView {
+    model: String,
+    cells: Vec<CellView>,
+}
+
+#[derive(Debug, serde::Deserialize)]
+struct CellView {
+    value: Option<f64>,
+}
