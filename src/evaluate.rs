@@ -59,10 +59,23 @@ impl ImageRecord {
 }
 
 /// Per-thread buffers reused from one pair to the next.
-#[derive(Debug, Default)]
+#[derive(Debug)]
 pub struct EvalScratch {
     reader: MaskReader,
     fbeta: FbetaScratch,
+    gt: Mask,
+    pred: Mask,
+}
+
+impl Default for EvalScratch {
+    fn default() -> Self {
+        Self {
+            reader: MaskReader::new(),
+            fbeta: FbetaScratch::new(),
+            gt: Mask::zeros((0, 0)),
+            pred: Mask::zeros((0, 0)),
+        }
+    }
 }
 
 /// Runs the measures of [`EvalOptions`] over pairs of mask files.
@@ -84,9 +97,15 @@ impl Evaluator {
 
     /// Reads one pair and computes its measures.
     pub fn evaluate_pair(&self, pair: &Pair, scratch: &mut EvalScratch) -> Result<ImageRecord> {
-        let gt = scratch.reader.read(&pair.gt)?;
-        let pred = scratch.reader.read(&pair.pred)?;
-        self.evaluate_masks(pair, &pred, &gt, &mut scratch.fbeta)
+        let EvalScratch {
+            reader,
+            fbeta,
+            gt,
+            pred,
+        } = scratch;
+        reader.read_into(&pair.gt, gt)?;
+        reader.read_into(&pair.pred, pred)?;
+        self.evaluate_masks(pair, pred, gt, fbeta)
     }
 
     /// Computes the measures of an already decoded pair.

@@ -101,6 +101,23 @@ impl MaskReader {
         }
     }
 
+    /// Reads the mask at `path` into `out`, reusing its allocation (the hot
+    /// path of an evaluation: no allocation per image once the buffers have
+    /// grown). On error `out` holds unspecified labels.
+    pub fn read_into(&mut self, path: &Path, out: &mut Mask) -> Result<()> {
+        let is_png = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+        if is_png {
+            let file = File::open(path).map_err(|e| Error::io(path, e))?;
+            self.decode_png_into(path, BufReader::new(file), out)?;
+        } else {
+            *out = self.read(path)?;
+        }
+        Ok(())
+    }
+
     fn read_png(&mut self, path: &Path) -> Result<Mask> {
         let file = File::open(path).map_err(|e| Error::io(path, e))?;
         self.decode_png(path, BufReader::new(file))
@@ -112,6 +129,17 @@ impl MaskReader {
         path: &Path,
         source: R,
     ) -> Result<(Mask, PngMaskFormat)> {
+        let mut out = Mask::zeros((0, 0));
+        let format = self.decode_png_into(path, source, &mut out)?;
+        Ok((out, format))
+    }
+
+    fn decode_png_into<R: BufRead + Seek>(
+        &mut self,
+        path: &Path,
+        source: R,
+        out: &mut Mask,
+    ) -> Result<PngMaskFormat> {
         let mut decoder = png::Decoder::new(source);
         // Identity: palette images keep their indices, 16-bit stays 16-bit.
         decoder.set_transformations(Transformations::IDENTITY);
@@ -161,12 +189,19 @@ impl MaskReader {
             .map_err(|e| Error::decode(path, format!("corrupt or truncated PNG data: {e}")))?;
         let line = frame.line_size;
         let data = &self.buf[..frame.buffer_size()];
-        let mut out = Array2::<u16>::zeros((height, width));
-        for (row, dst) in data.chunks_exact(line).zip(out.rows_mut()) {
-            let dst = dst.into_slice().expect("fresh array is contiguous");
+        // Reuse the allocation of `out`: every sample is overwritten below.
+        let (mut samples, _) =
+            std::mem::replace(out, Mask::zeros((0, 0))).into_raw_vec_and_offset();
+        samples.resize(width * height, 0);
+        for (row, dst) in data
+            .chunks_exact(line)
+            .zip(samples.chunks_exact_mut(width.max(1)))
+        {
             unpack_row(row, depth, dst);
         }
-        Ok((out, format))
+        *out = Array2::from_shape_vec((height, width), samples)
+            .map_err(|e| Error::decode(path, format!("bad image shape: {e}")))?;
+        Ok(format)
     }
 }
 
