@@ -43,6 +43,7 @@ pub mod records;
 pub mod report;
 pub mod rescale;
 pub mod state;
+pub mod stats;
 pub mod summary;
 pub mod sweep;
 

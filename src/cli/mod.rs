@@ -10,6 +10,7 @@ mod occupancy;
 mod plot;
 mod rescale;
 mod score;
+mod significance;
 mod sweep;
 
 use clap::{Parser, Subcommand};
@@ -48,10 +49,11 @@ pub enum Command {
     Plot(plot::PlotArgs),
     /// Merge the partial states of sharded runs (`score --shard K/N --save-state`).
     Merge(merge::MergeArgs),
-    // The doc comments of these two live on their argument structs (first
+    // The doc comments of these three live on their argument structs (first
     // line: the summary; the rest: `--help`).
     Rescale(rescale::RescaleArgs),
     Occupancy(occupancy::OccupancyArgs),
+    Significance(significance::SignificanceArgs),
 }
 
 /// Runs the parsed command line.
@@ -67,5 +69,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Plot(args) => plot::run(args),
         Command::Rescale(args) => rescale::run(args),
         Command::Occupancy(args) => occupancy::run(args),
+        Command::Significance(args) => significance::run(args),
     }
 }

@@ -1,0 +1,562 @@
+//! `affmetrics significance --run A=PATH --run B=PATH …`: which per-class
+//! differences between two runs on one test set are more than noise.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use serde_json::json;
+
+use affmetrics::compare::Metric;
+use affmetrics::records::{PerImageTable, read_per_image_csv};
+use affmetrics::report::{csv_cell, percent};
+use affmetrics::stats::{Difference, PairedComparison, PairedOptions, compare_paired};
+use affmetrics::summary::MetricSet;
+
+use super::common::{ClassArgs, CliError, FormatArg, check_outputs, thread_pool, usage};
+
+/// Paired significance of the differences between runs on one test set.
+///
+/// Paired bootstrap intervals and p-values of the difference of every
+/// measure, per class and for the mean. Each run is NAME=PATH, PATH a per-image CSV (`score --per-image`, or the
+/// paper evaluator's legacy layout). Images are paired by key; both runs must
+/// hold the same images. Every later run is compared with the first (B − A,
+/// C − A, …). The paired bootstrap resamples images with replacement, the same
+/// images for both runs, and recomputes each dataset-level value; its p-value
+/// is twice the smaller share of resampled differences on either side of 0.
+/// `--permutation R` adds an approximate randomisation test (each image's two
+/// records swapped with probability ½). A difference is marked `*` when every
+/// p-value computed is below 1 − the confidence level. See docs/statistics.md.
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Examples:\n  affmetrics significance --run M2F=m2f_per_image.csv --run ACANet=acanet_per_image.csv\n  affmetrics significance --run A=a.csv --run B=b.csv --bootstrap 10000 --permutation 10000 --seed 7 --format markdown"
+)]
+pub struct SignificanceArgs {
+    /// A run: NAME=PATH (repeat; at least two). PATH is a per-image CSV.
+    #[arg(long = "run", value_name = "NAME=PATH", required = true)]
+    pub runs: Vec<String>,
+    /// Paired bootstrap resamples (0 = no bootstrap; then give --permutation).
+    #[arg(long, value_name = "N", default_value_t = 1000)]
+    pub bootstrap: usize,
+    /// Also run an approximate randomisation test with R random permutations.
+    #[arg(long, value_name = "R", default_value_t = 0)]
+    pub permutation: usize,
+    /// Seed of the resampling (same seed, same numbers, any thread count).
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    pub seed: u64,
+    /// Confidence level of the intervals; differences with p < 1 − level are marked.
+    #[arg(long, value_name = "LEVEL", default_value_t = 0.95)]
+    pub ci: f64,
+    /// Measures, comma-separated: precision, recall, jaccard, dice, fwb
+    /// (default: precision, recall, jaccard, and fwb when the files hold it).
+    #[arg(long, value_delimiter = ',')]
+    pub metrics: Option<Vec<String>>,
+    /// Class names for legacy-layout files (which carry none).
+    #[command(flatten)]
+    pub classes: ClassArgs,
+    /// Show the background class too (it never counts in the mean).
+    #[arg(long)]
+    pub show_background: bool,
+    /// What to print on stdout (table and markdown in percent, csv and json in fractions).
+    #[arg(long, value_enum, default_value_t = FormatArg::Table)]
+    pub format: FormatArg,
+    /// Also write the JSON document to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+    /// Worker threads (0 = one per core); results do not depend on it.
+    #[arg(long, short = 'j', value_name = "N", default_value_t = 0)]
+    pub jobs: usize,
+    /// No notes on stderr.
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
+/// A run: its name, file and records.
+struct RunData {
+    name: String,
+    path: PathBuf,
+    table: PerImageTable,
+}
+
+/// One comparison of a later run with the first.
+struct Comparison<'a> {
+    a: &'a RunData,
+    b: &'a RunData,
+    result: PairedComparison,
+}
+
+fn parse_run(spec: &str) -> Result<(String, PathBuf), CliError> {
+    match spec.split_once('=') {
+        Some((name, path)) if !name.trim().is_empty() && !path.trim().is_empty() => {
+            Ok((name.trim().to_string(), PathBuf::from(path)))
+        }
+        _ => Err(usage(format!("--run {spec:?}: expected NAME=PATH"))),
+    }
+}
+
+fn data_err(path: &Path, msg: impl std::fmt::Display) -> CliError {
+    CliError::Data(anyhow::anyhow!("{}: {msg}", path.display()))
+}
+
+pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
+    let specs = args
+        .runs
+        .iter()
+        .map(|s| parse_run(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    if specs.len() < 2 {
+        return Err(usage("give at least two runs: --run A=PATH --run B=PATH"));
+    }
+    for (i, (name, _)) in specs.iter().enumerate() {
+        if specs[..i].iter().any(|(n, _)| n == name) {
+            return Err(usage(format!("run name {name:?} is given twice")));
+        }
+    }
+    if !(args.ci > 0.0 && args.ci < 1.0) {
+        return Err(usage(format!(
+            "--ci {} must lie strictly between 0 and 1 (e.g. 0.95)",
+            args.ci
+        )));
+    }
+    if args.bootstrap == 0 && args.permutation == 0 {
+        return Err(usage(
+            "nothing to compute: --bootstrap 0 needs --permutation R (R > 0)",
+        ));
+    }
+    let requested = match &args.metrics {
+        Some(list) => {
+            let mut v = Vec::new();
+            for s in list {
+                let m = Metric::parse(s).ok_or_else(|| {
+                    usage(format!(
+                        "unknown metric {s:?}: use precision, recall, jaccard, dice or fwb"
+                    ))
+                })?;
+                if !v.contains(&m) {
+                    v.push(m);
+                }
+            }
+            if v.is_empty() {
+                return Err(usage("--metrics needs at least one measure"));
+            }
+            Some(v)
+        }
+        None => None,
+    };
+    let outputs: Vec<&Path> = args.json.iter().map(PathBuf::as_path).collect();
+    let inputs: Vec<&Path> = specs.iter().map(|s| s.1.as_path()).collect();
+    check_outputs(&outputs, &inputs)?;
+
+    let runs = specs
+        .into_iter()
+        .map(|(name, path)| {
+            let table = read_per_image_csv(&path)?;
+            Ok(RunData { name, path, table })
+        })
+        .collect::<Result<Vec<_>, CliError>>()?;
+    let first = &runs[0];
+    for r in &runs[1..] {
+        if r.table.classes != first.table.classes {
+            return Err(data_err(
+                &r.path,
+                format!(
+                    "{} classes, but {} has {}",
+                    r.table.classes,
+                    first.path.display(),
+                    first.table.classes
+                ),
+            ));
+        }
+    }
+    let names = runs.iter().find_map(|r| r.table.class_names.clone());
+    for r in &runs {
+        if let (Some(n), Some(mine)) = (&names, &r.table.class_names) {
+            if n != mine {
+                return Err(data_err(
+                    &r.path,
+                    format!("classes {mine:?} differ from {n:?} in the other run"),
+                ));
+            }
+        }
+    }
+    let n = first.table.classes;
+    let classes = args.classes.class_set_or(
+        names
+            .clone()
+            .or_else(|| Some((0..n).map(|i| format!("class{i}")).collect())),
+    )?;
+    if classes.len() != n {
+        return Err(usage(format!(
+            "the files hold {n} classes but the class options name {}",
+            classes.len()
+        )));
+    }
+    let available = MetricSet {
+        jaccard: runs.iter().all(|r| r.table.metrics.jaccard),
+        fwb: runs.iter().all(|r| r.table.metrics.fwb),
+    };
+    let has = |m: Metric| match m {
+        Metric::Fwb => available.fwb,
+        _ => available.jaccard,
+    };
+    let shown: Vec<Metric> = match requested {
+        Some(v) => {
+            if let Some(m) = v.iter().find(|m| !has(**m)) {
+                let lacking = runs
+                    .iter()
+                    .find(|r| match m {
+                        Metric::Fwb => !r.table.metrics.fwb,
+                        _ => !r.table.metrics.jaccard,
+                    })
+                    .expect("some run lacks it");
+                return Err(data_err(
+                    &lacking.path,
+                    format!(
+                        "holds no {} values (score it with --metrics {})",
+                        m.name(),
+                        if *m == Metric::Fwb { "fwb" } else { "jaccard" }
+                    ),
+                ));
+            }
+            v
+        }
+        None => [
+            Metric::Precision,
+            Metric::Recall,
+            Metric::Jaccard,
+            Metric::Fwb,
+        ]
+        .into_iter()
+        .filter(|m| has(*m))
+        .collect(),
+    };
+    if shown.is_empty() {
+        return Err(CliError::Data(anyhow::anyhow!(
+            "the runs hold no measure in common"
+        )));
+    }
+    let opts = PairedOptions {
+        resamples: args.bootstrap,
+        permutations: args.permutation,
+        level: args.ci,
+        seed: args.seed,
+    };
+    let pool = thread_pool(args.jobs)?;
+    let comparisons = pool.install(|| {
+        runs[1..]
+            .iter()
+            .map(|b| {
+                let result = compare_paired(
+                    &first.table.images,
+                    &b.table.images,
+                    &classes,
+                    available,
+                    &opts,
+                )
+                .map_err(|e| {
+                    CliError::Data(anyhow::anyhow!(
+                        "{} (run {}) and {} (run {}): {e}",
+                        first.path.display(),
+                        first.name,
+                        b.path.display(),
+                        b.name
+                    ))
+                })?;
+                Ok(Comparison {
+                    a: first,
+                    b,
+                    result,
+                })
+            })
+            .collect::<Result<Vec<_>, CliError>>()
+    })?;
+    if !args.quiet {
+        notes(&comparisons, &shown);
+    }
+    let doc = || json_doc(&comparisons, &shown, &args);
+    if let Some(p) = &args.json {
+        affmetrics::io::write_atomic(p, doc().as_bytes())?;
+    }
+    let text = match args.format {
+        FormatArg::Table => render_text(&comparisons, &shown, args.show_background, false),
+        FormatArg::Markdown => render_text(&comparisons, &shown, args.show_background, true),
+        FormatArg::Csv => render_csv(&comparisons, &shown, args.show_background),
+        FormatArg::Json => doc(),
+    };
+    use std::io::Write;
+    let _ = std::io::stdout().lock().write_all(text.as_bytes());
+    Ok(())
+}
+
+/// The rows shown: (class label, difference per measure); the mean last.
+fn rows<'c>(
+    r: &'c PairedComparison,
+    shown: &[Metric],
+    show_background: bool,
+) -> Vec<(String, Metric, &'c Difference)> {
+    let mut out = Vec::new();
+    for c in r
+        .classes
+        .iter()
+        .filter(|c| show_background || !c.background)
+    {
+        for &m in shown {
+            out.push((c.name.clone(), m, c.metrics.get(m)));
+        }
+    }
+    for &m in shown {
+        out.push(("mean".to_string(), m, r.mean.get(m)));
+    }
+    out
+}
+
+/// A p-value: three decimals, `<1/N` when no replicate crossed zero.
+fn fmt_p(p: Option<f64>, replicates: usize) -> String {
+    match p {
+        None => "-".into(),
+        Some(0.0) => format!("<{}", fmt_p(Some(1.0 / replicates.max(1) as f64), 1)),
+        Some(p) if p < 0.001 => format!("{p:.1e}"),
+        Some(p) => format!("{p:.3}"),
+    }
+}
+
+fn signed_percent(v: Option<f64>) -> String {
+    match v {
+        Some(x) => format!("{:+.2}", 100.0 * x),
+        None => "n/a".into(),
+    }
+}
+
+/// `x` without the binary noise of `1 − 0.95` (nine decimals at most).
+fn short(x: f64) -> String {
+    format!("{}", (x * 1e9).round() / 1e9)
+}
+
+fn header_line(c: &Comparison, opts: &PairedOptions) -> String {
+    let mut s = format!(
+        "{} vs {}: {} (B) against {} (A), {} images paired by key; ",
+        c.b.name,
+        c.a.name,
+        c.b.path.display(),
+        c.a.path.display(),
+        c.result.images
+    );
+    if opts.resamples > 0 {
+        let _ = write!(
+            s,
+            "paired bootstrap {} resamples, {}% percentile intervals",
+            opts.resamples,
+            short(100.0 * opts.level)
+        );
+    }
+    if opts.permutations > 0 {
+        if opts.resamples > 0 {
+            s.push_str("; ");
+        }
+        let _ = write!(s, "permutation test {} permutations", opts.permutations);
+    }
+    let _ = write!(s, "; seed {}", opts.seed);
+    s
+}
+
+fn render_text(cs: &[Comparison], shown: &[Metric], bg: bool, markdown: bool) -> String {
+    let mut out = String::new();
+    for (k, c) in cs.iter().enumerate() {
+        let r = &c.result;
+        let o = &r.options;
+        let level = format!("{}%", short(100.0 * o.level));
+        let header: Vec<String> = [
+            "class".to_string(),
+            "metric".into(),
+            c.a.name.clone(),
+            c.b.name.clone(),
+            format!("{}−{}", c.b.name, c.a.name),
+            format!("{level} CI"),
+            "p boot".into(),
+            "p perm".into(),
+            "sig".into(),
+        ]
+        .into();
+        let mut body: Vec<Vec<String>> = Vec::new();
+        let mut last = String::new();
+        for (class, m, d) in rows(r, shown, bg) {
+            let label = if class == last {
+                String::new()
+            } else {
+                class.clone()
+            };
+            last = class;
+            let ci = d.diff.ci.map_or("-".into(), |i| {
+                format!("[{:+.2}, {:+.2}]", 100.0 * i.lo, 100.0 * i.hi)
+            });
+            let sig = match d.significant(r.alpha()) {
+                Some(true) => "*",
+                _ => "",
+            };
+            body.push(vec![
+                label,
+                m.short().into(),
+                percent(d.a.value),
+                percent(d.b.value),
+                signed_percent(d.diff.value),
+                ci,
+                fmt_p(d.p_bootstrap, d.diff.defined),
+                fmt_p(d.p_permutation, d.permutations_defined),
+                sig.into(),
+            ]);
+        }
+        if k > 0 {
+            out.push('\n');
+        }
+        let foot = format!(
+            "values in %, differences in percentage points; * = significant at α = {} (every p-value computed below it); mean over the non-background classes of the defined values",
+            short(1.0 - o.level)
+        );
+        if markdown {
+            let _ = writeln!(out, "{}\n", header_line(c, o));
+            let _ = writeln!(out, "| {} |", header.join(" | "));
+            let align: Vec<&str> = (0..header.len())
+                .map(|i| if i < 2 { ":---" } else { "---:" })
+                .collect();
+            let _ = writeln!(out, "| {} |", align.join(" | "));
+            for row in &body {
+                let _ = writeln!(out, "| {} |", row.join(" | "));
+            }
+            let _ = writeln!(out, "\n{foot}");
+        } else {
+            let _ = writeln!(out, "{}", header_line(c, o));
+            out.push_str(&aligned(&header, &body));
+            let _ = writeln!(out, "{foot}");
+        }
+    }
+    out
+}
+
+/// An aligned text table: first two columns left-aligned, the rest right.
+fn aligned(header: &[String], body: &[Vec<String>]) -> String {
+    let widths: Vec<usize> = (0..header.len())
+        .map(|i| {
+            body.iter()
+                .map(|r| r[i].chars().count())
+                .chain([header[i].chars().count()])
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
+    let line = |cells: &[String]| {
+        let parts: Vec<String> = cells
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                let pad = widths[i].saturating_sub(c.chars().count());
+                if i < 2 {
+                    format!("{c}{}", " ".repeat(pad))
+                } else {
+                    format!("{}{c}", " ".repeat(pad))
+                }
+            })
+            .collect();
+        parts.join("  ").trim_end().to_string()
+    };
+    let rule = "-".repeat(widths.iter().sum::<usize>() + 2 * (widths.len() - 1));
+    let mut out = format!("{}\n{rule}\n", line(header));
+    for r in body {
+        out.push_str(&line(r));
+        out.push('\n');
+    }
+    out.push_str(&rule);
+    out.push('\n');
+    out
+}
+
+fn render_csv(cs: &[Comparison], shown: &[Metric], bg: bool) -> String {
+    let mut out = String::from(
+        "a,b,class,metric,a_value,b_value,diff,diff_lo,diff_hi,a_lo,a_hi,b_lo,b_hi,p_bootstrap,p_permutation,significant,images,level\n",
+    );
+    let f = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
+    for c in cs {
+        let r = &c.result;
+        for (class, m, d) in rows(r, shown, bg) {
+            let lohi =
+                |e: &affmetrics::stats::Estimate| (f(e.ci.map(|i| i.lo)), f(e.ci.map(|i| i.hi)));
+            let (dl, dh) = lohi(&d.diff);
+            let (al, ah) = lohi(&d.a);
+            let (bl, bh) = lohi(&d.b);
+            let sig = d
+                .significant(r.alpha())
+                .map_or(String::new(), |s| s.to_string());
+            let cells = [
+                csv_cell(&c.a.name),
+                csv_cell(&c.b.name),
+                csv_cell(&class),
+                m.name().to_string(),
+                f(d.a.value),
+                f(d.b.value),
+                f(d.diff.value),
+                dl,
+                dh,
+                al,
+                ah,
+                bl,
+                bh,
+                f(d.p_bootstrap),
+                f(d.p_permutation),
+                sig,
+                r.images.to_string(),
+                r.options.level.to_string(),
+            ];
+            out.push_str(&cells.join(","));
+            out.push('\n');
+        }
+    }
+    out
+}
+
+fn json_doc(cs: &[Comparison], shown: &[Metric], args: &SignificanceArgs) -> String {
+    let comparisons: Vec<serde_json::Value> = cs
+        .iter()
+        .map(|c| {
+            json!({
+                "a": {"name": c.a.name, "path": c.a.path},
+                "b": {"name": c.b.name, "path": c.b.path},
+                "alpha": c.result.alpha(),
+                "result": c.result,
+            })
+        })
+        .collect();
+    let doc = json!({
+        "command": "significance",
+        "metrics": shown.iter().map(|m| m.name()).collect::<Vec<_>>(),
+        "bootstrap": args.bootstrap,
+        "permutation": args.permutation,
+        "seed": args.seed,
+        "ci": args.ci,
+        "comparisons": comparisons,
+    });
+    let mut s =
+        serde_json::to_string_pretty(&doc).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+    s.push('\n');
+    s
+}
+
+/// Notes on stderr: intervals conditional on a value being defined.
+fn notes(cs: &[Comparison], shown: &[Metric]) {
+    for c in cs {
+        let r = &c.result;
+        let b = r.options.resamples;
+        let mut partial = Vec::new();
+        for (class, m, d) in rows(r, shown, true) {
+            if d.diff.value.is_some() && b > 0 && d.diff.defined < b {
+                partial.push(format!("{class} {} ({}/{b})", m.short(), d.diff.defined));
+            }
+        }
+        if !partial.is_empty() {
+            eprintln!(
+                "note: {} vs {}: some differences are undefined in part of the resamples; their intervals and p-values use the resamples that define them: {}",
+                c.b.name,
+                c.a.name,
+                partial.join(", ")
+            );
+        }
+    }
+}

@@ -1,0 +1,223 @@
+//! The percentile bootstrap over images (Efron and Tibshirani, "An
+//! Introduction to the Bootstrap", 1993, ch. 13) of every dataset-level value.
+
+use serde::Serialize;
+
+use crate::classes::ClassSet;
+use crate::compare::Metric;
+use crate::error::{Error, Result};
+use crate::records::ImageScores;
+use crate::summary::{MetricSet, Summary};
+
+use super::dense::{self, Dense, Layout, M};
+use super::rng::{Rng, STREAM_BOOTSTRAP};
+use super::{Estimate, METRICS, PerMetric, check_level, estimate, metric_index, replicate_rows};
+
+/// Settings of a bootstrap.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct BootstrapOptions {
+    /// Number of resamples `B` (e.g. 1000; 10,000 for p-values near 0.01).
+    pub resamples: usize,
+    /// Confidence level of the intervals, in `(0, 1)` (e.g. 0.95).
+    pub level: f64,
+    /// Seed: the same seed gives the same intervals on any machine and with
+    /// any number of threads.
+    pub seed: u64,
+}
+
+impl Default for BootstrapOptions {
+    /// 1000 resamples, 95 % intervals, seed 0.
+    fn default() -> Self {
+        Self {
+            resamples: 1000,
+            level: 0.95,
+            seed: 0,
+        }
+    }
+}
+
+impl BootstrapOptions {
+    pub(crate) fn check(&self) -> Result<()> {
+        if self.resamples == 0 {
+            return Err(Error::Config(
+                "the bootstrap needs at least one resample".into(),
+            ));
+        }
+        check_level(self.level)
+    }
+}
+
+/// One class's values and intervals.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ClassEstimates {
+    /// Class id.
+    pub id: usize,
+    /// Class name.
+    pub name: String,
+    /// Whether it is the background (left out of the means).
+    pub background: bool,
+    /// Each measure's estimate.
+    pub metrics: PerMetric<Estimate>,
+}
+
+/// The result of [`bootstrap`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct BootstrapSummary {
+    /// The settings used.
+    pub options: BootstrapOptions,
+    /// Number of images resampled.
+    pub images: usize,
+    /// The point estimates: exactly `Accumulator::finish` of all images.
+    pub summary: Summary,
+    /// Per class, in id order (background included).
+    pub classes: Vec<ClassEstimates>,
+    /// The means over the non-background classes.
+    pub mean: PerMetric<Estimate>,
+}
+
+impl BootstrapSummary {
+    /// The estimate of measure `m` for class `id`.
+    ///
+    /// # Panics
+    /// If `id` is not a class id.
+    pub fn class(&self, id: usize, m: Metric) -> &Estimate {
+        self.classes[id].metrics.get(m)
+    }
+
+    /// The estimate of the mean of measure `m` over the non-background classes.
+    pub fn mean(&self, m: Metric) -> &Estimate {
+        self.mean.get(m)
+    }
+}
+
+/// Draws one bootstrap resample of `n` images as multiplicities: `weights[i]`
+/// = how many of the `n` draws (uniform, with replacement) picked image `i`.
+pub(crate) fn draw_weights(seed: u64, replicate: usize, weights: &mut [u32]) {
+    let n = weights.len() as u64;
+    weights.fill(0);
+    let mut rng = Rng::for_replicate(seed, STREAM_BOOTSTRAP, replicate as u64);
+    for _ in 0..n {
+        weights[rng.below(n) as usize] += 1;
+    }
+}
+
+/// Percentile bootstrap intervals of every dataset-level value.
+///
+/// The images are first sorted by key (so the result does not depend on file
+/// order). Resample `b` (`b = 0..B`) draws `n` image indices uniformly with
+/// replacement from a xoshiro256++ generator seeded by `(seed, b)`, and
+/// computes from the resampled images, each counted as often as drawn:
+/// `J_c = ΣTP/(ΣTP+ΣFP+ΣFN)`, `P_c`, `R_c`, `Dice_c` from the summed counts;
+/// `F^w_β(c)` = mean of the per-image values over the drawn images whose
+/// annotation holds `c`; and per measure the mean over the non-background
+/// classes of the values defined in that resample. The interval of level
+/// `1 − α` is `[Q(α/2), Q(1−α/2)]` of the `B` replicate values, `Q` the
+/// linear-interpolation quantile ([`quantile_sorted`](super::quantile_sorted),
+/// NumPy's default).
+///
+/// `metrics` says which families to resample; every image must hold them for
+/// `classes.len()` classes. Resamples run in parallel (rayon, in the current
+/// pool); each depends only on `(seed, b)`, so any thread count gives
+/// identical results.
+///
+/// ```
+/// use affmetrics::ClassSet;
+/// use affmetrics::compare::Metric;
+/// use affmetrics::records::ImageScores;
+/// use affmetrics::stats::{BootstrapOptions, bootstrap};
+/// use affmetrics::summary::MetricSet;
+///
+/// // F-beta only: class 1 is in three of the four annotations.
+/// let f = [Some(0.2), Some(0.4), None, Some(0.9)];
+/// let images: Vec<ImageScores> = f.iter().enumerate().map(|(i, &v)| ImageScores {
+///     key: format!("{i}"), counts: None, fwb: Some(vec![None, v]),
+/// }).collect();
+/// let metrics = MetricSet { jaccard: false, fwb: true };
+/// let opts = BootstrapOptions { resamples: 500, level: 0.95, seed: 7 };
+/// let b = bootstrap(&images, &ClassSet::numbered(2).unwrap(), metrics, &opts).unwrap();
+/// let e = b.class(1, Metric::Fwb);
+/// assert_eq!(e.value, Some(0.5)); // (0.2 + 0.4 + 0.9) / 3
+/// let ci = e.ci.unwrap();
+/// assert!(0.2 <= ci.lo && ci.lo < 0.5 && 0.5 < ci.hi && ci.hi <= 0.9);
+/// assert!(e.defined < 500); // a few resamples drew image 2 only
+/// assert_eq!(b.mean(Metric::Fwb).value, Some(0.5));
+/// assert_eq!(b.class(1, Metric::Jaccard).ci, None); // not computed
+/// ```
+pub fn bootstrap(
+    images: &[ImageScores],
+    classes: &ClassSet,
+    metrics: MetricSet,
+    opts: &BootstrapOptions,
+) -> Result<BootstrapSummary> {
+    opts.check()?;
+    let sorted = dense::sorted_by_key(images, "the run")?;
+    dense::validate(&sorted, classes, metrics, "the run")?;
+    let summary = dense::accumulate(&sorted, classes.len(), metrics).finish(classes);
+    let layout = Layout::new(classes, metrics);
+    let data = Dense::new(layout, &sorted);
+    let width = layout.stat_len();
+    let n = sorted.len();
+    let reps = replicate_rows(
+        opts.resamples,
+        width,
+        || (vec![0u32; n], vec![0.0; layout.width()]),
+        |(weights, sums), b, row| {
+            draw_weights(opts.seed, b, weights);
+            data.weighted_sums(weights, sums);
+            layout.statistic(sums, row);
+        },
+    );
+    Ok(assemble(summary, *opts, n, &reps, width))
+}
+
+fn assemble(
+    summary: Summary,
+    options: BootstrapOptions,
+    images: usize,
+    reps: &[f64],
+    width: usize,
+) -> BootstrapSummary {
+    let n_classes = summary.classes.len();
+    let classes = summary
+        .classes
+        .iter()
+        .map(|c| ClassEstimates {
+            id: c.id,
+            name: c.name.clone(),
+            background: c.background,
+            metrics: PerMetric::from_fn(|m| {
+                let col = c.id * M + metric_index(m);
+                estimate(m.of_class(c), reps, width, col, options.level)
+            }),
+        })
+        .collect();
+    let mean = PerMetric::from_fn(|m| {
+        let col = n_classes * M + metric_index(m);
+        estimate(m.of_mean(&summary.mean), reps, width, col, options.level)
+    });
+    debug_assert_eq!(METRICS.len(), M);
+    BootstrapSummary {
+        options,
+        images,
+        summary,
+        classes,
+        mean,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn weights_are_a_resample() {
+        let mut w = vec![0u32; 50];
+        draw_weights(3, 9, &mut w);
+        assert_eq!(w.iter().sum::<u32>(), 50);
+        let mut again = vec![7u32; 50];
+        draw_weights(3, 9, &mut again);
+        assert_eq!(w, again);
+        draw_weights(3, 10, &mut again);
+        assert_ne!(w, again);
+    }
+}

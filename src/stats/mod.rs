@@ -1,0 +1,209 @@
+//! Uncertainty of dataset-level scores: percentile bootstrap intervals over
+//! images, paired comparisons of two runs on the same test set (paired
+//! bootstrap and approximate randomisation), and scores binned by object
+//! occupancy. Everything works on the per-image records
+//! ([`ImageScores`](crate::records::ImageScores)), never on masks.
+//!
+//! The resampling unit is the image: a resample draws `n` of the `n` images
+//! with replacement and recomputes every dataset-level value exactly as
+//! [`Accumulator::finish`](crate::summary::Accumulator::finish) does — J, P,
+//! R and Dice from the summed counts, F^w_β as the mean over the images whose
+//! annotation holds the class, and the means over the non-background classes
+//! of the defined values. `docs/statistics.md` says what the intervals and
+//! p-values mean and how to report them.
+//!
+//! ```
+//! use affmetrics::ClassSet;
+//! use affmetrics::compare::Metric;
+//! use affmetrics::metrics::ClassCounts;
+//! use affmetrics::records::ImageScores;
+//! use affmetrics::stats::{BootstrapOptions, bootstrap};
+//! use affmetrics::summary::MetricSet;
+//!
+//! let image = |key: &str, tp| ImageScores {
+//!     key: key.into(),
+//!     counts: Some(vec![
+//!         ClassCounts { tp: 90, fp: 0, fn_: 0, tn: 10 },
+//!         ClassCounts { tp, fp: 10 - tp, fn_: 10 - tp, tn: 80 + tp },
+//!     ]),
+//!     fwb: None,
+//! };
+//! let images: Vec<_> = (0..10).map(|i| image(&format!("im{i}"), i)).collect();
+//! let classes = ClassSet::numbered(2).unwrap();
+//! let metrics = MetricSet { jaccard: true, fwb: false };
+//! let opts = BootstrapOptions { resamples: 200, level: 0.9, seed: 1 };
+//! let b = bootstrap(&images, &classes, metrics, &opts).unwrap();
+//! let j = b.class(1, Metric::Jaccard);
+//! assert_eq!(j.value, Some(45.0 / 155.0)); // ΣTP / (ΣTP + ΣFP + ΣFN)
+//! let ci = j.ci.unwrap();
+//! assert!(ci.lo < 45.0 / 155.0 && 45.0 / 155.0 < ci.hi);
+//! ```
+
+mod bins;
+mod bootstrap;
+mod dense;
+mod paired;
+mod quantile;
+mod rng;
+
+use serde::Serialize;
+
+use crate::compare::Metric;
+
+pub use bins::{BinEdges, BinSummary, OccupancyBins, occupancy_bins};
+pub use bootstrap::{BootstrapOptions, BootstrapSummary, ClassEstimates, bootstrap};
+pub use paired::{
+    ClassDifferences, Difference, PairedComparison, PairedOptions, compare_paired, pair_by_key,
+};
+pub use quantile::{Interval, percentile_interval, quantile_sorted};
+
+/// The measures the resampling methods compute, in the order of
+/// [`PerMetric`]'s fields.
+pub const METRICS: [Metric; 5] = [
+    Metric::Jaccard,
+    Metric::Precision,
+    Metric::Recall,
+    Metric::Dice,
+    Metric::Fwb,
+];
+
+fn metric_index(m: Metric) -> usize {
+    match m {
+        Metric::Jaccard => 0,
+        Metric::Precision => 1,
+        Metric::Recall => 2,
+        Metric::Dice => 3,
+        Metric::Fwb => 4,
+    }
+}
+
+/// One value of type `T` per measure.
+///
+/// ```
+/// use affmetrics::compare::Metric;
+/// use affmetrics::stats::PerMetric;
+/// let p = PerMetric::from_fn(|m| m.short());
+/// assert_eq!(*p.get(Metric::Recall), "R");
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PerMetric<T> {
+    /// Jaccard index.
+    pub jaccard: T,
+    /// Precision.
+    pub precision: T,
+    /// Recall.
+    pub recall: T,
+    /// Dice.
+    pub dice: T,
+    /// Weighted F-beta.
+    pub fwb: T,
+}
+
+impl<T> PerMetric<T> {
+    /// Builds the value of each measure with `f`, in [`METRICS`] order.
+    pub fn from_fn(mut f: impl FnMut(Metric) -> T) -> Self {
+        Self {
+            jaccard: f(Metric::Jaccard),
+            precision: f(Metric::Precision),
+            recall: f(Metric::Recall),
+            dice: f(Metric::Dice),
+            fwb: f(Metric::Fwb),
+        }
+    }
+
+    /// The value of measure `m`.
+    pub fn get(&self, m: Metric) -> &T {
+        match m {
+            Metric::Jaccard => &self.jaccard,
+            Metric::Precision => &self.precision,
+            Metric::Recall => &self.recall,
+            Metric::Dice => &self.dice,
+            Metric::Fwb => &self.fwb,
+        }
+    }
+}
+
+/// A dataset-level value with its bootstrap percentile interval.
+///
+/// `value` is the point estimate on the full test set (exactly what
+/// [`Accumulator::finish`](crate::summary::Accumulator::finish) gives).
+/// `ci` is `[Q(α/2), Q(1−α/2)]` of the replicate values, `α = 1 − level`,
+/// `Q` the linear-interpolation quantile ([`quantile_sorted`]). A replicate
+/// in which the value is undefined (e.g. a recall whose class no resampled
+/// annotation holds) is left out, so the interval is conditional on the value
+/// being defined; `defined` says in how many replicates it was.
+///
+/// ```
+/// let e = affmetrics::stats::Estimate { value: Some(0.5), ci: None, defined: 0 };
+/// assert_eq!(serde_json::to_string(&e).unwrap(), r#"{"value":0.5,"ci":null,"defined":0}"#);
+/// ```
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Estimate {
+    /// The point estimate; `None` where undefined or not computed.
+    pub value: Option<f64>,
+    /// The percentile interval; `None` when `value` is `None` or no replicate
+    /// defines the value.
+    pub ci: Option<Interval>,
+    /// Number of replicates in which the value was defined.
+    pub defined: usize,
+}
+
+impl Estimate {
+    /// No value, no interval.
+    pub const UNDEFINED: Estimate = Estimate {
+        value: None,
+        ci: None,
+        defined: 0,
+    };
+}
+
+/// Checks a confidence level.
+fn check_level(level: f64) -> crate::Result<()> {
+    if level > 0.0 && level < 1.0 {
+        Ok(())
+    } else {
+        Err(crate::Error::Config(format!(
+            "confidence level {level} must lie strictly between 0 and 1 (e.g. 0.95)"
+        )))
+    }
+}
+
+/// The defined (non-NaN) values of column `col` of a row-major matrix of
+/// replicate rows of `width` values.
+fn column(reps: &[f64], width: usize, col: usize) -> Vec<f64> {
+    reps.iter()
+        .skip(col)
+        .step_by(width.max(1))
+        .copied()
+        .filter(|v| !v.is_nan())
+        .collect()
+}
+
+/// The estimate of `value` from column `col` of the replicates.
+fn estimate(value: Option<f64>, reps: &[f64], width: usize, col: usize, level: f64) -> Estimate {
+    let mut v = column(reps, width, col);
+    let defined = v.len();
+    Estimate {
+        value,
+        ci: value.and_then(|_| percentile_interval(&mut v, level)),
+        defined,
+    }
+}
+
+/// Computes `count` replicate rows of `width` values in parallel (rayon),
+/// row `b` written by `f(scratch, b, row)`. Each row depends only on `b`, so
+/// the result is the same for any thread count.
+fn replicate_rows<S, I, F>(count: usize, width: usize, init: I, f: F) -> Vec<f64>
+where
+    I: Fn() -> S + Sync + Send,
+    F: Fn(&mut S, usize, &mut [f64]) + Sync + Send,
+{
+    use rayon::prelude::*;
+    let mut out = vec![f64::NAN; count * width];
+    if width > 0 {
+        out.par_chunks_mut(width)
+            .enumerate()
+            .for_each_init(init, |s, (b, row)| f(s, b, row));
+    }
+    out
+}

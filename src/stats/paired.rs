@@ -1,0 +1,413 @@
+//! Paired comparison of two runs on the same test set: the paired bootstrap of
+//! the difference `B − A` of every dataset-level value, with a two-sided
+//! p-value, and the approximate randomisation (permutation) test.
+
+use std::collections::HashMap;
+
+use serde::Serialize;
+
+use crate::classes::ClassSet;
+use crate::compare::Metric;
+use crate::error::{Error, Result};
+use crate::records::ImageScores;
+use crate::summary::{MetricSet, Summary};
+
+use super::bootstrap::draw_weights;
+use super::dense::{self, Dense, Layout, M};
+use super::rng::{Rng, STREAM_PERMUTATION};
+use super::{Estimate, PerMetric, check_level, column, estimate, metric_index, replicate_rows};
+
+/// Differences smaller than this count as equal in the permutation test
+/// (absorbs the rounding of F-beta sums taken in another order).
+const TIE: f64 = 1e-12;
+
+/// Settings of a paired comparison.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct PairedOptions {
+    /// Paired bootstrap resamples (0: no bootstrap; then `permutations` > 0).
+    pub resamples: usize,
+    /// Random permutations of the approximate randomisation test (0: none).
+    pub permutations: usize,
+    /// Confidence level of the intervals; differences are significant when
+    /// `p < 1 − level`.
+    pub level: f64,
+    /// Seed of both methods (they draw from separate streams).
+    pub seed: u64,
+}
+
+impl Default for PairedOptions {
+    /// 1000 bootstrap resamples, no permutation test, 95 %, seed 0.
+    fn default() -> Self {
+        Self {
+            resamples: 1000,
+            permutations: 0,
+            level: 0.95,
+            seed: 0,
+        }
+    }
+}
+
+/// One measure of one class (or of the mean) in both runs, and their difference.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Difference {
+    /// Run A's value, with its interval from the paired resamples.
+    pub a: Estimate,
+    /// Run B's value, with its interval from the paired resamples.
+    pub b: Estimate,
+    /// `B − A`, with the percentile interval of the paired bootstrap
+    /// replicates of `B* − A*` (resamples in which either is undefined left out).
+    pub diff: Estimate,
+    /// Paired bootstrap two-sided p-value
+    /// `min(1, 2·min(#{d* ≤ 0}, #{d* ≥ 0}) / B')` over the `B'` replicates
+    /// that define the difference; `None` without a bootstrap or a difference.
+    pub p_bootstrap: Option<f64>,
+    /// Approximate randomisation p-value `(1 + #{|d*| ≥ |d|}) / (1 + R')`
+    /// over the `R'` permutations that define the difference.
+    pub p_permutation: Option<f64>,
+    /// `R'`: permutations in which the difference was defined.
+    pub permutations_defined: usize,
+}
+
+impl Difference {
+    /// Whether the difference is significant at level `alpha` (e.g. 0.05):
+    /// every p-value computed is below `alpha`. `None` when none was computed.
+    ///
+    /// ```
+    /// let mut d = affmetrics::stats::Difference {
+    ///     a: affmetrics::stats::Estimate::UNDEFINED,
+    ///     b: affmetrics::stats::Estimate::UNDEFINED,
+    ///     diff: affmetrics::stats::Estimate::UNDEFINED,
+    ///     p_bootstrap: Some(0.01), p_permutation: None, permutations_defined: 0,
+    /// };
+    /// assert_eq!(d.significant(0.05), Some(true));
+    /// d.p_permutation = Some(0.2);
+    /// assert_eq!(d.significant(0.05), Some(false));
+    /// ```
+    pub fn significant(&self, alpha: f64) -> Option<bool> {
+        let ps: Vec<f64> = [self.p_bootstrap, self.p_permutation]
+            .into_iter()
+            .flatten()
+            .collect();
+        (!ps.is_empty()).then(|| ps.iter().all(|&p| p < alpha))
+    }
+}
+
+/// One class's differences.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ClassDifferences {
+    /// Class id.
+    pub id: usize,
+    /// Class name.
+    pub name: String,
+    /// Whether it is the background (left out of the means).
+    pub background: bool,
+    /// Each measure's difference.
+    pub metrics: PerMetric<Difference>,
+}
+
+/// The result of [`compare_paired`].
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct PairedComparison {
+    /// The settings used.
+    pub options: PairedOptions,
+    /// Number of paired images.
+    pub images: usize,
+    /// Run A's point estimates (`Accumulator::finish`).
+    pub a: Summary,
+    /// Run B's point estimates.
+    pub b: Summary,
+    /// Per class, in id order (background included).
+    pub classes: Vec<ClassDifferences>,
+    /// The means over the non-background classes.
+    pub mean: PerMetric<Difference>,
+}
+
+impl PairedComparison {
+    /// The difference of measure `m` for class `id`.
+    ///
+    /// # Panics
+    /// If `id` is not a class id.
+    pub fn class(&self, id: usize, m: Metric) -> &Difference {
+        self.classes[id].metrics.get(m)
+    }
+
+    /// The difference of the mean of measure `m`.
+    pub fn mean(&self, m: Metric) -> &Difference {
+        self.mean.get(m)
+    }
+
+    /// The significance level `α = 1 − level`.
+    pub fn alpha(&self) -> f64 {
+        1.0 - self.options.level
+    }
+}
+
+/// Pairs the images of two runs by key, in ascending key order. Every key
+/// must appear exactly once in each run; otherwise the error names the keys
+/// found in only one of them (up to five of each).
+///
+/// ```
+/// use affmetrics::records::ImageScores;
+/// let im = |k: &str| ImageScores { key: k.into(), counts: None, fwb: None };
+/// let (a, b) = ([im("y"), im("x")], [im("x"), im("y")]);
+/// let pairs = affmetrics::stats::pair_by_key(&a, &b).unwrap();
+/// assert_eq!(pairs[0].0.key, "x");
+/// let e = affmetrics::stats::pair_by_key(&a, &[im("x"), im("z")]).unwrap_err();
+/// assert!(e.to_string().contains("only in A: \"y\"; only in B: \"z\""));
+/// ```
+pub fn pair_by_key<'a>(
+    a: &'a [ImageScores],
+    b: &'a [ImageScores],
+) -> Result<Vec<(&'a ImageScores, &'a ImageScores)>> {
+    let index = |run: &'a [ImageScores], name: &str| -> Result<HashMap<&'a str, &'a ImageScores>> {
+        let mut m = HashMap::with_capacity(run.len());
+        for im in run {
+            if m.insert(im.key.as_str(), im).is_some() {
+                return Err(Error::Pairing(format!(
+                    "image {:?} appears twice in run {name}",
+                    im.key
+                )));
+            }
+        }
+        Ok(m)
+    };
+    let (ia, ib) = (index(a, "A")?, index(b, "B")?);
+    fn only<'k, V>(x: &HashMap<&'k str, V>, y: &HashMap<&'k str, V>) -> Vec<&'k str> {
+        let mut k: Vec<&str> = x.keys().filter(|k| !y.contains_key(*k)).copied().collect();
+        k.sort_unstable();
+        k
+    }
+    let (only_a, only_b) = (only(&ia, &ib), only(&ib, &ia));
+    if !only_a.is_empty() || !only_b.is_empty() {
+        let list = |k: &[&str]| {
+            let mut s: Vec<String> = k.iter().take(5).map(|k| format!("{k:?}")).collect();
+            if k.len() > 5 {
+                s.push(format!("and {} more", k.len() - 5));
+            }
+            if s.is_empty() {
+                "none".into()
+            } else {
+                s.join(", ")
+            }
+        };
+        let mut msg = format!(
+            "the runs do not hold the same images ({} in A, {} in B): only in A: {}; only in B: {}",
+            a.len(),
+            b.len(),
+            list(&only_a),
+            list(&only_b)
+        );
+        if only_a.len() == a.len() && only_b.len() == b.len() {
+            msg.push_str(" (no key in common: legacy files name images by file name with extension, affmetrics files by relative path without one)");
+        }
+        return Err(Error::Pairing(msg));
+    }
+    let mut pairs: Vec<_> = ia.into_iter().map(|(k, x)| (x, ib[k])).collect();
+    pairs.sort_by(|x, y| x.0.key.cmp(&y.0.key));
+    Ok(pairs)
+}
+
+/// Compares run B with run A on the same images: every dataset-level value
+/// of both, the difference `d = B − A` per class and measure and for the
+/// means, the paired bootstrap interval of `d` and two p-values.
+///
+/// - **Paired bootstrap** (`opts.resamples` = B > 0): resample `b` draws the
+///   same image multiplicities for both runs (the generator of [`bootstrap`](super::bootstrap()),
+///   so the resamples are identical to its resamples of either run), and
+///   computes `d*_b = M(B*) − M(A*)`. The interval is the percentile interval
+///   of the `d*`; the two-sided p-value is
+///   `p = min(1, 2·min(#{d* ≤ 0}, #{d* ≥ 0}) / B')` — twice the smaller tail
+///   beyond zero, i.e. the inverted percentile interval: `p < α` exactly when
+///   the `1 − α` interval built from the same replicates lies on one side of
+///   0 (up to one replicate of interpolation). It needs no assumption about
+///   the shape of the null distribution, unlike the shift method
+///   `#{|d* − d| ≥ |d|} / B`, which assumes the sampling distribution of `d`
+///   does not depend on the true difference.
+/// - **Approximate randomisation** (`opts.permutations` = R > 0; Noreen 1989,
+///   Yeh 2000): under H0 "A and B are exchangeable on every image", each
+///   image's two records are swapped with probability ½ (independently, from
+///   a generator seeded by `(seed, r)`), giving pseudo-runs A*, B* and
+///   `d*_r = M(B*) − M(A*)`; `p = (1 + #{|d*| ≥ |d|}) / (1 + R')`, never 0.
+///
+/// With both, [`Difference::significant`] asks both to agree.
+///
+/// ```
+/// use affmetrics::ClassSet;
+/// use affmetrics::compare::Metric;
+/// use affmetrics::metrics::ClassCounts;
+/// use affmetrics::records::ImageScores;
+/// use affmetrics::stats::{PairedOptions, compare_paired};
+/// use affmetrics::summary::MetricSet;
+///
+/// let run = |miss: u64| -> Vec<ImageScores> {
+///     (0..30).map(|i| ImageScores {
+///         key: format!("im{i}"),
+///         counts: Some(vec![
+///             ClassCounts { tp: 50, fp: 0, fn_: 0, tn: 50 },
+///             ClassCounts { tp: 20 + i % 5 - miss, fp: 2, fn_: miss + i % 3, tn: 70 },
+///         ]),
+///         fwb: None,
+///     }).collect()
+/// };
+/// let (a, b) = (run(0), run(4)); // B misses 4 more pixels of class 1 per image
+/// let metrics = MetricSet { jaccard: true, fwb: false };
+/// let opts = PairedOptions { resamples: 500, permutations: 500, level: 0.95, seed: 3 };
+/// let c = compare_paired(&a, &b, &ClassSet::numbered(2).unwrap(), metrics, &opts).unwrap();
+/// let d = c.class(1, Metric::Recall);
+/// assert!(d.diff.value.unwrap() < 0.0);
+/// assert!(d.diff.ci.unwrap().hi < 0.0);
+/// assert_eq!(d.p_bootstrap, Some(0.0));
+/// assert_eq!(d.p_permutation, Some(1.0 / 501.0));
+/// assert_eq!(d.significant(c.alpha()), Some(true));
+/// // Identical runs: nothing to see.
+/// let same = compare_paired(&a, &a, &ClassSet::numbered(2).unwrap(), metrics, &opts).unwrap();
+/// assert_eq!(same.mean(Metric::Jaccard).p_permutation, Some(1.0));
+/// assert_eq!(same.mean(Metric::Jaccard).p_bootstrap, Some(1.0));
+/// ```
+pub fn compare_paired(
+    a: &[ImageScores],
+    b: &[ImageScores],
+    classes: &ClassSet,
+    metrics: MetricSet,
+    opts: &PairedOptions,
+) -> Result<PairedComparison> {
+    check_level(opts.level)?;
+    if opts.resamples == 0 && opts.permutations == 0 {
+        return Err(Error::Config(
+            "a paired comparison needs bootstrap resamples or permutations (or both)".into(),
+        ));
+    }
+    let pairs = pair_by_key(a, b)?;
+    let (sa, sb): (Vec<&ImageScores>, Vec<&ImageScores>) = pairs.into_iter().unzip();
+    dense::validate(&sa, classes, metrics, "run A")?;
+    dense::validate(&sb, classes, metrics, "run B")?;
+    let sum_a = dense::accumulate(&sa, classes.len(), metrics).finish(classes);
+    let sum_b = dense::accumulate(&sb, classes.len(), metrics).finish(classes);
+    let layout = Layout::new(classes, metrics);
+    let (da, db) = (Dense::new(layout, &sa), Dense::new(layout, &sb));
+    let n = sa.len();
+    let sl = layout.stat_len();
+
+    // Paired bootstrap: rows of [A*, B*, B* − A*].
+    let boot = replicate_rows(
+        opts.resamples,
+        3 * sl,
+        || (vec![0u32; n], vec![0.0; layout.width()]),
+        |(weights, sums), r, row| {
+            draw_weights(opts.seed, r, weights);
+            let (ra, rest) = row.split_at_mut(sl);
+            let (rb, rd) = rest.split_at_mut(sl);
+            da.weighted_sums(weights, sums);
+            layout.statistic(sums, ra);
+            db.weighted_sums(weights, sums);
+            layout.statistic(sums, rb);
+            for ((d, x), y) in rd.iter_mut().zip(ra.iter()).zip(rb.iter()) {
+                *d = y - x;
+            }
+        },
+    );
+
+    // Permutation test: A* = ΣA + Σ_{swapped} (B_i − A_i), B* = ΣB − the same.
+    let (tot_a, tot_b) = (da.totals(), db.totals());
+    let delta = Dense {
+        layout,
+        rows: n,
+        data: db.data.iter().zip(&da.data).map(|(y, x)| y - x).collect(),
+    };
+    let mut observed = vec![0.0; sl];
+    {
+        let (mut oa, mut ob) = (vec![0.0; sl], vec![0.0; sl]);
+        layout.statistic(&tot_a, &mut oa);
+        layout.statistic(&tot_b, &mut ob);
+        for ((d, x), y) in observed.iter_mut().zip(&oa).zip(&ob) {
+            *d = y - x;
+        }
+    }
+    let perm = replicate_rows(
+        opts.permutations,
+        sl,
+        || {
+            (
+                vec![false; n],
+                vec![0.0; layout.width()],
+                vec![0.0; layout.width()],
+                vec![0.0; sl],
+            )
+        },
+        |(swap, shift, pseudo, sa_row), r, row| {
+            let mut rng = Rng::for_replicate(opts.seed, STREAM_PERMUTATION, r as u64);
+            for chunk in swap.chunks_mut(64) {
+                let bits = rng.next_u64();
+                for (j, s) in chunk.iter_mut().enumerate() {
+                    *s = (bits >> j) & 1 == 1;
+                }
+            }
+            delta.masked_sums(swap, shift);
+            for ((p, t), s) in pseudo.iter_mut().zip(&tot_a).zip(shift.iter()) {
+                *p = t + s;
+            }
+            layout.statistic(pseudo, sa_row);
+            for ((p, t), s) in pseudo.iter_mut().zip(&tot_b).zip(shift.iter()) {
+                *p = t - s;
+            }
+            layout.statistic(pseudo, row);
+            for (d, x) in row.iter_mut().zip(sa_row.iter()) {
+                *d -= x;
+            }
+        },
+    );
+
+    let level = opts.level;
+    let difference = |va: Option<f64>, vb: Option<f64>, col: usize| -> Difference {
+        let diff = va.zip(vb).map(|(x, y)| y - x);
+        let d = column(&boot, 3 * sl, 2 * sl + col);
+        let p_bootstrap = diff.filter(|_| !d.is_empty()).map(|_| {
+            let le = d.iter().filter(|&&v| v <= 0.0).count();
+            let ge = d.iter().filter(|&&v| v >= 0.0).count();
+            (2.0 * le.min(ge) as f64 / d.len() as f64).min(1.0)
+        });
+        let p = column(&perm, sl, col);
+        let obs = observed[col].abs();
+        let p_permutation = diff.filter(|_| !p.is_empty()).map(|_| {
+            let hits = p.iter().filter(|&&v| v.abs() >= obs - TIE).count();
+            (1 + hits) as f64 / (1 + p.len()) as f64
+        });
+        Difference {
+            a: estimate(va, &boot, 3 * sl, col, level),
+            b: estimate(vb, &boot, 3 * sl, sl + col, level),
+            diff: estimate(diff, &boot, 3 * sl, 2 * sl + col, level),
+            p_bootstrap,
+            p_permutation,
+            permutations_defined: p.len(),
+        }
+    };
+    let classes_out = sum_a
+        .classes
+        .iter()
+        .zip(&sum_b.classes)
+        .map(|(ca, cb)| ClassDifferences {
+            id: ca.id,
+            name: ca.name.clone(),
+            background: ca.background,
+            metrics: PerMetric::from_fn(|m| {
+                difference(m.of_class(ca), m.of_class(cb), ca.id * M + metric_index(m))
+            }),
+        })
+        .collect();
+    let nc = classes.len();
+    let mean = PerMetric::from_fn(|m| {
+        difference(
+            m.of_mean(&sum_a.mean),
+            m.of_mean(&sum_b.mean),
+            nc * M + metric_index(m),
+        )
+    });
+    Ok(PairedComparison {
+        options: *opts,
+        images: n,
+        a: sum_a,
+        b: sum_b,
+        classes: classes_out,
+        mean,
+    })
+}
