@@ -26,6 +26,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             fwb: false,
         },
         fbeta: Default::default(),
+        occupancy: None,
     });
 
     // Per-image records stream in key order; keep what this evaluator wants.

@@ -6,81 +6,9 @@ use std::path::PathBuf;
 
 use serde::Serialize;
 
-use crate::summary::{ClassSummary, MeanSummary, Summary};
+use crate::summary::Summary;
 
-/// A dataset-level measure that a comparison can show.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Metric {
-    /// Precision `P`.
-    Precision,
-    /// Recall `R`.
-    Recall,
-    /// Jaccard index `J`.
-    Jaccard,
-    /// Dice.
-    Dice,
-    /// Weighted F-beta.
-    Fwb,
-}
-
-impl Metric {
-    /// Parses `precision|recall|jaccard|dice|fwb` (also `p`, `r`, `j`, `iou`).
-    pub fn parse(s: &str) -> Option<Self> {
-        Some(match s.trim().to_ascii_lowercase().as_str() {
-            "precision" | "p" => Metric::Precision,
-            "recall" | "r" => Metric::Recall,
-            "jaccard" | "j" | "iou" => Metric::Jaccard,
-            "dice" | "f1" => Metric::Dice,
-            "fwb" | "fbeta" | "wfb" => Metric::Fwb,
-            _ => return None,
-        })
-    }
-
-    /// The short column label: `P`, `R`, `J`, `Dice`, `Fwb`.
-    pub fn short(self) -> &'static str {
-        match self {
-            Metric::Precision => "P",
-            Metric::Recall => "R",
-            Metric::Jaccard => "J",
-            Metric::Dice => "Dice",
-            Metric::Fwb => "Fwb",
-        }
-    }
-
-    /// The full name used in keys and CSV columns.
-    pub fn name(self) -> &'static str {
-        match self {
-            Metric::Precision => "precision",
-            Metric::Recall => "recall",
-            Metric::Jaccard => "jaccard",
-            Metric::Dice => "dice",
-            Metric::Fwb => "fwb",
-        }
-    }
-
-    /// The value of this measure for one class.
-    pub fn of_class(self, c: &ClassSummary) -> Option<f64> {
-        match self {
-            Metric::Precision => c.precision,
-            Metric::Recall => c.recall,
-            Metric::Jaccard => c.jaccard,
-            Metric::Dice => c.dice,
-            Metric::Fwb => c.fwb,
-        }
-    }
-
-    /// The mean of this measure over the non-background classes.
-    pub fn of_mean(self, m: &MeanSummary) -> Option<f64> {
-        match self {
-            Metric::Precision => m.precision,
-            Metric::Recall => m.recall,
-            Metric::Jaccard => m.jaccard,
-            Metric::Dice => m.dice,
-            Metric::Fwb => m.fwb,
-        }
-    }
-}
+pub use crate::summary::Metric;
 
 /// One model's results on one test set.
 #[derive(Debug, Clone)]
@@ -104,6 +32,9 @@ pub struct Cell {
     pub value: Option<f64>,
     /// Whether it is the best of its column within its test set.
     pub best: bool,
+    /// Whether a paired test found the best value significantly better than
+    /// the runner-up's (set by [`CompareTable::mark_significant`]).
+    pub significant: bool,
 }
 
 /// One model's row.
@@ -169,12 +100,14 @@ impl CompareTable {
                     cells.push(Cell {
                         value: c.and_then(|c| m.of_class(c)),
                         best: false,
+                        significant: false,
                     });
                 }
             }
             cells.push(Cell {
                 value: overall.of_mean(&r.summary.mean).filter(|_| complete),
                 best: false,
+                significant: false,
             });
             let row = Row {
                 model: r.model.clone(),
@@ -212,6 +145,66 @@ impl CompareTable {
             overall,
             groups,
         }
+    }
+}
+
+/// What the significance marking needs to know about a column.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ColumnRef {
+    /// The class name, or `None` for the overall column.
+    pub class: Option<String>,
+    /// The measure.
+    pub metric: Metric,
+}
+
+impl CompareTable {
+    /// The class and measure of column `col`.
+    pub fn column(&self, col: usize) -> ColumnRef {
+        let k = self.metrics.len();
+        if col < self.classes.len() * k {
+            ColumnRef {
+                class: Some(self.classes[col / k].clone()),
+                metric: self.metrics[col % k],
+            }
+        } else {
+            ColumnRef {
+                class: None,
+                metric: self.overall,
+            }
+        }
+    }
+
+    /// For every column of every test set with a single best run, asks
+    /// `test(group, best_row, runner_up_row, column)` whether the best is
+    /// significantly better than the runner-up (the next-largest value), and
+    /// marks the cell when it says so. Errors from `test` stop the marking.
+    pub fn mark_significant<E>(
+        &mut self,
+        mut test: impl FnMut(usize, usize, usize, &ColumnRef) -> Result<bool, E>,
+    ) -> Result<(), E> {
+        let ncols = self.classes.len() * self.metrics.len() + 1;
+        for gi in 0..self.groups.len() {
+            for col in 0..ncols {
+                let rows = &self.groups[gi].rows;
+                let best: Vec<usize> = (0..rows.len())
+                    .filter(|&r| rows[r].cells[col].best)
+                    .collect();
+                if best.len() != 1 {
+                    continue;
+                }
+                let runner = (0..rows.len())
+                    .filter(|&r| r != best[0])
+                    .filter_map(|r| rows[r].cells[col].value.map(|v| (r, v)))
+                    .max_by(|a, b| a.1.total_cmp(&b.1))
+                    .map(|(r, _)| r);
+                let Some(runner) = runner else { continue };
+                let column = self.column(col);
+                if test(gi, best[0], runner, &column)? {
+                    self.groups[gi].rows[best[0]].cells[col].significant = true;
+                }
+            }
+        }
+        Ok(())
     }
 }
 

@@ -14,6 +14,8 @@ use crate::metrics::{
     ClassCounts, FbetaParams, FbetaResult, FbetaScratch, LabelError, class_counts,
     weighted_fbeta_all,
 };
+use crate::occupancy::{ObjectSet, occupancy};
+use crate::records::ImageScores;
 use crate::summary::{Accumulator, MetricSet};
 
 /// Pairs evaluated per parallel batch: big enough to keep every thread busy,
@@ -29,6 +31,9 @@ pub struct EvalOptions {
     pub metrics: MetricSet,
     /// Weighted F-beta parameters (used when `metrics.fwb`).
     pub fbeta: FbetaParams,
+    /// When set, each record also holds the annotation's object occupancy
+    /// (percent of pixels whose class is in the set).
+    pub occupancy: Option<ObjectSet>,
 }
 
 /// The measures of one image pair.
@@ -47,9 +52,21 @@ pub struct ImageRecord {
     /// Per-class weighted F-beta, when computed: `None` for the classes
     /// absent from this image's annotation.
     pub fwb: Option<Vec<Option<FbetaResult>>>,
+    /// Object occupancy of the annotation in percent, when asked for.
+    pub occupancy: Option<f64>,
 }
 
 impl ImageRecord {
+    /// The per-image values the dataset-level numbers (and the bootstrap)
+    /// are made from.
+    pub fn scores(&self) -> ImageScores {
+        ImageScores {
+            key: self.key.clone(),
+            counts: self.counts.clone(),
+            fwb: self.fwb_values(),
+        }
+    }
+
     /// The per-class F-beta values alone (what the accumulator needs).
     pub fn fwb_values(&self) -> Option<Vec<Option<f64>>> {
         self.fwb
@@ -137,6 +154,11 @@ impl Evaluator {
             gt: pair.gt.clone(),
             size: (gt.ncols(), gt.nrows()),
             counts: self.opts.metrics.jaccard.then_some(counts),
+            occupancy: self
+                .opts
+                .occupancy
+                .as_ref()
+                .and_then(|objects| occupancy(gt.view(), objects)),
             fwb: self.opts.metrics.fwb.then(|| {
                 weighted_fbeta_all(
                     pred.view(),

@@ -123,6 +123,7 @@ impl Accumulator {
                     tn: j.then_some(k.tn),
                     fwb: (self.metrics.fwb && n > 0).then(|| self.fwb_sum[c].value() / n as f64),
                     fwb_images: self.metrics.fwb.then_some(n),
+                    intervals: None,
                 }
             })
             .collect();
@@ -140,6 +141,7 @@ impl Accumulator {
             recall: mean_of(|r| r.recall),
             dice: mean_of(|r| r.dice),
             fwb: mean_of(|r| r.fwb),
+            intervals: None,
         };
         Summary {
             images: self.images,
@@ -147,6 +149,135 @@ impl Accumulator {
             pixel_accuracy: self.confusion.pixel_accuracy().filter(|_| j),
             classes: rows,
             mean,
+        }
+    }
+}
+
+/// A dataset-level measure of a class (or its mean over the classes).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Metric {
+    /// Precision `P`.
+    Precision,
+    /// Recall `R`.
+    Recall,
+    /// Jaccard index `J`.
+    Jaccard,
+    /// Dice.
+    Dice,
+    /// Weighted F-beta.
+    Fwb,
+}
+
+impl Metric {
+    /// Parses `precision|recall|jaccard|dice|fwb` (also `p`, `r`, `j`, `iou`).
+    pub fn parse(s: &str) -> Option<Self> {
+        Some(match s.trim().to_ascii_lowercase().as_str() {
+            "precision" | "p" => Metric::Precision,
+            "recall" | "r" => Metric::Recall,
+            "jaccard" | "j" | "iou" => Metric::Jaccard,
+            "dice" | "f1" => Metric::Dice,
+            "fwb" | "fbeta" | "wfb" => Metric::Fwb,
+            _ => return None,
+        })
+    }
+
+    /// The short column label: `P`, `R`, `J`, `Dice`, `Fwb`.
+    pub fn short(self) -> &'static str {
+        match self {
+            Metric::Precision => "P",
+            Metric::Recall => "R",
+            Metric::Jaccard => "J",
+            Metric::Dice => "Dice",
+            Metric::Fwb => "Fwb",
+        }
+    }
+
+    /// The full name used in keys and CSV columns.
+    pub fn name(self) -> &'static str {
+        match self {
+            Metric::Precision => "precision",
+            Metric::Recall => "recall",
+            Metric::Jaccard => "jaccard",
+            Metric::Dice => "dice",
+            Metric::Fwb => "fwb",
+        }
+    }
+
+    /// The value of this measure for one class.
+    pub fn of_class(self, c: &ClassSummary) -> Option<f64> {
+        match self {
+            Metric::Precision => c.precision,
+            Metric::Recall => c.recall,
+            Metric::Jaccard => c.jaccard,
+            Metric::Dice => c.dice,
+            Metric::Fwb => c.fwb,
+        }
+    }
+
+    /// The confidence interval of this measure for one class, if computed.
+    pub fn ci_of_class(self, c: &ClassSummary) -> Option<[f64; 2]> {
+        c.intervals.as_ref().and_then(|i| i.get(self))
+    }
+
+    /// The confidence interval of the mean, if computed.
+    pub fn ci_of_mean(self, m: &MeanSummary) -> Option<[f64; 2]> {
+        m.intervals.as_ref().and_then(|i| i.get(self))
+    }
+
+    /// The mean of this measure over the non-background classes.
+    pub fn of_mean(self, m: &MeanSummary) -> Option<f64> {
+        match self {
+            Metric::Precision => m.precision,
+            Metric::Recall => m.recall,
+            Metric::Jaccard => m.jaccard,
+            Metric::Dice => m.dice,
+            Metric::Fwb => m.fwb,
+        }
+    }
+}
+
+/// Bootstrap confidence intervals `[lo, hi]` of the measures of a class or of
+/// the mean (see `affmetrics::stats`); `None` where not computed or undefined.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub struct Intervals {
+    /// Interval of the Jaccard index.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub jaccard_ci: Option<[f64; 2]>,
+    /// Interval of the precision.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub precision_ci: Option<[f64; 2]>,
+    /// Interval of the recall.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub recall_ci: Option<[f64; 2]>,
+    /// Interval of Dice.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dice_ci: Option<[f64; 2]>,
+    /// Interval of the weighted F-beta.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fwb_ci: Option<[f64; 2]>,
+}
+
+impl Intervals {
+    /// The interval of measure `m`.
+    pub fn get(&self, m: Metric) -> Option<[f64; 2]> {
+        match m {
+            Metric::Precision => self.precision_ci,
+            Metric::Recall => self.recall_ci,
+            Metric::Jaccard => self.jaccard_ci,
+            Metric::Dice => self.dice_ci,
+            Metric::Fwb => self.fwb_ci,
+        }
+    }
+
+    /// Sets the interval of measure `m`.
+    pub fn set(&mut self, m: Metric, v: Option<[f64; 2]>) {
+        match m {
+            Metric::Precision => self.precision_ci = v,
+            Metric::Recall => self.recall_ci = v,
+            Metric::Jaccard => self.jaccard_ci = v,
+            Metric::Dice => self.dice_ci = v,
+            Metric::Fwb => self.fwb_ci = v,
         }
     }
 }
@@ -182,6 +313,9 @@ pub struct ClassSummary {
     pub fwb: Option<f64>,
     /// Number of images whose annotation holds the class (F-beta's denominator).
     pub fwb_images: Option<u64>,
+    /// Bootstrap confidence intervals, when asked for (`--bootstrap`).
+    #[serde(default, flatten, skip_serializing_if = "Option::is_none")]
+    pub intervals: Option<Intervals>,
 }
 
 /// Means over the non-background classes of the defined values.
@@ -197,6 +331,9 @@ pub struct MeanSummary {
     pub dice: Option<f64>,
     /// Mean weighted F-beta.
     pub fwb: Option<f64>,
+    /// Bootstrap confidence intervals, when asked for (`--bootstrap`).
+    #[serde(default, flatten, skip_serializing_if = "Option::is_none")]
+    pub intervals: Option<Intervals>,
 }
 
 /// The dataset-level result of a run.

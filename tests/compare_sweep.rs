@@ -115,9 +115,12 @@ fn compare_marks_the_best_cells() {
         "--format",
         "csv",
     ]);
-    assert!(csv.contains("S,Oracle,grasp,jaccard,1,true\n"), "{csv}");
     assert!(
-        csv.contains("S,Model,overall,jaccard,0.4085789285439376,false\n"),
+        csv.contains("S,Oracle,grasp,jaccard,1,true,false\n"),
+        "{csv}"
+    );
+    assert!(
+        csv.contains("S,Model,overall,jaccard,0.4085789285439376,false,false\n"),
         "{csv}"
     );
 }
@@ -291,4 +294,65 @@ fn sweep_tabulates_mean_jaccard_per_factor() {
     assert!(csv.starts_with("model,factor,class,jaccard,precision,recall,fwb\n"));
     assert!(csv.contains("M,1,mean,0.4085789285439376,"), "{csv}");
     assert_eq!(csv.lines().count(), 1 + 2 * 2 * 9);
+}
+
+#[test]
+fn compare_paired_marks_significant_best_cells() {
+    let s = root().join("fixtures/stats");
+    let run = |m: &str, f: &str| format!("{m}:UMD={}", s.join(f).display());
+    let md = run_ok(&[
+        "compare",
+        "-q",
+        "--paired",
+        "--preset",
+        "umd",
+        "--metrics",
+        "jaccard",
+        "--format",
+        "markdown",
+        "--run",
+        &run("A", "umd_a.csv"),
+        "--run",
+        &run("B", "umd_b.csv"),
+        "--run",
+        &run("W", "umd_worse.csv"),
+    ]);
+    let row = |m: &str| {
+        md.lines()
+            .find(|l| l.contains(&format!("| {m} |")))
+            .unwrap()
+            .to_string()
+    };
+    // grasp: A (53.20) beats B (50.22) with paired bootstrap p = 0.004 (see
+    // `significance` on the same files); cut: B's 0.5-point lead is noise.
+    assert!(row("A").contains("| **53.20**† |"), "{md}");
+    assert!(row("B").contains("| **61.28** |"), "{md}");
+    assert!(md.contains("† significantly better than the runner-up"));
+    let csv = run_ok(&[
+        "compare",
+        "-q",
+        "--paired",
+        "--preset",
+        "umd",
+        "--metrics",
+        "jaccard",
+        "--format",
+        "csv",
+        "--run",
+        &run("A", "umd_a.csv"),
+        "--run",
+        &run("B", "umd_b.csv"),
+    ]);
+    assert!(
+        csv.contains("UMD,A,grasp,jaccard,0.5319840689262781,true,true\n"),
+        "{csv}"
+    );
+    assert!(csv.contains("UMD,B,cut,jaccard,"), "{csv}");
+    let d = tempfile::tempdir().unwrap();
+    let (model, _) = two_runs(d.path());
+    affmetrics()
+        .args(["compare", "--paired", "--run", &format!("A:S={model}")])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("--paired needs per-image values"));
 }

@@ -249,3 +249,54 @@ fn plot_input_errors() {
         .stderr(predicate::str::contains("not valid JSON"));
     assert!(!t.join("a.png").exists() && !t.join("b.png").exists());
 }
+
+#[test]
+fn occupancy_bins_figure() {
+    let d = tempfile::tempdir().unwrap();
+    let t = d.path();
+    let f = root().join("fixtures/umd-mini");
+    let bins = t.join("bins.csv");
+    run_ok(&[
+        "score",
+        "-q",
+        &s(&f.join("pred")),
+        &s(&f.join("gt")),
+        "--preset",
+        "umd",
+        "--occupancy-bins",
+        "0,2,5,10,100",
+        "--bins-csv",
+        &s(&bins),
+    ]);
+    let png = t.join("bins.png");
+    let svg = t.join("bins.svg");
+    run_ok(&[
+        "plot",
+        "bins",
+        &format!("DRNAtt={}", s(&bins)),
+        "-o",
+        &s(&png),
+    ]);
+    run_ok(&[
+        "plot",
+        "bins",
+        &format!("DRNAtt={}", s(&bins)),
+        &s(&bins),
+        "-o",
+        &s(&svg),
+        "--metric",
+        "fwb",
+    ]);
+    check_png(&png, 800, 500);
+    check_svg(
+        &svg,
+        &[
+            "[0, 2)",
+            "[10, 100]",
+            "DRNAtt",
+            "bins",
+            "Average Fwb (%)",
+            "Object occupancy of the annotation (%)",
+        ],
+    );
+}

@@ -10,7 +10,10 @@ use affmetrics::records::{Layout, read_per_image_csv};
 use affmetrics::report::{RunInfo, TableOptions};
 use affmetrics::summary::Accumulator;
 
-use super::common::{ClassArgs, CliError, FormatArg, check_outputs, usage, write_summary_outputs};
+use super::common::{
+    BootstrapArgs, ClassArgs, CliError, FormatArg, attach_intervals, check_outputs, usage,
+    write_summary_outputs,
+};
 
 /// Recompute the dataset summary from saved per-image CSV files.
 ///
@@ -40,6 +43,8 @@ pub struct AggregateArgs {
     /// Also write the JSON summary to FILE.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
+    #[command(flatten)]
+    pub bootstrap: BootstrapArgs,
     /// No notes on stderr.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -54,6 +59,8 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
     let mut names_from_file: Option<Vec<String>> = None;
     let mut seen: HashMap<String, PathBuf> = HashMap::new();
     let mut layouts = Vec::new();
+    let bootstrap = args.bootstrap.options()?;
+    let mut images = Vec::new();
     for file in &args.files {
         let table = read_per_image_csv(file)?;
         for im in &table.images {
@@ -78,6 +85,9 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
             }
         }
         let part = table.accumulate();
+        if bootstrap.is_some() {
+            images.extend(table.images.iter().cloned());
+        }
         match &mut acc {
             None => acc = Some(part),
             Some(a) => {
@@ -119,7 +129,16 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
     if !(args.quiet || metrics.jaccard && metrics.fwb) {
         eprintln!("note: the input holds {} only", describe(metrics));
     }
-    let summary = acc.finish(&classes);
+    let mut summary = acc.finish(&classes);
+    let mut extra = serde_json::Map::new();
+    if let Some(opts) = &bootstrap {
+        let b = affmetrics::stats::bootstrap(&images, &classes, metrics, opts)?;
+        attach_intervals(&mut summary, &b);
+        extra.insert(
+            "bootstrap".to_string(),
+            json!({"resamples": opts.resamples, "level": opts.level, "seed": opts.seed}),
+        );
+    }
     let info = RunInfo {
         config: json!({
             "command": "aggregate",
@@ -129,7 +148,7 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
             "background": classes.background(),
             "metrics": metrics,
         }),
-        extra: Default::default(),
+        extra,
     };
     write_summary_outputs(
         &summary,

@@ -299,3 +299,71 @@ pub fn check_interrupt() -> Result<(), affmetrics::Error> {
         Ok(())
     }
 }
+
+/// `--bootstrap N --seed S --ci LEVEL`: percentile confidence intervals.
+#[derive(Debug, Clone, Args)]
+pub struct BootstrapArgs {
+    /// Add bootstrap confidence intervals from N resamples of the images
+    /// (e.g. 1000); see docs/statistics.md.
+    #[arg(long, value_name = "N")]
+    pub bootstrap: Option<usize>,
+    /// Seed of the resampling (same seed, same intervals, any thread count).
+    #[arg(long, value_name = "S", default_value_t = 0)]
+    pub seed: u64,
+    /// Confidence level of the intervals.
+    #[arg(long, value_name = "LEVEL", default_value_t = 0.95)]
+    pub ci: f64,
+}
+
+impl BootstrapArgs {
+    /// The options, or `None` without `--bootstrap`.
+    pub fn options(&self) -> Result<Option<affmetrics::stats::BootstrapOptions>, CliError> {
+        let Some(n) = self.bootstrap else {
+            return Ok(None);
+        };
+        if n < 2 {
+            return Err(usage(
+                "--bootstrap needs at least 2 resamples (1000 is usual)",
+            ));
+        }
+        if !(self.ci > 0.0 && self.ci < 1.0) {
+            return Err(usage(format!(
+                "--ci must lie strictly between 0 and 1, not {}",
+                self.ci
+            )));
+        }
+        Ok(Some(affmetrics::stats::BootstrapOptions {
+            resamples: n,
+            level: self.ci,
+            seed: self.seed,
+        }))
+    }
+}
+
+/// Copies bootstrap intervals into the summary the renderers show.
+pub fn attach_intervals(
+    summary: &mut affmetrics::Summary,
+    b: &affmetrics::stats::BootstrapSummary,
+) {
+    use affmetrics::summary::{Intervals, Metric};
+    const ALL: [Metric; 5] = [
+        Metric::Jaccard,
+        Metric::Precision,
+        Metric::Recall,
+        Metric::Dice,
+        Metric::Fwb,
+    ];
+    let pick = |e: &affmetrics::stats::Estimate| e.ci.map(|i| [i.lo, i.hi]);
+    for c in &mut summary.classes {
+        let mut iv = Intervals::default();
+        for m in ALL {
+            iv.set(m, pick(b.class(c.id, m)));
+        }
+        c.intervals = Some(iv);
+    }
+    let mut iv = Intervals::default();
+    for m in ALL {
+        iv.set(m, pick(b.mean(m)));
+    }
+    summary.mean.intervals = Some(iv);
+}

@@ -60,10 +60,30 @@ pub struct CompareArgs {
     /// Also write the table as JSON to FILE (the input of `plot classes`).
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
+    /// Test whether each best cell is significantly better than the
+    /// runner-up's (paired bootstrap over the images, paired by key; needs
+    /// per-image CSVs as runs). Marked † in the table.
+    #[arg(long)]
+    pub paired: bool,
+    /// Resamples of the paired bootstrap.
+    #[arg(long, value_name = "N", default_value_t = 1000)]
+    pub bootstrap: usize,
+    /// Also require an approximate randomisation test with R shuffles.
+    #[arg(long, value_name = "R", default_value_t = 0)]
+    pub permutation: usize,
+    /// Seed of the resampling.
+    #[arg(long, default_value_t = 0)]
+    pub seed: u64,
+    /// Confidence level (the test's level is 1 − LEVEL).
+    #[arg(long, value_name = "LEVEL", default_value_t = 0.95)]
+    pub ci: f64,
     /// No warnings on stderr.
     #[arg(long, short = 'q')]
     pub quiet: bool,
 }
+
+/// A run's per-image values and classes, when it was read from a CSV.
+type PerImage = Option<(Vec<affmetrics::records::ImageScores>, affmetrics::ClassSet)>;
 
 fn parse_metric(s: &str) -> Result<Metric, CliError> {
     Metric::parse(s).ok_or_else(|| {
@@ -95,7 +115,7 @@ fn parse_run(spec: &str) -> Result<(String, String, PathBuf), CliError> {
 pub fn load_summary(
     path: &Path,
     classes: &ClassArgs,
-) -> Result<(affmetrics::Summary, Option<String>), CliError> {
+) -> Result<(affmetrics::Summary, Option<String>, PerImage), CliError> {
     let is_json = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("json"));
@@ -113,7 +133,7 @@ pub fn load_summary(
                 format!("not an affmetrics summary (write one with `score --json`): {e}"),
             )
         })?;
-        return Ok((summary, hash));
+        return Ok((summary, hash, None));
     }
     let table = read_per_image_csv(path)?;
     let acc = table.accumulate();
@@ -130,7 +150,8 @@ pub fn load_summary(
             set.len()
         )));
     }
-    Ok((acc.finish(&set), None))
+    let summary = acc.finish(&set);
+    Ok((summary, None, Some((table.images, set))))
 }
 
 pub fn run(args: CompareArgs) -> Result<(), CliError> {
@@ -155,7 +176,17 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
     let outputs: Vec<&Path> = args.json.iter().map(PathBuf::as_path).collect();
     let inputs: Vec<&Path> = specs.iter().map(|s| s.2.as_path()).collect();
     check_outputs(&outputs, &inputs)?;
+    if args.paired && !(args.ci > 0.0 && args.ci < 1.0) {
+        return Err(usage(format!(
+            "--ci must lie strictly between 0 and 1, not {}",
+            args.ci
+        )));
+    }
+    if args.paired && args.bootstrap < 2 {
+        return Err(usage("--bootstrap needs at least 2 resamples"));
+    }
     let mut runs = Vec::new();
+    let mut per_image: Vec<PerImage> = Vec::new();
     for (model, test_set, path) in specs {
         if runs
             .iter()
@@ -163,7 +194,14 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
         {
             return Err(usage(format!("run {model}:{test_set} is given twice")));
         }
-        let (summary, input_sha256) = load_summary(&path, &args.classes)?;
+        let (summary, input_sha256, images) = load_summary(&path, &args.classes)?;
+        if args.paired && images.is_none() {
+            return Err(usage(format!(
+                "--paired needs per-image values: give {} as a per-image CSV (score --per-image), not a summary JSON",
+                path.display()
+            )));
+        }
+        per_image.push(images);
         for m in &metrics {
             let has = match m {
                 Metric::Fwb => summary.metrics.fwb,
@@ -188,7 +226,10 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
     if !args.quiet {
         warn_on_different_test_sets(&runs);
     }
-    let table = CompareTable::build(&runs, &metrics, overall);
+    let mut table = CompareTable::build(&runs, &metrics, overall);
+    if args.paired {
+        mark_significant(&mut table, &runs, &per_image, &args)?;
+    }
     if let Some(p) = &args.json {
         affmetrics::io::write_atomic(p, report::compare_json(&table).as_bytes())?;
     }
@@ -227,4 +268,70 @@ fn warn_on_different_test_sets(runs: &[Run]) {
             }
         }
     }
+}
+
+/// Marks the best cells that a paired test finds significantly better than
+/// the runner-up (all computed p-values below 1 − level, difference > 0).
+fn mark_significant(
+    table: &mut CompareTable,
+    runs: &[Run],
+    per_image: &[PerImage],
+    args: &CompareArgs,
+) -> Result<(), CliError> {
+    use affmetrics::stats::{PairedComparison, PairedOptions, compare_paired};
+    use std::collections::HashMap;
+    // Row r of group g is the r-th run with that test set, in order.
+    let mut index: Vec<Vec<usize>> = Vec::new();
+    for g in &table.groups {
+        index.push(
+            runs.iter()
+                .enumerate()
+                .filter(|(_, r)| r.test_set == g.test_set)
+                .map(|(i, _)| i)
+                .collect(),
+        );
+    }
+    let opts = PairedOptions {
+        resamples: args.bootstrap,
+        permutations: args.permutation,
+        level: args.ci,
+        seed: args.seed,
+    };
+    let mut cache: HashMap<(usize, usize), PairedComparison> = HashMap::new();
+    table.mark_significant(|g, best, runner, column| -> Result<bool, CliError> {
+        let (b, r) = (index[g][best], index[g][runner]);
+        let (Some((ib, cb)), Some((ir, cr))) = (&per_image[b], &per_image[r]) else {
+            return Ok(false);
+        };
+        if cb != cr {
+            return Err(usage(format!(
+                "--paired: {} and {} use different classes",
+                runs[b].source.display(),
+                runs[r].source.display()
+            )));
+        }
+        let pc = match cache.entry((r, b)) {
+            std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+            std::collections::hash_map::Entry::Vacant(v) => {
+                let metrics = runs[b].summary.metrics;
+                let pc = compare_paired(ir, ib, cb, metrics, &opts).map_err(|e| {
+                    CliError::Data(anyhow::anyhow!(
+                        "--paired: {} vs {}: {e}",
+                        runs[r].source.display(),
+                        runs[b].source.display()
+                    ))
+                })?;
+                v.insert(pc)
+            }
+        };
+        let d = match &column.class {
+            Some(name) => match cb.names().iter().position(|n| n == name) {
+                Some(id) => pc.class(id, column.metric),
+                None => return Ok(false),
+            },
+            None => pc.mean(column.metric),
+        };
+        let better = d.diff.value.is_some_and(|v| v > 0.0);
+        Ok(better && d.significant(pc.alpha()) == Some(true))
+    })
 }

@@ -202,6 +202,9 @@ pub fn render_stats(
     }
 }
 
+/// Masks (key, path) and their occupancies (`None`: a mask without pixels).
+pub type MaskOccupancies = (Vec<(String, PathBuf)>, Vec<Option<f64>>);
+
 /// The masks under `dir` (key, path; sorted by key) and the occupancy of
 /// each (`None` for a mask without pixels), read in parallel.
 pub fn mask_occupancies(
@@ -209,7 +212,7 @@ pub fn mask_occupancies(
     objects: &ObjectSet,
     jobs: usize,
     quiet: bool,
-) -> Result<(Vec<(String, PathBuf)>, Vec<Option<f64>>), CliError> {
+) -> Result<MaskOccupancies, CliError> {
     let masks: Vec<(String, PathBuf)> = list_masks(dir, None)?.into_iter().collect();
     let bar = progress_bar(masks.len() as u64, quiet, "reading");
     let pool = thread_pool(jobs)?;

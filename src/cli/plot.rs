@@ -30,6 +30,28 @@ pub enum Figure {
     Sweep(SweepPlot),
     /// Grouped bars per class (and the average), one bar per model.
     Classes(ClassesPlot),
+    /// A measure per bin of annotation occupancy, one bar per model.
+    Bins(BinsPlot),
+}
+
+/// The mean of a measure per occupancy bin, from `score --occupancy-bins …
+/// --bins-csv FILE` files (one per model; model = file stem, or NAME=FILE).
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Example:\n  affmetrics plot bins CNN=cnn_bins.csv M2F-AFF=m2f_bins.csv -o by_occupancy.png"
+)]
+pub struct BinsPlot {
+    /// Per-bin CSVs written by `score --bins-csv`, as FILE or MODEL=FILE.
+    #[arg(required = true, value_name = "[MODEL=]FILE")]
+    pub inputs: Vec<String>,
+    #[command(flatten)]
+    pub figure: FigureArgs,
+    /// The measure: jaccard, precision, recall, dice or fwb.
+    #[arg(long, default_value = "jaccard")]
+    pub metric: String,
+    /// Value axis range.
+    #[arg(long, value_enum, default_value_t = RangeArg::Percent)]
+    pub y_range: RangeArg,
 }
 
 /// Options every figure takes.
@@ -181,6 +203,7 @@ pub fn run(args: PlotArgs) -> Result<(), CliError> {
         Figure::Occupancy(a) => occupancy(a),
         Figure::Sweep(a) => sweep(a),
         Figure::Classes(a) => classes(a),
+        Figure::Bins(a) => bins(a),
     }
 }
 
@@ -539,4 +562,73 @@ struct RowView {
 #[derive(Debug, serde::Deserialize)]
 struct CellView {
     value: Option<f64>,
+}
+
+fn bins(a: BinsPlot) -> Result<(), CliError> {
+    let metric = parse_metric(&a.metric)?;
+    let inputs: Vec<(String, PathBuf)> = a
+        .inputs
+        .iter()
+        .map(|s| match s.split_once('=') {
+            Some((m, f)) if !m.is_empty() && !Path::new(s).exists() => {
+                (m.to_string(), PathBuf::from(f))
+            }
+            _ => (label_of(Path::new(s)), PathBuf::from(s)),
+        })
+        .collect();
+    let paths: Vec<&Path> = inputs.iter().map(|(_, p)| p.as_path()).collect();
+    check_outputs(&[&a.figure.output], &paths)?;
+    let mut labels: Vec<String> = Vec::new();
+    let mut series: Vec<(String, Vec<Option<f64>>)> = Vec::new();
+    for (model, path) in &inputs {
+        let (header, rows) = read_table(path)?;
+        let col = |n: &str| {
+            header.iter().position(|h| h == n).ok_or_else(|| {
+                data_err(
+                    path,
+                    format!("no column `{n}` (expected a `score --bins-csv` file)"),
+                )
+            })
+        };
+        let (ilo, ihi, icl, ival) = (
+            col("bin_lo")?,
+            col("bin_hi")?,
+            col("class")?,
+            col(metric.name())?,
+        );
+        let mut vals = Vec::new();
+        let mut mine = Vec::new();
+        let mean_rows: Vec<&Vec<String>> = rows.iter().filter(|r| r[icl] == "mean").collect();
+        for (i, r) in mean_rows.iter().enumerate() {
+            let last = i + 1 == mean_rows.len();
+            mine.push(format!(
+                "[{}, {}{}",
+                r[ilo],
+                r[ihi],
+                if last { ']' } else { ')' }
+            ));
+            vals.push(match r[ival].as_str() {
+                "" => None,
+                v => Some(100.0 * number(path, i, v)?),
+            });
+        }
+        if labels.is_empty() {
+            labels = mine;
+        } else if labels != mine {
+            return Err(data_err(
+                path,
+                format!("its bins {mine:?} differ from {labels:?}"),
+            ));
+        }
+        series.push((model.clone(), vals));
+    }
+    if labels.is_empty() {
+        return Err(CliError::Data(anyhow::anyhow!("no bins to plot")));
+    }
+    let opts = a.figure.options(
+        Some("Object occupancy of the annotation (%)"),
+        range(a.y_range),
+    );
+    let ylabel = format!("Average {} (%)", metric.short());
+    plot::class_bars(&labels, &series, &ylabel, &opts, &a.figure.output).map_err(plot_err)
 }

@@ -8,14 +8,17 @@ use serde_json::json;
 use affmetrics::dataset::{Shard, fingerprint};
 use affmetrics::io::AtomicFile;
 use affmetrics::metrics::FbetaParams;
-use affmetrics::report::{LegacyCsvWriter, LongCsvWriter, RunInfo, TableOptions};
+use affmetrics::occupancy::ObjectSet;
+use affmetrics::records::ImageScores;
+use affmetrics::report::{self, LegacyCsvWriter, LongCsvWriter, RunInfo, TableOptions};
 use affmetrics::state::{STATE_FORMAT, STATE_VERSION, SavedState};
+use affmetrics::stats::BinEdges;
 use affmetrics::summary::MetricSet;
 use affmetrics::{EvalOptions, Evaluator, PairOptions, pair_directories};
 
 use super::common::{
-    ClassArgs, CliError, FormatArg, check_interrupt, check_outputs, progress_bar, thread_pool,
-    usage, write_summary_outputs,
+    BootstrapArgs, ClassArgs, CliError, FormatArg, attach_intervals, check_interrupt,
+    check_outputs, progress_bar, thread_pool, usage, write_summary_outputs,
 };
 
 /// Score predicted label masks against annotations.
@@ -81,6 +84,20 @@ pub struct ScoreArgs {
     /// FILE; combine states with `affmetrics merge`.
     #[arg(long, value_name = "FILE.json")]
     pub save_state: Option<PathBuf>,
+    #[command(flatten)]
+    pub bootstrap: BootstrapArgs,
+    /// Also report the measures per bin of annotation occupancy: bin edges in
+    /// percent of the image, e.g. `0,1,2,5,10,20,100` (bin k holds
+    /// e_k <= x < e_k+1; the last bin includes its upper edge).
+    #[arg(long, value_name = "E0,E1,…")]
+    pub occupancy_bins: Option<String>,
+    /// Class ids counted as object pixels for --occupancy-bins (default:
+    /// every class but the background).
+    #[arg(long, value_name = "ID,ID,…", value_delimiter = ',')]
+    pub object_classes: Option<Vec<u16>>,
+    /// Write the per-bin values to FILE (long CSV).
+    #[arg(long, value_name = "FILE.csv", requires = "occupancy_bins")]
+    pub bins_csv: Option<PathBuf>,
     /// Worker threads (0 = one per core).
     #[arg(long, short = 'j', value_name = "N", default_value_t = 0)]
     pub jobs: usize,
@@ -132,6 +149,7 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         &args.per_image,
         &args.per_image_legacy,
         &args.save_state,
+        &args.bins_csv,
     ]
     .into_iter()
     .flatten()
@@ -147,6 +165,23 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         );
     }
 
+    // Every argument is checked before any file is read.
+    let metrics = metric_set(&args.metrics);
+    let fbeta = fbeta_params(args.beta, args.fwb_legacy_beta)?;
+    let bootstrap = args.bootstrap.options()?;
+    let bins = match &args.occupancy_bins {
+        Some(s) => Some(BinEdges::parse(s).map_err(|e| usage(format!("--occupancy-bins: {e}")))?),
+        None => None,
+    };
+    let objects = match &args.object_classes {
+        Some(ids) => {
+            if let Some(bad) = ids.iter().find(|&&i| usize::from(i) >= classes.len()) {
+                return Err(usage(format!("--object-classes: {bad} is not a class id")));
+            }
+            ObjectSet::classes(ids)
+        }
+        None => ObjectSet::non_background(classes.background(), classes.ignore()),
+    };
     let pairing = pair_directories(
         &args.pred_dir,
         &args.gt_dir,
@@ -164,13 +199,17 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         );
     }
 
-    let metrics = metric_set(&args.metrics);
-    let fbeta = fbeta_params(args.beta, args.fwb_legacy_beta)?;
     let evaluator = Evaluator::new(EvalOptions {
         classes: classes.clone(),
         metrics,
         fbeta,
+        occupancy: bins.is_some().then_some(objects),
     });
+    // The bootstrap and the bins need the per-image values (small: counts,
+    // never masks).
+    let keep_images = bootstrap.is_some() || bins.is_some();
+    let mut images: Vec<ImageScores> = Vec::new();
+    let mut occupancies: Vec<f64> = Vec::new();
     let config = json!({
         "pred_dir": args.pred_dir,
         "gt_dir": args.gt_dir,
@@ -214,6 +253,10 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     let acc = pool.install(|| {
         evaluator.run(pairs, &|| bar.inc(1), |rec| {
             check_interrupt()?;
+            if keep_images {
+                images.push(rec.scores());
+                occupancies.push(rec.occupancy.unwrap_or(f64::NAN));
+            }
             if let Some(w) = long.as_mut() {
                 w.write(rec)?;
             }
@@ -226,7 +269,21 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     bar.finish_and_clear();
     let acc = acc?;
     check_interrupt()?;
-    let summary = acc.finish(&classes);
+    let mut summary = acc.finish(&classes);
+    if let Some(opts) = &bootstrap {
+        let b = affmetrics::stats::bootstrap(&images, &classes, metrics, opts)?;
+        attach_intervals(&mut summary, &b);
+    }
+    let binned = match &bins {
+        Some(edges) => Some(affmetrics::stats::occupancy_bins(
+            &images,
+            &occupancies,
+            edges,
+            &classes,
+            metrics,
+        )?),
+        None => None,
+    };
 
     let state = args.save_state.as_ref().map(|p| {
         let state = SavedState {
@@ -246,6 +303,15 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     if let Some(shard) = args.shard {
         extra.insert("shard".to_string(), json!(shard.to_string()));
     }
+    if let Some(opts) = &bootstrap {
+        extra.insert(
+            "bootstrap".to_string(),
+            json!({"resamples": opts.resamples, "level": opts.level, "seed": opts.seed}),
+        );
+    }
+    if let Some(b) = &binned {
+        extra.insert("occupancy_bins".to_string(), report::bins_json(b));
+    }
     let info = RunInfo { config, extra };
     let table_opts = TableOptions {
         show_background: args.show_background,
@@ -256,6 +322,9 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     }
     if let Some(w) = legacy {
         w.finish()?.commit()?;
+    }
+    if let (Some(p), Some(b)) = (&args.bins_csv, &binned) {
+        affmetrics::io::write_atomic(p, report::bins_csv(b).as_bytes())?;
     }
     if let Some((p, state)) = state {
         let text = serde_json::to_string(&state).map_err(|e| CliError::Data(e.into()))?;
@@ -268,5 +337,18 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         &info,
         args.json.as_deref(),
     )?;
+    if let Some(b) = &binned {
+        let text = match args.format {
+            FormatArg::Table => Some(report::bins_table(b, metrics, false)),
+            FormatArg::Markdown => Some(report::bins_table(b, metrics, true)),
+            _ => None,
+        };
+        if let Some(t) = text {
+            use std::io::Write;
+            let _ = std::io::stdout()
+                .lock()
+                .write_all(format!("\nby annotation occupancy:\n{t}").as_bytes());
+        }
+    }
     Ok(())
 }

@@ -140,6 +140,7 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
         classes: classes.clone(),
         metrics,
         fbeta: fbeta_params(args.beta, args.fwb_legacy_beta)?,
+        occupancy: None,
     });
     let pool = thread_pool(args.jobs)?;
     let mut points = Vec::new();

@@ -43,6 +43,9 @@ pub fn compare_text(t: &CompareTable) -> String {
             row.extend(r.cells.iter().map(|c| {
                 let mut s = cell_text(c);
                 s.push(if c.best { '*' } else { ' ' });
+                if c.significant {
+                    s.push('†');
+                }
                 s
             }));
             rows.push(row);
@@ -84,8 +87,9 @@ pub fn compare_text(t: &CompareTable) -> String {
         out.push('\n');
     }
     out.push_str(&format!(
-        "values in %; * best in its column within a test set; - not available; overall = mean {} over the classes\n",
-        t.overall.short()
+        "values in %; * best in its column within a test set; - not available; overall = mean {} over the classes{}\n",
+        t.overall.short(),
+        significance_note(t)
     ));
     out
 }
@@ -110,20 +114,37 @@ pub fn compare_markdown(t: &CompareTable) -> String {
             ];
             cells.extend(r.cells.iter().map(|c| {
                 let s = cell_text(c);
-                if c.best { format!("**{s}**") } else { s }
+                let s = if c.best { format!("**{s}**") } else { s };
+                if c.significant { format!("{s}†") } else { s }
             }));
             out.push_str(&format!("| {} |\n", cells.join(" | ")));
         }
     }
     out.push_str(&format!(
-        "\nValues in %. **Bold**: best in its column within a test set. `-`: not available. Overall: mean {} over the classes.\n",
-        t.overall.short()
+        "\nValues in %. **Bold**: best in its column within a test set. `-`: not available. Overall: mean {} over the classes{}.\n",
+        t.overall.short(),
+        significance_note(t)
     ));
     out
 }
 
 fn md_escape(s: &str) -> String {
     s.replace('|', "\\|")
+}
+
+/// The key sentence for significance marks, when any cell has one.
+fn significance_note(t: &CompareTable) -> &'static str {
+    let any = t
+        .groups
+        .iter()
+        .flat_map(|g| &g.rows)
+        .flat_map(|r| &r.cells)
+        .any(|c| c.significant);
+    if any {
+        "; † significantly better than the runner-up (paired test)"
+    } else {
+        ""
+    }
 }
 
 /// Escapes LaTeX's special characters in a label.
@@ -207,8 +228,13 @@ pub fn compare_latex(t: &CompareTable) -> String {
             let mut cells = vec![String::new(), latex_escape(&r.model)];
             cells.extend(r.cells.iter().map(|c| {
                 let s = cell_text(c);
-                if c.best {
+                let s = if c.best {
                     format!("\\textbf{{{s}}}")
+                } else {
+                    s
+                };
+                if c.significant {
+                    format!("{s}$^\\dagger$")
                 } else {
                     s
                 }
@@ -235,17 +261,22 @@ pub fn compare_latex(t: &CompareTable) -> String {
             v
         });
     out.push_str(&format!(
-        "\\multicolumn{{{ncols}}}{{l}}{{\\parbox{{0.95\\columnwidth}}{{\\scriptsize{{Values in \\%. Highlighted in \\textbf{{bold}} the best result per column within a testing set; -: not available. KEY -- {}; overall: mean over the classes.}}}}}}\n",
+        "\\multicolumn{{{ncols}}}{{l}}{{\\parbox{{0.95\\columnwidth}}{{\\scriptsize{{Values in \\%. Highlighted in \\textbf{{bold}} the best result per column within a testing set{}; -: not available. KEY -- {}; overall: mean over the classes.}}}}}}\n",
+        if significance_note(t).is_empty() {
+            ""
+        } else {
+            "; $^\\dagger$: significantly better than the runner-up (paired test)"
+        },
         keys.join(", ")
     ));
     out.push_str("\\end{tabular}\n");
     out
 }
 
-/// Long CSV: `test_set,model,class,metric,value,best` (fractions, full
+/// Long CSV: `test_set,model,class,metric,value,best,significant` (fractions, full
 /// precision; empty value when not available; class `overall` for the mean).
 pub fn compare_csv(t: &CompareTable) -> String {
-    let mut out = String::from("test_set,model,class,metric,value,best\n");
+    let mut out = String::from("test_set,model,class,metric,value,best,significant\n");
     for g in &t.groups {
         for r in &g.rows {
             let mut i = 0;
@@ -253,25 +284,27 @@ pub fn compare_csv(t: &CompareTable) -> String {
                 for m in &t.metrics {
                     let cell = &r.cells[i];
                     out.push_str(&format!(
-                        "{},{},{},{},{},{}\n",
+                        "{},{},{},{},{},{},{}\n",
                         csv_cell(&g.test_set),
                         csv_cell(&r.model),
                         csv_cell(c),
                         m.name(),
                         cell.value.map(|v| v.to_string()).unwrap_or_default(),
-                        cell.best
+                        cell.best,
+                        cell.significant
                     ));
                     i += 1;
                 }
             }
             let cell = &r.cells[i];
             out.push_str(&format!(
-                "{},{},overall,{},{},{}\n",
+                "{},{},overall,{},{},{},{}\n",
                 csv_cell(&g.test_set),
                 csv_cell(&r.model),
                 t.overall.name(),
                 cell.value.map(|v| v.to_string()).unwrap_or_default(),
-                cell.best
+                cell.best,
+                cell.significant
             ));
         }
     }

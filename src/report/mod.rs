@@ -1,12 +1,14 @@
 //! Renderers: the summary as a terminal table, Markdown, CSV or JSON, and the
 //! per-image records as the tidy long CSV or the legacy wide CSV.
 
+mod bins;
 mod compare;
 mod json;
 mod numbers;
 mod per_image;
 mod table;
 
+pub use bins::{bins_csv, bins_json, bins_table};
 pub use compare::{
     compare_csv, compare_json, compare_latex, compare_markdown, compare_text, latex_escape,
 };

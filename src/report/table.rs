@@ -2,24 +2,37 @@
 
 use super::TableOptions;
 use super::numbers::percent;
-use crate::summary::{ClassSummary, Summary};
+use crate::summary::{Metric, Summary};
 
-/// A column: its header and how to read its value from a class row.
-type Column = (&'static str, fn(&ClassSummary) -> Option<f64>);
-
-/// Column headers and their values, for the measures the run computed.
-fn columns(summary: &Summary) -> Vec<Column> {
-    let mut cols: Vec<Column> = Vec::new();
+/// The measures shown, for the measures the run computed.
+fn columns(summary: &Summary) -> Vec<Metric> {
+    let mut cols = Vec::new();
     if summary.metrics.jaccard {
-        cols.push(("J", |c| c.jaccard));
-        cols.push(("P", |c| c.precision));
-        cols.push(("R", |c| c.recall));
-        cols.push(("Dice", |c| c.dice));
+        cols.extend([
+            Metric::Jaccard,
+            Metric::Precision,
+            Metric::Recall,
+            Metric::Dice,
+        ]);
     }
     if summary.metrics.fwb {
-        cols.push(("Fwb", |c| c.fwb));
+        cols.push(Metric::Fwb);
     }
     cols
+}
+
+/// A value in percent, followed by its interval when there is one:
+/// `95.48 [95.31, 95.66]`.
+fn cell(v: Option<f64>, ci: Option<[f64; 2]>) -> String {
+    match (v, ci) {
+        (Some(_), Some([lo, hi])) => format!(
+            "{} [{}, {}]",
+            percent(v),
+            percent(Some(lo)),
+            percent(Some(hi))
+        ),
+        _ => percent(v),
+    }
 }
 
 /// The rows shown: every class but the background (unless asked), then the mean.
@@ -31,27 +44,19 @@ fn rows(summary: &Summary, opts: TableOptions) -> Vec<Vec<String>> {
             continue;
         }
         let mut row = vec![c.id.to_string(), c.name.clone()];
-        row.extend(cols.iter().map(|(_, f)| percent(f(c))));
+        row.extend(cols.iter().map(|m| cell(m.of_class(c), m.ci_of_class(c))));
         out.push(row);
     }
     let m = &summary.mean;
     let mut row = vec![String::new(), "mean".to_string()];
-    for (h, _) in &cols {
-        row.push(percent(match *h {
-            "J" => m.jaccard,
-            "P" => m.precision,
-            "R" => m.recall,
-            "Dice" => m.dice,
-            _ => m.fwb,
-        }));
-    }
+    row.extend(cols.iter().map(|k| cell(k.of_mean(m), k.ci_of_mean(m))));
     out.push(row);
     out
 }
 
 fn header(summary: &Summary) -> Vec<String> {
     let mut h = vec!["id".to_string(), "class".to_string()];
-    h.extend(columns(summary).iter().map(|(n, _)| n.to_string()));
+    h.extend(columns(summary).iter().map(|m| m.short().to_string()));
     h
 }
 
