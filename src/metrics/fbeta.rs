@@ -38,10 +38,17 @@
 //! predicted as the class (`Ew = 0`), every pixel outside the class has its
 //! nearest class pixel within one pixel of that box, and `EA` again reads only
 //! `R` around. Outside the crop the full-image sums would only add zeros,
-//! and inside it every `Ew` comes out of the same arithmetic (the filter sums
-//! the same taps in the same order; zero padding at the crop's edge only ever
-//! meets pixels whose `EA` is unused), so the crop gives the full-image result
-//! **bit for bit**.
+//! and inside it every `Ew` comes out of the same arithmetic (the same taps
+//! in the same order; the crop's edge only ever meets pixels whose `EA` is
+//! unused), so the crop gives the full-image result **bit for bit**.
+//!
+//! **Only where they disagree.** Within the crop, the fast path evaluates the
+//! measure at the disagreeing pixels alone: `EA` as the direct 7×7 sum at each
+//! missed annotation pixel (the `Et` of its neighbours memoised), and `Δ`,
+//! `idx` by searching squares of growing radius `r` around the pixel — a best
+//! squared distance below `(r + 1)²` cannot be matched from outside the
+//! square, and the key `(Δ², column, row)` applies the tie rule — with the
+//! window's exact distance transform as the fallback for far pixels.
 //!
 //! **Ignored pixels** (fast path, annotation = the ignore id) are not judged:
 //! `Y = 0` and `E = 0` there, so they add nothing to `FPw` whatever is
@@ -54,7 +61,7 @@ use serde::{Deserialize, Serialize};
 
 use super::edt::DistanceTransform;
 use super::exact_sum::ExactSum;
-use super::filter::{GaussianFilter, convolve_same, gaussian_kernel};
+use super::filter::{convolve_same, gaussian_kernel};
 
 /// `f64` machine epsilon (MATLAB's `eps`), used in the P and F denominators.
 const EPS: f64 = f64::EPSILON;
@@ -410,12 +417,21 @@ pub struct FbetaScratch {
     crop: bool,
     extents: Extents,
     dt: DistanceTransform,
-    filter: Option<GaussianFilter>,
+    /// The 2-D kernel `(size, σ, row-major taps)` last used.
+    kernel: Option<(usize, f64, Vec<f64>)>,
     y: Vec<bool>,
     e: Vec<bool>,
-    et: Vec<f64>,
-    ea: Vec<f64>,
+    et_memo: Vec<u8>,
+    /// Whether `dt` holds the transform of the current window.
+    full_edt: bool,
 }
+
+/// `et_memo` entry of a pixel whose `Et` is not known yet.
+const UNKNOWN: u8 = u8::MAX;
+
+/// Largest square radius searched around a pixel for its nearest annotation
+/// pixel before the whole window's distance transform is computed instead.
+const LOCAL_SEARCH_MAX: usize = 16;
 
 impl Default for FbetaScratch {
     fn default() -> Self {
@@ -423,11 +439,11 @@ impl Default for FbetaScratch {
             crop: true,
             extents: Extents::default(),
             dt: DistanceTransform::new(),
-            filter: None,
+            kernel: None,
             y: Vec::new(),
             e: Vec::new(),
-            et: Vec::new(),
-            ea: Vec::new(),
+            et_memo: Vec::new(),
+            full_edt: false,
         }
     }
 }
@@ -494,26 +510,25 @@ impl FbetaScratch {
             self.fill_window(pred, gt, class, ignore, win);
         }
         let (h, w) = (win.r1 - win.r0, win.c1 - win.c0);
-        // 3. Et
-        self.et.clear();
-        let (nr, nc) = (self.dt.nearest_rows(), self.dt.nearest_cols());
-        for (i, (&y, &e)) in self.y.iter().zip(&self.e).enumerate() {
-            let v = if y {
-                e
-            } else {
-                self.e[nr[i] as usize * w + nc[i] as usize]
-            };
-            self.et.push(f64::from(u8::from(v)));
+        let k = params.kernel_size;
+        let half = k / 2;
+        if self
+            .kernel
+            .as_ref()
+            .is_none_or(|(size, sigma, _)| *size != k || *sigma != params.sigma)
+        {
+            let kern = gaussian_kernel(k, params.sigma);
+            self.kernel = Some((k, params.sigma, kern.iter().copied().collect()));
         }
-        // 4. EA
-        let filter = match &mut self.filter {
-            Some(f) if f.matches(params.kernel_size, params.sigma) => f,
-            slot => slot.insert(GaussianFilter::new(params.kernel_size, params.sigma)),
-        };
-        filter.apply(&self.et, h, w, &mut self.ea);
-        // 5.–8. E is 0 or 1: Ew = min(1, EA) on Y, B off Y, 0 where E = 0.
+        // Et is needed only around the missed annotation pixels; memoised
+        // (0 or 1 once known, UNKNOWN before).
+        self.et_memo.clear();
+        self.et_memo.resize(h * w, UNKNOWN);
+        self.full_edt = false;
         let a = alpha();
         let (mut fnw, mut fpw) = (ExactSum::default(), ExactSum::default());
+        // 5.–8. Only pixels with E = 1 have Ew > 0: there Ew = min(1, EA) on
+        // Y (a missed annotation pixel) and B = 2 − exp(α·Δ) off Y.
         for r in 0..h {
             for c in 0..w {
                 let i = r * w + c;
@@ -521,17 +536,104 @@ impl FbetaScratch {
                     continue;
                 }
                 if self.y[i] {
-                    fnw.add(1.0f64.min(self.ea[i]));
+                    let ea = self.ea_at(r, c, h, w, half, k);
+                    fnw.add(1.0f64.min(ea));
                 } else {
-                    fpw.add(2.0 - (a * self.dt.distance(r, c)).exp());
+                    let (d2, _) = self.nearest(r, c, h, w);
+                    fpw.add(2.0 - (a * (d2 as f64).sqrt()).exp());
                 }
             }
         }
         FbetaResult::from_weighted_errors(sum_y, fnw.value(), fpw.value(), params)
     }
 
-    /// Fills `y`, `e` on `win` and runs the distance transform; false if the
-    /// window holds no annotation pixel.
+    /// `EA(r, c) = Σ K(i, j) · Et(r + i − R, c + j − R)` with zero padding, the
+    /// taps summed row by row: the direct 2-D correlation at one pixel (the
+    /// Gaussian is symmetric, so correlation = convolution).
+    fn ea_at(&mut self, r: usize, c: usize, h: usize, w: usize, half: usize, k: usize) -> f64 {
+        let mut ea = 0.0;
+        for ki in 0..k {
+            let Some(rr) = (r + ki).checked_sub(half).filter(|&v| v < h) else {
+                continue;
+            };
+            for kj in 0..k {
+                let Some(cc) = (c + kj).checked_sub(half).filter(|&v| v < w) else {
+                    continue;
+                };
+                let et = self.et_at(rr, cc, h, w);
+                if et != 0 {
+                    let kern = &self.kernel.as_ref().expect("set by the caller").2;
+                    ea += kern[ki * k + kj];
+                }
+            }
+        }
+        ea
+    }
+
+    /// `Et` at one window pixel: `E` there on the annotation, else `E` at the
+    /// nearest annotation pixel.
+    fn et_at(&mut self, r: usize, c: usize, h: usize, w: usize) -> u8 {
+        let i = r * w + c;
+        let m = self.et_memo[i];
+        if m != UNKNOWN {
+            return m;
+        }
+        let v = if self.y[i] {
+            u8::from(self.e[i])
+        } else {
+            let (_, j) = self.nearest(r, c, h, w);
+            u8::from(self.e[j])
+        };
+        self.et_memo[i] = v;
+        v
+    }
+
+    /// The nearest annotation pixel of window pixel `(r, c)` (not itself an
+    /// annotation pixel) as (squared distance, window index), ties → smallest
+    /// column, then smallest row (SciPy's rule). Searches squares of growing
+    /// radius `R` around the pixel: a best squared distance below `(R + 1)²`
+    /// cannot be matched by any pixel outside the square. Far pixels fall
+    /// back to the exact distance transform of the whole window.
+    fn nearest(&mut self, r: usize, c: usize, h: usize, w: usize) -> (u64, usize) {
+        let mut radius = 1usize;
+        while !self.full_edt && radius <= LOCAL_SEARCH_MAX {
+            let (r0, r1) = (r.saturating_sub(radius), (r + radius + 1).min(h));
+            let (c0, c1) = (c.saturating_sub(radius), (c + radius + 1).min(w));
+            let mut best: Option<(u64, usize, usize)> = None; // (d², col, row)
+            // Row-major for locality; the key, not the visiting order,
+            // decides ties.
+            for rr in r0..r1 {
+                for cc in c0..c1 {
+                    if !self.y[rr * w + cc] {
+                        continue;
+                    }
+                    let (dr, dc) = (rr.abs_diff(r) as u64, cc.abs_diff(c) as u64);
+                    let key = (dr * dr + dc * dc, cc, rr);
+                    if best.is_none_or(|b| key < b) {
+                        best = Some(key);
+                    }
+                }
+            }
+            let covers_window = r0 == 0 && c0 == 0 && r1 == h && c1 == w;
+            if let Some((d2, cc, rr)) = best {
+                let bound = (radius as u64 + 1) * (radius as u64 + 1);
+                if d2 < bound || covers_window {
+                    return (d2, rr * w + cc);
+                }
+            }
+            radius *= 2;
+        }
+        if !self.full_edt {
+            self.dt.compute_slice(&self.y, h, w);
+            self.full_edt = true;
+        }
+        let (nr, nc) = (self.dt.nearest_rows(), self.dt.nearest_cols());
+        let i = r * w + c;
+        let (rr, cc) = (nr[i] as usize, nc[i] as usize);
+        (self.dt.squared_distance(r, c), rr * w + cc)
+    }
+
+    /// Fills `y`, `e` on `win`; false if the window holds no annotation pixel.
     fn fill_window(
         &mut self,
         pred: ArrayView2<u16>,
@@ -555,8 +657,7 @@ impl FbetaScratch {
                 _ => g.iter().zip(p.iter()).for_each(|(&gv, &pv)| push(gv, pv)),
             }
         }
-        self.dt
-            .compute_slice(&self.y, win.r1 - win.r0, win.c1 - win.c0)
+        self.y.contains(&true)
     }
 }
 
