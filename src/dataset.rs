@@ -50,6 +50,26 @@ pub struct Pairing {
 /// Errors if `root` is not a readable directory, holds no mask file, or holds
 /// two files with the same key (e.g. `x.png` and `x.npy`).
 pub fn list_masks(root: &Path, suffix: Option<&str>) -> Result<BTreeMap<String, PathBuf>> {
+    list_files(
+        root,
+        suffix,
+        is_mask_file,
+        "masks",
+        "mask files (.png or .npy)",
+    )
+}
+
+/// Lists the files under `root` that `wanted` accepts, by key (relative
+/// stem, suffix stripped), skipping dot files. `plural` and `kinds` name
+/// them in errors ("masks", "mask files (.png or .npy)"): when `root` is not
+/// a directory, holds none, or holds two with the same key.
+pub fn list_files(
+    root: &Path,
+    suffix: Option<&str>,
+    wanted: fn(&Path) -> bool,
+    plural: &str,
+    kinds: &str,
+) -> Result<BTreeMap<String, PathBuf>> {
     let meta = std::fs::metadata(root).map_err(|e| Error::io(root, e))?;
     if !meta.is_dir() {
         return Err(Error::Pairing(format!(
@@ -67,20 +87,17 @@ pub fn list_masks(root: &Path, suffix: Option<&str>) -> Result<BTreeMap<String, 
             Error::io(path, e.into())
         })?;
         let path = entry.path();
-        if !entry.file_type().is_file() || !is_mask_file(path) {
-            continue;
-        }
-        if path
+        let hidden = path
             .file_name()
             .and_then(|n| n.to_str())
-            .is_some_and(|n| n.starts_with('.'))
-        {
+            .is_some_and(|n| n.starts_with('.'));
+        if !entry.file_type().is_file() || !wanted(path) || hidden {
             continue;
         }
         let key = key_of(root, path, suffix)?;
         if let Some(previous) = out.insert(key.clone(), path.to_path_buf()) {
             return Err(Error::Pairing(format!(
-                "two masks in {} have the key {key:?}: {} and {} (keep one)",
+                "two {plural} in {} have the key {key:?}: {} and {} (keep one)",
                 root.display(),
                 previous.display(),
                 path.display()
@@ -89,7 +106,7 @@ pub fn list_masks(root: &Path, suffix: Option<&str>) -> Result<BTreeMap<String, 
     }
     if out.is_empty() {
         return Err(Error::Pairing(format!(
-            "{} holds no mask files (.png or .npy)",
+            "{} holds no {kinds}",
             root.display()
         )));
     }

@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
-use crate::dataset::{key_of, list_masks};
+use crate::dataset::list_masks;
 use crate::error::{Error, Result};
 use crate::io::is_image_file;
 
@@ -49,47 +49,13 @@ pub struct Listing {
 /// [`list_masks`](crate::dataset::list_masks) does for masks (dot files are
 /// skipped; two files with one key are an error).
 pub fn list_images(root: &Path, suffix: Option<&str>) -> Result<BTreeMap<String, PathBuf>> {
-    let meta = std::fs::metadata(root).map_err(|e| Error::io(root, e))?;
-    if !meta.is_dir() {
-        return Err(Error::Pairing(format!(
-            "{} is not a directory",
-            root.display()
-        )));
-    }
-    let mut out = BTreeMap::new();
-    for entry in walkdir::WalkDir::new(root)
-        .follow_links(true)
-        .sort_by_file_name()
-    {
-        let entry = entry.map_err(|e| {
-            let path = e.path().unwrap_or(root).to_path_buf();
-            Error::io(path, e.into())
-        })?;
-        let path = entry.path();
-        let hidden = path
-            .file_name()
-            .and_then(|n| n.to_str())
-            .is_some_and(|n| n.starts_with('.'));
-        if !entry.file_type().is_file() || !is_image_file(path) || hidden {
-            continue;
-        }
-        let key = key_of(root, path, suffix)?;
-        if let Some(previous) = out.insert(key.clone(), path.to_path_buf()) {
-            return Err(Error::Pairing(format!(
-                "two images in {} have the key {key:?}: {} and {} (keep one)",
-                root.display(),
-                previous.display(),
-                path.display()
-            )));
-        }
-    }
-    if out.is_empty() {
-        return Err(Error::Pairing(format!(
-            "{} holds no image files (.png, .jpg or .jpeg)",
-            root.display()
-        )));
-    }
-    Ok(out)
+    crate::dataset::list_files(
+        root,
+        suffix,
+        is_image_file,
+        "images",
+        "image files (.png, .jpg or .jpeg)",
+    )
 }
 
 /// Lists the items of `sources`: every image, every mask, or (both given)
