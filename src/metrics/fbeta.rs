@@ -61,7 +61,7 @@ use serde::{Deserialize, Serialize};
 
 use super::edt::DistanceTransform;
 use super::exact_sum::ExactSum;
-use super::filter::{convolve_same, gaussian_kernel};
+use super::filter::{GaussianFilter, convolve_same, gaussian_kernel};
 
 /// `f64` machine epsilon (MATLAB's `eps`), used in the P and F denominators.
 const EPS: f64 = f64::EPSILON;
@@ -417,14 +417,29 @@ pub struct FbetaScratch {
     crop: bool,
     extents: Extents,
     dt: DistanceTransform,
-    /// The 2-D kernel `(size, σ, row-major taps)` last used.
+    /// The 2-D kernel `(size, σ, row-major taps)` last used (sparse path).
     kernel: Option<(usize, f64, Vec<f64>)>,
+    /// The separable filter last used (dense path).
+    filter: Option<GaussianFilter>,
+    et: Vec<f64>,
+    ea: Vec<f64>,
     y: Vec<bool>,
     e: Vec<bool>,
     et_memo: Vec<u8>,
     /// Whether `dt` holds the transform of the current window.
     full_edt: bool,
 }
+
+/// Cost model of the choice between the sparse and the dense evaluation of
+/// a crop, in rough nanoseconds measured here: the sparse path pays per
+/// missed annotation pixel (49 taps and the nearest-pixel searches of its
+/// neighbours) and per false positive (one search); the dense path per crop
+/// pixel (distance transform, filter, passes).
+const SPARSE_COST_MISSED: u64 = 200;
+/// See [`SPARSE_COST_MISSED`].
+const SPARSE_COST_FALSE_POSITIVE: u64 = 60;
+/// See [`SPARSE_COST_MISSED`].
+const DENSE_COST_PER_PIXEL: u64 = 16;
 
 /// `et_memo` entry of a pixel whose `Et` is not known yet.
 const UNKNOWN: u8 = u8::MAX;
@@ -440,6 +455,9 @@ impl Default for FbetaScratch {
             extents: Extents::default(),
             dt: DistanceTransform::new(),
             kernel: None,
+            filter: None,
+            et: Vec::new(),
+            ea: Vec::new(),
             y: Vec::new(),
             e: Vec::new(),
             et_memo: Vec::new(),
@@ -463,16 +481,22 @@ impl FbetaScratch {
 
     /// The window to compute class `c` on (the whole image with cropping off).
     fn window(&self, c: usize, params: &FbetaParams) -> Rect {
-        let (rows, cols) = (self.extents.rows, self.extents.cols);
-        let full = Rect {
-            r0: 0,
-            r1: rows,
-            c0: 0,
-            c1: cols,
-        };
-        if !self.crop {
-            return full;
+        if self.crop {
+            self.crop_window(c, params)
+        } else {
+            Rect {
+                r0: 0,
+                r1: self.extents.rows,
+                c0: 0,
+                c1: self.extents.cols,
+            }
         }
+    }
+
+    /// The crop of class `c`: the smaller of its object box and its
+    /// complement box, widened by the kernel radius (at least 1).
+    fn crop_window(&self, c: usize, params: &FbetaParams) -> Rect {
+        let (rows, cols) = (self.extents.rows, self.extents.cols);
         let m = (params.kernel_size / 2).max(1);
         let object = self.extents.object_box(c).widen(m, rows, cols);
         let complement = self.extents.complement_box(c).widen(m, rows, cols);
@@ -510,6 +534,21 @@ impl FbetaScratch {
             self.fill_window(pred, gt, class, ignore, win);
         }
         let (h, w) = (win.r1 - win.r0, win.c1 - win.c0);
+        // Dense (EDT and filter over the window) or sparse (only at the
+        // disagreeing pixels): both exact. The choice rests on quantities
+        // that do not depend on the crop flag (the disagreeing pixels all lie
+        // in the crop), so crop and whole image still agree bit for bit.
+        let (mut missed, mut false_pos) = (0u64, 0u64);
+        for (&y, &e) in self.y.iter().zip(&self.e) {
+            missed += u64::from(e && y);
+            false_pos += u64::from(e && !y);
+        }
+        let crop_area = self.crop_window(usize::from(class), params).area() as u64;
+        if SPARSE_COST_MISSED * missed + SPARSE_COST_FALSE_POSITIVE * false_pos
+            >= DENSE_COST_PER_PIXEL * crop_area
+        {
+            return self.dense_on_window(sum_y, h, w, params);
+        }
         let k = params.kernel_size;
         let half = k / 2;
         if self
@@ -541,6 +580,53 @@ impl FbetaScratch {
                 } else {
                     let (d2, _) = self.nearest(r, c, h, w);
                     fpw.add(2.0 - (a * (d2 as f64).sqrt()).exp());
+                }
+            }
+        }
+        FbetaResult::from_weighted_errors(sum_y, fnw.value(), fpw.value(), params)
+    }
+
+    /// The dense computation on the window: the exact distance transform
+    /// and the separable filter over every window pixel.
+    fn dense_on_window(
+        &mut self,
+        sum_y: f64,
+        h: usize,
+        w: usize,
+        params: &FbetaParams,
+    ) -> FbetaResult {
+        self.dt.compute_slice(&self.y, h, w);
+        self.full_edt = true;
+        // 3. Et
+        self.et.clear();
+        let (nr, nc) = (self.dt.nearest_rows(), self.dt.nearest_cols());
+        for (i, (&y, &e)) in self.y.iter().zip(&self.e).enumerate() {
+            let v = if y {
+                e
+            } else {
+                self.e[nr[i] as usize * w + nc[i] as usize]
+            };
+            self.et.push(f64::from(u8::from(v)));
+        }
+        // 4. EA
+        let filter = match &mut self.filter {
+            Some(f) if f.matches(params.kernel_size, params.sigma) => f,
+            slot => slot.insert(GaussianFilter::new(params.kernel_size, params.sigma)),
+        };
+        filter.apply(&self.et, h, w, &mut self.ea);
+        // 5.–8. E is 0 or 1: Ew = min(1, EA) on Y, B off Y, 0 where E = 0.
+        let a = alpha();
+        let (mut fnw, mut fpw) = (ExactSum::default(), ExactSum::default());
+        for r in 0..h {
+            for c in 0..w {
+                let i = r * w + c;
+                if !self.e[i] {
+                    continue;
+                }
+                if self.y[i] {
+                    fnw.add(1.0f64.min(self.ea[i]));
+                } else {
+                    fpw.add(2.0 - (a * self.dt.distance(r, c)).exp());
                 }
             }
         }
