@@ -20,6 +20,9 @@ pub const UMD: [&str; 8] = [
 /// CHOC-AFF / hand-occluded affordance classes, in label order.
 pub const CHOC: [&str; 4] = ["background", "graspable", "contain", "arm"];
 
+/// The most classes a [`ClassSet`] may hold.
+pub const MAX_CLASSES: usize = 1024;
+
 /// A named preset class set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Preset {
@@ -75,9 +78,9 @@ impl ClassSet {
         if names.is_empty() {
             return Err(Error::Config("a class set needs at least one class".into()));
         }
-        if names.len() > usize::from(u16::MAX) {
+        if names.len() > MAX_CLASSES {
             return Err(Error::Config(format!(
-                "{} classes is more than the 65535 that 16-bit masks can hold",
+                "{} classes is more than affmetrics handles ({MAX_CLASSES}: the confusion matrix has classes² cells per image)",
                 names.len()
             )));
         }

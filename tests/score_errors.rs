@@ -318,3 +318,69 @@ fn other_mask_encodings_read_as_ids() {
         .success()
         .stdout(predicate::str::contains(",mean,1,1,1,1,"));
 }
+
+#[test]
+fn extreme_arguments_are_refused_up_front() {
+    let d = tiny_dataset();
+    for extra in [
+        vec!["--beta", "1e160"],
+        vec!["--jobs", "100000"],
+        vec!["--bootstrap", "1000000000"],
+        vec!["--bootstrap", "5"],
+    ] {
+        score_in(d.path()).args(&extra).assert().code(2);
+    }
+    affmetrics()
+        .current_dir(d.path())
+        .args(["score", "pred", "gt", "--classes", "60000"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("more than affmetrics handles"));
+}
+
+#[test]
+fn an_unwritable_output_fails_before_any_output_is_written() {
+    let d = tiny_dataset();
+    score_in(d.path())
+        .args([
+            "--per-image",
+            "pi.csv",
+            "--save-state",
+            "st.json",
+            "--json",
+            "/proc/x.json",
+        ])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("cannot write /proc/x.json"));
+    assert!(!d.path().join("pi.csv").exists() && !d.path().join("st.json").exists());
+}
+
+#[cfg(unix)]
+#[test]
+fn symlinked_and_special_outputs_are_written_through() {
+    let d = tiny_dataset();
+    std::fs::write(d.path().join("real.json"), "old").unwrap();
+    std::os::unix::fs::symlink(d.path().join("real.json"), d.path().join("link.json")).unwrap();
+    score_in(d.path())
+        .args(["--json", "link.json"])
+        .assert()
+        .success();
+    assert!(
+        std::fs::symlink_metadata(d.path().join("link.json"))
+            .unwrap()
+            .file_type()
+            .is_symlink()
+    );
+    assert!(
+        std::fs::read_to_string(d.path().join("real.json"))
+            .unwrap()
+            .contains("affmetrics_version")
+    );
+    score_in(d.path())
+        .args(["--json", "/dev/stdout", "--format", "csv"])
+        .assert()
+        .success()
+        .stdout(predicate::str::contains("\"affmetrics_version\""));
+    assert!(!std::fs::metadata("/dev/null").unwrap().is_file());
+}

@@ -178,6 +178,11 @@ impl ClassArgs {
 
 /// Builds the rayon pool for `--jobs` (0 = one thread per core).
 pub fn thread_pool(jobs: usize) -> Result<rayon::ThreadPool, CliError> {
+    if jobs > MAX_JOBS {
+        return Err(usage(format!(
+            "--jobs {jobs} is more threads than makes sense (at most {MAX_JOBS}; 0 = one per core)"
+        )));
+    }
     rayon::ThreadPoolBuilder::new()
         .num_threads(jobs)
         .build()
@@ -229,6 +234,10 @@ pub fn check_outputs(outputs: &[&Path], inputs: &[&Path]) -> Result<(), CliError
                 )));
             }
         }
+        // Unwritable (read-only directory, /proc, …): refuse before any work,
+        // so no output is committed before another one fails.
+        affmetrics::io::AtomicFile::check_writable(a)
+            .map_err(|e| usage(format!("cannot write {}: {e}", a.display())))?;
         for b in &outputs[..i] {
             if canon(a) == canon(b) {
                 return Err(usage(format!(
@@ -300,6 +309,27 @@ pub fn check_interrupt() -> Result<(), affmetrics::Error> {
     }
 }
 
+/// The most worker threads `--jobs` accepts.
+pub const MAX_JOBS: usize = 1024;
+
+/// The most resamples or permutations accepted (memory grows with them).
+pub const MAX_RESAMPLES: usize = 1_000_000;
+
+/// Checks a resample count: 0 allowed only where `zero_ok` (the test is then
+/// skipped); otherwise at least 100, so that p-values and percentile
+/// intervals mean something, and at most [`MAX_RESAMPLES`].
+pub fn check_resamples(flag: &str, n: usize, zero_ok: bool) -> Result<(), CliError> {
+    if n == 0 && zero_ok {
+        return Ok(());
+    }
+    if !(100..=MAX_RESAMPLES).contains(&n) {
+        return Err(usage(format!(
+            "{flag} {n}: use between 100 and {MAX_RESAMPLES} (1000 is usual; 10000 for p-values near 0.01)"
+        )));
+    }
+    Ok(())
+}
+
 /// `--bootstrap N --seed S --ci LEVEL`: percentile confidence intervals.
 #[derive(Debug, Clone, Args)]
 pub struct BootstrapArgs {
@@ -321,11 +351,7 @@ impl BootstrapArgs {
         let Some(n) = self.bootstrap else {
             return Ok(None);
         };
-        if n < 2 {
-            return Err(usage(
-                "--bootstrap needs at least 2 resamples (1000 is usual)",
-            ));
-        }
+        check_resamples("--bootstrap", n, false)?;
         if !(self.ci > 0.0 && self.ci < 1.0) {
             return Err(usage(format!(
                 "--ci must lie strictly between 0 and 1, not {}",

@@ -8,7 +8,7 @@ use affmetrics::compare::{CompareTable, Metric, Run};
 use affmetrics::records::read_per_image_csv;
 use affmetrics::report;
 
-use super::common::{ClassArgs, CliError, check_outputs, usage};
+use super::common::{ClassArgs, CliError, check_outputs, check_resamples, usage};
 
 /// Output formats of `compare`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -182,8 +182,9 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
             args.ci
         )));
     }
-    if args.paired && args.bootstrap < 2 {
-        return Err(usage("--bootstrap needs at least 2 resamples"));
+    if args.paired {
+        check_resamples("--bootstrap", args.bootstrap, false)?;
+        check_resamples("--permutation", args.permutation, true)?;
     }
     let mut runs = Vec::new();
     let mut per_image: Vec<PerImage> = Vec::new();

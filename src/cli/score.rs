@@ -121,9 +121,9 @@ pub enum MetricArg {
 
 /// F-beta parameters from `--beta` and `--fwb-legacy-beta`.
 pub fn fbeta_params(beta: f64, legacy_beta: bool) -> Result<FbetaParams, CliError> {
-    if !(beta.is_finite() && beta > 0.0) {
+    if !(beta.is_finite() && beta > 0.0 && beta <= 1e100) {
         return Err(usage(format!(
-            "--beta must be a positive number, not {beta}"
+            "--beta must be a positive number up to 1e100, not {beta}"
         )));
     }
     Ok(FbetaParams {

@@ -13,7 +13,9 @@ use affmetrics::report::{csv_cell, percent};
 use affmetrics::stats::{Difference, PairedComparison, PairedOptions, compare_paired};
 use affmetrics::summary::MetricSet;
 
-use super::common::{ClassArgs, CliError, FormatArg, check_outputs, thread_pool, usage};
+use super::common::{
+    ClassArgs, CliError, FormatArg, check_outputs, check_resamples, thread_pool, usage,
+};
 
 /// Paired significance of the differences between runs on one test set.
 ///
@@ -118,6 +120,8 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
             args.ci
         )));
     }
+    check_resamples("--bootstrap", args.bootstrap, true)?;
+    check_resamples("--permutation", args.permutation, true)?;
     if args.bootstrap == 0 && args.permutation == 0 {
         return Err(usage(
             "nothing to compute: --bootstrap 0 needs --permutation R (R > 0)",

@@ -1,5 +1,10 @@
 //! Atomic output files: write to a temporary file beside the target, then
 //! rename it into place, so an error or an interrupt never leaves a partial file.
+//!
+//! A target that is a symbolic link is written through: the file it points
+//! to is replaced, the link stays. A target that exists but is not a regular
+//! file (`/dev/stdout`, a named pipe) cannot be replaced by a rename; it is
+//! written directly, once the content is complete.
 
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -13,15 +18,46 @@ use crate::error::{Error, Result};
 #[derive(Debug)]
 pub struct AtomicFile {
     target: PathBuf,
-    writer: BufWriter<NamedTempFile>,
+    sink: Sink,
+}
+
+#[derive(Debug)]
+enum Sink {
+    /// A temporary file renamed onto the (resolved) target at commit.
+    Temp(BufWriter<NamedTempFile>, PathBuf),
+    /// A special file (device, pipe): the content is kept in memory and
+    /// written to it at commit.
+    Special(Vec<u8>),
 }
 
 impl AtomicFile {
     /// Starts writing `target` (its directory must exist).
     pub fn create(target: &Path) -> Result<Self> {
-        let dir = match target.parent() {
-            Some(p) if !p.as_os_str().is_empty() => p,
-            _ => Path::new("."),
+        // A special file (device, pipe, /dev/stdout) is written directly; a
+        // symbolic link to a regular file is followed, so the link survives.
+        let resolved = match std::fs::metadata(target) {
+            Ok(m) if m.is_dir() => {
+                return Err(Error::io(
+                    target,
+                    std::io::Error::other("is a directory, expected a file path"),
+                ));
+            }
+            Ok(m) if !m.is_file() => {
+                return Ok(Self {
+                    target: target.to_path_buf(),
+                    sink: Sink::Special(Vec::new()),
+                });
+            }
+            Ok(_)
+                if std::fs::symlink_metadata(target).is_ok_and(|l| l.file_type().is_symlink()) =>
+            {
+                std::fs::canonicalize(target).map_err(|e| Error::io(target, e))?
+            }
+            _ => target.to_path_buf(),
+        };
+        let dir = match resolved.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
         };
         let mut builder = tempfile::Builder::new();
         builder.prefix(".affmetrics-").suffix(".tmp");
@@ -32,11 +68,26 @@ impl AtomicFile {
             use std::os::unix::fs::PermissionsExt;
             builder.permissions(std::fs::Permissions::from_mode(0o666));
         }
-        let tmp = builder.tempfile_in(dir).map_err(|e| Error::io(dir, e))?;
+        let tmp = builder.tempfile_in(&dir).map_err(|e| {
+            Error::io(
+                target,
+                std::io::Error::new(
+                    e.kind(),
+                    format!("cannot create a file in {}: {e}", dir.display()),
+                ),
+            )
+        })?;
         Ok(Self {
             target: target.to_path_buf(),
-            writer: BufWriter::with_capacity(1 << 16, tmp),
+            sink: Sink::Temp(BufWriter::with_capacity(1 << 16, tmp), resolved),
         })
+    }
+
+    /// Checks that `target` can be written, without leaving anything behind
+    /// (used to refuse a run before it starts rather than after it).
+    pub fn check_writable(target: &Path) -> Result<()> {
+        drop(Self::create(target)?);
+        Ok(())
     }
 
     /// The path this file will have once committed.
@@ -44,28 +95,45 @@ impl AtomicFile {
         &self.target
     }
 
-    /// Flushes and renames the temporary file onto the target.
+    /// Flushes and renames the temporary file onto the target (or writes a
+    /// special file).
     pub fn commit(self) -> Result<()> {
         let target = self.target;
-        let tmp = self
-            .writer
-            .into_inner()
-            .map_err(|e| Error::io(&target, e.into_error()))?;
-        tmp.as_file()
-            .sync_all()
-            .map_err(|e| Error::io(&target, e))?;
-        tmp.persist(&target)
-            .map_err(|e| Error::io(&target, e.error))?;
+        match self.sink {
+            Sink::Temp(writer, resolved) => {
+                let tmp = writer
+                    .into_inner()
+                    .map_err(|e| Error::io(&target, e.into_error()))?;
+                tmp.as_file()
+                    .sync_all()
+                    .map_err(|e| Error::io(&target, e))?;
+                tmp.persist(&resolved)
+                    .map_err(|e| Error::io(&target, e.error))?;
+            }
+            Sink::Special(bytes) => {
+                let mut f = std::fs::OpenOptions::new()
+                    .write(true)
+                    .open(&target)
+                    .map_err(|e| Error::io(&target, e))?;
+                f.write_all(&bytes).map_err(|e| Error::io(&target, e))?;
+            }
+        }
         Ok(())
     }
 }
 
 impl Write for AtomicFile {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.writer.write(buf)
+        match &mut self.sink {
+            Sink::Temp(w, _) => w.write(buf),
+            Sink::Special(v) => v.write(buf),
+        }
     }
     fn flush(&mut self) -> std::io::Result<()> {
-        self.writer.flush()
+        match &mut self.sink {
+            Sink::Temp(w, _) => w.flush(),
+            Sink::Special(_) => Ok(()),
+        }
     }
 }
 
@@ -74,4 +142,44 @@ pub fn write_atomic(target: &Path, bytes: &[u8]) -> Result<()> {
     let mut f = AtomicFile::create(target)?;
     f.write_all(bytes).map_err(|e| Error::io(target, e))?;
     f.commit()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn symlinks_are_written_through_and_errors_leave_nothing() {
+        let d = tempfile::tempdir().unwrap();
+        let real = d.path().join("real.json");
+        std::fs::write(&real, "old").unwrap();
+        #[cfg(unix)]
+        {
+            let link = d.path().join("link.json");
+            std::os::unix::fs::symlink(&real, &link).unwrap();
+            write_atomic(&link, b"new").unwrap();
+            assert!(
+                std::fs::symlink_metadata(&link)
+                    .unwrap()
+                    .file_type()
+                    .is_symlink()
+            );
+            assert_eq!(std::fs::read_to_string(&real).unwrap(), "new");
+            // A special file is written, not replaced.
+            write_atomic(Path::new("/dev/null"), b"x").unwrap();
+            assert!(!std::fs::metadata("/dev/null").unwrap().is_file());
+        }
+        let f = AtomicFile::create(&d.path().join("never.json")).unwrap();
+        drop(f);
+        let names: Vec<_> = std::fs::read_dir(d.path())
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert!(!names.iter().any(|n| n.to_string_lossy().contains("never")));
+        assert!(
+            !names
+                .iter()
+                .any(|n| n.to_string_lossy().starts_with(".affmetrics-"))
+        );
+    }
 }
