@@ -70,7 +70,9 @@ pub struct ScoreArgs {
     /// Also write the JSON summary to FILE.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
-    /// Write per-image, per-class values (image,class,tp,fp,fn,tn,iou) to FILE.
+    /// Write per-image, per-class values to FILE: one row per image and class,
+    /// `image,class,tp,fp,fn,tn,iou,tpw,fpw,fnw,fwb` (class by name; empty
+    /// cells where undefined or not computed).
     #[arg(long, value_name = "FILE.csv")]
     pub per_image: Option<PathBuf>,
     /// Write per-image values in the paper evaluator's wide layout to FILE.

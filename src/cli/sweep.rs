@@ -95,7 +95,17 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
         if models.iter().any(|(n, _)| n == name.trim()) {
             return Err(usage(format!("model {name:?} is given twice")));
         }
-        models.push((name.trim().to_string(), PathBuf::from(root.trim())));
+        let name = name.trim().to_string();
+        let column = affmetrics::sweep::pgfplots_name(&name);
+        if let Some((other, _)) = models
+            .iter()
+            .find(|(n, _)| affmetrics::sweep::pgfplots_name(n) == column)
+        {
+            return Err(usage(format!(
+                "models {other:?} and {name:?} would share the pgfplots column {column:?}; rename one"
+            )));
+        }
+        models.push((name, PathBuf::from(root.trim())));
     }
     let outputs: Vec<&Path> = [&args.out, &args.pgfplots]
         .into_iter()
