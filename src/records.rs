@@ -372,6 +372,20 @@ fn finish_table(
         fwb: any_fwb,
     };
     for im in &mut images {
+        // Every class of an image counts the same pixels: TP+FP+FN+TN is the
+        // number of pixels not ignored, whatever the class.
+        if let Some(c) = &im.counts {
+            let total = c.first().map_or(0, |k| k.total_checked());
+            if c.iter().any(|k| k.total_checked() != total) || total > 1 << 53 {
+                return Err(Error::format(
+                    path,
+                    format!(
+                        "image {:?}: tp+fp+fn+tn differs between classes (or overflows); every class must count the same pixels",
+                        im.key
+                    ),
+                ));
+            }
+        }
         if metrics.jaccard && im.counts.is_none() {
             return Err(Error::format(
                 path,
@@ -460,5 +474,22 @@ mod tests {
         assert!(e.contains("only some classes"), "{e}");
         let bad = write("hello,world\n1,2\n");
         assert!(read_per_image_csv(bad.path()).is_err());
+    }
+}
+
+#[cfg(test)]
+mod consistency_tests {
+    use super::*;
+
+    #[test]
+    fn inconsistent_counts_are_refused() {
+        let f = tempfile::NamedTempFile::new().unwrap();
+        std::fs::write(
+            f.path(),
+            "image,class,tp,fp,fn,tn,iou\na,bg,3,1,0,0,\na,cup,611000,0,1,3,\n",
+        )
+        .unwrap();
+        let e = read_per_image_csv(f.path()).unwrap_err().to_string();
+        assert!(e.contains("differs between classes"), "{e}");
     }
 }

@@ -68,6 +68,16 @@ impl ClassCounts {
         self.tp + self.fp + self.fn_ + self.tn
     }
 
+    /// `TP + FP + FN + TN`, or `u64::MAX` if the sum overflows (counts read
+    /// from a file may be anything).
+    pub fn total_checked(&self) -> u64 {
+        self.tp
+            .checked_add(self.fp)
+            .and_then(|v| v.checked_add(self.fn_))
+            .and_then(|v| v.checked_add(self.tn))
+            .unwrap_or(u64::MAX)
+    }
+
     /// Adds another set of counts to this one.
     pub fn add(&mut self, other: &ClassCounts) {
         self.tp += other.tp;
