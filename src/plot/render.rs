@@ -2,7 +2,6 @@
 //! bitmap (encoded as PNG with the `image` crate) or an SVG string, and write
 //! it atomically (temporary file in the same directory, then rename).
 
-use std::io::Write;
 use std::path::Path;
 
 use image::ImageEncoder;
@@ -160,24 +159,11 @@ pub(crate) fn render(
     })
 }
 
+/// The crate's atomic writer (temporary file + rename; symlinks written
+/// through, special files written directly), with an I/O error for `PlotError`.
 fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(".affmetrics-plot-")
-        .suffix(".tmp")
-        .tempfile_in(dir)?;
-    tmp.write_all(bytes)?;
-    // Temporary files are private (0600); a figure is meant to be shared.
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        tmp.as_file()
-            .set_permissions(std::fs::Permissions::from_mode(0o644))?;
-    }
-    tmp.as_file().sync_all()?;
-    tmp.persist(path).map_err(|e| e.error)?;
-    Ok(())
+    crate::io::write_atomic(path, bytes).map_err(|e| match e {
+        crate::Error::Io { source, .. } => source,
+        other => std::io::Error::other(other.to_string()),
+    })
 }
