@@ -438,15 +438,7 @@ fn render_text(cs: &[Comparison], shown: &[Metric], bg: bool, markdown: bool) ->
 
 /// An aligned text table: first two columns left-aligned, the rest right.
 fn aligned(header: &[String], body: &[Vec<String>]) -> String {
-    let widths: Vec<usize> = (0..header.len())
-        .map(|i| {
-            body.iter()
-                .map(|r| r[i].chars().count())
-                .chain([header[i].chars().count()])
-                .max()
-                .unwrap_or(0)
-        })
-        .collect();
+    let widths = affmetrics::report::column_widths(header, body);
     let line = |cells: &[String]| {
         let parts: Vec<String> = cells
             .iter()

@@ -54,15 +54,7 @@ pub fn bins_table(bins: &OccupancyBins, metrics: MetricSet, markdown: bool) -> S
             out.push_str(&format!("| {} |\n", r.join(" | ")));
         }
     } else {
-        let widths: Vec<usize> = (0..header.len())
-            .map(|i| {
-                rows.iter()
-                    .map(|r| r[i].len())
-                    .chain([header[i].len()])
-                    .max()
-                    .unwrap_or(0)
-            })
-            .collect();
+        let widths = super::table::column_widths(&header, &rows);
         let line = |cells: &[String]| {
             cells
                 .iter()

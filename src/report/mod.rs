@@ -15,7 +15,7 @@ pub use compare::{
 pub use json::{RunInfo, summary_json};
 pub use numbers::{percent, python_float};
 pub use per_image::{LegacyCsvWriter, LongCsvWriter};
-pub use table::{csv_cell, render_csv, render_markdown, render_table};
+pub use table::{column_widths, csv_cell, render_csv, render_markdown, render_table};
 
 use crate::summary::Summary;
 

@@ -79,15 +79,7 @@ fn footer(summary: &Summary) -> String {
 pub fn render_table(summary: &Summary, opts: TableOptions) -> String {
     let header = header(summary);
     let rows = rows(summary, opts);
-    let widths: Vec<usize> = (0..header.len())
-        .map(|i| {
-            rows.iter()
-                .map(|r| r[i].chars().count())
-                .chain([header[i].chars().count()])
-                .max()
-                .unwrap_or(0)
-        })
-        .collect();
+    let widths = column_widths(&header, &rows);
     let line = |cells: &[String]| {
         let parts: Vec<String> = cells
             .iter()
@@ -188,6 +180,20 @@ pub fn render_csv(summary: &Summary) -> String {
         f(m.fwb)
     ));
     out
+}
+
+/// The width (in characters) of each column of an aligned text table: the
+/// longest of its header and its cells.
+pub fn column_widths(header: &[String], rows: &[Vec<String>]) -> Vec<usize> {
+    (0..header.len())
+        .map(|i| {
+            rows.iter()
+                .map(|r| r[i].chars().count())
+                .chain([header[i].chars().count()])
+                .max()
+                .unwrap_or(0)
+        })
+        .collect()
 }
 
 /// Quotes a CSV cell when it needs it (commas, quotes, line breaks).
