@@ -27,6 +27,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         },
         fbeta: Default::default(),
         occupancy: None,
+        max_pixels: affmetrics::io::DEFAULT_MAX_PIXELS,
     });
 
     // Per-image records stream in key order; keep what this evaluator wants.

@@ -120,7 +120,7 @@ def main(argv=None) -> None:
         for name, a in (("gt", g), ("pred", p)):
             if a.min() < 0 or a.max() >= S:
                 sys.exit(f"{k}: {name} has class id outside 0..{S - 1} (min {a.min()}, max {a.max()})")
-        per_image.append((k, os.path.basename(gts[k]), per_image_counts(g, p, S)))
+        per_image.append((k, os.path.relpath(gts[k], os.path.join(args.root, args.gt_dir)).replace(os.sep, "/"), per_image_counts(g, p, S)))
         total_pixels += g.size
 
     os.makedirs(args.out, exist_ok=True)
@@ -211,7 +211,7 @@ of the Rust code.
   `mean` = `math.fsum` of the defined values of classes 1..{S - 1} divided by
   their number (`null` if none); `pixel_accuracy = Σ_c ΣTP_c / total pixels`.
 - `legacy.csv` — the legacy wide layout of METRICS.md section 6 for a
-  Jaccard-only run: `Image` = annotation file name with extension, every number
+  Jaccard-only run: `Image` = annotation path relative to the annotation folder, with extension, every number
   as Python `str(float(x))`, `IOU` 0.0 where undefined, -1.0 in all
   `TPw/FPw/FNw/FWB` columns. The original evaluator's exact text formatting may
   differ; this file is what our spec says.

@@ -23,6 +23,12 @@ pub const CHOC: [&str; 4] = ["background", "graspable", "contain", "arm"];
 /// The most classes a [`ClassSet`] may hold.
 pub const MAX_CLASSES: usize = 1024;
 
+fn too_many_classes(n: usize) -> Error {
+    Error::Config(format!(
+        "{n} classes is more than affmetrics handles ({MAX_CLASSES}: the confusion matrix has classes² cells per image)"
+    ))
+}
+
 /// A named preset class set.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Preset {
@@ -53,16 +59,42 @@ impl Preset {
 
 /// The classes of an evaluation: ids `0..len()`, their names, which id is the
 /// background and which (if any) is ignored.
+///
+/// Deserializing checks the same rules as the constructors (a saved state
+/// cannot smuggle in 10^6 classes or a background id outside the range).
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(try_from = "ClassSetFields")]
 pub struct ClassSet {
     names: Vec<String>,
     background: Option<u16>,
     ignore: Option<u16>,
 }
 
+/// The serialized fields of a [`ClassSet`], before they are checked.
+#[derive(Deserialize)]
+struct ClassSetFields {
+    names: Vec<String>,
+    background: Option<u16>,
+    ignore: Option<u16>,
+}
+
+impl TryFrom<ClassSetFields> for ClassSet {
+    type Error = Error;
+    fn try_from(f: ClassSetFields) -> Result<Self> {
+        ClassSet::named(f.names)?
+            .with_background(f.background)?
+            .with_ignore(f.ignore)
+    }
+}
+
 impl ClassSet {
     /// `n` classes named `class0`, `class1`, …, background 0, no ignore id.
     pub fn numbered(n: usize) -> Result<Self> {
+        // Checked before the names are built: `--classes 10000000000` must
+        // be refused at once, not after allocating ten billion names.
+        if n > MAX_CLASSES {
+            return Err(too_many_classes(n));
+        }
         Self::named((0..n).map(|i| format!("class{i}")).collect())
     }
 
@@ -79,10 +111,7 @@ impl ClassSet {
             return Err(Error::Config("a class set needs at least one class".into()));
         }
         if names.len() > MAX_CLASSES {
-            return Err(Error::Config(format!(
-                "{} classes is more than affmetrics handles ({MAX_CLASSES}: the confusion matrix has classes² cells per image)",
-                names.len()
-            )));
+            return Err(too_many_classes(names.len()));
         }
         for (i, n) in names.iter().enumerate() {
             if n.trim().is_empty() {

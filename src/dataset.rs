@@ -32,6 +32,9 @@ pub struct PairOptions {
     pub gt_suffix: Option<String>,
     /// Score the pairs found and report unpaired files instead of failing.
     pub allow_missing: bool,
+    /// Also read hidden files and folders (names starting with `.`, such as
+    /// `.ipynb_checkpoints/`); they are skipped by default.
+    pub hidden: bool,
 }
 
 /// The result of pairing: the pairs (sorted by key) and the unpaired files.
@@ -46,26 +49,42 @@ pub struct Pairing {
 }
 
 /// Lists the mask files under `root` by key (relative stem, suffix stripped).
+/// Hidden files and folders (names starting with `.`) are skipped unless
+/// `hidden`.
 ///
 /// Errors if `root` is not a readable directory, holds no mask file, or holds
 /// two files with the same key (e.g. `x.png` and `x.npy`).
-pub fn list_masks(root: &Path, suffix: Option<&str>) -> Result<BTreeMap<String, PathBuf>> {
+pub fn list_masks(
+    root: &Path,
+    suffix: Option<&str>,
+    hidden: bool,
+) -> Result<BTreeMap<String, PathBuf>> {
     list_files(
         root,
         suffix,
+        hidden,
         is_mask_file,
         "masks",
         "mask files (.png or .npy)",
     )
 }
 
+/// Whether a file or folder name is hidden (starts with `.`).
+fn is_hidden(name: &std::ffi::OsStr) -> bool {
+    name.as_encoded_bytes().first() == Some(&b'.')
+}
+
 /// Lists the files under `root` that `wanted` accepts, by key (relative
-/// stem, suffix stripped), skipping dot files. `plural` and `kinds` name
-/// them in errors ("masks", "mask files (.png or .npy)"): when `root` is not
-/// a directory, holds none, or holds two with the same key.
+/// stem, suffix stripped), skipping hidden files and folders unless
+/// `hidden`. `plural` and `kinds` name them in errors ("masks", "mask files
+/// (.png or .npy)"): when `root` is not a directory, holds none, or holds
+/// two with the same key. An entry that cannot be read (a dangling symbolic
+/// link, a folder without read permission, a link loop) is an error naming
+/// it and saying why.
 pub fn list_files(
     root: &Path,
     suffix: Option<&str>,
+    hidden: bool,
     wanted: fn(&Path) -> bool,
     plural: &str,
     kinds: &str,
@@ -78,20 +97,15 @@ pub fn list_files(
         )));
     }
     let mut out = BTreeMap::new();
-    for entry in walkdir::WalkDir::new(root)
+    let walk = walkdir::WalkDir::new(root)
         .follow_links(true)
         .sort_by_file_name()
-    {
-        let entry = entry.map_err(|e| {
-            let path = e.path().unwrap_or(root).to_path_buf();
-            Error::io(path, e.into())
-        })?;
+        .into_iter()
+        .filter_entry(|e| hidden || e.depth() == 0 || !is_hidden(e.file_name()));
+    for entry in walk {
+        let entry = entry.map_err(|e| walk_error(root, e))?;
         let path = entry.path();
-        let hidden = path
-            .file_name()
-            .and_then(|n| n.to_str())
-            .is_some_and(|n| n.starts_with('.'));
-        if !entry.file_type().is_file() || !wanted(path) || hidden {
+        if !entry.file_type().is_file() || !wanted(path) {
             continue;
         }
         let key = key_of(root, path, suffix)?;
@@ -111,6 +125,36 @@ pub fn list_files(
         )));
     }
     Ok(out)
+}
+
+/// A readable error for an entry the directory walk could not read.
+fn walk_error(root: &Path, e: walkdir::Error) -> Error {
+    let path = e.path().unwrap_or(root).to_path_buf();
+    let reason = if let Some(ancestor) = e.loop_ancestor() {
+        format!(
+            "symbolic link loop: it leads back to {}",
+            ancestor.display()
+        )
+    } else if std::fs::symlink_metadata(&path).is_ok_and(|m| m.file_type().is_symlink())
+        && std::fs::metadata(&path).is_err()
+    {
+        match std::fs::read_link(&path) {
+            Ok(target) => format!(
+                "is a symbolic link to {}, which does not exist (a dangling link: remove it or fix its target)",
+                target.display()
+            ),
+            Err(_) => "is a dangling symbolic link".to_string(),
+        }
+    } else {
+        match e.io_error() {
+            Some(io) if io.kind() == std::io::ErrorKind::PermissionDenied => {
+                "cannot be read: permission denied".to_string()
+            }
+            Some(io) => format!("cannot be read: {io}"),
+            None => "cannot be read".to_string(),
+        }
+    };
+    Error::Pairing(format!("{}: {reason}", path.display()))
 }
 
 /// The key of `path` under `root`: the relative path, `/`-separated, without
@@ -140,8 +184,8 @@ pub fn key_of(root: &Path, path: &Path, suffix: Option<&str>) -> Result<String> 
 /// count) unless [`PairOptions::allow_missing`] is set, in which case they are
 /// returned in [`Pairing`]. Finding no pair at all is always an error.
 pub fn pair_directories(pred_root: &Path, gt_root: &Path, opts: &PairOptions) -> Result<Pairing> {
-    let preds = list_masks(pred_root, opts.pred_suffix.as_deref())?;
-    let mut gts = list_masks(gt_root, opts.gt_suffix.as_deref())?;
+    let preds = list_masks(pred_root, opts.pred_suffix.as_deref(), opts.hidden)?;
+    let mut gts = list_masks(gt_root, opts.gt_suffix.as_deref(), opts.hidden)?;
     let mut pairing = Pairing::default();
     for (key, pred) in preds {
         match gts.remove(&key) {

@@ -34,6 +34,9 @@ pub struct EvalOptions {
     /// When set, each record also holds the annotation's object occupancy
     /// (percent of pixels whose class is in the set).
     pub occupancy: Option<ObjectSet>,
+    /// The largest mask decoded, in pixels (see
+    /// [`DEFAULT_MAX_PIXELS`](crate::io::DEFAULT_MAX_PIXELS)).
+    pub max_pixels: u64,
 }
 
 /// The measures of one image pair.
@@ -86,8 +89,15 @@ pub struct EvalScratch {
 
 impl Default for EvalScratch {
     fn default() -> Self {
+        Self::with_max_pixels(crate::io::DEFAULT_MAX_PIXELS)
+    }
+}
+
+impl EvalScratch {
+    /// Buffers whose mask reader refuses masks over `max_pixels` pixels.
+    pub fn with_max_pixels(max_pixels: u64) -> Self {
         Self {
-            reader: MaskReader::new(),
+            reader: MaskReader::with_max_pixels(max_pixels),
             fbeta: FbetaScratch::new(),
             gt: Mask::zeros((0, 0)),
             pred: Mask::zeros((0, 0)),
@@ -199,11 +209,14 @@ impl Evaluator {
         for batch in pairs.chunks(BATCH) {
             let records: Vec<Result<ImageRecord>> = batch
                 .par_iter()
-                .map_init(EvalScratch::default, |scratch, pair| {
-                    let r = self.evaluate_pair(pair, scratch);
-                    progress();
-                    r
-                })
+                .map_init(
+                    || EvalScratch::with_max_pixels(self.opts.max_pixels),
+                    |scratch, pair| {
+                        let r = self.evaluate_pair(pair, scratch);
+                        progress();
+                        r
+                    },
+                )
                 .collect();
             for record in records {
                 let record = record?;

@@ -59,7 +59,9 @@ impl PerImageTable {
 /// Reads a per-image CSV in either layout (detected from the header).
 pub fn read_per_image_csv(path: &Path) -> Result<PerImageTable> {
     let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
+        // Only the header is trimmed: an image key is kept exactly as written
+        // (" a" and "a" are two images); numbers are trimmed where parsed.
+        .trim(csv::Trim::Headers)
         .from_path(path)
         .map_err(|e| csv_error(path, e))?;
     let headers = reader.headers().map_err(|e| csv_error(path, e))?.clone();
@@ -88,6 +90,7 @@ fn csv_error(path: &Path, e: csv::Error) -> Error {
 
 /// Parses a count cell: an integer, or a float with no fraction (`225894.0`).
 fn parse_count(path: &Path, line: u64, col: &str, s: &str) -> Result<u64> {
+    let s = s.trim();
     if let Ok(v) = s.parse::<u64>() {
         return Ok(v);
     }
@@ -95,12 +98,15 @@ fn parse_count(path: &Path, line: u64, col: &str, s: &str) -> Result<u64> {
         Ok(v) if v >= 0.0 && v.fract() == 0.0 && v < 2f64.powi(53) => Ok(v as u64),
         _ => Err(Error::format(
             path,
-            format!("line {line}, column {col}: {s:?} is not a pixel count"),
+            format!(
+                "line {line}, column {col}: {s:?} is not a pixel count (expected a whole number >= 0)"
+            ),
         )),
     }
 }
 
 fn parse_float(path: &Path, line: u64, col: &str, s: &str) -> Result<f64> {
+    let s = s.trim();
     match s.parse::<f64>() {
         Ok(v) if v.is_finite() => Ok(v),
         _ => Err(Error::format(
@@ -168,7 +174,8 @@ fn read_legacy(
         }
         let mut counts = Vec::with_capacity(classes);
         let mut fwb = Vec::with_capacity(classes);
-        let mut has_counts = true;
+        // Classes whose four counts are -1 ("not computed").
+        let mut without_counts = Vec::new();
         for c in 0..classes {
             let cell = |i: usize| &rec[1 + 9 * c + i];
             let col = |i: usize| format!("{}{c}", LEGACY_FIELDS[i]);
@@ -176,7 +183,7 @@ fn read_legacy(
                 .map(|i| parse_float(path, line, &col(i), cell(i)))
                 .collect::<Result<_>>()?;
             if raw.iter().all(|&v| v == -1.0) {
-                has_counts = false;
+                without_counts.push(c);
             } else {
                 let k: Vec<u64> = (0..4)
                     .map(|i| parse_count(path, line, &col(i), cell(i)))
@@ -196,12 +203,28 @@ fn read_legacy(
                 Some(check_fwb(path, line, &col(8), f)?)
             });
         }
-        if has_counts && counts.len() != classes {
+        // -1 counts mean "J not computed": for every class or for none. A
+        // class with -1 next to classes with counts would silently vanish
+        // from the means, so it is refused, named.
+        if !without_counts.is_empty() && without_counts.len() != classes {
+            let named: Vec<String> = without_counts
+                .iter()
+                .map(|c| format!("class {c} (TP{c}..TN{c})"))
+                .collect();
             return Err(Error::format(
                 path,
-                format!("line {line}: some classes have counts and others -1"),
+                format!(
+                    "line {line}: {} -1 (not computed) while other classes have counts; \
+                     a class either has counts on every row or the file has none",
+                    if named.len() == 1 {
+                        format!("{} is", named[0])
+                    } else {
+                        format!("{} are", named.join(", "))
+                    }
+                ),
             ));
         }
+        let has_counts = without_counts.is_empty();
         any_counts |= has_counts;
         images.push(ImageScores {
             key: rec[0].to_string(),
@@ -264,7 +287,7 @@ fn read_long(
         };
         rows.push(LongRow {
             key: get(i_image).to_string(),
-            class: get(i_class).to_string(),
+            class: get(i_class).trim().to_string(),
             counts,
             fwb,
             line,

@@ -13,8 +13,75 @@ use crate::summary::Accumulator;
 
 /// The `format` tag of a state file.
 pub const STATE_FORMAT: &str = "affmetrics-state";
-/// The state layout version this build reads and writes.
-pub const STATE_VERSION: u32 = 1;
+/// The state layout version this build writes (it also reads version 1).
+pub const STATE_VERSION: u32 = 2;
+
+/// Which shards of a sharded run a state covers: `covered ⊆ 1..=count`,
+/// ascending, without repeats.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct ShardSet {
+    /// `N`: how many shards the set was split into.
+    pub count: usize,
+    /// The shards `K` this state holds, ascending.
+    pub covered: Vec<usize>,
+}
+
+impl ShardSet {
+    /// The set holding one shard.
+    pub fn single(shard: Shard) -> Self {
+        Self {
+            count: shard.count,
+            covered: vec![shard.index],
+        }
+    }
+
+    /// The shards not covered, as `K/N`.
+    pub fn missing(&self) -> Vec<String> {
+        (1..=self.count)
+            .filter(|k| self.covered.binary_search(k).is_err())
+            .map(|k| format!("{k}/{}", self.count))
+            .collect()
+    }
+
+    /// Whether every shard is covered.
+    pub fn is_complete(&self) -> bool {
+        self.covered.len() == self.count
+    }
+
+    /// Number of pairs the covered shards hold in a set of `total` pairs.
+    pub fn pairs(&self, total: usize) -> usize {
+        self.covered
+            .iter()
+            .map(|&k| {
+                Shard {
+                    index: k,
+                    count: self.count,
+                }
+                .range(total)
+                .len()
+            })
+            .sum()
+    }
+
+    fn check(&self) -> std::result::Result<(), String> {
+        if self.count == 0 {
+            return Err("shard count 0 (a run has at least one shard)".into());
+        }
+        if self.covered.is_empty() {
+            return Err("the state covers no shard".into());
+        }
+        if let Some(k) = self.covered.iter().find(|&&k| k == 0 || k > self.count) {
+            return Err(format!(
+                "shard {k}/{} does not exist (shards run from 1 to {})",
+                self.count, self.count
+            ));
+        }
+        if self.covered.windows(2).any(|w| w[0] >= w[1]) {
+            return Err("the covered shards are not ascending and distinct".into());
+        }
+        Ok(())
+    }
+}
 
 /// A mergeable partial result.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -31,39 +98,207 @@ pub struct SavedState {
     pub config: serde_json::Value,
     /// Extra summary fields of the whole run (e.g. unpaired counts).
     pub extra: serde_json::Map<String, serde_json::Value>,
-    /// Which shard this is (`None`: the whole set).
-    pub shard: Option<Shard>,
+    /// Which shards this state covers (`None`: the whole set).
+    pub shards: Option<ShardSet>,
     /// Number of pairs in the whole (unsharded) set.
     pub total_pairs: usize,
-    /// The accumulated counts and sums of this shard.
+    /// The accumulated counts and sums of the covered shards.
     pub accumulator: Accumulator,
 }
 
+/// Version 1 of the layout: one shard per state.
+#[derive(Deserialize)]
+struct SavedStateV1 {
+    affmetrics_version: String,
+    classes: ClassSet,
+    config: serde_json::Value,
+    extra: serde_json::Map<String, serde_json::Value>,
+    shard: Option<Shard>,
+    total_pairs: usize,
+    accumulator: Accumulator,
+}
+
+/// The largest state file read (a state is a few kilobytes per class).
+const MAX_STATE_BYTES: u64 = 256 << 20;
+
 impl SavedState {
-    /// Reads and checks a state file.
+    /// The state of a run: one shard of it, or the whole set.
+    pub fn new(
+        classes: ClassSet,
+        config: serde_json::Value,
+        extra: serde_json::Map<String, serde_json::Value>,
+        shard: Option<Shard>,
+        total_pairs: usize,
+        accumulator: Accumulator,
+    ) -> Self {
+        Self {
+            format: STATE_FORMAT.to_string(),
+            version: STATE_VERSION,
+            affmetrics_version: env!("CARGO_PKG_VERSION").to_string(),
+            classes,
+            config,
+            extra,
+            shards: shard.map(ShardSet::single),
+            total_pairs,
+            accumulator,
+        }
+    }
+
+    /// Reads and checks a state file: its format and version, its classes,
+    /// its shards, and that its counts are consistent (one pixel total for
+    /// every class, F-beta sums within what the image counts allow, as many
+    /// images as its shards hold). Every problem is an error naming the file.
     pub fn load(path: &Path) -> Result<Self> {
+        let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
+        if meta.len() > MAX_STATE_BYTES {
+            return Err(Error::format(
+                path,
+                format!(
+                    "is {} bytes, far more than a state file holds: not a state file",
+                    meta.len()
+                ),
+            ));
+        }
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let probe: serde_json::Value = serde_json::from_str(&text)
-            .map_err(|e| Error::format(path, format!("not a JSON state file: {e}")))?;
+        Self::parse(path, &text)
+    }
+
+    /// Parses and checks the text of a state file (`path` names it in errors).
+    pub fn parse(path: &Path, text: &str) -> Result<Self> {
+        let probe: serde_json::Value = serde_json::from_str(text).map_err(|e| {
+            Error::format(
+                path,
+                format!(
+                    "not a JSON state file (line {}, column {}: {})",
+                    e.line(),
+                    e.column(),
+                    json_reason(&e)
+                ),
+            )
+        })?;
         if probe.get("format").and_then(|f| f.as_str()) != Some(STATE_FORMAT) {
             return Err(Error::format(
                 path,
                 "not an affmetrics state file (write one with `score --save-state`)",
             ));
         }
-        let version = probe.get("version").and_then(|v| v.as_u64());
-        if version != Some(u64::from(STATE_VERSION)) {
-            return Err(Error::format(
-                path,
-                format!("state version {version:?}; this affmetrics reads version {STATE_VERSION}"),
+        let bad = |e: serde_json::Error| Error::format(path, format!("bad state: {e}"));
+        let state = match probe.get("version").and_then(|v| v.as_u64()) {
+            Some(2) => serde_json::from_value::<SavedState>(probe).map_err(bad)?,
+            Some(1) => {
+                let v1: SavedStateV1 = serde_json::from_value(probe).map_err(bad)?;
+                SavedState {
+                    format: STATE_FORMAT.to_string(),
+                    version: STATE_VERSION,
+                    affmetrics_version: v1.affmetrics_version,
+                    classes: v1.classes,
+                    config: v1.config,
+                    extra: v1.extra,
+                    shards: v1.shard.map(ShardSet::single),
+                    total_pairs: v1.total_pairs,
+                    accumulator: v1.accumulator,
+                }
+            }
+            other => {
+                return Err(Error::format(
+                    path,
+                    format!(
+                        "state version {}; this affmetrics reads versions 1 and {STATE_VERSION}",
+                        other.map_or("missing".to_string(), |v| v.to_string())
+                    ),
+                ));
+            }
+        };
+        state
+            .check()
+            .map_err(|reason| Error::format(path, format!("inconsistent state: {reason}")))?;
+        Ok(state)
+    }
+
+    fn check(&self) -> std::result::Result<(), String> {
+        if let Some(s) = &self.shards {
+            s.check()?;
+        }
+        self.accumulator.check(self.classes.len())?;
+        let expected = match &self.shards {
+            Some(s) => s.pairs(self.total_pairs),
+            None => self.total_pairs,
+        };
+        if self.accumulator.images() != expected as u64 {
+            return Err(format!(
+                "it counts {} image(s), but its shards of a {}-pair set hold {expected}",
+                self.accumulator.images(),
+                self.total_pairs
             ));
         }
-        serde_json::from_value(probe).map_err(|e| Error::format(path, format!("bad state: {e}")))
+        Ok(())
+    }
+
+    /// Whether the state covers the whole set.
+    pub fn is_complete(&self) -> bool {
+        self.shards.as_ref().is_none_or(ShardSet::is_complete)
     }
 }
 
-/// Merges states of the same run (same classes and settings). With shards,
-/// every shard `1..=N` must be present exactly once unless `allow_partial`.
+/// A serde_json error without its own "at line … column …" tail.
+fn json_reason(e: &serde_json::Error) -> String {
+    let s = e.to_string();
+    match s.rfind(" at line ") {
+        Some(i) => s[..i].to_string(),
+        None => s,
+    }
+}
+
+/// Settings that are paths: `preds/`, `preds` and `/abs/preds` name the
+/// same folder.
+const PATH_SETTINGS: [&str; 2] = ["pred_dir", "gt_dir"];
+
+/// A path setting in a comparable form: absolute and resolved when it
+/// exists here, else with `.` parts and trailing separators removed.
+fn normal_path(v: &serde_json::Value) -> serde_json::Value {
+    let Some(s) = v.as_str() else {
+        return v.clone();
+    };
+    let p = Path::new(s);
+    if let Ok(c) = p.canonicalize() {
+        return serde_json::json!(c);
+    }
+    let clean: std::path::PathBuf = p
+        .components()
+        .filter(|c| !matches!(c, std::path::Component::CurDir))
+        .collect();
+    serde_json::json!(clean)
+}
+
+/// The first setting in which two configs differ, by name.
+fn differing_setting(a: &serde_json::Value, b: &serde_json::Value) -> Option<String> {
+    let (Some(a), Some(b)) = (a.as_object(), b.as_object()) else {
+        return (a != b).then(|| "settings".to_string());
+    };
+    let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
+    keys.sort();
+    keys.dedup();
+    for k in keys {
+        let (x, y) = (a.get(k), b.get(k));
+        let same = if PATH_SETTINGS.contains(&k.as_str()) {
+            x.map(normal_path) == y.map(normal_path)
+        } else {
+            x == y
+        };
+        if !same {
+            let show =
+                |v: Option<&serde_json::Value>| v.map_or("(unset)".into(), |v| v.to_string());
+            return Some(format!("{k} ({} vs {})", show(x), show(y)));
+        }
+    }
+    None
+}
+
+/// Merges states of the same run (same classes and settings). States must
+/// cover disjoint shards (a shard counted twice is refused, also through
+/// nested merges); unless `allow_partial`, together they must cover every
+/// shard. The result of merging partial merges equals the one-run result
+/// bit for bit; a partial result keeps the set of shards it covers.
 pub fn merge_states(
     states: &[(std::path::PathBuf, SavedState)],
     allow_partial: bool,
@@ -72,8 +307,11 @@ pub fn merge_states(
         return Err(Error::Config("no state files to merge".into()));
     };
     let mut merged = first.clone();
-    for (path, s) in &states[1..] {
-        let differ = |what: &str| {
+    // Which file holds each shard (for the overlap message).
+    let count = first.shards.as_ref().map(|s| s.count);
+    let mut owner: Vec<Option<&std::path::Path>> = vec![None; count.map_or(0, |n| n + 1)];
+    for (path, s) in states {
+        let differ = |what: String| {
             Error::Config(format!(
                 "{} and {} were made with different {what}; only states of the same run merge",
                 first_path.display(),
@@ -81,44 +319,78 @@ pub fn merge_states(
             ))
         };
         if s.classes != first.classes {
-            return Err(differ("classes"));
+            return Err(differ("classes".into()));
         }
-        if s.config != first.config {
-            return Err(differ("settings"));
+        if let Some(what) = differing_setting(&first.config, &s.config) {
+            return Err(differ(format!("settings: {what}")));
         }
-        if s.total_pairs != first.total_pairs
-            || s.shard.map(|x| x.count) != first.shard.map(|x| x.count)
-        {
-            return Err(differ("test sets or shard counts"));
-        }
-        merged.accumulator.merge(&s.accumulator);
-    }
-    if let Some(count) = first.shard.map(|s| s.count) {
-        let mut seen = vec![Vec::new(); count + 1];
-        for (p, s) in states {
-            if let Some(sh) = s.shard {
-                seen[sh.index].push(p.display().to_string());
-            }
-        }
-        if let Some((k, files)) = seen.iter().enumerate().find(|(_, f)| f.len() > 1) {
-            return Err(Error::Config(format!(
-                "shard {k}/{count} appears more than once: {}",
-                files.join(", ")
+        if s.total_pairs != first.total_pairs {
+            return Err(differ(format!(
+                "test sets ({} vs {} pairs)",
+                first.total_pairs, s.total_pairs
             )));
         }
-        let missing: Vec<String> = (1..=count)
-            .filter(|&k| seen[k].is_empty())
-            .map(|k| format!("{k}/{count}"))
-            .collect();
-        if !missing.is_empty() && !allow_partial {
+        if s.shards.as_ref().map(|x| x.count) != count {
+            let show = |c: Option<usize>| c.map_or("no sharding".into(), |n| format!("{n} shards"));
+            return Err(differ(format!(
+                "shard counts ({} vs {})",
+                show(count),
+                show(s.shards.as_ref().map(|x| x.count))
+            )));
+        }
+        match &s.shards {
+            Some(set) => {
+                for &k in &set.covered {
+                    if let Some(other) = owner[k] {
+                        if other == path.as_path() {
+                            return Err(Error::Config(format!(
+                                "{} appears more than once: merging would count shard {k}/{} twice",
+                                path.display(),
+                                set.count
+                            )));
+                        }
+                        return Err(Error::Config(format!(
+                            "shard {k}/{} is in both {} and {}: merging would count its images twice",
+                            set.count,
+                            other.display(),
+                            path.display()
+                        )));
+                    }
+                    owner[k] = Some(path);
+                }
+            }
+            None if states.len() > 1 => {
+                return Err(Error::Config(format!(
+                    "{} holds the whole set, so merging it with {} would count images twice",
+                    path.display(),
+                    if path == first_path {
+                        states[1].0.display()
+                    } else {
+                        first_path.display()
+                    }
+                )));
+            }
+            None => {}
+        }
+        if !std::ptr::eq(s, first) {
+            merged
+                .accumulator
+                .checked_merge(&s.accumulator)
+                .map_err(|reason| Error::format(path, reason))?;
+        }
+    }
+    if let Some(n) = count {
+        let covered: Vec<usize> = (1..=n).filter(|&k| owner[k].is_some()).collect();
+        let set = ShardSet { count: n, covered };
+        if !set.is_complete() && !allow_partial {
             return Err(Error::Config(format!(
                 "missing shard(s) {} (use --allow-partial to merge what is there)",
-                missing.join(", ")
+                set.missing().join(", ")
             )));
         }
-        if missing.is_empty() {
-            merged.shard = None;
-        }
+        merged.shards = (!set.is_complete()).then_some(set);
     }
+    merged.version = STATE_VERSION;
+    merged.affmetrics_version = env!("CARGO_PKG_VERSION").to_string();
     Ok(merged)
 }

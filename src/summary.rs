@@ -83,6 +83,103 @@ impl Accumulator {
         }
     }
 
+    /// Merges another accumulator read from a file: like
+    /// [`Accumulator::merge`], but a different class count or a count that
+    /// would overflow is an error (and `self` is left unchanged).
+    pub fn checked_merge(&mut self, other: &Accumulator) -> Result<(), String> {
+        let classes = self.confusion.classes();
+        if other.confusion.classes() != classes || other.fwb_sum.len() != classes {
+            return Err(format!(
+                "it holds {} classes, the other states {classes}",
+                other.confusion.classes()
+            ));
+        }
+        if other.metrics != self.metrics {
+            return Err("it was made with other --metrics".into());
+        }
+        let overflow = || "merged counts overflow 64 bits: the counts are corrupt".to_string();
+        let mut out = self.clone();
+        out.images = out.images.checked_add(other.images).ok_or_else(overflow)?;
+        out.confusion = out
+            .confusion
+            .checked_merge(&other.confusion)
+            .ok_or_else(overflow)?;
+        for (a, b) in out.fwb_sum.iter_mut().zip(&other.fwb_sum) {
+            a.checked_merge(b).ok_or_else(overflow)?;
+        }
+        for (a, b) in out.fwb_images.iter_mut().zip(&other.fwb_images) {
+            *a = a.checked_add(*b).ok_or_else(overflow)?;
+        }
+        *self = out;
+        Ok(())
+    }
+
+    /// Checks that an accumulator read from a file could have been made by a
+    /// run over `classes` classes: one entry per class everywhere, the same
+    /// pixel total for every class (`TP+FP+FN+TN`, without overflow), every
+    /// annotated pixel in exactly one class (`Σ_c TP+FN` = the total), no
+    /// more F-beta images than images, and F-beta sums of values in `[0, 1]`.
+    pub fn check(&self, classes: usize) -> Result<(), String> {
+        if self.confusion.classes() != classes
+            || self.fwb_sum.len() != classes
+            || self.fwb_images.len() != classes
+        {
+            return Err(format!(
+                "its counts are for {} classes, its class list has {classes}",
+                self.confusion.classes()
+            ));
+        }
+        let counts = self.confusion.counts();
+        let mut total = None;
+        let (mut annotated, mut predicted) = (0u64, 0u64);
+        for (c, k) in counts.iter().enumerate() {
+            let t =
+                k.tp.checked_add(k.fp)
+                    .and_then(|v| v.checked_add(k.fn_))
+                    .and_then(|v| v.checked_add(k.tn))
+                    .ok_or_else(|| format!("class {c}: TP+FP+FN+TN overflows 64 bits"))?;
+            match total {
+                None => total = Some(t),
+                Some(t0) if t0 != t => {
+                    return Err(format!(
+                        "class {c} counts {t} pixels (TP+FP+FN+TN) but class 0 counts {t0}; every class counts every pixel"
+                    ));
+                }
+                Some(_) => {}
+            }
+            annotated = annotated
+                .checked_add(k.tp + k.fn_)
+                .ok_or("the annotated pixels overflow 64 bits")?;
+            predicted = predicted
+                .checked_add(k.tp + k.fp)
+                .ok_or("the predicted pixels overflow 64 bits")?;
+        }
+        let total = total.unwrap_or(0);
+        if self.metrics.jaccard && (annotated != total || predicted > total) {
+            return Err(format!(
+                "the classes' annotated pixels (ΣTP+FN = {annotated}) or predicted pixels (ΣTP+FP = {predicted}) do not fit the {total} pixels counted"
+            ));
+        }
+        if !self.metrics.jaccard && total != 0 {
+            return Err("it holds confusion counts although J was not computed".into());
+        }
+        for c in 0..classes {
+            let n = self.fwb_images[c];
+            if n > self.images {
+                return Err(format!(
+                    "class {c} has F-beta values for {n} images, more than the {} images counted",
+                    self.images
+                ));
+            }
+            if !self.fwb_sum[c].is_well_formed() || self.fwb_sum[c].value() > n as f64 {
+                return Err(format!(
+                    "class {c}: the F-beta sum is not a sum of {n} values in [0, 1]"
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// Number of images counted.
     pub fn images(&self) -> u64 {
         self.images

@@ -57,7 +57,22 @@ pub fn discover_sets(root: &Path) -> Result<Vec<FactorSet>> {
             root.display()
         )));
     }
-    sets.sort_by(|a, b| a.value.total_cmp(&b.value));
+    sets.sort_by(|a, b| {
+        a.value
+            .total_cmp(&b.value)
+            .then_with(|| a.name.cmp(&b.name))
+    });
+    // `x0.5` and `x0.50` are one factor: two folders for it would give two
+    // points at one x (and a pgfplots table with a repeated row).
+    if let Some(w) = sets.windows(2).find(|w| w[0].value == w[1].value) {
+        return Err(Error::Pairing(format!(
+            "{} holds two folders for the factor {}: {} and {} (keep one)",
+            root.display(),
+            w[0].value,
+            w[0].name,
+            w[1].name
+        )));
+    }
     Ok(sets)
 }
 

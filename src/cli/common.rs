@@ -129,6 +129,16 @@ pub struct ClassArgs {
 }
 
 impl ClassArgs {
+    /// Whether any class option was given (not only the defaults).
+    pub fn given(&self) -> bool {
+        let c = &self.choice;
+        c.classes.is_some()
+            || c.class_names.is_some()
+            || c.preset.is_some()
+            || self.background.trim() != "0"
+            || self.ignore_index.is_some()
+    }
+
     /// Builds the class set, or a usage error explaining what does not fit.
     /// One of `--classes`, `--class-names`, `--preset` is required.
     pub fn class_set(&self) -> Result<ClassSet, CliError> {
@@ -176,6 +186,30 @@ impl ClassArgs {
     }
 }
 
+/// How input folders are read: shared by every command that reads masks.
+#[derive(Debug, Clone, Args)]
+pub struct InputArgs {
+    /// Refuse a mask or image larger than N pixels (checked from its header
+    /// before anything is allocated, so a corrupt header cannot exhaust
+    /// memory); the default is 2^28 = 268435456 (16384 x 16384).
+    #[arg(long, value_name = "N", default_value_t = affmetrics::io::DEFAULT_MAX_PIXELS)]
+    pub max_pixels: u64,
+    /// Also read hidden files and folders (names starting with `.`, such as
+    /// `.ipynb_checkpoints/` or `.cache/`), which are skipped by default.
+    #[arg(long)]
+    pub hidden: bool,
+}
+
+impl InputArgs {
+    /// Checks the options (a zero pixel limit would refuse everything).
+    pub fn check(&self) -> Result<(), CliError> {
+        if self.max_pixels == 0 {
+            return Err(usage("--max-pixels must be at least 1"));
+        }
+        Ok(())
+    }
+}
+
 /// Builds the rayon pool for `--jobs` (0 = one thread per core).
 pub fn thread_pool(jobs: usize) -> Result<rayon::ThreadPool, CliError> {
     if jobs > MAX_JOBS {
@@ -204,25 +238,95 @@ pub fn progress_bar(len: u64, quiet: bool, what: &str) -> ProgressBar {
     bar
 }
 
-/// Checks that the output files are distinct, and that none of them is one of
-/// the input paths (we never overwrite what the user gave us to read).
-pub fn check_outputs(outputs: &[&Path], inputs: &[&Path]) -> Result<(), CliError> {
-    let canon = |p: &Path| -> PathBuf {
-        let parent = p
-            .parent()
-            .filter(|q| !q.as_os_str().is_empty())
-            .unwrap_or(Path::new("."));
-        match (parent.canonicalize(), p.file_name()) {
-            (Ok(dir), Some(name)) => dir.join(name),
-            _ => p.to_path_buf(),
+/// `p` made absolute with every symbolic link resolved, as far as the path
+/// exists: a link that is the last component is followed too (also when it
+/// dangles), so the result is the file a write to `p` would change.
+pub fn resolved(p: &Path) -> PathBuf {
+    let mut abs = std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    // Follow a chain of links in the last component (bounded: a loop of
+    // links is left as it is; opening it fails later with a clear error).
+    for _ in 0..40 {
+        match std::fs::read_link(&abs) {
+            Ok(target) => {
+                let base = abs.parent().map(Path::to_path_buf).unwrap_or_default();
+                abs = base.join(target);
+            }
+            Err(_) => break,
         }
+    }
+    let mut existing = abs.as_path();
+    let mut rest = Vec::new();
+    while existing.canonicalize().is_err() {
+        match (existing.parent(), existing.file_name()) {
+            (Some(parent), Some(name)) => {
+                rest.push(name.to_owned());
+                existing = parent;
+            }
+            _ => break,
+        }
+    }
+    let mut out = existing
+        .canonicalize()
+        .unwrap_or_else(|_| existing.to_path_buf());
+    for name in rest.iter().rev() {
+        out.push(name);
+    }
+    // Lexically remove `.` and `..` left in the part that does not exist.
+    let mut clean = PathBuf::new();
+    for c in out.components() {
+        match c {
+            std::path::Component::CurDir => {}
+            std::path::Component::ParentDir => {
+                clean.pop();
+            }
+            other => clean.push(other),
+        }
+    }
+    clean
+}
+
+/// How an output path ends up on an input, if it does.
+fn output_hits_input(output: &Path, input: &Path) -> Option<String> {
+    let o = resolved(output);
+    let i = resolved(input);
+    let via = if o != std::path::absolute(output).unwrap_or_default() {
+        format!(" (it resolves to {})", o.display())
+    } else {
+        String::new()
     };
+    if o == i {
+        Some(format!(
+            "refusing to overwrite the input {} with the output {}{via}",
+            input.display(),
+            output.display()
+        ))
+    } else if i.is_dir() && o.starts_with(&i) {
+        Some(format!(
+            "refusing to write the output {}{via} inside the input directory {}: choose a path outside it",
+            output.display(),
+            input.display()
+        ))
+    } else {
+        None
+    }
+}
+
+/// Checks that the output files are distinct, and that none of them is, or
+/// lies inside, one of the input paths, after resolving every symbolic link
+/// (we never overwrite what the user gave us to read, not even through a
+/// link).
+pub fn check_outputs(outputs: &[&Path], inputs: &[&Path]) -> Result<(), CliError> {
     for (i, a) in outputs.iter().enumerate() {
         if a.is_dir() {
             return Err(usage(format!(
                 "{} is a directory, expected a file path",
                 a.display()
             )));
+        }
+        for input in inputs {
+            if let Some(msg) = output_hits_input(a, input) {
+                return Err(usage(msg));
+            }
         }
         let parent = a.parent().filter(|q| !q.as_os_str().is_empty());
         if let Some(dir) = parent {
@@ -239,27 +343,11 @@ pub fn check_outputs(outputs: &[&Path], inputs: &[&Path]) -> Result<(), CliError
         affmetrics::io::AtomicFile::check_writable(a)
             .map_err(|e| usage(format!("cannot write {}: {e}", a.display())))?;
         for b in &outputs[..i] {
-            if canon(a) == canon(b) {
+            if resolved(a) == resolved(b) {
                 return Err(usage(format!(
-                    "{} is named as two different outputs",
+                    "{} and {} are the same file, named as two different outputs",
+                    b.display(),
                     a.display()
-                )));
-            }
-        }
-        for input in inputs {
-            let ci = input.canonicalize().unwrap_or_else(|_| input.to_path_buf());
-            let ca = canon(a);
-            if ca == ci {
-                return Err(usage(format!(
-                    "refusing to overwrite the input {} with an output",
-                    a.display()
-                )));
-            }
-            if ci.is_dir() && ca.starts_with(&ci) {
-                return Err(usage(format!(
-                    "refusing to write {} inside the input directory {}: choose a path outside it",
-                    a.display(),
-                    input.display()
                 )));
             }
         }
@@ -291,10 +379,12 @@ static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBoo
 
 /// Installs the Ctrl-C handler: the first Ctrl-C asks the running command to
 /// stop at the next batch boundary (its temporary files are removed and no
-/// output is committed); a second one exits at once.
+/// output is committed); a second one removes the temporary files and
+/// staging folders still open and exits at once.
 pub fn install_interrupt_handler() {
     let _ = ctrlc::set_handler(|| {
         if INTERRUPTED.swap(true, std::sync::atomic::Ordering::SeqCst) {
+            affmetrics::io::remove_temporaries();
             std::process::exit(130);
         }
     });

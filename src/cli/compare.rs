@@ -111,6 +111,52 @@ fn parse_run(spec: &str) -> Result<(String, String, PathBuf), CliError> {
     ))
 }
 
+/// A JSON summary keeps the classes it was scored with: class options that
+/// say otherwise are refused (not silently ignored).
+fn check_json_classes(
+    path: &Path,
+    summary: &affmetrics::Summary,
+    classes: &ClassArgs,
+) -> Result<(), CliError> {
+    if !classes.given() {
+        return Ok(());
+    }
+    let mut names = classes
+        .choice
+        .class_names
+        .clone()
+        .unwrap_or_default()
+        .into_iter()
+        .map(|s| s.trim().to_string())
+        .collect::<Vec<_>>();
+    if names.is_empty() {
+        // --classes N or --preset alone: the JSON's own names stand for them.
+        names = summary.classes.iter().map(|c| c.name.clone()).collect();
+    }
+    let set = classes.class_set_or(Some(names))?;
+    let json_names: Vec<&str> = summary.classes.iter().map(|c| c.name.as_str()).collect();
+    let json_bg = summary.classes.iter().find(|c| c.background).map(|c| c.id);
+    let want_names: Vec<&str> = set.names().iter().map(String::as_str).collect();
+    let preset_or_names = classes.choice.class_names.is_some() || classes.choice.preset.is_some();
+    if set.len() != json_names.len()
+        || (preset_or_names && want_names != json_names)
+        || set.background().map(usize::from) != json_bg
+    {
+        return Err(usage(format!(
+            "{} was scored with {} classes [{}] (background {}), but the class options say {} classes [{}] (background {}): \
+             a JSON summary keeps the classes it was made with; drop the class options, or compare per-image CSVs to relabel",
+            path.display(),
+            json_names.len(),
+            json_names.join(", "),
+            json_bg.map_or("none".into(), |b| b.to_string()),
+            set.len(),
+            want_names.join(", "),
+            set.background().map_or("none".into(), |b| b.to_string()),
+        )));
+    }
+    Ok(())
+}
+
 /// Loads a summary from a JSON document or a per-image CSV.
 pub fn load_summary(
     path: &Path,
@@ -133,6 +179,7 @@ pub fn load_summary(
                 format!("not an affmetrics summary (write one with `score --json`): {e}"),
             )
         })?;
+        check_json_classes(path, &summary, classes)?;
         return Ok((summary, hash, None));
     }
     let table = read_per_image_csv(path)?;

@@ -35,9 +35,14 @@ pub struct MergeArgs {
     /// Also write the JSON summary to FILE.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
-    /// Write the merged state to FILE (to merge further later).
+    /// Write the merged state to FILE (to merge further later: it records
+    /// which shards it covers, so nested merges equal one run and a shard
+    /// counted twice is refused).
     #[arg(long, value_name = "FILE.json")]
     pub save_state: Option<PathBuf>,
+    /// No warnings on stderr.
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
 }
 
 pub fn run(args: MergeArgs) -> Result<(), CliError> {
@@ -56,15 +61,26 @@ pub fn run(args: MergeArgs) -> Result<(), CliError> {
     let merged = merge_states(&states, args.allow_partial)?;
     let summary = merged.accumulator.finish(&merged.classes);
     let mut extra = merged.extra.clone();
-    if let Some(shard) = merged.shard {
+    if let Some(set) = &merged.shards {
+        let missing = set.missing();
+        if !args.quiet {
+            eprintln!(
+                "warning: partial result: {} of {} shards merged; missing {} (--allow-partial)",
+                set.covered.len(),
+                set.count,
+                missing.join(", ")
+            );
+        }
         extra.insert(
             "shard".to_string(),
             serde_json::json!(format!(
                 "partial merge of {} shard(s) of {}",
-                states.len(),
-                shard.count
+                set.covered.len(),
+                set.count
             )),
         );
+        extra.insert("complete".to_string(), serde_json::json!(false));
+        extra.insert("missing_shards".to_string(), serde_json::json!(missing));
     }
     if let Some(p) = &args.save_state {
         let text = serde_json::to_string(&merged).map_err(|e| CliError::Data(e.into()))?;

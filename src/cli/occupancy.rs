@@ -13,7 +13,9 @@ use affmetrics::io::{MaskReader, write_atomic};
 use affmetrics::occupancy::{BoxStats, ObjectSet, Whiskers, occupancy, pgfplots_table};
 use affmetrics::report::{csv_cell, python_float};
 
-use super::common::{CliError, check_interrupt, check_outputs, progress_bar, thread_pool, usage};
+use super::common::{
+    CliError, InputArgs, check_interrupt, check_outputs, progress_bar, thread_pool, usage,
+};
 
 /// Which pixels are object pixels (shared with `rescale`).
 #[derive(Debug, Clone, Args)]
@@ -132,6 +134,8 @@ pub struct OccupancyArgs {
     pub mask_dir: PathBuf,
     #[command(flatten)]
     pub objects: ObjectArgs,
+    #[command(flatten)]
+    pub input: InputArgs,
     /// What to print on stdout.
     #[arg(long, value_enum, default_value_t = StatsFormat::Table)]
     pub format: StatsFormat,
@@ -210,21 +214,26 @@ pub type MaskOccupancies = (Vec<(String, PathBuf)>, Vec<Option<f64>>);
 pub fn mask_occupancies(
     dir: &std::path::Path,
     objects: &ObjectSet,
+    input: &InputArgs,
     jobs: usize,
     quiet: bool,
 ) -> Result<MaskOccupancies, CliError> {
-    let masks: Vec<(String, PathBuf)> = list_masks(dir, None)?.into_iter().collect();
+    input.check()?;
+    let masks: Vec<(String, PathBuf)> = list_masks(dir, None, input.hidden)?.into_iter().collect();
     let bar = progress_bar(masks.len() as u64, quiet, "reading");
     let pool = thread_pool(jobs)?;
     let values: Result<Vec<Option<f64>>, affmetrics::Error> = pool.install(|| {
         masks
             .par_iter()
-            .map_init(MaskReader::new, |reader, (_, path)| {
-                check_interrupt()?;
-                let m = reader.read(path)?;
-                bar.inc(1);
-                Ok(occupancy(m.view(), objects))
-            })
+            .map_init(
+                || MaskReader::with_max_pixels(input.max_pixels),
+                |reader, (_, path)| {
+                    check_interrupt()?;
+                    let m = reader.read(path)?;
+                    bar.inc(1);
+                    Ok(occupancy(m.view(), objects))
+                },
+            )
             .collect()
     });
     bar.finish_and_clear();
@@ -239,7 +248,8 @@ pub fn run(args: OccupancyArgs) -> Result<(), CliError> {
         .map(PathBuf::as_path)
         .collect();
     check_outputs(&outputs, &[&args.mask_dir])?;
-    let (masks, values) = mask_occupancies(&args.mask_dir, &objects, args.jobs, args.quiet)?;
+    let (masks, values) =
+        mask_occupancies(&args.mask_dir, &objects, &args.input, args.jobs, args.quiet)?;
 
     let defined: Vec<f64> = values.iter().copied().flatten().collect();
     let stats = BoxStats::from_values(&defined).ok_or_else(|| {

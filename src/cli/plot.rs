@@ -10,7 +10,7 @@ use affmetrics::compare::Metric;
 use affmetrics::occupancy::{BoxStats, Whiskers};
 use affmetrics::plot::{self, BoxSeries, PlotOptions, YRange};
 
-use super::common::{CliError, check_outputs, usage};
+use super::common::{CliError, InputArgs, check_outputs, usage};
 use super::occupancy::{ObjectArgs, WhiskersArg, mask_occupancies};
 
 /// Draw a figure (PNG or SVG, by the output's extension).
@@ -121,6 +121,8 @@ pub struct OccupancyPlot {
     pub whiskers: WhiskersArg,
     #[command(flatten)]
     pub objects: ObjectArgs,
+    #[command(flatten)]
+    pub input: InputArgs,
     /// Worker threads when reading masks (0 = one per core).
     #[arg(long, short = 'j', default_value_t = 0)]
     pub jobs: usize,
@@ -274,7 +276,7 @@ fn occupancy(a: OccupancyPlot) -> Result<(), CliError> {
     for input in &a.inputs {
         if input.is_dir() {
             let objects = a.objects.object_set(None)?;
-            let (_, values) = mask_occupancies(input, &objects, a.jobs, a.quiet)?;
+            let (_, values) = mask_occupancies(input, &objects, &a.input, a.jobs, a.quiet)?;
             let values: Vec<f64> = values.into_iter().flatten().collect();
             let label = label_of(input);
             series.push(

@@ -2,7 +2,7 @@
 //! with the object occupancy of every set.
 
 use std::io::Write;
-use std::path::{Component, Path, PathBuf};
+use std::path::{Path, PathBuf};
 
 use clap::{ArgGroup, Args, ValueEnum};
 use serde_json::json;
@@ -12,7 +12,9 @@ use affmetrics::occupancy::{BoxStats, Whiskers, pgfplots_table};
 use affmetrics::rescale::batch::{self, BatchOptions, Sources, Staging};
 use affmetrics::rescale::{Factor, ImageOptions, Interpolation, MaskOptions, NearestConvention};
 
-use super::common::{CliError, check_interrupt, check_outputs, progress_bar, thread_pool, usage};
+use super::common::{
+    CliError, InputArgs, check_interrupt, check_outputs, progress_bar, resolved, thread_pool, usage,
+};
 use super::occupancy::{ObjectArgs, StatsFormat, WhiskersArg, render_stats};
 
 /// Image resampling filters.
@@ -89,6 +91,8 @@ pub struct RescaleArgs {
     pub pad_label: Option<u16>,
     #[command(flatten)]
     pub objects: ObjectArgs,
+    #[command(flatten)]
+    pub input: InputArgs,
     /// JPEG quality of rescaled JPEG images (1–100).
     #[arg(long, value_name = "Q", default_value_t = 95, value_parser = clap::value_parser!(u8).range(1..=100))]
     pub jpeg_quality: u8,
@@ -111,40 +115,6 @@ pub struct RescaleArgs {
     /// No progress bar or summary on stderr.
     #[arg(long, short = 'q')]
     pub quiet: bool,
-}
-
-/// `p` made absolute with symbolic links resolved as far as it exists.
-fn resolved(p: &Path) -> PathBuf {
-    let abs = std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
-    let mut existing = abs.as_path();
-    let mut rest = Vec::new();
-    while !existing.exists() {
-        match (existing.parent(), existing.file_name()) {
-            (Some(parent), Some(name)) => {
-                rest.push(name.to_owned());
-                existing = parent;
-            }
-            _ => break,
-        }
-    }
-    let mut out = existing
-        .canonicalize()
-        .unwrap_or_else(|_| existing.to_path_buf());
-    for name in rest.iter().rev() {
-        out.push(name);
-    }
-    // Lexically remove `.` and `..` left in the part that does not exist.
-    let mut clean = PathBuf::new();
-    for c in out.components() {
-        match c {
-            Component::CurDir => {}
-            Component::ParentDir => {
-                clean.pop();
-            }
-            other => clean.push(other),
-        }
-    }
-    clean
 }
 
 /// Refuses an output directory that is (inside) an input directory or
@@ -179,13 +149,53 @@ fn check_out_dir(out: &Path, inputs: &[&Path], force: bool) -> Result<(), CliErr
         if !out.is_dir() {
             return Err(usage(format!("{} is not a directory", out.display())));
         }
-        let mut entries =
-            std::fs::read_dir(out).map_err(|e| CliError::from(affmetrics::Error::io(out, e)))?;
-        if entries.next().is_some() && !force {
+        // A staging folder left by a run that was killed (kill -9, power
+        // loss) is ours to remove; it does not make OUT "not empty".
+        for stale in Staging::remove_stale(out)? {
+            eprintln!(
+                "note: removed {}, left by an interrupted run",
+                stale.display()
+            );
+        }
+        let entries: Vec<_> = std::fs::read_dir(out)
+            .map_err(|e| CliError::from(affmetrics::Error::io(out, e)))?
+            .filter_map(|e| e.ok())
+            .collect();
+        if let Some(busy) = entries
+            .iter()
+            .find(|e| Staging::is_staging_name(&e.file_name()))
+        {
+            return Err(usage(format!(
+                "{} is being written by another running affmetrics ({}); wait for it to finish",
+                out.display(),
+                busy.path().display()
+            )));
+        }
+        if !entries.is_empty() && !force {
             return Err(usage(format!(
                 "the output directory {} is not empty (use --force to write into it)",
                 out.display()
             )));
+        }
+        // With --force, files are replaced in place: a symbolic link inside
+        // OUT that leads into an input would make us overwrite the input.
+        for entry in walkdir::WalkDir::new(out).min_depth(1) {
+            let Ok(entry) = entry else { continue };
+            if !entry.path_is_symlink() {
+                continue;
+            }
+            let target = resolved(entry.path());
+            for input in inputs {
+                let i = resolved(input);
+                if target == i || target.starts_with(&i) || i.starts_with(&target) {
+                    return Err(usage(format!(
+                        "refusing to write into {}: it is a symbolic link to {}, inside the input {}",
+                        entry.path().display(),
+                        target.display(),
+                        input.display()
+                    )));
+                }
+            }
         }
     }
     Ok(())
@@ -218,6 +228,7 @@ fn checked_factors(args: &RescaleArgs) -> Result<(Vec<Factor>, bool), CliError> 
 
 pub fn run(args: RescaleArgs) -> Result<(), CliError> {
     let (factors, per_factor_dirs) = checked_factors(&args)?;
+    args.input.check()?;
     if args.images.is_none() && args.masks.is_none() {
         return Err(usage(
             "nothing to rescale: give --images DIR and/or --masks DIR",
@@ -272,6 +283,7 @@ pub fn run(args: RescaleArgs) -> Result<(), CliError> {
         },
         jpeg_quality: args.jpeg_quality,
         objects: args.objects.object_set(Some(pad_label))?,
+        max_pixels: args.input.max_pixels,
     };
     let sources = Sources {
         images: args.images.clone(),
@@ -279,6 +291,7 @@ pub fn run(args: RescaleArgs) -> Result<(), CliError> {
         image_suffix: args.image_suffix.clone(),
         mask_suffix: args.mask_suffix.clone(),
         allow_missing: args.allow_missing,
+        hidden: args.input.hidden,
     };
     let listing = batch::list_items(&sources)?;
     let (ui, um) = (listing.unpaired_images.len(), listing.unpaired_masks.len());

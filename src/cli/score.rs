@@ -11,13 +11,13 @@ use affmetrics::metrics::FbetaParams;
 use affmetrics::occupancy::ObjectSet;
 use affmetrics::records::ImageScores;
 use affmetrics::report::{self, LegacyCsvWriter, LongCsvWriter, RunInfo, TableOptions};
-use affmetrics::state::{STATE_FORMAT, STATE_VERSION, SavedState};
+use affmetrics::state::SavedState;
 use affmetrics::stats::BinEdges;
 use affmetrics::summary::MetricSet;
 use affmetrics::{EvalOptions, Evaluator, PairOptions, pair_directories};
 
 use super::common::{
-    BootstrapArgs, ClassArgs, CliError, FormatArg, attach_intervals, check_interrupt,
+    BootstrapArgs, ClassArgs, CliError, FormatArg, InputArgs, attach_intervals, check_interrupt,
     check_outputs, progress_bar, thread_pool, usage, write_summary_outputs,
 };
 
@@ -39,6 +39,8 @@ pub struct ScoreArgs {
     pub gt_dir: PathBuf,
     #[command(flatten)]
     pub classes: ClassArgs,
+    #[command(flatten)]
+    pub input: InputArgs,
     /// Show the background class as a table row (it never counts in the mean).
     #[arg(long)]
     pub show_background: bool,
@@ -146,6 +148,7 @@ pub fn metric_set(list: &[MetricArg]) -> MetricSet {
 
 pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     let classes = args.classes.class_set()?;
+    args.input.check()?;
     let outputs: Vec<&std::path::Path> = [
         &args.json,
         &args.per_image,
@@ -191,6 +194,7 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
             pred_suffix: args.pred_suffix.clone(),
             gt_suffix: args.gt_suffix.clone(),
             allow_missing: args.allow_missing,
+            hidden: args.input.hidden,
         },
     )?;
     let skipped = (pairing.unpaired_pred.len(), pairing.unpaired_gt.len());
@@ -206,6 +210,7 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         metrics,
         fbeta,
         occupancy: bins.is_some().then_some(objects),
+        max_pixels: args.input.max_pixels,
     });
     // The bootstrap and the bins need the per-image values (small: counts,
     // never masks).
@@ -288,22 +293,20 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     };
 
     let state = args.save_state.as_ref().map(|p| {
-        let state = SavedState {
-            format: STATE_FORMAT.to_string(),
-            version: STATE_VERSION,
-            affmetrics_version: env!("CARGO_PKG_VERSION").to_string(),
-            classes: classes.clone(),
-            config: config.clone(),
-            extra: extra.clone(),
-            shard: args.shard,
+        let state = SavedState::new(
+            classes.clone(),
+            config.clone(),
+            extra.clone(),
+            args.shard,
             total_pairs,
-            accumulator: acc.clone(),
-        };
+            acc.clone(),
+        );
         (p, state)
     });
     let mut extra = extra;
     if let Some(shard) = args.shard {
         extra.insert("shard".to_string(), json!(shard.to_string()));
+        extra.insert("complete".to_string(), json!(shard.count == 1));
     }
     if let Some(opts) = &bootstrap {
         extra.insert(

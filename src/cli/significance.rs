@@ -539,6 +539,15 @@ fn json_doc(cs: &[Comparison], shown: &[Metric], args: &SignificanceArgs) -> Str
 fn notes(cs: &[Comparison], shown: &[Metric]) {
     for c in cs {
         let r = &c.result;
+        if (r.images as usize) < affmetrics::stats::FEW_PAIRED_IMAGES {
+            eprintln!(
+                "warning: {} vs {}: only {} paired images; resampling p-values and intervals are unreliable below {}",
+                c.b.name,
+                c.a.name,
+                r.images,
+                affmetrics::stats::FEW_PAIRED_IMAGES
+            );
+        }
         let b = r.options.resamples;
         let mut partial = Vec::new();
         for (class, m, d) in rows(r, shown, true) {

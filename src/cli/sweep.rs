@@ -10,7 +10,8 @@ use affmetrics::sweep::{SweepPoint, discover_sets, masks_dir, sweep_csv, sweep_p
 use affmetrics::{EvalOptions, Evaluator, PairOptions, pair_directories};
 
 use super::common::{
-    ClassArgs, CliError, check_interrupt, check_outputs, progress_bar, thread_pool, usage,
+    ClassArgs, CliError, InputArgs, check_interrupt, check_outputs, progress_bar, thread_pool,
+    usage,
 };
 use super::score::{MetricArg, fbeta_params, metric_set};
 
@@ -34,6 +35,8 @@ pub struct SweepArgs {
     pub models: Vec<String>,
     #[command(flatten)]
     pub classes: ClassArgs,
+    #[command(flatten)]
+    pub input: InputArgs,
     /// Measures to compute (as in `score --metrics`).
     #[arg(long, value_enum, value_delimiter = ',', default_value = "all")]
     pub metrics: Vec<MetricArg>,
@@ -71,6 +74,7 @@ pub struct SweepArgs {
 
 pub fn run(args: SweepArgs) -> Result<(), CliError> {
     let classes = args.classes.class_set()?;
+    args.input.check()?;
     let metric = Metric::parse(&args.metric).ok_or_else(|| {
         usage(format!(
             "unknown --metric {:?}: use jaccard, fwb, precision, recall or dice",
@@ -151,6 +155,7 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
         metrics,
         fbeta: fbeta_params(args.beta, args.fwb_legacy_beta)?,
         occupancy: None,
+        max_pixels: args.input.max_pixels,
     });
     let pool = thread_pool(args.jobs)?;
     let mut points = Vec::new();
@@ -162,6 +167,7 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
                 pred_suffix: args.pred_suffix.clone(),
                 gt_suffix: args.gt_suffix.clone(),
                 allow_missing: false,
+                hidden: args.input.hidden,
             },
         )?;
         let bar = progress_bar(

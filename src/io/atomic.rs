@@ -5,6 +5,11 @@
 //! to is replaced, the link stays. A target that exists but is not a regular
 //! file (`/dev/stdout`, a named pipe) cannot be replaced by a rename; it is
 //! written directly, once the content is complete.
+//!
+//! The temporary file is named `.affmetrics-<host>-<pid>-<random>.tmp`. One
+//! left behind by a killed run (`kill -9`) is removed by the next run that
+//! writes into the same folder; a second Ctrl-C removes the live ones before
+//! the process exits (see [`remove_temporaries`](super::remove_temporaries)).
 
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
@@ -59,8 +64,10 @@ impl AtomicFile {
             Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
             _ => PathBuf::from("."),
         };
+        super::leftovers::remove_stale(&dir, TEMP_PREFIX, TEMP_SUFFIX);
+        let prefix = super::leftovers::owned_prefix(TEMP_PREFIX);
         let mut builder = tempfile::Builder::new();
-        builder.prefix(".affmetrics-").suffix(".tmp");
+        builder.prefix(&prefix).suffix(TEMP_SUFFIX);
         // Temporary files are private (0600) by default; an output file gets
         // the usual permissions (0666 less the umask).
         #[cfg(unix)]
@@ -77,6 +84,7 @@ impl AtomicFile {
                 ),
             )
         })?;
+        super::leftovers::register(tmp.path());
         Ok(Self {
             target: target.to_path_buf(),
             sink: Sink::Temp(BufWriter::with_capacity(1 << 16, tmp), resolved),
@@ -97,13 +105,17 @@ impl AtomicFile {
 
     /// Flushes and renames the temporary file onto the target (or writes a
     /// special file).
-    pub fn commit(self) -> Result<()> {
-        let target = self.target;
-        match self.sink {
+    pub fn commit(mut self) -> Result<()> {
+        let target = std::mem::take(&mut self.target);
+        let sink = std::mem::replace(&mut self.sink, Sink::Special(Vec::new()));
+        match sink {
             Sink::Temp(writer, resolved) => {
-                let tmp = writer
-                    .into_inner()
-                    .map_err(|e| Error::io(&target, e.into_error()))?;
+                let tmp_path = writer.get_ref().path().to_path_buf();
+                let tmp = writer.into_inner().map_err(|e| {
+                    super::leftovers::unregister(&tmp_path);
+                    Error::io(&target, e.into_error())
+                })?;
+                let _registered = Unregister(tmp_path);
                 tmp.as_file()
                     .sync_all()
                     .map_err(|e| Error::io(&target, e))?;
@@ -121,6 +133,29 @@ impl AtomicFile {
         Ok(())
     }
 }
+
+/// Forgets a temporary file's registration when it goes out of scope (the
+/// file itself is persisted or removed by `NamedTempFile`).
+struct Unregister(PathBuf);
+
+impl Drop for Unregister {
+    fn drop(&mut self) {
+        super::leftovers::unregister(&self.0);
+    }
+}
+
+impl Drop for AtomicFile {
+    fn drop(&mut self) {
+        if let Sink::Temp(w, _) = &self.sink {
+            super::leftovers::unregister(w.get_ref().path());
+        }
+    }
+}
+
+/// Start of our temporary file names.
+const TEMP_PREFIX: &str = ".affmetrics-";
+/// End of our temporary file names.
+const TEMP_SUFFIX: &str = ".tmp";
 
 impl Write for AtomicFile {
     fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {

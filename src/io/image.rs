@@ -60,6 +60,16 @@ pub enum ImageFormat {
 /// extension decides the codec. Palette and low-bit-depth PNGs are expanded to
 /// 8-bit gray / RGB(A).
 pub fn decode_image(path: &Path, bytes: &[u8]) -> Result<(ImagePixels, ImageFormat)> {
+    decode_image_limited(path, bytes, super::DEFAULT_MAX_PIXELS)
+}
+
+/// [`decode_image`] refusing, from the header alone, an image of more than
+/// `max_pixels` pixels (before its pixels are allocated).
+pub fn decode_image_limited(
+    path: &Path,
+    bytes: &[u8],
+    max_pixels: u64,
+) -> Result<(ImagePixels, ImageFormat)> {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -74,8 +84,21 @@ pub fn decode_image(path: &Path, bytes: &[u8]) -> Result<(ImagePixels, ImageForm
             ));
         }
     };
-    let img = image::load_from_memory_with_format(bytes, codec)
-        .map_err(|e| Error::decode(path, format!("cannot decode image: {e}")))?;
+    let bad_image = |e: image::ImageError| Error::decode(path, format!("cannot decode image: {e}"));
+    let mut reader = image::ImageReader::with_format(Cursor::new(bytes), codec);
+    let mut limits = image::Limits::default();
+    // 8 bytes per pixel (RGBA, 16 bits) plus the decoder's own buffers.
+    limits.max_alloc = Some(max_pixels.saturating_mul(8).saturating_add(1 << 20));
+    reader.limits(limits);
+    let decoder = reader.into_decoder().map_err(bad_image)?;
+    let (w, h) = image::ImageDecoder::dimensions(&decoder);
+    if u64::from(w) * u64::from(h) > max_pixels {
+        return Err(Error::decode(
+            path,
+            super::too_many_pixels(w as usize, h as usize, max_pixels),
+        ));
+    }
+    let img = DynamicImage::from_decoder(decoder).map_err(bad_image)?;
     let (w, h) = (img.width() as usize, img.height() as usize);
     let shape = |c: usize| (h, w, c);
     let bad = |e: ndarray::ShapeError| Error::decode(path, e.to_string());

@@ -39,15 +39,49 @@ pub fn read_mask(path: &Path) -> Result<Mask> {
 }
 
 /// Decodes masks, reusing one scratch buffer across calls.
-#[derive(Debug, Default)]
+///
+/// A mask whose header claims more than [`MaskReader::max_pixels`] pixels
+/// (default [`DEFAULT_MAX_PIXELS`](super::DEFAULT_MAX_PIXELS)) is refused
+/// before its pixels are allocated, so a lying 69-byte header cannot take
+/// gigabytes of memory.
+#[derive(Debug)]
 pub struct MaskReader {
     buf: Vec<u8>,
+    max_pixels: u64,
+}
+
+impl Default for MaskReader {
+    fn default() -> Self {
+        Self::with_max_pixels(super::DEFAULT_MAX_PIXELS)
+    }
 }
 
 impl MaskReader {
-    /// A reader with an empty scratch buffer.
+    /// A reader with an empty scratch buffer and the default pixel limit.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// A reader that refuses masks of more than `max_pixels` pixels.
+    ///
+    /// ```
+    /// let mut r = affmetrics::io::MaskReader::with_max_pixels(4);
+    /// use affmetrics::io::{PngMaskFormat, encode_png_mask};
+    /// let format = PngMaskFormat { bit_depth: 8, palette: None, trns: None };
+    /// let png = encode_png_mask(ndarray::Array2::zeros((3, 3)).view(), &format).unwrap();
+    /// let err = r.decode_with_format(std::path::Path::new("big.png"), &png).unwrap_err();
+    /// assert!(err.to_string().contains("--max-pixels"));
+    /// ```
+    pub fn with_max_pixels(max_pixels: u64) -> Self {
+        Self {
+            buf: Vec::new(),
+            max_pixels,
+        }
+    }
+
+    /// The largest mask (in pixels) this reader decodes.
+    pub fn max_pixels(&self) -> u64 {
+        self.max_pixels
     }
 
     /// Reads the mask at `path` (see [`read_mask`] for the formats).
@@ -60,7 +94,9 @@ impl MaskReader {
             Some("png") => self.read_png(path),
             Some("npy") => {
                 let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-                super::npy::parse_npy(&bytes).map_err(|reason| Error::decode(path, reason))
+                super::npy::parse_npy_limited(&bytes, self.max_pixels)
+                    .map(|(mask, _)| mask)
+                    .map_err(|reason| Error::decode(path, reason))
             }
             _ => Err(Error::decode(
                 path,
@@ -91,7 +127,7 @@ impl MaskReader {
                 let (mask, format) = self.decode_png(path, std::io::Cursor::new(bytes))?;
                 Ok((mask, MaskFormat::Png(format)))
             }
-            Some("npy") => super::npy::parse_npy_with_format(bytes)
+            Some("npy") => super::npy::parse_npy_limited(bytes, self.max_pixels)
                 .map(|(mask, format)| (mask, MaskFormat::Npy(format)))
                 .map_err(|reason| Error::decode(path, reason)),
             _ => Err(Error::decode(
@@ -140,7 +176,13 @@ impl MaskReader {
         source: R,
         out: &mut Mask,
     ) -> Result<PngMaskFormat> {
-        let mut decoder = png::Decoder::new(source);
+        // The decoder's own allocations (scanline buffers, ancillary chunks)
+        // stay within what a mask of the limit's size needs at 16 bits.
+        let limits = png::Limits {
+            bytes: usize::try_from(self.max_pixels.saturating_mul(2).saturating_add(1 << 20))
+                .unwrap_or(usize::MAX),
+        };
+        let mut decoder = png::Decoder::new_with_limits(source, limits);
         // Identity: palette images keep their indices, 16-bit stays 16-bit.
         decoder.set_transformations(Transformations::IDENTITY);
         decoder.set_ignore_text_chunk(true);
@@ -148,6 +190,20 @@ impl MaskReader {
         let mut reader = decoder.read_info().map_err(bad)?;
         let info = reader.info();
         let (width, height) = (info.width as usize, info.height as usize);
+        if width == 0 || height == 0 {
+            return Err(Error::decode(
+                path,
+                format!("is {width}x{height}: an empty mask has no pixels to score"),
+            ));
+        }
+        // Checked from the header, before the pixels are allocated.
+        if width as u64 * height as u64 > self.max_pixels {
+            return Err(Error::decode(
+                path,
+                super::too_many_pixels(width, height, self.max_pixels),
+            ));
+        }
+        let interlaced = info.interlaced;
         let (color, depth) = (info.color_type, info.bit_depth);
         let format = PngMaskFormat {
             bit_depth: depth as u8,
@@ -183,6 +239,11 @@ impl MaskReader {
         let size = reader
             .output_buffer_size()
             .ok_or_else(|| Error::decode(path, "image too large"))?;
+        if interlaced {
+            // The decoder ORs the pixels of low-bit-depth interlaced passes
+            // into the buffer, so a reused buffer must start all zero.
+            self.buf.clear();
+        }
         self.buf.resize(size, 0);
         let frame = reader
             .next_frame(&mut self.buf)

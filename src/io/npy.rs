@@ -53,6 +53,15 @@ pub struct NpyFormat {
 /// assert_eq!((format.descr.as_str(), format.fortran_order), ("<i8", false));
 /// ```
 pub fn parse_npy_with_format(bytes: &[u8]) -> Result<(Array2<u16>, NpyFormat), String> {
+    parse_npy_limited(bytes, u64::MAX)
+}
+
+/// [`parse_npy_with_format`] refusing, from the header alone, an array of
+/// more than `max_pixels` elements (before anything is allocated).
+pub(crate) fn parse_npy_limited(
+    bytes: &[u8],
+    max_pixels: u64,
+) -> Result<(Array2<u16>, NpyFormat), String> {
     const MAGIC: &[u8] = b"\x93NUMPY";
     if bytes.len() < 10 || &bytes[..6] != MAGIC {
         return Err("not an NPY file (missing the \\x93NUMPY magic)".into());
@@ -107,8 +116,16 @@ pub fn parse_npy_with_format(bytes: &[u8]) -> Result<(Array2<u16>, NpyFormat), S
         ));
     }
     let (h, w) = (dims[0], dims[1]);
+    if h == 0 || w == 0 {
+        return Err(format!(
+            "NPY array has shape ({h}, {w}): an empty mask has no pixels to score"
+        ));
+    }
     let (order, kind, size) = parse_descr(descr)?;
     let n = h.checked_mul(w).ok_or("NPY shape too large")?;
+    if n as u64 > max_pixels {
+        return Err(super::too_many_pixels(w, h, max_pixels));
+    }
     let data = &bytes[start + header_len..];
     let needed = n.checked_mul(size).ok_or("NPY shape too large")?;
     if data.len() < needed {
@@ -117,9 +134,15 @@ pub fn parse_npy_with_format(bytes: &[u8]) -> Result<(Array2<u16>, NpyFormat), S
             data.len()
         ));
     }
+    let boolean = descr == "|b1";
     let mut values = Vec::with_capacity(n);
     for chunk in data[..needed].chunks_exact(size) {
         let v = decode_value(chunk, order, kind);
+        if boolean && v > 1 {
+            return Err(format!(
+                "NPY bool array holds the byte {v}, which is neither False (0) nor True (1): the file is corrupt"
+            ));
+        }
         if !(0..=i128::from(u16::MAX)).contains(&v) {
             return Err(format!(
                 "NPY value {v} is not a class id in 0..=65535 (remap ignore labels such as -1 to e.g. 255)"

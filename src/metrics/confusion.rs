@@ -282,6 +282,28 @@ impl Confusion {
         self.add_counts(&other.counts);
     }
 
+    /// Like [`Confusion::merge`] into a copy, or `None` if the class counts
+    /// differ or a sum overflows (counts read from files may be anything).
+    pub fn checked_merge(&self, other: &Confusion) -> Option<Confusion> {
+        if other.counts.len() != self.counts.len() {
+            return None;
+        }
+        let counts = self
+            .counts
+            .iter()
+            .zip(&other.counts)
+            .map(|(a, b)| {
+                Some(ClassCounts {
+                    tp: a.tp.checked_add(b.tp)?,
+                    fp: a.fp.checked_add(b.fp)?,
+                    fn_: a.fn_.checked_add(b.fn_)?,
+                    tn: a.tn.checked_add(b.tn)?,
+                })
+            })
+            .collect::<Option<Vec<_>>>()?;
+        Some(Confusion { counts })
+    }
+
     /// The summed counts of class `c`.
     pub fn class(&self, c: usize) -> ClassCounts {
         self.counts[c]

@@ -88,6 +88,28 @@ impl ExactSum {
         }
     }
 
+    /// Like [`ExactSum::merge`], but `None` (and `self` unchanged) if the
+    /// sum would leave the representable range: only a sum read from a
+    /// corrupt file can get there.
+    pub fn checked_merge(&mut self, other: &ExactSum) -> Option<()> {
+        if !self.is_well_formed() || !other.is_well_formed() {
+            return None;
+        }
+        let mut out = self.clone();
+        out.merge(other);
+        if !out.is_well_formed() {
+            return None;
+        }
+        *self = out;
+        Some(())
+    }
+
+    /// Whether the sum has its fixed width and an empty top limb (the
+    /// headroom no real sum reaches); a deserialized one might not.
+    pub fn is_well_formed(&self) -> bool {
+        self.limbs.len() == LIMBS && self.limbs[LIMBS - 1] == 0
+    }
+
     /// The exact sum, rounded to the nearest `f64` (ties to even).
     pub fn value(&self) -> f64 {
         let Some(top) = self.limbs.iter().rposition(|&l| l != 0) else {

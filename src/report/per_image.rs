@@ -83,7 +83,10 @@ fn csv_err(e: csv::Error) -> Error {
 
 /// Writes the legacy wide layout of the paper's evaluator (METRICS.md §6):
 /// `Image, TP0, FP0, FN0, TN0, IOU0, TPw0, FPw0, FNw0, FWB0, TP1, …`; `Image`
-/// is the annotation's file name with extension, numbers are written as
+/// is the annotation's path relative to the annotation folder, with its
+/// extension (`0001_label.png` in a flat folder, as the paper's evaluator
+/// writes it; `scene1/0001_label.png` in a nested one, so that images of
+/// different folders keep distinct names), numbers are written as
 /// Python floats (`225894.0`), an undefined per-image IoU is `0.0`, and every
 /// value not computed is `-1.0`.
 #[derive(Debug)]
@@ -110,11 +113,16 @@ impl<W: Write> LegacyCsvWriter<W> {
 
     /// Writes the row of one image.
     pub fn write(&mut self, rec: &ImageRecord) -> Result<()> {
-        let name = rec
+        let file = rec
             .gt
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
+        // The key's folders (relative to the annotation root) + the file name.
+        let name = match rec.key.rsplit_once('/') {
+            Some((dirs, _)) => format!("{dirs}/{file}"),
+            None => file,
+        };
         let mut cells = vec![super::table::csv_cell(&name)];
         let missing = python_float(-1.0);
         for c in 0..self.classes {

@@ -29,6 +29,7 @@
 //!     image: Default::default(),
 //!     jpeg_quality: 95,
 //!     objects: ObjectSet::non_background(Some(0), None),
+//!     max_pixels: affmetrics::io::DEFAULT_MAX_PIXELS,
 //! };
 //! let items = batch::list_items(&sources).unwrap().items;
 //! let staging = Staging::new(&out).unwrap();
@@ -49,7 +50,7 @@ use rayon::prelude::*;
 
 use super::{Factor, ImageOptions, MaskOptions, rescale_image, rescale_mask};
 use crate::error::{Error, Result};
-use crate::io::{ImagePixels, MaskReader, decode_image, encode_image, encode_mask};
+use crate::io::{ImagePixels, MaskReader, decode_image_limited, encode_image, encode_mask};
 use crate::occupancy::{BoxStats, ObjectSet, occupancy};
 use crate::report::python_float;
 
@@ -73,6 +74,9 @@ pub struct BatchOptions {
     pub jpeg_quality: u8,
     /// The object classes whose occupancy is recorded.
     pub objects: ObjectSet,
+    /// The largest mask or image decoded, in pixels (see
+    /// [`DEFAULT_MAX_PIXELS`](crate::io::DEFAULT_MAX_PIXELS)).
+    pub max_pixels: u64,
 }
 
 impl BatchOptions {
@@ -148,7 +152,7 @@ pub fn process_item(
     let image = match &item.image {
         Some(path) => {
             let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
-            let (pixels, format) = decode_image(path, &bytes)?;
+            let (pixels, format) = decode_image_limited(path, &bytes, opts.max_pixels)?;
             Some((path, bytes, pixels, format))
         }
         None => None,
@@ -258,24 +262,27 @@ pub fn run(
     let cancelled: Mutex<Option<Error>> = Mutex::new(None);
     let results: Vec<Option<Result<ItemResult>>> = items
         .par_iter()
-        .map_init(MaskReader::new, |reader, item| {
-            if stop.load(Ordering::Relaxed) {
-                return None;
-            }
-            if let Err(e) = check() {
-                stop.store(true, Ordering::Relaxed);
-                if let Ok(mut slot) = cancelled.lock() {
-                    slot.get_or_insert(e);
+        .map_init(
+            || MaskReader::with_max_pixels(opts.max_pixels),
+            |reader, item| {
+                if stop.load(Ordering::Relaxed) {
+                    return None;
                 }
-                return None;
-            }
-            let r = process_item(item, sources, opts, dest, reader);
-            if r.is_err() && !keep_going {
-                stop.store(true, Ordering::Relaxed);
-            }
-            progress();
-            Some(r)
-        })
+                if let Err(e) = check() {
+                    stop.store(true, Ordering::Relaxed);
+                    if let Ok(mut slot) = cancelled.lock() {
+                        slot.get_or_insert(e);
+                    }
+                    return None;
+                }
+                let r = process_item(item, sources, opts, dest, reader);
+                if r.is_err() && !keep_going {
+                    stop.store(true, Ordering::Relaxed);
+                }
+                progress();
+                Some(r)
+            },
+        )
         .collect();
     if let Some(e) = cancelled.into_inner().ok().flatten() {
         return Err(e);

@@ -21,6 +21,8 @@ pub struct Sources {
     pub mask_suffix: Option<String>,
     /// Rescale only the pairs and report unpaired files instead of failing.
     pub allow_missing: bool,
+    /// Also read hidden files and folders (names starting with `.`).
+    pub hidden: bool,
 }
 
 /// One unit of work: an image and/or a mask with the same key.
@@ -46,12 +48,18 @@ pub struct Listing {
 }
 
 /// Lists the image files under `root` by key, like
-/// [`list_masks`](crate::dataset::list_masks) does for masks (dot files are
-/// skipped; two files with one key are an error).
-pub fn list_images(root: &Path, suffix: Option<&str>) -> Result<BTreeMap<String, PathBuf>> {
+/// [`list_masks`](crate::dataset::list_masks) does for masks (hidden files
+/// and folders are skipped unless `hidden`; two files with one key are an
+/// error).
+pub fn list_images(
+    root: &Path,
+    suffix: Option<&str>,
+    hidden: bool,
+) -> Result<BTreeMap<String, PathBuf>> {
     crate::dataset::list_files(
         root,
         suffix,
+        hidden,
         is_image_file,
         "images",
         "image files (.png, .jpg or .jpeg)",
@@ -63,11 +71,19 @@ pub fn list_images(root: &Path, suffix: Option<&str>) -> Result<BTreeMap<String,
 /// them unless [`Sources::allow_missing`] is set.
 pub fn list_items(sources: &Sources) -> Result<Listing> {
     let images = match &sources.images {
-        Some(dir) => Some(list_images(dir, sources.image_suffix.as_deref())?),
+        Some(dir) => Some(list_images(
+            dir,
+            sources.image_suffix.as_deref(),
+            sources.hidden,
+        )?),
         None => None,
     };
     let masks = match &sources.masks {
-        Some(dir) => Some(list_masks(dir, sources.mask_suffix.as_deref())?),
+        Some(dir) => Some(list_masks(
+            dir,
+            sources.mask_suffix.as_deref(),
+            sources.hidden,
+        )?),
         None => None,
     };
     let mut listing = Listing::default();

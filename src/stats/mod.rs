@@ -53,7 +53,8 @@ use crate::compare::Metric;
 pub use bins::{BinEdges, BinSummary, OccupancyBins, occupancy_bins};
 pub use bootstrap::{BootstrapOptions, BootstrapSummary, ClassEstimates, bootstrap};
 pub use paired::{
-    ClassDifferences, Difference, PairedComparison, PairedOptions, compare_paired, pair_by_key,
+    ClassDifferences, Difference, FEW_PAIRED_IMAGES, MIN_PAIRED_IMAGES, PairedComparison,
+    PairedOptions, compare_paired, pair_by_key,
 };
 pub use quantile::{Interval, percentile_interval, quantile_sorted};
 

@@ -207,6 +207,13 @@ pub fn pair_by_key<'a>(
     Ok(pairs)
 }
 
+/// The fewest paired images a paired comparison accepts.
+pub const MIN_PAIRED_IMAGES: usize = 2;
+
+/// Below this many paired images, resampling tests are unreliable: the
+/// command line warns.
+pub const FEW_PAIRED_IMAGES: usize = 10;
+
 /// Compares run B with run A on the same images: every dataset-level value
 /// of both, the difference `d = B − A` per class and measure and for the
 /// means, the paired bootstrap interval of `d` and two p-values.
@@ -278,6 +285,12 @@ pub fn compare_paired(
         ));
     }
     let pairs = pair_by_key(a, b)?;
+    if pairs.len() < MIN_PAIRED_IMAGES {
+        return Err(Error::Config(format!(
+            "{} paired image(s): a paired test needs at least {MIN_PAIRED_IMAGES} (with one image every resample is that image, so any difference would look certain)",
+            pairs.len()
+        )));
+    }
     let (sa, sb): (Vec<&ImageScores>, Vec<&ImageScores>) = pairs.into_iter().unzip();
     dense::validate(&sa, classes, metrics, "run A")?;
     dense::validate(&sb, classes, metrics, "run B")?;

@@ -1,0 +1,164 @@
+//! Temporary files and folders of ours: naming them so that a later run can
+//! tell a stale one (its process is gone) from a live one, and a registry of
+//! the live ones so that an immediate exit (a second Ctrl-C) still removes
+//! them.
+//!
+//! A temporary name is `<prefix><host>-<pid>-<random><suffix>`. It is stale
+//! when `<host>` is this machine and no process `<pid>` runs here: the host
+//! part keeps a run on one cluster node from removing the live files of a
+//! run on another node writing into the same shared folder.
+
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+
+/// Live temporary paths of this process (files and folders).
+static LIVE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
+
+/// This machine's host name, reduced to characters safe in a file name.
+fn host() -> String {
+    let raw = std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .or_else(|_| std::fs::read_to_string("/etc/hostname"))
+        .unwrap_or_default();
+    let clean: String = raw
+        .trim()
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '.' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    if clean.is_empty() {
+        "localhost".into()
+    } else {
+        clean
+    }
+}
+
+/// `<prefix><host>-<pid>-`: the start of this process's temporary names.
+pub(crate) fn owned_prefix(prefix: &str) -> String {
+    format!("{prefix}{}-{}-", host(), std::process::id())
+}
+
+/// Whether a process with this id runs on this machine. Where that cannot
+/// be known, every process counts as running (nothing is removed).
+fn running(pid: u32) -> bool {
+    if pid == std::process::id() {
+        return true;
+    }
+    if cfg!(target_os = "linux") {
+        Path::new("/proc").join(pid.to_string()).exists()
+    } else {
+        true
+    }
+}
+
+/// Whether the entry `name` is a temporary of ours (`prefix…suffix`) left by
+/// a process of this machine that no longer runs. Names of the layout
+/// without host and pid (older versions) count as stale too.
+pub(crate) fn is_stale(name: &str, prefix: &str, suffix: &str) -> bool {
+    let Some(rest) = name
+        .strip_prefix(prefix)
+        .and_then(|r| r.strip_suffix(suffix))
+    else {
+        return false;
+    };
+    let parts: Vec<&str> = rest.rsplitn(3, '-').collect();
+    match parts.as_slice() {
+        [_random, pid, host_part] => match pid.parse::<u32>() {
+            Ok(pid) => *host_part == host() && !running(pid),
+            Err(_) => true,
+        },
+        _ => true,
+    }
+}
+
+/// Removes the stale temporaries (`prefix…suffix`) directly inside `dir`;
+/// returns what was removed. Errors (a folder that cannot be listed) are
+/// not reported here: the caller's own write reports them.
+pub(crate) fn remove_stale(dir: &Path, prefix: &str, suffix: &str) -> Vec<PathBuf> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Vec::new();
+    };
+    let mut removed = Vec::new();
+    for entry in entries.flatten() {
+        let name = entry.file_name();
+        let Some(name) = name.to_str() else { continue };
+        if !is_stale(name, prefix, suffix) {
+            continue;
+        }
+        let path = entry.path();
+        let gone = match entry.file_type() {
+            Ok(t) if t.is_dir() => std::fs::remove_dir_all(&path).is_ok(),
+            Ok(_) => std::fs::remove_file(&path).is_ok(),
+            Err(_) => false,
+        };
+        if gone {
+            removed.push(path);
+        }
+    }
+    removed
+}
+
+/// Records a live temporary path of this process.
+pub(crate) fn register(path: &Path) {
+    if let Ok(mut live) = LIVE.lock() {
+        live.push(path.to_path_buf());
+    }
+}
+
+/// Forgets a temporary path (committed or removed).
+pub(crate) fn unregister(path: &Path) {
+    if let Ok(mut live) = LIVE.lock() {
+        if let Some(i) = live.iter().rposition(|p| p == path) {
+            live.swap_remove(i);
+        }
+    }
+}
+
+/// Removes every live temporary file and folder of this process. Meant for
+/// an exit that skips destructors (a second Ctrl-C): nothing half-written is
+/// left behind.
+pub fn remove_temporaries() {
+    let paths = match LIVE.lock() {
+        Ok(mut live) => std::mem::take(&mut *live),
+        Err(_) => return,
+    };
+    for p in paths {
+        match std::fs::symlink_metadata(&p) {
+            Ok(m) if m.is_dir() => {
+                let _ = std::fs::remove_dir_all(&p);
+            }
+            Ok(_) => {
+                let _ = std::fs::remove_file(&p);
+            }
+            Err(_) => {}
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stale_means_this_host_and_a_dead_process() {
+        let me = owned_prefix(".affmetrics-");
+        assert!(!is_stale(&format!("{me}abc.tmp"), ".affmetrics-", ".tmp"));
+        // pid 4294967295 never runs.
+        let dead = format!(".affmetrics-{}-4294967295-abc.tmp", host());
+        assert!(is_stale(&dead, ".affmetrics-", ".tmp"));
+        // Another machine's file is never ours to remove.
+        assert!(!is_stale(
+            ".affmetrics-othernode-4294967295-abc.tmp",
+            ".affmetrics-",
+            ".tmp"
+        ));
+        // Not ours at all.
+        assert!(!is_stale("results.json", ".affmetrics-", ".tmp"));
+        // The older layout (no host, no pid).
+        assert!(is_stale(".affmetrics-Ab3dE9.tmp", ".affmetrics-", ".tmp"));
+    }
+}
