@@ -134,7 +134,7 @@ fn aggregate_reports_bad_files() {
     affmetrics()
         .args(["aggregate", "/nonexistent.csv"])
         .assert()
-        .code(1)
+        .code(2)
         .stderr(predicate::str::contains("/nonexistent.csv"));
     let long = d.path().join("long.csv");
     score(&["--per-image", long.to_str().unwrap()]);

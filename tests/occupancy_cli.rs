@@ -180,7 +180,7 @@ fn bad_inputs_name_the_file() {
         .arg("occupancy")
         .arg(tmp.path().join("nowhere"))
         .assert()
-        .code(1)
+        .code(2)
         .stderr(predicate::str::contains("nowhere"));
     bin()
         .arg("occupancy")

@@ -176,7 +176,7 @@ fn empty_directory_and_duplicate_stems_are_errors() {
             "3",
         ])
         .assert()
-        .code(1)
+        .code(2)
         .stderr(predicate::str::contains("/nonexistent/pred"));
 }
 

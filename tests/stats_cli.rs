@@ -143,7 +143,7 @@ fn data_errors_exit_1_and_name_the_file() {
     affmetrics()
         .args(["significance", "--run", &a, "--run", missing])
         .assert()
-        .code(1)
+        .code(2)
         .stderr(predicate::str::contains("/nonexistent/run_b.csv"));
     // Different image sets: both files and the differing keys are named.
     let d = tempfile::tempdir().unwrap();

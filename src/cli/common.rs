@@ -285,6 +285,25 @@ pub fn resolved(p: &Path) -> PathBuf {
     clean
 }
 
+/// A path argument that does not exist is a usage error (exit 2), naming it.
+pub fn check_inputs_exist(inputs: &[&Path]) -> Result<(), CliError> {
+    for input in inputs {
+        if !input.exists() {
+            let dangling = std::fs::symlink_metadata(input).is_ok();
+            return Err(usage(format!(
+                "{} does not exist{}",
+                input.display(),
+                if dangling {
+                    " (it is a symbolic link whose target is missing)"
+                } else {
+                    ""
+                }
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// How an output path ends up on an input, if it does.
 fn output_hits_input(output: &Path, input: &Path) -> Option<String> {
     let o = resolved(output);
@@ -315,7 +334,11 @@ fn output_hits_input(output: &Path, input: &Path) -> Option<String> {
 /// lies inside, one of the input paths, after resolving every symbolic link
 /// (we never overwrite what the user gave us to read, not even through a
 /// link).
+///
+/// An input path that does not exist is a usage error too (exit 2), the same
+/// in every command.
 pub fn check_outputs(outputs: &[&Path], inputs: &[&Path]) -> Result<(), CliError> {
+    check_inputs_exist(inputs)?;
     for (i, a) in outputs.iter().enumerate() {
         if a.is_dir() {
             return Err(usage(format!(

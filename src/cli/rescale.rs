@@ -13,7 +13,7 @@ use affmetrics::rescale::batch::{self, BatchOptions, Sources, Staging};
 use affmetrics::rescale::{Factor, ImageOptions, Interpolation, MaskOptions, NearestConvention};
 
 use super::common::{
-    CliError, InputArgs, check_interrupt, check_outputs, progress_bar, resolved, thread_pool, usage,
+    CliError, InputArgs, check_inputs_exist, check_interrupt, check_outputs, progress_bar, resolved, thread_pool, usage,
 };
 use super::occupancy::{ObjectArgs, StatsFormat, WhiskersArg, render_stats};
 
@@ -239,6 +239,7 @@ pub fn run(args: RescaleArgs) -> Result<(), CliError> {
         .flatten()
         .map(PathBuf::as_path)
         .collect();
+    check_inputs_exist(&inputs)?;
     for i in &inputs {
         if !i.is_dir() {
             return Err(usage(format!("{} is not a directory", i.display())));
