@@ -34,6 +34,8 @@ pub mod compare;
 pub mod dataset;
 pub mod error;
 pub mod evaluate;
+#[doc(hidden)]
+pub mod fuzzing;
 pub mod io;
 pub mod metrics;
 pub mod occupancy;

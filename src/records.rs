@@ -58,12 +58,18 @@ impl PerImageTable {
 
 /// Reads a per-image CSV in either layout (detected from the header).
 pub fn read_per_image_csv(path: &Path) -> Result<PerImageTable> {
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    parse_per_image_csv(path, std::io::BufReader::new(file))
+}
+
+/// Parses a per-image CSV in either layout from `source` (`path` names it
+/// in errors).
+pub fn parse_per_image_csv<R: std::io::Read>(path: &Path, source: R) -> Result<PerImageTable> {
     let mut reader = csv::ReaderBuilder::new()
         // Only the header is trimmed: an image key is kept exactly as written
         // (" a" and "a" are two images); numbers are trimmed where parsed.
         .trim(csv::Trim::Headers)
-        .from_path(path)
-        .map_err(|e| csv_error(path, e))?;
+        .from_reader(source);
     let headers = reader.headers().map_err(|e| csv_error(path, e))?.clone();
     let first = headers.get(0).unwrap_or("");
     if first == "Image" {
@@ -78,13 +84,31 @@ pub fn read_per_image_csv(path: &Path) -> Result<PerImageTable> {
     }
 }
 
+/// A CSV reading error in plain words: the file, the line, what was wrong.
 fn csv_error(path: &Path, e: csv::Error) -> Error {
-    match e.kind() {
-        csv::ErrorKind::Io(_) => match e.into_kind() {
-            csv::ErrorKind::Io(io) => Error::io(path, io),
-            _ => unreachable!("kind checked above"),
-        },
-        _ => Error::format(path, e.to_string()),
+    let line =
+        |pos: Option<&csv::Position>| pos.map_or(String::new(), |p| format!("line {}: ", p.line()));
+    match e.into_kind() {
+        csv::ErrorKind::Io(io) => Error::io(path, io),
+        csv::ErrorKind::UnequalLengths {
+            pos,
+            expected_len,
+            len,
+        } => Error::format(
+            path,
+            format!(
+                "{}{len} cells, but the rows before have {expected_len} (a cell with a comma must be quoted)",
+                line(pos.as_ref())
+            ),
+        ),
+        csv::ErrorKind::Utf8 { pos, .. } => Error::format(
+            path,
+            format!(
+                "{}not UTF-8 text: expected a CSV file written by affmetrics or the paper's evaluator",
+                line(pos.as_ref())
+            ),
+        ),
+        other => Error::format(path, format!("not a readable CSV file ({other:?})")),
     }
 }
 
@@ -129,10 +153,10 @@ fn check_fwb(path: &Path, line: u64, col: &str, v: f64) -> Result<f64> {
 
 const LEGACY_FIELDS: [&str; 9] = ["TP", "FP", "FN", "TN", "IOU", "TPw", "FPw", "FNw", "FWB"];
 
-fn read_legacy(
+fn read_legacy<R: std::io::Read>(
     path: &Path,
     headers: &csv::StringRecord,
-    mut reader: csv::Reader<std::fs::File>,
+    mut reader: csv::Reader<R>,
 ) -> Result<PerImageTable> {
     let n = headers.len().saturating_sub(1);
     if n == 0 || n % 9 != 0 {
@@ -243,10 +267,10 @@ fn read_legacy(
     )
 }
 
-fn read_long(
+fn read_long<R: std::io::Read>(
     path: &Path,
     headers: &csv::StringRecord,
-    mut reader: csv::Reader<std::fs::File>,
+    mut reader: csv::Reader<R>,
 ) -> Result<PerImageTable> {
     let col = |name: &str| headers.iter().position(|h| h == name);
     let need = |name: &str| {
@@ -390,6 +414,18 @@ fn finish_table(
     if images.is_empty() {
         return Err(Error::format(path, "no image rows"));
     }
+    if classes > crate::classes::MAX_CLASSES {
+        return Err(Error::format(
+            path,
+            format!(
+                "{classes} classes, more than affmetrics handles ({})",
+                crate::classes::MAX_CLASSES
+            ),
+        ));
+    }
+    // Summed over the images, the pixel totals must fit in 64 bits, so that
+    // accumulating the file cannot overflow.
+    let mut pixels = 0u64;
     let metrics = MetricSet {
         jaccard: any_counts,
         fwb: any_fwb,
@@ -399,6 +435,15 @@ fn finish_table(
         // number of pixels not ignored, whatever the class.
         if let Some(c) = &im.counts {
             let total = c.first().map_or(0, |k| k.total_checked());
+            pixels = pixels.checked_add(total).ok_or_else(|| {
+                Error::format(
+                    path,
+                    format!(
+                        "image {:?}: the pixel counts of the file add up to more than 2^64",
+                        im.key
+                    ),
+                )
+            })?;
             if c.iter().any(|k| k.total_checked() != total) || total > 1 << 53 {
                 return Err(Error::format(
                     path,

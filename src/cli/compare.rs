@@ -167,18 +167,10 @@ pub fn load_summary(
         .is_some_and(|e| e.eq_ignore_ascii_case("json"));
     if is_json {
         let text = std::fs::read_to_string(path).map_err(|e| affmetrics::Error::io(path, e))?;
-        let doc: serde_json::Value = serde_json::from_str(&text)
-            .map_err(|e| affmetrics::Error::format(path, format!("not valid JSON: {e}")))?;
-        let hash = doc
-            .get("input_sha256")
-            .and_then(|v| v.as_str())
-            .map(String::from);
-        let summary: affmetrics::Summary = serde_json::from_value(doc).map_err(|e| {
-            affmetrics::Error::format(
-                path,
-                format!("not an affmetrics summary (write one with `score --json`): {e}"),
-            )
-        })?;
+        let affmetrics::summary::SummaryDocument {
+            summary,
+            input_sha256: hash,
+        } = affmetrics::summary::parse_summary_json(path, &text)?;
         check_json_classes(path, &summary, classes)?;
         return Ok((summary, hash, None));
     }

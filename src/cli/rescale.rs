@@ -13,7 +13,8 @@ use affmetrics::rescale::batch::{self, BatchOptions, Sources, Staging};
 use affmetrics::rescale::{Factor, ImageOptions, Interpolation, MaskOptions, NearestConvention};
 
 use super::common::{
-    CliError, InputArgs, check_inputs_exist, check_interrupt, check_outputs, progress_bar, resolved, thread_pool, usage,
+    CliError, InputArgs, check_inputs_exist, check_interrupt, check_outputs, progress_bar,
+    resolved, thread_pool, usage,
 };
 use super::occupancy::{ObjectArgs, StatsFormat, WhiskersArg, render_stats};
 
@@ -145,12 +146,24 @@ fn check_out_dir(out: &Path, inputs: &[&Path], force: bool) -> Result<(), CliErr
             )));
         }
     }
+    // A staging folder left by a run that was killed (kill -9, power loss)
+    // is ours to remove: beside OUT (a new set) or inside it (--force).
+    if let Some(parent) = std::path::absolute(out)
+        .ok()
+        .as_deref()
+        .and_then(Path::parent)
+    {
+        for stale in Staging::remove_stale(parent)? {
+            eprintln!(
+                "note: removed {}, left by an interrupted run",
+                stale.display()
+            );
+        }
+    }
     if out.exists() {
         if !out.is_dir() {
             return Err(usage(format!("{} is not a directory", out.display())));
         }
-        // A staging folder left by a run that was killed (kill -9, power
-        // loss) is ours to remove; it does not make OUT "not empty".
         for stale in Staging::remove_stale(out)? {
             eprintln!(
                 "note: removed {}, left by an interrupted run",

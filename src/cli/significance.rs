@@ -539,7 +539,7 @@ fn json_doc(cs: &[Comparison], shown: &[Metric], args: &SignificanceArgs) -> Str
 fn notes(cs: &[Comparison], shown: &[Metric]) {
     for c in cs {
         let r = &c.result;
-        if (r.images as usize) < affmetrics::stats::FEW_PAIRED_IMAGES {
+        if r.images < affmetrics::stats::FEW_PAIRED_IMAGES {
             eprintln!(
                 "warning: {} vs {}: only {} paired images; resampling p-values and intervals are unreliable below {}",
                 c.b.name,

@@ -79,6 +79,14 @@ impl MaskReader {
         }
     }
 
+    /// Fills the scratch buffer with `len` bytes of garbage (for tests that
+    /// check a reused reader decodes like a fresh one).
+    #[doc(hidden)]
+    pub fn poison_scratch(&mut self, len: usize) {
+        self.buf.clear();
+        self.buf.resize(len, 0xA5);
+    }
+
     /// The largest mask (in pixels) this reader decodes.
     pub fn max_pixels(&self) -> u64 {
         self.max_pixels
@@ -137,15 +145,25 @@ impl MaskReader {
         }
     }
 
+    /// Decodes a mask file's `bytes` into `out`, reusing its allocation
+    /// (`path` names the file in errors and decides the format by its
+    /// extension). The result is the same as a fresh
+    /// [`MaskReader::decode_with_format`], whatever `out` and the scratch
+    /// buffer held before.
+    pub fn decode_into(&mut self, path: &Path, bytes: &[u8], out: &mut Mask) -> Result<()> {
+        if is_png(path) {
+            self.decode_png_into(path, std::io::Cursor::new(bytes), out)?;
+        } else {
+            *out = self.decode_with_format(path, bytes)?.0;
+        }
+        Ok(())
+    }
+
     /// Reads the mask at `path` into `out`, reusing its allocation (the hot
     /// path of an evaluation: no allocation per image once the buffers have
     /// grown). On error `out` holds unspecified labels.
     pub fn read_into(&mut self, path: &Path, out: &mut Mask) -> Result<()> {
-        let is_png = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .is_some_and(|e| e.eq_ignore_ascii_case("png"));
-        if is_png {
+        if is_png(path) {
             let file = File::open(path).map_err(|e| Error::io(path, e))?;
             self.decode_png_into(path, BufReader::new(file), out)?;
         } else {
@@ -264,6 +282,13 @@ impl MaskReader {
             .map_err(|e| Error::decode(path, format!("bad image shape: {e}")))?;
         Ok(format)
     }
+}
+
+/// Whether `path` has the `.png` extension (any case).
+fn is_png(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"))
 }
 
 /// Unpacks one PNG scanline of single-channel samples into `dst`.

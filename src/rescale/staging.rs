@@ -4,9 +4,16 @@ use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
 
-/// A hidden directory inside the output directory that collects a set while
-/// it is being made; [`Staging::commit`] moves its files into place, and
-/// dropping it uncommitted removes it, so a failed run adds nothing.
+/// A hidden directory that collects a set while it is being made;
+/// [`Staging::commit`] puts it in place, and dropping it uncommitted removes
+/// it, so a failed or interrupted run adds nothing.
+///
+/// When the output directory does not exist or is empty, the staging
+/// directory is made beside it and committed by one `rename`: the whole set
+/// appears at once, even if the process is killed at any moment. When it
+/// holds files already (`rescale --force`), the staging directory is made
+/// inside it and its files are moved into place one by one (each file
+/// appears whole).
 ///
 /// It is named `.affmetrics-staging-<host>-<pid>-<random>`: one left by a
 /// killed run is recognised ([`Staging::remove_stale`]) and removed by the
@@ -15,31 +22,55 @@ use crate::error::{Error, Result};
 pub struct Staging {
     dir: tempfile::TempDir,
     out: PathBuf,
-    created_out: bool,
+    /// The staging directory becomes `out` itself (one rename).
+    whole: bool,
 }
 
 impl Staging {
-    /// Creates `out` if needed and a staging directory inside it.
+    /// Prepares staging for the output directory `out` (creating its parent
+    /// folders if needed).
     pub fn new(out: &Path) -> Result<Self> {
-        let created_out = !out.exists();
+        let empty = match std::fs::read_dir(out) {
+            Ok(mut entries) => entries.next().is_none(),
+            Err(_) => !out.exists(),
+        };
+        let parent = match out.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+            _ => PathBuf::from("."),
+        };
+        let builder = |dir: &Path| {
+            Self::remove_stale(dir)?;
+            let made = tempfile::Builder::new()
+                .prefix(&crate::io::owned_prefix(STAGING_PREFIX))
+                .tempdir_in(dir)
+                .map_err(|e| Error::io(dir, e))?;
+            crate::io::register(made.path());
+            Ok::<_, Error>(made)
+        };
+        // A link named as OUT would be replaced by the rename, not followed.
+        let link = std::fs::symlink_metadata(out).is_ok_and(|m| m.file_type().is_symlink());
+        if empty && !link && std::fs::create_dir_all(&parent).is_ok() {
+            if let Ok(dir) = builder(&parent) {
+                return Ok(Self {
+                    dir,
+                    out: out.to_path_buf(),
+                    whole: true,
+                });
+            }
+        }
         std::fs::create_dir_all(out).map_err(|e| Error::io(out, e))?;
-        Self::remove_stale(out)?;
-        let dir = tempfile::Builder::new()
-            .prefix(&crate::io::owned_prefix(STAGING_PREFIX))
-            .tempdir_in(out)
-            .map_err(|e| Error::io(out, e))?;
-        crate::io::register(dir.path());
+        let dir = builder(out)?;
         Ok(Self {
             dir,
             out: out.to_path_buf(),
-            created_out,
+            whole: false,
         })
     }
 
-    /// Removes the staging folders in `out` left by runs of this machine
-    /// whose process is gone (killed, crashed); returns them.
-    pub fn remove_stale(out: &Path) -> Result<Vec<PathBuf>> {
-        Ok(crate::io::remove_stale(out, STAGING_PREFIX, ""))
+    /// Removes the staging folders directly in `dir` left by runs of this
+    /// machine whose process is gone (killed, crashed); returns them.
+    pub fn remove_stale(dir: &Path) -> Result<Vec<PathBuf>> {
+        Ok(crate::io::remove_stale(dir, STAGING_PREFIX, ""))
     }
 
     /// Whether a file name is that of a staging folder (live or stale).
@@ -52,21 +83,31 @@ impl Staging {
         self.dir.path()
     }
 
-    /// Moves every staged file to the same relative path under the output
-    /// directory (replacing a file of that name) and returns how many.
+    /// Puts every staged file at the same relative path under the output
+    /// directory and returns how many.
     ///
-    /// A folder on the way that is a symbolic link (`OUT/x0.5 -> elsewhere`)
-    /// is refused before anything moves: files are never written through a
-    /// link, which could lead into the inputs.
+    /// Into a missing or empty output directory this is one rename. Into a
+    /// directory that holds files, each file is moved (replacing a file of
+    /// that name); a folder on the way that is a symbolic link (`OUT/x0.5 ->
+    /// elsewhere`) is refused before anything moves: files are never written
+    /// through a link, which could lead into the inputs.
     pub fn commit(self) -> Result<usize> {
-        let root = self.dir.path();
+        let root = self.dir.path().to_path_buf();
         let mut files = Vec::new();
-        for entry in walkdir::WalkDir::new(root).sort_by_file_name() {
-            let entry = entry.map_err(|e| Error::io(root, e.into()))?;
+        for entry in walkdir::WalkDir::new(&root).sort_by_file_name() {
+            let entry = entry.map_err(|e| Error::io(&root, e.into()))?;
             if entry.file_type().is_file() {
-                let rel = entry.path().strip_prefix(root).unwrap_or(entry.path());
+                let rel = entry.path().strip_prefix(&root).unwrap_or(entry.path());
                 files.push(rel.to_path_buf());
             }
+        }
+        if self.whole {
+            // An empty directory is replaced by the rename; one that gained
+            // files meanwhile makes the rename fail, and nothing moves.
+            std::fs::rename(&root, &self.out).map_err(|e| Error::io(&self.out, e))?;
+            let _ = self.dir.keep();
+            crate::io::unregister(&root);
+            return Ok(files.len());
         }
         // Every folder between OUT and a target must be a real folder.
         for rel in &files {
@@ -91,19 +132,14 @@ impl Staging {
             std::fs::rename(root.join(rel), &target).map_err(|e| Error::io(&target, e))?;
             moved += 1;
         }
-        crate::io::unregister(root);
+        crate::io::unregister(&root);
         Ok(moved)
     }
 
-    /// Removes the staged files, and the output directory too if this run
-    /// created it and it is empty.
+    /// Removes the staged files.
     pub fn abandon(self) {
-        let (out, created) = (self.out.clone(), self.created_out);
         crate::io::unregister(self.dir.path());
         drop(self.dir);
-        if created {
-            let _ = std::fs::remove_dir(&out);
-        }
     }
 }
 

@@ -1,0 +1,975 @@
+//! One table: each row sets up a folder, runs one command in it, and says
+//! the exit code, words the output must hold, files that must not exist
+//! afterwards, and files that must be byte-identical afterwards (the whole
+//! `pred/` and `gt/` trees always are).
+
+use std::path::Path;
+
+use super::helpers::*;
+
+/// One row of the fault matrix.
+struct Case {
+    /// What is being tried.
+    name: &'static str,
+    /// Makes the files in the (empty) folder; returns the command line.
+    setup: fn(&Path) -> Vec<String>,
+    /// The exit code.
+    code: i32,
+    /// Words that stdout + stderr must hold (case-sensitive).
+    words: &'static [&'static str],
+    /// Paths (relative to the folder) that must not exist afterwards.
+    absent: &'static [&'static str],
+}
+
+const SCORE_UMD: [&str; 5] = ["score", "pred", "gt", "--preset", "umd"];
+
+fn score(extra: &[&str]) -> Vec<String> {
+    let mut a = args(&SCORE_UMD);
+    a.extend(extra.iter().map(|s| s.to_string()));
+    a
+}
+
+/// A state file of shard `k/n` of the UMD copy (made by the tool).
+fn state(dir: &Path, k: usize, n: usize, name: &str) {
+    ok_in(
+        dir,
+        &[
+            "score",
+            "pred",
+            "gt",
+            "--preset",
+            "umd",
+            "--shard",
+            &format!("{k}/{n}"),
+            "--save-state",
+            name,
+            "-q",
+        ],
+    );
+}
+
+/// Edits a JSON file in place.
+fn edit_json(path: &Path, f: impl FnOnce(&mut serde_json::Value)) {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    f(&mut v);
+    std::fs::write(path, serde_json::to_string(&v).unwrap()).unwrap();
+}
+
+/// A legacy per-image CSV of `classes` classes and the given rows (cells
+/// after the image name).
+fn legacy_csv(path: &Path, classes: usize, rows: &[(&str, Vec<f64>)]) {
+    let mut s = String::from("Image");
+    for c in 0..classes {
+        for f in ["TP", "FP", "FN", "TN", "IOU", "TPw", "FPw", "FNw", "FWB"] {
+            s.push_str(&format!(",{f}{c}"));
+        }
+    }
+    s.push('\n');
+    for (name, cells) in rows {
+        s.push_str(name);
+        for v in cells {
+            s.push_str(&format!(",{v:?}"));
+        }
+        s.push('\n');
+    }
+    std::fs::write(path, s).unwrap();
+}
+
+/// Nine legacy cells of one class: counts, IoU, then F-beta not computed.
+fn legacy_class(tp: f64, fp: f64, fn_: f64, tn: f64) -> Vec<f64> {
+    let iou = if tp + fp + fn_ > 0.0 {
+        tp / (tp + fp + fn_)
+    } else {
+        0.0
+    };
+    vec![tp, fp, fn_, tn, iou, -1.0, -1.0, -1.0, -1.0]
+}
+
+const CASES: &[Case] = &[
+    // ---- 1. outputs that are symbolic links into the inputs ----
+    Case {
+        name: "--json is a link to an annotation",
+        setup: |d| {
+            umd(d);
+            symlink(GT_FILE, &d.join("o.json"));
+            score(&["--json", "o.json"])
+        },
+        code: 2,
+        words: &["refusing", "o.json", "hammer_01_00000001.png", "gt"],
+        absent: &[],
+    },
+    Case {
+        name: "--per-image is a relative link to an annotation",
+        setup: |d| {
+            umd(d);
+            symlink(
+                "../gt/hammer_01/hammer_01_00000001.png",
+                &d.join("out/o.csv"),
+            );
+            score(&["--per-image", "out/o.csv"])
+        },
+        code: 2,
+        words: &["refusing", "out/o.csv"],
+        absent: &[],
+    },
+    Case {
+        name: "--per-image-legacy through a chain of two links",
+        setup: |d| {
+            umd(d);
+            symlink("b.csv", &d.join("a.csv"));
+            symlink("pred/hammer_01/hammer_01_00000001.png", &d.join("b.csv"));
+            score(&["--per-image-legacy", "a.csv"])
+        },
+        code: 2,
+        words: &["refusing", "a.csv", "pred"],
+        absent: &[],
+    },
+    Case {
+        name: "--save-state is a dangling link into the annotation folder",
+        setup: |d| {
+            umd(d);
+            symlink("gt/new.json", &d.join("s.json"));
+            score(&["--save-state", "s.json"])
+        },
+        code: 2,
+        words: &["refusing", "s.json", "inside the input directory gt"],
+        absent: &["gt/new.json"],
+    },
+    Case {
+        name: "merge --json is a link to one of the states",
+        setup: |d| {
+            umd(d);
+            state(d, 1, 1, "s1.json");
+            symlink("s1.json", &d.join("o.json"));
+            args(&["merge", "s1.json", "--json", "o.json"])
+        },
+        code: 2,
+        words: &["refusing to overwrite the input s1.json"],
+        absent: &[],
+    },
+    Case {
+        name: "rescale --pgfplots is a link to a mask",
+        setup: |d| {
+            umd(d);
+            symlink(GT_FILE, &d.join("occ.dat"));
+            args(&[
+                "rescale",
+                "--factor",
+                "0.5",
+                "--masks",
+                "gt",
+                "--out",
+                "out",
+                "--pgfplots",
+                "occ.dat",
+                "-q",
+            ])
+        },
+        code: 2,
+        words: &["refusing", "occ.dat"],
+        absent: &["out"],
+    },
+    Case {
+        name: "rescale --force with a subfolder of OUT linked into the input",
+        setup: |d| {
+            umd(d);
+            std::fs::create_dir_all(d.join("out")).unwrap();
+            symlink("../gt", &d.join("out/x0.5"));
+            args(&[
+                "rescale",
+                "--factors",
+                "0.5,1",
+                "--masks",
+                "gt",
+                "--out",
+                "out",
+                "--force",
+                "-q",
+            ])
+        },
+        code: 2,
+        words: &["refusing to write into out/x0.5", "symbolic link"],
+        absent: &["out/x1"],
+    },
+    Case {
+        name: "OUT itself is a link to the input folder",
+        setup: |d| {
+            umd(d);
+            symlink("gt", &d.join("out"));
+            args(&[
+                "rescale", "--factor", "0.5", "--masks", "gt", "--out", "out", "--force", "-q",
+            ])
+        },
+        code: 2,
+        words: &["output directory out is the input directory gt"],
+        absent: &[],
+    },
+    // ---- 3. memory bounded by the input ----
+    Case {
+        name: "a 69-byte PNG claiming 100000x100000 pixels",
+        setup: |d| {
+            umd(d);
+            lying_png(
+                &d.join("pred/hammer_01/hammer_01_00000001.png"),
+                100_000,
+                100_000,
+            );
+            score(&["-q"])
+        },
+        code: 1,
+        words: &["hammer_01_00000001.png", "100000x100000", "--max-pixels"],
+        absent: &[],
+    },
+    Case {
+        name: "a real mask over a lowered --max-pixels",
+        setup: |d| {
+            umd(d);
+            score(&["--max-pixels", "1000", "--json", "s.json"])
+        },
+        code: 1,
+        words: &["160x120 = 19200 pixels", "limit of 1000", "--max-pixels"],
+        absent: &["s.json"],
+    },
+    Case {
+        name: "an NPY header claiming (100000, 100000)",
+        setup: |d| {
+            npy(&d.join("pred/a.npy"), "|u1", "(100000, 100000)", &[0; 16]);
+            gray_png(&d.join("gt/a.png"), &[vec![0, 1]]);
+            args(&["score", "pred", "gt", "--classes", "2"])
+        },
+        code: 1,
+        words: &["a.npy", "100000x100000", "--max-pixels"],
+        absent: &[],
+    },
+    Case {
+        name: "--max-pixels 0",
+        setup: |d| {
+            umd(d);
+            score(&["--max-pixels", "0"])
+        },
+        code: 2,
+        words: &["--max-pixels must be at least 1"],
+        absent: &[],
+    },
+    Case {
+        name: "rescale of an image whose header lies",
+        setup: |d| {
+            lying_png(&d.join("rgb/a.png"), 60_000, 60_000);
+            args(&[
+                "rescale", "--factor", "0.5", "--images", "rgb", "--out", "out", "-q",
+            ])
+        },
+        code: 1,
+        words: &["a.png", "60000x60000", "--max-pixels"],
+        absent: &["out"],
+    },
+    // ---- 4. merge trusts nothing ----
+    Case {
+        name: "a state with the wrong class count",
+        setup: |d| {
+            umd(d);
+            state(d, 1, 1, "s.json");
+            edit_json(&d.join("s.json"), |v| {
+                let c = &mut v["accumulator"]["confusion"]["counts"];
+                c.as_array_mut().unwrap().truncate(3);
+            });
+            args(&["merge", "s.json"])
+        },
+        code: 1,
+        words: &["s.json", "inconsistent state", "3 classes"],
+        absent: &[],
+    },
+    Case {
+        name: "a state of shard 3/2",
+        setup: |d| {
+            umd(d);
+            state(d, 1, 2, "s.json");
+            edit_json(&d.join("s.json"), |v| {
+                v["shards"]["covered"] = serde_json::json!([3]);
+            });
+            args(&["merge", "s.json", "--allow-partial"])
+        },
+        code: 1,
+        words: &["s.json", "shard 3/2 does not exist"],
+        absent: &[],
+    },
+    Case {
+        name: "a state whose count is u64::MAX",
+        setup: |d| {
+            umd(d);
+            state(d, 1, 2, "s1.json");
+            state(d, 2, 2, "s2.json");
+            edit_json(&d.join("s2.json"), |v| {
+                v["accumulator"]["confusion"]["counts"][1]["tp"] = serde_json::json!(u64::MAX);
+            });
+            args(&["merge", "s1.json", "s2.json"])
+        },
+        code: 1,
+        words: &["s2.json", "inconsistent state"],
+        absent: &[],
+    },
+    Case {
+        name: "a state that counts more images than its shard holds",
+        setup: |d| {
+            umd(d);
+            state(d, 1, 2, "s.json");
+            edit_json(&d.join("s.json"), |v| {
+                v["accumulator"]["images"] = serde_json::json!(11);
+            });
+            args(&["merge", "s.json", "--allow-partial"])
+        },
+        code: 1,
+        words: &["s.json", "11 image(s)", "hold 10"],
+        absent: &[],
+    },
+    Case {
+        name: "a state of an unknown version",
+        setup: |d| {
+            umd(d);
+            state(d, 1, 1, "s.json");
+            edit_json(&d.join("s.json"), |v| v["version"] = serde_json::json!(99));
+            args(&["merge", "s.json"])
+        },
+        code: 1,
+        words: &["s.json", "state version 99"],
+        absent: &[],
+    },
+    Case {
+        name: "a state that is not JSON",
+        setup: |d| {
+            std::fs::write(d.join("s.json"), "{\"format\": \"affmetrics-state\",").unwrap();
+            args(&["merge", "s.json"])
+        },
+        code: 1,
+        words: &["s.json", "not a JSON state file", "line 1"],
+        absent: &[],
+    },
+    Case {
+        name: "a state with a background outside its classes",
+        setup: |d| {
+            umd(d);
+            state(d, 1, 1, "s.json");
+            edit_json(&d.join("s.json"), |v| {
+                v["classes"]["background"] = serde_json::json!(40);
+            });
+            args(&["merge", "s.json"])
+        },
+        code: 1,
+        words: &["s.json", "bad state"],
+        absent: &[],
+    },
+    // ---- 5. partial merges ----
+    Case {
+        name: "a partial merge merged again with one of its shards",
+        setup: |d| {
+            umd(d);
+            for k in 1..=3 {
+                state(d, k, 4, &format!("s{k}.json"));
+            }
+            ok_in(
+                d,
+                &[
+                    "merge",
+                    "s1.json",
+                    "s2.json",
+                    "--allow-partial",
+                    "--save-state",
+                    "half.json",
+                    "-q",
+                ],
+            );
+            args(&[
+                "merge",
+                "half.json",
+                "s2.json",
+                "s3.json",
+                "--allow-partial",
+            ])
+        },
+        code: 1,
+        words: &["shard 2/4 is in both half.json and s2.json", "twice"],
+        absent: &[],
+    },
+    Case {
+        name: "an explicit partial merge says so",
+        setup: |d| {
+            umd(d);
+            state(d, 1, 4, "s1.json");
+            state(d, 2, 4, "s2.json");
+            args(&[
+                "merge",
+                "s1.json",
+                "s2.json",
+                "--allow-partial",
+                "--format",
+                "json",
+            ])
+        },
+        code: 0,
+        words: &[
+            "partial result: 2 of 4 shards merged; missing 3/4, 4/4",
+            "\"complete\": false",
+            "\"missing_shards\"",
+        ],
+        absent: &[],
+    },
+    Case {
+        name: "a shard of another setting names the setting",
+        setup: |d| {
+            umd(d);
+            state(d, 1, 2, "s1.json");
+            ok_in(
+                d,
+                &[
+                    "score",
+                    "pred",
+                    "gt",
+                    "--preset",
+                    "umd",
+                    "--beta",
+                    "0.5",
+                    "--shard",
+                    "2/2",
+                    "--save-state",
+                    "s2.json",
+                    "-q",
+                ],
+            );
+            args(&["merge", "s1.json", "s2.json"])
+        },
+        code: 1,
+        words: &["different settings: fwb"],
+        absent: &[],
+    },
+    Case {
+        name: "shards scored with `pred/` and with `./pred` merge",
+        setup: |d| {
+            umd(d);
+            ok_in(
+                d,
+                &[
+                    "score",
+                    "pred/",
+                    "gt",
+                    "--preset",
+                    "umd",
+                    "--shard",
+                    "1/2",
+                    "--save-state",
+                    "s1.json",
+                    "-q",
+                ],
+            );
+            ok_in(
+                d,
+                &[
+                    "score",
+                    "./pred",
+                    "gt/",
+                    "--preset",
+                    "umd",
+                    "--shard",
+                    "2/2",
+                    "--save-state",
+                    "s2.json",
+                    "-q",
+                ],
+            );
+            args(&["merge", "s1.json", "s2.json"])
+        },
+        code: 0,
+        words: &["20 images"],
+        absent: &[],
+    },
+    // ---- 6. usage errors before any allocation ----
+    Case {
+        name: "--classes 10000000000",
+        setup: |d| {
+            umd(d);
+            args(&["score", "pred", "gt", "--classes", "10000000000"])
+        },
+        code: 2,
+        words: &["10000000000 classes", "1024"],
+        absent: &[],
+    },
+    Case {
+        name: "--classes 100000000",
+        setup: |d| {
+            umd(d);
+            args(&["score", "pred", "gt", "--classes", "100000000"])
+        },
+        code: 2,
+        words: &["1024"],
+        absent: &[],
+    },
+    // ---- 7. legacy CSV with a class never counted ----
+    Case {
+        name: "a legacy CSV with -1 counts for one class on every row",
+        setup: |d| {
+            let row = |n| {
+                let mut cells = legacy_class(3.0, 1.0, 0.0, 4.0);
+                cells.extend([-1.0; 9]);
+                cells.extend(legacy_class(1.0, 0.0, 1.0, 6.0));
+                (n, cells)
+            };
+            legacy_csv(&d.join("l.csv"), 3, &[row("a.png"), row("b.png")]);
+            args(&["aggregate", "l.csv", "--classes", "3"])
+        },
+        code: 1,
+        words: &["l.csv", "line 2", "class 1 (TP1..TN1) is -1"],
+        absent: &[],
+    },
+    // ---- 9. what interrupted runs leave ----
+    Case {
+        name: "a stale staging folder of a killed rescale is removed",
+        setup: |d| {
+            umd(d);
+            let stale = d.join("out/.affmetrics-staging-OldLayout");
+            std::fs::create_dir_all(stale.join("x0.5/masks")).unwrap();
+            std::fs::write(stale.join("x0.5/masks/a.png"), b"half").unwrap();
+            args(&[
+                "rescale", "--factor", "0.5", "--masks", "gt", "--out", "out",
+            ])
+        },
+        code: 0,
+        words: &[
+            "removed",
+            ".affmetrics-staging-OldLayout",
+            "interrupted run",
+        ],
+        absent: &["out/.affmetrics-staging-OldLayout"],
+    },
+    Case {
+        name: "a stale temporary file of a killed score is removed",
+        setup: |d| {
+            umd(d);
+            std::fs::create_dir_all(d.join("res")).unwrap();
+            std::fs::write(d.join("res/.affmetrics-k1ll3d.tmp"), b"{\"half").unwrap();
+            score(&["--json", "res/s.json", "-q"])
+        },
+        code: 0,
+        words: &[],
+        absent: &["res/.affmetrics-k1ll3d.tmp"],
+    },
+    Case {
+        name: "another machine's temporary file is left alone",
+        setup: |d| {
+            umd(d);
+            std::fs::create_dir_all(d.join("res")).unwrap();
+            std::fs::write(d.join("res/.affmetrics-othernode-1-abc.tmp"), b"x").unwrap();
+            score(&["--json", "res/s.json", "-q"])
+        },
+        code: 0,
+        words: &[],
+        absent: &[],
+    },
+    // ---- 10. smaller ones ----
+    Case {
+        name: "a dangling link among the annotations",
+        setup: |d| {
+            umd(d);
+            symlink("nowhere.png", &d.join("gt/hammer_01/zz.png"));
+            score(&["-q"])
+        },
+        code: 1,
+        words: &["gt/hammer_01/zz.png", "dangling", "nowhere.png"],
+        absent: &[],
+    },
+    Case {
+        name: "a link loop among the annotations",
+        setup: |d| {
+            umd(d);
+            symlink("..", &d.join("gt/hammer_01/loop"));
+            score(&["-q"])
+        },
+        code: 1,
+        words: &["loop"],
+        absent: &[],
+    },
+    Case {
+        name: "hidden folders are skipped",
+        setup: |d| {
+            umd(d);
+            let hidden = d.join("pred/.ipynb_checkpoints");
+            std::fs::create_dir_all(&hidden).unwrap();
+            std::fs::copy(d.join(GT_FILE), hidden.join("extra.png")).unwrap();
+            score(&["--format", "csv"])
+        },
+        code: 0,
+        words: &["class_id,class,jaccard"],
+        absent: &[],
+    },
+    Case {
+        name: "hidden folders are read with --hidden",
+        setup: |d| {
+            umd(d);
+            let hidden = d.join("pred/.ipynb_checkpoints");
+            std::fs::create_dir_all(&hidden).unwrap();
+            std::fs::copy(d.join(GT_FILE), hidden.join("extra.png")).unwrap();
+            score(&["--hidden"])
+        },
+        code: 1,
+        words: &["unpaired", ".ipynb_checkpoints/extra.png"],
+        absent: &[],
+    },
+    Case {
+        name: "an NPY bool array holding the byte 2",
+        setup: |d| {
+            npy(&d.join("pred/a.npy"), "|b1", "(1, 2)", &[1, 2]);
+            gray_png(&d.join("gt/a.png"), &[vec![0, 1]]);
+            args(&["score", "pred", "gt", "--classes", "3"])
+        },
+        code: 1,
+        words: &["a.npy", "bool", "byte 2"],
+        absent: &[],
+    },
+    Case {
+        name: "an NPY array of shape (0, 5)",
+        setup: |d| {
+            npy(&d.join("pred/a.npy"), "|u1", "(0, 5)", &[]);
+            gray_png(&d.join("gt/a.png"), &[vec![0, 1]]);
+            args(&["score", "pred", "gt", "--classes", "3"])
+        },
+        code: 1,
+        words: &["a.npy", "(0, 5)", "empty"],
+        absent: &[],
+    },
+    Case {
+        name: "a PNG of 0x0 pixels",
+        setup: |d| {
+            lying_png(&d.join("pred/a.png"), 0, 0);
+            gray_png(&d.join("gt/a.png"), &[vec![0, 1]]);
+            args(&["score", "pred", "gt", "--classes", "3"])
+        },
+        code: 1,
+        words: &["a.png"],
+        absent: &[],
+    },
+    Case {
+        name: "compare with class options that contradict a JSON run",
+        setup: |d| {
+            umd(d);
+            ok_in(
+                d,
+                &[
+                    "score", "pred", "gt", "--preset", "umd", "--json", "a.json", "-q",
+                ],
+            );
+            args(&["compare", "--run", "A:UMD=a.json", "--preset", "choc"])
+        },
+        code: 2,
+        words: &["a.json was scored with 8 classes", "4 classes"],
+        absent: &[],
+    },
+    Case {
+        name: "sweep with x0.5 next to x0.50",
+        setup: |d| {
+            for set in ["x0.5", "x0.50"] {
+                copy_tree(
+                    &root().join("fixtures/umd-mini/gt"),
+                    &d.join("scales").join(set),
+                );
+                copy_tree(
+                    &root().join("fixtures/umd-mini/pred"),
+                    &d.join("m").join(set),
+                );
+            }
+            args(&[
+                "sweep",
+                "--gt-root",
+                "scales",
+                "--model",
+                "A=m",
+                "--preset",
+                "umd",
+            ])
+        },
+        code: 1,
+        words: &["two folders for the factor 0.5", "x0.5", "x0.50"],
+        absent: &[],
+    },
+    Case {
+        name: "significance on one image",
+        setup: |d| {
+            let one = "image,class,tp,fp,fn,tn,iou\na,bg,3,1,0,0,\na,cup,0,0,1,3,\n";
+            let two = "image,class,tp,fp,fn,tn,iou\na,bg,2,1,1,0,\na,cup,1,1,0,2,\n";
+            std::fs::write(d.join("a.csv"), one).unwrap();
+            std::fs::write(d.join("b.csv"), two).unwrap();
+            args(&[
+                "significance",
+                "--run",
+                "A=a.csv",
+                "--run",
+                "B=b.csv",
+                "--classes",
+                "2",
+            ])
+        },
+        code: 1,
+        words: &["1 paired image(s)", "at least 2"],
+        absent: &[],
+    },
+    Case {
+        name: "score of a folder that does not exist",
+        setup: |d| {
+            umd(d);
+            args(&["score", "nowhere", "gt", "--preset", "umd"])
+        },
+        code: 2,
+        words: &["nowhere does not exist"],
+        absent: &[],
+    },
+    Case {
+        name: "rescale of a folder that does not exist",
+        setup: |_| {
+            args(&[
+                "rescale", "--factor", "0.5", "--masks", "nowhere", "--out", "o",
+            ])
+        },
+        code: 2,
+        words: &["nowhere does not exist"],
+        absent: &["o"],
+    },
+    Case {
+        name: "merge of a state that does not exist",
+        setup: |_| args(&["merge", "nowhere.json"]),
+        code: 2,
+        words: &["nowhere.json does not exist"],
+        absent: &[],
+    },
+    Case {
+        name: "aggregate of a CSV that does not exist",
+        setup: |_| args(&["aggregate", "nowhere.csv", "--classes", "2"]),
+        code: 2,
+        words: &["nowhere.csv does not exist"],
+        absent: &[],
+    },
+    Case {
+        name: "occupancy of a folder that does not exist",
+        setup: |_| args(&["occupancy", "nowhere"]),
+        code: 2,
+        words: &["nowhere does not exist"],
+        absent: &[],
+    },
+    Case {
+        name: "a per-image CSV with a row of the wrong length",
+        setup: |d| {
+            let text = "image,class,tp,fp,fn,tn,iou\na,bg,3,1,0,0,\na,cup,0,0,1\n";
+            std::fs::write(d.join("p.csv"), text).unwrap();
+            args(&["aggregate", "p.csv"])
+        },
+        code: 1,
+        words: &["p.csv", "line 3", "5 cells", "have 7"],
+        absent: &[],
+    },
+    Case {
+        name: "a per-image CSV that is not text",
+        setup: |d| {
+            std::fs::write(d.join("p.csv"), b"image,class\n\xff\xfe,\x80\n").unwrap();
+            args(&["aggregate", "p.csv"])
+        },
+        code: 1,
+        words: &["p.csv"],
+        absent: &[],
+    },
+    // ---- the bad inputs that wave 1 already refused ----
+    Case {
+        name: "a colour PNG as a prediction",
+        setup: |d| {
+            umd(d);
+            let f = std::io::BufWriter::new(
+                std::fs::File::create(d.join("pred/hammer_01/hammer_01_00000001.png")).unwrap(),
+            );
+            let mut enc = png::Encoder::new(f, 160, 120);
+            enc.set_color(png::ColorType::Rgb);
+            let mut w = enc.write_header().unwrap();
+            w.write_image_data(&vec![7u8; 160 * 120 * 3]).unwrap();
+            drop(w);
+            score(&["--json", "s.json"])
+        },
+        code: 1,
+        words: &[
+            "hammer_01_00000001.png",
+            "colour image",
+            "grayscale or palette",
+        ],
+        absent: &["s.json"],
+    },
+    Case {
+        name: "a truncated PNG",
+        setup: |d| {
+            umd(d);
+            let p = d.join("pred/hammer_01/hammer_01_00000002.png");
+            let bytes = std::fs::read(&p).unwrap();
+            std::fs::write(&p, &bytes[..bytes.len() / 2]).unwrap();
+            score(&["--per-image", "pi.csv"])
+        },
+        code: 1,
+        words: &["hammer_01_00000002.png"],
+        absent: &["pi.csv"],
+    },
+    Case {
+        name: "prediction and annotation of different sizes",
+        setup: |d| {
+            gray_png(&d.join("pred/a.png"), &[vec![0, 1, 1]]);
+            gray_png(&d.join("gt/a.png"), &[vec![0, 1]]);
+            args(&["score", "pred", "gt", "--classes", "2"])
+        },
+        code: 1,
+        words: &["size mismatch", "pred/a.png is 3x1", "gt/a.png is 2x1"],
+        absent: &[],
+    },
+    Case {
+        name: "a label outside the classes",
+        setup: |d| {
+            gray_png(&d.join("pred/a.png"), &[vec![0, 9, 9]]);
+            gray_png(&d.join("gt/a.png"), &[vec![0, 1, 1]]);
+            args(&["score", "pred", "gt", "--classes", "2"])
+        },
+        code: 1,
+        words: &["pred/a.png", "id 9 (2 px)"],
+        absent: &[],
+    },
+    Case {
+        name: "unpaired files",
+        setup: |d| {
+            umd(d);
+            std::fs::remove_file(d.join(GT_FILE)).unwrap();
+            score(&[])
+        },
+        code: 1,
+        words: &["unpaired", "hammer_01_00000001.png", "--allow-missing"],
+        absent: &[],
+    },
+    Case {
+        name: "two masks with one key",
+        setup: |d| {
+            umd(d);
+            npy(
+                &d.join("gt/hammer_01/hammer_01_00000001.npy"),
+                "|u1",
+                "(1, 1)",
+                &[0],
+            );
+            score(&[])
+        },
+        code: 1,
+        words: &["two masks", "hammer_01_00000001"],
+        absent: &[],
+    },
+    Case {
+        name: "the same output named twice (once through a link)",
+        setup: |d| {
+            umd(d);
+            std::fs::write(d.join("a.json"), "").unwrap();
+            symlink("a.json", &d.join("b.json"));
+            score(&["--json", "a.json", "--save-state", "b.json"])
+        },
+        code: 2,
+        words: &["the same file"],
+        absent: &[],
+    },
+    Case {
+        name: "an output inside the input folder",
+        setup: |d| {
+            umd(d);
+            score(&["--json", "gt/s.json"])
+        },
+        code: 2,
+        words: &["inside the input directory gt"],
+        absent: &["gt/s.json"],
+    },
+    Case {
+        name: "an output in a folder that does not exist",
+        setup: |d| {
+            umd(d);
+            score(&["--json", "no/such/s.json"])
+        },
+        code: 2,
+        words: &["directory no/such does not exist"],
+        absent: &["no"],
+    },
+    Case {
+        name: "--jobs beyond reason",
+        setup: |d| {
+            umd(d);
+            score(&["--jobs", "100000"])
+        },
+        code: 2,
+        words: &["--jobs 100000"],
+        absent: &[],
+    },
+];
+
+#[test]
+fn every_case_of_the_fault_matrix() {
+    assert!(CASES.len() >= 40, "the matrix has {} rows", CASES.len());
+    let mut failures = Vec::new();
+    for case in CASES {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path();
+        let cmd = match std::panic::catch_unwind(|| (case.setup)(d)) {
+            Ok(cmd) => cmd,
+            Err(_) => {
+                failures.push(format!("{}\n    setup failed", case.name));
+                continue;
+            }
+        };
+        let before: Vec<_> = ["pred", "gt"]
+            .iter()
+            .map(|s| snapshot(&d.join(s)))
+            .collect();
+        let (code, out, err) = run_in(d, &cmd);
+        let text = format!("{out}{err}");
+        let mut problems = Vec::new();
+        if code != case.code {
+            problems.push(format!("exit {code}, expected {}", case.code));
+        }
+        for w in case.words {
+            if !text.contains(w) {
+                problems.push(format!("output lacks {w:?}"));
+            }
+        }
+        for a in case.absent {
+            if std::fs::symlink_metadata(d.join(a)).is_ok() {
+                problems.push(format!("{a} exists afterwards"));
+            }
+        }
+        let after: Vec<_> = ["pred", "gt"]
+            .iter()
+            .map(|s| snapshot(&d.join(s)))
+            .collect();
+        if before != after {
+            problems.push("an input file changed".to_string());
+        }
+        // No temporary file of ours is left anywhere in the folder.
+        let leftovers: Vec<String> = list_all(d)
+            .into_iter()
+            .filter(|f| {
+                f.rsplit('/')
+                    .next()
+                    .is_some_and(|n| n.starts_with(".affmetrics-") && !n.contains("othernode"))
+            })
+            .collect();
+        if !leftovers.is_empty() {
+            problems.push(format!("left behind: {leftovers:?}"));
+        }
+        if !problems.is_empty() {
+            failures.push(format!(
+                "{}\n    affmetrics {}\n    {}\n    output: {}",
+                case.name,
+                cmd.join(" "),
+                problems.join("; "),
+                text.trim()
+            ));
+        }
+    }
+    assert!(
+        failures.is_empty(),
+        "{} of {} cases failed:\n{}",
+        failures.len(),
+        CASES.len(),
+        failures.join("\n")
+    );
+}

@@ -1,0 +1,205 @@
+//! What an interrupted run leaves: `kill -9` at several moments of `score`
+//! and `rescale` (no torn output, inputs unchanged, the next run cleans up
+//! and gives the same bytes), and a double Ctrl-C (no temporary file left).
+
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::Duration;
+
+use super::helpers::*;
+
+/// `dir/pred`, `dir/gt`: the UMD fixture copied `copies` times (20 pairs
+/// each), so that a run lasts long enough to be interrupted.
+fn big_umd(dir: &Path, copies: usize) {
+    for side in ["pred", "gt"] {
+        for k in 0..copies {
+            copy_tree(
+                &root().join("fixtures/umd-mini").join(side),
+                &dir.join(side).join(format!("copy{k:03}")),
+            );
+        }
+    }
+}
+
+/// Our temporary files and folders under `dir`.
+fn leftovers(dir: &Path) -> Vec<String> {
+    let mut found: Vec<String> = list_all(dir)
+        .into_iter()
+        .filter(|f| f.contains(".affmetrics-"))
+        .collect();
+    // Empty staging folders do not show in a file listing.
+    if let Ok(rd) = std::fs::read_dir(dir) {
+        for e in rd.flatten() {
+            let n = e.file_name().to_string_lossy().into_owned();
+            if n.starts_with(".affmetrics-") {
+                found.push(n);
+            }
+        }
+    }
+    found.sort();
+    found.dedup();
+    found
+}
+
+fn spawn(dir: &Path, args: &[&str]) -> std::process::Child {
+    Command::new(bin())
+        .args(args)
+        .current_dir(dir)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap()
+}
+
+#[test]
+fn kill_9_during_score_leaves_no_torn_output_and_the_next_run_recovers() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    big_umd(d, 25);
+    std::fs::create_dir_all(d.join("out")).unwrap();
+    let cmd = [
+        "score",
+        "pred",
+        "gt",
+        "--preset",
+        "umd",
+        "--jobs",
+        "2",
+        "-q",
+        "--json",
+        "out/s.json",
+        "--per-image",
+        "out/pi.csv",
+        "--per-image-legacy",
+        "out/legacy.csv",
+    ];
+    let inputs = (snapshot(&d.join("pred")), snapshot(&d.join("gt")));
+    ok_in(d, &cmd);
+    let reference = snapshot(&d.join("out"));
+    assert_eq!(reference.len(), 3);
+    std::fs::remove_dir_all(d.join("out")).unwrap();
+    std::fs::create_dir_all(d.join("out")).unwrap();
+    for delay_ms in [5, 20, 50, 100, 150] {
+        let mut child = spawn(d, &cmd);
+        std::thread::sleep(Duration::from_millis(delay_ms));
+        let _ = child.kill(); // SIGKILL
+        let _ = child.wait();
+        // Every output is either absent or complete.
+        for (name, bytes) in &reference {
+            if let Ok(now) = std::fs::read(d.join("out").join(name)) {
+                assert_eq!(&now, bytes, "{name} is torn after kill -9 at {delay_ms} ms");
+            }
+        }
+        assert_eq!(
+            (snapshot(&d.join("pred")), snapshot(&d.join("gt"))),
+            inputs,
+            "an input changed"
+        );
+        // The next run completes, writes the same bytes, and removes what
+        // the killed one left.
+        ok_in(d, &cmd);
+        assert_eq!(
+            snapshot(&d.join("out")),
+            reference,
+            "after kill at {delay_ms} ms"
+        );
+        assert!(leftovers(d).is_empty(), "left: {:?}", leftovers(d));
+        std::fs::remove_dir_all(d.join("out")).unwrap();
+        std::fs::create_dir_all(d.join("out")).unwrap();
+    }
+}
+
+#[test]
+fn kill_9_during_rescale_leaves_no_partial_set_and_the_next_run_recovers() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    big_umd(d, 20);
+    let cmd = [
+        "rescale",
+        "--factors",
+        "0.5,2",
+        "--masks",
+        "gt",
+        "--out",
+        "out",
+        "--jobs",
+        "2",
+        "-q",
+    ];
+    ok_in(d, &cmd);
+    let reference = snapshot(&d.join("out"));
+    assert!(reference.len() > 800);
+    let inputs = snapshot(&d.join("gt"));
+    std::fs::remove_dir_all(d.join("out")).unwrap();
+    for delay_ms in [5, 20, 40, 80, 110] {
+        let mut child = spawn(d, &cmd);
+        std::thread::sleep(Duration::from_millis(delay_ms));
+        let _ = child.kill();
+        let _ = child.wait();
+        // The set appears whole or not at all.
+        let now = snapshot(&d.join("out"));
+        assert!(
+            now.is_empty() || now == reference,
+            "after kill -9 at {delay_ms} ms OUT holds {} of {} files",
+            now.len(),
+            reference.len()
+        );
+        assert_eq!(snapshot(&d.join("gt")), inputs);
+        if !now.is_empty() {
+            std::fs::remove_dir_all(d.join("out")).unwrap();
+        }
+        // The next run is not fooled by the hidden staging folder.
+        ok_in(d, &cmd);
+        assert_eq!(
+            snapshot(&d.join("out")),
+            reference,
+            "after kill at {delay_ms} ms"
+        );
+        assert!(leftovers(d).is_empty(), "left: {:?}", leftovers(d));
+        std::fs::remove_dir_all(d.join("out")).unwrap();
+    }
+}
+
+#[test]
+fn a_second_ctrl_c_still_removes_the_temporary_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    big_umd(d, 25);
+    std::fs::create_dir_all(d.join("out")).unwrap();
+    for delay_ms in [20, 60, 120] {
+        let mut child = spawn(
+            d,
+            &[
+                "score",
+                "pred",
+                "gt",
+                "--preset",
+                "umd",
+                "--jobs",
+                "2",
+                "--json",
+                "out/s.json",
+                "--per-image",
+                "out/pi.csv",
+            ],
+        );
+        std::thread::sleep(Duration::from_millis(delay_ms));
+        let pid = child.id().to_string();
+        for _ in 0..2 {
+            let _ = Command::new("kill").args(["-INT", &pid]).status();
+            std::thread::sleep(Duration::from_millis(2));
+        }
+        let status = child.wait().unwrap();
+        if status.success() {
+            continue; // finished before the signals arrived
+        }
+        assert_eq!(status.code(), Some(130), "at {delay_ms} ms");
+        assert!(
+            leftovers(d).is_empty(),
+            "left after two Ctrl-C: {:?}",
+            leftovers(d)
+        );
+        assert!(!d.join("out/s.json").exists() && !d.join("out/pi.csv").exists());
+    }
+}

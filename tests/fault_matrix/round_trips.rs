@@ -1,0 +1,277 @@
+//! Everything `score` writes reads back exactly: per-image CSVs (both
+//! layouts, nested sets, odd keys) through `aggregate`, states through
+//! `merge` in any nesting, bit for bit the one-run result.
+
+use super::helpers::*;
+
+fn json_of(dir: &std::path::Path, file: &str) -> serde_json::Value {
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join(file)).unwrap()).unwrap();
+    // The settings and provenance differ by command; the numbers must not.
+    for k in [
+        "config",
+        "affmetrics_version",
+        "input_sha256",
+        "unpaired",
+        "shard",
+        "complete",
+    ] {
+        v.as_object_mut().unwrap().remove(k);
+    }
+    v
+}
+
+#[test]
+fn nested_partial_merges_equal_one_run_bit_for_bit() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    umd(d);
+    ok_in(
+        d,
+        &[
+            "score", "pred", "gt", "--preset", "umd", "--json", "one.json", "-q",
+        ],
+    );
+    for k in 1..=8 {
+        ok_in(
+            d,
+            &[
+                "score",
+                "pred",
+                "gt",
+                "--preset",
+                "umd",
+                "--shard",
+                &format!("{k}/8"),
+                "--save-state",
+                &format!("s{k}.json"),
+                "-q",
+            ],
+        );
+    }
+    let m = |files: &[&str], out: &str| {
+        let mut a = vec!["merge"];
+        a.extend(files);
+        a.extend(["--allow-partial", "--save-state", out, "-q"]);
+        ok_in(d, &a);
+    };
+    m(&["s1.json", "s2.json", "s3.json"], "a.json");
+    m(&["s4.json", "s5.json"], "b.json");
+    m(&["a.json", "b.json"], "ab.json");
+    m(&["s8.json", "s6.json", "s7.json"], "c.json");
+    ok_in(
+        d,
+        &["merge", "ab.json", "c.json", "--json", "nested.json", "-q"],
+    );
+    let one = std::fs::read_to_string(d.join("one.json")).unwrap();
+    let nested = std::fs::read_to_string(d.join("nested.json")).unwrap();
+    assert_eq!(one, nested, "nested merges differ from one run");
+    // A partial state says which shards it holds, and is refused with any
+    // of them again.
+    let ab: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(d.join("ab.json")).unwrap()).unwrap();
+    assert_eq!(ab["shards"]["covered"], serde_json::json!([1, 2, 3, 4, 5]));
+    let (code, _, err) = run_in(
+        d,
+        &args(&["merge", "ab.json", "s5.json", "--allow-partial"]),
+    );
+    assert_eq!(code, 1);
+    assert!(
+        err.contains("shard 5/8 is in both ab.json and s5.json"),
+        "{err}"
+    );
+}
+
+#[test]
+fn version_1_states_still_merge() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    umd(d);
+    ok_in(
+        d,
+        &[
+            "score", "pred", "gt", "--preset", "umd", "--json", "one.json", "-q",
+        ],
+    );
+    for k in 1..=2 {
+        let name = format!("s{k}.json");
+        ok_in(
+            d,
+            &[
+                "score",
+                "pred",
+                "gt",
+                "--preset",
+                "umd",
+                "--shard",
+                &format!("{k}/2"),
+                "--save-state",
+                &name,
+                "-q",
+            ],
+        );
+        // Rewrite as the version-1 layout wave 1 wrote.
+        let mut v: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(d.join(&name)).unwrap()).unwrap();
+        let o = v.as_object_mut().unwrap();
+        o.insert("version".into(), serde_json::json!(1));
+        o.remove("shards");
+        o.insert("shard".into(), serde_json::json!({"index": k, "count": 2}));
+        std::fs::write(d.join(&name), serde_json::to_string(&v).unwrap()).unwrap();
+    }
+    ok_in(
+        d,
+        &["merge", "s1.json", "s2.json", "--json", "m.json", "-q"],
+    );
+    assert_eq!(
+        std::fs::read_to_string(d.join("one.json")).unwrap(),
+        std::fs::read_to_string(d.join("m.json")).unwrap()
+    );
+}
+
+#[test]
+fn legacy_csv_of_a_nested_set_with_repeated_names_reads_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    // scene1/0001 and scene2/0001: the same base name in two folders.
+    for scene in ["scene1", "scene2"] {
+        for side in ["pred", "gt"] {
+            let v = if scene == "scene1" { 1u8 } else { 2 };
+            let rows = vec![vec![0, v, v], vec![v, 0, if side == "gt" { v } else { 0 }]];
+            gray_png(&d.join(side).join(scene).join("0001.png"), &rows);
+        }
+    }
+    ok_in(
+        d,
+        &[
+            "score",
+            "pred",
+            "gt",
+            "--classes",
+            "3",
+            "--metrics",
+            "jaccard",
+            "--json",
+            "s.json",
+            "--per-image-legacy",
+            "l.csv",
+            "--per-image",
+            "p.csv",
+            "-q",
+        ],
+    );
+    let legacy = std::fs::read_to_string(d.join("l.csv")).unwrap();
+    assert!(
+        legacy.contains("\nscene1/0001.png,") && legacy.contains("\nscene2/0001.png,"),
+        "{legacy}"
+    );
+    for file in ["l.csv", "p.csv"] {
+        ok_in(
+            d,
+            &[
+                "aggregate",
+                file,
+                "--classes",
+                "3",
+                "--json",
+                "a.json",
+                "-q",
+            ],
+        );
+        assert_eq!(json_of(d, "a.json"), json_of(d, "s.json"), "{file}");
+    }
+}
+
+#[test]
+fn keys_that_differ_by_surrounding_spaces_read_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    for name in ["a.png", " a.png"] {
+        for side in ["pred", "gt"] {
+            let rows = vec![vec![0, 1], vec![1, if side == "gt" { 1 } else { 0 }]];
+            gray_png(&d.join(side).join(name), &rows);
+        }
+    }
+    ok_in(
+        d,
+        &[
+            "score",
+            "pred",
+            "gt",
+            "--classes",
+            "2",
+            "--json",
+            "s.json",
+            "--per-image",
+            "p.csv",
+            "--per-image-legacy",
+            "l.csv",
+            "-q",
+        ],
+    );
+    for file in ["p.csv", "l.csv"] {
+        ok_in(
+            d,
+            &[
+                "aggregate",
+                file,
+                "--classes",
+                "2",
+                "--json",
+                "a.json",
+                "-q",
+            ],
+        );
+        assert_eq!(json_of(d, "a.json"), json_of(d, "s.json"), "{file}");
+    }
+}
+
+#[test]
+fn every_output_of_score_reads_back_exactly() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    umd(d);
+    ok_in(
+        d,
+        &[
+            "score",
+            "pred",
+            "gt",
+            "--preset",
+            "umd",
+            "--json",
+            "s.json",
+            "--per-image",
+            "p.csv",
+            "--per-image-legacy",
+            "l.csv",
+            "--save-state",
+            "st.json",
+            "-q",
+        ],
+    );
+    for file in ["p.csv", "l.csv"] {
+        ok_in(
+            d,
+            &[
+                "aggregate",
+                file,
+                "--preset",
+                "umd",
+                "--json",
+                "a.json",
+                "-q",
+            ],
+        );
+        assert_eq!(json_of(d, "a.json"), json_of(d, "s.json"), "{file}");
+    }
+    ok_in(d, &["merge", "st.json", "--json", "m.json", "-q"]);
+    assert_eq!(
+        std::fs::read_to_string(d.join("m.json")).unwrap(),
+        std::fs::read_to_string(d.join("s.json")).unwrap()
+    );
+    // compare reads the JSON (and the CSVs) of the same run to the same table.
+    let table = |run: &str| ok_in(d, &["compare", "--run", run, "--format", "csv"]);
+    let from_json = table("M:UMD=s.json");
+    assert_eq!(from_json, table("M:UMD=p.csv").replace("p.csv", "s.json"));
+}
