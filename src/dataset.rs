@@ -264,6 +264,9 @@ mod tests {
     }
 }
 
+/// The most shards a run is split into (`--shard K/N`, N at most this).
+pub const MAX_SHARDS: usize = 100_000;
+
 /// A shard `K/N` of a sorted pair list: the `K`-th of `N` contiguous, nearly
 /// equal slices (`K` from 1). The `N` shards partition the list exactly.
 ///
@@ -303,6 +306,11 @@ impl std::str::FromStr for Shard {
         );
         if index == 0 || count == 0 || index > count {
             return Err(bad());
+        }
+        if count > MAX_SHARDS {
+            return Err(format!(
+                "{count} shards is more than affmetrics splits a run into (at most {MAX_SHARDS})"
+            ));
         }
         Ok(Shard { index, count })
     }

@@ -43,6 +43,21 @@ impl ShardSet {
             .collect()
     }
 
+    /// [`ShardSet::missing`] for a message: the first 20, then a count.
+    pub fn missing_summary(&self) -> String {
+        let missing = self.missing();
+        let mut s = missing
+            .iter()
+            .take(20)
+            .cloned()
+            .collect::<Vec<_>>()
+            .join(", ");
+        if missing.len() > 20 {
+            s.push_str(&format!(" and {} more", missing.len() - 20));
+        }
+        s
+    }
+
     /// Whether every shard is covered.
     pub fn is_complete(&self) -> bool {
         self.covered.len() == self.count
@@ -66,6 +81,13 @@ impl ShardSet {
     fn check(&self) -> std::result::Result<(), String> {
         if self.count == 0 {
             return Err("shard count 0 (a run has at least one shard)".into());
+        }
+        if self.count > crate::dataset::MAX_SHARDS {
+            return Err(format!(
+                "{} shards, more than a run is split into (at most {})",
+                self.count,
+                crate::dataset::MAX_SHARDS
+            ));
         }
         if self.covered.is_empty() {
             return Err("the state covers no shard".into());
@@ -309,7 +331,7 @@ pub fn merge_states(
     let mut merged = first.clone();
     // Which file holds each shard (for the overlap message).
     let count = first.shards.as_ref().map(|s| s.count);
-    let mut owner: Vec<Option<&std::path::Path>> = vec![None; count.map_or(0, |n| n + 1)];
+    let mut owner: std::collections::BTreeMap<usize, &std::path::Path> = Default::default();
     for (path, s) in states {
         let differ = |what: String| {
             Error::Config(format!(
@@ -341,7 +363,7 @@ pub fn merge_states(
         match &s.shards {
             Some(set) => {
                 for &k in &set.covered {
-                    if let Some(other) = owner[k] {
+                    if let Some(&other) = owner.get(&k) {
                         if other == path.as_path() {
                             return Err(Error::Config(format!(
                                 "{} appears more than once: merging would count shard {k}/{} twice",
@@ -356,7 +378,7 @@ pub fn merge_states(
                             path.display()
                         )));
                     }
-                    owner[k] = Some(path);
+                    owner.insert(k, path);
                 }
             }
             None if states.len() > 1 => {
@@ -380,12 +402,12 @@ pub fn merge_states(
         }
     }
     if let Some(n) = count {
-        let covered: Vec<usize> = (1..=n).filter(|&k| owner[k].is_some()).collect();
+        let covered: Vec<usize> = owner.keys().copied().collect();
         let set = ShardSet { count: n, covered };
         if !set.is_complete() && !allow_partial {
             return Err(Error::Config(format!(
                 "missing shard(s) {} (use --allow-partial to merge what is there)",
-                set.missing().join(", ")
+                set.missing_summary()
             )));
         }
         merged.shards = (!set.is_complete()).then_some(set);

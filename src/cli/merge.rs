@@ -68,7 +68,7 @@ pub fn run(args: MergeArgs) -> Result<(), CliError> {
                 "warning: partial result: {} of {} shards merged; missing {} (--allow-partial)",
                 set.covered.len(),
                 set.count,
-                missing.join(", ")
+                set.missing_summary()
             );
         }
         extra.insert(

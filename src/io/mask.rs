@@ -101,7 +101,7 @@ impl MaskReader {
         match ext.as_deref() {
             Some("png") => self.read_png(path),
             Some("npy") => {
-                let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+                let bytes = super::read_limited(path, self.max_pixels)?;
                 super::npy::parse_npy_limited(&bytes, self.max_pixels)
                     .map(|(mask, _)| mask)
                     .map_err(|reason| Error::decode(path, reason))
@@ -119,7 +119,7 @@ impl MaskReader {
     /// [`encode_mask`](super::encode_mask). Decoding is the same as
     /// [`MaskReader::read`].
     pub fn read_with_format(&mut self, path: &Path) -> Result<(Mask, MaskFormat)> {
-        let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+        let bytes = super::read_limited(path, self.max_pixels)?;
         self.decode_with_format(path, &bytes)
     }
 

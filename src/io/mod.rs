@@ -32,3 +32,23 @@ pub(crate) fn too_many_pixels(width: usize, height: usize, max_pixels: u64) -> S
         width as u128 * height as u128
     )
 }
+
+/// Reads a whole mask or image file, refusing one larger than any file of
+/// at most `max_pixels` pixels can be (8 bytes per pixel, 16-bit RGBA, plus
+/// 16 MiB of headers and chunks): a huge file is not read into memory.
+pub(crate) fn read_limited(path: &std::path::Path, max_pixels: u64) -> crate::Result<Vec<u8>> {
+    let len = std::fs::metadata(path)
+        .map_err(|e| crate::Error::io(path, e))?
+        .len();
+    let cap = max_pixels.saturating_mul(8).saturating_add(16 << 20);
+    if len > cap {
+        return Err(crate::Error::decode(
+            path,
+            format!(
+                "is {len} bytes, more than a file of at most {max_pixels} pixels holds \
+                 (raise the limit with --max-pixels N)"
+            ),
+        ));
+    }
+    std::fs::read(path).map_err(|e| crate::Error::io(path, e))
+}

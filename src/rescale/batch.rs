@@ -151,7 +151,7 @@ pub fn process_item(
 ) -> Result<ItemResult> {
     let image = match &item.image {
         Some(path) => {
-            let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+            let bytes = crate::io::read_limited(path, opts.max_pixels)?;
             let (pixels, format) = decode_image_limited(path, &bytes, opts.max_pixels)?;
             Some((path, bytes, pixels, format))
         }
@@ -159,7 +159,7 @@ pub fn process_item(
     };
     let mask = match &item.mask {
         Some(path) => {
-            let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+            let bytes = crate::io::read_limited(path, opts.max_pixels)?;
             let (m, format) = reader.decode_with_format(path, &bytes)?;
             Some((path, bytes, m, format))
         }

@@ -243,6 +243,27 @@ const CASES: &[Case] = &[
         absent: &[],
     },
     Case {
+        name: "an NPY file far larger than its pixel limit allows",
+        setup: |d| {
+            let mut data = vec![0u8; 4];
+            data.resize(17 << 20, 0);
+            npy(&d.join("pred/a.npy"), "|u1", "(2, 2)", &data);
+            gray_png(&d.join("gt/a.png"), &[vec![0, 1], vec![1, 0]]);
+            args(&[
+                "score",
+                "pred",
+                "gt",
+                "--classes",
+                "2",
+                "--max-pixels",
+                "10",
+            ])
+        },
+        code: 1,
+        words: &["a.npy", "bytes", "--max-pixels"],
+        absent: &[],
+    },
+    Case {
         name: "--max-pixels 0",
         setup: |d| {
             umd(d);
@@ -357,6 +378,31 @@ const CASES: &[Case] = &[
         },
         code: 1,
         words: &["s.json", "bad state"],
+        absent: &[],
+    },
+    Case {
+        name: "a state claiming 10^18 shards",
+        setup: |d| {
+            umd(d);
+            state(d, 1, 2, "s.json");
+            edit_json(&d.join("s.json"), |v| {
+                v["shards"]["count"] = serde_json::json!(1_000_000_000_000_000_000u64);
+                v["total_pairs"] = serde_json::json!(1_000_000_000_000_000_000u64);
+            });
+            args(&["merge", "s.json", "--allow-partial"])
+        },
+        code: 1,
+        words: &["s.json", "more than a run is split into"],
+        absent: &[],
+    },
+    Case {
+        name: "--shard 1/1000000000",
+        setup: |d| {
+            umd(d);
+            score(&["--shard", "1/1000000000"])
+        },
+        code: 2,
+        words: &["1000000000 shards"],
         absent: &[],
     },
     // ---- 5. partial merges ----
