@@ -84,8 +84,9 @@ pub fn parse_per_image_csv<R: std::io::Read>(path: &Path, source: R) -> Result<P
     }
 }
 
-/// A CSV reading error in plain words: the file, the line, what was wrong.
-fn csv_error(path: &Path, e: csv::Error) -> Error {
+/// A CSV reading error in plain words: the file, the line, what was wrong
+/// (for every reader of the CSV files affmetrics writes).
+pub fn csv_error(path: &Path, e: csv::Error) -> Error {
     let line =
         |pos: Option<&csv::Position>| pos.map_or(String::new(), |p| format!("line {}: ", p.line()));
     match e.into_kind() {

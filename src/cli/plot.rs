@@ -214,10 +214,10 @@ fn read_table(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>), CliError> 
     let mut r = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .from_path(path)
-        .map_err(|e| data_err(path, e))?;
+        .map_err(|e| affmetrics::records::csv_error(path, e))?;
     let header: Vec<String> = r
         .headers()
-        .map_err(|e| data_err(path, e))?
+        .map_err(|e| affmetrics::records::csv_error(path, e))?
         .iter()
         .map(String::from)
         .collect();
@@ -225,7 +225,7 @@ fn read_table(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>), CliError> 
         .records()
         .map(|rec| {
             rec.map(|r| r.iter().map(String::from).collect())
-                .map_err(|e| data_err(path, e))
+                .map_err(|e| CliError::from(affmetrics::records::csv_error(path, e)))
         })
         .collect::<Result<Vec<Vec<String>>, _>>()?;
     Ok((header, rows))
