@@ -1,6 +1,6 @@
 //! Checks shared by the fuzz targets in `fuzz/` (cargo-fuzz) and the
 //! fixed-seed mutation test that CI runs on the stable toolchain
-//! (`tests/fault_matrix/mutation.rs`). Each takes arbitrary bytes and
+//! (`tests/cli/fault_matrix/mutation.rs`). Each takes arbitrary bytes and
 //! panics only when a reader misbehaves: a panic inside the reader, a
 //! reused buffer giving another answer than a fresh one, or an accepted
 //! input whose later stages panic.

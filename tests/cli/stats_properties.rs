@@ -2,8 +2,6 @@
 //! counts and input orders, the permutation test on identical and on clearly
 //! different runs, pairing errors, and bins that partition the images.
 
-mod common;
-
 use proptest::prelude::*;
 
 use affmetrics::ClassSet;
@@ -16,7 +14,7 @@ use affmetrics::stats::{
 use affmetrics::summary::{Accumulator, MetricSet};
 
 fn fixture(name: &str) -> (PerImageTable, ClassSet) {
-    let t = read_per_image_csv(&common::root().join("fixtures/stats").join(name)).unwrap();
+    let t = read_per_image_csv(&crate::common::root().join("fixtures/stats").join(name)).unwrap();
     let classes = ClassSet::named(t.class_names.clone().unwrap()).unwrap();
     (t, classes)
 }

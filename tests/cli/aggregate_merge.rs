@@ -1,9 +1,7 @@
 //! Round trips: score → per-image CSV → aggregate, and sharded score →
 //! merge, must reproduce the single run's summary bit for bit.
 
-mod common;
-
-use common::{affmetrics, root};
+use crate::common::{affmetrics, root};
 use predicates::prelude::*;
 
 fn fixture(sub: &str) -> String {

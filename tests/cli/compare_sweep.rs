@@ -1,10 +1,8 @@
 //! `compare` and `sweep` on fixture runs with known best cells.
 
-mod common;
-
 use std::path::Path;
 
-use common::{affmetrics, root};
+use crate::common::{affmetrics, root};
 use predicates::prelude::*;
 
 fn fixture(sub: &str) -> std::path::PathBuf {

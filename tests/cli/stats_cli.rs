@@ -1,9 +1,7 @@
 //! `affmetrics significance` on the fixture runs: outputs, exit codes and
 //! error messages.
 
-mod common;
-
-use common::{affmetrics, root};
+use crate::common::{affmetrics, root};
 use predicates::prelude::*;
 
 fn run(name: &str, file: &str) -> String {

@@ -5,7 +5,6 @@
 //! labels and legend entries.
 //!
 //! Set `AFFMETRICS_KEEP_PLOTS=/some/dir` to keep the figures for a look.
-#![cfg(feature = "plot")]
 
 use std::collections::HashSet;
 use std::path::{Path, PathBuf};

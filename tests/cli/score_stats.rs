@@ -1,8 +1,6 @@
 //! `score`/`aggregate` with `--bootstrap` and `--occupancy-bins`.
 
-mod common;
-
-use common::{affmetrics, root};
+use crate::common::{affmetrics, root};
 use serde_json::Value;
 
 fn fixture(sub: &str) -> String {

@@ -1,9 +1,7 @@
 //! `score` on bad input: exit code 1 for data errors, 2 for usage errors, a
 //! message naming the file and the problem, and no partial output files.
 
-mod common;
-
-use common::{affmetrics, files_below, tiny_dataset, write_gray, write_png};
+use crate::common::{affmetrics, files_below, tiny_dataset, write_gray, write_png};
 use predicates::prelude::*;
 
 fn score_in(dir: &std::path::Path) -> assert_cmd::Command {

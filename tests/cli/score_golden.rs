@@ -2,11 +2,9 @@
 //! independent NumPy implementation (scripts/golden_scores.py; the command is
 //! in fixtures/umd-mini/expected/README.md).
 
-mod common;
-
 use std::collections::BTreeMap;
 
-use common::{affmetrics, root};
+use crate::common::{affmetrics, root};
 use serde_json::Value;
 
 const UMD: [&str; 8] = [

@@ -9,8 +9,6 @@
 //! resamples within 4.5 standard errors of a difference of two binomial
 //! estimates. Point estimates and occupancy bins must agree exactly.
 
-mod common;
-
 use std::path::PathBuf;
 
 use serde_json::Value;
@@ -24,7 +22,7 @@ use affmetrics::stats::{
 use affmetrics::stats::{BootstrapOptions, METRICS};
 
 fn path(name: &str) -> PathBuf {
-    common::root().join("fixtures/stats").join(name)
+    crate::common::root().join("fixtures/stats").join(name)
 }
 
 fn expected(name: &str) -> Value {
@@ -253,7 +251,7 @@ fn occupancy_of_the_fixture_annotations_matches_numpy() {
     use affmetrics::occupancy::{ObjectSet, occupancy};
     let objects = ObjectSet::non_background(Some(0), None);
     for (key, want) in occupancies("umd_occupancy.csv") {
-        let gt = common::root()
+        let gt = crate::common::root()
             .join("fixtures/umd-mini/gt")
             .join(format!("{key}.png"));
         let mask = affmetrics::io::read_mask(&gt).unwrap();

@@ -1,12 +1,9 @@
 //! `affmetrics plot …` end to end on fixture data: every figure as PNG and
 //! SVG, from the files the other commands write, plus the input errors.
-#![cfg(feature = "plot")]
-
-mod common;
 
 use std::path::Path;
 
-use common::{affmetrics, root};
+use crate::common::{affmetrics, root};
 use predicates::prelude::*;
 
 fn run_ok(args: &[&str]) {

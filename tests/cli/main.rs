@@ -1,0 +1,21 @@
+//! Every integration test in one binary (one link instead of fourteen), one
+//! module per area, as ripgrep does; `common` holds the shared helpers.
+
+mod common;
+
+mod aggregate_merge;
+mod compare_sweep;
+mod fault_matrix;
+mod fbeta_parity;
+mod occupancy_cli;
+#[cfg(feature = "plot")]
+mod plot_cli;
+#[cfg(feature = "plot")]
+mod plot_render;
+mod rescale_cli;
+mod score_errors;
+mod score_golden;
+mod score_stats;
+mod stats_cli;
+mod stats_golden;
+mod stats_properties;
