@@ -304,6 +304,57 @@ pub fn distance_transform(features: ArrayView2<bool>) -> Option<DistanceMaps> {
     Some((dist, idx))
 }
 
+/// The nearest feature pixel of `(r, c)` in a `rows × cols` row-major
+/// feature map, found without the whole transform: squares of growing
+/// radius `ρ = 1, 2, 4, …` up to `max_radius` are searched around the
+/// pixel, and a best squared distance below `(ρ + 1)²` is final (no pixel
+/// outside the square can be closer). The key `(Δ², column, row)` applies
+/// the same tie rule as [`DistanceTransform`] (smallest column, then row),
+/// so the answer is the transform's whenever one is given.
+///
+/// Returns `(Δ², row, column)`, or `None` when the search did not settle
+/// within `max_radius` (the caller then computes the whole transform).
+/// Meant for a pixel with few, near features: it costs `O(ρ²)`.
+pub(crate) fn nearest_feature_local(
+    features: &[bool],
+    rows: usize,
+    cols: usize,
+    r: usize,
+    c: usize,
+    max_radius: usize,
+) -> Option<(u64, usize, usize)> {
+    let mut radius = 1usize;
+    while radius <= max_radius {
+        let (r0, r1) = (r.saturating_sub(radius), (r + radius + 1).min(rows));
+        let (c0, c1) = (c.saturating_sub(radius), (c + radius + 1).min(cols));
+        let mut best: Option<(u64, usize, usize)> = None; // (d², col, row)
+        // Row-major for locality; the key, not the visiting order, decides.
+        for rr in r0..r1 {
+            for cc in c0..c1 {
+                if !features[rr * cols + cc] {
+                    continue;
+                }
+                let (dr, dc) = (rr.abs_diff(r) as u64, cc.abs_diff(c) as u64);
+                let key = (dr * dr + dc * dc, cc, rr);
+                if best.is_none_or(|b| key < b) {
+                    best = Some(key);
+                }
+            }
+        }
+        let covers_map = r0 == 0 && c0 == 0 && r1 == rows && c1 == cols;
+        if let Some((d2, cc, rr)) = best {
+            let bound = (radius as u64 + 1) * (radius as u64 + 1);
+            if d2 < bound || covers_map {
+                return Some((d2, rr, cc));
+            }
+        } else if covers_map {
+            return None;
+        }
+        radius *= 2;
+    }
+    None
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -438,5 +489,38 @@ mod tests {
         let a: Vec<u32> = dt.nearest_cols().to_vec();
         assert!(dt.compute(t.view()));
         assert_eq!(a, dt.nearest_cols());
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(1000))]
+
+        /// The local search agrees with the whole transform, tie rule
+        /// included, whenever it answers, and always answers given room.
+        #[test]
+        fn local_nearest_search_equals_the_transform(
+            (rows, cols, cells) in (1usize..24, 1usize..24).prop_flat_map(|(r, c)| {
+                (Just(r), Just(c), proptest::collection::vec(proptest::bool::weighted(0.08), r * c))
+            }),
+            pick in any::<proptest::sample::Index>(),
+            max_radius in prop_oneof![Just(1usize), Just(4), Just(64)],
+        ) {
+            prop_assume!(cells.iter().any(|&f| f));
+            let mut dt = DistanceTransform::new();
+            dt.compute_slice(&cells, rows, cols);
+            let i = pick.index(rows * cols);
+            let (r, c) = (i / cols, i % cols);
+            let local = nearest_feature_local(&cells, rows, cols, r, c, max_radius);
+            let whole = (
+                dt.squared_distance(r, c),
+                dt.nearest_rows()[i] as usize,
+                dt.nearest_cols()[i] as usize,
+            );
+            if let Some(found) = local {
+                prop_assert_eq!(found, whole);
+            }
+            if max_radius >= 64 {
+                prop_assert!(local.is_some());
+            }
+        }
     }
 }
