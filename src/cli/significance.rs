@@ -1,16 +1,17 @@
 //! `affmetrics significance --run A=PATH --run B=PATH …`: which per-class
 //! differences between two runs on one test set are more than noise.
 
-use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use serde_json::json;
 
 use affmetrics::compare::Metric;
 use affmetrics::records::{PerImageTable, read_per_image_csv};
-use affmetrics::report::{csv_cell, percent};
-use affmetrics::stats::{Difference, PairedComparison, PairedOptions, compare_paired};
+use affmetrics::report::{
+    RunComparison, RunLabel, significance_csv, significance_json, significance_rows,
+    significance_text,
+};
+use affmetrics::stats::{PairedOptions, compare_paired};
 use affmetrics::summary::MetricSet;
 
 use super::common::{
@@ -78,13 +79,6 @@ struct RunData {
     name: String,
     path: PathBuf,
     table: PerImageTable,
-}
-
-/// One comparison of a later run with the first.
-struct Comparison<'a> {
-    a: &'a RunData,
-    b: &'a RunData,
-    result: PairedComparison,
 }
 
 fn parse_run(spec: &str) -> Result<(String, PathBuf), CliError> {
@@ -266,9 +260,13 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
                         b.name
                     ))
                 })?;
-                Ok(Comparison {
-                    a: first,
-                    b,
+                let label = |r: &RunData| RunLabel {
+                    name: r.name.clone(),
+                    path: r.path.clone(),
+                };
+                Ok(RunComparison {
+                    a: label(first),
+                    b: label(b),
                     result,
                 })
             })
@@ -277,14 +275,14 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
     if !args.quiet {
         notes(&comparisons, &shown);
     }
-    let doc = || json_doc(&comparisons, &shown, &args);
+    let doc = || significance_json(&comparisons, &shown, &opts);
     if let Some(p) = &args.json {
         affmetrics::io::write_atomic(p, doc().as_bytes())?;
     }
     let text = match args.format {
-        FormatArg::Table => render_text(&comparisons, &shown, args.show_background, false),
-        FormatArg::Markdown => render_text(&comparisons, &shown, args.show_background, true),
-        FormatArg::Csv => render_csv(&comparisons, &shown, args.show_background),
+        FormatArg::Table => significance_text(&comparisons, &shown, args.show_background, false),
+        FormatArg::Markdown => significance_text(&comparisons, &shown, args.show_background, true),
+        FormatArg::Csv => significance_csv(&comparisons, &shown, args.show_background),
         FormatArg::Json => doc(),
     };
     use std::io::Write;
@@ -292,251 +290,8 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// The rows shown: (class label, difference per measure); the mean last.
-fn rows<'c>(
-    r: &'c PairedComparison,
-    shown: &[Metric],
-    show_background: bool,
-) -> Vec<(String, Metric, &'c Difference)> {
-    let mut out = Vec::new();
-    for c in r
-        .classes
-        .iter()
-        .filter(|c| show_background || !c.background)
-    {
-        for &m in shown {
-            out.push((c.name.clone(), m, c.metrics.get(m)));
-        }
-    }
-    for &m in shown {
-        out.push(("mean".to_string(), m, r.mean.get(m)));
-    }
-    out
-}
-
-/// A p-value: three decimals, `<1/N` when no replicate crossed zero.
-fn fmt_p(p: Option<f64>, replicates: usize) -> String {
-    match p {
-        None => "-".into(),
-        Some(0.0) => format!("<{}", fmt_p(Some(1.0 / replicates.max(1) as f64), 1)),
-        Some(p) if p < 0.001 => format!("{p:.1e}"),
-        Some(p) => format!("{p:.3}"),
-    }
-}
-
-fn signed_percent(v: Option<f64>) -> String {
-    match v {
-        Some(x) => format!("{:+.2}", 100.0 * x),
-        None => "n/a".into(),
-    }
-}
-
-/// `x` without the binary noise of `1 − 0.95` (nine decimals at most).
-fn short(x: f64) -> String {
-    format!("{}", (x * 1e9).round() / 1e9)
-}
-
-fn header_line(c: &Comparison, opts: &PairedOptions) -> String {
-    let mut s = format!(
-        "{} vs {}: {} (B) against {} (A), {} images paired by key; ",
-        c.b.name,
-        c.a.name,
-        c.b.path.display(),
-        c.a.path.display(),
-        c.result.images
-    );
-    if opts.resamples > 0 {
-        let _ = write!(
-            s,
-            "paired bootstrap {} resamples, {}% percentile intervals",
-            opts.resamples,
-            short(100.0 * opts.level)
-        );
-    }
-    if opts.permutations > 0 {
-        if opts.resamples > 0 {
-            s.push_str("; ");
-        }
-        let _ = write!(s, "permutation test {} permutations", opts.permutations);
-    }
-    let _ = write!(s, "; seed {}", opts.seed);
-    s
-}
-
-fn render_text(cs: &[Comparison], shown: &[Metric], bg: bool, markdown: bool) -> String {
-    let mut out = String::new();
-    for (k, c) in cs.iter().enumerate() {
-        let r = &c.result;
-        let o = &r.options;
-        let level = format!("{}%", short(100.0 * o.level));
-        let header: Vec<String> = [
-            "class".to_string(),
-            "metric".into(),
-            c.a.name.clone(),
-            c.b.name.clone(),
-            format!("{}−{}", c.b.name, c.a.name),
-            format!("{level} CI"),
-            "p boot".into(),
-            "p perm".into(),
-            "sig".into(),
-        ]
-        .into();
-        let mut body: Vec<Vec<String>> = Vec::new();
-        let mut last = String::new();
-        for (class, m, d) in rows(r, shown, bg) {
-            let label = if class == last {
-                String::new()
-            } else {
-                class.clone()
-            };
-            last = class;
-            let ci = d.diff.ci.map_or("-".into(), |i| {
-                format!("[{:+.2}, {:+.2}]", 100.0 * i.lo, 100.0 * i.hi)
-            });
-            let sig = match d.significant(r.alpha()) {
-                Some(true) => "*",
-                _ => "",
-            };
-            body.push(vec![
-                label,
-                m.short().into(),
-                percent(d.a.value),
-                percent(d.b.value),
-                signed_percent(d.diff.value),
-                ci,
-                fmt_p(d.p_bootstrap, d.diff.defined),
-                fmt_p(d.p_permutation, d.permutations_defined),
-                sig.into(),
-            ]);
-        }
-        if k > 0 {
-            out.push('\n');
-        }
-        let foot = format!(
-            "values in %, differences in percentage points; * = significant at α = {} (every p-value computed below it); mean over the non-background classes of the defined values",
-            short(1.0 - o.level)
-        );
-        if markdown {
-            let _ = writeln!(out, "{}\n", header_line(c, o));
-            let _ = writeln!(out, "| {} |", header.join(" | "));
-            let align: Vec<&str> = (0..header.len())
-                .map(|i| if i < 2 { ":---" } else { "---:" })
-                .collect();
-            let _ = writeln!(out, "| {} |", align.join(" | "));
-            for row in &body {
-                let _ = writeln!(out, "| {} |", row.join(" | "));
-            }
-            let _ = writeln!(out, "\n{foot}");
-        } else {
-            let _ = writeln!(out, "{}", header_line(c, o));
-            out.push_str(&aligned(&header, &body));
-            let _ = writeln!(out, "{foot}");
-        }
-    }
-    out
-}
-
-/// An aligned text table: first two columns left-aligned, the rest right.
-fn aligned(header: &[String], body: &[Vec<String>]) -> String {
-    let widths = affmetrics::report::column_widths(header, body);
-    let line = |cells: &[String]| {
-        let parts: Vec<String> = cells
-            .iter()
-            .enumerate()
-            .map(|(i, c)| {
-                let pad = widths[i].saturating_sub(c.chars().count());
-                if i < 2 {
-                    format!("{c}{}", " ".repeat(pad))
-                } else {
-                    format!("{}{c}", " ".repeat(pad))
-                }
-            })
-            .collect();
-        parts.join("  ").trim_end().to_string()
-    };
-    let rule = "-".repeat(widths.iter().sum::<usize>() + 2 * (widths.len() - 1));
-    let mut out = format!("{}\n{rule}\n", line(header));
-    for r in body {
-        out.push_str(&line(r));
-        out.push('\n');
-    }
-    out.push_str(&rule);
-    out.push('\n');
-    out
-}
-
-fn render_csv(cs: &[Comparison], shown: &[Metric], bg: bool) -> String {
-    let mut out = String::from(
-        "a,b,class,metric,a_value,b_value,diff,diff_lo,diff_hi,a_lo,a_hi,b_lo,b_hi,p_bootstrap,p_permutation,significant,images,level\n",
-    );
-    let f = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
-    for c in cs {
-        let r = &c.result;
-        for (class, m, d) in rows(r, shown, bg) {
-            let lohi =
-                |e: &affmetrics::stats::Estimate| (f(e.ci.map(|i| i.lo)), f(e.ci.map(|i| i.hi)));
-            let (dl, dh) = lohi(&d.diff);
-            let (al, ah) = lohi(&d.a);
-            let (bl, bh) = lohi(&d.b);
-            let sig = d
-                .significant(r.alpha())
-                .map_or(String::new(), |s| s.to_string());
-            let cells = [
-                csv_cell(&c.a.name),
-                csv_cell(&c.b.name),
-                csv_cell(&class),
-                m.name().to_string(),
-                f(d.a.value),
-                f(d.b.value),
-                f(d.diff.value),
-                dl,
-                dh,
-                al,
-                ah,
-                bl,
-                bh,
-                f(d.p_bootstrap),
-                f(d.p_permutation),
-                sig,
-                r.images.to_string(),
-                r.options.level.to_string(),
-            ];
-            out.push_str(&cells.join(","));
-            out.push('\n');
-        }
-    }
-    out
-}
-
-fn json_doc(cs: &[Comparison], shown: &[Metric], args: &SignificanceArgs) -> String {
-    let comparisons: Vec<serde_json::Value> = cs
-        .iter()
-        .map(|c| {
-            json!({
-                "a": {"name": c.a.name, "path": c.a.path},
-                "b": {"name": c.b.name, "path": c.b.path},
-                "alpha": c.result.alpha(),
-                "result": c.result,
-            })
-        })
-        .collect();
-    let doc = json!({
-        "command": "significance",
-        "metrics": shown.iter().map(|m| m.name()).collect::<Vec<_>>(),
-        "bootstrap": args.bootstrap,
-        "permutation": args.permutation,
-        "seed": args.seed,
-        "ci": args.ci,
-        "comparisons": comparisons,
-    });
-    let mut s =
-        serde_json::to_string_pretty(&doc).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
-    s.push('\n');
-    s
-}
-
 /// Notes on stderr: intervals conditional on a value being defined.
-fn notes(cs: &[Comparison], shown: &[Metric]) {
+fn notes(cs: &[RunComparison], shown: &[Metric]) {
     for c in cs {
         let r = &c.result;
         if r.images < affmetrics::stats::FEW_PAIRED_IMAGES {
@@ -550,7 +305,7 @@ fn notes(cs: &[Comparison], shown: &[Metric]) {
         }
         let b = r.options.resamples;
         let mut partial = Vec::new();
-        for (class, m, d) in rows(r, shown, true) {
+        for (class, m, d) in significance_rows(r, shown, true) {
             if d.diff.value.is_some() && b > 0 && d.diff.defined < b {
                 partial.push(format!("{class} {} ({}/{b})", m.short(), d.diff.defined));
             }

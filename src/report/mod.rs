@@ -6,6 +6,7 @@ mod compare;
 mod json;
 mod numbers;
 mod per_image;
+mod significance;
 mod table;
 
 pub use bins::{bins_csv, bins_json, bins_table};
@@ -15,6 +16,10 @@ pub use compare::{
 pub use json::{RunInfo, summary_json};
 pub use numbers::{percent, python_float};
 pub use per_image::{LegacyCsvWriter, LongCsvWriter};
+pub use significance::{
+    RunComparison, RunLabel, significance_csv, significance_json, significance_rows,
+    significance_text,
+};
 pub use table::{column_widths, csv_cell, render_csv, render_markdown, render_table};
 
 use crate::summary::Summary;

@@ -1,0 +1,282 @@
+//! Rendering paired comparisons of runs (`affmetrics significance`): text
+//! and Markdown tables, a long CSV, and the JSON document.
+
+use std::fmt::Write as _;
+use std::path::PathBuf;
+
+use serde_json::json;
+
+use super::{csv_cell, percent};
+use crate::stats::{Difference, PairedComparison, PairedOptions};
+use crate::summary::Metric;
+
+/// A run as the comparison names it: its label and its file.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunLabel {
+    /// The name given on the command line (`--run NAME=PATH`).
+    pub name: String,
+    /// The per-image file it was read from.
+    pub path: PathBuf,
+}
+
+/// Run B compared with run A on the same images.
+#[derive(Debug, Clone)]
+pub struct RunComparison {
+    /// The reference run.
+    pub a: RunLabel,
+    /// The run compared with it.
+    pub b: RunLabel,
+    /// The paired comparison (`B − A`).
+    pub result: PairedComparison,
+}
+
+/// The rows shown: (class label, difference per measure); the mean last.
+pub fn significance_rows<'c>(
+    r: &'c PairedComparison,
+    shown: &[Metric],
+    show_background: bool,
+) -> Vec<(String, Metric, &'c Difference)> {
+    let mut out = Vec::new();
+    for c in r
+        .classes
+        .iter()
+        .filter(|c| show_background || !c.background)
+    {
+        for &m in shown {
+            out.push((c.name.clone(), m, c.metrics.get(m)));
+        }
+    }
+    for &m in shown {
+        out.push(("mean".to_string(), m, r.mean.get(m)));
+    }
+    out
+}
+
+/// A p-value: three decimals, `<1/N` when no replicate crossed zero.
+fn fmt_p(p: Option<f64>, replicates: usize) -> String {
+    match p {
+        None => "-".into(),
+        Some(0.0) => format!("<{}", fmt_p(Some(1.0 / replicates.max(1) as f64), 1)),
+        Some(p) if p < 0.001 => format!("{p:.1e}"),
+        Some(p) => format!("{p:.3}"),
+    }
+}
+
+fn signed_percent(v: Option<f64>) -> String {
+    match v {
+        Some(x) => format!("{:+.2}", 100.0 * x),
+        None => "n/a".into(),
+    }
+}
+
+/// `x` without the binary noise of `1 − 0.95` (nine decimals at most).
+fn short(x: f64) -> String {
+    format!("{}", (x * 1e9).round() / 1e9)
+}
+
+fn header_line(c: &RunComparison, opts: &PairedOptions) -> String {
+    let mut s = format!(
+        "{} vs {}: {} (B) against {} (A), {} images paired by key; ",
+        c.b.name,
+        c.a.name,
+        c.b.path.display(),
+        c.a.path.display(),
+        c.result.images
+    );
+    if opts.resamples > 0 {
+        let _ = write!(
+            s,
+            "paired bootstrap {} resamples, {}% percentile intervals",
+            opts.resamples,
+            short(100.0 * opts.level)
+        );
+    }
+    if opts.permutations > 0 {
+        if opts.resamples > 0 {
+            s.push_str("; ");
+        }
+        let _ = write!(s, "permutation test {} permutations", opts.permutations);
+    }
+    let _ = write!(s, "; seed {}", opts.seed);
+    s
+}
+
+/// The comparisons as aligned text tables (or Markdown), values in
+/// percent, differences in percentage points.
+pub fn significance_text(
+    cs: &[RunComparison],
+    shown: &[Metric],
+    bg: bool,
+    markdown: bool,
+) -> String {
+    let mut out = String::new();
+    for (k, c) in cs.iter().enumerate() {
+        let r = &c.result;
+        let o = &r.options;
+        let level = format!("{}%", short(100.0 * o.level));
+        let header: Vec<String> = [
+            "class".to_string(),
+            "metric".into(),
+            c.a.name.clone(),
+            c.b.name.clone(),
+            format!("{}−{}", c.b.name, c.a.name),
+            format!("{level} CI"),
+            "p boot".into(),
+            "p perm".into(),
+            "sig".into(),
+        ]
+        .into();
+        let mut body: Vec<Vec<String>> = Vec::new();
+        let mut last = String::new();
+        for (class, m, d) in significance_rows(r, shown, bg) {
+            let label = if class == last {
+                String::new()
+            } else {
+                class.clone()
+            };
+            last = class;
+            let ci = d.diff.ci.map_or("-".into(), |i| {
+                format!("[{:+.2}, {:+.2}]", 100.0 * i.lo, 100.0 * i.hi)
+            });
+            let sig = match d.significant(r.alpha()) {
+                Some(true) => "*",
+                _ => "",
+            };
+            body.push(vec![
+                label,
+                m.short().into(),
+                percent(d.a.value),
+                percent(d.b.value),
+                signed_percent(d.diff.value),
+                ci,
+                fmt_p(d.p_bootstrap, d.diff.defined),
+                fmt_p(d.p_permutation, d.permutations_defined),
+                sig.into(),
+            ]);
+        }
+        if k > 0 {
+            out.push('\n');
+        }
+        let foot = format!(
+            "values in %, differences in percentage points; * = significant at α = {} (every p-value computed below it); mean over the non-background classes of the defined values",
+            short(1.0 - o.level)
+        );
+        if markdown {
+            let _ = writeln!(out, "{}\n", header_line(c, o));
+            let _ = writeln!(out, "| {} |", header.join(" | "));
+            let align: Vec<&str> = (0..header.len())
+                .map(|i| if i < 2 { ":---" } else { "---:" })
+                .collect();
+            let _ = writeln!(out, "| {} |", align.join(" | "));
+            for row in &body {
+                let _ = writeln!(out, "| {} |", row.join(" | "));
+            }
+            let _ = writeln!(out, "\n{foot}");
+        } else {
+            let _ = writeln!(out, "{}", header_line(c, o));
+            out.push_str(&aligned(&header, &body));
+            let _ = writeln!(out, "{foot}");
+        }
+    }
+    out
+}
+
+/// An aligned text table: first two columns left-aligned, the rest right.
+fn aligned(header: &[String], body: &[Vec<String>]) -> String {
+    let widths = super::column_widths(header, body);
+    let line = |cells: &[String]| {
+        let parts: Vec<String> = cells
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                let pad = widths[i].saturating_sub(c.chars().count());
+                if i < 2 {
+                    format!("{c}{}", " ".repeat(pad))
+                } else {
+                    format!("{}{c}", " ".repeat(pad))
+                }
+            })
+            .collect();
+        parts.join("  ").trim_end().to_string()
+    };
+    let rule = "-".repeat(widths.iter().sum::<usize>() + 2 * (widths.len() - 1));
+    let mut out = format!("{}\n{rule}\n", line(header));
+    for r in body {
+        out.push_str(&line(r));
+        out.push('\n');
+    }
+    out.push_str(&rule);
+    out.push('\n');
+    out
+}
+
+/// The comparisons as one long CSV, fractions at full precision.
+pub fn significance_csv(cs: &[RunComparison], shown: &[Metric], bg: bool) -> String {
+    let mut out = String::from(
+        "a,b,class,metric,a_value,b_value,diff,diff_lo,diff_hi,a_lo,a_hi,b_lo,b_hi,p_bootstrap,p_permutation,significant,images,level\n",
+    );
+    let f = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
+    for c in cs {
+        let r = &c.result;
+        for (class, m, d) in significance_rows(r, shown, bg) {
+            let lohi = |e: &crate::stats::Estimate| (f(e.ci.map(|i| i.lo)), f(e.ci.map(|i| i.hi)));
+            let (dl, dh) = lohi(&d.diff);
+            let (al, ah) = lohi(&d.a);
+            let (bl, bh) = lohi(&d.b);
+            let sig = d
+                .significant(r.alpha())
+                .map_or(String::new(), |s| s.to_string());
+            let cells = [
+                csv_cell(&c.a.name),
+                csv_cell(&c.b.name),
+                csv_cell(&class),
+                m.name().to_string(),
+                f(d.a.value),
+                f(d.b.value),
+                f(d.diff.value),
+                dl,
+                dh,
+                al,
+                ah,
+                bl,
+                bh,
+                f(d.p_bootstrap),
+                f(d.p_permutation),
+                sig,
+                r.images.to_string(),
+                r.options.level.to_string(),
+            ];
+            out.push_str(&cells.join(","));
+            out.push('\n');
+        }
+    }
+    out
+}
+
+/// The comparisons as the JSON document of `affmetrics significance`.
+pub fn significance_json(cs: &[RunComparison], shown: &[Metric], opts: &PairedOptions) -> String {
+    let comparisons: Vec<serde_json::Value> = cs
+        .iter()
+        .map(|c| {
+            json!({
+                "a": {"name": c.a.name, "path": c.a.path},
+                "b": {"name": c.b.name, "path": c.b.path},
+                "alpha": c.result.alpha(),
+                "result": c.result,
+            })
+        })
+        .collect();
+    let doc = json!({
+        "command": "significance",
+        "metrics": shown.iter().map(|m| m.name()).collect::<Vec<_>>(),
+        "bootstrap": opts.resamples,
+        "permutation": opts.permutations,
+        "seed": opts.seed,
+        "ci": opts.level,
+        "comparisons": comparisons,
+    });
+    let mut s =
+        serde_json::to_string_pretty(&doc).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
+    s.push('\n');
+    s
+}
