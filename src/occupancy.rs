@@ -271,6 +271,32 @@ pub fn pgfplots_table(sets: &[BoxStats], whiskers: Whiskers) -> String {
     s
 }
 
+/// The occupancy of every mask file in `paths` (`None` for a mask without
+/// pixels), read in parallel on the current rayon pool, in the order given.
+/// `progress` is called once per mask; `check` before each one, and its
+/// error (e.g. an interrupt) stops the work.
+pub fn occupancies_of_files(
+    paths: &[&std::path::Path],
+    objects: &ObjectSet,
+    max_pixels: u64,
+    progress: &(dyn Fn() + Sync),
+    check: &(dyn Fn() -> crate::Result<()> + Sync),
+) -> crate::Result<Vec<Option<f64>>> {
+    use rayon::prelude::*;
+    paths
+        .par_iter()
+        .map_init(
+            || crate::io::MaskReader::with_max_pixels(max_pixels),
+            |reader, path| {
+                check()?;
+                let m = reader.read(path)?;
+                progress();
+                Ok(occupancy(m.view(), objects))
+            },
+        )
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -84,6 +84,40 @@ pub fn parse_per_image_csv<R: std::io::Read>(path: &Path, source: R) -> Result<P
     }
 }
 
+/// Checks that per-image tables of several runs describe the same classes
+/// (one count; the same names wherever a file names them) and returns the
+/// names, if any file has them. The error names the file that differs.
+pub fn common_class_names(tables: &[(&Path, &PerImageTable)]) -> Result<Option<Vec<String>>> {
+    let Some((first_path, first)) = tables.first() else {
+        return Ok(None);
+    };
+    for (path, t) in &tables[1..] {
+        if t.classes != first.classes {
+            return Err(Error::format(
+                path,
+                format!(
+                    "{} classes, but {} has {}",
+                    t.classes,
+                    first_path.display(),
+                    first.classes
+                ),
+            ));
+        }
+    }
+    let names = tables.iter().find_map(|(_, t)| t.class_names.clone());
+    for (path, t) in tables {
+        if let (Some(n), Some(mine)) = (&names, &t.class_names) {
+            if n != mine {
+                return Err(Error::format(
+                    path,
+                    format!("classes {mine:?} differ from {n:?} in the other run"),
+                ));
+            }
+        }
+    }
+    Ok(names)
+}
+
 /// A CSV reading error in plain words: the file, the line, what was wrong
 /// (for every reader of the CSV files affmetrics writes).
 pub fn csv_error(path: &Path, e: csv::Error) -> Error {

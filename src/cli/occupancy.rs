@@ -5,12 +5,11 @@ use std::io::Write;
 use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
-use rayon::prelude::*;
 use serde_json::json;
 
 use affmetrics::dataset::{key_of, list_masks};
-use affmetrics::io::{MaskReader, write_atomic};
-use affmetrics::occupancy::{BoxStats, ObjectSet, Whiskers, occupancy, pgfplots_table};
+use affmetrics::io::write_atomic;
+use affmetrics::occupancy::{BoxStats, ObjectSet, Whiskers, pgfplots_table};
 use affmetrics::report::{csv_cell, python_float};
 
 use super::common::{
@@ -165,44 +164,13 @@ pub fn render_stats(
     info: serde_json::Value,
 ) -> String {
     match format {
-        StatsFormat::Table => {
-            let width = rows.iter().map(|(s, _)| s.len()).max().unwrap_or(3).max(3);
-            let mut s = format!(
-                "{:<width$}  {:>6}  {:>6}  {:>6}  {:>6}  {:>6}  {:>6}  {:>6}\n",
-                "set", "n", "min", "q1", "median", "q3", "max", "mean"
-            );
-            for (name, b) in rows {
-                s.push_str(&format!(
-                    "{name:<width$}  {:>6}  {:>6.2}  {:>6.2}  {:>6.2}  {:>6.2}  {:>6.2}  {:>6.2}\n",
-                    b.n, b.min, b.q1, b.median, b.q3, b.max, b.mean
-                ));
-            }
-            s
-        }
+        StatsFormat::Table => affmetrics::report::occupancy_table(rows),
         StatsFormat::Csv => {
             let names: Vec<String> = rows.iter().map(|(n, _)| n.clone()).collect();
             let stats: Vec<Option<BoxStats>> = rows.iter().map(|(_, b)| Some(*b)).collect();
             affmetrics::rescale::batch::occupancy_summary_csv(&names, &stats)
         }
-        StatsFormat::Json => {
-            let sets: Vec<serde_json::Value> = rows
-                .iter()
-                .map(|(name, b)| {
-                    let (lw, uw) = b.whiskers(whiskers);
-                    json!({
-                        "set": name, "n": b.n, "min": b.min, "q1": b.q1,
-                        "median": b.median, "q3": b.q3, "max": b.max, "mean": b.mean,
-                        "whiskers": {"rule": whiskers, "low": lw, "high": uw},
-                    })
-                })
-                .collect();
-            let mut doc = info;
-            doc["unit"] = json!("percent of pixels");
-            doc["sets"] = json!(sets);
-            let mut s = serde_json::to_string_pretty(&doc).unwrap_or_default();
-            s.push('\n');
-            s
-        }
+        StatsFormat::Json => affmetrics::report::occupancy_json(rows, whiskers, info),
     }
 }
 
@@ -222,19 +190,15 @@ pub fn mask_occupancies(
     let masks: Vec<(String, PathBuf)> = list_masks(dir, None, input.hidden)?.into_iter().collect();
     let bar = progress_bar(masks.len() as u64, quiet, "reading");
     let pool = thread_pool(jobs)?;
-    let values: Result<Vec<Option<f64>>, affmetrics::Error> = pool.install(|| {
-        masks
-            .par_iter()
-            .map_init(
-                || MaskReader::with_max_pixels(input.max_pixels),
-                |reader, (_, path)| {
-                    check_interrupt()?;
-                    let m = reader.read(path)?;
-                    bar.inc(1);
-                    Ok(occupancy(m.view(), objects))
-                },
-            )
-            .collect()
+    let paths: Vec<&std::path::Path> = masks.iter().map(|(_, p)| p.as_path()).collect();
+    let values = pool.install(|| {
+        affmetrics::occupancy::occupancies_of_files(
+            &paths,
+            objects,
+            input.max_pixels,
+            &|| bar.inc(1),
+            &check_interrupt,
+        )
     });
     bar.finish_and_clear();
     Ok((masks, values?))

@@ -153,30 +153,9 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
         })
         .collect::<Result<Vec<_>, CliError>>()?;
     let first = &runs[0];
-    for r in &runs[1..] {
-        if r.table.classes != first.table.classes {
-            return Err(data_err(
-                &r.path,
-                format!(
-                    "{} classes, but {} has {}",
-                    r.table.classes,
-                    first.path.display(),
-                    first.table.classes
-                ),
-            ));
-        }
-    }
-    let names = runs.iter().find_map(|r| r.table.class_names.clone());
-    for r in &runs {
-        if let (Some(n), Some(mine)) = (&names, &r.table.class_names) {
-            if n != mine {
-                return Err(data_err(
-                    &r.path,
-                    format!("classes {mine:?} differ from {n:?} in the other run"),
-                ));
-            }
-        }
-    }
+    let tables: Vec<(&Path, &PerImageTable)> =
+        runs.iter().map(|r| (r.path.as_path(), &r.table)).collect();
+    let names = affmetrics::records::common_class_names(&tables)?;
     let n = first.table.classes;
     let classes = args.classes.class_set_or(
         names

@@ -5,6 +5,7 @@ mod bins;
 mod compare;
 mod json;
 mod numbers;
+mod occupancy;
 mod per_image;
 mod significance;
 mod table;
@@ -15,6 +16,7 @@ pub use compare::{
 };
 pub use json::{RunInfo, summary_json};
 pub use numbers::{percent, python_float};
+pub use occupancy::{occupancy_json, occupancy_table};
 pub use per_image::{LegacyCsvWriter, LongCsvWriter};
 pub use significance::{
     RunComparison, RunLabel, significance_csv, significance_json, significance_rows,
