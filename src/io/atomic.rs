@@ -64,16 +64,24 @@ impl AtomicFile {
             Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
             _ => PathBuf::from("."),
         };
-        super::leftovers::remove_stale(&dir, TEMP_PREFIX, TEMP_SUFFIX);
+        super::leftovers::remove_stale(&dir, TEMP_PREFIX, TEMP_SUFFIX, false);
         let prefix = super::leftovers::owned_prefix(TEMP_PREFIX);
         let mut builder = tempfile::Builder::new();
         builder.prefix(&prefix).suffix(TEMP_SUFFIX);
-        // Temporary files are private (0600) by default; an output file gets
-        // the usual permissions (0666 less the umask).
+        // Temporary files are private (0600) by default. A new output file
+        // gets the usual permissions (0666 less the umask); a file that is
+        // replaced keeps its own (a private file stays private).
         #[cfg(unix)]
         {
             use std::os::unix::fs::PermissionsExt;
-            builder.permissions(std::fs::Permissions::from_mode(0o666));
+            match std::fs::metadata(&resolved) {
+                Ok(m) if m.is_file() => {
+                    builder.permissions(m.permissions());
+                }
+                _ => {
+                    builder.permissions(std::fs::Permissions::from_mode(0o666));
+                }
+            }
         }
         let tmp = builder.tempfile_in(&dir).map_err(|e| {
             Error::io(

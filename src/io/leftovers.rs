@@ -42,6 +42,12 @@ pub(crate) fn owned_prefix(prefix: &str) -> String {
     format!("{prefix}{}-{}-", host(), std::process::id())
 }
 
+/// This machine's name as it appears in temporary names (for tests).
+#[doc(hidden)]
+pub fn host_tag() -> String {
+    host()
+}
+
 /// Whether a process with this id runs on this machine. Where that cannot
 /// be known, every process counts as running (nothing is removed).
 fn running(pid: u32) -> bool {
@@ -55,9 +61,10 @@ fn running(pid: u32) -> bool {
     }
 }
 
-/// Whether the entry `name` is a temporary of ours (`prefix…suffix`) left by
-/// a process of this machine that no longer runs. Names of the layout
-/// without host and pid (older versions) count as stale too.
+/// Whether the entry `name` is a temporary of ours (`prefix<host>-<pid>-
+/// <random>suffix`, `random` six letters or digits as `tempfile` makes
+/// them) left by a process of this machine that no longer runs. Any other
+/// name, however close, is not ours and is never removed.
 pub(crate) fn is_stale(name: &str, prefix: &str, suffix: &str) -> bool {
     let Some(rest) = name
         .strip_prefix(prefix)
@@ -66,19 +73,25 @@ pub(crate) fn is_stale(name: &str, prefix: &str, suffix: &str) -> bool {
         return false;
     };
     let parts: Vec<&str> = rest.rsplitn(3, '-').collect();
-    match parts.as_slice() {
-        [_random, pid, host_part] => match pid.parse::<u32>() {
-            Ok(pid) => *host_part == host() && !running(pid),
-            Err(_) => true,
-        },
-        _ => true,
+    let [random, pid, host_part] = parts.as_slice() else {
+        return false;
+    };
+    if random.len() != 6 || !random.chars().all(|c| c.is_ascii_alphanumeric()) {
+        return false;
+    }
+    match pid.parse::<u32>() {
+        Ok(pid) => *host_part == host() && !running(pid),
+        Err(_) => false,
     }
 }
 
-/// Removes the stale temporaries (`prefix…suffix`) directly inside `dir`;
-/// returns what was removed. Errors (a folder that cannot be listed) are
-/// not reported here: the caller's own write reports them.
-pub(crate) fn remove_stale(dir: &Path, prefix: &str, suffix: &str) -> Vec<PathBuf> {
+/// Removes the stale temporaries (`prefix…suffix`) directly inside `dir`:
+/// folders when `folders`, else regular files (a temporary file of ours is
+/// never a folder, a staging folder never a file; links are never
+/// followed or removed). Returns what was removed. Errors (a folder that
+/// cannot be listed) are not reported here: the caller's own write reports
+/// them.
+pub(crate) fn remove_stale(dir: &Path, prefix: &str, suffix: &str, folders: bool) -> Vec<PathBuf> {
     let Ok(entries) = std::fs::read_dir(dir) else {
         return Vec::new();
     };
@@ -91,9 +104,9 @@ pub(crate) fn remove_stale(dir: &Path, prefix: &str, suffix: &str) -> Vec<PathBu
         }
         let path = entry.path();
         let gone = match entry.file_type() {
-            Ok(t) if t.is_dir() => std::fs::remove_dir_all(&path).is_ok(),
-            Ok(_) => std::fs::remove_file(&path).is_ok(),
-            Err(_) => false,
+            Ok(t) if t.is_dir() && folders => std::fs::remove_dir_all(&path).is_ok(),
+            Ok(t) if t.is_file() && !folders => std::fs::remove_file(&path).is_ok(),
+            _ => false,
         };
         if gone {
             removed.push(path);
@@ -158,7 +171,10 @@ mod tests {
         ));
         // Not ours at all.
         assert!(!is_stale("results.json", ".affmetrics-", ".tmp"));
-        // The older layout (no host, no pid).
-        assert!(is_stale(".affmetrics-Ab3dE9.tmp", ".affmetrics-", ".tmp"));
+        // Names that only look like ours: never removed.
+        assert!(!is_stale(".affmetrics-Ab3dE9.tmp", ".affmetrics-", ".tmp"));
+        assert!(!is_stale(".affmetrics-preds.tmp", ".affmetrics-", ".tmp"));
+        let long = format!(".affmetrics-{}-4294967295-abcdefg.tmp", host());
+        assert!(!is_stale(&long, ".affmetrics-", ".tmp"));
     }
 }

@@ -70,7 +70,7 @@ impl Staging {
     /// Removes the staging folders directly in `dir` left by runs of this
     /// machine whose process is gone (killed, crashed); returns them.
     pub fn remove_stale(dir: &Path) -> Result<Vec<PathBuf>> {
-        Ok(crate::io::remove_stale(dir, STAGING_PREFIX, ""))
+        Ok(crate::io::remove_stale(dir, STAGING_PREFIX, "", true))
     }
 
     /// Whether a file name is that of a staging folder (live or stale).

@@ -19,6 +19,8 @@ struct Case {
     words: &'static [&'static str],
     /// Paths (relative to the folder) that must not exist afterwards.
     absent: &'static [&'static str],
+    /// Paths that must still exist afterwards (besides `pred/` and `gt/`).
+    kept: &'static [&'static str],
 }
 
 const SCORE_UMD: [&str; 5] = ["score", "pred", "gt", "--preset", "umd"];
@@ -98,6 +100,7 @@ const CASES: &[Case] = &[
         code: 2,
         words: &["refusing", "o.json", "hammer_01_00000001.png", "gt"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "--per-image is a relative link to an annotation",
@@ -112,6 +115,7 @@ const CASES: &[Case] = &[
         code: 2,
         words: &["refusing", "out/o.csv"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "--per-image-legacy through a chain of two links",
@@ -124,6 +128,7 @@ const CASES: &[Case] = &[
         code: 2,
         words: &["refusing", "a.csv", "pred"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "--save-state is a dangling link into the annotation folder",
@@ -135,6 +140,7 @@ const CASES: &[Case] = &[
         code: 2,
         words: &["refusing", "s.json", "inside the input directory gt"],
         absent: &["gt/new.json"],
+        kept: &[],
     },
     Case {
         name: "merge --json is a link to one of the states",
@@ -147,6 +153,7 @@ const CASES: &[Case] = &[
         code: 2,
         words: &["refusing to overwrite the input s1.json"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "rescale --pgfplots is a link to a mask",
@@ -169,6 +176,7 @@ const CASES: &[Case] = &[
         code: 2,
         words: &["refusing", "occ.dat"],
         absent: &["out"],
+        kept: &[],
     },
     Case {
         name: "rescale --force with a subfolder of OUT linked into the input",
@@ -191,6 +199,7 @@ const CASES: &[Case] = &[
         code: 2,
         words: &["refusing to write into out/x0.5", "symbolic link"],
         absent: &["out/x1"],
+        kept: &[],
     },
     Case {
         name: "OUT itself is a link to the input folder",
@@ -204,6 +213,7 @@ const CASES: &[Case] = &[
         code: 2,
         words: &["output directory out is the input directory gt"],
         absent: &[],
+        kept: &[],
     },
     // ---- 3. memory bounded by the input ----
     Case {
@@ -220,6 +230,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["hammer_01_00000001.png", "100000x100000", "--max-pixels"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "a real mask over a lowered --max-pixels",
@@ -230,6 +241,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["160x120 = 19200 pixels", "limit of 1000", "--max-pixels"],
         absent: &["s.json"],
+        kept: &[],
     },
     Case {
         name: "an NPY header claiming (100000, 100000)",
@@ -241,6 +253,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["a.npy", "100000x100000", "--max-pixels"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "an NPY file far larger than its pixel limit allows",
@@ -262,6 +275,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["a.npy", "bytes", "--max-pixels"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "--max-pixels 0",
@@ -272,6 +286,7 @@ const CASES: &[Case] = &[
         code: 2,
         words: &["--max-pixels must be at least 1"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "rescale of an image whose header lies",
@@ -284,6 +299,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["a.png", "60000x60000", "--max-pixels"],
         absent: &["out"],
+        kept: &[],
     },
     // ---- 4. merge trusts nothing ----
     Case {
@@ -300,6 +316,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["s.json", "inconsistent state", "3 classes"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "a state of shard 3/2",
@@ -314,6 +331,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["s.json", "shard 3/2 does not exist"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "a state whose count is u64::MAX",
@@ -329,6 +347,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["s2.json", "inconsistent state"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "a state that counts more images than its shard holds",
@@ -343,6 +362,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["s.json", "11 image(s)", "hold 10"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "a state of an unknown version",
@@ -355,6 +375,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["s.json", "state version 99"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "a state that is not JSON",
@@ -365,6 +386,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["s.json", "not a JSON state file", "line 1"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "a state with a background outside its classes",
@@ -379,6 +401,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["s.json", "bad state"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "a state claiming 10^18 shards",
@@ -394,6 +417,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["s.json", "more than a run is split into"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "--shard 1/1000000000",
@@ -404,6 +428,7 @@ const CASES: &[Case] = &[
         code: 2,
         words: &["1000000000 shards"],
         absent: &[],
+        kept: &[],
     },
     // ---- 5. partial merges ----
     Case {
@@ -436,6 +461,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["shard 2/4 is in both half.json and s2.json", "twice"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "an explicit partial merge says so",
@@ -459,6 +485,7 @@ const CASES: &[Case] = &[
             "\"missing_shards\"",
         ],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "a shard of another setting names the setting",
@@ -487,6 +514,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["different settings: fwb"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "shards scored with `pred/` and with `./pred` merge",
@@ -527,6 +555,7 @@ const CASES: &[Case] = &[
         code: 0,
         words: &["20 images"],
         absent: &[],
+        kept: &[],
     },
     // ---- 6. usage errors before any allocation ----
     Case {
@@ -538,6 +567,7 @@ const CASES: &[Case] = &[
         code: 2,
         words: &["10000000000 classes", "1024"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "--classes 100000000",
@@ -548,6 +578,7 @@ const CASES: &[Case] = &[
         code: 2,
         words: &["1024"],
         absent: &[],
+        kept: &[],
     },
     // ---- 7. legacy CSV with a class never counted ----
     Case {
@@ -565,13 +596,18 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["l.csv", "line 2", "class 1 (TP1..TN1) is -1"],
         absent: &[],
+        kept: &[],
     },
     // ---- 9. what interrupted runs leave ----
     Case {
         name: "a stale staging folder of a killed rescale is removed",
         setup: |d| {
             umd(d);
-            let stale = d.join("out/.affmetrics-staging-OldLayout");
+            let name = format!(
+                ".affmetrics-staging-{}-4294967295-Kill9d",
+                affmetrics::io::host_tag()
+            );
+            let stale = d.join("out").join(name);
             std::fs::create_dir_all(stale.join("x0.5/masks")).unwrap();
             std::fs::write(stale.join("x0.5/masks/a.png"), b"half").unwrap();
             args(&[
@@ -579,36 +615,83 @@ const CASES: &[Case] = &[
             ])
         },
         code: 0,
-        words: &[
-            "removed",
-            ".affmetrics-staging-OldLayout",
-            "interrupted run",
-        ],
-        absent: &["out/.affmetrics-staging-OldLayout"],
+        words: &["removed", "-4294967295-Kill9d", "interrupted run"],
+        absent: &[],
+        kept: &[],
     },
     Case {
         name: "a stale temporary file of a killed score is removed",
         setup: |d| {
             umd(d);
             std::fs::create_dir_all(d.join("res")).unwrap();
-            std::fs::write(d.join("res/.affmetrics-k1ll3d.tmp"), b"{\"half").unwrap();
+            let name = format!(
+                ".affmetrics-{}-4294967295-k1ll3d.tmp",
+                affmetrics::io::host_tag()
+            );
+            std::fs::write(d.join("res").join(name), b"{\"half").unwrap();
             score(&["--json", "res/s.json", "-q"])
         },
         code: 0,
         words: &[],
-        absent: &["res/.affmetrics-k1ll3d.tmp"],
+        absent: &[],
+        kept: &[],
+    },
+    Case {
+        name: "a user folder named like our temporaries is never removed",
+        setup: |d| {
+            umd(d);
+            std::fs::rename(d.join("pred"), d.join(".affmetrics-preds.tmp")).unwrap();
+            std::fs::create_dir_all(d.join(".affmetrics-staging-old")).unwrap();
+            std::fs::write(d.join(".affmetrics-staging-old/f"), b"mine").unwrap();
+            args(&[
+                "score",
+                ".affmetrics-preds.tmp",
+                "gt",
+                "--preset",
+                "umd",
+                "--json",
+                "s.json",
+                "-q",
+            ])
+        },
+        code: 0,
+        words: &[],
+        absent: &[],
+        kept: &[
+            ".affmetrics-preds.tmp/hammer_01/hammer_01_00000001.png",
+            ".affmetrics-staging-old/f",
+        ],
+    },
+    Case {
+        name: "a user folder named like a staging folder survives rescale",
+        setup: |d| {
+            umd(d);
+            std::fs::create_dir_all(d.join(".affmetrics-staging-old")).unwrap();
+            std::fs::write(d.join(".affmetrics-staging-old/f"), b"mine").unwrap();
+            args(&[
+                "rescale", "--factor", "0.5", "--masks", "gt", "--out", "R", "-q",
+            ])
+        },
+        code: 0,
+        words: &[],
+        absent: &[],
+        kept: &[
+            ".affmetrics-staging-old/f",
+            "R/masks/hammer_01/hammer_01_00000001.png",
+        ],
     },
     Case {
         name: "another machine's temporary file is left alone",
         setup: |d| {
             umd(d);
             std::fs::create_dir_all(d.join("res")).unwrap();
-            std::fs::write(d.join("res/.affmetrics-othernode-1-abc.tmp"), b"x").unwrap();
+            std::fs::write(d.join("res/.affmetrics-othernode-1-abcdef.tmp"), b"x").unwrap();
             score(&["--json", "res/s.json", "-q"])
         },
         code: 0,
         words: &[],
         absent: &[],
+        kept: &["res/.affmetrics-othernode-1-abcdef.tmp"],
     },
     // ---- 10. smaller ones ----
     Case {
@@ -621,6 +704,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["gt/hammer_01/zz.png", "dangling", "nowhere.png"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "a link loop among the annotations",
@@ -632,6 +716,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["loop"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "hidden folders are skipped",
@@ -645,6 +730,7 @@ const CASES: &[Case] = &[
         code: 0,
         words: &["class_id,class,jaccard"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "hidden folders are read with --hidden",
@@ -658,6 +744,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["unpaired", ".ipynb_checkpoints/extra.png"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "an NPY bool array holding the byte 2",
@@ -669,6 +756,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["a.npy", "bool", "byte 2"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "an NPY array of shape (0, 5)",
@@ -680,6 +768,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["a.npy", "(0, 5)", "empty"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "a PNG of 0x0 pixels",
@@ -691,6 +780,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["a.png"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "compare with class options that contradict a JSON run",
@@ -707,6 +797,7 @@ const CASES: &[Case] = &[
         code: 2,
         words: &["a.json was scored with 8 classes", "4 classes"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "sweep with x0.5 next to x0.50",
@@ -734,6 +825,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["two folders for the factor 0.5", "x0.5", "x0.50"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "significance on one image",
@@ -755,6 +847,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["1 paired image(s)", "at least 2"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "score of a folder that does not exist",
@@ -765,6 +858,7 @@ const CASES: &[Case] = &[
         code: 2,
         words: &["nowhere does not exist"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "rescale of a folder that does not exist",
@@ -776,6 +870,7 @@ const CASES: &[Case] = &[
         code: 2,
         words: &["nowhere does not exist"],
         absent: &["o"],
+        kept: &[],
     },
     Case {
         name: "merge of a state that does not exist",
@@ -783,6 +878,7 @@ const CASES: &[Case] = &[
         code: 2,
         words: &["nowhere.json does not exist"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "aggregate of a CSV that does not exist",
@@ -790,6 +886,7 @@ const CASES: &[Case] = &[
         code: 2,
         words: &["nowhere.csv does not exist"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "occupancy of a folder that does not exist",
@@ -797,6 +894,7 @@ const CASES: &[Case] = &[
         code: 2,
         words: &["nowhere does not exist"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "a per-image CSV with a row of the wrong length",
@@ -808,6 +906,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["p.csv", "line 3", "5 cells", "have 7"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "a per-image CSV that is not text",
@@ -818,6 +917,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["p.csv"],
         absent: &[],
+        kept: &[],
     },
     // ---- the bad inputs that wave 1 already refused ----
     Case {
@@ -841,6 +941,7 @@ const CASES: &[Case] = &[
             "grayscale or palette",
         ],
         absent: &["s.json"],
+        kept: &[],
     },
     Case {
         name: "a truncated PNG",
@@ -854,6 +955,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["hammer_01_00000002.png"],
         absent: &["pi.csv"],
+        kept: &[],
     },
     Case {
         name: "prediction and annotation of different sizes",
@@ -865,6 +967,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["size mismatch", "pred/a.png is 3x1", "gt/a.png is 2x1"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "a label outside the classes",
@@ -876,6 +979,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["pred/a.png", "id 9 (2 px)"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "unpaired files",
@@ -887,6 +991,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["unpaired", "hammer_01_00000001.png", "--allow-missing"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "two masks with one key",
@@ -903,6 +1008,7 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["two masks", "hammer_01_00000001"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "the same output named twice (once through a link)",
@@ -915,6 +1021,7 @@ const CASES: &[Case] = &[
         code: 2,
         words: &["the same file"],
         absent: &[],
+        kept: &[],
     },
     Case {
         name: "an output inside the input folder",
@@ -925,6 +1032,7 @@ const CASES: &[Case] = &[
         code: 2,
         words: &["inside the input directory gt"],
         absent: &["gt/s.json"],
+        kept: &[],
     },
     Case {
         name: "an output in a folder that does not exist",
@@ -935,6 +1043,7 @@ const CASES: &[Case] = &[
         code: 2,
         words: &["directory no/such does not exist"],
         absent: &["no"],
+        kept: &[],
     },
     Case {
         name: "--jobs beyond reason",
@@ -945,6 +1054,7 @@ const CASES: &[Case] = &[
         code: 2,
         words: &["--jobs 100000"],
         absent: &[],
+        kept: &[],
     },
 ];
 
@@ -982,6 +1092,11 @@ fn every_case_of_the_fault_matrix() {
                 problems.push(format!("{a} exists afterwards"));
             }
         }
+        for k in case.kept {
+            if std::fs::symlink_metadata(d.join(k)).is_err() {
+                problems.push(format!("{k} is gone afterwards"));
+            }
+        }
         let after: Vec<_> = ["pred", "gt"]
             .iter()
             .map(|s| snapshot(&d.join(s)))
@@ -993,9 +1108,9 @@ fn every_case_of_the_fault_matrix() {
         let leftovers: Vec<String> = list_all(d)
             .into_iter()
             .filter(|f| {
-                f.rsplit('/')
-                    .next()
-                    .is_some_and(|n| n.starts_with(".affmetrics-") && !n.contains("othernode"))
+                f.rsplit('/').next().is_some_and(|n| {
+                    n.starts_with(".affmetrics-") && n.contains(&affmetrics::io::host_tag())
+                })
             })
             .collect();
         if !leftovers.is_empty() {
