@@ -69,7 +69,7 @@ pub fn parse_per_image_csv<R: std::io::Read>(path: &Path, source: R) -> Result<P
         // Only the header is trimmed: an image key is kept exactly as written
         // (" a" and "a" are two images); numbers are trimmed where parsed.
         .trim(csv::Trim::Headers)
-        .from_reader(source);
+        .from_reader(crate::io::LineLimited::new(source, crate::io::MAX_CSV_LINE));
     let headers = reader.headers().map_err(|e| csv_error(path, e))?.clone();
     let first = headers.get(0).unwrap_or("");
     if first == "Image" {
@@ -191,7 +191,7 @@ const LEGACY_FIELDS: [&str; 9] = ["TP", "FP", "FN", "TN", "IOU", "TPw", "FPw", "
 fn read_legacy<R: std::io::Read>(
     path: &Path,
     headers: &csv::StringRecord,
-    mut reader: csv::Reader<R>,
+    mut reader: csv::Reader<crate::io::LineLimited<R>>,
 ) -> Result<PerImageTable> {
     let n = headers.len().saturating_sub(1);
     if n == 0 || n % 9 != 0 {
@@ -305,7 +305,7 @@ fn read_legacy<R: std::io::Read>(
 fn read_long<R: std::io::Read>(
     path: &Path,
     headers: &csv::StringRecord,
-    mut reader: csv::Reader<R>,
+    mut reader: csv::Reader<crate::io::LineLimited<R>>,
 ) -> Result<PerImageTable> {
     let col = |name: &str| headers.iter().position(|h| h == name);
     let need = |name: &str| {

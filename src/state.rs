@@ -171,17 +171,7 @@ impl SavedState {
     /// every class, F-beta sums within what the image counts allow, as many
     /// images as its shards hold). Every problem is an error naming the file.
     pub fn load(path: &Path) -> Result<Self> {
-        let meta = std::fs::metadata(path).map_err(|e| Error::io(path, e))?;
-        if meta.len() > MAX_STATE_BYTES {
-            return Err(Error::format(
-                path,
-                format!(
-                    "is {} bytes, far more than a state file holds: not a state file",
-                    meta.len()
-                ),
-            ));
-        }
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = crate::io::read_text_limited(path, MAX_STATE_BYTES)?;
         Self::parse(path, &text)
     }
 
@@ -345,6 +335,13 @@ pub fn merge_states(
         }
         if let Some(what) = differing_setting(&first.config, &s.config) {
             return Err(differ(format!("settings: {what}")));
+        }
+        let fingerprint = |x: &SavedState| x.extra.get("input_sha256").cloned();
+        if fingerprint(s) != fingerprint(first) {
+            return Err(differ(
+                "test sets (their input fingerprints, input_sha256, differ: other annotation files)"
+                    .into(),
+            ));
         }
         if s.total_pairs != first.total_pairs {
             return Err(differ(format!(

@@ -117,14 +117,9 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
     }
     let acc = acc.ok_or_else(|| usage("no input files"))?;
     let n = acc.confusion().classes();
-    let fallback = names_from_file.or_else(|| Some((0..n).map(|i| format!("class{i}")).collect()));
-    let classes = args.classes.class_set_or(fallback)?;
-    if classes.len() != n {
-        return Err(usage(format!(
-            "the files hold {n} classes but the class options name {}",
-            classes.len()
-        )));
-    }
+    let classes = args
+        .classes
+        .class_set_for_files(names_from_file, n, "the files")?;
     let metrics = acc.metrics();
     if !(args.quiet || metrics.jaccard && metrics.fwb) {
         eprintln!("note: the input holds {} only", describe(metrics));

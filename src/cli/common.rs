@@ -139,6 +139,40 @@ impl ClassArgs {
             || self.ignore_index.is_some()
     }
 
+    /// The class set of files that hold `n` classes, named `file_names` when
+    /// the files name them (`what` says which files, for messages). Class
+    /// options may add what the files lack (names, background, ignore id)
+    /// but never contradict them: a count or names that differ are refused.
+    pub fn class_set_for_files(
+        &self,
+        file_names: Option<Vec<String>>,
+        n: usize,
+        what: &str,
+    ) -> Result<ClassSet, CliError> {
+        let fallback = file_names
+            .clone()
+            .or_else(|| Some((0..n).map(|i| format!("class{i}")).collect()));
+        let set = self.class_set_or(fallback)?;
+        if set.len() != n {
+            return Err(usage(format!(
+                "{what}: {n} classes, but the class options name {}",
+                set.len()
+            )));
+        }
+        let named = self.choice.class_names.is_some() || self.choice.preset.is_some();
+        if let (Some(file_names), true) = (&file_names, named) {
+            if set.names() != file_names.as_slice() {
+                return Err(usage(format!(
+                    "{what}: the classes are named [{}] but the class options say [{}]: \
+                     drop the class options (the names are in the file), or relabel the file itself",
+                    file_names.join(", "),
+                    set.names().join(", ")
+                )));
+            }
+        }
+        Ok(set)
+    }
+
     /// Builds the class set, or a usage error explaining what does not fit.
     /// One of `--classes`, `--class-names`, `--preset` is required.
     pub fn class_set(&self) -> Result<ClassSet, CliError> {
@@ -304,24 +338,59 @@ pub fn check_inputs_exist(inputs: &[&Path]) -> Result<(), CliError> {
     Ok(())
 }
 
-/// How an output path ends up on an input, if it does.
-fn output_hits_input(output: &Path, input: &Path) -> Option<String> {
+/// Everything an input reaches: the input itself and, for a folder, the
+/// resolved target of every symbolic link found inside it (followed
+/// recursively), since an output there would overwrite what is read.
+pub fn input_reach(input: &Path) -> Vec<PathBuf> {
+    let mut out = vec![resolved(input)];
+    if input.is_dir() {
+        for entry in walkdir::WalkDir::new(input)
+            .follow_links(true)
+            .into_iter()
+            .flatten()
+        {
+            if entry.path_is_symlink() {
+                out.push(resolved(entry.path()));
+            }
+        }
+    }
+    out.sort();
+    out.dedup();
+    out
+}
+
+/// How an output path ends up on an input (whose reach is `reach`), if it does.
+fn output_hits_input(output: &Path, input: &Path, reach: &[PathBuf]) -> Option<String> {
     let o = resolved(output);
-    let i = resolved(input);
+    reach.iter().find_map(|i| output_hits(output, &o, input, i))
+}
+
+/// Whether the resolved output `o` is, or lies inside, `i` (a resolved path
+/// that `input` reaches).
+fn output_hits(output: &Path, o: &Path, input: &Path, i: &Path) -> Option<String> {
+    let via_link = i != resolved(input);
     let via = if o != std::path::absolute(output).unwrap_or_default() {
         format!(" (it resolves to {})", o.display())
     } else {
         String::new()
     };
+    let through = if via_link {
+        format!(
+            " (reached through a symbolic link inside it: {})",
+            i.display()
+        )
+    } else {
+        String::new()
+    };
     if o == i {
         Some(format!(
-            "refusing to overwrite the input {} with the output {}{via}",
+            "refusing to overwrite the input {}{through} with the output {}{via}",
             input.display(),
             output.display()
         ))
-    } else if i.is_dir() && o.starts_with(&i) {
+    } else if i.is_dir() && o.starts_with(i) {
         Some(format!(
-            "refusing to write the output {}{via} inside the input directory {}: choose a path outside it",
+            "refusing to write the output {}{via} inside the input directory {}{through}: choose a path outside it",
             output.display(),
             input.display()
         ))
@@ -339,6 +408,11 @@ fn output_hits_input(output: &Path, input: &Path) -> Option<String> {
 /// in every command.
 pub fn check_outputs(outputs: &[&Path], inputs: &[&Path]) -> Result<(), CliError> {
     check_inputs_exist(inputs)?;
+    let reaches: Vec<Vec<PathBuf>> = if outputs.is_empty() {
+        Vec::new()
+    } else {
+        inputs.iter().map(|i| input_reach(i)).collect()
+    };
     for (i, a) in outputs.iter().enumerate() {
         if a.is_dir() {
             return Err(usage(format!(
@@ -346,8 +420,8 @@ pub fn check_outputs(outputs: &[&Path], inputs: &[&Path]) -> Result<(), CliError
                 a.display()
             )));
         }
-        for input in inputs {
-            if let Some(msg) = output_hits_input(a, input) {
+        for (input, reach) in inputs.iter().zip(&reaches) {
+            if let Some(msg) = output_hits_input(a, input, reach) {
                 return Err(usage(msg));
             }
         }

@@ -166,7 +166,7 @@ pub fn load_summary(
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("json"));
     if is_json {
-        let text = std::fs::read_to_string(path).map_err(|e| affmetrics::Error::io(path, e))?;
+        let text = affmetrics::io::read_text_limited(path, 256 << 20)?;
         let affmetrics::summary::SummaryDocument {
             summary,
             input_sha256: hash,
@@ -176,19 +176,11 @@ pub fn load_summary(
     }
     let table = read_per_image_csv(path)?;
     let acc = table.accumulate();
-    let fallback = table
-        .class_names
-        .clone()
-        .or_else(|| Some((0..table.classes).map(|i| format!("class{i}")).collect()));
-    let set = classes.class_set_or(fallback)?;
-    if set.len() != table.classes {
-        return Err(usage(format!(
-            "{} holds {} classes but the class options name {}",
-            path.display(),
-            table.classes,
-            set.len()
-        )));
-    }
+    let set = classes.class_set_for_files(
+        table.class_names.clone(),
+        table.classes,
+        &path.display().to_string(),
+    )?;
     let summary = acc.finish(&set);
     Ok((summary, None, Some((table.images, set))))
 }

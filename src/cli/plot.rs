@@ -211,10 +211,12 @@ pub fn run(args: PlotArgs) -> Result<(), CliError> {
 
 /// Reads a CSV into its header and rows of cells.
 fn read_table(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>), CliError> {
-    let mut r = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .from_path(path)
-        .map_err(|e| affmetrics::records::csv_error(path, e))?;
+    let mut r = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(
+        affmetrics::io::LineLimited::new(
+            std::fs::File::open(path).map_err(|e| affmetrics::Error::io(path, e))?,
+            affmetrics::io::MAX_CSV_LINE,
+        ),
+    );
     let header: Vec<String> = r
         .headers()
         .map_err(|e| affmetrics::records::csv_error(path, e))?
@@ -424,7 +426,7 @@ fn classes(a: ClassesPlot) -> Result<(), CliError> {
     let mut groups: Vec<String> = Vec::new();
     let mut series: Vec<(String, Vec<Option<f64>>)> = Vec::new();
     for input in &a.inputs {
-        let text = std::fs::read_to_string(input).map_err(|e| data_err(input, e))?;
+        let text = affmetrics::io::read_text_limited(input, 256 << 20)?;
         let doc: serde_json::Value = serde_json::from_str(&text)
             .map_err(|e| data_err(input, format!("not valid JSON: {e}")))?;
         if let Some(cmp) = doc.get("comparison") {

@@ -13,8 +13,8 @@ use affmetrics::rescale::batch::{self, BatchOptions, Sources, Staging};
 use affmetrics::rescale::{Factor, ImageOptions, Interpolation, MaskOptions, NearestConvention};
 
 use super::common::{
-    CliError, InputArgs, check_inputs_exist, check_interrupt, check_outputs, progress_bar,
-    resolved, thread_pool, usage,
+    CliError, InputArgs, check_inputs_exist, check_interrupt, check_outputs, input_reach,
+    progress_bar, resolved, thread_pool, usage,
 };
 use super::occupancy::{ObjectArgs, StatsFormat, WhiskersArg, render_stats};
 
@@ -123,27 +123,37 @@ pub struct RescaleArgs {
 fn check_out_dir(out: &Path, inputs: &[&Path], force: bool) -> Result<(), CliError> {
     let o = resolved(out);
     for input in inputs {
-        let i = resolved(input);
-        if o == i {
-            return Err(usage(format!(
-                "the output directory {} is the input directory {}",
-                out.display(),
-                input.display()
-            )));
-        }
-        if o.starts_with(&i) {
-            return Err(usage(format!(
-                "the output directory {} lies inside the input directory {}",
-                out.display(),
-                input.display()
-            )));
-        }
-        if i.starts_with(&o) {
-            return Err(usage(format!(
-                "the input directory {} lies inside the output directory {}",
-                input.display(),
-                out.display()
-            )));
+        // The input itself and every target of a link inside it.
+        for i in input_reach(input) {
+            let through = if i != resolved(input) {
+                format!(
+                    " (reached through a symbolic link inside it: {})",
+                    i.display()
+                )
+            } else {
+                String::new()
+            };
+            if o == i {
+                return Err(usage(format!(
+                    "the output directory {} is the input directory {}{through}",
+                    out.display(),
+                    input.display()
+                )));
+            }
+            if o.starts_with(&i) {
+                return Err(usage(format!(
+                    "the output directory {} lies inside the input directory {}{through}",
+                    out.display(),
+                    input.display()
+                )));
+            }
+            if i.starts_with(&o) {
+                return Err(usage(format!(
+                    "the input directory {}{through} lies inside the output directory {}",
+                    input.display(),
+                    out.display()
+                )));
+            }
         }
     }
     // A staging folder left by a run that was killed (kill -9, power loss)

@@ -157,17 +157,9 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
         runs.iter().map(|r| (r.path.as_path(), &r.table)).collect();
     let names = affmetrics::records::common_class_names(&tables)?;
     let n = first.table.classes;
-    let classes = args.classes.class_set_or(
-        names
-            .clone()
-            .or_else(|| Some((0..n).map(|i| format!("class{i}")).collect())),
-    )?;
-    if classes.len() != n {
-        return Err(usage(format!(
-            "the files hold {n} classes but the class options name {}",
-            classes.len()
-        )));
-    }
+    let classes = args
+        .classes
+        .class_set_for_files(names.clone(), n, "the files")?;
     let available = MetricSet {
         jaccard: runs.iter().all(|r| r.table.metrics.jaccard),
         fwb: runs.iter().all(|r| r.table.metrics.fwb),

@@ -52,3 +52,71 @@ pub(crate) fn read_limited(path: &std::path::Path, max_pixels: u64) -> crate::Re
     }
     std::fs::read(path).map_err(|e| crate::Error::io(path, e))
 }
+
+/// Reads a text file of at most `max_bytes` (a saved state, a JSON summary):
+/// a larger file, or an endless one such as `/dev/zero`, is an error naming
+/// it, after at most `max_bytes + 1` bytes were read.
+pub fn read_text_limited(path: &std::path::Path, max_bytes: u64) -> crate::Result<String> {
+    use std::io::Read;
+    let file = std::fs::File::open(path).map_err(|e| crate::Error::io(path, e))?;
+    let mut bytes = Vec::new();
+    file.take(max_bytes.saturating_add(1))
+        .read_to_end(&mut bytes)
+        .map_err(|e| crate::Error::io(path, e))?;
+    if bytes.len() as u64 > max_bytes {
+        return Err(crate::Error::format(
+            path,
+            format!("is larger than {max_bytes} bytes: not a file affmetrics wrote"),
+        ));
+    }
+    String::from_utf8(bytes)
+        .map_err(|_| crate::Error::format(path, "is not UTF-8 text: not a file affmetrics wrote"))
+}
+
+/// A reader that fails once a line grows past `max_line` bytes: CSV readers
+/// hold a whole record in memory, so an endless line (a file of zeros,
+/// `/dev/zero`) must end in an error, not in all of the memory.
+#[derive(Debug)]
+pub struct LineLimited<R> {
+    inner: R,
+    max_line: usize,
+    current: usize,
+}
+
+impl<R> LineLimited<R> {
+    /// Wraps `inner`; lines may be at most `max_line` bytes long.
+    pub fn new(inner: R, max_line: usize) -> Self {
+        Self {
+            inner,
+            max_line,
+            current: 0,
+        }
+    }
+}
+
+impl<R: std::io::Read> std::io::Read for LineLimited<R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        for &b in &buf[..n] {
+            if b == b'\n' {
+                self.current = 0;
+            } else {
+                self.current += 1;
+                if self.current > self.max_line {
+                    return Err(std::io::Error::new(
+                        std::io::ErrorKind::InvalidData,
+                        format!(
+                            "a line longer than {} bytes: not a CSV file affmetrics or the paper's evaluator wrote",
+                            self.max_line
+                        ),
+                    ));
+                }
+            }
+        }
+        Ok(n)
+    }
+}
+
+/// The longest line the CSV readers accept (16 MiB: a legacy row of 1,024
+/// classes is about 200 kB).
+pub const MAX_CSV_LINE: usize = 16 << 20;
