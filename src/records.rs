@@ -362,6 +362,17 @@ fn read_long<R: std::io::Read>(
             .collect(),
         None => Vec::new(),
     };
+    for (i, name) in names.iter().enumerate() {
+        if names[..i].contains(name) {
+            return Err(Error::format(
+                path,
+                format!(
+                    "line {}: image {:?} has a second row for class {name:?} (each image has one row per class)",
+                    rows[i].line, rows[i].key
+                ),
+            ));
+        }
+    }
     let classes = names.len();
     if classes > 0 && rows.len() % classes != 0 {
         return Err(Error::format(

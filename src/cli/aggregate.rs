@@ -153,6 +153,7 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
         },
         &info,
         args.json.as_deref(),
+        Vec::new(),
     )
 }
 

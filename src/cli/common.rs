@@ -452,24 +452,38 @@ pub fn check_outputs(outputs: &[&Path], inputs: &[&Path]) -> Result<(), CliError
     Ok(())
 }
 
-/// Writes the JSON summary file (if asked, atomically) and prints the summary
-/// in `format` on stdout.
+/// Writes the JSON summary file (if asked) together with the command's
+/// other output files `others` — all of them or none — and then prints the
+/// summary in `format` on stdout.
 pub fn write_summary_outputs(
     summary: &affmetrics::Summary,
     format: FormatArg,
     table: affmetrics::report::TableOptions,
     info: &affmetrics::report::RunInfo,
     json: Option<&Path>,
+    others: Vec<affmetrics::io::AtomicFile>,
 ) -> Result<(), CliError> {
     use std::io::Write;
+    let mut files = others;
     if let Some(p) = json {
         let text = affmetrics::report::render(summary, Format::Json, table, info);
-        affmetrics::io::write_atomic(p, text.as_bytes())?;
+        files.push(new_output(p, text.as_bytes())?);
     }
+    affmetrics::io::commit_all(files)?;
     let text = affmetrics::report::render(summary, format.into(), table, info);
     // A closed pipe (e.g. `| head`) is not an error worth reporting.
     let _ = std::io::stdout().lock().write_all(text.as_bytes());
     Ok(())
+}
+
+/// An output file holding `bytes`, not yet committed (see
+/// [`affmetrics::io::commit_all`]).
+pub fn new_output(path: &Path, bytes: &[u8]) -> Result<affmetrics::io::AtomicFile, CliError> {
+    use std::io::Write;
+    let mut f = affmetrics::io::AtomicFile::create(path)?;
+    f.write_all(bytes)
+        .map_err(|e| CliError::from(affmetrics::Error::io(path, e)))?;
+    Ok(f)
 }
 
 static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);

@@ -7,7 +7,7 @@ use clap::Args;
 use affmetrics::report::{RunInfo, TableOptions};
 use affmetrics::state::{SavedState, merge_states};
 
-use super::common::{CliError, FormatArg, check_outputs, write_summary_outputs};
+use super::common::{CliError, FormatArg, check_outputs, new_output, write_summary_outputs};
 
 /// Merge the partial states written by `score --shard K/N --save-state FILE`.
 ///
@@ -82,9 +82,10 @@ pub fn run(args: MergeArgs) -> Result<(), CliError> {
         extra.insert("complete".to_string(), serde_json::json!(false));
         extra.insert("missing_shards".to_string(), serde_json::json!(missing));
     }
+    let mut files = Vec::new();
     if let Some(p) = &args.save_state {
         let text = serde_json::to_string(&merged).map_err(|e| CliError::Data(e.into()))?;
-        affmetrics::io::write_atomic(p, text.as_bytes())?;
+        files.push(new_output(p, text.as_bytes())?);
     }
     let info = RunInfo {
         config: merged.config.clone(),
@@ -98,5 +99,6 @@ pub fn run(args: MergeArgs) -> Result<(), CliError> {
         },
         &info,
         args.json.as_deref(),
+        files,
     )
 }

@@ -60,11 +60,11 @@ pub struct FigureArgs {
     /// Output file: `.png` or `.svg`.
     #[arg(short = 'o', long = "output", value_name = "FILE")]
     pub output: PathBuf,
-    /// Width in pixels.
-    #[arg(long, default_value_t = 800)]
+    /// Width in pixels (100 to 10000).
+    #[arg(long, default_value_t = 800, value_parser = clap::value_parser!(u32).range(100..=10000))]
     pub width: u32,
-    /// Height in pixels.
-    #[arg(long, default_value_t = 500)]
+    /// Height in pixels (100 to 10000).
+    #[arg(long, default_value_t = 500, value_parser = clap::value_parser!(u32).range(100..=10000))]
     pub height: u32,
     /// A title above the plot (papers usually leave it to the caption).
     #[arg(long)]

@@ -14,7 +14,7 @@ use affmetrics::rescale::{Factor, ImageOptions, Interpolation, MaskOptions, Near
 
 use super::common::{
     CliError, InputArgs, check_inputs_exist, check_interrupt, check_outputs, input_reach,
-    progress_bar, resolved, thread_pool, usage,
+    new_output, progress_bar, resolved, thread_pool, usage,
 };
 use super::occupancy::{ObjectArgs, StatsFormat, WhiskersArg, render_stats};
 
@@ -389,16 +389,32 @@ pub fn run(args: RescaleArgs) -> Result<(), CliError> {
         staging.abandon();
         return Err(e.into());
     }
-    let written = staging.commit()?;
     let whiskers: Whiskers = args.whiskers.into();
     let rows: Vec<(String, BoxStats)> = names
         .iter()
         .zip(&stats)
         .filter_map(|(n, b)| b.map(|b| (n.clone(), b)))
         .collect();
-    if let Some(p) = &args.pgfplots {
-        let sets: Vec<BoxStats> = rows.iter().map(|(_, b)| *b).collect();
-        write_atomic(p, pgfplots_table(&sets, whiskers).as_bytes())?;
+    // The pgfplots file is made ready (written, synced) before the set is
+    // committed, so a full disk fails the run with nothing committed.
+    let pgfplots = match &args.pgfplots {
+        Some(p) => {
+            let sets: Vec<BoxStats> = rows.iter().map(|(_, b)| *b).collect();
+            let prepared = new_output(p, pgfplots_table(&sets, whiskers).as_bytes())
+                .and_then(|mut f| f.prepare().map(|()| f).map_err(CliError::from));
+            match prepared {
+                Ok(f) => Some(f),
+                Err(e) => {
+                    staging.abandon();
+                    return Err(e);
+                }
+            }
+        }
+        None => None,
+    };
+    let written = staging.commit()?;
+    if let Some(f) = pgfplots {
+        f.commit()?;
     }
     if !args.quiet {
         eprintln!(

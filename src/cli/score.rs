@@ -18,7 +18,7 @@ use affmetrics::{EvalOptions, Evaluator, PairOptions, pair_directories};
 
 use super::common::{
     BootstrapArgs, ClassArgs, CliError, FormatArg, InputArgs, attach_intervals, check_interrupt,
-    check_outputs, progress_bar, thread_pool, usage, write_summary_outputs,
+    check_outputs, new_output, progress_bar, thread_pool, usage, write_summary_outputs,
 };
 
 /// Score predicted label masks against annotations.
@@ -121,6 +121,14 @@ pub enum MetricArg {
     All,
     /// Nothing: read and validate only.
     None,
+}
+
+/// A per-image writer's I/O error, with the file it was writing named.
+fn named(e: affmetrics::Error, path: &std::path::Path) -> affmetrics::Error {
+    match e {
+        affmetrics::Error::Io { source, .. } => affmetrics::Error::io(path, source),
+        other => other,
+    }
 }
 
 /// F-beta parameters from `--beta` and `--fwb-legacy-beta`.
@@ -264,11 +272,11 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
                 images.push(rec.scores());
                 occupancies.push(rec.occupancy.unwrap_or(f64::NAN));
             }
-            if let Some(w) = long.as_mut() {
-                w.write(rec)?;
+            if let (Some(w), Some(p)) = (long.as_mut(), &args.per_image) {
+                w.write(rec).map_err(|e| named(e, p))?;
             }
-            if let Some(w) = legacy.as_mut() {
-                w.write(rec)?;
+            if let (Some(w), Some(p)) = (legacy.as_mut(), &args.per_image_legacy) {
+                w.write(rec).map_err(|e| named(e, p))?;
             }
             Ok(())
         })
@@ -321,19 +329,20 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     let table_opts = TableOptions {
         show_background: args.show_background,
     };
-    // Everything computed: commit the files, then print.
-    if let Some(w) = long {
-        w.finish()?.commit()?;
+    // Everything computed: commit every file (all or none), then print.
+    let mut files = Vec::new();
+    if let (Some(w), Some(p)) = (long, &args.per_image) {
+        files.push(w.finish().map_err(|e| named(e, p))?);
     }
-    if let Some(w) = legacy {
-        w.finish()?.commit()?;
+    if let (Some(w), Some(p)) = (legacy, &args.per_image_legacy) {
+        files.push(w.finish().map_err(|e| named(e, p))?);
     }
     if let (Some(p), Some(b)) = (&args.bins_csv, &binned) {
-        affmetrics::io::write_atomic(p, report::bins_csv(b).as_bytes())?;
+        files.push(new_output(p, report::bins_csv(b).as_bytes())?);
     }
     if let Some((p, state)) = state {
         let text = serde_json::to_string(&state).map_err(|e| CliError::Data(e.into()))?;
-        affmetrics::io::write_atomic(p, text.as_bytes())?;
+        files.push(new_output(p, text.as_bytes())?);
     }
     write_summary_outputs(
         &summary,
@@ -341,6 +350,7 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         table_opts,
         &info,
         args.json.as_deref(),
+        files,
     )?;
     if let Some(b) = &binned {
         let text = match args.format {

@@ -111,6 +111,33 @@ impl AtomicFile {
         &self.target
     }
 
+    /// Does everything of [`AtomicFile::commit`] that can fail for lack of
+    /// space: flushes and syncs the temporary file, or writes a special file
+    /// (which then needs nothing more). After it, `commit` only renames.
+    pub fn prepare(&mut self) -> Result<()> {
+        match &mut self.sink {
+            Sink::Temp(w, _) => {
+                w.flush().map_err(|e| Error::io(&self.target, e))?;
+                w.get_ref()
+                    .as_file()
+                    .sync_all()
+                    .map_err(|e| Error::io(&self.target, e))
+            }
+            Sink::Special(bytes) => {
+                if bytes.is_empty() {
+                    return Ok(());
+                }
+                let bytes = std::mem::take(bytes);
+                let mut out = std::fs::OpenOptions::new()
+                    .write(true)
+                    .open(&self.target)
+                    .map_err(|e| Error::io(&self.target, e))?;
+                out.write_all(&bytes)
+                    .map_err(|e| Error::io(&self.target, e))
+            }
+        }
+    }
+
     /// Flushes and renames the temporary file onto the target (or writes a
     /// special file).
     pub fn commit(mut self) -> Result<()> {
@@ -130,6 +157,7 @@ impl AtomicFile {
                 tmp.persist(&resolved)
                     .map_err(|e| Error::io(&target, e.error))?;
             }
+            Sink::Special(bytes) if bytes.is_empty() => {}
             Sink::Special(bytes) => {
                 let mut f = std::fs::OpenOptions::new()
                     .write(true)
@@ -178,6 +206,32 @@ impl Write for AtomicFile {
             Sink::Special(_) => Ok(()),
         }
     }
+}
+
+/// Commits several files together: all of them or none. Every temporary
+/// file is flushed and synced first (where a full disk shows), then the
+/// special files are written, and only then is every temporary file
+/// renamed into place (a rename within a folder does not run out of space).
+/// On an error, the files not yet renamed are removed and none of the
+/// targets changes.
+pub fn commit_all(files: Vec<AtomicFile>) -> Result<()> {
+    let mut files = files;
+    for f in files
+        .iter_mut()
+        .filter(|f| matches!(f.sink, Sink::Temp(..)))
+    {
+        f.prepare()?;
+    }
+    for f in files
+        .iter_mut()
+        .filter(|f| matches!(f.sink, Sink::Special(..)))
+    {
+        f.prepare()?;
+    }
+    for f in files {
+        f.commit()?;
+    }
+    Ok(())
 }
 
 /// Writes `bytes` to `target` atomically.

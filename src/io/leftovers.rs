@@ -159,13 +159,13 @@ mod tests {
     #[test]
     fn stale_means_this_host_and_a_dead_process() {
         let me = owned_prefix(".affmetrics-");
-        assert!(!is_stale(&format!("{me}abc.tmp"), ".affmetrics-", ".tmp"));
+        assert!(!is_stale(&format!("{me}abcdef.tmp"), ".affmetrics-", ".tmp"));
         // pid 4294967295 never runs.
-        let dead = format!(".affmetrics-{}-4294967295-abc.tmp", host());
+        let dead = format!(".affmetrics-{}-4294967295-abcdef.tmp", host());
         assert!(is_stale(&dead, ".affmetrics-", ".tmp"));
         // Another machine's file is never ours to remove.
         assert!(!is_stale(
-            ".affmetrics-othernode-4294967295-abc.tmp",
+            ".affmetrics-othernode-4294967295-abcdef.tmp",
             ".affmetrics-",
             ".tmp"
         ));

@@ -8,7 +8,7 @@ mod leftovers;
 mod mask;
 mod npy;
 
-pub use atomic::{AtomicFile, write_atomic};
+pub use atomic::{AtomicFile, commit_all, write_atomic};
 pub use encode::{MaskFormat, PngMaskFormat, encode_mask, encode_npy, encode_png_mask};
 pub use image::{
     ImageFormat, ImagePixels, decode_image, decode_image_limited, encode_image, is_image_file,

@@ -162,9 +162,13 @@ pub(crate) fn parse_npy_limited(
     } else {
         array
     };
-    // `=` (native) is read as little-endian above; say so explicitly.
+    // `=` (native) and no mark are read as little-endian above; say so
+    // explicitly (one byte needs no order: `|`).
     let descr = match descr.strip_prefix('=') {
         Some(rest) => format!("<{rest}"),
+        None if descr.starts_with(['u', 'i']) => {
+            format!("{}{descr}", if descr.ends_with('1') { '|' } else { '<' })
+        }
         None => descr.to_string(),
     };
     Ok((
@@ -191,12 +195,19 @@ enum Kind {
 fn parse_descr(descr: &str) -> Result<(Order, Kind, usize), String> {
     let unsupported = || {
         format!(
-            "NPY dtype {descr:?} is not an integer label type (use uint8, uint16, int32 or int64)"
+            "NPY dtype descriptor {descr:?} is not an integer label type: expected a NumPy \
+             descriptor such as '|u1', '<u2', '<i4' or '<i8' (save uint8, uint16, int32 or int64 arrays)"
         )
     };
     if descr == "|b1" {
         return Ok((Order::Little, Kind::Unsigned, 1));
     }
+    // A descriptor without a byte-order mark (`u1`, `i8`) means native
+    // order, which NumPy writes as `<` on every platform it runs on here.
+    let descr = match descr.chars().next() {
+        Some('u' | 'i') => format!("={descr}"),
+        _ => descr.to_string(),
+    };
     let mut chars = descr.chars();
     let order = match chars.next() {
         Some('<' | '|' | '=') => Order::Little,

@@ -152,7 +152,12 @@ impl FromStr for Factor {
         let (num, den) = text.split_once('/').unwrap_or((text, "1"));
         let (a, ea) = parse_decimal(num.trim()).ok_or_else(bad)?;
         let (b, eb) = parse_decimal(den.trim()).ok_or_else(bad)?;
-        if a == 0 || b == 0 {
+        if b == 0 {
+            return Err(format!(
+                "bad scale factor {s:?}: the denominator is 0 (a fraction such as 2/3)"
+            ));
+        }
+        if a == 0 {
             return Err(format!("bad scale factor {s:?}: it must be greater than 0"));
         }
         // a/10^ea ÷ b/10^eb = a·10^eb / (b·10^ea)

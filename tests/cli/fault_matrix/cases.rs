@@ -215,6 +215,36 @@ const CASES: &[Case] = &[
         absent: &[],
         kept: &[],
     },
+    Case {
+        name: "an output on an annotation that gt/ reaches through a linked folder",
+        setup: |d| {
+            umd(d);
+            std::fs::create_dir_all(d.join("ext")).unwrap();
+            std::fs::rename(d.join("gt/mug_02"), d.join("ext/mug_02")).unwrap();
+            symlink("../ext/mug_02", &d.join("gt/mug_02"));
+            score(&["--json", "ext/mug_02/mug_02_00000001.png", "-q"])
+        },
+        code: 2,
+        words: &["refusing", "reached through a symbolic link inside it"],
+        absent: &[],
+        kept: &[],
+    },
+    Case {
+        name: "rescale --force into the folder that --masks reaches through a link",
+        setup: |d| {
+            umd(d);
+            std::fs::create_dir_all(d.join("X/masks")).unwrap();
+            std::fs::rename(d.join("gt/mug_02"), d.join("X/masks/sub")).unwrap();
+            symlink("../X/masks/sub", &d.join("gt/sub"));
+            args(&[
+                "rescale", "--masks", "gt", "--out", "X", "--force", "--factor", "0.5", "-q",
+            ])
+        },
+        code: 2,
+        words: &["lies inside the output directory X", "symbolic link"],
+        absent: &["X/masks/hammer_01"],
+        kept: &[],
+    },
     // ---- 3. memory bounded by the input ----
     Case {
         name: "a 69-byte PNG claiming 100000x100000 pixels",
@@ -557,6 +587,30 @@ const CASES: &[Case] = &[
         absent: &[],
         kept: &[],
     },
+    Case {
+        name: "shards of two different test sets",
+        setup: |d| {
+            umd(d);
+            state(d, 1, 2, "s1.json");
+            // The same folder names, other annotations: one mask changed.
+            let p = d.join(GT_FILE);
+            let mut m = affmetrics::io::read_mask(&p).unwrap();
+            m[[0, 0]] = 1;
+            let fmt = affmetrics::io::MaskFormat::Png(affmetrics::io::PngMaskFormat {
+                bit_depth: 8,
+                palette: None,
+                trns: None,
+            });
+            let bytes = affmetrics::io::encode_mask(m.view(), &fmt).unwrap();
+            std::fs::write(&p, [bytes, vec![0; 7]].concat()).unwrap();
+            state(d, 2, 2, "s2.json");
+            args(&["merge", "s1.json", "s2.json"])
+        },
+        code: 1,
+        words: &["different test sets", "input_sha256"],
+        absent: &[],
+        kept: &[],
+    },
     // ---- 6. usage errors before any allocation ----
     Case {
         name: "--classes 10000000000",
@@ -596,6 +650,138 @@ const CASES: &[Case] = &[
         code: 1,
         words: &["l.csv", "line 2", "class 1 (TP1..TN1) is -1"],
         absent: &[],
+        kept: &[],
+    },
+    Case {
+        name: "class options that rename the classes a long CSV names",
+        setup: |d| {
+            umd(d);
+            ok_in(
+                d,
+                &[
+                    "score",
+                    "pred",
+                    "gt",
+                    "--preset",
+                    "umd",
+                    "--per-image",
+                    "p.csv",
+                    "-q",
+                ],
+            );
+            let text = std::fs::read_to_string(d.join("p.csv")).unwrap();
+            let swapped = text
+                .replace(",grasp,", ",TMP,")
+                .replace(",cut,", ",grasp,")
+                .replace(",TMP,", ",cut,");
+            std::fs::write(d.join("p.csv"), swapped).unwrap();
+            args(&["aggregate", "p.csv", "--preset", "umd"])
+        },
+        code: 2,
+        words: &[
+            "the classes are named [background, cut, grasp",
+            "class options say",
+        ],
+        absent: &[],
+        kept: &[],
+    },
+    Case {
+        name: "a CSV of zeros without a line end",
+        setup: |d| {
+            std::fs::write(d.join("z.csv"), vec![0u8; (16 << 20) + 10]).unwrap();
+            args(&["aggregate", "z.csv"])
+        },
+        code: 1,
+        words: &["z.csv", "a line longer than"],
+        absent: &[],
+        kept: &[],
+    },
+    Case {
+        name: "/dev/zero as a JSON run of compare",
+        setup: |_| args(&["compare", "--run", "A:B=/dev/zero"]),
+        code: 1,
+        words: &["/dev/zero"],
+        absent: &[],
+        kept: &[],
+    },
+    Case {
+        name: "/dev/zero as a state",
+        setup: |_| args(&["merge", "/dev/zero"]),
+        code: 1,
+        words: &["/dev/zero", "larger than"],
+        absent: &[],
+        kept: &[],
+    },
+    Case {
+        name: "a long CSV with an image's rows repeated",
+        setup: |d| {
+            let text = "image,class,tp,fp,fn,tn,iou\na,bg,3,1,0,0,\na,cup,0,0,1,3,\na,bg,3,1,0,0,\na,cup,0,0,1,3,\n";
+            std::fs::write(d.join("p.csv"), text).unwrap();
+            args(&["aggregate", "p.csv"])
+        },
+        code: 1,
+        words: &["line 4", "second row for class \"bg\""],
+        absent: &[],
+        kept: &[],
+    },
+    Case {
+        name: "a full disk for the last output commits none of them",
+        setup: |d| {
+            umd(d);
+            score(&[
+                "--per-image",
+                "pi.csv",
+                "--per-image-legacy",
+                "l.csv",
+                "--json",
+                "/dev/full",
+                "-q",
+            ])
+        },
+        code: 1,
+        words: &["/dev/full", "No space left"],
+        absent: &["pi.csv", "l.csv"],
+        kept: &[],
+    },
+    Case {
+        name: "rescale --pgfplots onto a full disk commits no set",
+        setup: |d| {
+            umd(d);
+            args(&[
+                "rescale",
+                "--factors",
+                "0.5,1",
+                "--masks",
+                "gt",
+                "--out",
+                "R",
+                "--pgfplots",
+                "/dev/full",
+                "-q",
+            ])
+        },
+        code: 1,
+        words: &["/dev/full"],
+        absent: &["R"],
+        kept: &[],
+    },
+    Case {
+        name: "rescale --factors 1/0",
+        setup: |_| args(&["rescale", "--factors", "1/0", "--masks", "gt", "--out", "R"]),
+        code: 2,
+        words: &["denominator is 0"],
+        absent: &["R"],
+        kept: &[],
+    },
+    Case {
+        name: "plot --width 0",
+        setup: |d| {
+            std::fs::write(d.join("s.csv"), "model,factor,class,jaccard\n").unwrap();
+            args(&["plot", "sweep", "s.csv", "-o", "x.png", "--width", "0"])
+        },
+        code: 2,
+        words: &["--width"],
+        absent: &["x.png"],
         kept: &[],
     },
     // ---- 9. what interrupted runs leave ----

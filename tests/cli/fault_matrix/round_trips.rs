@@ -275,3 +275,67 @@ fn every_output_of_score_reads_back_exactly() {
     let from_json = table("M:UMD=s.json");
     assert_eq!(from_json, table("M:UMD=p.csv").replace("p.csv", "s.json"));
 }
+
+#[test]
+fn a_replaced_output_keeps_its_permissions() {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    umd(d);
+    std::fs::write(d.join("p.csv"), "old").unwrap();
+    std::fs::set_permissions(d.join("p.csv"), std::fs::Permissions::from_mode(0o600)).unwrap();
+    ok_in(
+        d,
+        &[
+            "score",
+            "pred",
+            "gt",
+            "--preset",
+            "umd",
+            "--per-image",
+            "p.csv",
+            "-q",
+        ],
+    );
+    let mode = std::fs::metadata(d.join("p.csv"))
+        .unwrap()
+        .permissions()
+        .mode()
+        & 0o777;
+    assert_eq!(mode, 0o600, "a private output became {mode:o}");
+    assert!(
+        std::fs::read_to_string(d.join("p.csv"))
+            .unwrap()
+            .starts_with("image,class")
+    );
+}
+
+#[test]
+fn npy_descriptors_without_a_byte_order_mark_read_as_numpy_does() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    npy(&d.join("pred/a.npy"), "u1", "(1, 3)", &[0, 1, 1]);
+    npy(
+        &d.join("gt/a.npy"),
+        "i8",
+        "(1, 3)",
+        &[
+            0, 0, 0, 0, 0, 0, 0, 0, 1, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0,
+        ],
+    );
+    let out = ok_in(
+        d,
+        &[
+            "score",
+            "pred",
+            "gt",
+            "--classes",
+            "2",
+            "--format",
+            "csv",
+            "-q",
+        ],
+    );
+    // Class 1: predicted at columns 1, 2; annotated at column 1.
+    assert!(out.contains("\n1,class1,0.5,0.5,1,"), "{out}");
+}
