@@ -236,21 +236,10 @@ impl BoxStats {
     }
 }
 
-/// The `p`-quantile (type 7) of sorted, non-empty `x`, evaluated exactly as
-/// NumPy's `_lerp` does: `a + (b−a)·t` for `t < 0.5`, else `b − (b−a)·(1−t)`.
+/// The `p`-quantile (type 7) of sorted, non-empty `x`: the one quantile of
+/// the crate, [`crate::stats::quantile_sorted`] (NumPy's arithmetic).
 fn quantile_sorted(x: &[f64], p: f64) -> f64 {
-    let h = (x.len() - 1) as f64 * p;
-    let lo = h.floor();
-    let t = h - lo;
-    let i = lo as usize;
-    let a = x[i];
-    let b = x[(i + 1).min(x.len() - 1)];
-    let d = b - a;
-    if t >= 0.5 {
-        b - d * (1.0 - t)
-    } else {
-        a + d * t
-    }
+    crate::stats::quantile_sorted(x, p).unwrap_or(f64::NAN)
 }
 
 /// Renders box statistics as a pgfplots table (whitespace-separated, header

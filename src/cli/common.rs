@@ -149,9 +149,10 @@ impl ClassArgs {
         n: usize,
         what: &str,
     ) -> Result<ClassSet, CliError> {
-        let fallback = file_names
-            .clone()
-            .or_else(|| Some((0..n).map(|i| format!("class{i}")).collect()));
+        let fallback = match &file_names {
+            Some(names) => Some(names.clone()),
+            None => ClassSet::numbered(n).ok().map(|set| set.names().to_vec()),
+        };
         let set = self.class_set_or(fallback)?;
         if set.len() != n {
             return Err(usage(format!(

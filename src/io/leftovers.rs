@@ -159,7 +159,11 @@ mod tests {
     #[test]
     fn stale_means_this_host_and_a_dead_process() {
         let me = owned_prefix(".affmetrics-");
-        assert!(!is_stale(&format!("{me}abcdef.tmp"), ".affmetrics-", ".tmp"));
+        assert!(!is_stale(
+            &format!("{me}abcdef.tmp"),
+            ".affmetrics-",
+            ".tmp"
+        ));
         // pid 4294967295 never runs.
         let dead = format!(".affmetrics-{}-4294967295-abcdef.tmp", host());
         assert!(is_stale(&dead, ".affmetrics-", ".tmp"));

@@ -14,8 +14,6 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 
-use super::theme::Place;
-
 /// The bundled face and its x-height (for centred text), parsed once.
 struct Face {
     font: FontRef<'static>,
@@ -139,5 +137,33 @@ mod tests {
         );
         assert_eq!(t.size("00"), (13, 10));
         assert_eq!(t.size(""), (0, 10));
+    }
+}
+
+/// Where a text goes: the anchor point `at`, which point of the text sits
+/// there, and whether the text is turned to read bottom to top (the anchor
+/// is then taken in the text's own frame, as plotters' `Rotate270`).
+#[derive(Clone, Copy)]
+pub(crate) struct Place {
+    pub at: (i32, i32),
+    pub anchor: (HPos, VPos),
+    pub vertical: bool,
+}
+
+impl Place {
+    pub(crate) fn new(at: (i32, i32), h: HPos, v: VPos) -> Self {
+        Self {
+            at,
+            anchor: (h, v),
+            vertical: false,
+        }
+    }
+
+    /// The same place with the text reading bottom to top.
+    pub(crate) fn turned(self) -> Self {
+        Self {
+            vertical: true,
+            ..self
+        }
     }
 }

@@ -5,9 +5,10 @@ use std::sync::OnceLock;
 
 use plotters::coord::Shift;
 use plotters::prelude::*;
-use plotters::style::text_anchor::{HPos, Pos, VPos};
+use plotters::style::text_anchor::Pos;
 use plotters::style::{FontDesc, FontFamily, FontStyle, FontTransform};
 
+pub(crate) use super::text::Place;
 use super::text::Typeset;
 
 /// The font family every text uses. In SVG files it becomes the
@@ -75,34 +76,6 @@ impl Marker {
             Self::Diamond,
             Self::TriangleDown,
         ][index % 5]
-    }
-}
-
-/// Where a text goes: the anchor point `at`, which point of the text sits
-/// there, and whether the text is turned to read bottom to top (the anchor
-/// is then taken in the text's own frame, as plotters' `Rotate270`).
-#[derive(Clone, Copy)]
-pub(crate) struct Place {
-    pub at: (i32, i32),
-    pub anchor: (HPos, VPos),
-    pub vertical: bool,
-}
-
-impl Place {
-    pub(crate) fn new(at: (i32, i32), h: HPos, v: VPos) -> Self {
-        Self {
-            at,
-            anchor: (h, v),
-            vertical: false,
-        }
-    }
-
-    /// The same place with the text reading bottom to top.
-    pub(crate) fn turned(self) -> Self {
-        Self {
-            vertical: true,
-            ..self
-        }
     }
 }
 

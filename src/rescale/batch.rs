@@ -307,7 +307,11 @@ pub fn occupancy_csv(set_names: &[String], results: &[ItemResult]) -> String {
         for r in results {
             if let (Some(name), Some(v)) = (&r.mask_name, r.occupancy.get(k)) {
                 let v = v.map(python_float).unwrap_or_default();
-                s.push_str(&format!("{},{},{v}\n", csv_field(set), csv_field(name)));
+                s.push_str(&format!(
+                    "{},{},{v}\n",
+                    crate::report::csv_cell(set),
+                    crate::report::csv_cell(name)
+                ));
             }
         }
     }
@@ -336,7 +340,7 @@ pub fn occupancy_summary_csv(set_names: &[String], stats: &[Option<BoxStats>]) -
             let f = python_float;
             s.push_str(&format!(
                 "{},{},{},{},{},{},{},{}\n",
-                csv_field(set),
+                crate::report::csv_cell(set),
                 b.n,
                 f(b.min),
                 f(b.q1),
@@ -348,13 +352,4 @@ pub fn occupancy_summary_csv(set_names: &[String], stats: &[Option<BoxStats>]) -
         }
     }
     s
-}
-
-/// Quotes a CSV field when it needs it.
-pub(crate) fn csv_field(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
 }

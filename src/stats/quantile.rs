@@ -70,8 +70,16 @@ pub fn quantile_sorted(sorted: &[f64], q: f64) -> Option<f64> {
     if i + 1 >= m || frac == 0.0 {
         return Some(sorted[i]);
     }
+    // NumPy's `_lerp`, operation for operation, so that box statistics
+    // equal NumPy's bit for bit: `a + (b−a)·t` below t = ½, `b − (b−a)·(1−t)`
+    // from there.
     let (a, b) = (sorted[i], sorted[i + 1]);
-    Some(a + frac * (b - a))
+    let d = b - a;
+    Some(if frac >= 0.5 {
+        b - d * (1.0 - frac)
+    } else {
+        a + d * frac
+    })
 }
 
 /// The percentile interval at confidence `level` of the replicate values:
