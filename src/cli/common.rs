@@ -89,6 +89,41 @@ impl From<FormatArg> for Format {
     }
 }
 
+/// A dataset-level measure, by the names users type (`iou` and `miou` are
+/// the Jaccard index, `fbw` and `wfm` the weighted F-beta, as other
+/// evaluators call them).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MeasureArg {
+    /// Jaccard index (IoU).
+    #[value(alias = "iou", alias = "miou", alias = "j")]
+    Jaccard,
+    /// Precision.
+    #[value(alias = "p")]
+    Precision,
+    /// Recall.
+    #[value(alias = "r")]
+    Recall,
+    /// Dice (F1).
+    #[value(alias = "f1")]
+    Dice,
+    /// Weighted F-beta.
+    #[value(alias = "fbw", alias = "wfm", alias = "fbeta", alias = "wfb")]
+    Fwb,
+}
+
+impl From<MeasureArg> for affmetrics::summary::Metric {
+    fn from(m: MeasureArg) -> Self {
+        use affmetrics::summary::Metric;
+        match m {
+            MeasureArg::Jaccard => Metric::Jaccard,
+            MeasureArg::Precision => Metric::Precision,
+            MeasureArg::Recall => Metric::Recall,
+            MeasureArg::Dice => Metric::Dice,
+            MeasureArg::Fwb => Metric::Fwb,
+        }
+    }
+}
+
 /// Preset class sets.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum PresetArg {

@@ -8,7 +8,7 @@ use affmetrics::compare::{CompareTable, Metric, Run};
 use affmetrics::records::read_per_image_csv;
 use affmetrics::report;
 
-use super::common::{ClassArgs, CliError, check_outputs, check_resamples, usage};
+use super::common::{ClassArgs, CliError, MeasureArg, check_outputs, check_resamples, usage};
 
 /// Output formats of `compare`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -44,13 +44,14 @@ pub struct CompareArgs {
     /// Measures per class, comma-separated: precision, recall, jaccard, dice, fwb.
     #[arg(
         long,
+        value_enum,
         value_delimiter = ',',
         default_value = "precision,recall,jaccard"
     )]
-    pub metrics: Vec<String>,
+    pub metrics: Vec<MeasureArg>,
     /// Measure of the overall column (default: jaccard if shown, else the first).
-    #[arg(long, value_name = "METRIC")]
-    pub overall: Option<String>,
+    #[arg(long, value_enum, value_name = "METRIC")]
+    pub overall: Option<MeasureArg>,
     /// Class names for per-image CSVs in the legacy layout (which carry none).
     #[command(flatten)]
     pub classes: ClassArgs,
@@ -84,14 +85,6 @@ pub struct CompareArgs {
 
 /// A run's per-image values and classes, when it was read from a CSV.
 type PerImage = Option<(Vec<affmetrics::records::ImageScores>, affmetrics::ClassSet)>;
-
-fn parse_metric(s: &str) -> Result<Metric, CliError> {
-    Metric::parse(s).ok_or_else(|| {
-        usage(format!(
-            "unknown metric {s:?}: use precision, recall, jaccard, dice or fwb"
-        ))
-    })
-}
 
 /// Splits `MODEL:TESTSET=PATH`.
 fn parse_run(spec: &str) -> Result<(String, String, PathBuf), CliError> {
@@ -186,16 +179,17 @@ pub fn load_summary(
 }
 
 pub fn run(args: CompareArgs) -> Result<(), CliError> {
-    let metrics = args
-        .metrics
-        .iter()
-        .map(|s| parse_metric(s))
-        .collect::<Result<Vec<_>, _>>()?;
+    let mut metrics: Vec<Metric> = Vec::new();
+    for m in args.metrics.iter().map(|&m| Metric::from(m)) {
+        if !metrics.contains(&m) {
+            metrics.push(m);
+        }
+    }
     if metrics.is_empty() {
         return Err(usage("--metrics needs at least one measure"));
     }
     let overall = match &args.overall {
-        Some(s) => parse_metric(s)?,
+        Some(m) => Metric::from(*m),
         None if metrics.contains(&Metric::Jaccard) => Metric::Jaccard,
         None => metrics[0],
     };

@@ -10,7 +10,7 @@ use affmetrics::compare::Metric;
 use affmetrics::occupancy::{BoxStats, Whiskers};
 use affmetrics::plot::{self, BoxSeries, PlotOptions, YRange};
 
-use super::common::{CliError, InputArgs, check_outputs, usage};
+use super::common::{CliError, InputArgs, MeasureArg, check_outputs, usage};
 use super::occupancy::{ObjectArgs, WhiskersArg, mask_occupancies};
 
 /// Draw a figure (PNG or SVG, by the output's extension).
@@ -46,9 +46,9 @@ pub struct BinsPlot {
     pub inputs: Vec<String>,
     #[command(flatten)]
     pub figure: FigureArgs,
-    /// The measure: jaccard, precision, recall, dice or fwb.
-    #[arg(long, default_value = "jaccard")]
-    pub metric: String,
+    /// The measure.
+    #[arg(long, value_enum, default_value = "jaccard")]
+    pub metric: MeasureArg,
     /// Value axis range.
     #[arg(long, value_enum, default_value_t = RangeArg::Percent)]
     pub y_range: RangeArg,
@@ -143,9 +143,9 @@ pub struct SweepPlot {
     pub input: PathBuf,
     #[command(flatten)]
     pub figure: FigureArgs,
-    /// The measure: jaccard, precision, recall or fwb.
-    #[arg(long, default_value = "jaccard")]
-    pub metric: String,
+    /// The measure (dice is not in a sweep CSV).
+    #[arg(long, value_enum, default_value = "jaccard")]
+    pub metric: MeasureArg,
     /// The class to plot (`mean`: the mean over the classes).
     #[arg(long, default_value = "mean")]
     pub class: String,
@@ -166,9 +166,9 @@ pub struct ClassesPlot {
     pub inputs: Vec<PathBuf>,
     #[command(flatten)]
     pub figure: FigureArgs,
-    /// The measure: jaccard, precision, recall, dice or fwb.
-    #[arg(long, default_value = "jaccard")]
-    pub metric: String,
+    /// The measure.
+    #[arg(long, value_enum, default_value = "jaccard")]
+    pub metric: MeasureArg,
     /// With a compare JSON: the test set to draw (default: the first).
     #[arg(long, value_name = "NAME")]
     pub test_set: Option<String>,
@@ -190,14 +190,6 @@ fn plot_err(e: plot::PlotError) -> CliError {
 
 fn data_err(path: &Path, msg: impl std::fmt::Display) -> CliError {
     CliError::Data(anyhow::anyhow!("{}: {msg}", path.display()))
-}
-
-fn parse_metric(s: &str) -> Result<Metric, CliError> {
-    Metric::parse(s).ok_or_else(|| {
-        usage(format!(
-            "unknown --metric {s:?}: use jaccard, precision, recall, dice or fwb"
-        ))
-    })
 }
 
 pub fn run(args: PlotArgs) -> Result<(), CliError> {
@@ -355,7 +347,7 @@ fn occupancy(a: OccupancyPlot) -> Result<(), CliError> {
 
 fn sweep(a: SweepPlot) -> Result<(), CliError> {
     check_outputs(&[&a.figure.output], &[&a.input])?;
-    let metric = parse_metric(&a.metric)?;
+    let metric = Metric::from(a.metric);
     let (header, rows) = read_table(&a.input)?;
     let col = |n: &str| {
         header.iter().position(|h| h == n).ok_or_else(|| {
@@ -422,7 +414,7 @@ fn sweep(a: SweepPlot) -> Result<(), CliError> {
 fn classes(a: ClassesPlot) -> Result<(), CliError> {
     let inputs: Vec<&Path> = a.inputs.iter().map(PathBuf::as_path).collect();
     check_outputs(&[&a.figure.output], &inputs)?;
-    let metric = parse_metric(&a.metric)?;
+    let metric = Metric::from(a.metric);
     let mut groups: Vec<String> = Vec::new();
     let mut series: Vec<(String, Vec<Option<f64>>)> = Vec::new();
     for input in &a.inputs {
@@ -569,7 +561,7 @@ struct CellView {
 }
 
 fn bins(a: BinsPlot) -> Result<(), CliError> {
-    let metric = parse_metric(&a.metric)?;
+    let metric = Metric::from(a.metric);
     let inputs: Vec<(String, PathBuf)> = a
         .inputs
         .iter()

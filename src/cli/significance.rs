@@ -15,7 +15,7 @@ use affmetrics::stats::{PairedOptions, compare_paired};
 use affmetrics::summary::MetricSet;
 
 use super::common::{
-    ClassArgs, CliError, FormatArg, check_outputs, check_resamples, thread_pool, usage,
+    ClassArgs, CliError, FormatArg, MeasureArg, check_outputs, check_resamples, thread_pool, usage,
 };
 
 /// Paired significance of the differences between runs on one test set.
@@ -52,8 +52,8 @@ pub struct SignificanceArgs {
     pub ci: f64,
     /// Measures, comma-separated: precision, recall, jaccard, dice, fwb
     /// (default: precision, recall, jaccard, and fwb when the files hold it).
-    #[arg(long, value_delimiter = ',')]
-    pub metrics: Option<Vec<String>>,
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub metrics: Option<Vec<MeasureArg>>,
     /// Class names for legacy-layout files (which carry none).
     #[command(flatten)]
     pub classes: ClassArgs,
@@ -123,13 +123,8 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
     }
     let requested = match &args.metrics {
         Some(list) => {
-            let mut v = Vec::new();
-            for s in list {
-                let m = Metric::parse(s).ok_or_else(|| {
-                    usage(format!(
-                        "unknown metric {s:?}: use precision, recall, jaccard, dice or fwb"
-                    ))
-                })?;
+            let mut v: Vec<Metric> = Vec::new();
+            for m in list.iter().map(|&m| Metric::from(m)) {
                 if !v.contains(&m) {
                     v.push(m);
                 }

@@ -10,8 +10,8 @@ use affmetrics::sweep::{SweepPoint, discover_sets, masks_dir, sweep_csv, sweep_p
 use affmetrics::{EvalOptions, Evaluator, PairOptions, pair_directories};
 
 use super::common::{
-    ClassArgs, CliError, InputArgs, check_interrupt, check_outputs, progress_bar, thread_pool,
-    usage,
+    ClassArgs, CliError, InputArgs, MeasureArg, check_interrupt, check_outputs, progress_bar,
+    thread_pool, usage,
 };
 use super::score::{MetricArg, fbeta_params, metric_set};
 
@@ -47,8 +47,8 @@ pub struct SweepArgs {
     #[arg(long)]
     pub fwb_legacy_beta: bool,
     /// The measure whose mean the pgfplots table and the printed table show.
-    #[arg(long, value_name = "METRIC", default_value = "jaccard")]
-    pub metric: String,
+    #[arg(long, value_enum, value_name = "METRIC", default_value = "jaccard")]
+    pub metric: MeasureArg,
     /// Write the long table (model,factor,class,jaccard,precision,recall,fwb).
     #[arg(long, value_name = "FILE.csv")]
     pub out: Option<PathBuf>,
@@ -75,12 +75,7 @@ pub struct SweepArgs {
 pub fn run(args: SweepArgs) -> Result<(), CliError> {
     let classes = args.classes.class_set()?;
     args.input.check()?;
-    let metric = Metric::parse(&args.metric).ok_or_else(|| {
-        usage(format!(
-            "unknown --metric {:?}: use jaccard, fwb, precision, recall or dice",
-            args.metric
-        ))
-    })?;
+    let metric = Metric::from(args.metric);
     let metrics = metric_set(&args.metrics);
     if matches!(metric, Metric::Fwb) && !metrics.fwb
         || !matches!(metric, Metric::Fwb) && !metrics.jaccard

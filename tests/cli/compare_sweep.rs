@@ -195,7 +195,9 @@ fn compare_errors() {
         ])
         .assert()
         .code(2)
-        .stderr(predicate::str::contains("unknown metric"));
+        .stderr(predicate::str::contains(
+            "invalid value 'accuracy' for '--metrics",
+        ));
     let junk = d.path().join("junk.json");
     std::fs::write(&junk, "[1, 2]").unwrap();
     affmetrics()

@@ -119,7 +119,7 @@ fn usage_errors_exit_2() {
         ),
         (
             vec!["--run", &a, "--run", &b, "--metrics", "accuracy"],
-            "unknown metric",
+            "invalid value 'accuracy' for '--metrics",
         ),
         (vec!["--run", &a, "--run", "no-equals-sign"], "NAME=PATH"),
         (vec!["--run", &a, "--run", &a], "given twice"),
