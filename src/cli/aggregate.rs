@@ -7,11 +7,11 @@ use clap::Args;
 use serde_json::json;
 
 use affmetrics::records::{Layout, read_per_image_csv};
-use affmetrics::report::{RunInfo, TableOptions};
+use affmetrics::report::RunInfo;
 use affmetrics::summary::Accumulator;
 
 use super::common::{
-    BootstrapArgs, ClassArgs, CliError, FormatArg, attach_intervals, check_outputs, usage,
+    BootstrapArgs, ClassArgs, CliError, SummaryOutputArgs, attach_intervals, check_outputs, usage,
     write_summary_outputs,
 };
 
@@ -34,15 +34,8 @@ pub struct AggregateArgs {
     /// legacy files are named class0, class1, … unless given).
     #[command(flatten)]
     pub classes: ClassArgs,
-    /// Show the background class as a table row.
-    #[arg(long)]
-    pub show_background: bool,
-    /// What to print on stdout.
-    #[arg(long, value_enum, default_value_t = FormatArg::Table)]
-    pub format: FormatArg,
-    /// Also write the JSON summary to FILE.
-    #[arg(long, value_name = "FILE")]
-    pub json: Option<PathBuf>,
+    #[command(flatten)]
+    pub output: SummaryOutputArgs,
     #[command(flatten)]
     pub bootstrap: BootstrapArgs,
     /// No notes on stderr.
@@ -51,7 +44,7 @@ pub struct AggregateArgs {
 }
 
 pub fn run(args: AggregateArgs) -> Result<(), CliError> {
-    let outputs: Vec<&std::path::Path> = args.json.iter().map(PathBuf::as_path).collect();
+    let outputs: Vec<&std::path::Path> = args.output.json.iter().map(PathBuf::as_path).collect();
     let inputs: Vec<&std::path::Path> = args.files.iter().map(PathBuf::as_path).collect();
     check_outputs(&outputs, &inputs)?;
 
@@ -145,16 +138,7 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
         }),
         extra,
     };
-    write_summary_outputs(
-        &summary,
-        args.format,
-        TableOptions {
-            show_background: args.show_background,
-        },
-        &info,
-        args.json.as_deref(),
-        Vec::new(),
-    )
+    write_summary_outputs(&summary, &args.output, &info, Vec::new())
 }
 
 fn describe(m: affmetrics::summary::MetricSet) -> &'static str {

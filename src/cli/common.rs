@@ -7,7 +7,9 @@ use std::path::{Path, PathBuf};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 
+use affmetrics::metrics::FbetaParams;
 use affmetrics::report::Format;
+use affmetrics::summary::MetricSet;
 use affmetrics::{ClassSet, Preset};
 
 /// An error of the command line, with the exit code it maps to.
@@ -280,6 +282,114 @@ impl InputArgs {
     }
 }
 
+/// `--show-background --format --json`: how a summary is shown and saved.
+#[derive(Debug, Clone, Args)]
+pub struct SummaryOutputArgs {
+    /// Show the background class as a table row (it never counts in the mean).
+    #[arg(long)]
+    pub show_background: bool,
+    /// What to print on stdout.
+    #[arg(long, value_enum, default_value_t = FormatArg::Table)]
+    pub format: FormatArg,
+    /// Also write the JSON summary to FILE.
+    #[arg(long, value_name = "FILE")]
+    pub json: Option<PathBuf>,
+}
+
+impl SummaryOutputArgs {
+    /// The table options these arguments ask for.
+    pub fn table(&self) -> affmetrics::report::TableOptions {
+        affmetrics::report::TableOptions {
+            show_background: self.show_background,
+        }
+    }
+}
+
+/// `--metrics --beta --fwb-legacy-beta`: which measures a run computes.
+#[derive(Debug, Clone, Args)]
+pub struct MeasureArgs {
+    /// Measures to compute, comma-separated: `jaccard` (J, P, R, Dice and the
+    /// confusion counts), `fwb` (weighted F-beta), `all`, or `none` (only read
+    /// and validate the masks: the floor of the job's cost).
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "all")]
+    pub metrics: Vec<MetricArg>,
+    /// β of the weighted F-beta measure (β > 0; 1 weighs precision and
+    /// recall equally).
+    #[arg(long, value_name = "B", default_value_t = 1.0)]
+    pub beta: f64,
+    /// Use the original code's F-beta denominator `eps + R + β·P` instead of
+    /// the correct `eps + R + β²·P` (they agree at β = 1).
+    #[arg(long)]
+    pub fwb_legacy_beta: bool,
+}
+
+impl MeasureArgs {
+    /// The measures asked for.
+    pub fn metric_set(&self) -> MetricSet {
+        metric_set(&self.metrics)
+    }
+
+    /// The F-beta parameters, or a usage error for a bad β.
+    pub fn fbeta(&self) -> Result<FbetaParams, CliError> {
+        fbeta_params(self.beta, self.fwb_legacy_beta)
+    }
+}
+
+/// `--jobs --quiet`: threads and chatter.
+#[derive(Debug, Clone, Args)]
+pub struct RunArgs {
+    /// Worker threads (0 = one per core); results do not depend on it.
+    #[arg(long, short = 'j', value_name = "N", default_value_t = 0)]
+    pub jobs: usize,
+    /// No progress bar, notes or warnings on stderr.
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
+/// A measure for `--metrics`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum MetricArg {
+    /// Jaccard index, precision, recall, Dice, confusion counts.
+    Jaccard,
+    /// Weighted F-beta.
+    Fwb,
+    /// Everything.
+    All,
+    /// Nothing: read and validate only.
+    None,
+}
+
+/// A per-image writer's I/O error, with the file it was writing named.
+pub fn named(e: affmetrics::Error, path: &std::path::Path) -> affmetrics::Error {
+    match e {
+        affmetrics::Error::Io { source, .. } => affmetrics::Error::io(path, source),
+        other => other,
+    }
+}
+
+/// F-beta parameters from `--beta` and `--fwb-legacy-beta`.
+pub fn fbeta_params(beta: f64, legacy_beta: bool) -> Result<FbetaParams, CliError> {
+    if !(beta.is_finite() && beta > 0.0 && beta <= 1e100) {
+        return Err(usage(format!(
+            "--beta must be a positive number up to 1e100, not {beta}"
+        )));
+    }
+    Ok(FbetaParams {
+        beta,
+        legacy_beta,
+        ..FbetaParams::default()
+    })
+}
+
+/// The measures a `--metrics` list asks for.
+pub fn metric_set(list: &[MetricArg]) -> MetricSet {
+    let has = |m| list.contains(&m) || list.contains(&MetricArg::All);
+    MetricSet {
+        jaccard: has(MetricArg::Jaccard),
+        fwb: has(MetricArg::Fwb),
+    }
+}
+
 /// Builds the rayon pool for `--jobs` (0 = one thread per core).
 pub fn thread_pool(jobs: usize) -> Result<rayon::ThreadPool, CliError> {
     if jobs > MAX_JOBS {
@@ -493,13 +603,12 @@ pub fn check_outputs(outputs: &[&Path], inputs: &[&Path]) -> Result<(), CliError
 /// summary in `format` on stdout.
 pub fn write_summary_outputs(
     summary: &affmetrics::Summary,
-    format: FormatArg,
-    table: affmetrics::report::TableOptions,
+    output: &SummaryOutputArgs,
     info: &affmetrics::report::RunInfo,
-    json: Option<&Path>,
     others: Vec<affmetrics::io::AtomicFile>,
 ) -> Result<(), CliError> {
     use std::io::Write;
+    let (format, table, json) = (output.format, output.table(), output.json.as_deref());
     let mut files = others;
     if let Some(p) = json {
         let text = affmetrics::report::render(summary, Format::Json, table, info);

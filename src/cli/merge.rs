@@ -4,10 +4,12 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use affmetrics::report::{RunInfo, TableOptions};
+use affmetrics::report::RunInfo;
 use affmetrics::state::{SavedState, merge_states};
 
-use super::common::{CliError, FormatArg, check_outputs, new_output, write_summary_outputs};
+use super::common::{
+    CliError, SummaryOutputArgs, check_outputs, new_output, write_summary_outputs,
+};
 
 /// Merge the partial states written by `score --shard K/N --save-state FILE`.
 ///
@@ -26,15 +28,8 @@ pub struct MergeArgs {
     /// Merge even if some shards are missing.
     #[arg(long)]
     pub allow_partial: bool,
-    /// Show the background class as a table row.
-    #[arg(long)]
-    pub show_background: bool,
-    /// What to print on stdout.
-    #[arg(long, value_enum, default_value_t = FormatArg::Table)]
-    pub format: FormatArg,
-    /// Also write the JSON summary to FILE.
-    #[arg(long, value_name = "FILE")]
-    pub json: Option<PathBuf>,
+    #[command(flatten)]
+    pub output: SummaryOutputArgs,
     /// Write the merged state to FILE (to merge further later: it records
     /// which shards it covers, so nested merges equal one run and a shard
     /// counted twice is refused).
@@ -46,7 +41,7 @@ pub struct MergeArgs {
 }
 
 pub fn run(args: MergeArgs) -> Result<(), CliError> {
-    let outputs: Vec<&std::path::Path> = [&args.json, &args.save_state]
+    let outputs: Vec<&std::path::Path> = [&args.output.json, &args.save_state]
         .into_iter()
         .flatten()
         .map(PathBuf::as_path)
@@ -91,14 +86,5 @@ pub fn run(args: MergeArgs) -> Result<(), CliError> {
         config: merged.config.clone(),
         extra,
     };
-    write_summary_outputs(
-        &summary,
-        args.format,
-        TableOptions {
-            show_background: args.show_background,
-        },
-        &info,
-        args.json.as_deref(),
-        files,
-    )
+    write_summary_outputs(&summary, &args.output, &info, files)
 }

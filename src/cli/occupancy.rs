@@ -13,7 +13,7 @@ use affmetrics::occupancy::{BoxStats, ObjectSet, Whiskers, pgfplots_table};
 use affmetrics::report::{csv_cell, python_float};
 
 use super::common::{
-    CliError, InputArgs, check_interrupt, check_outputs, progress_bar, thread_pool, usage,
+    CliError, InputArgs, RunArgs, check_interrupt, check_outputs, progress_bar, thread_pool, usage,
 };
 
 /// Which pixels are object pixels (shared with `rescale`).
@@ -147,12 +147,8 @@ pub struct OccupancyArgs {
     /// Whiskers of the pgfplots table.
     #[arg(long, value_enum, default_value_t = WhiskersArg::Minmax)]
     pub whiskers: WhiskersArg,
-    /// Worker threads (0 = one per core).
-    #[arg(long, short = 'j', value_name = "N", default_value_t = 0)]
-    pub jobs: usize,
-    /// No progress bar on stderr.
-    #[arg(long, short = 'q')]
-    pub quiet: bool,
+    #[command(flatten)]
+    pub run: RunArgs,
 }
 
 /// Renders named box statistics in `format`; `whiskers` decides the JSON
@@ -212,8 +208,13 @@ pub fn run(args: OccupancyArgs) -> Result<(), CliError> {
         .map(PathBuf::as_path)
         .collect();
     check_outputs(&outputs, &[&args.mask_dir])?;
-    let (masks, values) =
-        mask_occupancies(&args.mask_dir, &objects, &args.input, args.jobs, args.quiet)?;
+    let (masks, values) = mask_occupancies(
+        &args.mask_dir,
+        &objects,
+        &args.input,
+        args.run.jobs,
+        args.run.quiet,
+    )?;
 
     let defined: Vec<f64> = values.iter().copied().flatten().collect();
     let stats = BoxStats::from_values(&defined).ok_or_else(|| {

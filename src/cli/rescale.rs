@@ -13,7 +13,7 @@ use affmetrics::rescale::batch::{self, BatchOptions, Sources, Staging};
 use affmetrics::rescale::{Factor, ImageOptions, Interpolation, MaskOptions, NearestConvention};
 
 use super::common::{
-    CliError, InputArgs, check_inputs_exist, check_interrupt, check_outputs, input_reach,
+    CliError, InputArgs, RunArgs, check_inputs_exist, check_interrupt, check_outputs, input_reach,
     new_output, progress_bar, resolved, thread_pool, usage,
 };
 use super::occupancy::{ObjectArgs, StatsFormat, WhiskersArg, render_stats};
@@ -110,12 +110,8 @@ pub struct RescaleArgs {
     /// Skip bad input files (and report them) instead of stopping.
     #[arg(long)]
     pub keep_going: bool,
-    /// Worker threads (0 = one per core).
-    #[arg(long, short = 'j', value_name = "N", default_value_t = 0)]
-    pub jobs: usize,
-    /// No progress bar or summary on stderr.
-    #[arg(long, short = 'q')]
-    pub quiet: bool,
+    #[command(flatten)]
+    pub run: RunArgs,
 }
 
 /// Refuses an output directory that is (inside) an input directory or
@@ -319,15 +315,15 @@ pub fn run(args: RescaleArgs) -> Result<(), CliError> {
     };
     let listing = batch::list_items(&sources)?;
     let (ui, um) = (listing.unpaired_images.len(), listing.unpaired_masks.len());
-    if (ui > 0 || um > 0) && !args.quiet {
+    if (ui > 0 || um > 0) && !args.run.quiet {
         eprintln!(
             "warning: skipped {ui} unpaired image(s) and {um} unpaired mask(s) (--allow-missing)"
         );
     }
 
-    let pool = thread_pool(args.jobs)?;
+    let pool = thread_pool(args.run.jobs)?;
     let staging = Staging::new(&args.out)?;
-    let bar = progress_bar(listing.items.len() as u64, args.quiet, "rescaling");
+    let bar = progress_bar(listing.items.len() as u64, args.run.quiet, "rescaling");
     let outcome = pool.install(|| {
         batch::run(
             &listing.items,
@@ -416,7 +412,7 @@ pub fn run(args: RescaleArgs) -> Result<(), CliError> {
     if let Some(f) = pgfplots {
         f.commit()?;
     }
-    if !args.quiet {
+    if !args.run.quiet {
         eprintln!(
             "wrote {written} file(s) for {} item(s) and {} factor(s) into {}",
             outcome.results.len(),

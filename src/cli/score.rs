@@ -7,18 +7,17 @@ use serde_json::json;
 
 use affmetrics::dataset::{Shard, fingerprint};
 use affmetrics::io::AtomicFile;
-use affmetrics::metrics::FbetaParams;
 use affmetrics::occupancy::ObjectSet;
 use affmetrics::records::ImageScores;
-use affmetrics::report::{self, LegacyCsvWriter, LongCsvWriter, RunInfo, TableOptions};
+use affmetrics::report::{self, LegacyCsvWriter, LongCsvWriter, RunInfo};
 use affmetrics::state::SavedState;
 use affmetrics::stats::BinEdges;
-use affmetrics::summary::MetricSet;
 use affmetrics::{EvalOptions, Evaluator, PairOptions, pair_directories};
 
 use super::common::{
-    BootstrapArgs, ClassArgs, CliError, FormatArg, InputArgs, attach_intervals, check_interrupt,
-    check_outputs, new_output, progress_bar, thread_pool, usage, write_summary_outputs,
+    BootstrapArgs, ClassArgs, CliError, FormatArg, InputArgs, MeasureArgs, RunArgs,
+    SummaryOutputArgs, attach_intervals, check_interrupt, check_outputs, named, new_output,
+    progress_bar, thread_pool, usage, write_summary_outputs,
 };
 
 /// Score predicted label masks against annotations.
@@ -41,9 +40,8 @@ pub struct ScoreArgs {
     pub classes: ClassArgs,
     #[command(flatten)]
     pub input: InputArgs,
-    /// Show the background class as a table row (it never counts in the mean).
-    #[arg(long)]
-    pub show_background: bool,
+    #[command(flatten)]
+    pub output: SummaryOutputArgs,
     /// Suffix stripped from prediction file stems before pairing.
     #[arg(long, value_name = "SUFFIX")]
     pub pred_suffix: Option<String>,
@@ -53,25 +51,8 @@ pub struct ScoreArgs {
     /// Score the pairs found and report unpaired files instead of failing.
     #[arg(long)]
     pub allow_missing: bool,
-    /// Measures to compute, comma-separated: `jaccard` (J, P, R, Dice and the
-    /// confusion counts), `fwb` (weighted F-beta), `all`, or `none` (only read
-    /// and validate the masks: the floor of the job's cost).
-    #[arg(long, value_enum, value_delimiter = ',', default_value = "all")]
-    pub metrics: Vec<MetricArg>,
-    /// β of the weighted F-beta measure (β > 0; 1 weighs precision and
-    /// recall equally).
-    #[arg(long, value_name = "B", default_value_t = 1.0)]
-    pub beta: f64,
-    /// Use the original code's F-beta denominator `eps + R + β·P` instead of
-    /// the correct `eps + R + β²·P` (they agree at β = 1).
-    #[arg(long)]
-    pub fwb_legacy_beta: bool,
-    /// What to print on stdout.
-    #[arg(long, value_enum, default_value_t = FormatArg::Table)]
-    pub format: FormatArg,
-    /// Also write the JSON summary to FILE.
-    #[arg(long, value_name = "FILE")]
-    pub json: Option<PathBuf>,
+    #[command(flatten)]
+    pub measures: MeasureArgs,
     /// Write per-image, per-class values to FILE: one row per image and class,
     /// `image,class,tp,fp,fn,tn,iou,tpw,fpw,fnw,fwb` (class by name; empty
     /// cells where undefined or not computed).
@@ -102,63 +83,15 @@ pub struct ScoreArgs {
     /// Write the per-bin values to FILE (long CSV).
     #[arg(long, value_name = "FILE.csv", requires = "occupancy_bins")]
     pub bins_csv: Option<PathBuf>,
-    /// Worker threads (0 = one per core).
-    #[arg(long, short = 'j', value_name = "N", default_value_t = 0)]
-    pub jobs: usize,
-    /// No progress bar or warnings on stderr.
-    #[arg(long, short = 'q')]
-    pub quiet: bool,
-}
-
-/// A measure for `--metrics`.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum MetricArg {
-    /// Jaccard index, precision, recall, Dice, confusion counts.
-    Jaccard,
-    /// Weighted F-beta.
-    Fwb,
-    /// Everything.
-    All,
-    /// Nothing: read and validate only.
-    None,
-}
-
-/// A per-image writer's I/O error, with the file it was writing named.
-fn named(e: affmetrics::Error, path: &std::path::Path) -> affmetrics::Error {
-    match e {
-        affmetrics::Error::Io { source, .. } => affmetrics::Error::io(path, source),
-        other => other,
-    }
-}
-
-/// F-beta parameters from `--beta` and `--fwb-legacy-beta`.
-pub fn fbeta_params(beta: f64, legacy_beta: bool) -> Result<FbetaParams, CliError> {
-    if !(beta.is_finite() && beta > 0.0 && beta <= 1e100) {
-        return Err(usage(format!(
-            "--beta must be a positive number up to 1e100, not {beta}"
-        )));
-    }
-    Ok(FbetaParams {
-        beta,
-        legacy_beta,
-        ..FbetaParams::default()
-    })
-}
-
-/// The measures a `--metrics` list asks for.
-pub fn metric_set(list: &[MetricArg]) -> MetricSet {
-    let has = |m| list.contains(&m) || list.contains(&MetricArg::All);
-    MetricSet {
-        jaccard: has(MetricArg::Jaccard),
-        fwb: has(MetricArg::Fwb),
-    }
+    #[command(flatten)]
+    pub run: RunArgs,
 }
 
 pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     let classes = args.classes.class_set()?;
     args.input.check()?;
     let outputs: Vec<&std::path::Path> = [
-        &args.json,
+        &args.output.json,
         &args.per_image,
         &args.per_image_legacy,
         &args.save_state,
@@ -169,7 +102,7 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     .map(PathBuf::as_path)
     .collect();
     check_outputs(&outputs, &[&args.pred_dir, &args.gt_dir])?;
-    if !args.quiet
+    if !args.run.quiet
         && args.pred_dir.exists()
         && args.pred_dir.canonicalize().ok() == args.gt_dir.canonicalize().ok()
     {
@@ -179,8 +112,8 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     }
 
     // Every argument is checked before any file is read.
-    let metrics = metric_set(&args.metrics);
-    let fbeta = fbeta_params(args.beta, args.fwb_legacy_beta)?;
+    let metrics = args.measures.metric_set();
+    let fbeta = args.measures.fbeta()?;
     let bootstrap = args.bootstrap.options()?;
     let bins = match &args.occupancy_bins {
         Some(s) => Some(BinEdges::parse(s).map_err(|e| usage(format!("--occupancy-bins: {e}")))?),
@@ -206,7 +139,7 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         },
     )?;
     let skipped = (pairing.unpaired_pred.len(), pairing.unpaired_gt.len());
-    if (skipped.0 > 0 || skipped.1 > 0) && !args.quiet {
+    if (skipped.0 > 0 || skipped.1 > 0) && !args.run.quiet {
         eprintln!(
             "warning: skipped {} unpaired prediction(s) and {} unpaired annotation(s) (--allow-missing)",
             skipped.0, skipped.1
@@ -263,8 +196,8 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         None => None,
     };
 
-    let bar = progress_bar(pairs.len() as u64, args.quiet, "scoring");
-    let pool = thread_pool(args.jobs)?;
+    let bar = progress_bar(pairs.len() as u64, args.run.quiet, "scoring");
+    let pool = thread_pool(args.run.jobs)?;
     let acc = pool.install(|| {
         evaluator.run(pairs, &|| bar.inc(1), |rec| {
             check_interrupt()?;
@@ -326,9 +259,6 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         extra.insert("occupancy_bins".to_string(), report::bins_json(b));
     }
     let info = RunInfo { config, extra };
-    let table_opts = TableOptions {
-        show_background: args.show_background,
-    };
     // Everything computed: commit every file (all or none), then print.
     let mut files = Vec::new();
     if let (Some(w), Some(p)) = (long, &args.per_image) {
@@ -344,16 +274,9 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         let text = serde_json::to_string(&state).map_err(|e| CliError::Data(e.into()))?;
         files.push(new_output(p, text.as_bytes())?);
     }
-    write_summary_outputs(
-        &summary,
-        args.format,
-        table_opts,
-        &info,
-        args.json.as_deref(),
-        files,
-    )?;
+    write_summary_outputs(&summary, &args.output, &info, files)?;
     if let Some(b) = &binned {
-        let text = match args.format {
+        let text = match args.output.format {
             FormatArg::Table => Some(report::bins_table(b, metrics, false)),
             FormatArg::Markdown => Some(report::bins_table(b, metrics, true)),
             _ => None,

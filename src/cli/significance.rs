@@ -15,7 +15,8 @@ use affmetrics::stats::{PairedOptions, compare_paired};
 use affmetrics::summary::MetricSet;
 
 use super::common::{
-    ClassArgs, CliError, FormatArg, MeasureArg, check_outputs, check_resamples, thread_pool, usage,
+    ClassArgs, CliError, FormatArg, MeasureArg, RunArgs, check_outputs, check_resamples,
+    thread_pool, usage,
 };
 
 /// Paired significance of the differences between runs on one test set.
@@ -66,12 +67,8 @@ pub struct SignificanceArgs {
     /// Also write the JSON document to FILE.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
-    /// Worker threads (0 = one per core); results do not depend on it.
-    #[arg(long, short = 'j', value_name = "N", default_value_t = 0)]
-    pub jobs: usize,
-    /// No notes on stderr.
-    #[arg(long, short = 'q')]
-    pub quiet: bool,
+    #[command(flatten)]
+    pub run: RunArgs,
 }
 
 /// A run: its name, file and records.
@@ -205,7 +202,7 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
         level: args.ci,
         seed: args.seed,
     };
-    let pool = thread_pool(args.jobs)?;
+    let pool = thread_pool(args.run.jobs)?;
     let comparisons = pool.install(|| {
         runs[1..]
             .iter()
@@ -238,7 +235,7 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
             })
             .collect::<Result<Vec<_>, CliError>>()
     })?;
-    if !args.quiet {
+    if !args.run.quiet {
         notes(&comparisons, &shown);
     }
     let doc = || significance_json(&comparisons, &shown, &opts);

@@ -10,10 +10,9 @@ use affmetrics::sweep::{SweepPoint, discover_sets, masks_dir, sweep_csv, sweep_p
 use affmetrics::{EvalOptions, Evaluator, PairOptions, pair_directories};
 
 use super::common::{
-    ClassArgs, CliError, InputArgs, MeasureArg, check_interrupt, check_outputs, progress_bar,
-    thread_pool, usage,
+    ClassArgs, CliError, InputArgs, MeasureArg, MeasureArgs, RunArgs, check_interrupt,
+    check_outputs, progress_bar, thread_pool, usage,
 };
-use super::score::{MetricArg, fbeta_params, metric_set};
 
 /// Score models on rescaled test sets and tabulate a measure against scale.
 ///
@@ -37,15 +36,8 @@ pub struct SweepArgs {
     pub classes: ClassArgs,
     #[command(flatten)]
     pub input: InputArgs,
-    /// Measures to compute (as in `score --metrics`).
-    #[arg(long, value_enum, value_delimiter = ',', default_value = "all")]
-    pub metrics: Vec<MetricArg>,
-    /// β of the weighted F-beta measure.
-    #[arg(long, value_name = "B", default_value_t = 1.0)]
-    pub beta: f64,
-    /// Use the original code's F-beta denominator (β instead of β²).
-    #[arg(long)]
-    pub fwb_legacy_beta: bool,
+    #[command(flatten)]
+    pub measures: MeasureArgs,
     /// The measure whose mean the pgfplots table and the printed table show.
     #[arg(long, value_enum, value_name = "METRIC", default_value = "jaccard")]
     pub metric: MeasureArg,
@@ -64,19 +56,15 @@ pub struct SweepArgs {
     /// Suffix stripped from annotation file stems before pairing.
     #[arg(long, value_name = "SUFFIX")]
     pub gt_suffix: Option<String>,
-    /// Worker threads (0 = one per core).
-    #[arg(long, short = 'j', value_name = "N", default_value_t = 0)]
-    pub jobs: usize,
-    /// No progress bar or warnings on stderr.
-    #[arg(long, short = 'q')]
-    pub quiet: bool,
+    #[command(flatten)]
+    pub run: RunArgs,
 }
 
 pub fn run(args: SweepArgs) -> Result<(), CliError> {
     let classes = args.classes.class_set()?;
     args.input.check()?;
     let metric = Metric::from(args.metric);
-    let metrics = metric_set(&args.metrics);
+    let metrics = args.measures.metric_set();
     if matches!(metric, Metric::Fwb) && !metrics.fwb
         || !matches!(metric, Metric::Fwb) && !metrics.jaccard
     {
@@ -123,7 +111,7 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
             let dir = root.join(&set.name);
             if !dir.is_dir() {
                 if args.allow_missing {
-                    if !args.quiet {
+                    if !args.run.quiet {
                         eprintln!(
                             "warning: {model}: no folder {} (skipped, --allow-missing)",
                             dir.display()
@@ -148,11 +136,11 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
     let evaluator = Evaluator::new(EvalOptions {
         classes: classes.clone(),
         metrics,
-        fbeta: fbeta_params(args.beta, args.fwb_legacy_beta)?,
+        fbeta: args.measures.fbeta()?,
         occupancy: None,
         max_pixels: args.input.max_pixels,
     });
-    let pool = thread_pool(args.jobs)?;
+    let pool = thread_pool(args.run.jobs)?;
     let mut points = Vec::new();
     for (model, set, pred_dir, gt_dir) in jobs {
         let pairing = pair_directories(
@@ -167,7 +155,7 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
         )?;
         let bar = progress_bar(
             pairing.pairs.len() as u64,
-            args.quiet,
+            args.run.quiet,
             &format!("{model} {}", set.name),
         );
         let acc = pool.install(|| {
