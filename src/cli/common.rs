@@ -505,43 +505,65 @@ pub fn input_reach(input: &Path) -> Vec<PathBuf> {
     out
 }
 
-/// How an output path ends up on an input (whose reach is `reach`), if it does.
-fn output_hits_input(output: &Path, input: &Path, reach: &[PathBuf]) -> Option<String> {
-    let o = resolved(output);
-    reach.iter().find_map(|i| output_hits(output, &o, input, i))
+/// How a resolved output path meets a path an input reaches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Overlap {
+    /// The output is that path.
+    Same,
+    /// The output lies inside that folder.
+    Inside,
+    /// That path lies inside the output (a folder).
+    Contains,
 }
 
-/// Whether the resolved output `o` is, or lies inside, `i` (a resolved path
-/// that `input` reaches).
-fn output_hits(output: &Path, o: &Path, input: &Path, i: &Path) -> Option<String> {
-    let via_link = i != resolved(input);
+/// The first way the resolved output `o` meets what `input` reaches
+/// (`reach`, from [`input_reach`]), with a note naming the link when the
+/// path was reached through one (empty otherwise).
+pub fn overlap(o: &Path, input: &Path, reach: &[PathBuf]) -> Option<(Overlap, String)> {
+    let top = resolved(input);
+    reach.iter().find_map(|i| {
+        let kind = if o == i {
+            Overlap::Same
+        } else if i.is_dir() && o.starts_with(i) {
+            Overlap::Inside
+        } else if i.starts_with(o) {
+            Overlap::Contains
+        } else {
+            return None;
+        };
+        let through = if *i != top {
+            format!(
+                " (reached through a symbolic link inside it: {})",
+                i.display()
+            )
+        } else {
+            String::new()
+        };
+        Some((kind, through))
+    })
+}
+
+/// How an output file ends up on an input (whose reach is `reach`), if it does.
+fn output_hits_input(output: &Path, input: &Path, reach: &[PathBuf]) -> Option<String> {
+    let o = resolved(output);
     let via = if o != std::path::absolute(output).unwrap_or_default() {
         format!(" (it resolves to {})", o.display())
     } else {
         String::new()
     };
-    let through = if via_link {
-        format!(
-            " (reached through a symbolic link inside it: {})",
-            i.display()
-        )
-    } else {
-        String::new()
-    };
-    if o == i {
-        Some(format!(
+    match overlap(&o, input, reach)? {
+        (Overlap::Same, through) => Some(format!(
             "refusing to overwrite the input {}{through} with the output {}{via}",
             input.display(),
             output.display()
-        ))
-    } else if i.is_dir() && o.starts_with(i) {
-        Some(format!(
+        )),
+        (Overlap::Inside, through) => Some(format!(
             "refusing to write the output {}{via} inside the input directory {}{through}: choose a path outside it",
             output.display(),
             input.display()
-        ))
-    } else {
-        None
+        )),
+        // A file cannot hold an input.
+        (Overlap::Contains, _) => None,
     }
 }
 

@@ -13,8 +13,8 @@ use affmetrics::rescale::batch::{self, BatchOptions, Sources, Staging};
 use affmetrics::rescale::{Factor, ImageOptions, Interpolation, MaskOptions, NearestConvention};
 
 use super::common::{
-    CliError, InputArgs, RunArgs, check_inputs_exist, check_interrupt, check_outputs, input_reach,
-    new_output, progress_bar, resolved, thread_pool, usage,
+    CliError, InputArgs, Overlap, RunArgs, check_inputs_exist, check_interrupt, check_outputs,
+    input_reach, new_output, overlap, progress_bar, resolved, thread_pool, usage,
 };
 use super::occupancy::{ObjectArgs, StatsFormat, WhiskersArg, render_stats};
 
@@ -120,37 +120,25 @@ fn check_out_dir(out: &Path, inputs: &[&Path], force: bool) -> Result<(), CliErr
     let o = resolved(out);
     for input in inputs {
         // The input itself and every target of a link inside it.
-        for i in input_reach(input) {
-            let through = if i != resolved(input) {
-                format!(
-                    " (reached through a symbolic link inside it: {})",
-                    i.display()
-                )
-            } else {
-                String::new()
-            };
-            if o == i {
-                return Err(usage(format!(
-                    "the output directory {} is the input directory {}{through}",
-                    out.display(),
-                    input.display()
-                )));
-            }
-            if o.starts_with(&i) {
-                return Err(usage(format!(
-                    "the output directory {} lies inside the input directory {}{through}",
-                    out.display(),
-                    input.display()
-                )));
-            }
-            if i.starts_with(&o) {
-                return Err(usage(format!(
-                    "the input directory {}{through} lies inside the output directory {}",
-                    input.display(),
-                    out.display()
-                )));
-            }
-        }
+        let message = match overlap(&o, input, &input_reach(input)) {
+            None => continue,
+            Some((Overlap::Same, through)) => format!(
+                "the output directory {} is the input directory {}{through}",
+                out.display(),
+                input.display()
+            ),
+            Some((Overlap::Inside, through)) => format!(
+                "the output directory {} lies inside the input directory {}{through}",
+                out.display(),
+                input.display()
+            ),
+            Some((Overlap::Contains, through)) => format!(
+                "the input directory {}{through} lies inside the output directory {}",
+                input.display(),
+                out.display()
+            ),
+        };
+        return Err(usage(message));
     }
     // A staging folder left by a run that was killed (kill -9, power loss)
     // is ours to remove: beside OUT (a new set) or inside it (--force).

@@ -161,51 +161,31 @@ pub fn encode_image(
     let (w, h) = pixels.size();
     let (w32, h32) = (w as u32, h as u32);
     let wrong = || "image buffer has the wrong size".to_string();
+    // One `DynamicImage` variant per sample type and channel count.
+    macro_rules! image_of {
+        ($a:expr, $gray:ident, $gray_alpha:ident, $rgb:ident, $rgba:ident) => {{
+            let raw = $a
+                .as_standard_layout()
+                .into_owned()
+                .into_raw_vec_and_offset()
+                .0;
+            macro_rules! buffer {
+                () => {
+                    image::ImageBuffer::from_raw(w32, h32, raw).ok_or_else(wrong)?
+                };
+            }
+            match $a.dim().2 {
+                1 => DynamicImage::$gray(buffer!()),
+                2 => DynamicImage::$gray_alpha(buffer!()),
+                3 => DynamicImage::$rgb(buffer!()),
+                4 => DynamicImage::$rgba(buffer!()),
+                c => return Err(format!("cannot write an image with {c} channels")),
+            }
+        }};
+    }
     let img = match pixels {
-        ImagePixels::U8(a) => {
-            let raw = a
-                .as_standard_layout()
-                .into_owned()
-                .into_raw_vec_and_offset()
-                .0;
-            match a.dim().2 {
-                1 => DynamicImage::ImageLuma8(
-                    image::ImageBuffer::from_raw(w32, h32, raw).ok_or_else(wrong)?,
-                ),
-                2 => DynamicImage::ImageLumaA8(
-                    image::ImageBuffer::from_raw(w32, h32, raw).ok_or_else(wrong)?,
-                ),
-                3 => DynamicImage::ImageRgb8(
-                    image::ImageBuffer::from_raw(w32, h32, raw).ok_or_else(wrong)?,
-                ),
-                4 => DynamicImage::ImageRgba8(
-                    image::ImageBuffer::from_raw(w32, h32, raw).ok_or_else(wrong)?,
-                ),
-                c => return Err(format!("cannot write an image with {c} channels")),
-            }
-        }
-        ImagePixels::U16(a) => {
-            let raw = a
-                .as_standard_layout()
-                .into_owned()
-                .into_raw_vec_and_offset()
-                .0;
-            match a.dim().2 {
-                1 => DynamicImage::ImageLuma16(
-                    image::ImageBuffer::from_raw(w32, h32, raw).ok_or_else(wrong)?,
-                ),
-                2 => DynamicImage::ImageLumaA16(
-                    image::ImageBuffer::from_raw(w32, h32, raw).ok_or_else(wrong)?,
-                ),
-                3 => DynamicImage::ImageRgb16(
-                    image::ImageBuffer::from_raw(w32, h32, raw).ok_or_else(wrong)?,
-                ),
-                4 => DynamicImage::ImageRgba16(
-                    image::ImageBuffer::from_raw(w32, h32, raw).ok_or_else(wrong)?,
-                ),
-                c => return Err(format!("cannot write an image with {c} channels")),
-            }
-        }
+        ImagePixels::U8(a) => image_of!(a, ImageLuma8, ImageLumaA8, ImageRgb8, ImageRgba8),
+        ImagePixels::U16(a) => image_of!(a, ImageLuma16, ImageLumaA16, ImageRgb16, ImageRgba16),
     };
     let mut out = Cursor::new(Vec::new());
     let result = match format {
