@@ -136,7 +136,7 @@ def write_long_csv(path, run, names):
 
 
 # --------------------------------------------------------------------------
-# Dataset-level values (METRICS.md sections 1 and 2)
+# Dataset-level values (docs/metrics.md sections 1 and 2)
 
 
 def point(run, background=0):

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Independent golden values for weighted F-beta (METRICS.md section 2).
+"""Independent golden values for weighted F-beta (docs/metrics.md section 2).
 
 Run from the repository root (numpy, scipy, Pillow; see scripts/requirements.txt):
 
@@ -27,7 +27,7 @@ annotation, and writes
 
 Every float is written with Python's repr (shortest round trip).
 
-The measure is written from METRICS.md with SciPy, not ported from the Rust
+The measure is written from docs/metrics.md with SciPy, not ported from the Rust
 code: `scipy.ndimage.distance_transform_edt(1 - Y, return_indices=True)` for
 the distance and nearest annotation pixel, `scipy.signal.convolve2d(Et, K,
 mode='same')` (zero padding) for EA, a MATLAB-fspecial Gaussian for K.
@@ -68,7 +68,7 @@ def fspecial_gaussian(n: int, sigma: float) -> np.ndarray:
 
 def weighted_fbeta(y: np.ndarray, pred: np.ndarray, beta: float = 1.0, legacy: bool = False,
                    ksize: int = 7, sigma: float = 5.0):
-    """METRICS.md section 2, steps 1-10. y: bool map, pred: float map in [0, 1].
+    """docs/metrics.md section 2, steps 1-10. y: bool map, pred: float map in [0, 1].
     Returns (tpw, fpw, fnw, recall, precision, fbeta) or None if y has no pixel."""
     y = y.astype(bool)
     pred = pred.astype(np.float64)
@@ -272,7 +272,7 @@ def decode(r: list[int], h: int, w: int) -> np.ndarray:
 
 
 def check_tie_rule(y: np.ndarray) -> int:
-    """Asserts that SciPy's nearest annotation pixel is the one METRICS.md's
+    """Asserts that SciPy's nearest annotation pixel is the one docs/metrics.md's
     tie rule picks (smallest squared distance, then smallest column, then
     smallest row), by brute force; returns the number of pixels with a tie."""
     _, (ir, ic) = distance_transform_edt(1 - y.astype(np.uint8), return_indices=True)

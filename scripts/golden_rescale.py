@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Independent golden outputs for `affmetrics rescale` / `occupancy` (METRICS.md §3, §4).
+"""Independent golden outputs for `affmetrics rescale` / `occupancy` (docs/metrics.md §3, §4).
 
     python3 scripts/golden_rescale.py --out fixtures/rescale
 

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Independent golden values for affmetrics (METRICS.md sections 1 and 6).
+"""Independent golden values for affmetrics (docs/metrics.md sections 1 and 6).
 
     python3 scripts/golden_scores.py fixtures/umd-mini --classes 8 \
         --out fixtures/umd-mini/expected
@@ -166,7 +166,7 @@ def main(argv=None) -> None:
         json.dump(summary, f, indent=2, allow_nan=False)
         f.write("\n")
 
-    # ---- legacy.csv (METRICS.md section 6, Jaccard-only run) -------------
+    # ---- legacy.csv (docs/metrics.md section 6, Jaccard-only run) -------------
     header = ["Image"]
     for c in range(S):
         header += [f"TP{c}", f"FP{c}", f"FN{c}", f"TN{c}", f"IOU{c}", f"TPw{c}", f"FPw{c}", f"FNw{c}", f"FWB{c}"]
@@ -197,7 +197,7 @@ python3 scripts/golden_scores.py {root_disp} --classes {S} --out {out_disp}
 
 (Python {sys.version.split()[0]}, numpy {np.__version__}, Pillow {PIL.__version__}.)
 The counting in `scripts/golden_scores.py` is an independent NumPy
-implementation of METRICS.md section 1 (one boolean map per class), not a port
+implementation of docs/metrics.md section 1 (one boolean map per class), not a port
 of the Rust code.
 
 - `per_image.csv` — `image,class,tp,fp,fn,tn,iou`, one row per image and class
@@ -210,7 +210,7 @@ of the Rust code.
   denominator is 0. Every division is a correctly rounded int/int division.
   `mean` = `math.fsum` of the defined values of classes 1..{S - 1} divided by
   their number (`null` if none); `pixel_accuracy = Σ_c ΣTP_c / total pixels`.
-- `legacy.csv` — the legacy wide layout of METRICS.md section 6 for a
+- `legacy.csv` — the legacy wide layout of docs/metrics.md section 6 for a
   Jaccard-only run: `Image` = annotation path relative to the annotation folder, with extension, every number
   as Python `str(float(x))`, `IOU` 0.0 where undefined, -1.0 in all
   `TPw/FPw/FNw/FWB` columns. The original evaluator's exact text formatting may

@@ -1,6 +1,6 @@
 //! Object occupancy of label masks (percent of pixels that belong to the
 //! object classes) and the box statistics that describe a set of them
-//! (METRICS.md §3).
+//! (docs/metrics.md §3).
 //!
 //! ```
 //! use ndarray::array;
@@ -55,7 +55,7 @@ impl ObjectSet {
     }
 
     /// Every id is an object except the background and the ignore id (either
-    /// may be `None`). This is METRICS.md's default: "all non-background
+    /// may be `None`). This is docs/metrics.md's default: "all non-background
     /// classes"; ignored pixels are not objects either.
     ///
     /// ```

@@ -1,6 +1,6 @@
 //! Reading saved per-image results back: the tidy long CSV that `score
 //! --per-image` writes and the legacy wide CSV of the paper's evaluator
-//! (METRICS.md §6), auto-detected from the header.
+//! (docs/metrics.md §6), auto-detected from the header.
 
 use std::path::Path;
 

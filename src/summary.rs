@@ -195,7 +195,7 @@ impl Accumulator {
         self.metrics
     }
 
-    /// Finishes into dataset-level values (METRICS.md §1 and §2):
+    /// Finishes into dataset-level values (docs/metrics.md §1 and §2):
     /// `J_c = ΣTP/(ΣTP+ΣFP+ΣFN)`, `P_c`, `R_c`, `Dice_c` from summed counts;
     /// `F^w_β(c)` = mean over the images whose annotation holds `c`; means over
     /// the classes that are not the background, of the defined values only.

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""NumPy/SciPy evaluator of label masks, written from /work/shared/METRICS.md §1-§2.
+"""NumPy/SciPy evaluator of label masks, written from /work/shared/docs/metrics.md §1-§2.
 
 It is the Python baseline of the whole-command benchmark (scripts/bench/run.py)
 and is deliberately built the way the paper's evaluator (aff-seg-eval) works:
@@ -61,7 +61,7 @@ KERNEL = fspecial_gaussian(7, 5.0)
 
 
 def weighted_fbeta(yhat: np.ndarray, y: np.ndarray, beta: float = 1.0) -> float:
-    """METRICS.md §2 steps 1-10 on a float prediction map `yhat` in [0,1] and a
+    """docs/metrics.md §2 steps 1-10 on a float prediction map `yhat` in [0,1] and a
     bool annotation map `y` with at least one pixel."""
     e = np.abs(yhat - y)                                                   # 1
     dist, (ir, ic) = distance_transform_edt(1 - y.astype(np.uint8), return_indices=True)  # 2

@@ -2,7 +2,7 @@
 """Weighted F-beta of label masks with PySODMetrics, per class-image (baseline of run.py).
 
 For every pair (sorted by key) and every class c present in the annotation
-(METRICS.md §2: F^w_β is defined only there), one
+(docs/metrics.md §2: F^w_β is defined only there), one
 `py_sod_metrics.WeightedFmeasure().step(pred, gt)` on the class's one-vs-rest
 binary maps as uint8 0/255 images, the input PySODMetrics documents (it
 normalises them itself: pred / 255, gt > 128). One WeightedFmeasure per class,

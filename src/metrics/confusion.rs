@@ -1,5 +1,5 @@
 //! Confusion counts per class, and the Jaccard index, precision, recall and
-//! Dice derived from them (METRICS.md §1).
+//! Dice derived from them (docs/metrics.md §1).
 //!
 //! For a class `c`, with `Y = [G == c]` and `Ŷ = [P == c]`:
 //! `TP = Σ Y·Ŷ`, `FP = Σ (1−Y)·Ŷ`, `FN = Σ Y·(1−Ŷ)`, `TN = Σ (1−Y)(1−Ŷ)`.

@@ -1,5 +1,5 @@
 //! Exact Euclidean distance transform of a binary map, with the nearest
-//! feature pixel of every pixel (METRICS.md §2 step 2).
+//! feature pixel of every pixel (docs/metrics.md §2 step 2).
 //!
 //! Algorithm: Felzenszwalb & Huttenlocher, "Distance Transforms of Sampled
 //! Functions", Theory of Computing 8 (2012): a 1-D pass down every column

@@ -1,5 +1,5 @@
 //! The Gaussian kernel of MATLAB's `fspecial('gaussian', n, σ)` and
-//! 'same'-size convolution with zero padding (METRICS.md §2 step 4).
+//! 'same'-size convolution with zero padding (docs/metrics.md §2 step 4).
 //!
 //! Zero padding is MATLAB `imfilter`'s default and SciPy's
 //! `convolve2d(…, mode='same')`: pixels outside the map count as 0. The

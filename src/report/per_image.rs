@@ -81,7 +81,7 @@ fn csv_err(e: csv::Error) -> Error {
     io_err(std::io::Error::other(e.to_string()))
 }
 
-/// Writes the legacy wide layout of the paper's evaluator (METRICS.md §6):
+/// Writes the legacy wide layout of the paper's evaluator (docs/metrics.md §6):
 /// `Image, TP0, FP0, FN0, TN0, IOU0, TPw0, FPw0, FNw0, FWB0, TP1, …`; `Image`
 /// is the annotation's path relative to the annotation folder, with its
 /// extension (`0001_label.png` in a flat folder, as the paper's evaluator

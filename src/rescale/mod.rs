@@ -1,5 +1,5 @@
 //! Zoom-in / zoom-out of images and label masks by an exact rational factor
-//! (METRICS.md §4): resize the content to `round(W·s) × round(H·s)`, then
+//! (docs/metrics.md §4): resize the content to `round(W·s) × round(H·s)`, then
 //! centre-pad (s < 1) or centre-crop (s > 1) back to `W × H`.
 //!
 //! Everything is integer arithmetic on `s = p/q`: the resized length is
@@ -63,7 +63,7 @@ pub struct ImageOptions {
 }
 
 /// Rescales a label mask by `s` with nearest neighbour and returns it at the
-/// input size (METRICS.md §4).
+/// input size (docs/metrics.md §4).
 ///
 /// Output pixel `(y, x)` inside the resized content shows resized pixel
 /// `(y + oy, x + ox)` (`o` = crop offset, or minus the pad offset), which reads
@@ -95,7 +95,7 @@ pub fn rescale_mask(mask: ArrayView2<u16>, s: Factor, opts: &MaskOptions) -> Mas
 }
 
 /// Rescales an `H × W × C` image (`u8` or `u16` samples) by `s` and returns
-/// it at the input size, padded with 0 (black) when zooming out (METRICS.md
+/// it at the input size, padded with 0 (black) when zooming out (docs/metrics.md
 /// §4).
 ///
 /// Bilinear and area weights are exact integers (bilinear: `(2p − r, r)/2p`

@@ -139,7 +139,7 @@ pub struct OccupancyBins {
 /// `P_c`, `R_c`, Dice from the counts summed over the bin, `F^w_β(c)` = mean
 /// over the bin's images whose annotation holds `c`, means over the
 /// non-background classes. `occupancies[i]` is image `i`'s annotation
-/// occupancy in percent (METRICS.md §3, e.g. from
+/// occupancy in percent (docs/metrics.md §3, e.g. from
 /// [`occupancy::occupancy`](crate::occupancy::occupancy) of the annotation);
 /// values are compared with the edges as given, with no tolerance. Every
 /// image lands in exactly one bin or in `outside`.

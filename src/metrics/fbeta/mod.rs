@@ -1,5 +1,5 @@
 //! Weighted F-beta (Margolin, Zelnik-Manor, Tal, CVPR 2014), per image and
-//! class, exactly as METRICS.md §2 defines it.
+//! class, exactly as docs/metrics.md §2 defines it.
 //!
 //! With `Y` the annotation of the class and `Ŷ` the prediction (binary, or a
 //! map in `[0, 1]`):

@@ -9,7 +9,7 @@ use crate::metrics::edt::DistanceTransform;
 use crate::metrics::exact_sum::ExactSum;
 use crate::metrics::filter::{convolve_same, gaussian_kernel};
 
-/// The reference weighted F-beta: METRICS.md §2 steps 1–10 literally, on the
+/// The reference weighted F-beta: docs/metrics.md §2 steps 1–10 literally, on the
 /// whole image, with the direct 2-D convolution. `gt` is the annotation `Y`
 /// of one class, `pred` the prediction `Ŷ` with values in `[0, 1]`. `None`
 /// when `Y` has no pixel (the measure is undefined).
