@@ -8,7 +8,7 @@ use serde::Serialize;
 
 use crate::summary::Summary;
 
-pub use crate::summary::Metric;
+use crate::summary::Metric;
 
 /// One model's results on one test set.
 #[derive(Debug, Clone)]

@@ -81,6 +81,7 @@ fn is_hidden(name: &std::ffi::OsStr) -> bool {
 /// two with the same key. An entry that cannot be read (a dangling symbolic
 /// link, a folder without read permission, a link loop) is an error naming
 /// it and saying why.
+#[doc(hidden)]
 pub fn list_files(
     root: &Path,
     suffix: Option<&str>,
@@ -159,6 +160,7 @@ fn walk_error(root: &Path, e: walkdir::Error) -> Error {
 
 /// The key of `path` under `root`: the relative path, `/`-separated, without
 /// the extension and without `suffix` at the end of the stem.
+#[doc(hidden)]
 pub fn key_of(root: &Path, path: &Path, suffix: Option<&str>) -> Result<String> {
     let rel = path.strip_prefix(root).unwrap_or(path).with_extension("");
     let parts: Vec<&str> = rel

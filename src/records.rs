@@ -120,6 +120,7 @@ pub fn common_class_names(tables: &[(&Path, &PerImageTable)]) -> Result<Option<V
 
 /// A CSV reading error in plain words: the file, the line, what was wrong
 /// (for every reader of the CSV files affmetrics writes).
+#[doc(hidden)]
 pub fn csv_error(path: &Path, e: csv::Error) -> Error {
     let line =
         |pos: Option<&csv::Position>| pos.map_or(String::new(), |p| format!("line {}: ", p.line()));

@@ -267,14 +267,24 @@ pub enum Metric {
 }
 
 impl Metric {
+    /// Every measure, in the order of [`PerMetric`](crate::stats::PerMetric)'s
+    /// fields and of the resampling methods.
+    pub const ALL: [Metric; 5] = [
+        Metric::Jaccard,
+        Metric::Precision,
+        Metric::Recall,
+        Metric::Dice,
+        Metric::Fwb,
+    ];
+
     /// Parses `precision|recall|jaccard|dice|fwb` (also `p`, `r`, `j`, `iou`).
     pub fn parse(s: &str) -> Option<Self> {
         Some(match s.trim().to_ascii_lowercase().as_str() {
             "precision" | "p" => Metric::Precision,
             "recall" | "r" => Metric::Recall,
-            "jaccard" | "j" | "iou" => Metric::Jaccard,
+            "jaccard" | "j" | "iou" | "miou" => Metric::Jaccard,
             "dice" | "f1" => Metric::Dice,
-            "fwb" | "fbeta" | "wfb" => Metric::Fwb,
+            "fwb" | "fbeta" | "wfb" | "fbw" | "wfm" => Metric::Fwb,
             _ => return None,
         })
     }

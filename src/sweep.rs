@@ -4,9 +4,9 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::compare::Metric;
 use crate::error::{Error, Result};
 use crate::report::csv_cell;
+use crate::summary::Metric;
 use crate::summary::Summary;
 
 /// One rescaled test set found under a root.
@@ -22,12 +22,14 @@ pub struct FactorSet {
 
 /// The folder holding a set's masks: `DIR/masks` when it exists (the layout
 /// `rescale` writes), else `DIR` itself.
+#[doc(hidden)]
 pub fn masks_dir(dir: &Path) -> PathBuf {
     let m = dir.join("masks");
     if m.is_dir() { m } else { dir.to_path_buf() }
 }
 
 /// Parses a set folder name `x<F>` into its label and value.
+#[doc(hidden)]
 pub fn parse_set_name(name: &str) -> Option<FactorSet> {
     let label = name.strip_prefix('x')?;
     let value: f64 = label.parse().ok()?;
@@ -121,6 +123,7 @@ pub fn sweep_csv(points: &[SweepPoint]) -> String {
 }
 
 /// A column name pgfplots accepts: spaces and braces become `_`.
+#[doc(hidden)]
 pub fn pgfplots_name(s: &str) -> String {
     s.chars()
         .map(|c| {

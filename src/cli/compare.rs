@@ -4,9 +4,10 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 
-use affmetrics::compare::{CompareTable, Metric, Run};
+use affmetrics::compare::{CompareTable, Run};
 use affmetrics::records::read_per_image_csv;
 use affmetrics::report;
+use affmetrics::summary::Metric;
 
 use super::common::{ClassArgs, CliError, MeasureArg, check_outputs, check_resamples, usage};
 

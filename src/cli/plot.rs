@@ -6,9 +6,9 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand, ValueEnum};
 
-use affmetrics::compare::Metric;
 use affmetrics::occupancy::{BoxStats, Whiskers};
 use affmetrics::plot::{self, BoxSeries, PlotOptions, YRange};
+use affmetrics::summary::Metric;
 
 use super::common::{CliError, InputArgs, MeasureArg, check_outputs, usage};
 use super::occupancy::{ObjectArgs, WhiskersArg, mask_occupancies};

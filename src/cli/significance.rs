@@ -5,13 +5,13 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
-use affmetrics::compare::Metric;
 use affmetrics::records::{PerImageTable, read_per_image_csv};
 use affmetrics::report::{
     RunComparison, RunLabel, significance_csv, significance_json, significance_rows,
     significance_text,
 };
 use affmetrics::stats::{PairedOptions, compare_paired};
+use affmetrics::summary::Metric;
 use affmetrics::summary::MetricSet;
 
 use super::common::{

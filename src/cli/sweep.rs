@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
-use affmetrics::compare::Metric;
+use affmetrics::summary::Metric;
 use affmetrics::sweep::{SweepPoint, discover_sets, masks_dir, sweep_csv, sweep_pgfplots};
 use affmetrics::{EvalOptions, Evaluator, PairOptions, pair_directories};
 

@@ -14,6 +14,7 @@ pub use image::{
     ImageFormat, ImagePixels, decode_image, decode_image_limited, encode_image, is_image_file,
     read_image,
 };
+#[doc(hidden)]
 pub use leftovers::{host_tag, remove_temporaries};
 pub(crate) use leftovers::{owned_prefix, register, remove_stale, unregister};
 pub use mask::{Mask, MaskReader, is_mask_file, read_mask};
@@ -56,6 +57,7 @@ pub(crate) fn read_limited(path: &std::path::Path, max_pixels: u64) -> crate::Re
 /// Reads a text file of at most `max_bytes` (a saved state, a JSON summary):
 /// a larger file, or an endless one such as `/dev/zero`, is an error naming
 /// it, after at most `max_bytes + 1` bytes were read.
+#[doc(hidden)]
 pub fn read_text_limited(path: &std::path::Path, max_bytes: u64) -> crate::Result<String> {
     use std::io::Read;
     let file = std::fs::File::open(path).map_err(|e| crate::Error::io(path, e))?;
@@ -77,6 +79,7 @@ pub fn read_text_limited(path: &std::path::Path, max_bytes: u64) -> crate::Resul
 /// hold a whole record in memory, so an endless line (a file of zeros,
 /// `/dev/zero`) must end in an error, not in all of the memory.
 #[derive(Debug)]
+#[doc(hidden)]
 pub struct LineLimited<R> {
     inner: R,
     max_line: usize,
@@ -119,4 +122,5 @@ impl<R: std::io::Read> std::io::Read for LineLimited<R> {
 
 /// The longest line the CSV readers accept (16 MiB: a legacy row of 1,024
 /// classes is about 200 kB).
+#[doc(hidden)]
 pub const MAX_CSV_LINE: usize = 16 << 20;

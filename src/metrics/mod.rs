@@ -1,20 +1,21 @@
 //! Per-image measures: confusion counts and the scores derived from them,
 //! the exact distance transform, the Gaussian filter, and weighted F-beta.
 
-pub mod confusion;
-pub mod edt;
-pub mod exact_sum;
-pub mod filter;
+mod confusion;
+mod edt;
+mod exact_sum;
+mod filter;
 
 pub use confusion::{ClassCounts, Confusion, LabelError, class_counts};
 pub use edt::{DistanceMaps, DistanceTransform, distance_transform};
 pub use exact_sum::ExactSum;
-pub mod fbeta;
+mod fbeta;
 
 pub use fbeta::{
     FbetaParams, FbetaResult, FbetaScratch, weighted_fbeta, weighted_fbeta_all,
     weighted_fbeta_class,
 };
-pub use filter::{
-    GaussianFilter, convolve_same, convolve_same_separable, gaussian_factor, gaussian_kernel,
-};
+pub use filter::{convolve_same, gaussian_kernel};
+// The separable filter of the fast path (benchmarks compare it).
+#[doc(hidden)]
+pub use filter::{GaussianFilter, convolve_same_separable, gaussian_factor};

@@ -165,13 +165,13 @@ pub fn latex_escape(s: &str) -> String {
     out
 }
 
-fn latex_metric(m: crate::compare::Metric) -> &'static str {
+fn latex_metric(m: crate::summary::Metric) -> &'static str {
     match m {
-        crate::compare::Metric::Precision => "$P$",
-        crate::compare::Metric::Recall => "$R$",
-        crate::compare::Metric::Jaccard => "$J$",
-        crate::compare::Metric::Dice => "Dice",
-        crate::compare::Metric::Fwb => "$F^w_\\beta$",
+        crate::summary::Metric::Precision => "$P$",
+        crate::summary::Metric::Recall => "$R$",
+        crate::summary::Metric::Jaccard => "$J$",
+        crate::summary::Metric::Dice => "Dice",
+        crate::summary::Metric::Fwb => "$F^w_\\beta$",
     }
 }
 
@@ -248,11 +248,11 @@ pub fn compare_latex(t: &CompareTable) -> String {
         .iter()
         .chain(std::iter::once(&t.overall))
         .map(|m| match m {
-            crate::compare::Metric::Precision => "P: per-class precision",
-            crate::compare::Metric::Recall => "R: per-class recall",
-            crate::compare::Metric::Jaccard => "J: per-class Jaccard index",
-            crate::compare::Metric::Dice => "Dice: per-class Dice coefficient",
-            crate::compare::Metric::Fwb => "$F^w_\\beta$: weighted F-beta measure",
+            crate::summary::Metric::Precision => "P: per-class precision",
+            crate::summary::Metric::Recall => "R: per-class recall",
+            crate::summary::Metric::Jaccard => "J: per-class Jaccard index",
+            crate::summary::Metric::Dice => "Dice: per-class Dice coefficient",
+            crate::summary::Metric::Fwb => "$F^w_\\beta$: weighted F-beta measure",
         })
         .fold(Vec::new(), |mut v, s| {
             if !v.iter().any(|x: &String| x == s) {

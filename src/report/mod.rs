@@ -11,18 +11,24 @@ mod significance;
 mod table;
 
 pub use bins::{bins_csv, bins_json, bins_table};
-pub use compare::{
-    compare_csv, compare_json, compare_latex, compare_markdown, compare_text, latex_escape,
-};
+pub use compare::{compare_csv, compare_json, compare_latex, compare_markdown, compare_text};
+// Cell formatting shared by the renderers and the command line.
+#[doc(hidden)]
+pub use compare::latex_escape;
 pub use json::{RunInfo, summary_json};
-pub use numbers::{percent, python_float};
+#[doc(hidden)]
+pub use numbers::percent;
+pub use numbers::python_float;
 pub use occupancy::{occupancy_json, occupancy_table};
 pub use per_image::{LegacyCsvWriter, LongCsvWriter};
+#[doc(hidden)]
+pub use significance::significance_rows;
 pub use significance::{
-    RunComparison, RunLabel, significance_csv, significance_json, significance_rows,
-    significance_text,
+    RunComparison, RunLabel, significance_csv, significance_json, significance_text,
 };
-pub use table::{column_widths, csv_cell, render_csv, render_markdown, render_table};
+#[doc(hidden)]
+pub use table::{column_widths, csv_cell};
+pub use table::{render_csv, render_markdown, render_table};
 
 use crate::summary::Summary;
 

@@ -6,8 +6,8 @@
 //! Output layout under the destination directory: `images/…` and `masks/…`
 //! for one factor, or `x<F>/images/…`, `x<F>/masks/…` per factor (see
 //! [`Factor::set_name`]). Nothing is visible in the output directory until the
-//! whole set is done: files are written into a [`Staging`] directory inside it
-//! and moved into place by [`Staging::commit`].
+//! whole set is done: files are written into a `Staging` directory inside it
+//! and moved into place by `Staging::commit`.
 //!
 //! ```
 //! use affmetrics::io::{MaskFormat, PngMaskFormat, encode_mask, read_mask};

@@ -12,6 +12,9 @@
 //!
 //! [`batch`] builds whole rescaled test sets on disk.
 
+/// Writing whole rescaled sets (what `affmetrics rescale` does): listing,
+/// staging, parallel processing. Used by the command line; not a stable API.
+#[doc(hidden)]
 pub mod batch;
 mod factor;
 mod resample;

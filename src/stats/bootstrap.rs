@@ -4,9 +4,9 @@
 use serde::Serialize;
 
 use crate::classes::ClassSet;
-use crate::compare::Metric;
 use crate::error::{Error, Result};
 use crate::records::ImageScores;
+use crate::summary::Metric;
 use crate::summary::{MetricSet, Summary};
 
 use super::dense::{self, Dense, Layout, M};
@@ -122,7 +122,7 @@ pub(crate) fn draw_weights(seed: u64, replicate: usize, weights: &mut [u32]) {
 ///
 /// ```
 /// use affmetrics::ClassSet;
-/// use affmetrics::compare::Metric;
+/// use affmetrics::summary::Metric;
 /// use affmetrics::records::ImageScores;
 /// use affmetrics::stats::{BootstrapOptions, bootstrap};
 /// use affmetrics::summary::MetricSet;

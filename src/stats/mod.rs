@@ -14,7 +14,7 @@
 //!
 //! ```
 //! use affmetrics::ClassSet;
-//! use affmetrics::compare::Metric;
+//! use affmetrics::summary::Metric;
 //! use affmetrics::metrics::ClassCounts;
 //! use affmetrics::records::ImageScores;
 //! use affmetrics::stats::{BootstrapOptions, bootstrap};
@@ -48,7 +48,7 @@ mod rng;
 
 use serde::Serialize;
 
-use crate::compare::Metric;
+use crate::summary::Metric;
 
 pub use bins::{BinEdges, BinSummary, OccupancyBins, occupancy_bins};
 pub use bootstrap::{BootstrapOptions, BootstrapSummary, ClassEstimates, bootstrap};
@@ -59,14 +59,8 @@ pub use paired::{
 pub use quantile::{Interval, percentile_interval, quantile_sorted};
 
 /// The measures the resampling methods compute, in the order of
-/// [`PerMetric`]'s fields.
-pub const METRICS: [Metric; 5] = [
-    Metric::Jaccard,
-    Metric::Precision,
-    Metric::Recall,
-    Metric::Dice,
-    Metric::Fwb,
-];
+/// [`PerMetric`]'s fields: [`Metric::ALL`].
+pub(crate) const METRICS: [Metric; 5] = Metric::ALL;
 
 fn metric_index(m: Metric) -> usize {
     match m {
@@ -81,7 +75,7 @@ fn metric_index(m: Metric) -> usize {
 /// One value of type `T` per measure.
 ///
 /// ```
-/// use affmetrics::compare::Metric;
+/// use affmetrics::summary::Metric;
 /// use affmetrics::stats::PerMetric;
 /// let p = PerMetric::from_fn(|m| m.short());
 /// assert_eq!(*p.get(Metric::Recall), "R");
@@ -101,7 +95,7 @@ pub struct PerMetric<T> {
 }
 
 impl<T> PerMetric<T> {
-    /// Builds the value of each measure with `f`, in [`METRICS`] order.
+    /// Builds the value of each measure with `f`, in [`Metric::ALL`] order.
     pub fn from_fn(mut f: impl FnMut(Metric) -> T) -> Self {
         Self {
             jaccard: f(Metric::Jaccard),

@@ -7,9 +7,9 @@ use std::collections::HashMap;
 use serde::Serialize;
 
 use crate::classes::ClassSet;
-use crate::compare::Metric;
 use crate::error::{Error, Result};
 use crate::records::ImageScores;
+use crate::summary::Metric;
 use crate::summary::{MetricSet, Summary};
 
 use super::bootstrap::draw_weights;
@@ -240,7 +240,7 @@ pub const FEW_PAIRED_IMAGES: usize = 10;
 ///
 /// ```
 /// use affmetrics::ClassSet;
-/// use affmetrics::compare::Metric;
+/// use affmetrics::summary::Metric;
 /// use affmetrics::metrics::ClassCounts;
 /// use affmetrics::records::ImageScores;
 /// use affmetrics::stats::{PairedOptions, compare_paired};

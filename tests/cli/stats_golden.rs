@@ -14,12 +14,12 @@ use std::path::PathBuf;
 use serde_json::Value;
 
 use affmetrics::ClassSet;
-use affmetrics::compare::Metric;
 use affmetrics::records::{PerImageTable, read_per_image_csv};
+use affmetrics::stats::BootstrapOptions;
 use affmetrics::stats::{
     BinEdges, Estimate, PairedOptions, bootstrap, compare_paired, occupancy_bins,
 };
-use affmetrics::stats::{BootstrapOptions, METRICS};
+use affmetrics::summary::Metric;
 
 fn path(name: &str) -> PathBuf {
     crate::common::root().join("fixtures/stats").join(name)
@@ -92,7 +92,7 @@ fn rows<'a>(classes: &'a ClassSet) -> impl Iterator<Item = (Option<usize>, &'a s
     (0..classes.len())
         .map(|c| (Some(c), classes.name(c)))
         .chain([(None, "mean")])
-        .flat_map(|(c, n)| METRICS.iter().map(move |&m| (c, n, m)))
+        .flat_map(|(c, n)| Metric::ALL.iter().map(move |&m| (c, n, m)))
 }
 
 #[test]

@@ -5,12 +5,12 @@
 use proptest::prelude::*;
 
 use affmetrics::ClassSet;
-use affmetrics::compare::Metric;
 use affmetrics::metrics::ClassCounts;
 use affmetrics::records::{ImageScores, PerImageTable, read_per_image_csv};
 use affmetrics::stats::{
-    BinEdges, BootstrapOptions, METRICS, PairedOptions, bootstrap, compare_paired, occupancy_bins,
+    BinEdges, BootstrapOptions, PairedOptions, bootstrap, compare_paired, occupancy_bins,
 };
+use affmetrics::summary::Metric;
 use affmetrics::summary::{Accumulator, MetricSet};
 
 fn fixture(name: &str) -> (PerImageTable, ClassSet) {
@@ -89,8 +89,8 @@ fn identical_runs_give_p_one_and_a_zero_interval() {
     let all = r
         .classes
         .iter()
-        .flat_map(|c| METRICS.iter().map(move |&m| c.metrics.get(m)))
-        .chain(METRICS.iter().map(|&m| r.mean(m)));
+        .flat_map(|c| Metric::ALL.iter().map(move |&m| c.metrics.get(m)))
+        .chain(Metric::ALL.iter().map(|&m| r.mean(m)));
     for d in all {
         if d.diff.value.is_none() {
             assert_eq!(d.p_permutation, None);
@@ -299,7 +299,7 @@ proptest! {
         for im in &images { acc.add_image(im.counts.as_deref(), im.fwb.as_deref()); }
         prop_assert_eq!(&b.summary, &acc.finish(&classes));
         for c in 0..3 {
-            for m in METRICS {
+            for m in Metric::ALL {
                 let e = b.class(c, m);
                 prop_assert_eq!(e.value, m.of_class(&b.summary.classes[c]));
                 prop_assert!(e.defined <= 50);

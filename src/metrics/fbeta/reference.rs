@@ -14,7 +14,7 @@ use crate::metrics::filter::{convolve_same, gaussian_kernel};
 /// of one class, `pred` the prediction `Ŷ` with values in `[0, 1]`. `None`
 /// when `Y` has no pixel (the measure is undefined).
 ///
-/// Allocates full-size maps; for label masks use [`weighted_fbeta_class`].
+/// Allocates full-size maps; for label masks use [`weighted_fbeta_class`](super::weighted_fbeta_class).
 ///
 /// ```
 /// use ndarray::array;
