@@ -329,12 +329,23 @@ impl std::fmt::Display for Shard {
 /// annotations share it; a different fingerprint means the runs did not see
 /// the same annotation files.
 pub fn fingerprint(pairs: &[Pair]) -> Result<String> {
+    fingerprint_side(pairs, |p| &p.gt)
+}
+
+/// The same fingerprint of the prediction files (`key \t prediction size`):
+/// shards of one run share it, runs of two models usually do not.
+pub fn fingerprint_predictions(pairs: &[Pair]) -> Result<String> {
+    fingerprint_side(pairs, |p| &p.pred)
+}
+
+fn fingerprint_side(pairs: &[Pair], file: fn(&Pair) -> &PathBuf) -> Result<String> {
     use sha2::{Digest, Sha256};
     let mut h = Sha256::new();
     for p in pairs {
-        let size = std::fs::metadata(&p.gt)
+        let path = file(p);
+        let size = std::fs::metadata(path)
             .map(|m| m.len())
-            .map_err(|e| Error::io(&p.gt, e))?;
+            .map_err(|e| Error::io(path, e))?;
         h.update(format!("{}\t{size}\n", p.key).as_bytes());
     }
     Ok(h.finalize().iter().map(|b| format!("{b:02x}")).collect())

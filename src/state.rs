@@ -126,6 +126,22 @@ pub struct SavedState {
     pub total_pairs: usize,
     /// The accumulated counts and sums of the covered shards.
     pub accumulator: Accumulator,
+    /// Where the run read its masks (absent in version 1 states): states
+    /// merge only when they read the same folders of the same files.
+    #[serde(default)]
+    pub sources: Option<RunSources>,
+}
+
+/// The folders a run read, resolved, and a fingerprint of its predictions.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+pub struct RunSources {
+    /// The prediction folder, absolute, links resolved.
+    pub pred_dir: std::path::PathBuf,
+    /// The annotation folder, absolute, links resolved.
+    pub gt_dir: std::path::PathBuf,
+    /// SHA-256 of the prediction keys and file sizes
+    /// ([`fingerprint_predictions`](crate::dataset::fingerprint_predictions)).
+    pub pred_sha256: String,
 }
 
 /// Version 1 of the layout: one shard per state.
@@ -163,7 +179,14 @@ impl SavedState {
             shards: shard.map(ShardSet::single),
             total_pairs,
             accumulator,
+            sources: None,
         }
+    }
+
+    /// The same state, recording the folders it read.
+    pub fn with_sources(mut self, sources: RunSources) -> Self {
+        self.sources = Some(sources);
+        self
     }
 
     /// Reads and checks a state file: its format and version, its classes,
@@ -209,6 +232,7 @@ impl SavedState {
                     shards: v1.shard.map(ShardSet::single),
                     total_pairs: v1.total_pairs,
                     accumulator: v1.accumulator,
+                    sources: None,
                 }
             }
             other => {
@@ -335,6 +359,27 @@ pub fn merge_states(
         }
         if let Some(what) = differing_setting(&first.config, &s.config) {
             return Err(differ(format!("settings: {what}")));
+        }
+        if let (Some(a), Some(b)) = (&first.sources, &s.sources) {
+            if a.gt_dir != b.gt_dir {
+                return Err(differ(format!(
+                    "annotation folders ({} vs {})",
+                    a.gt_dir.display(),
+                    b.gt_dir.display()
+                )));
+            }
+            if a.pred_dir != b.pred_dir || a.pred_sha256 != b.pred_sha256 {
+                return Err(differ(format!(
+                    "predictions ({} vs {}{}): shards of two models",
+                    a.pred_dir.display(),
+                    b.pred_dir.display(),
+                    if a.pred_dir == b.pred_dir {
+                        ", whose files changed between the runs"
+                    } else {
+                        ""
+                    }
+                )));
+            }
         }
         let fingerprint = |x: &SavedState| x.extra.get("input_sha256").cloned();
         if fingerprint(s) != fingerprint(first) {

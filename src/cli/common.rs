@@ -521,12 +521,21 @@ pub enum Overlap {
 /// path was reached through one (empty otherwise).
 pub fn overlap(o: &Path, input: &Path, reach: &[PathBuf]) -> Option<(Overlap, String)> {
     let top = resolved(input);
+    // Paths compare by name, and existing folders also by (device, inode):
+    // a bind mount shows one folder under two names that no link joins.
+    let o_id = identity(o);
+    let o_ancestors: Vec<(u64, u64)> = o.ancestors().skip(1).filter_map(identity).collect();
     reach.iter().find_map(|i| {
-        let kind = if o == i {
+        let i_id = identity(i);
+        let same_id = |a: Option<(u64, u64)>| a.is_some() && a == i_id;
+        let kind = if o == i || same_id(o_id) {
             Overlap::Same
-        } else if i.is_dir() && o.starts_with(i) {
+        } else if i.is_dir() && (o.starts_with(i) || o_ancestors.iter().any(|&a| same_id(Some(a))))
+        {
             Overlap::Inside
-        } else if i.starts_with(o) {
+        } else if i.starts_with(o)
+            || o_id.is_some() && i.ancestors().skip(1).any(|a| identity(a) == o_id)
+        {
             Overlap::Contains
         } else {
             return None;
@@ -541,6 +550,20 @@ pub fn overlap(o: &Path, input: &Path, reach: &[PathBuf]) -> Option<(Overlap, St
         };
         Some((kind, through))
     })
+}
+
+/// The (device, inode) of an existing path (following links).
+fn identity(p: &Path) -> Option<(u64, u64)> {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        std::fs::metadata(p).ok().map(|m| (m.dev(), m.ino()))
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = p;
+        None
+    }
 }
 
 /// How an output file ends up on an input (whose reach is `reach`), if it does.
@@ -660,6 +683,7 @@ static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBoo
 /// output is committed); a second one removes the temporary files and
 /// staging folders still open and exits at once.
 pub fn install_interrupt_handler() {
+    affmetrics::stats::set_cancel_flag(&INTERRUPTED);
     let _ = ctrlc::set_handler(|| {
         if INTERRUPTED.swap(true, std::sync::atomic::Ordering::SeqCst) {
             affmetrics::io::remove_temporaries();

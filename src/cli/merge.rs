@@ -53,6 +53,16 @@ pub fn run(args: MergeArgs) -> Result<(), CliError> {
         .iter()
         .map(|p| SavedState::load(p).map(|s| (p.clone(), s)))
         .collect::<Result<Vec<_>, _>>()?;
+    if !args.quiet {
+        for (p, s) in &states {
+            if s.sources.is_none() {
+                eprintln!(
+                    "warning: {} does not record the folders it read (an older state): cannot check that the states are of one model",
+                    p.display()
+                );
+            }
+        }
+    }
     let merged = merge_states(&states, args.allow_partial)?;
     let summary = merged.accumulator.finish(&merged.classes);
     let mut extra = merged.extra.clone();

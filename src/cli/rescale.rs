@@ -265,6 +265,14 @@ pub fn run(args: RescaleArgs) -> Result<(), CliError> {
             ));
         }
         check_outputs(&[p], &inputs)?;
+        // Not inside OUT either: it could replace a file of the set itself.
+        if overlap(&resolved(p), &args.out, &[resolved(&args.out)]).is_some() {
+            return Err(usage(format!(
+                "--pgfplots {} lies inside the output directory {}: write it elsewhere",
+                p.display(),
+                args.out.display()
+            )));
+        }
     }
     let background = args.objects.background()?;
     let pad_label = args.pad_label.or(background).unwrap_or(0);

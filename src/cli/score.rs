@@ -17,7 +17,7 @@ use affmetrics::{EvalOptions, Evaluator, PairOptions, pair_directories};
 use super::common::{
     BootstrapArgs, ClassArgs, CliError, FormatArg, InputArgs, MeasureArgs, RunArgs,
     SummaryOutputArgs, attach_intervals, check_interrupt, check_outputs, named, new_output,
-    progress_bar, thread_pool, usage, write_summary_outputs,
+    progress_bar, resolved, thread_pool, usage, write_summary_outputs,
 };
 
 /// Score predicted label masks against annotations.
@@ -182,6 +182,11 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     .into_iter()
     .collect();
     let total_pairs = pairing.pairs.len();
+    let sources = affmetrics::state::RunSources {
+        pred_dir: resolved(&args.pred_dir),
+        gt_dir: resolved(&args.gt_dir),
+        pred_sha256: affmetrics::dataset::fingerprint_predictions(&pairing.pairs)?,
+    };
     let pairs = match args.shard {
         Some(shard) => &pairing.pairs[shard.range(total_pairs)],
         None => &pairing.pairs[..],
@@ -241,7 +246,8 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
             args.shard,
             total_pairs,
             acc.clone(),
-        );
+        )
+        .with_sources(sources.clone());
         (p, state)
     });
     let mut extra = extra;

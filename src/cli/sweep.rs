@@ -107,8 +107,19 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
     // Resolve every folder first, so a missing one fails before any work.
     let mut jobs = Vec::new();
     for (model, root) in &models {
+        // A model's folders pair with the annotation sets by factor value
+        // (`x0.50` is `x0.5`), not by spelling.
+        let own = match affmetrics::sweep::discover_sets(root) {
+            Ok(own) => own,
+            Err(_) if args.allow_missing => Vec::new(),
+            Err(e) => return Err(e.into()),
+        };
         for set in &sets {
-            let dir = root.join(&set.name);
+            let name = own
+                .iter()
+                .find(|m| m.value == set.value)
+                .map_or(set.name.as_str(), |m| m.name.as_str());
+            let dir = root.join(name);
             if !dir.is_dir() {
                 if args.allow_missing {
                     if !args.run.quiet {

@@ -92,6 +92,15 @@ impl AtomicFile {
                 ),
             )
         })?;
+        // A replaced file keeps its owner too (when we may set it: as root,
+        // or when it is ours anyway).
+        #[cfg(unix)]
+        if let Ok(m) = std::fs::metadata(&resolved) {
+            use std::os::unix::fs::MetadataExt;
+            if m.is_file() {
+                let _ = std::os::unix::fs::chown(tmp.path(), Some(m.uid()), Some(m.gid()));
+            }
+        }
         super::leftovers::register(tmp.path());
         Ok(Self {
             target: target.to_path_buf(),

@@ -84,22 +84,48 @@ pub struct LineLimited<R> {
     inner: R,
     max_line: usize,
     current: usize,
+    total: u64,
+    max_total: u64,
 }
 
 impl<R> LineLimited<R> {
-    /// Wraps `inner`; lines may be at most `max_line` bytes long.
+    /// Wraps `inner`; lines may be at most `max_line` bytes long, and the
+    /// whole stream at most [`MAX_CSV_BYTES`].
     pub fn new(inner: R, max_line: usize) -> Self {
+        Self::with_total(inner, max_line, MAX_CSV_BYTES)
+    }
+
+    /// Wraps `inner` with both limits given.
+    pub fn with_total(inner: R, max_line: usize, max_total: u64) -> Self {
         Self {
             inner,
             max_line,
             current: 0,
+            total: 0,
+            max_total,
         }
     }
 }
 
+/// The largest CSV file the readers take (1 GiB: the long per-image layout
+/// of some 2.5 million images of 8 classes); an endless stream of ordinary
+/// lines ends there instead of in all of the memory.
+#[doc(hidden)]
+pub const MAX_CSV_BYTES: u64 = 1 << 30;
+
 impl<R: std::io::Read> std::io::Read for LineLimited<R> {
     fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
         let n = self.inner.read(buf)?;
+        self.total += n as u64;
+        if self.total > self.max_total {
+            return Err(std::io::Error::new(
+                std::io::ErrorKind::InvalidData,
+                format!(
+                    "more than {} bytes: larger than any per-image or summary CSV affmetrics reads",
+                    self.max_total
+                ),
+            ));
+        }
         for &b in &buf[..n] {
             if b == b'\n' {
                 self.current = 0;
@@ -124,3 +150,39 @@ impl<R: std::io::Read> std::io::Read for LineLimited<R> {
 /// classes is about 200 kB).
 #[doc(hidden)]
 pub const MAX_CSV_LINE: usize = 16 << 20;
+
+#[cfg(test)]
+mod tests {
+    use super::LineLimited;
+    use std::io::Read;
+
+    /// An endless stream of ordinary lines.
+    struct Endless;
+    impl Read for Endless {
+        fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+            for (i, b) in buf.iter_mut().enumerate() {
+                *b = if i % 32 == 31 { b'\n' } else { b'1' };
+            }
+            Ok(buf.len())
+        }
+    }
+
+    #[test]
+    fn an_endless_stream_of_short_lines_stops_at_the_total_cap() {
+        let mut r = LineLimited::with_total(Endless, 1 << 10, 1 << 20);
+        let mut sink = Vec::new();
+        let e = r.read_to_end(&mut sink).unwrap_err();
+        assert!(e.to_string().contains("more than 1048576 bytes"), "{e}");
+        assert!(sink.len() <= (1 << 20) + (1 << 16));
+    }
+
+    #[test]
+    fn a_line_without_end_stops_at_the_line_cap() {
+        let mut r = LineLimited::with_total(std::io::repeat(b'x'), 100, 1 << 30);
+        let e = r.read_to_end(&mut Vec::new()).unwrap_err();
+        assert!(
+            e.to_string().contains("a line longer than 100 bytes"),
+            "{e}"
+        );
+    }
+}

@@ -104,7 +104,19 @@ impl Staging {
         if self.whole {
             // An empty directory is replaced by the rename; one that gained
             // files meanwhile makes the rename fail, and nothing moves.
-            std::fs::rename(&root, &self.out).map_err(|e| Error::io(&self.out, e))?;
+            std::fs::rename(&root, &self.out).map_err(|e| {
+                if matches!(
+                    e.kind(),
+                    std::io::ErrorKind::DirectoryNotEmpty | std::io::ErrorKind::AlreadyExists
+                ) {
+                    Error::Config(format!(
+                        "the output directory {} was filled by another process while this run worked; nothing was written (run again, with --force to write into it)",
+                        self.out.display()
+                    ))
+                } else {
+                    Error::io(&self.out, e)
+                }
+            })?;
             let _ = self.dir.keep();
             crate::io::unregister(&root);
             return Ok(files.len());

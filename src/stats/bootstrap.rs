@@ -166,7 +166,7 @@ pub fn bootstrap(
             data.weighted_sums(weights, sums);
             layout.statistic(sums, row);
         },
-    );
+    )?;
     Ok(assemble(summary, *opts, n, &reps, width))
 }
 

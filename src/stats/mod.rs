@@ -185,10 +185,29 @@ fn estimate(value: Option<f64>, reps: &[f64], width: usize, col: usize, level: f
     }
 }
 
+/// The flag that stops resampling early (see [`set_cancel_flag`]).
+static CANCEL: std::sync::OnceLock<&'static std::sync::atomic::AtomicBool> =
+    std::sync::OnceLock::new();
+
+/// Makes the resampling methods ([`bootstrap`], [`compare_paired`]) watch
+/// `flag`: once it is set (e.g. by a Ctrl-C handler) they stop between
+/// replicates and return [`Error::Interrupted`](crate::Error::Interrupted).
+/// Set once per process; later calls are ignored.
+pub fn set_cancel_flag(flag: &'static std::sync::atomic::AtomicBool) {
+    let _ = CANCEL.set(flag);
+}
+
+fn cancelled() -> bool {
+    CANCEL
+        .get()
+        .is_some_and(|f| f.load(std::sync::atomic::Ordering::Relaxed))
+}
+
 /// Computes `count` replicate rows of `width` values in parallel (rayon),
 /// row `b` written by `f(scratch, b, row)`. Each row depends only on `b`, so
-/// the result is the same for any thread count.
-fn replicate_rows<S, I, F>(count: usize, width: usize, init: I, f: F) -> Vec<f64>
+/// the result is the same for any thread count. Stops early, with
+/// `Err(Interrupted)`, once the cancel flag is set.
+fn replicate_rows<S, I, F>(count: usize, width: usize, init: I, f: F) -> crate::Result<Vec<f64>>
 where
     I: Fn() -> S + Sync + Send,
     F: Fn(&mut S, usize, &mut [f64]) + Sync + Send,
@@ -198,7 +217,14 @@ where
     if width > 0 {
         out.par_chunks_mut(width)
             .enumerate()
-            .for_each_init(init, |s, (b, row)| f(s, b, row));
+            .for_each_init(init, |s, (b, row)| {
+                if !cancelled() {
+                    f(s, b, row);
+                }
+            });
     }
-    out
+    if cancelled() {
+        return Err(crate::Error::Interrupted);
+    }
+    Ok(out)
 }

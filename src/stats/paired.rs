@@ -318,7 +318,7 @@ pub fn compare_paired(
                 *d = y - x;
             }
         },
-    );
+    )?;
 
     // Permutation test: A* = ΣA + Σ_{swapped} (B_i − A_i), B* = ΣB − the same.
     let (tot_a, tot_b) = (da.totals(), db.totals());
@@ -368,7 +368,7 @@ pub fn compare_paired(
                 *d -= x;
             }
         },
-    );
+    )?;
 
     let level = opts.level;
     let difference = |va: Option<f64>, vb: Option<f64>, col: usize| -> Difference {

@@ -611,6 +611,102 @@ const CASES: &[Case] = &[
         absent: &[],
         kept: &[],
     },
+    Case {
+        name: "shards of two models, each scored as `pred` from its own folder",
+        setup: |d| {
+            umd(d);
+            for (m, src) in [("mA", "pred"), ("mB", "gt")] {
+                copy_tree(&d.join(src), &d.join(m).join("pred"));
+            }
+            let shard = |m: &str, k: &str, out: &str| {
+                ok_in(
+                    &d.join(m),
+                    &[
+                        "score",
+                        "pred",
+                        "../gt",
+                        "--preset",
+                        "umd",
+                        "--shard",
+                        k,
+                        "--save-state",
+                        out,
+                        "-q",
+                    ],
+                )
+            };
+            shard("mA", "1/2", "../s1.json");
+            shard("mB", "2/2", "../s2.json");
+            args(&["merge", "s1.json", "s2.json"])
+        },
+        code: 1,
+        words: &["different predictions", "mA/pred", "mB/pred", "two models"],
+        absent: &[],
+        kept: &[],
+    },
+    Case {
+        name: "rescale --force --pgfplots onto a file of the set itself",
+        setup: |d| {
+            umd(d);
+            ok_in(
+                d,
+                &[
+                    "rescale",
+                    "--factors",
+                    "0.5,2",
+                    "--masks",
+                    "gt",
+                    "--out",
+                    "R",
+                    "-q",
+                ],
+            );
+            args(&[
+                "rescale",
+                "--factors",
+                "0.5,2",
+                "--masks",
+                "gt",
+                "--out",
+                "R",
+                "--force",
+                "-q",
+                "--pgfplots",
+                "R/x0.5/masks/hammer_01/hammer_01_00000001.png",
+            ])
+        },
+        code: 2,
+        words: &["--pgfplots", "lies inside the output directory R"],
+        absent: &[],
+        kept: &["R/x0.5/masks/hammer_01/hammer_01_00000001.png"],
+    },
+    Case {
+        name: "sweep pairs a model's x0.50 folder with the annotations' x0.5",
+        setup: |d| {
+            for set in ["x0.5", "x1"] {
+                copy_tree(
+                    &root().join("fixtures/umd-mini/gt"),
+                    &d.join("scales").join(set),
+                );
+            }
+            copy_tree(&root().join("fixtures/umd-mini/pred"), &d.join("m/x0.50"));
+            copy_tree(&root().join("fixtures/umd-mini/pred"), &d.join("m/x1"));
+            args(&[
+                "sweep",
+                "--gt-root",
+                "scales",
+                "--model",
+                "A=m",
+                "--preset",
+                "umd",
+                "-q",
+            ])
+        },
+        code: 0,
+        words: &[],
+        absent: &[],
+        kept: &[],
+    },
     // ---- 6. usage errors before any allocation ----
     Case {
         name: "--classes 10000000000",

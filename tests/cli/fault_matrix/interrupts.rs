@@ -203,3 +203,133 @@ fn a_second_ctrl_c_still_removes_the_temporary_files() {
         assert!(!d.join("out/s.json").exists() && !d.join("out/pi.csv").exists());
     }
 }
+
+#[test]
+fn the_first_ctrl_c_stops_a_long_bootstrap() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    umd(d);
+    std::fs::create_dir_all(d.join("out")).unwrap();
+    let mut child = spawn(
+        d,
+        &[
+            "score",
+            "pred",
+            "gt",
+            "--preset",
+            "umd",
+            "--bootstrap",
+            "1000000",
+            "--json",
+            "out/s.json",
+            "-q",
+        ],
+    );
+    std::thread::sleep(Duration::from_millis(400));
+    let _ = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status();
+    let started = std::time::Instant::now();
+    let status = child.wait().unwrap();
+    assert_eq!(
+        status.code(),
+        Some(130),
+        "one Ctrl-C must stop the resampling"
+    );
+    // Not a timing assertion on speed: a run that ignored the signal takes
+    // minutes; one that heeds it ends at the next replicate.
+    assert!(started.elapsed() < Duration::from_secs(60));
+    assert!(!d.join("out/s.json").exists());
+    assert!(leftovers(d).is_empty(), "left: {:?}", leftovers(d));
+}
+
+#[test]
+fn concurrent_rescales_into_one_new_folder_leave_one_whole_set() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    umd(d);
+    let cmd = [
+        "rescale",
+        "--factors",
+        "0.5,1,2",
+        "--masks",
+        "gt",
+        "--out",
+        "R",
+        "-q",
+        "-j",
+        "1",
+    ];
+    ok_in(d, &cmd);
+    let reference = snapshot(&d.join("R"));
+    std::fs::remove_dir_all(d.join("R")).unwrap();
+    let runs: Vec<_> = (0..3)
+        .map(|_| {
+            Command::new(bin())
+                .args(cmd)
+                .current_dir(d)
+                .stdin(Stdio::null())
+                .stdout(Stdio::null())
+                .stderr(Stdio::piped())
+                .spawn()
+                .unwrap()
+        })
+        .collect();
+    let mut ok = 0;
+    for r in runs {
+        let out = r.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        if out.status.success() {
+            ok += 1;
+        } else {
+            assert!(
+                err.contains("filled by another process")
+                    || err.contains("is not empty")
+                    || err.contains("being written by another"),
+                "a losing run says why: {err}"
+            );
+        }
+    }
+    assert!(ok >= 1);
+    assert_eq!(snapshot(&d.join("R")), reference);
+    assert!(leftovers(d).is_empty(), "left: {:?}", leftovers(d));
+}
+
+#[test]
+fn an_output_through_a_bind_mount_of_an_input_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    umd(d);
+    std::fs::create_dir_all(d.join("bm")).unwrap();
+    let mounted = Command::new("mount")
+        .args(["--bind", "gt", "bm"])
+        .current_dir(d)
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if !mounted {
+        eprintln!("skipped: bind mounts are not allowed here");
+        return;
+    }
+    let before = snapshot(&d.join("gt"));
+    let runs = [
+        args(&[
+            "score",
+            "pred",
+            "gt",
+            "--preset",
+            "umd",
+            "-q",
+            "--json",
+            "bm/hammer_01/hammer_01_00000004.png",
+        ]),
+        args(&[
+            "rescale", "--factor", "0.5", "--masks", "gt", "--out", "bm/new", "-q",
+        ]),
+        args(&["occupancy", "gt", "--per-image", "bm/o.csv", "-q"]),
+    ];
+    let codes: Vec<i32> = runs.iter().map(|a| run_in(d, a).0).collect();
+    let _ = Command::new("umount").arg("bm").current_dir(d).status();
+    assert_eq!(codes, vec![2, 2, 2]);
+    assert_eq!(snapshot(&d.join("gt")), before);
+}
