@@ -372,17 +372,58 @@ fn sweep(a: SweepPlot) -> Result<(), CliError> {
         }
         let f = r[ifac].clone();
         let fv = number(&a.input, i, &f)?;
-        if !factors.iter().any(|x| x.1 == f) {
-            factors.push((fv, f.clone()));
+        if fv <= 0.0 {
+            return Err(data_err(
+                &a.input,
+                format!("line {}: factor {f} is not a scale factor (> 0)", i + 2),
+            ));
+        }
+        // One factor, one spelling: `0.5` and `0.50` would be two points.
+        match factors.iter().find(|x| x.0 == fv) {
+            Some(x) if x.1 != f => {
+                return Err(data_err(
+                    &a.input,
+                    format!(
+                        "line {}: factor {f} is written {} on an earlier line",
+                        i + 2,
+                        x.1
+                    ),
+                ));
+            }
+            Some(_) => {}
+            None => factors.push((fv, f.clone())),
         }
         if !models.contains(&r[im]) {
             models.push(r[im].clone());
         }
         let v = match r[ival].as_str() {
             "" => None,
-            s => Some(100.0 * number(&a.input, i, s)?),
+            s => {
+                let x = number(&a.input, i, s)?;
+                if !(0.0..=1.0).contains(&x) {
+                    return Err(data_err(
+                        &a.input,
+                        format!(
+                            "line {}: {} {x} is not a fraction in [0, 1]",
+                            i + 2,
+                            metric.name()
+                        ),
+                    ));
+                }
+                Some(100.0 * x)
+            }
         };
-        values.insert((r[im].clone(), f), v);
+        if values.insert((r[im].clone(), f.clone()), v).is_some() {
+            return Err(data_err(
+                &a.input,
+                format!(
+                    "line {}: a second row for model {:?} at factor {f} (class {:?})",
+                    i + 2,
+                    r[im],
+                    a.class
+                ),
+            ));
+        }
     }
     if models.is_empty() {
         return Err(data_err(

@@ -1201,6 +1201,30 @@ const CASES: &[Case] = &[
         absent: &[],
         kept: &[],
     },
+    Case {
+        name: "plot sweep of a CSV with a negative factor and a Jaccard of 7",
+        setup: |d| {
+            let text = "model,factor,class,jaccard,precision,recall,fwb\nA,1,mean,0.4,1,1,1\nA,-3,mean,7,1,1,1\n";
+            std::fs::write(d.join("s.csv"), text).unwrap();
+            args(&["plot", "sweep", "s.csv", "-o", "x.svg"])
+        },
+        code: 1,
+        words: &["s.csv", "line 3", "not a scale factor"],
+        absent: &["x.svg"],
+        kept: &[],
+    },
+    Case {
+        name: "plot sweep of a CSV with two rows for one point",
+        setup: |d| {
+            let text = "model,factor,class,jaccard,precision,recall,fwb\nA,1,mean,0.4,1,1,1\nA,1,mean,0.9,1,1,1\n";
+            std::fs::write(d.join("s.csv"), text).unwrap();
+            args(&["plot", "sweep", "s.csv", "-o", "x.svg"])
+        },
+        code: 1,
+        words: &["line 3", "a second row for model \"A\" at factor 1"],
+        absent: &["x.svg"],
+        kept: &[],
+    },
     // ---- the bad inputs that wave 1 already refused ----
     Case {
         name: "a colour PNG as a prediction",
