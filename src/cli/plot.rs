@@ -635,9 +635,28 @@ fn bins(a: BinsPlot) -> Result<(), CliError> {
         );
         let mut vals = Vec::new();
         let mut mine = Vec::new();
-        let mean_rows: Vec<&Vec<String>> = rows.iter().filter(|r| r[icl] == "mean").collect();
-        for (i, r) in mean_rows.iter().enumerate() {
-            let last = i + 1 == mean_rows.len();
+        let mean_rows: Vec<(usize, &Vec<String>)> = rows
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| r[icl] == "mean")
+            .collect();
+        let mut previous_hi: Option<f64> = None;
+        for (k, &(i, r)) in mean_rows.iter().enumerate() {
+            let last = k + 1 == mean_rows.len();
+            // Bins ascend and meet: [e0, e1), [e1, e2), …, [e(n-1), en].
+            let (lo, hi) = (number(path, i, &r[ilo])?, number(path, i, &r[ihi])?);
+            if lo >= hi || previous_hi.is_some_and(|p| p != lo) {
+                return Err(data_err(
+                    path,
+                    format!(
+                        "line {}: bin [{}, {}] does not follow the previous bin (bins ascend and meet, each once)",
+                        i + 2,
+                        r[ilo],
+                        r[ihi]
+                    ),
+                ));
+            }
+            previous_hi = Some(hi);
             mine.push(format!(
                 "[{}, {}{}",
                 r[ilo],
@@ -646,7 +665,20 @@ fn bins(a: BinsPlot) -> Result<(), CliError> {
             ));
             vals.push(match r[ival].as_str() {
                 "" => None,
-                v => Some(100.0 * number(path, i, v)?),
+                v => {
+                    let x = number(path, i, v)?;
+                    if !(0.0..=1.0).contains(&x) {
+                        return Err(data_err(
+                            path,
+                            format!(
+                                "line {}: {} {x} is not a fraction in [0, 1]",
+                                i + 2,
+                                metric.name()
+                            ),
+                        ));
+                    }
+                    Some(100.0 * x)
+                }
             });
         }
         if labels.is_empty() {

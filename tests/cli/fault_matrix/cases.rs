@@ -1225,6 +1225,18 @@ const CASES: &[Case] = &[
         absent: &["x.svg"],
         kept: &[],
     },
+    Case {
+        name: "plot bins of a CSV whose bins overlap",
+        setup: |d| {
+            let text = "bin_lo,bin_hi,images,class,jaccard\n0,5,3,mean,0.5\n2,10,4,mean,0.6\n";
+            std::fs::write(d.join("b.csv"), text).unwrap();
+            args(&["plot", "bins", "A=b.csv", "-o", "x.svg"])
+        },
+        code: 1,
+        words: &["b.csv", "line 3", "does not follow the previous bin"],
+        absent: &["x.svg"],
+        kept: &[],
+    },
     // ---- the bad inputs that wave 1 already refused ----
     Case {
         name: "a colour PNG as a prediction",
