@@ -25,7 +25,25 @@
 //! assert_eq!(acc.class(1).precision(), Some(1.0));
 //! ```
 //!
-//! The exact definitions of every number are in `docs/metrics.md`.
+//! ## The API by pipeline stage
+//!
+//! | stage | items |
+//! |---|---|
+//! | read masks | [`io::read_mask`], [`io::MaskReader`] (reused buffers, pixel limit) |
+//! | pair files | [`pair_directories`], [`PairOptions`], [`dataset::Shard`] |
+//! | classes | [`ClassSet`], [`Preset`] |
+//! | per-image measures | [`metrics::class_counts`], [`metrics::weighted_fbeta_class`], [`metrics::weighted_fbeta_all`], [`metrics::weighted_fbeta`] (reference), [`metrics::distance_transform`] |
+//! | accumulate | [`Confusion`], [`Accumulator`], [`ExactSum`] |
+//! | evaluate folders | [`Evaluator`], [`EvalOptions`], [`ImageRecord`] |
+//! | summarise | [`Summary`], [`ClassSummary`], [`summary::Metric`] |
+//! | report | [`report::render`], [`report::LongCsvWriter`], [`report::LegacyCsvWriter`] |
+//! | read back | [`records::read_per_image_csv`], [`summary::parse_summary_json`], [`state::SavedState`], [`state::merge_states`] |
+//! | scale studies | [`rescale::rescale_mask`], [`rescale::Factor`], [`occupancy::occupancy`], [`occupancy::BoxStats`] |
+//! | statistics | [`stats::bootstrap`], [`stats::compare_paired`], [`stats::occupancy_bins`] |
+//! | figures (feature `plot`) | `plot::occupancy_boxes`, `plot::sweep_curves`, `plot::class_bars` |
+//!
+//! `docs/library.md` has an example per stage. The exact definitions of
+//! every number are in `docs/metrics.md`.
 
 #![warn(missing_docs)]
 
@@ -54,4 +72,9 @@ pub use dataset::{Pair, PairOptions, Pairing, pair_directories};
 pub use error::{Error, Result};
 pub use evaluate::{EvalOptions, EvalScratch, Evaluator, ImageRecord};
 pub use metrics::{ClassCounts, Confusion, ExactSum};
-pub use summary::{Accumulator, ClassSummary, MeanSummary, Summary};
+pub use summary::{Accumulator, ClassSummary, MeanSummary, Metric, Summary};
+
+/// The examples of `docs/library.md`, compiled and run as doctests.
+#[cfg(doctest)]
+#[doc = include_str!("../docs/library.md")]
+pub struct LibraryGuide;
