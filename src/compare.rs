@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 use crate::summary::Summary;
 
@@ -26,19 +26,21 @@ pub struct Run {
 }
 
 /// One cell of a comparison table.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Cell {
     /// The value (a fraction), `None` when the run lacks it.
     pub value: Option<f64>,
     /// Whether it is the best of its column within its test set.
+    #[serde(default)]
     pub best: bool,
     /// Whether a paired test found the best value significantly better than
     /// the runner-up's (set by [`CompareTable::mark_significant`]).
+    #[serde(default)]
     pub significant: bool,
 }
 
 /// One model's row.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Row {
     /// Model label.
     pub model: String,
@@ -47,7 +49,7 @@ pub struct Row {
 }
 
 /// The rows of one test set.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Group {
     /// Test-set label.
     pub test_set: String,
@@ -56,7 +58,7 @@ pub struct Group {
 }
 
 /// A comparison table.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CompareTable {
     /// Class names (columns), background excluded.
     pub classes: Vec<String>,
@@ -66,6 +68,66 @@ pub struct CompareTable {
     pub overall: Metric,
     /// Test-set groups, in order of first appearance.
     pub groups: Vec<Group>,
+}
+
+/// Reads the table of a `compare --json` document (`path` names it in
+/// errors) and checks its shape: every row has one cell per class and
+/// measure plus the overall one, and every value is a fraction in `[0, 1]`
+/// or `null`.
+///
+/// ```
+/// let e = affmetrics::compare::parse_compare_json("c.json".as_ref(), "{}").unwrap_err();
+/// assert!(e.to_string().contains("compare --json"));
+/// ```
+pub fn parse_compare_json(path: &std::path::Path, text: &str) -> crate::Result<CompareTable> {
+    use crate::error::Error;
+    let doc: serde_json::Value = serde_json::from_str(text).map_err(|e| {
+        Error::format(
+            path,
+            format!("not valid JSON (line {}, column {})", e.line(), e.column()),
+        )
+    })?;
+    let table = doc.get("comparison").ok_or_else(|| {
+        Error::format(
+            path,
+            "no `comparison` table: not a document of `affmetrics compare --json`",
+        )
+    })?;
+    let table: CompareTable = serde_json::from_value(table.clone())
+        .map_err(|e| Error::format(path, format!("not a compare table: {e}")))?;
+    let width = table.classes.len() * table.metrics.len() + 1;
+    for g in &table.groups {
+        for r in &g.rows {
+            if r.cells.len() != width {
+                return Err(Error::format(
+                    path,
+                    format!(
+                        "test set {:?}, model {:?}: {} cells, but {} classes × {} measures + overall make {width}",
+                        g.test_set,
+                        r.model,
+                        r.cells.len(),
+                        table.classes.len(),
+                        table.metrics.len()
+                    ),
+                ));
+            }
+            if let Some(v) = r
+                .cells
+                .iter()
+                .filter_map(|c| c.value)
+                .find(|v| !(0.0..=1.0).contains(v))
+            {
+                return Err(Error::format(
+                    path,
+                    format!(
+                        "test set {:?}, model {:?}: value {v} is not a fraction in [0, 1]",
+                        g.test_set, r.model
+                    ),
+                ));
+            }
+        }
+    }
+    Ok(table)
 }
 
 impl CompareTable {

@@ -122,11 +122,23 @@ pub fn check_state(data: &[u8]) {
     );
 }
 
-/// JSON summary reader: an accepted summary renders in every format.
+/// JSON readers (summaries, compare tables): an accepted summary renders in
+/// every format; an accepted compare table has every cell its shape says.
 pub fn check_summary_json(data: &[u8]) {
     let Ok(text) = std::str::from_utf8(data) else {
         return;
     };
+    if let Ok(table) = crate::compare::parse_compare_json(Path::new("fuzz.json"), text) {
+        let m = table.metrics.len();
+        for row in table.groups.iter().flat_map(|g| &g.rows) {
+            for c in 0..table.classes.len() {
+                for k in 0..m {
+                    let _ = row.cells[c * m + k].value;
+                }
+            }
+            assert!(row.cells.last().is_some());
+        }
+    }
     let Ok(doc) = crate::summary::parse_summary_json(Path::new("fuzz.json"), text) else {
         return;
     };

@@ -251,7 +251,7 @@ impl Accumulator {
 }
 
 /// A dataset-level measure of a class (or its mean over the classes).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Metric {
     /// Precision `P`.

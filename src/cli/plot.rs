@@ -460,15 +460,16 @@ fn classes(a: ClassesPlot) -> Result<(), CliError> {
     let mut series: Vec<(String, Vec<Option<f64>>)> = Vec::new();
     for input in &a.inputs {
         let text = affmetrics::io::read_text_limited(input, 256 << 20)?;
-        let doc: serde_json::Value = serde_json::from_str(&text)
-            .map_err(|e| data_err(input, format!("not valid JSON: {e}")))?;
-        if let Some(cmp) = doc.get("comparison") {
-            let table: CompareView = serde_json::from_value(cmp.clone())
-                .map_err(|e| data_err(input, format!("not a compare table: {e}")))?;
+        let is_table = serde_json::from_str::<serde_json::Value>(&text)
+            .map_err(|e| data_err(input, format!("not valid JSON: {e}")))?
+            .get("comparison")
+            .is_some();
+        if is_table {
+            let table = affmetrics::compare::parse_compare_json(input, &text)?;
             let k = table
                 .metrics
                 .iter()
-                .position(|m| m == metric.name())
+                .position(|&m| m == metric)
                 .ok_or_else(|| {
                     data_err(
                         input,
@@ -509,7 +510,7 @@ fn classes(a: ClassesPlot) -> Result<(), CliError> {
                     .collect();
                 let overall = row.cells.last().and_then(|c| c.value);
                 vals.push(
-                    (table.overall == metric.name())
+                    (table.overall == metric)
                         .then_some(overall)
                         .flatten()
                         .map(|v| 100.0 * v),
@@ -517,12 +518,7 @@ fn classes(a: ClassesPlot) -> Result<(), CliError> {
                 series.push((row.model.clone(), align(&groups, &table.classes, vals)));
             }
         } else {
-            let summary: affmetrics::Summary = serde_json::from_value(doc).map_err(|e| {
-                data_err(
-                    input,
-                    format!("neither a compare table nor a summary JSON: {e}"),
-                )
-            })?;
+            let summary = affmetrics::summary::parse_summary_json(input, &text)?.summary;
             let names: Vec<String> = summary
                 .classes
                 .iter()
@@ -573,32 +569,6 @@ fn align(groups: &[String], names: &[String], vals: Vec<Option<f64>>) -> Vec<Opt
         .collect();
     out.push(vals.last().copied().flatten());
     out
-}
-
-/// The parts of a `compare --json` document the bar chart reads.
-#[derive(Debug, serde::Deserialize)]
-struct CompareView {
-    classes: Vec<String>,
-    metrics: Vec<String>,
-    overall: String,
-    groups: Vec<GroupView>,
-}
-
-#[derive(Debug, serde::Deserialize)]
-struct GroupView {
-    test_set: String,
-    rows: Vec<RowView>,
-}
-
-#[derive(Debug, serde::Deserialize)]
-struct RowView {
-    model: String,
-    cells: Vec<CellView>,
-}
-
-#[derive(Debug, serde::Deserialize)]
-struct CellView {
-    value: Option<f64>,
 }
 
 fn bins(a: BinsPlot) -> Result<(), CliError> {

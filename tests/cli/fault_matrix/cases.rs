@@ -1237,6 +1237,19 @@ const CASES: &[Case] = &[
         absent: &["x.svg"],
         kept: &[],
     },
+    Case {
+        name: "plot classes of a compare table with too few cells",
+        setup: |d| {
+            let text = r#"{"comparison": {"classes": ["a", "b"], "metrics": ["jaccard"], "overall": "jaccard",
+                "groups": [{"test_set": "T", "rows": [{"model": "M", "cells": [{"value": 0.5}]}]}]}}"#;
+            std::fs::write(d.join("c.json"), text).unwrap();
+            args(&["plot", "classes", "c.json", "-o", "x.svg"])
+        },
+        code: 1,
+        words: &["c.json", "1 cells", "make 3"],
+        absent: &["x.svg"],
+        kept: &[],
+    },
     // ---- the bad inputs that wave 1 already refused ----
     Case {
         name: "a colour PNG as a prediction",
