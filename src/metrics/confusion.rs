@@ -371,4 +371,41 @@ mod tests {
         let b = class_counts(pred.view(), gt.view(), 3, None).unwrap();
         assert_eq!(a, b);
     }
+
+    use proptest::prelude::*;
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(300))]
+
+        /// The one-pass histogram equals a naive count, class by class and
+        /// pixel by pixel, including ignore pixels in either mask.
+        #[test]
+        fn histogram_equals_a_naive_count(
+            (h, w, classes, cells) in (1usize..12, 1usize..12, 1usize..6).prop_flat_map(|(h, w, k)| {
+                let ids = 0u16..(k as u16 + 1); // k = the ignore id
+                (Just(h), Just(w), Just(k), proptest::collection::vec((ids.clone(), ids), h * w))
+            }),
+        ) {
+            let ignore = classes as u16;
+            let gt = ndarray::Array2::from_shape_vec((h, w), cells.iter().map(|c| c.0).collect()).unwrap();
+            let pred = ndarray::Array2::from_shape_vec((h, w), cells.iter().map(|c| c.1).collect()).unwrap();
+            let got = class_counts(pred.view(), gt.view(), classes, Some(ignore)).unwrap();
+            for (c, k) in got.iter().enumerate() {
+                let c = c as u16;
+                let mut naive = ClassCounts::default();
+                for (&g, &p) in gt.iter().zip(pred.iter()) {
+                    if g == ignore {
+                        continue;
+                    }
+                    match (g == c, p == c) {
+                        (true, true) => naive.tp += 1,
+                        (false, true) => naive.fp += 1,
+                        (true, false) => naive.fn_ += 1,
+                        (false, false) => naive.tn += 1,
+                    }
+                }
+                prop_assert_eq!(*k, naive, "class {}", c);
+            }
+        }
+    }
 }
