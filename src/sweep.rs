@@ -122,6 +122,116 @@ pub fn sweep_csv(points: &[SweepPoint]) -> String {
     out
 }
 
+/// One measure of one class from a sweep CSV ([`sweep_csv`]): the factors in
+/// ascending order (value, as written) and, per model in order of first
+/// appearance, its value at each factor (`None` where undefined or absent).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepCurves {
+    /// `(value, label)`, ascending.
+    pub factors: Vec<(f64, String)>,
+    /// `(model, one value per factor)`, fractions in `[0, 1]`.
+    pub models: Vec<(String, Vec<Option<f64>>)>,
+}
+
+/// Reads the curves of `metric` for `class` (`mean` for the mean row) from
+/// a sweep CSV, refusing impossible or contradictory rows with the line
+/// named: a factor that is not positive, one factor spelt two ways, a value
+/// outside `[0, 1]`, two rows for one point.
+pub fn read_sweep_curves(path: &Path, metric: Metric, class: &str) -> Result<SweepCurves> {
+    let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(crate::io::LineLimited::new(file, crate::io::MAX_CSV_LINE));
+    let csv_err = |e| crate::records::csv_error(path, e);
+    let header = reader.headers().map_err(csv_err)?.clone();
+    let col = |n: &str| {
+        header.iter().position(|h| h == n).ok_or_else(|| {
+            Error::format(
+                path,
+                format!("no column `{n}` (expected a `sweep --out` CSV)"),
+            )
+        })
+    };
+    let (im, ifac, icl, ival) = (
+        col("model")?,
+        col("factor")?,
+        col("class")?,
+        col(metric.name())?,
+    );
+    let bad = |line: usize, what: String| Error::format(path, format!("line {line}: {what}"));
+    let number = |line: usize, s: &str| {
+        s.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| bad(line, format!("{s:?} is not a number")))
+    };
+    let mut factors: Vec<(f64, String)> = Vec::new();
+    let mut models: Vec<String> = Vec::new();
+    let mut values: std::collections::BTreeMap<(String, String), Option<f64>> = Default::default();
+    for (i, rec) in reader.records().enumerate() {
+        let r = rec.map_err(csv_err)?;
+        let line = i + 2;
+        let cell = |k: usize| r.get(k).unwrap_or("");
+        if cell(icl) != class {
+            continue;
+        }
+        let f = cell(ifac).to_string();
+        let fv = number(line, &f)?;
+        if fv <= 0.0 {
+            return Err(bad(line, format!("factor {f} is not a scale factor (> 0)")));
+        }
+        // One factor, one spelling: `0.5` and `0.50` would be two points.
+        match factors.iter().find(|x| x.0 == fv) {
+            Some(x) if x.1 != f => {
+                return Err(bad(
+                    line,
+                    format!("factor {f} is written {} on an earlier line", x.1),
+                ));
+            }
+            Some(_) => {}
+            None => factors.push((fv, f.clone())),
+        }
+        let model = cell(im).to_string();
+        if !models.contains(&model) {
+            models.push(model.clone());
+        }
+        let v = match cell(ival) {
+            "" => None,
+            s => {
+                let x = number(line, s)?;
+                if !(0.0..=1.0).contains(&x) {
+                    return Err(bad(
+                        line,
+                        format!("{} {x} is not a fraction in [0, 1]", metric.name()),
+                    ));
+                }
+                Some(x)
+            }
+        };
+        if values.insert((model.clone(), f.clone()), v).is_some() {
+            return Err(bad(
+                line,
+                format!("a second row for model {model:?} at factor {f} (class {class:?})"),
+            ));
+        }
+    }
+    if models.is_empty() {
+        return Err(Error::format(path, format!("no rows for class {class:?}")));
+    }
+    factors.sort_by(|x, y| x.0.total_cmp(&y.0));
+    let models = models
+        .into_iter()
+        .map(|m| {
+            let vals = factors
+                .iter()
+                .map(|(_, f)| values.get(&(m.clone(), f.clone())).copied().flatten())
+                .collect();
+            (m, vals)
+        })
+        .collect();
+    Ok(SweepCurves { factors, models })
+}
+
 /// A column name pgfplots accepts: spaces and braces become `_`.
 #[doc(hidden)]
 pub fn pgfplots_name(s: &str) -> String {

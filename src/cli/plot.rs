@@ -1,7 +1,6 @@
 //! `affmetrics plot occupancy|sweep|classes`: figures from the files the
 //! other commands write (or from masks directly).
 
-use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand, ValueEnum};
@@ -348,100 +347,12 @@ fn occupancy(a: OccupancyPlot) -> Result<(), CliError> {
 fn sweep(a: SweepPlot) -> Result<(), CliError> {
     check_outputs(&[&a.figure.output], &[&a.input])?;
     let metric = Metric::from(a.metric);
-    let (header, rows) = read_table(&a.input)?;
-    let col = |n: &str| {
-        header.iter().position(|h| h == n).ok_or_else(|| {
-            data_err(
-                &a.input,
-                format!("no column `{n}` (expected a `sweep --out` CSV)"),
-            )
-        })
-    };
-    let (im, ifac, icl, ival) = (
-        col("model")?,
-        col("factor")?,
-        col("class")?,
-        col(metric.name())?,
-    );
-    let mut factors: Vec<(f64, String)> = Vec::new();
-    let mut models: Vec<String> = Vec::new();
-    let mut values: BTreeMap<(String, String), Option<f64>> = BTreeMap::new();
-    for (i, r) in rows.iter().enumerate() {
-        if r[icl] != a.class {
-            continue;
-        }
-        let f = r[ifac].clone();
-        let fv = number(&a.input, i, &f)?;
-        if fv <= 0.0 {
-            return Err(data_err(
-                &a.input,
-                format!("line {}: factor {f} is not a scale factor (> 0)", i + 2),
-            ));
-        }
-        // One factor, one spelling: `0.5` and `0.50` would be two points.
-        match factors.iter().find(|x| x.0 == fv) {
-            Some(x) if x.1 != f => {
-                return Err(data_err(
-                    &a.input,
-                    format!(
-                        "line {}: factor {f} is written {} on an earlier line",
-                        i + 2,
-                        x.1
-                    ),
-                ));
-            }
-            Some(_) => {}
-            None => factors.push((fv, f.clone())),
-        }
-        if !models.contains(&r[im]) {
-            models.push(r[im].clone());
-        }
-        let v = match r[ival].as_str() {
-            "" => None,
-            s => {
-                let x = number(&a.input, i, s)?;
-                if !(0.0..=1.0).contains(&x) {
-                    return Err(data_err(
-                        &a.input,
-                        format!(
-                            "line {}: {} {x} is not a fraction in [0, 1]",
-                            i + 2,
-                            metric.name()
-                        ),
-                    ));
-                }
-                Some(100.0 * x)
-            }
-        };
-        if values.insert((r[im].clone(), f.clone()), v).is_some() {
-            return Err(data_err(
-                &a.input,
-                format!(
-                    "line {}: a second row for model {:?} at factor {f} (class {:?})",
-                    i + 2,
-                    r[im],
-                    a.class
-                ),
-            ));
-        }
-    }
-    if models.is_empty() {
-        return Err(data_err(
-            &a.input,
-            format!("no rows for class {:?}", a.class),
-        ));
-    }
-    factors.sort_by(|x, y| x.0.total_cmp(&y.0));
-    let ticks: Vec<String> = factors.iter().map(|f| f.1.clone()).collect();
-    let series: Vec<(String, Vec<Option<f64>>)> = models
-        .iter()
-        .map(|m| {
-            let vals = ticks
-                .iter()
-                .map(|f| values.get(&(m.clone(), f.clone())).copied().flatten())
-                .collect();
-            (m.clone(), vals)
-        })
+    let curves = affmetrics::sweep::read_sweep_curves(&a.input, metric, &a.class)?;
+    let ticks: Vec<String> = curves.factors.iter().map(|f| f.1.clone()).collect();
+    let series: Vec<(String, Vec<Option<f64>>)> = curves
+        .models
+        .into_iter()
+        .map(|(m, v)| (m, v.into_iter().map(|x| x.map(|x| 100.0 * x)).collect()))
         .collect();
     let what = if a.class == "mean" {
         format!("Average {} (%)", metric.short())
