@@ -31,25 +31,6 @@ fn score(extra: &[&str]) -> Vec<String> {
     a
 }
 
-/// A state file of shard `k/n` of the UMD copy (made by the tool).
-fn state(dir: &Path, k: usize, n: usize, name: &str) {
-    ok_in(
-        dir,
-        &[
-            "score",
-            "pred",
-            "gt",
-            "--preset",
-            "umd",
-            "--shard",
-            &format!("{k}/{n}"),
-            "--save-state",
-            name,
-            "-q",
-        ],
-    );
-}
-
 /// Edits a JSON file in place.
 fn edit_json(path: &Path, f: impl FnOnce(&mut serde_json::Value)) {
     let mut v: serde_json::Value =
@@ -146,7 +127,7 @@ const CASES: &[Case] = &[
         name: "merge --json is a link to one of the states",
         setup: |d| {
             umd(d);
-            state(d, 1, 1, "s1.json");
+            shard_state(d, 1, 1, "s1.json");
             symlink("s1.json", &d.join("o.json"));
             args(&["merge", "s1.json", "--json", "o.json"])
         },
@@ -336,7 +317,7 @@ const CASES: &[Case] = &[
         name: "a state with the wrong class count",
         setup: |d| {
             umd(d);
-            state(d, 1, 1, "s.json");
+            shard_state(d, 1, 1, "s.json");
             edit_json(&d.join("s.json"), |v| {
                 let c = &mut v["accumulator"]["confusion"]["counts"];
                 c.as_array_mut().unwrap().truncate(3);
@@ -352,7 +333,7 @@ const CASES: &[Case] = &[
         name: "a state of shard 3/2",
         setup: |d| {
             umd(d);
-            state(d, 1, 2, "s.json");
+            shard_state(d, 1, 2, "s.json");
             edit_json(&d.join("s.json"), |v| {
                 v["shards"]["covered"] = serde_json::json!([3]);
             });
@@ -367,8 +348,8 @@ const CASES: &[Case] = &[
         name: "a state whose count is u64::MAX",
         setup: |d| {
             umd(d);
-            state(d, 1, 2, "s1.json");
-            state(d, 2, 2, "s2.json");
+            shard_state(d, 1, 2, "s1.json");
+            shard_state(d, 2, 2, "s2.json");
             edit_json(&d.join("s2.json"), |v| {
                 v["accumulator"]["confusion"]["counts"][1]["tp"] = serde_json::json!(u64::MAX);
             });
@@ -383,7 +364,7 @@ const CASES: &[Case] = &[
         name: "a state that counts more images than its shard holds",
         setup: |d| {
             umd(d);
-            state(d, 1, 2, "s.json");
+            shard_state(d, 1, 2, "s.json");
             edit_json(&d.join("s.json"), |v| {
                 v["accumulator"]["images"] = serde_json::json!(11);
             });
@@ -398,7 +379,7 @@ const CASES: &[Case] = &[
         name: "a state of an unknown version",
         setup: |d| {
             umd(d);
-            state(d, 1, 1, "s.json");
+            shard_state(d, 1, 1, "s.json");
             edit_json(&d.join("s.json"), |v| v["version"] = serde_json::json!(99));
             args(&["merge", "s.json"])
         },
@@ -422,7 +403,7 @@ const CASES: &[Case] = &[
         name: "a state with a background outside its classes",
         setup: |d| {
             umd(d);
-            state(d, 1, 1, "s.json");
+            shard_state(d, 1, 1, "s.json");
             edit_json(&d.join("s.json"), |v| {
                 v["classes"]["background"] = serde_json::json!(40);
             });
@@ -437,7 +418,7 @@ const CASES: &[Case] = &[
         name: "a state claiming 10^18 shards",
         setup: |d| {
             umd(d);
-            state(d, 1, 2, "s.json");
+            shard_state(d, 1, 2, "s.json");
             edit_json(&d.join("s.json"), |v| {
                 v["shards"]["count"] = serde_json::json!(1_000_000_000_000_000_000u64);
                 v["total_pairs"] = serde_json::json!(1_000_000_000_000_000_000u64);
@@ -466,7 +447,7 @@ const CASES: &[Case] = &[
         setup: |d| {
             umd(d);
             for k in 1..=3 {
-                state(d, k, 4, &format!("s{k}.json"));
+                shard_state(d, k, 4, &format!("s{k}.json"));
             }
             ok_in(
                 d,
@@ -497,8 +478,8 @@ const CASES: &[Case] = &[
         name: "an explicit partial merge says so",
         setup: |d| {
             umd(d);
-            state(d, 1, 4, "s1.json");
-            state(d, 2, 4, "s2.json");
+            shard_state(d, 1, 4, "s1.json");
+            shard_state(d, 2, 4, "s2.json");
             args(&[
                 "merge",
                 "s1.json",
@@ -521,7 +502,7 @@ const CASES: &[Case] = &[
         name: "a shard of another setting names the setting",
         setup: |d| {
             umd(d);
-            state(d, 1, 2, "s1.json");
+            shard_state(d, 1, 2, "s1.json");
             ok_in(
                 d,
                 &[
@@ -591,7 +572,7 @@ const CASES: &[Case] = &[
         name: "shards of two different test sets",
         setup: |d| {
             umd(d);
-            state(d, 1, 2, "s1.json");
+            shard_state(d, 1, 2, "s1.json");
             // The same folder names, other annotations: one mask changed.
             let p = d.join(GT_FILE);
             let mut m = affmetrics::io::read_mask(&p).unwrap();
@@ -603,7 +584,7 @@ const CASES: &[Case] = &[
             });
             let bytes = affmetrics::io::encode_mask(m.view(), &fmt).unwrap();
             std::fs::write(&p, [bytes, vec![0; 7]].concat()).unwrap();
-            state(d, 2, 2, "s2.json");
+            shard_state(d, 2, 2, "s2.json");
             args(&["merge", "s1.json", "s2.json"])
         },
         code: 1,

@@ -180,3 +180,22 @@ pub fn snapshot(dir: &Path) -> Vec<(String, Vec<u8>)> {
         })
         .collect()
 }
+
+/// A state file of shard `k/n` of the UMD copy (made by the tool).
+pub fn shard_state(dir: &Path, k: usize, n: usize, name: &str) {
+    ok_in(
+        dir,
+        &[
+            "score",
+            "pred",
+            "gt",
+            "--preset",
+            "umd",
+            "--shard",
+            &format!("{k}/{n}"),
+            "--save-state",
+            name,
+            "-q",
+        ],
+    );
+}

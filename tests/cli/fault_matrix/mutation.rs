@@ -135,21 +135,7 @@ fn state_reader_survives_mutations() {
     let d = dir.path();
     umd(d);
     for k in 1..=2 {
-        ok_in(
-            d,
-            &[
-                "score",
-                "pred",
-                "gt",
-                "--preset",
-                "umd",
-                "--shard",
-                &format!("{k}/2"),
-                "--save-state",
-                &format!("s{k}.json"),
-                "-q",
-            ],
-        );
+        shard_state(d, k, 2, &format!("s{k}.json"));
     }
     let s: Vec<Vec<u8>> = (1..=2)
         .map(|k| std::fs::read(d.join(format!("s{k}.json"))).unwrap())

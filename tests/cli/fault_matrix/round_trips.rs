@@ -33,21 +33,7 @@ fn nested_partial_merges_equal_one_run_bit_for_bit() {
         ],
     );
     for k in 1..=8 {
-        ok_in(
-            d,
-            &[
-                "score",
-                "pred",
-                "gt",
-                "--preset",
-                "umd",
-                "--shard",
-                &format!("{k}/8"),
-                "--save-state",
-                &format!("s{k}.json"),
-                "-q",
-            ],
-        );
+        shard_state(d, k, 8, &format!("s{k}.json"));
     }
     let m = |files: &[&str], out: &str| {
         let mut a = vec!["merge"];
