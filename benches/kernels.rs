@@ -9,7 +9,7 @@
 use std::hint::black_box;
 use std::time::Duration;
 
-use affmetrics::metrics::{
+use affmetrics::{
     DistanceTransform, FbetaParams, FbetaScratch, GaussianFilter, class_counts, convolve_same,
     weighted_fbeta, weighted_fbeta_all, weighted_fbeta_class,
 };

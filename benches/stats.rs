@@ -5,11 +5,11 @@ use std::hint::black_box;
 
 use criterion::{Criterion, criterion_group, criterion_main};
 
+use affmetrics::ClassCounts;
 use affmetrics::ClassSet;
-use affmetrics::metrics::ClassCounts;
-use affmetrics::records::ImageScores;
-use affmetrics::stats::{BootstrapOptions, PairedOptions, bootstrap, compare_paired};
-use affmetrics::summary::MetricSet;
+use affmetrics::ImageScores;
+use affmetrics::MetricSet;
+use affmetrics::{BootstrapOptions, PairedOptions, bootstrap, compare_paired};
 
 /// Synthetic per-image records: 640×480 images, counts and F-beta values from
 /// a fixed linear congruential generator; classes 1..8 present in about half

@@ -8,7 +8,7 @@
 
 use std::path::PathBuf;
 
-use affmetrics::summary::MetricSet;
+use affmetrics::MetricSet;
 use affmetrics::{ClassSet, EvalOptions, Evaluator, PairOptions, Preset, pair_directories};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -27,7 +27,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         },
         fbeta: Default::default(),
         occupancy: None,
-        max_pixels: affmetrics::io::DEFAULT_MAX_PIXELS,
+        max_pixels: affmetrics::DEFAULT_MAX_PIXELS,
     });
 
     // Per-image records stream in key order; keep what this evaluator wants.

@@ -74,11 +74,6 @@ pub struct CompareTable {
 /// errors) and checks its shape: every row has one cell per class and
 /// measure plus the overall one, and every value is a fraction in `[0, 1]`
 /// or `null`.
-///
-/// ```
-/// let e = affmetrics::compare::parse_compare_json("c.json".as_ref(), "{}").unwrap_err();
-/// assert!(e.to_string().contains("compare --json"));
-/// ```
 pub fn parse_compare_json(path: &std::path::Path, text: &str) -> crate::Result<CompareTable> {
     use crate::error::Error;
     let doc: serde_json::Value = serde_json::from_str(text).map_err(|e| {
@@ -326,5 +321,16 @@ mod tests {
         assert_eq!(g.rows.iter().filter(|r| r.cells[2].best).count(), 1);
         // A single row has nothing to be best against.
         assert!(t.groups[1].rows[0].cells.iter().all(|c| !c.best));
+    }
+}
+
+#[cfg(test)]
+mod examples {
+    //! The examples of this module's items (internal, so not doctests).
+
+    #[test]
+    fn example_parse_compare_json() {
+        let e = crate::compare::parse_compare_json("c.json".as_ref(), "{}").unwrap_err();
+        assert!(e.to_string().contains("compare --json"));
     }
 }

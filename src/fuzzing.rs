@@ -9,6 +9,9 @@
 
 use std::path::Path;
 
+/// The host part of our temporary names (the interrupt tests look for it).
+pub use crate::io::host_tag;
+
 use crate::classes::ClassSet;
 use crate::io::{Mask, MaskReader};
 

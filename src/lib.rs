@@ -2,11 +2,11 @@
 //!
 //! Exact, fast evaluation of semantic and affordance segmentation masks.
 //!
-//! Data flows one way, one module per stage:
+//! Data flows one way, one (private) module per stage:
 //!
 //! ```text
-//! io (read masks) ─► dataset (pair files) ─► metrics (per image, in parallel)
-//!     ─► summary (accumulate, exact) ─► report (table, CSV, JSON, …)
+//! read masks ─► pair files ─► per-image measures (in parallel)
+//!     ─► accumulate (exact) ─► summarise ─► report (table, CSV, JSON, …)
 //! ```
 //!
 //! Every metric is a plain function over [`ndarray`] views, and every
@@ -27,52 +27,115 @@
 //!
 //! ## The API by pipeline stage
 //!
+//! Everything is exported at the crate root; the modules behind it are
+//! private, so each item has exactly one path.
+//!
 //! | stage | items |
 //! |---|---|
-//! | read masks | [`io::read_mask`], [`io::MaskReader`] (reused buffers, pixel limit) |
-//! | pair files | [`pair_directories`], [`PairOptions`], [`dataset::Shard`] |
+//! | read masks | [`read_mask`], [`MaskReader`] (reused buffers, pixel limit), [`Mask`], [`parse_npy`], [`encode_mask`], [`read_image`] |
+//! | pair files | [`pair_directories`], [`PairOptions`], [`Pairing`], [`Pair`], [`Shard`], [`list_masks`], [`key_of`] |
 //! | classes | [`ClassSet`], [`Preset`] |
-//! | per-image measures | [`metrics::class_counts`], [`metrics::weighted_fbeta_class`], [`metrics::weighted_fbeta_all`], [`metrics::weighted_fbeta`] (reference), [`metrics::distance_transform`] |
-//! | accumulate | [`Confusion`], [`Accumulator`], [`ExactSum`] |
-//! | evaluate folders | [`Evaluator`], [`EvalOptions`], [`ImageRecord`] |
-//! | summarise | [`Summary`], [`ClassSummary`], [`summary::Metric`] |
-//! | report | [`report::render`], [`report::LongCsvWriter`], [`report::LegacyCsvWriter`] |
-//! | read back | [`records::read_per_image_csv`], [`summary::parse_summary_json`], [`state::SavedState`], [`state::merge_states`] |
-//! | scale studies | [`rescale::rescale_mask`], [`rescale::Factor`], [`occupancy::occupancy`], [`occupancy::BoxStats`] |
-//! | statistics | [`stats::bootstrap`], [`stats::compare_paired`], [`stats::occupancy_bins`] |
+//! | per-image measures | [`class_counts`], [`weighted_fbeta_class`], [`weighted_fbeta_all`], [`weighted_fbeta`] (reference), [`FbetaParams`], [`distance_transform`], [`GaussianFilter`] |
+//! | accumulate | [`Confusion`], [`Accumulator`], [`ExactSum`], [`MetricSet`] |
+//! | evaluate folders | [`Evaluator`], [`EvalOptions`], [`EvalScratch`], [`ImageRecord`] |
+//! | summarise | [`Summary`], [`ClassSummary`], [`MeanSummary`], [`Metric`], [`PerMetric`] |
+//! | report | [`render`], [`summary_json`], [`LongCsvWriter`], [`LegacyCsvWriter`], [`write_atomic`], [`AtomicFile`] |
+//! | read back | [`read_per_image_csv`], [`parse_summary_json`], [`SavedState`], [`merge_states`] |
+//! | scale studies | [`rescale_mask`], [`rescale_image`], [`Factor`], [`occupancy`], [`ObjectSet`], [`BoxStats`] |
+//! | statistics | [`bootstrap`], [`compare_paired`], [`occupancy_bins`], [`quantile_sorted`] |
 //! | figures (feature `plot`) | `plot::occupancy_boxes`, `plot::sweep_curves`, `plot::class_bars` |
 //!
 //! `docs/library.md` has an example per stage. The exact definitions of
 //! every number are in `docs/metrics.md`.
 
 #![warn(missing_docs)]
+// Without the command line some helpers exist only for it (renderers of
+// the sweep and compare tables, batch rescaling); they are not API.
+#![cfg_attr(not(feature = "cli"), allow(dead_code, unused_imports))]
 
-pub mod classes;
-pub mod compare;
-pub mod dataset;
-pub mod error;
-pub mod evaluate;
-#[doc(hidden)]
-pub mod fuzzing;
-pub mod io;
-pub mod metrics;
-pub mod occupancy;
+mod classes;
+mod compare;
+mod dataset;
+mod error;
+mod evaluate;
+mod io;
+mod metrics;
+mod occupancy;
+mod records;
+mod report;
+mod rescale;
+mod state;
+mod stats;
+mod summary;
+mod sweep;
+
 #[cfg(feature = "plot")]
 pub mod plot;
-pub mod records;
-pub mod report;
-pub mod rescale;
-pub mod state;
-pub mod stats;
-pub mod summary;
-pub mod sweep;
 
-pub use classes::{ClassSet, Preset};
-pub use dataset::{Pair, PairOptions, Pairing, pair_directories};
-pub use error::{Error, Result};
+/// The command line, wired over this library (feature `cli`). Not API: its
+/// items change without notice; run the `affmetrics` binary instead.
+// Its doc comments are `--help` text (clap), not rustdoc.
+#[cfg(feature = "cli")]
+#[doc(hidden)]
+#[allow(rustdoc::invalid_html_tags, rustdoc::broken_intra_doc_links)]
+pub mod cli;
+
+/// Hooks for the fuzz targets and the integration tests. Not API.
+#[doc(hidden)]
+pub mod fuzzing;
+
+// Read and write masks.
+pub use io::{
+    AtomicFile, DEFAULT_MAX_PIXELS, ImageFormat, ImagePixels, Mask, MaskFormat, MaskReader,
+    NpyFormat, PngMaskFormat, decode_image, encode_image, encode_mask, encode_npy, encode_png_mask,
+    is_image_file, is_mask_file, parse_npy, parse_npy_with_format, read_image, read_mask,
+    write_atomic,
+};
+// Pair files.
+pub use dataset::{
+    MAX_SHARDS, Pair, PairOptions, Pairing, Shard, fingerprint_predictions, key_of, list_masks,
+    pair_directories,
+};
+// Classes.
+pub use classes::{CHOC, ClassSet, MAX_CLASSES, Preset, UMD};
+// Per-image measures.
+pub use metrics::{
+    ClassCounts, DistanceMaps, DistanceTransform, FbetaParams, FbetaResult, FbetaScratch,
+    GaussianFilter, LabelError, class_counts, convolve_same, convolve_same_separable,
+    distance_transform, gaussian_factor, gaussian_kernel, weighted_fbeta, weighted_fbeta_all,
+    weighted_fbeta_class,
+};
+// Accumulate.
+pub use metrics::{Confusion, ExactSum};
+pub use summary::{Accumulator, MetricSet};
+// Evaluate folders.
 pub use evaluate::{EvalOptions, EvalScratch, Evaluator, ImageRecord};
-pub use metrics::{ClassCounts, Confusion, ExactSum};
-pub use summary::{Accumulator, ClassSummary, MeanSummary, Metric, Summary};
+// Summarise.
+pub use summary::{
+    ClassSummary, Intervals, MeanSummary, Metric, Summary, SummaryDocument, parse_summary_json,
+};
+// Report.
+pub use report::{
+    Format, LegacyCsvWriter, LongCsvWriter, RunInfo, TableOptions, render, summary_json,
+};
+// Per-image records.
+pub use records::{ImageScores, Layout, PerImageTable, parse_per_image_csv, read_per_image_csv};
+// Shard states.
+pub use state::{RunSources, STATE_FORMAT, STATE_VERSION, SavedState, ShardSet, merge_states};
+// Scale studies.
+pub use occupancy::{BoxStats, ObjectSet, Whiskers, object_pixels, occupancy};
+pub use rescale::{
+    Axis, Factor, ImageOptions, Interpolation, MaskOptions, NearestConvention, rescale_image,
+    rescale_mask,
+};
+// Statistics.
+pub use stats::{
+    BinEdges, BinSummary, BootstrapOptions, BootstrapSummary, ClassDifferences, ClassEstimates,
+    Difference, Estimate, Interval, OccupancyBins, PairedComparison, PairedOptions, PerMetric,
+    bootstrap, compare_paired, occupancy_bins, percentile_interval, quantile_sorted,
+};
+// Errors.
+pub use error::{Error, Result};
 
 /// The examples of `docs/library.md`, compiled and run as doctests.
 #[cfg(doctest)]

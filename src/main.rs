@@ -1,18 +1,7 @@
-//! The `affmetrics` binary: a thin shell over the library.
-
-mod cli;
+//! The `affmetrics` binary: a thin shell over the library's command line.
 
 use std::process::ExitCode;
 
-use clap::Parser;
-
 fn main() -> ExitCode {
-    let args = cli::Cli::parse();
-    match cli::run(args) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("error: {e}");
-            ExitCode::from(e.exit_code())
-        }
-    }
+    affmetrics::cli::main()
 }

@@ -4,7 +4,7 @@
 //!
 //! ```
 //! use ndarray::array;
-//! use affmetrics::occupancy::{BoxStats, ObjectSet, occupancy};
+//! use affmetrics::{BoxStats, ObjectSet, occupancy};
 //!
 //! let objects = ObjectSet::non_background(Some(0), None);
 //! let mask = array![[0u16, 1], [2, 0]];
@@ -43,7 +43,7 @@ impl ObjectSet {
     /// Exactly the given class ids are objects.
     ///
     /// ```
-    /// let s = affmetrics::occupancy::ObjectSet::classes(&[1, 2]);
+    /// let s = affmetrics::ObjectSet::classes(&[1, 2]);
     /// assert!(s.contains(2) && !s.contains(3) && !s.contains(0));
     /// ```
     pub fn classes(ids: &[u16]) -> Self {
@@ -59,7 +59,7 @@ impl ObjectSet {
     /// classes"; ignored pixels are not objects either.
     ///
     /// ```
-    /// let s = affmetrics::occupancy::ObjectSet::non_background(Some(0), Some(255));
+    /// let s = affmetrics::ObjectSet::non_background(Some(0), Some(255));
     /// assert!(s.contains(1) && s.contains(7) && !s.contains(0) && !s.contains(255));
     /// ```
     pub fn non_background(background: Option<u16>, ignore: Option<u16>) -> Self {
@@ -90,7 +90,7 @@ impl ObjectSet {
 /// Number of pixels of `mask` whose class is in `objects`.
 ///
 /// ```
-/// use affmetrics::occupancy::{ObjectSet, object_pixels};
+/// use affmetrics::{ObjectSet, object_pixels};
 /// let m = ndarray::array![[0u16, 1, 2], [3, 1, 0]];
 /// assert_eq!(object_pixels(m.view(), &ObjectSet::classes(&[1, 2])), 3);
 /// ```
@@ -111,7 +111,7 @@ pub fn object_pixels(mask: ArrayView2<u16>, objects: &ObjectSet) -> u64 {
 /// `100 * count / size`).
 ///
 /// ```
-/// use affmetrics::occupancy::{ObjectSet, occupancy};
+/// use affmetrics::{ObjectSet, occupancy};
 /// let m = ndarray::array![[0u16, 0, 0, 1], [0, 0, 2, 3]];
 /// // object set {1, 2}: 2 of 8 pixels
 /// assert_eq!(occupancy(m.view(), &ObjectSet::classes(&[1, 2])), Some(25.0));
@@ -166,7 +166,7 @@ impl BoxStats {
     /// a value that is not finite.
     ///
     /// ```
-    /// use affmetrics::occupancy::BoxStats;
+    /// use affmetrics::BoxStats;
     /// // numpy.percentile([1, 2, 3, 4, 100], [0, 25, 50, 75, 100]) = [1, 2, 3, 4, 100]
     /// let s = BoxStats::from_values(&[4.0, 100.0, 1.0, 3.0, 2.0]).unwrap();
     /// assert_eq!((s.min, s.q1, s.median, s.q3, s.max), (1.0, 2.0, 3.0, 4.0, 100.0));
@@ -223,7 +223,7 @@ impl BoxStats {
     /// The lower and upper whisker under the given rule.
     ///
     /// ```
-    /// use affmetrics::occupancy::{BoxStats, Whiskers};
+    /// use affmetrics::{BoxStats, Whiskers};
     /// let s = BoxStats::from_values(&[1.0, 2.0, 3.0, 4.0, 100.0]).unwrap();
     /// assert_eq!(s.whiskers(Whiskers::MinMax), (1.0, 100.0));
     /// assert_eq!(s.whiskers(Whiskers::Tukey), (1.0, 4.0));
@@ -245,12 +245,6 @@ fn quantile_sorted(x: &[f64], p: f64) -> f64 {
 /// Renders box statistics as a pgfplots table (whitespace-separated, header
 /// `lw uw lq uq med`, one row per set in the given order), ready for
 /// `\pgfplotstableread` and `boxplot prepared from table`.
-///
-/// ```
-/// use affmetrics::occupancy::{BoxStats, Whiskers, pgfplots_table};
-/// let s = BoxStats::from_values(&[1.0, 2.0, 3.0, 4.0, 100.0]).unwrap();
-/// assert_eq!(pgfplots_table(&[s], Whiskers::MinMax), "lw uw lq uq med\n1 100 2 4 3\n");
-/// ```
 pub fn pgfplots_table(sets: &[BoxStats], whiskers: Whiskers) -> String {
     let mut s = String::from("lw uw lq uq med\n");
     for b in sets {
@@ -323,6 +317,21 @@ mod tests {
             !ObjectSet::non_background(Some(0), None)
                 .without(5)
                 .contains(5)
+        );
+    }
+}
+
+#[cfg(test)]
+mod examples {
+    //! The examples of this module's items (internal, so not doctests).
+
+    #[test]
+    fn example_pgfplots_table() {
+        use crate::occupancy::{BoxStats, Whiskers, pgfplots_table};
+        let s = BoxStats::from_values(&[1.0, 2.0, 3.0, 4.0, 100.0]).unwrap();
+        assert_eq!(
+            pgfplots_table(&[s], Whiskers::MinMax),
+            "lw uw lq uq med\n1 100 2 4 3\n"
         );
     }
 }

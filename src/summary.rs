@@ -345,7 +345,7 @@ impl Metric {
 }
 
 /// Bootstrap confidence intervals `[lo, hi]` of the measures of a class or of
-/// the mean (see `affmetrics::stats`); `None` where not computed or undefined.
+/// the mean (see [`crate::bootstrap`]); `None` where not computed or undefined.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 pub struct Intervals {
     /// Interval of the Jaccard index.
@@ -474,7 +474,7 @@ pub struct SummaryDocument {
 /// background, and every ratio a number in `[0, 1]` or `null`.
 ///
 /// ```
-/// use affmetrics::summary::parse_summary_json;
+/// use affmetrics::parse_summary_json;
 /// let e = parse_summary_json("x.json".as_ref(), "{\"hello\": 1}").unwrap_err();
 /// assert!(e.to_string().contains("not an affmetrics summary"));
 /// ```

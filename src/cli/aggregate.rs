@@ -6,9 +6,9 @@ use std::path::PathBuf;
 use clap::Args;
 use serde_json::json;
 
-use affmetrics::records::{Layout, read_per_image_csv};
-use affmetrics::report::RunInfo;
-use affmetrics::summary::Accumulator;
+use crate::records::{Layout, read_per_image_csv};
+use crate::report::RunInfo;
+use crate::summary::Accumulator;
 
 use super::common::{
     BootstrapArgs, ClassArgs, CliError, SummaryOutputArgs, attach_intervals, check_outputs, usage,
@@ -120,7 +120,7 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
     let mut summary = acc.finish(&classes);
     let mut extra = serde_json::Map::new();
     if let Some(opts) = &bootstrap {
-        let b = affmetrics::stats::bootstrap(&images, &classes, metrics, opts)?;
+        let b = crate::stats::bootstrap(&images, &classes, metrics, opts)?;
         attach_intervals(&mut summary, &b);
         extra.insert(
             "bootstrap".to_string(),
@@ -141,7 +141,7 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
     write_summary_outputs(&summary, &args.output, &info, Vec::new())
 }
 
-fn describe(m: affmetrics::summary::MetricSet) -> &'static str {
+fn describe(m: crate::summary::MetricSet) -> &'static str {
     match (m.jaccard, m.fwb) {
         (true, true) => "Jaccard-family and F-beta values",
         (true, false) => "Jaccard-family values (no F-beta)",

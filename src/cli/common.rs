@@ -7,10 +7,10 @@ use std::path::{Path, PathBuf};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use affmetrics::metrics::FbetaParams;
-use affmetrics::report::Format;
-use affmetrics::summary::MetricSet;
-use affmetrics::{ClassSet, Preset};
+use crate::metrics::FbetaParams;
+use crate::report::Format;
+use crate::summary::MetricSet;
+use crate::{ClassSet, Preset};
 
 /// An error of the command line, with the exit code it maps to.
 #[derive(Debug)]
@@ -27,8 +27,8 @@ impl CliError {
         match self {
             CliError::Data(e)
                 if matches!(
-                    e.downcast_ref::<affmetrics::Error>(),
-                    Some(affmetrics::Error::Interrupted)
+                    e.downcast_ref::<crate::Error>(),
+                    Some(crate::Error::Interrupted)
                 ) =>
             {
                 130
@@ -50,8 +50,8 @@ impl std::fmt::Display for CliError {
     }
 }
 
-impl From<affmetrics::Error> for CliError {
-    fn from(e: affmetrics::Error) -> Self {
+impl From<crate::Error> for CliError {
+    fn from(e: crate::Error) -> Self {
         CliError::Data(e.into())
     }
 }
@@ -113,9 +113,9 @@ pub enum MeasureArg {
     Fwb,
 }
 
-impl From<MeasureArg> for affmetrics::summary::Metric {
+impl From<MeasureArg> for crate::summary::Metric {
     fn from(m: MeasureArg) -> Self {
-        use affmetrics::summary::Metric;
+        use crate::summary::Metric;
         match m {
             MeasureArg::Jaccard => Metric::Jaccard,
             MeasureArg::Precision => Metric::Precision,
@@ -264,7 +264,7 @@ pub struct InputArgs {
     /// Refuse a mask or image larger than N pixels (checked from its header
     /// before anything is allocated, so a corrupt header cannot exhaust
     /// memory); the default is 2^28 = 268435456 (16384 x 16384).
-    #[arg(long, value_name = "N", default_value_t = affmetrics::io::DEFAULT_MAX_PIXELS)]
+    #[arg(long, value_name = "N", default_value_t = crate::io::DEFAULT_MAX_PIXELS)]
     pub max_pixels: u64,
     /// Also read hidden files and folders (names starting with `.`, such as
     /// `.ipynb_checkpoints/` or `.cache/`), which are skipped by default.
@@ -298,8 +298,8 @@ pub struct SummaryOutputArgs {
 
 impl SummaryOutputArgs {
     /// The table options these arguments ask for.
-    pub fn table(&self) -> affmetrics::report::TableOptions {
-        affmetrics::report::TableOptions {
+    pub fn table(&self) -> crate::report::TableOptions {
+        crate::report::TableOptions {
             show_background: self.show_background,
         }
     }
@@ -360,9 +360,9 @@ pub enum MetricArg {
 }
 
 /// A per-image writer's I/O error, with the file it was writing named.
-pub fn named(e: affmetrics::Error, path: &std::path::Path) -> affmetrics::Error {
+pub fn named(e: crate::Error, path: &std::path::Path) -> crate::Error {
     match e {
-        affmetrics::Error::Io { source, .. } => affmetrics::Error::io(path, source),
+        crate::Error::Io { source, .. } => crate::Error::io(path, source),
         other => other,
     }
 }
@@ -628,7 +628,7 @@ pub fn check_outputs(outputs: &[&Path], inputs: &[&Path]) -> Result<(), CliError
         }
         // Unwritable (read-only directory, /proc, …): refuse before any work,
         // so no output is committed before another one fails.
-        affmetrics::io::AtomicFile::check_writable(a)
+        crate::io::AtomicFile::check_writable(a)
             .map_err(|e| usage(format!("cannot write {}: {e}", a.display())))?;
         for b in &outputs[..i] {
             if resolved(a) == resolved(b) {
@@ -647,32 +647,32 @@ pub fn check_outputs(outputs: &[&Path], inputs: &[&Path]) -> Result<(), CliError
 /// other output files `others` — all of them or none — and then prints the
 /// summary in `format` on stdout.
 pub fn write_summary_outputs(
-    summary: &affmetrics::Summary,
+    summary: &crate::Summary,
     output: &SummaryOutputArgs,
-    info: &affmetrics::report::RunInfo,
-    others: Vec<affmetrics::io::AtomicFile>,
+    info: &crate::report::RunInfo,
+    others: Vec<crate::io::AtomicFile>,
 ) -> Result<(), CliError> {
     use std::io::Write;
     let (format, table, json) = (output.format, output.table(), output.json.as_deref());
     let mut files = others;
     if let Some(p) = json {
-        let text = affmetrics::report::render(summary, Format::Json, table, info);
+        let text = crate::report::render(summary, Format::Json, table, info);
         files.push(new_output(p, text.as_bytes())?);
     }
-    affmetrics::io::commit_all(files)?;
-    let text = affmetrics::report::render(summary, format.into(), table, info);
+    crate::io::commit_all(files)?;
+    let text = crate::report::render(summary, format.into(), table, info);
     // A closed pipe (e.g. `| head`) is not an error worth reporting.
     let _ = std::io::stdout().lock().write_all(text.as_bytes());
     Ok(())
 }
 
 /// An output file holding `bytes`, not yet committed (see
-/// [`affmetrics::io::commit_all`]).
-pub fn new_output(path: &Path, bytes: &[u8]) -> Result<affmetrics::io::AtomicFile, CliError> {
+/// [`crate::io::commit_all`]).
+pub fn new_output(path: &Path, bytes: &[u8]) -> Result<crate::io::AtomicFile, CliError> {
     use std::io::Write;
-    let mut f = affmetrics::io::AtomicFile::create(path)?;
+    let mut f = crate::io::AtomicFile::create(path)?;
     f.write_all(bytes)
-        .map_err(|e| CliError::from(affmetrics::Error::io(path, e)))?;
+        .map_err(|e| CliError::from(crate::Error::io(path, e)))?;
     Ok(f)
 }
 
@@ -683,19 +683,19 @@ static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBoo
 /// output is committed); a second one removes the temporary files and
 /// staging folders still open and exits at once.
 pub fn install_interrupt_handler() {
-    affmetrics::stats::set_cancel_flag(&INTERRUPTED);
+    crate::stats::set_cancel_flag(&INTERRUPTED);
     let _ = ctrlc::set_handler(|| {
         if INTERRUPTED.swap(true, std::sync::atomic::Ordering::SeqCst) {
-            affmetrics::io::remove_temporaries();
+            crate::io::remove_temporaries();
             std::process::exit(130);
         }
     });
 }
 
 /// `Err(Interrupted)` once Ctrl-C was pressed.
-pub fn check_interrupt() -> Result<(), affmetrics::Error> {
+pub fn check_interrupt() -> Result<(), crate::Error> {
     if INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst) {
-        Err(affmetrics::Error::Interrupted)
+        Err(crate::Error::Interrupted)
     } else {
         Ok(())
     }
@@ -739,7 +739,7 @@ pub struct BootstrapArgs {
 
 impl BootstrapArgs {
     /// The options, or `None` without `--bootstrap`.
-    pub fn options(&self) -> Result<Option<affmetrics::stats::BootstrapOptions>, CliError> {
+    pub fn options(&self) -> Result<Option<crate::stats::BootstrapOptions>, CliError> {
         let Some(n) = self.bootstrap else {
             return Ok(None);
         };
@@ -750,7 +750,7 @@ impl BootstrapArgs {
                 self.ci
             )));
         }
-        Ok(Some(affmetrics::stats::BootstrapOptions {
+        Ok(Some(crate::stats::BootstrapOptions {
             resamples: n,
             level: self.ci,
             seed: self.seed,
@@ -759,11 +759,8 @@ impl BootstrapArgs {
 }
 
 /// Copies bootstrap intervals into the summary the renderers show.
-pub fn attach_intervals(
-    summary: &mut affmetrics::Summary,
-    b: &affmetrics::stats::BootstrapSummary,
-) {
-    use affmetrics::summary::{Intervals, Metric};
+pub fn attach_intervals(summary: &mut crate::Summary, b: &crate::stats::BootstrapSummary) {
+    use crate::summary::{Intervals, Metric};
     const ALL: [Metric; 5] = [
         Metric::Jaccard,
         Metric::Precision,
@@ -771,7 +768,7 @@ pub fn attach_intervals(
         Metric::Dice,
         Metric::Fwb,
     ];
-    let pick = |e: &affmetrics::stats::Estimate| e.ci.map(|i| [i.lo, i.hi]);
+    let pick = |e: &crate::stats::Estimate| e.ci.map(|i| [i.lo, i.hi]);
     for c in &mut summary.classes {
         let mut iv = Intervals::default();
         for m in ALL {

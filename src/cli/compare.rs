@@ -4,10 +4,10 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 
-use affmetrics::compare::{CompareTable, Run};
-use affmetrics::records::read_per_image_csv;
-use affmetrics::report;
-use affmetrics::summary::Metric;
+use crate::compare::{CompareTable, Run};
+use crate::records::read_per_image_csv;
+use crate::report;
+use crate::summary::Metric;
 
 use super::common::{ClassArgs, CliError, MeasureArg, check_outputs, check_resamples, usage};
 
@@ -85,7 +85,7 @@ pub struct CompareArgs {
 }
 
 /// A run's per-image values and classes, when it was read from a CSV.
-type PerImage = Option<(Vec<affmetrics::records::ImageScores>, affmetrics::ClassSet)>;
+type PerImage = Option<(Vec<crate::records::ImageScores>, crate::ClassSet)>;
 
 /// Splits `MODEL:TESTSET=PATH`.
 fn parse_run(spec: &str) -> Result<(String, String, PathBuf), CliError> {
@@ -109,7 +109,7 @@ fn parse_run(spec: &str) -> Result<(String, String, PathBuf), CliError> {
 /// say otherwise are refused (not silently ignored).
 fn check_json_classes(
     path: &Path,
-    summary: &affmetrics::Summary,
+    summary: &crate::Summary,
     classes: &ClassArgs,
 ) -> Result<(), CliError> {
     if !classes.given() {
@@ -155,16 +155,16 @@ fn check_json_classes(
 pub fn load_summary(
     path: &Path,
     classes: &ClassArgs,
-) -> Result<(affmetrics::Summary, Option<String>, PerImage), CliError> {
+) -> Result<(crate::Summary, Option<String>, PerImage), CliError> {
     let is_json = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("json"));
     if is_json {
-        let text = affmetrics::io::read_text_limited(path, 256 << 20)?;
-        let affmetrics::summary::SummaryDocument {
+        let text = crate::io::read_text_limited(path, 256 << 20)?;
+        let crate::summary::SummaryDocument {
             summary,
             input_sha256: hash,
-        } = affmetrics::summary::parse_summary_json(path, &text)?;
+        } = crate::summary::parse_summary_json(path, &text)?;
         check_json_classes(path, &summary, classes)?;
         return Ok((summary, hash, None));
     }
@@ -258,7 +258,7 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
         mark_significant(&mut table, &runs, &per_image, &args)?;
     }
     if let Some(p) = &args.json {
-        affmetrics::io::write_atomic(p, report::compare_json(&table).as_bytes())?;
+        crate::io::write_atomic(p, report::compare_json(&table).as_bytes())?;
     }
     let text = match args.format {
         CompareFormat::Table => report::compare_text(&table),
@@ -305,7 +305,7 @@ fn mark_significant(
     per_image: &[PerImage],
     args: &CompareArgs,
 ) -> Result<(), CliError> {
-    use affmetrics::stats::{PairedComparison, PairedOptions, compare_paired};
+    use crate::stats::{PairedComparison, PairedOptions, compare_paired};
     use std::collections::HashMap;
     // Row r of group g is the r-th run with that test set, in order.
     let mut index: Vec<Vec<usize>> = Vec::new();

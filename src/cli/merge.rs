@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use affmetrics::report::RunInfo;
-use affmetrics::state::{SavedState, merge_states};
+use crate::report::RunInfo;
+use crate::state::{SavedState, merge_states};
 
 use super::common::{
     CliError, SummaryOutputArgs, check_outputs, new_output, write_summary_outputs,

@@ -6,7 +6,6 @@ mod common;
 mod compare;
 mod merge;
 mod occupancy;
-#[cfg(feature = "plot")]
 mod plot;
 mod rescale;
 mod score;
@@ -45,7 +44,6 @@ pub enum Command {
     /// Score models on rescaled test sets and tabulate a measure against scale.
     Sweep(sweep::SweepArgs),
     /// Draw a figure: occupancy box plots, scale curves, per-class bars.
-    #[cfg(feature = "plot")]
     Plot(plot::PlotArgs),
     /// Merge the partial states of sharded runs (`score --shard K/N --save-state`).
     Merge(merge::MergeArgs),
@@ -54,6 +52,19 @@ pub enum Command {
     Rescale(rescale::RescaleArgs),
     Occupancy(occupancy::OccupancyArgs),
     Significance(significance::SignificanceArgs),
+}
+
+/// Parses the process arguments, runs the command and maps its error to
+/// the exit code documented in the README (`error: …` on stderr).
+pub fn main() -> std::process::ExitCode {
+    let args = Cli::parse();
+    match run(args) {
+        Ok(()) => std::process::ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::ExitCode::from(e.exit_code())
+        }
+    }
 }
 
 /// Runs the parsed command line.
@@ -65,7 +76,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Merge(args) => merge::run(args),
         Command::Compare(args) => compare::run(args),
         Command::Sweep(args) => sweep::run(args),
-        #[cfg(feature = "plot")]
         Command::Plot(args) => plot::run(args),
         Command::Rescale(args) => rescale::run(args),
         Command::Occupancy(args) => occupancy::run(args),

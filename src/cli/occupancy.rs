@@ -7,10 +7,10 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 use serde_json::json;
 
-use affmetrics::dataset::{key_of, list_masks};
-use affmetrics::io::write_atomic;
-use affmetrics::occupancy::{BoxStats, ObjectSet, Whiskers, pgfplots_table};
-use affmetrics::report::{csv_cell, python_float};
+use crate::dataset::{key_of, list_masks};
+use crate::io::write_atomic;
+use crate::occupancy::{BoxStats, ObjectSet, Whiskers, pgfplots_table};
+use crate::report::{csv_cell, python_float};
 
 use super::common::{
     CliError, InputArgs, RunArgs, check_interrupt, check_outputs, progress_bar, thread_pool, usage,
@@ -160,13 +160,13 @@ pub fn render_stats(
     info: serde_json::Value,
 ) -> String {
     match format {
-        StatsFormat::Table => affmetrics::report::occupancy_table(rows),
+        StatsFormat::Table => crate::report::occupancy_table(rows),
         StatsFormat::Csv => {
             let names: Vec<String> = rows.iter().map(|(n, _)| n.clone()).collect();
             let stats: Vec<Option<BoxStats>> = rows.iter().map(|(_, b)| Some(*b)).collect();
-            affmetrics::rescale::batch::occupancy_summary_csv(&names, &stats)
+            crate::rescale::batch::occupancy_summary_csv(&names, &stats)
         }
-        StatsFormat::Json => affmetrics::report::occupancy_json(rows, whiskers, info),
+        StatsFormat::Json => crate::report::occupancy_json(rows, whiskers, info),
     }
 }
 
@@ -188,7 +188,7 @@ pub fn mask_occupancies(
     let pool = thread_pool(jobs)?;
     let paths: Vec<&std::path::Path> = masks.iter().map(|(_, p)| p.as_path()).collect();
     let values = pool.install(|| {
-        affmetrics::occupancy::occupancies_of_files(
+        crate::occupancy::occupancies_of_files(
             &paths,
             objects,
             input.max_pixels,

@@ -5,9 +5,9 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand, ValueEnum};
 
-use affmetrics::occupancy::{BoxStats, Whiskers};
-use affmetrics::plot::{self, BoxSeries, PlotOptions, YRange};
-use affmetrics::summary::Metric;
+use crate::occupancy::{BoxStats, Whiskers};
+use crate::plot::{self, BoxSeries, PlotOptions, YRange};
+use crate::summary::Metric;
 
 use super::common::{CliError, InputArgs, MeasureArg, check_outputs, usage};
 use super::occupancy::{ObjectArgs, WhiskersArg, mask_occupancies};
@@ -202,15 +202,16 @@ pub fn run(args: PlotArgs) -> Result<(), CliError> {
 
 /// Reads a CSV into its header and rows of cells.
 fn read_table(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>), CliError> {
-    let mut r = csv::ReaderBuilder::new().trim(csv::Trim::All).from_reader(
-        affmetrics::io::LineLimited::new(
-            std::fs::File::open(path).map_err(|e| affmetrics::Error::io(path, e))?,
-            affmetrics::io::MAX_CSV_LINE,
-        ),
-    );
+    let mut r =
+        csv::ReaderBuilder::new()
+            .trim(csv::Trim::All)
+            .from_reader(crate::io::LineLimited::new(
+                std::fs::File::open(path).map_err(|e| crate::Error::io(path, e))?,
+                crate::io::MAX_CSV_LINE,
+            ));
     let header: Vec<String> = r
         .headers()
-        .map_err(|e| affmetrics::records::csv_error(path, e))?
+        .map_err(|e| crate::records::csv_error(path, e))?
         .iter()
         .map(String::from)
         .collect();
@@ -218,7 +219,7 @@ fn read_table(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>), CliError> 
         .records()
         .map(|rec| {
             rec.map(|r| r.iter().map(String::from).collect())
-                .map_err(|e| CliError::from(affmetrics::records::csv_error(path, e)))
+                .map_err(|e| CliError::from(crate::records::csv_error(path, e)))
         })
         .collect::<Result<Vec<Vec<String>>, _>>()?;
     Ok((header, rows))
@@ -347,7 +348,7 @@ fn occupancy(a: OccupancyPlot) -> Result<(), CliError> {
 fn sweep(a: SweepPlot) -> Result<(), CliError> {
     check_outputs(&[&a.figure.output], &[&a.input])?;
     let metric = Metric::from(a.metric);
-    let curves = affmetrics::sweep::read_sweep_curves(&a.input, metric, &a.class)?;
+    let curves = crate::sweep::read_sweep_curves(&a.input, metric, &a.class)?;
     let ticks: Vec<String> = curves.factors.iter().map(|f| f.1.clone()).collect();
     let series: Vec<(String, Vec<Option<f64>>)> = curves
         .models
@@ -370,13 +371,13 @@ fn classes(a: ClassesPlot) -> Result<(), CliError> {
     let mut groups: Vec<String> = Vec::new();
     let mut series: Vec<(String, Vec<Option<f64>>)> = Vec::new();
     for input in &a.inputs {
-        let text = affmetrics::io::read_text_limited(input, 256 << 20)?;
+        let text = crate::io::read_text_limited(input, 256 << 20)?;
         let is_table = serde_json::from_str::<serde_json::Value>(&text)
             .map_err(|e| data_err(input, format!("not valid JSON: {e}")))?
             .get("comparison")
             .is_some();
         if is_table {
-            let table = affmetrics::compare::parse_compare_json(input, &text)?;
+            let table = crate::compare::parse_compare_json(input, &text)?;
             let k = table
                 .metrics
                 .iter()
@@ -429,7 +430,7 @@ fn classes(a: ClassesPlot) -> Result<(), CliError> {
                 series.push((row.model.clone(), align(&groups, &table.classes, vals)));
             }
         } else {
-            let summary = affmetrics::summary::parse_summary_json(input, &text)?.summary;
+            let summary = crate::summary::parse_summary_json(input, &text)?.summary;
             let names: Vec<String> = summary
                 .classes
                 .iter()

@@ -5,14 +5,14 @@ use std::path::PathBuf;
 use clap::Args;
 use serde_json::json;
 
-use affmetrics::dataset::{Shard, fingerprint};
-use affmetrics::io::AtomicFile;
-use affmetrics::occupancy::ObjectSet;
-use affmetrics::records::ImageScores;
-use affmetrics::report::{self, LegacyCsvWriter, LongCsvWriter, RunInfo};
-use affmetrics::state::SavedState;
-use affmetrics::stats::BinEdges;
-use affmetrics::{EvalOptions, Evaluator, PairOptions, pair_directories};
+use crate::dataset::{Shard, fingerprint};
+use crate::io::AtomicFile;
+use crate::occupancy::ObjectSet;
+use crate::records::ImageScores;
+use crate::report::{self, LegacyCsvWriter, LongCsvWriter, RunInfo};
+use crate::state::SavedState;
+use crate::stats::BinEdges;
+use crate::{EvalOptions, Evaluator, PairOptions, pair_directories};
 
 use super::common::{
     BootstrapArgs, ClassArgs, CliError, FormatArg, InputArgs, MeasureArgs, RunArgs,
@@ -182,10 +182,10 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     .into_iter()
     .collect();
     let total_pairs = pairing.pairs.len();
-    let sources = affmetrics::state::RunSources {
+    let sources = crate::state::RunSources {
         pred_dir: resolved(&args.pred_dir),
         gt_dir: resolved(&args.gt_dir),
-        pred_sha256: affmetrics::dataset::fingerprint_predictions(&pairing.pairs)?,
+        pred_sha256: crate::dataset::fingerprint_predictions(&pairing.pairs)?,
     };
     let pairs = match args.shard {
         Some(shard) => &pairing.pairs[shard.range(total_pairs)],
@@ -224,11 +224,11 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     check_interrupt()?;
     let mut summary = acc.finish(&classes);
     if let Some(opts) = &bootstrap {
-        let b = affmetrics::stats::bootstrap(&images, &classes, metrics, opts)?;
+        let b = crate::stats::bootstrap(&images, &classes, metrics, opts)?;
         attach_intervals(&mut summary, &b);
     }
     let binned = match &bins {
-        Some(edges) => Some(affmetrics::stats::occupancy_bins(
+        Some(edges) => Some(crate::stats::occupancy_bins(
             &images,
             &occupancies,
             edges,

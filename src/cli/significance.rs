@@ -5,14 +5,14 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
-use affmetrics::records::{PerImageTable, read_per_image_csv};
-use affmetrics::report::{
+use crate::records::{PerImageTable, read_per_image_csv};
+use crate::report::{
     RunComparison, RunLabel, significance_csv, significance_json, significance_rows,
     significance_text,
 };
-use affmetrics::stats::{PairedOptions, compare_paired};
-use affmetrics::summary::Metric;
-use affmetrics::summary::MetricSet;
+use crate::stats::{PairedOptions, compare_paired};
+use crate::summary::Metric;
+use crate::summary::MetricSet;
 
 use super::common::{
     ClassArgs, CliError, FormatArg, MeasureArg, RunArgs, check_outputs, check_resamples,
@@ -147,7 +147,7 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
     let first = &runs[0];
     let tables: Vec<(&Path, &PerImageTable)> =
         runs.iter().map(|r| (r.path.as_path(), &r.table)).collect();
-    let names = affmetrics::records::common_class_names(&tables)?;
+    let names = crate::records::common_class_names(&tables)?;
     let n = first.table.classes;
     let classes = args
         .classes
@@ -240,7 +240,7 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
     }
     let doc = || significance_json(&comparisons, &shown, &opts);
     if let Some(p) = &args.json {
-        affmetrics::io::write_atomic(p, doc().as_bytes())?;
+        crate::io::write_atomic(p, doc().as_bytes())?;
     }
     let text = match args.format {
         FormatArg::Table => significance_text(&comparisons, &shown, args.show_background, false),
@@ -257,13 +257,13 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
 fn notes(cs: &[RunComparison], shown: &[Metric]) {
     for c in cs {
         let r = &c.result;
-        if r.images < affmetrics::stats::FEW_PAIRED_IMAGES {
+        if r.images < crate::stats::FEW_PAIRED_IMAGES {
             eprintln!(
                 "warning: {} vs {}: only {} paired images; resampling p-values and intervals are unreliable below {}",
                 c.b.name,
                 c.a.name,
                 r.images,
-                affmetrics::stats::FEW_PAIRED_IMAGES
+                crate::stats::FEW_PAIRED_IMAGES
             );
         }
         let b = r.options.resamples;

@@ -5,9 +5,9 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
-use affmetrics::summary::Metric;
-use affmetrics::sweep::{SweepPoint, discover_sets, masks_dir, sweep_csv, sweep_pgfplots};
-use affmetrics::{EvalOptions, Evaluator, PairOptions, pair_directories};
+use crate::summary::Metric;
+use crate::sweep::{SweepPoint, discover_sets, masks_dir, sweep_csv, sweep_pgfplots};
+use crate::{EvalOptions, Evaluator, PairOptions, pair_directories};
 
 use super::common::{
     ClassArgs, CliError, InputArgs, MeasureArg, MeasureArgs, RunArgs, check_interrupt,
@@ -83,10 +83,10 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
             return Err(usage(format!("model {name:?} is given twice")));
         }
         let name = name.trim().to_string();
-        let column = affmetrics::sweep::pgfplots_name(&name);
+        let column = crate::sweep::pgfplots_name(&name);
         if let Some((other, _)) = models
             .iter()
-            .find(|(n, _)| affmetrics::sweep::pgfplots_name(n) == column)
+            .find(|(n, _)| crate::sweep::pgfplots_name(n) == column)
         {
             return Err(usage(format!(
                 "models {other:?} and {name:?} would share the pgfplots column {column:?}; rename one"
@@ -109,7 +109,7 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
     for (model, root) in &models {
         // A model's folders pair with the annotation sets by factor value
         // (`x0.50` is `x0.5`), not by spelling.
-        let own = match affmetrics::sweep::discover_sets(root) {
+        let own = match crate::sweep::discover_sets(root) {
             Ok(own) => own,
             Err(_) if args.allow_missing => Vec::new(),
             Err(e) => return Err(e.into()),
@@ -185,10 +185,10 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
     let names: Vec<String> = models.iter().map(|(n, _)| n.clone()).collect();
     let pgf = sweep_pgfplots(&names, &sets, &points, metric);
     if let Some(p) = &args.out {
-        affmetrics::io::write_atomic(p, sweep_csv(&points).as_bytes())?;
+        crate::io::write_atomic(p, sweep_csv(&points).as_bytes())?;
     }
     if let Some(p) = &args.pgfplots {
-        affmetrics::io::write_atomic(p, pgf.as_bytes())?;
+        crate::io::write_atomic(p, pgf.as_bytes())?;
     }
     // The pgfplots table, aligned for the terminal (without the CoID column).
     let rows: Vec<Vec<&str>> = pgf

@@ -65,8 +65,8 @@ impl MaskReader {
     /// A reader that refuses masks of more than `max_pixels` pixels.
     ///
     /// ```
-    /// let mut r = affmetrics::io::MaskReader::with_max_pixels(4);
-    /// use affmetrics::io::{PngMaskFormat, encode_png_mask};
+    /// let mut r = affmetrics::MaskReader::with_max_pixels(4);
+    /// use affmetrics::{PngMaskFormat, encode_png_mask};
     /// let format = PngMaskFormat { bit_depth: 8, palette: None, trns: None };
     /// let png = encode_png_mask(ndarray::Array2::zeros((3, 3)).view(), &format).unwrap();
     /// let err = r.decode_with_format(std::path::Path::new("big.png"), &png).unwrap_err();

@@ -107,7 +107,7 @@ pub struct LabelError {
 /// use ndarray::array;
 /// let gt   = array![[0u16, 1, 1], [0, 2, 2]];
 /// let pred = array![[0u16, 1, 0], [1, 2, 2]];
-/// let c = affmetrics::metrics::class_counts(pred.view(), gt.view(), 3, None).unwrap();
+/// let c = affmetrics::class_counts(pred.view(), gt.view(), 3, None).unwrap();
 /// assert_eq!(c[1], affmetrics::ClassCounts { tp: 1, fp: 1, fn_: 1, tn: 3 });
 /// assert_eq!(c[2].jaccard(), Some(1.0));
 /// ```

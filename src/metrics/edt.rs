@@ -27,7 +27,7 @@ const NONE: u32 = u32::MAX;
 ///
 /// ```
 /// use ndarray::array;
-/// use affmetrics::metrics::DistanceTransform;
+/// use affmetrics::DistanceTransform;
 ///
 /// let y = array![[false, false, true ],
 ///                [false, false, false],
@@ -289,7 +289,7 @@ pub type DistanceMaps = (Array2<f64>, Array2<(usize, usize)>);
 /// ```
 /// use ndarray::array;
 /// let y = array![[true, false, false, false]];
-/// let (d, idx) = affmetrics::metrics::distance_transform(y.view()).unwrap();
+/// let (d, idx) = affmetrics::distance_transform(y.view()).unwrap();
 /// assert_eq!(d, array![[0.0, 1.0, 2.0, 3.0]]);
 /// assert_eq!(idx[[0, 3]], (0, 0));
 /// ```

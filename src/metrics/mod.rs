@@ -15,7 +15,5 @@ pub use fbeta::{
     FbetaParams, FbetaResult, FbetaScratch, weighted_fbeta, weighted_fbeta_all,
     weighted_fbeta_class,
 };
-pub use filter::{convolve_same, gaussian_kernel};
-// The separable filter of the fast path (benchmarks compare it).
-#[doc(hidden)]
 pub use filter::{GaussianFilter, convolve_same_separable, gaussian_factor};
+pub use filter::{convolve_same, gaussian_kernel};

@@ -12,9 +12,6 @@ mod table;
 
 pub use bins::{bins_csv, bins_json, bins_table};
 pub use compare::{compare_csv, compare_json, compare_latex, compare_markdown, compare_text};
-// Cell formatting shared by the renderers and the command line.
-#[doc(hidden)]
-pub use compare::latex_escape;
 pub use json::{RunInfo, summary_json};
 #[doc(hidden)]
 pub use numbers::percent;

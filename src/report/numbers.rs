@@ -1,11 +1,6 @@
 //! Number formatting shared by the renderers.
 
 /// A fraction as a percentage with two decimals, or `n/a` when undefined.
-///
-/// ```
-/// assert_eq!(affmetrics::report::percent(Some(0.95476)), "95.48");
-/// assert_eq!(affmetrics::report::percent(None), "n/a");
-/// ```
 pub fn percent(v: Option<f64>) -> String {
     match v {
         Some(x) => format!("{:.2}", 100.0 * x),
@@ -16,15 +11,6 @@ pub fn percent(v: Option<f64>) -> String {
 /// Formats `x` exactly as Python's `repr(float)` / `str(float)` does
 /// (shortest round-trip digits; `225894.0`, `0.5`, `1e-05`, `1e+16`), so
 /// the legacy CSV matches the paper's evaluator cell for cell.
-///
-/// ```
-/// use affmetrics::report::python_float;
-/// assert_eq!(python_float(225894.0), "225894.0");
-/// assert_eq!(python_float(-1.0), "-1.0");
-/// assert_eq!(python_float(0.0001), "0.0001");
-/// assert_eq!(python_float(1.5e-5), "1.5e-05");
-/// assert_eq!(python_float(1e16), "1e+16");
-/// ```
 pub fn python_float(x: f64) -> String {
     if x.is_nan() {
         return "nan".into();
@@ -89,5 +75,26 @@ mod tests {
         ] {
             assert_eq!(python_float(x), s, "{x:e}");
         }
+    }
+}
+
+#[cfg(test)]
+mod examples {
+    //! The examples of this module's items (internal, so not doctests).
+
+    #[test]
+    fn example_percent() {
+        assert_eq!(crate::report::percent(Some(0.95476)), "95.48");
+        assert_eq!(crate::report::percent(None), "n/a");
+    }
+
+    #[test]
+    fn example_python_float() {
+        use crate::report::python_float;
+        assert_eq!(python_float(225894.0), "225894.0");
+        assert_eq!(python_float(-1.0), "-1.0");
+        assert_eq!(python_float(0.0001), "0.0001");
+        assert_eq!(python_float(1.5e-5), "1.5e-05");
+        assert_eq!(python_float(1e16), "1e+16");
     }
 }

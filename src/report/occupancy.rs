@@ -7,13 +7,6 @@ use crate::occupancy::{BoxStats, Whiskers};
 
 /// Named box statistics as an aligned table: `set n min q1 median q3 max
 /// mean`, percent with two decimals.
-///
-/// ```
-/// use affmetrics::occupancy::BoxStats;
-/// let b = BoxStats::from_values(&[1.0, 2.0, 3.0]).unwrap();
-/// let t = affmetrics::report::occupancy_table(&[("x0.5".to_string(), b)]);
-/// assert!(t.starts_with("set") && t.contains("x0.5"));
-/// ```
 pub fn occupancy_table(rows: &[(String, BoxStats)]) -> String {
     let width = rows.iter().map(|(s, _)| s.len()).max().unwrap_or(3).max(3);
     let mut s = format!(
@@ -53,4 +46,17 @@ pub fn occupancy_json(
     let mut s = serde_json::to_string_pretty(&doc).unwrap_or_default();
     s.push('\n');
     s
+}
+
+#[cfg(test)]
+mod examples {
+    //! The examples of this module's items (internal, so not doctests).
+
+    #[test]
+    fn example_occupancy_table() {
+        use crate::BoxStats;
+        let b = BoxStats::from_values(&[1.0, 2.0, 3.0]).unwrap();
+        let t = crate::report::occupancy_table(&[("x0.5".to_string(), b)]);
+        assert!(t.starts_with("set") && t.contains("x0.5"));
+    }
 }

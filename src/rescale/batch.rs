@@ -8,39 +8,6 @@
 //! [`Factor::set_name`]). Nothing is visible in the output directory until the
 //! whole set is done: files are written into a `Staging` directory inside it
 //! and moved into place by `Staging::commit`.
-//!
-//! ```
-//! use affmetrics::io::{MaskFormat, PngMaskFormat, encode_mask, read_mask};
-//! use affmetrics::occupancy::ObjectSet;
-//! use affmetrics::rescale::batch::{self, BatchOptions, Sources, Staging};
-//!
-//! let tmp = tempfile::tempdir().unwrap();
-//! let (gt, out) = (tmp.path().join("gt"), tmp.path().join("out"));
-//! std::fs::create_dir(&gt).unwrap();
-//! let m = ndarray::Array2::from_shape_fn((4, 4), |(y, x)| u16::from(y >= 1 && x >= 1));
-//! let gray8 = MaskFormat::Png(PngMaskFormat { bit_depth: 8, palette: None, trns: None });
-//! std::fs::write(gt.join("a.png"), encode_mask(m.view(), &gray8).unwrap()).unwrap();
-//!
-//! let sources = Sources { masks: Some(gt), ..Default::default() };
-//! let opts = BatchOptions {
-//!     factors: vec!["0.5".parse().unwrap()],
-//!     per_factor_dirs: true,
-//!     mask: Default::default(),
-//!     image: Default::default(),
-//!     jpeg_quality: 95,
-//!     objects: ObjectSet::non_background(Some(0), None),
-//!     max_pixels: affmetrics::io::DEFAULT_MAX_PIXELS,
-//! };
-//! let items = batch::list_items(&sources).unwrap().items;
-//! let staging = Staging::new(&out).unwrap();
-//! let done = batch::run(&items, &sources, &opts, staging.path(), false, &|| {}, &|| Ok(())).unwrap();
-//! staging.commit().unwrap();
-//! // 9 of 16 object pixels; at 0.5 the centred 2×2 content reads source rows and
-//! // columns 1 and 3, all object: 4 of 16.
-//! assert_eq!(done.results[0].occupancy, vec![Some(56.25), Some(25.0)]);
-//! let half = read_mask(&out.join("x0.5/masks/a.png")).unwrap();
-//! assert_eq!(half, ndarray::array![[0, 0, 0, 0], [0, 1, 1, 0], [0, 1, 1, 0], [0, 0, 0, 0]]);
-//! ```
 
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -54,7 +21,7 @@ use crate::io::{ImagePixels, MaskReader, decode_image_limited, encode_image, enc
 use crate::occupancy::{BoxStats, ObjectSet, occupancy};
 use crate::report::python_float;
 
-pub use super::sources::{Item, Listing, Sources, list_images, list_items};
+pub use super::sources::{Item, Sources, list_items};
 pub use super::staging::Staging;
 
 /// What to produce.
@@ -352,4 +319,62 @@ pub fn occupancy_summary_csv(set_names: &[String], stats: &[Option<BoxStats>]) -
         }
     }
     s
+}
+
+#[cfg(test)]
+mod examples {
+    //! The examples of this module's items (internal, so not doctests).
+
+    #[test]
+    fn example_module() {
+        use crate::ObjectSet;
+        use crate::rescale::batch::{self, BatchOptions, Sources, Staging};
+        use crate::{MaskFormat, PngMaskFormat, encode_mask, read_mask};
+
+        let tmp = tempfile::tempdir().unwrap();
+        let (gt, out) = (tmp.path().join("gt"), tmp.path().join("out"));
+        std::fs::create_dir(&gt).unwrap();
+        let m = ndarray::Array2::from_shape_fn((4, 4), |(y, x)| u16::from(y >= 1 && x >= 1));
+        let gray8 = MaskFormat::Png(PngMaskFormat {
+            bit_depth: 8,
+            palette: None,
+            trns: None,
+        });
+        std::fs::write(gt.join("a.png"), encode_mask(m.view(), &gray8).unwrap()).unwrap();
+
+        let sources = Sources {
+            masks: Some(gt),
+            ..Default::default()
+        };
+        let opts = BatchOptions {
+            factors: vec!["0.5".parse().unwrap()],
+            per_factor_dirs: true,
+            mask: Default::default(),
+            image: Default::default(),
+            jpeg_quality: 95,
+            objects: ObjectSet::non_background(Some(0), None),
+            max_pixels: crate::DEFAULT_MAX_PIXELS,
+        };
+        let items = batch::list_items(&sources).unwrap().items;
+        let staging = Staging::new(&out).unwrap();
+        let done = batch::run(
+            &items,
+            &sources,
+            &opts,
+            staging.path(),
+            false,
+            &|| {},
+            &|| Ok(()),
+        )
+        .unwrap();
+        staging.commit().unwrap();
+        // 9 of 16 object pixels; at 0.5 the centred 2×2 content reads source rows and
+        // columns 1 and 3, all object: 4 of 16.
+        assert_eq!(done.results[0].occupancy, vec![Some(56.25), Some(25.0)]);
+        let half = read_mask(&out.join("x0.5/masks/a.png")).unwrap();
+        assert_eq!(
+            half,
+            ndarray::array![[0, 0, 0, 0], [0, 1, 1, 0], [0, 1, 1, 0], [0, 0, 0, 0]]
+        );
+    }
 }

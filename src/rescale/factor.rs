@@ -16,7 +16,7 @@ const MAX_TERM: u64 = 1_000_000;
 /// denominator of the reduced fraction are at most 1,000,000.
 ///
 /// ```
-/// use affmetrics::rescale::Factor;
+/// use affmetrics::Factor;
 /// let a: Factor = "1.5".parse().unwrap();
 /// let b: Factor = "3/2".parse().unwrap();
 /// assert_eq!(a, b);
@@ -76,7 +76,7 @@ impl Factor {
     /// removed; `None` if that rounds to 0.
     ///
     /// ```
-    /// use affmetrics::rescale::Factor;
+    /// use affmetrics::Factor;
     /// let names: Vec<String> = ["0.5", "2/3", "1", "1.5", "2", "1/8"]
     ///     .iter()
     ///     .map(|s| s.parse::<Factor>().unwrap().set_name().unwrap())
@@ -101,7 +101,7 @@ impl Factor {
     /// pixels after resizing (halves round up).
     ///
     /// ```
-    /// use affmetrics::rescale::Factor;
+    /// use affmetrics::Factor;
     /// let s: Factor = "2/3".parse().unwrap();
     /// assert_eq!(s.scaled_len(160), 107); // 106.67
     /// assert_eq!(s.scaled_len(120), 80);
@@ -198,7 +198,7 @@ impl Factor {
     /// pixels, under `convention`.
     ///
     /// ```
-    /// use affmetrics::rescale::{Factor, NearestConvention::*};
+    /// use affmetrics::{Factor, NearestConvention::*};
     /// let s: Factor = "1.5".parse().unwrap();
     /// // (d + 0.5) / 1.5 for d = 0..6: 0.33, 1, 1.67, 2.33, 3, 3.67
     /// let centre: Vec<usize> = (0..6).map(|d| s.nearest_source(d, 4, PixelCentre)).collect();
@@ -233,7 +233,7 @@ impl Axis {
     /// The geometry of an axis of `n` pixels scaled by `s`.
     ///
     /// ```
-    /// use affmetrics::rescale::{Axis, Factor};
+    /// use affmetrics::{Axis, Factor};
     /// let a = Axis::new(160, "0.5".parse::<Factor>().unwrap());
     /// assert_eq!((a.resized, a.shift, a.valid()), (80, -40, 40..120));
     /// let b = Axis::new(120, "1.5".parse::<Factor>().unwrap());

@@ -122,10 +122,10 @@ pub(crate) fn draw_weights(seed: u64, replicate: usize, weights: &mut [u32]) {
 ///
 /// ```
 /// use affmetrics::ClassSet;
-/// use affmetrics::summary::Metric;
-/// use affmetrics::records::ImageScores;
-/// use affmetrics::stats::{BootstrapOptions, bootstrap};
-/// use affmetrics::summary::MetricSet;
+/// use affmetrics::Metric;
+/// use affmetrics::ImageScores;
+/// use affmetrics::{BootstrapOptions, bootstrap};
+/// use affmetrics::MetricSet;
 ///
 /// // F-beta only: class 1 is in three of the four annotations.
 /// let f = [Some(0.2), Some(0.4), None, Some(0.9)];

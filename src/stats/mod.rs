@@ -14,11 +14,11 @@
 //!
 //! ```
 //! use affmetrics::ClassSet;
-//! use affmetrics::summary::Metric;
-//! use affmetrics::metrics::ClassCounts;
-//! use affmetrics::records::ImageScores;
-//! use affmetrics::stats::{BootstrapOptions, bootstrap};
-//! use affmetrics::summary::MetricSet;
+//! use affmetrics::Metric;
+//! use affmetrics::ClassCounts;
+//! use affmetrics::ImageScores;
+//! use affmetrics::{BootstrapOptions, bootstrap};
+//! use affmetrics::MetricSet;
 //!
 //! let image = |key: &str, tp| ImageScores {
 //!     key: key.into(),
@@ -53,8 +53,8 @@ use crate::summary::Metric;
 pub use bins::{BinEdges, BinSummary, OccupancyBins, occupancy_bins};
 pub use bootstrap::{BootstrapOptions, BootstrapSummary, ClassEstimates, bootstrap};
 pub use paired::{
-    ClassDifferences, Difference, FEW_PAIRED_IMAGES, MIN_PAIRED_IMAGES, PairedComparison,
-    PairedOptions, compare_paired, pair_by_key,
+    ClassDifferences, Difference, FEW_PAIRED_IMAGES, PairedComparison, PairedOptions,
+    compare_paired,
 };
 pub use quantile::{Interval, percentile_interval, quantile_sorted};
 
@@ -75,8 +75,8 @@ fn metric_index(m: Metric) -> usize {
 /// One value of type `T` per measure.
 ///
 /// ```
-/// use affmetrics::summary::Metric;
-/// use affmetrics::stats::PerMetric;
+/// use affmetrics::Metric;
+/// use affmetrics::PerMetric;
 /// let p = PerMetric::from_fn(|m| m.short());
 /// assert_eq!(*p.get(Metric::Recall), "R");
 /// ```
@@ -129,7 +129,7 @@ impl<T> PerMetric<T> {
 /// being defined; `defined` says in how many replicates it was.
 ///
 /// ```
-/// let e = affmetrics::stats::Estimate { value: Some(0.5), ci: None, defined: 0 };
+/// let e = affmetrics::Estimate { value: Some(0.5), ci: None, defined: 0 };
 /// assert_eq!(serde_json::to_string(&e).unwrap(), r#"{"value":0.5,"ci":null,"defined":0}"#);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]

@@ -73,10 +73,10 @@ impl Difference {
     /// every p-value computed is below `alpha`. `None` when none was computed.
     ///
     /// ```
-    /// let mut d = affmetrics::stats::Difference {
-    ///     a: affmetrics::stats::Estimate::UNDEFINED,
-    ///     b: affmetrics::stats::Estimate::UNDEFINED,
-    ///     diff: affmetrics::stats::Estimate::UNDEFINED,
+    /// let mut d = affmetrics::Difference {
+    ///     a: affmetrics::Estimate::UNDEFINED,
+    ///     b: affmetrics::Estimate::UNDEFINED,
+    ///     diff: affmetrics::Estimate::UNDEFINED,
     ///     p_bootstrap: Some(0.01), p_permutation: None, permutations_defined: 0,
     /// };
     /// assert_eq!(d.significant(0.05), Some(true));
@@ -145,16 +145,6 @@ impl PairedComparison {
 /// Pairs the images of two runs by key, in ascending key order. Every key
 /// must appear exactly once in each run; otherwise the error names the keys
 /// found in only one of them (up to five of each).
-///
-/// ```
-/// use affmetrics::records::ImageScores;
-/// let im = |k: &str| ImageScores { key: k.into(), counts: None, fwb: None };
-/// let (a, b) = ([im("y"), im("x")], [im("x"), im("y")]);
-/// let pairs = affmetrics::stats::pair_by_key(&a, &b).unwrap();
-/// assert_eq!(pairs[0].0.key, "x");
-/// let e = affmetrics::stats::pair_by_key(&a, &[im("x"), im("z")]).unwrap_err();
-/// assert!(e.to_string().contains("only in A: \"y\"; only in B: \"z\""));
-/// ```
 pub fn pair_by_key<'a>(
     a: &'a [ImageScores],
     b: &'a [ImageScores],
@@ -240,11 +230,11 @@ pub const FEW_PAIRED_IMAGES: usize = 10;
 ///
 /// ```
 /// use affmetrics::ClassSet;
-/// use affmetrics::summary::Metric;
-/// use affmetrics::metrics::ClassCounts;
-/// use affmetrics::records::ImageScores;
-/// use affmetrics::stats::{PairedOptions, compare_paired};
-/// use affmetrics::summary::MetricSet;
+/// use affmetrics::Metric;
+/// use affmetrics::ClassCounts;
+/// use affmetrics::ImageScores;
+/// use affmetrics::{PairedOptions, compare_paired};
+/// use affmetrics::MetricSet;
 ///
 /// let run = |miss: u64| -> Vec<ImageScores> {
 ///     (0..30).map(|i| ImageScores {
@@ -423,4 +413,24 @@ pub fn compare_paired(
         classes: classes_out,
         mean,
     })
+}
+
+#[cfg(test)]
+mod examples {
+    //! The examples of this module's items (internal, so not doctests).
+
+    #[test]
+    fn example_pair_by_key() {
+        use crate::ImageScores;
+        let im = |k: &str| ImageScores {
+            key: k.into(),
+            counts: None,
+            fwb: None,
+        };
+        let (a, b) = ([im("y"), im("x")], [im("x"), im("y")]);
+        let pairs = super::pair_by_key(&a, &b).unwrap();
+        assert_eq!(pairs[0].0.key, "x");
+        let e = super::pair_by_key(&a, &[im("x"), im("z")]).unwrap_err();
+        assert!(e.to_string().contains("only in A: \"y\"; only in B: \"z\""));
+    }
 }

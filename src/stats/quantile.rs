@@ -8,7 +8,7 @@ use serde::{Serialize, Serializer};
 /// Serialises as the two-element array `[lo, hi]`.
 ///
 /// ```
-/// let i = affmetrics::stats::Interval { lo: 0.25, hi: 0.5 };
+/// let i = affmetrics::Interval { lo: 0.25, hi: 0.5 };
 /// assert!(i.contains(0.3) && !i.contains(0.0));
 /// assert_eq!(serde_json::to_string(&i).unwrap(), "[0.25,0.5]");
 /// ```
@@ -40,7 +40,7 @@ impl Serialize for Interval {
 /// hit their order statistic). `None` for an empty slice.
 ///
 /// ```
-/// use affmetrics::stats::quantile_sorted;
+/// use affmetrics::quantile_sorted;
 /// let x = [1.0, 2.0, 3.0, 4.0, 5.0];
 /// assert_eq!(quantile_sorted(&x, 0.5), Some(3.0));
 /// assert_eq!(quantile_sorted(&x, 0.1), Some(1.4)); // h = 0.4
@@ -87,7 +87,7 @@ pub fn quantile_sorted(sorted: &[f64], q: f64) -> Option<f64> {
 /// [`quantile_sorted`]. Sorts `values` in place; `None` if it is empty.
 ///
 /// ```
-/// use affmetrics::stats::{Interval, percentile_interval};
+/// use affmetrics::{Interval, percentile_interval};
 /// let mut v: Vec<f64> = (0..=100).rev().map(f64::from).collect();
 /// let i = percentile_interval(&mut v, 0.9).unwrap();
 /// assert_eq!(i, Interval { lo: 5.0, hi: 95.0 });

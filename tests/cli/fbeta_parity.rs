@@ -7,7 +7,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
 use affmetrics::ExactSum;
-use affmetrics::metrics::{
+use affmetrics::{
     FbetaParams, FbetaResult, FbetaScratch, weighted_fbeta, weighted_fbeta_all,
     weighted_fbeta_class,
 };
@@ -219,8 +219,8 @@ fn umd_mini_matches_scipy() {
     let pairs = umd_pairs();
     assert_eq!(pairs.len(), 20);
     for (key, gt_path, pred_path) in &pairs {
-        let gt = affmetrics::io::read_mask(gt_path).expect("gt");
-        let pred = affmetrics::io::read_mask(pred_path).expect("pred");
+        let gt = affmetrics::read_mask(gt_path).expect("gt");
+        let pred = affmetrics::read_mask(pred_path).expect("pred");
         let all = weighted_fbeta_all(pred.view(), gt.view(), 8, None, &params, &mut scratch);
         for (c, fast) in all.iter().enumerate() {
             let c16 = c as u16;

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use assert_cmd::Command;
 use predicates::prelude::*;
 
-use affmetrics::io::{
+use affmetrics::{
     ImageFormat, ImagePixels, MaskFormat, MaskReader, encode_image, read_image, read_mask,
 };
 

@@ -1,4 +1,4 @@
-//! `affmetrics::stats` against the independent NumPy implementation in
+//! the statistics functions (`bootstrap`, `compare_paired`, `occupancy_bins`) against the independent NumPy implementation in
 //! `scripts/golden_bootstrap.py` (outputs in `fixtures/stats/expected`).
 //!
 //! Seeds cannot match across languages, so resampled quantities are checked
@@ -13,13 +13,11 @@ use std::path::PathBuf;
 
 use serde_json::Value;
 
+use affmetrics::BootstrapOptions;
 use affmetrics::ClassSet;
-use affmetrics::records::{PerImageTable, read_per_image_csv};
-use affmetrics::stats::BootstrapOptions;
-use affmetrics::stats::{
-    BinEdges, Estimate, PairedOptions, bootstrap, compare_paired, occupancy_bins,
-};
-use affmetrics::summary::Metric;
+use affmetrics::Metric;
+use affmetrics::{BinEdges, Estimate, PairedOptions, bootstrap, compare_paired, occupancy_bins};
+use affmetrics::{PerImageTable, read_per_image_csv};
 
 fn path(name: &str) -> PathBuf {
     crate::common::root().join("fixtures/stats").join(name)
@@ -247,14 +245,14 @@ fn occupancy_bins_agree_with_numpy_exactly() {
 #[test]
 fn occupancy_of_the_fixture_annotations_matches_numpy() {
     // The occupancies the bins above use, recomputed from the annotation
-    // masks with `affmetrics::occupancy` (object set: every class but 0).
-    use affmetrics::occupancy::{ObjectSet, occupancy};
+    // masks with `affmetrics::occupancy` (the function; object set: every class but 0).
+    use affmetrics::{ObjectSet, occupancy};
     let objects = ObjectSet::non_background(Some(0), None);
     for (key, want) in occupancies("umd_occupancy.csv") {
         let gt = crate::common::root()
             .join("fixtures/umd-mini/gt")
             .join(format!("{key}.png"));
-        let mask = affmetrics::io::read_mask(&gt).unwrap();
+        let mask = affmetrics::read_mask(&gt).unwrap();
         assert_eq!(occupancy(mask.view(), &objects), Some(want), "{key}");
     }
 }

@@ -1,17 +1,17 @@
-//! Properties of `affmetrics::stats`: determinism for a seed across thread
+//! Properties of the statistics functions (`bootstrap`, `compare_paired`, `occupancy_bins`): determinism for a seed across thread
 //! counts and input orders, the permutation test on identical and on clearly
 //! different runs, pairing errors, and bins that partition the images.
 
 use proptest::prelude::*;
 
+use affmetrics::ClassCounts;
 use affmetrics::ClassSet;
-use affmetrics::metrics::ClassCounts;
-use affmetrics::records::{ImageScores, PerImageTable, read_per_image_csv};
-use affmetrics::stats::{
+use affmetrics::Metric;
+use affmetrics::{Accumulator, MetricSet};
+use affmetrics::{
     BinEdges, BootstrapOptions, PairedOptions, bootstrap, compare_paired, occupancy_bins,
 };
-use affmetrics::summary::Metric;
-use affmetrics::summary::{Accumulator, MetricSet};
+use affmetrics::{ImageScores, PerImageTable, read_per_image_csv};
 
 fn fixture(name: &str) -> (PerImageTable, ClassSet) {
     let t = read_per_image_csv(&crate::common::root().join("fixtures/stats").join(name)).unwrap();

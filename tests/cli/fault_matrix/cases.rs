@@ -575,14 +575,14 @@ const CASES: &[Case] = &[
             shard_state(d, 1, 2, "s1.json");
             // The same folder names, other annotations: one mask changed.
             let p = d.join(GT_FILE);
-            let mut m = affmetrics::io::read_mask(&p).unwrap();
+            let mut m = affmetrics::read_mask(&p).unwrap();
             m[[0, 0]] = 1;
-            let fmt = affmetrics::io::MaskFormat::Png(affmetrics::io::PngMaskFormat {
+            let fmt = affmetrics::MaskFormat::Png(affmetrics::PngMaskFormat {
                 bit_depth: 8,
                 palette: None,
                 trns: None,
             });
-            let bytes = affmetrics::io::encode_mask(m.view(), &fmt).unwrap();
+            let bytes = affmetrics::encode_mask(m.view(), &fmt).unwrap();
             std::fs::write(&p, [bytes, vec![0; 7]].concat()).unwrap();
             shard_state(d, 2, 2, "s2.json");
             args(&["merge", "s1.json", "s2.json"])
@@ -868,7 +868,7 @@ const CASES: &[Case] = &[
             umd(d);
             let name = format!(
                 ".affmetrics-staging-{}-4294967295-Kill9d",
-                affmetrics::io::host_tag()
+                affmetrics::fuzzing::host_tag()
             );
             let stale = d.join("out").join(name);
             std::fs::create_dir_all(stale.join("x0.5/masks")).unwrap();
@@ -889,7 +889,7 @@ const CASES: &[Case] = &[
             std::fs::create_dir_all(d.join("res")).unwrap();
             let name = format!(
                 ".affmetrics-{}-4294967295-k1ll3d.tmp",
-                affmetrics::io::host_tag()
+                affmetrics::fuzzing::host_tag()
             );
             std::fs::write(d.join("res").join(name), b"{\"half").unwrap();
             score(&["--json", "res/s.json", "-q"])
@@ -1421,7 +1421,7 @@ fn every_case_of_the_fault_matrix() {
             .into_iter()
             .filter(|f| {
                 f.rsplit('/').next().is_some_and(|n| {
-                    n.starts_with(".affmetrics-") && n.contains(&affmetrics::io::host_tag())
+                    n.starts_with(".affmetrics-") && n.contains(&affmetrics::fuzzing::host_tag())
                 })
             })
             .collect();

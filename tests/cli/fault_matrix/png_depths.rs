@@ -5,7 +5,7 @@
 
 use std::collections::BTreeMap;
 
-use affmetrics::io::{Mask, MaskReader};
+use affmetrics::{Mask, MaskReader};
 use proptest::prelude::*;
 
 use super::helpers::*;
@@ -51,7 +51,7 @@ fn every_depth_colour_and_interlace_decodes_to_its_labels() {
     let all = expected();
     assert_eq!(all.len(), 55);
     for e in &all {
-        let fresh = affmetrics::io::read_mask(&path_of(&e.name)).unwrap();
+        let fresh = affmetrics::read_mask(&path_of(&e.name)).unwrap();
         assert_eq!(fresh, e.labels, "{} (fresh decode)", e.name);
         // A reader whose buffer holds garbage, and an output that does too.
         let mut reader = MaskReader::new();
