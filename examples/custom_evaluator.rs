@@ -57,7 +57,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let summary = acc.finish(&classes);
     println!("\ndataset Jaccard per class ({} images):", summary.images);
     for c in summary.classes.iter().filter(|c| !c.background) {
-        match c.jaccard {
+        match c.values.jaccard {
             Some(j) => println!("  {:<12} {:6.2}", c.name, 100.0 * j),
             None => println!("  {:<12}    n/a", c.name),
         }

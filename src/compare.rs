@@ -155,14 +155,14 @@ impl CompareTable {
                 complete &= c.is_some();
                 for m in metrics {
                     cells.push(Cell {
-                        value: c.and_then(|c| m.of_class(c)),
+                        value: c.and_then(|c| c.value(*m)),
                         best: false,
                         significant: false,
                     });
                 }
             }
             cells.push(Cell {
-                value: overall.of_mean(&r.summary.mean).filter(|_| complete),
+                value: r.summary.mean.value(overall).filter(|_| complete),
                 best: false,
                 significant: false,
             });

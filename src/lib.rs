@@ -59,6 +59,7 @@ mod dataset;
 mod error;
 mod evaluate;
 mod io;
+mod measure;
 mod metrics;
 mod occupancy;
 mod records;
@@ -112,7 +113,8 @@ pub use summary::{Accumulator, MetricSet};
 pub use evaluate::{EvalOptions, EvalScratch, Evaluator, ImageRecord};
 // Summarise.
 pub use summary::{
-    ClassSummary, Intervals, MeanSummary, Metric, Summary, SummaryDocument, parse_summary_json,
+    ClassSummary, Intervals, MeanSummary, Metric, PerMetric, Summary, SummaryDocument,
+    parse_summary_json,
 };
 // Report.
 pub use report::{
@@ -131,8 +133,8 @@ pub use rescale::{
 // Statistics.
 pub use stats::{
     BinEdges, BinSummary, BootstrapOptions, BootstrapSummary, ClassDifferences, ClassEstimates,
-    Difference, Estimate, Interval, OccupancyBins, PairedComparison, PairedOptions, PerMetric,
-    bootstrap, compare_paired, occupancy_bins, percentile_interval, quantile_sorted,
+    Difference, Estimate, Interval, OccupancyBins, PairedComparison, PairedOptions, bootstrap,
+    compare_paired, occupancy_bins, percentile_interval, quantile_sorted,
 };
 // Errors.
 pub use error::{Error, Result};

@@ -5,6 +5,7 @@
 use serde::{Deserialize, Serialize};
 
 use crate::classes::ClassSet;
+pub use crate::measure::{Intervals, Metric, PerMetric};
 use crate::metrics::{ClassCounts, Confusion, ExactSum};
 
 /// Which measures a run computed.
@@ -210,34 +211,32 @@ impl Accumulator {
                     id: c,
                     name: classes.name(c).to_string(),
                     background: Some(c) == bg,
-                    jaccard: k.jaccard().filter(|_| j),
-                    precision: k.precision().filter(|_| j),
-                    recall: k.recall().filter(|_| j),
-                    dice: k.dice().filter(|_| j),
+                    values: PerMetric {
+                        jaccard: k.jaccard().filter(|_| j),
+                        precision: k.precision().filter(|_| j),
+                        recall: k.recall().filter(|_| j),
+                        dice: k.dice().filter(|_| j),
+                        fwb: (self.metrics.fwb && n > 0)
+                            .then(|| self.fwb_sum[c].value() / n as f64),
+                    },
                     tp: j.then_some(k.tp),
                     fp: j.then_some(k.fp),
                     fn_: j.then_some(k.fn_),
                     tn: j.then_some(k.tn),
-                    fwb: (self.metrics.fwb && n > 0).then(|| self.fwb_sum[c].value() / n as f64),
                     fwb_images: self.metrics.fwb.then_some(n),
                     intervals: None,
                 }
             })
             .collect();
-        let mean_of = |f: fn(&ClassSummary) -> Option<f64>| {
-            let vals: Vec<f64> = rows
-                .iter()
-                .filter(|r| !r.background)
-                .filter_map(f)
-                .collect();
-            (!vals.is_empty()).then(|| vals.iter().sum::<f64>() / vals.len() as f64)
-        };
         let mean = MeanSummary {
-            jaccard: mean_of(|r| r.jaccard),
-            precision: mean_of(|r| r.precision),
-            recall: mean_of(|r| r.recall),
-            dice: mean_of(|r| r.dice),
-            fwb: mean_of(|r| r.fwb),
+            values: PerMetric::from_fn(|m| {
+                let vals: Vec<f64> = rows
+                    .iter()
+                    .filter(|r| !r.background)
+                    .filter_map(|r| *r.values.get(m))
+                    .collect();
+                (!vals.is_empty()).then(|| vals.iter().sum::<f64>() / vals.len() as f64)
+            }),
             intervals: None,
         };
         Summary {
@@ -246,145 +245,6 @@ impl Accumulator {
             pixel_accuracy: self.confusion.pixel_accuracy().filter(|_| j),
             classes: rows,
             mean,
-        }
-    }
-}
-
-/// A dataset-level measure of a class (or its mean over the classes).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum Metric {
-    /// Precision `P`.
-    Precision,
-    /// Recall `R`.
-    Recall,
-    /// Jaccard index `J`.
-    Jaccard,
-    /// Dice.
-    Dice,
-    /// Weighted F-beta.
-    Fwb,
-}
-
-impl Metric {
-    /// Every measure, in the order of [`PerMetric`](crate::stats::PerMetric)'s
-    /// fields and of the resampling methods.
-    pub const ALL: [Metric; 5] = [
-        Metric::Jaccard,
-        Metric::Precision,
-        Metric::Recall,
-        Metric::Dice,
-        Metric::Fwb,
-    ];
-
-    /// Parses `precision|recall|jaccard|dice|fwb` (also `p`, `r`, `j`, `iou`).
-    pub fn parse(s: &str) -> Option<Self> {
-        Some(match s.trim().to_ascii_lowercase().as_str() {
-            "precision" | "p" => Metric::Precision,
-            "recall" | "r" => Metric::Recall,
-            "jaccard" | "j" | "iou" | "miou" => Metric::Jaccard,
-            "dice" | "f1" => Metric::Dice,
-            "fwb" | "fbeta" | "wfb" | "fbw" | "wfm" => Metric::Fwb,
-            _ => return None,
-        })
-    }
-
-    /// The short column label: `P`, `R`, `J`, `Dice`, `Fwb`.
-    pub fn short(self) -> &'static str {
-        match self {
-            Metric::Precision => "P",
-            Metric::Recall => "R",
-            Metric::Jaccard => "J",
-            Metric::Dice => "Dice",
-            Metric::Fwb => "Fwb",
-        }
-    }
-
-    /// The full name used in keys and CSV columns.
-    pub fn name(self) -> &'static str {
-        match self {
-            Metric::Precision => "precision",
-            Metric::Recall => "recall",
-            Metric::Jaccard => "jaccard",
-            Metric::Dice => "dice",
-            Metric::Fwb => "fwb",
-        }
-    }
-
-    /// The value of this measure for one class.
-    pub fn of_class(self, c: &ClassSummary) -> Option<f64> {
-        match self {
-            Metric::Precision => c.precision,
-            Metric::Recall => c.recall,
-            Metric::Jaccard => c.jaccard,
-            Metric::Dice => c.dice,
-            Metric::Fwb => c.fwb,
-        }
-    }
-
-    /// The confidence interval of this measure for one class, if computed.
-    pub fn ci_of_class(self, c: &ClassSummary) -> Option<[f64; 2]> {
-        c.intervals.as_ref().and_then(|i| i.get(self))
-    }
-
-    /// The confidence interval of the mean, if computed.
-    pub fn ci_of_mean(self, m: &MeanSummary) -> Option<[f64; 2]> {
-        m.intervals.as_ref().and_then(|i| i.get(self))
-    }
-
-    /// The mean of this measure over the non-background classes.
-    pub fn of_mean(self, m: &MeanSummary) -> Option<f64> {
-        match self {
-            Metric::Precision => m.precision,
-            Metric::Recall => m.recall,
-            Metric::Jaccard => m.jaccard,
-            Metric::Dice => m.dice,
-            Metric::Fwb => m.fwb,
-        }
-    }
-}
-
-/// Bootstrap confidence intervals `[lo, hi]` of the measures of a class or of
-/// the mean (see [`crate::bootstrap`]); `None` where not computed or undefined.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
-pub struct Intervals {
-    /// Interval of the Jaccard index.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub jaccard_ci: Option<[f64; 2]>,
-    /// Interval of the precision.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub precision_ci: Option<[f64; 2]>,
-    /// Interval of the recall.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub recall_ci: Option<[f64; 2]>,
-    /// Interval of Dice.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub dice_ci: Option<[f64; 2]>,
-    /// Interval of the weighted F-beta.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub fwb_ci: Option<[f64; 2]>,
-}
-
-impl Intervals {
-    /// The interval of measure `m`.
-    pub fn get(&self, m: Metric) -> Option<[f64; 2]> {
-        match m {
-            Metric::Precision => self.precision_ci,
-            Metric::Recall => self.recall_ci,
-            Metric::Jaccard => self.jaccard_ci,
-            Metric::Dice => self.dice_ci,
-            Metric::Fwb => self.fwb_ci,
-        }
-    }
-
-    /// Sets the interval of measure `m`.
-    pub fn set(&mut self, m: Metric, v: Option<[f64; 2]>) {
-        match m {
-            Metric::Precision => self.precision_ci = v,
-            Metric::Recall => self.recall_ci = v,
-            Metric::Jaccard => self.jaccard_ci = v,
-            Metric::Dice => self.dice_ci = v,
-            Metric::Fwb => self.fwb_ci = v,
         }
     }
 }
@@ -399,14 +259,13 @@ pub struct ClassSummary {
     pub name: String,
     /// Whether this is the background class (left out of means).
     pub background: bool,
-    /// Jaccard index `ΣTP/(ΣTP+ΣFP+ΣFN)`.
-    pub jaccard: Option<f64>,
-    /// Precision `ΣTP/(ΣTP+ΣFP)`: undefined if the class was never predicted.
-    pub precision: Option<f64>,
-    /// Recall `ΣTP/(ΣTP+ΣFN)`: undefined if the class was never annotated.
-    pub recall: Option<f64>,
-    /// Dice `2ΣTP/(2ΣTP+ΣFP+ΣFN)`.
-    pub dice: Option<f64>,
+    /// The measures (docs/metrics.md §1–§2): Jaccard `ΣTP/(ΣTP+ΣFP+ΣFN)`,
+    /// precision `ΣTP/(ΣTP+ΣFP)` (undefined if the class was never
+    /// predicted), recall `ΣTP/(ΣTP+ΣFN)` (undefined if never annotated),
+    /// Dice `2ΣTP/(2ΣTP+ΣFP+ΣFN)`, and the mean weighted F-beta over the
+    /// images whose annotation holds the class. In JSON, one field each.
+    #[serde(flatten)]
+    pub values: PerMetric<Option<f64>>,
     /// Summed true positives.
     pub tp: Option<u64>,
     /// Summed false positives.
@@ -416,8 +275,6 @@ pub struct ClassSummary {
     pub fn_: Option<u64>,
     /// Summed true negatives.
     pub tn: Option<u64>,
-    /// Mean weighted F-beta over the images whose annotation holds the class.
-    pub fwb: Option<f64>,
     /// Number of images whose annotation holds the class (F-beta's denominator).
     pub fwb_images: Option<u64>,
     /// Bootstrap confidence intervals, when asked for (`--bootstrap`).
@@ -425,22 +282,40 @@ pub struct ClassSummary {
     pub intervals: Option<Intervals>,
 }
 
+impl ClassSummary {
+    /// The value of measure `m`.
+    pub fn value(&self, m: Metric) -> Option<f64> {
+        *self.values.get(m)
+    }
+
+    /// The confidence interval of measure `m`, if computed.
+    pub fn interval(&self, m: Metric) -> Option<[f64; 2]> {
+        self.intervals.as_ref().and_then(|i| i.get(m))
+    }
+}
+
 /// Means over the non-background classes of the defined values.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct MeanSummary {
-    /// Mean Jaccard index.
-    pub jaccard: Option<f64>,
-    /// Mean precision.
-    pub precision: Option<f64>,
-    /// Mean recall.
-    pub recall: Option<f64>,
-    /// Mean Dice.
-    pub dice: Option<f64>,
-    /// Mean weighted F-beta.
-    pub fwb: Option<f64>,
+    /// The mean of each measure over the non-background classes where it
+    /// is defined. In JSON, one field each.
+    #[serde(flatten)]
+    pub values: PerMetric<Option<f64>>,
     /// Bootstrap confidence intervals, when asked for (`--bootstrap`).
     #[serde(default, flatten, skip_serializing_if = "Option::is_none")]
     pub intervals: Option<Intervals>,
+}
+
+impl MeanSummary {
+    /// The mean of measure `m`.
+    pub fn value(&self, m: Metric) -> Option<f64> {
+        *self.values.get(m)
+    }
+
+    /// The confidence interval of the mean of `m`, if computed.
+    pub fn interval(&self, m: Metric) -> Option<[f64; 2]> {
+        self.intervals.as_ref().and_then(|i| i.get(m))
+    }
 }
 
 /// The dataset-level result of a run.
@@ -511,9 +386,15 @@ pub fn parse_summary_json(path: &std::path::Path, text: &str) -> crate::Result<S
                 c.id
             )));
         }
-        if ![c.jaccard, c.precision, c.recall, c.dice, c.fwb]
-            .into_iter()
-            .all(ratio_ok)
+        if ![
+            c.values.jaccard,
+            c.values.precision,
+            c.values.recall,
+            c.values.dice,
+            c.values.fwb,
+        ]
+        .into_iter()
+        .all(ratio_ok)
         {
             return Err(bad(format!(
                 "class {i} ({}) has a value outside [0, 1]",
@@ -522,9 +403,15 @@ pub fn parse_summary_json(path: &std::path::Path, text: &str) -> crate::Result<S
         }
     }
     let m = &summary.mean;
-    if ![m.jaccard, m.precision, m.recall, m.dice, m.fwb]
-        .into_iter()
-        .all(ratio_ok)
+    if ![
+        m.values.jaccard,
+        m.values.precision,
+        m.values.recall,
+        m.values.dice,
+        m.values.fwb,
+    ]
+    .into_iter()
+    .all(ratio_ok)
     {
         return Err(bad("a mean outside [0, 1]".into()));
     }
@@ -564,11 +451,11 @@ mod tests {
         ];
         acc.add_image(Some(&counts), Some(&[Some(1.0), Some(0.25), None]));
         let s = acc.finish(&classes);
-        assert_eq!(s.classes[2].jaccard, None);
-        assert_eq!(s.classes[2].fwb, None);
-        assert_eq!(s.classes[1].jaccard, Some(0.25));
-        assert_eq!(s.mean.jaccard, Some(0.25));
-        assert_eq!(s.mean.fwb, Some(0.25));
+        assert_eq!(s.classes[2].values.jaccard, None);
+        assert_eq!(s.classes[2].values.fwb, None);
+        assert_eq!(s.classes[1].values.jaccard, Some(0.25));
+        assert_eq!(s.mean.values.jaccard, Some(0.25));
+        assert_eq!(s.mean.values.fwb, Some(0.25));
         assert_eq!(s.pixel_accuracy, Some(0.6));
     }
 }

@@ -5,7 +5,8 @@
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Result};
-use crate::report::csv_cell;
+use crate::report::CsvDoc;
+use crate::report::csv_cell_of as cell;
 use crate::summary::Metric;
 use crate::summary::Summary;
 
@@ -93,33 +94,29 @@ pub struct SweepPoint {
 /// per class (background included) and a `mean` row; fractions at full
 /// precision, empty where undefined.
 pub fn sweep_csv(points: &[SweepPoint]) -> String {
-    let f = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
-    let mut out = String::from("model,factor,class,jaccard,precision,recall,fwb\n");
+    const SHOWN: [Metric; 4] = [
+        Metric::Jaccard,
+        Metric::Precision,
+        Metric::Recall,
+        Metric::Fwb,
+    ];
+    let mut header = vec!["model", "factor", "class"];
+    header.extend(SHOWN.map(Metric::name));
+    let mut doc = CsvDoc::new(header);
     for p in points {
+        let lead = [p.model.clone(), p.set.label.clone()];
         for c in &p.summary.classes {
-            out.push_str(&format!(
-                "{},{},{},{},{},{},{}\n",
-                csv_cell(&p.model),
-                p.set.label,
-                csv_cell(&c.name),
-                f(c.jaccard),
-                f(c.precision),
-                f(c.recall),
-                f(c.fwb)
-            ));
+            let mut row = lead.to_vec();
+            row.push(c.name.clone());
+            row.extend(SHOWN.map(|m| cell(c.value(m))));
+            doc.row(row);
         }
-        let m = &p.summary.mean;
-        out.push_str(&format!(
-            "{},{},mean,{},{},{},{}\n",
-            csv_cell(&p.model),
-            p.set.label,
-            f(m.jaccard),
-            f(m.precision),
-            f(m.recall),
-            f(m.fwb)
-        ));
+        let mut row = lead.to_vec();
+        row.push("mean".into());
+        row.extend(SHOWN.map(|m| cell(p.summary.mean.value(m))));
+        doc.row(row);
     }
-    out
+    doc.finish()
 }
 
 /// One measure of one class from a sweep CSV ([`sweep_csv`]): the factors in
@@ -268,7 +265,7 @@ pub fn sweep_pgfplots(
             let v = points
                 .iter()
                 .find(|p| &p.model == m && p.set.name == s.name)
-                .and_then(|p| metric.of_mean(&p.summary.mean));
+                .and_then(|p| p.summary.mean.value(metric));
             match v {
                 Some(v) => out.push_str(&format!(" {:.2}", 100.0 * v)),
                 None => out.push_str(" nan"),

@@ -10,7 +10,7 @@ use serde_json::json;
 use crate::dataset::{key_of, list_masks};
 use crate::io::write_atomic;
 use crate::occupancy::{BoxStats, ObjectSet, Whiskers, pgfplots_table};
-use crate::report::{csv_cell, python_float};
+use crate::report::{CsvDoc, python_float};
 
 use super::common::{
     CliError, InputArgs, RunArgs, check_interrupt, check_outputs, progress_bar, thread_pool, usage,
@@ -224,7 +224,7 @@ pub fn run(args: OccupancyArgs) -> Result<(), CliError> {
         ))
     })?;
     if let Some(p) = &args.per_image {
-        let mut s = String::from("image,occupancy\n");
+        let mut doc = CsvDoc::new(["image", "occupancy"]);
         for ((_, path), v) in masks.iter().zip(&values) {
             let key = key_of(&args.mask_dir, path, None)?;
             let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
@@ -233,13 +233,9 @@ pub fn run(args: OccupancyArgs) -> Result<(), CliError> {
             } else {
                 format!("{key}.{ext}")
             };
-            s.push_str(&format!(
-                "{},{}\n",
-                csv_cell(&name),
-                v.map(python_float).unwrap_or_default()
-            ));
+            doc.row([name, v.map(python_float).unwrap_or_default()]);
         }
-        write_atomic(p, s.as_bytes())?;
+        write_atomic(p, doc.finish().as_bytes())?;
     }
     let whiskers: Whiskers = args.whiskers.into();
     if let Some(p) = &args.pgfplots {

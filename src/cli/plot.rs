@@ -442,9 +442,9 @@ fn classes(a: ClassesPlot) -> Result<(), CliError> {
                 .classes
                 .iter()
                 .filter(|c| !c.background)
-                .map(|c| metric.of_class(c).map(|v| 100.0 * v))
+                .map(|c| c.value(metric).map(|v| 100.0 * v))
                 .collect();
-            vals.push(metric.of_mean(&summary.mean).map(|v| 100.0 * v));
+            vals.push(summary.mean.value(metric).map(|v| 100.0 * v));
             series.push((label_of(input), align(&groups, &names, vals)));
         }
     }

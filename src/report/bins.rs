@@ -3,8 +3,8 @@
 
 use serde_json::{Value, json};
 
+use super::csv_doc::{CsvDoc, cell};
 use super::numbers::percent;
-use super::table::csv_cell;
 use crate::stats::OccupancyBins;
 use crate::summary::{Metric, MetricSet};
 
@@ -39,7 +39,7 @@ pub fn bins_table(bins: &OccupancyBins, metrics: MetricSet, markdown: bool) -> S
         .iter()
         .map(|b| {
             let mut r = vec![label(b), b.images.to_string()];
-            r.extend(ms.iter().map(|m| percent(m.of_mean(&b.summary.mean))));
+            r.extend(ms.iter().map(|m| percent(b.summary.mean.value(*m))));
             r
         })
         .collect();
@@ -89,37 +89,23 @@ pub fn bins_table(bins: &OccupancyBins, metrics: MetricSet, markdown: bool) -> S
 /// one row per bin and class plus a `mean` row per bin (fractions, empty
 /// where undefined).
 pub fn bins_csv(bins: &OccupancyBins) -> String {
-    let f = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
-    let mut out = String::from("bin_lo,bin_hi,images,class,jaccard,precision,recall,dice,fwb\n");
+    let mut header = vec!["bin_lo", "bin_hi", "images", "class"];
+    header.extend(Metric::ALL.map(Metric::name));
+    let mut doc = CsvDoc::new(header);
     for b in &bins.bins {
+        let lead = [b.lo.to_string(), b.hi.to_string(), b.images.to_string()];
         for c in &b.summary.classes {
-            out.push_str(&format!(
-                "{},{},{},{},{},{},{},{},{}\n",
-                b.lo,
-                b.hi,
-                b.images,
-                csv_cell(&c.name),
-                f(c.jaccard),
-                f(c.precision),
-                f(c.recall),
-                f(c.dice),
-                f(c.fwb)
-            ));
+            let mut row = lead.to_vec();
+            row.push(c.name.clone());
+            row.extend(Metric::ALL.map(|m| cell(c.value(m))));
+            doc.row(row);
         }
-        let m = &b.summary.mean;
-        out.push_str(&format!(
-            "{},{},{},mean,{},{},{},{},{}\n",
-            b.lo,
-            b.hi,
-            b.images,
-            f(m.jaccard),
-            f(m.precision),
-            f(m.recall),
-            f(m.dice),
-            f(m.fwb)
-        ));
+        let mut row = lead.to_vec();
+        row.push("mean".into());
+        row.extend(Metric::ALL.map(|m| cell(b.summary.mean.value(m))));
+        doc.row(row);
     }
-    out
+    doc.finish()
 }
 
 /// The bins as JSON: edges, per bin its interval, image count, per-class

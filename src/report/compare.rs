@@ -1,7 +1,7 @@
 //! Renderers of comparison tables: text, Markdown, LaTeX (booktabs), CSV, JSON.
 
+use super::CsvDoc;
 use super::numbers::percent;
-use super::table::csv_cell;
 use crate::compare::{Cell, CompareTable};
 
 fn cell_text(c: &Cell) -> String {
@@ -276,39 +276,36 @@ pub fn compare_latex(t: &CompareTable) -> String {
 /// Long CSV: `test_set,model,class,metric,value,best,significant` (fractions, full
 /// precision; empty value when not available; class `overall` for the mean).
 pub fn compare_csv(t: &CompareTable) -> String {
-    let mut out = String::from("test_set,model,class,metric,value,best,significant\n");
+    let mut doc = CsvDoc::new([
+        "test_set",
+        "model",
+        "class",
+        "metric",
+        "value",
+        "best",
+        "significant",
+    ]);
     for g in &t.groups {
         for r in &g.rows {
-            let mut i = 0;
-            for c in &t.classes {
-                for m in &t.metrics {
-                    let cell = &r.cells[i];
-                    out.push_str(&format!(
-                        "{},{},{},{},{},{},{}\n",
-                        csv_cell(&g.test_set),
-                        csv_cell(&r.model),
-                        csv_cell(c),
-                        m.name(),
-                        cell.value.map(|v| v.to_string()).unwrap_or_default(),
-                        cell.best,
-                        cell.significant
-                    ));
-                    i += 1;
-                }
+            let columns = t
+                .classes
+                .iter()
+                .flat_map(|c| t.metrics.iter().map(move |m| (c.as_str(), *m)))
+                .chain([("overall", t.overall)]);
+            for ((class, m), cell) in columns.zip(&r.cells) {
+                doc.row([
+                    g.test_set.clone(),
+                    r.model.clone(),
+                    class.to_string(),
+                    m.name().to_string(),
+                    cell.value.map(|v| v.to_string()).unwrap_or_default(),
+                    cell.best.to_string(),
+                    cell.significant.to_string(),
+                ]);
             }
-            let cell = &r.cells[i];
-            out.push_str(&format!(
-                "{},{},overall,{},{},{},{}\n",
-                csv_cell(&g.test_set),
-                csv_cell(&r.model),
-                t.overall.name(),
-                cell.value.map(|v| v.to_string()).unwrap_or_default(),
-                cell.best,
-                cell.significant
-            ));
         }
     }
-    out
+    doc.finish()
 }
 
 /// The table as JSON (fractions; `null` when not available).

@@ -3,6 +3,7 @@
 
 mod bins;
 mod compare;
+mod csv_doc;
 mod json;
 mod numbers;
 mod occupancy;
@@ -12,6 +13,7 @@ mod table;
 
 pub use bins::{bins_csv, bins_json, bins_table};
 pub use compare::{compare_csv, compare_json, compare_latex, compare_markdown, compare_text};
+pub(crate) use csv_doc::{CsvDoc, cell as csv_cell_of};
 pub use json::{RunInfo, summary_json};
 #[doc(hidden)]
 pub use numbers::percent;
@@ -23,8 +25,7 @@ pub use significance::significance_rows;
 pub use significance::{
     RunComparison, RunLabel, significance_csv, significance_json, significance_text,
 };
-#[doc(hidden)]
-pub use table::{column_widths, csv_cell};
+pub use table::column_widths;
 pub use table::{render_csv, render_markdown, render_table};
 
 use crate::summary::Summary;

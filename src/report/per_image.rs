@@ -91,20 +91,21 @@ fn csv_err(e: csv::Error) -> Error {
 /// value not computed is `-1.0`.
 #[derive(Debug)]
 pub struct LegacyCsvWriter<W: Write> {
-    out: W,
+    out: csv::Writer<W>,
     classes: usize,
 }
 
 impl<W: Write> LegacyCsvWriter<W> {
     /// Writes the header.
-    pub fn new(mut out: W, classes: &ClassSet) -> Result<Self> {
+    pub fn new(out: W, classes: &ClassSet) -> Result<Self> {
+        let mut out = csv::Writer::from_writer(out);
         let mut header = vec!["Image".to_string()];
         for c in 0..classes.len() {
             for name in ["TP", "FP", "FN", "TN", "IOU", "TPw", "FPw", "FNw", "FWB"] {
                 header.push(format!("{name}{c}"));
             }
         }
-        writeln!(out, "{}", header.join(",")).map_err(io_err)?;
+        out.write_record(&header).map_err(csv_err)?;
         Ok(Self {
             out,
             classes: classes.len(),
@@ -123,7 +124,7 @@ impl<W: Write> LegacyCsvWriter<W> {
             Some((dirs, _)) => format!("{dirs}/{file}"),
             None => file,
         };
-        let mut cells = vec![super::table::csv_cell(&name)];
+        let mut cells = vec![name];
         let missing = python_float(-1.0);
         for c in 0..self.classes {
             match rec.counts.as_ref().map(|v| v[c]) {
@@ -144,12 +145,13 @@ impl<W: Write> LegacyCsvWriter<W> {
                 None => cells.extend(std::iter::repeat_n(missing.clone(), 4)),
             }
         }
-        writeln!(self.out, "{}", cells.join(",")).map_err(io_err)
+        self.out.write_record(&cells).map_err(csv_err)
     }
 
     /// Flushes and returns the inner writer.
-    pub fn finish(mut self) -> Result<W> {
-        self.out.flush().map_err(io_err)?;
-        Ok(self.out)
+    pub fn finish(self) -> Result<W> {
+        self.out
+            .into_inner()
+            .map_err(|e| io_err(std::io::Error::other(e.to_string())))
     }
 }

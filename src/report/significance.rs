@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use serde_json::json;
 
-use super::{csv_cell, percent};
+use super::{CsvDoc, csv_cell_of, percent};
 use crate::stats::{Difference, PairedComparison, PairedOptions};
 use crate::summary::Metric;
 
@@ -212,10 +212,27 @@ fn aligned(header: &[String], body: &[Vec<String>]) -> String {
 
 /// The comparisons as one long CSV, fractions at full precision.
 pub fn significance_csv(cs: &[RunComparison], shown: &[Metric], bg: bool) -> String {
-    let mut out = String::from(
-        "a,b,class,metric,a_value,b_value,diff,diff_lo,diff_hi,a_lo,a_hi,b_lo,b_hi,p_bootstrap,p_permutation,significant,images,level\n",
-    );
-    let f = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
+    let mut doc = CsvDoc::new([
+        "a",
+        "b",
+        "class",
+        "metric",
+        "a_value",
+        "b_value",
+        "diff",
+        "diff_lo",
+        "diff_hi",
+        "a_lo",
+        "a_hi",
+        "b_lo",
+        "b_hi",
+        "p_bootstrap",
+        "p_permutation",
+        "significant",
+        "images",
+        "level",
+    ]);
+    let f = csv_cell_of;
     for c in cs {
         let r = &c.result;
         for (class, m, d) in significance_rows(r, shown, bg) {
@@ -227,9 +244,9 @@ pub fn significance_csv(cs: &[RunComparison], shown: &[Metric], bg: bool) -> Str
                 .significant(r.alpha())
                 .map_or(String::new(), |s| s.to_string());
             let cells = [
-                csv_cell(&c.a.name),
-                csv_cell(&c.b.name),
-                csv_cell(&class),
+                c.a.name.clone(),
+                c.b.name.clone(),
+                class,
                 m.name().to_string(),
                 f(d.a.value),
                 f(d.b.value),
@@ -246,11 +263,10 @@ pub fn significance_csv(cs: &[RunComparison], shown: &[Metric], bg: bool) -> Str
                 r.images.to_string(),
                 r.options.level.to_string(),
             ];
-            out.push_str(&cells.join(","));
-            out.push('\n');
+            doc.row(cells);
         }
     }
-    out
+    doc.finish()
 }
 
 /// The comparisons as the JSON document of `affmetrics significance`.

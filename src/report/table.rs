@@ -1,6 +1,7 @@
 //! Summary tables: aligned text, Markdown, CSV.
 
 use super::TableOptions;
+use super::csv_doc::{CsvDoc, cell as csv_value};
 use super::numbers::percent;
 use crate::summary::{Metric, Summary};
 
@@ -44,12 +45,12 @@ fn rows(summary: &Summary, opts: TableOptions) -> Vec<Vec<String>> {
             continue;
         }
         let mut row = vec![c.id.to_string(), c.name.clone()];
-        row.extend(cols.iter().map(|m| cell(m.of_class(c), m.ci_of_class(c))));
+        row.extend(cols.iter().map(|m| cell(c.value(*m), c.interval(*m))));
         out.push(row);
     }
     let m = &summary.mean;
     let mut row = vec![String::new(), "mean".to_string()];
-    row.extend(cols.iter().map(|k| cell(k.of_mean(m), k.ci_of_mean(m))));
+    row.extend(cols.iter().map(|k| cell(m.value(*k), m.interval(*k))));
     out.push(row);
     out
 }
@@ -149,37 +150,22 @@ pub fn render_markdown(summary: &Summary, opts: TableOptions) -> String {
 /// tp,fp,fn,tn,fwb_images`, one row per class (background included) and a
 /// final `mean` row; fractions at full precision, empty cells where undefined.
 pub fn render_csv(summary: &Summary) -> String {
-    let f = |v: Option<f64>| v.map(|x| x.to_string()).unwrap_or_default();
     let u = |v: Option<u64>| v.map(|x| x.to_string()).unwrap_or_default();
-    let mut out =
-        String::from("class_id,class,jaccard,precision,recall,dice,fwb,tp,fp,fn,tn,fwb_images\n");
+    let mut header = vec!["class_id", "class"];
+    header.extend(Metric::ALL.map(Metric::name));
+    header.extend(["tp", "fp", "fn", "tn", "fwb_images"]);
+    let mut doc = CsvDoc::new(header);
     for c in &summary.classes {
-        out.push_str(&format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{}\n",
-            c.id,
-            csv_cell(&c.name),
-            f(c.jaccard),
-            f(c.precision),
-            f(c.recall),
-            f(c.dice),
-            f(c.fwb),
-            u(c.tp),
-            u(c.fp),
-            u(c.fn_),
-            u(c.tn),
-            u(c.fwb_images)
-        ));
+        let mut row = vec![c.id.to_string(), c.name.clone()];
+        row.extend(Metric::ALL.map(|m| csv_value(c.value(m))));
+        row.extend([u(c.tp), u(c.fp), u(c.fn_), u(c.tn), u(c.fwb_images)]);
+        doc.row(row);
     }
-    let m = &summary.mean;
-    out.push_str(&format!(
-        ",mean,{},{},{},{},{},,,,,\n",
-        f(m.jaccard),
-        f(m.precision),
-        f(m.recall),
-        f(m.dice),
-        f(m.fwb)
-    ));
-    out
+    let mut row = vec![String::new(), "mean".to_string()];
+    row.extend(Metric::ALL.map(|m| csv_value(summary.mean.value(m))));
+    row.extend(std::iter::repeat_n(String::new(), 5));
+    doc.row(row);
+    doc.finish()
 }
 
 /// The width (in characters) of each column of an aligned text table: the
@@ -194,13 +180,4 @@ pub fn column_widths(header: &[String], rows: &[Vec<String>]) -> Vec<usize> {
                 .unwrap_or(0)
         })
         .collect()
-}
-
-/// Quotes a CSV cell when it needs it (commas, quotes, line breaks).
-pub fn csv_cell(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
-    }
 }

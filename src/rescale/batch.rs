@@ -19,7 +19,7 @@ use super::{Factor, ImageOptions, MaskOptions, rescale_image, rescale_mask};
 use crate::error::{Error, Result};
 use crate::io::{ImagePixels, MaskReader, decode_image_limited, encode_image, encode_mask};
 use crate::occupancy::{BoxStats, ObjectSet, occupancy};
-use crate::report::python_float;
+use crate::report::{CsvDoc, python_float};
 
 pub use super::sources::{Item, Sources, list_items};
 pub use super::staging::Staging;
@@ -269,20 +269,16 @@ pub fn run(
 /// `set,image,occupancy` rows for every mask and set (`original` first);
 /// numbers as Python's `repr(float)`, empty for a mask without pixels.
 pub fn occupancy_csv(set_names: &[String], results: &[ItemResult]) -> String {
-    let mut s = String::from("set,image,occupancy\n");
+    let mut doc = CsvDoc::new(["set", "image", "occupancy"]);
     for (k, set) in set_names.iter().enumerate() {
         for r in results {
             if let (Some(name), Some(v)) = (&r.mask_name, r.occupancy.get(k)) {
                 let v = v.map(python_float).unwrap_or_default();
-                s.push_str(&format!(
-                    "{},{},{v}\n",
-                    crate::report::csv_cell(set),
-                    crate::report::csv_cell(name)
-                ));
+                doc.row([set.as_str(), name.as_str(), v.as_str()]);
             }
         }
     }
-    s
+    doc.finish()
 }
 
 /// The box statistics of each set's occupancies (`None` for a set without
@@ -301,24 +297,15 @@ pub fn occupancy_stats(set_names: &[String], results: &[ItemResult]) -> Vec<Opti
 
 /// `set,n,min,q1,median,q3,max,mean` rows, one per set with masks.
 pub fn occupancy_summary_csv(set_names: &[String], stats: &[Option<BoxStats>]) -> String {
-    let mut s = String::from("set,n,min,q1,median,q3,max,mean\n");
+    let mut doc = CsvDoc::new(["set", "n", "min", "q1", "median", "q3", "max", "mean"]);
     for (set, b) in set_names.iter().zip(stats) {
         if let Some(b) = b {
-            let f = python_float;
-            s.push_str(&format!(
-                "{},{},{},{},{},{},{},{}\n",
-                crate::report::csv_cell(set),
-                b.n,
-                f(b.min),
-                f(b.q1),
-                f(b.median),
-                f(b.q3),
-                f(b.max),
-                f(b.mean)
-            ));
+            let mut row = vec![set.clone(), b.n.to_string()];
+            row.extend([b.min, b.q1, b.median, b.q3, b.max, b.mean].map(python_float));
+            doc.row(row);
         }
     }
-    s
+    doc.finish()
 }
 
 #[cfg(test)]

@@ -162,7 +162,7 @@ pub struct OccupancyBins {
 /// let metrics = MetricSet { jaccard: true, fwb: false };
 /// let r = occupancy_bins(&images, &occ, &edges, &ClassSet::numbered(2).unwrap(), metrics).unwrap();
 /// assert_eq!(r.bins.iter().map(|b| b.images).collect::<Vec<_>>(), [1, 1, 1]);
-/// assert_eq!(r.bins[2].summary.classes[1].jaccard, Some(0.8)); // 8 / (8 + 1 + 1)
+/// assert_eq!(r.bins[2].summary.classes[1].value(affmetrics::Metric::Jaccard), Some(0.8)); // 8 / (8 + 1 + 1)
 /// assert_eq!(r.outside, [("d".to_string(), 250.0)]);
 /// ```
 pub fn occupancy_bins(

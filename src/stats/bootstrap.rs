@@ -1,6 +1,7 @@
 //! The percentile bootstrap over images (Efron and Tibshirani, "An
 //! Introduction to the Bootstrap", 1993, ch. 13) of every dataset-level value.
 
+use crate::measure::PerMetric;
 use serde::Serialize;
 
 use crate::classes::ClassSet;
@@ -11,7 +12,7 @@ use crate::summary::{MetricSet, Summary};
 
 use super::dense::{self, Dense, Layout, M};
 use super::rng::{Rng, STREAM_BOOTSTRAP};
-use super::{Estimate, METRICS, PerMetric, check_level, estimate, metric_index, replicate_rows};
+use super::{Estimate, METRICS, check_level, estimate, metric_index, replicate_rows};
 
 /// Settings of a bootstrap.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -187,13 +188,13 @@ fn assemble(
             background: c.background,
             metrics: PerMetric::from_fn(|m| {
                 let col = c.id * M + metric_index(m);
-                estimate(m.of_class(c), reps, width, col, options.level)
+                estimate(c.value(m), reps, width, col, options.level)
             }),
         })
         .collect();
     let mean = PerMetric::from_fn(|m| {
         let col = n_classes * M + metric_index(m);
-        estimate(m.of_mean(&summary.mean), reps, width, col, options.level)
+        estimate(summary.mean.value(m), reps, width, col, options.level)
     });
     debug_assert_eq!(METRICS.len(), M);
     BootstrapSummary {

@@ -289,11 +289,17 @@ mod tests {
         layout.statistic(&d.totals(), &mut out);
         let s = accumulate(&sorted, 2, metrics).finish(&classes);
         let c = &s.classes[1];
-        let expect = [c.jaccard, c.precision, c.recall, c.dice, c.fwb];
+        let expect = [
+            c.values.jaccard,
+            c.values.precision,
+            c.values.recall,
+            c.values.dice,
+            c.values.fwb,
+        ];
         for (m, e) in expect.iter().enumerate() {
             assert_eq!(Some(out[M + m]), *e, "metric {m}");
         }
-        assert_eq!(Some(out[2 * M]), s.mean.jaccard);
+        assert_eq!(Some(out[2 * M]), s.mean.values.jaccard);
         // Weights 2, 0, 1 = the resample {a, a, c}.
         let mut sums = vec![0.0; layout.width()];
         d.weighted_sums(&[2, 0, 1], &mut sums);

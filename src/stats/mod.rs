@@ -58,64 +58,11 @@ pub use paired::{
 };
 pub use quantile::{Interval, percentile_interval, quantile_sorted};
 
-/// The measures the resampling methods compute, in the order of
-/// [`PerMetric`]'s fields: [`Metric::ALL`].
+/// The measures the resampling methods compute, in [`Metric::ALL`] order.
 pub(crate) const METRICS: [Metric; 5] = Metric::ALL;
 
 fn metric_index(m: Metric) -> usize {
-    match m {
-        Metric::Jaccard => 0,
-        Metric::Precision => 1,
-        Metric::Recall => 2,
-        Metric::Dice => 3,
-        Metric::Fwb => 4,
-    }
-}
-
-/// One value of type `T` per measure.
-///
-/// ```
-/// use affmetrics::Metric;
-/// use affmetrics::PerMetric;
-/// let p = PerMetric::from_fn(|m| m.short());
-/// assert_eq!(*p.get(Metric::Recall), "R");
-/// ```
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct PerMetric<T> {
-    /// Jaccard index.
-    pub jaccard: T,
-    /// Precision.
-    pub precision: T,
-    /// Recall.
-    pub recall: T,
-    /// Dice.
-    pub dice: T,
-    /// Weighted F-beta.
-    pub fwb: T,
-}
-
-impl<T> PerMetric<T> {
-    /// Builds the value of each measure with `f`, in [`Metric::ALL`] order.
-    pub fn from_fn(mut f: impl FnMut(Metric) -> T) -> Self {
-        Self {
-            jaccard: f(Metric::Jaccard),
-            precision: f(Metric::Precision),
-            recall: f(Metric::Recall),
-            dice: f(Metric::Dice),
-            fwb: f(Metric::Fwb),
-        }
-    }
-
-    /// The value of measure `m`.
-    pub fn get(&self, m: Metric) -> &T {
-        match m {
-            Metric::Jaccard => &self.jaccard,
-            Metric::Precision => &self.precision,
-            Metric::Recall => &self.recall,
-            Metric::Dice => &self.dice,
-            Metric::Fwb => &self.fwb,
-        }
-    }
+    m.index()
 }
 
 /// A dataset-level value with its bootstrap percentile interval.

@@ -2,6 +2,7 @@
 //! the difference `B − A` of every dataset-level value, with a two-sided
 //! p-value, and the approximate randomisation (permutation) test.
 
+use crate::measure::PerMetric;
 use std::collections::HashMap;
 
 use serde::Serialize;
@@ -15,7 +16,7 @@ use crate::summary::{MetricSet, Summary};
 use super::bootstrap::draw_weights;
 use super::dense::{self, Dense, Layout, M};
 use super::rng::{Rng, STREAM_PERMUTATION};
-use super::{Estimate, PerMetric, check_level, column, estimate, metric_index, replicate_rows};
+use super::{Estimate, check_level, column, estimate, metric_index, replicate_rows};
 
 /// Differences smaller than this count as equal in the permutation test
 /// (absorbs the rounding of F-beta sums taken in another order).
@@ -393,15 +394,15 @@ pub fn compare_paired(
             name: ca.name.clone(),
             background: ca.background,
             metrics: PerMetric::from_fn(|m| {
-                difference(m.of_class(ca), m.of_class(cb), ca.id * M + metric_index(m))
+                difference(ca.value(m), cb.value(m), ca.id * M + metric_index(m))
             }),
         })
         .collect();
     let nc = classes.len();
     let mean = PerMetric::from_fn(|m| {
         difference(
-            m.of_mean(&sum_a.mean),
-            m.of_mean(&sum_b.mean),
+            sum_a.mean.value(m),
+            sum_b.mean.value(m),
             nc * M + metric_index(m),
         )
     });

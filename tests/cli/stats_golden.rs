@@ -226,8 +226,8 @@ fn occupancy_bins_agree_with_numpy_exactly() {
             assert_eq!(members, want_keys);
             for (c, name, m) in rows(&classes) {
                 let got = match c {
-                    Some(c) => m.of_class(&bin.summary.classes[c]),
-                    None => m.of_mean(&bin.summary.mean),
+                    Some(c) => bin.summary.classes[c].value(m),
+                    None => bin.summary.mean.value(m),
                 };
                 assert_eq!(
                     got,

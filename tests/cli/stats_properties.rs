@@ -301,7 +301,7 @@ proptest! {
         for c in 0..3 {
             for m in Metric::ALL {
                 let e = b.class(c, m);
-                prop_assert_eq!(e.value, m.of_class(&b.summary.classes[c]));
+                prop_assert_eq!(e.value, b.summary.classes[c].value(m));
                 prop_assert!(e.defined <= 50);
                 if let Some(ci) = e.ci {
                     prop_assert!(0.0 <= ci.lo && ci.lo <= ci.hi && ci.hi <= 1.0, "{:?}", ci);
