@@ -18,6 +18,10 @@ use std::fmt::Write as _;
 use ndarray::ArrayView2;
 use serde::Serialize;
 
+use std::path::Path;
+
+use crate::error::{Error, Result};
+use crate::io::{CsvTable, table_number};
 use crate::metrics::ExactSum;
 
 /// Which class ids count as "object" pixels.
@@ -254,6 +258,64 @@ pub fn pgfplots_table(sets: &[BoxStats], whiskers: Whiskers) -> String {
     s
 }
 
+/// An occupancy CSV read back: either the box statistics per set that
+/// `rescale` and `occupancy` write (`set,n,min,q1,median,q3,max,mean`), or
+/// per-image values (`[set,]image,occupancy`, empty cells for masks without
+/// pixels), grouped by set in file order.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum OccupancyTable {
+    /// Per set: its label and `[min, q1, median, q3, max]`.
+    Boxes(Vec<(String, [f64; 5])>),
+    /// Per set: its label and the defined values, in file order.
+    Values(Vec<(String, Vec<f64>)>),
+}
+
+/// Reads an occupancy CSV (see [`OccupancyTable`]); a per-image file
+/// without a `set` column is one set named `default_set`.
+pub(crate) fn read_occupancy_table(path: &Path, default_set: &str) -> Result<OccupancyTable> {
+    let t = CsvTable::read(path)?;
+    let col = |n: &str| t.column(n);
+    if let (Some(is), Some(imin), Some(iq1), Some(imed), Some(iq3), Some(imax)) = (
+        col("set"),
+        col("min"),
+        col("q1"),
+        col("median"),
+        col("q3"),
+        col("max"),
+    ) {
+        let mut sets = Vec::with_capacity(t.rows.len());
+        for i in 0..t.rows.len() {
+            let mut five = [0.0; 5];
+            for (v, c) in five.iter_mut().zip([imin, iq1, imed, iq3, imax]) {
+                *v = table_number(path, i, t.cell(i, c))?;
+            }
+            sets.push((t.cell(i, is).to_string(), five));
+        }
+        Ok(OccupancyTable::Boxes(sets))
+    } else if let Some(iocc) = col("occupancy") {
+        let iset = col("set");
+        let mut groups: Vec<(String, Vec<f64>)> = Vec::new();
+        for i in 0..t.rows.len() {
+            let cell = t.cell(i, iocc);
+            if cell.is_empty() {
+                continue;
+            }
+            let v = table_number(path, i, cell)?;
+            let set = iset.map_or(default_set, |c| t.cell(i, c));
+            match groups.iter_mut().find(|g| g.0 == set) {
+                Some(g) => g.1.push(v),
+                None => groups.push((set.to_string(), vec![v])),
+            }
+        }
+        Ok(OccupancyTable::Values(groups))
+    } else {
+        Err(Error::format(
+            path,
+            "not an occupancy file: expected the columns set,n,min,q1,median,q3,max,mean or image,occupancy",
+        ))
+    }
+}
+
 /// The occupancy of every mask file in `paths` (`None` for a mask without
 /// pixels), read in parallel on the current rayon pool, in the order given.
 /// `progress` is called once per mask; `check` before each one, and its
@@ -318,6 +380,73 @@ mod tests {
                 .without(5)
                 .contains(5)
         );
+    }
+}
+
+#[cfg(test)]
+mod table_tests {
+    use super::*;
+
+    fn file(text: &str) -> tempfile::NamedTempFile {
+        let f = tempfile::NamedTempFile::new().unwrap();
+        std::fs::write(f.path(), text).unwrap();
+        f
+    }
+
+    #[test]
+    fn per_image_values_group_by_set_in_file_order() {
+        let f = file(
+            "set,image,occupancy
+x2,a,3.5
+x0.5,a,1
+x2,b,
+x2,c,4
+",
+        );
+        let t = read_occupancy_table(f.path(), "unused").unwrap();
+        let want = vec![
+            ("x2".to_string(), vec![3.5, 4.0]),
+            ("x0.5".to_string(), vec![1.0]),
+        ];
+        assert_eq!(t, OccupancyTable::Values(want));
+        let f = file(
+            "image,occupancy
+a,2
+",
+        );
+        let t = read_occupancy_table(f.path(), "gt").unwrap();
+        assert_eq!(t, OccupancyTable::Values(vec![("gt".into(), vec![2.0])]));
+    }
+
+    #[test]
+    fn box_rows_and_bad_files() {
+        let f = file(
+            "set,n,min,q1,median,q3,max,mean
+x1,3,1,2,3,4,5,3
+",
+        );
+        let t = read_occupancy_table(f.path(), "").unwrap();
+        assert_eq!(
+            t,
+            OccupancyTable::Boxes(vec![("x1".into(), [1.0, 2.0, 3.0, 4.0, 5.0])])
+        );
+        let f = file(
+            "set,n,min,q1,median,q3,max,mean
+x1,3,1,2,inf,4,5,3
+",
+        );
+        let e = read_occupancy_table(f.path(), "").unwrap_err();
+        assert!(
+            e.to_string().contains("line 2: \"inf\" is not a number"),
+            "{e}"
+        );
+        let f = file(
+            "a,b
+1,2
+",
+        );
+        let e = read_occupancy_table(f.path(), "").unwrap_err();
+        assert!(e.to_string().contains("not an occupancy file"), "{e}");
     }
 }
 

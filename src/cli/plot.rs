@@ -5,8 +5,9 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand, ValueEnum};
 
-use crate::occupancy::{BoxStats, Whiskers};
+use crate::occupancy::{BoxStats, OccupancyTable, Whiskers, read_occupancy_table};
 use crate::plot::{self, BoxSeries, PlotOptions, YRange};
+use crate::report::read_bin_means;
 use crate::summary::Metric;
 
 use super::common::{CliError, InputArgs, MeasureArg, check_outputs, usage};
@@ -201,37 +202,6 @@ pub fn run(args: PlotArgs) -> Result<(), CliError> {
 }
 
 /// Reads a CSV into its header and rows of cells.
-fn read_table(path: &Path) -> Result<(Vec<String>, Vec<Vec<String>>), CliError> {
-    let mut r =
-        csv::ReaderBuilder::new()
-            .trim(csv::Trim::All)
-            .from_reader(crate::io::LineLimited::new(
-                std::fs::File::open(path).map_err(|e| crate::Error::io(path, e))?,
-                crate::io::MAX_CSV_LINE,
-            ));
-    let header: Vec<String> = r
-        .headers()
-        .map_err(|e| crate::records::csv_error(path, e))?
-        .iter()
-        .map(String::from)
-        .collect();
-    let rows = r
-        .records()
-        .map(|rec| {
-            rec.map(|r| r.iter().map(String::from).collect())
-                .map_err(|e| CliError::from(crate::records::csv_error(path, e)))
-        })
-        .collect::<Result<Vec<Vec<String>>, _>>()?;
-    Ok((header, rows))
-}
-
-fn number(path: &Path, line: usize, s: &str) -> Result<f64, CliError> {
-    s.parse::<f64>()
-        .ok()
-        .filter(|v| v.is_finite())
-        .ok_or_else(|| data_err(path, format!("line {}: {s:?} is not a number", line + 2)))
-}
-
 fn label_of(path: &Path) -> String {
     path.file_stem()
         .or_else(|| path.file_name())
@@ -279,60 +249,33 @@ fn occupancy(a: OccupancyPlot) -> Result<(), CliError> {
             );
             continue;
         }
-        let (header, rows) = read_table(input)?;
-        let col = |n: &str| header.iter().position(|h| h == n);
-        if let (Some(is), Some(imin), Some(iq1), Some(imed), Some(iq3), Some(imax)) = (
-            col("set"),
-            col("min"),
-            col("q1"),
-            col("median"),
-            col("q3"),
-            col("max"),
-        ) {
-            if whiskers == Whiskers::Tukey {
+        match read_occupancy_table(input, &label_of(input))? {
+            OccupancyTable::Boxes(_) if whiskers == Whiskers::Tukey => {
                 return Err(usage(format!(
                     "{} holds box statistics only; --whiskers tukey needs per-image values (occupancy.csv, or a mask directory)",
                     input.display()
                 )));
             }
-            for (i, r) in rows.iter().enumerate() {
-                let get = |c: usize| number(input, i, r.get(c).map_or("", String::as_str));
-                series.push(BoxSeries {
-                    label: r[is].clone(),
-                    min: get(imin)?,
-                    q1: get(iq1)?,
-                    median: get(imed)?,
-                    q3: get(iq3)?,
-                    max: get(imax)?,
-                    outliers: Vec::new(),
-                });
+            OccupancyTable::Boxes(sets) => {
+                series.extend(sets.into_iter().map(|(label, [min, q1, median, q3, max])| {
+                    BoxSeries {
+                        label,
+                        min,
+                        q1,
+                        median,
+                        q3,
+                        max,
+                        outliers: Vec::new(),
+                    }
+                }));
             }
-        } else if let Some(iocc) = col("occupancy") {
-            // Per-image values, grouped by `set` when present (in file order).
-            let iset = col("set");
-            let mut groups: Vec<(String, Vec<f64>)> = Vec::new();
-            for (i, r) in rows.iter().enumerate() {
-                let cell = r.get(iocc).map_or("", String::as_str);
-                if cell.is_empty() {
-                    continue;
-                }
-                let v = number(input, i, cell)?;
-                let set = iset.map_or_else(|| label_of(input), |c| r[c].clone());
-                match groups.iter_mut().find(|g| g.0 == set) {
-                    Some(g) => g.1.push(v),
-                    None => groups.push((set, vec![v])),
-                }
+            OccupancyTable::Values(groups) => {
+                series.extend(
+                    groups
+                        .into_iter()
+                        .filter_map(|(set, values)| box_series(set, &values, whiskers)),
+                );
             }
-            for (set, values) in groups {
-                if let Some(b) = box_series(set, &values, whiskers) {
-                    series.push(b);
-                }
-            }
-        } else {
-            return Err(data_err(
-                input,
-                "not an occupancy file: expected the columns set,n,min,q1,median,q3,max,mean or image,occupancy",
-            ));
         }
     }
     if series.is_empty() {
@@ -500,69 +443,11 @@ fn bins(a: BinsPlot) -> Result<(), CliError> {
     let mut labels: Vec<String> = Vec::new();
     let mut series: Vec<(String, Vec<Option<f64>>)> = Vec::new();
     for (model, path) in &inputs {
-        let (header, rows) = read_table(path)?;
-        let col = |n: &str| {
-            header.iter().position(|h| h == n).ok_or_else(|| {
-                data_err(
-                    path,
-                    format!("no column `{n}` (expected a `score --bins-csv` file)"),
-                )
-            })
-        };
-        let (ilo, ihi, icl, ival) = (
-            col("bin_lo")?,
-            col("bin_hi")?,
-            col("class")?,
-            col(metric.name())?,
-        );
-        let mut vals = Vec::new();
-        let mut mine = Vec::new();
-        let mean_rows: Vec<(usize, &Vec<String>)> = rows
-            .iter()
-            .enumerate()
-            .filter(|(_, r)| r[icl] == "mean")
+        let (mine, fractions) = read_bin_means(path, metric)?;
+        let vals: Vec<Option<f64>> = fractions
+            .into_iter()
+            .map(|v| v.map(|x| 100.0 * x))
             .collect();
-        let mut previous_hi: Option<f64> = None;
-        for (k, &(i, r)) in mean_rows.iter().enumerate() {
-            let last = k + 1 == mean_rows.len();
-            // Bins ascend and meet: [e0, e1), [e1, e2), …, [e(n-1), en].
-            let (lo, hi) = (number(path, i, &r[ilo])?, number(path, i, &r[ihi])?);
-            if lo >= hi || previous_hi.is_some_and(|p| p != lo) {
-                return Err(data_err(
-                    path,
-                    format!(
-                        "line {}: bin [{}, {}] does not follow the previous bin (bins ascend and meet, each once)",
-                        i + 2,
-                        r[ilo],
-                        r[ihi]
-                    ),
-                ));
-            }
-            previous_hi = Some(hi);
-            mine.push(format!(
-                "[{}, {}{}",
-                r[ilo],
-                r[ihi],
-                if last { ']' } else { ')' }
-            ));
-            vals.push(match r[ival].as_str() {
-                "" => None,
-                v => {
-                    let x = number(path, i, v)?;
-                    if !(0.0..=1.0).contains(&x) {
-                        return Err(data_err(
-                            path,
-                            format!(
-                                "line {}: {} {x} is not a fraction in [0, 1]",
-                                i + 2,
-                                metric.name()
-                            ),
-                        ));
-                    }
-                    Some(100.0 * x)
-                }
-            });
-        }
         if labels.is_empty() {
             labels = mine;
         } else if labels != mine {

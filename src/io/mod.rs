@@ -7,6 +7,7 @@ mod image;
 mod leftovers;
 mod mask;
 mod npy;
+mod table;
 
 pub use atomic::{AtomicFile, commit_all, write_atomic};
 pub use encode::{MaskFormat, PngMaskFormat, encode_mask, encode_npy, encode_png_mask};
@@ -18,6 +19,7 @@ pub use leftovers::{host_tag, remove_temporaries};
 pub(crate) use leftovers::{owned_prefix, register, remove_stale, unregister};
 pub use mask::{Mask, MaskReader, is_mask_file, read_mask};
 pub use npy::{NpyFormat, parse_npy, parse_npy_with_format};
+pub(crate) use table::{CsvTable, table_number};
 
 /// The default largest mask or image, in pixels, that is decoded: 2^28
 /// (e.g. 16384 × 16384), 512 MiB as 16-bit labels. A header that claims more

@@ -3,8 +3,12 @@
 
 use serde_json::{Value, json};
 
+use std::path::Path;
+
 use super::csv_doc::{CsvDoc, cell};
 use super::numbers::percent;
+use crate::error::{Error, Result};
+use crate::io::{CsvTable, table_number};
 use crate::stats::OccupancyBins;
 use crate::summary::{Metric, MetricSet};
 
@@ -108,6 +112,71 @@ pub fn bins_csv(bins: &OccupancyBins) -> String {
     doc.finish()
 }
 
+/// The mean rows of a `bins_csv` file for measure `metric`: the bin labels
+/// (`[lo, hi)`, the last `[lo, hi]`) and the mean values (fractions; `None`
+/// where undefined). Bins must ascend and meet, each once, and values must
+/// be fractions in `[0, 1]`.
+pub(crate) fn read_bin_means(
+    path: &Path,
+    metric: Metric,
+) -> Result<(Vec<String>, Vec<Option<f64>>)> {
+    let t = CsvTable::read(path)?;
+    let col = |n: &str| {
+        t.column(n).ok_or_else(|| {
+            Error::format(
+                path,
+                format!("no column `{n}` (expected a `score --bins-csv` file)"),
+            )
+        })
+    };
+    let (ilo, ihi, icl, ival) = (
+        col("bin_lo")?,
+        col("bin_hi")?,
+        col("class")?,
+        col(metric.name())?,
+    );
+    let means: Vec<usize> = (0..t.rows.len())
+        .filter(|&i| t.cell(i, icl) == "mean")
+        .collect();
+    let (mut labels, mut values) = (Vec::new(), Vec::new());
+    let mut previous_hi: Option<f64> = None;
+    for (k, &i) in means.iter().enumerate() {
+        let (slo, shi) = (t.cell(i, ilo), t.cell(i, ihi));
+        // Bins ascend and meet: [e0, e1), [e1, e2), …, [e(n-1), en].
+        let (lo, hi) = (table_number(path, i, slo)?, table_number(path, i, shi)?);
+        if lo >= hi || previous_hi.is_some_and(|p| p != lo) {
+            return Err(Error::format(
+                path,
+                format!(
+                    "line {}: bin [{slo}, {shi}] does not follow the previous bin (bins ascend and meet, each once)",
+                    i + 2
+                ),
+            ));
+        }
+        previous_hi = Some(hi);
+        let close = if k + 1 == means.len() { ']' } else { ')' };
+        labels.push(format!("[{slo}, {shi}{close}"));
+        values.push(match t.cell(i, ival) {
+            "" => None,
+            v => {
+                let x = table_number(path, i, v)?;
+                if !(0.0..=1.0).contains(&x) {
+                    return Err(Error::format(
+                        path,
+                        format!(
+                            "line {}: {} {x} is not a fraction in [0, 1]",
+                            i + 2,
+                            metric.name()
+                        ),
+                    ));
+                }
+                Some(x)
+            }
+        });
+    }
+    Ok((labels, values))
+}
+
 /// The bins as JSON: edges, per bin its interval, image count, per-class
 /// values and means; the images outside every bin.
 pub fn bins_json(bins: &OccupancyBins) -> Value {
@@ -123,4 +192,42 @@ pub fn bins_json(bins: &OccupancyBins) -> Value {
         })).collect::<Vec<_>>(),
         "outside": bins.outside.iter().map(|(k, v)| json!({"image": k, "occupancy": v})).collect::<Vec<_>>(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn file(text: &str) -> tempfile::NamedTempFile {
+        let f = tempfile::NamedTempFile::new().unwrap();
+        std::fs::write(f.path(), text).unwrap();
+        f
+    }
+
+    #[test]
+    fn bin_means_read_back_labels_and_fractions() {
+        let f = file(
+            "bin_lo,bin_hi,images,class,jaccard,precision,recall,dice,fwb\n\
+             0,10,2,grasp,0.5,,,,\n0,10,2,mean,0.25,,,,\n10,100,1,mean,,,,,\n",
+        );
+        let (labels, values) = read_bin_means(f.path(), Metric::Jaccard).unwrap();
+        assert_eq!(labels, ["[0, 10)", "[10, 100]"]);
+        assert_eq!(values, [Some(0.25), None]);
+    }
+
+    #[test]
+    fn bins_that_do_not_meet_or_values_outside_0_1_are_refused() {
+        let head = "bin_lo,bin_hi,images,class,jaccard,precision,recall,dice,fwb\n";
+        let gap = file(&format!(
+            "{head}0,10,1,mean,0.5,,,,\n20,30,1,mean,0.5,,,,\n"
+        ));
+        let e = read_bin_means(gap.path(), Metric::Jaccard).unwrap_err();
+        assert!(e.to_string().contains("line 3: bin [20, 30]"), "{e}");
+        let big = file(&format!("{head}0,10,1,mean,1.5,,,,\n"));
+        let e = read_bin_means(big.path(), Metric::Jaccard).unwrap_err();
+        assert!(e.to_string().contains("not a fraction"), "{e}");
+        let none = file("a,b\n1,2\n");
+        let e = read_bin_means(none.path(), Metric::Fwb).unwrap_err();
+        assert!(e.to_string().contains("no column `bin_lo`"), "{e}");
+    }
 }
