@@ -288,10 +288,11 @@ pub struct SummaryOutputArgs {
     /// Show the background class as a table row (it never counts in the mean).
     #[arg(long)]
     pub show_background: bool,
-    /// What to print on stdout.
+    /// What to print on stdout (table and markdown in percent, csv and json
+    /// in fractions).
     #[arg(long, value_enum, default_value_t = FormatArg::Table)]
     pub format: FormatArg,
-    /// Also write the JSON summary to FILE.
+    /// Also write the JSON document to FILE.
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
 }

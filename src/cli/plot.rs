@@ -257,16 +257,8 @@ fn occupancy(a: OccupancyPlot) -> Result<(), CliError> {
                 )));
             }
             OccupancyTable::Boxes(sets) => {
-                series.extend(sets.into_iter().map(|(label, [min, q1, median, q3, max])| {
-                    BoxSeries {
-                        label,
-                        min,
-                        q1,
-                        median,
-                        q3,
-                        max,
-                        outliers: Vec::new(),
-                    }
+                series.extend(sets.into_iter().map(|(label, [min, q1, med, q3, max])| {
+                    BoxSeries::new(label, min, q1, med, q3, max)
                 }));
             }
             OccupancyTable::Values(groups) => {

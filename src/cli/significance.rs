@@ -15,8 +15,8 @@ use crate::summary::Metric;
 use crate::summary::MetricSet;
 
 use super::common::{
-    ClassArgs, CliError, FormatArg, MeasureArg, RunArgs, check_outputs, check_resamples,
-    thread_pool, usage,
+    ClassArgs, CliError, FormatArg, MeasureArg, RunArgs, SummaryOutputArgs, check_outputs,
+    check_resamples, thread_pool, usage,
 };
 
 /// Paired significance of the differences between runs on one test set.
@@ -58,15 +58,8 @@ pub struct SignificanceArgs {
     /// Class names for legacy-layout files (which carry none).
     #[command(flatten)]
     pub classes: ClassArgs,
-    /// Show the background class too (it never counts in the mean).
-    #[arg(long)]
-    pub show_background: bool,
-    /// What to print on stdout (table and markdown in percent, csv and json in fractions).
-    #[arg(long, value_enum, default_value_t = FormatArg::Table)]
-    pub format: FormatArg,
-    /// Also write the JSON document to FILE.
-    #[arg(long, value_name = "FILE")]
-    pub json: Option<PathBuf>,
+    #[command(flatten)]
+    pub output: SummaryOutputArgs,
     #[command(flatten)]
     pub run: RunArgs,
 }
@@ -133,7 +126,7 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
         }
         None => None,
     };
-    let outputs: Vec<&Path> = args.json.iter().map(PathBuf::as_path).collect();
+    let outputs: Vec<&Path> = args.output.json.iter().map(PathBuf::as_path).collect();
     let inputs: Vec<&Path> = specs.iter().map(|s| s.1.as_path()).collect();
     check_outputs(&outputs, &inputs)?;
 
@@ -239,13 +232,17 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
         notes(&comparisons, &shown);
     }
     let doc = || significance_json(&comparisons, &shown, &opts);
-    if let Some(p) = &args.json {
+    if let Some(p) = &args.output.json {
         crate::io::write_atomic(p, doc().as_bytes())?;
     }
-    let text = match args.format {
-        FormatArg::Table => significance_text(&comparisons, &shown, args.show_background, false),
-        FormatArg::Markdown => significance_text(&comparisons, &shown, args.show_background, true),
-        FormatArg::Csv => significance_csv(&comparisons, &shown, args.show_background),
+    let text = match args.output.format {
+        FormatArg::Table => {
+            significance_text(&comparisons, &shown, args.output.show_background, false)
+        }
+        FormatArg::Markdown => {
+            significance_text(&comparisons, &shown, args.output.show_background, true)
+        }
+        FormatArg::Csv => significance_csv(&comparisons, &shown, args.output.show_background),
         FormatArg::Json => doc(),
     };
     use std::io::Write;

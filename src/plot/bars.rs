@@ -3,16 +3,14 @@
 
 use std::path::Path;
 
-use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::axis::Fit;
-use super::frame::{AxesSpec, Frame, Orientation};
+use super::frame::AxesSpec;
 use super::legend::{LegendEntry, Swatch};
 use super::options::{PlotError, PlotOptions};
-use super::render::{Figure, check, render};
+use super::render::{Canvas, DrawResult, Figure, check, render};
 use super::series::{ModelSeries, prepare};
-use super::theme::{Theme, model_colour};
+use super::theme::model_colour;
 
 /// Draws grouped vertical bars, one group per entry of `groups` (class names,
 /// typically ending with `"average"`) and one bar per model within a group,
@@ -58,38 +56,17 @@ pub fn class_bars(
             swatch: Swatch::Bar(model_colour(m.style_index)),
         })
         .collect();
-    let spec = AxesSpec {
-        orientation: Orientation::Vertical,
-        categories: groups,
-        category_label: opts.category_label.as_deref(),
-        value_label: y_label,
-        range: opts.y_range,
-        fit: Fit::Bars,
-        data,
-        category_inset: 0.5,
-        category_grid: false,
-        legend,
-        title: opts.title.as_deref(),
-    };
-    render(&Bars { models, spec }, format, opts, path)
+    let spec = AxesSpec::vertical(groups, y_label, opts, data, legend);
+    render(&spec, &Bars { models }, format, opts, path)
 }
 
 struct Bars<'a> {
     models: Vec<ModelSeries<'a>>,
-    spec: AxesSpec<'a>,
 }
 
 impl Figure for Bars<'_> {
-    fn spec(&self) -> &AxesSpec<'_> {
-        &self.spec
-    }
-
-    fn draw_data<DB: DrawingBackend>(
-        &self,
-        root: &DrawingArea<DB, Shift>,
-        theme: &Theme,
-        f: &Frame,
-    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    fn draw_data<DB: DrawingBackend>(&self, canvas: Canvas<'_, DB>) -> DrawResult<DB> {
+        let (root, theme, f) = (canvas.root, canvas.theme, canvas.frame);
         let n = self.models.len() as f64;
         let group = f.slot() * 0.8;
         let bar = group / n;

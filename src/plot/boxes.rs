@@ -3,14 +3,13 @@
 
 use std::path::Path;
 
-use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::axis::Fit;
-use super::frame::{AxesSpec, Frame, Orientation};
+use super::frame::{AxesSpec, Orientation};
 use super::options::{PlotError, PlotOptions};
-use super::render::{Figure, check, render};
-use super::theme::{BOX_FILL, TEXT, Theme};
+use super::render::{Canvas, DrawResult, Figure, check, render};
+use super::theme::{BOX_FILL, TEXT};
 
 /// The five numbers (and any outliers) of one box, in the unit of the axis
 /// (percent of the image for occupancy).
@@ -147,26 +146,17 @@ pub fn occupancy_boxes(
         legend: Vec::new(),
         title: opts.title.as_deref(),
     };
-    let figure = Boxes { series, spec };
-    render(&figure, format, opts, path)
+    let figure = Boxes { series };
+    render(&spec, &figure, format, opts, path)
 }
 
 struct Boxes<'a> {
     series: &'a [BoxSeries],
-    spec: AxesSpec<'a>,
 }
 
 impl Figure for Boxes<'_> {
-    fn spec(&self) -> &AxesSpec<'_> {
-        &self.spec
-    }
-
-    fn draw_data<DB: DrawingBackend>(
-        &self,
-        root: &DrawingArea<DB, Shift>,
-        theme: &Theme,
-        f: &Frame,
-    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    fn draw_data<DB: DrawingBackend>(&self, canvas: Canvas<'_, DB>) -> DrawResult<DB> {
+        let (root, theme, f) = (canvas.root, canvas.theme, canvas.frame);
         let half = (f.slot() * 0.25).min(theme.px(32.0) as f64).max(3.0);
         let cap = half * 0.5;
         let line = TEXT.stroke_width(theme.px(1.5).max(1) as u32);

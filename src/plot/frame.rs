@@ -9,7 +9,7 @@ use plotters::style::text_anchor::{HPos, VPos};
 use super::axis::{Fit, ValueAxis};
 use super::labels::{CategoryLabels, centre_within, ellipsize, fit_below, fit_beside};
 use super::legend::{Legend, LegendEntry};
-use super::options::YRange;
+use super::options::{PlotOptions, YRange};
 use super::theme::{AXIS, GRID, Place, Theme};
 
 type DrawResult<DB> = Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
@@ -41,6 +41,33 @@ pub(crate) struct AxesSpec<'a> {
     pub category_inset: f64,
     pub legend: Vec<LegendEntry>,
     pub title: Option<&'a str>,
+}
+
+impl<'a> AxesSpec<'a> {
+    /// Vertical value axis over `categories`, labels, range and title from
+    /// `opts`; each category a full slot, no category grid (bars). Curves
+    /// override `fit`, `category_inset` and `category_grid`.
+    pub fn vertical(
+        categories: &'a [String],
+        value_label: &'a str,
+        opts: &'a PlotOptions,
+        data: (f64, f64),
+        legend: Vec<LegendEntry>,
+    ) -> Self {
+        Self {
+            orientation: Orientation::Vertical,
+            categories,
+            category_label: opts.category_label.as_deref(),
+            value_label,
+            range: opts.y_range,
+            fit: Fit::Bars,
+            data,
+            category_grid: false,
+            category_inset: 0.5,
+            legend,
+            title: opts.title.as_deref(),
+        }
+    }
 }
 
 /// The laid-out axes: the plot rectangle in pixels and where everything

@@ -41,34 +41,41 @@ impl Format {
 const SUPERSAMPLE: u32 = 2;
 const SUPERSAMPLE_MAX_PIXELS: u64 = 4096 * 4096;
 
-/// A figure: its axes, and its data drawn on any plotters backend.
+/// The data of a figure, drawn on any plotters backend inside the axes
+/// laid out from its [`AxesSpec`].
 pub(crate) trait Figure {
-    fn spec(&self) -> &AxesSpec<'_>;
-
     /// Draws the data between the grid and the frame.
-    fn draw_data<DB: DrawingBackend>(
-        &self,
-        root: &DrawingArea<DB, Shift>,
-        theme: &Theme,
-        frame: &Frame,
-    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>>;
+    fn draw_data<DB: DrawingBackend>(&self, canvas: Canvas<'_, DB>) -> DrawResult<DB>;
 }
+
+/// Where a figure's data is drawn: the drawing area, the theme (sizes,
+/// fonts) and the laid-out axes.
+pub(crate) struct Canvas<'a, DB: DrawingBackend> {
+    pub(crate) root: &'a DrawingArea<DB, Shift>,
+    pub(crate) theme: &'a Theme,
+    pub(crate) frame: &'a Frame,
+}
+
+/// The result of drawing on backend `DB`.
+pub(crate) type DrawResult<DB> =
+    Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
 /// Lays out and draws a whole figure on `root`.
 fn draw_figure<DB: DrawingBackend>(
+    spec: &AxesSpec<'_>,
     figure: &impl Figure,
     root: &DrawingArea<DB, Shift>,
     theme: &Theme,
     frame: &Frame,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    frame.draw_grid(root, figure.spec(), theme)?;
-    figure.draw_data(root, theme, frame)?;
-    frame.draw_decorations(root, figure.spec(), theme)
+    frame.draw_grid(root, spec, theme)?;
+    figure.draw_data(Canvas { root, theme, frame })?;
+    frame.draw_decorations(root, spec, theme)
 }
 
-/// The layout of `figure` at `factor` times the size in `opts`.
+/// The layout of the axes `spec` at `factor` times the size in `opts`.
 fn layout(
-    figure: &impl Figure,
+    spec: &AxesSpec<'_>,
     opts: &PlotOptions,
     path: &Path,
     raster: bool,
@@ -76,8 +83,7 @@ fn layout(
 ) -> Result<(Theme, Frame), PlotError> {
     let theme = Theme::new(opts.width, opts.height, raster, f64::from(factor));
     let (w, h) = (opts.width * factor, opts.height * factor);
-    let frame =
-        Frame::layout(figure.spec(), &theme, w, h).map_err(|m| PlotError::invalid(path, m))?;
+    let frame = Frame::layout(spec, &theme, w, h).map_err(|m| PlotError::invalid(path, m))?;
     Ok((theme, frame))
 }
 
@@ -106,6 +112,7 @@ pub(crate) fn check(opts: &PlotOptions, path: &Path) -> Result<Format, PlotError
 
 /// Draws `figure` and writes it to `path` in `format`.
 pub(crate) fn render(
+    spec: &AxesSpec<'_>,
     figure: &impl Figure,
     format: Format,
     opts: &PlotOptions,
@@ -123,12 +130,12 @@ pub(crate) fn render(
             } else {
                 1
             };
-            let (theme, frame) = layout(figure, opts, path, true, factor)?;
+            let (theme, frame) = layout(spec, opts, path, true, factor)?;
             let (bw, bh) = (w * factor, h * factor);
             let mut buf = vec![255u8; bw as usize * bh as usize * 3];
             {
                 let root = BitMapBackend::with_buffer(&mut buf, (bw, bh)).into_drawing_area();
-                draw_figure(figure, &root, &theme, &frame).map_err(|e| draw_err(&e))?;
+                draw_figure(spec, figure, &root, &theme, &frame).map_err(|e| draw_err(&e))?;
                 root.present().map_err(|e| draw_err(&e))?;
             }
             let big = image::RgbImage::from_raw(bw, bh, buf).expect("buffer matches its size");
@@ -143,11 +150,11 @@ pub(crate) fn render(
             png
         }
         Format::Svg => {
-            let (theme, frame) = layout(figure, opts, path, false, 1)?;
+            let (theme, frame) = layout(spec, opts, path, false, 1)?;
             let mut svg = String::new();
             {
                 let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
-                draw_figure(figure, &root, &theme, &frame).map_err(|e| draw_err(&e))?;
+                draw_figure(spec, figure, &root, &theme, &frame).map_err(|e| draw_err(&e))?;
                 root.present().map_err(|e| draw_err(&e))?;
             }
             svg.into_bytes()

@@ -3,16 +3,15 @@
 
 use std::path::Path;
 
-use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::axis::Fit;
-use super::frame::{AxesSpec, Frame, Orientation};
+use super::frame::AxesSpec;
 use super::legend::{LegendEntry, Swatch};
 use super::options::{PlotError, PlotOptions};
-use super::render::{Figure, check, render};
+use super::render::{Canvas, DrawResult, Figure, check, render};
 use super::series::{ModelSeries, prepare};
-use super::theme::{Marker, Theme, model_colour};
+use super::theme::{Marker, model_colour};
 
 /// Draws one line with markers per model over categorical x ticks (the scale
 /// factors, labelled exactly as given, e.g. `"0.5"`, `"0.667"`, `"1"`), with a
@@ -72,37 +71,21 @@ pub fn sweep_curves(
         })
         .collect();
     let spec = AxesSpec {
-        orientation: Orientation::Vertical,
-        categories: factors,
-        category_label: opts.category_label.as_deref(),
-        value_label: y_label,
-        range: opts.y_range,
         fit: Fit::Spread,
-        data,
         category_inset: 0.3,
         category_grid: true,
-        legend,
-        title: opts.title.as_deref(),
+        ..AxesSpec::vertical(factors, y_label, opts, data, legend)
     };
-    render(&Curves { models, spec }, format, opts, path)
+    render(&spec, &Curves { models }, format, opts, path)
 }
 
 struct Curves<'a> {
     models: Vec<ModelSeries<'a>>,
-    spec: AxesSpec<'a>,
 }
 
 impl Figure for Curves<'_> {
-    fn spec(&self) -> &AxesSpec<'_> {
-        &self.spec
-    }
-
-    fn draw_data<DB: DrawingBackend>(
-        &self,
-        root: &DrawingArea<DB, Shift>,
-        theme: &Theme,
-        f: &Frame,
-    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    fn draw_data<DB: DrawingBackend>(&self, canvas: Canvas<'_, DB>) -> DrawResult<DB> {
+        let (root, theme, f) = (canvas.root, canvas.theme, canvas.frame);
         for m in &self.models {
             let colour = model_colour(m.style_index);
             let style = colour.stroke_width(theme.line_width);

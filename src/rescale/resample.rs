@@ -79,17 +79,23 @@ pub(super) fn nearest_3d<T: Sample>(
     let (ay, ax) = (Axis::new(h, s), Axis::new(w, s));
     let (ys, xs) = (nearest_table(&ay, s, conv), nearest_table(&ax, s, conv));
     let (vy, vx) = (ay.valid(), ax.valid());
-    let src = src.as_standard_layout();
-    let src = src.as_slice().unwrap_or(&[]);
-    let mut out = Array3::<T>::default((h, w, c));
-    let Some(dst) = out.as_slice_mut() else {
-        return out;
-    };
-    for (y, &sy) in vy.zip(&ys) {
-        for (x, &sx) in vx.clone().zip(&xs) {
-            let (o, i) = ((y * w + x) * c, (sy * w + sx) * c);
-            dst[o..o + c].copy_from_slice(&src[i..i + c]);
+    resample_3d(src, |src, dst| {
+        for (y, &sy) in vy.zip(&ys) {
+            for (x, &sx) in vx.clone().zip(&xs) {
+                let (o, i) = ((y * w + x) * c, (sy * w + sx) * c);
+                dst[o..o + c].copy_from_slice(&src[i..i + c]);
+            }
         }
+    })
+}
+
+/// A zeroed output of the shape of `src`, filled by `fill(source, output)`
+/// over both as row-major `H·W·C` slices.
+fn resample_3d<T: Sample>(src: ArrayView3<T>, fill: impl FnOnce(&[T], &mut [T])) -> Array3<T> {
+    let src = src.as_standard_layout();
+    let mut out = Array3::<T>::default(src.dim());
+    if let (Some(s), Some(d)) = (src.as_slice(), out.as_slice_mut()) {
+        fill(s, d);
     }
     out
 }
@@ -190,12 +196,20 @@ pub(super) fn smooth_3d<T: Sample>(src: ArrayView3<T>, s: Factor, kernel: Smooth
         Smooth::Area => (Taps::area(&ay, s), Taps::area(&ax, s)),
     };
     let (vy, vx) = (ay.valid(), ax.valid());
-    let src = src.as_standard_layout();
-    let src = src.as_slice().unwrap_or(&[]);
-    let mut out = Array3::<T>::default((h, w, c));
-    let Some(dst) = out.as_slice_mut() else {
-        return out;
-    };
+    resample_3d(src, |src, dst| {
+        smooth_fill(src, dst, (h, w, c), (&ty, &tx), vy, vx)
+    })
+}
+
+/// The body of [`smooth_3d`] over row-major slices.
+fn smooth_fill<T: Sample>(
+    src: &[T],
+    dst: &mut [T],
+    (h, w, c): (usize, usize, usize),
+    (ty, tx): (&Taps, &Taps),
+    vy: std::ops::Range<usize>,
+    vx: std::ops::Range<usize>,
+) {
     let row_len = vx.len() * c;
     // Horizontal passes of source rows, computed once and dropped when no
     // later output row needs them (the taps' starts never decrease).
@@ -212,7 +226,7 @@ pub(super) fn smooth_3d<T: Sample>(src: ArrayView3<T>, s: Factor, kernel: Smooth
         for (j, &wj) in wy.iter().enumerate() {
             let r = sy + j;
             let hrow = cache[r].get_or_insert_with(|| {
-                horizontal(&src[r * w * c..(r + 1) * w * c], &tx, c, row_len)
+                horizontal(&src[r * w * c..(r + 1) * w * c], tx, c, row_len)
             });
             for (a, &v) in acc.iter_mut().zip(hrow.iter()) {
                 *a += wj * v;
@@ -227,7 +241,6 @@ pub(super) fn smooth_3d<T: Sample>(src: ArrayView3<T>, s: Factor, kernel: Smooth
             }
         }
     }
-    out
 }
 
 /// `Σ_i wx_i · row[start + i]` for every valid output column and channel.
