@@ -107,7 +107,7 @@ pub use metrics::{
     weighted_fbeta_class,
 };
 // Accumulate.
-pub use metrics::{Confusion, ExactSum};
+pub use metrics::{Confusion, ExactSum, FbetaMeans};
 pub use summary::{Accumulator, MetricSet};
 // Evaluate folders.
 pub use evaluate::{EvalOptions, EvalScratch, Evaluator, ImageRecord};

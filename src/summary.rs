@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::classes::ClassSet;
 pub use crate::measure::{Intervals, Metric, PerMetric};
-use crate::metrics::{ClassCounts, Confusion, ExactSum};
+use crate::metrics::{ClassCounts, Confusion, FbetaMeans};
 
 /// Which measures a run computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -34,8 +34,9 @@ pub struct Accumulator {
     metrics: MetricSet,
     images: u64,
     confusion: Confusion,
-    fwb_sum: Vec<ExactSum>,
-    fwb_images: Vec<u64>,
+    // Flattened: the state files keep `fwb_sum` and `fwb_images` at this level.
+    #[serde(flatten)]
+    fwb: FbetaMeans,
 }
 
 impl Accumulator {
@@ -45,8 +46,7 @@ impl Accumulator {
             metrics,
             images: 0,
             confusion: Confusion::new(classes),
-            fwb_sum: vec![ExactSum::default(); classes],
-            fwb_images: vec![0; classes],
+            fwb: FbetaMeans::new(classes),
         }
     }
 
@@ -62,13 +62,7 @@ impl Accumulator {
             self.confusion.add_counts(c);
         }
         if let Some(f) = fwb {
-            assert_eq!(f.len(), self.fwb_sum.len(), "class count mismatch");
-            for (c, v) in f.iter().enumerate() {
-                if let Some(v) = v {
-                    self.fwb_sum[c].add(*v);
-                    self.fwb_images[c] += 1;
-                }
-            }
+            self.fwb.add_image(f);
         }
     }
 
@@ -76,12 +70,7 @@ impl Accumulator {
     pub fn merge(&mut self, other: &Accumulator) {
         self.images += other.images;
         self.confusion.merge(&other.confusion);
-        for (a, b) in self.fwb_sum.iter_mut().zip(&other.fwb_sum) {
-            a.merge(b);
-        }
-        for (a, b) in self.fwb_images.iter_mut().zip(&other.fwb_images) {
-            *a += b;
-        }
+        self.fwb.merge(&other.fwb);
     }
 
     /// Merges another accumulator read from a file: like
@@ -89,7 +78,7 @@ impl Accumulator {
     /// would overflow is an error (and `self` is left unchanged).
     pub fn checked_merge(&mut self, other: &Accumulator) -> Result<(), String> {
         let classes = self.confusion.classes();
-        if other.confusion.classes() != classes || other.fwb_sum.len() != classes {
+        if other.confusion.classes() != classes || other.fwb.classes() != classes {
             return Err(format!(
                 "it holds {} classes, the other states {classes}",
                 other.confusion.classes()
@@ -105,12 +94,7 @@ impl Accumulator {
             .confusion
             .checked_merge(&other.confusion)
             .ok_or_else(overflow)?;
-        for (a, b) in out.fwb_sum.iter_mut().zip(&other.fwb_sum) {
-            a.checked_merge(b).ok_or_else(overflow)?;
-        }
-        for (a, b) in out.fwb_images.iter_mut().zip(&other.fwb_images) {
-            *a = a.checked_add(*b).ok_or_else(overflow)?;
-        }
+        out.fwb.checked_merge(&other.fwb).ok_or_else(overflow)?;
         *self = out;
         Ok(())
     }
@@ -121,10 +105,7 @@ impl Accumulator {
     /// annotated pixel in exactly one class (`Σ_c TP+FN` = the total), no
     /// more F-beta images than images, and F-beta sums of values in `[0, 1]`.
     pub fn check(&self, classes: usize) -> Result<(), String> {
-        if self.confusion.classes() != classes
-            || self.fwb_sum.len() != classes
-            || self.fwb_images.len() != classes
-        {
+        if self.confusion.classes() != classes {
             return Err(format!(
                 "its counts are for {} classes, its class list has {classes}",
                 self.confusion.classes()
@@ -164,21 +145,7 @@ impl Accumulator {
         if !self.metrics.jaccard && total != 0 {
             return Err("it holds confusion counts although J was not computed".into());
         }
-        for c in 0..classes {
-            let n = self.fwb_images[c];
-            if n > self.images {
-                return Err(format!(
-                    "class {c} has F-beta values for {n} images, more than the {} images counted",
-                    self.images
-                ));
-            }
-            if !self.fwb_sum[c].is_well_formed() || self.fwb_sum[c].value() > n as f64 {
-                return Err(format!(
-                    "class {c}: the F-beta sum is not a sum of {n} values in [0, 1]"
-                ));
-            }
-        }
-        Ok(())
+        self.fwb.check(classes, self.images)
     }
 
     /// Number of images counted.
@@ -189,6 +156,11 @@ impl Accumulator {
     /// The summed confusion counts.
     pub fn confusion(&self) -> &Confusion {
         &self.confusion
+    }
+
+    /// The F-beta sums per class.
+    pub fn fbeta_means(&self) -> &FbetaMeans {
+        &self.fwb
     }
 
     /// The measures this accumulator holds.
@@ -206,7 +178,7 @@ impl Accumulator {
         let rows: Vec<ClassSummary> = (0..self.confusion.classes())
             .map(|c| {
                 let k = self.confusion.class(c);
-                let n = self.fwb_images[c];
+                let n = self.fwb.images(c);
                 ClassSummary {
                     id: c,
                     name: classes.name(c).to_string(),
@@ -216,8 +188,7 @@ impl Accumulator {
                         precision: k.precision().filter(|_| j),
                         recall: k.recall().filter(|_| j),
                         dice: k.dice().filter(|_| j),
-                        fwb: (self.metrics.fwb && n > 0)
-                            .then(|| self.fwb_sum[c].value() / n as f64),
+                        fwb: self.fwb.mean(c).filter(|_| self.metrics.fwb),
                     },
                     tp: j.then_some(k.tp),
                     fp: j.then_some(k.fp),

@@ -4,11 +4,13 @@
 mod confusion;
 mod edt;
 mod exact_sum;
+mod fbeta_means;
 mod filter;
 
 pub use confusion::{ClassCounts, Confusion, LabelError, class_counts};
 pub use edt::{DistanceMaps, DistanceTransform, distance_transform};
 pub use exact_sum::ExactSum;
+pub use fbeta_means::FbetaMeans;
 mod fbeta;
 
 pub use fbeta::{
