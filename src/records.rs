@@ -1,6 +1,7 @@
 //! Reading saved per-image results back: the tidy long CSV that `score
 //! --per-image` writes and the legacy wide CSV of the paper's evaluator
-//! (docs/metrics.md §6), auto-detected from the header.
+//! (docs/metrics.md §6), auto-detected from the header. One concept, the
+//! reader of both layouts and its checks (about 600 lines with its tests).
 
 use std::path::Path;
 

@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::classes::ClassSet;
 pub use crate::measure::{Intervals, Metric, PerMetric};
 use crate::metrics::{ClassCounts, Confusion, FbetaMeans};
+use crate::stats::{BootstrapSummary, Estimate};
 
 /// Which measures a run computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -302,6 +303,18 @@ pub struct Summary {
     pub classes: Vec<ClassSummary>,
     /// Means over the non-background classes.
     pub mean: MeanSummary,
+}
+
+impl Summary {
+    /// Attaches the percentile intervals of a bootstrap of the same run to
+    /// every class and to the mean (what `score --bootstrap` shows).
+    pub fn attach_intervals(&mut self, b: &BootstrapSummary) {
+        let pick = |e: &Estimate| e.ci.map(|i| [i.lo, i.hi]);
+        for c in &mut self.classes {
+            c.intervals = Some(Intervals(PerMetric::from_fn(|m| pick(b.class(c.id, m)))));
+        }
+        self.mean.intervals = Some(Intervals(PerMetric::from_fn(|m| pick(b.mean(m)))));
+    }
 }
 
 /// A JSON summary document read back: what `score`, `aggregate` and

@@ -11,7 +11,7 @@ use crate::report::RunInfo;
 use crate::summary::Accumulator;
 
 use super::common::{
-    BootstrapArgs, ClassArgs, CliError, SummaryOutputArgs, attach_intervals, check_outputs, usage,
+    BootstrapArgs, ClassArgs, CliError, SummaryOutputArgs, check_outputs, usage,
     write_summary_outputs,
 };
 
@@ -121,7 +121,7 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
     let mut extra = serde_json::Map::new();
     if let Some(opts) = &bootstrap {
         let b = crate::stats::bootstrap(&images, &classes, metrics, opts)?;
-        attach_intervals(&mut summary, &b);
+        summary.attach_intervals(&b);
         extra.insert(
             "bootstrap".to_string(),
             json!({"resamples": opts.resamples, "level": opts.level, "seed": opts.seed}),

@@ -6,6 +6,7 @@ mod common;
 mod compare;
 mod merge;
 mod occupancy;
+mod paths;
 mod plot;
 mod rescale;
 mod score;

@@ -16,8 +16,8 @@ use crate::{EvalOptions, Evaluator, PairOptions, pair_directories};
 
 use super::common::{
     BootstrapArgs, ClassArgs, CliError, FormatArg, InputArgs, MeasureArgs, RunArgs,
-    SummaryOutputArgs, attach_intervals, check_interrupt, check_outputs, named, new_output,
-    progress_bar, resolved, thread_pool, usage, write_summary_outputs,
+    SummaryOutputArgs, check_interrupt, check_outputs, named, new_output, progress_bar, resolved,
+    thread_pool, usage, write_summary_outputs,
 };
 
 /// Score predicted label masks against annotations.
@@ -225,7 +225,7 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     let mut summary = acc.finish(&classes);
     if let Some(opts) = &bootstrap {
         let b = crate::stats::bootstrap(&images, &classes, metrics, opts)?;
-        attach_intervals(&mut summary, &b);
+        summary.attach_intervals(&b);
     }
     let binned = match &bins {
         Some(edges) => Some(crate::stats::occupancy_bins(
