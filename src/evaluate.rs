@@ -15,7 +15,7 @@ use crate::metrics::{
     weighted_fbeta_all,
 };
 use crate::occupancy::{ObjectSet, occupancy};
-use crate::records::ImageScores;
+use crate::per_image::ImageScores;
 use crate::summary::{Accumulator, MetricSet};
 
 /// Pairs evaluated per parallel batch: big enough to keep every thread busy,

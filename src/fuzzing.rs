@@ -89,7 +89,7 @@ pub fn check_mask_reader(name: &str, data: &[u8]) {
 /// Per-image CSV reader: an accepted table accumulates and finishes.
 pub fn check_per_image_csv(data: &[u8]) {
     let path = Path::new("fuzz.csv");
-    let Ok(table) = crate::records::parse_per_image_csv(path, data) else {
+    let Ok(table) = crate::per_image::parse_per_image_csv(path, data) else {
         return;
     };
     let classes = match &table.class_names {

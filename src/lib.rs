@@ -62,7 +62,7 @@ mod io;
 mod measure;
 mod metrics;
 mod occupancy;
-mod records;
+mod per_image;
 mod report;
 mod rescale;
 mod state;
@@ -117,11 +117,12 @@ pub use summary::{
     parse_summary_json,
 };
 // Report.
-pub use report::{
-    Format, LegacyCsvWriter, LongCsvWriter, RunInfo, TableOptions, render, summary_json,
+pub use report::{Format, RunInfo, TableOptions, render, summary_json};
+// Per-image records, written and read back.
+pub use per_image::{
+    ImageScores, Layout, LegacyCsvWriter, LongCsvWriter, PerImageTable, parse_per_image_csv,
+    read_per_image_csv,
 };
-// Per-image records.
-pub use records::{ImageScores, Layout, PerImageTable, parse_per_image_csv, read_per_image_csv};
 // Shard states.
 pub use state::{RunSources, STATE_FORMAT, STATE_VERSION, SavedState, ShardSet, merge_states};
 // Scale studies.

@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use clap::Args;
 use serde_json::json;
 
-use crate::records::{Layout, read_per_image_csv};
+use crate::per_image::{Layout, read_per_image_csv};
 use crate::report::RunInfo;
 use crate::summary::Accumulator;
 

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use clap::{Args, ValueEnum};
 
 use crate::compare::{CompareTable, Run};
-use crate::records::read_per_image_csv;
+use crate::per_image::read_per_image_csv;
 use crate::report;
 use crate::summary::Metric;
 
@@ -85,7 +85,7 @@ pub struct CompareArgs {
 }
 
 /// A run's per-image values and classes, when it was read from a CSV.
-type PerImage = Option<(Vec<crate::records::ImageScores>, crate::ClassSet)>;
+type PerImage = Option<(Vec<crate::per_image::ImageScores>, crate::ClassSet)>;
 
 /// Splits `MODEL:TESTSET=PATH`.
 fn parse_run(spec: &str) -> Result<(String, String, PathBuf), CliError> {

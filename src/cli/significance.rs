@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
-use crate::records::{PerImageTable, read_per_image_csv};
+use crate::per_image::{PerImageTable, read_per_image_csv};
 use crate::report::{
     RunComparison, RunLabel, significance_csv, significance_json, significance_rows,
     significance_text,
@@ -140,7 +140,7 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
     let first = &runs[0];
     let tables: Vec<(&Path, &PerImageTable)> =
         runs.iter().map(|r| (r.path.as_path(), &r.table)).collect();
-    let names = crate::records::common_class_names(&tables)?;
+    let names = crate::per_image::common_class_names(&tables)?;
     let n = first.table.classes;
     let classes = args
         .classes

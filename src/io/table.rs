@@ -23,7 +23,7 @@ impl CsvTable {
             .from_reader(super::LineLimited::new(file, super::MAX_CSV_LINE));
         let header = r
             .headers()
-            .map_err(|e| crate::records::csv_error(path, e))?
+            .map_err(|e| crate::per_image::csv_error(path, e))?
             .iter()
             .map(String::from)
             .collect();
@@ -31,7 +31,7 @@ impl CsvTable {
             .records()
             .map(|rec| {
                 rec.map(|r| r.iter().map(String::from).collect())
-                    .map_err(|e| crate::records::csv_error(path, e))
+                    .map_err(|e| crate::per_image::csv_error(path, e))
             })
             .collect::<Result<_>>()?;
         Ok(Self { header, rows })

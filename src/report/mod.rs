@@ -7,7 +7,6 @@ mod csv_doc;
 mod json;
 mod numbers;
 mod occupancy;
-mod per_image;
 mod significance;
 mod table;
 
@@ -20,7 +19,7 @@ pub use json::{RunInfo, summary_json};
 pub use numbers::percent;
 pub use numbers::python_float;
 pub use occupancy::{occupancy_json, occupancy_table};
-pub use per_image::{LegacyCsvWriter, LongCsvWriter};
+
 #[doc(hidden)]
 pub use significance::significance_rows;
 pub use significance::{

@@ -5,7 +5,7 @@ use serde::Serialize;
 
 use crate::classes::ClassSet;
 use crate::error::{Error, Result};
-use crate::records::ImageScores;
+use crate::per_image::ImageScores;
 use crate::summary::{MetricSet, Summary};
 
 use super::dense;

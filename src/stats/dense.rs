@@ -10,7 +10,7 @@
 
 use crate::classes::ClassSet;
 use crate::error::{Error, Result};
-use crate::records::ImageScores;
+use crate::per_image::ImageScores;
 use crate::summary::{Accumulator, MetricSet};
 
 use super::METRICS;

@@ -2,7 +2,7 @@
 //! images, paired comparisons of two runs on the same test set (paired
 //! bootstrap and approximate randomisation), and scores binned by object
 //! occupancy. Everything works on the per-image records
-//! ([`ImageScores`](crate::records::ImageScores)), never on masks.
+//! ([`ImageScores`](crate::per_image::ImageScores)), never on masks.
 //!
 //! The resampling unit is the image: a resample draws `n` of the `n` images
 //! with replacement and recomputes every dataset-level value exactly as

@@ -9,7 +9,7 @@ use serde::Serialize;
 
 use crate::classes::ClassSet;
 use crate::error::{Error, Result};
-use crate::records::ImageScores;
+use crate::per_image::ImageScores;
 use crate::summary::Metric;
 use crate::summary::{MetricSet, Summary};
 

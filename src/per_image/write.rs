@@ -2,10 +2,10 @@
 
 use std::io::Write;
 
-use super::numbers::python_float;
 use crate::classes::ClassSet;
 use crate::error::{Error, Result};
 use crate::evaluate::ImageRecord;
+use crate::report::python_float;
 
 fn io_err(e: std::io::Error) -> Error {
     Error::io("<per-image output>", e)
