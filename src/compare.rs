@@ -70,6 +70,71 @@ pub struct CompareTable {
     pub groups: Vec<Group>,
 }
 
+/// A model and one value per category (`None` where not available).
+pub(crate) type ModelValues = (String, Vec<Option<f64>>);
+
+impl CompareTable {
+    /// The rows of test set `name`, or of the first test set when `None`.
+    pub(crate) fn group(&self, name: Option<&str>) -> std::result::Result<&Group, String> {
+        match name {
+            Some(name) => self
+                .groups
+                .iter()
+                .find(|g| g.test_set == name)
+                .ok_or_else(|| {
+                    let have: Vec<&String> = self.groups.iter().map(|g| &g.test_set).collect();
+                    format!("no test set {name:?} (it has {have:?})")
+                }),
+            None => self
+                .groups
+                .first()
+                .ok_or_else(|| "the table is empty".into()),
+        }
+    }
+
+    /// Per row of `group`: the model and its `metric` value of every class
+    /// (in [`CompareTable::classes`] order), then the overall value when the
+    /// overall column is `metric` (`None` otherwise).
+    pub(crate) fn values_of(
+        &self,
+        group: &Group,
+        metric: Metric,
+    ) -> std::result::Result<Vec<ModelValues>, String> {
+        let k = self
+            .metrics
+            .iter()
+            .position(|&m| m == metric)
+            .ok_or_else(|| {
+                format!(
+                    "the table holds no {} values (it has {:?})",
+                    metric.name(),
+                    self.metrics
+                )
+            })?;
+        let per_class = self.metrics.len();
+        Ok(group
+            .rows
+            .iter()
+            .map(|row| {
+                let mut vals: Vec<Option<f64>> = (0..self.classes.len())
+                    .map(|c| row.cells[c * per_class + k].value)
+                    .collect();
+                let overall = row.cells.last().and_then(|c| c.value);
+                vals.push(overall.filter(|_| self.overall == metric));
+                (row.model.clone(), vals)
+            })
+            .collect())
+    }
+}
+
+/// Whether `text` is a `compare --json` document (rather than a summary);
+/// an error when it is not JSON at all.
+pub(crate) fn is_compare_json(text: &str) -> std::result::Result<bool, serde_json::Error> {
+    Ok(serde_json::from_str::<serde_json::Value>(text)?
+        .get("comparison")
+        .is_some())
+}
+
 /// Reads the table of a `compare --json` document (`path` names it in
 /// errors) and checks its shape: every row has one cell per class and
 /// measure plus the overall one, and every value is a fraction in `[0, 1]`

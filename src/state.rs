@@ -160,6 +160,24 @@ struct SavedStateV1 {
 const MAX_STATE_BYTES: u64 = 256 << 20;
 
 impl SavedState {
+    /// The extra fields of the JSON summary of this state: those it was
+    /// saved with, and for a partial merge (`shards` is set) `shard` (in
+    /// words), `"complete": false` and `missing_shards` (as `K/N`).
+    pub fn summary_extra(&self) -> serde_json::Map<String, serde_json::Value> {
+        let mut extra = self.extra.clone();
+        if let Some(set) = &self.shards {
+            let words = format!(
+                "partial merge of {} shard(s) of {}",
+                set.covered.len(),
+                set.count
+            );
+            extra.insert("shard".into(), words.into());
+            extra.insert("complete".into(), false.into());
+            extra.insert("missing_shards".into(), serde_json::json!(set.missing()));
+        }
+        extra
+    }
+
     /// The state of a run: one shard of it, or the whole set.
     pub fn new(
         classes: ClassSet,

@@ -65,9 +65,8 @@ pub fn run(args: MergeArgs) -> Result<(), CliError> {
     }
     let merged = merge_states(&states, args.allow_partial)?;
     let summary = merged.accumulator.finish(&merged.classes);
-    let mut extra = merged.extra.clone();
+    let extra = merged.summary_extra();
     if let Some(set) = &merged.shards {
-        let missing = set.missing();
         if !args.quiet {
             eprintln!(
                 "warning: partial result: {} of {} shards merged; missing {} (--allow-partial)",
@@ -76,16 +75,6 @@ pub fn run(args: MergeArgs) -> Result<(), CliError> {
                 set.missing_summary()
             );
         }
-        extra.insert(
-            "shard".to_string(),
-            serde_json::json!(format!(
-                "partial merge of {} shard(s) of {}",
-                set.covered.len(),
-                set.count
-            )),
-        );
-        extra.insert("complete".to_string(), serde_json::json!(false));
-        extra.insert("missing_shards".to_string(), serde_json::json!(missing));
     }
     let mut files = Vec::new();
     if let Some(p) = &args.save_state {

@@ -307,62 +307,20 @@ fn classes(a: ClassesPlot) -> Result<(), CliError> {
     let mut series: Vec<(String, Vec<Option<f64>>)> = Vec::new();
     for input in &a.inputs {
         let text = crate::io::read_text_limited(input, 256 << 20)?;
-        let is_table = serde_json::from_str::<serde_json::Value>(&text)
-            .map_err(|e| data_err(input, format!("not valid JSON: {e}")))?
-            .get("comparison")
-            .is_some();
+        let is_table = crate::compare::is_compare_json(&text)
+            .map_err(|e| data_err(input, format!("not valid JSON: {e}")))?;
         if is_table {
             let table = crate::compare::parse_compare_json(input, &text)?;
-            let k = table
-                .metrics
-                .iter()
-                .position(|&m| m == metric)
-                .ok_or_else(|| {
-                    data_err(
-                        input,
-                        format!(
-                            "the table holds no {} values (it has {:?})",
-                            metric.name(),
-                            table.metrics
-                        ),
-                    )
-                })?;
-            let group = match &a.test_set {
-                Some(name) => table
-                    .groups
-                    .iter()
-                    .find(|g| &g.test_set == name)
-                    .ok_or_else(|| {
-                        data_err(
-                            input,
-                            format!(
-                                "no test set {name:?} (it has {:?})",
-                                table.groups.iter().map(|g| &g.test_set).collect::<Vec<_>>()
-                            ),
-                        )
-                    })?,
-                None => table
-                    .groups
-                    .first()
-                    .ok_or_else(|| data_err(input, "the table is empty"))?,
-            };
+            let group = table
+                .group(a.test_set.as_deref())
+                .map_err(|e| data_err(input, e))?;
+            let rows = table
+                .values_of(group, metric)
+                .map_err(|e| data_err(input, e))?;
             merge_groups(&mut groups, &table.classes);
-            for row in &group.rows {
-                let mut vals: Vec<Option<f64>> = (0..table.classes.len())
-                    .map(|c| {
-                        row.cells[c * table.metrics.len() + k]
-                            .value
-                            .map(|v| 100.0 * v)
-                    })
-                    .collect();
-                let overall = row.cells.last().and_then(|c| c.value);
-                vals.push(
-                    (table.overall == metric)
-                        .then_some(overall)
-                        .flatten()
-                        .map(|v| 100.0 * v),
-                );
-                series.push((row.model.clone(), align(&groups, &table.classes, vals)));
+            for (model, vals) in rows {
+                let vals = vals.into_iter().map(|v| v.map(|v| 100.0 * v)).collect();
+                series.push((model, align(&groups, &table.classes, vals)));
             }
         } else {
             let summary = crate::summary::parse_summary_json(input, &text)?.summary;
