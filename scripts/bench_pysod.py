@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Time PySODMetrics' weighted F-measure on the masks of `benches/kernels.rs`.
+"""Time PySODMetrics' weighted F-measure on the masks of `bench/benches/kernels.rs`.
 
 This script installs nothing. Once, in a virtual environment that sees the
 system NumPy/SciPy:
@@ -7,12 +7,12 @@ system NumPy/SciPy:
     python3 -m venv --system-site-packages /tmp/pysod-venv
     /tmp/pysod-venv/bin/pip install pysodmetrics
 
-then, from the repository root (after `cargo bench --bench kernels`, whose
+then, from the repository root (after `cargo bench -p affmetrics-bench --bench kernels`, whose
 criterion estimates it reads to print the speed-up):
 
     /tmp/pysod-venv/bin/python scripts/bench_pysod.py
 
-The 640x480 label masks are generated here exactly as in benches/kernels.rs
+The 640x480 label masks are generated here exactly as in bench/benches/kernels.rs
 (integer arithmetic and splitmix64 only, so both languages get the same pixels):
 a tool-like ellipse covering ~4.3 % of the image, class 1 (handle) and class 2
 (blade) on background 0, and a prediction shifted, resized, split elsewhere,
