@@ -36,7 +36,7 @@
 //! | pair files | [`pair_directories`], [`PairOptions`], [`Pairing`], [`Pair`], [`Shard`], [`list_masks`], [`key_of`] |
 //! | classes | [`ClassSet`], [`Preset`] |
 //! | per-image measures | [`class_counts`], [`weighted_fbeta_class`], [`weighted_fbeta_all`], [`weighted_fbeta`] (reference), [`FbetaParams`], [`distance_transform`], [`GaussianFilter`] |
-//! | accumulate | [`Confusion`], [`Accumulator`], [`ExactSum`], [`MetricSet`] |
+//! | accumulate | [`Confusion`], [`FbetaMeans`], [`Accumulator`], [`ExactSum`], [`MetricSet`] |
 //! | evaluate folders | [`Evaluator`], [`EvalOptions`], [`EvalScratch`], [`ImageRecord`] |
 //! | summarise | [`Summary`], [`ClassSummary`], [`MeanSummary`], [`Metric`], [`PerMetric`] |
 //! | report | [`render`], [`summary_json`], [`LongCsvWriter`], [`LegacyCsvWriter`], [`write_atomic`], [`AtomicFile`] |
