@@ -160,7 +160,6 @@ fn walk_error(root: &Path, e: walkdir::Error) -> Error {
 
 /// The key of `path` under `root`: the relative path, `/`-separated, without
 /// the extension and without `suffix` at the end of the stem.
-#[doc(hidden)]
 pub fn key_of(root: &Path, path: &Path, suffix: Option<&str>) -> Result<String> {
     let rel = path.strip_prefix(root).unwrap_or(path).with_extension("");
     let parts: Vec<&str> = rel
