@@ -1,0 +1,343 @@
+"""affmetrics: exact, fast segmentation metrics for NumPy/PyTorch loops.
+
+The numbers are those of the ``affmetrics`` command line (the same Rust
+engine): per-class Jaccard index, precision, recall, Dice accumulated over a
+test set (summed counts, then the ratio), and weighted F-beta (mean over the
+images whose annotation holds the class). Undefined values are ``None``.
+
+    >>> import numpy as np, affmetrics
+    >>> ev = affmetrics.Evaluator(num_classes=3)
+    >>> gt = np.array([[0, 1, 1], [0, 2, 2]], dtype=np.uint8)
+    >>> ev.update(gt, gt, key="a")
+    >>> ev.compute()["mean"]["jaccard"]
+    1.0
+
+See docs/python.md for the validation loop, DDP merges and ``score``.
+"""
+
+from __future__ import annotations
+
+import csv as _csv
+import io as _io
+import os as _os
+from typing import Any, Dict, Iterable, List, Optional, Sequence, Union
+
+import numpy as _np
+
+from . import _affmetrics
+from ._affmetrics import CHOC, UMD, __version__
+
+__all__ = [
+    "Evaluator",
+    "score",
+    "weighted_fbeta",
+    "confusion",
+    "rescale_mask",
+    "occupancy",
+    "read_mask",
+    "UMD",
+    "CHOC",
+    "__version__",
+]
+
+_PER_IMAGE_INT = ("tp", "fp", "fn", "tn")
+_PER_IMAGE_FLOAT = ("iou", "tpw", "fpw", "fnw", "fwb")
+
+
+def _array(x: Any) -> Any:
+    """``x`` as something NumPy reads without a copy: ndarrays as they are,
+    torch tensors moved to the CPU first (``np.asarray`` for the rest is done
+    by the compiled module)."""
+    if isinstance(x, _np.ndarray):
+        return x
+    mod = type(x).__module__ or ""
+    if mod.startswith("torch") and hasattr(x, "detach"):
+        return x.detach().cpu().numpy()
+    return x
+
+
+def _metric_flags(metrics: Union[str, Sequence[str]]) -> "tuple[bool, bool]":
+    items = [metrics] if isinstance(metrics, str) else list(metrics)
+    jaccard = fwb = False
+    for m in items:
+        m = str(m).strip().lower()
+        if m == "all":
+            jaccard = fwb = True
+        elif m in ("jaccard", "j", "iou"):
+            jaccard = True
+        elif m in ("fwb", "fbeta"):
+            fwb = True
+        elif m == "none":
+            pass
+        else:
+            raise ValueError(
+                f"unknown measure {m!r}: say 'all', 'jaccard', 'fwb' or 'none' (or a list)"
+            )
+    return jaccard, fwb
+
+
+def _parse_per_image(text: str) -> List[Dict[str, Any]]:
+    rows = []
+    for row in _csv.DictReader(_io.StringIO(text)):
+        out: Dict[str, Any] = {"image": row["image"], "class": row["class"]}
+        for k in _PER_IMAGE_INT:
+            out[k] = int(row[k]) if row[k] != "" else None
+        for k in _PER_IMAGE_FLOAT:
+            out[k] = float(row[k]) if row[k] != "" else None
+        rows.append(out)
+    return rows
+
+
+def _as_frame(rows: List[Dict[str, Any]]) -> Any:
+    try:
+        import pandas as pd  # type: ignore[import-not-found]
+    except ImportError as e:  # pragma: no cover - depends on the environment
+        raise ImportError("as_frame=True needs pandas (pip install pandas)") from e
+    return pd.DataFrame(rows, columns=["image", "class", *_PER_IMAGE_INT, *_PER_IMAGE_FLOAT])
+
+
+class Evaluator:
+    """Accumulates per-pair measures over a test set, exactly as
+    ``affmetrics score`` does over two folders.
+
+    Classes: ``num_classes=N``, ``class_names=[...]`` or ``preset="umd"|"choc"``;
+    ``background`` (default 0; ``None``: every class counts in the means),
+    ``ignore_index`` (annotation pixels that count nowhere, e.g. 255).
+    ``metrics``: ``"all"`` (default), ``"jaccard"``, ``"fwb"``, or a list.
+    ``keep_per_image`` keeps each pair's counts (a few hundred bytes per pair,
+    never masks) for :meth:`per_image` and the bootstrap.
+    """
+
+    def __init__(
+        self,
+        num_classes: Optional[int] = None,
+        *,
+        class_names: Optional[Sequence[str]] = None,
+        preset: Optional[str] = None,
+        background: Optional[int] = 0,
+        ignore_index: Optional[int] = None,
+        metrics: Union[str, Sequence[str]] = "all",
+        beta: float = 1.0,
+        fwb_legacy_beta: bool = False,
+        keep_per_image: bool = True,
+    ) -> None:
+        jaccard, fwb = _metric_flags(metrics)
+        self._inner = _affmetrics._Evaluator(
+            num_classes=num_classes,
+            class_names=list(class_names) if class_names is not None else None,
+            preset=preset,
+            background=background,
+            ignore_index=ignore_index,
+            jaccard=jaccard,
+            fwb=fwb,
+            beta=beta,
+            fwb_legacy_beta=fwb_legacy_beta,
+            keep_per_image=keep_per_image,
+        )
+
+    # -- accumulating -------------------------------------------------------
+    def update(
+        self,
+        pred: Any,
+        gt: Any,
+        key: Union[str, Sequence[str], None] = None,
+        *,
+        keys: Optional[Sequence[str]] = None,
+    ) -> None:
+        """Adds one ``(H, W)`` pair, or a ``(N, H, W)`` batch (measured in
+        parallel; give ``keys=[...]``, or a list as ``key``). Any integer
+        dtype; ``uint16`` C-contiguous arrays are read without a copy. An
+        invalid pair raises ``ValueError`` and nothing of the call is added."""
+        if key is not None and not isinstance(key, str):
+            keys, key = key, None
+        if keys is not None:
+            keys = [str(k) for k in keys]
+        self._inner.update(_array(pred), _array(gt), key=key, keys=keys)
+
+    step = update
+
+    def compute(
+        self, *, bootstrap: Optional[int] = None, seed: int = 0, level: float = 0.95
+    ) -> Dict[str, Any]:
+        """The summary: the schema of ``affmetrics score --json`` (fractions in
+        [0, 1], ``None`` where undefined). ``bootstrap=B`` adds percentile
+        intervals (``jaccard_ci``: ``[lo, hi]``, ...) from ``B`` resamples of
+        the images, as ``score --bootstrap B --seed S`` does."""
+        return self._inner.compute(bootstrap=bootstrap, seed=seed, level=level)
+
+    get_results = compute
+
+    def per_image(self, as_frame: bool = False) -> Any:
+        """One row per pair and class, as the tidy CSV of ``score --per-image``:
+        ``image, class, tp, fp, fn, tn, iou, tpw, fpw, fnw, fwb`` (``None``
+        where undefined). A ``pandas.DataFrame`` with ``as_frame=True``."""
+        rows = _parse_per_image(self._inner.per_image_csv())
+        return _as_frame(rows) if as_frame else rows
+
+    def per_image_csv(self) -> str:
+        """The tidy per-image CSV text, byte for byte what ``score --per-image`` writes."""
+        return self._inner.per_image_csv()
+
+    def reset(self) -> None:
+        """Forgets every pair counted; the settings stay."""
+        self._inner.reset()
+
+    # -- merging ------------------------------------------------------------
+    def merge(self, other: "Evaluator") -> "Evaluator":
+        """Adds what ``other`` counted (exact: the result equals one evaluator
+        that saw every pair). Returns ``self``."""
+        if not isinstance(other, Evaluator):
+            raise TypeError(f"can only merge an Evaluator, not {type(other).__name__}")
+        self._inner.merge(other._inner)
+        return self
+
+    @classmethod
+    def merged(cls, evaluators: Iterable["Evaluator"]) -> "Evaluator":
+        """A new evaluator holding everything the given ones counted (e.g. the
+        list ``torch.distributed.all_gather_object`` returns); none is changed."""
+        evs = list(evaluators)
+        if not evs:
+            raise ValueError("merged() needs at least one evaluator")
+        total = cls.__new__(cls)
+        total._inner = _affmetrics._Evaluator.from_state(evs[0]._inner.state())
+        for ev in evs[1:]:
+            total.merge(ev)
+        return total
+
+    def __getstate__(self) -> Dict[str, bytes]:
+        return {"state": self._inner.state()}
+
+    def __setstate__(self, state: Dict[str, bytes]) -> None:
+        self._inner = _affmetrics._Evaluator.from_state(state["state"])
+
+    # -- introspection ------------------------------------------------------
+    @property
+    def num_images(self) -> int:
+        """Number of pairs counted."""
+        return self._inner.num_images
+
+    @property
+    def class_names(self) -> List[str]:
+        """The class names, in id order."""
+        return self._inner.class_names
+
+    def __len__(self) -> int:
+        return self._inner.num_images
+
+    def __repr__(self) -> str:
+        names = self._inner.class_names
+        return f"Evaluator({len(names)} classes, {self._inner.num_images} images)"
+
+
+def score(
+    pred_dir: Union[str, "_os.PathLike[str]"],
+    gt_dir: Union[str, "_os.PathLike[str]"],
+    *,
+    num_classes: Optional[int] = None,
+    class_names: Optional[Sequence[str]] = None,
+    preset: Optional[str] = None,
+    background: Optional[int] = 0,
+    ignore_index: Optional[int] = None,
+    pred_suffix: Optional[str] = None,
+    gt_suffix: Optional[str] = None,
+    allow_missing: bool = False,
+    hidden: bool = False,
+    metrics: Union[str, Sequence[str]] = "all",
+    beta: float = 1.0,
+    fwb_legacy_beta: bool = False,
+    jobs: int = 0,
+    bootstrap: Optional[int] = None,
+    seed: int = 0,
+    level: float = 0.95,
+    max_pixels: Optional[int] = None,
+    per_image: bool = False,
+) -> Any:
+    """Scores two folders of masks as ``affmetrics score PRED GT --json`` does
+    (same pairing, reading, engine and options) and returns the summary
+    document; with ``per_image=True``, ``(summary, rows)`` where the rows are
+    those of ``score --per-image``. ``jobs=0`` uses every core."""
+    jaccard, fwb = _metric_flags(metrics)
+    kwargs: Dict[str, Any] = {}
+    if max_pixels is not None:
+        kwargs["max_pixels"] = max_pixels
+    doc, text = _affmetrics.score(
+        _os.fspath(pred_dir),
+        _os.fspath(gt_dir),
+        num_classes=num_classes,
+        class_names=list(class_names) if class_names is not None else None,
+        preset=preset,
+        background=background,
+        ignore_index=ignore_index,
+        pred_suffix=pred_suffix,
+        gt_suffix=gt_suffix,
+        allow_missing=allow_missing,
+        hidden=hidden,
+        jaccard=jaccard,
+        fwb=fwb,
+        beta=beta,
+        fwb_legacy_beta=fwb_legacy_beta,
+        jobs=jobs,
+        bootstrap=bootstrap,
+        seed=seed,
+        level=level,
+        per_image=per_image,
+        **kwargs,
+    )
+    if per_image:
+        return doc, _parse_per_image(text)
+    return doc
+
+
+def weighted_fbeta(pred: Any, gt: Any, beta: float = 1.0, *, fwb_legacy_beta: bool = False) -> Optional[float]:
+    """Weighted F-beta (Margolin et al. 2014, docs/metrics.md §2) of one class
+    given as two boolean (or 0/1) ``(H, W)`` masks; ``None`` when the
+    annotation has no pixel of the class."""
+    return _affmetrics.weighted_fbeta(_array(pred), _array(gt), beta=beta, fwb_legacy_beta=fwb_legacy_beta)
+
+
+def confusion(pred: Any, gt: Any, num_classes: int, *, ignore_index: Optional[int] = None) -> Any:
+    """The ``(C, C)`` int64 confusion matrix of one pair: rows = annotation,
+    columns = prediction. Labels must be ``< num_classes`` (or the ignore id,
+    whose annotation pixels count nowhere)."""
+    return _affmetrics.confusion(_array(pred), _array(gt), num_classes, ignore_index=ignore_index)
+
+
+def rescale_mask(mask: Any, factor: Union[str, float], *, pad_label: int = 0) -> Any:
+    """A label mask rescaled by an exact rational factor (``"2/3"``, ``"0.5"``,
+    ``2``), as ``affmetrics rescale`` does: zoom-out shrinks the content and
+    pads with ``pad_label`` to the original size, zoom-in enlarges and crops
+    the centre; nearest neighbour, so no new label appears. The result has
+    the input's integer dtype."""
+    mask = _array(mask)
+    arr = _np.asarray(mask)
+    out = _affmetrics.rescale_mask(arr, str(factor), pad_label=pad_label)
+    if arr.dtype.kind in "iu" and arr.dtype != out.dtype and pad_label <= _np.iinfo(arr.dtype).max:
+        out = out.astype(arr.dtype)
+    return out
+
+
+def occupancy(
+    mask: Any,
+    object_classes: Optional[Sequence[int]] = None,
+    *,
+    background: Optional[int] = 0,
+    ignore_index: Optional[int] = None,
+) -> Optional[float]:
+    """Object occupancy in percent: the share of pixels whose class is in
+    ``object_classes`` (default: every class but the background and the
+    ignore id); ``None`` for an empty mask."""
+    return _affmetrics.occupancy(
+        _array(mask),
+        list(object_classes) if object_classes is not None else None,
+        background=background,
+        ignore_index=ignore_index,
+    )
+
+
+def read_mask(path: Union[str, "_os.PathLike[str]"], *, max_pixels: Optional[int] = None) -> Any:
+    """A label mask file (PNG: 8/16-bit gray or palette indices; 2-D NPY) as
+    a ``uint16`` array, read as ``affmetrics score`` reads it (colour PNGs
+    are refused)."""
+    if max_pixels is None:
+        return _affmetrics.read_mask(_os.fspath(path))
+    return _affmetrics.read_mask(_os.fspath(path), max_pixels=max_pixels)

@@ -1,0 +1,328 @@
+//! Single functions (confusion matrix, weighted F-beta, rescaling,
+//! occupancy) and `score`, the whole-folder evaluation of the command line.
+
+use std::path::PathBuf;
+
+use affmetrics::{
+    BootstrapOptions, DEFAULT_MAX_PIXELS, EvalOptions, Evaluator, Factor, FbetaScratch,
+    ImageScores, LongCsvWriter, MaskOptions, ObjectSet, PairOptions, pair_directories,
+    weighted_fbeta_class,
+};
+use ndarray::{Array2, Ix2};
+use numpy::{IntoPyArray, PyArray2};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use serde_json::json;
+
+use crate::arrays::{Role, binary, labels};
+use crate::convert::{guarded, py_err, to_py};
+use crate::evaluator::check_labels;
+use crate::options;
+
+fn two_d<'a>(a: ndarray::ArrayViewD<'a, u16>) -> PyResult<ndarray::ArrayView2<'a, u16>> {
+    a.into_dimensionality::<Ix2>()
+        .map_err(|e| PyValueError::new_err(e.to_string()))
+}
+
+fn role<'a>(which: &'a str, context: &'a str, classes: usize, ignore: Option<u16>) -> Role<'a> {
+    Role {
+        which,
+        context,
+        classes,
+        ignore,
+    }
+}
+
+fn same_shape(pred: &[usize], gt: &[usize], context: &str) -> PyResult<()> {
+    if pred == gt {
+        return Ok(());
+    }
+    Err(PyValueError::new_err(format!(
+        "{context}: shape mismatch: the prediction has shape {pred:?} but the annotation {gt:?}"
+    )))
+}
+
+/// The (C, C) confusion matrix, rows = annotation, columns = prediction.
+/// Annotation pixels equal to `ignore_index` count nowhere; a prediction
+/// equal to it falls in no column (it is a miss of the annotated class).
+#[pyfunction]
+#[pyo3(signature = (pred, gt, num_classes, ignore_index=None))]
+pub fn confusion<'py>(
+    py: Python<'py>,
+    pred: &Bound<'py, PyAny>,
+    gt: &Bound<'py, PyAny>,
+    num_classes: usize,
+    ignore_index: Option<u16>,
+) -> PyResult<Bound<'py, PyArray2<i64>>> {
+    if num_classes == 0 || num_classes > affmetrics::MAX_CLASSES {
+        return Err(PyValueError::new_err(format!(
+            "num_classes must lie in 1..={}, not {num_classes}",
+            affmetrics::MAX_CLASSES
+        )));
+    }
+    let ctx = "confusion";
+    let g = labels(
+        py,
+        gt,
+        &[2],
+        &role("annotation", ctx, num_classes, ignore_index),
+    )?;
+    let p = labels(
+        py,
+        pred,
+        &[2],
+        &role("prediction", ctx, num_classes, ignore_index),
+    )?;
+    same_shape(p.view().shape(), g.view().shape(), ctx)?;
+    let (pv, gv) = (p.view(), g.view());
+    let m = guarded(py, || -> Result<Array2<i64>, String> {
+        check_labels(gv.view(), num_classes, ignore_index, ctx, "annotation")?;
+        check_labels(pv.view(), num_classes, ignore_index, ctx, "prediction")?;
+        let mut m = Array2::<i64>::zeros((num_classes, num_classes));
+        for (&p, &g) in pv.iter().zip(gv.iter()) {
+            if Some(g) == ignore_index || Some(p) == ignore_index {
+                continue;
+            }
+            m[(usize::from(g), usize::from(p))] += 1;
+        }
+        Ok(m)
+    })?
+    .map_err(PyValueError::new_err)?;
+    Ok(m.into_pyarray(py))
+}
+
+/// Weighted F-beta of one class given as two boolean (or 0/1) masks;
+/// `None` when the annotation has no pixel of the class (undefined).
+#[pyfunction]
+#[pyo3(signature = (pred, gt, beta=1.0, fwb_legacy_beta=false))]
+pub fn weighted_fbeta<'py>(
+    py: Python<'py>,
+    pred: &Bound<'py, PyAny>,
+    gt: &Bound<'py, PyAny>,
+    beta: f64,
+    fwb_legacy_beta: bool,
+) -> PyResult<Option<f64>> {
+    let params = options::fbeta_params(beta, fwb_legacy_beta)?;
+    let ctx = "weighted_fbeta";
+    let g = binary(gt, &role("annotation", ctx, 2, None))?;
+    let p = binary(pred, &role("prediction", ctx, 2, None))?;
+    same_shape(p.shape(), g.shape(), ctx)?;
+    let (p, g) = (two_d(p.view())?, two_d(g.view())?);
+    guarded(py, || {
+        let mut scratch = FbetaScratch::new();
+        weighted_fbeta_class(p, g, 1, None, &params, &mut scratch).map(|r| r.fbeta)
+    })
+}
+
+/// The label mask rescaled by an exact rational factor (`"2/3"`, `"0.5"`,
+/// `"1.5"`) as `affmetrics rescale` rescales masks: zoom-out shrinks and
+/// pads with `pad_label`, zoom-in enlarges and centre-crops; nearest
+/// neighbour, so no new label appears.
+#[pyfunction]
+#[pyo3(signature = (mask, factor, pad_label=0))]
+pub fn rescale_mask<'py>(
+    py: Python<'py>,
+    mask: &Bound<'py, PyAny>,
+    factor: &str,
+    pad_label: u16,
+) -> PyResult<Bound<'py, PyArray2<u16>>> {
+    let f: Factor = factor
+        .parse()
+        .map_err(|e| PyValueError::new_err(format!("factor {factor:?}: {e}")))?;
+    let m = labels(
+        py,
+        mask,
+        &[2],
+        &role("mask", "rescale_mask", usize::from(u16::MAX) + 1, None),
+    )?;
+    let v = two_d(m.view())?;
+    let opts = MaskOptions {
+        pad_label,
+        ..MaskOptions::default()
+    };
+    let out = guarded(py, || affmetrics::rescale_mask(v, f, &opts))?;
+    Ok(out.into_pyarray(py))
+}
+
+/// Object occupancy of a label mask in percent: the share of pixels whose
+/// class is in `object_classes` (default: every class but `background`
+/// and `ignore_index`); `None` for an empty mask.
+#[pyfunction]
+#[pyo3(signature = (mask, object_classes=None, background=Some(0), ignore_index=None))]
+pub fn occupancy<'py>(
+    py: Python<'py>,
+    mask: &Bound<'py, PyAny>,
+    object_classes: Option<Vec<u16>>,
+    background: Option<u16>,
+    ignore_index: Option<u16>,
+) -> PyResult<Option<f64>> {
+    let m = labels(
+        py,
+        mask,
+        &[2],
+        &role("mask", "occupancy", usize::from(u16::MAX) + 1, None),
+    )?;
+    let v = two_d(m.view())?;
+    let objects = match object_classes {
+        Some(ids) => ObjectSet::classes(&ids),
+        None => ObjectSet::non_background(background, ignore_index),
+    };
+    guarded(py, || affmetrics::occupancy(v, &objects))
+}
+
+/// Scores two folders as `affmetrics score PRED GT --json` does (pairing,
+/// reading, the engine, the bootstrap); returns the summary document and,
+/// when `per_image`, the tidy per-image CSV text.
+#[pyfunction]
+#[pyo3(signature = (pred_dir, gt_dir, num_classes=None, class_names=None, preset=None, background=Some(0), ignore_index=None, pred_suffix=None, gt_suffix=None, allow_missing=false, hidden=false, jaccard=true, fwb=true, beta=1.0, fwb_legacy_beta=false, jobs=0, bootstrap=None, seed=0, level=0.95, max_pixels=DEFAULT_MAX_PIXELS, per_image=false))]
+#[allow(clippy::too_many_arguments)]
+pub fn score<'py>(
+    py: Python<'py>,
+    pred_dir: PathBuf,
+    gt_dir: PathBuf,
+    num_classes: Option<usize>,
+    class_names: Option<Vec<String>>,
+    preset: Option<&str>,
+    background: Option<u16>,
+    ignore_index: Option<u16>,
+    pred_suffix: Option<String>,
+    gt_suffix: Option<String>,
+    allow_missing: bool,
+    hidden: bool,
+    jaccard: bool,
+    fwb: bool,
+    beta: f64,
+    fwb_legacy_beta: bool,
+    jobs: usize,
+    bootstrap: Option<usize>,
+    seed: u64,
+    level: f64,
+    max_pixels: u64,
+    per_image: bool,
+) -> PyResult<(Bound<'py, PyAny>, Option<String>)> {
+    let classes = options::class_set(num_classes, class_names, preset, background, ignore_index)?;
+    let metrics = options::metric_set(jaccard, fwb);
+    let fbeta = options::fbeta_params(beta, fwb_legacy_beta)?;
+    if bootstrap == Some(0) {
+        return Err(PyValueError::new_err(
+            "bootstrap needs at least one resample",
+        ));
+    }
+    if !(level > 0.0 && level < 1.0) {
+        return Err(PyValueError::new_err(format!(
+            "level must lie strictly between 0 and 1, not {level}"
+        )));
+    }
+    for (name, dir) in [("pred_dir", &pred_dir), ("gt_dir", &gt_dir)] {
+        if !dir.is_dir() {
+            return Err(pyo3::exceptions::PyFileNotFoundError::new_err(format!(
+                "{name}: {} is not a directory",
+                dir.display()
+            )));
+        }
+    }
+    let pair_opts = PairOptions {
+        pred_suffix: pred_suffix.clone(),
+        gt_suffix: gt_suffix.clone(),
+        allow_missing,
+        hidden,
+    };
+    let config = json!({
+        "pred_dir": pred_dir,
+        "gt_dir": gt_dir,
+        "classes": classes.names(),
+        "background": classes.background(),
+        "ignore_index": classes.ignore(),
+        "pred_suffix": pred_suffix,
+        "gt_suffix": gt_suffix,
+        "metrics": metrics,
+        "fwb": metrics.fwb.then_some(fbeta),
+    });
+    let evaluator = Evaluator::new(EvalOptions {
+        classes: classes.clone(),
+        metrics,
+        fbeta,
+        occupancy: None,
+        max_pixels,
+    });
+    let boot_opts = bootstrap.map(|resamples| BootstrapOptions {
+        resamples,
+        level,
+        seed,
+    });
+    let work = || -> Result<_, PyErr> {
+        let pairing = pair_directories(&pred_dir, &gt_dir, &pair_opts).map_err(py_err)?;
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(jobs)
+            .build()
+            .map_err(|e| PyValueError::new_err(format!("jobs={jobs}: {e}")))?;
+        let mut images: Vec<ImageScores> = Vec::new();
+        let mut csv = match per_image {
+            true => Some(LongCsvWriter::new(Vec::new(), &classes).map_err(py_err)?),
+            false => None,
+        };
+        let acc = pool
+            .install(|| {
+                evaluator.run(&pairing.pairs, &|| {}, |rec| {
+                    if boot_opts.is_some() {
+                        images.push(rec.scores());
+                    }
+                    if let Some(w) = csv.as_mut() {
+                        w.write(rec)?;
+                    }
+                    Ok(())
+                })
+            })
+            .map_err(py_err)?;
+        let summary = acc.finish(&classes);
+        let boot = match &boot_opts {
+            Some(o) => Some(affmetrics::bootstrap(&images, &classes, metrics, o).map_err(py_err)?),
+            None => None,
+        };
+        let text = match csv {
+            Some(w) => {
+                let bytes = w.finish().map_err(py_err)?;
+                Some(String::from_utf8(bytes).map_err(|e| PyValueError::new_err(e.to_string()))?)
+            }
+            None => None,
+        };
+        let unpaired = (pairing.unpaired_pred.len(), pairing.unpaired_gt.len());
+        Ok((summary, boot, text, unpaired))
+    };
+    // PyErr is Send: the whole run happens with the GIL released.
+    let (summary, boot, text, unpaired) = guarded(py, work)??;
+    let mut extra = serde_json::Map::new();
+    extra.insert(
+        "unpaired".into(),
+        json!({"predictions": unpaired.0, "annotations": unpaired.1}),
+    );
+    let doc = options::summary_document(&summary, config, extra, boot.as_ref());
+    Ok((to_py(py, &doc)?, text))
+}
+
+/// A label mask read from a PNG (8/16-bit gray, palette indices) or a 2-D
+/// NPY file as the command line reads it, as a `uint16` array.
+#[pyfunction]
+#[pyo3(signature = (path, max_pixels=DEFAULT_MAX_PIXELS))]
+pub fn read_mask<'py>(
+    py: Python<'py>,
+    path: PathBuf,
+    max_pixels: u64,
+) -> PyResult<Bound<'py, PyArray2<u16>>> {
+    let mask = guarded(py, || {
+        affmetrics::MaskReader::with_max_pixels(max_pixels).read(&path)
+    })?
+    .map_err(py_err)?;
+    Ok(mask.into_pyarray(py))
+}
+
+/// Panics inside the engine's guard: for the test that a Rust panic is a
+/// Python exception, never an abort.
+#[pyfunction]
+pub fn _panic_for_tests(py: Python<'_>) -> PyResult<()> {
+    guarded(py, || {
+        if std::hint::black_box(true) {
+            panic!("deliberate test panic");
+        }
+    })
+}

@@ -1,0 +1,118 @@
+//! Settings shared by the evaluator and `score`: classes, measures, F-beta
+//! parameters, and the JSON fields the command line writes with them.
+
+use affmetrics::{
+    BootstrapSummary, ClassSet, FbetaParams, Metric, MetricSet, Preset, Summary, summary_json,
+};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use serde_json::{Value, json};
+
+use crate::convert::py_err;
+
+/// The class set from exactly one of `num_classes`, `class_names`, `preset`,
+/// with the background (`None`: every class counts in the means) and ignore
+/// ids, checked as `score --classes/--class-names/--preset` checks them.
+pub fn class_set(
+    num_classes: Option<usize>,
+    class_names: Option<Vec<String>>,
+    preset: Option<&str>,
+    background: Option<u16>,
+    ignore_index: Option<u16>,
+) -> PyResult<ClassSet> {
+    let given = [
+        num_classes.is_some(),
+        class_names.is_some(),
+        preset.is_some(),
+    ];
+    let set = match (num_classes, class_names, preset) {
+        _ if given.iter().filter(|&&g| g).count() > 1 => {
+            return Err(PyValueError::new_err(
+                "give one of num_classes, class_names, preset (not several)",
+            ));
+        }
+        (Some(0), _, _) => return Err(PyValueError::new_err("num_classes must be at least 1")),
+        (Some(n), _, _) => ClassSet::numbered(n).map_err(py_err)?,
+        (_, Some(names), _) => ClassSet::named(names).map_err(py_err)?,
+        (_, _, Some(p)) => ClassSet::preset(Preset::parse(p).ok_or_else(|| {
+            PyValueError::new_err(format!("unknown preset {p:?}: the presets are umd, choc"))
+        })?),
+        (None, None, None) => {
+            return Err(PyValueError::new_err(
+                "say which classes the masks hold: num_classes=N, class_names=[...], or preset='umd'|'choc'",
+            ));
+        }
+    };
+    set.with_background(background)
+        .and_then(|s| s.with_ignore(ignore_index))
+        .map_err(py_err)
+}
+
+/// The measures from `jaccard` and `fwb` flags.
+pub fn metric_set(jaccard: bool, fwb: bool) -> MetricSet {
+    MetricSet { jaccard, fwb }
+}
+
+/// F-beta parameters, β checked as `--beta` is.
+pub fn fbeta_params(beta: f64, legacy_beta: bool) -> PyResult<FbetaParams> {
+    if !(beta.is_finite() && beta > 0.0 && beta <= 1e100) {
+        return Err(PyValueError::new_err(format!(
+            "beta must be a positive number up to 1e100, not {beta}"
+        )));
+    }
+    Ok(FbetaParams {
+        beta,
+        legacy_beta,
+        ..FbetaParams::default()
+    })
+}
+
+/// The `config` fields of the command line's JSON summary that do not name
+/// folders.
+pub fn config(classes: &ClassSet, metrics: MetricSet, fbeta: &FbetaParams) -> Value {
+    json!({
+        "classes": classes.names(),
+        "background": classes.background(),
+        "ignore_index": classes.ignore(),
+        "metrics": metrics,
+        "fwb": metrics.fwb.then_some(fbeta),
+    })
+}
+
+/// The summary document, as `score --json` writes it, with the bootstrap
+/// intervals (`jaccard_ci`: `[lo, hi]`, … on each class and on the mean,
+/// absent where undefined) and the `bootstrap` settings when one was run.
+pub fn summary_document(
+    summary: &Summary,
+    config: Value,
+    extra: serde_json::Map<String, Value>,
+    boot: Option<&BootstrapSummary>,
+) -> Value {
+    let mut extra = extra;
+    if let Some(b) = boot {
+        extra.insert(
+            "bootstrap".into(),
+            json!({"resamples": b.options.resamples, "level": b.options.level, "seed": b.options.seed}),
+        );
+    }
+    let mut doc = summary_json(summary, &affmetrics::RunInfo { config, extra });
+    let Some(b) = boot else { return doc };
+    let intervals = |get: &dyn Fn(Metric) -> Option<[f64; 2]>, target: &mut Value| {
+        if let Value::Object(map) = target {
+            for m in Metric::ALL {
+                if let Some([lo, hi]) = get(m) {
+                    map.insert(format!("{}_ci", m.name()), json!([lo, hi]));
+                }
+            }
+        }
+    };
+    if let Some(Value::Array(rows)) = doc.get_mut("classes") {
+        for (id, row) in rows.iter_mut().enumerate() {
+            intervals(&|m| b.class(id, m).ci.map(|i| [i.lo, i.hi]), row);
+        }
+    }
+    if let Some(mean) = doc.get_mut("mean") {
+        intervals(&|m| b.mean(m).ci.map(|i| [i.lo, i.hi]), mean);
+    }
+    doc
+}
