@@ -112,10 +112,19 @@ pub struct PyEvaluator {
     scratch: FbetaScratch,
 }
 
+/// A key as Python shows a string: `'a'`.
+pub fn quoted(key: &str) -> String {
+    if key.contains('\'') || key.contains('\\') || key.chars().any(char::is_control) {
+        format!("{key:?}")
+    } else {
+        format!("'{key}'")
+    }
+}
+
 fn context_of(key: &str, index: Option<usize>) -> String {
     match index {
-        Some(i) => format!("batch index {i} (key {key:?})"),
-        None => format!("key {key:?}"),
+        Some(i) => format!("batch index {i} (key {})", quoted(key)),
+        None => format!("key {}", quoted(key)),
     }
 }
 
@@ -161,7 +170,8 @@ impl PyEvaluator {
                     for k in &keys {
                         if self.keys.contains(k) || !seen.insert(k) {
                             return Err(PyValueError::new_err(format!(
-                                "key {k:?} was already counted: each pair is counted once (keys must be unique)"
+                                "key {} was already counted: each pair is counted once (keys must be unique)",
+                                quoted(k)
                             )));
                         }
                     }
@@ -430,9 +440,9 @@ impl PyEvaluator {
                 .find(|r| !r.auto && self.keys.contains(&r.key))
             {
                 return Err(PyValueError::new_err(format!(
-                    "key {:?} was counted by both evaluators: merging would count it twice \
+                    "key {} was counted by both evaluators: merging would count it twice \
                      (with DistributedSampler, padding repeats samples: pass drop_last=True or skip repeats)",
-                    k.key
+                    quoted(&k.key)
                 )));
             }
             let mut next = self.next_auto;
