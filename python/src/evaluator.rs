@@ -30,8 +30,8 @@ struct Record {
     auto: bool,
     /// Width and height.
     size: (usize, usize),
-    counts: Option<Vec<ClassCounts>>,
-    fwb: Option<Vec<Option<FbetaResult>>>,
+    counts: Counts,
+    fwb: Fwb,
 }
 
 /// What `update` needs, shared read-only by the threads of a batch.
@@ -51,7 +51,7 @@ impl Engine<'_> {
         gt: ArrayView2<'_, u16>,
         context: &str,
         scratch: &mut FbetaScratch,
-    ) -> Result<(Option<Vec<ClassCounts>>, Option<Vec<Option<FbetaResult>>>), String> {
+    ) -> Result<(Counts, Fwb), String> {
         if pred.dim() != gt.dim() {
             return Err(format!(
                 "{context}: size mismatch: the prediction is {}x{} but the annotation is {}x{} (width x height)",
@@ -214,11 +214,12 @@ impl PyEvaluator {
     }
 }
 
-type MeasuredPair = (
-    (usize, usize),
-    Option<Vec<ClassCounts>>,
-    Option<Vec<Option<FbetaResult>>>,
-);
+/// Per-class confusion counts of a pair, when the Jaccard family is computed.
+type Counts = Option<Vec<ClassCounts>>;
+/// Per-class weighted F-beta of a pair, when computed.
+type Fwb = Option<Vec<Option<FbetaResult>>>;
+/// A measured pair: (width, height), counts, F-beta.
+type MeasuredPair = ((usize, usize), Counts, Fwb);
 
 #[pymethods]
 impl PyEvaluator {

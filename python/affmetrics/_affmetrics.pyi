@@ -1,0 +1,88 @@
+"""Type stubs of the compiled module (affmetrics._affmetrics). Use the
+wrappers in `affmetrics` (same names without the leading underscore)."""
+
+from os import PathLike
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+UMD: List[str]
+CHOC: List[str]
+
+_Path = Union[str, PathLike[str]]
+
+class _Evaluator:
+    def __init__(
+        self,
+        num_classes: Optional[int] = None,
+        class_names: Optional[Sequence[str]] = None,
+        preset: Optional[str] = None,
+        background: Optional[int] = 0,
+        ignore_index: Optional[int] = None,
+        jaccard: bool = True,
+        fwb: bool = True,
+        beta: float = 1.0,
+        fwb_legacy_beta: bool = False,
+        keep_per_image: bool = True,
+    ) -> None: ...
+    def update(
+        self,
+        pred: npt.ArrayLike,
+        gt: npt.ArrayLike,
+        key: Optional[str] = None,
+        keys: Optional[Sequence[str]] = None,
+    ) -> bool: ...
+    def compute(self, bootstrap: Optional[int] = None, seed: int = 0, level: float = 0.95) -> Dict[str, Any]: ...
+    def per_image_csv(self) -> str: ...
+    def merge(self, other: "_Evaluator") -> None: ...
+    def reset(self) -> None: ...
+    def state(self) -> bytes: ...
+    @staticmethod
+    def from_state(data: bytes) -> "_Evaluator": ...
+    @property
+    def num_images(self) -> int: ...
+    @property
+    def class_names(self) -> List[str]: ...
+    @property
+    def keeps_per_image(self) -> bool: ...
+
+def confusion(
+    pred: npt.ArrayLike, gt: npt.ArrayLike, num_classes: int, ignore_index: Optional[int] = None
+) -> npt.NDArray[np.int64]: ...
+def weighted_fbeta(
+    pred: npt.ArrayLike, gt: npt.ArrayLike, beta: float = 1.0, fwb_legacy_beta: bool = False
+) -> Optional[float]: ...
+def rescale_mask(mask: npt.ArrayLike, factor: str, pad_label: int = 0) -> npt.NDArray[np.uint16]: ...
+def occupancy(
+    mask: npt.ArrayLike,
+    object_classes: Optional[Sequence[int]] = None,
+    background: Optional[int] = 0,
+    ignore_index: Optional[int] = None,
+) -> Optional[float]: ...
+def read_mask(path: _Path, max_pixels: int = ...) -> npt.NDArray[np.uint16]: ...
+def score(
+    pred_dir: _Path,
+    gt_dir: _Path,
+    num_classes: Optional[int] = None,
+    class_names: Optional[Sequence[str]] = None,
+    preset: Optional[str] = None,
+    background: Optional[int] = 0,
+    ignore_index: Optional[int] = None,
+    pred_suffix: Optional[str] = None,
+    gt_suffix: Optional[str] = None,
+    allow_missing: bool = False,
+    hidden: bool = False,
+    jaccard: bool = True,
+    fwb: bool = True,
+    beta: float = 1.0,
+    fwb_legacy_beta: bool = False,
+    jobs: int = 0,
+    bootstrap: Optional[int] = None,
+    seed: int = 0,
+    level: float = 0.95,
+    max_pixels: int = ...,
+    per_image: bool = False,
+) -> Tuple[Dict[str, Any], Optional[str]]: ...
+def _panic_for_tests() -> None: ...
