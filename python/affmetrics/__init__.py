@@ -56,6 +56,15 @@ def _array(x: Any) -> Any:
     return x
 
 
+def _key(k: Any) -> str:
+    """A key as text: 0-d tensors and NumPy scalars by value (``3``, not ``tensor(3)``)."""
+    if isinstance(k, str):
+        return k
+    if hasattr(k, "item"):
+        k = k.item()
+    return str(k)
+
+
 def _metric_flags(metrics: Union[str, Sequence[str]]) -> "tuple[bool, bool]":
     items = [metrics] if isinstance(metrics, str) else list(metrics)
     jaccard = fwb = False
@@ -149,9 +158,12 @@ class Evaluator:
         dtype; ``uint16`` C-contiguous arrays are read without a copy. An
         invalid pair raises ``ValueError`` and nothing of the call is added."""
         if key is not None and not isinstance(key, str):
-            keys, key = key, None
+            if isinstance(key, (list, tuple)) or getattr(key, "ndim", 0) > 0:
+                keys, key = key, None
+            else:
+                key = _key(key)
         if keys is not None:
-            keys = [str(k) for k in keys]
+            keys = [_key(k) for k in keys]
         self._inner.update(_array(pred), _array(gt), key=key, keys=keys)
 
     step = update

@@ -117,3 +117,15 @@ def test_keep_per_image_false(umd_masks):
     full = whole(umd_masks[:1])
     full.merge(pickle.loads(pickle.dumps(ev)))
     assert full.num_images == 21
+
+
+def test_keys_of_any_type_become_text(umd_masks):
+    _, pred, gt = umd_masks[0]
+    ev = affmetrics.Evaluator(preset="umd")
+    ev.update(pred, gt, key=7)
+    ev.update(pred, gt, key=np.int64(8))
+    ev.update(np.stack([pred, pred]), np.stack([gt, gt]), key=np.array([9, 10]))
+    ev.update(np.stack([pred]), np.stack([gt]), keys=(np.int32(11),))
+    assert [r["image"] for r in ev.per_image()[::8]] == ["7", "8", "9", "10", "11"]
+    with pytest.raises(ValueError, match="key '7' was already counted"):
+        ev.update(pred, gt, key="7")
