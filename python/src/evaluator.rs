@@ -4,6 +4,7 @@
 
 use std::collections::HashSet;
 use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
 
 use affmetrics::{
     Accumulator, BootstrapOptions, ClassCounts, ClassSet, FbetaParams, FbetaResult, FbetaScratch,
@@ -313,25 +314,28 @@ impl PyEvaluator {
         }
         let n = gv.len_of(Axis(0));
         let new_keys = self.new_keys(keys, n)?;
+        let pool = batch_pool()?;
         let results: Vec<Result<MeasuredPair, String>> = guarded(py, || {
-            (0..n)
-                .into_par_iter()
-                .map_init(FbetaScratch::new, |scratch, i| {
-                    let p = pv.index_axis(Axis(0), i).into_dimensionality::<Ix2>();
-                    let g = gv.index_axis(Axis(0), i).into_dimensionality::<Ix2>();
-                    let (p, g) = match (p, g) {
-                        (Ok(p), Ok(g)) => (p, g),
-                        _ => return Err("internal: batch slice is not 2-D".to_string()),
-                    };
-                    let ctx = match new_keys[i] {
-                        (_, true) => format!("batch index {i}"),
-                        (ref k, false) => context_of(k, Some(i)),
-                    };
-                    engine
-                        .measure(p, g, &ctx, scratch)
-                        .map(|(c, f)| ((g.ncols(), g.nrows()), c, f))
-                })
-                .collect()
+            pool.install(|| {
+                (0..n)
+                    .into_par_iter()
+                    .map_init(FbetaScratch::new, |scratch, i| {
+                        let p = pv.index_axis(Axis(0), i).into_dimensionality::<Ix2>();
+                        let g = gv.index_axis(Axis(0), i).into_dimensionality::<Ix2>();
+                        let (p, g) = match (p, g) {
+                            (Ok(p), Ok(g)) => (p, g),
+                            _ => return Err("internal: batch slice is not 2-D".to_string()),
+                        };
+                        let ctx = match new_keys[i] {
+                            (_, true) => format!("batch index {i}"),
+                            (ref k, false) => context_of(k, Some(i)),
+                        };
+                        engine
+                            .measure(p, g, &ctx, scratch)
+                            .map(|(c, f)| ((g.ncols(), g.nrows()), c, f))
+                    })
+                    .collect()
+            })
         })?;
         // The first invalid pair in batch order; nothing is added then.
         let measured = results
@@ -566,6 +570,29 @@ impl PyEvaluator {
         ev.next_auto = p.next_auto;
         Ok(ev)
     }
+}
+
+/// The thread pool of batch updates, one per process: a child forked from a
+/// process that already ran a batch (e.g. a `multiprocessing` worker) gets
+/// a pool of its own, where rayon's global pool would wait forever for
+/// threads that did not survive the fork.
+fn batch_pool() -> PyResult<Arc<rayon::ThreadPool>> {
+    static POOL: Mutex<Option<(u32, Arc<rayon::ThreadPool>)>> = Mutex::new(None);
+    let pid = std::process::id();
+    let mut slot = POOL.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some((owner, pool)) = slot.as_ref() {
+        if *owner == pid {
+            return Ok(Arc::clone(pool));
+        }
+    }
+    let pool = Arc::new(
+        rayon::ThreadPoolBuilder::new()
+            .thread_name(|i| format!("affmetrics-{i}"))
+            .build()
+            .map_err(|e| pyo3::exceptions::PyRuntimeError::new_err(format!("thread pool: {e}")))?,
+    );
+    *slot = Some((pid, Arc::clone(&pool)));
+    Ok(pool)
 }
 
 fn dim_err(e: ndarray::ShapeError) -> PyErr {

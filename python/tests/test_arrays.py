@@ -118,3 +118,30 @@ def test_gil_is_released_during_update():
     # With the GIL held for the whole call the other thread could not run.
     assert elapsed > 0.02, "the call is too short to tell"
     assert during > 1000, (during, elapsed)
+
+
+def _forked_batch(queue):
+    pred, gt = random_pairs(n=4)
+    ev = affmetrics.Evaluator(num_classes=5)
+    ev.update(pred, gt)  # a parallel batch inside the forked child
+    queue.put(ev.compute()["mean"]["jaccard"])
+
+
+def test_batch_in_a_forked_child_after_the_parent_ran_one():
+    import multiprocessing as mp
+
+    if "fork" not in mp.get_all_start_methods():
+        pytest.skip("no fork start method on this platform")
+    pred, gt = random_pairs(n=4)
+    ev = affmetrics.Evaluator(num_classes=5)
+    ev.update(pred, gt)  # the parent's pool threads exist now
+    ctx = mp.get_context("fork")
+    q = ctx.Queue()
+    p = ctx.Process(target=_forked_batch, args=(q,))
+    p.start()
+    p.join(timeout=60)
+    if p.is_alive():
+        p.kill()
+        pytest.fail("the forked child hung in a batch update")
+    assert p.exitcode == 0
+    assert q.get(timeout=5) == ev.compute()["mean"]["jaccard"]
