@@ -159,3 +159,25 @@ def test_score_bootstrap_and_suffix_equal_cli(run_cli, tmp_path):
                            jobs=2, bootstrap=300, seed=1)
     assert without_provenance(res) == without_provenance(cli_doc)
     assert res["classes"][1]["jaccard_ci"] == cli_doc["classes"][1]["jaccard_ci"]
+
+
+@pytest.mark.parametrize(
+    "kwargs, args",
+    [
+        (dict(num_classes=8, background=None, metrics="jaccard"), ["--classes", "8", "--background", "none", "--metrics", "jaccard"]),
+        (dict(class_names=list(affmetrics.UMD), beta=2.0, fwb_legacy_beta=True), ["--class-names", ",".join(affmetrics.UMD), "--beta", "2", "--fwb-legacy-beta"]),
+    ],
+)
+def test_score_options_match_cli(run_cli, kwargs, args):
+    cli_doc, cli_csv = run_cli(PRED, GT, *args)
+    res, rows = affmetrics.score(PRED, GT, per_image=True, **kwargs)
+    assert without_provenance(res) == without_provenance(cli_doc)
+    cli_rows = list(csv.DictReader(io.StringIO(cli_csv)))
+    assert [r["fwb"] for r in rows] == [float(r["fwb"]) if r["fwb"] else None for r in cli_rows]
+
+
+def test_per_image_as_frame(umd_masks):
+    pd = pytest.importorskip("pandas")
+    df = evaluate(umd_masks[:2], preset="umd").per_image(as_frame=True)
+    assert isinstance(df, pd.DataFrame) and len(df) == 16
+    assert list(df.columns) == ["image", "class", "tp", "fp", "fn", "tn", "iou", "tpw", "fpw", "fnw", "fwb"]
