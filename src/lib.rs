@@ -94,8 +94,8 @@ pub use io::{
 };
 // Pair files.
 pub use dataset::{
-    MAX_SHARDS, Pair, PairOptions, Pairing, Shard, fingerprint_predictions, key_of, list_masks,
-    pair_directories,
+    MAX_SHARDS, Pair, PairOptions, Pairing, Shard, fingerprint, fingerprint_predictions, key_of,
+    list_masks, pair_directories,
 };
 // Classes.
 pub use classes::{CHOC, ClassSet, MAX_CLASSES, Preset, UMD};
