@@ -20,6 +20,7 @@ from __future__ import annotations
 import csv as _csv
 import io as _io
 import os as _os
+import threading as _threading
 from typing import Any, Dict, Iterable, List, Optional, Sequence, Union
 
 import numpy as _np
@@ -29,6 +30,7 @@ from ._affmetrics import CHOC, UMD, __version__
 
 __all__ = [
     "Evaluator",
+    "MAX_PIXELS",
     "score",
     "weighted_fbeta",
     "confusion",
@@ -44,16 +46,68 @@ _PER_IMAGE_INT = ("tp", "fp", "fn", "tn")
 _PER_IMAGE_FLOAT = ("iou", "tpw", "fpw", "fnw", "fwb")
 
 
-def _array(x: Any) -> Any:
-    """``x`` as something NumPy reads without a copy: ndarrays as they are,
-    torch tensors moved to the CPU first (``np.asarray`` for the rest is done
-    by the compiled module)."""
-    if isinstance(x, _np.ndarray):
-        return x
+#: The default pixel limit of one mask, as the CLI's ``--max-pixels``.
+MAX_PIXELS = 1 << 28
+# A batch is converted at once when it is not C-contiguous uint16.
+_MAX_BATCH_PIXELS = 1 << 31
+_MAX_RESAMPLES = 1_000_000
+_MAX_JOBS = 1024
+
+
+def _array(x: Any, what: str = "mask", max_pixels: Optional[int] = MAX_PIXELS) -> Any:
+    """``x`` as something NumPy reads without a copy: ndarrays as they are
+    (non-native byte order converted), torch tensors moved to the CPU first
+    (``np.asarray`` for the rest is done by the compiled module). Masks above
+    ``max_pixels`` pixels (e.g. a broadcast view of a tiny array) are refused
+    before anything is allocated."""
     mod = type(x).__module__ or ""
     if mod.startswith("torch") and hasattr(x, "detach"):
-        return x.detach().cpu().numpy()
+        x = x.detach().cpu().numpy()
+    if not isinstance(x, _np.ndarray):
+        return x
+    if x.ndim >= 2 and max_pixels is not None:
+        h, w = x.shape[-2], x.shape[-1]
+        if h * w > max_pixels:
+            raise ValueError(
+                f"{what}: {w}x{h} = {h * w} pixels is above the limit of {max_pixels} "
+                "(max_pixels=; the CLI's --max-pixels)"
+            )
+        if x.ndim == 3 and x.size > _MAX_BATCH_PIXELS:
+            raise ValueError(
+                f"{what}: a batch of {x.size} pixels is above {_MAX_BATCH_PIXELS}: update in smaller batches"
+            )
+    if x.dtype.kind in "iu" and not x.dtype.isnative:
+        x = x.astype(x.dtype.newbyteorder("="))
     return x
+
+
+def _int(name: str, v: Any, lo: int, hi: int, none_ok: bool = True) -> Any:
+    """``v`` checked to be an integer in ``lo..=hi`` (or ``None``)."""
+    if v is None and none_ok:
+        return None
+    if isinstance(v, bool) or not isinstance(v, (int, _np.integer)):
+        raise TypeError(f"{name} must be an integer, not {type(v).__name__}")
+    if not lo <= int(v) <= hi:
+        raise ValueError(f"{name}={v} is outside {lo}..={hi}")
+    return int(v)
+
+
+def _label(name: str, v: Any) -> Any:
+    return _int(name, v, 0, 65535)
+
+
+def _names(class_names: Any) -> Optional[List[str]]:
+    if class_names is None:
+        return None
+    if isinstance(class_names, str):
+        raise TypeError("class_names takes a list of names, not one string")
+    return list(class_names)
+
+
+def _resamples(bootstrap: Any) -> Optional[int]:
+    if bootstrap is None:
+        return None
+    return _int("bootstrap", bootstrap, 100, _MAX_RESAMPLES)
 
 
 def _key(k: Any) -> str:
@@ -129,14 +183,17 @@ class Evaluator:
         beta: float = 1.0,
         fwb_legacy_beta: bool = False,
         keep_per_image: bool = True,
+        max_pixels: int = MAX_PIXELS,
     ) -> None:
         jaccard, fwb = _metric_flags(metrics)
+        self._lock = _threading.RLock()
+        self._max_pixels = _int("max_pixels", max_pixels, 1, 1 << 62)
         self._inner = _affmetrics._Evaluator(
-            num_classes=num_classes,
-            class_names=list(class_names) if class_names is not None else None,
+            num_classes=_int("num_classes", num_classes, 0, 1 << 62),
+            class_names=_names(class_names),
             preset=preset,
-            background=background,
-            ignore_index=ignore_index,
+            background=_label("background", background),
+            ignore_index=_label("ignore_index", ignore_index),
             jaccard=jaccard,
             fwb=fwb,
             beta=beta,
@@ -162,9 +219,14 @@ class Evaluator:
                 keys, key = key, None
             else:
                 key = _key(key)
+        if isinstance(keys, str):
+            raise TypeError("keys= takes a list of keys (one per pair of the batch); key= takes one")
         if keys is not None:
             keys = [_key(k) for k in keys]
-        self._inner.update(_array(pred), _array(gt), key=key, keys=keys)
+        pred = _array(pred, "prediction", self._max_pixels)
+        gt = _array(gt, "annotation", self._max_pixels)
+        with self._lock:
+            self._inner.update(pred, gt, key=key, keys=keys)
 
     step = update
 
@@ -175,7 +237,10 @@ class Evaluator:
         [0, 1], ``None`` where undefined). ``bootstrap=B`` adds percentile
         intervals (``jaccard_ci``: ``[lo, hi]``, ...) from ``B`` resamples of
         the images, as ``score --bootstrap B --seed S`` does."""
-        return self._inner.compute(bootstrap=bootstrap, seed=seed, level=level)
+        bootstrap = _resamples(bootstrap)
+        seed = _int("seed", seed, 0, (1 << 64) - 1, none_ok=False)
+        with self._lock:
+            return self._inner.compute(bootstrap=bootstrap, seed=seed, level=level)
 
     get_results = compute
 
@@ -183,16 +248,18 @@ class Evaluator:
         """One row per pair and class, as the tidy CSV of ``score --per-image``:
         ``image, class, tp, fp, fn, tn, iou, tpw, fpw, fnw, fwb`` (``None``
         where undefined). A ``pandas.DataFrame`` with ``as_frame=True``."""
-        rows = _parse_per_image(self._inner.per_image_csv())
+        rows = _parse_per_image(self.per_image_csv())
         return _as_frame(rows) if as_frame else rows
 
     def per_image_csv(self) -> str:
         """The tidy per-image CSV text, byte for byte what ``score --per-image`` writes."""
-        return self._inner.per_image_csv()
+        with self._lock:
+            return self._inner.per_image_csv()
 
     def reset(self) -> None:
         """Forgets every pair counted; the settings stay."""
-        self._inner.reset()
+        with self._lock:
+            self._inner.reset()
 
     # -- merging ------------------------------------------------------------
     def merge(self, other: "Evaluator") -> "Evaluator":
@@ -200,7 +267,13 @@ class Evaluator:
         that saw every pair). Returns ``self``."""
         if not isinstance(other, Evaluator):
             raise TypeError(f"can only merge an Evaluator, not {type(other).__name__}")
-        self._inner.merge(other._inner)
+        if other is self:
+            raise ValueError("cannot merge an evaluator with itself: every pair would count twice")
+        # Both locked, in a fixed order, so that two threads merging the two
+        # ways cannot deadlock.
+        first, second = sorted((self, other), key=id)
+        with first._lock, second._lock:
+            self._inner.merge(other._inner)
         return self
 
     @classmethod
@@ -210,16 +283,22 @@ class Evaluator:
         evs = list(evaluators)
         if not evs:
             raise ValueError("merged() needs at least one evaluator")
+        for ev in evs:
+            if not isinstance(ev, Evaluator):
+                raise TypeError(f"can only merge Evaluators, not {type(ev).__name__}")
         total = cls.__new__(cls)
-        total._inner = _affmetrics._Evaluator.from_state(evs[0]._inner.state())
+        total.__setstate__(evs[0].__getstate__())
         for ev in evs[1:]:
             total.merge(ev)
         return total
 
-    def __getstate__(self) -> Dict[str, bytes]:
-        return {"state": self._inner.state()}
+    def __getstate__(self) -> Dict[str, Any]:
+        with self._lock:
+            return {"state": self._inner.state(), "max_pixels": self._max_pixels}
 
-    def __setstate__(self, state: Dict[str, bytes]) -> None:
+    def __setstate__(self, state: Dict[str, Any]) -> None:
+        self._lock = _threading.RLock()
+        self._max_pixels = _int("max_pixels", state.get("max_pixels", MAX_PIXELS), 1, 1 << 62)
         self._inner = _affmetrics._Evaluator.from_state(state["state"])
 
     # -- introspection ------------------------------------------------------
@@ -271,15 +350,15 @@ def score(
     jaccard, fwb = _metric_flags(metrics)
     kwargs: Dict[str, Any] = {}
     if max_pixels is not None:
-        kwargs["max_pixels"] = max_pixels
+        kwargs["max_pixels"] = _int("max_pixels", max_pixels, 1, 1 << 62)
     doc, text = _affmetrics.score(
         _os.fspath(pred_dir),
         _os.fspath(gt_dir),
-        num_classes=num_classes,
-        class_names=list(class_names) if class_names is not None else None,
+        num_classes=_int("num_classes", num_classes, 0, 1 << 62),
+        class_names=_names(class_names),
         preset=preset,
-        background=background,
-        ignore_index=ignore_index,
+        background=_label("background", background),
+        ignore_index=_label("ignore_index", ignore_index),
         pred_suffix=pred_suffix,
         gt_suffix=gt_suffix,
         allow_missing=allow_missing,
@@ -288,9 +367,9 @@ def score(
         fwb=fwb,
         beta=beta,
         fwb_legacy_beta=fwb_legacy_beta,
-        jobs=jobs,
-        bootstrap=bootstrap,
-        seed=seed,
+        jobs=_int("jobs", jobs, 0, _MAX_JOBS, none_ok=False),
+        bootstrap=_resamples(bootstrap),
+        seed=_int("seed", seed, 0, (1 << 64) - 1, none_ok=False),
         level=level,
         per_image=per_image,
         **kwargs,
@@ -304,14 +383,24 @@ def weighted_fbeta(pred: Any, gt: Any, beta: float = 1.0, *, fwb_legacy_beta: bo
     """Weighted F-beta (Margolin et al. 2014, docs/metrics.md §2) of one class
     given as two boolean (or 0/1) ``(H, W)`` masks; ``None`` when the
     annotation has no pixel of the class."""
-    return _affmetrics.weighted_fbeta(_array(pred), _array(gt), beta=beta, fwb_legacy_beta=fwb_legacy_beta)
+    return _affmetrics.weighted_fbeta(
+        _array(pred, "prediction"), _array(gt, "annotation"), beta=beta, fwb_legacy_beta=fwb_legacy_beta
+    )
 
 
 def confusion(pred: Any, gt: Any, num_classes: int, *, ignore_index: Optional[int] = None) -> Any:
-    """The ``(C, C)`` int64 confusion matrix of one pair: rows = annotation,
-    columns = prediction. Labels must be ``< num_classes`` (or the ignore id,
-    whose annotation pixels count nowhere)."""
-    return _affmetrics.confusion(_array(pred), _array(gt), num_classes, ignore_index=ignore_index)
+    """The int64 confusion matrix of one pair: rows = annotation, columns =
+    prediction, ``(C, C)``. Labels must be ``< num_classes`` or the ignore
+    id: annotation pixels holding it count nowhere; with ``ignore_index`` the
+    matrix is ``(C, C + 1)``, the last column counting annotated pixels
+    predicted as the ignore id (false negatives predicting no class, as the
+    Evaluator counts them), so every row sums to the class's pixels."""
+    return _affmetrics.confusion(
+        _array(pred, "prediction"),
+        _array(gt, "annotation"),
+        _int("num_classes", num_classes, 0, 1 << 62, none_ok=False),
+        ignore_index=_label("ignore_index", ignore_index),
+    )
 
 
 def rescale_mask(mask: Any, factor: Union[str, float], *, pad_label: int = 0) -> Any:
@@ -320,6 +409,7 @@ def rescale_mask(mask: Any, factor: Union[str, float], *, pad_label: int = 0) ->
     pads with ``pad_label`` to the original size, zoom-in enlarges and crops
     the centre; nearest neighbour, so no new label appears. The result has
     the input's integer dtype."""
+    pad_label = _label("pad_label", pad_label)
     mask = _array(mask)
     arr = _np.asarray(mask)
     out = _affmetrics.rescale_mask(arr, str(factor), pad_label=pad_label)
@@ -340,9 +430,9 @@ def occupancy(
     ignore id); ``None`` for an empty mask."""
     return _affmetrics.occupancy(
         _array(mask),
-        list(object_classes) if object_classes is not None else None,
-        background=background,
-        ignore_index=ignore_index,
+        [_label("object_classes[]", c) for c in object_classes] if object_classes is not None else None,
+        background=_label("background", background),
+        ignore_index=_label("ignore_index", ignore_index),
     )
 
 

@@ -94,6 +94,10 @@ struct Pickled {
     fbeta: FbetaParams,
     records: Option<Vec<Record>>,
     next_auto: u64,
+    /// The keys given by the caller (sorted), kept also without records so
+    /// that a repeat is refused either way.
+    #[serde(default)]
+    keys: Vec<String>,
 }
 
 const PICKLE_FORMAT: &str = "affmetrics-python-evaluator";
@@ -166,15 +170,13 @@ impl PyEvaluator {
                         keys.len()
                     )));
                 }
-                if self.records.is_some() {
-                    let mut seen = HashSet::new();
-                    for k in &keys {
-                        if self.keys.contains(k) || !seen.insert(k) {
-                            return Err(PyValueError::new_err(format!(
-                                "key {} was already counted: each pair is counted once (keys must be unique)",
-                                quoted(k)
-                            )));
-                        }
+                let mut seen = HashSet::new();
+                for k in &keys {
+                    if self.keys.contains(k) || !seen.insert(k) {
+                        return Err(PyValueError::new_err(format!(
+                            "key {} was already counted: each pair is counted once (keys must be unique)",
+                            quoted(k)
+                        )));
                     }
                 }
                 Ok(keys.into_iter().map(|k| (k, false)).collect())
@@ -190,11 +192,10 @@ impl PyEvaluator {
             self.acc.add_image(counts.as_deref(), fwb_values.as_deref());
             if auto {
                 self.next_auto += 1;
+            } else {
+                self.keys.insert(key.clone());
             }
             if let Some(records) = &mut self.records {
-                if !auto {
-                    self.keys.insert(key.clone());
-                }
                 records.push(Record {
                     key,
                     auto,
@@ -438,18 +439,17 @@ impl PyEvaluator {
                 "cannot merge evaluators that compute different measures (metrics, beta)",
             ));
         }
+        let mut clash: Vec<&String> = other.keys.intersection(&self.keys).collect();
+        clash.sort();
+        if let Some(k) = clash.first() {
+            return Err(PyValueError::new_err(format!(
+                "key {} was counted by both evaluators: merging would count it twice \
+                 (with DistributedSampler, padding repeats samples: pass drop_last=True or skip repeats)",
+                quoted(k)
+            )));
+        }
         let mut records = None;
         if let (Some(mine), Some(theirs)) = (&self.records, &other.records) {
-            if let Some(k) = theirs
-                .iter()
-                .find(|r| !r.auto && self.keys.contains(&r.key))
-            {
-                return Err(PyValueError::new_err(format!(
-                    "key {} was counted by both evaluators: merging would count it twice \
-                     (with DistributedSampler, padding repeats samples: pass drop_last=True or skip repeats)",
-                    quoted(&k.key)
-                )));
-            }
             let mut next = self.next_auto;
             let mut merged = mine.clone();
             for r in theirs {
@@ -466,23 +466,15 @@ impl PyEvaluator {
         acc.checked_merge(&other.acc)
             .map_err(|e| PyValueError::new_err(format!("cannot merge: {e}")))?;
         self.acc = acc;
+        self.keys.extend(other.keys.iter().cloned());
         match records {
             Some((merged, next)) => {
-                self.keys.extend(
-                    other
-                        .records
-                        .iter()
-                        .flatten()
-                        .filter(|r| !r.auto)
-                        .map(|r| r.key.clone()),
-                );
                 self.records = Some(merged);
                 self.next_auto = next;
             }
             None => {
                 self.records = None;
-                self.keys.clear();
-                self.next_auto += other.next_auto;
+                self.next_auto = self.next_auto.saturating_add(other.next_auto);
             }
         }
         Ok(())
@@ -531,6 +523,11 @@ impl PyEvaluator {
             fbeta: self.fbeta,
             records: self.records.clone(),
             next_auto: self.next_auto,
+            keys: {
+                let mut keys: Vec<String> = self.keys.iter().cloned().collect();
+                keys.sort();
+                keys
+            },
         };
         let bytes = serde_json::to_vec(&p).map_err(|e| PyValueError::new_err(e.to_string()))?;
         Ok(PyBytes::new(py, &bytes))
@@ -550,21 +547,74 @@ impl PyEvaluator {
         let state = SavedState::parse("<evaluator state>".as_ref(), &text)
             .map_err(|e| bad(e.to_string()))?;
         let metrics = state.accumulator.metrics();
-        let mut ev = Self::from_parts(state.classes, metrics, p.fbeta, p.records.is_some());
-        if let Some(records) = &p.records {
-            if records.len() as u64 != state.accumulator.images() {
-                return Err(bad(format!(
-                    "{} per-image records for {} images",
-                    records.len(),
-                    state.accumulator.images()
-                )));
-            }
-            ev.keys = records
-                .iter()
-                .filter(|r| !r.auto)
-                .map(|r| r.key.clone())
-                .collect();
+        let images = state.accumulator.images();
+        // The F-beta settings are those the constructor makes from β.
+        let fbeta = options::fbeta_params(p.fbeta.beta, p.fbeta.legacy_beta)
+            .map_err(|e| bad(e.to_string()))?;
+        if fbeta != p.fbeta {
+            return Err(bad("F-beta settings other than the constructor's".into()));
         }
+        let user_keys: HashSet<String> = p.keys.iter().cloned().collect();
+        if user_keys.len() != p.keys.len() {
+            return Err(bad("a key appears twice".into()));
+        }
+        if p.next_auto.checked_add(p.keys.len() as u64) != Some(images) {
+            return Err(bad(format!(
+                "{} automatic and {} given keys for {images} images",
+                p.next_auto,
+                p.keys.len()
+            )));
+        }
+        let mut ev = Self::from_parts(state.classes, metrics, fbeta, p.records.is_some());
+        if let Some(records) = &p.records {
+            // The records must add up to the state, exactly.
+            let n = ev.classes.len();
+            let mut acc = Accumulator::new(n, metrics);
+            let mut keys = HashSet::new();
+            for r in records {
+                let counts_ok = match &r.counts {
+                    Some(c) => metrics.jaccard && c.len() == n,
+                    None => !metrics.jaccard,
+                };
+                let fwb_ok = match &r.fwb {
+                    Some(f) => metrics.fwb && f.len() == n,
+                    None => !metrics.fwb,
+                };
+                if !counts_ok || !fwb_ok {
+                    return Err(bad(format!(
+                        "the record of key {} does not hold one value per class of the measures computed",
+                        quoted(&r.key)
+                    )));
+                }
+                if !r.auto && !keys.insert(r.key.clone()) {
+                    return Err(bad(format!("key {} appears twice", quoted(&r.key))));
+                }
+                let fwb: Option<Vec<Option<f64>>> = r
+                    .fwb
+                    .as_ref()
+                    .map(|v| v.iter().map(|x| x.map(|x| x.fbeta)).collect());
+                acc.add_image(r.counts.as_deref(), fwb.as_deref());
+            }
+            if keys != user_keys {
+                return Err(bad("the records' keys differ from the keys counted".into()));
+            }
+            // Exact sums may be held in other partials after merges, but
+            // their values are exact: compare counts and values.
+            let (a, s) = (acc.fbeta_means(), state.accumulator.fbeta_means());
+            let same_fwb = (0..n).all(|c| {
+                a.images(c) == s.images(c)
+                    && a.mean(c).map(f64::to_bits) == s.mean(c).map(f64::to_bits)
+            });
+            if acc.images() != images
+                || acc.confusion() != state.accumulator.confusion()
+                || !same_fwb
+            {
+                return Err(bad(
+                    "the per-image records do not add up to the counts (a tampered state)".into(),
+                ));
+            }
+        }
+        ev.keys = user_keys;
         ev.acc = state.accumulator;
         ev.records = p.records;
         ev.next_auto = p.next_auto;

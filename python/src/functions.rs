@@ -60,6 +60,11 @@ pub fn confusion<'py>(
             affmetrics::MAX_CLASSES
         )));
     }
+    if let Some(i) = ignore_index.filter(|&i| usize::from(i) < num_classes) {
+        return Err(PyValueError::new_err(format!(
+            "ignore_index {i} is also class {i} of 0..{num_classes}: choose an id outside the classes (e.g. 255)"
+        )));
+    }
     let ctx = "confusion";
     let g = labels(
         py,
@@ -78,12 +83,21 @@ pub fn confusion<'py>(
     let m = guarded(py, || -> Result<Array2<i64>, String> {
         check_labels(gv.view(), num_classes, ignore_index, ctx, "annotation")?;
         check_labels(pv.view(), num_classes, ignore_index, ctx, "prediction")?;
-        let mut m = Array2::<i64>::zeros((num_classes, num_classes));
+        // With an ignore id, one more column: annotated pixels predicted as
+        // the ignore id (they predict no class: false negatives, as in the
+        // Evaluator), so that every row sums to the class's annotated pixels.
+        let cols = num_classes + usize::from(ignore_index.is_some());
+        let mut m = Array2::<i64>::zeros((num_classes, cols));
         for (&p, &g) in pv.iter().zip(gv.iter()) {
-            if Some(g) == ignore_index || Some(p) == ignore_index {
+            if Some(g) == ignore_index {
                 continue;
             }
-            m[(usize::from(g), usize::from(p))] += 1;
+            let col = if Some(p) == ignore_index {
+                num_classes
+            } else {
+                usize::from(p)
+            };
+            m[(usize::from(g), col)] += 1;
         }
         Ok(m)
     })?

@@ -29,7 +29,10 @@ def test_confusion_rows_are_annotation_and_ignore():
     gt = np.array([[1, 1, 255]], dtype=np.uint8)
     pred = np.array([[0, 1, 1]], dtype=np.uint8)
     m = affmetrics.confusion(pred, gt, 2, ignore_index=255)
-    assert m.tolist() == [[0, 0], [1, 1]]  # one class-1 pixel predicted as 0; 255 counts nowhere
+    # One class-1 pixel predicted as 0; annotated 255 counts nowhere. With an
+    # ignore id the last column counts pixels predicted as it (none here).
+    assert m.tolist() == [[0, 0, 0], [1, 1, 0]]
+    assert affmetrics.confusion(pred[:, :2], gt[:, :2], 2).tolist() == [[0, 0], [1, 1]]
     with pytest.raises(ValueError, match=r"id 2 \(1 px\)"):
         affmetrics.confusion(np.array([[2]]), np.array([[0]]), 2)
     with pytest.raises(ValueError, match="shape mismatch"):

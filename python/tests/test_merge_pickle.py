@@ -113,8 +113,14 @@ def test_keep_per_image_false(umd_masks):
     with pytest.raises(ValueError, match="not kept"):
         ev.per_image()
     with pytest.raises(ValueError, match="keep_per_image=True"):
-        ev.compute(bootstrap=10)
-    full = whole(umd_masks[:1])
+        ev.compute(bootstrap=100)
+    # Keys are checked without records too: the same pair twice is refused,
+    # another key merges.
+    with pytest.raises(ValueError, match="counted by both"):
+        whole(umd_masks[:1]).merge(pickle.loads(pickle.dumps(ev)))
+    _, pred, gt = umd_masks[0]
+    full = affmetrics.Evaluator(preset="umd")
+    full.update(pred, gt, key="another")
     full.merge(pickle.loads(pickle.dumps(ev)))
     assert full.num_images == 21
 
