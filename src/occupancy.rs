@@ -387,11 +387,7 @@ mod tests {
 mod table_tests {
     use super::*;
 
-    fn file(text: &str) -> tempfile::NamedTempFile {
-        let f = tempfile::NamedTempFile::new().unwrap();
-        std::fs::write(f.path(), text).unwrap();
-        f
-    }
+    use crate::io::text_file as file;
 
     #[test]
     fn per_image_values_group_by_set_in_file_order() {

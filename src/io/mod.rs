@@ -19,6 +19,8 @@ pub use leftovers::{host_tag, remove_temporaries};
 pub(crate) use leftovers::{owned_prefix, register, remove_stale, unregister};
 pub use mask::{Mask, MaskReader, is_mask_file, read_mask};
 pub use npy::{NpyFormat, parse_npy, parse_npy_with_format};
+#[cfg(test)]
+pub(crate) use table::text_file;
 pub(crate) use table::{CsvTable, table_number};
 
 /// The default largest mask or image, in pixels, that is decoded: 2^28

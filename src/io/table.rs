@@ -55,3 +55,11 @@ pub(crate) fn table_number(path: &Path, row: usize, s: &str) -> Result<f64> {
         .filter(|v| v.is_finite())
         .ok_or_else(|| Error::format(path, format!("line {}: {s:?} is not a number", row + 2)))
 }
+
+/// A temporary file holding `text` (for the readers' tests).
+#[cfg(test)]
+pub(crate) fn text_file(text: &str) -> tempfile::NamedTempFile {
+    let f = tempfile::NamedTempFile::new().expect("a temporary file");
+    std::fs::write(f.path(), text).expect("writing a temporary file");
+    f
+}

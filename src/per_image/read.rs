@@ -525,11 +525,7 @@ fn finish_table(
 mod tests {
     use super::*;
 
-    fn write(text: &str) -> tempfile::NamedTempFile {
-        let f = tempfile::NamedTempFile::new().unwrap();
-        std::fs::write(f.path(), text).unwrap();
-        f
-    }
+    use crate::io::text_file as write;
 
     #[test]
     fn reads_both_layouts_to_the_same_values() {

@@ -198,11 +198,7 @@ pub fn bins_json(bins: &OccupancyBins) -> Value {
 mod tests {
     use super::*;
 
-    fn file(text: &str) -> tempfile::NamedTempFile {
-        let f = tempfile::NamedTempFile::new().unwrap();
-        std::fs::write(f.path(), text).unwrap();
-        f
-    }
+    use crate::io::text_file as file;
 
     #[test]
     fn bin_means_read_back_labels_and_fractions() {
