@@ -156,8 +156,11 @@ impl ClassSet {
     pub fn with_ignore(mut self, ignore: Option<u16>) -> Result<Self> {
         if let Some(i) = ignore {
             if usize::from(i) < self.len() {
+                // Suggest the usual 255 when it is free, else the first id
+                // after the classes.
+                let free = if self.len() <= 255 { 255 } else { self.len() };
                 return Err(Error::Config(format!(
-                    "ignore id {i} is also class {i} ({:?}); choose an id outside 0..={} (e.g. 255)",
+                    "ignore id {i} is also class {i} ({:?}); choose an id outside 0..={} (e.g. {free})",
                     self.names[usize::from(i)],
                     self.len() - 1
                 )));

@@ -46,6 +46,10 @@ pub struct Pairing {
     pub unpaired_pred: Vec<PathBuf>,
     /// Annotations without a prediction.
     pub unpaired_gt: Vec<PathBuf>,
+    /// The suffix options that matched no file name (only with
+    /// [`PairOptions::allow_missing`]; otherwise that is an error), e.g.
+    /// `--gt-suffix "_label"`.
+    pub unmatched_suffixes: Vec<String>,
 }
 
 /// Lists the mask files under `root` by key (relative stem, suffix stripped).
@@ -188,6 +192,32 @@ pub fn pair_directories(pred_root: &Path, gt_root: &Path, opts: &PairOptions) ->
     let preds = list_masks(pred_root, opts.pred_suffix.as_deref(), opts.hidden)?;
     let mut gts = list_masks(gt_root, opts.gt_suffix.as_deref(), opts.hidden)?;
     let mut pairing = Pairing::default();
+    // A suffix that no file name carries is a mistake (a typo, or the wrong
+    // side), not something to ignore silently.
+    for (flag, suffix, files, root) in [
+        ("--pred-suffix", &opts.pred_suffix, &preds, pred_root),
+        ("--gt-suffix", &opts.gt_suffix, &gts, gt_root),
+    ] {
+        let Some(s) = suffix.as_deref().filter(|s| !s.is_empty()) else {
+            continue;
+        };
+        let carries = |p: &PathBuf| {
+            p.file_stem()
+                .is_some_and(|stem| stem.to_string_lossy().ends_with(s))
+        };
+        if !files.is_empty() && !files.values().any(carries) {
+            let what = format!(
+                "{flag} {s:?} matches no file name in {} (no stem ends with it)",
+                root.display()
+            );
+            if !opts.allow_missing {
+                return Err(Error::Pairing(format!(
+                    "{what}: check the option (or pass --allow-missing to score anyway)"
+                )));
+            }
+            pairing.unmatched_suffixes.push(what);
+        }
+    }
     for (key, pred) in preds {
         match gts.remove(&key) {
             Some(gt) => pairing.pairs.push(Pair { key, pred, gt }),

@@ -44,7 +44,7 @@ pub enum Error {
         gt_h: usize,
     },
     /// A mask holds class ids outside `0..classes` (other than the ignore id).
-    #[error("{path}: label ids out of range for {classes} classes (valid: 0..={max}{ignore}): {found}", max = classes.saturating_sub(1), ignore = ignore.map(|i| format!(", ignore {i}")).unwrap_or_default(), found = format_counts(.offending))]
+    #[error("{path}: label ids out of range for {classes} classes (valid: 0..={max}{ignore}): {found}{hint}", max = classes.saturating_sub(1), ignore = ignore.map(|i| format!(", ignore {i}")).unwrap_or_default(), found = format_counts(.offending), hint = ignore_hint(*ignore, .offending))]
     LabelOutOfRange {
         /// The mask file.
         path: PathBuf,
@@ -72,6 +72,17 @@ pub enum Error {
         /// What is wrong with it.
         reason: String,
     },
+}
+
+/// With no ignore id set, a hint naming the largest offending id as the
+/// likely void label (255 in most datasets).
+fn ignore_hint(ignore: Option<u16>, offending: &[(u16, u64)]) -> String {
+    match (ignore, offending.last()) {
+        (None, Some((id, _))) => format!(
+            "; if {id} marks pixels to ignore (void, boundary), pass --ignore-index {id}"
+        ),
+        _ => String::new(),
+    }
 }
 
 fn format_counts(offending: &[(u16, u64)]) -> String {

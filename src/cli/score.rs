@@ -139,6 +139,11 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
             hidden: args.input.hidden,
         },
     )?;
+    if !args.run.quiet {
+        for what in &pairing.unmatched_suffixes {
+            eprintln!("warning: {what}");
+        }
+    }
     let skipped = (pairing.unpaired_pred.len(), pairing.unpaired_gt.len());
     if (skipped.0 > 0 || skipped.1 > 0) && !args.run.quiet {
         eprintln!(

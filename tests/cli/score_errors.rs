@@ -382,3 +382,46 @@ fn symlinked_and_special_outputs_are_written_through() {
         .stdout(predicate::str::contains("\"affmetrics_version\""));
     assert!(!std::fs::metadata("/dev/null").unwrap().is_file());
 }
+
+#[test]
+fn a_suffix_that_matches_no_file_is_an_error_or_with_allow_missing_a_warning() {
+    let d = tiny_dataset();
+    score_in(d.path())
+        .args(["--gt-suffix", "_label"])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains(
+            "--gt-suffix \"_label\" matches no file name in gt",
+        ));
+    affmetrics()
+        .current_dir(d.path())
+        .args(["score", "pred", "gt", "--classes", "3"])
+        .args(["--pred-suffix", "_pred", "--allow-missing"])
+        .assert()
+        .success()
+        .stderr(predicate::str::contains(
+            "warning: --pred-suffix \"_pred\" matches no file name in pred",
+        ));
+}
+
+#[test]
+fn an_unknown_id_suggests_the_ignore_index_and_the_ignore_suggestion_is_free() {
+    let d = tiny_dataset();
+    write_gray(&d.path().join("gt/a.png"), &[vec![0, 255], vec![1, 2]]);
+    score_in(d.path())
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("id 255 (1 px)"))
+        .stderr(predicate::str::contains("pass --ignore-index 255"));
+    // With the ignore id set the hint is not given.
+    score_in(d.path())
+        .args(["--ignore-index", "255"])
+        .assert()
+        .success();
+    affmetrics()
+        .current_dir(d.path())
+        .args(["score", "pred", "gt", "--classes", "256", "--ignore-index", "255"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("(e.g. 256)"));
+}
