@@ -78,9 +78,9 @@ pub enum Error {
 /// likely void label (255 in most datasets).
 fn ignore_hint(ignore: Option<u16>, offending: &[(u16, u64)]) -> String {
     match (ignore, offending.last()) {
-        (None, Some((id, _))) => format!(
-            "; if {id} marks pixels to ignore (void, boundary), pass --ignore-index {id}"
-        ),
+        (None, Some((id, _))) => {
+            format!("; if {id} marks pixels to ignore (void, boundary), pass --ignore-index {id}")
+        }
         _ => String::new(),
     }
 }

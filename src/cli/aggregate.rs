@@ -11,7 +11,7 @@ use crate::report::RunInfo;
 use crate::summary::Accumulator;
 
 use super::common::{
-    BootstrapArgs, ClassArgs, CliError, SummaryOutputArgs, check_outputs, usage,
+    BootstrapArgs, ClassArgs, CliError, SummaryOutputArgs, check_outputs, json_file, usage,
     write_summary_outputs,
 };
 
@@ -44,7 +44,8 @@ pub struct AggregateArgs {
 }
 
 pub fn run(args: AggregateArgs) -> Result<(), CliError> {
-    let outputs: Vec<&std::path::Path> = args.output.json.iter().map(PathBuf::as_path).collect();
+    let json = json_file(&args.output.json);
+    let outputs: Vec<&std::path::Path> = json.iter().map(PathBuf::as_path).collect();
     let inputs: Vec<&std::path::Path> = args.files.iter().map(PathBuf::as_path).collect();
     check_outputs(&outputs, &inputs)?;
 

@@ -13,7 +13,8 @@ use crate::summary::MetricSet;
 use crate::{ClassSet, Preset};
 
 pub use super::paths::{
-    Overlap, check_inputs_exist, check_outputs, input_reach, overlap, resolved,
+    Overlap, check_inputs_exist, check_outputs, input_reach, is_stdout, json_file, overlap,
+    resolved,
 };
 
 /// An error of the command line, with the exit code it maps to.
@@ -296,7 +297,8 @@ pub struct SummaryOutputArgs {
     /// in fractions).
     #[arg(long, value_enum, default_value_t = FormatArg::Table)]
     pub format: FormatArg,
-    /// Also write the JSON document to FILE.
+    /// Also write the JSON document to FILE (`-`: to standard output, in
+    /// place of the table).
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
 }
@@ -435,12 +437,19 @@ pub fn write_summary_outputs(
     use std::io::Write;
     let (format, table, json) = (output.format, output.table(), output.json.as_deref());
     let mut files = others;
-    if let Some(p) = json {
+    let to_stdout = json.is_some_and(is_stdout);
+    if let Some(p) = json.filter(|p| !is_stdout(p)) {
         let text = crate::report::render(summary, Format::Json, table, info);
         files.push(new_output(p, text.as_bytes())?);
     }
     crate::io::commit_all(files)?;
-    let text = crate::report::render(summary, format.into(), table, info);
+    // `--json -`: the JSON document takes standard output, instead of the table.
+    let format = if to_stdout {
+        Format::Json
+    } else {
+        format.into()
+    };
+    let text = crate::report::render(summary, format, table, info);
     // A closed pipe (e.g. `| head`) is not an error worth reporting.
     let _ = std::io::stdout().lock().write_all(text.as_bytes());
     Ok(())

@@ -9,7 +9,9 @@ use crate::per_image::read_per_image_csv;
 use crate::report;
 use crate::summary::Metric;
 
-use super::common::{ClassArgs, CliError, MeasureArg, check_outputs, check_resamples, usage};
+use super::common::{
+    ClassArgs, CliError, MeasureArg, check_outputs, check_resamples, is_stdout, json_file, usage,
+};
 
 /// Output formats of `compare`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -59,7 +61,8 @@ pub struct CompareArgs {
     /// Output format.
     #[arg(long, value_enum, default_value_t = CompareFormat::Table)]
     pub format: CompareFormat,
-    /// Also write the table as JSON to FILE (the input of `plot classes`).
+    /// Also write the table as JSON to FILE (the input of `plot classes`;
+    /// `-`: to standard output, in place of the table).
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
     /// Test whether each best cell is significantly better than the
@@ -199,7 +202,8 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
         .iter()
         .map(|s| parse_run(s))
         .collect::<Result<Vec<_>, _>>()?;
-    let outputs: Vec<&Path> = args.json.iter().map(PathBuf::as_path).collect();
+    let json = json_file(&args.json);
+    let outputs: Vec<&Path> = json.iter().map(PathBuf::as_path).collect();
     let inputs: Vec<&Path> = specs.iter().map(|s| s.2.as_path()).collect();
     check_outputs(&outputs, &inputs)?;
     if args.paired && !(args.ci > 0.0 && args.ci < 1.0) {
@@ -257,10 +261,11 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
     if args.paired {
         mark_significant(&mut table, &runs, &per_image, &args)?;
     }
-    if let Some(p) = &args.json {
+    if let Some(p) = &json {
         crate::io::write_atomic(p, report::compare_json(&table).as_bytes())?;
     }
     let text = match args.format {
+        _ if args.json.as_deref().is_some_and(is_stdout) => report::compare_json(&table),
         CompareFormat::Table => report::compare_text(&table),
         CompareFormat::Markdown => report::compare_markdown(&table),
         CompareFormat::Latex => report::compare_latex(&table),

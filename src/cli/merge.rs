@@ -8,7 +8,7 @@ use crate::report::RunInfo;
 use crate::state::{SavedState, merge_states};
 
 use super::common::{
-    CliError, SummaryOutputArgs, check_outputs, new_output, write_summary_outputs,
+    CliError, SummaryOutputArgs, check_outputs, json_file, new_output, write_summary_outputs,
 };
 
 /// Merge the partial states written by `score --shard K/N --save-state FILE`.
@@ -41,7 +41,8 @@ pub struct MergeArgs {
 }
 
 pub fn run(args: MergeArgs) -> Result<(), CliError> {
-    let outputs: Vec<&std::path::Path> = [&args.output.json, &args.save_state]
+    let json = json_file(&args.output.json);
+    let outputs: Vec<&std::path::Path> = [&json, &args.save_state]
         .into_iter()
         .flatten()
         .map(PathBuf::as_path)

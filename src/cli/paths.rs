@@ -6,6 +6,17 @@ use std::path::{Path, PathBuf};
 
 use super::common::{CliError, usage};
 
+/// Whether an output path means standard output (`-`).
+pub fn is_stdout(p: &Path) -> bool {
+    p.as_os_str() == "-"
+}
+
+/// The `--json` output as a file to write, `None` when it is absent or `-`
+/// (standard output, written instead of the table).
+pub fn json_file(json: &Option<PathBuf>) -> Option<PathBuf> {
+    json.clone().filter(|p| !is_stdout(p))
+}
+
 /// `p` made absolute with every symbolic link resolved, as far as the path
 /// exists: a link that is the last component is followed too (also when it
 /// dangles), so the result is the file a write to `p` would change.
@@ -187,6 +198,11 @@ fn output_hits_input(output: &Path, input: &Path, reach: &[PathBuf]) -> Option<S
 /// in every command.
 pub fn check_outputs(outputs: &[&Path], inputs: &[&Path]) -> Result<(), CliError> {
     check_inputs_exist(inputs)?;
+    if outputs.iter().any(|o| is_stdout(o)) {
+        return Err(usage(
+            "`-` (standard output) is accepted by --json only; give the other outputs a file name",
+        ));
+    }
     let reaches: Vec<Vec<PathBuf>> = if outputs.is_empty() {
         Vec::new()
     } else {

@@ -17,8 +17,8 @@ use crate::{EvalOptions, Evaluator, PairOptions, pair_directories};
 
 use super::common::{
     BootstrapArgs, ClassArgs, CliError, FormatArg, InputArgs, MeasureArgs, RunArgs,
-    SummaryOutputArgs, check_interrupt, check_outputs, named, new_output, progress_bar, resolved,
-    thread_pool, usage, write_summary_outputs,
+    SummaryOutputArgs, check_interrupt, check_outputs, json_file, named, new_output, progress_bar,
+    resolved, thread_pool, usage, write_summary_outputs,
 };
 
 /// Score predicted label masks against annotations.
@@ -91,8 +91,9 @@ pub struct ScoreArgs {
 pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     let classes = args.classes.class_set()?;
     args.input.check()?;
+    let json = json_file(&args.output.json);
     let outputs: Vec<&std::path::Path> = [
-        &args.output.json,
+        &json,
         &args.per_image,
         &args.per_image_legacy,
         &args.save_state,

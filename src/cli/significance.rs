@@ -16,7 +16,7 @@ use crate::summary::MetricSet;
 
 use super::common::{
     ClassArgs, CliError, FormatArg, MeasureArg, RunArgs, SummaryOutputArgs, check_outputs,
-    check_resamples, thread_pool, usage,
+    check_resamples, is_stdout, json_file, thread_pool, usage,
 };
 
 /// Paired significance of the differences between runs on one test set.
@@ -126,7 +126,8 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
         }
         None => None,
     };
-    let outputs: Vec<&Path> = args.output.json.iter().map(PathBuf::as_path).collect();
+    let json = json_file(&args.output.json);
+    let outputs: Vec<&Path> = json.iter().map(PathBuf::as_path).collect();
     let inputs: Vec<&Path> = specs.iter().map(|s| s.1.as_path()).collect();
     check_outputs(&outputs, &inputs)?;
 
@@ -232,10 +233,12 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
         notes(&comparisons, &shown);
     }
     let doc = || significance_json(&comparisons, &shown, &opts);
-    if let Some(p) = &args.output.json {
+    if let Some(p) = &json {
         crate::io::write_atomic(p, doc().as_bytes())?;
     }
+    let stdout_json = args.output.json.as_deref().is_some_and(is_stdout);
     let text = match args.output.format {
+        _ if stdout_json => doc(),
         FormatArg::Table => {
             significance_text(&comparisons, &shown, args.output.show_background, false)
         }

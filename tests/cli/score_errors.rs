@@ -420,8 +420,38 @@ fn an_unknown_id_suggests_the_ignore_index_and_the_ignore_suggestion_is_free() {
         .success();
     affmetrics()
         .current_dir(d.path())
-        .args(["score", "pred", "gt", "--classes", "256", "--ignore-index", "255"])
+        .args([
+            "score",
+            "pred",
+            "gt",
+            "--classes",
+            "256",
+            "--ignore-index",
+            "255",
+        ])
         .assert()
         .code(2)
         .stderr(predicate::str::contains("(e.g. 256)"));
+}
+
+#[test]
+fn json_dash_writes_the_document_to_stdout_and_no_file_named_dash() {
+    let d = tiny_dataset();
+    let out = score_in(d.path())
+        .args(["--json", "-"])
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let doc: serde_json::Value = serde_json::from_slice(&out).expect("stdout is the JSON document");
+    assert_eq!(doc["images"], 1);
+    assert!(!d.path().join("-").exists());
+    // Other outputs do not take `-`: refused before anything is written.
+    score_in(d.path())
+        .args(["--per-image", "-"])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("accepted by --json only"));
+    assert!(!d.path().join("-").exists());
 }
