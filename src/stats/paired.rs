@@ -139,7 +139,11 @@ impl PairedComparison {
 
     /// The significance level `α = 1 − level`.
     pub fn alpha(&self) -> f64 {
-        1.0 - self.options.level
+        // `1 − 0.95` is 0.050000000000000044 in binary floating point; the
+        // level was given in decimal, so its complement is rounded back to
+        // the decimal it stands for (12 significant digits).
+        let a = 1.0 - self.options.level;
+        format!("{a:.12e}").parse().unwrap_or(a)
     }
 }
 
