@@ -149,21 +149,41 @@ pub fn render_markdown(summary: &Summary, opts: TableOptions) -> String {
 /// Machine-readable CSV: `class_id,class,jaccard,precision,recall,dice,fwb,
 /// tp,fp,fn,tn,fwb_images`, one row per class (background included) and a
 /// final `mean` row; fractions at full precision, empty cells where undefined.
+/// With bootstrap intervals (`--bootstrap`), the columns `jaccard_lo,
+/// jaccard_hi, …, fwb_lo, fwb_hi` follow (empty where no interval).
 pub fn render_csv(summary: &Summary) -> String {
     let u = |v: Option<u64>| v.map(|x| x.to_string()).unwrap_or_default();
-    let mut header = vec!["class_id", "class"];
-    header.extend(Metric::ALL.map(Metric::name));
-    header.extend(["tp", "fp", "fn", "tn", "fwb_images"]);
+    let with_ci =
+        summary.mean.intervals.is_some() || summary.classes.iter().any(|c| c.intervals.is_some());
+    let bounds = |iv: Option<[f64; 2]>| [csv_value(iv.map(|i| i[0])), csv_value(iv.map(|i| i[1]))];
+    let mut header: Vec<String> = vec!["class_id".into(), "class".into()];
+    header.extend(Metric::ALL.map(|m| m.name().to_string()));
+    header.extend(["tp", "fp", "fn", "tn", "fwb_images"].map(String::from));
+    if with_ci {
+        for m in Metric::ALL {
+            header.extend([format!("{}_lo", m.name()), format!("{}_hi", m.name())]);
+        }
+    }
     let mut doc = CsvDoc::new(header);
     for c in &summary.classes {
         let mut row = vec![c.id.to_string(), c.name.clone()];
         row.extend(Metric::ALL.map(|m| csv_value(c.value(m))));
         row.extend([u(c.tp), u(c.fp), u(c.fn_), u(c.tn), u(c.fwb_images)]);
+        if with_ci {
+            row.extend(Metric::ALL.into_iter().flat_map(|m| bounds(c.interval(m))));
+        }
         doc.row(row);
     }
     let mut row = vec![String::new(), "mean".to_string()];
     row.extend(Metric::ALL.map(|m| csv_value(summary.mean.value(m))));
     row.extend(std::iter::repeat_n(String::new(), 5));
+    if with_ci {
+        row.extend(
+            Metric::ALL
+                .into_iter()
+                .flat_map(|m| bounds(summary.mean.interval(m))),
+        );
+    }
     doc.row(row);
     doc.finish()
 }

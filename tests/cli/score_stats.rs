@@ -206,3 +206,46 @@ fn bad_statistics_arguments_are_usage_errors() {
         affmetrics().args(base).args(&extra).assert().code(2);
     }
 }
+
+#[test]
+fn csv_output_carries_the_bootstrap_intervals_of_the_json() {
+    let args = ["--bootstrap", "200", "--seed", "4", "--format"];
+    let json: Value = serde_json::from_str(&score(&[&args[..], &["json"]].concat())).unwrap();
+    let csv = score(&[&args[..], &["csv"]].concat());
+    let mut rows = csv::Reader::from_reader(csv.as_bytes());
+    let header = rows.headers().unwrap().clone();
+    let col = |n: &str| header.iter().position(|h| h == n).unwrap();
+    let records: Vec<csv::StringRecord> = rows.records().map(Result::unwrap).collect();
+    // Row 1 is class 1 (grasp); the last row is the mean.
+    for (row, doc) in [
+        (&records[1], &json["classes"][1]),
+        (records.last().unwrap(), &json["mean"]),
+    ] {
+        for m in ["jaccard", "precision", "recall", "dice", "fwb"] {
+            let ci = &doc[format!("{m}_ci")];
+            let (lo, hi) = (&row[col(&format!("{m}_lo"))], &row[col(&format!("{m}_hi"))]);
+            if ci.is_null() {
+                assert_eq!((lo, hi), ("", ""), "{m}: no interval, empty cells");
+            } else {
+                assert_eq!(
+                    lo.parse::<f64>().unwrap(),
+                    ci[0].as_f64().unwrap(),
+                    "{m} lo"
+                );
+                assert_eq!(
+                    hi.parse::<f64>().unwrap(),
+                    ci[1].as_f64().unwrap(),
+                    "{m} hi"
+                );
+            }
+        }
+    }
+    // Without the bootstrap the columns are not there.
+    assert!(
+        !score(&["--format", "csv"])
+            .lines()
+            .next()
+            .unwrap()
+            .contains("_lo")
+    );
+}

@@ -86,7 +86,10 @@ fn json_and_csv_carry_the_same_numbers_and_jobs_do_not_matter() {
     let doc: serde_json::Value = serde_json::from_str(&one).unwrap();
     let r = &doc["comparisons"][0]["result"];
     // Printed as given (1 − 0.95), not as 0.050000000000000044.
-    assert!(one.contains("\"alpha\":0.05,") || one.contains("\"alpha\": 0.05,"), "{one}");
+    assert!(
+        one.contains("\"alpha\":0.05,") || one.contains("\"alpha\": 0.05,"),
+        "{one}"
+    );
     let grasp = &r["classes"][1]["metrics"]["jaccard"];
     assert_eq!(r["classes"][1]["name"], "grasp");
     let ci = grasp["diff"]["ci"].as_array().unwrap();
