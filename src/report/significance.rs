@@ -53,12 +53,18 @@ pub fn significance_rows<'c>(
 }
 
 /// A p-value: three decimals, `<1/N` when no replicate crossed zero.
-fn fmt_p(p: Option<f64>, replicates: usize) -> String {
+/// A p-value one way everywhere: `<0.001` below 0.001 (also for a p of 0,
+/// which only says that no replicate reached the observed difference), three
+/// significant digits otherwise (`0.0432`, `0.500`), `n/a` when not computed.
+fn fmt_p(p: Option<f64>) -> String {
     match p {
-        None => "-".into(),
-        Some(0.0) => format!("<{}", fmt_p(Some(1.0 / replicates.max(1) as f64), 1)),
-        Some(p) if p < 0.001 => format!("{p:.1e}"),
-        Some(p) => format!("{p:.3}"),
+        None => "n/a".into(),
+        Some(p) if p < 0.001 => "<0.001".into(),
+        Some(p) => {
+            // Digits after the point for three significant ones.
+            let decimals = (2 - p.log10().floor() as i32).max(2) as usize;
+            format!("{p:.decimals$}")
+        }
     }
 }
 
@@ -149,8 +155,8 @@ pub fn significance_text(
                 percent(d.b.value),
                 signed_percent(d.diff.value),
                 ci,
-                fmt_p(d.p_bootstrap, d.diff.defined),
-                fmt_p(d.p_permutation, d.permutations_defined),
+                fmt_p(d.p_bootstrap),
+                fmt_p(d.p_permutation),
                 sig.into(),
             ]);
         }
@@ -295,4 +301,27 @@ pub fn significance_json(cs: &[RunComparison], shown: &[Metric], opts: &PairedOp
         serde_json::to_string_pretty(&doc).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
     s.push('\n');
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fmt_p;
+
+    #[test]
+    fn p_values_print_one_way() {
+        let cases = [
+            (Some(0.0), "<0.001"),
+            (Some(0.0004), "<0.001"),
+            (Some(0.001), "0.00100"),
+            (Some(0.00432), "0.00432"),
+            (Some(0.0432), "0.0432"),
+            (Some(0.05), "0.0500"),
+            (Some(0.5), "0.500"),
+            (Some(1.0), "1.00"),
+            (None, "n/a"),
+        ];
+        for (p, want) in cases {
+            assert_eq!(fmt_p(p), want, "{p:?}");
+        }
+    }
 }

@@ -40,7 +40,7 @@ fn marks_the_significant_differences() {
     assert!(mean.trim_end().ends_with('*'), "{text}");
     assert!(mean.contains("40.86") && mean.contains("22.41"), "{mean}");
     let scoop = text.lines().find(|l| l.starts_with("scoop")).unwrap();
-    assert!(!scoop.contains('*') && scoop.contains("1.000"), "{scoop}");
+    assert!(!scoop.contains('*') && scoop.contains(" 1.00 "), "{scoop}");
     assert!(text.contains("worse vs A"), "{text}");
     assert!(text.contains("α = 0.05"), "{text}");
 
@@ -59,7 +59,8 @@ fn marks_the_significant_differences() {
     assert!(rows.len() > 10, "{same}");
     for l in rows {
         assert!(!l.trim_end().ends_with('*'), "{l}");
-        assert!(l.matches("1.000").count() == 2, "{l}");
+        // p = 1 in three significant digits, for both tests.
+        assert!(l.matches(" 1.00").count() == 2, "{l}");
     }
 }
 
