@@ -19,7 +19,7 @@ use super::common::{
 /// set of shards unless `--allow-partial`.
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Example:\n  for k in 1 2 3 4; do affmetrics score preds/ gt/ --preset umd --shard $k/4 --save-state s$k.json; done\n  affmetrics merge s1.json s2.json s3.json s4.json --json summary.json"
+    after_help = "Example:\n  for k in 1 2 3 4; do affmetrics score preds/ gt/ --preset umd --shard $k/4 \\\n      --save-state s$k.json; done\n  affmetrics merge s1.json s2.json s3.json s4.json --json summary.json"
 )]
 pub struct MergeArgs {
     /// State files (from `score --save-state`).

@@ -25,7 +25,7 @@ pub use common::CliError;
 #[derive(Debug, Parser)]
 #[command(name = "affmetrics", version, about, long_about = None)]
 #[command(
-    after_help = "Examples:\n  affmetrics score preds/ gt/ --preset umd\n  affmetrics score preds/ gt/ --classes 8 --per-image per_image.csv --json summary.json\n\nRun `affmetrics <command> --help` for the options of each command."
+    after_help = "Examples:\n  affmetrics score preds/ gt/ --preset umd\n  affmetrics score preds/ gt/ --classes 8 --per-image per_image.csv \\\n      --json summary.json\n\nRun `affmetrics <command> --help` for the options of each command."
 )]
 pub struct Cli {
     /// The command to run.

@@ -126,7 +126,7 @@ impl From<WhiskersArg> for Whiskers {
 /// class but the background (and the ignore id).
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Examples:\n  affmetrics occupancy gt/\n  affmetrics occupancy gt/ --object-classes 1,2 --format json\n  affmetrics occupancy gt/ --per-image occ.csv --pgfplots occ_box.dat --whiskers tukey"
+    after_help = "Examples:\n  affmetrics occupancy gt/\n  affmetrics occupancy gt/ --object-classes 1,2 --format json\n  affmetrics occupancy gt/ --per-image occ.csv --pgfplots occ_box.dat \\\n      --whiskers tukey"
 )]
 pub struct OccupancyArgs {
     /// Directory of label masks (`.png`, `.npy`; searched recursively).

@@ -38,7 +38,7 @@ pub enum Figure {
 /// --bins-csv FILE` files (one per model; model = file stem, or NAME=FILE).
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Example:\n  affmetrics plot bins CNN=cnn_bins.csv M2F-AFF=m2f_bins.csv -o by_occupancy.png"
+    after_help = "Example:\n  affmetrics plot bins CNN=cnn_bins.csv M2F-AFF=m2f_bins.csv \\\n      -o by_occupancy.png"
 )]
 pub struct BinsPlot {
     /// Per-bin CSVs written by `score --bins-csv`, as FILE or MODEL=FILE.
@@ -107,7 +107,7 @@ impl FigureArgs {
 /// name), top to bottom in the order given.
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Examples:\n  affmetrics plot occupancy umd_scales/occupancy_summary.csv -o occupancy.png\n  affmetrics plot occupancy umd_scales/occupancy.csv -o occupancy.svg --whiskers tukey\n  affmetrics plot occupancy gt_umd/ gt_ho3d/ -o occupancy.png"
+    after_help = "Examples:\n  affmetrics plot occupancy umd_scales/occupancy_summary.csv -o occupancy.png\n  affmetrics plot occupancy umd_scales/occupancy.csv -o occupancy.svg \\\n      --whiskers tukey\n  affmetrics plot occupancy gt_umd/ gt_ho3d/ -o occupancy.png"
 )]
 pub struct OccupancyPlot {
     /// Summary CSV, per-image CSV, or mask directory (repeat for more sets).

@@ -53,7 +53,7 @@ pub enum NearestArg {
 #[derive(Debug, Args)]
 #[command(group(ArgGroup::new("scale").required(true).args(["factor", "factors"])))]
 #[command(
-    after_help = "Examples:\n  affmetrics rescale --factor 0.5 --images rgb/ --masks gt/ --out umd_x0.5/\n  affmetrics rescale --factors 0.5,2/3,1,1.5,2 --images rgb/ --masks gt/ --out umd_scales/\n  affmetrics rescale --factors 0.5,2/3 --masks gt/ --pad-label 255 --out scales/ --pgfplots occ.dat"
+    after_help = "Examples:\n  affmetrics rescale --factor 0.5 --images rgb/ --masks gt/ --out umd_x0.5/\n  affmetrics rescale --factors 0.5,2/3,1,1.5,2 --images rgb/ --masks gt/ \\\n      --out umd_scales/\n  affmetrics rescale --factors 0.5,2/3 --masks gt/ --pad-label 255 \\\n      --out scales/ --pgfplots occ.dat"
 )]
 pub struct RescaleArgs {
     /// One factor (decimal or fraction, e.g. 0.5, 2/3): writes OUT/images, OUT/masks.

@@ -30,7 +30,7 @@ use super::common::{
 /// mean is over the non-background classes whose value is defined.
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Examples:\n  affmetrics score preds/ gt/ --preset umd\n  affmetrics score preds/ gt/ --class-names background,graspable,contain,arm --per-image per_image.csv --json summary.json\n  affmetrics score preds/ gt/ --classes 8 --gt-suffix _label --per-image-legacy legacy.csv --format markdown"
+    after_help = "Examples:\n  affmetrics score preds/ gt/ --preset umd\n  affmetrics score preds/ gt/ --class-names background,graspable,contain,arm \\\n      --per-image per_image.csv --json summary.json\n  affmetrics score preds/ gt/ --classes 8 --gt-suffix _label \\\n      --per-image-legacy legacy.csv --format markdown"
 )]
 pub struct ScoreArgs {
     /// Directory of predicted masks (searched recursively).

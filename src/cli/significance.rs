@@ -33,7 +33,7 @@ use super::common::{
 /// p-value computed is below 1 − the confidence level. See docs/statistics.md.
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Examples:\n  affmetrics significance --run M2F=m2f_per_image.csv --run ACANet=acanet_per_image.csv\n  affmetrics significance --run A=a.csv --run B=b.csv --bootstrap 10000 --permutation 10000 --seed 7 --format markdown"
+    after_help = "Examples:\n  affmetrics significance --run M2F=m2f_per_image.csv \\\n      --run ACANet=acanet_per_image.csv\n  affmetrics significance --run A=a.csv --run B=b.csv --bootstrap 10000 \\\n      --permutation 10000 --seed 7 --format markdown"
 )]
 pub struct SignificanceArgs {
     /// A run: NAME=PATH (repeat; at least two). PATH is a per-image CSV.

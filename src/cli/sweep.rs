@@ -23,7 +23,7 @@ use super::common::{
 /// with the same file names as the annotations.
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Example:\n  affmetrics sweep --gt-root umd_scales/ --model CNN=preds/cnn/ --model M2F-AFF=preds/m2f/ \\\n      --preset umd --out sweep.csv --pgfplots sweep.txt"
+    after_help = "Example:\n  affmetrics sweep --gt-root umd_scales/ --model CNN=preds/cnn/ \\\n      --model M2F-AFF=preds/m2f/ --preset umd --out sweep.csv \\\n      --pgfplots sweep.txt"
 )]
 pub struct SweepArgs {
     /// Root of the rescaled annotation sets (x0.5/, x1/, …).

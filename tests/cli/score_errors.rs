@@ -455,3 +455,39 @@ fn json_dash_writes_the_document_to_stdout_and_no_file_named_dash() {
         .stderr(predicate::str::contains("accepted by --json only"));
     assert!(!d.path().join("-").exists());
 }
+
+#[test]
+fn help_examples_fit_80_columns_one_command_a_line() {
+    for cmd in [
+        "score",
+        "aggregate",
+        "compare",
+        "sweep",
+        "plot",
+        "merge",
+        "rescale",
+        "occupancy",
+        "significance",
+    ] {
+        let out = affmetrics().args([cmd, "--help"]).output().unwrap();
+        let text = String::from_utf8(out.stdout).unwrap();
+        let examples = text.split_once("Example").map_or("", |(_, e)| e);
+        for line in examples.lines() {
+            assert!(
+                line.chars().count() <= 78,
+                "{cmd} --help: {line:?} is too wide"
+            );
+        }
+        // A wrapped command continues with `\` and an indented line.
+        let lines: Vec<&str> = examples.lines().collect();
+        for pair in lines.windows(2) {
+            if pair[1].starts_with("      ") {
+                assert!(
+                    pair[0].ends_with(" \\"),
+                    "{cmd} --help: {:?} continues without `\\`",
+                    pair[0]
+                );
+            }
+        }
+    }
+}
