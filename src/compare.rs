@@ -28,8 +28,13 @@ pub struct Run {
 /// One cell of a comparison table.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Cell {
-    /// The value (a fraction), `None` when the run lacks it.
+    /// The value (a fraction), `None` when undefined or when the run lacks it.
     pub value: Option<f64>,
+    /// Whether the run has no such class (or, for the overall column, lacks
+    /// one of the classes): "not available", as opposed to a value the run
+    /// has but that is undefined.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub absent: bool,
     /// Whether it is the best of its column within its test set.
     #[serde(default)]
     pub best: bool,
@@ -221,6 +226,7 @@ impl CompareTable {
                 for m in metrics {
                     cells.push(Cell {
                         value: c.and_then(|c| c.value(*m)),
+                        absent: c.is_none(),
                         best: false,
                         significant: false,
                     });
@@ -228,6 +234,7 @@ impl CompareTable {
             }
             cells.push(Cell {
                 value: r.summary.mean.value(overall).filter(|_| complete),
+                absent: !complete,
                 best: false,
                 significant: false,
             });

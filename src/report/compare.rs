@@ -4,10 +4,13 @@ use super::CsvDoc;
 use super::numbers::percent;
 use crate::compare::{Cell, CompareTable};
 
+/// A value in percent; `n/a` when the run has it but it is undefined, `-`
+/// when the run has no such class.
 fn cell_text(c: &Cell) -> String {
     match c.value {
         Some(_) => percent(c.value),
-        None => "-".to_string(),
+        None if c.absent => "-".to_string(),
+        None => "n/a".to_string(),
     }
 }
 
@@ -87,7 +90,7 @@ pub fn compare_text(t: &CompareTable) -> String {
         out.push('\n');
     }
     out.push_str(&format!(
-        "values in %; * best in its column within a test set; - not available; overall = mean {} over the classes{}\n",
+        "values in %; * best in its column within a test set; n/a undefined; - no such class in the run; overall = mean {} over the classes{}\n",
         t.overall.short(),
         significance_note(t)
     ));
@@ -121,7 +124,7 @@ pub fn compare_markdown(t: &CompareTable) -> String {
         }
     }
     out.push_str(&format!(
-        "\nValues in %. **Bold**: best in its column within a test set. `-`: not available. Overall: mean {} over the classes{}.\n",
+        "\nValues in %. **Bold**: best in its column within a test set. n/a: undefined; `-`: no such class in the run. Overall: mean {} over the classes{}.\n",
         t.overall.short(),
         significance_note(t)
     ));
@@ -261,7 +264,7 @@ pub fn compare_latex(t: &CompareTable) -> String {
             v
         });
     out.push_str(&format!(
-        "\\multicolumn{{{ncols}}}{{l}}{{\\parbox{{0.95\\columnwidth}}{{\\scriptsize{{Values in \\%. Highlighted in \\textbf{{bold}} the best result per column within a testing set{}; -: not available. KEY -- {}; overall: mean over the classes.}}}}}}\n",
+        "\\multicolumn{{{ncols}}}{{l}}{{\\parbox{{0.95\\columnwidth}}{{\\scriptsize{{Values in \\%. Highlighted in \\textbf{{bold}} the best result per column within a testing set{}; n/a: undefined; -: no such class in the run. KEY -- {}; overall: mean over the classes.}}}}}}\n",
         if significance_note(t).is_empty() {
             ""
         } else {

@@ -85,14 +85,15 @@ fn compare_marks_the_best_cells() {
     );
     // Model: scoop J is 0 (predicted, never annotated) and the oracle's scoop
     // J is undefined, so the model's 0.00 is the column's best; support is
-    // undefined for both.
+    // undefined for both: undefined is `n/a` (`-` is for a class the run
+    // does not have).
     assert_eq!(
         lines[2],
-        "| **UMD-mini** | Model | 53.20 | 60.75 | **0.00** | 56.85 | 0.00 | - | 74.35 | 40.86 |"
+        "| **UMD-mini** | Model | 53.20 | 60.75 | **0.00** | 56.85 | 0.00 | n/a | 74.35 | 40.86 |"
     );
     assert_eq!(
         lines[3],
-        "|  | Oracle | **100.00** | **100.00** | - | **100.00** | **100.00** | - | **100.00** | **100.00** |"
+        "|  | Oracle | **100.00** | **100.00** | n/a | **100.00** | **100.00** | n/a | **100.00** | **100.00** |"
     );
     let text = run_ok(&[
         "compare",
@@ -355,4 +356,60 @@ fn compare_paired_marks_significant_best_cells() {
         .assert()
         .code(2)
         .stderr(predicate::str::contains("--paired needs per-image values"));
+}
+
+#[test]
+fn compare_tells_a_missing_class_from_an_undefined_value() {
+    let d = crate::common::tiny_dataset();
+    let summary = |names: &str, out: &str| {
+        let p = d.path().join(out);
+        crate::common::affmetrics()
+            .current_dir(d.path())
+            .args([
+                "score",
+                "pred",
+                "gt",
+                "-q",
+                "--class-names",
+                names,
+                "--json",
+            ])
+            .arg(&p)
+            .assert()
+            .success();
+        p.display().to_string()
+    };
+    let (a, b) = (summary("bg,x,y", "a.json"), summary("bg,x,z", "b.json"));
+    let md = run_ok(&[
+        "compare",
+        "-q",
+        "--run",
+        &format!("A:T={a}"),
+        "--run",
+        &format!("B:T={b}"),
+        "--metrics",
+        "jaccard",
+        "--format",
+        "markdown",
+    ]);
+    let row = |name: &str| {
+        md.lines()
+            .find(|l| l.contains(&format!("| {name} |")))
+            .unwrap()
+            .to_string()
+    };
+    // Columns x, y, z, overall: A has no z, B has no y; the overall mean of a
+    // run lacking a class is not available either.
+    assert!(
+        row("A").ends_with("| **100.00** | **100.00** | - | - |"),
+        "{md}"
+    );
+    assert!(
+        row("B").ends_with("| **100.00** | - | **100.00** | - |"),
+        "{md}"
+    );
+    assert!(
+        md.contains("n/a: undefined; `-`: no such class in the run"),
+        "{md}"
+    );
 }
