@@ -249,3 +249,28 @@ fn csv_output_carries_the_bootstrap_intervals_of_the_json() {
             .contains("_lo")
     );
 }
+
+#[test]
+fn progress_is_plain_lines_when_stderr_is_not_a_terminal() {
+    let run = |quiet: bool| {
+        let mut c = affmetrics();
+        c.args(["score", &fixture("pred"), &fixture("gt"), "--preset", "umd"])
+            .env("AFFMETRICS_PROGRESS_SECS", "0");
+        if quiet {
+            c.arg("--quiet");
+        }
+        let out = c.output().unwrap();
+        assert!(out.status.success());
+        String::from_utf8(out.stderr).unwrap()
+    };
+    let err = run(false);
+    // The start line always; later lines as the work goes (timing-dependent).
+    assert!(err.lines().any(|l| l == "scoring: 0/20"), "{err}");
+    for l in err
+        .lines()
+        .filter(|l| l.starts_with("scoring: ") && l != &"scoring: 0/20")
+    {
+        assert!(l.contains("/20 (") && l.contains("/s, eta "), "{l}");
+    }
+    assert!(!run(true).contains("scoring"), "--quiet silences progress");
+}
