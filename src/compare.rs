@@ -26,7 +26,7 @@ pub struct Run {
 }
 
 /// One cell of a comparison table.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Cell {
     /// The value (a fraction), `None` when undefined or when the run lacks it.
     pub value: Option<f64>,
@@ -42,6 +42,35 @@ pub struct Cell {
     /// the runner-up's (set by [`CompareTable::mark_significant`]).
     #[serde(default)]
     pub significant: bool,
+    /// The paired test of this best cell against the runner-up, when one
+    /// was run (`compare --paired`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub paired: Option<CellTest>,
+}
+
+/// A paired test of a column's best run against its runner-up.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct CellTest {
+    /// The runner-up's model label.
+    pub runner_up: String,
+    /// The p-value that decides (the largest of those computed; `None` when
+    /// the difference is undefined).
+    pub p_value: Option<f64>,
+    /// Which test gave it: `paired bootstrap`, `approximate randomisation`,
+    /// or both (the largest p counts).
+    pub test: String,
+}
+
+/// What a paired test of a best cell found (see
+/// [`CompareTable::mark_significant`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TestOutcome {
+    /// Better and significantly so at the run's level.
+    pub significant: bool,
+    /// The deciding p-value.
+    pub p_value: Option<f64>,
+    /// The test's name.
+    pub test: String,
 }
 
 /// One model's row.
@@ -229,6 +258,7 @@ impl CompareTable {
                         absent: c.is_none(),
                         best: false,
                         significant: false,
+                        paired: None,
                     });
                 }
             }
@@ -237,6 +267,7 @@ impl CompareTable {
                 absent: !complete,
                 best: false,
                 significant: false,
+                paired: None,
             });
             let row = Row {
                 model: r.model.clone(),
@@ -309,7 +340,7 @@ impl CompareTable {
     /// marks the cell when it says so. Errors from `test` stop the marking.
     pub fn mark_significant<E>(
         &mut self,
-        mut test: impl FnMut(usize, usize, usize, &ColumnRef) -> Result<bool, E>,
+        mut test: impl FnMut(usize, usize, usize, &ColumnRef) -> Result<Option<TestOutcome>, E>,
     ) -> Result<(), E> {
         let ncols = self.classes.len() * self.metrics.len() + 1;
         for gi in 0..self.groups.len() {
@@ -328,8 +359,15 @@ impl CompareTable {
                     .map(|(r, _)| r);
                 let Some(runner) = runner else { continue };
                 let column = self.column(col);
-                if test(gi, best[0], runner, &column)? {
-                    self.groups[gi].rows[best[0]].cells[col].significant = true;
+                if let Some(t) = test(gi, best[0], runner, &column)? {
+                    let runner_up = self.groups[gi].rows[runner].model.clone();
+                    let cell = &mut self.groups[gi].rows[best[0]].cells[col];
+                    cell.significant = t.significant;
+                    cell.paired = Some(CellTest {
+                        runner_up,
+                        p_value: t.p_value,
+                        test: t.test,
+                    });
                 }
             }
         }

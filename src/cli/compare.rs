@@ -330,40 +330,55 @@ fn mark_significant(
         seed: args.seed,
     };
     let mut cache: HashMap<(usize, usize), PairedComparison> = HashMap::new();
-    table.mark_significant(|g, best, runner, column| -> Result<bool, CliError> {
-        let (b, r) = (index[g][best], index[g][runner]);
-        let (Some((ib, cb)), Some((ir, cr))) = (&per_image[b], &per_image[r]) else {
-            return Ok(false);
-        };
-        if cb != cr {
-            return Err(usage(format!(
-                "--paired: {} and {} use different classes",
-                runs[b].source.display(),
-                runs[r].source.display()
-            )));
-        }
-        let pc = match cache.entry((r, b)) {
-            std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
-            std::collections::hash_map::Entry::Vacant(v) => {
-                let metrics = runs[b].summary.metrics;
-                let pc = compare_paired(ir, ib, cb, metrics, &opts).map_err(|e| {
-                    CliError::Data(anyhow::anyhow!(
-                        "--paired: {} vs {}: {e}",
-                        runs[r].source.display(),
-                        runs[b].source.display()
-                    ))
-                })?;
-                v.insert(pc)
+    table.mark_significant(
+        |g, best, runner, column| -> Result<Option<crate::compare::TestOutcome>, CliError> {
+            let (b, r) = (index[g][best], index[g][runner]);
+            let (Some((ib, cb)), Some((ir, cr))) = (&per_image[b], &per_image[r]) else {
+                return Ok(None);
+            };
+            if cb != cr {
+                return Err(usage(format!(
+                    "--paired: {} and {} use different classes",
+                    runs[b].source.display(),
+                    runs[r].source.display()
+                )));
             }
-        };
-        let d = match &column.class {
-            Some(name) => match cb.names().iter().position(|n| n == name) {
-                Some(id) => pc.class(id, column.metric),
-                None => return Ok(false),
-            },
-            None => pc.mean(column.metric),
-        };
-        let better = d.diff.value.is_some_and(|v| v > 0.0);
-        Ok(better && d.significant(pc.alpha()) == Some(true))
-    })
+            let pc = match cache.entry((r, b)) {
+                std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
+                std::collections::hash_map::Entry::Vacant(v) => {
+                    let metrics = runs[b].summary.metrics;
+                    let pc = compare_paired(ir, ib, cb, metrics, &opts).map_err(|e| {
+                        CliError::Data(anyhow::anyhow!(
+                            "--paired: {} vs {}: {e}",
+                            runs[r].source.display(),
+                            runs[b].source.display()
+                        ))
+                    })?;
+                    v.insert(pc)
+                }
+            };
+            let d = match &column.class {
+                Some(name) => match cb.names().iter().position(|n| n == name) {
+                    Some(id) => pc.class(id, column.metric),
+                    None => return Ok(None),
+                },
+                None => pc.mean(column.metric),
+            };
+            let better = d.diff.value.is_some_and(|v| v > 0.0);
+            let test = match (d.p_bootstrap.is_some(), d.p_permutation.is_some()) {
+                (true, true) => "paired bootstrap + approximate randomisation (largest p)",
+                (false, true) => "approximate randomisation",
+                _ => "paired bootstrap",
+            };
+            let p_value = [d.p_bootstrap, d.p_permutation]
+                .into_iter()
+                .flatten()
+                .reduce(f64::max);
+            Ok(Some(crate::compare::TestOutcome {
+                significant: better && d.significant(pc.alpha()) == Some(true),
+                p_value,
+                test: test.to_string(),
+            }))
+        },
+    )
 }

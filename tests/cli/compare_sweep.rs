@@ -349,6 +349,38 @@ fn compare_paired_marks_significant_best_cells() {
         "{csv}"
     );
     assert!(csv.contains("UMD,B,cut,jaccard,"), "{csv}");
+    // The JSON carries, per tested best cell, the runner-up, the test and
+    // its p-value (the same as `significance` gives on these files).
+    let json = run_ok(&[
+        "compare",
+        "-q",
+        "--paired",
+        "--preset",
+        "umd",
+        "--metrics",
+        "jaccard",
+        "--format",
+        "json",
+        "--run",
+        &run("A", "umd_a.csv"),
+        "--run",
+        &run("B", "umd_b.csv"),
+    ]);
+    let doc: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let rows = &doc["comparison"]["groups"][0]["rows"];
+    let grasp = &rows[0]["cells"][0];
+    assert_eq!(grasp["significant"], true, "{json}");
+    assert_eq!(grasp["paired"]["runner_up"], "B", "{json}");
+    assert_eq!(grasp["paired"]["test"], "paired bootstrap", "{json}");
+    let p = grasp["paired"]["p_value"].as_f64().unwrap();
+    assert!(p > 0.0 && p < 0.05, "{json}");
+    let cut = &rows[1]["cells"][1];
+    assert_eq!(cut["significant"], false, "{json}");
+    assert!(cut["paired"]["p_value"].as_f64().unwrap() >= 0.05, "{json}");
+    assert!(
+        rows[1]["cells"][0].get("paired").is_none(),
+        "only best cells are tested"
+    );
     let d = tempfile::tempdir().unwrap();
     let (model, _) = two_runs(d.path());
     affmetrics()
