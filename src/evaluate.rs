@@ -22,6 +22,31 @@ use crate::summary::{Accumulator, MetricSet};
 /// small enough that memory does not grow with the dataset.
 const BATCH: usize = 256;
 
+/// The measures of one decoded pair: per-class confusion counts (if J is
+/// computed) and per-class weighted F-beta (if F-beta is computed; `None`
+/// for a class the annotation does not hold).
+pub type PairMeasures = (Option<Vec<ClassCounts>>, Option<Vec<Option<FbetaResult>>>);
+
+/// The measures of one decoded pair of equal size, as the [`Evaluator`]
+/// computes them: one validating confusion pass (it runs even when only
+/// F-beta is asked for, so bad labels never pass), then weighted F-beta of
+/// every class the annotation holds.
+pub fn measure_pair(
+    pred: ndarray::ArrayView2<u16>,
+    gt: ndarray::ArrayView2<u16>,
+    classes: &ClassSet,
+    metrics: MetricSet,
+    fbeta: &FbetaParams,
+    scratch: &mut FbetaScratch,
+) -> std::result::Result<PairMeasures, LabelError> {
+    let (n, ignore) = (classes.len(), classes.ignore());
+    let counts = class_counts(pred, gt, n, ignore)?;
+    let fwb = metrics
+        .fwb
+        .then(|| weighted_fbeta_all(pred, gt, n, ignore, fbeta, scratch));
+    Ok((metrics.jaccard.then_some(counts), fwb))
+}
+
 /// What to compute.
 #[derive(Debug, Clone)]
 pub struct EvalOptions {
@@ -153,32 +178,27 @@ impl Evaluator {
                 gt_h: gt.nrows(),
             });
         }
-        let classes = &self.opts.classes;
-        // Validation (and the counts) come from one pass over the pixels; it
-        // runs even when only F-beta is asked for, so bad labels never pass.
-        let counts = class_counts(pred.view(), gt.view(), classes.len(), classes.ignore())
-            .map_err(|e| self.label_error(pair, e))?;
+        let o = &self.opts;
+        let (counts, fwb) = measure_pair(
+            pred.view(),
+            gt.view(),
+            &o.classes,
+            o.metrics,
+            &o.fbeta,
+            fbeta,
+        )
+        .map_err(|e| self.label_error(pair, e))?;
         Ok(ImageRecord {
             key: pair.key.clone(),
             pred: pair.pred.clone(),
             gt: pair.gt.clone(),
             size: (gt.ncols(), gt.nrows()),
-            counts: self.opts.metrics.jaccard.then_some(counts),
-            occupancy: self
-                .opts
+            counts,
+            occupancy: o
                 .occupancy
                 .as_ref()
                 .and_then(|objects| occupancy(gt.view(), objects)),
-            fwb: self.opts.metrics.fwb.then(|| {
-                weighted_fbeta_all(
-                    pred.view(),
-                    gt.view(),
-                    classes.len(),
-                    classes.ignore(),
-                    &self.opts.fbeta,
-                    fbeta,
-                )
-            }),
+            fwb,
         })
     }
 

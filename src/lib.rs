@@ -110,7 +110,7 @@ pub use metrics::{
 pub use metrics::{Confusion, ExactSum, FbetaMeans};
 pub use summary::{Accumulator, MetricSet};
 // Evaluate folders.
-pub use evaluate::{EvalOptions, EvalScratch, Evaluator, ImageRecord};
+pub use evaluate::{EvalOptions, EvalScratch, Evaluator, ImageRecord, PairMeasures, measure_pair};
 // Summarise.
 pub use summary::{
     ClassSummary, Intervals, MeanSummary, Metric, PerMetric, Summary, SummaryDocument,

@@ -8,8 +8,7 @@ use std::sync::{Arc, Mutex};
 
 use affmetrics::{
     Accumulator, BootstrapOptions, ClassCounts, ClassSet, FbetaParams, FbetaResult, FbetaScratch,
-    ImageRecord, ImageScores, LongCsvWriter, MetricSet, SavedState, class_counts,
-    weighted_fbeta_all,
+    ImageRecord, ImageScores, LongCsvWriter, MetricSet, SavedState, measure_pair,
 };
 use ndarray::{ArrayView2, Axis, Ix2};
 use pyo3::exceptions::PyValueError;
@@ -43,9 +42,8 @@ struct Engine<'a> {
 }
 
 impl Engine<'_> {
-    /// The measures of one pair, as `Evaluator::evaluate_masks` of the
-    /// library computes them from files: one validating confusion pass,
-    /// then weighted F-beta of every class the annotation holds.
+    /// The measures of one pair, through the library's `measure_pair` (what
+    /// `Evaluator::evaluate_masks` computes from files).
     fn measure(
         &self,
         pred: ArrayView2<'_, u16>,
@@ -63,7 +61,7 @@ impl Engine<'_> {
             ));
         }
         let (n, ignore) = (self.classes.len(), self.classes.ignore());
-        let counts = class_counts(pred, gt, n, ignore).map_err(|e| {
+        measure_pair(pred, gt, self.classes, self.metrics, self.fbeta, scratch).map_err(|e| {
             let which = if e.in_prediction {
                 "prediction"
             } else {
@@ -75,12 +73,7 @@ impl Engine<'_> {
                 .map(|&(id, px)| (i128::from(id), px))
                 .collect();
             label_message(context, which, n, ignore, &found)
-        })?;
-        let fwb = self
-            .metrics
-            .fwb
-            .then(|| weighted_fbeta_all(pred, gt, n, ignore, self.fbeta, scratch));
-        Ok((self.metrics.jaccard.then_some(counts), fwb))
+        })
     }
 }
 
