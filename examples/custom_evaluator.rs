@@ -1,6 +1,7 @@
 //! A custom evaluator built from the library: pair two folders, score each
 //! image with the same measures as `affmetrics score`, keep the five worst
-//! images by mean IoU, and print the dataset-level Jaccard per class.
+//! images by mean IoU (the library's [`WorstImages`], as `score --worst`),
+//! and print the dataset-level Jaccard per class.
 //!
 //! ```text
 //! cargo run --release --example custom_evaluator -- fixtures/umd-mini/pred fixtures/umd-mini/gt
@@ -8,8 +9,8 @@
 
 use std::path::PathBuf;
 
-use affmetrics::MetricSet;
 use affmetrics::{ClassSet, EvalOptions, Evaluator, PairOptions, Preset, pair_directories};
+use affmetrics::{Metric, MetricSet, WorstImages};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let mut args = std::env::args().skip(1).map(PathBuf::from);
@@ -30,28 +31,18 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         max_pixels: affmetrics::DEFAULT_MAX_PIXELS,
     });
 
-    // Per-image records stream in key order; keep what this evaluator wants.
-    let mut per_image: Vec<(String, f64)> = Vec::new();
+    // Per-image records stream in key order; keep the five worst.
+    let mut worst = WorstImages::new(&classes, evaluator.options().metrics, 5);
     let acc = evaluator.run(&pairing.pairs, &|| {}, |rec| {
-        if let Some(counts) = &rec.counts {
-            let ious: Vec<f64> = classes
-                .foreground()
-                .filter_map(|c| counts[c].jaccard())
-                .collect();
-            if !ious.is_empty() {
-                per_image.push((
-                    rec.key.clone(),
-                    ious.iter().sum::<f64>() / ious.len() as f64,
-                ));
-            }
-        }
+        worst.add(&rec.key, rec.counts.as_deref(), None);
         Ok(())
     })?;
 
-    per_image.sort_by(|a, b| a.1.total_cmp(&b.1));
     println!("worst images by mean per-image IoU:");
-    for (key, iou) in per_image.iter().take(5) {
-        println!("  {key:<40} {:6.2}", 100.0 * iou);
+    if let Some(overall) = worst.lists(Metric::Jaccard).last() {
+        for im in &overall.images {
+            println!("  {:<40} {:6.2}", im.key, 100.0 * im.value);
+        }
     }
 
     let summary = acc.finish(&classes);

@@ -42,6 +42,7 @@
 //! | report | [`render`], [`summary_json`], [`LongCsvWriter`], [`LegacyCsvWriter`], [`write_atomic`], [`AtomicFile`] |
 //! | read back | [`read_per_image_csv`], [`parse_summary_json`], [`SavedState`], [`merge_states`] |
 //! | scale studies | [`rescale_mask`], [`rescale_image`], [`Factor`], [`occupancy`], [`ObjectSet`], [`BoxStats`] |
+//! | worst images | [`WorstImages`], [`WorstList`], [`WorstImage`] |
 //! | statistics | [`bootstrap`], [`compare_paired`], [`occupancy_bins`], [`quantile_sorted`] |
 //! | figures (feature `plot`) | `plot::occupancy_boxes`, `plot::sweep_curves`, `plot::class_bars` |
 //!
@@ -69,6 +70,7 @@ mod state;
 mod stats;
 mod summary;
 mod sweep;
+mod worst;
 
 #[cfg(feature = "plot")]
 pub mod plot;
@@ -137,6 +139,8 @@ pub use stats::{
     Difference, Estimate, Interval, OccupancyBins, PairedComparison, PairedOptions, bootstrap,
     compare_paired, occupancy_bins, percentile_interval, quantile_sorted,
 };
+// Worst images.
+pub use worst::{WorstImage, WorstImages, WorstList};
 // Errors.
 pub use error::{Error, Result};
 

@@ -24,7 +24,7 @@ use super::common::{
 /// output is the same as `score` prints for the same data, bit for bit.
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Examples:\n  affmetrics aggregate m2f_chocb_per_image.csv --preset choc --format markdown\n  affmetrics aggregate shard1.csv shard2.csv --json summary.json"
+    after_help = "Examples:\n  affmetrics aggregate m2f_chocb_per_image.csv --preset choc --format markdown\n  affmetrics aggregate shard1.csv shard2.csv --json summary.json\n  affmetrics aggregate per_image.csv --preset umd --worst 5"
 )]
 pub struct AggregateArgs {
     /// Per-image CSV files (either layout; all files must use the same classes).
@@ -38,12 +38,15 @@ pub struct AggregateArgs {
     pub output: SummaryOutputArgs,
     #[command(flatten)]
     pub bootstrap: BootstrapArgs,
+    #[command(flatten)]
+    pub worst: super::worst::WorstArgs,
     /// No notes on stderr.
     #[arg(long, short = 'q')]
     pub quiet: bool,
 }
 
 pub fn run(args: AggregateArgs) -> Result<(), CliError> {
+    args.worst.check()?;
     let json = json_file(&args.output.json);
     let outputs: Vec<&std::path::Path> = json.iter().map(PathBuf::as_path).collect();
     let inputs: Vec<&std::path::Path> = args.files.iter().map(PathBuf::as_path).collect();
@@ -79,7 +82,7 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
             }
         }
         let part = table.accumulate();
-        if bootstrap.is_some() {
+        if bootstrap.is_some() || args.worst.worst.is_some() {
             images.extend(table.images.iter().cloned());
         }
         match &mut acc {
@@ -128,6 +131,15 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
             json!({"resamples": opts.resamples, "level": opts.level, "seed": opts.seed}),
         );
     }
+    let worst = args.worst.collector(&classes, metrics)?.map(|mut w| {
+        for im in &images {
+            w.add(&im.key, im.counts.as_deref(), im.fwb.as_deref());
+        }
+        w
+    });
+    if let Some(w) = &worst {
+        extra.insert("worst".to_string(), w.to_json());
+    }
     let info = RunInfo {
         config: json!({
             "command": "aggregate",
@@ -139,7 +151,11 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
         }),
         extra,
     };
-    write_summary_outputs(&summary, &args.output, &info, Vec::new())
+    write_summary_outputs(&summary, &args.output, &info, Vec::new())?;
+    if let Some(w) = &worst {
+        super::worst::print_worst(w, &args.output);
+    }
+    Ok(())
 }
 
 fn describe(m: crate::summary::MetricSet) -> &'static str {

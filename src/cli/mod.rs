@@ -12,6 +12,7 @@ mod rescale;
 mod score;
 mod significance;
 mod sweep;
+mod worst;
 
 use clap::{Parser, Subcommand};
 

@@ -30,7 +30,7 @@ use super::common::{
 /// mean is over the non-background classes whose value is defined.
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Examples:\n  affmetrics score preds/ gt/ --preset umd\n  affmetrics score preds/ gt/ --class-names background,graspable,contain,arm \\\n      --per-image per_image.csv --json summary.json\n  affmetrics score preds/ gt/ --classes 8 --gt-suffix _label \\\n      --per-image-legacy legacy.csv --format markdown"
+    after_help = "Examples:\n  affmetrics score preds/ gt/ --preset umd\n  affmetrics score preds/ gt/ --class-names background,graspable,contain,arm \\\n      --per-image per_image.csv --json summary.json\n  affmetrics score preds/ gt/ --classes 8 --gt-suffix _label \\\n      --per-image-legacy legacy.csv --format markdown\n  affmetrics score preds/ gt/ --preset umd --worst 10 --json summary.json"
 )]
 pub struct ScoreArgs {
     /// Directory of predicted masks (searched recursively).
@@ -85,12 +85,15 @@ pub struct ScoreArgs {
     #[arg(long, value_name = "FILE.csv", requires = "occupancy_bins")]
     pub bins_csv: Option<PathBuf>,
     #[command(flatten)]
+    pub worst: super::worst::WorstArgs,
+    #[command(flatten)]
     pub run: RunArgs,
 }
 
 pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     let classes = args.classes.class_set()?;
     args.input.check()?;
+    let mut worst = args.worst.collector(&classes, args.measures.metric_set())?;
     let json = json_file(&args.output.json);
     let outputs: Vec<&std::path::Path> = [
         &json,
@@ -213,6 +216,9 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     let acc = pool.install(|| {
         evaluator.run(pairs, &|| bar.inc(1), |rec| {
             check_interrupt()?;
+            if let Some(w) = worst.as_mut() {
+                w.add(&rec.key, rec.counts.as_deref(), rec.fwb_values().as_deref());
+            }
             if keep_images {
                 images.push(rec.scores());
                 occupancies.push(rec.occupancy.unwrap_or(f64::NAN));
@@ -271,6 +277,9 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     if let Some(b) = &binned {
         extra.insert("occupancy_bins".to_string(), report::bins_json(b));
     }
+    if let Some(w) = &worst {
+        extra.insert("worst".to_string(), w.to_json());
+    }
     let info = RunInfo { config, extra };
     // Everything computed: commit every file (all or none), then print.
     let mut files = Vec::new();
@@ -288,6 +297,9 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         files.push(new_output(p, text.as_bytes())?);
     }
     write_summary_outputs(&summary, &args.output, &info, files)?;
+    if let Some(w) = &worst {
+        super::worst::print_worst(w, &args.output);
+    }
     if let Some(b) = &binned {
         let text = match args.output.format {
             FormatArg::Table => Some(report::bins_table(b, metrics, false)),

@@ -19,3 +19,4 @@ mod score_stats;
 mod stats_cli;
 mod stats_golden;
 mod stats_properties;
+mod worst_cli;

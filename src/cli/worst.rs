@@ -1,0 +1,65 @@
+//! `--worst K` of `score` and `aggregate`: the K worst images per class and
+//! overall, printed after the table and saved in the JSON as `worst`.
+
+use clap::Args;
+
+use crate::summary::MetricSet;
+use crate::{ClassSet, WorstImages};
+
+use super::common::{CliError, FormatArg, SummaryOutputArgs, is_stdout, usage};
+
+/// The most images a worst list may hold.
+pub const MAX_WORST: usize = 100_000;
+
+/// `--worst K`.
+#[derive(Debug, Clone, Args)]
+pub struct WorstArgs {
+    /// Also list, per class and overall, the K images with the lowest
+    /// per-image IoU (and F-beta when computed) among the images where the
+    /// class is annotated or predicted, with their counts; ties by key.
+    /// Printed after the table, saved in the JSON as `worst`.
+    #[arg(long, value_name = "K")]
+    pub worst: Option<usize>,
+}
+
+impl WorstArgs {
+    /// Checks K (1 to [`MAX_WORST`]) before any file is read.
+    pub fn check(&self) -> Result<(), CliError> {
+        match self.worst {
+            Some(k) if !(1..=MAX_WORST).contains(&k) => Err(usage(format!(
+                "--worst {k}: give a number of images between 1 and {MAX_WORST}"
+            ))),
+            _ => Ok(()),
+        }
+    }
+
+    /// The collector, or `None` without `--worst`.
+    pub fn collector(
+        &self,
+        classes: &ClassSet,
+        metrics: MetricSet,
+    ) -> Result<Option<WorstImages>, CliError> {
+        self.check()?;
+        let Some(k) = self.worst else { return Ok(None) };
+        if !(metrics.jaccard || metrics.fwb) {
+            return Err(usage(
+                "--worst ranks images by IoU or F-beta: it needs --metrics jaccard, fwb or all",
+            ));
+        }
+        Ok(Some(WorstImages::new(classes, metrics, k)))
+    }
+}
+
+/// Prints the lists after the table (only for `--format table|markdown`,
+/// and not when `--json -` took standard output).
+pub fn print_worst(worst: &WorstImages, output: &SummaryOutputArgs) {
+    use std::io::Write;
+    let to_stdout = output.json.as_deref().is_some_and(is_stdout);
+    if to_stdout || !matches!(output.format, FormatArg::Table | FormatArg::Markdown) {
+        return;
+    }
+    // A closed pipe (e.g. `| head`) is not an error worth reporting.
+    let _ = std::io::stdout()
+        .lock()
+        .write_all(worst.render_text().as_bytes());
+}
