@@ -119,6 +119,12 @@ impl Default for EvalScratch {
 }
 
 impl EvalScratch {
+    /// The prediction and annotation of the pair read last (by
+    /// [`Evaluator::evaluate_pair`]), e.g. to draw them.
+    pub fn masks(&self) -> (&Mask, &Mask) {
+        (&self.pred, &self.gt)
+    }
+
     /// Buffers whose mask reader refuses masks over `max_pixels` pixels.
     pub fn with_max_pixels(max_pixels: u64) -> Self {
         Self {

@@ -45,6 +45,7 @@
 //! | worst images | [`WorstImages`], [`WorstList`], [`WorstImage`] |
 //! | statistics | [`bootstrap`], [`compare_paired`], [`occupancy_bins`], [`quantile_sorted`] |
 //! | figures (feature `plot`) | `plot::occupancy_boxes`, `plot::sweep_curves`, `plot::class_bars` |
+//! | error overlays (feature `plot`) | `overlay::render_overlay`, `overlay::overlay_pair` |
 //!
 //! `docs/library.md` has an example per stage. The exact definitions of
 //! every number are in `docs/metrics.md`.
@@ -72,6 +73,8 @@ mod summary;
 mod sweep;
 mod worst;
 
+#[cfg(feature = "plot")]
+pub mod overlay;
 #[cfg(feature = "plot")]
 pub mod plot;
 

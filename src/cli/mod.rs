@@ -6,6 +6,7 @@ mod common;
 mod compare;
 mod merge;
 mod occupancy;
+mod overlay;
 mod paths;
 mod plot;
 mod rescale;
@@ -54,6 +55,8 @@ pub enum Command {
     Rescale(rescale::RescaleArgs),
     Occupancy(occupancy::OccupancyArgs),
     Significance(significance::SignificanceArgs),
+    /// Draw TP/FP/FN overlays, one PNG per image pair.
+    Overlay(overlay::OverlayArgs),
 }
 
 /// Parses the process arguments, runs the command and maps its error to
@@ -82,5 +85,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Rescale(args) => rescale::run(args),
         Command::Occupancy(args) => occupancy::run(args),
         Command::Significance(args) => significance::run(args),
+        Command::Overlay(args) => overlay::run(args),
     }
 }

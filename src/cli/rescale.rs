@@ -116,7 +116,7 @@ pub struct RescaleArgs {
 
 /// Refuses an output directory that is (inside) an input directory or
 /// contains one, that is a file, or that is not empty (without `--force`).
-fn check_out_dir(out: &Path, inputs: &[&Path], force: bool) -> Result<(), CliError> {
+pub(super) fn check_out_dir(out: &Path, inputs: &[&Path], force: bool) -> Result<(), CliError> {
     let o = resolved(out);
     for input in inputs {
         // The input itself and every target of a link inside it.

@@ -47,3 +47,5 @@ pub use boxes::{BoxSeries, occupancy_boxes};
 pub use options::{PlotError, PlotOptions, YRange};
 pub use sweep::sweep_curves;
 pub use theme::PALETTE;
+// The bundled font, also used by the overlays' legend strip.
+pub(crate) use theme::DEJAVU_SANS;

@@ -21,7 +21,7 @@ use crate::io::{ImagePixels, MaskReader, decode_image_limited, encode_image, enc
 use crate::occupancy::{BoxStats, ObjectSet, occupancy};
 use crate::report::{CsvDoc, python_float};
 
-pub use super::sources::{Item, Sources, list_items};
+pub use super::sources::{Item, Sources, list_images, list_items};
 pub use super::staging::Staging;
 
 /// What to produce.

@@ -9,6 +9,8 @@ mod fault_matrix;
 mod fbeta_parity;
 mod occupancy_cli;
 #[cfg(feature = "plot")]
+mod overlay_cli;
+#[cfg(feature = "plot")]
 mod plot_cli;
 #[cfg(feature = "plot")]
 mod plot_render;

@@ -468,6 +468,7 @@ fn help_examples_fit_80_columns_one_command_a_line() {
         "rescale",
         "occupancy",
         "significance",
+        "overlay",
     ] {
         let out = affmetrics().args([cmd, "--help"]).output().unwrap();
         let text = String::from_utf8(out.stdout).unwrap();

@@ -1,0 +1,290 @@
+//! `affmetrics overlay PRED_DIR GT_DIR --out DIR`: one TP/FP/FN picture per
+//! image pair, written into a staging folder and committed at once.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use clap::{Args, ValueEnum};
+use rayon::prelude::*;
+
+use crate::dataset::Pair;
+use crate::overlay::{OverlayOptions, overlay_pair};
+use crate::rescale::batch::{Staging, list_images};
+use crate::summary::MetricSet;
+use crate::{ClassSet, EvalOptions, EvalScratch, Evaluator, Metric, PairOptions, WorstImages};
+
+use super::common::{
+    ClassArgs, CliError, InputArgs, RunArgs, check_interrupt, progress_bar, resolved, thread_pool,
+    usage,
+};
+
+/// Pairs drawn per parallel batch (memory: one picture per thread at a time).
+const BATCH: usize = 64;
+
+/// The measure `--only-worst` ranks by.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum RankBy {
+    /// Per-image Jaccard index (IoU).
+    #[value(alias = "iou", alias = "j")]
+    Jaccard,
+    /// Per-image weighted F-beta.
+    #[value(alias = "fbeta", alias = "wfb")]
+    Fwb,
+}
+
+/// Draw TP/FP/FN overlays: one PNG per image pair, OUT/<key>.png.
+///
+/// Each pixel of the chosen classes is coloured by what it counts as:
+/// blue TP, vermillion FP, yellow FN, reddish purple annotated as one chosen
+/// class and predicted as another (an FN and an FP), light grey ignored;
+/// every other pixel shows the image in dark grey (or, without --images,
+/// the annotation in shades of grey), white on annotation boundaries. A
+/// legend strip below gives the image's IoU per chosen class. Images are
+/// matched to the masks by key (.png, .jpg, .jpeg). OUT must be new or
+/// empty (--force writes into it); nothing appears in it until every
+/// picture is drawn.
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Examples:\n  affmetrics overlay preds/ gt/ --preset umd --out overlays/\n  affmetrics overlay preds/ gt/ --images rgb/ --preset umd \\\n      --out worst/ --only-worst 20 --by jaccard --class grasp\n  affmetrics overlay preds/ gt/ --preset umd --out panels/ --side-by-side"
+)]
+pub struct OverlayArgs {
+    /// Directory of predicted masks (searched recursively).
+    pub pred_dir: PathBuf,
+    /// Directory of annotation masks (searched recursively).
+    pub gt_dir: PathBuf,
+    /// Directory of RGB (or gray) images, matched by key; without it the
+    /// annotation is drawn under the errors.
+    #[arg(long, value_name = "DIR")]
+    pub images: Option<PathBuf>,
+    /// Output directory.
+    #[arg(long, value_name = "DIR")]
+    pub out: PathBuf,
+    #[command(flatten)]
+    pub classes: ClassArgs,
+    /// The classes whose errors are drawn, by name or id (default: every
+    /// class but the background).
+    #[arg(long = "class", value_name = "NAME", value_delimiter = ',')]
+    pub class: Vec<String>,
+    /// Draw only the N worst images (by --by; of the one --class given, or
+    /// overall).
+    #[arg(long, value_name = "N")]
+    pub only_worst: Option<usize>,
+    /// The measure --only-worst ranks by.
+    #[arg(long, value_enum, default_value_t = RankBy::Jaccard, requires = "only_worst")]
+    pub by: RankBy,
+    /// Annotation | prediction | errors panels side by side.
+    #[arg(long)]
+    pub side_by_side: bool,
+    /// Suffix stripped from prediction file stems before pairing.
+    #[arg(long, value_name = "SUFFIX")]
+    pub pred_suffix: Option<String>,
+    /// Suffix stripped from annotation file stems before pairing.
+    #[arg(long, value_name = "SUFFIX")]
+    pub gt_suffix: Option<String>,
+    /// Suffix stripped from image file stems before matching (e.g. `_rgb`).
+    #[arg(long, value_name = "SUFFIX")]
+    pub image_suffix: Option<String>,
+    /// Draw the pairs found and report unpaired masks instead of failing.
+    #[arg(long)]
+    pub allow_missing: bool,
+    /// Write into OUT even if it is not empty (files of the same name are replaced).
+    #[arg(long)]
+    pub force: bool,
+    #[command(flatten)]
+    pub input: InputArgs,
+    #[command(flatten)]
+    pub run: RunArgs,
+}
+
+/// The class ids named by `--class` (names or ids), or every class but the
+/// background.
+pub fn chosen_classes(names: &[String], classes: &ClassSet) -> Result<Vec<usize>, CliError> {
+    if names.is_empty() {
+        return Ok(classes.foreground().collect());
+    }
+    let mut out = Vec::new();
+    for n in names {
+        let n = n.trim();
+        let id = classes
+            .names()
+            .iter()
+            .position(|c| c == n)
+            .or_else(|| n.parse::<usize>().ok().filter(|&i| i < classes.len()))
+            .ok_or_else(|| {
+                usage(format!(
+                    "--class {n:?} is not one of the classes [{}]",
+                    classes.names().join(", ")
+                ))
+            })?;
+        if !out.contains(&id) {
+            out.push(id);
+        }
+    }
+    Ok(out)
+}
+
+/// The image of every pair, by key (an error naming the key when one is missing).
+pub fn images_of(
+    pairs: &[Pair],
+    dir: &Path,
+    suffix: Option<&str>,
+    hidden: bool,
+) -> Result<BTreeMap<String, PathBuf>, CliError> {
+    let mut all = list_images(dir, suffix, hidden)?;
+    let mut out = BTreeMap::new();
+    for p in pairs {
+        let image = all.remove(&p.key).ok_or_else(|| {
+            CliError::Data(anyhow::anyhow!(
+                "{}: no image for the pair {:?} (looked for {}.png, .jpg or .jpeg; \
+                 --image-suffix strips a suffix such as _rgb)",
+                dir.display(),
+                p.key,
+                dir.join(&p.key).display()
+            ))
+        })?;
+        out.insert(p.key.clone(), image);
+    }
+    Ok(out)
+}
+
+pub fn run(args: OverlayArgs) -> Result<(), CliError> {
+    let classes = args.classes.class_set()?;
+    args.input.check()?;
+    let chosen = chosen_classes(&args.class, &classes)?;
+    if let Some(n) = args.only_worst {
+        if !(1..=super::worst::MAX_WORST).contains(&n) {
+            return Err(usage(format!(
+                "--only-worst {n}: give a number of images between 1 and {}",
+                super::worst::MAX_WORST
+            )));
+        }
+        if args.class.len() > 1 {
+            return Err(usage(
+                "--only-worst ranks one class (or, without --class, the mean over the classes): give at most one --class",
+            ));
+        }
+    }
+    let mut inputs: Vec<&Path> = vec![&args.pred_dir, &args.gt_dir];
+    inputs.extend(args.images.as_deref());
+    super::common::check_inputs_exist(&inputs)?;
+    super::rescale::check_out_dir(&args.out, &inputs, args.force)?;
+
+    let pairing = crate::pair_directories(
+        &args.pred_dir,
+        &args.gt_dir,
+        &PairOptions {
+            pred_suffix: args.pred_suffix.clone(),
+            gt_suffix: args.gt_suffix.clone(),
+            allow_missing: args.allow_missing,
+            hidden: args.input.hidden,
+        },
+    )?;
+    let metrics = MetricSet {
+        jaccard: true,
+        fwb: args.only_worst.is_some() && args.by == RankBy::Fwb,
+    };
+    let evaluator = Evaluator::new(EvalOptions {
+        classes: classes.clone(),
+        metrics,
+        fbeta: Default::default(),
+        occupancy: None,
+        max_pixels: args.input.max_pixels,
+    });
+    let pool = thread_pool(args.run.jobs)?;
+    let mut pairs = pairing.pairs.clone();
+    if let Some(n) = args.only_worst {
+        let keys = pool.install(|| worst_keys(&evaluator, &pairs, n, &chosen, &args))?;
+        pairs.retain(|p| keys.contains(&p.key));
+    }
+    let images = match &args.images {
+        Some(dir) => Some(images_of(
+            &pairs,
+            dir,
+            args.image_suffix.as_deref(),
+            args.input.hidden,
+        )?),
+        None => None,
+    };
+    let opts = OverlayOptions {
+        classes,
+        chosen,
+        side_by_side: args.side_by_side,
+    };
+    let staging = Staging::new(&args.out)?;
+    let bar = progress_bar(pairs.len() as u64, args.run.quiet, "drawing");
+    let result = pool.install(|| {
+        for batch in pairs.chunks(BATCH) {
+            check_interrupt()?;
+            batch
+                .par_iter()
+                .map_init(
+                    || EvalScratch::with_max_pixels(args.input.max_pixels),
+                    |scratch, pair| {
+                        let image = images.as_ref().and_then(|m| m.get(&pair.key));
+                        let (picture, _) = overlay_pair(
+                            pair,
+                            image.map(PathBuf::as_path),
+                            &evaluator,
+                            &opts,
+                            scratch,
+                        )?;
+                        let target = staging.path().join(format!("{}.png", pair.key));
+                        if let Some(dir) = target.parent() {
+                            std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir, e))?;
+                        }
+                        crate::io::write_atomic(&target, &picture.to_png())?;
+                        bar.inc(1);
+                        Ok::<(), crate::Error>(())
+                    },
+                )
+                .collect::<Result<Vec<()>, crate::Error>>()?;
+        }
+        Ok::<(), crate::Error>(())
+    });
+    bar.finish_and_clear();
+    if let Err(e) = result.and_then(|()| check_interrupt()) {
+        staging.abandon();
+        return Err(e.into());
+    }
+    let written = staging.commit()?;
+    if !args.run.quiet {
+        eprintln!(
+            "wrote {written} overlay(s) into {}",
+            resolved(&args.out).display()
+        );
+    }
+    Ok(())
+}
+
+/// The keys of the `n` worst pairs by `--by` (of the one `--class`, or overall).
+fn worst_keys(
+    evaluator: &Evaluator,
+    pairs: &[Pair],
+    n: usize,
+    chosen: &[usize],
+    args: &OverlayArgs,
+) -> Result<Vec<String>, CliError> {
+    let classes = &evaluator.options().classes;
+    let mut worst = WorstImages::new(classes, evaluator.options().metrics, n);
+    evaluator.run(pairs, &|| {}, |rec| {
+        check_interrupt()?;
+        worst.add(&rec.key, rec.counts.as_deref(), rec.fwb_values().as_deref());
+        Ok(())
+    })?;
+    let metric = match args.by {
+        RankBy::Jaccard => Metric::Jaccard,
+        RankBy::Fwb => Metric::Fwb,
+    };
+    let target = (!args.class.is_empty()).then(|| chosen[0]);
+    let list = worst
+        .lists(metric)
+        .into_iter()
+        .find(|l| l.class == target)
+        .ok_or_else(|| {
+            usage(format!(
+                "--only-worst ranks the non-background classes; {} is the background",
+                target.map_or("", |c| classes.name(c))
+            ))
+        })?;
+    Ok(list.images.into_iter().map(|im| im.key).collect())
+}
