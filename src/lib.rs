@@ -46,6 +46,7 @@
 //! | statistics | [`bootstrap`], [`compare_paired`], [`occupancy_bins`], [`quantile_sorted`] |
 //! | figures (feature `plot`) | `plot::occupancy_boxes`, `plot::sweep_curves`, `plot::class_bars` |
 //! | error overlays (feature `plot`) | `overlay::render_overlay`, `overlay::overlay_pair` |
+//! | HTML report (feature `plot`) | `html::report_html`, `html::ReportData` |
 //!
 //! `docs/library.md` has an example per stage. The exact definitions of
 //! every number are in `docs/metrics.md`.
@@ -73,6 +74,8 @@ mod summary;
 mod sweep;
 mod worst;
 
+#[cfg(feature = "plot")]
+pub mod html;
 #[cfg(feature = "plot")]
 pub mod overlay;
 #[cfg(feature = "plot")]

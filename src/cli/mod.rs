@@ -9,6 +9,7 @@ mod occupancy;
 mod overlay;
 mod paths;
 mod plot;
+mod report;
 mod rescale;
 mod score;
 mod significance;
@@ -57,6 +58,8 @@ pub enum Command {
     Significance(significance::SignificanceArgs),
     /// Draw TP/FP/FN overlays, one PNG per image pair.
     Overlay(overlay::OverlayArgs),
+    /// Write a self-contained HTML report: summary, figures, worst images.
+    Report(report::ReportArgs),
 }
 
 /// Parses the process arguments, runs the command and maps its error to
@@ -86,5 +89,6 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Occupancy(args) => occupancy::run(args),
         Command::Significance(args) => significance::run(args),
         Command::Overlay(args) => overlay::run(args),
+        Command::Report(args) => report::run(args),
     }
 }

@@ -14,6 +14,8 @@ mod overlay_cli;
 mod plot_cli;
 #[cfg(feature = "plot")]
 mod plot_render;
+#[cfg(feature = "plot")]
+mod report_cli;
 mod rescale_cli;
 mod score_errors;
 mod score_golden;

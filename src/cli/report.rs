@@ -1,0 +1,374 @@
+//! `affmetrics report`: score (or read back a run) and write one
+//! self-contained HTML page.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+use rayon::prelude::*;
+use serde_json::{Value, json};
+
+use crate::dataset::{Pair, fingerprint};
+use crate::html::{OverlayImages, ReportData, report_html};
+use crate::occupancy::ObjectSet;
+use crate::overlay::{OverlayOptions, overlay_pair};
+use crate::per_image::{ImageScores, read_per_image_csv};
+use crate::report::RunInfo;
+use crate::stats::BinEdges;
+use crate::summary::{MetricSet, Summary};
+use crate::{ClassSet, EvalOptions, EvalScratch, Evaluator, Metric, PairOptions, WorstImages};
+
+use super::common::{
+    BootstrapArgs, ClassArgs, CliError, InputArgs, MeasureArgs, RunArgs, check_interrupt,
+    check_outputs, new_output, progress_bar, thread_pool, usage,
+};
+
+/// Width of the thumbnails and of the enlarged overlays, at most.
+const THUMB_WIDTH: usize = 220;
+const FULL_WIDTH: usize = 1200;
+
+/// Write a self-contained HTML report: summary, figures, worst images.
+///
+/// One file that opens from disk with no network: the run's provenance
+/// (version, options, input hash), the summary table (with intervals under
+/// --bootstrap), per-class bars, the per-class counts, the occupancy box
+/// plot and the measures per occupancy bin, the worst images per class with
+/// their overlays (select one to enlarge), and a per-image table sorted by
+/// a column header and filtered by key. Figures and pictures are embedded.
+/// From folders it scores them first; with --from it reads a run back
+/// (overlays then need PRED_DIR and GT_DIR too).
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Examples:\n  affmetrics report preds/ gt/ --preset umd -o report.html\n  affmetrics report preds/ gt/ --images rgb/ --preset umd \\\n      --bootstrap 1000 -o report.html\n  affmetrics report --from summary.json --per-image pi.csv \\\n      -o report.html"
+)]
+pub struct ReportArgs {
+    /// Directory of predicted masks (optional with --from: for overlays).
+    pub pred_dir: Option<PathBuf>,
+    /// Directory of annotation masks (optional with --from: for overlays).
+    pub gt_dir: Option<PathBuf>,
+    /// The HTML file to write.
+    #[arg(long, short = 'o', value_name = "FILE.html")]
+    pub output: PathBuf,
+    /// Read the run back from its JSON summary (`score --json`) instead of
+    /// scoring; needs --per-image.
+    #[arg(long, value_name = "FILE.json", requires = "per_image")]
+    pub from: Option<PathBuf>,
+    /// The run's per-image CSV (`score --per-image`), with --from.
+    #[arg(long, value_name = "FILE.csv", requires = "from")]
+    pub per_image: Option<PathBuf>,
+    /// Directory of RGB images under the overlays, matched by key.
+    #[arg(long, value_name = "DIR")]
+    pub images: Option<PathBuf>,
+    /// Suffix stripped from image file stems before matching (e.g. `_rgb`).
+    #[arg(long, value_name = "SUFFIX")]
+    pub image_suffix: Option<String>,
+    /// Images listed per class among the worst.
+    #[arg(long, value_name = "K", default_value_t = 5)]
+    pub worst: usize,
+    /// The most overlays embedded (the worst lists' images, in list order).
+    #[arg(long, value_name = "N", default_value_t = 50)]
+    pub max_images: usize,
+    /// Occupancy bin edges in percent (when scoring folders).
+    #[arg(long, value_name = "E0,E1,…", default_value = "0,1,2,5,10,20,100")]
+    pub occupancy_bins: String,
+    #[command(flatten)]
+    pub classes: ClassArgs,
+    #[command(flatten)]
+    pub measures: MeasureArgs,
+    #[command(flatten)]
+    pub bootstrap: BootstrapArgs,
+    #[command(flatten)]
+    pub input: InputArgs,
+    #[command(flatten)]
+    pub run: RunArgs,
+}
+
+/// A run's values, scored here or read back.
+struct Run {
+    classes: ClassSet,
+    summary: Summary,
+    document: Value,
+    images: Vec<ImageScores>,
+    occupancies: Option<Vec<f64>>,
+    pairs: Vec<Pair>,
+}
+
+pub fn run(args: ReportArgs) -> Result<(), CliError> {
+    args.input.check()?;
+    super::worst::WorstArgs {
+        worst: Some(args.worst),
+    }
+    .check()?;
+    if args.max_images > 10_000 {
+        return Err(usage(format!(
+            "--max-images {}: at most 10000 overlays fit in one page",
+            args.max_images
+        )));
+    }
+    let edges = BinEdges::parse(&args.occupancy_bins)
+        .map_err(|e| usage(format!("--occupancy-bins: {e}")))?;
+    let dirs = match (&args.pred_dir, &args.gt_dir) {
+        (Some(p), Some(g)) => Some((p.clone(), g.clone())),
+        (None, None) if args.from.is_some() => None,
+        _ => {
+            return Err(usage(
+                "give PRED_DIR and GT_DIR (or --from summary.json --per-image pi.csv)",
+            ));
+        }
+    };
+    let mut inputs: Vec<&Path> = Vec::new();
+    if let Some((p, g)) = &dirs {
+        inputs.extend([p.as_path(), g.as_path()]);
+    }
+    inputs.extend(args.images.as_deref());
+    inputs.extend(args.from.as_deref());
+    inputs.extend(args.per_image.as_deref());
+    check_outputs(&[&args.output], &inputs)?;
+    let pool = thread_pool(args.run.jobs)?;
+    let run = match &args.from {
+        Some(from) => read_back(&args, from, dirs.as_ref())?,
+        None => pool.install(|| score(&args, dirs.as_ref()))?,
+    };
+    let metrics = run.summary.metrics;
+    let mut worst = WorstImages::new(&run.classes, metrics, args.worst);
+    for im in &run.images {
+        worst.add(&im.key, im.counts.as_deref(), im.fwb.as_deref());
+    }
+    let bins = match &run.occupancies {
+        Some(occ) => Some(crate::stats::occupancy_bins(
+            &run.images,
+            occ,
+            &edges,
+            &run.classes,
+            metrics,
+        )?),
+        None => None,
+    };
+    let overlays = if metrics.jaccard {
+        pool.install(|| draw_overlays(&args, &run, &worst))?
+    } else {
+        BTreeMap::new()
+    };
+    let data = ReportData {
+        summary: &run.summary,
+        document: &run.document,
+        classes: &run.classes,
+        images: &run.images,
+        occupancies: run.occupancies.as_deref(),
+        bins: bins.as_ref(),
+        worst: &worst,
+        overlays: &overlays,
+    };
+    let html = report_html(&data).map_err(|e| CliError::Data(e.into()))?;
+    check_interrupt()?;
+    new_output(&args.output, html.as_bytes())?.commit()?;
+    if !args.run.quiet {
+        eprintln!(
+            "wrote {} ({} KB, {} overlay(s))",
+            args.output.display(),
+            html.len().div_ceil(1024),
+            overlays.len()
+        );
+    }
+    Ok(())
+}
+
+fn pair_options(args: &ReportArgs) -> PairOptions {
+    PairOptions {
+        hidden: args.input.hidden,
+        ..PairOptions::default()
+    }
+}
+
+/// Scores the folders as `score` does (with occupancy and the bootstrap).
+fn score(args: &ReportArgs, dirs: Option<&(PathBuf, PathBuf)>) -> Result<Run, CliError> {
+    let classes = args.classes.class_set()?;
+    let metrics = args.measures.metric_set();
+    let fbeta = args.measures.fbeta()?;
+    let bootstrap = args.bootstrap.options()?;
+    let Some((pred, gt)) = dirs else {
+        return Err(usage("give PRED_DIR and GT_DIR"));
+    };
+    let pairing = crate::pair_directories(pred, gt, &pair_options(args))?;
+    let evaluator = Evaluator::new(EvalOptions {
+        classes: classes.clone(),
+        metrics,
+        fbeta,
+        occupancy: Some(ObjectSet::non_background(
+            classes.background(),
+            classes.ignore(),
+        )),
+        max_pixels: args.input.max_pixels,
+    });
+    let (mut images, mut occupancies) = (Vec::new(), Vec::new());
+    let bar = progress_bar(pairing.pairs.len() as u64, args.run.quiet, "scoring");
+    let acc = evaluator.run(&pairing.pairs, &|| bar.inc(1), |rec| {
+        check_interrupt()?;
+        images.push(rec.scores());
+        occupancies.push(rec.occupancy.unwrap_or(f64::NAN));
+        Ok(())
+    });
+    bar.finish_and_clear();
+    let mut summary = acc?.finish(&classes);
+    let mut extra = serde_json::Map::new();
+    extra.insert("input_sha256".into(), json!(fingerprint(&pairing.pairs)?));
+    if let Some(opts) = &bootstrap {
+        let b = crate::stats::bootstrap(&images, &classes, metrics, opts)?;
+        summary.attach_intervals(&b);
+        extra.insert(
+            "bootstrap".into(),
+            json!({"resamples": opts.resamples, "level": opts.level, "seed": opts.seed}),
+        );
+    }
+    let info = RunInfo {
+        config: json!({
+            "command": "report",
+            "pred_dir": pred,
+            "gt_dir": gt,
+            "classes": classes.names(),
+            "background": classes.background(),
+            "ignore_index": classes.ignore(),
+            "metrics": metrics,
+            "fwb": metrics.fwb.then_some(fbeta),
+        }),
+        extra,
+    };
+    let document = crate::report::summary_json(&summary, &info);
+    Ok(Run {
+        classes,
+        summary,
+        document,
+        images,
+        occupancies: Some(occupancies),
+        pairs: pairing.pairs,
+    })
+}
+
+/// Reads a run back from its JSON summary and per-image CSV.
+fn read_back(
+    args: &ReportArgs,
+    from: &Path,
+    dirs: Option<&(PathBuf, PathBuf)>,
+) -> Result<Run, CliError> {
+    let text = crate::io::read_text_limited(from, 256 << 20)?;
+    let parsed = crate::parse_summary_json(from, &text)?;
+    let document: Value = serde_json::from_str(&text).map_err(|e| CliError::Data(e.into()))?;
+    let Some(pi) = &args.per_image else {
+        return Err(usage("--from needs --per-image FILE.csv"));
+    };
+    let table = read_per_image_csv(pi)?;
+    let names: Vec<String> = parsed
+        .summary
+        .classes
+        .iter()
+        .map(|c| c.name.clone())
+        .collect();
+    let background = parsed
+        .summary
+        .classes
+        .iter()
+        .position(|c| c.background)
+        .map(|b| b as u16);
+    let classes =
+        args.classes
+            .class_set_for_files(Some(names), table.classes, &pi.display().to_string())?;
+    let classes = if args.classes.given() {
+        classes
+    } else {
+        classes
+            .with_background(background)
+            .map_err(|e| usage(e.to_string()))?
+    };
+    if table.metrics != parsed.summary.metrics {
+        return Err(CliError::Data(anyhow::anyhow!(
+            "{} and {} hold different measures: are they of the same run?",
+            from.display(),
+            pi.display()
+        )));
+    }
+    let pairs = match dirs {
+        Some((p, g)) => crate::pair_directories(p, g, &pair_options(args))?.pairs,
+        None => Vec::new(),
+    };
+    Ok(Run {
+        classes,
+        summary: parsed.summary,
+        document,
+        images: table.images,
+        occupancies: None,
+        pairs,
+    })
+}
+
+/// Draws the overlays of the worst lists' images (at most --max-images,
+/// in list order), when the pairs are known.
+fn draw_overlays(
+    args: &ReportArgs,
+    run: &Run,
+    worst: &WorstImages,
+) -> Result<BTreeMap<String, OverlayImages>, CliError> {
+    let mut keys: Vec<String> = Vec::new();
+    for list in worst.lists(Metric::Jaccard) {
+        for im in list.images {
+            if keys.len() < args.max_images && !keys.contains(&im.key) {
+                keys.push(im.key);
+            }
+        }
+    }
+    let by_key: BTreeMap<&str, &Pair> = run.pairs.iter().map(|p| (p.key.as_str(), p)).collect();
+    let pairs: Vec<Pair> = keys
+        .iter()
+        .filter_map(|k| by_key.get(k.as_str()).map(|p| (*p).clone()))
+        .collect();
+    if pairs.is_empty() {
+        return Ok(BTreeMap::new());
+    }
+    let images = match &args.images {
+        Some(dir) => Some(super::overlay::images_of(
+            &pairs,
+            dir,
+            args.image_suffix.as_deref(),
+            args.input.hidden,
+        )?),
+        None => None,
+    };
+    let evaluator = Evaluator::new(EvalOptions {
+        classes: run.classes.clone(),
+        metrics: MetricSet {
+            jaccard: true,
+            fwb: false,
+        },
+        fbeta: Default::default(),
+        occupancy: None,
+        max_pixels: args.input.max_pixels,
+    });
+    let opts = OverlayOptions {
+        classes: run.classes.clone(),
+        chosen: run.classes.foreground().collect(),
+        side_by_side: false,
+    };
+    let drawn: Vec<(String, OverlayImages)> = pairs
+        .par_iter()
+        .map_init(
+            || EvalScratch::with_max_pixels(args.input.max_pixels),
+            |scratch, pair| {
+                let image = images.as_ref().and_then(|m| m.get(&pair.key));
+                let (picture, _) = overlay_pair(
+                    pair,
+                    image.map(PathBuf::as_path),
+                    &evaluator,
+                    &opts,
+                    scratch,
+                )?;
+                Ok((
+                    pair.key.clone(),
+                    OverlayImages {
+                        thumbnail: picture.shrunk_to(THUMB_WIDTH).to_png(),
+                        full: picture.shrunk_to(FULL_WIDTH).to_png(),
+                    },
+                ))
+            },
+        )
+        .collect::<Result<_, crate::Error>>()?;
+    Ok(drawn.into_iter().collect())
+}

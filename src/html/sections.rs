@@ -1,0 +1,386 @@
+//! The sections of the report, each a piece of HTML.
+
+use std::fmt::Write;
+use std::path::Path;
+
+use super::{ReportData, data_uri, escape};
+use crate::measure::Metric;
+use crate::occupancy::BoxStats;
+use crate::plot::{BoxSeries, PlotError, PlotOptions, class_bars, occupancy_boxes};
+use crate::report::percent;
+
+/// Draws a figure with one of the [`crate::plot`] functions into a
+/// temporary `.svg` file and returns the SVG text.
+pub fn figure_svg(draw: impl FnOnce(&Path) -> Result<(), PlotError>) -> Result<String, PlotError> {
+    let dir = tempfile::tempdir().map_err(|source| PlotError::Write {
+        path: std::env::temp_dir(),
+        source,
+    })?;
+    let path = dir.path().join("figure.svg");
+    draw(&path)?;
+    std::fs::read_to_string(&path).map_err(|source| PlotError::Write { path, source })
+}
+
+/// The measures of the summary, in table order, with their headers.
+fn measures(data: &ReportData<'_>) -> Vec<(Metric, &'static str, &'static str)> {
+    let m = data.summary.metrics;
+    let mut out = Vec::new();
+    if m.jaccard {
+        out.extend([
+            (Metric::Jaccard, "J", "jaccard"),
+            (Metric::Precision, "P", "precision"),
+            (Metric::Recall, "R", "recall"),
+            (Metric::Dice, "Dice", "dice"),
+        ]);
+    }
+    if m.fwb {
+        out.push((Metric::Fwb, "F-beta", "fwb"));
+    }
+    out
+}
+
+fn cell(value: Option<f64>, interval: Option<[f64; 2]>) -> String {
+    let ci = interval.map_or(String::new(), |[lo, hi]| {
+        format!(
+            " <span class=\"ci\">[{}, {}]</span>",
+            percent(Some(lo)),
+            percent(Some(hi))
+        )
+    });
+    format!("<td>{}{ci}</td>", percent(value))
+}
+
+pub(super) fn provenance(data: &ReportData<'_>) -> String {
+    let doc = data.document;
+    let text = |k: &str| doc.get(k).map_or("n/a".to_string(), |v| v.to_string());
+    let mut s = String::from("<section id=\"provenance\">\n<h2>Provenance</h2>\n<dl>\n");
+    let bootstrap = doc.get("bootstrap").map_or("none".to_string(), |b| {
+        format!(
+            "{} resamples, level {}, seed {}",
+            b["resamples"], b["level"], b["seed"]
+        )
+    });
+    for (label, v) in [
+        ("affmetrics version", text("affmetrics_version")),
+        ("images", text("images")),
+        ("input SHA-256", text("input_sha256")),
+        ("bootstrap", bootstrap),
+    ] {
+        let _ = writeln!(
+            s,
+            "<dt>{label}</dt><dd>{}</dd>",
+            escape(v.trim_matches('"'))
+        );
+    }
+    let config = doc
+        .get("config")
+        .and_then(|c| serde_json::to_string_pretty(c).ok())
+        .unwrap_or_default();
+    let _ = write!(
+        s,
+        "</dl>\n<details><summary>Options of the run</summary>\n<pre>{}</pre></details>\n</section>\n",
+        escape(&config)
+    );
+    s
+}
+
+pub(super) fn summary_table(data: &ReportData<'_>) -> String {
+    let cols = measures(data);
+    let mut s = String::from(
+        "<section id=\"summary\">\n<h2>Summary</h2>\n<table class=\"summary\">\n\
+         <caption>Dataset-level values in percent (counts summed over the images, then divided); \
+         n/a where undefined; bracketed: bootstrap confidence interval.</caption>\n\
+         <thead><tr><th scope=\"col\">class</th>",
+    );
+    for (_, head, _) in &cols {
+        let _ = write!(s, "<th scope=\"col\">{head}</th>");
+    }
+    s.push_str("</tr></thead>\n<tbody>\n");
+    for c in data.summary.classes.iter().filter(|c| !c.background) {
+        let _ = write!(s, "<tr><th scope=\"row\">{}</th>", escape(&c.name));
+        for (m, _, _) in &cols {
+            s.push_str(&cell(c.value(*m), c.interval(*m)));
+        }
+        s.push_str("</tr>\n");
+    }
+    s.push_str("<tr class=\"mean\"><th scope=\"row\">mean</th>");
+    for (m, _, _) in &cols {
+        s.push_str(&cell(
+            data.summary.mean.value(*m),
+            data.summary.mean.interval(*m),
+        ));
+    }
+    s.push_str("</tr>\n</tbody>\n</table>\n</section>\n");
+    s
+}
+
+/// An SVG figure as an `<img>` in a `<figure>`, or a note when there is
+/// nothing to draw.
+fn figure(svg: Result<String, PlotError>, alt: &str, caption: &str) -> Result<String, PlotError> {
+    match svg {
+        Ok(svg) => Ok(format!(
+            "<figure><img class=\"figure\" src=\"{}\" alt=\"{}\">\n<figcaption>{}</figcaption></figure>\n",
+            data_uri("image/svg+xml", svg.as_bytes()),
+            escape(alt),
+            escape(caption)
+        )),
+        Err(PlotError::Empty { what, .. }) => Ok(format!(
+            "<p class=\"note\">{}: nothing to draw ({}).</p>\n",
+            escape(caption),
+            escape(&what)
+        )),
+        Err(e) => Err(e),
+    }
+}
+
+pub(super) fn figures(data: &ReportData<'_>) -> Result<String, PlotError> {
+    let classes: Vec<_> = data
+        .summary
+        .classes
+        .iter()
+        .filter(|c| !c.background)
+        .collect();
+    let mut groups: Vec<String> = classes.iter().map(|c| c.name.clone()).collect();
+    groups.push("mean".into());
+    let mut series = Vec::new();
+    for (m, label, _) in measures(data) {
+        if matches!(m, Metric::Jaccard | Metric::Fwb) {
+            let mut values: Vec<Option<f64>> = classes
+                .iter()
+                .map(|c| c.value(m).map(|v| 100.0 * v))
+                .collect();
+            values.push(data.summary.mean.value(m).map(|v| 100.0 * v));
+            series.push((label.to_string(), values));
+        }
+    }
+    let opts = PlotOptions {
+        width: 900,
+        height: 420,
+        ..PlotOptions::default()
+    };
+    let svg = figure_svg(|p| class_bars(&groups, &series, "value (%)", &opts, p));
+    let bars = figure(
+        svg,
+        "Bar chart of the Jaccard index and F-beta per class and their mean, in percent",
+        "Per-class values (%)",
+    )?;
+    Ok(format!(
+        "<section id=\"figures\">\n<h2>Per-class values</h2>\n{bars}</section>\n"
+    ))
+}
+
+pub(super) fn counts(data: &ReportData<'_>) -> String {
+    let mut s = String::from(
+        "<section id=\"counts\">\n<h2>Per-class counts</h2>\n<table>\n\
+         <caption>Pixels summed over the images (ignored pixels count nowhere).</caption>\n\
+         <thead><tr><th scope=\"col\">class</th><th scope=\"col\">TP</th><th scope=\"col\">FP</th>\
+         <th scope=\"col\">FN</th><th scope=\"col\">TN</th></tr></thead>\n<tbody>\n",
+    );
+    let n = |v: Option<u64>| v.map_or("n/a".to_string(), |v| v.to_string());
+    for c in &data.summary.classes {
+        let _ = writeln!(
+            s,
+            "<tr><th scope=\"row\">{}</th><td>{}</td><td>{}</td><td>{}</td><td>{}</td></tr>",
+            escape(&c.name),
+            n(c.tp),
+            n(c.fp),
+            n(c.fn_),
+            n(c.tn)
+        );
+    }
+    // The hook for a confusion-matrix heat map (`score --confusion`,
+    // `plot confusion`) once those exist: it goes into this element.
+    s.push_str(
+        "</tbody>\n</table>\n<div id=\"confusion-matrix\" data-hook=\"confusion\"></div>\n</section>\n",
+    );
+    s
+}
+
+pub(super) fn occupancy(data: &ReportData<'_>) -> Result<String, PlotError> {
+    let Some(occ) = data.occupancies else {
+        return Ok(String::new());
+    };
+    let finite: Vec<f64> = occ.iter().copied().filter(|v| v.is_finite()).collect();
+    let mut s = String::from("<section id=\"occupancy\">\n<h2>By annotation occupancy</h2>\n");
+    if let Some(b) = BoxStats::from_values(&finite) {
+        let series = [BoxSeries::new(
+            "test set", b.min, b.q1, b.median, b.q3, b.max,
+        )];
+        let opts = PlotOptions {
+            width: 800,
+            height: 220,
+            ..PlotOptions::default()
+        };
+        let svg = figure_svg(|p| occupancy_boxes(&series, "Object occupancy (%)", &opts, p));
+        s.push_str(&figure(
+            svg,
+            &format!(
+                "Box plot of the object occupancy of the annotations: median {:.2} %, quartiles {:.2} and {:.2} %",
+                b.median, b.q1, b.q3
+            ),
+            "Object occupancy of the annotations (% of the image; whiskers at min and max)",
+        )?);
+    }
+    if let Some(bins) = data.bins {
+        let cols: Vec<_> = measures(data)
+            .into_iter()
+            .filter(|(m, _, _)| matches!(m, Metric::Jaccard | Metric::Fwb))
+            .collect();
+        s.push_str(
+            "<table>\n<caption>Mean over the classes per bin of occupancy (%).</caption>\n\
+             <thead><tr><th scope=\"col\">occupancy (%)</th><th scope=\"col\">images</th>",
+        );
+        for (_, head, _) in &cols {
+            let _ = write!(s, "<th scope=\"col\">mean {head}</th>");
+        }
+        s.push_str("</tr></thead>\n<tbody>\n");
+        for b in &bins.bins {
+            let close = if b.upper_inclusive { "]" } else { ")" };
+            let _ = write!(
+                s,
+                "<tr><th scope=\"row\">[{}, {}{close}</th><td>{}</td>",
+                b.lo, b.hi, b.images
+            );
+            for (m, _, _) in &cols {
+                s.push_str(&cell(b.summary.mean.value(*m), None));
+            }
+            s.push_str("</tr>\n");
+        }
+        s.push_str("</tbody>\n</table>\n");
+    }
+    s.push_str("</section>\n");
+    Ok(s)
+}
+
+pub(super) fn worst(data: &ReportData<'_>) -> String {
+    let mut s = format!(
+        "<section id=\"worst\">\n<h2>Worst images</h2>\n<p class=\"note\">Per class, the {} \
+         images with the lowest IoU among those where the class is annotated or predicted \
+         (ties by key). Overlays: blue TP, vermillion FP, yellow FN, purple annotated as one \
+         class and predicted as another, light grey ignored. Select a thumbnail to enlarge it.</p>\n",
+        data.worst.k()
+    );
+    let ids: std::collections::BTreeMap<&str, usize> = data
+        .overlays
+        .keys()
+        .enumerate()
+        .map(|(i, k)| (k.as_str(), i))
+        .collect();
+    for list in data.worst.lists(Metric::Jaccard) {
+        let _ = writeln!(
+            s,
+            "<h3>{} <span class=\"note\">({} images)</span></h3>",
+            escape(&list.name),
+            list.candidates
+        );
+        if list.images.is_empty() {
+            s.push_str("<p class=\"note\">No image holds this class.</p>\n");
+            continue;
+        }
+        s.push_str("<ol class=\"thumbs\">\n");
+        for im in &list.images {
+            let counts = im
+                .counts
+                .map(|c| format!(" · TP {} FP {} FN {}", c.tp, c.fp, c.fn_))
+                .unwrap_or_default();
+            let label = format!("{}: J {}{counts}", im.key, percent(Some(im.value)));
+            s.push_str("<li>");
+            if let (Some(ov), Some(id)) = (data.overlays.get(&im.key), ids.get(im.key.as_str())) {
+                let _ = write!(
+                    s,
+                    "<a href=\"#ov-{id}\"><img class=\"thumb\" src=\"{}\" alt=\"Overlay of {} for {}\"></a><br>",
+                    data_uri("image/png", &ov.thumbnail),
+                    escape(&im.key),
+                    escape(&list.name)
+                );
+            }
+            let _ = writeln!(s, "{}</li>", escape(&label));
+        }
+        s.push_str("</ol>\n");
+    }
+    for (key, ov) in data.overlays {
+        let id = ids[key.as_str()];
+        let _ = writeln!(
+            s,
+            "<div class=\"lightbox\" id=\"ov-{id}\"><a href=\"#worst\">Close (back to the lists)</a>\
+             <img src=\"{}\" alt=\"Overlay of {} at full size\"></div>",
+            data_uri("image/png", &ov.full),
+            escape(key)
+        );
+    }
+    s.push_str("</section>\n");
+    s
+}
+
+pub(super) fn per_image(data: &ReportData<'_>) -> String {
+    let classes: Vec<(usize, &str)> = data
+        .classes
+        .foreground()
+        .map(|c| (c, data.classes.name(c)))
+        .collect();
+    let m = data.summary.metrics;
+    let mut s = format!(
+        "<section id=\"images\">\n<h2>Per-image values</h2>\n\
+         <p><label for=\"filter\">Filter by image key: </label><input id=\"filter\" type=\"search\"> \
+         <span class=\"note\"><span id=\"shown\">{}</span> shown. Select a column header to sort \
+         (again to reverse).</span></p>\n<div class=\"scroll\">\n<table id=\"per-image\">\n\
+         <caption>Per-image values in percent; n/a where undefined.</caption>\n<thead><tr>",
+        data.images.len()
+    );
+    let head = |s: &mut String, col: &str, label: &str| {
+        let _ = write!(
+            s,
+            "<th scope=\"col\" data-col=\"{}\" aria-sort=\"none\"><button type=\"button\">{}</button></th>",
+            escape(col),
+            escape(label)
+        );
+    };
+    head(&mut s, "key", "image");
+    if data.occupancies.is_some() {
+        head(&mut s, "occupancy", "occupancy");
+    }
+    if m.jaccard {
+        head(&mut s, "jaccard", "mean J");
+        for (_, name) in &classes {
+            head(&mut s, &format!("jaccard-{name}"), &format!("J {name}"));
+        }
+    }
+    if m.fwb {
+        head(&mut s, "fwb", "mean F-beta");
+    }
+    s.push_str("</tr></thead>\n<tbody>\n");
+    let value = |v: Option<f64>, scale: f64| match v {
+        Some(v) => format!("<td data-v=\"{v}\">{:.2}</td>", scale * v),
+        None => "<td data-v=\"\">n/a</td>".to_string(),
+    };
+    let mean = |vals: Vec<Option<f64>>| {
+        let d: Vec<f64> = vals.into_iter().flatten().collect();
+        (!d.is_empty()).then(|| d.iter().sum::<f64>() / d.len() as f64)
+    };
+    for (i, im) in data.images.iter().enumerate() {
+        let _ = write!(s, "<tr><td>{}</td>", escape(&im.key));
+        if let Some(occ) = data.occupancies {
+            s.push_str(&value(occ.get(i).copied().filter(|v| v.is_finite()), 1.0));
+        }
+        if m.jaccard {
+            let ious: Vec<Option<f64>> = classes
+                .iter()
+                .map(|(c, _)| im.counts.as_ref().and_then(|v| v.get(*c)?.jaccard()))
+                .collect();
+            s.push_str(&value(mean(ious.clone()), 100.0));
+            for v in ious {
+                s.push_str(&value(v, 100.0));
+            }
+        }
+        if m.fwb {
+            let f = classes
+                .iter()
+                .map(|(c, _)| im.fwb.as_ref().and_then(|v| v.get(*c).copied().flatten()))
+                .collect();
+            s.push_str(&value(mean(f), 100.0));
+        }
+        s.push_str("</tr>\n");
+    }
+    s.push_str("</tbody>\n</table>\n</div>\n</section>\n");
+    s
+}
