@@ -8,7 +8,7 @@ use clap::{Args, ValueEnum};
 use rayon::prelude::*;
 
 use crate::dataset::Pair;
-use crate::overlay::{OverlayOptions, overlay_pair};
+use crate::overlay::{OverlayOptions, Picture, overlay_pair};
 use crate::rescale::batch::{Staging, list_images};
 use crate::summary::MetricSet;
 use crate::{ClassSet, EvalOptions, EvalScratch, Evaluator, Metric, PairOptions, WorstImages};
@@ -147,6 +147,42 @@ pub fn images_of(
     Ok(out)
 }
 
+/// The evaluator behind overlays: the Jaccard family (the counts), and
+/// F-beta when `fwb`.
+pub fn overlay_evaluator(classes: &ClassSet, fwb: bool, max_pixels: u64) -> Evaluator {
+    Evaluator::new(EvalOptions {
+        classes: classes.clone(),
+        metrics: MetricSet { jaccard: true, fwb },
+        fbeta: Default::default(),
+        occupancy: None,
+        max_pixels,
+    })
+}
+
+/// Draws the overlay of every pair on the current rayon pool (with its
+/// image from `images`, when given) and hands each picture to `then`;
+/// results come back in the order of `pairs`.
+pub fn draw_each<T: Send>(
+    pairs: &[Pair],
+    images: Option<&BTreeMap<String, PathBuf>>,
+    evaluator: &Evaluator,
+    opts: &OverlayOptions,
+    then: impl Fn(&Pair, Picture) -> crate::Result<T> + Sync,
+) -> crate::Result<Vec<T>> {
+    let max_pixels = evaluator.options().max_pixels;
+    pairs
+        .par_iter()
+        .map_init(
+            || EvalScratch::with_max_pixels(max_pixels),
+            |scratch, pair| {
+                let image = images.and_then(|m| m.get(&pair.key)).map(PathBuf::as_path);
+                let (picture, _) = overlay_pair(pair, image, evaluator, opts, scratch)?;
+                then(pair, picture)
+            },
+        )
+        .collect()
+}
+
 pub fn run(args: OverlayArgs) -> Result<(), CliError> {
     let classes = args.classes.class_set()?;
     args.input.check()?;
@@ -179,17 +215,11 @@ pub fn run(args: OverlayArgs) -> Result<(), CliError> {
             hidden: args.input.hidden,
         },
     )?;
-    let metrics = MetricSet {
-        jaccard: true,
-        fwb: args.only_worst.is_some() && args.by == RankBy::Fwb,
-    };
-    let evaluator = Evaluator::new(EvalOptions {
-        classes: classes.clone(),
-        metrics,
-        fbeta: Default::default(),
-        occupancy: None,
-        max_pixels: args.input.max_pixels,
-    });
+    let evaluator = overlay_evaluator(
+        &classes,
+        args.only_worst.is_some() && args.by == RankBy::Fwb,
+        args.input.max_pixels,
+    );
     let pool = thread_pool(args.run.jobs)?;
     let mut pairs = pairing.pairs.clone();
     if let Some(n) = args.only_worst {
@@ -215,29 +245,21 @@ pub fn run(args: OverlayArgs) -> Result<(), CliError> {
     let result = pool.install(|| {
         for batch in pairs.chunks(BATCH) {
             check_interrupt()?;
-            batch
-                .par_iter()
-                .map_init(
-                    || EvalScratch::with_max_pixels(args.input.max_pixels),
-                    |scratch, pair| {
-                        let image = images.as_ref().and_then(|m| m.get(&pair.key));
-                        let (picture, _) = overlay_pair(
-                            pair,
-                            image.map(PathBuf::as_path),
-                            &evaluator,
-                            &opts,
-                            scratch,
-                        )?;
-                        let target = staging.path().join(format!("{}.png", pair.key));
-                        if let Some(dir) = target.parent() {
-                            std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir, e))?;
-                        }
-                        crate::io::write_atomic(&target, &picture.to_png())?;
-                        bar.inc(1);
-                        Ok::<(), crate::Error>(())
-                    },
-                )
-                .collect::<Result<Vec<()>, crate::Error>>()?;
+            draw_each(
+                batch,
+                images.as_ref(),
+                &evaluator,
+                &opts,
+                |pair, picture| {
+                    let target = staging.path().join(format!("{}.png", pair.key));
+                    if let Some(dir) = target.parent() {
+                        std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir, e))?;
+                    }
+                    crate::io::write_atomic(&target, &picture.to_png())?;
+                    bar.inc(1);
+                    Ok(())
+                },
+            )?;
         }
         Ok::<(), crate::Error>(())
     });

@@ -5,18 +5,17 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use rayon::prelude::*;
 use serde_json::{Value, json};
 
 use crate::dataset::{Pair, fingerprint};
 use crate::html::{OverlayImages, ReportData, report_html};
 use crate::occupancy::ObjectSet;
-use crate::overlay::{OverlayOptions, overlay_pair};
+use crate::overlay::OverlayOptions;
 use crate::per_image::{ImageScores, read_per_image_csv};
 use crate::report::RunInfo;
 use crate::stats::BinEdges;
-use crate::summary::{MetricSet, Summary};
-use crate::{ClassSet, EvalOptions, EvalScratch, Evaluator, Metric, PairOptions, WorstImages};
+use crate::summary::Summary;
+use crate::{ClassSet, EvalOptions, Evaluator, Metric, PairOptions, WorstImages};
 
 use super::common::{
     BootstrapArgs, ClassArgs, CliError, InputArgs, MeasureArgs, RunArgs, check_interrupt,
@@ -105,6 +104,12 @@ pub fn run(args: ReportArgs) -> Result<(), CliError> {
             args.max_images
         )));
     }
+    let m = args.measures.metric_set();
+    if args.from.is_none() && !(m.jaccard || m.fwb) {
+        return Err(usage(
+            "--metrics none: a report needs measures (jaccard, fwb or all)",
+        ));
+    }
     let edges = BinEdges::parse(&args.occupancy_bins)
         .map_err(|e| usage(format!("--occupancy-bins: {e}")))?;
     let dirs = match (&args.pred_dir, &args.gt_dir) {
@@ -144,11 +149,7 @@ pub fn run(args: ReportArgs) -> Result<(), CliError> {
         )?),
         None => None,
     };
-    let overlays = if metrics.jaccard {
-        pool.install(|| draw_overlays(&args, &run, &worst))?
-    } else {
-        BTreeMap::new()
-    };
+    let overlays = pool.install(|| draw_overlays(&args, &run, &worst))?;
     let data = ReportData {
         summary: &run.summary,
         document: &run.document,
@@ -308,7 +309,12 @@ fn draw_overlays(
     worst: &WorstImages,
 ) -> Result<BTreeMap<String, OverlayImages>, CliError> {
     let mut keys: Vec<String> = Vec::new();
-    for list in worst.lists(Metric::Jaccard) {
+    let metric = if run.summary.metrics.jaccard {
+        Metric::Jaccard
+    } else {
+        Metric::Fwb
+    };
+    for list in worst.lists(metric) {
         for im in list.images {
             if keys.len() < args.max_images && !keys.contains(&im.key) {
                 keys.push(im.key);
@@ -332,43 +338,26 @@ fn draw_overlays(
         )?),
         None => None,
     };
-    let evaluator = Evaluator::new(EvalOptions {
-        classes: run.classes.clone(),
-        metrics: MetricSet {
-            jaccard: true,
-            fwb: false,
-        },
-        fbeta: Default::default(),
-        occupancy: None,
-        max_pixels: args.input.max_pixels,
-    });
+    let evaluator = super::overlay::overlay_evaluator(&run.classes, false, args.input.max_pixels);
     let opts = OverlayOptions {
         classes: run.classes.clone(),
         chosen: run.classes.foreground().collect(),
         side_by_side: false,
     };
-    let drawn: Vec<(String, OverlayImages)> = pairs
-        .par_iter()
-        .map_init(
-            || EvalScratch::with_max_pixels(args.input.max_pixels),
-            |scratch, pair| {
-                let image = images.as_ref().and_then(|m| m.get(&pair.key));
-                let (picture, _) = overlay_pair(
-                    pair,
-                    image.map(PathBuf::as_path),
-                    &evaluator,
-                    &opts,
-                    scratch,
-                )?;
-                Ok((
-                    pair.key.clone(),
-                    OverlayImages {
-                        thumbnail: picture.shrunk_to(THUMB_WIDTH).to_png(),
-                        full: picture.shrunk_to(FULL_WIDTH).to_png(),
-                    },
-                ))
-            },
-        )
-        .collect::<Result<_, crate::Error>>()?;
+    let drawn = super::overlay::draw_each(
+        &pairs,
+        images.as_ref(),
+        &evaluator,
+        &opts,
+        |pair, picture| {
+            Ok((
+                pair.key.clone(),
+                OverlayImages {
+                    thumbnail: picture.shrunk_to(THUMB_WIDTH).to_png(),
+                    full: picture.shrunk_to(FULL_WIDTH).to_png(),
+                },
+            ))
+        },
+    )?;
     Ok(drawn.into_iter().collect())
 }

@@ -252,13 +252,28 @@ pub(super) fn occupancy(data: &ReportData<'_>) -> Result<String, PlotError> {
     Ok(s)
 }
 
+/// The measure the worst lists rank by: J, or F-beta when J was not computed.
+pub(super) fn worst_metric(data: &ReportData<'_>) -> (Metric, &'static str) {
+    if data.summary.metrics.jaccard {
+        (Metric::Jaccard, "J")
+    } else {
+        (Metric::Fwb, "F-beta")
+    }
+}
+
 pub(super) fn worst(data: &ReportData<'_>) -> String {
+    let (metric, short) = worst_metric(data);
     let mut s = format!(
         "<section id=\"worst\">\n<h2>Worst images</h2>\n<p class=\"note\">Per class, the {} \
-         images with the lowest IoU among those where the class is annotated or predicted \
+         images with the lowest {short} among those where the class is {} \
          (ties by key). Overlays: blue TP, vermillion FP, yellow FN, purple annotated as one \
          class and predicted as another, light grey ignored. Select a thumbnail to enlarge it.</p>\n",
-        data.worst.k()
+        data.worst.k(),
+        if metric == Metric::Jaccard {
+            "annotated or predicted"
+        } else {
+            "annotated"
+        }
     );
     let ids: std::collections::BTreeMap<&str, usize> = data
         .overlays
@@ -266,7 +281,7 @@ pub(super) fn worst(data: &ReportData<'_>) -> String {
         .enumerate()
         .map(|(i, k)| (k.as_str(), i))
         .collect();
-    for list in data.worst.lists(Metric::Jaccard) {
+    for list in data.worst.lists(metric) {
         let _ = writeln!(
             s,
             "<h3>{} <span class=\"note\">({} images)</span></h3>",
@@ -283,7 +298,7 @@ pub(super) fn worst(data: &ReportData<'_>) -> String {
                 .counts
                 .map(|c| format!(" · TP {} FP {} FN {}", c.tp, c.fp, c.fn_))
                 .unwrap_or_default();
-            let label = format!("{}: J {}{counts}", im.key, percent(Some(im.value)));
+            let label = format!("{}: {short} {}{counts}", im.key, percent(Some(im.value)));
             s.push_str("<li>");
             if let (Some(ov), Some(id)) = (data.overlays.get(&im.key), ids.get(im.key.as_str())) {
                 let _ = write!(

@@ -5,7 +5,6 @@
 use std::path::{Path, PathBuf};
 
 use predicates::prelude::*;
-use serde_json::Value;
 
 use crate::common::{affmetrics, root};
 
@@ -37,18 +36,8 @@ fn attributes(html: &str, tag_start: &str, attr: &str) -> Vec<String> {
 
 /// The worst lists of `score --worst 5` (J), as `(class, keys)`.
 fn score_worst_lists() -> Vec<(String, Vec<String>)> {
-    let out = affmetrics()
-        .arg("score")
-        .arg(umd().join("pred"))
-        .arg(umd().join("gt"))
-        .args(["--preset", "umd", "--worst", "5", "--json", "-", "-q"])
-        .assert()
-        .success()
-        .get_output()
-        .stdout
-        .clone();
-    let doc: Value = serde_json::from_slice(&out).unwrap();
-    doc["worst"]["jaccard"]
+    let worst = crate::worst_cli::score_worst("5", &[]);
+    worst["jaccard"]
         .as_array()
         .unwrap()
         .iter()
@@ -96,6 +85,14 @@ fn the_page_is_self_contained_and_its_thumbnails_are_the_worst_lists() {
     assert_eq!(
         attributes(&html, "<th ", "scope").len(),
         html.matches("<th ").count() + html.matches("<th>").count()
+    );
+    // Sorting is done by buttons (focusable, Enter/Space) in the headers.
+    assert_eq!(
+        html.matches("aria-sort=\"none\"><button type=\"button\">")
+            .count(),
+        html[html.find("id=\"per-image\"").unwrap()..]
+            .matches("<th ")
+            .count()
     );
     // Intervals in the summary table; provenance from the run.
     assert!(html.contains("<span class=\"ci\">["), "bootstrap intervals");
@@ -175,6 +172,20 @@ fn a_run_read_back_gives_the_same_tables_and_thumbnails() {
     let bare = std::fs::read_to_string(&bare).unwrap();
     assert!(!bare.contains("class=\"thumb\""));
     assert!(bare.contains("knife_01/knife_01_00000004: J 0.00"));
+}
+
+#[test]
+fn an_fwb_only_run_ranks_and_draws_by_fbeta() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("r.html");
+    report(&out, &["--metrics", "fwb"]).success();
+    let html = std::fs::read_to_string(&out).unwrap();
+    assert!(html.contains("the lowest F-beta among those where the class is annotated"));
+    assert!(html.contains("mug_02/mug_02_00000002: F-beta 0.00"));
+    assert!(html.contains("class=\"thumb\""));
+    report(&dir.path().join("n.html"), &["--metrics", "none"])
+        .code(2)
+        .stderr(predicate::str::contains("needs measures"));
 }
 
 #[test]

@@ -11,12 +11,13 @@ fn umd() -> std::path::PathBuf {
     root().join("fixtures/umd-mini")
 }
 
-fn score_worst(extra: &[&str]) -> Value {
+/// The `worst` object of `score --worst K` on the fixture.
+pub fn score_worst(k: &str, extra: &[&str]) -> Value {
     let out = affmetrics()
         .arg("score")
         .arg(umd().join("pred"))
         .arg(umd().join("gt"))
-        .args(["--preset", "umd", "--worst", "3", "--json", "-", "-q"])
+        .args(["--preset", "umd", "--worst", k, "--json", "-", "-q"])
         .args(extra)
         .assert()
         .success()
@@ -69,12 +70,15 @@ fn golden() -> Value {
 
 #[test]
 fn score_worst_matches_the_python_ranking_of_the_numpy_values() {
-    assert_same_worst(&score_worst(&[]), &golden());
+    assert_same_worst(&score_worst("3", &[]), &golden());
 }
 
 #[test]
 fn score_worst_does_not_depend_on_the_thread_count() {
-    assert_eq!(score_worst(&["--jobs", "1"]), score_worst(&["--jobs", "2"]));
+    assert_eq!(
+        score_worst("3", &["--jobs", "1"]),
+        score_worst("3", &["--jobs", "2"])
+    );
 }
 
 #[test]
