@@ -28,6 +28,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         fbeta: Default::default(),
         occupancy: None,
         max_pixels: affmetrics::DEFAULT_MAX_PIXELS,
+        confusion_matrix: false,
     });
 
     // Per-image records stream in key order; keep what this evaluator wants.

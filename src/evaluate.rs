@@ -11,7 +11,7 @@ use crate::dataset::Pair;
 use crate::error::{Error, Result};
 use crate::io::{Mask, MaskReader};
 use crate::metrics::{
-    ClassCounts, FbetaParams, FbetaResult, FbetaScratch, LabelError, class_counts,
+    ClassCounts, ConfusionMatrix, FbetaParams, FbetaResult, FbetaScratch, Histogram, LabelError,
     weighted_fbeta_all,
 };
 use crate::occupancy::{ObjectSet, occupancy};
@@ -22,15 +22,26 @@ use crate::summary::{Accumulator, MetricSet};
 /// small enough that memory does not grow with the dataset.
 const BATCH: usize = 256;
 
-/// The measures of one decoded pair: per-class confusion counts (if J is
-/// computed) and per-class weighted F-beta (if F-beta is computed; `None`
-/// for a class the annotation does not hold).
-pub type PairMeasures = (Option<Vec<ClassCounts>>, Option<Vec<Option<FbetaResult>>>);
+/// The most memory the confusion matrices of one batch's records may take.
+const MATRIX_BATCH_BYTES: usize = 256 << 20;
+
+/// The measures of one decoded pair, as [`measure_pair`] returns them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PairMeasures {
+    /// Per-class confusion counts (when J is computed).
+    pub counts: Option<Vec<ClassCounts>>,
+    /// Per-class weighted F-beta (when F-beta is computed; `None` for a
+    /// class the annotation does not hold).
+    pub fwb: Option<Vec<Option<FbetaResult>>>,
+    /// The full confusion matrix (when asked for).
+    pub matrix: Option<ConfusionMatrix>,
+}
 
 /// The measures of one decoded pair of equal size, as the [`Evaluator`]
 /// computes them: one validating confusion pass (it runs even when only
-/// F-beta is asked for, so bad labels never pass), then weighted F-beta of
-/// every class the annotation holds.
+/// F-beta is asked for, so bad labels never pass; it also yields the full
+/// confusion matrix when `matrix` is set), then weighted F-beta of every
+/// class the annotation holds.
 pub fn measure_pair(
     pred: ndarray::ArrayView2<u16>,
     gt: ndarray::ArrayView2<u16>,
@@ -38,13 +49,18 @@ pub fn measure_pair(
     metrics: MetricSet,
     fbeta: &FbetaParams,
     scratch: &mut FbetaScratch,
+    matrix: bool,
 ) -> std::result::Result<PairMeasures, LabelError> {
     let (n, ignore) = (classes.len(), classes.ignore());
-    let counts = class_counts(pred, gt, n, ignore)?;
+    let hist = Histogram::count(pred, gt, n, ignore)?;
     let fwb = metrics
         .fwb
         .then(|| weighted_fbeta_all(pred, gt, n, ignore, fbeta, scratch));
-    Ok((metrics.jaccard.then_some(counts), fwb))
+    Ok(PairMeasures {
+        counts: metrics.jaccard.then(|| hist.class_counts()),
+        fwb,
+        matrix: matrix.then(|| hist.matrix()),
+    })
 }
 
 /// What to compute.
@@ -62,6 +78,9 @@ pub struct EvalOptions {
     /// The largest mask decoded, in pixels (see
     /// [`DEFAULT_MAX_PIXELS`](crate::io::DEFAULT_MAX_PIXELS)).
     pub max_pixels: u64,
+    /// Also count the full confusion matrix of each pair (into
+    /// [`ImageRecord::matrix`] and the run's [`Accumulator`]).
+    pub confusion_matrix: bool,
 }
 
 /// The measures of one image pair.
@@ -82,6 +101,8 @@ pub struct ImageRecord {
     pub fwb: Option<Vec<Option<FbetaResult>>>,
     /// Object occupancy of the annotation in percent, when asked for.
     pub occupancy: Option<f64>,
+    /// The pair's full confusion matrix, when asked for.
+    pub matrix: Option<ConfusionMatrix>,
 }
 
 impl ImageRecord {
@@ -179,13 +200,18 @@ impl Evaluator {
             });
         }
         let o = &self.opts;
-        let (counts, fwb) = measure_pair(
+        let PairMeasures {
+            counts,
+            fwb,
+            matrix,
+        } = measure_pair(
             pred.view(),
             gt.view(),
             &o.classes,
             o.metrics,
             &o.fbeta,
             fbeta,
+            o.confusion_matrix,
         )
         .map_err(|e| self.label_error(pair, e))?;
         Ok(ImageRecord {
@@ -199,6 +225,7 @@ impl Evaluator {
                 .as_ref()
                 .and_then(|objects| occupancy(gt.view(), objects)),
             fwb,
+            matrix,
         })
     }
 
@@ -225,8 +252,18 @@ impl Evaluator {
         progress: &(dyn Fn() + Sync),
         mut on_record: impl FnMut(&ImageRecord) -> Result<()>,
     ) -> Result<Accumulator> {
-        let mut acc = Accumulator::new(self.opts.classes.len(), self.opts.metrics);
-        for batch in pairs.chunks(BATCH) {
+        let classes = self.opts.classes.len();
+        let mut acc = Accumulator::new(classes, self.opts.metrics);
+        let mut batch = BATCH;
+        if self.opts.confusion_matrix {
+            acc = acc.with_matrix();
+            // Each record of a batch holds classes × (classes + 1) counts:
+            // keep a batch's matrices within MATRIX_BATCH_BYTES.
+            let bytes = classes * (classes + 1) * 8;
+            batch =
+                (MATRIX_BATCH_BYTES / bytes.max(1)).clamp(2 * rayon::current_num_threads(), BATCH);
+        }
+        for batch in pairs.chunks(batch) {
             let records: Vec<Result<ImageRecord>> = batch
                 .par_iter()
                 .map_init(
@@ -241,6 +278,9 @@ impl Evaluator {
             for record in records {
                 let record = record?;
                 acc.add_image(record.counts.as_deref(), record.fwb_values().as_deref());
+                if let Some(m) = &record.matrix {
+                    acc.add_matrix(m);
+                }
                 on_record(&record)?;
             }
         }

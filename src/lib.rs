@@ -107,7 +107,7 @@ pub use metrics::{
     weighted_fbeta_class,
 };
 // Accumulate.
-pub use metrics::{Confusion, ExactSum, FbetaMeans};
+pub use metrics::{Confusion, ConfusionMatrix, ExactSum, FbetaMeans, Normalize, confusion_matrix};
 pub use summary::{Accumulator, MetricSet};
 // Evaluate folders.
 pub use evaluate::{EvalOptions, EvalScratch, Evaluator, ImageRecord, PairMeasures, measure_pair};
@@ -117,7 +117,9 @@ pub use summary::{
     parse_summary_json,
 };
 // Report.
-pub use report::{Format, RunInfo, TableOptions, render, summary_json};
+pub use report::{
+    Format, RunInfo, TableOptions, confusion_csv, confusion_json, render, summary_json,
+};
 // Per-image records, written and read back.
 pub use per_image::{
     ImageScores, Layout, LegacyCsvWriter, LongCsvWriter, PerImageTable, parse_per_image_csv,

@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::classes::ClassSet;
 pub use crate::measure::{Intervals, Metric, PerMetric};
-use crate::metrics::{ClassCounts, Confusion, FbetaMeans};
+use crate::metrics::{ClassCounts, Confusion, ConfusionMatrix, FbetaMeans};
 use crate::stats::{BootstrapSummary, Estimate};
 
 /// Which measures a run computed.
@@ -38,6 +38,10 @@ pub struct Accumulator {
     // Flattened: the state files keep `fwb_sum` and `fwb_images` at this level.
     #[serde(flatten)]
     fwb: FbetaMeans,
+    /// The full confusion matrix, when the run counted it (absent from the
+    /// states of runs that did not, so their files are unchanged).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    matrix: Option<ConfusionMatrix>,
 }
 
 impl Accumulator {
@@ -48,7 +52,31 @@ impl Accumulator {
             images: 0,
             confusion: Confusion::new(classes),
             fwb: FbetaMeans::new(classes),
+            matrix: None,
         }
+    }
+
+    /// The same accumulator, also summing the full confusion matrix (fed by
+    /// [`Accumulator::add_matrix`]).
+    pub fn with_matrix(mut self) -> Self {
+        self.matrix = Some(ConfusionMatrix::new(self.confusion.classes()));
+        self
+    }
+
+    /// Adds one image's confusion matrix (ignored unless the accumulator
+    /// was made [`with_matrix`](Accumulator::with_matrix)).
+    ///
+    /// # Panics
+    /// If the matrix has another class count.
+    pub fn add_matrix(&mut self, m: &ConfusionMatrix) {
+        if let Some(acc) = &mut self.matrix {
+            acc.add(m);
+        }
+    }
+
+    /// The summed confusion matrix, if the run counted it.
+    pub fn matrix(&self) -> Option<&ConfusionMatrix> {
+        self.matrix.as_ref()
     }
 
     /// Counts one image: its per-class confusion counts (if J was computed)
@@ -72,6 +100,14 @@ impl Accumulator {
         self.images += other.images;
         self.confusion.merge(&other.confusion);
         self.fwb.merge(&other.fwb);
+        self.matrix = match (self.matrix.take(), &other.matrix) {
+            (Some(mut a), Some(b)) => {
+                a.add(b);
+                Some(a)
+            }
+            // A part without the matrix: the merged whole has none.
+            _ => None,
+        };
     }
 
     /// Merges another accumulator read from a file: like
@@ -96,6 +132,10 @@ impl Accumulator {
             .checked_merge(&other.confusion)
             .ok_or_else(overflow)?;
         out.fwb.checked_merge(&other.fwb).ok_or_else(overflow)?;
+        out.matrix = match (&self.matrix, &other.matrix) {
+            (Some(a), Some(b)) => Some(a.checked_merge(b).ok_or_else(overflow)?),
+            _ => None,
+        };
         *self = out;
         Ok(())
     }
@@ -145,6 +185,14 @@ impl Accumulator {
         }
         if !self.metrics.jaccard && total != 0 {
             return Err("it holds confusion counts although J was not computed".into());
+        }
+        if let Some(m) = &self.matrix {
+            if !self.metrics.jaccard {
+                return Err("it holds a confusion matrix although J was not computed".into());
+            }
+            if m.class_counts().as_deref() != Some(counts) {
+                return Err("its confusion matrix does not add up to its per-class counts".into());
+            }
         }
         self.fwb.check(classes, self.images)
     }

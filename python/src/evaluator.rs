@@ -61,7 +61,17 @@ impl Engine<'_> {
             ));
         }
         let (n, ignore) = (self.classes.len(), self.classes.ignore());
-        measure_pair(pred, gt, self.classes, self.metrics, self.fbeta, scratch).map_err(|e| {
+        measure_pair(
+            pred,
+            gt,
+            self.classes,
+            self.metrics,
+            self.fbeta,
+            scratch,
+            false,
+        )
+        .map(|m| (m.counts, m.fwb))
+        .map_err(|e| {
             let which = if e.in_prediction {
                 "prediction"
             } else {
@@ -404,6 +414,7 @@ impl PyEvaluator {
                     counts: r.counts.clone(),
                     fwb: r.fwb.clone(),
                     occupancy: None,
+                    matrix: None,
                 })?;
             }
             w.finish()

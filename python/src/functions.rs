@@ -258,6 +258,7 @@ pub fn score<'py>(
         fbeta,
         occupancy: None,
         max_pixels,
+        confusion_matrix: false,
     });
     let boot_opts = bootstrap.map(|resamples| BootstrapOptions {
         resamples,

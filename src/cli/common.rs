@@ -13,8 +13,8 @@ use crate::summary::MetricSet;
 use crate::{ClassSet, Preset};
 
 pub use super::paths::{
-    Overlap, check_inputs_exist, check_outputs, input_reach, is_stdout, json_file, overlap,
-    resolved,
+    OutputSink, Outputs, Overlap, check_inputs_exist, check_outputs, input_reach, is_stdout,
+    json_file, overlap, resolved, split_outputs,
 };
 
 /// An error of the command line, with the exit code it maps to.
@@ -507,6 +507,19 @@ pub fn write_summary_outputs(
     info: &crate::report::RunInfo,
     others: Vec<crate::io::AtomicFile>,
 ) -> Result<(), CliError> {
+    write_outputs(summary, output, info, others, None).map(|_| ())
+}
+
+/// Like [`write_summary_outputs`], but `stdout_doc` (the document of an
+/// output flag given as `-`) takes standard output in place of the table.
+/// Returns whether the table (or `--json -`) was printed.
+pub fn write_outputs(
+    summary: &crate::Summary,
+    output: &SummaryOutputArgs,
+    info: &crate::report::RunInfo,
+    others: Vec<crate::io::AtomicFile>,
+    stdout_doc: Option<Vec<u8>>,
+) -> Result<bool, CliError> {
     use std::io::Write;
     let (format, table, json) = (output.format, output.table(), output.json.as_deref());
     let mut files = others;
@@ -516,6 +529,12 @@ pub fn write_summary_outputs(
         files.push(new_output(p, text.as_bytes())?);
     }
     crate::io::commit_all(files)?;
+    let mut out = std::io::stdout().lock();
+    // A closed pipe (e.g. `| head`) is not an error worth reporting.
+    if let Some(doc) = stdout_doc {
+        let _ = out.write_all(&doc);
+        return Ok(false);
+    }
     // `--json -`: the JSON document takes standard output, instead of the table.
     let format = if to_stdout {
         Format::Json
@@ -523,9 +542,8 @@ pub fn write_summary_outputs(
         format.into()
     };
     let text = crate::report::render(summary, format, table, info);
-    // A closed pipe (e.g. `| head`) is not an error worth reporting.
-    let _ = std::io::stdout().lock().write_all(text.as_bytes());
-    Ok(())
+    let _ = out.write_all(text.as_bytes());
+    Ok(!to_stdout)
 }
 
 /// An output file holding `bytes`, not yet committed (see

@@ -8,8 +8,9 @@ use crate::report::RunInfo;
 use crate::state::{SavedState, merge_states};
 
 use super::common::{
-    CliError, SummaryOutputArgs, check_outputs, json_file, new_output, write_summary_outputs,
+    CliError, Outputs, SummaryOutputArgs, check_outputs, split_outputs, write_outputs,
 };
+use super::confusion::ConfusionArgs;
 
 /// Merge the partial states written by `score --shard K/N --save-state FILE`.
 ///
@@ -35,18 +36,20 @@ pub struct MergeArgs {
     /// counted twice is refused).
     #[arg(long, value_name = "FILE.json")]
     pub save_state: Option<PathBuf>,
+    #[command(flatten)]
+    pub confusion: ConfusionArgs,
     /// No warnings on stderr.
     #[arg(long, short = 'q')]
     pub quiet: bool,
 }
 
 pub fn run(args: MergeArgs) -> Result<(), CliError> {
-    let json = json_file(&args.output.json);
-    let outputs: Vec<&std::path::Path> = [&json, &args.save_state]
-        .into_iter()
-        .flatten()
-        .map(PathBuf::as_path)
-        .collect();
+    args.confusion.check()?;
+    let (outputs, _) = split_outputs(&[
+        ("--json", &args.output.json),
+        ("--save-state", &args.save_state),
+        ("--confusion", &args.confusion.confusion),
+    ])?;
     let inputs: Vec<&std::path::Path> = args.states.iter().map(PathBuf::as_path).collect();
     check_outputs(&outputs, &inputs)?;
     let states = args
@@ -77,14 +80,25 @@ pub fn run(args: MergeArgs) -> Result<(), CliError> {
             );
         }
     }
-    let mut files = Vec::new();
+    let mut out = Outputs::default();
     if let Some(p) = &args.save_state {
         let text = serde_json::to_string(&merged).map_err(|e| CliError::Data(e.into()))?;
-        files.push(new_output(p, text.as_bytes())?);
+        out.add(p, text.into_bytes())?;
+    }
+    if let Some(p) = &args.confusion.confusion {
+        let Some(m) = merged.accumulator.matrix() else {
+            return Err(CliError::Data(anyhow::anyhow!(
+                "--confusion {}: not every state holds a confusion matrix (score --save-state writes one when it computes the jaccard measures; older states have none)",
+                p.display()
+            )));
+        };
+        if let Some(doc) = args.confusion.render(m, &merged.classes)? {
+            out.add(p, doc)?;
+        }
     }
     let info = RunInfo {
         config: merged.config.clone(),
         extra,
     };
-    write_summary_outputs(&summary, &args.output, &info, files)
+    write_outputs(&summary, &args.output, &info, out.files, out.stdout).map(|_| ())
 }

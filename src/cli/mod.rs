@@ -4,6 +4,7 @@
 mod aggregate;
 mod common;
 mod compare;
+mod confusion;
 mod merge;
 mod occupancy;
 mod paths;
@@ -37,7 +38,7 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Score predicted masks against annotations (J, P, R, Dice per class).
-    Score(score::ScoreArgs),
+    Score(Box<score::ScoreArgs>),
     /// Recompute the summary from saved per-image CSVs (ours or the legacy layout).
     Aggregate(aggregate::AggregateArgs),
     /// Compare models across test sets in one paper-style table.
@@ -72,7 +73,7 @@ pub fn main() -> std::process::ExitCode {
 pub fn run(cli: Cli) -> Result<(), CliError> {
     common::install_interrupt_handler();
     match cli.command {
-        Command::Score(args) => score::run(args),
+        Command::Score(args) => score::run(*args),
         Command::Aggregate(args) => aggregate::run(args),
         Command::Merge(args) => merge::run(args),
         Command::Compare(args) => compare::run(args),

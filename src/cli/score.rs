@@ -6,7 +6,6 @@ use clap::Args;
 use serde_json::json;
 
 use crate::dataset::{Shard, fingerprint};
-use crate::io::AtomicFile;
 use crate::occupancy::ObjectSet;
 use crate::per_image::ImageScores;
 use crate::per_image::{LegacyCsvWriter, LongCsvWriter};
@@ -16,10 +15,11 @@ use crate::stats::BinEdges;
 use crate::{EvalOptions, Evaluator, PairOptions, pair_directories};
 
 use super::common::{
-    BootstrapArgs, ClassArgs, CliError, FormatArg, InputArgs, MeasureArgs, RunArgs,
-    SummaryOutputArgs, check_interrupt, check_outputs, json_file, named, new_output, progress_bar,
-    resolved, thread_pool, usage, write_summary_outputs,
+    BootstrapArgs, ClassArgs, CliError, FormatArg, InputArgs, MeasureArgs, OutputSink, Outputs,
+    RunArgs, SummaryOutputArgs, check_interrupt, check_outputs, named, progress_bar, resolved,
+    split_outputs, thread_pool, usage, write_outputs,
 };
+use super::confusion::ConfusionArgs;
 
 /// Score predicted label masks against annotations.
 ///
@@ -85,24 +85,23 @@ pub struct ScoreArgs {
     #[arg(long, value_name = "FILE.csv", requires = "occupancy_bins")]
     pub bins_csv: Option<PathBuf>,
     #[command(flatten)]
+    pub confusion: ConfusionArgs,
+    #[command(flatten)]
     pub run: RunArgs,
 }
 
 pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     let classes = args.classes.class_set()?;
     args.input.check()?;
-    let json = json_file(&args.output.json);
-    let outputs: Vec<&std::path::Path> = [
-        &json,
-        &args.per_image,
-        &args.per_image_legacy,
-        &args.save_state,
-        &args.bins_csv,
-    ]
-    .into_iter()
-    .flatten()
-    .map(PathBuf::as_path)
-    .collect();
+    args.confusion.check()?;
+    let (outputs, stdout_flag) = split_outputs(&[
+        ("--json", &args.output.json),
+        ("--per-image", &args.per_image),
+        ("--per-image-legacy", &args.per_image_legacy),
+        ("--save-state", &args.save_state),
+        ("--bins-csv", &args.bins_csv),
+        ("--confusion", &args.confusion.confusion),
+    ])?;
     check_outputs(&outputs, &[&args.pred_dir, &args.gt_dir])?;
     if !args.run.quiet
         && args.pred_dir.exists()
@@ -116,6 +115,11 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     // Every argument is checked before any file is read.
     let metrics = args.measures.metric_set();
     let fbeta = args.measures.fbeta()?;
+    if args.confusion.confusion.is_some() && !metrics.jaccard {
+        return Err(usage(
+            "--confusion needs the confusion counts: add jaccard to --metrics",
+        ));
+    }
     let bootstrap = args.bootstrap.options()?;
     let bins = match &args.occupancy_bins {
         Some(s) => Some(BinEdges::parse(s).map_err(|e| usage(format!("--occupancy-bins: {e}")))?),
@@ -159,6 +163,10 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         fbeta,
         occupancy: bins.is_some().then_some(objects),
         max_pixels: args.input.max_pixels,
+        // Counted for --confusion, and into every saved state (so `merge
+        // --confusion` can write the matrix of sharded runs).
+        confusion_matrix: metrics.jaccard
+            && (args.confusion.confusion.is_some() || args.save_state.is_some()),
     });
     // The bootstrap and the bins need the per-image values (small: counts,
     // never masks).
@@ -200,11 +208,11 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     };
 
     let mut long = match &args.per_image {
-        Some(p) => Some(LongCsvWriter::new(AtomicFile::create(p)?, &classes)?),
+        Some(p) => Some(LongCsvWriter::new(OutputSink::create(p)?, &classes)?),
         None => None,
     };
     let mut legacy = match &args.per_image_legacy {
-        Some(p) => Some(LegacyCsvWriter::new(AtomicFile::create(p)?, &classes)?),
+        Some(p) => Some(LegacyCsvWriter::new(OutputSink::create(p)?, &classes)?),
         None => None,
     };
 
@@ -273,21 +281,33 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     }
     let info = RunInfo { config, extra };
     // Everything computed: commit every file (all or none), then print.
-    let mut files = Vec::new();
+    let mut out = Outputs::default();
     if let (Some(w), Some(p)) = (long, &args.per_image) {
-        files.push(w.finish().map_err(|e| named(e, p))?);
+        out.add_sink(w.finish().map_err(|e| named(e, p))?);
     }
     if let (Some(w), Some(p)) = (legacy, &args.per_image_legacy) {
-        files.push(w.finish().map_err(|e| named(e, p))?);
+        out.add_sink(w.finish().map_err(|e| named(e, p))?);
     }
     if let (Some(p), Some(b)) = (&args.bins_csv, &binned) {
-        files.push(new_output(p, report::bins_csv(b).as_bytes())?);
+        out.add(p, report::bins_csv(b).into_bytes())?;
     }
     if let Some((p, state)) = state {
         let text = serde_json::to_string(&state).map_err(|e| CliError::Data(e.into()))?;
-        files.push(new_output(p, text.as_bytes())?);
+        out.add(p, text.into_bytes())?;
     }
-    write_summary_outputs(&summary, &args.output, &info, files)?;
+    if let (Some(p), Some(m)) = (&args.confusion.confusion, acc.matrix()) {
+        if let Some(doc) = args.confusion.render(m, &classes)? {
+            out.add(p, doc)?;
+        }
+    }
+    debug_assert_eq!(
+        out.stdout.is_some(),
+        stdout_flag.is_some_and(|f| f != "--json")
+    );
+    let table_printed = write_outputs(&summary, &args.output, &info, out.files, out.stdout)?;
+    if !table_printed {
+        return Ok(());
+    }
     if let Some(b) = &binned {
         let text = match args.output.format {
             FormatArg::Table => Some(report::bins_table(b, metrics, false)),

@@ -150,6 +150,7 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
         fbeta: args.measures.fbeta()?,
         occupancy: None,
         max_pixels: args.input.max_pixels,
+        confusion_matrix: false,
     });
     let pool = thread_pool(args.run.jobs)?;
     let mut points = Vec::new();

@@ -10,6 +10,8 @@
 use ndarray::ArrayView2;
 use serde::{Deserialize, Serialize};
 
+use super::matrix::ConfusionMatrix;
+
 /// Confusion counts of one class (over one image, or summed over many).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub struct ClassCounts {
@@ -120,74 +122,122 @@ pub fn class_counts(
     classes: usize,
     ignore: Option<u16>,
 ) -> Result<Vec<ClassCounts>, LabelError> {
-    assert_eq!(
-        pred.dim(),
-        gt.dim(),
-        "prediction and annotation differ in size"
-    );
-    let s = classes;
-    // Slots: 0..s the classes, s the ignore id, s + 1 anything else (invalid).
-    let side = s + 2;
-    let ignore_slot = ignore.map_or(usize::MAX, usize::from);
-    let slot = |l: u16| -> usize {
-        let v = usize::from(l);
-        if v < s {
-            v
-        } else if v == ignore_slot {
-            s
-        } else {
-            s + 1
-        }
-    };
-    // Two interleaved histograms break the dependency between neighbouring
-    // pixels that hit the same bin (most pixels are background).
-    let mut hist = [vec![0u64; side * side], vec![0u64; side * side]];
-    match (pred.as_slice(), gt.as_slice()) {
-        (Some(ps), Some(gs)) => {
-            let (h0, h1) = hist.split_at_mut(1);
-            let (h0, h1) = (&mut h0[0], &mut h1[0]);
-            let mut pairs = ps.chunks_exact(2).zip(gs.chunks_exact(2));
-            for (p2, g2) in &mut pairs {
-                h0[slot(g2[0]) * side + slot(p2[0])] += 1;
-                h1[slot(g2[1]) * side + slot(p2[1])] += 1;
+    Ok(Histogram::count(pred, gt, classes, ignore)?.class_counts())
+}
+
+/// The validated joint histogram of one pair: `side × side` cells with
+/// `side = classes + 2`, row = annotation slot, column = prediction slot;
+/// slots `0..classes` are the classes, slot `classes` the ignore id (the
+/// invalid slot `classes + 1` is empty once validated).
+pub(crate) struct Histogram {
+    classes: usize,
+    cells: Vec<u64>,
+}
+
+impl Histogram {
+    /// Counts every pixel pair in one pass; an id that is neither a class
+    /// nor the ignore id makes it an error listing the offending ids.
+    ///
+    /// # Panics
+    /// If the two views differ in shape.
+    pub(crate) fn count(
+        pred: ArrayView2<u16>,
+        gt: ArrayView2<u16>,
+        classes: usize,
+        ignore: Option<u16>,
+    ) -> Result<Self, LabelError> {
+        assert_eq!(
+            pred.dim(),
+            gt.dim(),
+            "prediction and annotation differ in size"
+        );
+        let s = classes;
+        // Slots: 0..s the classes, s the ignore id, s + 1 anything else (invalid).
+        let side = s + 2;
+        let ignore_slot = ignore.map_or(usize::MAX, usize::from);
+        let slot = |l: u16| -> usize {
+            let v = usize::from(l);
+            if v < s {
+                v
+            } else if v == ignore_slot {
+                s
+            } else {
+                s + 1
             }
-            if ps.len() % 2 == 1 {
-                let (p, g) = (ps[ps.len() - 1], gs[gs.len() - 1]);
-                h0[slot(g) * side + slot(p)] += 1;
-            }
-        }
-        _ => {
-            for (&p, &g) in pred.iter().zip(gt.iter()) {
-                hist[0][slot(g) * side + slot(p)] += 1;
-            }
-        }
-    }
-    let [mut hist, h1] = hist;
-    for (a, b) in hist.iter_mut().zip(&h1) {
-        *a += b;
-    }
-    let invalid_row = &hist[(s + 1) * side..];
-    let invalid_col = (0..side).map(|g| hist[g * side + s + 1]);
-    if invalid_row.iter().any(|&n| n > 0) || invalid_col.into_iter().any(|n| n > 0) {
-        return Err(find_invalid(pred, gt, s, ignore));
-    }
-    // Row `s` (annotation = ignore id) counts nowhere.
-    let total: u64 = hist[..s * side].iter().sum();
-    let mut out = vec![ClassCounts::default(); s];
-    for (c, counts) in out.iter_mut().enumerate() {
-        let tp = hist[c * side + c];
-        let annotated: u64 = hist[c * side..(c + 1) * side].iter().sum();
-        let predicted: u64 = (0..s).map(|g| hist[g * side + c]).sum();
-        let fn_ = annotated - tp;
-        let fp = predicted - tp;
-        *counts = ClassCounts {
-            tp,
-            fp,
-            fn_,
-            tn: total - tp - fp - fn_,
         };
+        // Two interleaved histograms break the dependency between neighbouring
+        // pixels that hit the same bin (most pixels are background).
+        let mut hist = [vec![0u64; side * side], vec![0u64; side * side]];
+        match (pred.as_slice(), gt.as_slice()) {
+            (Some(ps), Some(gs)) => {
+                let (h0, h1) = hist.split_at_mut(1);
+                let (h0, h1) = (&mut h0[0], &mut h1[0]);
+                let mut pairs = ps.chunks_exact(2).zip(gs.chunks_exact(2));
+                for (p2, g2) in &mut pairs {
+                    h0[slot(g2[0]) * side + slot(p2[0])] += 1;
+                    h1[slot(g2[1]) * side + slot(p2[1])] += 1;
+                }
+                if ps.len() % 2 == 1 {
+                    let (p, g) = (ps[ps.len() - 1], gs[gs.len() - 1]);
+                    h0[slot(g) * side + slot(p)] += 1;
+                }
+            }
+            _ => {
+                for (&p, &g) in pred.iter().zip(gt.iter()) {
+                    hist[0][slot(g) * side + slot(p)] += 1;
+                }
+            }
+        }
+        let [mut hist, h1] = hist;
+        for (a, b) in hist.iter_mut().zip(&h1) {
+            *a += b;
+        }
+        let invalid_row = &hist[(s + 1) * side..];
+        let invalid_col = (0..side).map(|g| hist[g * side + s + 1]);
+        if invalid_row.iter().any(|&n| n > 0) || invalid_col.into_iter().any(|n| n > 0) {
+            return Err(find_invalid(pred, gt, s, ignore));
+        }
+        Ok(Self {
+            classes,
+            cells: hist,
+        })
     }
-    Ok(out)
+
+    fn side(&self) -> usize {
+        self.classes + 2
+    }
+
+    /// The per-class TP, FP, FN, TN (row `classes`, annotation = ignore id,
+    /// counts nowhere).
+    pub(crate) fn class_counts(&self) -> Vec<ClassCounts> {
+        let (s, side, hist) = (self.classes, self.side(), &self.cells);
+        let total: u64 = hist[..s * side].iter().sum();
+        let mut out = vec![ClassCounts::default(); s];
+        for (c, counts) in out.iter_mut().enumerate() {
+            let tp = hist[c * side + c];
+            let annotated: u64 = hist[c * side..(c + 1) * side].iter().sum();
+            let predicted: u64 = (0..s).map(|g| hist[g * side + c]).sum();
+            let fn_ = annotated - tp;
+            let fp = predicted - tp;
+            *counts = ClassCounts {
+                tp,
+                fp,
+                fn_,
+                tn: total - tp - fp - fn_,
+            };
+        }
+        out
+    }
+
+    /// The annotated rows as a [`ConfusionMatrix`] (the class columns and
+    /// the predicted-ignore column).
+    pub(crate) fn matrix(&self) -> ConfusionMatrix {
+        let (s, side) = (self.classes, self.side());
+        let cells = (0..s)
+            .flat_map(|g| self.cells[g * side..g * side + s + 1].iter().copied())
+            .collect();
+        ConfusionMatrix::from_cells(s, cells).expect("one row of classes + 1 cells per class")
+    }
 }
 
 /// The slow path: which ids are out of range, and in which mask (the

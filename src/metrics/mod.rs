@@ -6,11 +6,14 @@ mod edt;
 mod exact_sum;
 mod fbeta_means;
 mod filter;
+mod matrix;
 
+pub(crate) use confusion::Histogram;
 pub use confusion::{ClassCounts, Confusion, LabelError, class_counts};
 pub use edt::{DistanceMaps, DistanceTransform, distance_transform};
 pub use exact_sum::ExactSum;
 pub use fbeta_means::FbetaMeans;
+pub use matrix::{ConfusionMatrix, Normalize, confusion_matrix};
 mod fbeta;
 
 pub use fbeta::{

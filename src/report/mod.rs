@@ -3,6 +3,7 @@
 
 mod bins;
 mod compare;
+mod confusion;
 mod csv_doc;
 mod json;
 mod numbers;
@@ -13,6 +14,7 @@ mod table;
 pub(crate) use bins::read_bin_means;
 pub use bins::{bins_csv, bins_json, bins_table};
 pub use compare::{compare_csv, compare_json, compare_latex, compare_markdown, compare_text};
+pub use confusion::{confusion_csv, confusion_json};
 pub(crate) use csv_doc::{CsvDoc, cell as csv_cell_of};
 pub use json::{RunInfo, summary_json};
 #[doc(hidden)]

@@ -5,6 +5,7 @@ mod common;
 
 mod aggregate_merge;
 mod compare_sweep;
+mod confusion_cli;
 mod fault_matrix;
 mod fbeta_parity;
 mod occupancy_cli;

@@ -447,12 +447,13 @@ fn json_dash_writes_the_document_to_stdout_and_no_file_named_dash() {
     let doc: serde_json::Value = serde_json::from_slice(&out).expect("stdout is the JSON document");
     assert_eq!(doc["images"], 1);
     assert!(!d.path().join("-").exists());
-    // Other outputs do not take `-`: refused before anything is written.
+    // Only one output can take standard output: refused before anything
+    // is written.
     score_in(d.path())
-        .args(["--per-image", "-"])
+        .args(["--json", "-", "--per-image", "-"])
         .assert()
         .code(2)
-        .stderr(predicate::str::contains("accepted by --json only"));
+        .stderr(predicate::str::contains("both ask for standard output"));
     assert!(!d.path().join("-").exists());
 }
 
