@@ -29,6 +29,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         occupancy: None,
         max_pixels: affmetrics::DEFAULT_MAX_PIXELS,
         confusion_matrix: false,
+        image_means: false,
+        labels: Default::default(),
     });
 
     // Per-image records stream in key order; keep what this evaluator wants.

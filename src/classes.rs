@@ -20,6 +20,55 @@ pub const UMD: [&str; 8] = [
 /// CHOC-AFF / hand-occluded affordance classes, in label order.
 pub const CHOC: [&str; 4] = ["background", "graspable", "contain", "arm"];
 
+/// Cityscapes' 19 evaluation classes ("train ids", Cordts et al., CVPR
+/// 2016), in train-id order; every other label is the ignore id 255.
+pub const CITYSCAPES: [&str; 19] = [
+    "road",
+    "sidewalk",
+    "building",
+    "wall",
+    "fence",
+    "pole",
+    "traffic light",
+    "traffic sign",
+    "vegetation",
+    "terrain",
+    "sky",
+    "person",
+    "rider",
+    "car",
+    "truck",
+    "bus",
+    "train",
+    "motorcycle",
+    "bicycle",
+];
+
+/// ADE20K SceneParsing's 150 classes (Zhou et al., CVPR 2017), in the
+/// order of the reduced ids 0..=149 (annotation id − 1; annotation 0 is
+/// "other" and is ignored).
+#[rustfmt::skip]
+pub const ADE20K: [&str; 150] = [
+    "wall", "building", "sky", "floor", "tree", "ceiling", "road", "bed", "windowpane", "grass",
+    "cabinet", "sidewalk", "person", "earth", "door", "table", "mountain", "plant", "curtain",
+    "chair", "car", "water", "painting", "sofa", "shelf", "house", "sea", "mirror", "rug", "field",
+    "armchair", "seat", "fence", "desk", "rock", "wardrobe", "lamp", "bathtub", "railing",
+    "cushion", "base", "box", "column", "signboard", "chest of drawers", "counter", "sand", "sink",
+    "skyscraper", "fireplace", "refrigerator", "grandstand", "path", "stairs", "runway", "case",
+    "pool table", "pillow", "screen door", "stairway", "river", "bridge", "bookcase", "blind",
+    "coffee table", "toilet", "flower", "book", "hill", "bench", "countertop", "stove", "palm",
+    "kitchen island", "computer", "swivel chair", "boat", "bar", "arcade machine", "hovel", "bus",
+    "towel", "light", "truck", "tower", "chandelier", "awning", "streetlight", "booth",
+    "television receiver", "airplane", "dirt track", "apparel", "pole", "land", "bannister",
+    "escalator", "ottoman", "bottle", "buffet", "poster", "stage", "van", "ship", "fountain",
+    "conveyer belt", "canopy", "washer", "plaything", "swimming pool", "stool", "barrel",
+    "basket", "waterfall", "tent", "bag", "minibike", "cradle", "oven", "ball", "food", "step",
+    "tank", "trade name", "microwave", "pot", "animal", "bicycle", "lake", "dishwasher", "screen",
+    "blanket", "sculpture", "hood", "sconce", "vase", "traffic light", "tray", "ashcan", "fan",
+    "pier", "crt screen", "plate", "monitor", "bulletin board", "shower", "radiator", "glass",
+    "clock", "flag",
+];
+
 /// The most classes a [`ClassSet`] may hold.
 pub const MAX_CLASSES: usize = 1024;
 
@@ -29,13 +78,19 @@ fn too_many_classes(n: usize) -> Error {
     ))
 }
 
-/// A named preset class set.
+/// A named preset: the class set of a dataset and its conventions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Preset {
-    /// [`UMD`]: 8 classes.
+    /// [`UMD`]: 8 classes, background 0 (left out of the mean).
     Umd,
-    /// [`CHOC`]: 4 classes.
+    /// [`CHOC`]: 4 classes, background 0.
     Choc,
+    /// [`CITYSCAPES`]: 19 train ids, ignore 255, no background (every
+    /// class counts in the mean, as cityscapesScripts and mmseg report).
+    Cityscapes,
+    /// [`ADE20K`]: 150 classes, reduce-zero-label (annotation 0 → ignore
+    /// 255, other ids − 1, as mmseg's ADE20K pipeline), no background.
+    Ade20k,
 }
 
 impl Preset {
@@ -44,14 +99,40 @@ impl Preset {
         match self {
             Preset::Umd => &UMD,
             Preset::Choc => &CHOC,
+            Preset::Cityscapes => &CITYSCAPES,
+            Preset::Ade20k => &ADE20K,
         }
     }
 
-    /// Parses `umd` or `choc` (any case).
+    /// The background id (left out of means), if the dataset has one.
+    pub fn background(self) -> Option<u16> {
+        match self {
+            Preset::Umd | Preset::Choc => Some(0),
+            Preset::Cityscapes | Preset::Ade20k => None,
+        }
+    }
+
+    /// The ignore id, if the dataset has one.
+    pub fn ignore(self) -> Option<u16> {
+        match self {
+            Preset::Umd | Preset::Choc => None,
+            Preset::Cityscapes | Preset::Ade20k => Some(255),
+        }
+    }
+
+    /// Whether annotations are read with reduce-zero-label (see
+    /// [`LabelTransform::reduce_zero_label`](crate::LabelTransform::reduce_zero_label)).
+    pub fn reduce_zero_label(self) -> bool {
+        self == Preset::Ade20k
+    }
+
+    /// Parses `umd`, `choc`, `cityscapes` or `ade20k` (any case).
     pub fn parse(s: &str) -> Option<Self> {
         match s.to_ascii_lowercase().as_str() {
             "umd" => Some(Preset::Umd),
             "choc" | "choc-aff" | "chocaff" => Some(Preset::Choc),
+            "cityscapes" => Some(Preset::Cityscapes),
+            "ade20k" | "ade" => Some(Preset::Ade20k),
             _ => None,
         }
     }
@@ -68,6 +149,10 @@ pub struct ClassSet {
     names: Vec<String>,
     background: Option<u16>,
     ignore: Option<u16>,
+    /// The classes that enter the means, when chosen (`--mean-classes`);
+    /// absent from the files of runs that did not choose.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    mean_classes: Option<Vec<u16>>,
 }
 
 /// The serialized fields of a [`ClassSet`], before they are checked.
@@ -76,14 +161,20 @@ struct ClassSetFields {
     names: Vec<String>,
     background: Option<u16>,
     ignore: Option<u16>,
+    #[serde(default)]
+    mean_classes: Option<Vec<u16>>,
 }
 
 impl TryFrom<ClassSetFields> for ClassSet {
     type Error = Error;
     fn try_from(f: ClassSetFields) -> Result<Self> {
-        ClassSet::named(f.names)?
+        let set = ClassSet::named(f.names)?
             .with_background(f.background)?
-            .with_ignore(f.ignore)
+            .with_ignore(f.ignore)?;
+        match f.mean_classes {
+            Some(ids) => set.with_mean_classes(&ids),
+            None => Ok(set),
+        }
     }
 }
 
@@ -125,15 +216,17 @@ impl ClassSet {
             names,
             background: Some(0),
             ignore: None,
+            mean_classes: None,
         })
     }
 
-    /// The preset's classes.
+    /// The preset's classes, background and ignore id.
     pub fn preset(p: Preset) -> Self {
         Self {
             names: p.names().iter().map(|s| s.to_string()).collect(),
-            background: Some(0),
-            ignore: None,
+            background: p.background(),
+            ignore: p.ignore(),
+            mean_classes: None,
         }
     }
 
@@ -200,9 +293,52 @@ impl ClassSet {
         self.ignore
     }
 
-    /// Ids of the classes that count in means (all but the background).
+    /// Ids of the classes that count in means: those chosen with
+    /// [`with_mean_classes`](ClassSet::with_mean_classes), else all but the
+    /// background.
     pub fn foreground(&self) -> impl Iterator<Item = usize> + '_ {
-        (0..self.len()).filter(move |&c| Some(c) != self.background.map(usize::from))
+        (0..self.len()).filter(move |&c| self.in_mean(c))
+    }
+
+    /// Whether class `c` counts in the means.
+    pub fn in_mean(&self, c: usize) -> bool {
+        match &self.mean_classes {
+            Some(ids) => ids.iter().any(|&i| usize::from(i) == c),
+            None => Some(c) != self.background.map(usize::from),
+        }
+    }
+
+    /// The classes chosen to enter the means, if chosen.
+    pub fn mean_classes(&self) -> Option<&[u16]> {
+        self.mean_classes.as_deref()
+    }
+
+    /// Chooses the classes that enter the means (in place of "all but the
+    /// background"); each id must be a class, listed once.
+    ///
+    /// ```
+    /// let c = affmetrics::ClassSet::numbered(4).unwrap().with_mean_classes(&[1, 3]).unwrap();
+    /// assert_eq!(c.foreground().collect::<Vec<_>>(), vec![1, 3]);
+    /// ```
+    pub fn with_mean_classes(mut self, ids: &[u16]) -> Result<Self> {
+        if ids.is_empty() {
+            return Err(Error::Config("the mean needs at least one class".into()));
+        }
+        for (i, &id) in ids.iter().enumerate() {
+            if usize::from(id) >= self.len() {
+                return Err(Error::Config(format!(
+                    "mean class {id} is not a class (ids are 0..={})",
+                    self.len() - 1
+                )));
+            }
+            if ids[..i].contains(&id) {
+                return Err(Error::Config(format!("mean class {id} is listed twice")));
+            }
+        }
+        let mut ids = ids.to_vec();
+        ids.sort_unstable();
+        self.mean_classes = Some(ids);
+        Ok(self)
     }
 }
 
@@ -221,5 +357,30 @@ mod tests {
         assert!(c.clone().with_ignore(Some(3)).is_err());
         let c = c.with_background(None).unwrap();
         assert_eq!(c.foreground().count(), 4);
+    }
+
+    #[test]
+    fn dataset_presets_are_valid_class_sets_with_their_conventions() {
+        for p in [
+            Preset::Umd,
+            Preset::Choc,
+            Preset::Cityscapes,
+            Preset::Ade20k,
+        ] {
+            let names: Vec<String> = p.names().iter().map(|s| s.to_string()).collect();
+            // Unique, non-empty names; the ignore id outside the classes.
+            let set = ClassSet::named(names)
+                .and_then(|s| s.with_background(p.background()))
+                .and_then(|s| s.with_ignore(p.ignore()))
+                .unwrap();
+            assert_eq!(set, ClassSet::preset(p));
+        }
+        assert_eq!(CITYSCAPES.len(), 19);
+        assert_eq!(ADE20K.len(), 150);
+        let c = ClassSet::preset(Preset::Cityscapes);
+        assert_eq!((c.background(), c.ignore()), (None, Some(255)));
+        assert_eq!(c.foreground().count(), 19);
+        assert!(Preset::Ade20k.reduce_zero_label() && !Preset::Cityscapes.reduce_zero_label());
+        assert_eq!(Preset::parse("ADE20K"), Some(Preset::Ade20k));
     }
 }

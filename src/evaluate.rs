@@ -10,6 +10,7 @@ use crate::classes::ClassSet;
 use crate::dataset::Pair;
 use crate::error::{Error, Result};
 use crate::io::{Mask, MaskReader};
+use crate::labels::LabelMapping;
 use crate::metrics::{
     ClassCounts, ConfusionMatrix, FbetaParams, FbetaResult, FbetaScratch, Histogram, LabelError,
     weighted_fbeta_all,
@@ -81,6 +82,31 @@ pub struct EvalOptions {
     /// Also count the full confusion matrix of each pair (into
     /// [`ImageRecord::matrix`] and the run's [`Accumulator`]).
     pub confusion_matrix: bool,
+    /// Also sum each image's J, P, R and Dice, for the means over images
+    /// (see [`Accumulator::with_image_means`]).
+    pub image_means: bool,
+    /// Label conventions applied to each decoded mask before it is
+    /// measured (label map, reduce-zero-label); the default changes nothing.
+    pub labels: LabelMapping,
+}
+
+impl EvalOptions {
+    /// The default options for `classes`: every measure, the paper's F-beta
+    /// settings, no occupancy, the default pixel limit, no confusion
+    /// matrix, no image means, no label remapping. Change fields with
+    /// struct-update syntax: `EvalOptions { image_means: true, ..EvalOptions::new(c) }`.
+    pub fn new(classes: ClassSet) -> Self {
+        Self {
+            classes,
+            metrics: MetricSet::default(),
+            fbeta: FbetaParams::default(),
+            occupancy: None,
+            max_pixels: crate::io::DEFAULT_MAX_PIXELS,
+            confusion_matrix: false,
+            image_means: false,
+            labels: LabelMapping::default(),
+        }
+    }
 }
 
 /// The measures of one image pair.
@@ -178,6 +204,8 @@ impl Evaluator {
         } = scratch;
         reader.read_into(&pair.gt, gt)?;
         reader.read_into(&pair.pred, pred)?;
+        self.opts.labels.apply(true, gt, &pair.gt)?;
+        self.opts.labels.apply(false, pred, &pair.pred)?;
         self.evaluate_masks(pair, pred, gt, fbeta)
     }
 
@@ -254,6 +282,9 @@ impl Evaluator {
     ) -> Result<Accumulator> {
         let classes = self.opts.classes.len();
         let mut acc = Accumulator::new(classes, self.opts.metrics);
+        if self.opts.image_means && self.opts.metrics.jaccard {
+            acc = acc.with_image_means();
+        }
         let mut batch = BATCH;
         if self.opts.confusion_matrix {
             acc = acc.with_matrix();

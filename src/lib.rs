@@ -59,6 +59,7 @@ mod dataset;
 mod error;
 mod evaluate;
 mod io;
+mod labels;
 mod measure;
 mod metrics;
 mod occupancy;
@@ -98,7 +99,8 @@ pub use dataset::{
     list_masks, pair_directories,
 };
 // Classes.
-pub use classes::{CHOC, ClassSet, MAX_CLASSES, Preset, UMD};
+pub use classes::{ADE20K, CHOC, CITYSCAPES, ClassSet, MAX_CLASSES, Preset, UMD};
+pub use labels::{LabelMap, LabelMapping, LabelTransform};
 // Per-image measures.
 pub use metrics::{
     ClassCounts, DistanceMaps, DistanceTransform, FbetaParams, FbetaResult, FbetaScratch,
@@ -107,7 +109,9 @@ pub use metrics::{
     weighted_fbeta_class,
 };
 // Accumulate.
-pub use metrics::{Confusion, ConfusionMatrix, ExactSum, FbetaMeans, Normalize, confusion_matrix};
+pub use metrics::{
+    Confusion, ConfusionMatrix, ExactSum, FbetaMeans, ImageMeans, Normalize, confusion_matrix,
+};
 pub use summary::{Accumulator, MetricSet};
 // Evaluate folders.
 pub use evaluate::{EvalOptions, EvalScratch, Evaluator, ImageRecord, PairMeasures, measure_pair};

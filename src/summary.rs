@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::classes::ClassSet;
 pub use crate::measure::{Intervals, Metric, PerMetric};
-use crate::metrics::{ClassCounts, Confusion, ConfusionMatrix, FbetaMeans};
+use crate::metrics::{ClassCounts, Confusion, ConfusionMatrix, FbetaMeans, ImageMeans};
 use crate::stats::{BootstrapSummary, Estimate};
 
 /// Which measures a run computed.
@@ -42,6 +42,9 @@ pub struct Accumulator {
     /// states of runs that did not, so their files are unchanged).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     matrix: Option<ConfusionMatrix>,
+    /// Sums of per-image J, P, R, Dice, when the run averages over images.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    image_means: Option<ImageMeans>,
 }
 
 impl Accumulator {
@@ -53,7 +56,20 @@ impl Accumulator {
             confusion: Confusion::new(classes),
             fwb: FbetaMeans::new(classes),
             matrix: None,
+            image_means: None,
         }
+    }
+
+    /// The same accumulator, also summing each image's J, P, R and Dice for
+    /// the means over images (`--average images`).
+    pub fn with_image_means(mut self) -> Self {
+        self.image_means = Some(ImageMeans::new(self.confusion.classes()));
+        self
+    }
+
+    /// The sums of per-image values, if kept.
+    pub fn image_means(&self) -> Option<&ImageMeans> {
+        self.image_means.as_ref()
     }
 
     /// The same accumulator, also summing the full confusion matrix (fed by
@@ -89,6 +105,9 @@ impl Accumulator {
         self.images += 1;
         if let Some(c) = counts {
             self.confusion.add_counts(c);
+            if let Some(m) = &mut self.image_means {
+                m.add_image(c);
+            }
         }
         if let Some(f) = fwb {
             self.fwb.add_image(f);
@@ -106,6 +125,13 @@ impl Accumulator {
                 Some(a)
             }
             // A part without the matrix: the merged whole has none.
+            _ => None,
+        };
+        self.image_means = match (self.image_means.take(), &other.image_means) {
+            (Some(mut a), Some(b)) => {
+                a.merge(b);
+                Some(a)
+            }
             _ => None,
         };
     }
@@ -134,6 +160,14 @@ impl Accumulator {
         out.fwb.checked_merge(&other.fwb).ok_or_else(overflow)?;
         out.matrix = match (&self.matrix, &other.matrix) {
             (Some(a), Some(b)) => Some(a.checked_merge(b).ok_or_else(overflow)?),
+            _ => None,
+        };
+        out.image_means = match (&self.image_means, &other.image_means) {
+            (Some(a), Some(b)) => {
+                let mut a = a.clone();
+                a.checked_merge(b).ok_or_else(overflow)?;
+                Some(a)
+            }
             _ => None,
         };
         *self = out;
@@ -194,6 +228,12 @@ impl Accumulator {
                 return Err("its confusion matrix does not add up to its per-class counts".into());
             }
         }
+        if let Some(m) = &self.image_means {
+            if !self.metrics.jaccard {
+                return Err("it holds per-image means although J was not computed".into());
+            }
+            m.check(classes, self.images)?;
+        }
         self.fwb.check(classes, self.images)
     }
 
@@ -224,6 +264,7 @@ impl Accumulator {
     pub fn finish(&self, classes: &ClassSet) -> Summary {
         let bg = classes.background().map(usize::from);
         let j = self.metrics.jaccard;
+        let fwb = self.metrics.fwb;
         let rows: Vec<ClassSummary> = (0..self.confusion.classes())
             .map(|c| {
                 let k = self.confusion.class(c);
@@ -237,34 +278,60 @@ impl Accumulator {
                         precision: k.precision().filter(|_| j),
                         recall: k.recall().filter(|_| j),
                         dice: k.dice().filter(|_| j),
-                        fwb: self.fwb.mean(c).filter(|_| self.metrics.fwb),
+                        fwb: self.fwb.mean(c).filter(|_| fwb),
                     },
                     tp: j.then_some(k.tp),
                     fp: j.then_some(k.fp),
                     fn_: j.then_some(k.fn_),
                     tn: j.then_some(k.tn),
-                    fwb_images: self.metrics.fwb.then_some(n),
+                    fwb_images: fwb.then_some(n),
                     intervals: None,
+                    mean_over_images: self.image_means.as_ref().map(|m| PerMetric {
+                        jaccard: m.jaccard(c),
+                        precision: m.precision(c),
+                        recall: m.recall(c),
+                        dice: m.dice(c),
+                        // The dataset-level F-beta is already a mean over images.
+                        fwb: self.fwb.mean(c).filter(|_| fwb),
+                    }),
                 }
             })
             .collect();
-        let mean = MeanSummary {
-            values: PerMetric::from_fn(|m| {
-                let vals: Vec<f64> = rows
-                    .iter()
-                    .filter(|r| !r.background)
-                    .filter_map(|r| *r.values.get(m))
-                    .collect();
-                (!vals.is_empty()).then(|| vals.iter().sum::<f64>() / vals.len() as f64)
-            }),
-            intervals: None,
+        let in_mean: Vec<&ClassSummary> = rows.iter().filter(|r| classes.in_mean(r.id)).collect();
+        let mean_of = |pick: &dyn Fn(&ClassSummary) -> Option<f64>| {
+            let vals: Vec<f64> = in_mean.iter().filter_map(|r| pick(r)).collect();
+            (!vals.is_empty()).then(|| vals.iter().sum::<f64>() / vals.len() as f64)
         };
+        let mean = MeanSummary {
+            values: PerMetric::from_fn(|m| mean_of(&|r| r.value(m))),
+            intervals: None,
+            mean_over_images: self.image_means.as_ref().map(|_| {
+                PerMetric::from_fn(|m| {
+                    mean_of(&|r| r.mean_over_images.as_ref().and_then(|v| *v.get(m)))
+                })
+            }),
+        };
+        // Frequency-weighted IoU over the classes of the mean: each class's
+        // J weighted by its share of their annotated pixels.
+        let annotated = |r: &ClassSummary| r.tp.unwrap_or(0) + r.fn_.unwrap_or(0);
+        let total: u64 = in_mean.iter().map(|r| annotated(r)).sum();
+        let frequency_weighted_jaccard = (j && total > 0).then(|| {
+            in_mean
+                .iter()
+                .filter_map(|r| Some(annotated(r) as f64 * r.value(Metric::Jaccard)?))
+                .sum::<f64>()
+                / total as f64
+        });
         Summary {
             images: self.images,
             metrics: self.metrics,
             pixel_accuracy: self.confusion.pixel_accuracy().filter(|_| j),
+            frequency_weighted_jaccard,
             classes: rows,
             mean,
+            mean_classes: classes
+                .mean_classes()
+                .map(|ids| ids.iter().map(|&i| usize::from(i)).collect()),
         }
     }
 }
@@ -300,6 +367,10 @@ pub struct ClassSummary {
     /// Bootstrap confidence intervals, when asked for (`--bootstrap`).
     #[serde(default, flatten, skip_serializing_if = "Option::is_none")]
     pub intervals: Option<Intervals>,
+    /// The means of the per-image values over the images where each is
+    /// defined (`--average images|both`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mean_over_images: Option<PerMetric<Option<f64>>>,
 }
 
 impl ClassSummary {
@@ -324,6 +395,10 @@ pub struct MeanSummary {
     /// Bootstrap confidence intervals, when asked for (`--bootstrap`).
     #[serde(default, flatten, skip_serializing_if = "Option::is_none")]
     pub intervals: Option<Intervals>,
+    /// The means over the classes of their image-averaged values
+    /// (`--average images|both`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mean_over_images: Option<PerMetric<Option<f64>>>,
 }
 
 impl MeanSummary {
@@ -347,13 +422,43 @@ pub struct Summary {
     pub metrics: MetricSet,
     /// `Σ_c ΣTP_c / pixels counted`.
     pub pixel_accuracy: Option<f64>,
+    /// Frequency-weighted Jaccard index `Σ_c t_c·J_c / Σ_c t_c` over the
+    /// classes of the mean, `t_c = ΣTP_c + ΣFN_c` the annotated pixels.
+    #[serde(default)]
+    pub frequency_weighted_jaccard: Option<f64>,
     /// One entry per class, in id order (background included).
     pub classes: Vec<ClassSummary>,
     /// Means over the non-background classes.
     pub mean: MeanSummary,
+    /// The classes of the means, when chosen (`--mean-classes`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mean_classes: Option<Vec<usize>>,
 }
 
 impl Summary {
+    /// The same summary with the image-averaged values in place of the
+    /// dataset-level ones (for the `--average images` tables), if it holds
+    /// them; intervals (which are of the dataset-level values) left out.
+    pub fn over_images(&self) -> Option<Summary> {
+        let mut v = self.clone();
+        v.mean.values = v.mean.mean_over_images.take()?;
+        v.mean.intervals = None;
+        for c in &mut v.classes {
+            c.values = c.mean_over_images.take()?;
+            c.intervals = None;
+        }
+        Some(v)
+    }
+
+    /// Drops the image-averaged values (a run that keeps them for its saved
+    /// state but reports the dataset average only).
+    pub fn without_image_means(mut self) -> Summary {
+        self.mean.mean_over_images = None;
+        for c in &mut self.classes {
+            c.mean_over_images = None;
+        }
+        self
+    }
     /// Attaches the percentile intervals of a bootstrap of the same run to
     /// every class and to the mean (what `score --bootstrap` shows).
     pub fn attach_intervals(&mut self, b: &BootstrapSummary) {

@@ -259,6 +259,8 @@ pub fn score<'py>(
         occupancy: None,
         max_pixels,
         confusion_matrix: false,
+        image_means: false,
+        labels: Default::default(),
     });
     let boot_opts = bootstrap.map(|resamples| BootstrapOptions {
         resamples,

@@ -11,8 +11,8 @@ use crate::report::RunInfo;
 use crate::summary::Accumulator;
 
 use super::common::{
-    BootstrapArgs, ClassArgs, CliError, SummaryOutputArgs, check_outputs, json_file, usage,
-    write_summary_outputs,
+    AverageArgs, BootstrapArgs, ClassArgs, CliError, SummaryOutputArgs, check_outputs, json_file,
+    usage, write_summary_outputs,
 };
 
 /// Recompute the dataset summary from saved per-image CSV files.
@@ -36,6 +36,8 @@ pub struct AggregateArgs {
     pub classes: ClassArgs,
     #[command(flatten)]
     pub output: SummaryOutputArgs,
+    #[command(flatten)]
+    pub average: AverageArgs,
     #[command(flatten)]
     pub bootstrap: BootstrapArgs,
     /// No notes on stderr.
@@ -78,7 +80,11 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
                 _ => names_from_file = Some(names.clone()),
             }
         }
-        let part = table.accumulate();
+        let mut part = Accumulator::new(table.classes, table.metrics);
+        if args.average.over_images() && table.metrics.jaccard {
+            part = part.with_image_means();
+        }
+        let part = table.accumulate_into(part);
         if bootstrap.is_some() {
             images.extend(table.images.iter().cloned());
         }
@@ -139,7 +145,9 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
         }),
         extra,
     };
-    write_summary_outputs(&summary, &args.output, &info, Vec::new())
+    let mut output = args.output.clone();
+    output.average = args.average.average();
+    write_summary_outputs(&summary, &output, &info, Vec::new())
 }
 
 fn describe(m: crate::summary::MetricSet) -> &'static str {

@@ -131,16 +131,38 @@ impl From<MeasureArg> for crate::summary::Metric {
     }
 }
 
-/// Preset class sets.
+/// Preset class sets, each with its dataset's conventions.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum PresetArg {
-    /// UMD: background, grasp, cut, scoop, contain, pound, support, wrap-grasp.
+    /// UMD: 8 classes (background, grasp, cut, scoop, contain, pound,
+    /// support, wrap-grasp); background 0 left out of the mean; no ignore id.
     Umd,
-    /// CHOC-AFF / hand-occluded sets: background, graspable, contain, arm.
+    /// CHOC-AFF / hand-occluded sets: 4 classes (background, graspable,
+    /// contain, arm); background 0 left out of the mean; no ignore id.
     Choc,
+    /// Cityscapes: the 19 train ids (road … bicycle); ignore 255; no
+    /// background: every class, road included, counts in the mean. Masks
+    /// hold train ids (`*_labelTrainIds.png`); label ids need
+    /// `--label-map` (see docs/metrics.md).
+    Cityscapes,
+    /// ADE20K: 150 classes (wall … flag); reduce-zero-label (annotation 0
+    /// becomes the ignore id 255, every other id − 1, as mmseg reads
+    /// ADE20K; predictions are taken as already in 0..=149); no background.
+    Ade20k,
 }
 
-/// How the classes are given (at most one of the three).
+impl From<PresetArg> for Preset {
+    fn from(p: PresetArg) -> Self {
+        match p {
+            PresetArg::Umd => Preset::Umd,
+            PresetArg::Choc => Preset::Choc,
+            PresetArg::Cityscapes => Preset::Cityscapes,
+            PresetArg::Ade20k => Preset::Ade20k,
+        }
+    }
+}
+
+/// How the classes are given (at most one of the four).
 #[derive(Debug, Clone, Args)]
 #[group(required = false, multiple = false)]
 pub struct ClassChoice {
@@ -150,7 +172,12 @@ pub struct ClassChoice {
     /// Comma-separated class names in id order (the count is implied).
     #[arg(long, value_name = "A,B,C", value_delimiter = ',')]
     pub class_names: Option<Vec<String>>,
-    /// A preset class set.
+    /// Class names in id order from FILE: one name per line, or a JSON
+    /// list of strings (`.json`).
+    #[arg(long, value_name = "FILE")]
+    pub class_names_file: Option<PathBuf>,
+    /// A preset: the classes of a dataset and its conventions (background,
+    /// ignore id, reduce-zero-label); explicit options override them.
     #[arg(long, value_enum)]
     pub preset: Option<PresetArg>,
 }
@@ -161,13 +188,19 @@ pub struct ClassArgs {
     #[command(flatten)]
     pub choice: ClassChoice,
     /// The background class id, left out of means and of the default table
-    /// rows; `none` makes every class count.
-    #[arg(long, value_name = "ID|none", default_value = "0")]
-    pub background: String,
+    /// rows; `none` makes every class count. Default: 0, or the preset's
+    /// (none for cityscapes and ade20k).
+    #[arg(long, value_name = "ID|none")]
+    pub background: Option<String>,
     /// Annotation pixels with this id count in no measure (e.g. 255). It must
-    /// not be a class id.
+    /// not be a class id. Default: none, or the preset's (255 for
+    /// cityscapes and ade20k).
     #[arg(long, value_name = "ID")]
     pub ignore_index: Option<u16>,
+    /// The classes that enter the means (ids or names, comma-separated), in
+    /// place of every class but the background.
+    #[arg(long, value_name = "A,B,…", value_delimiter = ',')]
+    pub mean_classes: Option<Vec<String>>,
 }
 
 impl ClassArgs {
@@ -176,9 +209,11 @@ impl ClassArgs {
         let c = &self.choice;
         c.classes.is_some()
             || c.class_names.is_some()
+            || c.class_names_file.is_some()
             || c.preset.is_some()
-            || self.background.trim() != "0"
+            || self.background.as_deref().is_some_and(|b| b.trim() != "0")
             || self.ignore_index.is_some()
+            || self.mean_classes.is_some()
     }
 
     /// The class set of files that hold `n` classes, named `file_names` when
@@ -202,7 +237,9 @@ impl ClassArgs {
                 set.len()
             )));
         }
-        let named = self.choice.class_names.is_some() || self.choice.preset.is_some();
+        let named = self.choice.class_names.is_some()
+            || self.choice.class_names_file.is_some()
+            || self.choice.preset.is_some();
         if let (Some(file_names), true) = (&file_names, named) {
             if set.names() != file_names.as_slice() {
                 return Err(usage(format!(
@@ -226,12 +263,16 @@ impl ClassArgs {
     /// read from a file) when no class option is given.
     pub fn class_set_or(&self, fallback: Option<Vec<String>>) -> Result<ClassSet, CliError> {
         let c = &self.choice;
-        let set = if c.classes.is_none() && c.class_names.is_none() && c.preset.is_none() {
+        let none_given = c.classes.is_none()
+            && c.class_names.is_none()
+            && c.class_names_file.is_none()
+            && c.preset.is_none();
+        let set = if none_given {
             match fallback {
                 Some(names) => ClassSet::named(names),
                 None => {
                     return Err(usage(
-                        "say which classes the masks hold: --classes N, --class-names a,b,c, or --preset umd|choc",
+                        "say which classes the masks hold: --classes N, --class-names a,b,c, --class-names-file FILE, or --preset umd|choc|cityscapes|ade20k",
                     ));
                 }
             }
@@ -242,25 +283,101 @@ impl ClassArgs {
             ClassSet::numbered(n)
         } else if let Some(names) = &c.class_names {
             ClassSet::named(names.iter().map(|s| s.trim().to_string()).collect())
+        } else if let Some(file) = &c.class_names_file {
+            let names = read_class_names(file)?;
+            match ClassSet::named(names) {
+                Ok(set) => Ok(set),
+                Err(e) => {
+                    return Err(CliError::from(crate::Error::Format {
+                        path: file.clone(),
+                        reason: e.to_string(),
+                    }));
+                }
+            }
         } else {
-            Ok(ClassSet::preset(match c.preset {
-                Some(PresetArg::Choc) => Preset::Choc,
-                _ => Preset::Umd,
-            }))
+            Ok(ClassSet::preset(c.preset.unwrap_or(PresetArg::Umd).into()))
         }
         .map_err(|e| usage(e.to_string()))?;
-        let background = match self.background.trim() {
-            "none" | "None" | "" => None,
-            s => Some(s.parse::<u16>().map_err(|_| {
+        let preset = c.preset.map(Preset::from);
+        let background = match self.background.as_deref().map(str::trim) {
+            Some("none" | "None" | "") => None,
+            Some(s) => Some(s.parse::<u16>().map_err(|_| {
                 usage(format!(
                     "--background takes a class id or `none`, not {s:?}"
                 ))
             })?),
+            None => preset.map_or(Some(0), Preset::background),
         };
-        set.with_background(background)
-            .and_then(|s| s.with_ignore(self.ignore_index))
-            .map_err(|e| usage(e.to_string()))
+        let ignore = self.ignore_index.or(preset.and_then(Preset::ignore));
+        let set = set
+            .with_background(background)
+            .and_then(|s| s.with_ignore(ignore))
+            .map_err(|e| usage(e.to_string()))?;
+        match &self.mean_classes {
+            None => Ok(set),
+            Some(list) => {
+                let ids = list
+                    .iter()
+                    .map(|item| {
+                        let item = item.trim();
+                        item.parse::<u16>()
+                            .ok()
+                            .filter(|&i| usize::from(i) < set.len())
+                            .or_else(|| {
+                                set.names().iter().position(|n| n == item).map(|i| i as u16)
+                            })
+                            .ok_or_else(|| {
+                                usage(format!(
+                                    "--mean-classes: {item:?} is neither a class id (0..={}) nor a class name",
+                                    set.len() - 1
+                                ))
+                            })
+                    })
+                    .collect::<Result<Vec<u16>, CliError>>()?;
+                set.with_mean_classes(&ids)
+                    .map_err(|e| usage(format!("--mean-classes: {e}")))
+            }
+        }
     }
+
+    /// The preset given, if any.
+    pub fn preset(&self) -> Option<Preset> {
+        self.choice.preset.map(Preset::from)
+    }
+}
+
+/// Reads `--class-names-file`: a JSON list of strings (`.json`) or one name
+/// per line (surrounding blanks trimmed; blank lines at the end ignored).
+fn read_class_names(path: &Path) -> Result<Vec<String>, CliError> {
+    let text = std::fs::read_to_string(path).map_err(|e| crate::Error::io(path, e))?;
+    let bad = |reason: String| {
+        CliError::from(crate::Error::Format {
+            path: path.to_path_buf(),
+            reason,
+        })
+    };
+    let is_json = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+    if is_json {
+        let names: Vec<String> = serde_json::from_str(&text)
+            .map_err(|e| bad(format!("expected a JSON list of class names: {e}")))?;
+        return Ok(names.into_iter().map(|n| n.trim().to_string()).collect());
+    }
+    let mut names: Vec<String> = text.lines().map(|l| l.trim().to_string()).collect();
+    while names.last().is_some_and(String::is_empty) {
+        names.pop();
+    }
+    if let Some(i) = names.iter().position(String::is_empty) {
+        return Err(bad(format!(
+            "line {} is blank: one class name per line, in id order",
+            i + 1
+        )));
+    }
+    if names.is_empty() {
+        return Err(bad("no class names".into()));
+    }
+    Ok(names)
 }
 
 /// How input folders are read: shared by every command that reads masks.
@@ -301,6 +418,49 @@ pub struct SummaryOutputArgs {
     /// place of the table).
     #[arg(long, value_name = "FILE")]
     pub json: Option<PathBuf>,
+    /// Which averages the tables show (set from [`AverageArgs`] by the
+    /// commands that have them).
+    #[arg(skip)]
+    pub average: crate::report::Average,
+}
+
+/// `--average`: dataset-level values, means over images, or both.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum AverageArg {
+    /// Sum the counts over images, then divide (the paper's and mmseg's
+    /// numbers).
+    Dataset,
+    /// The mean of each image's value over the images where it is defined
+    /// (e.g. J over the images that annotate or predict the class).
+    Images,
+    /// Both, each under its own name.
+    Both,
+}
+
+/// The `--average` option of the commands that summarise per-image counts.
+#[derive(Debug, Clone, Args)]
+pub struct AverageArgs {
+    /// Which average to report: `dataset` (ΣTP/(ΣTP+ΣFP+ΣFN)), `images`
+    /// (per-image values averaged over the images where each is defined;
+    /// JSON `mean_over_images`), or `both`.
+    #[arg(long, value_enum, value_name = "HOW", default_value_t = AverageArg::Dataset)]
+    pub average: AverageArg,
+}
+
+impl AverageArgs {
+    /// The renderers' choice.
+    pub fn average(&self) -> crate::report::Average {
+        match self.average {
+            AverageArg::Dataset => crate::report::Average::Dataset,
+            AverageArg::Images => crate::report::Average::Images,
+            AverageArg::Both => crate::report::Average::Both,
+        }
+    }
+
+    /// Whether per-image means are reported.
+    pub fn over_images(&self) -> bool {
+        self.average != AverageArg::Dataset
+    }
 }
 
 impl SummaryOutputArgs {
@@ -308,6 +468,7 @@ impl SummaryOutputArgs {
     pub fn table(&self) -> crate::report::TableOptions {
         crate::report::TableOptions {
             show_background: self.show_background,
+            average: self.average,
         }
     }
 }

@@ -8,7 +8,7 @@ use crate::report::RunInfo;
 use crate::state::{SavedState, merge_states};
 
 use super::common::{
-    CliError, Outputs, SummaryOutputArgs, check_outputs, split_outputs, write_outputs,
+    AverageArgs, CliError, Outputs, SummaryOutputArgs, check_outputs, split_outputs, write_outputs,
 };
 use super::confusion::ConfusionArgs;
 
@@ -36,6 +36,8 @@ pub struct MergeArgs {
     /// counted twice is refused).
     #[arg(long, value_name = "FILE.json")]
     pub save_state: Option<PathBuf>,
+    #[command(flatten)]
+    pub average: AverageArgs,
     #[command(flatten)]
     pub confusion: ConfusionArgs,
     /// No warnings on stderr.
@@ -68,7 +70,14 @@ pub fn run(args: MergeArgs) -> Result<(), CliError> {
         }
     }
     let merged = merge_states(&states, args.allow_partial)?;
-    let summary = merged.accumulator.finish(&merged.classes);
+    let mut summary = merged.accumulator.finish(&merged.classes);
+    if !args.average.over_images() {
+        summary = summary.without_image_means();
+    } else if merged.accumulator.image_means().is_none() {
+        return Err(CliError::Data(anyhow::anyhow!(
+            "--average: not every state holds per-image means (score --save-state keeps them when it computes the jaccard measures; older states have none)"
+        )));
+    }
     let extra = merged.summary_extra();
     if let Some(set) = &merged.shards {
         if !args.quiet {
@@ -100,5 +109,7 @@ pub fn run(args: MergeArgs) -> Result<(), CliError> {
         config: merged.config.clone(),
         extra,
     };
-    write_outputs(&summary, &args.output, &info, out.files, out.stdout).map(|_| ())
+    let mut output = args.output.clone();
+    output.average = args.average.average();
+    write_outputs(&summary, &output, &info, out.files, out.stdout).map(|_| ())
 }

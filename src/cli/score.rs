@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use serde_json::json;
+use serde_json::{Value, json};
 
 use crate::dataset::{Shard, fingerprint};
 use crate::occupancy::ObjectSet;
@@ -15,11 +15,12 @@ use crate::stats::BinEdges;
 use crate::{EvalOptions, Evaluator, PairOptions, pair_directories};
 
 use super::common::{
-    BootstrapArgs, ClassArgs, CliError, FormatArg, InputArgs, MeasureArgs, OutputSink, Outputs,
-    RunArgs, SummaryOutputArgs, check_interrupt, check_outputs, named, progress_bar, resolved,
-    split_outputs, thread_pool, usage, write_outputs,
+    AverageArgs, BootstrapArgs, ClassArgs, CliError, FormatArg, InputArgs, MeasureArgs, OutputSink,
+    Outputs, RunArgs, SummaryOutputArgs, check_interrupt, check_outputs, named, progress_bar,
+    resolved, split_outputs, thread_pool, usage, write_outputs,
 };
 use super::confusion::ConfusionArgs;
+use super::labels::LabelArgs;
 
 /// Score predicted label masks against annotations.
 ///
@@ -85,6 +86,10 @@ pub struct ScoreArgs {
     #[arg(long, value_name = "FILE.csv", requires = "occupancy_bins")]
     pub bins_csv: Option<PathBuf>,
     #[command(flatten)]
+    pub average: AverageArgs,
+    #[command(flatten)]
+    pub labels: LabelArgs,
+    #[command(flatten)]
     pub confusion: ConfusionArgs,
     #[command(flatten)]
     pub run: RunArgs,
@@ -115,6 +120,7 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     // Every argument is checked before any file is read.
     let metrics = args.measures.metric_set();
     let fbeta = args.measures.fbeta()?;
+    let (labels, labels_config) = args.labels.mapping(&classes, args.classes.preset())?;
     if args.confusion.confusion.is_some() && !metrics.jaccard {
         return Err(usage(
             "--confusion needs the confusion counts: add jaccard to --metrics",
@@ -167,6 +173,10 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         // --confusion` can write the matrix of sharded runs).
         confusion_matrix: metrics.jaccard
             && (args.confusion.confusion.is_some() || args.save_state.is_some()),
+        // Kept for --average images|both, and in every saved state (so
+        // `merge --average` can report them).
+        image_means: args.average.over_images() || args.save_state.is_some(),
+        labels,
     });
     // The bootstrap and the bins need the per-image values (small: counts,
     // never masks).
@@ -184,6 +194,10 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         "metrics": metrics,
         "fwb": metrics.fwb.then_some(fbeta),
     });
+    let mut config = config;
+    if let (Some(Value::Object(add)), Value::Object(c)) = (labels_config, &mut config) {
+        c.extend(add);
+    }
     let extra: serde_json::Map<String, serde_json::Value> = [
         (
             "unpaired".to_string(),
@@ -238,6 +252,9 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     let acc = acc?;
     check_interrupt()?;
     let mut summary = acc.finish(&classes);
+    if !args.average.over_images() {
+        summary = summary.without_image_means();
+    }
     if let Some(opts) = &bootstrap {
         let b = crate::stats::bootstrap(&images, &classes, metrics, opts)?;
         summary.attach_intervals(&b);
@@ -304,7 +321,9 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         out.stdout.is_some(),
         stdout_flag.is_some_and(|f| f != "--json")
     );
-    let table_printed = write_outputs(&summary, &args.output, &info, out.files, out.stdout)?;
+    let mut output = args.output.clone();
+    output.average = args.average.average();
+    let table_printed = write_outputs(&summary, &output, &info, out.files, out.stdout)?;
     if !table_printed {
         return Ok(());
     }

@@ -13,6 +13,7 @@ use super::common::{
     ClassArgs, CliError, InputArgs, MeasureArg, MeasureArgs, RunArgs, check_interrupt,
     check_outputs, progress_bar, thread_pool, usage,
 };
+use super::labels::LabelArgs;
 
 /// Score models on rescaled test sets and tabulate a measure against scale.
 ///
@@ -38,6 +39,8 @@ pub struct SweepArgs {
     pub input: InputArgs,
     #[command(flatten)]
     pub measures: MeasureArgs,
+    #[command(flatten)]
+    pub labels: LabelArgs,
     /// The measure whose mean the pgfplots table and the printed table show.
     #[arg(long, value_enum, value_name = "METRIC", default_value = "jaccard")]
     pub metric: MeasureArg,
@@ -151,6 +154,8 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
         occupancy: None,
         max_pixels: args.input.max_pixels,
         confusion_matrix: false,
+        image_means: false,
+        labels: args.labels.mapping(&classes, args.classes.preset())?.0,
     });
     let pool = thread_pool(args.run.jobs)?;
     let mut points = Vec::new();

@@ -6,6 +6,7 @@ mod edt;
 mod exact_sum;
 mod fbeta_means;
 mod filter;
+mod image_means;
 mod matrix;
 
 pub(crate) use confusion::Histogram;
@@ -13,6 +14,7 @@ pub use confusion::{ClassCounts, Confusion, LabelError, class_counts};
 pub use edt::{DistanceMaps, DistanceTransform, distance_transform};
 pub use exact_sum::ExactSum;
 pub use fbeta_means::FbetaMeans;
+pub use image_means::ImageMeans;
 pub use matrix::{ConfusionMatrix, Normalize, confusion_matrix};
 mod fbeta;
 

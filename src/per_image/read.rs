@@ -49,7 +49,12 @@ pub struct PerImageTable {
 impl PerImageTable {
     /// Accumulates every image into a fresh [`Accumulator`].
     pub fn accumulate(&self) -> Accumulator {
-        let mut acc = Accumulator::new(self.classes, self.metrics);
+        self.accumulate_into(Accumulator::new(self.classes, self.metrics))
+    }
+
+    /// Adds every image to `acc` (e.g. one made
+    /// [`with_image_means`](Accumulator::with_image_means)).
+    pub fn accumulate_into(&self, mut acc: Accumulator) -> Accumulator {
         for im in &self.images {
             acc.add_image(im.counts.as_deref(), im.fwb.as_deref());
         }

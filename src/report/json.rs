@@ -27,9 +27,13 @@ pub fn summary_json(summary: &Summary, info: &RunInfo) -> Value {
         "config": info.config,
         "metrics": summary.metrics,
         "pixel_accuracy": summary.pixel_accuracy,
+        "frequency_weighted_jaccard": summary.frequency_weighted_jaccard,
         "classes": summary.classes,
         "mean": summary.mean,
     });
+    if let (Some(ids), Value::Object(map)) = (&summary.mean_classes, &mut doc) {
+        map.insert("mean_classes".into(), json!(ids));
+    }
     if let Value::Object(map) = &mut doc {
         for (k, v) in &info.extra {
             map.insert(k.clone(), v.clone());

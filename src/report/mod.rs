@@ -28,7 +28,7 @@ pub use significance::{
     RunComparison, RunLabel, significance_csv, significance_json, significance_text,
 };
 pub use table::column_widths;
-pub use table::{render_csv, render_markdown, render_table};
+pub use table::render_csv;
 
 use crate::summary::Summary;
 
@@ -46,19 +46,44 @@ pub enum Format {
     Json,
 }
 
+/// Which averages the table renderers show (`--average`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Average {
+    /// Dataset-level values (counts summed over images, then divided).
+    #[default]
+    Dataset,
+    /// The means of per-image values over the images where each is defined.
+    Images,
+    /// Both: the dataset table, then the image-averaged one.
+    Both,
+}
+
 /// What the table renderers show.
 #[derive(Debug, Clone, Copy, Default)]
 pub struct TableOptions {
     /// Include the background class as a row (it never counts in the mean).
     pub show_background: bool,
+    /// Which averages to show (the image averages need a summary that
+    /// holds them; see [`Summary::over_images`](crate::Summary::over_images)).
+    pub average: Average,
 }
 
 /// Renders `summary` in `format`. `info` supplies the JSON document's
 /// provenance fields.
 pub fn render(summary: &Summary, format: Format, opts: TableOptions, info: &RunInfo) -> String {
+    let view = summary.over_images();
+    let tables = |one: fn(&Summary, TableOptions, bool) -> String| match (opts.average, &view) {
+        (Average::Images, Some(v)) => one(v, opts, true),
+        (Average::Both, Some(v)) => format!(
+            "{}\nmean over images:\n{}",
+            one(summary, opts, false),
+            one(v, opts, true)
+        ),
+        _ => one(summary, opts, false),
+    };
     match format {
-        Format::Table => render_table(summary, opts),
-        Format::Markdown => render_markdown(summary, opts),
+        Format::Table => tables(table::render_table),
+        Format::Markdown => tables(table::render_markdown),
         Format::Csv => render_csv(summary),
         Format::Json => {
             let mut s = serde_json::to_string_pretty(&summary_json(summary, info))

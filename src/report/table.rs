@@ -61,23 +61,46 @@ fn header(summary: &Summary) -> Vec<String> {
     h
 }
 
-fn footer(summary: &Summary) -> String {
+fn footer(summary: &Summary, over_images: bool) -> String {
     let mut s = format!("{} images", summary.images);
     if summary.metrics.jaccard {
         s.push_str(&format!(
             "; pixel accuracy {}%",
             percent(summary.pixel_accuracy)
         ));
+        s.push_str(&format!(
+            "; fwIoU {}%",
+            percent(summary.frequency_weighted_jaccard)
+        ));
     }
-    s.push_str(
-        "; values in %, mean over non-background classes of the defined values (n/a = undefined)",
-    );
+    let over = match &summary.mean_classes {
+        Some(ids) => format!(
+            "classes {}",
+            ids.iter()
+                .map(usize::to_string)
+                .collect::<Vec<_>>()
+                .join(",")
+        ),
+        None if summary.classes.iter().any(|c| c.background) => {
+            "non-background classes".to_string()
+        }
+        None => "all classes".to_string(),
+    };
+    let values = if over_images {
+        "values in %, each the mean over the images where it is defined"
+    } else {
+        "values in %"
+    };
+    s.push_str(&format!(
+        "; {values}, mean over {over} of the defined values (n/a = undefined)"
+    ));
     s
 }
 
 /// An aligned plain-text table: one row per class, J, P, R, Dice (and F^w_β)
 /// in percent with two decimals, a mean row, and the number of images.
-pub fn render_table(summary: &Summary, opts: TableOptions) -> String {
+/// `over_images`: the summary's values are image means (the footer says so).
+pub fn render_table(summary: &Summary, opts: TableOptions, over_images: bool) -> String {
     let header = header(summary);
     let rows = rows(summary, opts);
     let widths = column_widths(&header, &rows);
@@ -111,13 +134,14 @@ pub fn render_table(summary: &Summary, opts: TableOptions) -> String {
         out.push_str(&line(r));
         out.push('\n');
     }
-    out.push_str(&footer(summary));
+    out.push_str(&footer(summary, over_images));
     out.push('\n');
     out
 }
 
 /// A Markdown table (percent, two decimals; the mean row in bold).
-pub fn render_markdown(summary: &Summary, opts: TableOptions) -> String {
+/// `over_images` as for [`render_table`].
+pub fn render_markdown(summary: &Summary, opts: TableOptions, over_images: bool) -> String {
     let header = header(summary);
     let rows = rows(summary, opts);
     let mut out = format!("| {} |\n", header.join(" | "));
@@ -142,7 +166,7 @@ pub fn render_markdown(summary: &Summary, opts: TableOptions) -> String {
         };
         out.push_str(&format!("| {} |\n", cells.join(" | ")));
     }
-    out.push_str(&format!("\n{}\n", footer(summary)));
+    out.push_str(&format!("\n{}\n", footer(summary, over_images)));
     out
 }
 
@@ -164,6 +188,13 @@ pub fn render_csv(summary: &Summary) -> String {
             header.extend([format!("{}_lo", m.name()), format!("{}_hi", m.name())]);
         }
     }
+    let over_images = summary.mean.mean_over_images.is_some();
+    let image_means = |v: &Option<crate::PerMetric<Option<f64>>>| {
+        Metric::ALL.map(|m| csv_value(v.as_ref().and_then(|v| *v.get(m))))
+    };
+    if over_images {
+        header.extend(Metric::ALL.map(|m| format!("{}_over_images", m.name())));
+    }
     let mut doc = CsvDoc::new(header);
     for c in &summary.classes {
         let mut row = vec![c.id.to_string(), c.name.clone()];
@@ -171,6 +202,9 @@ pub fn render_csv(summary: &Summary) -> String {
         row.extend([u(c.tp), u(c.fp), u(c.fn_), u(c.tn), u(c.fwb_images)]);
         if with_ci {
             row.extend(Metric::ALL.into_iter().flat_map(|m| bounds(c.interval(m))));
+        }
+        if over_images {
+            row.extend(image_means(&c.mean_over_images));
         }
         doc.row(row);
     }
@@ -183,6 +217,9 @@ pub fn render_csv(summary: &Summary) -> String {
                 .into_iter()
                 .flat_map(|m| bounds(summary.mean.interval(m))),
         );
+    }
+    if over_images {
+        row.extend(image_means(&summary.mean.mean_over_images));
     }
     doc.row(row);
     doc.finish()

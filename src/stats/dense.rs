@@ -29,7 +29,8 @@ const FWB: usize = 4;
 pub(crate) struct Layout {
     pub classes: usize,
     pub metrics: MetricSet,
-    pub background: Option<usize>,
+    /// Bit `c` set: class `c` enters the means.
+    pub in_mean: [u64; crate::classes::MAX_CLASSES / 64],
 }
 
 impl Layout {
@@ -37,8 +38,16 @@ impl Layout {
         Self {
             classes: classes.len(),
             metrics,
-            background: classes.background().map(usize::from),
+            in_mean: std::array::from_fn(|w| {
+                (0..64)
+                    .filter(|b| classes.in_mean(w * 64 + b))
+                    .fold(0u64, |m, b| m | 1 << b)
+            }),
         }
+    }
+
+    fn in_mean(&self, c: usize) -> bool {
+        self.in_mean[c / 64] >> (c % 64) & 1 == 1
     }
 
     fn per_class(&self) -> usize {
@@ -100,7 +109,7 @@ impl Layout {
         }
         for m in 0..M {
             let (mut sum, mut n) = (0.0, 0usize);
-            for c in (0..self.classes).filter(|&c| Some(c) != self.background) {
+            for c in (0..self.classes).filter(|&c| self.in_mean(c)) {
                 let v = out[c * M + m];
                 if !v.is_nan() {
                     sum += v;
