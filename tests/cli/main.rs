@@ -17,6 +17,7 @@ mod rescale_cli;
 mod score_errors;
 mod score_golden;
 mod score_stats;
+mod semseg_golden;
 mod stats_cli;
 mod stats_golden;
 mod stats_properties;

@@ -1,0 +1,274 @@
+//! Cityscapes- and ADE20K-style fixtures scored with the preset alone equal
+//! the independent NumPy implementation of mmseg's IoUMetric conventions
+//! (scripts/golden_mmseg.py) exactly: dataset and image averages, aAcc,
+//! fwIoU and the confusion matrix.
+
+use crate::common::{affmetrics, root};
+use serde_json::Value;
+
+fn dir(sub: &str) -> String {
+    root()
+        .join("fixtures/semseg")
+        .join(sub)
+        .display()
+        .to_string()
+}
+
+fn run(args: &[&str]) -> String {
+    let out = affmetrics().args(args).output().unwrap();
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn golden(name: &str) -> Value {
+    serde_json::from_str(
+        &std::fs::read_to_string(root().join("fixtures/semseg").join(name)).unwrap(),
+    )
+    .unwrap()
+}
+
+/// Our measure names for the golden file's.
+const MEASURES: [(&str, &str); 4] = [
+    ("iou", "jaccard"),
+    ("acc", "recall"),
+    ("precision", "precision"),
+    ("dice", "dice"),
+];
+
+fn check(ours: &Value, g: &Value, what: &str) {
+    let n = g["classes"].as_u64().unwrap() as usize;
+    let classes = ours["classes"].as_array().unwrap();
+    assert_eq!(classes.len(), n, "{what}");
+    assert_eq!(ours["images"], g["images"], "{what}");
+    assert_eq!(ours["pixel_accuracy"], g["aAcc"], "{what}: aAcc");
+    assert_eq!(
+        ours["frequency_weighted_jaccard"], g["fwIoU"],
+        "{what}: fwIoU"
+    );
+    for (theirs, mine) in MEASURES {
+        for c in 0..n {
+            assert_eq!(
+                classes[c][mine], g["dataset"][theirs][c],
+                "{what}: class {c} {mine} (dataset)"
+            );
+            assert_eq!(
+                classes[c]["mean_over_images"][mine], g["over_images"][theirs][c],
+                "{what}: class {c} {mine} (over images)"
+            );
+        }
+        assert_eq!(
+            ours["mean"][mine], g["dataset_mean"][theirs],
+            "{what}: mean {mine}"
+        );
+        assert_eq!(
+            ours["mean"]["mean_over_images"][mine], g["over_images_mean"][theirs],
+            "{what}: mean {mine} over images"
+        );
+    }
+    // No background: every class is in the mean.
+    assert!(classes.iter().all(|c| c["background"] == false), "{what}");
+}
+
+fn matrix(csv: &str) -> Vec<Vec<u64>> {
+    csv.lines()
+        .skip(1)
+        .map(|l| {
+            // Names may be quoted but hold no comma here.
+            l.split(',').skip(1).map(|c| c.parse().unwrap()).collect()
+        })
+        .collect()
+}
+
+#[test]
+fn cityscapes_preset_matches_mmseg_conventions() {
+    let g = golden("cityscapes/expected.json");
+    let (pred, gt) = (dir("cityscapes/pred"), dir("cityscapes/gt"));
+    let base = ["score", "-q", &pred, &gt, "--preset", "cityscapes"];
+    let mut a = base.to_vec();
+    a.extend(["--average", "both", "--json", "-"]);
+    let ours: Value = serde_json::from_str(&run(&a)).unwrap();
+    check(&ours, &g, "cityscapes");
+    assert_eq!(ours["config"]["ignore_index"], 255);
+    let mut a = base.to_vec();
+    a.extend(["--confusion", "-"]);
+    let csv = run(&a);
+    assert!(csv.starts_with("gt\\pred,road,sidewalk,"), "{csv}");
+    assert!(csv.lines().next().unwrap().ends_with(",bicycle,ignore:255"));
+    let want: Vec<Vec<u64>> = serde_json::from_value(g["confusion"].clone()).unwrap();
+    assert_eq!(matrix(&csv), want);
+}
+
+#[test]
+fn cityscapes_label_ids_through_a_label_map_match_too() {
+    let g = golden("cityscapes/expected_labelids.json");
+    let (pred, gt, map) = (
+        dir("cityscapes/pred"),
+        dir("cityscapes/gt_labelids"),
+        dir("cityscapes/labelid_to_trainid.csv"),
+    );
+    let args = [
+        "score",
+        "-q",
+        &pred,
+        &gt,
+        "--preset",
+        "cityscapes",
+        "--label-map",
+        &map,
+        "--label-map-on",
+        "gt",
+        "--average",
+        "both",
+        "--json",
+        "-",
+    ];
+    let ours: Value = serde_json::from_str(&run(&args)).unwrap();
+    check(&ours, &g, "cityscapes label ids");
+    assert_eq!(ours["config"]["label_map"]["on"], "gt");
+    // Without the map the label ids are out of range for 19 classes.
+    let out = affmetrics()
+        .args(["score", "-q", &pred, &gt, "--preset", "cityscapes"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    // Strict: a map without id 0 names the annotation and the map.
+    let d = tempfile::tempdir().unwrap();
+    let partial = d.path().join("partial.csv");
+    let text = std::fs::read_to_string(&map).unwrap();
+    std::fs::write(&partial, text.replace("\n0,255\n", "\n")).unwrap();
+    let out = affmetrics()
+        .args([
+            "score",
+            "-q",
+            &pred,
+            &gt,
+            "--preset",
+            "cityscapes",
+            "--label-map-on",
+            "gt",
+        ])
+        .args([
+            "--label-map",
+            partial.to_str().unwrap(),
+            "--label-map-strict",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("gt_labelids") && err.contains("label id 0") && err.contains("partial.csv"),
+        "{err}"
+    );
+}
+
+#[test]
+fn ade20k_preset_reduces_zero_label_as_mmseg() {
+    let g = golden("ade20k/expected.json");
+    let (pred, gt) = (dir("ade20k/pred"), dir("ade20k/gt"));
+    let args = [
+        "score",
+        "-q",
+        &pred,
+        &gt,
+        "--preset",
+        "ade20k",
+        "--average",
+        "both",
+        "--json",
+        "-",
+    ];
+    let ours: Value = serde_json::from_str(&run(&args)).unwrap();
+    check(&ours, &g, "ade20k");
+    assert_eq!(ours["config"]["reduce_zero_label"], true);
+    assert_eq!(ours["classes"][0]["name"], "wall");
+    // The same numbers from the explicit options.
+    let d = tempfile::tempdir().unwrap();
+    let names = d.path().join("ade20k_classes.txt");
+    std::fs::write(&names, affmetrics::ADE20K.join("\n") + "\n").unwrap();
+    let explicit = [
+        "score",
+        "-q",
+        &pred,
+        &gt,
+        "--class-names-file",
+        names.to_str().unwrap(),
+        "--background",
+        "none",
+        "--ignore-index",
+        "255",
+        "--reduce-zero-label",
+        "--average",
+        "both",
+        "--json",
+        "-",
+    ];
+    let again: Value = serde_json::from_str(&run(&explicit)).unwrap();
+    assert_eq!(again["classes"], ours["classes"]);
+    assert_eq!(again["mean"], ours["mean"]);
+}
+
+#[test]
+fn mean_classes_choose_the_mean_and_aggregate_averages_images_too() {
+    let (pred, gt) = (dir("cityscapes/pred"), dir("cityscapes/gt"));
+    let d = tempfile::tempdir().unwrap();
+    let pi = d.path().join("pi.csv");
+    let args = [
+        "score",
+        "-q",
+        &pred,
+        &gt,
+        "--preset",
+        "cityscapes",
+        "--mean-classes",
+        "road,2,car",
+        "--average",
+        "both",
+        "--json",
+        "-",
+        "--per-image",
+        pi.to_str().unwrap(),
+    ];
+    let ours: Value = serde_json::from_str(&run(&args)).unwrap();
+    let j = |c: usize| ours["classes"][c]["jaccard"].as_f64().unwrap();
+    assert_eq!(
+        ours["mean"]["jaccard"].as_f64().unwrap(),
+        (j(0) + j(2) + j(13)) / 3.0
+    );
+    assert_eq!(ours["mean_classes"], serde_json::json!([0, 2, 13]));
+    let again: Value = serde_json::from_str(&run(&[
+        "aggregate",
+        "-q",
+        pi.to_str().unwrap(),
+        "--preset",
+        "cityscapes",
+        "--mean-classes",
+        "road,2,car",
+        "--average",
+        "both",
+        "--json",
+        "-",
+    ]))
+    .unwrap();
+    assert_eq!(again["classes"], ours["classes"]);
+    assert_eq!(again["mean"], ours["mean"]);
+    let out = affmetrics()
+        .args([
+            "score",
+            "-q",
+            &pred,
+            &gt,
+            "--preset",
+            "cityscapes",
+            "--mean-classes",
+            "road,plane",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("\"plane\""));
+}
