@@ -34,9 +34,22 @@ pub fn class_set(
         (Some(0), _, _) => return Err(PyValueError::new_err("num_classes must be at least 1")),
         (Some(n), _, _) => ClassSet::numbered(n).map_err(py_err)?,
         (_, Some(names), _) => ClassSet::named(names).map_err(py_err)?,
-        (_, _, Some(p)) => ClassSet::preset(Preset::parse(p).ok_or_else(|| {
-            PyValueError::new_err(format!("unknown preset {p:?}: the presets are umd, choc"))
-        })?),
+        (_, _, Some(p)) => match Preset::parse(p) {
+            Some(p @ (Preset::Umd | Preset::Choc)) => ClassSet::preset(p),
+            // Their conventions (no background, ignore 255, ADE20K's
+            // reduce-zero-label) are the CLI's for now: refused rather than
+            // scored as if they had a background 0.
+            Some(_) => {
+                return Err(PyValueError::new_err(format!(
+                    "preset {p:?} is not in the Python package yet (its label conventions are the CLI's: affmetrics score --preset {p}); give class_names=, background=None, ignore_index=255"
+                )));
+            }
+            None => {
+                return Err(PyValueError::new_err(format!(
+                    "unknown preset {p:?}: the presets are umd, choc"
+                )));
+            }
+        },
         (None, None, None) => {
             return Err(PyValueError::new_err(
                 "say which classes the masks hold: num_classes=N, class_names=[...], or preset='umd'|'choc'",

@@ -102,6 +102,11 @@ def test_settings_checked():
         affmetrics.Evaluator(3, preset="umd")
     with pytest.raises(ValueError, match="unknown preset"):
         affmetrics.Evaluator(preset="coco")
+    # The CLI's semantic-segmentation presets carry label conventions the
+    # package does not apply yet: refused, never scored with background 0.
+    for p in ("cityscapes", "ade20k"):
+        with pytest.raises(ValueError, match="not in the Python package yet"):
+            affmetrics.Evaluator(preset=p)
     with pytest.raises(ValueError, match="beta must be a positive number"):
         affmetrics.Evaluator(3, beta=0.0)
     with pytest.raises(ValueError, match="unknown measure"):
