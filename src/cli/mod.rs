@@ -12,6 +12,7 @@ mod paths;
 mod plot;
 mod rescale;
 mod score;
+mod shell;
 mod significance;
 mod sweep;
 
@@ -55,6 +56,10 @@ pub enum Command {
     Rescale(rescale::RescaleArgs),
     Occupancy(occupancy::OccupancyArgs),
     Significance(significance::SignificanceArgs),
+    /// Print a shell completion script (bash, zsh, fish, powershell, elvish).
+    Completions(shell::CompletionsArgs),
+    /// Print the man page of affmetrics or of one of its commands (roff).
+    Man(shell::ManArgs),
 }
 
 /// Parses the process arguments, runs the command and maps its error to
@@ -83,5 +88,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Rescale(args) => rescale::run(args),
         Command::Occupancy(args) => occupancy::run(args),
         Command::Significance(args) => significance::run(args),
+        Command::Completions(args) => shell::completions(args),
+        Command::Man(args) => shell::man(args),
     }
 }

@@ -18,6 +18,7 @@ mod score_errors;
 mod score_golden;
 mod score_stats;
 mod semseg_golden;
+mod shell_cli;
 mod stats_cli;
 mod stats_golden;
 mod stats_properties;

@@ -469,6 +469,8 @@ fn help_examples_fit_80_columns_one_command_a_line() {
         "rescale",
         "occupancy",
         "significance",
+        "completions",
+        "man",
     ] {
         let out = affmetrics().args([cmd, "--help"]).output().unwrap();
         let text = String::from_utf8(out.stdout).unwrap();
