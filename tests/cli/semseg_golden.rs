@@ -272,3 +272,76 @@ fn mean_classes_choose_the_mean_and_aggregate_averages_images_too() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("\"plane\""));
 }
+
+#[test]
+fn hostile_label_and_class_options_get_clear_errors() {
+    let (pred, gt) = (dir("cityscapes/pred"), dir("cityscapes/gt"));
+    let d = tempfile::tempdir().unwrap();
+    let file = |name: &str, text: &str| {
+        let p = d.path().join(name);
+        std::fs::write(&p, text).unwrap();
+        p.display().to_string()
+    };
+    let blank = file("blank.txt", "a\n\nb\n");
+    let dup = file("dup.txt", "a\na\n");
+    let notlist = file("names.json", "{\"a\": 1}");
+    let badmap = file("bad.csv", "7,0\n8,one\n");
+    let twice = file("twice.json", "[[7, 0], [7, 1]]");
+    let missing = d.path().join("missing.csv").display().to_string();
+    let cases: Vec<(Vec<&str>, i32, &str)> = vec![
+        (
+            vec!["--classes", "19", "--reduce-zero-label"],
+            2,
+            "--ignore-index",
+        ),
+        (vec!["--class-names-file", &blank], 1, "line 2 is blank"),
+        (vec!["--class-names-file", &dup], 1, "appears twice"),
+        (vec!["--class-names-file", &notlist], 1, "JSON list"),
+        (
+            vec!["--preset", "cityscapes", "--label-map", &badmap],
+            1,
+            "line 2",
+        ),
+        (
+            vec!["--preset", "cityscapes", "--label-map", &twice],
+            1,
+            "mapped twice",
+        ),
+        (
+            vec!["--preset", "cityscapes", "--label-map", &missing],
+            1,
+            "missing.csv",
+        ),
+        (
+            vec!["--preset", "cityscapes", "--label-map-strict"],
+            2,
+            "--label-map",
+        ),
+        (
+            vec!["--preset", "cityscapes", "--mean-classes", "0,0"],
+            2,
+            "listed twice",
+        ),
+        (
+            vec!["--preset", "cityscapes", "--mean-classes", "19"],
+            2,
+            "neither a class id",
+        ),
+        (vec!["--preset", "umd", "--preset", "choc"], 2, "--preset"),
+        (
+            vec!["--preset", "cityscapes", "--class-names", "a,b"],
+            2,
+            "cannot be used",
+        ),
+    ];
+    for (extra, code, needle) in cases {
+        let out = affmetrics()
+            .args(["score", "-q", &pred, &gt])
+            .args(&extra)
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(code), "{extra:?}: {err}");
+        assert!(err.contains(needle), "{extra:?}: {err}");
+    }
+}
