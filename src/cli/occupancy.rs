@@ -8,12 +8,12 @@ use clap::{Args, ValueEnum};
 use serde_json::json;
 
 use crate::dataset::{key_of, list_masks};
-use crate::io::write_atomic;
 use crate::occupancy::{BoxStats, ObjectSet, Whiskers, pgfplots_table};
 use crate::report::{CsvDoc, python_float};
 
 use super::common::{
-    CliError, InputArgs, RunArgs, check_interrupt, check_outputs, progress_bar, thread_pool, usage,
+    CliError, InputArgs, Outputs, RunArgs, check_interrupt, check_outputs, progress_bar,
+    split_outputs, thread_pool, usage,
 };
 
 /// Which pixels are object pixels (shared with `rescale`).
@@ -202,11 +202,10 @@ pub fn mask_occupancies(
 
 pub fn run(args: OccupancyArgs) -> Result<(), CliError> {
     let objects = args.objects.object_set(None)?;
-    let outputs: Vec<&std::path::Path> = [&args.per_image, &args.pgfplots]
-        .into_iter()
-        .flatten()
-        .map(PathBuf::as_path)
-        .collect();
+    let (outputs, _) = split_outputs(&[
+        ("--per-image", &args.per_image),
+        ("--pgfplots", &args.pgfplots),
+    ])?;
     check_outputs(&outputs, &[&args.mask_dir])?;
     let (masks, values) = mask_occupancies(
         &args.mask_dir,
@@ -223,6 +222,7 @@ pub fn run(args: OccupancyArgs) -> Result<(), CliError> {
             args.mask_dir.display()
         ))
     })?;
+    let mut out = Outputs::default();
     if let Some(p) = &args.per_image {
         let mut doc = CsvDoc::new(["image", "occupancy"]);
         for ((_, path), v) in masks.iter().zip(&values) {
@@ -235,11 +235,17 @@ pub fn run(args: OccupancyArgs) -> Result<(), CliError> {
             };
             doc.row([name, v.map(python_float).unwrap_or_default()]);
         }
-        write_atomic(p, doc.finish().as_bytes())?;
+        out.add(p, doc.finish().into_bytes())?;
     }
     let whiskers: Whiskers = args.whiskers.into();
     if let Some(p) = &args.pgfplots {
-        write_atomic(p, pgfplots_table(&[stats], whiskers).as_bytes())?;
+        out.add(p, pgfplots_table(&[stats], whiskers).into_bytes())?;
+    }
+    // Both files or neither; an output given as `-` takes stdout.
+    crate::io::commit_all(out.files)?;
+    if let Some(doc) = out.stdout {
+        let _ = std::io::stdout().lock().write_all(&doc);
+        return Ok(());
     }
     let set = args.mask_dir.display().to_string();
     let info = json!({

@@ -289,7 +289,7 @@ pub fn check_outputs(outputs: &[&Path], inputs: &[&Path]) -> Result<(), CliError
     check_inputs_exist(inputs)?;
     if outputs.iter().any(|o| is_stdout(o)) {
         return Err(usage(
-            "`-` (standard output) is accepted by --json only; give the other outputs a file name",
+            "this output does not take `-` (standard output): give it a file name",
         ));
     }
     let reaches: Vec<Vec<PathBuf>> = if outputs.is_empty() {

@@ -10,8 +10,8 @@ use crate::sweep::{SweepPoint, discover_sets, masks_dir, sweep_csv, sweep_pgfplo
 use crate::{EvalOptions, Evaluator, PairOptions, pair_directories};
 
 use super::common::{
-    ClassArgs, CliError, InputArgs, MeasureArg, MeasureArgs, RunArgs, check_interrupt,
-    check_outputs, progress_bar, thread_pool, usage,
+    ClassArgs, CliError, InputArgs, MeasureArg, MeasureArgs, Outputs, RunArgs, check_interrupt,
+    check_outputs, progress_bar, split_outputs, thread_pool, usage,
 };
 use super::labels::LabelArgs;
 
@@ -97,11 +97,7 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
         }
         models.push((name, PathBuf::from(root.trim())));
     }
-    let outputs: Vec<&Path> = [&args.out, &args.pgfplots]
-        .into_iter()
-        .flatten()
-        .map(PathBuf::as_path)
-        .collect();
+    let (outputs, _) = split_outputs(&[("--out", &args.out), ("--pgfplots", &args.pgfplots)])?;
     let mut inputs: Vec<&Path> = vec![args.gt_root.as_path()];
     inputs.extend(models.iter().map(|(_, p)| p.as_path()));
     check_outputs(&outputs, &inputs)?;
@@ -190,11 +186,19 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
     }
     let names: Vec<String> = models.iter().map(|(n, _)| n.clone()).collect();
     let pgf = sweep_pgfplots(&names, &sets, &points, metric);
+    // Both files or neither; an output given as `-` takes stdout.
+    let mut out = Outputs::default();
     if let Some(p) = &args.out {
-        crate::io::write_atomic(p, sweep_csv(&points).as_bytes())?;
+        out.add(p, sweep_csv(&points).into_bytes())?;
     }
     if let Some(p) = &args.pgfplots {
-        crate::io::write_atomic(p, pgf.as_bytes())?;
+        out.add(p, pgf.clone().into_bytes())?;
+    }
+    crate::io::commit_all(out.files)?;
+    if let Some(doc) = out.stdout {
+        use std::io::Write;
+        let _ = std::io::stdout().lock().write_all(&doc);
+        return Ok(());
     }
     // The pgfplots table, aligned for the terminal (without the CoID column).
     let rows: Vec<Vec<&str>> = pgf

@@ -295,6 +295,31 @@ fn sweep_tabulates_mean_jaccard_per_factor() {
     assert!(csv.starts_with("model,factor,class,jaccard,precision,recall,fwb\n"));
     assert!(csv.contains("M,1,mean,0.4085789285439376,"), "{csv}");
     assert_eq!(csv.lines().count(), 1 + 2 * 2 * 9);
+    // `--pgfplots -`: the table on stdout in place of the printed one, and
+    // the CSV file written as before.
+    std::fs::remove_file(&out_csv).unwrap();
+    let printed = run_ok(&[
+        "sweep",
+        "--gt-root",
+        &g,
+        "--model",
+        &format!("M={p}"),
+        "--model",
+        &format!("Same={p}"),
+        "--preset",
+        "umd",
+        "-q",
+        "--allow-missing",
+        "--out",
+        out_csv.to_str().unwrap(),
+        "--pgfplots",
+        "-",
+        "--metrics",
+        "jaccard",
+    ]);
+    assert_eq!(printed, table);
+    assert_eq!(std::fs::read_to_string(&out_csv).unwrap(), csv);
+    assert!(!d.path().join("-").exists());
 }
 
 #[test]

@@ -84,6 +84,17 @@ fn per_image_csv_and_summary_match_numpy() {
         .stdout
         .clone();
     let text = fs::read_to_string(&per_image).unwrap();
+    // `--per-image -`: the same CSV on stdout, in place of the summary.
+    let printed = bin()
+        .arg("occupancy")
+        .arg(gt())
+        .args(["--format", "csv", "--per-image", "-"])
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    assert_eq!(String::from_utf8(printed).unwrap(), text);
     let mut lines = text.lines();
     assert_eq!(lines.next(), Some("image,occupancy"));
     let rows: Vec<(String, String)> = lines
