@@ -216,3 +216,44 @@ fn every_score_output_flag_takes_a_dash() {
     let text = ok(score(&a));
     serde_json::from_str::<serde_json::Value>(&text).unwrap();
 }
+
+#[test]
+fn merged_shards_average_over_images_as_one_run() {
+    let d = tempfile::tempdir().unwrap();
+    let mut states = Vec::new();
+    for k in 1..=3 {
+        let s = d.path().join(format!("s{k}.json"));
+        ok(score(&[
+            "--shard",
+            &format!("{k}/3"),
+            "--save-state",
+            s.to_str().unwrap(),
+        ]));
+        states.push(s.to_str().unwrap().to_string());
+    }
+    let mut a = vec!["merge", "--quiet", "--average", "both", "--json", "-"];
+    a.extend(states.iter().map(String::as_str));
+    let merged: serde_json::Value =
+        serde_json::from_str(&ok(affmetrics().args(&a).output().unwrap())).unwrap();
+    let single: serde_json::Value =
+        serde_json::from_str(&ok(score(&["--average", "both", "--json", "-"]))).unwrap();
+    assert_eq!(merged["classes"], single["classes"]);
+    assert_eq!(merged["mean"], single["mean"]);
+    assert!(single["mean"]["mean_over_images"]["jaccard"].is_number());
+    // Without --average the document has no image means (the state keeps them).
+    let mut plain = vec!["merge", "--quiet", "--json", "-"];
+    plain.extend(states.iter().map(String::as_str));
+    let doc: serde_json::Value =
+        serde_json::from_str(&ok(affmetrics().args(&plain).output().unwrap())).unwrap();
+    assert!(doc["mean"].get("mean_over_images").is_none());
+    // A per-image mean sum above its image count is refused by name.
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&states[1]).unwrap()).unwrap();
+    let sums = &mut v["accumulator"]["image_means"]["jaccard"]["fwb_sum"];
+    assert!(sums.is_array(), "{sums}");
+    v["accumulator"]["image_means"]["jaccard"]["fwb_images"][1] = serde_json::json!(0);
+    std::fs::write(&states[1], v.to_string()).unwrap();
+    let out = affmetrics().args(&a).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("s2.json"));
+}
