@@ -124,6 +124,11 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
     if !(args.quiet || metrics.jaccard && metrics.fwb) {
         eprintln!("note: the input holds {} only", describe(metrics));
     }
+    if args.average.over_images() && !metrics.jaccard {
+        return Err(CliError::Data(anyhow::anyhow!(
+            "--average: the files hold no confusion counts (F-beta only), so there are no per-image J, P, R, Dice to average"
+        )));
+    }
     let mut summary = acc.finish(&classes);
     let mut extra = serde_json::Map::new();
     if let Some(opts) = &bootstrap {

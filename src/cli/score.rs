@@ -121,6 +121,11 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     let metrics = args.measures.metric_set();
     let fbeta = args.measures.fbeta()?;
     let (labels, labels_config) = args.labels.mapping(&classes, args.classes.preset())?;
+    if args.average.over_images() && !metrics.jaccard {
+        return Err(usage(
+            "--average images|both averages the per-image J, P, R and Dice: add jaccard to --metrics (F-beta is a mean over images already)",
+        ));
+    }
     if args.confusion.confusion.is_some() && !metrics.jaccard {
         return Err(usage(
             "--confusion needs the confusion counts: add jaccard to --metrics",

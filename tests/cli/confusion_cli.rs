@@ -179,6 +179,10 @@ fn usage_errors_come_before_any_work() {
             "both ask for standard output",
         ),
         (vec!["--confusion-normalize", "gt"], "--confusion"),
+        (
+            vec!["--average", "images", "--metrics", "fwb"],
+            "add jaccard to --metrics",
+        ),
     ] {
         let out = score(&args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");
