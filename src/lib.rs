@@ -62,6 +62,7 @@ mod dataset;
 mod error;
 mod evaluate;
 mod io;
+mod labels;
 mod measure;
 mod metrics;
 mod occupancy;
@@ -106,7 +107,8 @@ pub use dataset::{
     list_masks, pair_directories,
 };
 // Classes.
-pub use classes::{CHOC, ClassSet, MAX_CLASSES, Preset, UMD};
+pub use classes::{ADE20K, CHOC, CITYSCAPES, ClassSet, MAX_CLASSES, Preset, UMD};
+pub use labels::{LabelMap, LabelMapping, LabelTransform};
 // Per-image measures.
 pub use metrics::{
     ClassCounts, DistanceMaps, DistanceTransform, FbetaParams, FbetaResult, FbetaScratch,
@@ -115,7 +117,9 @@ pub use metrics::{
     weighted_fbeta_class,
 };
 // Accumulate.
-pub use metrics::{Confusion, ExactSum, FbetaMeans};
+pub use metrics::{
+    Confusion, ConfusionMatrix, ExactSum, FbetaMeans, ImageMeans, Normalize, confusion_matrix,
+};
 pub use summary::{Accumulator, MetricSet};
 // Evaluate folders.
 pub use evaluate::{EvalOptions, EvalScratch, Evaluator, ImageRecord, PairMeasures, measure_pair};
@@ -125,7 +129,9 @@ pub use summary::{
     parse_summary_json,
 };
 // Report.
-pub use report::{Format, RunInfo, TableOptions, render, summary_json};
+pub use report::{
+    Format, RunInfo, TableOptions, confusion_csv, confusion_json, render, summary_json,
+};
 // Per-image records, written and read back.
 pub use per_image::{
     ImageScores, Layout, LegacyCsvWriter, LongCsvWriter, PerImageTable, parse_per_image_csv,

@@ -258,6 +258,9 @@ pub fn score<'py>(
         fbeta,
         occupancy: None,
         max_pixels,
+        confusion_matrix: false,
+        image_means: false,
+        labels: Default::default(),
     });
     let boot_opts = bootstrap.map(|resamples| BootstrapOptions {
         resamples,

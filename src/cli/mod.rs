@@ -4,6 +4,8 @@
 mod aggregate;
 mod common;
 mod compare;
+mod confusion;
+mod labels;
 mod merge;
 mod occupancy;
 mod overlay;
@@ -12,6 +14,7 @@ mod plot;
 mod report;
 mod rescale;
 mod score;
+mod shell;
 mod significance;
 mod sweep;
 mod worst;
@@ -40,7 +43,7 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Score predicted masks against annotations (J, P, R, Dice per class).
-    Score(score::ScoreArgs),
+    Score(Box<score::ScoreArgs>),
     /// Recompute the summary from saved per-image CSVs (ours or the legacy layout).
     Aggregate(aggregate::AggregateArgs),
     /// Compare models across test sets in one paper-style table.
@@ -60,6 +63,10 @@ pub enum Command {
     Overlay(overlay::OverlayArgs),
     /// Write a self-contained HTML report: summary, figures, worst images.
     Report(report::ReportArgs),
+    /// Print a shell completion script (bash, zsh, fish, powershell, elvish).
+    Completions(shell::CompletionsArgs),
+    /// Print the man page of affmetrics or of one of its commands (roff).
+    Man(shell::ManArgs),
 }
 
 /// Parses the process arguments, runs the command and maps its error to
@@ -79,7 +86,7 @@ pub fn main() -> std::process::ExitCode {
 pub fn run(cli: Cli) -> Result<(), CliError> {
     common::install_interrupt_handler();
     match cli.command {
-        Command::Score(args) => score::run(args),
+        Command::Score(args) => score::run(*args),
         Command::Aggregate(args) => aggregate::run(args),
         Command::Merge(args) => merge::run(args),
         Command::Compare(args) => compare::run(args),
@@ -90,5 +97,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Significance(args) => significance::run(args),
         Command::Overlay(args) => overlay::run(args),
         Command::Report(args) => report::run(args),
+        Command::Completions(args) => shell::completions(args),
+        Command::Man(args) => shell::man(args),
     }
 }

@@ -151,11 +151,9 @@ pub fn images_of(
 /// F-beta when `fwb`.
 pub fn overlay_evaluator(classes: &ClassSet, fwb: bool, max_pixels: u64) -> Evaluator {
     Evaluator::new(EvalOptions {
-        classes: classes.clone(),
         metrics: MetricSet { jaccard: true, fwb },
-        fbeta: Default::default(),
-        occupancy: None,
         max_pixels,
+        ..EvalOptions::new(classes.clone())
     })
 }
 

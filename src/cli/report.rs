@@ -200,6 +200,7 @@ fn score(args: &ReportArgs, dirs: Option<&(PathBuf, PathBuf)>) -> Result<Run, Cl
             classes.ignore(),
         )),
         max_pixels: args.input.max_pixels,
+        ..EvalOptions::new(classes.clone())
     });
     let (mut images, mut occupancies) = (Vec::new(), Vec::new());
     let bar = progress_bar(pairing.pairs.len() as u64, args.run.quiet, "scoring");

@@ -3,10 +3,9 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use serde_json::json;
+use serde_json::{Value, json};
 
 use crate::dataset::{Shard, fingerprint};
-use crate::io::AtomicFile;
 use crate::occupancy::ObjectSet;
 use crate::per_image::ImageScores;
 use crate::per_image::{LegacyCsvWriter, LongCsvWriter};
@@ -16,10 +15,12 @@ use crate::stats::BinEdges;
 use crate::{EvalOptions, Evaluator, PairOptions, pair_directories};
 
 use super::common::{
-    BootstrapArgs, ClassArgs, CliError, FormatArg, InputArgs, MeasureArgs, RunArgs,
-    SummaryOutputArgs, check_interrupt, check_outputs, json_file, named, new_output, progress_bar,
-    resolved, thread_pool, usage, write_summary_outputs,
+    AverageArgs, BootstrapArgs, ClassArgs, CliError, FormatArg, InputArgs, MeasureArgs, OutputSink,
+    Outputs, RunArgs, SummaryOutputArgs, check_interrupt, check_outputs, named, progress_bar,
+    resolved, split_outputs, thread_pool, usage, write_outputs,
 };
+use super::confusion::ConfusionArgs;
+use super::labels::LabelArgs;
 
 /// Score predicted label masks against annotations.
 ///
@@ -87,6 +88,12 @@ pub struct ScoreArgs {
     #[command(flatten)]
     pub worst: super::worst::WorstArgs,
     #[command(flatten)]
+    pub average: AverageArgs,
+    #[command(flatten)]
+    pub labels: LabelArgs,
+    #[command(flatten)]
+    pub confusion: ConfusionArgs,
+    #[command(flatten)]
     pub run: RunArgs,
 }
 
@@ -94,18 +101,15 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     let classes = args.classes.class_set()?;
     args.input.check()?;
     let mut worst = args.worst.collector(&classes, args.measures.metric_set())?;
-    let json = json_file(&args.output.json);
-    let outputs: Vec<&std::path::Path> = [
-        &json,
-        &args.per_image,
-        &args.per_image_legacy,
-        &args.save_state,
-        &args.bins_csv,
-    ]
-    .into_iter()
-    .flatten()
-    .map(PathBuf::as_path)
-    .collect();
+    args.confusion.check()?;
+    let (outputs, stdout_flag) = split_outputs(&[
+        ("--json", &args.output.json),
+        ("--per-image", &args.per_image),
+        ("--per-image-legacy", &args.per_image_legacy),
+        ("--save-state", &args.save_state),
+        ("--bins-csv", &args.bins_csv),
+        ("--confusion", &args.confusion.confusion),
+    ])?;
     check_outputs(&outputs, &[&args.pred_dir, &args.gt_dir])?;
     if !args.run.quiet
         && args.pred_dir.exists()
@@ -119,6 +123,17 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     // Every argument is checked before any file is read.
     let metrics = args.measures.metric_set();
     let fbeta = args.measures.fbeta()?;
+    let (labels, labels_config) = args.labels.mapping(&classes, args.classes.preset())?;
+    if args.average.over_images() && !metrics.jaccard {
+        return Err(usage(
+            "--average images|both averages the per-image J, P, R and Dice: add jaccard to --metrics (F-beta is a mean over images already)",
+        ));
+    }
+    if args.confusion.confusion.is_some() && !metrics.jaccard {
+        return Err(usage(
+            "--confusion needs the confusion counts: add jaccard to --metrics",
+        ));
+    }
     let bootstrap = args.bootstrap.options()?;
     let bins = match &args.occupancy_bins {
         Some(s) => Some(BinEdges::parse(s).map_err(|e| usage(format!("--occupancy-bins: {e}")))?),
@@ -162,6 +177,14 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         fbeta,
         occupancy: bins.is_some().then_some(objects),
         max_pixels: args.input.max_pixels,
+        // Counted for --confusion, and into every saved state (so `merge
+        // --confusion` can write the matrix of sharded runs).
+        confusion_matrix: metrics.jaccard
+            && (args.confusion.confusion.is_some() || args.save_state.is_some()),
+        // Kept for --average images|both, and in every saved state (so
+        // `merge --average` can report them).
+        image_means: args.average.over_images() || args.save_state.is_some(),
+        labels,
     });
     // The bootstrap and the bins need the per-image values (small: counts,
     // never masks).
@@ -179,6 +202,10 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         "metrics": metrics,
         "fwb": metrics.fwb.then_some(fbeta),
     });
+    let mut config = config;
+    if let (Some(Value::Object(add)), Value::Object(c)) = (labels_config, &mut config) {
+        c.extend(add);
+    }
     let extra: serde_json::Map<String, serde_json::Value> = [
         (
             "unpaired".to_string(),
@@ -203,11 +230,11 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     };
 
     let mut long = match &args.per_image {
-        Some(p) => Some(LongCsvWriter::new(AtomicFile::create(p)?, &classes)?),
+        Some(p) => Some(LongCsvWriter::new(OutputSink::create(p)?, &classes)?),
         None => None,
     };
     let mut legacy = match &args.per_image_legacy {
-        Some(p) => Some(LegacyCsvWriter::new(AtomicFile::create(p)?, &classes)?),
+        Some(p) => Some(LegacyCsvWriter::new(OutputSink::create(p)?, &classes)?),
         None => None,
     };
 
@@ -236,6 +263,9 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     let acc = acc?;
     check_interrupt()?;
     let mut summary = acc.finish(&classes);
+    if !args.average.over_images() {
+        summary = summary.without_image_means();
+    }
     if let Some(opts) = &bootstrap {
         let b = crate::stats::bootstrap(&images, &classes, metrics, opts)?;
         summary.attach_intervals(&b);
@@ -282,21 +312,35 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     }
     let info = RunInfo { config, extra };
     // Everything computed: commit every file (all or none), then print.
-    let mut files = Vec::new();
+    let mut out = Outputs::default();
     if let (Some(w), Some(p)) = (long, &args.per_image) {
-        files.push(w.finish().map_err(|e| named(e, p))?);
+        out.add_sink(w.finish().map_err(|e| named(e, p))?);
     }
     if let (Some(w), Some(p)) = (legacy, &args.per_image_legacy) {
-        files.push(w.finish().map_err(|e| named(e, p))?);
+        out.add_sink(w.finish().map_err(|e| named(e, p))?);
     }
     if let (Some(p), Some(b)) = (&args.bins_csv, &binned) {
-        files.push(new_output(p, report::bins_csv(b).as_bytes())?);
+        out.add(p, report::bins_csv(b).into_bytes())?;
     }
     if let Some((p, state)) = state {
         let text = serde_json::to_string(&state).map_err(|e| CliError::Data(e.into()))?;
-        files.push(new_output(p, text.as_bytes())?);
+        out.add(p, text.into_bytes())?;
     }
-    write_summary_outputs(&summary, &args.output, &info, files)?;
+    if let (Some(p), Some(m)) = (&args.confusion.confusion, acc.matrix()) {
+        if let Some(doc) = args.confusion.render(m, &classes)? {
+            out.add(p, doc)?;
+        }
+    }
+    debug_assert_eq!(
+        out.stdout.is_some(),
+        stdout_flag.is_some_and(|f| f != "--json")
+    );
+    let mut output = args.output.clone();
+    output.average = args.average.average();
+    let table_printed = write_outputs(&summary, &output, &info, out.files, out.stdout)?;
+    if !table_printed {
+        return Ok(());
+    }
     if let Some(w) = &worst {
         super::worst::print_worst(w, &args.output);
     }
