@@ -328,3 +328,68 @@ fn only_worst_draws_the_worst_list_of_the_class() {
         .code(2)
         .stderr(predicate::str::contains("not one of the classes"));
 }
+
+#[test]
+fn images_of_any_depth_and_format_stay_grey_and_hidden_folders_are_skipped() {
+    use affmetrics::{ImageFormat, ImagePixels, encode_image};
+    let dir = tempfile::tempdir().unwrap();
+    small_set(dir.path());
+    // The same masks under keys b and c: b with a 16-bit RGB PNG, c with an
+    // 8-bit gray JPEG (upper-case extension); a keeps its 8-bit RGB PNG.
+    for k in ["b", "c"] {
+        for side in ["gt", "pred"] {
+            std::fs::copy(
+                dir.path().join(format!("{side}/a.png")),
+                dir.path().join(format!("{side}/{k}.png")),
+            )
+            .unwrap();
+        }
+    }
+    let deep = ImagePixels::U16(ndarray::Array3::from_shape_fn((4, 6, 3), |(y, x, c)| {
+        (y * 16000 + x * 9000 + c * 3000) as u16
+    }));
+    std::fs::write(
+        dir.path().join("rgb/b.png"),
+        encode_image(&deep, ImageFormat::Png, 90).unwrap(),
+    )
+    .unwrap();
+    let gray = ImagePixels::U8(ndarray::Array3::from_elem((4, 6, 1), 250u8));
+    std::fs::write(
+        dir.path().join("rgb/c.JPEG"),
+        encode_image(&gray, ImageFormat::Jpeg, 90).unwrap(),
+    )
+    .unwrap();
+    // A notebook checkpoint with the same key is skipped (hidden folder).
+    std::fs::create_dir_all(dir.path().join("rgb/.ipynb_checkpoints")).unwrap();
+    std::fs::write(dir.path().join("rgb/.ipynb_checkpoints/a.png"), b"junk").unwrap();
+    affmetrics()
+        .current_dir(dir.path())
+        .args([
+            "overlay", "pred", "gt", "--images", "rgb", "--out", "ov", "-q",
+        ])
+        .args(["--classes", "3", "--ignore-index", "255"])
+        .assert()
+        .success();
+    let gt = affmetrics::read_mask(&dir.path().join("gt/a.png")).unwrap();
+    let pred = affmetrics::read_mask(&dir.path().join("pred/a.png")).unwrap();
+    for k in ["a", "b", "c"] {
+        let n = check_pixels(
+            &dir.path().join(format!("ov/{k}.png")),
+            &gt,
+            &pred,
+            &[1, 2],
+            Some(255),
+        );
+        assert_eq!(n, [7, 2, 2, 1], "{k}");
+    }
+    // Two images with one key are an error naming both.
+    std::fs::write(dir.path().join("rgb/a.jpg"), b"x").unwrap();
+    affmetrics()
+        .current_dir(dir.path())
+        .args(["overlay", "pred", "gt", "--images", "rgb", "--out", "ov2"])
+        .args(["--classes", "3", "--ignore-index", "255"])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("a.jpg").and(predicate::str::contains("a.png")));
+    assert!(!dir.path().join("ov2").exists());
+}

@@ -207,6 +207,42 @@ fn bad_arguments_are_usage_errors_and_write_nothing() {
         .assert()
         .code(2)
         .stderr(predicate::str::contains("PRED_DIR and GT_DIR"));
+    // A per-image file of another run (other measures) and a garbage
+    // summary are data errors naming the files.
+    let (json, pi) = (dir.path().join("s.json"), dir.path().join("pi.csv"));
+    for (file, metrics) in [(&json, "all"), (&pi, "jaccard")] {
+        let flag = if file == &json {
+            "--json"
+        } else {
+            "--per-image"
+        };
+        affmetrics()
+            .arg("score")
+            .arg(umd().join("pred"))
+            .arg(umd().join("gt"))
+            .args(["--preset", "umd", "-q", "--metrics", metrics, flag])
+            .arg(file)
+            .assert()
+            .success();
+    }
+    let from = |summary: &Path| {
+        affmetrics()
+            .args(["report", "-q", "--from"])
+            .arg(summary)
+            .arg("--per-image")
+            .arg(&pi)
+            .arg("-o")
+            .arg(&out)
+            .assert()
+    };
+    from(&json)
+        .code(1)
+        .stderr(predicate::str::contains("hold different measures"));
+    let garbage = dir.path().join("g.json");
+    std::fs::write(&garbage, "{\"images\": 3").unwrap();
+    from(&garbage)
+        .code(1)
+        .stderr(predicate::str::contains("g.json").and(predicate::str::contains("not valid JSON")));
     assert!(!out.exists());
 }
 
