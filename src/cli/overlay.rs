@@ -253,7 +253,8 @@ pub fn run(args: OverlayArgs) -> Result<(), CliError> {
                     if let Some(dir) = target.parent() {
                         std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir, e))?;
                     }
-                    crate::io::write_atomic(&target, &picture.to_png())?;
+                    let png = picture.to_png().map_err(|e| crate::Error::io(&target, e))?;
+                    crate::io::write_atomic(&target, &png)?;
                     bar.inc(1);
                     Ok(())
                 },

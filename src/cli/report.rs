@@ -351,11 +351,14 @@ fn draw_overlays(
         &evaluator,
         &opts,
         |pair, picture| {
+            let png = |p: crate::overlay::Picture| {
+                p.to_png().map_err(|e| crate::Error::io(&args.output, e))
+            };
             Ok((
                 pair.key.clone(),
                 OverlayImages {
-                    thumbnail: picture.shrunk_to(THUMB_WIDTH).to_png(),
-                    full: picture.shrunk_to(FULL_WIDTH).to_png(),
+                    thumbnail: png(picture.shrunk_to(THUMB_WIDTH))?,
+                    full: png(picture.shrunk_to(FULL_WIDTH))?,
                 },
             ))
         },

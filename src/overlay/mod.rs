@@ -124,15 +124,22 @@ impl Picture {
         out
     }
 
-    /// PNG bytes (8-bit RGB).
-    pub fn to_png(&self) -> Vec<u8> {
-        let px = ndarray::Array3::from_shape_vec((self.height, self.width, 3), self.rgb.clone())
-            .map(ImagePixels::U8);
-        match px.map(|p| crate::io::encode_image(&p, crate::io::ImageFormat::Png, 100)) {
-            Ok(Ok(bytes)) => bytes,
-            // The buffer always matches its size.
-            _ => Vec::new(),
-        }
+    /// PNG bytes (8-bit RGB, strongly compressed: overlays are mostly flat
+    /// colour, and the report embeds many of them).
+    ///
+    /// # Errors
+    /// A picture too large for PNG (over 2^31 pixels a side).
+    pub fn to_png(&self) -> std::io::Result<Vec<u8>> {
+        let side = |n: usize| u32::try_from(n).map_err(std::io::Error::other);
+        let mut out = Vec::new();
+        let mut enc = png::Encoder::new(&mut out, side(self.width)?, side(self.height)?);
+        enc.set_color(png::ColorType::Rgb);
+        enc.set_depth(png::BitDepth::Eight);
+        enc.set_compression(png::Compression::High);
+        enc.write_header()
+            .and_then(|mut w| w.write_image_data(&self.rgb))
+            .map_err(std::io::Error::other)?;
+        Ok(out)
     }
 }
 
@@ -276,6 +283,19 @@ mod tests {
         assert_eq!(error_colour(3, 2, &chosen, ignore), Some(FP));
         assert_eq!(error_colour(0, 3, &chosen, ignore), None);
         assert_eq!(error_colour(255, 1, &chosen, ignore), Some(IGNORED));
+    }
+
+    #[test]
+    fn shrinking_averages_blocks_and_keeps_narrow_pictures() {
+        let mut p = Picture::new(5, 2, [0, 0, 0]);
+        p.put(0, 0, [200, 100, 3]);
+        p.put(4, 1, [90, 90, 90]);
+        let s = p.shrunk_to(2);
+        // Factor 3: blocks of 3×2 (the last one 2×2, clipped at the edge).
+        assert_eq!((s.width, s.height), (2, 1));
+        assert_eq!(s.get(0, 0), [33, 17, 1]);
+        assert_eq!(s.get(1, 0), [23, 23, 23]);
+        assert_eq!(p.shrunk_to(5), p);
     }
 
     #[test]
