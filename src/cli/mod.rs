@@ -59,9 +59,8 @@ pub enum Command {
     Rescale(rescale::RescaleArgs),
     Occupancy(occupancy::OccupancyArgs),
     Significance(significance::SignificanceArgs),
-    /// Draw TP/FP/FN overlays, one PNG per image pair.
+    // These two also document themselves on their argument structs.
     Overlay(overlay::OverlayArgs),
-    /// Write a self-contained HTML report: summary, figures, worst images.
     Report(report::ReportArgs),
     /// Print a shell completion script (bash, zsh, fish, powershell, elvish).
     Completions(shell::CompletionsArgs),
