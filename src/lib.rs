@@ -42,7 +42,7 @@
 //! | report | [`render`], [`summary_json`], [`LongCsvWriter`], [`LegacyCsvWriter`], [`write_atomic`], [`AtomicFile`] |
 //! | read back | [`read_per_image_csv`], [`parse_summary_json`], [`SavedState`], [`merge_states`] |
 //! | scale studies | [`rescale_mask`], [`rescale_image`], [`Factor`], [`occupancy`], [`ObjectSet`], [`BoxStats`] |
-//! | statistics | [`bootstrap`], [`compare_paired`], [`occupancy_bins`], [`quantile_sorted`] |
+//! | statistics | [`bootstrap`], [`compare_paired`], [`occupancy_bins`], [`quantile_sorted`]; over sequences [`bootstrap_by`], [`compare_paired_by`] with [`GroupBy`] |
 //! | figures (feature `plot`) | `plot::occupancy_boxes`, `plot::sweep_curves`, `plot::class_bars` |
 //!
 //! `docs/library.md` has an example per stage. The exact definitions of
@@ -138,6 +138,11 @@ pub use stats::{
     BinEdges, BinSummary, BootstrapOptions, BootstrapSummary, ClassDifferences, ClassEstimates,
     Difference, Estimate, Interval, OccupancyBins, PairedComparison, PairedOptions, bootstrap,
     compare_paired, occupancy_bins, percentile_interval, quantile_sorted,
+};
+// Statistics over groups of images (sequences).
+pub use stats::{
+    FEW_GROUPS, GroupBy, Groups, MAX_PATTERN_LEN, Pattern, Resampling, ResamplingUnit,
+    bootstrap_by, compare_paired_by,
 };
 // Errors.
 pub use error::{Error, Result};

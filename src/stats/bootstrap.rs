@@ -11,6 +11,7 @@ use crate::summary::Metric;
 use crate::summary::{MetricSet, Summary};
 
 use super::dense::{self, Dense, Layout, M};
+use super::groups::{Resampling, ResamplingUnit, gather};
 use super::rng::{Rng, STREAM_BOOTSTRAP};
 use super::{Estimate, METRICS, check_level, estimate, metric_index, replicate_rows};
 
@@ -68,6 +69,11 @@ pub struct BootstrapSummary {
     pub options: BootstrapOptions,
     /// Number of images resampled.
     pub images: usize,
+    /// What was resampled: the images, or whole groups of them (and how
+    /// many groups); in JSON `"resampling_unit"` and `"groups"`,
+    /// left out for the image unit (documents without grouping unchanged).
+    #[serde(flatten, skip_serializing_if = "ResamplingUnit::is_image")]
+    pub unit: ResamplingUnit,
     /// The point estimates: exactly `Accumulator::finish` of all images.
     pub summary: Summary,
     /// Per class, in id order (background included).
@@ -88,6 +94,16 @@ impl BootstrapSummary {
     /// The estimate of the mean of measure `m` over the non-background classes.
     pub fn mean(&self, m: Metric) -> &Estimate {
         self.mean.get(m)
+    }
+
+    /// The `bootstrap` object of a JSON summary document: `{"resamples",
+    /// "level", "seed"}`, and `"resampling_unit"`, `"groups"` when whole
+    /// groups of images were resampled.
+    pub fn settings_json(&self) -> serde_json::Value {
+        let o = &self.options;
+        let mut v = serde_json::json!({"resamples": o.resamples, "level": o.level, "seed": o.seed});
+        super::groups::add_unit_json(&mut v, &self.unit);
+        v
     }
 }
 
@@ -150,14 +166,68 @@ pub fn bootstrap(
     metrics: MetricSet,
     opts: &BootstrapOptions,
 ) -> Result<BootstrapSummary> {
+    bootstrap_by(images, classes, metrics, opts, &Resampling::Images)
+}
+
+/// [`bootstrap`] with a choice of resampling unit. With
+/// [`Resampling::Groups`] it is the block (cluster) bootstrap: the images
+/// (sorted by key) are gathered into `G` groups, numbered by name, and
+/// resample `b` draws `G` group indices uniformly with replacement from the
+/// generator of [`bootstrap`]; every image of a drawn group enters with the
+/// group's multiplicity. The values are recomputed as in [`bootstrap`].
+/// Fewer than two groups is an error. With [`Resampling::Images`] it is
+/// [`bootstrap`], bit for bit.
+///
+/// ```
+/// use affmetrics::{BootstrapOptions, ClassCounts, ClassSet, ImageScores};
+/// use affmetrics::{GroupBy, Metric, MetricSet, Resampling, bootstrap_by};
+///
+/// // Four sequences of five identical frames each.
+/// let images: Vec<_> = (0..20).map(|i| {
+///     let tp = [2, 5, 6, 9][i / 5];
+///     ImageScores {
+///         key: format!("seq{}/{:03}", i / 5, i % 5),
+///         counts: Some(vec![
+///             ClassCounts { tp: 90, fp: 0, fn_: 0, tn: 10 },
+///             ClassCounts { tp, fp: 10 - tp, fn_: 10 - tp, tn: 80 + tp },
+///         ]),
+///         fwb: None,
+///     }
+/// }).collect();
+/// let classes = ClassSet::numbered(2).unwrap();
+/// let metrics = MetricSet { jaccard: true, fwb: false };
+/// let opts = BootstrapOptions { resamples: 1000, level: 0.9, seed: 1 };
+/// let by_seq = Resampling::Groups("dir:1".parse::<GroupBy>().unwrap());
+/// let g = bootstrap_by(&images, &classes, metrics, &opts, &by_seq).unwrap();
+/// assert_eq!(g.unit.groups, Some(4));
+/// assert_eq!(g.unit.unit, "group (dir:1)");
+/// let f = bootstrap_by(&images, &classes, metrics, &opts, &Resampling::Images).unwrap();
+/// let width = |b: &affmetrics::BootstrapSummary| {
+///     let ci = b.class(1, Metric::Jaccard).ci.unwrap();
+///     ci.hi - ci.lo
+/// };
+/// assert!(width(&g) > 1.5 * width(&f));
+/// ```
+pub fn bootstrap_by(
+    images: &[ImageScores],
+    classes: &ClassSet,
+    metrics: MetricSet,
+    opts: &BootstrapOptions,
+    resampling: &Resampling,
+) -> Result<BootstrapSummary> {
     opts.check()?;
     let sorted = dense::sorted_by_key(images, "the run")?;
     dense::validate(&sorted, classes, metrics, "the run")?;
+    let (groups, unit) = gather(sorted.iter().map(|im| im.key.as_str()), resampling)?;
     let summary = dense::accumulate(&sorted, classes.len(), metrics).finish(classes);
     let layout = Layout::new(classes, metrics);
     let data = Dense::new(layout, &sorted);
+    let data = match &groups {
+        Some(g) => data.grouped(g.member(), g.len()),
+        None => data,
+    };
     let width = layout.stat_len();
-    let n = sorted.len();
+    let n = data.rows;
     let reps = replicate_rows(
         opts.resamples,
         width,
@@ -168,13 +238,14 @@ pub fn bootstrap(
             layout.statistic(sums, row);
         },
     )?;
-    Ok(assemble(summary, *opts, n, &reps, width))
+    Ok(assemble(summary, *opts, sorted.len(), unit, &reps, width))
 }
 
 fn assemble(
     summary: Summary,
     options: BootstrapOptions,
     images: usize,
+    unit: ResamplingUnit,
     reps: &[f64],
     width: usize,
 ) -> BootstrapSummary {
@@ -200,6 +271,7 @@ fn assemble(
     BootstrapSummary {
         options,
         images,
+        unit,
         summary,
         classes,
         mean,

@@ -165,6 +165,27 @@ impl Dense {
         }
     }
 
+    /// The per-group sums of the rows: row `g` of the result is the sum of
+    /// the rows `i` with `member[i] == g` (`groups` rows; every group must
+    /// have a member for the result to mean anything). Resampling these rows
+    /// with group weights is resampling the images with their group's weight.
+    pub fn grouped(&self, member: &[usize], groups: usize) -> Dense {
+        let w = self.layout.width();
+        let mut data = vec![0.0; groups * w];
+        if w > 0 {
+            for (row, &g) in self.data.chunks_exact(w).zip(member) {
+                for (o, &x) in data[g * w..(g + 1) * w].iter_mut().zip(row) {
+                    *o += x;
+                }
+            }
+        }
+        Dense {
+            layout: self.layout,
+            rows: groups,
+            data,
+        }
+    }
+
     /// `Σ_i row_i`.
     pub fn totals(&self) -> Vec<f64> {
         let mut out = vec![0.0; self.layout.width()];

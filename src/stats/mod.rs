@@ -4,8 +4,10 @@
 //! occupancy. Everything works on the per-image records
 //! ([`ImageScores`](crate::per_image::ImageScores)), never on masks.
 //!
-//! The resampling unit is the image: a resample draws `n` of the `n` images
-//! with replacement and recomputes every dataset-level value exactly as
+//! The resampling unit is the image — a resample draws `n` of the `n` images
+//! with replacement — or, with [`Resampling::Groups`], a group of images
+//! named from the keys (the frames of one video: [`bootstrap_by`],
+//! [`compare_paired_by`]). Each resample recomputes every dataset-level value exactly as
 //! [`Accumulator::finish`](crate::summary::Accumulator::finish) does — J, P,
 //! R and Dice from the summed counts, F^w_β as the mean over the images whose
 //! annotation holds the class, and the means over the non-background classes
@@ -42,6 +44,7 @@
 mod bins;
 mod bootstrap;
 mod dense;
+mod groups;
 mod paired;
 mod quantile;
 mod rng;
@@ -51,10 +54,14 @@ use serde::Serialize;
 use crate::summary::Metric;
 
 pub use bins::{BinEdges, BinSummary, OccupancyBins, occupancy_bins};
-pub use bootstrap::{BootstrapOptions, BootstrapSummary, ClassEstimates, bootstrap};
+pub use bootstrap::{BootstrapOptions, BootstrapSummary, ClassEstimates, bootstrap, bootstrap_by};
+pub(crate) use groups::add_unit_json;
+pub use groups::{
+    FEW_GROUPS, GroupBy, Groups, MAX_PATTERN_LEN, Pattern, Resampling, ResamplingUnit,
+};
 pub use paired::{
     ClassDifferences, Difference, FEW_PAIRED_IMAGES, PairedComparison, PairedOptions,
-    compare_paired,
+    compare_paired, compare_paired_by,
 };
 pub use quantile::{Interval, percentile_interval, quantile_sorted};
 

@@ -15,6 +15,7 @@ use crate::summary::{MetricSet, Summary};
 
 use super::bootstrap::draw_weights;
 use super::dense::{self, Dense, Layout, M};
+use super::groups::{Resampling, ResamplingUnit, gather};
 use super::rng::{Rng, STREAM_PERMUTATION};
 use super::{Estimate, check_level, column, estimate, metric_index, replicate_rows};
 
@@ -113,6 +114,11 @@ pub struct PairedComparison {
     pub options: PairedOptions,
     /// Number of paired images.
     pub images: usize,
+    /// What was resampled and swapped: the images, or whole groups of them
+    /// (and how many groups); in JSON `"resampling_unit"` and `"groups"`,
+    /// left out for the image unit (documents without grouping unchanged).
+    #[serde(flatten, skip_serializing_if = "ResamplingUnit::is_image")]
+    pub unit: ResamplingUnit,
     /// Run A's point estimates (`Accumulator::finish`).
     pub a: Summary,
     /// Run B's point estimates.
@@ -273,6 +279,28 @@ pub fn compare_paired(
     metrics: MetricSet,
     opts: &PairedOptions,
 ) -> Result<PairedComparison> {
+    compare_paired_by(a, b, classes, metrics, opts, &Resampling::Images)
+}
+
+/// [`compare_paired`] with a choice of resampling unit. With
+/// [`Resampling::Groups`] the paired images (sorted by key) are gathered into
+/// `G` groups, numbered by name: the paired bootstrap draws `G` groups with
+/// replacement (the draws of [`bootstrap_by`](super::bootstrap_by()) with
+/// the same seed and groups), every image of a drawn group entering both runs
+/// with the group's multiplicity, and the permutation test swaps the two
+/// runs' records of each whole group with probability ½. Differences that
+/// are correlated within groups then give wider intervals and larger
+/// p-values than the image-level test, which takes them for independent
+/// evidence. Fewer than two groups is an error; with
+/// [`Resampling::Images`] it is [`compare_paired`], bit for bit.
+pub fn compare_paired_by(
+    a: &[ImageScores],
+    b: &[ImageScores],
+    classes: &ClassSet,
+    metrics: MetricSet,
+    opts: &PairedOptions,
+    resampling: &Resampling,
+) -> Result<PairedComparison> {
     check_level(opts.level)?;
     if opts.resamples == 0 && opts.permutations == 0 {
         return Err(Error::Config(
@@ -289,11 +317,20 @@ pub fn compare_paired(
     let (sa, sb): (Vec<&ImageScores>, Vec<&ImageScores>) = pairs.into_iter().unzip();
     dense::validate(&sa, classes, metrics, "run A")?;
     dense::validate(&sb, classes, metrics, "run B")?;
+    let (groups, unit) = gather(sa.iter().map(|im| im.key.as_str()), resampling)?;
     let sum_a = dense::accumulate(&sa, classes.len(), metrics).finish(classes);
     let sum_b = dense::accumulate(&sb, classes.len(), metrics).finish(classes);
     let layout = Layout::new(classes, metrics);
     let (da, db) = (Dense::new(layout, &sa), Dense::new(layout, &sb));
-    let n = sa.len();
+    let (da, db) = match &groups {
+        Some(g) => (
+            da.grouped(g.member(), g.len()),
+            db.grouped(g.member(), g.len()),
+        ),
+        None => (da, db),
+    };
+    let images = sa.len();
+    let n = da.rows;
     let sl = layout.stat_len();
 
     // Paired bootstrap: rows of [A*, B*, B* − A*].
@@ -412,7 +449,8 @@ pub fn compare_paired(
     });
     Ok(PairedComparison {
         options: *opts,
-        images: n,
+        images,
+        unit,
         a: sum_a,
         b: sum_b,
         classes: classes_out,
