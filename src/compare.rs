@@ -59,6 +59,13 @@ pub struct CellTest {
     /// Which test gave it: `paired bootstrap`, `approximate randomisation`,
     /// or both (the largest p counts).
     pub test: String,
+    /// What the test resampled when it was whole groups of images
+    /// (`--group-by`: `group (dir:1)`); absent for images.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resampling_unit: Option<String>,
+    /// How many groups there were (with `resampling_unit`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub groups: Option<usize>,
 }
 
 /// What a paired test of a best cell found (see
@@ -71,6 +78,8 @@ pub struct TestOutcome {
     pub p_value: Option<f64>,
     /// The test's name.
     pub test: String,
+    /// What it resampled (images or groups).
+    pub unit: crate::stats::ResamplingUnit,
 }
 
 /// One model's row.
@@ -367,6 +376,8 @@ impl CompareTable {
                         runner_up,
                         p_value: t.p_value,
                         test: t.test,
+                        resampling_unit: t.unit.groups.map(|_| t.unit.unit.clone()),
+                        groups: t.unit.groups,
                     });
                 }
             }

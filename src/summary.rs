@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::classes::ClassSet;
 pub use crate::measure::{Intervals, Metric, PerMetric};
 use crate::metrics::{ClassCounts, Confusion, ConfusionMatrix, FbetaMeans};
-use crate::stats::{BootstrapSummary, Estimate};
+use crate::stats::{BootstrapSummary, Estimate, ResamplingUnit};
 
 /// Which measures a run computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -265,6 +265,7 @@ impl Accumulator {
             pixel_accuracy: self.confusion.pixel_accuracy().filter(|_| j),
             classes: rows,
             mean,
+            interval_groups: None,
         }
     }
 }
@@ -351,6 +352,12 @@ pub struct Summary {
     pub classes: Vec<ClassSummary>,
     /// Means over the non-background classes.
     pub mean: MeanSummary,
+    /// What the attached intervals resampled when it was whole groups of
+    /// images (`--group-by`); `None` without intervals or for the image
+    /// unit. Renderers print it with the intervals; not a field of the JSON
+    /// summary (the document's `bootstrap` object says it).
+    #[serde(skip)]
+    pub interval_groups: Option<ResamplingUnit>,
 }
 
 impl Summary {
@@ -362,6 +369,7 @@ impl Summary {
             c.intervals = Some(Intervals(PerMetric::from_fn(|m| pick(b.class(c.id, m)))));
         }
         self.mean.intervals = Some(Intervals(PerMetric::from_fn(|m| pick(b.mean(m)))));
+        self.interval_groups = b.unit.is_grouped().then(|| b.unit.clone());
     }
 }
 

@@ -14,6 +14,7 @@ use super::common::{
     BootstrapArgs, ClassArgs, CliError, SummaryOutputArgs, check_outputs, json_file, usage,
     write_summary_outputs,
 };
+use super::groups::{GroupArgs, warn_few_groups};
 
 /// Recompute the dataset summary from saved per-image CSV files.
 ///
@@ -38,6 +39,8 @@ pub struct AggregateArgs {
     pub output: SummaryOutputArgs,
     #[command(flatten)]
     pub bootstrap: BootstrapArgs,
+    #[command(flatten)]
+    pub groups: GroupArgs,
     /// No notes on stderr.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -54,6 +57,8 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
     let mut seen: HashMap<String, PathBuf> = HashMap::new();
     let mut layouts = Vec::new();
     let bootstrap = args.bootstrap.options()?;
+    let resampling = args.groups.resampling()?;
+    args.groups.require(bootstrap.is_some(), "--bootstrap N")?;
     let mut images = Vec::new();
     for file in &args.files {
         let table = read_per_image_csv(file)?;
@@ -121,12 +126,10 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
     let mut summary = acc.finish(&classes);
     let mut extra = serde_json::Map::new();
     if let Some(opts) = &bootstrap {
-        let b = crate::stats::bootstrap(&images, &classes, metrics, opts)?;
+        let b = crate::stats::bootstrap_by(&images, &classes, metrics, opts, &resampling)?;
+        warn_few_groups("", &b.unit, args.quiet);
         summary.attach_intervals(&b);
-        extra.insert(
-            "bootstrap".to_string(),
-            json!({"resamples": opts.resamples, "level": opts.level, "seed": opts.seed}),
-        );
+        extra.insert("bootstrap".to_string(), b.settings_json());
     }
     let info = RunInfo {
         config: json!({

@@ -12,6 +12,7 @@ use crate::summary::Metric;
 use super::common::{
     ClassArgs, CliError, MeasureArg, check_outputs, check_resamples, is_stdout, json_file, usage,
 };
+use super::groups::GroupArgs;
 
 /// Output formats of `compare`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -82,6 +83,8 @@ pub struct CompareArgs {
     /// Confidence level (the test's level is 1 − LEVEL).
     #[arg(long, value_name = "LEVEL", default_value_t = 0.95)]
     pub ci: f64,
+    #[command(flatten)]
+    pub groups: GroupArgs,
     /// No warnings on stderr.
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -212,6 +215,8 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
             args.ci
         )));
     }
+    args.groups.resampling()?;
+    args.groups.require(args.paired, "--paired")?;
     if args.paired {
         check_resamples("--bootstrap", args.bootstrap, false)?;
         check_resamples("--permutation", args.permutation, true)?;
@@ -310,7 +315,8 @@ fn mark_significant(
     per_image: &[PerImage],
     args: &CompareArgs,
 ) -> Result<(), CliError> {
-    use crate::stats::{PairedComparison, PairedOptions, compare_paired};
+    use crate::stats::{PairedComparison, PairedOptions, compare_paired_by};
+    let resampling = args.groups.resampling()?;
     use std::collections::HashMap;
     // Row r of group g is the r-th run with that test set, in order.
     let mut index: Vec<Vec<usize>> = Vec::new();
@@ -347,13 +353,20 @@ fn mark_significant(
                 std::collections::hash_map::Entry::Occupied(e) => e.into_mut(),
                 std::collections::hash_map::Entry::Vacant(v) => {
                     let metrics = runs[b].summary.metrics;
-                    let pc = compare_paired(ir, ib, cb, metrics, &opts).map_err(|e| {
+                    let pc = compare_paired_by(ir, ib, cb, metrics, &opts, &resampling);
+                    let pc = pc.map_err(|e| {
                         CliError::Data(anyhow::anyhow!(
                             "--paired: {} vs {}: {e}",
                             runs[r].source.display(),
                             runs[b].source.display()
                         ))
                     })?;
+                    let what = format!(
+                        "--paired: {} vs {}: ",
+                        runs[r].source.display(),
+                        runs[b].source.display()
+                    );
+                    super::groups::warn_few_groups(&what, &pc.unit, args.quiet);
                     v.insert(pc)
                 }
             };
@@ -378,6 +391,7 @@ fn mark_significant(
                 significant: better && d.significant(pc.alpha()) == Some(true),
                 p_value,
                 test: test.to_string(),
+                unit: pc.unit.clone(),
             }))
         },
     )

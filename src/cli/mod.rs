@@ -5,6 +5,7 @@ mod aggregate;
 mod common;
 mod compare;
 mod confusion;
+mod groups;
 mod merge;
 mod occupancy;
 mod paths;

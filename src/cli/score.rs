@@ -20,6 +20,7 @@ use super::common::{
     split_outputs, thread_pool, usage, write_outputs,
 };
 use super::confusion::ConfusionArgs;
+use super::groups::{GroupArgs, check_keys, warn_few_groups};
 
 /// Score predicted label masks against annotations.
 ///
@@ -72,6 +73,8 @@ pub struct ScoreArgs {
     pub save_state: Option<PathBuf>,
     #[command(flatten)]
     pub bootstrap: BootstrapArgs,
+    #[command(flatten)]
+    pub groups: GroupArgs,
     /// Also report the measures per bin of annotation occupancy: bin edges in
     /// percent of the image, e.g. `0,1,2,5,10,20,100` (bin k holds
     /// e_k <= x < e_k+1; the last bin includes its upper edge).
@@ -121,6 +124,8 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         ));
     }
     let bootstrap = args.bootstrap.options()?;
+    let resampling = args.groups.resampling()?;
+    args.groups.require(bootstrap.is_some(), "--bootstrap N")?;
     let bins = match &args.occupancy_bins {
         Some(s) => Some(BinEdges::parse(s).map_err(|e| usage(format!("--occupancy-bins: {e}")))?),
         None => None,
@@ -206,6 +211,7 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         Some(shard) => &pairing.pairs[shard.range(total_pairs)],
         None => &pairing.pairs[..],
     };
+    check_keys(pairs.iter().map(|p| p.key.as_str()), &resampling)?;
 
     let mut long = match &args.per_image {
         Some(p) => Some(LongCsvWriter::new(OutputSink::create(p)?, &classes)?),
@@ -238,9 +244,12 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     let acc = acc?;
     check_interrupt()?;
     let mut summary = acc.finish(&classes);
+    let mut boot_settings = None;
     if let Some(opts) = &bootstrap {
-        let b = crate::stats::bootstrap(&images, &classes, metrics, opts)?;
+        let b = crate::stats::bootstrap_by(&images, &classes, metrics, opts, &resampling)?;
+        warn_few_groups("", &b.unit, args.run.quiet);
         summary.attach_intervals(&b);
+        boot_settings = Some(b.settings_json());
     }
     let binned = match &bins {
         Some(edges) => Some(crate::stats::occupancy_bins(
@@ -270,11 +279,8 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         extra.insert("shard".to_string(), json!(shard.to_string()));
         extra.insert("complete".to_string(), json!(shard.count == 1));
     }
-    if let Some(opts) = &bootstrap {
-        extra.insert(
-            "bootstrap".to_string(),
-            json!({"resamples": opts.resamples, "level": opts.level, "seed": opts.seed}),
-        );
+    if let Some(obj) = boot_settings {
+        extra.insert("bootstrap".to_string(), obj);
     }
     if let Some(b) = &binned {
         extra.insert("occupancy_bins".to_string(), report::bins_json(b));

@@ -10,7 +10,7 @@ use crate::report::{
     RunComparison, RunLabel, significance_csv, significance_json, significance_rows,
     significance_text,
 };
-use crate::stats::{PairedOptions, compare_paired};
+use crate::stats::{PairedOptions, compare_paired_by};
 use crate::summary::Metric;
 use crate::summary::MetricSet;
 
@@ -18,6 +18,7 @@ use super::common::{
     ClassArgs, CliError, FormatArg, MeasureArg, RunArgs, SummaryOutputArgs, check_outputs,
     check_resamples, is_stdout, json_file, thread_pool, usage,
 };
+use super::groups::{GroupArgs, warn_few_groups};
 
 /// Paired significance of the differences between runs on one test set.
 ///
@@ -60,6 +61,8 @@ pub struct SignificanceArgs {
     pub classes: ClassArgs,
     #[command(flatten)]
     pub output: SummaryOutputArgs,
+    #[command(flatten)]
+    pub groups: GroupArgs,
     #[command(flatten)]
     pub run: RunArgs,
 }
@@ -105,6 +108,7 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
         )));
     }
     check_resamples("--bootstrap", args.bootstrap, true)?;
+    let resampling = args.groups.resampling()?;
     check_resamples("--permutation", args.permutation, true)?;
     if args.bootstrap == 0 && args.permutation == 0 {
         return Err(usage(
@@ -201,12 +205,13 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
         runs[1..]
             .iter()
             .map(|b| {
-                let result = compare_paired(
+                let result = compare_paired_by(
                     &first.table.images,
                     &b.table.images,
                     &classes,
                     available,
                     &opts,
+                    &resampling,
                 )
                 .map_err(|e| {
                     CliError::Data(anyhow::anyhow!(
@@ -266,6 +271,7 @@ fn notes(cs: &[RunComparison], shown: &[Metric]) {
                 crate::stats::FEW_PAIRED_IMAGES
             );
         }
+        warn_few_groups(&format!("{} vs {}: ", c.b.name, c.a.name), &r.unit, false);
         let b = r.options.resamples;
         let mut partial = Vec::new();
         for (class, m, d) in significance_rows(r, shown, true) {

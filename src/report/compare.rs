@@ -136,7 +136,7 @@ fn md_escape(s: &str) -> String {
 }
 
 /// The key sentence for significance marks, when any cell has one.
-fn significance_note(t: &CompareTable) -> &'static str {
+fn significance_note(t: &CompareTable) -> String {
     let any = t
         .groups
         .iter()
@@ -144,9 +144,41 @@ fn significance_note(t: &CompareTable) -> &'static str {
         .flat_map(|r| &r.cells)
         .any(|c| c.significant);
     if any {
-        "; † significantly better than the runner-up (paired test)"
+        format!(
+            "; † significantly better than the runner-up (paired test{})",
+            paired_unit(t)
+        )
     } else {
-        ""
+        String::new()
+    }
+}
+
+/// `" over 12 groups (dir:1) of images"` when the paired tests resampled
+/// whole groups (`--group-by`; every distinct count once), else empty.
+fn paired_unit(t: &CompareTable) -> String {
+    let mut units: Vec<String> = Vec::new();
+    for test in t
+        .groups
+        .iter()
+        .flat_map(|g| &g.rows)
+        .flat_map(|r| &r.cells)
+        .filter_map(|c| c.paired.as_ref())
+    {
+        if let (Some(unit), Some(groups)) = (&test.resampling_unit, test.groups) {
+            let u = crate::stats::ResamplingUnit {
+                unit: unit.clone(),
+                groups: Some(groups),
+            }
+            .describe();
+            if !units.contains(&u) {
+                units.push(u);
+            }
+        }
+    }
+    if units.is_empty() {
+        String::new()
+    } else {
+        format!(" over {}", units.join(", "))
     }
 }
 
@@ -263,12 +295,16 @@ pub fn compare_latex(t: &CompareTable) -> String {
             }
             v
         });
+    let latex_dagger = format!(
+        "; $^\\dagger$: significantly better than the runner-up (paired test{})",
+        latex_escape(&paired_unit(t))
+    );
     out.push_str(&format!(
         "\\multicolumn{{{ncols}}}{{l}}{{\\parbox{{0.95\\columnwidth}}{{\\scriptsize{{Values in \\%. Highlighted in \\textbf{{bold}} the best result per column within a testing set{}; n/a: undefined; -: no such class in the run. KEY -- {}; overall: mean over the classes.}}}}}}\n",
         if significance_note(t).is_empty() {
             ""
         } else {
-            "; $^\\dagger$: significantly better than the runner-up (paired test)"
+            &latex_dagger
         },
         keys.join(", ")
     ));

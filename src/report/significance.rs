@@ -89,6 +89,9 @@ fn header_line(c: &RunComparison, opts: &PairedOptions) -> String {
         c.a.path.display(),
         c.result.images
     );
+    if c.result.unit.is_grouped() {
+        let _ = write!(s, "resampling {}; ", c.result.unit.describe());
+    }
     if opts.resamples > 0 {
         let _ = write!(
             s,
@@ -216,9 +219,11 @@ fn aligned(header: &[String], body: &[Vec<String>]) -> String {
     out
 }
 
-/// The comparisons as one long CSV, fractions at full precision.
+/// The comparisons as one long CSV, fractions at full precision; with
+/// `--group-by`, the columns `resampling_unit,groups` follow.
 pub fn significance_csv(cs: &[RunComparison], shown: &[Metric], bg: bool) -> String {
-    let mut doc = CsvDoc::new([
+    let grouped = cs.iter().any(|c| c.result.unit.is_grouped());
+    let mut header = vec![
         "a",
         "b",
         "class",
@@ -237,7 +242,11 @@ pub fn significance_csv(cs: &[RunComparison], shown: &[Metric], bg: bool) -> Str
         "significant",
         "images",
         "level",
-    ]);
+    ];
+    if grouped {
+        header.extend(["resampling_unit", "groups"]);
+    }
+    let mut doc = CsvDoc::new(header);
     let f = csv_cell_of;
     for c in cs {
         let r = &c.result;
@@ -269,7 +278,15 @@ pub fn significance_csv(cs: &[RunComparison], shown: &[Metric], bg: bool) -> Str
                 r.images.to_string(),
                 r.options.level.to_string(),
             ];
-            doc.row(cells);
+            let unit = [
+                r.unit.unit.clone(),
+                r.unit.groups.map(|g| g.to_string()).unwrap_or_default(),
+            ];
+            doc.row(
+                cells
+                    .into_iter()
+                    .chain(unit.into_iter().filter(|_| grouped)),
+            );
         }
     }
     doc.finish()
@@ -297,6 +314,10 @@ pub fn significance_json(cs: &[RunComparison], shown: &[Metric], opts: &PairedOp
         "ci": opts.level,
         "comparisons": comparisons,
     });
+    let mut doc = doc;
+    if let Some(c) = cs.first() {
+        crate::stats::add_unit_json(&mut doc, &c.result.unit);
+    }
     let mut s =
         serde_json::to_string_pretty(&doc).unwrap_or_else(|e| format!("{{\"error\": \"{e}\"}}"));
     s.push('\n');

@@ -72,6 +72,9 @@ fn footer(summary: &Summary) -> String {
     s.push_str(
         "; values in %, mean over non-background classes of the defined values (n/a = undefined)",
     );
+    if let Some(u) = &summary.interval_groups {
+        s.push_str(&format!("; intervals resample {}", u.describe()));
+    }
     s
 }
 
@@ -150,7 +153,9 @@ pub fn render_markdown(summary: &Summary, opts: TableOptions) -> String {
 /// tp,fp,fn,tn,fwb_images`, one row per class (background included) and a
 /// final `mean` row; fractions at full precision, empty cells where undefined.
 /// With bootstrap intervals (`--bootstrap`), the columns `jaccard_lo,
-/// jaccard_hi, …, fwb_lo, fwb_hi` follow (empty where no interval).
+/// jaccard_hi, …, fwb_lo, fwb_hi` follow (empty where no interval), and
+/// when they resampled whole groups of images (`--group-by`), the columns
+/// `resampling_unit,groups` (`group (dir:1)`, `12`) on every row.
 pub fn render_csv(summary: &Summary) -> String {
     let u = |v: Option<u64>| v.map(|x| x.to_string()).unwrap_or_default();
     let with_ci =
@@ -164,6 +169,15 @@ pub fn render_csv(summary: &Summary) -> String {
             header.extend([format!("{}_lo", m.name()), format!("{}_hi", m.name())]);
         }
     }
+    let unit = summary.interval_groups.as_ref().map(|u| {
+        [
+            u.unit.clone(),
+            u.groups.map(|g| g.to_string()).unwrap_or_default(),
+        ]
+    });
+    if unit.is_some() {
+        header.extend(["resampling_unit", "groups"].map(String::from));
+    }
     let mut doc = CsvDoc::new(header);
     for c in &summary.classes {
         let mut row = vec![c.id.to_string(), c.name.clone()];
@@ -172,6 +186,7 @@ pub fn render_csv(summary: &Summary) -> String {
         if with_ci {
             row.extend(Metric::ALL.into_iter().flat_map(|m| bounds(c.interval(m))));
         }
+        row.extend(unit.iter().flatten().cloned());
         doc.row(row);
     }
     let mut row = vec![String::new(), "mean".to_string()];
@@ -184,6 +199,7 @@ pub fn render_csv(summary: &Summary) -> String {
                 .flat_map(|m| bounds(summary.mean.interval(m))),
         );
     }
+    row.extend(unit.iter().flatten().cloned());
     doc.row(row);
     doc.finish()
 }

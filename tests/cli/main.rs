@@ -8,6 +8,8 @@ mod compare_sweep;
 mod confusion_cli;
 mod fault_matrix;
 mod fbeta_parity;
+mod groups_cli;
+mod groups_golden;
 mod occupancy_cli;
 #[cfg(feature = "plot")]
 mod plot_cli;
