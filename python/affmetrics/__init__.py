@@ -104,6 +104,12 @@ def _names(class_names: Any) -> Optional[List[str]]:
     return list(class_names)
 
 
+def _spec(name: str, value: Any) -> Optional[str]:
+    if value is None or isinstance(value, str):
+        return value
+    raise TypeError(f"{name} must be a string such as 'dir:1' or 'regex:^(.+)_[0-9]+$', not {type(value).__name__}")
+
+
 def _resamples(bootstrap: Any) -> Optional[int]:
     if bootstrap is None:
         return None
@@ -231,16 +237,25 @@ class Evaluator:
     step = update
 
     def compute(
-        self, *, bootstrap: Optional[int] = None, seed: int = 0, level: float = 0.95
+        self,
+        *,
+        bootstrap: Optional[int] = None,
+        seed: int = 0,
+        level: float = 0.95,
+        group_by: Optional[str] = None,
     ) -> Dict[str, Any]:
         """The summary: the schema of ``affmetrics score --json`` (fractions in
         [0, 1], ``None`` where undefined). ``bootstrap=B`` adds percentile
         intervals (``jaccard_ci``: ``[lo, hi]``, ...) from ``B`` resamples of
-        the images, as ``score --bootstrap B --seed S`` does."""
+        the images, as ``score --bootstrap B --seed S`` does; with
+        ``group_by="dir:N"`` or ``"regex:PATTERN"`` (``--group-by``) the
+        resamples draw whole groups of keys (the frames of one video) and
+        ``doc["bootstrap"]`` says ``resampling_unit`` and ``groups``."""
         bootstrap = _resamples(bootstrap)
         seed = _int("seed", seed, 0, (1 << 64) - 1, none_ok=False)
+        group_by = _spec("group_by", group_by)
         with self._lock:
-            return self._inner.compute(bootstrap=bootstrap, seed=seed, level=level)
+            return self._inner.compute(bootstrap=bootstrap, seed=seed, level=level, group_by=group_by)
 
     get_results = compute
 
@@ -342,11 +357,14 @@ def score(
     level: float = 0.95,
     max_pixels: Optional[int] = None,
     per_image: bool = False,
+    group_by: Optional[str] = None,
 ) -> Any:
     """Scores two folders of masks as ``affmetrics score PRED GT --json`` does
     (same pairing, reading, engine and options) and returns the summary
     document; with ``per_image=True``, ``(summary, rows)`` where the rows are
-    those of ``score --per-image``. ``jobs=0`` uses every core."""
+    those of ``score --per-image``. ``jobs=0`` uses every core.
+    ``group_by="dir:N"|"regex:PATTERN"`` is ``--group-by``: the bootstrap
+    resamples whole groups of images."""
     jaccard, fwb = _metric_flags(metrics)
     kwargs: Dict[str, Any] = {}
     if max_pixels is not None:
@@ -372,6 +390,7 @@ def score(
         seed=_int("seed", seed, 0, (1 << 64) - 1, none_ok=False),
         level=level,
         per_image=per_image,
+        group_by=_spec("group_by", group_by),
         **kwargs,
     )
     if per_image:

@@ -351,15 +351,18 @@ impl PyEvaluator {
     }
 
     /// The summary document (`score --json`'s schema) as JSON-like Python
-    /// objects; with `bootstrap=B`, percentile intervals over the images.
-    #[pyo3(signature = (bootstrap=None, seed=0, level=0.95))]
+    /// objects; with `bootstrap=B`, percentile intervals over the images
+    /// (with `group_by`, over whole groups of them: `--group-by`).
+    #[pyo3(signature = (bootstrap=None, seed=0, level=0.95, group_by=None))]
     fn compute<'py>(
         &self,
         py: Python<'py>,
         bootstrap: Option<usize>,
         seed: u64,
         level: f64,
+        group_by: Option<&str>,
     ) -> PyResult<Bound<'py, PyAny>> {
+        let resampling = options::resampling(group_by, bootstrap)?;
         let summary = self.acc.finish(&self.classes);
         let boot = match bootstrap {
             None => None,
@@ -388,7 +391,7 @@ impl PyEvaluator {
                 };
                 let (classes, metrics) = (&self.classes, self.metrics);
                 let b = guarded(py, || {
-                    affmetrics::bootstrap(&images, classes, metrics, &opts)
+                    affmetrics::bootstrap_by(&images, classes, metrics, &opts, &resampling)
                 })?;
                 Some(b.map_err(py_err)?)
             }

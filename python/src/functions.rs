@@ -188,7 +188,7 @@ pub fn occupancy<'py>(
 /// reading, the engine, the bootstrap); returns the summary document and,
 /// when `per_image`, the tidy per-image CSV text.
 #[pyfunction]
-#[pyo3(signature = (pred_dir, gt_dir, num_classes=None, class_names=None, preset=None, background=Some(0), ignore_index=None, pred_suffix=None, gt_suffix=None, allow_missing=false, hidden=false, jaccard=true, fwb=true, beta=1.0, fwb_legacy_beta=false, jobs=0, bootstrap=None, seed=0, level=0.95, max_pixels=DEFAULT_MAX_PIXELS, per_image=false))]
+#[pyo3(signature = (pred_dir, gt_dir, num_classes=None, class_names=None, preset=None, background=Some(0), ignore_index=None, pred_suffix=None, gt_suffix=None, allow_missing=false, hidden=false, jaccard=true, fwb=true, beta=1.0, fwb_legacy_beta=false, jobs=0, bootstrap=None, seed=0, level=0.95, max_pixels=DEFAULT_MAX_PIXELS, per_image=false, group_by=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn score<'py>(
     py: Python<'py>,
@@ -213,7 +213,9 @@ pub fn score<'py>(
     level: f64,
     max_pixels: u64,
     per_image: bool,
+    group_by: Option<&str>,
 ) -> PyResult<(Bound<'py, PyAny>, Option<String>)> {
+    let resampling = options::resampling(group_by, bootstrap)?;
     let classes = options::class_set(num_classes, class_names, preset, background, ignore_index)?;
     let metrics = options::metric_set(jaccard, fwb);
     let fbeta = options::fbeta_params(beta, fwb_legacy_beta)?;
@@ -267,6 +269,11 @@ pub fn score<'py>(
     });
     let work = || -> Result<_, PyErr> {
         let pairing = pair_directories(&pred_dir, &gt_dir, &pair_opts).map_err(py_err)?;
+        if let affmetrics::Resampling::Groups(by) = &resampling {
+            // Every key's group, before any mask is read.
+            affmetrics::Groups::new(pairing.pairs.iter().map(|p| p.key.as_str()), by)
+                .map_err(py_err)?;
+        }
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(jobs)
             .build()
@@ -291,7 +298,10 @@ pub fn score<'py>(
             .map_err(py_err)?;
         let summary = acc.finish(&classes);
         let boot = match &boot_opts {
-            Some(o) => Some(affmetrics::bootstrap(&images, &classes, metrics, o).map_err(py_err)?),
+            Some(o) => Some(
+                affmetrics::bootstrap_by(&images, &classes, metrics, o, &resampling)
+                    .map_err(py_err)?,
+            ),
             None => None,
         };
         let text = match csv {

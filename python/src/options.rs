@@ -2,7 +2,8 @@
 //! parameters, and the JSON fields the command line writes with them.
 
 use affmetrics::{
-    BootstrapSummary, ClassSet, FbetaParams, MetricSet, Preset, Summary, summary_json,
+    BootstrapSummary, ClassSet, FbetaParams, GroupBy, MetricSet, Preset, Resampling, Summary,
+    summary_json,
 };
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -90,10 +91,7 @@ pub fn summary_document(
 ) -> Value {
     let mut extra = extra;
     if let Some(b) = boot {
-        extra.insert(
-            "bootstrap".into(),
-            json!({"resamples": b.options.resamples, "level": b.options.level, "seed": b.options.seed}),
-        );
+        extra.insert("bootstrap".into(), b.settings_json());
     }
     match boot {
         // The CLI's path: the intervals go into the summary, then to JSON.
@@ -103,5 +101,23 @@ pub fn summary_document(
             summary_json(&summary, &affmetrics::RunInfo { config, extra })
         }
         None => summary_json(summary, &affmetrics::RunInfo { config, extra }),
+    }
+}
+
+/// The resampling unit of `group_by=` (`"dir:N"` or `"regex:PATTERN"`, as
+/// `--group-by`; `None`: the images). A malformed spec, or `group_by`
+/// without `bootstrap`, is a `ValueError`.
+pub fn resampling(group_by: Option<&str>, bootstrap: Option<usize>) -> PyResult<Resampling> {
+    match group_by {
+        None => Ok(Resampling::Images),
+        Some(_) if bootstrap.is_none() => Err(PyValueError::new_err(
+            "group_by changes only what the bootstrap resamples: give bootstrap=B too",
+        )),
+        Some(spec) => spec
+            .parse::<GroupBy>()
+            .map(Resampling::Groups)
+            .map_err(|e| {
+                PyValueError::new_err(e.to_string().replacen("--group-by", "group_by", 1))
+            }),
     }
 }

@@ -31,10 +31,12 @@ use super::groups::{GroupArgs, warn_few_groups};
 /// is twice the smaller share of resampled differences on either side of 0.
 /// `--permutation R` adds an approximate randomisation test (each image's two
 /// records swapped with probability ½). A difference is marked `*` when every
-/// p-value computed is below 1 − the confidence level. See docs/statistics.md.
+/// p-value computed is below 1 − the confidence level. With `--group-by`,
+/// whole groups of images (e.g. the frames of one video) are resampled and
+/// swapped instead. See docs/statistics.md.
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Examples:\n  affmetrics significance --run M2F=m2f_per_image.csv \\\n      --run ACANet=acanet_per_image.csv\n  affmetrics significance --run A=a.csv --run B=b.csv --bootstrap 10000 \\\n      --permutation 10000 --seed 7 --format markdown"
+    after_help = "Examples:\n  affmetrics significance --run M2F=m2f_per_image.csv \\\n      --run ACANet=acanet_per_image.csv\n  affmetrics significance --run A=a.csv --run B=b.csv --bootstrap 10000 \\\n      --permutation 10000 --seed 7 --format markdown\n  affmetrics significance --run A=a.csv --run B=b.csv --group-by dir:1"
 )]
 pub struct SignificanceArgs {
     /// A run: NAME=PATH (repeat; at least two). PATH is a per-image CSV.
