@@ -46,6 +46,7 @@ mod bootstrap;
 mod dense;
 mod groups;
 mod paired;
+mod pairing;
 mod quantile;
 mod rng;
 

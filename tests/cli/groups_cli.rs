@@ -2,11 +2,12 @@
 //! resampling unit, the errors (exit codes, the key named, no partial
 //! outputs), and determinism across thread counts.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use predicates::prelude::*;
 
 use crate::common::{affmetrics, root, write_gray};
+use crate::groups_golden::per_image_csv;
 
 fn fixture(p: &str) -> String {
     root()
@@ -69,6 +70,18 @@ fn score_in(dir: &Path, extra: &[&str]) -> assert_cmd::assert::Assert {
     affmetrics().args(&args).assert()
 }
 
+/// The header ends with `after` then `,resampling_unit,groups`, every row
+/// with `,group (dir:1),12`.
+fn assert_unit_columns(csv: &str, after: &str) {
+    let mut lines = csv.lines();
+    let header = lines.next().unwrap();
+    assert!(
+        header.ends_with(&format!("{after},resampling_unit,groups")),
+        "{header}"
+    );
+    assert!(lines.all(|l| l.ends_with(",group (dir:1),12")), "{csv}");
+}
+
 #[test]
 fn every_output_names_the_unit_and_the_group_count() {
     let base = ["--bootstrap", "500", "--group-by", "dir:1"];
@@ -82,15 +95,7 @@ fn every_output_names_the_unit_and_the_group_count() {
     assert!(score(&md).contains("intervals resample 12 groups (dir:1) of images"));
     let mut csv = base.to_vec();
     csv.extend(["--format", "csv"]);
-    let csv = score(&csv);
-    let mut lines = csv.lines();
-    assert!(
-        lines
-            .next()
-            .unwrap()
-            .ends_with(",fwb_hi,resampling_unit,groups")
-    );
-    assert!(lines.all(|l| l.ends_with(",group (dir:1),12")), "{csv}");
+    assert_unit_columns(&score(&csv), ",fwb_hi");
     // Without --group-by nothing changes: no unit in any output.
     let plain = score(&["--bootstrap", "500", "--format", "csv"]);
     assert!(!plain.contains("resampling_unit") && !plain.contains("group ("));
@@ -148,21 +153,7 @@ fn identical_whatever_the_thread_count() {
     };
     assert_eq!(run("1"), run("2"));
     let dir = tempfile::tempdir().unwrap();
-    let csv = |pred: &str| {
-        let out = dir.path().join(format!("{pred}.csv"));
-        let (p, g) = (fixture(pred), fixture("gt"));
-        ok(&[
-            "score",
-            &p,
-            &g,
-            "--classes",
-            "3",
-            "--per-image",
-            out.to_str().unwrap(),
-            "-q",
-        ]);
-        format!("{pred}={}", out.display())
-    };
+    let csv = |pred: &str| format!("{pred}={}", per_image_csv(dir.path(), pred).display());
     let (a, b) = (csv("pred_a"), csv("pred_b"));
     let sig = |jobs: &str| {
         ok(&[
@@ -188,22 +179,10 @@ fn identical_whatever_the_thread_count() {
 #[test]
 fn significance_and_compare_report_the_groups() {
     let dir = tempfile::tempdir().unwrap();
-    let csv = |pred: &str| -> PathBuf {
-        let out = dir.path().join(format!("{pred}.csv"));
-        let (p, g) = (fixture(pred), fixture("gt"));
-        ok(&[
-            "score",
-            &p,
-            &g,
-            "--classes",
-            "3",
-            "--per-image",
-            out.to_str().unwrap(),
-            "-q",
-        ]);
-        out
-    };
-    let (a, b) = (csv("pred_a"), csv("pred_b"));
+    let (a, b) = (
+        per_image_csv(dir.path(), "pred_a"),
+        per_image_csv(dir.path(), "pred_b"),
+    );
     let ra = format!("A={}", a.display());
     let rb = format!("B={}", b.display());
     let sig = |extra: &[&str]| {
@@ -217,14 +196,7 @@ fn significance_and_compare_report_the_groups() {
         "{text}"
     );
     let (csv_out, _) = sig(&["dir:1", "--bootstrap", "500", "--format", "csv"]);
-    let mut lines = csv_out.lines();
-    assert!(
-        lines
-            .next()
-            .unwrap()
-            .ends_with(",images,level,resampling_unit,groups")
-    );
-    assert!(lines.all(|l| l.ends_with(",group (dir:1),12")), "{csv_out}");
+    assert_unit_columns(&csv_out, ",images,level");
 
     // compare --paired: each tested cell records the unit; the legend says it.
     let ca = format!("A:seq={}", a.display());

@@ -160,7 +160,9 @@ fn block_bootstrap_agrees_with_numpy_and_is_wider_than_by_frame() {
     }
 }
 
-fn per_image_csv(dir: &std::path::Path, pred: &str) -> String {
+/// Writes `score --per-image` of `pred` (a model of the fixture) to
+/// `dir/pred.csv` and returns its path.
+pub(crate) fn per_image_csv(dir: &std::path::Path, pred: &str) -> PathBuf {
     let out = dir.join(format!("{pred}.csv"));
     let (p, g) = (fixture(pred), fixture("gt"));
     let status = affmetrics()
@@ -177,7 +179,7 @@ fn per_image_csv(dir: &std::path::Path, pred: &str) -> String {
         .output()
         .unwrap();
     assert!(status.status.success());
-    format!("{pred}={}", out.display())
+    out
 }
 
 /// Mean J's and mean F^w_β's (p_bootstrap, p_permutation) after checking
@@ -232,10 +234,8 @@ fn check_paired(doc: &Value, want: &Value) -> Vec<(f64, f64)> {
 #[test]
 fn paired_block_tests_agree_with_numpy_and_are_less_significant_than_by_frame() {
     let dir = tempfile::tempdir().unwrap();
-    let (a, b) = (
-        per_image_csv(dir.path(), "pred_a"),
-        per_image_csv(dir.path(), "pred_b"),
-    );
+    let spec = |pred: &str| format!("{pred}={}", per_image_csv(dir.path(), pred).display());
+    let (a, b) = (spec("pred_a"), spec("pred_b"));
     let args = |extra: &[&str]| {
         let mut v = vec![
             "significance",
