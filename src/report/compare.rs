@@ -137,20 +137,24 @@ fn md_escape(s: &str) -> String {
 
 /// The key sentence for significance marks, when any cell has one.
 fn significance_note(t: &CompareTable) -> String {
-    let any = t
-        .groups
-        .iter()
-        .flat_map(|g| &g.rows)
-        .flat_map(|r| &r.cells)
-        .any(|c| c.significant);
-    if any {
-        format!(
-            "; † significantly better than the runner-up (paired test{})",
-            paired_unit(t)
-        )
+    let unit = paired_unit(t);
+    if any_significant(t) {
+        format!("; † significantly better than the runner-up (paired test{unit})")
+    } else if !unit.is_empty() {
+        // Only with --group-by: say what the tests resampled even when they
+        // found nothing (without it the legend stays as it was).
+        format!("; paired tests{unit}: no best value significantly better than the runner-up")
     } else {
         String::new()
     }
+}
+
+fn any_significant(t: &CompareTable) -> bool {
+    t.groups
+        .iter()
+        .flat_map(|g| &g.rows)
+        .flat_map(|r| &r.cells)
+        .any(|c| c.significant)
 }
 
 /// `" over 12 groups (dir:1) of images"` when the paired tests resampled
@@ -295,17 +299,17 @@ pub fn compare_latex(t: &CompareTable) -> String {
             }
             v
         });
-    let latex_dagger = format!(
-        "; $^\\dagger$: significantly better than the runner-up (paired test{})",
-        latex_escape(&paired_unit(t))
-    );
+    let unit = latex_escape(&paired_unit(t));
+    let latex_dagger = if any_significant(t) {
+        format!("; $^\\dagger$: significantly better than the runner-up (paired test{unit})")
+    } else if !unit.is_empty() {
+        format!("; paired tests{unit}: no best value significantly better than the runner-up")
+    } else {
+        String::new()
+    };
     out.push_str(&format!(
         "\\multicolumn{{{ncols}}}{{l}}{{\\parbox{{0.95\\columnwidth}}{{\\scriptsize{{Values in \\%. Highlighted in \\textbf{{bold}} the best result per column within a testing set{}; n/a: undefined; -: no such class in the run. KEY -- {}; overall: mean over the classes.}}}}}}\n",
-        if significance_note(t).is_empty() {
-            ""
-        } else {
-            &latex_dagger
-        },
+        latex_dagger,
         keys.join(", ")
     ));
     out.push_str("\\end{tabular}\n");

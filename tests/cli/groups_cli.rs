@@ -230,6 +230,12 @@ fn significance_and_compare_report_the_groups() {
         assert_eq!(t["resampling_unit"], "group (dir:1)", "{t}");
         assert_eq!(t["groups"], 12, "{t}");
     }
+    let table = cmp(&["--group-by", "dir:1"]);
+    assert!(
+        table.contains("(paired test over 12 groups (dir:1) of images)")
+            || table.contains("paired tests over 12 groups (dir:1) of images: no best"),
+        "{table}"
+    );
     let plain: serde_json::Value = serde_json::from_str(&cmp(&["--json", "-"])).unwrap();
     assert!(!plain.to_string().contains("resampling_unit"));
 }
