@@ -11,8 +11,8 @@ use crate::report::RunInfo;
 use crate::summary::Accumulator;
 
 use super::common::{
-    BootstrapArgs, ClassArgs, CliError, SummaryOutputArgs, check_outputs, json_file, usage,
-    write_summary_outputs,
+    AverageArgs, BootstrapArgs, ClassArgs, CliError, SummaryOutputArgs, check_outputs, json_file,
+    usage, write_summary_outputs,
 };
 use super::groups::{GroupArgs, warn_few_groups};
 
@@ -37,6 +37,8 @@ pub struct AggregateArgs {
     pub classes: ClassArgs,
     #[command(flatten)]
     pub output: SummaryOutputArgs,
+    #[command(flatten)]
+    pub average: AverageArgs,
     #[command(flatten)]
     pub bootstrap: BootstrapArgs,
     #[command(flatten)]
@@ -83,7 +85,11 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
                 _ => names_from_file = Some(names.clone()),
             }
         }
-        let part = table.accumulate();
+        let mut part = Accumulator::new(table.classes, table.metrics);
+        if args.average.over_images() && table.metrics.jaccard {
+            part = part.with_image_means();
+        }
+        let part = table.accumulate_into(part);
         if bootstrap.is_some() {
             images.extend(table.images.iter().cloned());
         }
@@ -123,6 +129,11 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
     if !(args.quiet || metrics.jaccard && metrics.fwb) {
         eprintln!("note: the input holds {} only", describe(metrics));
     }
+    if args.average.over_images() && !metrics.jaccard {
+        return Err(CliError::Data(anyhow::anyhow!(
+            "--average: the files hold no confusion counts (F-beta only), so there are no per-image J, P, R, Dice to average"
+        )));
+    }
     let mut summary = acc.finish(&classes);
     let mut extra = serde_json::Map::new();
     if let Some(opts) = &bootstrap {
@@ -142,7 +153,9 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
         }),
         extra,
     };
-    write_summary_outputs(&summary, &args.output, &info, Vec::new())
+    let mut output = args.output.clone();
+    output.average = args.average.average();
+    write_summary_outputs(&summary, &output, &info, Vec::new())
 }
 
 fn describe(m: crate::summary::MetricSet) -> &'static str {
