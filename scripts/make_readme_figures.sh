@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Makes the README's figures from the bundled fixture dataset (no Python needed):
 #   bash scripts/make_readme_figures.sh
-# Writes docs/img/{occupancy,scale_curve,per_class}.png. The "models" are
+# Writes docs/img/{occupancy,scale_curve,per_class,confusion}.png. The "models" are
 # illustrations: model A is the fixture's predictions, model B the same
 # predictions shrunk by 5% (a model that under-segments).
 set -euo pipefail
@@ -32,4 +32,5 @@ mkdir -p docs/img
 $A plot occupancy "$W/gt_scales/occupancy_summary.csv" -o docs/img/occupancy.png --width 720 --height 400
 $A plot sweep "$W/sweep.csv" -o docs/img/scale_curve.png --metric jaccard --width 720 --height 400 --model-order A,B
 $A plot classes "$W/compare.json" -o docs/img/per_class.png --metric jaccard --width 720 --height 400 --model-order A,B
-echo "wrote docs/img/occupancy.png docs/img/scale_curve.png docs/img/per_class.png"
+$A plot confusion fixtures/confusion/umd_counts.csv -o docs/img/confusion.png --width 720 --height 480
+echo "wrote docs/img/occupancy.png docs/img/scale_curve.png docs/img/per_class.png docs/img/confusion.png"

@@ -4,6 +4,7 @@
 mod aggregate;
 mod common;
 mod compare;
+mod figure;
 mod merge;
 mod occupancy;
 mod paths;
@@ -44,7 +45,8 @@ pub enum Command {
     Compare(compare::CompareArgs),
     /// Score models on rescaled test sets and tabulate a measure against scale.
     Sweep(sweep::SweepArgs),
-    /// Draw a figure: occupancy box plots, scale curves, per-class bars.
+    /// Draw a figure: occupancy box plots, scale curves, per-class bars,
+    /// confusion heat maps (PNG, SVG or pgfplots .tex).
     Plot(plot::PlotArgs),
     /// Merge the partial states of sharded runs (`score --shard K/N --save-state`).
     Merge(merge::MergeArgs),

@@ -1,19 +1,20 @@
-//! `affmetrics plot occupancy|sweep|classes`: figures from the files the
-//! other commands write (or from masks directly).
+//! `affmetrics plot occupancy|sweep|classes|bins|confusion`: figures from
+//! the files the other commands write (or from masks directly).
 
 use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand, ValueEnum};
 
 use crate::occupancy::{BoxStats, OccupancyTable, Whiskers, read_occupancy_table};
-use crate::plot::{self, BoxSeries, PlotOptions, YRange};
+use crate::plot::{self, BoxSeries, YRange};
 use crate::report::read_bin_means;
 use crate::summary::Metric;
 
-use super::common::{CliError, InputArgs, MeasureArg, check_outputs, usage};
+use super::common::{CliError, InputArgs, MeasureArg, usage};
+use super::figure::FigureArgs;
 use super::occupancy::{ObjectArgs, WhiskersArg, mask_occupancies};
 
-/// Draw a figure (PNG or SVG, by the output's extension).
+/// Draw a figure (PNG, SVG or pgfplots `.tex`, by the output's extension).
 #[derive(Debug, Args)]
 pub struct PlotArgs {
     /// The kind of figure.
@@ -32,6 +33,24 @@ pub enum Figure {
     Classes(ClassesPlot),
     /// A measure per bin of annotation occupancy, one bar per model.
     Bins(BinsPlot),
+    /// A confusion matrix (`score --confusion`) as a heat map.
+    Confusion(ConfusionPlot),
+}
+
+/// A heat map of a confusion matrix written by `score --confusion` (CSV or
+/// JSON): annotation classes down the left, prediction classes along the
+/// bottom, values in the cells when there are at most 20 classes, and
+/// undefined (normalized) cells hatched and marked n/a.
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Examples:\n  affmetrics plot confusion cm.csv -o confusion.png\n  affmetrics plot confusion cm.json -o confusion.tex --width 8.5cm\n  affmetrics plot confusion cm.csv -o - --format svg > cm.svg"
+)]
+pub struct ConfusionPlot {
+    /// The matrix: `score --confusion` CSV or JSON.
+    #[arg(value_name = "MATRIX")]
+    pub input: PathBuf,
+    #[command(flatten)]
+    pub figure: FigureArgs,
 }
 
 /// The mean of a measure per occupancy bin, from `score --occupancy-bins …
@@ -54,27 +73,6 @@ pub struct BinsPlot {
     pub y_range: RangeArg,
 }
 
-/// Options every figure takes.
-#[derive(Debug, Args)]
-pub struct FigureArgs {
-    /// Output file: `.png` or `.svg`.
-    #[arg(short = 'o', long = "output", value_name = "FILE")]
-    pub output: PathBuf,
-    /// Width in pixels (100 to 10000).
-    #[arg(long, default_value_t = 800, value_parser = clap::value_parser!(u32).range(100..=10000))]
-    pub width: u32,
-    /// Height in pixels (100 to 10000).
-    #[arg(long, default_value_t = 500, value_parser = clap::value_parser!(u32).range(100..=10000))]
-    pub height: u32,
-    /// A title above the plot (papers usually leave it to the caption).
-    #[arg(long)]
-    pub title: Option<String>,
-    /// Models in the order that fixes their colours (use the same list for
-    /// every figure of a paper).
-    #[arg(long, value_delimiter = ',', value_name = "A,B,C")]
-    pub model_order: Vec<String>,
-}
-
 /// Value-axis range of curves and bars.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum RangeArg {
@@ -82,19 +80,6 @@ pub enum RangeArg {
     Percent,
     /// Fitted to the data.
     Auto,
-}
-
-impl FigureArgs {
-    fn options(&self, category_label: Option<&str>, range: YRange) -> PlotOptions {
-        PlotOptions {
-            width: self.width,
-            height: self.height,
-            title: self.title.clone(),
-            y_range: range,
-            category_label: category_label.map(String::from),
-            model_order: self.model_order.clone(),
-        }
-    }
 }
 
 /// Box plots of object occupancy (x = occupancy in %), one per set, with
@@ -198,7 +183,15 @@ pub fn run(args: PlotArgs) -> Result<(), CliError> {
         Figure::Sweep(a) => sweep(a),
         Figure::Classes(a) => classes(a),
         Figure::Bins(a) => bins(a),
+        Figure::Confusion(a) => confusion(a),
     }
+}
+
+fn confusion(a: ConfusionPlot) -> Result<(), CliError> {
+    let target = a.figure.target(&[&a.input])?;
+    let table = plot::read_confusion(&a.input)?;
+    let opts = a.figure.options(None, YRange::Auto);
+    plot::confusion_heatmap(&table, &opts, &target).map_err(plot_err)
 }
 
 /// Reads a CSV into its header and rows of cells.
@@ -234,7 +227,7 @@ fn box_series(label: String, values: &[f64], whiskers: Whiskers) -> Option<BoxSe
 
 fn occupancy(a: OccupancyPlot) -> Result<(), CliError> {
     let inputs: Vec<&Path> = a.inputs.iter().map(PathBuf::as_path).collect();
-    check_outputs(&[&a.figure.output], &inputs)?;
+    let target = a.figure.target(&inputs)?;
     let whiskers: Whiskers = a.whiskers.into();
     let mut series: Vec<BoxSeries> = Vec::new();
     for input in &a.inputs {
@@ -276,12 +269,11 @@ fn occupancy(a: OccupancyPlot) -> Result<(), CliError> {
         )));
     }
     let opts = a.figure.options(Some("Set"), YRange::Auto);
-    plot::occupancy_boxes(&series, "Object occupancy (%)", &opts, &a.figure.output)
-        .map_err(plot_err)
+    plot::occupancy_boxes_to(&series, "Object occupancy (%)", &opts, &target).map_err(plot_err)
 }
 
 fn sweep(a: SweepPlot) -> Result<(), CliError> {
-    check_outputs(&[&a.figure.output], &[&a.input])?;
+    let target = a.figure.target(&[&a.input])?;
     let metric = Metric::from(a.metric);
     let curves = crate::sweep::read_sweep_curves(&a.input, metric, &a.class)?;
     let ticks: Vec<String> = curves.factors.iter().map(|f| f.1.clone()).collect();
@@ -296,12 +288,12 @@ fn sweep(a: SweepPlot) -> Result<(), CliError> {
         format!("{} {} (%)", a.class, metric.short())
     };
     let opts = a.figure.options(Some("Scaling factor"), range(a.y_range));
-    plot::sweep_curves(&ticks, &series, &what, &opts, &a.figure.output).map_err(plot_err)
+    plot::sweep_curves_to(&ticks, &series, &what, &opts, &target).map_err(plot_err)
 }
 
 fn classes(a: ClassesPlot) -> Result<(), CliError> {
     let inputs: Vec<&Path> = a.inputs.iter().map(PathBuf::as_path).collect();
-    check_outputs(&[&a.figure.output], &inputs)?;
+    let target = a.figure.target(&inputs)?;
     let metric = Metric::from(a.metric);
     let mut groups: Vec<String> = Vec::new();
     let mut series: Vec<(String, Vec<Option<f64>>)> = Vec::new();
@@ -354,7 +346,7 @@ fn classes(a: ClassesPlot) -> Result<(), CliError> {
     labels.push("average".to_string());
     let opts = a.figure.options(None, range(a.y_range));
     let ylabel = format!("{} (%)", metric.short());
-    plot::class_bars(&labels, &series, &ylabel, &opts, &a.figure.output).map_err(plot_err)
+    plot::class_bars_to(&labels, &series, &ylabel, &opts, &target).map_err(plot_err)
 }
 
 /// Adds classes not yet in `groups`, keeping the order of first appearance.
@@ -389,7 +381,7 @@ fn bins(a: BinsPlot) -> Result<(), CliError> {
         })
         .collect();
     let paths: Vec<&Path> = inputs.iter().map(|(_, p)| p.as_path()).collect();
-    check_outputs(&[&a.figure.output], &paths)?;
+    let target = a.figure.target(&paths)?;
     let mut labels: Vec<String> = Vec::new();
     let mut series: Vec<(String, Vec<Option<f64>>)> = Vec::new();
     for (model, path) in &inputs {
@@ -416,5 +408,5 @@ fn bins(a: BinsPlot) -> Result<(), CliError> {
         range(a.y_range),
     );
     let ylabel = format!("Average {} (%)", metric.short());
-    plot::class_bars(&labels, &series, &ylabel, &opts, &a.figure.output).map_err(plot_err)
+    plot::class_bars_to(&labels, &series, &ylabel, &opts, &target).map_err(plot_err)
 }

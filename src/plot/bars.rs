@@ -8,14 +8,16 @@ use plotters::prelude::*;
 use super::frame::AxesSpec;
 use super::legend::{LegendEntry, Swatch};
 use super::options::{PlotError, PlotOptions};
-use super::render::{Canvas, DrawResult, Figure, check, render};
+use super::output::Target;
+use super::render::{Canvas, DrawResult, Figure, OnAxes, check, render};
 use super::series::{ModelSeries, prepare};
+use super::tex::{axes_doc, num};
 use super::theme::model_colour;
 
 /// Draws grouped vertical bars, one group per entry of `groups` (class names,
 /// typically ending with `"average"`) and one bar per model within a group,
-/// with a legend above the plot and horizontal grid lines, and writes a PNG
-/// or SVG chosen by the extension of `path`.
+/// with a legend above the plot and horizontal grid lines, and writes a PNG,
+/// SVG or pgfplots `.tex` file chosen by the extension of `path`.
 ///
 /// `series` holds `(model, values)` with one value per group, in percent;
 /// `None` (or a non-finite value) draws no bar, leaving its place empty so
@@ -47,7 +49,24 @@ pub fn class_bars(
     opts: &PlotOptions,
     path: &Path,
 ) -> Result<(), PlotError> {
-    let format = check(opts, path)?;
+    class_bars_to(groups, series, y_label, opts, &Target::file(path)?)
+}
+
+/// [`class_bars`] written to `target`: a file or standard output, as PNG,
+/// SVG or a pgfplots `.tex` document (one `ybar` plot per model, the values
+/// inline).
+///
+/// # Errors
+/// As [`class_bars`], naming the target.
+pub fn class_bars_to(
+    groups: &[String],
+    series: &[(String, Vec<Option<f64>>)],
+    y_label: &str,
+    opts: &PlotOptions,
+    target: &Target,
+) -> Result<(), PlotError> {
+    check(opts, target)?;
+    let path = target.path();
     let (models, data) = prepare(groups.len(), "classes", series, &opts.model_order, path)?;
     let legend = models
         .iter()
@@ -57,7 +76,11 @@ pub fn class_bars(
         })
         .collect();
     let spec = AxesSpec::vertical(groups, y_label, opts, data, legend);
-    render(&spec, &Bars { models }, format, opts, path)
+    let picture = OnAxes {
+        spec,
+        figure: Bars { models },
+    };
+    render(&picture, opts, target)
 }
 
 struct Bars<'a> {
@@ -88,5 +111,29 @@ impl Figure for Bars<'_> {
             }
         }
         Ok(())
+    }
+
+    fn tex(&self, spec: &AxesSpec<'_>, opts: &PlotOptions, target: &Target) -> String {
+        let (mut doc, _) = axes_doc("Grouped bars", spec, opts, target);
+        let n = self.models.len() as f64;
+        let bar = 0.8 / n;
+        doc.option(format!("ybar, bar width={}", num(Some(bar))));
+        for (j, m) in self.models.iter().enumerate() {
+            let name = format!("model{}", m.style_index);
+            doc.colour(&name, model_colour(m.style_index));
+            let shift = (j as f64 - (n - 1.0) / 2.0) * bar;
+            let rows: Vec<Vec<String>> = m
+                .values
+                .iter()
+                .enumerate()
+                .map(|(i, v)| vec![i.to_string(), num(*v)])
+                .collect();
+            let style = format!(
+                "fill={name}, draw=black!50, bar shift={}, area legend",
+                num(Some(shift))
+            );
+            doc.table(&style, &["x", "y"], &rows, Some(m.name));
+        }
+        doc.finish(&[])
     }
 }

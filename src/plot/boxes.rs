@@ -8,7 +8,9 @@ use plotters::prelude::*;
 use super::axis::Fit;
 use super::frame::{AxesSpec, Orientation};
 use super::options::{PlotError, PlotOptions};
-use super::render::{Canvas, DrawResult, Figure, check, render};
+use super::output::Target;
+use super::render::{Canvas, DrawResult, Figure, OnAxes, check, render};
+use super::tex::{axes_doc, num};
 use super::theme::{BOX_FILL, TEXT};
 
 /// The five numbers (and any outliers) of one box, in the unit of the axis
@@ -81,8 +83,8 @@ impl BoxSeries {
 }
 
 /// Draws horizontal box plots, one per set, the first at the top, with the
-/// values (e.g. object occupancy in %) along x, and writes a PNG or SVG
-/// chosen by the extension of `path`.
+/// values (e.g. object occupancy in %) along x, and writes a PNG, SVG or
+/// pgfplots `.tex` file chosen by the extension of `path`.
 ///
 /// Each box spans `q1..q3` with a line at the median and whiskers with caps
 /// at `min` and `max`; outliers are hollow circles. `x_label` names the
@@ -112,7 +114,22 @@ pub fn occupancy_boxes(
     opts: &PlotOptions,
     path: &Path,
 ) -> Result<(), PlotError> {
-    let format = check(opts, path)?;
+    occupancy_boxes_to(series, x_label, opts, &Target::file(path)?)
+}
+
+/// [`occupancy_boxes`] written to `target`: a file or standard output, as
+/// PNG, SVG or a pgfplots `.tex` document (`boxplot prepared`, one per set).
+///
+/// # Errors
+/// As [`occupancy_boxes`], naming the target.
+pub fn occupancy_boxes_to(
+    series: &[BoxSeries],
+    x_label: &str,
+    opts: &PlotOptions,
+    target: &Target,
+) -> Result<(), PlotError> {
+    check(opts, target)?;
+    let path = target.path();
     if series.is_empty() {
         return Err(PlotError::empty(path, "no sets to draw as boxes"));
     }
@@ -146,8 +163,11 @@ pub fn occupancy_boxes(
         legend: Vec::new(),
         title: opts.title.as_deref(),
     };
-    let figure = Boxes { series };
-    render(&spec, &figure, format, opts, path)
+    let picture = OnAxes {
+        spec,
+        figure: Boxes { series },
+    };
+    render(&picture, opts, target)
 }
 
 struct Boxes<'a> {
@@ -196,5 +216,45 @@ impl Figure for Boxes<'_> {
             }
         }
         Ok(())
+    }
+
+    fn tex(&self, spec: &AxesSpec<'_>, opts: &PlotOptions, target: &Target) -> String {
+        let (mut doc, _) = axes_doc("Box plots", spec, opts, target);
+        doc.colour("boxfill", BOX_FILL);
+        doc.colour("boxline", TEXT);
+        doc.option("boxplot/draw direction=x");
+        for (i, b) in self.series.iter().enumerate() {
+            let prepared = format!(
+                "boxplot prepared={{draw position={i}, lower whisker={}, lower quartile={}, \
+                 median={}, upper quartile={}, upper whisker={}, box extend=0.5}}",
+                num(Some(b.min)),
+                num(Some(b.q1)),
+                num(Some(b.median)),
+                num(Some(b.q3)),
+                num(Some(b.max)),
+            );
+            let style = format!(
+                "{prepared}, fill=boxfill, draw=boxline, mark=o, mark options={{draw=boxline}}"
+            );
+            let outliers: Vec<Vec<String>> = b
+                .outliers
+                .iter()
+                .filter(|v| v.is_finite())
+                .map(|v| vec![num(Some(*v))])
+                .collect();
+            doc.push(&format!("% box {i}: {}", super::tex::escape(&b.label)));
+            if outliers.is_empty() {
+                doc.push(&format!("\\addplot[{style}] coordinates {{}};"));
+            } else {
+                let mut t = format!("\\addplot[{style}] table[y index=0] {{\nv\n");
+                for r in outliers {
+                    t.push_str(&r[0]);
+                    t.push('\n');
+                }
+                t.push_str("};");
+                doc.push(&t);
+            }
+        }
+        doc.finish(&["statistics"])
     }
 }

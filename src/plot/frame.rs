@@ -70,6 +70,26 @@ impl<'a> AxesSpec<'a> {
     }
 }
 
+/// The value axis of a `width`×`height` figure: about one tick per 52
+/// (vertical) or 95 (horizontal) pixels of the default figure.
+pub(crate) fn value_axis(
+    spec: &AxesSpec<'_>,
+    theme: &Theme,
+    width: u32,
+    height: u32,
+) -> Result<ValueAxis, String> {
+    let target = match spec.orientation {
+        Orientation::Vertical => f64::from(height) * 0.62 / (52.0 * theme.scale),
+        Orientation::Horizontal => f64::from(width) * 0.70 / (95.0 * theme.scale),
+    };
+    ValueAxis::new(
+        spec.range,
+        spec.fit,
+        spec.data,
+        target.round().clamp(3.0, 10.0) as usize,
+    )
+}
+
 /// The laid-out axes: the plot rectangle in pixels and where everything
 /// around it goes.
 #[derive(Debug, Clone)]
@@ -103,16 +123,7 @@ impl Frame {
             Some(l) if !l.is_empty() => theme.text_size(l, theme.label_font).1 + pad,
             _ => 0,
         };
-        let target = match spec.orientation {
-            Orientation::Vertical => f64::from(height) * 0.62 / (52.0 * theme.scale),
-            Orientation::Horizontal => f64::from(width) * 0.70 / (95.0 * theme.scale),
-        };
-        let axis = ValueAxis::new(
-            spec.range,
-            spec.fit,
-            spec.data,
-            target.round().clamp(3.0, 10.0) as usize,
-        )?;
+        let axis = value_axis(spec, theme, width, height)?;
         let tick_widths: Vec<i32> = axis
             .ticks
             .iter()

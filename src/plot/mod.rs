@@ -1,14 +1,19 @@
 //! Figures for papers (feature `plot`, on by default): occupancy box plots,
-//! metric-versus-scale curves and per-class bar charts, as PNG or SVG.
+//! metric-versus-scale curves, per-class bar charts and confusion-matrix
+//! heat maps, as PNG, SVG or pgfplots/TikZ (`.tex`, standalone-compilable,
+//! data inline).
 //!
 //! | function | draws |
 //! | --- | --- |
 //! | [`occupancy_boxes`] | horizontal box plots, one per set, whiskers where the caller puts them |
 //! | [`sweep_curves`] | one line with markers per model over categorical scale factors |
 //! | [`class_bars`] | grouped vertical bars, one group per class, one bar per model |
+//! | [`confusion_heatmap`] | a confusion matrix ([`read_confusion`]) as a heat map |
 //!
-//! The format follows the extension of the output path (`.png` or `.svg`)
-//! and files are written atomically. Inputs are plain values (labels, five
+//! The format follows the extension of the output path (`.png`, `.svg` or
+//! `.tex`) and files are written atomically; the `…_to` variants take a
+//! [`Target`] instead: standard output in a given format, a DPI recorded in
+//! the PNG, a physical size. Inputs are plain values (labels, five
 //! numbers, `Option<f64>` per category), so any result type converts to
 //! them in a line.
 //!
@@ -32,18 +37,25 @@
 mod axis;
 mod bars;
 mod boxes;
+mod confusion;
 mod frame;
+mod heatmap;
 mod labels;
 mod legend;
 mod options;
+mod output;
 mod render;
 mod series;
 mod sweep;
+mod tex;
 mod text;
 mod theme;
 
-pub use bars::class_bars;
-pub use boxes::{BoxSeries, occupancy_boxes};
+pub use bars::{class_bars, class_bars_to};
+pub use boxes::{BoxSeries, occupancy_boxes, occupancy_boxes_to};
+pub use confusion::{ConfusionTable, Normalization, read_confusion};
+pub use heatmap::{MAX_LABELLED, confusion_heatmap};
 pub use options::{PlotError, PlotOptions, YRange};
-pub use sweep::sweep_curves;
+pub use output::{CSS_PX_PER_INCH, DEFAULT_DPI, FigureFormat, Target};
+pub use sweep::{sweep_curves, sweep_curves_to};
 pub use theme::PALETTE;

@@ -78,7 +78,7 @@ impl Default for PlotOptions {
 #[non_exhaustive]
 pub enum PlotError {
     /// The file name does not end in a supported extension.
-    #[error("{}: cannot tell the figure format from the file name; use a name ending in .png or .svg", path.display())]
+    #[error("{}: cannot tell the figure format from the file name; use a name ending in .png, .svg or .tex", path.display())]
     UnsupportedFormat {
         /// The requested output file.
         path: PathBuf,

@@ -1,8 +1,6 @@
-//! From a figure to a file: pick the format from the extension, draw on a
-//! bitmap (encoded as PNG with the `image` crate) or an SVG string, and write
-//! it atomically (temporary file in the same directory, then rename).
-
-use std::path::Path;
+//! From a figure to its target: draw on a bitmap (encoded as PNG), an SVG
+//! string or a pgfplots document, and write it atomically to a file (or to
+//! standard output).
 
 use image::ImageEncoder;
 use plotters::coord::Shift;
@@ -10,30 +8,8 @@ use plotters::prelude::*;
 
 use super::frame::{AxesSpec, Frame};
 use super::options::{PlotError, PlotOptions};
+use super::output::{FigureFormat, Target};
 use super::theme::{Theme, ensure_font};
-
-/// Output formats, chosen by file extension.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub(crate) enum Format {
-    Png,
-    Svg,
-}
-
-impl Format {
-    pub(crate) fn from_path(path: &Path) -> Result<Self, PlotError> {
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .map(str::to_ascii_lowercase);
-        match ext.as_deref() {
-            Some("png") => Ok(Self::Png),
-            Some("svg") => Ok(Self::Svg),
-            _ => Err(PlotError::UnsupportedFormat {
-                path: path.to_path_buf(),
-            }),
-        }
-    }
-}
 
 /// PNGs are drawn this many times larger and scaled down, which smooths
 /// the edges of lines, markers and text (plotters' bitmap lines are aliased);
@@ -46,6 +22,8 @@ const SUPERSAMPLE_MAX_PIXELS: u64 = 4096 * 4096;
 pub(crate) trait Figure {
     /// Draws the data between the grid and the frame.
     fn draw_data<DB: DrawingBackend>(&self, canvas: Canvas<'_, DB>) -> DrawResult<DB>;
+    /// The figure on the axes of `spec` as a standalone pgfplots document.
+    fn tex(&self, spec: &AxesSpec<'_>, opts: &PlotOptions, target: &Target) -> String;
 }
 
 /// Where a figure's data is drawn: the drawing area, the theme (sizes,
@@ -60,36 +38,58 @@ pub(crate) struct Canvas<'a, DB: DrawingBackend> {
 pub(crate) type DrawResult<DB> =
     Result<(), DrawingAreaErrorKind<<DB as DrawingBackend>::ErrorType>>;
 
-/// Lays out and draws a whole figure on `root`.
-fn draw_figure<DB: DrawingBackend>(
-    spec: &AxesSpec<'_>,
-    figure: &impl Figure,
-    root: &DrawingArea<DB, Shift>,
-    theme: &Theme,
-    frame: &Frame,
-) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    frame.draw_grid(root, spec, theme)?;
-    figure.draw_data(Canvas { root, theme, frame })?;
-    frame.draw_decorations(root, spec, theme)
+/// A whole figure: laid out for a size, drawn on any plotters backend, or
+/// written as a pgfplots document.
+pub(crate) trait Picture {
+    /// What the layout computes (positions of everything).
+    type Layout;
+    /// Lays the figure out at `width`×`height` pixels; an error says why it
+    /// does not fit.
+    fn layout(&self, theme: &Theme, width: u32, height: u32) -> Result<Self::Layout, String>;
+    /// Draws everything.
+    fn paint<DB: DrawingBackend>(
+        &self,
+        layout: &Self::Layout,
+        root: &DrawingArea<DB, Shift>,
+        theme: &Theme,
+    ) -> DrawResult<DB>;
+    /// The figure as a standalone LaTeX document.
+    fn tex(&self, opts: &PlotOptions, target: &Target) -> String;
 }
 
-/// The layout of the axes `spec` at `factor` times the size in `opts`.
-fn layout(
-    spec: &AxesSpec<'_>,
-    opts: &PlotOptions,
-    path: &Path,
-    raster: bool,
-    factor: u32,
-) -> Result<(Theme, Frame), PlotError> {
-    let theme = Theme::new(opts.width, opts.height, raster, f64::from(factor));
-    let (w, h) = (opts.width * factor, opts.height * factor);
-    let frame = Frame::layout(spec, &theme, w, h).map_err(|m| PlotError::invalid(path, m))?;
-    Ok((theme, frame))
+/// A figure on value and category axes: the axes laid out from `spec`,
+/// the data drawn by `figure` between grid and frame.
+pub(crate) struct OnAxes<'a, F> {
+    pub spec: AxesSpec<'a>,
+    pub figure: F,
 }
 
-/// Checks the format and size before any work is done.
-pub(crate) fn check(opts: &PlotOptions, path: &Path) -> Result<Format, PlotError> {
-    let format = Format::from_path(path)?;
+impl<F: Figure> Picture for OnAxes<'_, F> {
+    type Layout = Frame;
+
+    fn layout(&self, theme: &Theme, width: u32, height: u32) -> Result<Frame, String> {
+        Frame::layout(&self.spec, theme, width, height)
+    }
+
+    fn paint<DB: DrawingBackend>(
+        &self,
+        frame: &Frame,
+        root: &DrawingArea<DB, Shift>,
+        theme: &Theme,
+    ) -> DrawResult<DB> {
+        frame.draw_grid(root, &self.spec, theme)?;
+        self.figure.draw_data(Canvas { root, theme, frame })?;
+        frame.draw_decorations(root, &self.spec, theme)
+    }
+
+    fn tex(&self, opts: &PlotOptions, target: &Target) -> String {
+        self.figure.tex(&self.spec, opts, target)
+    }
+}
+
+/// Checks the size before any work is done and returns the format.
+pub(crate) fn check(opts: &PlotOptions, target: &Target) -> Result<FigureFormat, PlotError> {
+    let path = target.path();
     const MIN: (u32, u32) = (160, 120);
     const MAX: u32 = 8192;
     if opts.width < MIN.0 || opts.height < MIN.1 || opts.width > MAX || opts.height > MAX {
@@ -101,76 +101,106 @@ pub(crate) fn check(opts: &PlotOptions, path: &Path) -> Result<Format, PlotError
             ),
         ));
     }
+    let (pw, ph) = target.pixels(opts.width, opts.height);
+    if pw > 4 * MAX || ph > 4 * MAX {
+        return Err(PlotError::invalid(
+            path,
+            format!("a {pw}×{ph} pixel image is too large; lower the DPI"),
+        ));
+    }
     if !ensure_font() {
         return Err(PlotError::Draw {
             path: path.to_path_buf(),
             message: "the bundled font could not be loaded".into(),
         });
     }
-    Ok(format)
+    Ok(target.format())
 }
 
-/// Draws `figure` and writes it to `path` in `format`.
-pub(crate) fn render(
-    spec: &AxesSpec<'_>,
-    figure: &impl Figure,
-    format: Format,
+/// Draws `picture` and writes it to `target`.
+pub(crate) fn render<P: Picture>(
+    picture: &P,
     opts: &PlotOptions,
-    path: &Path,
+    target: &Target,
 ) -> Result<(), PlotError> {
+    let path = target.path();
     let (w, h) = (opts.width, opts.height);
     let draw_err = |e: &dyn std::fmt::Display| PlotError::Draw {
         path: path.to_path_buf(),
         message: e.to_string(),
     };
-    let bytes = match format {
-        Format::Png => {
-            let factor = if u64::from(w) * u64::from(h) <= SUPERSAMPLE_MAX_PIXELS {
+    let layout_err = |m: String| PlotError::invalid(path, m);
+    let bytes = match target.format() {
+        FigureFormat::Png => {
+            let (pw, ph) = target.pixels(w, h);
+            let ss = if u64::from(pw) * u64::from(ph) <= SUPERSAMPLE_MAX_PIXELS {
                 SUPERSAMPLE
             } else {
                 1
             };
-            let (theme, frame) = layout(spec, opts, path, true, factor)?;
-            let (bw, bh) = (w * factor, h * factor);
+            let (bw, bh) = (pw * ss, ph * ss);
+            let factor = f64::from(bw) / f64::from(w);
+            let theme = Theme::new(w, h, true, factor);
+            let layout = picture.layout(&theme, bw, bh).map_err(layout_err)?;
             let mut buf = vec![255u8; bw as usize * bh as usize * 3];
             {
                 let root = BitMapBackend::with_buffer(&mut buf, (bw, bh)).into_drawing_area();
-                draw_figure(spec, figure, &root, &theme, &frame).map_err(|e| draw_err(&e))?;
+                picture
+                    .paint(&layout, &root, &theme)
+                    .map_err(|e| draw_err(&e))?;
                 root.present().map_err(|e| draw_err(&e))?;
             }
             let big = image::RgbImage::from_raw(bw, bh, buf).expect("buffer matches its size");
-            let small = image::imageops::resize(&big, w, h, image::imageops::FilterType::Triangle);
-            let mut png = Vec::new();
-            image::codecs::png::PngEncoder::new(&mut png)
-                .write_image(small.as_raw(), w, h, image::ExtendedColorType::Rgb8)
-                .map_err(|e| PlotError::Write {
-                    path: path.to_path_buf(),
-                    source: std::io::Error::other(e),
-                })?;
-            png
+            let small =
+                image::imageops::resize(&big, pw, ph, image::imageops::FilterType::Triangle);
+            encode_png(&small, target.dpi()).map_err(|source| PlotError::Write {
+                path: path.to_path_buf(),
+                source,
+            })?
         }
-        Format::Svg => {
-            let (theme, frame) = layout(spec, opts, path, false, 1)?;
+        FigureFormat::Svg => {
+            let theme = Theme::new(w, h, false, 1.0);
+            let layout = picture.layout(&theme, w, h).map_err(layout_err)?;
             let mut svg = String::new();
             {
                 let root = SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area();
-                draw_figure(spec, figure, &root, &theme, &frame).map_err(|e| draw_err(&e))?;
+                picture
+                    .paint(&layout, &root, &theme)
+                    .map_err(|e| draw_err(&e))?;
                 root.present().map_err(|e| draw_err(&e))?;
             }
             svg.into_bytes()
         }
+        FigureFormat::Tex => picture.tex(opts, target).into_bytes(),
     };
-    write_atomic(path, &bytes).map_err(|source| PlotError::Write {
-        path: path.to_path_buf(),
-        source,
-    })
+    target.write(&bytes)
 }
 
-/// The crate's atomic writer (temporary file + rename; symlinks written
-/// through, special files written directly), with an I/O error for `PlotError`.
-fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
-    crate::io::write_atomic(path, bytes).map_err(|e| match e {
-        crate::Error::Io { source, .. } => source,
-        other => std::io::Error::other(other.to_string()),
-    })
+/// Encodes an RGB image as PNG; with `dpi`, a `pHYs` chunk records it
+/// (in pixels per metre, as PNG stores it).
+fn encode_png(img: &image::RgbImage, dpi: Option<f64>) -> std::io::Result<Vec<u8>> {
+    let (w, h) = img.dimensions();
+    let mut png = Vec::new();
+    match dpi {
+        None => image::codecs::png::PngEncoder::new(&mut png)
+            .write_image(img.as_raw(), w, h, image::ExtendedColorType::Rgb8)
+            .map_err(std::io::Error::other)?,
+        Some(dpi) => {
+            let mut enc = ::png::Encoder::new(&mut png, w, h);
+            enc.set_color(::png::ColorType::Rgb);
+            enc.set_depth(::png::BitDepth::Eight);
+            let ppm = (dpi / 0.0254).round() as u32;
+            enc.set_pixel_dims(Some(::png::PixelDimensions {
+                xppu: ppm,
+                yppu: ppm,
+                unit: ::png::Unit::Meter,
+            }));
+            let mut writer = enc.write_header().map_err(std::io::Error::other)?;
+            writer
+                .write_image_data(img.as_raw())
+                .map_err(std::io::Error::other)?;
+            writer.finish().map_err(std::io::Error::other)?;
+        }
+    }
+    Ok(png)
 }

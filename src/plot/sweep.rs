@@ -9,14 +9,16 @@ use super::axis::Fit;
 use super::frame::AxesSpec;
 use super::legend::{LegendEntry, Swatch};
 use super::options::{PlotError, PlotOptions};
-use super::render::{Canvas, DrawResult, Figure, check, render};
+use super::output::Target;
+use super::render::{Canvas, DrawResult, Figure, OnAxes, check, render};
 use super::series::{ModelSeries, prepare};
+use super::tex::{axes_doc, mark, num};
 use super::theme::{Marker, model_colour};
 
 /// Draws one line with markers per model over categorical x ticks (the scale
 /// factors, labelled exactly as given, e.g. `"0.5"`, `"0.667"`, `"1"`), with a
-/// legend above the plot and a grid, and writes a PNG or SVG chosen by the
-/// extension of `path`.
+/// legend above the plot and a grid, and writes a PNG, SVG or pgfplots
+/// `.tex` file chosen by the extension of `path`.
 ///
 /// `series` holds `(model, values)` with one value per factor, in percent;
 /// `None` (or a non-finite value) leaves a gap in that model's line. Colours
@@ -52,13 +54,29 @@ pub fn sweep_curves(
     opts: &PlotOptions,
     path: &Path,
 ) -> Result<(), PlotError> {
-    let format = check(opts, path)?;
+    sweep_curves_to(factors, series, y_label, opts, &Target::file(path)?)
+}
+
+/// [`sweep_curves`] written to `target`: a file or standard output, as PNG,
+/// SVG or a pgfplots `.tex` document (one plot per model, the values
+/// inline, gaps where undefined).
+///
+/// # Errors
+/// As [`sweep_curves`], naming the target.
+pub fn sweep_curves_to(
+    factors: &[String],
+    series: &[(String, Vec<Option<f64>>)],
+    y_label: &str,
+    opts: &PlotOptions,
+    target: &Target,
+) -> Result<(), PlotError> {
+    check(opts, target)?;
     let (models, data) = prepare(
         factors.len(),
         "scale factors",
         series,
         &opts.model_order,
-        path,
+        target.path(),
     )?;
     let legend = models
         .iter()
@@ -76,7 +94,11 @@ pub fn sweep_curves(
         category_grid: true,
         ..AxesSpec::vertical(factors, y_label, opts, data, legend)
     };
-    render(&spec, &Curves { models }, format, opts, path)
+    let picture = OnAxes {
+        spec,
+        figure: Curves { models },
+    };
+    render(&picture, opts, target)
 }
 
 struct Curves<'a> {
@@ -116,6 +138,27 @@ impl Figure for Curves<'_> {
             }
         }
         Ok(())
+    }
+
+    fn tex(&self, spec: &AxesSpec<'_>, opts: &PlotOptions, target: &Target) -> String {
+        let (mut doc, _) = axes_doc("Curves over scale factors", spec, opts, target);
+        doc.option("unbounded coords=jump");
+        for m in &self.models {
+            let name = format!("model{}", m.style_index);
+            doc.colour(&name, model_colour(m.style_index));
+            let rows: Vec<Vec<String>> = m
+                .values
+                .iter()
+                .enumerate()
+                .map(|(i, v)| vec![i.to_string(), num(*v)])
+                .collect();
+            let style = format!(
+                "color={name}, line width=1.4pt, {}, mark size=2.5pt",
+                mark(Marker::for_index(m.style_index))
+            );
+            doc.table(&style, &["x", "y"], &rows, Some(m.name));
+        }
+        doc.finish(&[])
     }
 }
 

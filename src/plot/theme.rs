@@ -155,16 +155,28 @@ impl Theme {
         size: f64,
         place: Place,
     ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        self.text_in(area, text, size, place, &TEXT)
+    }
+
+    /// Draws `text` in `colour` at `size`, placed by `place`.
+    pub(crate) fn text_in<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        text: &str,
+        size: f64,
+        place: Place,
+        colour: &RGBColor,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
         if text.is_empty() {
             return Ok(());
         }
         if self.raster {
             if let Some(t) = Typeset::new(DEJAVU_SANS, size) {
-                return t.draw(area, text, place, &TEXT);
+                return t.draw(area, text, place, colour);
             }
         }
         let (h, v) = place.anchor;
-        let mut style = self.font(size).color(&TEXT).pos(Pos::new(h, v));
+        let mut style = self.font(size).color(colour).pos(Pos::new(h, v));
         if place.vertical {
             style = style.transform(FontTransform::Rotate270);
         }

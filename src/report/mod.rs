@@ -12,6 +12,7 @@ mod table;
 
 pub(crate) use bins::read_bin_means;
 pub use bins::{bins_csv, bins_json, bins_table};
+pub(crate) use compare::latex_escape;
 pub use compare::{compare_csv, compare_json, compare_latex, compare_markdown, compare_text};
 pub(crate) use csv_doc::{CsvDoc, cell as csv_cell_of};
 pub use json::{RunInfo, summary_json};

@@ -11,7 +11,11 @@ mod occupancy_cli;
 #[cfg(feature = "plot")]
 mod plot_cli;
 #[cfg(feature = "plot")]
+mod plot_outputs;
+#[cfg(feature = "plot")]
 mod plot_render;
+#[cfg(feature = "plot")]
+mod plot_tex;
 mod rescale_cli;
 mod score_errors;
 mod score_golden;

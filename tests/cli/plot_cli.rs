@@ -201,7 +201,7 @@ fn plot_input_errors() {
         .assert()
         .code(1)
         .stderr(predicate::str::contains("a.pdf"))
-        .stderr(predicate::str::contains(".png or .svg"));
+        .stderr(predicate::str::contains(".png, .svg or .tex"));
     affmetrics()
         .args([
             "plot",
