@@ -104,8 +104,8 @@ pub struct CompareTable {
     pub groups: Vec<Group>,
 }
 
-/// A model and one value per category (`None` where not available).
-pub(crate) type ModelValues = (String, Vec<Option<f64>>);
+/// A model and one cell per category (`None` where the table has none).
+pub(crate) type ModelCells<'t> = (String, Vec<Option<&'t Cell>>);
 
 impl CompareTable {
     /// The rows of test set `name`, or of the first test set when `None`.
@@ -126,14 +126,14 @@ impl CompareTable {
         }
     }
 
-    /// Per row of `group`: the model and its `metric` value of every class
-    /// (in [`CompareTable::classes`] order), then the overall value when the
+    /// Per row of `group`: the model and its `metric` cell of every class
+    /// (in [`CompareTable::classes`] order), then the overall cell when the
     /// overall column is `metric` (`None` otherwise).
-    pub(crate) fn values_of(
+    pub(crate) fn cells_of<'t>(
         &self,
-        group: &Group,
+        group: &'t Group,
         metric: Metric,
-    ) -> std::result::Result<Vec<ModelValues>, String> {
+    ) -> std::result::Result<Vec<ModelCells<'t>>, String> {
         let k = self
             .metrics
             .iter()
@@ -150,12 +150,12 @@ impl CompareTable {
             .rows
             .iter()
             .map(|row| {
-                let mut vals: Vec<Option<f64>> = (0..self.classes.len())
-                    .map(|c| row.cells[c * per_class + k].value)
+                let mut cells: Vec<Option<&Cell>> = (0..self.classes.len())
+                    .map(|c| row.cells.get(c * per_class + k))
                     .collect();
-                let overall = row.cells.last().and_then(|c| c.value);
-                vals.push(overall.filter(|_| self.overall == metric));
-                (row.model.clone(), vals)
+                let overall = row.cells.last().filter(|_| self.overall == metric);
+                cells.push(overall);
+                (row.model.clone(), cells)
             })
             .collect())
     }

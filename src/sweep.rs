@@ -128,6 +128,12 @@ pub struct SweepCurves {
     pub factors: Vec<(f64, String)>,
     /// `(model, one value per factor)`, fractions in `[0, 1]`.
     pub models: Vec<(String, Vec<Option<f64>>)>,
+    /// Per model and factor: whether the CSV has the row with its value
+    /// empty (undefined), as opposed to no row at all.
+    pub undefined: Vec<Vec<bool>>,
+    /// Per model and factor, the interval from `<measure>_lo` and
+    /// `<measure>_hi` columns; `None` when the CSV has no such columns.
+    pub intervals: Option<Vec<Vec<Option<[f64; 2]>>>>,
 }
 
 /// Reads the curves of `metric` for `class` (`mean` for the mean row) from
@@ -155,6 +161,17 @@ pub fn read_sweep_curves(path: &Path, metric: Metric, class: &str) -> Result<Swe
         col("class")?,
         col(metric.name())?,
     );
+    let interval_cols = match (
+        header
+            .iter()
+            .position(|h| h == format!("{}_lo", metric.name())),
+        header
+            .iter()
+            .position(|h| h == format!("{}_hi", metric.name())),
+    ) {
+        (Some(lo), Some(hi)) => Some((lo, hi)),
+        _ => None,
+    };
     let bad = |line: usize, what: String| Error::format(path, format!("line {line}: {what}"));
     let number = |line: usize, s: &str| {
         s.parse::<f64>()
@@ -164,7 +181,8 @@ pub fn read_sweep_curves(path: &Path, metric: Metric, class: &str) -> Result<Swe
     };
     let mut factors: Vec<(f64, String)> = Vec::new();
     let mut models: Vec<String> = Vec::new();
-    let mut values: std::collections::BTreeMap<(String, String), Option<f64>> = Default::default();
+    type Point = (Option<f64>, Option<[f64; 2]>);
+    let mut values: std::collections::BTreeMap<(String, String), Point> = Default::default();
     for (i, rec) in reader.records().enumerate() {
         let r = rec.map_err(csv_err)?;
         let line = i + 2;
@@ -205,7 +223,23 @@ pub fn read_sweep_curves(path: &Path, metric: Metric, class: &str) -> Result<Swe
                 Some(x)
             }
         };
-        if values.insert((model.clone(), f.clone()), v).is_some() {
+        let interval = match interval_cols {
+            Some((ilo, ihi)) if !cell(ilo).is_empty() || !cell(ihi).is_empty() => {
+                let (lo, hi) = (number(line, cell(ilo))?, number(line, cell(ihi))?);
+                if !(0.0..=1.0).contains(&lo) || !(0.0..=1.0).contains(&hi) || lo > hi {
+                    return Err(bad(
+                        line,
+                        format!("interval [{lo}, {hi}] is not an ordered pair of fractions"),
+                    ));
+                }
+                Some([lo, hi])
+            }
+            _ => None,
+        };
+        if values
+            .insert((model.clone(), f.clone()), (v, interval))
+            .is_some()
+        {
             return Err(bad(
                 line,
                 format!("a second row for model {model:?} at factor {f} (class {class:?})"),
@@ -216,17 +250,41 @@ pub fn read_sweep_curves(path: &Path, metric: Metric, class: &str) -> Result<Swe
         return Err(Error::format(path, format!("no rows for class {class:?}")));
     }
     factors.sort_by(|x, y| x.0.total_cmp(&y.0));
-    let models = models
-        .into_iter()
+    let point = |m: &String, f: &String| values.get(&(m.clone(), f.clone()));
+    let per_model = |g: &dyn Fn(Option<&Point>) -> _| -> Vec<Vec<_>> {
+        models
+            .iter()
+            .map(|m| factors.iter().map(|(_, f)| g(point(m, f))).collect())
+            .collect()
+    };
+    let undefined = per_model(&|p| matches!(p, Some((None, _))));
+    let intervals = interval_cols.map(|_| {
+        models
+            .iter()
+            .map(|m| {
+                factors
+                    .iter()
+                    .map(|(_, f)| point(m, f).and_then(|p| p.1))
+                    .collect()
+            })
+            .collect()
+    });
+    let curves = models
+        .iter()
         .map(|m| {
             let vals = factors
                 .iter()
-                .map(|(_, f)| values.get(&(m.clone(), f.clone())).copied().flatten())
+                .map(|(_, f)| point(m, f).and_then(|p| p.0))
                 .collect();
-            (m, vals)
+            (m.clone(), vals)
         })
         .collect();
-    Ok(SweepCurves { factors, models })
+    Ok(SweepCurves {
+        factors,
+        models: curves,
+        undefined,
+        intervals,
+    })
 }
 
 /// A column name pgfplots accepts: spaces and braces become `_`.

@@ -9,6 +9,7 @@ mod merge;
 mod occupancy;
 mod paths;
 mod plot;
+mod plot_series;
 mod rescale;
 mod score;
 mod significance;

@@ -6,13 +6,14 @@ use std::path::{Path, PathBuf};
 use clap::{Args, Subcommand, ValueEnum};
 
 use crate::occupancy::{BoxStats, OccupancyTable, Whiskers, read_occupancy_table};
-use crate::plot::{self, BoxSeries, YRange};
+use crate::plot::{self, BoxSeries, Value, YRange};
 use crate::report::read_bin_means;
 use crate::summary::Metric;
 
 use super::common::{CliError, InputArgs, MeasureArg, usage};
 use super::figure::FigureArgs;
 use super::occupancy::{ObjectArgs, WhiskersArg, mask_occupancies};
+use super::plot_series::{class_series, sweep_series};
 
 /// Draw a figure (PNG, SVG or pgfplots `.tex`, by the output's extension).
 #[derive(Debug, Args)]
@@ -134,6 +135,10 @@ pub struct SweepPlot {
     /// The class to plot (`mean`: the mean over the classes).
     #[arg(long, default_value = "mean")]
     pub class: String,
+    /// Draw intervals as error bars, from `<measure>_lo` and `<measure>_hi`
+    /// columns of the CSV (an error when it has none).
+    #[arg(long)]
+    pub intervals: bool,
     /// Value axis range.
     #[arg(long, value_enum, default_value_t = RangeArg::Percent)]
     pub y_range: RangeArg,
@@ -143,7 +148,7 @@ pub struct SweepPlot {
 /// or several summary JSONs (`score --json`; model = file stem).
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Examples:\n  affmetrics plot classes compare.json -o per_class.png\n  affmetrics plot classes cnn.json m2f.json -o per_class.svg --metric fwb"
+    after_help = "Examples:\n  affmetrics plot classes compare.json -o per_class.png\n  affmetrics plot classes cnn.json m2f.json -o per_class.svg --metric fwb\n  affmetrics plot classes cnn.json m2f.json -o per_class.tex --intervals"
 )]
 pub struct ClassesPlot {
     /// A compare JSON, or one summary JSON per model.
@@ -157,6 +162,10 @@ pub struct ClassesPlot {
     /// With a compare JSON: the test set to draw (default: the first).
     #[arg(long, value_name = "NAME")]
     pub test_set: Option<String>,
+    /// Draw the bootstrap intervals of summary JSONs (`score --bootstrap`,
+    /// the `<measure>_ci` keys) as error bars.
+    #[arg(long)]
+    pub intervals: bool,
     /// Value axis range.
     #[arg(long, value_enum, default_value_t = RangeArg::Percent)]
     pub y_range: RangeArg,
@@ -275,13 +284,7 @@ fn occupancy(a: OccupancyPlot) -> Result<(), CliError> {
 fn sweep(a: SweepPlot) -> Result<(), CliError> {
     let target = a.figure.target(&[&a.input])?;
     let metric = Metric::from(a.metric);
-    let curves = crate::sweep::read_sweep_curves(&a.input, metric, &a.class)?;
-    let ticks: Vec<String> = curves.factors.iter().map(|f| f.1.clone()).collect();
-    let series: Vec<(String, Vec<Option<f64>>)> = curves
-        .models
-        .into_iter()
-        .map(|(m, v)| (m, v.into_iter().map(|x| x.map(|x| 100.0 * x)).collect()))
-        .collect();
+    let (ticks, series) = sweep_series(&a.input, metric, &a.class, a.intervals)?;
     let what = if a.class == "mean" {
         format!("Average {} (%)", metric.short())
     } else {
@@ -295,77 +298,10 @@ fn classes(a: ClassesPlot) -> Result<(), CliError> {
     let inputs: Vec<&Path> = a.inputs.iter().map(PathBuf::as_path).collect();
     let target = a.figure.target(&inputs)?;
     let metric = Metric::from(a.metric);
-    let mut groups: Vec<String> = Vec::new();
-    let mut series: Vec<(String, Vec<Option<f64>>)> = Vec::new();
-    for input in &a.inputs {
-        let text = crate::io::read_text_limited(input, 256 << 20)?;
-        let is_table = crate::compare::is_compare_json(&text)
-            .map_err(|e| data_err(input, format!("not valid JSON: {e}")))?;
-        if is_table {
-            let table = crate::compare::parse_compare_json(input, &text)?;
-            let group = table
-                .group(a.test_set.as_deref())
-                .map_err(|e| data_err(input, e))?;
-            let rows = table
-                .values_of(group, metric)
-                .map_err(|e| data_err(input, e))?;
-            merge_groups(&mut groups, &table.classes);
-            for (model, vals) in rows {
-                let vals = vals.into_iter().map(|v| v.map(|v| 100.0 * v)).collect();
-                series.push((model, align(&groups, &table.classes, vals)));
-            }
-        } else {
-            let summary = crate::summary::parse_summary_json(input, &text)?.summary;
-            let names: Vec<String> = summary
-                .classes
-                .iter()
-                .filter(|c| !c.background)
-                .map(|c| c.name.clone())
-                .collect();
-            merge_groups(&mut groups, &names);
-            let mut vals: Vec<Option<f64>> = summary
-                .classes
-                .iter()
-                .filter(|c| !c.background)
-                .map(|c| c.value(metric).map(|v| 100.0 * v))
-                .collect();
-            vals.push(summary.mean.value(metric).map(|v| 100.0 * v));
-            series.push((label_of(input), align(&groups, &names, vals)));
-        }
-    }
-    // Series made before later inputs added classes get their gaps filled.
-    let n = groups.len() + 1;
-    for (_, v) in &mut series {
-        if v.len() < n {
-            let avg = v.pop().flatten();
-            v.resize(n - 1, None);
-            v.push(avg);
-        }
-    }
-    let mut labels = groups.clone();
-    labels.push("average".to_string());
+    let (labels, series) = class_series(&a.inputs, metric, a.test_set.as_deref(), a.intervals)?;
     let opts = a.figure.options(None, range(a.y_range));
     let ylabel = format!("{} (%)", metric.short());
     plot::class_bars_to(&labels, &series, &ylabel, &opts, &target).map_err(plot_err)
-}
-
-/// Adds classes not yet in `groups`, keeping the order of first appearance.
-fn merge_groups(groups: &mut Vec<String>, names: &[String]) {
-    for n in names {
-        if !groups.contains(n) {
-            groups.push(n.clone());
-        }
-    }
-}
-
-/// Reorders one run's per-class values (plus the average, last) to `groups`.
-fn align(groups: &[String], names: &[String], vals: Vec<Option<f64>>) -> Vec<Option<f64>> {
-    let mut out: Vec<Option<f64>> = groups
-        .iter()
-        .map(|g| names.iter().position(|n| n == g).and_then(|i| vals[i]))
-        .collect();
-    out.push(vals.last().copied().flatten());
-    out
 }
 
 fn bins(a: BinsPlot) -> Result<(), CliError> {
@@ -383,12 +319,14 @@ fn bins(a: BinsPlot) -> Result<(), CliError> {
     let paths: Vec<&Path> = inputs.iter().map(|(_, p)| p.as_path()).collect();
     let target = a.figure.target(&paths)?;
     let mut labels: Vec<String> = Vec::new();
-    let mut series: Vec<(String, Vec<Option<f64>>)> = Vec::new();
+    let mut series: Vec<plot::Series> = Vec::new();
     for (model, path) in &inputs {
         let (mine, fractions) = read_bin_means(path, metric)?;
-        let vals: Vec<Option<f64>> = fractions
+        // Every bin is in every file; an empty mean is undefined (no image
+        // of the bin has the measure defined).
+        let vals = fractions
             .into_iter()
-            .map(|v| v.map(|x| 100.0 * x))
+            .map(|v| v.map_or(Value::Undefined, |x| Value::Number(100.0 * x)))
             .collect();
         if labels.is_empty() {
             labels = mine;
@@ -398,7 +336,7 @@ fn bins(a: BinsPlot) -> Result<(), CliError> {
                 format!("its bins {mine:?} differ from {labels:?}"),
             ));
         }
-        series.push((model.clone(), vals));
+        series.push(plot::Series::new(model.clone(), vals));
     }
     if labels.is_empty() {
         return Err(CliError::Data(anyhow::anyhow!("no bins to plot")));

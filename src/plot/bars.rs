@@ -7,10 +7,11 @@ use plotters::prelude::*;
 
 use super::frame::AxesSpec;
 use super::legend::{LegendEntry, Swatch};
+use super::marks::{error_bar, undefined_bar};
 use super::options::{PlotError, PlotOptions};
 use super::output::Target;
 use super::render::{Canvas, DrawResult, Figure, OnAxes, check, render};
-use super::series::{ModelSeries, prepare};
+use super::series::{ModelSeries, Series, prepare};
 use super::tex::{axes_doc, num};
 use super::theme::model_colour;
 
@@ -49,18 +50,24 @@ pub fn class_bars(
     opts: &PlotOptions,
     path: &Path,
 ) -> Result<(), PlotError> {
-    class_bars_to(groups, series, y_label, opts, &Target::file(path)?)
+    let series: Vec<Series> = series
+        .iter()
+        .map(|(name, values)| Series::from_options(name.clone(), values))
+        .collect();
+    class_bars_to(groups, &series, y_label, opts, &Target::file(path)?)
 }
 
-/// [`class_bars`] written to `target`: a file or standard output, as PNG,
-/// SVG or a pgfplots `.tex` document (one `ybar` plot per model, the values
-/// inline).
+/// [`class_bars`] with [`Series`] (undefined values drawn as hatched "n/a"
+/// stubs, intervals as error bars), written to `target`: a file or standard
+/// output, as PNG, SVG or a pgfplots `.tex` document (one `ybar` plot per
+/// model, the values inline).
 ///
 /// # Errors
-/// As [`class_bars`], naming the target.
+/// As [`class_bars`] (also an interval that is not an ordered pair of
+/// numbers), naming the target.
 pub fn class_bars_to(
     groups: &[String],
-    series: &[(String, Vec<Option<f64>>)],
+    series: &[Series],
     y_label: &str,
     opts: &PlotOptions,
     target: &Target,
@@ -98,11 +105,21 @@ impl Figure for Bars<'_> {
         for (j, m) in self.models.iter().enumerate() {
             let colour = model_colour(m.style_index);
             for (i, v) in m.values.iter().enumerate() {
-                let Some(v) = v else { continue };
                 let x0 = f.category_px(i) - group / 2.0 + j as f64 * bar;
                 let (x0, x1) = (x0.round() as i32, (x0 + bar).round() as i32);
+                if m.undefined[i] {
+                    undefined_bar(root, theme, (x0, x1), base, &colour)?;
+                    continue;
+                }
+                let Some(v) = v else { continue };
                 let top = f.value_px(f.clamp(*v)).round() as i32;
                 if top == base {
+                    // A defined 0: a flat bar, so it reads as 0, not as missing.
+                    let flat = theme.px(2.5).max(1);
+                    root.draw(&Rectangle::new(
+                        [(x0, base - flat), (x1, base)],
+                        colour.filled(),
+                    ))?;
                     continue;
                 }
                 let rect = [(x0, top), (x1, base)];
@@ -110,30 +127,88 @@ impl Figure for Bars<'_> {
                 root.draw(&Rectangle::new(rect, outline))?;
             }
         }
+        // Error bars over every model's bars.
+        let style = RGBColor(34, 34, 34).stroke_width(theme.px(1.5).max(1) as u32);
+        for (j, m) in self.models.iter().enumerate() {
+            for (i, iv) in m.intervals.iter().enumerate() {
+                let Some([lo, hi]) = *iv else { continue };
+                let x = f.category_px(i) - group / 2.0 + (j as f64 + 0.5) * bar;
+                let y = |v: f64| f.value_px(f.clamp(v)).round() as i32;
+                let half = ((bar * 0.25).round() as i32).max(1);
+                error_bar(root, x.round() as i32, (y(lo), y(hi)), half, style)?;
+            }
+        }
         Ok(())
     }
 
     fn tex(&self, spec: &AxesSpec<'_>, opts: &PlotOptions, target: &Target) -> String {
-        let (mut doc, _) = axes_doc("Grouped bars", spec, opts, target);
+        let (mut doc, axis) = axes_doc("Grouped bars", spec, opts, target);
         let n = self.models.len() as f64;
         let bar = 0.8 / n;
         doc.option(format!("ybar, bar width={}", num(Some(bar))));
+        // An undefined value: a hatched stub 4 % of the axis high, "n/a" above.
+        let stub = axis.lo.max(0.0) + 0.04 * (axis.hi - axis.lo);
         for (j, m) in self.models.iter().enumerate() {
             let name = format!("model{}", m.style_index);
             doc.colour(&name, model_colour(m.style_index));
-            let shift = (j as f64 - (n - 1.0) / 2.0) * bar;
-            let rows: Vec<Vec<String>> = m
-                .values
-                .iter()
-                .enumerate()
-                .map(|(i, v)| vec![i.to_string(), num(*v)])
-                .collect();
-            let style = format!(
-                "fill={name}, draw=black!50, bar shift={}, area legend",
-                num(Some(shift))
-            );
-            doc.table(&style, &["x", "y"], &rows, Some(m.name));
+            let shift = num(Some((j as f64 - (n - 1.0) / 2.0) * bar));
+            let style = format!("fill={name}, draw=black!50, bar shift={shift}, area legend");
+            value_table(&mut doc, m, &style, "draw=black!85, line width=0.6pt");
+            if m.any_undefined() {
+                let rows: Vec<Vec<String>> = (0..m.values.len())
+                    .filter(|&i| m.undefined[i])
+                    .map(|i| vec![i.to_string(), num(Some(stub))])
+                    .collect();
+                let style = format!(
+                    "fill=white, draw={name}, pattern=north east lines, pattern color={name}, \
+                     bar shift={shift}, nodes near coords={{n/a}}, \
+                     every node near coord/.append style={{font=\\scriptsize, rotate=90, anchor=west}}"
+                );
+                doc.push("% undefined values (n/a): hatched stubs");
+                doc.table(&style, &["x", "y"], &rows, None);
+            }
         }
         doc.finish(&[])
+    }
+}
+
+/// The `\addplot table` of a model's values (`nan` where there is none),
+/// with `y error plus`/`y error minus` columns when it has intervals.
+pub(crate) fn value_table(
+    doc: &mut super::tex::TexDoc,
+    m: &ModelSeries<'_>,
+    style: &str,
+    bars: &str,
+) {
+    let with_iv = m.any_interval();
+    let rows: Vec<Vec<String>> = m
+        .values
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let mut row = vec![i.to_string(), num(*v)];
+            if with_iv {
+                let (plus, minus) = match (v, m.intervals[i]) {
+                    (Some(v), Some([lo, hi])) => (Some(hi - v), Some(v - lo)),
+                    _ => (None, None),
+                };
+                row.push(num(plus));
+                row.push(num(minus));
+            }
+            row
+        })
+        .collect();
+    if with_iv {
+        let style =
+            format!("{style}, error bars/.cd, y dir=both, y explicit, error bar style={{{bars}}}");
+        doc.table_with(
+            &style,
+            &["x", "y", "ep", "em"],
+            "y error plus=ep, y error minus=em",
+            &rows,
+            Some(m.name),
+        );
+    } else {
+        doc.table(style, &["x", "y"], &rows, Some(m.name));
     }
 }

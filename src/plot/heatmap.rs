@@ -15,6 +15,7 @@ use plotters::style::text_anchor::{HPos, VPos};
 use super::axis::{Fit, ValueAxis};
 use super::confusion::{ConfusionTable, Normalization};
 use super::labels::{CategoryLabels, fit_below, fit_beside};
+use super::marks::hatch;
 use super::options::{PlotError, PlotOptions, YRange};
 use super::output::Target;
 use super::render::{DrawResult, Picture, check, render};
@@ -261,14 +262,14 @@ impl Picture for Heatmap<'_> {
             (theme.tick_font * fit.min(1.0)).min(l.cell * 0.5 * 1.24)
         };
         let show_values = self.labelled() && value_font >= theme.tick_font * 0.45;
-        let hatch = RGBColor(150, 150, 150).stroke_width(theme.px(1.0).max(1) as u32);
+        let hatch_line = RGBColor(150, 150, 150).stroke_width(theme.px(1.0).max(1) as u32);
         for (i, row) in t.cells.iter().enumerate() {
             for (j, v) in row.iter().enumerate() {
                 let rect = [(x(j), y(i)), (x(j + 1), y(i + 1))];
                 let centre = ((x(j) + x(j + 1)) / 2, (y(i) + y(i + 1)) / 2);
                 let Some(v) = v else {
                     root.draw(&Rectangle::new(rect, RGBColor(240, 240, 240).filled()))?;
-                    hatch_cell(root, rect, (l.cell / 4.0).max(3.0), hatch)?;
+                    hatch(root, rect, (l.cell / 4.0).max(3.0), hatch_line)?;
                     if show_values {
                         let place = Place::new(centre, HPos::Center, VPos::Center);
                         theme.text(root, "n/a", value_font, place)?;
@@ -471,27 +472,6 @@ impl Heatmap<'_> {
         theme.text(root, self.bar_title(), theme.tick_font, place)?;
         Ok(())
     }
-}
-
-/// Diagonal lines across `rect`, `step` pixels apart.
-fn hatch_cell<DB: DrawingBackend>(
-    root: &DrawingArea<DB, Shift>,
-    [(x0, y0), (x1, y1)]: [(i32, i32); 2],
-    step: f64,
-    style: ShapeStyle,
-) -> DrawResult<DB> {
-    let (w, h) = (f64::from(x1 - x0), f64::from(y1 - y0));
-    let mut d = step;
-    while d < w + h {
-        // The line x + y = d (from the bottom-left towards the top-right),
-        // clipped to the cell.
-        let a = (d.min(w), d - d.min(w));
-        let b = ((d - h).max(0.0), d.min(h));
-        let p = |(x, y): (f64, f64)| (x0 + x.round() as i32, y1 - y.round() as i32);
-        root.draw(&PathElement::new(vec![p(a), p(b)], style))?;
-        d += step;
-    }
-    Ok(())
 }
 
 #[cfg(test)]

@@ -6,12 +6,14 @@ use std::path::Path;
 use plotters::prelude::*;
 
 use super::axis::Fit;
+use super::bars::value_table;
 use super::frame::AxesSpec;
 use super::legend::{LegendEntry, Swatch};
+use super::marks::{NA, error_bar};
 use super::options::{PlotError, PlotOptions};
 use super::output::Target;
 use super::render::{Canvas, DrawResult, Figure, OnAxes, check, render};
-use super::series::{ModelSeries, prepare};
+use super::series::{ModelSeries, Series, prepare};
 use super::tex::{axes_doc, mark, num};
 use super::theme::{Marker, model_colour};
 
@@ -54,18 +56,25 @@ pub fn sweep_curves(
     opts: &PlotOptions,
     path: &Path,
 ) -> Result<(), PlotError> {
-    sweep_curves_to(factors, series, y_label, opts, &Target::file(path)?)
+    let series: Vec<Series> = series
+        .iter()
+        .map(|(name, values)| Series::from_options(name.clone(), values))
+        .collect();
+    sweep_curves_to(factors, &series, y_label, opts, &Target::file(path)?)
 }
 
-/// [`sweep_curves`] written to `target`: a file or standard output, as PNG,
+/// [`sweep_curves`] with [`Series`] (an undefined value breaks the line and
+/// is marked by a hollow circle and "n/a" at the foot of the plot; intervals
+/// are error bars), written to `target`: a file or standard output, as PNG,
 /// SVG or a pgfplots `.tex` document (one plot per model, the values
-/// inline, gaps where undefined).
+/// inline).
 ///
 /// # Errors
-/// As [`sweep_curves`], naming the target.
+/// As [`sweep_curves`] (also an interval that is not an ordered pair of
+/// numbers), naming the target.
 pub fn sweep_curves_to(
     factors: &[String],
-    series: &[(String, Vec<Option<f64>>)],
+    series: &[Series],
     y_label: &str,
     opts: &PlotOptions,
     target: &Target,
@@ -105,6 +114,37 @@ struct Curves<'a> {
     models: Vec<ModelSeries<'a>>,
 }
 
+impl Curves<'_> {
+    /// Undefined values: at the foot of the plot, per factor one row per
+    /// model that lacks a value there (stacked upwards), a hollow circle and "n/a" beside it, in the model's colour.
+    fn draw_undefined<DB: DrawingBackend>(
+        &self,
+        root: &plotters::drawing::DrawingArea<DB, plotters::coord::Shift>,
+        theme: &super::theme::Theme,
+        f: &super::frame::Frame,
+    ) -> DrawResult<DB> {
+        use plotters::style::text_anchor::{HPos, VPos};
+        let font = theme.tick_font * 0.8;
+        let row = theme.text_size(NA, font).1.max(2 * theme.marker_radius) + theme.pad / 2;
+        let n = self.models.first().map_or(0, |m| m.values.len());
+        for i in 0..n {
+            for (k, m) in self.models.iter().filter(|m| m.undefined[i]).enumerate() {
+                let k = k as i32;
+                let colour = model_colour(m.style_index);
+                let x = f.category_px(i).round() as i32;
+                let y = f.bottom - theme.pad - row / 2 - k * row;
+                let r = theme.marker_radius;
+                let hollow = colour.stroke_width(theme.px(1.5).max(1) as u32);
+                root.draw(&Circle::new((x - r, y), r, hollow))?;
+                let place =
+                    super::theme::Place::new((x + theme.pad / 2, y), HPos::Left, VPos::Center);
+                theme.text_in(root, NA, font, place, &colour)?;
+            }
+        }
+        Ok(())
+    }
+}
+
 impl Figure for Curves<'_> {
     fn draw_data<DB: DrawingBackend>(&self, canvas: Canvas<'_, DB>) -> DrawResult<DB> {
         let (root, theme, f) = (canvas.root, canvas.theme, canvas.frame);
@@ -126,6 +166,13 @@ impl Figure for Curves<'_> {
                     }
                 }
             }
+            let bar = colour.stroke_width(theme.px(1.5).max(1) as u32);
+            for (i, iv) in m.intervals.iter().enumerate() {
+                let Some([lo, hi]) = *iv else { continue };
+                let y = |v: f64| f.value_px(f.clamp(v)).round() as i32;
+                let x = f.category_px(i).round() as i32;
+                error_bar(root, x, (y(lo), y(hi)), theme.marker_radius, bar)?;
+            }
             let marker = Marker::for_index(m.style_index);
             for (i, v) in m.values.iter().enumerate() {
                 if let Some(v) = v.filter(|v| f.in_range(*v)) {
@@ -137,26 +184,43 @@ impl Figure for Curves<'_> {
                 }
             }
         }
-        Ok(())
+        self.draw_undefined(root, theme, f)
     }
 
     fn tex(&self, spec: &AxesSpec<'_>, opts: &PlotOptions, target: &Target) -> String {
-        let (mut doc, _) = axes_doc("Curves over scale factors", spec, opts, target);
+        let (mut doc, axis) = axes_doc("Curves over scale factors", spec, opts, target);
         doc.option("unbounded coords=jump");
+        let step = 0.06 * (axis.hi - axis.lo);
+        let mut stacked = vec![0usize; spec.categories.len()];
         for m in &self.models {
             let name = format!("model{}", m.style_index);
             doc.colour(&name, model_colour(m.style_index));
-            let rows: Vec<Vec<String>> = m
-                .values
-                .iter()
-                .enumerate()
-                .map(|(i, v)| vec![i.to_string(), num(*v)])
-                .collect();
             let style = format!(
                 "color={name}, line width=1.4pt, {}, mark size=2.5pt",
                 mark(Marker::for_index(m.style_index))
             );
-            doc.table(&style, &["x", "y"], &rows, Some(m.name));
+            value_table(
+                &mut doc,
+                m,
+                &style,
+                &format!("draw={name}, line width=0.8pt"),
+            );
+            if m.any_undefined() {
+                doc.push("% undefined values (n/a): hollow marks at the foot of the plot");
+                let rows: Vec<Vec<String>> = (0..m.values.len())
+                    .filter(|&i| m.undefined[i])
+                    .map(|i| {
+                        stacked[i] += 1;
+                        let y = axis.lo + step * stacked[i] as f64;
+                        vec![i.to_string(), num(Some(y))]
+                    })
+                    .collect();
+                let style = format!(
+                    "only marks, mark=o, color={name}, nodes near coords={{n/a}}, \
+                     every node near coord/.append style={{font=\\scriptsize, anchor=west, text={name}}}"
+                );
+                doc.table(&style, &["x", "y"], &rows, None);
+            }
         }
         doc.finish(&[])
     }

@@ -113,13 +113,30 @@ impl TexDoc {
         rows: &[Vec<String>],
         legend: Option<&str>,
     ) {
+        self.table_with(style, columns, "", rows, legend);
+    }
+
+    /// [`TexDoc::table`] with more `table[…]` keys (`y error plus=…`).
+    pub(crate) fn table_with(
+        &mut self,
+        style: &str,
+        columns: &[&str],
+        keys: &str,
+        rows: &[Vec<String>],
+        legend: Option<&str>,
+    ) {
         let forget = if legend.is_none() {
             ", forget plot"
         } else {
             ""
         };
+        let keys = if keys.is_empty() {
+            String::new()
+        } else {
+            format!(", {keys}")
+        };
         let mut t = format!(
-            "\\addplot[{style}{forget}] table[x={}, y={}] {{\n{}\n",
+            "\\addplot[{style}{forget}] table[x={}, y={}{keys}] {{\n{}\n",
             columns[0],
             columns[1],
             columns.join(" ")

@@ -201,3 +201,65 @@ fn printed_sizes_set_pixels_and_dpi() {
             "both be pixels or both printed sizes",
         ));
 }
+
+#[test]
+fn intervals_come_from_bootstrap_summaries() {
+    let d = tempfile::tempdir().unwrap();
+    let t = d.path();
+    let f = root().join("fixtures/umd-mini");
+    let (pred, gt) = (s(&f.join("pred")), s(&f.join("gt")));
+    let boot = t.join("boot.json");
+    let plain = t.join("plain.json");
+    for (json, extra) in [(&boot, vec!["--bootstrap", "100"]), (&plain, vec![])] {
+        let mut args = vec!["score", "-q", &pred, &gt, "--preset", "umd", "--json"];
+        let j = s(json);
+        args.push(&j);
+        args.extend(extra);
+        affmetrics().args(&args).assert().success();
+    }
+    let tex = t.join("classes.tex");
+    affmetrics()
+        .args(["plot", "classes", &s(&boot), "-o", &s(&tex), "--intervals"])
+        .assert()
+        .success();
+    let text = std::fs::read_to_string(&tex).unwrap();
+    // The average's row carries the mean's interval, in percent.
+    let doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&boot).unwrap()).unwrap();
+    let mean = &doc["mean"];
+    let j = 100.0 * mean["jaccard"].as_f64().unwrap();
+    let ci = mean["jaccard_ci"].as_array().unwrap();
+    let (lo, hi) = (
+        100.0 * ci[0].as_f64().unwrap(),
+        100.0 * ci[1].as_f64().unwrap(),
+    );
+    let classes = doc["classes"].as_array().unwrap().len() - 1;
+    let row = text
+        .lines()
+        .find(|l| l.starts_with(&format!("{classes} ")))
+        .unwrap();
+    let cells: Vec<f64> = row.split(' ').map(|c| c.parse().unwrap()).collect();
+    assert!((cells[1] - j).abs() < 1e-9, "{row} vs {j}");
+    assert!((cells[2] - (hi - j)).abs() < 1e-9 && (cells[3] - (j - lo)).abs() < 1e-9);
+    // The fixture's `support` is undefined: an n/a stub, not a 0 bar.
+    assert!(text.contains("nodes near coords={n/a}"));
+    affmetrics()
+        .args(["plot", "classes", &s(&plain), "-o", &s(&tex), "--intervals"])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("plain.json"))
+        .stderr(predicate::str::contains("--bootstrap"));
+    let sweep = t.join("sweep.csv");
+    std::fs::write(
+        &sweep,
+        "model,factor,class,jaccard,precision,recall,fwb\nA,1,mean,0.5,0.5,0.5,0.5\n",
+    )
+    .unwrap();
+    affmetrics()
+        .args(["plot", "sweep", &s(&sweep), "-o", &s(&tex), "--intervals"])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains(
+            "no `jaccard_lo` and `jaccard_hi` columns",
+        ));
+}

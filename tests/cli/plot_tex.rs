@@ -171,3 +171,47 @@ fn boxes_and_confusion_documents() {
     assert!(tex.contains("% cell grasp background: 0.0622"));
     compiles(&cm);
 }
+
+#[test]
+fn undefined_values_and_intervals_in_tex() {
+    use affmetrics::plot::{Series, Value, class_bars_to, sweep_curves_to};
+    let d = tempfile::tempdir().unwrap();
+    let groups = ["grasp", "cut", "average"].map(String::from).to_vec();
+    let series = vec![
+        Series::new(
+            "CNN",
+            vec![Value::Number(50.5), Value::Undefined, Value::Number(0.0)],
+        )
+        .with_intervals(vec![Some([45.0, 55.25]), None, Some([0.0, 3.0])]),
+        Series::new(
+            "M2F",
+            vec![Value::Absent, Value::Number(20.0), Value::Number(30.0)],
+        ),
+    ];
+    let opts = PlotOptions::default();
+    for (name, bars) in [("bars.tex", true), ("curves.tex", false)] {
+        let path = d.path().join(name);
+        let target = Target::file(&path).unwrap();
+        if bars {
+            class_bars_to(&groups, &series, "J (%)", &opts, &target).unwrap();
+        } else {
+            sweep_curves_to(&groups, &series, "J (%)", &opts, &target).unwrap();
+        }
+        let tex = check_document(&path);
+        let t = tables(&tex);
+        // CNN with error columns (plus = hi - v, minus = v - lo), its n/a
+        // marks, then M2F without intervals.
+        assert_eq!(
+            t[0],
+            ["x y ep em", "0 50.5 4.75 5.5", "1 nan nan nan", "2 0 3 0"],
+            "{name}"
+        );
+        assert_eq!(t[1].len(), 2, "{name}: one undefined value: {:?}", t[1]);
+        assert!(t[1][1].starts_with("1 "), "{name}: {:?}", t[1]);
+        assert_eq!(t[2], expected_rows(&[None, Some(20.0), Some(30.0)]));
+        assert!(tex.contains("nodes near coords={n/a}"), "{name}");
+        assert!(tex.contains("y error plus=ep, y error minus=em"), "{name}");
+        assert_eq!(legend(&tex), ["CNN", "M2F"]);
+        compiles(&path);
+    }
+}

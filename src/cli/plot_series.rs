@@ -1,0 +1,198 @@
+//! The values `plot classes` and `plot sweep` draw, read from summary and
+//! compare JSONs or sweep CSVs: per model a value per category, told apart
+//! as a number, undefined (marked n/a) or absent (not drawn), and, with
+//! `--intervals`, the bootstrap interval of each.
+
+use std::path::{Path, PathBuf};
+
+use crate::plot::{Series, Value};
+use crate::summary::Metric;
+
+use super::common::CliError;
+
+fn data_err(path: &Path, msg: impl std::fmt::Display) -> CliError {
+    CliError::Data(anyhow::anyhow!("{}: {msg}", path.display()))
+}
+
+fn percent(v: Option<f64>) -> Value {
+    v.map_or(Value::Undefined, |x| Value::Number(100.0 * x))
+}
+
+fn percent_interval(iv: Option<[f64; 2]>) -> Option<[f64; 2]> {
+    iv.map(|[a, b]| [100.0 * a, 100.0 * b])
+}
+
+/// One run's values by class name, and its average.
+struct RunValues {
+    model: String,
+    classes: Vec<(String, Value, Option<[f64; 2]>)>,
+    average: (Value, Option<[f64; 2]>),
+}
+
+fn file_label(path: &Path) -> String {
+    path.file_stem()
+        .or_else(|| path.file_name())
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| path.display().to_string())
+}
+
+/// The groups (classes in order of first appearance, then `average`) and
+/// one series per model, from compare JSONs and summary JSONs. A class a
+/// run lacks is absent; a value the run has but that is undefined is
+/// undefined. With `intervals`, every run must carry them (summary JSONs of
+/// `score --bootstrap`).
+pub fn class_series(
+    inputs: &[PathBuf],
+    metric: Metric,
+    test_set: Option<&str>,
+    intervals: bool,
+) -> Result<(Vec<String>, Vec<Series>), CliError> {
+    let mut groups: Vec<String> = Vec::new();
+    let mut runs: Vec<RunValues> = Vec::new();
+    for input in inputs {
+        let text = crate::io::read_text_limited(input, 256 << 20)?;
+        let is_table = crate::compare::is_compare_json(&text)
+            .map_err(|e| data_err(input, format!("not valid JSON: {e}")))?;
+        if is_table {
+            if intervals {
+                return Err(data_err(
+                    input,
+                    "a compare table carries no intervals; for --intervals give the summary JSONs of `score --bootstrap` runs",
+                ));
+            }
+            let table = crate::compare::parse_compare_json(input, &text)?;
+            let group = table.group(test_set).map_err(|e| data_err(input, e))?;
+            let rows = table
+                .cells_of(group, metric)
+                .map_err(|e| data_err(input, e))?;
+            let cell_value = |c: Option<&crate::compare::Cell>| match c {
+                Some(c) if !c.absent => percent(c.value),
+                _ => Value::Absent,
+            };
+            for (model, cells) in rows {
+                let (last, per_class) = cells.split_last().unwrap_or((&None, &[]));
+                runs.push(RunValues {
+                    model,
+                    classes: table
+                        .classes
+                        .iter()
+                        .zip(per_class)
+                        .map(|(n, c)| (n.clone(), cell_value(*c), None))
+                        .collect(),
+                    average: (cell_value(*last), None),
+                });
+            }
+            merge_groups(&mut groups, &table.classes);
+        } else {
+            let summary = crate::summary::parse_summary_json(input, &text)?.summary;
+            let fg: Vec<_> = summary.classes.iter().filter(|c| !c.background).collect();
+            let run = RunValues {
+                model: file_label(input),
+                classes: fg
+                    .iter()
+                    .map(|c| {
+                        let iv = percent_interval(c.interval(metric));
+                        (c.name.clone(), percent(c.value(metric)), iv)
+                    })
+                    .collect(),
+                average: (
+                    percent(summary.mean.value(metric)),
+                    percent_interval(summary.mean.interval(metric)),
+                ),
+            };
+            if intervals && run.average.1.is_none() && run.classes.iter().all(|c| c.2.is_none()) {
+                return Err(data_err(
+                    input,
+                    format!(
+                        "no {} intervals (`{}_ci` keys): --intervals needs the summary of a `score --bootstrap N` run",
+                        metric.name(),
+                        metric.name()
+                    ),
+                ));
+            }
+            let names: Vec<String> = fg.iter().map(|c| c.name.clone()).collect();
+            merge_groups(&mut groups, &names);
+            runs.push(run);
+        }
+    }
+    let series = runs
+        .into_iter()
+        .map(|r| {
+            let mut values: Vec<Value> = Vec::with_capacity(groups.len() + 1);
+            let mut ivs: Vec<Option<[f64; 2]>> = Vec::with_capacity(groups.len() + 1);
+            for g in &groups {
+                match r.classes.iter().find(|c| &c.0 == g) {
+                    Some((_, v, iv)) => {
+                        values.push(*v);
+                        ivs.push(*iv);
+                    }
+                    None => {
+                        values.push(Value::Absent);
+                        ivs.push(None);
+                    }
+                }
+            }
+            values.push(r.average.0);
+            ivs.push(r.average.1);
+            let s = Series::new(r.model, values);
+            if intervals { s.with_intervals(ivs) } else { s }
+        })
+        .collect();
+    let mut labels = groups;
+    labels.push("average".to_string());
+    Ok((labels, series))
+}
+
+/// Adds classes not yet in `groups`, keeping the order of first appearance.
+fn merge_groups(groups: &mut Vec<String>, names: &[String]) {
+    for n in names {
+        if !groups.contains(n) {
+            groups.push(n.clone());
+        }
+    }
+}
+
+/// The factor labels and one series per model of a sweep CSV, in percent;
+/// with `intervals`, from its `<measure>_lo`/`<measure>_hi` columns.
+pub fn sweep_series(
+    input: &Path,
+    metric: Metric,
+    class: &str,
+    intervals: bool,
+) -> Result<(Vec<String>, Vec<Series>), CliError> {
+    let curves = crate::sweep::read_sweep_curves(input, metric, class)?;
+    let ticks: Vec<String> = curves.factors.iter().map(|f| f.1.clone()).collect();
+    if intervals && curves.intervals.is_none() {
+        return Err(data_err(
+            input,
+            format!(
+                "no `{m}_lo` and `{m}_hi` columns: --intervals needs them (`sweep` does not bootstrap; add them from bootstrap runs)",
+                m = metric.name()
+            ),
+        ));
+    }
+    let series = curves
+        .models
+        .iter()
+        .enumerate()
+        .map(|(k, (model, vals))| {
+            let values = vals
+                .iter()
+                .zip(&curves.undefined[k])
+                .map(|(v, undefined)| match v {
+                    Some(x) => Value::Number(100.0 * x),
+                    None if *undefined => Value::Undefined,
+                    None => Value::Absent,
+                })
+                .collect();
+            let s = Series::new(model.clone(), values);
+            match (&curves.intervals, intervals) {
+                (Some(ivs), true) => {
+                    s.with_intervals(ivs[k].iter().map(|iv| percent_interval(*iv)).collect())
+                }
+                _ => s,
+            }
+        })
+        .collect();
+    Ok((ticks, series))
+}
