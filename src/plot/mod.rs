@@ -15,12 +15,15 @@
 //! [`Target`] instead: standard output in a given format, a DPI recorded in
 //! the PNG, a physical size. Inputs are plain values (labels, five
 //! numbers, `Option<f64>` per category), so any result type converts to
-//! them in a line.
+//! them in a line; [`Series`] adds undefined values (marked "n/a", never
+//! drawn like 0) and intervals (error bars) for bars and curves.
 //!
 //! Text is set in the bundled DejaVu Sans (`assets/fonts/`, Bitstream Vera
 //! licence), so PNGs render identically on machines without any system
-//! font; SVGs name `DejaVu Sans, sans-serif`. Models are coloured from the
-//! colour-blind-safe Okabe–Ito [`PALETTE`] by their index in
+//! font; SVGs draw it as the font's glyph outlines (with a transparent
+//! `<text>` on each for search, selection and screen readers), so they look
+//! the same in every viewer, browser, Inkscape or rsvg alike. Models are
+//! coloured from the colour-blind-safe Okabe–Ito [`PALETTE`] by their index in
 //! [`PlotOptions::model_order`], and curves also get distinct markers, so a
 //! model looks the same in every figure drawn with the same order.
 //!

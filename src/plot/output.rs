@@ -11,7 +11,8 @@ use super::options::PlotError;
 pub enum FigureFormat {
     /// A raster image, anti-aliased.
     Png,
-    /// Scalable vector graphics.
+    /// Scalable vector graphics, text drawn as glyph outlines of the
+    /// bundled font (no font needed to view it).
     Svg,
     /// A standalone-compilable LaTeX document drawing the figure with
     /// pgfplots/TikZ, data inline, in the same colours.

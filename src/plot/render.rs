@@ -9,7 +9,7 @@ use plotters::prelude::*;
 use super::frame::{AxesSpec, Frame};
 use super::options::{PlotError, PlotOptions};
 use super::output::{FigureFormat, Target};
-use super::theme::{Theme, ensure_font};
+use super::theme::{FAMILY, SvgText, Theme, ensure_font};
 
 /// PNGs are drawn this many times larger and scaled down, which smooths
 /// the edges of lines, markers and text (plotters' bitmap lines are aliased);
@@ -169,11 +169,64 @@ pub(crate) fn render<P: Picture>(
                     .map_err(|e| draw_err(&e))?;
                 root.present().map_err(|e| draw_err(&e))?;
             }
-            svg.into_bytes()
+            with_glyphs(svg, &theme.svg_glyphs.borrow()).into_bytes()
         }
         FigureFormat::Tex => picture.tex(opts, target).into_bytes(),
     };
     target.write(&bytes)
+}
+
+/// `svg` with its texts added on top (before `</svg>`): each as a
+/// transparent `<text>` element (found by search, selection and screen
+/// readers, in the font the viewer has) and the glyph outlines of the
+/// bundled font that are seen, so the figure looks the same everywhere.
+fn with_glyphs(mut svg: String, texts: &[SvgText]) -> String {
+    use plotters::style::text_anchor::{HPos, VPos};
+    use std::fmt::Write;
+    let Some(end) = svg.rfind("</svg>") else {
+        return svg;
+    };
+    let mut g = String::new();
+    for t in texts.iter().filter(|t| !t.path.is_empty()) {
+        let (x, y) = t.place.at;
+        let anchor = match t.place.anchor.0 {
+            HPos::Left => "start",
+            HPos::Center => "middle",
+            HPos::Right => "end",
+        };
+        let dy = match t.place.anchor.1 {
+            VPos::Top => "0.76em",
+            VPos::Center => "0.5ex",
+            VPos::Bottom => "-0.5ex",
+        };
+        let turn = if t.place.vertical {
+            format!(" transform=\"rotate(270, {x}, {y})\"")
+        } else {
+            String::new()
+        };
+        let _ = writeln!(
+            g,
+            "<text x=\"{x}\" y=\"{y}\" dy=\"{dy}\" text-anchor=\"{anchor}\" font-family=\"{FAMILY}\" \
+             font-size=\"{:.1}\" fill-opacity=\"0\"{turn}>{}</text>",
+            t.size / 1.24,
+            xml_escape(&t.text)
+        );
+        let c = t.colour;
+        let _ = writeln!(
+            g,
+            "<path aria-hidden=\"true\" fill=\"#{:02X}{:02X}{:02X}\" d=\"{}\"/>",
+            c.0, c.1, c.2, t.path
+        );
+    }
+    svg.insert_str(end, &g);
+    svg
+}
+
+fn xml_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
 }
 
 /// Encodes an RGB image as PNG; with `dpi`, a `pHYs` chunk records it

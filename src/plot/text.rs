@@ -75,16 +75,9 @@ impl Typeset {
         (w.ceil() as i32, self.em.round() as i32)
     }
 
-    /// Draws `text` on a raster area at `place`.
-    pub(crate) fn draw<DB: DrawingBackend>(
-        &self,
-        area: &DrawingArea<DB, Shift>,
-        text: &str,
-        place: Place,
-        colour: &RGBColor,
-    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-        let (h, v) = place.anchor;
-        let (glyphs, width) = self.layout(text);
+    /// The pen offset for horizontal anchor `h` and the baseline for
+    /// vertical anchor `v`, relative to the anchor point, in pixels.
+    fn origin(&self, width: f32, (h, v): (HPos, VPos)) -> (f32, f32) {
         let dx = match h {
             HPos::Left => 0.0,
             HPos::Center => -width / 2.0,
@@ -99,6 +92,83 @@ impl Typeset {
             VPos::Center => half_ex,
             VPos::Bottom => -half_ex,
         };
+        (dx, baseline)
+    }
+
+    /// `text` at `place` as SVG path data: the glyph outlines of the
+    /// bundled font, placed exactly as [`Typeset::draw`] rasterises them,
+    /// so an SVG shows the PNG's text without needing the font.
+    pub(crate) fn svg_path(&self, text: &str, place: Place) -> String {
+        use std::fmt::Write;
+        let (glyphs, width) = self.layout(text);
+        let (dx, baseline) = self.origin(width, place.anchor);
+        let Some(upem) = self.face.font.units_per_em() else {
+            return String::new();
+        };
+        let k = self.em / upem;
+        let (ax, ay) = (place.at.0 as f32, place.at.1 as f32);
+        let screen = |pen: f32, p: ab_glyph::Point| {
+            let (tx, ty) = (pen + p.x * k, baseline - p.y * k);
+            if place.vertical {
+                (ax + ty, ay - tx)
+            } else {
+                (ax + tx, ay + ty)
+            }
+        };
+        let mut d = String::new();
+        let mut put = |cmd: char, pts: &[(f32, f32)]| {
+            d.push(cmd);
+            for (i, (x, y)) in pts.iter().enumerate() {
+                let sep = if i == 0 { "" } else { " " };
+                let _ = write!(d, "{sep}{x:.1} {y:.1}");
+            }
+        };
+        for (id, pen) in glyphs {
+            let Some(outline) = self.face.font.outline(id) else {
+                continue;
+            };
+            let x = dx + pen;
+            let mut last: Option<ab_glyph::Point> = None;
+            for c in &outline.curves {
+                let (start, end) = match c {
+                    ab_glyph::OutlineCurve::Line(a, b) => (*a, *b),
+                    ab_glyph::OutlineCurve::Quad(a, _, b) => (*a, *b),
+                    ab_glyph::OutlineCurve::Cubic(a, _, _, b) => (*a, *b),
+                };
+                if last != Some(start) {
+                    if last.is_some() {
+                        put('Z', &[]);
+                    }
+                    put('M', &[screen(x, start)]);
+                }
+                match c {
+                    ab_glyph::OutlineCurve::Line(_, b) => put('L', &[screen(x, *b)]),
+                    ab_glyph::OutlineCurve::Quad(_, c1, b) => {
+                        put('Q', &[screen(x, *c1), screen(x, *b)])
+                    }
+                    ab_glyph::OutlineCurve::Cubic(_, c1, c2, b) => {
+                        put('C', &[screen(x, *c1), screen(x, *c2), screen(x, *b)])
+                    }
+                }
+                last = Some(end);
+            }
+            if last.is_some() {
+                put('Z', &[]);
+            }
+        }
+        d
+    }
+
+    /// Draws `text` on a raster area at `place`.
+    pub(crate) fn draw<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        text: &str,
+        place: Place,
+        colour: &RGBColor,
+    ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+        let (glyphs, width) = self.layout(text);
+        let (dx, baseline) = self.origin(width, place.anchor);
         let font = self.face.font.as_scaled(self.scale);
         let mut pixels = Vec::new();
         for (id, x) in glyphs {

@@ -1,6 +1,7 @@
 //! The look of every figure: the bundled font, the colour-blind-safe palette,
 //! markers, and text and line sizes scaled with the figure.
 
+use std::cell::RefCell;
 use std::sync::OnceLock;
 
 use plotters::coord::Shift;
@@ -12,8 +13,8 @@ pub(crate) use super::text::Place;
 use super::text::Typeset;
 
 /// The font family every text uses. In SVG files it becomes the
-/// `font-family` attribute, so viewers with DejaVu Sans show the same
-/// metrics as the PNG and others fall back to their sans-serif font.
+/// `font-family` attribute of the transparent text elements kept for
+/// search and screen readers; what is seen are the glyph outlines.
 pub(crate) const FAMILY: &str = "DejaVu Sans, sans-serif";
 
 /// DejaVu Sans 2.37, unmodified; licence in `assets/fonts/LICENSE-DejaVu.txt`.
@@ -99,6 +100,30 @@ pub(crate) struct Theme {
     pub line_width: u32,
     pub frame_width: u32,
     pub marker_radius: i32,
+    /// SVG output: every text, written on top of the drawing once plotters
+    /// is done.
+    pub svg_glyphs: RefCell<Vec<SvgText>>,
+}
+
+/// A text of an SVG figure: its glyph outlines (what is seen) and the text
+/// itself (kept transparent, for search, selection and screen readers).
+#[derive(Clone)]
+pub(crate) struct SvgText {
+    /// Path data of the glyph outlines.
+    pub path: String,
+    pub colour: RGBColor,
+    pub text: String,
+    pub place: Place,
+    pub size: f64,
+}
+
+impl std::fmt::Debug for SvgText {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("SvgText")
+            .field("text", &self.text)
+            .field("at", &self.place.at)
+            .finish()
+    }
 }
 
 impl Theme {
@@ -126,6 +151,7 @@ impl Theme {
             line_width: px(2.5) as u32,
             frame_width: px(1.2) as u32,
             marker_radius: px(5.0),
+            svg_glyphs: RefCell::new(Vec::new()),
         }
     }
 
@@ -173,6 +199,20 @@ impl Theme {
         if self.raster {
             if let Some(t) = Typeset::new(DEJAVU_SANS, size) {
                 return t.draw(area, text, place, colour);
+            }
+        }
+        // SVG: the text is drawn as glyph outlines (collected here, written
+        // by the renderer), so it looks the same without the font.
+        if !self.raster {
+            if let Some(t) = Typeset::new(DEJAVU_SANS, size) {
+                self.svg_glyphs.borrow_mut().push(SvgText {
+                    path: t.svg_path(text, place),
+                    colour: *colour,
+                    text: text.to_string(),
+                    place,
+                    size,
+                });
+                return Ok(());
             }
         }
         let (h, v) = place.anchor;

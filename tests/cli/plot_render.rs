@@ -579,3 +579,48 @@ fn fixed_ranges_clip_what_lies_outside() {
     sweep_curves(&factors, &series, "Average J (%)", &o, &png).unwrap();
     check_png(&png, 600, 400, 8);
 }
+
+#[test]
+fn svg_text_is_drawn_as_glyph_outlines_next_to_transparent_text() {
+    let dir = out_dir();
+    let path = dir.path.join("glyphs.svg");
+    let (groups, series) = bar_data();
+    class_bars(&groups, &series, "J (%)", &opts(800, 500), &path).unwrap();
+    let xml = std::fs::read_to_string(&path).unwrap();
+    let doc = roxmltree::Document::parse(&xml).unwrap();
+    let texts: Vec<_> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .collect();
+    assert!(texts.len() > 10);
+    for t in &texts {
+        // The text is invisible; the outline right after it is what is seen.
+        assert_eq!(t.attribute("fill-opacity"), Some("0"), "{t:?}");
+        let glyphs = t
+            .next_sibling_element()
+            .filter(|n| n.has_tag_name("path"))
+            .unwrap_or_else(|| panic!("no outline after {:?}", t.text()));
+        let d = glyphs.attribute("d").unwrap();
+        assert!(d.starts_with('M') && d.ends_with('Z'), "{d}");
+        // The outline starts within a few em of the text's anchor.
+        let first: Vec<f64> = d[1..]
+            .split(['L', 'Q', 'C', 'Z'])
+            .next()
+            .unwrap()
+            .split(' ')
+            .map(|v| v.parse().unwrap())
+            .collect();
+        let x: f64 = t.attribute("x").unwrap().parse().unwrap();
+        let y: f64 = t.attribute("y").unwrap().parse().unwrap();
+        let em: f64 = t.attribute("font-size").unwrap().parse().unwrap();
+        let reach = em * (t.text().unwrap_or("").chars().count() as f64 + 2.0);
+        assert!(
+            (first[0] - x).abs() < reach && (first[1] - y).abs() < reach,
+            "{:?} at ({x}, {y}) but outline starts at {first:?}",
+            t.text()
+        );
+    }
+    // No font is needed to see the text: no web font, and every visible
+    // mark is a shape.
+    assert!(!xml.contains("@font-face"));
+}
