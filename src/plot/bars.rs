@@ -11,7 +11,7 @@ use super::marks::{error_bar, undefined_bar};
 use super::options::{PlotError, PlotOptions};
 use super::output::Target;
 use super::render::{Canvas, DrawResult, Figure, OnAxes, check, render};
-use super::series::{ModelSeries, Series, prepare};
+use super::series::{ModelSeries, Series, from_pairs, prepare};
 use super::tex::{axes_doc, num};
 use super::theme::model_colour;
 
@@ -50,11 +50,13 @@ pub fn class_bars(
     opts: &PlotOptions,
     path: &Path,
 ) -> Result<(), PlotError> {
-    let series: Vec<Series> = series
-        .iter()
-        .map(|(name, values)| Series::from_options(name.clone(), values))
-        .collect();
-    class_bars_to(groups, &series, y_label, opts, &Target::file(path)?)
+    class_bars_to(
+        groups,
+        &from_pairs(series),
+        y_label,
+        opts,
+        &Target::file(path)?,
+    )
 }
 
 /// [`class_bars`] with [`Series`] (undefined values drawn as hatched "n/a"

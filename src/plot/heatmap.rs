@@ -19,7 +19,6 @@ use super::marks::hatch;
 use super::options::{PlotError, PlotOptions, YRange};
 use super::output::Target;
 use super::render::{DrawResult, Picture, check, render};
-use super::tex::{TexDoc, escape, list, num, tick_labels};
 use super::theme::{AXIS, PALETTE, Place, Theme};
 
 /// Matrices with at most this many rows and columns get their values
@@ -85,8 +84,8 @@ pub fn confusion_heatmap(
     )
 }
 
-struct Heatmap<'a> {
-    table: &'a ConfusionTable,
+pub(super) struct Heatmap<'a> {
+    pub(super) table: &'a ConfusionTable,
     /// Per row, the sum of its cells.
     row_sums: Vec<f64>,
     /// Ticks of the colour bar.
@@ -95,7 +94,7 @@ struct Heatmap<'a> {
 }
 
 /// Where everything goes.
-struct Layout {
+pub(super) struct Layout {
     left: i32,
     top: i32,
     cell: f64,
@@ -108,7 +107,7 @@ struct Layout {
 }
 
 /// The colour of fraction `t` (0 white, 1 the palette's blue).
-fn shade(t: f64) -> RGBColor {
+pub(super) fn shade(t: f64) -> RGBColor {
     let t = t.clamp(0.0, 1.0);
     let [r, g, b] = PALETTE[0];
     let mix = |c: u8| (255.0 + t * (f64::from(c) - 255.0)).round() as u8;
@@ -117,7 +116,7 @@ fn shade(t: f64) -> RGBColor {
 
 /// A cell's text: counts in full below 10 000, then with k/M/G and three
 /// significant digits; fractions with two decimals.
-fn cell_text(v: f64, normalization: Normalization) -> String {
+pub(super) fn cell_text(v: f64, normalization: Normalization) -> String {
     if normalization != Normalization::None {
         return format!("{v:.2}");
     }
@@ -144,8 +143,18 @@ impl Heatmap<'_> {
         self.bar.label(v)
     }
 
+    /// Width of the widest colour-bar tick label.
+    fn bar_labels_width(&self, theme: &Theme) -> i32 {
+        self.bar
+            .ticks
+            .iter()
+            .map(|t| theme.text_size(&self.bar_label(*t), theme.tick_font).0)
+            .max()
+            .unwrap_or(0)
+    }
+
     /// What the colour bar measures.
-    fn bar_title(&self) -> &'static str {
+    pub(super) fn bar_title(&self) -> &'static str {
         match self.table.normalization {
             Normalization::Pred => "Share of the column",
             _ => "Share of the row",
@@ -153,7 +162,7 @@ impl Heatmap<'_> {
     }
 
     /// The share that shades cell `(i, j)` of value `v`.
-    fn share(&self, i: usize, v: f64) -> f64 {
+    pub(super) fn share(&self, i: usize, v: f64) -> f64 {
         match self.table.normalization {
             Normalization::None if self.row_sums[i] > 0.0 => v / self.row_sums[i],
             Normalization::None => 0.0,
@@ -161,7 +170,7 @@ impl Heatmap<'_> {
         }
     }
 
-    fn labelled(&self) -> bool {
+    pub(super) fn labelled(&self) -> bool {
         self.table.rows.len() <= MAX_LABELLED
     }
 }
@@ -180,13 +189,7 @@ impl Picture for Heatmap<'_> {
         };
         let rows = fit_beside(&self.table.rows, theme, f64::from(w) * 0.25);
         let bar_width = theme.px(16.0).max(4);
-        let bar_labels = self
-            .bar
-            .ticks
-            .iter()
-            .map(|t| theme.text_size(&self.bar_label(*t), theme.tick_font).0)
-            .max()
-            .unwrap_or(0);
+        let bar_labels = self.bar_labels_width(theme);
         let bar_title = theme.text_size("Ag", theme.tick_font).1 + pad;
         let right_band = 2 * pad + bar_width + tl + pad / 2 + bar_labels + pad + bar_title;
         let left = m + label_h + rows.extent + pad / 2 + tl;
@@ -350,74 +353,7 @@ impl Picture for Heatmap<'_> {
     }
 
     fn tex(&self, opts: &PlotOptions, target: &Target) -> String {
-        let t = self.table;
-        let (nr, nc) = (t.rows.len(), t.columns.len());
-        let mut doc = TexDoc::new("Confusion matrix", opts, target);
-        let [r, g, b] = PALETTE[0];
-        doc.option(format!(
-            "xmin=-0.5, xmax={}, ymin=-0.5, ymax={}",
-            num(Some(nc as f64 - 0.5)),
-            num(Some(nr as f64 - 0.5))
-        ));
-        doc.option("y dir=reverse, axis equal image, enlargelimits=false");
-        doc.option(format!("xtick={}", list((0..nc).map(|j| j as f64))));
-        doc.option(format!("xticklabels={}", tick_labels(&t.columns)));
-        doc.option(format!("ytick={}", list((0..nr).map(|i| i as f64))));
-        doc.option(format!("yticklabels={}", tick_labels(&t.rows)));
-        if nc > 6 {
-            doc.option("x tick label style={rotate=60, anchor=east}");
-        }
-        doc.option("xlabel={Prediction}, ylabel={Annotation}");
-        doc.option(format!(
-            "colorbar, colormap={{affmetrics}}{{rgb255=(255,255,255) rgb255=({r},{g},{b})}}"
-        ));
-        doc.option("point meta min=0, point meta max=1");
-        doc.option(format!(
-            "colorbar style={{ylabel={{{}}}}}",
-            self.bar_title()
-        ));
-        doc.push("% One cell per annotation class (row) and prediction class (column):");
-        doc.push("% its value, then its shade; undefined cells are hatched and say n/a.");
-        let show = self.labelled();
-        for (i, row) in t.cells.iter().enumerate() {
-            for (j, v) in row.iter().enumerate() {
-                let corners = format!(
-                    "(axis cs:{},{}) rectangle (axis cs:{},{})",
-                    num(Some(j as f64 - 0.5)),
-                    num(Some(i as f64 - 0.5)),
-                    num(Some(j as f64 + 0.5)),
-                    num(Some(i as f64 + 0.5))
-                );
-                let (fill, text, colour) = match v {
-                    Some(v) => {
-                        let f = self.share(i, *v);
-                        let c = shade(f);
-                        let fill = format!("fill={{rgb,255:red,{};green,{};blue,{}}}", c.0, c.1, c.2);
-                        let ink = if f > 0.55 { "white" } else { "black" };
-                        (fill, cell_text(*v, t.normalization), ink)
-                    }
-                    None => (
-                        "fill=black!6, postaction={pattern=north east lines, pattern color=black!40}"
-                            .to_string(),
-                        "n/a".to_string(),
-                        "black",
-                    ),
-                };
-                doc.push(&format!(
-                    "% cell {} {}: {}\n\\fill[{fill}] {corners};",
-                    escape(&t.rows[i]),
-                    escape(&t.columns[j]),
-                    num(*v)
-                ));
-                if show {
-                    doc.push(&format!(
-                        "\\node[font=\\scriptsize, text={colour}] at (axis cs:{j},{i}) {{{text}}};"
-                    ));
-                }
-            }
-        }
-        doc.push("\\addplot[draw=none, forget plot] coordinates {(0,0)};");
-        doc.finish(&[])
+        super::heatmap_tex::document(self, opts, target)
     }
 }
 
@@ -460,13 +396,7 @@ impl Heatmap<'_> {
                 Place::new(at, HPos::Left, VPos::Center),
             )?;
         }
-        let widest = self
-            .bar
-            .ticks
-            .iter()
-            .map(|t| theme.text_size(&self.bar_label(*t), theme.tick_font).0)
-            .max()
-            .unwrap_or(0);
+        let widest = self.bar_labels_width(theme);
         let x = x1 + theme.tick_len + theme.pad / 2 + widest + theme.pad;
         let place = Place::new((x, (top + bottom) / 2), HPos::Center, VPos::Top).turned();
         theme.text(root, self.bar_title(), theme.tick_font, place)?;

@@ -43,6 +43,7 @@ mod boxes;
 mod confusion;
 mod frame;
 mod heatmap;
+mod heatmap_tex;
 mod labels;
 mod legend;
 mod marks;

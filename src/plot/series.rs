@@ -74,6 +74,14 @@ impl Series {
     }
 }
 
+/// The plain `(model, values)` pairs of the older functions as series.
+pub(crate) fn from_pairs(pairs: &[(String, Vec<Option<f64>>)]) -> Vec<Series> {
+    pairs
+        .iter()
+        .map(|(name, values)| Series::from_options(name.clone(), values))
+        .collect()
+}
+
 /// One model's values, one per category, checked.
 pub(crate) struct ModelSeries<'a> {
     pub name: &'a str,

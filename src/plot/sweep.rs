@@ -13,7 +13,7 @@ use super::marks::{NA, error_bar};
 use super::options::{PlotError, PlotOptions};
 use super::output::Target;
 use super::render::{Canvas, DrawResult, Figure, OnAxes, check, render};
-use super::series::{ModelSeries, Series, prepare};
+use super::series::{ModelSeries, Series, from_pairs, prepare};
 use super::tex::{axes_doc, mark, num};
 use super::theme::{Marker, model_colour};
 
@@ -56,11 +56,13 @@ pub fn sweep_curves(
     opts: &PlotOptions,
     path: &Path,
 ) -> Result<(), PlotError> {
-    let series: Vec<Series> = series
-        .iter()
-        .map(|(name, values)| Series::from_options(name.clone(), values))
-        .collect();
-    sweep_curves_to(factors, &series, y_label, opts, &Target::file(path)?)
+    sweep_curves_to(
+        factors,
+        &from_pairs(series),
+        y_label,
+        opts,
+        &Target::file(path)?,
+    )
 }
 
 /// [`sweep_curves`] with [`Series`] (an undefined value breaks the line and
