@@ -28,6 +28,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         fbeta: Default::default(),
         occupancy: None,
         max_pixels: affmetrics::DEFAULT_MAX_PIXELS,
+        confusion_matrix: false,
+        image_means: false,
+        labels: Default::default(),
     });
 
     // Per-image records stream in key order; keep what this evaluator wants.

@@ -11,8 +11,8 @@ use crate::report::RunInfo;
 use crate::summary::Accumulator;
 
 use super::common::{
-    BootstrapArgs, ClassArgs, CliError, SummaryOutputArgs, check_outputs, json_file, usage,
-    write_summary_outputs,
+    AverageArgs, BootstrapArgs, ClassArgs, CliError, SummaryOutputArgs, check_outputs, json_file,
+    usage, write_summary_outputs,
 };
 
 /// Recompute the dataset summary from saved per-image CSV files.
@@ -36,6 +36,8 @@ pub struct AggregateArgs {
     pub classes: ClassArgs,
     #[command(flatten)]
     pub output: SummaryOutputArgs,
+    #[command(flatten)]
+    pub average: AverageArgs,
     #[command(flatten)]
     pub bootstrap: BootstrapArgs,
     /// No notes on stderr.
@@ -78,7 +80,11 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
                 _ => names_from_file = Some(names.clone()),
             }
         }
-        let part = table.accumulate();
+        let mut part = Accumulator::new(table.classes, table.metrics);
+        if args.average.over_images() && table.metrics.jaccard {
+            part = part.with_image_means();
+        }
+        let part = table.accumulate_into(part);
         if bootstrap.is_some() {
             images.extend(table.images.iter().cloned());
         }
@@ -118,6 +124,11 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
     if !(args.quiet || metrics.jaccard && metrics.fwb) {
         eprintln!("note: the input holds {} only", describe(metrics));
     }
+    if args.average.over_images() && !metrics.jaccard {
+        return Err(CliError::Data(anyhow::anyhow!(
+            "--average: the files hold no confusion counts (F-beta only), so there are no per-image J, P, R, Dice to average"
+        )));
+    }
     let mut summary = acc.finish(&classes);
     let mut extra = serde_json::Map::new();
     if let Some(opts) = &bootstrap {
@@ -139,7 +150,9 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
         }),
         extra,
     };
-    write_summary_outputs(&summary, &args.output, &info, Vec::new())
+    let mut output = args.output.clone();
+    output.average = args.average.average();
+    write_summary_outputs(&summary, &output, &info, Vec::new())
 }
 
 fn describe(m: crate::summary::MetricSet) -> &'static str {

@@ -4,7 +4,9 @@
 mod aggregate;
 mod common;
 mod compare;
+mod confusion;
 mod figure;
+mod labels;
 mod merge;
 mod occupancy;
 mod paths;
@@ -12,6 +14,7 @@ mod plot;
 mod plot_series;
 mod rescale;
 mod score;
+mod shell;
 mod significance;
 mod sweep;
 
@@ -39,7 +42,7 @@ pub struct Cli {
 #[derive(Debug, Subcommand)]
 pub enum Command {
     /// Score predicted masks against annotations (J, P, R, Dice per class).
-    Score(score::ScoreArgs),
+    Score(Box<score::ScoreArgs>),
     /// Recompute the summary from saved per-image CSVs (ours or the legacy layout).
     Aggregate(aggregate::AggregateArgs),
     /// Compare models across test sets in one paper-style table.
@@ -56,6 +59,10 @@ pub enum Command {
     Rescale(rescale::RescaleArgs),
     Occupancy(occupancy::OccupancyArgs),
     Significance(significance::SignificanceArgs),
+    /// Print a shell completion script (bash, zsh, fish, powershell, elvish).
+    Completions(shell::CompletionsArgs),
+    /// Print the man page of affmetrics or of one of its commands (roff).
+    Man(shell::ManArgs),
 }
 
 /// Parses the process arguments, runs the command and maps its error to
@@ -75,7 +82,7 @@ pub fn main() -> std::process::ExitCode {
 pub fn run(cli: Cli) -> Result<(), CliError> {
     common::install_interrupt_handler();
     match cli.command {
-        Command::Score(args) => score::run(args),
+        Command::Score(args) => score::run(*args),
         Command::Aggregate(args) => aggregate::run(args),
         Command::Merge(args) => merge::run(args),
         Command::Compare(args) => compare::run(args),
@@ -84,5 +91,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Rescale(args) => rescale::run(args),
         Command::Occupancy(args) => occupancy::run(args),
         Command::Significance(args) => significance::run(args),
+        Command::Completions(args) => shell::completions(args),
+        Command::Man(args) => shell::man(args),
     }
 }

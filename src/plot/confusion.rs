@@ -218,18 +218,40 @@ fn parse_csv(path: &Path, text: &str) -> Result<ConfusionTable> {
         cells.push(row);
     }
     // Counts are written as integers; a fraction or an empty (undefined)
-    // cell means the matrix was normalized (by row or column: the CSV does
-    // not say, and the heat map does not need to know).
-    let normalization = if fractional {
-        Normalization::Gt
-    } else {
+    // cell means the matrix was normalized. The CSV does not say by what:
+    // columns summing to 1 (and rows not) mean by prediction.
+    let normalization = if !fractional {
         Normalization::None
+    } else if sums_to_one(&cells, false) && !sums_to_one(&cells, true) {
+        Normalization::Pred
+    } else {
+        Normalization::Gt
     };
     Ok(ConfusionTable {
         rows,
         columns,
         cells,
         normalization,
+    })
+}
+
+/// Whether every row (or column) with a defined cell sums to 1.
+fn sums_to_one(cells: &[Vec<Option<f64>>], rows: bool) -> bool {
+    let n = if rows {
+        cells.len()
+    } else {
+        cells.iter().map(Vec::len).max().unwrap_or(0)
+    };
+    (0..n).all(|k| {
+        let line: Vec<f64> = if rows {
+            cells[k].iter().flatten().copied().collect()
+        } else {
+            cells
+                .iter()
+                .filter_map(|r| r.get(k).copied().flatten())
+                .collect()
+        };
+        line.is_empty() || (line.iter().sum::<f64>() - 1.0).abs() < 1e-6
     })
 }
 
@@ -259,6 +281,9 @@ mod tests {
         let t = csv("gt\\pred,a,b\na,0.75,0.25\nb,,\n").unwrap();
         assert_eq!(t.normalization, Normalization::Gt);
         assert_eq!(t.cells[1], [None, None]);
+        // Columns summing to 1: normalized by prediction.
+        let t = csv("gt\\pred,a,b\na,0.75,0.5\nb,0.25,0.5\n").unwrap();
+        assert_eq!(t.normalization, Normalization::Pred);
     }
 
     #[test]

@@ -263,3 +263,67 @@ fn intervals_come_from_bootstrap_summaries() {
             "no `jaccard_lo` and `jaccard_hi` columns",
         ));
 }
+
+#[test]
+fn plots_what_score_confusion_writes() {
+    let d = tempfile::tempdir().unwrap();
+    let f = root().join("fixtures/umd-mini");
+    let (pred, gt) = (s(&f.join("pred")), s(&f.join("gt")));
+    for ext in ["csv", "json"] {
+        let cm = d.path().join(format!("cm.{ext}"));
+        let json = d.path().join("cm_check.json");
+        // The file to plot, and the same matrix as JSON to count its nulls.
+        for out in [&cm, &json] {
+            let o = s(out);
+            affmetrics()
+                .args([
+                    "score",
+                    "-q",
+                    &pred,
+                    &gt,
+                    "--preset",
+                    "umd",
+                    "--confusion",
+                    &o,
+                ])
+                .args(["--confusion-normalize", "pred"])
+                .assert()
+                .success();
+        }
+        let doc: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(&json).unwrap()).unwrap();
+        let undefined = doc["matrix"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .flat_map(|r| r.as_array().unwrap())
+            .filter(|v| v.is_null())
+            .count();
+        let out = affmetrics()
+            .args(["plot", "confusion", &s(&cm), "-o", "-", "--format", "svg"])
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let svg = String::from_utf8(out.stdout).unwrap();
+        let doc2 = roxmltree::Document::parse(&svg).unwrap();
+        let texts: Vec<&str> = doc2
+            .descendants()
+            .filter(|n| n.has_tag_name("text"))
+            .filter_map(|n| n.text())
+            .collect();
+        assert_eq!(
+            texts.iter().filter(|t| **t == "n/a").count(),
+            undefined,
+            "{ext}"
+        );
+        assert!(texts.contains(&"Share of the column"), "{ext}: {texts:?}");
+        for name in doc["rows"].as_array().unwrap() {
+            let name = name.as_str().unwrap();
+            assert!(texts.iter().filter(|t| **t == name).count() >= 2, "{name}");
+        }
+    }
+}
