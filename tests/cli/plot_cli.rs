@@ -284,6 +284,20 @@ fn occupancy_bins_figure() {
         "--metric",
         "fwb",
     ]);
+    let tex = t.join("bins.tex");
+    run_ok(&[
+        "plot",
+        "bins",
+        &format!("DRNAtt={}", s(&bins)),
+        "-o",
+        &s(&tex),
+    ]);
+    let text = std::fs::read_to_string(&tex).unwrap();
+    assert!(text.contains("\\begin{axis}") && text.contains("\\addlegendentry{DRNAtt}"));
+    assert!(
+        text.contains("xticklabels={{[0, 2)},{[2, 5)},{[5, 10)},{[10, 100]}}"),
+        "{text}"
+    );
     check_png(&png, 800, 500);
     check_svg(
         &svg,

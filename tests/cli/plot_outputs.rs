@@ -327,3 +327,35 @@ fn plots_what_score_confusion_writes() {
         }
     }
 }
+
+#[test]
+fn values_leave_the_cells_of_large_matrices() {
+    let d = tempfile::tempdir().unwrap();
+    let names: Vec<String> = (0..21).map(|i| format!("c{i}")).collect();
+    let mut csv = format!("gt\\pred,{}\n", names.join(","));
+    for (i, n) in names.iter().enumerate() {
+        let row: Vec<String> = (0..21).map(|j| (100 * i + j + 7).to_string()).collect();
+        csv.push_str(&format!("{n},{}\n", row.join(",")));
+    }
+    let input = d.path().join("big.csv");
+    std::fs::write(&input, csv).unwrap();
+    let svg = d.path().join("big.svg");
+    affmetrics()
+        .args(["plot", "confusion", &s(&input), "-o", &s(&svg)])
+        .args(["--width", "1200", "--height", "1000"])
+        .assert()
+        .success();
+    let xml = std::fs::read_to_string(&svg).unwrap();
+    let doc = roxmltree::Document::parse(&xml).unwrap();
+    let texts: Vec<&str> = doc
+        .descendants()
+        .filter(|n| n.has_tag_name("text"))
+        .filter_map(|n| n.text())
+        .collect();
+    // 21 classes: names on both axes, no cell values (7 is the first).
+    assert!(texts.contains(&"c20"));
+    assert!(
+        !texts.contains(&"7") && !texts.contains(&"2027"),
+        "{texts:?}"
+    );
+}
