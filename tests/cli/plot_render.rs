@@ -624,3 +624,70 @@ fn svg_text_is_drawn_as_glyph_outlines_next_to_transparent_text() {
     // mark is a shape.
     assert!(!xml.contains("@font-face"));
 }
+
+/// The filled rectangles of `fill` in an SVG: (x, y, width, height).
+fn rects(xml: &str, fill: &str) -> Vec<[f64; 4]> {
+    let doc = roxmltree::Document::parse(xml).unwrap();
+    doc.descendants()
+        .filter(|n| n.has_tag_name("rect") && n.attribute("fill") == Some(fill))
+        .map(|n| ["x", "y", "width", "height"].map(|a| n.attribute(a).unwrap().parse().unwrap()))
+        .collect()
+}
+
+#[test]
+fn undefined_bars_are_marked_and_zero_bars_are_flat() {
+    use affmetrics::plot::{Series, Target, Value, class_bars_to};
+    let dir = out_dir();
+    let groups = strings(&["zero", "undefined", "half"]);
+    let blue = "#0072B2";
+    let draw = |name: &str, middle: Value| {
+        let path = dir.path.join(name);
+        let series = [Series::new(
+            "CNN",
+            vec![Value::Number(0.0), middle, Value::Number(50.0)],
+        )];
+        let target = Target::file(&path).unwrap();
+        class_bars_to(&groups, &series, "J (%)", &opts(800, 500), &target).unwrap();
+        std::fs::read_to_string(&path).unwrap()
+    };
+    let undefined = draw("undefined.svg", Value::Undefined);
+    let absent = draw("absent.svg", Value::Absent);
+    // The 0 is a flat bar (a few pixels), the 50 a tall one; the legend
+    // swatch is the third rectangle.
+    let mut heights: Vec<f64> = rects(&absent, blue).iter().map(|r| r[3]).collect();
+    heights.sort_by(f64::total_cmp);
+    assert_eq!(heights.len(), 3, "{heights:?}");
+    assert!(heights[0] > 0.0 && heights[0] <= 4.0, "{heights:?}");
+    assert!(heights[2] > 100.0, "{heights:?}");
+    // Undefined: hatching in the model's colour and an n/a label; absent:
+    // neither.
+    let hatch = format!("stroke=\"{blue}\"");
+    assert!(undefined.contains(&hatch) && undefined.contains(">n/a</text>"));
+    assert!(!absent.contains(&hatch) && !absent.contains(">n/a</text>"));
+    // A curve marks its undefined point with n/a in the model's colour.
+    let curve = dir.path.join("curve.svg");
+    let series = [Series::new(
+        "CNN",
+        vec![Value::Number(0.0), Value::Undefined, Value::Number(50.0)],
+    )];
+    affmetrics::plot::sweep_curves_to(
+        &groups,
+        &series,
+        "J (%)",
+        &opts(800, 500),
+        &Target::file(&curve).unwrap(),
+    )
+    .unwrap();
+    let xml = std::fs::read_to_string(&curve).unwrap();
+    assert_eq!(xml.matches(">n/a</text>").count(), 1);
+    assert!(xml.contains(&format!("<path aria-hidden=\"true\" fill=\"{blue}\"")));
+    // The old API draws None as absent, as it always did.
+    let old = dir.path.join("old.svg");
+    let series = vec![("CNN".to_string(), vec![Some(0.0), None, Some(50.0)])];
+    class_bars(&groups, &series, "J (%)", &opts(800, 500), &old).unwrap();
+    assert!(
+        !std::fs::read_to_string(&old)
+            .unwrap()
+            .contains(">n/a</text>")
+    );
+}
