@@ -14,7 +14,7 @@ use crate::rescale::{Factor, ImageOptions, Interpolation, MaskOptions, NearestCo
 
 use super::common::{
     CliError, InputArgs, Overlap, RunArgs, check_inputs_exist, check_interrupt, check_outputs,
-    input_reach, new_output, overlap, progress_bar, resolved, thread_pool, usage,
+    input_reach, is_stdout, new_output, overlap, progress_bar, resolved, thread_pool, usage,
 };
 use super::occupancy::{ObjectArgs, StatsFormat, WhiskersArg, render_stats};
 
@@ -264,7 +264,9 @@ pub fn run(args: RescaleArgs) -> Result<(), CliError> {
                 "--pgfplots plots mask occupancy: it needs --masks DIR",
             ));
         }
-        check_outputs(&[p], &inputs)?;
+        if !is_stdout(p) {
+            check_outputs(&[p], &inputs)?;
+        }
         // Not inside OUT either: it could replace a file of the set itself.
         if overlap(&resolved(p), &args.out, &[resolved(&args.out)]).is_some() {
             return Err(usage(format!(
@@ -389,10 +391,15 @@ pub fn run(args: RescaleArgs) -> Result<(), CliError> {
         .collect();
     // The pgfplots file is made ready (written, synced) before the set is
     // committed, so a full disk fails the run with nothing committed.
+    let table_of = |rows: &[(String, BoxStats)]| {
+        let sets: Vec<BoxStats> = rows.iter().map(|(_, b)| *b).collect();
+        pgfplots_table(&sets, whiskers)
+    };
     let pgfplots = match &args.pgfplots {
+        // `--pgfplots -`: printed in place of the table, after the commit.
+        Some(p) if is_stdout(p) => None,
         Some(p) => {
-            let sets: Vec<BoxStats> = rows.iter().map(|(_, b)| *b).collect();
-            let prepared = new_output(p, pgfplots_table(&sets, whiskers).as_bytes())
+            let prepared = new_output(p, table_of(&rows).as_bytes())
                 .and_then(|mut f| f.prepare().map(|()| f).map_err(CliError::from));
             match prepared {
                 Ok(f) => Some(f),
@@ -416,7 +423,11 @@ pub fn run(args: RescaleArgs) -> Result<(), CliError> {
             args.out.display()
         );
     }
-    if !rows.is_empty() {
+    if args.pgfplots.as_deref().is_some_and(is_stdout) {
+        let _ = std::io::stdout()
+            .lock()
+            .write_all(table_of(&rows).as_bytes());
+    } else if !rows.is_empty() {
         let text = render_stats(&rows, StatsFormat::Table, whiskers, json!({}));
         // A closed pipe (e.g. `| head`) is not an error worth reporting.
         let _ = std::io::stdout().lock().write_all(text.as_bytes());

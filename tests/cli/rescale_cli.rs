@@ -209,6 +209,21 @@ fn umd_mini_masks_and_occupancy_match_numpy() {
         lines[1],
         format!("{} {} {} {} {}", 0, w[6], w[3], w[5], w[4])
     );
+    // `--pgfplots -`: the same table on stdout, in place of the box table.
+    let again = tmp.path().join("again");
+    let printed = bin()
+        .args(["rescale", "--factors", "0.5,2/3,1,1.5,2", "--masks"])
+        .arg(&gt)
+        .arg("--out")
+        .arg(&again)
+        .args(["--pgfplots", "-", "-q"])
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    assert_eq!(String::from_utf8(printed).unwrap(), table);
+    assert!(!std::path::Path::new("-").exists());
 }
 
 #[test]
