@@ -43,7 +43,7 @@
 //! | read back | [`read_per_image_csv`], [`parse_summary_json`], [`SavedState`], [`merge_states`] |
 //! | scale studies | [`rescale_mask`], [`rescale_image`], [`Factor`], [`occupancy`], [`ObjectSet`], [`BoxStats`] |
 //! | worst images | [`WorstImages`], [`WorstList`], [`WorstImage`] |
-//! | statistics | [`bootstrap`], [`compare_paired`], [`occupancy_bins`], [`quantile_sorted`] |
+//! | statistics | [`bootstrap`], [`compare_paired`], [`occupancy_bins`], [`quantile_sorted`]; over sequences [`bootstrap_by`], [`compare_paired_by`] with [`GroupBy`] |
 //! | figures (feature `plot`) | `plot::occupancy_boxes`, `plot::sweep_curves`, `plot::class_bars` |
 //! | error overlays (feature `plot`) | `overlay::render_overlay`, `overlay::overlay_pair` |
 //! | HTML report (feature `plot`) | `html::report_html`, `html::ReportData` |
@@ -153,6 +153,11 @@ pub use stats::{
 };
 // Worst images.
 pub use worst::{WorstImage, WorstImages, WorstList};
+// Statistics over groups of images (sequences).
+pub use stats::{
+    FEW_GROUPS, GroupBy, Groups, MAX_PATTERN_LEN, Pattern, Resampling, ResamplingUnit,
+    bootstrap_by, compare_paired_by,
+};
 // Errors.
 pub use error::{Error, Result};
 

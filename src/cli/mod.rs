@@ -5,12 +5,15 @@ mod aggregate;
 mod common;
 mod compare;
 mod confusion;
+mod figure;
+mod groups;
 mod labels;
 mod merge;
 mod occupancy;
 mod overlay;
 mod paths;
 mod plot;
+mod plot_series;
 mod report;
 mod rescale;
 mod score;
@@ -50,7 +53,8 @@ pub enum Command {
     Compare(compare::CompareArgs),
     /// Score models on rescaled test sets and tabulate a measure against scale.
     Sweep(sweep::SweepArgs),
-    /// Draw a figure: occupancy box plots, scale curves, per-class bars.
+    /// Draw a figure: occupancy box plots, scale curves, per-class bars,
+    /// confusion heat maps (PNG, SVG or pgfplots .tex).
     Plot(plot::PlotArgs),
     /// Merge the partial states of sharded runs (`score --shard K/N --save-state`).
     Merge(merge::MergeArgs),

@@ -1,19 +1,21 @@
-//! `affmetrics plot occupancy|sweep|classes`: figures from the files the
-//! other commands write (or from masks directly).
+//! `affmetrics plot occupancy|sweep|classes|bins|confusion`: figures from
+//! the files the other commands write (or from masks directly).
 
 use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand, ValueEnum};
 
 use crate::occupancy::{BoxStats, OccupancyTable, Whiskers, read_occupancy_table};
-use crate::plot::{self, BoxSeries, PlotOptions, YRange};
+use crate::plot::{self, BoxSeries, Value, YRange};
 use crate::report::read_bin_means;
 use crate::summary::Metric;
 
-use super::common::{CliError, InputArgs, MeasureArg, check_outputs, usage};
+use super::common::{CliError, InputArgs, MeasureArg, usage};
+use super::figure::FigureArgs;
 use super::occupancy::{ObjectArgs, WhiskersArg, mask_occupancies};
+use super::plot_series::{class_series, sweep_series};
 
-/// Draw a figure (PNG or SVG, by the output's extension).
+/// Draw a figure (PNG, SVG or pgfplots `.tex`, by the output's extension).
 #[derive(Debug, Args)]
 pub struct PlotArgs {
     /// The kind of figure.
@@ -32,6 +34,24 @@ pub enum Figure {
     Classes(ClassesPlot),
     /// A measure per bin of annotation occupancy, one bar per model.
     Bins(BinsPlot),
+    /// A confusion matrix (`score --confusion`) as a heat map.
+    Confusion(ConfusionPlot),
+}
+
+/// A heat map of a confusion matrix written by `score --confusion` (CSV or
+/// JSON): annotation classes down the left, prediction classes along the
+/// bottom, values in the cells when there are at most 20 classes, and
+/// undefined (normalized) cells hatched and marked n/a.
+#[derive(Debug, Args)]
+#[command(
+    after_help = "Examples:\n  affmetrics plot confusion cm.csv -o confusion.png\n  affmetrics plot confusion cm.json -o confusion.tex --width 8.5cm\n  affmetrics plot confusion cm.csv -o - --format svg > cm.svg"
+)]
+pub struct ConfusionPlot {
+    /// The matrix: `score --confusion` CSV or JSON.
+    #[arg(value_name = "MATRIX")]
+    pub input: PathBuf,
+    #[command(flatten)]
+    pub figure: FigureArgs,
 }
 
 /// The mean of a measure per occupancy bin, from `score --occupancy-bins …
@@ -54,27 +74,6 @@ pub struct BinsPlot {
     pub y_range: RangeArg,
 }
 
-/// Options every figure takes.
-#[derive(Debug, Args)]
-pub struct FigureArgs {
-    /// Output file: `.png` or `.svg`.
-    #[arg(short = 'o', long = "output", value_name = "FILE")]
-    pub output: PathBuf,
-    /// Width in pixels (100 to 10000).
-    #[arg(long, default_value_t = 800, value_parser = clap::value_parser!(u32).range(100..=10000))]
-    pub width: u32,
-    /// Height in pixels (100 to 10000).
-    #[arg(long, default_value_t = 500, value_parser = clap::value_parser!(u32).range(100..=10000))]
-    pub height: u32,
-    /// A title above the plot (papers usually leave it to the caption).
-    #[arg(long)]
-    pub title: Option<String>,
-    /// Models in the order that fixes their colours (use the same list for
-    /// every figure of a paper).
-    #[arg(long, value_delimiter = ',', value_name = "A,B,C")]
-    pub model_order: Vec<String>,
-}
-
 /// Value-axis range of curves and bars.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum RangeArg {
@@ -82,19 +81,6 @@ pub enum RangeArg {
     Percent,
     /// Fitted to the data.
     Auto,
-}
-
-impl FigureArgs {
-    fn options(&self, category_label: Option<&str>, range: YRange) -> PlotOptions {
-        PlotOptions {
-            width: self.width,
-            height: self.height,
-            title: self.title.clone(),
-            y_range: range,
-            category_label: category_label.map(String::from),
-            model_order: self.model_order.clone(),
-        }
-    }
 }
 
 /// Box plots of object occupancy (x = occupancy in %), one per set, with
@@ -149,6 +135,10 @@ pub struct SweepPlot {
     /// The class to plot (`mean`: the mean over the classes).
     #[arg(long, default_value = "mean")]
     pub class: String,
+    /// Draw intervals as error bars, from `<measure>_lo` and `<measure>_hi`
+    /// columns of the CSV (an error when it has none).
+    #[arg(long)]
+    pub intervals: bool,
     /// Value axis range.
     #[arg(long, value_enum, default_value_t = RangeArg::Percent)]
     pub y_range: RangeArg,
@@ -158,7 +148,7 @@ pub struct SweepPlot {
 /// or several summary JSONs (`score --json`; model = file stem).
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Examples:\n  affmetrics plot classes compare.json -o per_class.png\n  affmetrics plot classes cnn.json m2f.json -o per_class.svg --metric fwb"
+    after_help = "Examples:\n  affmetrics plot classes compare.json -o per_class.png\n  affmetrics plot classes cnn.json m2f.json -o per_class.svg --metric fwb\n  affmetrics plot classes cnn.json m2f.json -o per_class.tex --intervals"
 )]
 pub struct ClassesPlot {
     /// A compare JSON, or one summary JSON per model.
@@ -172,6 +162,10 @@ pub struct ClassesPlot {
     /// With a compare JSON: the test set to draw (default: the first).
     #[arg(long, value_name = "NAME")]
     pub test_set: Option<String>,
+    /// Draw the bootstrap intervals of summary JSONs (`score --bootstrap`,
+    /// the `<measure>_ci` keys) as error bars.
+    #[arg(long)]
+    pub intervals: bool,
     /// Value axis range.
     #[arg(long, value_enum, default_value_t = RangeArg::Percent)]
     pub y_range: RangeArg,
@@ -198,7 +192,15 @@ pub fn run(args: PlotArgs) -> Result<(), CliError> {
         Figure::Sweep(a) => sweep(a),
         Figure::Classes(a) => classes(a),
         Figure::Bins(a) => bins(a),
+        Figure::Confusion(a) => confusion(a),
     }
+}
+
+fn confusion(a: ConfusionPlot) -> Result<(), CliError> {
+    let target = a.figure.target(&[&a.input])?;
+    let table = plot::read_confusion(&a.input)?;
+    let opts = a.figure.options(None, YRange::Auto);
+    plot::confusion_heatmap(&table, &opts, &target).map_err(plot_err)
 }
 
 /// Reads a CSV into its header and rows of cells.
@@ -234,7 +236,7 @@ fn box_series(label: String, values: &[f64], whiskers: Whiskers) -> Option<BoxSe
 
 fn occupancy(a: OccupancyPlot) -> Result<(), CliError> {
     let inputs: Vec<&Path> = a.inputs.iter().map(PathBuf::as_path).collect();
-    check_outputs(&[&a.figure.output], &inputs)?;
+    let target = a.figure.target(&inputs)?;
     let whiskers: Whiskers = a.whiskers.into();
     let mut series: Vec<BoxSeries> = Vec::new();
     for input in &a.inputs {
@@ -276,104 +278,30 @@ fn occupancy(a: OccupancyPlot) -> Result<(), CliError> {
         )));
     }
     let opts = a.figure.options(Some("Set"), YRange::Auto);
-    plot::occupancy_boxes(&series, "Object occupancy (%)", &opts, &a.figure.output)
-        .map_err(plot_err)
+    plot::occupancy_boxes_to(&series, "Object occupancy (%)", &opts, &target).map_err(plot_err)
 }
 
 fn sweep(a: SweepPlot) -> Result<(), CliError> {
-    check_outputs(&[&a.figure.output], &[&a.input])?;
+    let target = a.figure.target(&[&a.input])?;
     let metric = Metric::from(a.metric);
-    let curves = crate::sweep::read_sweep_curves(&a.input, metric, &a.class)?;
-    let ticks: Vec<String> = curves.factors.iter().map(|f| f.1.clone()).collect();
-    let series: Vec<(String, Vec<Option<f64>>)> = curves
-        .models
-        .into_iter()
-        .map(|(m, v)| (m, v.into_iter().map(|x| x.map(|x| 100.0 * x)).collect()))
-        .collect();
+    let (ticks, series) = sweep_series(&a.input, metric, &a.class, a.intervals)?;
     let what = if a.class == "mean" {
         format!("Average {} (%)", metric.short())
     } else {
         format!("{} {} (%)", a.class, metric.short())
     };
     let opts = a.figure.options(Some("Scaling factor"), range(a.y_range));
-    plot::sweep_curves(&ticks, &series, &what, &opts, &a.figure.output).map_err(plot_err)
+    plot::sweep_curves_to(&ticks, &series, &what, &opts, &target).map_err(plot_err)
 }
 
 fn classes(a: ClassesPlot) -> Result<(), CliError> {
     let inputs: Vec<&Path> = a.inputs.iter().map(PathBuf::as_path).collect();
-    check_outputs(&[&a.figure.output], &inputs)?;
+    let target = a.figure.target(&inputs)?;
     let metric = Metric::from(a.metric);
-    let mut groups: Vec<String> = Vec::new();
-    let mut series: Vec<(String, Vec<Option<f64>>)> = Vec::new();
-    for input in &a.inputs {
-        let text = crate::io::read_text_limited(input, 256 << 20)?;
-        let is_table = crate::compare::is_compare_json(&text)
-            .map_err(|e| data_err(input, format!("not valid JSON: {e}")))?;
-        if is_table {
-            let table = crate::compare::parse_compare_json(input, &text)?;
-            let group = table
-                .group(a.test_set.as_deref())
-                .map_err(|e| data_err(input, e))?;
-            let rows = table
-                .values_of(group, metric)
-                .map_err(|e| data_err(input, e))?;
-            merge_groups(&mut groups, &table.classes);
-            for (model, vals) in rows {
-                let vals = vals.into_iter().map(|v| v.map(|v| 100.0 * v)).collect();
-                series.push((model, align(&groups, &table.classes, vals)));
-            }
-        } else {
-            let summary = crate::summary::parse_summary_json(input, &text)?.summary;
-            let names: Vec<String> = summary
-                .classes
-                .iter()
-                .filter(|c| !c.background)
-                .map(|c| c.name.clone())
-                .collect();
-            merge_groups(&mut groups, &names);
-            let mut vals: Vec<Option<f64>> = summary
-                .classes
-                .iter()
-                .filter(|c| !c.background)
-                .map(|c| c.value(metric).map(|v| 100.0 * v))
-                .collect();
-            vals.push(summary.mean.value(metric).map(|v| 100.0 * v));
-            series.push((label_of(input), align(&groups, &names, vals)));
-        }
-    }
-    // Series made before later inputs added classes get their gaps filled.
-    let n = groups.len() + 1;
-    for (_, v) in &mut series {
-        if v.len() < n {
-            let avg = v.pop().flatten();
-            v.resize(n - 1, None);
-            v.push(avg);
-        }
-    }
-    let mut labels = groups.clone();
-    labels.push("average".to_string());
+    let (labels, series) = class_series(&a.inputs, metric, a.test_set.as_deref(), a.intervals)?;
     let opts = a.figure.options(None, range(a.y_range));
     let ylabel = format!("{} (%)", metric.short());
-    plot::class_bars(&labels, &series, &ylabel, &opts, &a.figure.output).map_err(plot_err)
-}
-
-/// Adds classes not yet in `groups`, keeping the order of first appearance.
-fn merge_groups(groups: &mut Vec<String>, names: &[String]) {
-    for n in names {
-        if !groups.contains(n) {
-            groups.push(n.clone());
-        }
-    }
-}
-
-/// Reorders one run's per-class values (plus the average, last) to `groups`.
-fn align(groups: &[String], names: &[String], vals: Vec<Option<f64>>) -> Vec<Option<f64>> {
-    let mut out: Vec<Option<f64>> = groups
-        .iter()
-        .map(|g| names.iter().position(|n| n == g).and_then(|i| vals[i]))
-        .collect();
-    out.push(vals.last().copied().flatten());
-    out
+    plot::class_bars_to(&labels, &series, &ylabel, &opts, &target).map_err(plot_err)
 }
 
 fn bins(a: BinsPlot) -> Result<(), CliError> {
@@ -389,14 +317,16 @@ fn bins(a: BinsPlot) -> Result<(), CliError> {
         })
         .collect();
     let paths: Vec<&Path> = inputs.iter().map(|(_, p)| p.as_path()).collect();
-    check_outputs(&[&a.figure.output], &paths)?;
+    let target = a.figure.target(&paths)?;
     let mut labels: Vec<String> = Vec::new();
-    let mut series: Vec<(String, Vec<Option<f64>>)> = Vec::new();
+    let mut series: Vec<plot::Series> = Vec::new();
     for (model, path) in &inputs {
         let (mine, fractions) = read_bin_means(path, metric)?;
-        let vals: Vec<Option<f64>> = fractions
+        // Every bin is in every file; an empty mean is undefined (no image
+        // of the bin has the measure defined).
+        let vals = fractions
             .into_iter()
-            .map(|v| v.map(|x| 100.0 * x))
+            .map(|v| v.map_or(Value::Undefined, |x| Value::Number(100.0 * x)))
             .collect();
         if labels.is_empty() {
             labels = mine;
@@ -406,7 +336,7 @@ fn bins(a: BinsPlot) -> Result<(), CliError> {
                 format!("its bins {mine:?} differ from {labels:?}"),
             ));
         }
-        series.push((model.clone(), vals));
+        series.push(plot::Series::new(model.clone(), vals));
     }
     if labels.is_empty() {
         return Err(CliError::Data(anyhow::anyhow!("no bins to plot")));
@@ -416,5 +346,5 @@ fn bins(a: BinsPlot) -> Result<(), CliError> {
         range(a.y_range),
     );
     let ylabel = format!("Average {} (%)", metric.short());
-    plot::class_bars(&labels, &series, &ylabel, &opts, &a.figure.output).map_err(plot_err)
+    plot::class_bars_to(&labels, &series, &ylabel, &opts, &target).map_err(plot_err)
 }

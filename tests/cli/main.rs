@@ -8,13 +8,19 @@ mod compare_sweep;
 mod confusion_cli;
 mod fault_matrix;
 mod fbeta_parity;
+mod groups_cli;
+mod groups_golden;
 mod occupancy_cli;
 #[cfg(feature = "plot")]
 mod overlay_cli;
 #[cfg(feature = "plot")]
 mod plot_cli;
 #[cfg(feature = "plot")]
+mod plot_outputs;
+#[cfg(feature = "plot")]
 mod plot_render;
+#[cfg(feature = "plot")]
+mod plot_tex;
 #[cfg(feature = "plot")]
 mod report_cli;
 mod rescale_cli;
