@@ -1,11 +1,13 @@
 //! Reading and writing colour (or gray) images — the inputs a rescaled test
 //! set needs next to its masks — as `H × W × C` arrays, keeping the format.
 
-use std::io::Cursor;
 use std::path::Path;
 
-use image::{DynamicImage, ImageFormat as Codec};
 use ndarray::Array3;
+use png::{BitDepth, Transformations};
+use zune_core::bytestream::ZCursor;
+use zune_core::colorspace::ColorSpace;
+use zune_core::options::DecoderOptions;
 
 use crate::error::{Error, Result};
 
@@ -74,9 +76,9 @@ pub fn decode_image_limited(
         .extension()
         .and_then(|e| e.to_str())
         .map(|e| e.to_ascii_lowercase());
-    let (codec, format) = match ext.as_deref() {
-        Some("png") => (Codec::Png, ImageFormat::Png),
-        Some("jpg" | "jpeg") => (Codec::Jpeg, ImageFormat::Jpeg),
+    let decoded = match ext.as_deref() {
+        Some("png") => decode_png(bytes, max_pixels).map(|p| (p, ImageFormat::Png)),
+        Some("jpg" | "jpeg") => decode_jpeg(bytes, max_pixels).map(|p| (p, ImageFormat::Jpeg)),
         _ => {
             return Err(Error::decode(
                 path,
@@ -84,57 +86,94 @@ pub fn decode_image_limited(
             ));
         }
     };
-    let bad_image = |e: image::ImageError| Error::decode(path, format!("cannot decode image: {e}"));
-    let mut reader = image::ImageReader::with_format(Cursor::new(bytes), codec);
-    let mut limits = image::Limits::default();
+    decoded.map_err(|failure| match failure {
+        ImageFailure::TooLarge(w, h) => {
+            Error::decode(path, super::too_many_pixels(w, h, max_pixels))
+        }
+        ImageFailure::Invalid(reason) => {
+            Error::decode(path, format!("cannot decode image: {reason}"))
+        }
+    })
+}
+
+/// Why an image could not be decoded.
+enum ImageFailure {
+    /// The header claims `(width, height)`: more pixels than allowed.
+    TooLarge(usize, usize),
+    /// Anything else, as a sentence.
+    Invalid(String),
+}
+
+fn invalid(e: impl std::fmt::Display) -> ImageFailure {
+    ImageFailure::Invalid(e.to_string())
+}
+
+/// A PNG expanded to 8-bit gray / RGB(A) (palette, low bit depths, tRNS) or
+/// kept at 16 bits.
+fn decode_png(bytes: &[u8], max_pixels: u64) -> std::result::Result<ImagePixels, ImageFailure> {
     // 8 bytes per pixel (RGBA, 16 bits) plus the decoder's own buffers.
-    limits.max_alloc = Some(max_pixels.saturating_mul(8).saturating_add(1 << 20));
-    reader.limits(limits);
-    let decoder = reader.into_decoder().map_err(bad_image)?;
-    let (w, h) = image::ImageDecoder::dimensions(&decoder);
-    if u64::from(w) * u64::from(h) > max_pixels {
-        return Err(Error::decode(
-            path,
-            super::too_many_pixels(w as usize, h as usize, max_pixels),
-        ));
-    }
-    let img = DynamicImage::from_decoder(decoder).map_err(bad_image)?;
-    let (w, h) = (img.width() as usize, img.height() as usize);
-    let shape = |c: usize| (h, w, c);
-    let bad = |e: ndarray::ShapeError| Error::decode(path, e.to_string());
-    let pixels = match img {
-        DynamicImage::ImageLuma8(b) => {
-            ImagePixels::U8(Array3::from_shape_vec(shape(1), b.into_raw()).map_err(bad)?)
-        }
-        DynamicImage::ImageLumaA8(b) => {
-            ImagePixels::U8(Array3::from_shape_vec(shape(2), b.into_raw()).map_err(bad)?)
-        }
-        DynamicImage::ImageRgb8(b) => {
-            ImagePixels::U8(Array3::from_shape_vec(shape(3), b.into_raw()).map_err(bad)?)
-        }
-        DynamicImage::ImageRgba8(b) => {
-            ImagePixels::U8(Array3::from_shape_vec(shape(4), b.into_raw()).map_err(bad)?)
-        }
-        DynamicImage::ImageLuma16(b) => {
-            ImagePixels::U16(Array3::from_shape_vec(shape(1), b.into_raw()).map_err(bad)?)
-        }
-        DynamicImage::ImageLumaA16(b) => {
-            ImagePixels::U16(Array3::from_shape_vec(shape(2), b.into_raw()).map_err(bad)?)
-        }
-        DynamicImage::ImageRgb16(b) => {
-            ImagePixels::U16(Array3::from_shape_vec(shape(3), b.into_raw()).map_err(bad)?)
-        }
-        DynamicImage::ImageRgba16(b) => {
-            ImagePixels::U16(Array3::from_shape_vec(shape(4), b.into_raw()).map_err(bad)?)
-        }
-        other => {
-            return Err(Error::decode(
-                path,
-                format!("unsupported pixel type {:?}", other.color()),
-            ));
-        }
+    let limits = png::Limits {
+        bytes: usize::try_from(max_pixels.saturating_mul(8).saturating_add(1 << 20))
+            .unwrap_or(usize::MAX),
     };
-    Ok((pixels, format))
+    let mut decoder = png::Decoder::new_with_limits(std::io::Cursor::new(bytes), limits);
+    decoder.set_transformations(Transformations::EXPAND);
+    let mut reader = decoder.read_info().map_err(invalid)?;
+    let (w, h) = reader.info().size();
+    let (w, h) = (w as usize, h as usize);
+    if w as u64 * h as u64 > max_pixels {
+        return Err(ImageFailure::TooLarge(w, h));
+    }
+    let (color, depth) = reader.output_color_type();
+    let size = reader
+        .output_buffer_size()
+        .ok_or_else(|| invalid("image too large"))?;
+    let mut buf = vec![0u8; size];
+    let frame = reader.next_frame(&mut buf).map_err(invalid)?;
+    buf.truncate(frame.buffer_size());
+    let shape = (h, w, color.samples());
+    if depth == BitDepth::Sixteen {
+        let samples = buf
+            .chunks_exact(2)
+            .map(|b| u16::from_be_bytes([b[0], b[1]]))
+            .collect();
+        Array3::from_shape_vec(shape, samples)
+            .map(ImagePixels::U16)
+            .map_err(invalid)
+    } else {
+        Array3::from_shape_vec(shape, buf)
+            .map(ImagePixels::U8)
+            .map_err(invalid)
+    }
+}
+
+/// A JPEG as 8-bit gray, gray + alpha, RGB or RGBA (other colour spaces, such
+/// as CMYK, converted to RGB).
+fn decode_jpeg(bytes: &[u8], max_pixels: u64) -> std::result::Result<ImagePixels, ImageFailure> {
+    let options = DecoderOptions::default()
+        .set_strict_mode(false)
+        .set_max_width(usize::MAX)
+        .set_max_height(usize::MAX);
+    let mut decoder = zune_jpeg::JpegDecoder::new_with_options(ZCursor::new(bytes), options);
+    decoder.decode_headers().map_err(invalid)?;
+    let (w, h) = decoder
+        .dimensions()
+        .ok_or_else(|| invalid("no image size in the header"))?;
+    if w as u64 * h as u64 > max_pixels {
+        return Err(ImageFailure::TooLarge(w, h));
+    }
+    let input = decoder
+        .input_colorspace()
+        .ok_or_else(|| invalid("no colour space in the header"))?;
+    let output = match input {
+        ColorSpace::RGB | ColorSpace::RGBA | ColorSpace::Luma | ColorSpace::LumaA => input,
+        _ => ColorSpace::RGB,
+    };
+    decoder.set_options(decoder.options().jpeg_set_out_colorspace(output));
+    let samples = decoder.decode().map_err(invalid)?;
+    Array3::from_shape_vec((h, w, output.num_components()), samples)
+        .map(ImagePixels::U8)
+        .map_err(invalid)
 }
 
 /// Reads and decodes the image at `path` (see [`decode_image`]).
@@ -159,50 +198,90 @@ pub fn encode_image(
     jpeg_quality: u8,
 ) -> Result<Vec<u8>, String> {
     let (w, h) = pixels.size();
-    let (w32, h32) = (w as u32, h as u32);
-    let wrong = || "image buffer has the wrong size".to_string();
-    // One `DynamicImage` variant per sample type and channel count.
-    macro_rules! image_of {
-        ($a:expr, $gray:ident, $gray_alpha:ident, $rgb:ident, $rgba:ident) => {{
-            let raw = $a
-                .as_standard_layout()
-                .into_owned()
-                .into_raw_vec_and_offset()
-                .0;
-            macro_rules! buffer {
-                () => {
-                    image::ImageBuffer::from_raw(w32, h32, raw).ok_or_else(wrong)?
-                };
-            }
-            match $a.dim().2 {
-                1 => DynamicImage::$gray(buffer!()),
-                2 => DynamicImage::$gray_alpha(buffer!()),
-                3 => DynamicImage::$rgb(buffer!()),
-                4 => DynamicImage::$rgba(buffer!()),
-                c => return Err(format!("cannot write an image with {c} channels")),
-            }
-        }};
-    }
-    let img = match pixels {
-        ImagePixels::U8(a) => image_of!(a, ImageLuma8, ImageLumaA8, ImageRgb8, ImageRgba8),
-        ImagePixels::U16(a) => image_of!(a, ImageLuma16, ImageLumaA16, ImageRgb16, ImageRgba16),
+    let channels = match pixels {
+        ImagePixels::U8(a) => a.dim().2,
+        ImagePixels::U16(a) => a.dim().2,
     };
-    let mut out = Cursor::new(Vec::new());
-    let result = match format {
+    match format {
         ImageFormat::Png => {
-            img.write_with_encoder(image::codecs::png::PngEncoder::new_with_quality(
-                &mut out,
-                image::codecs::png::CompressionType::Fast,
-                image::codecs::png::FilterType::Adaptive,
-            ))
+            let color = match channels {
+                1 => png::ColorType::Grayscale,
+                2 => png::ColorType::GrayscaleAlpha,
+                3 => png::ColorType::Rgb,
+                4 => png::ColorType::Rgba,
+                c => return Err(format!("cannot write an image with {c} channels")),
+            };
+            let (depth, data) = match pixels {
+                ImagePixels::U8(a) => (BitDepth::Eight, a.iter().copied().collect::<Vec<u8>>()),
+                ImagePixels::U16(a) => (
+                    BitDepth::Sixteen,
+                    a.iter().flat_map(|v| v.to_be_bytes()).collect(),
+                ),
+            };
+            encode_png(&data, w, h, color, depth)
         }
         ImageFormat::Jpeg => {
-            img.write_with_encoder(image::codecs::jpeg::JpegEncoder::new_with_quality(
-                &mut out,
-                jpeg_quality.clamp(1, 100),
-            ))
+            let color = match (pixels, channels) {
+                (ImagePixels::U8(_), 1) => jpeg_encoder::ColorType::Luma,
+                (ImagePixels::U8(_), 3) => jpeg_encoder::ColorType::Rgb,
+                _ => {
+                    return Err(format!(
+                        "cannot encode image: JPEG takes 8-bit gray or RGB, not {} {channels}-channel samples",
+                        if matches!(pixels, ImagePixels::U8(_)) {
+                            "8-bit"
+                        } else {
+                            "16-bit"
+                        }
+                    ));
+                }
+            };
+            let ImagePixels::U8(a) = pixels else {
+                unreachable!("matched above")
+            };
+            let too_big = || format!("cannot encode image: {w}x{h} is too large for JPEG");
+            let (w16, h16) = (
+                u16::try_from(w).map_err(|_| too_big())?,
+                u16::try_from(h).map_err(|_| too_big())?,
+            );
+            let data: Vec<u8> = a.iter().copied().collect();
+            let mut out = Vec::new();
+            jpeg_encoder::Encoder::new(&mut out, jpeg_quality.clamp(1, 100))
+                .encode(&data, w16, h16, color)
+                .map_err(|e| format!("cannot encode image: {e}"))?;
+            Ok(out)
         }
-    };
-    result.map_err(|e| format!("cannot encode image: {e}"))?;
-    Ok(out.into_inner())
+    }
+}
+
+/// Encodes row-major `data` as a PNG (fast compression, adaptive filters).
+pub(crate) fn encode_png(
+    data: &[u8],
+    w: usize,
+    h: usize,
+    color: png::ColorType,
+    depth: BitDepth,
+) -> Result<Vec<u8>, String> {
+    let fail = |e: png::EncodingError| format!("cannot encode image: {e}");
+    let (w32, h32) = (
+        u32::try_from(w).map_err(|_| "image too large for PNG".to_string())?,
+        u32::try_from(h).map_err(|_| "image too large for PNG".to_string())?,
+    );
+    let mut out = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut out, w32, h32);
+        enc.set_color(color);
+        enc.set_depth(depth);
+        enc.set_compression(png::Compression::Fast);
+        enc.set_filter(png::Filter::Adaptive);
+        let mut writer = enc.write_header().map_err(fail)?;
+        writer.write_image_data(data).map_err(fail)?;
+        writer.finish().map_err(fail)?;
+    }
+    Ok(out)
+}
+
+/// Encodes an RGB8 bitmap (row-major, 3 bytes per pixel) as a PNG.
+#[cfg(feature = "plot")]
+pub(crate) fn encode_rgb_png(data: &[u8], w: usize, h: usize) -> Result<Vec<u8>, String> {
+    encode_png(data, w, h, png::ColorType::Rgb, BitDepth::Eight)
 }

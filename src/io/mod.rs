@@ -11,6 +11,8 @@ mod table;
 
 pub use atomic::{AtomicFile, commit_all, write_atomic};
 pub use encode::{MaskFormat, PngMaskFormat, encode_mask, encode_npy, encode_png_mask};
+#[cfg(feature = "plot")]
+pub(crate) use image::encode_rgb_png;
 pub use image::{
     ImageFormat, ImagePixels, decode_image, decode_image_limited, encode_image, is_image_file,
     read_image,

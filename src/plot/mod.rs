@@ -32,6 +32,7 @@
 mod axis;
 mod bars;
 mod boxes;
+mod downsample;
 mod frame;
 mod labels;
 mod legend;

@@ -1,10 +1,10 @@
 //! From a figure to a file: pick the format from the extension, draw on a
-//! bitmap (encoded as PNG with the `image` crate) or an SVG string, and write
+//! bitmap (downscaled from the supersampled drawing, encoded as PNG with the
+//! `png` crate) or an SVG string, and write
 //! it atomically (temporary file in the same directory, then rename).
 
 use std::path::Path;
 
-use image::ImageEncoder;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -138,16 +138,18 @@ pub(crate) fn render(
                 draw_figure(spec, figure, &root, &theme, &frame).map_err(|e| draw_err(&e))?;
                 root.present().map_err(|e| draw_err(&e))?;
             }
-            let big = image::RgbImage::from_raw(bw, bh, buf).expect("buffer matches its size");
-            let small = image::imageops::resize(&big, w, h, image::imageops::FilterType::Triangle);
-            let mut png = Vec::new();
-            image::codecs::png::PngEncoder::new(&mut png)
-                .write_image(small.as_raw(), w, h, image::ExtendedColorType::Rgb8)
-                .map_err(|e| PlotError::Write {
+            let small = if factor == 1 {
+                buf
+            } else {
+                let (bw, bh) = (bw as usize, bh as usize);
+                super::downsample::resize_rgb(&buf, bw, bh, w as usize, h as usize)
+            };
+            crate::io::encode_rgb_png(&small, w as usize, h as usize).map_err(|e| {
+                PlotError::Write {
                     path: path.to_path_buf(),
                     source: std::io::Error::other(e),
-                })?;
-            png
+                }
+            })?
         }
         Format::Svg => {
             let (theme, frame) = layout(spec, opts, path, false, 1)?;
