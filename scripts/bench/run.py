@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Whole-command benchmark of affmetrics against the Python evaluators (issue 7).
+"""Whole-command benchmark of affmetrics against the Python evaluators (issues 7 and 16).
 
 One command, from anywhere (only the standard library is needed to start it):
 
@@ -444,15 +444,20 @@ def render(res: dict) -> str:
         L.append(f"\n{note}")
     L.append("")
 
-    L.append("### Ratios against the targets of issue 7\n")
-    L.append("| ratio | measured (from minima) | by CPU time | target | |")
-    L.append("|---|---:|---:|---|---|")
-    for r in res["ratios"]:
-        meas = "not run" if r["value"] is None else (
-            fmt_x(r["value"]) + (f" ({fmt_x(r['from_min'])})" if r.get("from_min") is not None else ""))
-        verdict = "" if r["pass"] is None else ("PASS" if r["pass"] else "**MISS**")
-        cpu = fmt_x(r["by_cpu"]) if r.get("by_cpu") is not None else ""
-        L.append(f"| {r['name']} | {meas} | {cpu} | {r['target']} | {verdict} |")
+    for group in ("issue 7", "issue 16"):
+        rows = [r for r in res["ratios"] if r.get("group", "issue 7") == group]
+        if not rows:
+            continue
+        L.append(f"### Ratios against the targets of {group}\n")
+        L.append("| ratio | measured (from minima) | by CPU time | target | |")
+        L.append("|---|---:|---:|---|---|")
+        for r in rows:
+            meas = "not run" if r["value"] is None else (
+                fmt_x(r["value"]) + (f" ({fmt_x(r['from_min'])})" if r.get("from_min") is not None else ""))
+            verdict = "" if r["pass"] is None else ("PASS" if r["pass"] else "**MISS**")
+            cpu = fmt_x(r["by_cpu"]) if r.get("by_cpu") is not None else ""
+            L.append(f"| {r['name']} | {meas} | {cpu} | {r['target']} | {verdict} |")
+        L.append("")
     L.append("\nPASS/MISS judges the wall-clock ratio of the medians. _By CPU time_: the same ratio of the "
              "median CPU times of the whole processes (user + system; baselines including their start-up): "
              "less sensitive to other load for single-threaded runs, and for `--jobs 2` a measure of work, "
@@ -489,6 +494,42 @@ def render(res: dict) -> str:
     return "\n".join(L)
 
 
+def issue16_ratios(args, R: list, med, cpu_of, np_stats, j1, j2) -> None:
+    """The targets of issue 16: against the independent decode floor, the paper's
+    evaluator (per image), an earlier build (--baseline-bin) and the thread scaling."""
+    def add(name, num, den, target, ok, num_min=None, den_min=None, cpu=None):
+        v = div(num, den)
+        R.append({"group": "issue 16", "name": name, "value": v, "from_min": div(num_min, den_min),
+                  "by_cpu": cpu, "target": target, "pass": None if (v is None or ok is None) else bool(ok(v))})
+
+    for j in args.jobs:
+        if not med("floor", j):
+            continue
+        for mode, what, tgt, limit in (("none", "decode + validate (`--metrics none`)", "≤ 1.3×", 1.3),
+                                       ("jaccard", "J only", "≤ 1.5×", 1.5),
+                                       ("all", "all metrics", "≤ 3.5×", 3.5)):
+            add(f"{what} vs the independent decode floor, `--jobs {j}`", med(mode, j), med("floor", j), tgt,
+                lambda v, lim=limit: v <= lim, med(mode, j, "min"), med("floor", j, "min"),
+                div(cpu_of(mode, j), cpu_of("floor", j)))
+    if j2 and med("all", j2):
+        if np_stats and np_stats["loop"]:
+            paper = np_stats["loop"]["median"] / np_stats["pairs"]
+            src = "the NumPy/SciPy evaluator run here"
+        else:
+            paper = args.paper_ms / 1e3
+            src = f"the paper's evaluator, {args.paper_ms:g} ms per image (`--paper-ms`)"
+        add(f"all metrics `--jobs 2` vs {src}, per image", paper, med("all", j2) / args.pairs, "≥ 400×",
+            lambda v: v >= 400)
+    if j1 and j2 and med("all", j1) and med("all", j2):
+        add("`--jobs 2` vs `--jobs 1`, all metrics", med("all", j1), med("all", j2), "≥ 1.85×",
+            lambda v: v >= 1.85, med("all", j1, "min"), med("all", j2, "min"))
+    for j in args.jobs:
+        if med("baseline", j) and med("all", j):
+            add(f"all metrics `--jobs {j}`: baseline build vs this one (speed-up)", med("baseline", j),
+                med("all", j), "≥ 2×" if j == 1 else "–", (lambda v: v >= 2) if j == 1 else None,
+                med("baseline", j, "min"), med("all", j, "min"), div(cpu_of("baseline", j), cpu_of("all", j)))
+
+
 # ------------------------------------------------------------------ main
 def parse_args(argv=None):
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -505,6 +546,12 @@ def parse_args(argv=None):
     ap.add_argument("--skip-baselines", action="store_true", help="time affmetrics only (no venv, no Python baselines)")
     ap.add_argument("--skip-rss", action="store_true")
     ap.add_argument("--skip-floor", action="store_true", help="do not build/time scripts/bench/decode_floor")
+    ap.add_argument("--baseline-bin", help="an earlier affmetrics build (e.g. of main before a change), timed "
+                                           "round-robin with the others (all metrics, each --jobs) for the "
+                                           "speed-up target of issue 16")
+    ap.add_argument("--paper-ms", type=float, default=258.0,
+                    help="the paper's evaluator, ms per image on this machine (default 258, measured for "
+                         "issue 16; the NumPy evaluator's own figure is used instead when it runs)")
     ap.add_argument("--width", type=int, default=640)
     ap.add_argument("--height", type=int, default=480)
     ap.add_argument("--classes", type=int, default=8)
@@ -542,6 +589,7 @@ def main(argv=None) -> int:
     py = None if args.skip_baselines else ensure_venv(args.python)
     built = build(args)
     binary = pin_binary(built, args.cache)
+    baseline = pin_binary(os.path.abspath(args.baseline_bin), args.cache) if args.baseline_bin else None
     floor = None if args.skip_floor else build_floor(args.cache)
     # The generator needs numpy, scipy, Pillow: the venv's if there is one.
     venv_py = os.path.join(VENV, "bin", "python")
@@ -574,12 +622,15 @@ def main(argv=None) -> int:
     }
 
     # ---- affmetrics, round-robin
-    configs = [(mode, j) for mode in MODES + (["floor"] if floor else []) for j in args.jobs]
+    configs = [(mode, j) for mode in MODES + (["floor"] if floor else []) + (["baseline"] if baseline else [])
+               for j in args.jobs]
     runs: dict[tuple, list] = {c: [] for c in configs}
 
     def argv_of(mode, j):
         if mode == "floor":
             return [floor, os.path.join(main_dir, "pred"), os.path.join(main_dir, "gt"), str(args.classes), str(j)]
+        if mode == "baseline":
+            return score_argv(baseline, main_dir, args.classes, "all", j)
         return score_argv(binary, main_dir, args.classes, mode, j)
 
     log(f"[affmetrics] {len(configs)} configurations x {args.repeat} runs on {args.pairs} pairs ...")
@@ -597,8 +648,10 @@ def main(argv=None) -> int:
         s = stats(runs[(mode, j)])
         aff[(mode, j)] = s
         label = (f"independent decode floor (`decode_floor … {j}`: png crate + id check)" if mode == "floor"
+                 else f"baseline build (`--baseline-bin`) `score --metrics all --jobs {j}`" if mode == "baseline"
                  else f"`affmetrics score --metrics {mode} --jobs {j}`")
-        res["timings"].append({"label": label, "tool": "decode_floor" if mode == "floor" else "affmetrics",
+        tool = {"floor": "decode_floor", "baseline": "baseline"}.get(mode, "affmetrics")
+        res["timings"].append({"label": label, "tool": tool,
                                "metrics": mode, "jobs": j, "pairs": args.pairs, "stats": s,
                                "runs": runs[(mode, j)]})
 
@@ -738,6 +791,7 @@ def main(argv=None) -> int:
                 ratio(f"`--jobs 2` vs `--jobs 1`, {mode}" + ("" if mode == "all" else " (info)"),
                       med(mode, j1), med(mode, j2), "≥ 1.8×" if mode == "all" else "–",
                       (lambda v: v >= 1.8) if mode == "all" else None, med(mode, j1, "min"), med(mode, j2, "min"))
+    issue16_ratios(args, R, med, cpu_of, np_stats, j1, j2)
     ok_rss = [r for r in res["rss"] if r["max_rss_kb"]]
     if len(args.rss_pairs) >= 2:
         lo, hi = min(args.rss_pairs), max(args.rss_pairs)
