@@ -106,6 +106,8 @@ pub use metrics::{
     distance_transform, gaussian_factor, gaussian_kernel, weighted_fbeta, weighted_fbeta_all,
     weighted_fbeta_class,
 };
+#[doc(hidden)]
+pub use metrics::{FbetaPath, fbeta_cost_inputs};
 // Accumulate.
 pub use metrics::{Confusion, ExactSum, FbetaMeans};
 pub use summary::{Accumulator, MetricSet};

@@ -13,8 +13,9 @@ pub use exact_sum::ExactSum;
 pub use fbeta_means::FbetaMeans;
 mod fbeta;
 
+pub use fbeta::fbeta_cost_inputs;
 pub use fbeta::{
-    FbetaParams, FbetaResult, FbetaScratch, weighted_fbeta, weighted_fbeta_all,
+    FbetaParams, FbetaPath, FbetaResult, FbetaScratch, weighted_fbeta, weighted_fbeta_all,
     weighted_fbeta_class,
 };
 pub use filter::{GaussianFilter, convolve_same_separable, gaussian_factor};

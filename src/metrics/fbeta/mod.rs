@@ -180,6 +180,26 @@ pub struct FbetaScratch {
     et_memo: Vec<u8>,
     /// Whether `dt` holds the transform of the current window.
     full_edt: bool,
+    /// Which evaluation the cost model may pick (calibration forces one).
+    path: FbetaPath,
+}
+
+/// Which evaluation of a class's crop [`FbetaScratch`] uses: the cost
+/// model's choice (the default), or always one of the two. Both follow the
+/// definition exactly and agree within a few ulps (the sparse one sums the
+/// 2-D kernel's taps, the dense one applies the separable filter); forcing
+/// one exists for `scripts/bench/calibrate.py`, which times both to fit the
+/// cost model's constants.
+#[doc(hidden)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum FbetaPath {
+    /// The cheaper one by the cost model.
+    #[default]
+    Auto,
+    /// The distance transform and filter over the whole crop.
+    Dense,
+    /// Only at the disagreeing pixels.
+    Sparse,
 }
 
 /// Cost model of the choice between the sparse and the dense evaluation of
@@ -214,6 +234,7 @@ impl Default for FbetaScratch {
             e: Vec::new(),
             et_memo: Vec::new(),
             full_edt: false,
+            path: FbetaPath::Auto,
         }
     }
 }
@@ -258,6 +279,42 @@ impl FbetaScratch {
     pub fn set_crop(&mut self, crop: bool) {
         self.crop = crop;
     }
+
+    /// Forces the dense or the sparse evaluation (for calibration); see
+    /// [`FbetaPath`].
+    #[doc(hidden)]
+    pub fn set_path(&mut self, path: FbetaPath) {
+        self.path = path;
+    }
+}
+
+/// What the cost model of class `class` looks at, as `(missed annotation
+/// pixels, false positives, crop area)`; `None` where F-beta is undefined.
+/// For `scripts/bench/calibrate.py`.
+#[doc(hidden)]
+pub fn fbeta_cost_inputs(
+    pred: ArrayView2<u16>,
+    gt: ArrayView2<u16>,
+    class: u16,
+    ignore: Option<u16>,
+    params: &FbetaParams,
+    scratch: &mut FbetaScratch,
+) -> Option<(u64, u64, u64)> {
+    if Some(class) == ignore || pred.dim() != gt.dim() {
+        return None;
+    }
+    let c = usize::from(class);
+    scratch.extents.scan(pred, gt, c + 1);
+    if scratch.extents.gt_count[c] == 0 {
+        return None;
+    }
+    let win = scratch.crop_window(c, params);
+    if win.area() == 0 {
+        return Some((0, 0, 0));
+    }
+    scratch.fill_window(pred, gt, class, ignore, win);
+    let (missed, false_pos) = scratch.disagreements();
+    Some((missed, false_pos, win.area() as u64))
 }
 
 /// Weighted F-beta of class `class` between two label masks: `Y = [gt == class]`,

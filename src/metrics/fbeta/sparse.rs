@@ -5,8 +5,8 @@
 use ndarray::ArrayView2;
 
 use super::{
-    DENSE_COST_PER_PIXEL, FbetaParams, FbetaResult, FbetaScratch, LOCAL_SEARCH_MAX, Rect,
-    SPARSE_COST_FALSE_POSITIVE, SPARSE_COST_MISSED, UNKNOWN, alpha,
+    DENSE_COST_PER_PIXEL, FbetaParams, FbetaPath, FbetaResult, FbetaScratch, LOCAL_SEARCH_MAX,
+    Rect, SPARSE_COST_FALSE_POSITIVE, SPARSE_COST_MISSED, UNKNOWN, alpha,
 };
 use crate::metrics::edt::nearest_feature_local;
 use crate::metrics::filter::gaussian_kernel;
@@ -43,15 +43,17 @@ impl FbetaScratch {
         // disagreeing pixels): both exact. The choice rests on quantities
         // that do not depend on the crop flag (the disagreeing pixels all lie
         // in the crop), so crop and whole image still agree bit for bit.
-        let (mut missed, mut false_pos) = (0u64, 0u64);
-        for (&y, &e) in self.y.iter().zip(&self.e) {
-            missed += u64::from(e && y);
-            false_pos += u64::from(e && !y);
-        }
+        let (missed, false_pos) = self.disagreements();
         let crop_area = self.crop_window(usize::from(class), params).area() as u64;
-        if SPARSE_COST_MISSED * missed + SPARSE_COST_FALSE_POSITIVE * false_pos
-            >= DENSE_COST_PER_PIXEL * crop_area
-        {
+        let dense = match self.path {
+            FbetaPath::Auto => {
+                SPARSE_COST_MISSED * missed + SPARSE_COST_FALSE_POSITIVE * false_pos
+                    >= DENSE_COST_PER_PIXEL * crop_area
+            }
+            FbetaPath::Dense => true,
+            FbetaPath::Sparse => false,
+        };
+        if dense {
             return self.dense_on_window(sum_y, h, w, params);
         }
         let k = params.kernel_size;
@@ -82,6 +84,16 @@ impl FbetaScratch {
             },
         );
         FbetaResult::from_weighted_errors(sum_y, fnw, fpw, params)
+    }
+
+    /// `(missed annotation pixels, false positives)` of the filled window.
+    pub(super) fn disagreements(&self) -> (u64, u64) {
+        let (mut missed, mut false_pos) = (0u64, 0u64);
+        for (&y, &e) in self.y.iter().zip(&self.e) {
+            missed += u64::from(e && y);
+            false_pos += u64::from(e && !y);
+        }
+        (missed, false_pos)
     }
 
     /// `EA(r, c) = Σ K(i, j) · Et(r + i − R, c + j − R)` with zero padding, the
