@@ -5,6 +5,7 @@ mod common;
 
 mod aggregate_merge;
 mod compare_sweep;
+mod confusion_cli;
 mod fault_matrix;
 mod fbeta_parity;
 mod occupancy_cli;
@@ -16,6 +17,7 @@ mod rescale_cli;
 mod score_errors;
 mod score_golden;
 mod score_stats;
+mod semseg_golden;
 mod stats_cli;
 mod stats_golden;
 mod stats_properties;
