@@ -9,11 +9,11 @@ use rayon::prelude::*;
 use crate::classes::ClassSet;
 use crate::dataset::Pair;
 use crate::error::{Error, Result};
-use crate::io::{Mask, MaskReader};
+use crate::io::{LabelMask, Mask, MaskReader};
 use crate::labels::LabelMapping;
 use crate::metrics::{
-    ClassCounts, ConfusionMatrix, FbetaParams, FbetaResult, FbetaScratch, Histogram, LabelError,
-    weighted_fbeta_all,
+    ClassCounts, ConfusionMatrix, FbetaParams, FbetaResult, FbetaScratch, Histogram, Label,
+    LabelError, Slots,
 };
 use crate::occupancy::{ObjectSet, occupancy};
 use crate::per_image::ImageScores;
@@ -52,15 +52,55 @@ pub fn measure_pair(
     scratch: &mut FbetaScratch,
     matrix: bool,
 ) -> std::result::Result<PairMeasures, LabelError> {
+    measure_labels(pred, gt, classes, metrics, fbeta, scratch, matrix)
+}
+
+/// [`measure_pair`] on labels of either width (8-bit masks are measured as
+/// decoded). One pass over the pixels validates every id (a 256-entry slot
+/// table for 8-bit labels: invalid ids land in a slot of their own), counts
+/// the joint histogram, finds every class's crop and lists the disagreeing
+/// runs that the classes' F-beta then shares. Nothing is allocated here
+/// once `scratch` has grown, except the returned vectors.
+pub(crate) fn measure_labels<L: Label>(
+    pred: ndarray::ArrayView2<L>,
+    gt: ndarray::ArrayView2<L>,
+    classes: &ClassSet,
+    metrics: MetricSet,
+    fbeta: &FbetaParams,
+    scratch: &mut FbetaScratch,
+    matrix: bool,
+) -> std::result::Result<PairMeasures, LabelError> {
+    assert_eq!(
+        pred.dim(),
+        gt.dim(),
+        "prediction and annotation differ in size"
+    );
     let (n, ignore) = (classes.len(), classes.ignore());
-    let hist = Histogram::count(pred, gt, n, ignore)?;
-    let fwb = metrics
-        .fwb
-        .then(|| weighted_fbeta_all(pred, gt, n, ignore, fbeta, scratch));
+    let slots = Slots::new(n, ignore);
+    let cells = scratch.pair_pass(pred, gt, &slots, metrics.fwb);
+    let hist = match Histogram::from_pass(n, cells, pred, gt, ignore) {
+        Ok(h) => h,
+        Err((cells, e)) => {
+            scratch.return_cells(cells);
+            return Err(e);
+        }
+    };
+    let counts = metrics.jaccard.then(|| {
+        let mut v = Vec::with_capacity(n);
+        hist.class_counts_into(&mut v);
+        v
+    });
+    let matrix = matrix.then(|| hist.matrix());
+    scratch.return_cells(hist.into_cells());
+    let fwb = metrics.fwb.then(|| {
+        let mut out = Vec::with_capacity(n);
+        scratch.fbeta_after_pass(pred, gt, n, ignore, fbeta, &mut out);
+        out
+    });
     Ok(PairMeasures {
-        counts: metrics.jaccard.then(|| hist.class_counts()),
+        counts,
         fwb,
-        matrix: matrix.then(|| hist.matrix()),
+        matrix,
     })
 }
 
@@ -157,6 +197,8 @@ pub struct EvalScratch {
     fbeta: FbetaScratch,
     gt: Mask,
     pred: Mask,
+    gt_labels: LabelMask,
+    pred_labels: LabelMask,
 }
 
 impl Default for EvalScratch {
@@ -173,6 +215,8 @@ impl EvalScratch {
             fbeta: FbetaScratch::new(),
             gt: Mask::zeros((0, 0)),
             pred: Mask::zeros((0, 0)),
+            gt_labels: LabelMask::default(),
+            pred_labels: LabelMask::default(),
         }
     }
 }
@@ -201,12 +245,77 @@ impl Evaluator {
             fbeta,
             gt,
             pred,
+            gt_labels,
+            pred_labels,
         } = scratch;
-        reader.read_into(&pair.gt, gt)?;
-        reader.read_into(&pair.pred, pred)?;
+        reader.read_labels_into(&pair.gt, gt_labels)?;
+        reader.read_labels_into(&pair.pred, pred_labels)?;
+        // Two 8-bit masks without label conventions: measured as decoded.
+        // Anything else is widened to 16 bits and remapped first.
+        let conventions = self.opts.labels.gt.is_some() || self.opts.labels.pred.is_some();
+        if let (LabelMask::U8(g), LabelMask::U8(p), false) =
+            (&*gt_labels, &*pred_labels, conventions)
+        {
+            if p.dim() != g.dim() {
+                return Err(self.size_mismatch(pair, p.dim(), g.dim()));
+            }
+            let o = &self.opts;
+            let measures = measure_labels(
+                p.view(),
+                g.view(),
+                &o.classes,
+                o.metrics,
+                &o.fbeta,
+                fbeta,
+                o.confusion_matrix,
+            )
+            .map_err(|e| self.label_error(pair, e))?;
+            let occupancy = o.occupancy.as_ref().and_then(|objects| {
+                gt_labels.widen_into(gt);
+                occupancy(gt.view(), objects)
+            });
+            return Ok(self.record(pair, (g.ncols(), g.nrows()), measures, occupancy));
+        }
+        gt_labels.widen_into(gt);
+        pred_labels.widen_into(pred);
         self.opts.labels.apply(true, gt, &pair.gt)?;
         self.opts.labels.apply(false, pred, &pair.pred)?;
         self.evaluate_masks(pair, pred, gt, fbeta)
+    }
+
+    fn size_mismatch(&self, pair: &Pair, pred: (usize, usize), gt: (usize, usize)) -> Error {
+        Error::SizeMismatch {
+            pred: pair.pred.clone(),
+            pred_w: pred.1,
+            pred_h: pred.0,
+            gt: pair.gt.clone(),
+            gt_w: gt.1,
+            gt_h: gt.0,
+        }
+    }
+
+    fn record(
+        &self,
+        pair: &Pair,
+        size: (usize, usize),
+        measures: PairMeasures,
+        occupancy: Option<f64>,
+    ) -> ImageRecord {
+        let PairMeasures {
+            counts,
+            fwb,
+            matrix,
+        } = measures;
+        ImageRecord {
+            key: pair.key.clone(),
+            pred: pair.pred.clone(),
+            gt: pair.gt.clone(),
+            size,
+            counts,
+            occupancy,
+            fwb,
+            matrix,
+        }
     }
 
     /// Computes the measures of an already decoded pair.

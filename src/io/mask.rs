@@ -188,12 +188,9 @@ impl MaskReader {
         Ok((out, format))
     }
 
-    fn decode_png_into<R: BufRead + Seek>(
-        &mut self,
-        path: &Path,
-        source: R,
-        out: &mut Mask,
-    ) -> Result<PngMaskFormat> {
+    /// Reads and checks a PNG mask's header: its reader, storage format,
+    /// width, height, bit depth and whether it is interlaced.
+    fn open_png<R: BufRead + Seek>(&self, path: &Path, source: R) -> Result<OpenPng<R>> {
         // The decoder's own allocations (scanline buffers, ancillary chunks)
         // stay within what a mask of the limit's size needs at 16 bits.
         let limits = png::Limits {
@@ -205,7 +202,7 @@ impl MaskReader {
         decoder.set_transformations(Transformations::IDENTITY);
         decoder.set_ignore_text_chunk(true);
         let bad = |e: png::DecodingError| Error::decode(path, format!("not a valid PNG file: {e}"));
-        let mut reader = decoder.read_info().map_err(bad)?;
+        let reader = decoder.read_info().map_err(bad)?;
         let info = reader.info();
         let (width, height) = (info.width as usize, info.height as usize);
         if width == 0 || height == 0 {
@@ -254,6 +251,41 @@ impl MaskReader {
                 ));
             }
         }
+        Ok(OpenPng {
+            reader,
+            format,
+            width,
+            height,
+            depth,
+            interlaced,
+        })
+    }
+
+    fn decode_png_into<R: BufRead + Seek>(
+        &mut self,
+        path: &Path,
+        source: R,
+        out: &mut Mask,
+    ) -> Result<PngMaskFormat> {
+        let open = self.open_png(path, source)?;
+        self.decode_opened(path, open, out)
+    }
+
+    /// Decodes an opened PNG into 16-bit labels.
+    fn decode_opened<R: BufRead + Seek>(
+        &mut self,
+        path: &Path,
+        open: OpenPng<R>,
+        out: &mut Mask,
+    ) -> Result<PngMaskFormat> {
+        let OpenPng {
+            mut reader,
+            format,
+            width,
+            height,
+            depth,
+            interlaced,
+        } = open;
         let size = reader
             .output_buffer_size()
             .ok_or_else(|| Error::decode(path, "image too large"))?;
@@ -281,6 +313,114 @@ impl MaskReader {
         *out = Array2::from_shape_vec((height, width), samples)
             .map_err(|e| Error::decode(path, format!("bad image shape: {e}")))?;
         Ok(format)
+    }
+}
+
+impl MaskReader {
+    /// Reads the mask at `path` into `out` as it is stored: an 8-bit PNG
+    /// (gray or palette) straight into 8-bit labels — no widening, no copy —
+    /// anything else as 16-bit labels. Reuses `out`'s allocations.
+    pub(crate) fn read_labels_into(&mut self, path: &Path, out: &mut LabelMask) -> Result<()> {
+        if !is_png(path) {
+            let mut wide = out.take_wide();
+            self.read_into(path, &mut wide)?;
+            *out = LabelMask::U16(wide);
+            return Ok(());
+        }
+        let file = File::open(path).map_err(|e| Error::io(path, e))?;
+        let open = self.open_png(path, BufReader::new(file))?;
+        if open.depth != BitDepth::Eight {
+            let mut wide = out.take_wide();
+            self.decode_opened(path, open, &mut wide)?;
+            *out = LabelMask::U16(wide);
+            return Ok(());
+        }
+        let OpenPng {
+            mut reader,
+            width,
+            height,
+            interlaced,
+            ..
+        } = open;
+        let (mut samples, _) = out.take_narrow().into_raw_vec_and_offset();
+        if interlaced {
+            // Passes are ORed into the buffer (see `decode_png_into`).
+            samples.clear();
+        }
+        let size = reader
+            .output_buffer_size()
+            .ok_or_else(|| Error::decode(path, "image too large"))?;
+        samples.resize(size, 0);
+        let frame = reader
+            .next_frame(&mut samples)
+            .map_err(|e| Error::decode(path, format!("corrupt or truncated PNG data: {e}")))?;
+        // One byte per pixel: the rows are contiguous, `line == width`.
+        if frame.line_size != width {
+            return Err(Error::decode(path, "unexpected 8-bit row size"));
+        }
+        samples.truncate(width * height);
+        *out = LabelMask::U8(
+            Array2::from_shape_vec((height, width), samples)
+                .map_err(|e| Error::decode(path, format!("bad image shape: {e}")))?,
+        );
+        Ok(())
+    }
+}
+
+/// A PNG mask whose header has been read and checked.
+struct OpenPng<R: BufRead + Seek> {
+    reader: png::Reader<R>,
+    format: PngMaskFormat,
+    width: usize,
+    height: usize,
+    depth: BitDepth,
+    interlaced: bool,
+}
+
+/// A decoded mask as it is stored: 8-bit PNGs keep 8-bit labels.
+#[derive(Debug)]
+pub(crate) enum LabelMask {
+    /// From an 8-bit PNG.
+    U8(Array2<u8>),
+    /// Everything else.
+    U16(Mask),
+}
+
+impl Default for LabelMask {
+    fn default() -> Self {
+        LabelMask::U16(Mask::zeros((0, 0)))
+    }
+}
+
+impl LabelMask {
+    /// The 16-bit buffer for reuse (empty if this held 8-bit labels).
+    fn take_wide(&mut self) -> Mask {
+        match std::mem::take(self) {
+            LabelMask::U16(m) => m,
+            LabelMask::U8(_) => Mask::zeros((0, 0)),
+        }
+    }
+
+    /// The 8-bit buffer for reuse (empty if this held 16-bit labels).
+    fn take_narrow(&mut self) -> Array2<u8> {
+        match std::mem::take(self) {
+            LabelMask::U8(m) => m,
+            LabelMask::U16(_) => Array2::zeros((0, 0)),
+        }
+    }
+
+    /// The labels widened into `out` (reusing its allocation).
+    pub(crate) fn widen_into(&self, out: &mut Mask) {
+        match self {
+            LabelMask::U16(m) => out.clone_from(m),
+            LabelMask::U8(m) => {
+                let (mut v, _) =
+                    std::mem::replace(out, Mask::zeros((0, 0))).into_raw_vec_and_offset();
+                v.clear();
+                v.extend(m.iter().map(|&l| u16::from(l)));
+                *out = Array2::from_shape_vec(m.dim(), v).expect("same shape");
+            }
+        }
     }
 }
 

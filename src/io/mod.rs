@@ -19,6 +19,7 @@ pub use image::{
 };
 pub use leftovers::{host_tag, remove_temporaries};
 pub(crate) use leftovers::{owned_prefix, register, remove_stale, unregister};
+pub(crate) use mask::LabelMask;
 pub use mask::{Mask, MaskReader, is_mask_file, read_mask};
 pub use npy::{NpyFormat, parse_npy, parse_npy_with_format};
 #[cfg(test)]

@@ -10,6 +10,7 @@
 use ndarray::ArrayView2;
 use serde::{Deserialize, Serialize};
 
+use super::label::Label;
 use super::matrix::ConfusionMatrix;
 
 /// Confusion counts of one class (over one image, or summed over many).
@@ -203,8 +204,52 @@ impl Histogram {
         })
     }
 
+    /// The histogram of the pair's one pass ([`crate::metrics::fbeta`]'s
+    /// scan, `cells` counted there), validated: an id that is neither a
+    /// class nor the ignore id makes it an error listing the offending ids
+    /// (and `cells` is handed back through `Err` for reuse).
+    pub(crate) fn from_pass<L: Label>(
+        classes: usize,
+        cells: Vec<u64>,
+        pred: ArrayView2<L>,
+        gt: ArrayView2<L>,
+        ignore: Option<u16>,
+    ) -> Result<Self, (Vec<u64>, LabelError)> {
+        let (s, side) = (classes, classes + 2);
+        let invalid_row = &cells[(s + 1) * side..];
+        let mut invalid_col = (0..side).map(|g| cells[g * side + s + 1]);
+        if invalid_row.iter().any(|&n| n > 0) || invalid_col.any(|n| n > 0) {
+            return Err((cells, find_invalid(pred, gt, s, ignore)));
+        }
+        Ok(Self { classes, cells })
+    }
+
+    /// The cells, for reuse by the next pair.
+    pub(crate) fn into_cells(self) -> Vec<u64> {
+        self.cells
+    }
+
     fn side(&self) -> usize {
         self.classes + 2
+    }
+
+    /// [`Histogram::class_counts`] into `out` (its allocation reused).
+    pub(crate) fn class_counts_into(&self, out: &mut Vec<ClassCounts>) {
+        let (s, side, hist) = (self.classes, self.side(), &self.cells);
+        let total: u64 = hist[..s * side].iter().sum();
+        out.clear();
+        out.extend((0..s).map(|c| {
+            let tp = hist[c * side + c];
+            let annotated: u64 = hist[c * side..(c + 1) * side].iter().sum();
+            let predicted: u64 = (0..s).map(|g| hist[g * side + c]).sum();
+            let (fn_, fp) = (annotated - tp, predicted - tp);
+            ClassCounts {
+                tp,
+                fp,
+                fn_,
+                tn: total - tp - fp - fn_,
+            }
+        }));
     }
 
     /// The per-class TP, FP, FN, TN (row `classes`, annotation = ignore id,
@@ -242,17 +287,18 @@ impl Histogram {
 
 /// The slow path: which ids are out of range, and in which mask (the
 /// annotation is reported first).
-fn find_invalid(
-    pred: ArrayView2<u16>,
-    gt: ArrayView2<u16>,
+fn find_invalid<L: Label>(
+    pred: ArrayView2<L>,
+    gt: ArrayView2<L>,
     classes: usize,
     ignore: Option<u16>,
 ) -> LabelError {
-    let bad = |m: ArrayView2<u16>| {
+    let ignore = ignore.map_or(usize::MAX, usize::from);
+    let bad = |m: ArrayView2<L>| {
         let mut counts = std::collections::BTreeMap::<u16, u64>::new();
         for &l in m.iter() {
-            if usize::from(l) >= classes && Some(l) != ignore {
-                *counts.entry(l).or_default() += 1;
+            if l.id() >= classes && l.id() != ignore {
+                *counts.entry(l.id() as u16).or_default() += 1;
             }
         }
         counts.into_iter().collect::<Vec<_>>()

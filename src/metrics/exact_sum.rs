@@ -40,6 +40,18 @@ impl Default for ExactSum {
 }
 
 impl ExactSum {
+    /// A placeholder that holds no storage (and so allocates nothing); it
+    /// must be [`ExactSum::reset`] before use.
+    pub(crate) const fn unallocated() -> Self {
+        Self { limbs: Vec::new() }
+    }
+
+    /// Back to zero, keeping (or making) the storage.
+    pub(crate) fn reset(&mut self) {
+        self.limbs.clear();
+        self.limbs.resize(LIMBS, 0);
+    }
+
     /// Adds `v` exactly.
     ///
     /// # Panics

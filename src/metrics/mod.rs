@@ -7,6 +7,7 @@ mod exact_sum;
 mod fbeta_means;
 mod filter;
 mod image_means;
+mod label;
 mod matrix;
 
 pub(crate) use confusion::Histogram;
@@ -15,6 +16,7 @@ pub use edt::{DistanceMaps, DistanceTransform, distance_transform};
 pub use exact_sum::ExactSum;
 pub use fbeta_means::FbetaMeans;
 pub use image_means::ImageMeans;
+pub(crate) use label::{Label, Slots};
 pub use matrix::{ConfusionMatrix, Normalize, confusion_matrix};
 mod fbeta;
 

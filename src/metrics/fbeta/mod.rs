@@ -70,14 +70,17 @@ use super::exact_sum::ExactSum;
 use super::filter::GaussianFilter;
 
 mod dense;
+#[cfg(test)]
+mod pass_tests;
 mod reference;
 mod sparse;
 #[cfg(test)]
 mod tests;
 mod window;
 
+use crate::metrics::label::{Label, Slots};
 pub use reference::weighted_fbeta;
-use window::{Extents, Rect};
+use window::{Extents, PassOutputs, Rect};
 
 /// `f64` machine epsilon (MATLAB's `eps`), used in the P and F denominators.
 const EPS: f64 = f64::EPSILON;
@@ -182,6 +185,10 @@ pub struct FbetaScratch {
     full_edt: bool,
     /// Which evaluation the cost model may pick (calibration forces one).
     path: FbetaPath,
+    /// The joint histogram of the evaluator's pass, reused.
+    cells: Vec<u64>,
+    /// The exact sums of `FNw` and `FPw`, reused.
+    sums: [ExactSum; 2],
 }
 
 /// Which evaluation of a class's crop [`FbetaScratch`] uses: the cost
@@ -235,6 +242,8 @@ impl Default for FbetaScratch {
             et_memo: Vec::new(),
             full_edt: false,
             path: FbetaPath::Auto,
+            cells: Vec::new(),
+            sums: [ExactSum::unallocated(), ExactSum::unallocated()],
         }
     }
 }
@@ -256,7 +265,7 @@ impl FbetaScratch {
         mut missed: impl FnMut(&mut Self, usize, usize, usize) -> f64,
         mut false_pos: impl FnMut(&mut Self, usize, usize, usize) -> f64,
     ) -> (f64, f64) {
-        let (mut fnw, mut fpw) = (ExactSum::default(), ExactSum::default());
+        let (mut fnw, mut fpw) = self.take_sums();
         for r in 0..h {
             for c in 0..w {
                 let i = r * w + c;
@@ -270,7 +279,21 @@ impl FbetaScratch {
                 }
             }
         }
-        (fnw.value(), fpw.value())
+        let sums = (fnw.value(), fpw.value());
+        self.sums = [fnw, fpw];
+        sums
+    }
+
+    /// The two exact sums `(FNw, FPw)`, zeroed, without allocating once they
+    /// exist (put them back into `sums` when done).
+    fn take_sums(&mut self) -> (ExactSum, ExactSum) {
+        let [mut a, mut b] = std::mem::replace(
+            &mut self.sums,
+            [ExactSum::unallocated(), ExactSum::unallocated()],
+        );
+        a.reset();
+        b.reset();
+        (a, b)
     }
 
     /// Whether to compute on the crop (the default) or on the whole image.
@@ -364,7 +387,7 @@ pub fn weighted_fbeta_class(
         return None;
     }
     let win = scratch.window(c, params);
-    Some(scratch.class_on_window(pred, gt, class, ignore, win, params))
+    Some(scratch.class_on_window(pred, gt, class, ignore, win, params, false))
 }
 
 /// Weighted F-beta of every class `0..classes` (see [`weighted_fbeta_class`]):
@@ -402,15 +425,73 @@ pub fn weighted_fbeta_all(
         "prediction and annotation differ in size"
     );
     let classes = classes.min(usize::from(u16::MAX) + 1);
-    scratch.extents.scan(pred, gt, classes);
-    (0..classes)
-        .map(|c| {
+    let slots = Slots::new(classes, ignore);
+    let outputs = PassOutputs {
+        hist: None,
+        list_disagreements: true,
+    };
+    scratch.extents.scan_with(pred, gt, &slots, outputs);
+    let mut out = Vec::with_capacity(classes);
+    scratch.fbeta_after_pass(pred, gt, classes, ignore, params, &mut out);
+    out
+}
+
+impl FbetaScratch {
+    /// The one pass over a pair that the evaluator makes: returns the joint
+    /// histogram of `slots` (`side × side` cells, `side = classes + 2`, row
+    /// = annotation slot; hand it back with [`FbetaScratch::return_cells`]),
+    /// and keeps every class's crop and, when `list_disagreements`, the
+    /// disagreeing runs that [`FbetaScratch::fbeta_after_pass`] then shares
+    /// between the classes.
+    pub(crate) fn pair_pass<L: Label>(
+        &mut self,
+        pred: ArrayView2<L>,
+        gt: ArrayView2<L>,
+        slots: &Slots,
+        list_disagreements: bool,
+    ) -> Vec<u64> {
+        let side = slots.classes() + 2;
+        let mut cells = std::mem::take(&mut self.cells);
+        cells.clear();
+        cells.resize(side * side, 0);
+        let outputs = PassOutputs {
+            hist: Some(&mut cells),
+            list_disagreements,
+        };
+        self.extents.scan_with(pred, gt, slots, outputs);
+        cells
+    }
+
+    /// Gives back the cells of [`FbetaScratch::pair_pass`] for the next pair.
+    pub(crate) fn return_cells(&mut self, cells: Vec<u64>) {
+        self.cells = cells;
+    }
+
+    /// Weighted F-beta of every class `0..classes` into `out` (cleared; see
+    /// [`weighted_fbeta_all`]), on the crops of the last pass over this
+    /// pair, which must have listed the disagreeing runs: each disagreeing
+    /// pixel is visited only by the two classes whose errors it is (its
+    /// annotation's missed pixel, its prediction's false positive).
+    pub(crate) fn fbeta_after_pass<L: Label>(
+        &mut self,
+        pred: ArrayView2<L>,
+        gt: ArrayView2<L>,
+        classes: usize,
+        ignore: Option<u16>,
+        params: &FbetaParams,
+        out: &mut Vec<Option<FbetaResult>>,
+    ) {
+        out.clear();
+        for c in 0..classes.min(self.extents.gt_count.len()) {
             let class = c as u16;
-            if Some(class) == ignore || scratch.extents.gt_count[c] == 0 {
-                return None;
+            if Some(class) == ignore || self.extents.gt_count[c] == 0 {
+                out.push(None);
+                continue;
             }
-            let win = scratch.window(c, params);
-            Some(scratch.class_on_window(pred, gt, class, ignore, win, params))
-        })
-        .collect()
+            let win = self.window(c, params);
+            out.push(Some(
+                self.class_on_window(pred, gt, class, ignore, win, params, true),
+            ));
+        }
+    }
 }

@@ -10,17 +10,25 @@ use super::{
 };
 use crate::metrics::edt::nearest_feature_local;
 use crate::metrics::filter::gaussian_kernel;
+use crate::metrics::label::Label;
 
 impl FbetaScratch {
     /// Class `c` (present in the annotation, not the ignore id) on `win`.
-    pub(super) fn class_on_window(
+    ///
+    /// With `listed`, the disagreeing pixels are read from the list the
+    /// pair's one pass made ([`Extents::disagreements`](super::window::Extents))
+    /// instead of found by scanning the window: the same pixels, so the same
+    /// sums bit for bit (they are exact, whatever the order).
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn class_on_window<L: Label>(
         &mut self,
-        pred: ArrayView2<u16>,
-        gt: ArrayView2<u16>,
+        pred: ArrayView2<L>,
+        gt: ArrayView2<L>,
         class: u16,
         ignore: Option<u16>,
         mut win: Rect,
         params: &FbetaParams,
+        listed: bool,
     ) -> FbetaResult {
         let sum_y = self.extents.gt_count[usize::from(class)] as f64;
         if win.area() == 0 {
@@ -43,7 +51,12 @@ impl FbetaScratch {
         // disagreeing pixels): both exact. The choice rests on quantities
         // that do not depend on the crop flag (the disagreeing pixels all lie
         // in the crop), so crop and whole image still agree bit for bit.
-        let (missed, false_pos) = self.disagreements();
+        let listed = listed && self.crop && win == self.crop_window(usize::from(class), params);
+        let (missed, false_pos) = if listed {
+            self.listed_disagreements(class)
+        } else {
+            self.disagreements()
+        };
         let crop_area = self.crop_window(usize::from(class), params).area() as u64;
         let dense = match self.path {
             FbetaPath::Auto => {
@@ -74,16 +87,66 @@ impl FbetaScratch {
         let a = alpha();
         // 5.–8. Only pixels with E = 1 have Ew > 0: there Ew = min(1, EA) on
         // Y (a missed annotation pixel) and B = 2 − exp(α·Δ) off Y.
-        let (fnw, fpw) = self.weighted_errors(
-            h,
-            w,
-            |s, r, c, _| 1.0f64.min(s.ea_at(r, c, h, w, half, k)),
-            |s, r, c, _| {
-                let (d2, _) = s.nearest(r, c, h, w);
-                2.0 - (a * (d2 as f64).sqrt()).exp()
-            },
-        );
+        let missed_at = |s: &mut Self, r, c| 1.0f64.min(s.ea_at(r, c, h, w, half, k));
+        let false_pos_at = |s: &mut Self, r, c| {
+            let (d2, _) = s.nearest(r, c, h, w);
+            2.0 - (a * (d2 as f64).sqrt()).exp()
+        };
+        let (fnw, fpw) = if listed {
+            self.listed_weighted_errors(class, win, missed_at, false_pos_at)
+        } else {
+            self.weighted_errors(
+                h,
+                w,
+                |s, r, c, _| missed_at(s, r, c),
+                |s, r, c, _| false_pos_at(s, r, c),
+            )
+        };
         FbetaResult::from_weighted_errors(sum_y, fnw, fpw, params)
+    }
+
+    /// `(missed annotation pixels, false positives)` of class `class` from
+    /// the pass's list of disagreeing runs.
+    fn listed_disagreements(&self, class: u16) -> (u64, u64) {
+        let (mut missed, mut false_pos) = (0u64, 0u64);
+        for d in &self.extents.disagreements {
+            let n = u64::from(d.c1 - d.c0);
+            missed += if d.gt == u32::from(class) { n } else { 0 };
+            false_pos += if d.pred == u32::from(class) { n } else { 0 };
+        }
+        (missed, false_pos)
+    }
+
+    /// `(FNw, FPw)` over the listed disagreeing pixels of `class`, in window
+    /// coordinates of `win` (which holds them all: it is the class's crop).
+    fn listed_weighted_errors(
+        &mut self,
+        class: u16,
+        win: Rect,
+        mut missed: impl FnMut(&mut Self, usize, usize) -> f64,
+        mut false_pos: impl FnMut(&mut Self, usize, usize) -> f64,
+    ) -> (f64, f64) {
+        let (mut fnw, mut fpw) = self.take_sums();
+        let list = std::mem::take(&mut self.extents.disagreements);
+        for d in &list {
+            let is_missed = d.gt == u32::from(class);
+            if !is_missed && d.pred != u32::from(class) {
+                continue;
+            }
+            let r = d.r as usize - win.r0;
+            for c in d.c0 as usize..d.c1 as usize {
+                let c = c - win.c0;
+                if is_missed {
+                    fnw.add(missed(self, r, c));
+                } else {
+                    fpw.add(false_pos(self, r, c));
+                }
+            }
+        }
+        self.extents.disagreements = list;
+        let sums = (fnw.value(), fpw.value());
+        self.sums = [fnw, fpw];
+        sums
     }
 
     /// `(missed annotation pixels, false positives)` of the filled window.

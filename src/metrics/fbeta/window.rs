@@ -5,6 +5,7 @@
 use ndarray::{ArrayView2, s};
 
 use super::{FbetaParams, FbetaScratch};
+use crate::metrics::label::{Label, Slots};
 
 /// A rectangle of pixels `[r0, r1) × [c0, c1)`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -41,8 +42,30 @@ impl Rect {
     }
 }
 
-/// Marks a row or column that is not uniformly one agreed class.
+/// Marks a row that is not uniformly one agreed class.
 pub(super) const MIXED: u32 = u32::MAX;
+
+/// How a row begins and ends: the slot of its first and last run of pixels
+/// where annotation and prediction agree on one id (`MIXED` when the run's
+/// two ids differ), the end of the first run and the start of the last.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct RowEnds {
+    first: u32,
+    first_end: u32,
+    last: u32,
+    last_start: u32,
+}
+
+/// A run of pixels `[c0, c1)` of row `r` where annotation and prediction
+/// disagree, with their slots (`gt` is never the ignore slot).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Disagreement {
+    pub(crate) r: u32,
+    pub(crate) c0: u32,
+    pub(crate) c1: u32,
+    pub(crate) gt: u32,
+    pub(crate) pred: u32,
+}
 
 /// Per-class extents of one image pair, from a single pass.
 #[derive(Debug, Clone, Default)]
@@ -56,36 +79,82 @@ pub(super) struct Extents {
     pub(super) rmax: Vec<usize>,
     pub(super) cmin: Vec<usize>,
     pub(super) cmax: Vec<usize>,
-    /// Per row / column: the class `c` if every pixel there has `G = P = c`.
+    /// Per row: the class `c` if every pixel there has `G = P = c`.
     pub(super) row_uniform: Vec<u32>,
-    pub(super) col_uniform: Vec<u32>,
-    pub(super) gbuf: Vec<u16>,
-    pub(super) pbuf: Vec<u16>,
+    /// Per row: its first and last runs (for the complement boxes' columns).
+    pub(super) row_ends: Vec<RowEnds>,
+    /// Every run of disagreeing, judged pixels, row by row (when listed).
+    pub(super) disagreements: Vec<Disagreement>,
 }
 
-/// Calls `f(label, start, end)` for every run of equal labels; returns the
-/// number of runs.
+/// Calls `f(g, p, start, end)` for every maximal run of pixels where the
+/// annotation is `g` and the prediction `p` throughout; returns the number
+/// of runs. Uniform stretches are skipped 16 pixels at a time.
 #[inline]
-pub(super) fn for_each_run(row: &[u16], mut f: impl FnMut(u16, usize, usize)) -> usize {
-    let n = row.len();
+pub(super) fn for_each_joint_run<L: Label>(
+    g: &[L],
+    p: &[L],
+    mut f: impl FnMut(L, L, usize, usize),
+) -> usize {
+    let n = g.len().min(p.len());
+    let (g, p) = (&g[..n], &p[..n]);
     let (mut j, mut runs) = (0, 0);
     while j < n {
-        let (l, start) = (row[j], j);
+        let (gl, pl, start) = (g[j], p[j], j);
         j += 1;
-        while j + 16 <= n && row[j..j + 16].iter().fold(true, |a, &v| a & (v == l)) {
+        while j + 16 <= n
+            && g[j..j + 16]
+                .iter()
+                .zip(&p[j..j + 16])
+                .fold(true, |a, (&gv, &pv)| a & (gv == gl) & (pv == pl))
+        {
             j += 16;
         }
-        while j < n && row[j] == l {
+        while j < n && g[j] == gl && p[j] == pl {
             j += 1;
         }
-        f(l, start, j);
+        f(gl, pl, start, j);
         runs += 1;
     }
     runs
 }
 
+/// What one [`Extents::scan_with`] pass also produces besides the extents.
+pub(super) struct PassOutputs<'a> {
+    /// The joint histogram (`side × side`, row = annotation slot), added to.
+    pub(super) hist: Option<&'a mut [u64]>,
+    /// Whether to list the disagreeing runs.
+    pub(super) list_disagreements: bool,
+}
+
 impl Extents {
-    pub(super) fn scan(&mut self, pred: ArrayView2<u16>, gt: ArrayView2<u16>, classes: usize) {
+    /// The extents of classes `0..classes` (ids `≥ classes` count as none).
+    pub(super) fn scan<L: Label>(
+        &mut self,
+        pred: ArrayView2<L>,
+        gt: ArrayView2<L>,
+        classes: usize,
+    ) {
+        let slots = Slots::new(classes, None);
+        let out = PassOutputs {
+            hist: None,
+            list_disagreements: false,
+        };
+        self.scan_with(pred, gt, &slots, out);
+    }
+
+    /// The one pass over a pair: per run of equal (annotation, prediction)
+    /// slots, the histogram cell, the class boxes and annotation counts, the
+    /// rows' uniformity and ends, and (if asked) the disagreeing runs.
+    pub(super) fn scan_with<L: Label>(
+        &mut self,
+        pred: ArrayView2<L>,
+        gt: ArrayView2<L>,
+        slots: &Slots,
+        mut out: PassOutputs<'_>,
+    ) {
+        let classes = slots.classes();
+        let side = classes + 2;
         let (rows, cols) = gt.dim();
         self.rows = rows;
         self.cols = cols;
@@ -100,51 +169,53 @@ impl Extents {
         self.gt_count.clear();
         self.gt_count.resize(classes, 0);
         self.row_uniform.clear();
-        self.col_uniform.clear();
-        self.col_uniform.resize(cols, MIXED);
-        let mut gbuf = std::mem::take(&mut self.gbuf);
-        let mut pbuf = std::mem::take(&mut self.pbuf);
+        self.row_ends.clear();
+        self.disagreements.clear();
+        // Copies of non-contiguous rows (transposed views); empty otherwise.
+        let (mut gbuf, mut pbuf) = (Vec::new(), Vec::new());
         for (r, (grow, prow)) in gt.rows().into_iter().zip(pred.rows()).enumerate() {
-            let g = match grow.as_slice() {
-                Some(g) => g,
-                None => {
-                    gbuf.clear();
-                    gbuf.extend(grow.iter());
-                    &gbuf
-                }
+            let g = row_slice(grow, &mut gbuf);
+            let p = row_slice(prow, &mut pbuf);
+            let mut ends = RowEnds {
+                first: MIXED,
+                first_end: 0,
+                last: MIXED,
+                last_start: 0,
             };
-            let p = match prow.as_slice() {
-                Some(p) => p,
-                None => {
-                    pbuf.clear();
-                    pbuf.extend(prow.iter());
-                    &pbuf
+            let runs = for_each_joint_run(g, p, |gl, pl, a, b| {
+                let (sg, sp) = (slots.slot(gl), slots.slot(pl));
+                let agreed = if sg == sp { sg as u32 } else { MIXED };
+                if a == 0 {
+                    ends.first = agreed;
+                    ends.first_end = b as u32;
                 }
-            };
-            let mut g_label = MIXED;
-            let g_runs = for_each_run(g, |l, a, b| {
-                g_label = u32::from(l);
-                if let Some(n) = self.gt_count.get_mut(usize::from(l)) {
-                    *n += (b - a) as u64;
-                    self.extend(usize::from(l), r, a, b);
+                ends.last = agreed;
+                ends.last_start = a as u32;
+                if let Some(h) = out.hist.as_deref_mut() {
+                    h[sg * side + sp] += (b - a) as u64;
+                }
+                if sg < classes {
+                    self.gt_count[sg] += (b - a) as u64;
+                    self.extend(sg, r, a, b);
+                }
+                if sp < classes && sp != sg {
+                    self.extend(sp, r, a, b);
+                }
+                if out.list_disagreements && sg != sp && sg != classes {
+                    self.disagreements.push(Disagreement {
+                        r: r as u32,
+                        c0: a as u32,
+                        c1: b as u32,
+                        gt: sg as u32,
+                        pred: sp as u32,
+                    });
                 }
             });
-            let mut p_label = MIXED;
-            let p_runs = for_each_run(p, |l, a, b| {
-                p_label = u32::from(l);
-                if usize::from(l) < classes {
-                    self.extend(usize::from(l), r, a, b);
-                }
-            });
-            let uniform = g_runs == 1 && p_runs == 1 && g_label == p_label;
-            self.row_uniform.push(if uniform { g_label } else { MIXED });
-            for ((u, &gv), &pv) in self.col_uniform.iter_mut().zip(g).zip(p) {
-                let keep = gv == pv && (r == 0 || *u == u32::from(gv));
-                *u = if keep { u32::from(gv) } else { MIXED };
-            }
+            let uniform = runs == 1 && ends.first != MIXED;
+            self.row_uniform
+                .push(if uniform { ends.first } else { MIXED });
+            self.row_ends.push(ends);
         }
-        self.gbuf = gbuf;
-        self.pbuf = pbuf;
     }
 
     #[inline]
@@ -168,24 +239,56 @@ impl Extents {
         }
     }
 
-    /// Bounding box of the pixels where `G ≠ c` or `P ≠ c`.
+    /// Bounding box of the pixels where `G ≠ c` or `P ≠ c`: its rows are the
+    /// first and last rows not uniformly `c`; in each such row the first
+    /// such pixel is the end of its first run if that run is `c` on both
+    /// sides, else column 0 (the last likewise).
     pub(super) fn complement_box(&self, c: usize) -> Rect {
         let c = c as u32;
-        let first = |v: &[u32]| v.iter().position(|&u| u != c);
-        let last = |v: &[u32]| v.iter().rposition(|&u| u != c);
-        match (
-            first(&self.row_uniform),
-            last(&self.row_uniform),
-            first(&self.col_uniform),
-            last(&self.col_uniform),
-        ) {
-            (Some(r0), Some(r1), Some(c0), Some(c1)) => Rect {
-                r0,
-                r1: r1 + 1,
-                c0,
-                c1: c1 + 1,
-            },
-            _ => Rect::EMPTY,
+        let (Some(r0), Some(r1)) = (
+            self.row_uniform.iter().position(|&u| u != c),
+            self.row_uniform.iter().rposition(|&u| u != c),
+        ) else {
+            return Rect::EMPTY;
+        };
+        let (mut c0, mut c1) = (self.cols, 0);
+        for (u, e) in self.row_uniform[r0..=r1]
+            .iter()
+            .zip(&self.row_ends[r0..=r1])
+        {
+            if *u == c {
+                continue;
+            }
+            let first = if e.first == c {
+                e.first_end as usize
+            } else {
+                0
+            };
+            let last = if e.last == c {
+                e.last_start as usize
+            } else {
+                self.cols
+            };
+            c0 = c0.min(first);
+            c1 = c1.max(last);
+        }
+        Rect {
+            r0,
+            r1: r1 + 1,
+            c0,
+            c1,
+        }
+    }
+}
+
+/// A row as a slice: itself when contiguous, else copied into `buf`.
+fn row_slice<'a, L: Label>(row: ndarray::ArrayView1<'a, L>, buf: &'a mut Vec<L>) -> &'a [L] {
+    match row.to_slice() {
+        Some(s) => s,
+        None => {
+            buf.clear();
+            buf.extend(row.iter());
+            buf
         }
     }
 }
@@ -220,20 +323,21 @@ impl FbetaScratch {
     }
 
     /// Fills `y`, `e` on `win`; false if the window holds no annotation pixel.
-    pub(super) fn fill_window(
+    pub(super) fn fill_window<L: Label>(
         &mut self,
-        pred: ArrayView2<u16>,
-        gt: ArrayView2<u16>,
+        pred: ArrayView2<L>,
+        gt: ArrayView2<L>,
         class: u16,
         ignore: Option<u16>,
         win: Rect,
     ) -> bool {
         self.y.clear();
         self.e.clear();
-        let mut push = |gv: u16, pv: u16| {
-            let y = gv == class;
+        let (class, ignore) = (usize::from(class), ignore.map_or(usize::MAX, usize::from));
+        let mut push = |gv: L, pv: L| {
+            let y = gv.id() == class;
             self.y.push(y);
-            self.e.push(Some(gv) != ignore && y != (pv == class));
+            self.e.push(gv.id() != ignore && y != (pv.id() == class));
         };
         for r in win.r0..win.r1 {
             let g = gt.slice(s![r, win.c0..win.c1]);
