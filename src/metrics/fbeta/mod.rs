@@ -210,15 +210,18 @@ pub enum FbetaPath {
 }
 
 /// Cost model of the choice between the sparse and the dense evaluation of
-/// a crop, in rough nanoseconds measured here: the sparse path pays per
-/// missed annotation pixel (49 taps and the nearest-pixel searches of its
-/// neighbours) and per false positive (one search); the dense path per crop
-/// pixel (distance transform, filter, passes).
-const SPARSE_COST_MISSED: u64 = 200;
+/// a crop, in nanoseconds: the sparse path pays per missed annotation pixel
+/// (49 taps and the nearest-pixel searches of its neighbours) and per false
+/// positive (one search); the dense path per crop pixel (distance transform,
+/// filter, passes). Fitted by `scripts/bench/calibrate.py` (least squares of
+/// the measured sparse − dense time of 814 class-images of the bench set):
+/// the rule then costs 1.06× the faster of the two per class-image, against
+/// 1.07× for the earlier guess (200, 60, 16) and 1.18× for always sparse.
+const SPARSE_COST_MISSED: u64 = 289;
 /// See [`SPARSE_COST_MISSED`].
-const SPARSE_COST_FALSE_POSITIVE: u64 = 60;
+const SPARSE_COST_FALSE_POSITIVE: u64 = 179;
 /// See [`SPARSE_COST_MISSED`].
-const DENSE_COST_PER_PIXEL: u64 = 16;
+const DENSE_COST_PER_PIXEL: u64 = 25;
 
 /// `et_memo` entry of a pixel whose `Et` is not known yet.
 const UNKNOWN: u8 = u8::MAX;
