@@ -67,6 +67,13 @@ impl Slots {
         }
     }
 
+    /// Whether `l` is the ignore id (even where a class shares it: the
+    /// confusion counts rank it a class, F-beta never judges its pixels).
+    #[inline(always)]
+    pub(crate) fn is_ignore<L: Label>(&self, l: L) -> bool {
+        l.id() == self.ignore
+    }
+
     /// The slot of a label: by table for `u8`, computed for `u16`.
     #[inline(always)]
     pub(crate) fn slot<L: Label>(&self, l: L) -> usize {

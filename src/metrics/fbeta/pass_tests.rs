@@ -166,3 +166,26 @@ fn the_pass_reports_invalid_ids_like_the_confusion_counts() {
     );
     assert!(ok.is_ok());
 }
+
+#[test]
+fn an_ignore_id_inside_the_class_range_is_never_judged() {
+    // weighted_fbeta_all takes any ignore id; one that is also a class id
+    // must be left out of the shared list exactly as the per-class path
+    // leaves its pixels out.
+    let params = FbetaParams::default();
+    let (mut shared, mut per_class) = (FbetaScratch::new(), FbetaScratch::new());
+    for seed in 0..60u64 {
+        let (gt, pred, _) = random_pair(seed, 8);
+        let ignore = Some(3);
+        let all = weighted_fbeta_all(pred.view(), gt.view(), 8, ignore, &params, &mut shared);
+        for c in 0..8u16 {
+            let one =
+                weighted_fbeta_class(pred.view(), gt.view(), c, ignore, &params, &mut per_class);
+            assert_eq!(
+                all[usize::from(c)].map(bits),
+                one.map(bits),
+                "pair {seed} class {c}"
+            );
+        }
+    }
+}

@@ -57,7 +57,7 @@ pub(super) struct RowEnds {
 }
 
 /// A run of pixels `[c0, c1)` of row `r` where annotation and prediction
-/// disagree, with their slots (`gt` is never the ignore slot).
+/// disagree, with their slots (the annotation is never the ignore id).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(crate) struct Disagreement {
     pub(crate) r: u32,
@@ -201,7 +201,7 @@ impl Extents {
                 if sp < classes && sp != sg {
                     self.extend(sp, r, a, b);
                 }
-                if out.list_disagreements && sg != sp && sg != classes {
+                if out.list_disagreements && sg != sp && !slots.is_ignore(gl) {
                     self.disagreements.push(Disagreement {
                         r: r as u32,
                         c0: a as u32,
@@ -331,20 +331,37 @@ impl FbetaScratch {
         ignore: Option<u16>,
         win: Rect,
     ) -> bool {
-        self.y.clear();
-        self.e.clear();
         let (class, ignore) = (usize::from(class), ignore.map_or(usize::MAX, usize::from));
-        let mut push = |gv: L, pv: L| {
+        let w = win.c1 - win.c0;
+        let n = win.area();
+        // Every cell is written below: resize without clearing first.
+        self.y.resize(n, false);
+        self.e.resize(n, false);
+        let fill = |ys: &mut [bool], es: &mut [bool], gv: L, pv: L| {
             let y = gv.id() == class;
-            self.y.push(y);
-            self.e.push(gv.id() != ignore && y != (pv.id() == class));
+            ys[0] = y;
+            es[0] = gv.id() != ignore && y != (pv.id() == class);
         };
-        for r in win.r0..win.r1 {
+        for (i, r) in (win.r0..win.r1).enumerate() {
             let g = gt.slice(s![r, win.c0..win.c1]);
             let p = pred.slice(s![r, win.c0..win.c1]);
+            let (ys, es) = (
+                &mut self.y[i * w..(i + 1) * w],
+                &mut self.e[i * w..(i + 1) * w],
+            );
             match (g.as_slice(), p.as_slice()) {
-                (Some(g), Some(p)) => g.iter().zip(p).for_each(|(&gv, &pv)| push(gv, pv)),
-                _ => g.iter().zip(p.iter()).for_each(|(&gv, &pv)| push(gv, pv)),
+                (Some(g), Some(p)) => {
+                    for (((y, e), &gv), &pv) in ys.iter_mut().zip(es.iter_mut()).zip(g).zip(p) {
+                        let is = gv.id() == class;
+                        *y = is;
+                        *e = gv.id() != ignore && is != (pv.id() == class);
+                    }
+                }
+                _ => {
+                    for (j, (&gv, &pv)) in g.iter().zip(p.iter()).enumerate() {
+                        fill(&mut ys[j..], &mut es[j..], gv, pv);
+                    }
+                }
             }
         }
         self.y.contains(&true)
