@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use crate::classes::ClassSet;
 pub use crate::measure::{Intervals, Metric, PerMetric};
 use crate::metrics::{ClassCounts, Confusion, ConfusionMatrix, FbetaMeans, ImageMeans};
-use crate::stats::{BootstrapSummary, Estimate};
+use crate::stats::{BootstrapSummary, Estimate, ResamplingUnit};
 
 /// Which measures a run computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -332,6 +332,7 @@ impl Accumulator {
             mean_classes: classes
                 .mean_classes()
                 .map(|ids| ids.iter().map(|&i| usize::from(i)).collect()),
+            interval_groups: None,
         }
     }
 }
@@ -433,6 +434,12 @@ pub struct Summary {
     /// The classes of the means, when chosen (`--mean-classes`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mean_classes: Option<Vec<usize>>,
+    /// What the attached intervals resampled when it was whole groups of
+    /// images (`--group-by`); `None` without intervals or for the image
+    /// unit. Renderers print it with the intervals; not a field of the JSON
+    /// summary (the document's `bootstrap` object says it).
+    #[serde(skip)]
+    pub interval_groups: Option<ResamplingUnit>,
 }
 
 impl Summary {
@@ -443,6 +450,7 @@ impl Summary {
         let mut v = self.clone();
         v.mean.values = v.mean.mean_over_images.take()?;
         v.mean.intervals = None;
+        v.interval_groups = None;
         for c in &mut v.classes {
             c.values = c.mean_over_images.take()?;
             c.intervals = None;
@@ -467,6 +475,7 @@ impl Summary {
             c.intervals = Some(Intervals(PerMetric::from_fn(|m| pick(b.class(c.id, m)))));
         }
         self.mean.intervals = Some(Intervals(PerMetric::from_fn(|m| pick(b.mean(m)))));
+        self.interval_groups = b.unit.is_grouped().then(|| b.unit.clone());
     }
 }
 

@@ -5,13 +5,17 @@ mod aggregate;
 mod common;
 mod compare;
 mod confusion;
+mod figure;
+mod groups;
 mod labels;
 mod merge;
 mod occupancy;
 mod paths;
 mod plot;
+mod plot_series;
 mod rescale;
 mod score;
+mod shell;
 mod significance;
 mod sweep;
 
@@ -46,7 +50,8 @@ pub enum Command {
     Compare(compare::CompareArgs),
     /// Score models on rescaled test sets and tabulate a measure against scale.
     Sweep(sweep::SweepArgs),
-    /// Draw a figure: occupancy box plots, scale curves, per-class bars.
+    /// Draw a figure: occupancy box plots, scale curves, per-class bars,
+    /// confusion heat maps (PNG, SVG or pgfplots .tex).
     Plot(plot::PlotArgs),
     /// Merge the partial states of sharded runs (`score --shard K/N --save-state`).
     Merge(merge::MergeArgs),
@@ -55,6 +60,10 @@ pub enum Command {
     Rescale(rescale::RescaleArgs),
     Occupancy(occupancy::OccupancyArgs),
     Significance(significance::SignificanceArgs),
+    /// Print a shell completion script (bash, zsh, fish, powershell, elvish).
+    Completions(shell::CompletionsArgs),
+    /// Print the man page of affmetrics or of one of its commands (roff).
+    Man(shell::ManArgs),
 }
 
 /// Parses the process arguments, runs the command and maps its error to
@@ -83,5 +92,7 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Rescale(args) => rescale::run(args),
         Command::Occupancy(args) => occupancy::run(args),
         Command::Significance(args) => significance::run(args),
+        Command::Completions(args) => shell::completions(args),
+        Command::Man(args) => shell::man(args),
     }
 }

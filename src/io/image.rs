@@ -279,9 +279,3 @@ pub(crate) fn encode_png(
     }
     Ok(out)
 }
-
-/// Encodes an RGB8 bitmap (row-major, 3 bytes per pixel) as a PNG.
-#[cfg(feature = "plot")]
-pub(crate) fn encode_rgb_png(data: &[u8], w: usize, h: usize) -> Result<Vec<u8>, String> {
-    encode_png(data, w, h, png::ColorType::Rgb, BitDepth::Eight)
-}

@@ -3,8 +3,6 @@
 //! p-value, and the approximate randomisation (permutation) test.
 
 use crate::measure::PerMetric;
-use std::collections::HashMap;
-
 use serde::Serialize;
 
 use crate::classes::ClassSet;
@@ -15,6 +13,8 @@ use crate::summary::{MetricSet, Summary};
 
 use super::bootstrap::draw_weights;
 use super::dense::{self, Dense, Layout, M};
+use super::groups::{Resampling, ResamplingUnit, gather};
+use super::pairing::pair_by_key;
 use super::rng::{Rng, STREAM_PERMUTATION};
 use super::{Estimate, check_level, column, estimate, metric_index, replicate_rows};
 
@@ -113,6 +113,11 @@ pub struct PairedComparison {
     pub options: PairedOptions,
     /// Number of paired images.
     pub images: usize,
+    /// What was resampled and swapped: the images, or whole groups of them
+    /// (and how many groups); in JSON `"resampling_unit"` and `"groups"`,
+    /// left out for the image unit (documents without grouping unchanged).
+    #[serde(flatten, skip_serializing_if = "ResamplingUnit::is_image")]
+    pub unit: ResamplingUnit,
     /// Run A's point estimates (`Accumulator::finish`).
     pub a: Summary,
     /// Run B's point estimates.
@@ -145,61 +150,6 @@ impl PairedComparison {
         let a = 1.0 - self.options.level;
         format!("{a:.12e}").parse().unwrap_or(a)
     }
-}
-
-/// Pairs the images of two runs by key, in ascending key order. Every key
-/// must appear exactly once in each run; otherwise the error names the keys
-/// found in only one of them (up to five of each).
-pub fn pair_by_key<'a>(
-    a: &'a [ImageScores],
-    b: &'a [ImageScores],
-) -> Result<Vec<(&'a ImageScores, &'a ImageScores)>> {
-    let index = |run: &'a [ImageScores], name: &str| -> Result<HashMap<&'a str, &'a ImageScores>> {
-        let mut m = HashMap::with_capacity(run.len());
-        for im in run {
-            if m.insert(im.key.as_str(), im).is_some() {
-                return Err(Error::Pairing(format!(
-                    "image {:?} appears twice in run {name}",
-                    im.key
-                )));
-            }
-        }
-        Ok(m)
-    };
-    let (ia, ib) = (index(a, "A")?, index(b, "B")?);
-    fn only<'k, V>(x: &HashMap<&'k str, V>, y: &HashMap<&'k str, V>) -> Vec<&'k str> {
-        let mut k: Vec<&str> = x.keys().filter(|k| !y.contains_key(*k)).copied().collect();
-        k.sort_unstable();
-        k
-    }
-    let (only_a, only_b) = (only(&ia, &ib), only(&ib, &ia));
-    if !only_a.is_empty() || !only_b.is_empty() {
-        let list = |k: &[&str]| {
-            let mut s: Vec<String> = k.iter().take(5).map(|k| format!("{k:?}")).collect();
-            if k.len() > 5 {
-                s.push(format!("and {} more", k.len() - 5));
-            }
-            if s.is_empty() {
-                "none".into()
-            } else {
-                s.join(", ")
-            }
-        };
-        let mut msg = format!(
-            "the runs do not hold the same images ({} in A, {} in B): only in A: {}; only in B: {}",
-            a.len(),
-            b.len(),
-            list(&only_a),
-            list(&only_b)
-        );
-        if only_a.len() == a.len() && only_b.len() == b.len() {
-            msg.push_str(" (no key in common: legacy files name images by file name with extension, affmetrics files by relative path without one)");
-        }
-        return Err(Error::Pairing(msg));
-    }
-    let mut pairs: Vec<_> = ia.into_iter().map(|(k, x)| (x, ib[k])).collect();
-    pairs.sort_by(|x, y| x.0.key.cmp(&y.0.key));
-    Ok(pairs)
 }
 
 /// The fewest paired images a paired comparison accepts.
@@ -273,6 +223,28 @@ pub fn compare_paired(
     metrics: MetricSet,
     opts: &PairedOptions,
 ) -> Result<PairedComparison> {
+    compare_paired_by(a, b, classes, metrics, opts, &Resampling::Images)
+}
+
+/// [`compare_paired`] with a choice of resampling unit. With
+/// [`Resampling::Groups`] the paired images (sorted by key) are gathered into
+/// `G` groups, numbered by name: the paired bootstrap draws `G` groups with
+/// replacement (the draws of [`bootstrap_by`](super::bootstrap_by()) with
+/// the same seed and groups), every image of a drawn group entering both runs
+/// with the group's multiplicity, and the permutation test swaps the two
+/// runs' records of each whole group with probability ½. Differences that
+/// are correlated within groups then give wider intervals and larger
+/// p-values than the image-level test, which takes them for independent
+/// evidence. Fewer than two groups is an error; with
+/// [`Resampling::Images`] it is [`compare_paired`], bit for bit.
+pub fn compare_paired_by(
+    a: &[ImageScores],
+    b: &[ImageScores],
+    classes: &ClassSet,
+    metrics: MetricSet,
+    opts: &PairedOptions,
+    resampling: &Resampling,
+) -> Result<PairedComparison> {
     check_level(opts.level)?;
     if opts.resamples == 0 && opts.permutations == 0 {
         return Err(Error::Config(
@@ -289,11 +261,20 @@ pub fn compare_paired(
     let (sa, sb): (Vec<&ImageScores>, Vec<&ImageScores>) = pairs.into_iter().unzip();
     dense::validate(&sa, classes, metrics, "run A")?;
     dense::validate(&sb, classes, metrics, "run B")?;
+    let (groups, unit) = gather(sa.iter().map(|im| im.key.as_str()), resampling)?;
     let sum_a = dense::accumulate(&sa, classes.len(), metrics).finish(classes);
     let sum_b = dense::accumulate(&sb, classes.len(), metrics).finish(classes);
     let layout = Layout::new(classes, metrics);
     let (da, db) = (Dense::new(layout, &sa), Dense::new(layout, &sb));
-    let n = sa.len();
+    let (da, db) = match &groups {
+        Some(g) => (
+            da.grouped(g.member(), g.len()),
+            db.grouped(g.member(), g.len()),
+        ),
+        None => (da, db),
+    };
+    let images = sa.len();
+    let n = da.rows;
     let sl = layout.stat_len();
 
     // Paired bootstrap: rows of [A*, B*, B* − A*].
@@ -412,30 +393,11 @@ pub fn compare_paired(
     });
     Ok(PairedComparison {
         options: *opts,
-        images: n,
+        images,
+        unit,
         a: sum_a,
         b: sum_b,
         classes: classes_out,
         mean,
     })
-}
-
-#[cfg(test)]
-mod examples {
-    //! The examples of this module's items (internal, so not doctests).
-
-    #[test]
-    fn example_pair_by_key() {
-        use crate::ImageScores;
-        let im = |k: &str| ImageScores {
-            key: k.into(),
-            counts: None,
-            fwb: None,
-        };
-        let (a, b) = ([im("y"), im("x")], [im("x"), im("y")]);
-        let pairs = super::pair_by_key(&a, &b).unwrap();
-        assert_eq!(pairs[0].0.key, "x");
-        let e = super::pair_by_key(&a, &[im("x"), im("z")]).unwrap_err();
-        assert!(e.to_string().contains("only in A: \"y\"; only in B: \"z\""));
-    }
 }

@@ -8,16 +8,23 @@ mod compare_sweep;
 mod confusion_cli;
 mod fault_matrix;
 mod fbeta_parity;
+mod groups_cli;
+mod groups_golden;
 mod occupancy_cli;
 #[cfg(feature = "plot")]
 mod plot_cli;
 #[cfg(feature = "plot")]
+mod plot_outputs;
+#[cfg(feature = "plot")]
 mod plot_render;
+#[cfg(feature = "plot")]
+mod plot_tex;
 mod rescale_cli;
 mod score_errors;
 mod score_golden;
 mod score_stats;
 mod semseg_golden;
+mod shell_cli;
 mod stats_cli;
 mod stats_golden;
 mod stats_properties;
