@@ -190,7 +190,7 @@ impl MaskReader {
 
     /// Reads and checks a PNG mask's header: its reader, storage format,
     /// width, height, bit depth and whether it is interlaced.
-    fn open_png<R: BufRead + Seek>(&self, path: &Path, source: R) -> Result<OpenPng<R>> {
+    pub(super) fn open_png<R: BufRead + Seek>(&self, path: &Path, source: R) -> Result<OpenPng<R>> {
         // The decoder's own allocations (scanline buffers, ancillary chunks)
         // stay within what a mask of the limit's size needs at 16 bits.
         let limits = png::Limits {
@@ -272,7 +272,7 @@ impl MaskReader {
     }
 
     /// Decodes an opened PNG into 16-bit labels.
-    fn decode_opened<R: BufRead + Seek>(
+    pub(super) fn decode_opened<R: BufRead + Seek>(
         &mut self,
         path: &Path,
         open: OpenPng<R>,
@@ -316,116 +316,18 @@ impl MaskReader {
     }
 }
 
-impl MaskReader {
-    /// Reads the mask at `path` into `out` as it is stored: an 8-bit PNG
-    /// (gray or palette) straight into 8-bit labels — no widening, no copy —
-    /// anything else as 16-bit labels. Reuses `out`'s allocations.
-    pub(crate) fn read_labels_into(&mut self, path: &Path, out: &mut LabelMask) -> Result<()> {
-        if !is_png(path) {
-            let mut wide = out.take_wide();
-            self.read_into(path, &mut wide)?;
-            *out = LabelMask::U16(wide);
-            return Ok(());
-        }
-        let file = File::open(path).map_err(|e| Error::io(path, e))?;
-        let open = self.open_png(path, BufReader::new(file))?;
-        if open.depth != BitDepth::Eight {
-            let mut wide = out.take_wide();
-            self.decode_opened(path, open, &mut wide)?;
-            *out = LabelMask::U16(wide);
-            return Ok(());
-        }
-        let OpenPng {
-            mut reader,
-            width,
-            height,
-            interlaced,
-            ..
-        } = open;
-        let (mut samples, _) = out.take_narrow().into_raw_vec_and_offset();
-        if interlaced {
-            // Passes are ORed into the buffer (see `decode_png_into`).
-            samples.clear();
-        }
-        let size = reader
-            .output_buffer_size()
-            .ok_or_else(|| Error::decode(path, "image too large"))?;
-        samples.resize(size, 0);
-        let frame = reader
-            .next_frame(&mut samples)
-            .map_err(|e| Error::decode(path, format!("corrupt or truncated PNG data: {e}")))?;
-        // One byte per pixel: the rows are contiguous, `line == width`.
-        if frame.line_size != width {
-            return Err(Error::decode(path, "unexpected 8-bit row size"));
-        }
-        samples.truncate(width * height);
-        *out = LabelMask::U8(
-            Array2::from_shape_vec((height, width), samples)
-                .map_err(|e| Error::decode(path, format!("bad image shape: {e}")))?,
-        );
-        Ok(())
-    }
-}
-
 /// A PNG mask whose header has been read and checked.
-struct OpenPng<R: BufRead + Seek> {
-    reader: png::Reader<R>,
-    format: PngMaskFormat,
-    width: usize,
-    height: usize,
-    depth: BitDepth,
-    interlaced: bool,
-}
-
-/// A decoded mask as it is stored: 8-bit PNGs keep 8-bit labels.
-#[derive(Debug)]
-pub(crate) enum LabelMask {
-    /// From an 8-bit PNG.
-    U8(Array2<u8>),
-    /// Everything else.
-    U16(Mask),
-}
-
-impl Default for LabelMask {
-    fn default() -> Self {
-        LabelMask::U16(Mask::zeros((0, 0)))
-    }
-}
-
-impl LabelMask {
-    /// The 16-bit buffer for reuse (empty if this held 8-bit labels).
-    fn take_wide(&mut self) -> Mask {
-        match std::mem::take(self) {
-            LabelMask::U16(m) => m,
-            LabelMask::U8(_) => Mask::zeros((0, 0)),
-        }
-    }
-
-    /// The 8-bit buffer for reuse (empty if this held 16-bit labels).
-    fn take_narrow(&mut self) -> Array2<u8> {
-        match std::mem::take(self) {
-            LabelMask::U8(m) => m,
-            LabelMask::U16(_) => Array2::zeros((0, 0)),
-        }
-    }
-
-    /// The labels widened into `out` (reusing its allocation).
-    pub(crate) fn widen_into(&self, out: &mut Mask) {
-        match self {
-            LabelMask::U16(m) => out.clone_from(m),
-            LabelMask::U8(m) => {
-                let (mut v, _) =
-                    std::mem::replace(out, Mask::zeros((0, 0))).into_raw_vec_and_offset();
-                v.clear();
-                v.extend(m.iter().map(|&l| u16::from(l)));
-                *out = Array2::from_shape_vec(m.dim(), v).expect("same shape");
-            }
-        }
-    }
+pub(super) struct OpenPng<R: BufRead + Seek> {
+    pub(super) reader: png::Reader<R>,
+    pub(super) format: PngMaskFormat,
+    pub(super) width: usize,
+    pub(super) height: usize,
+    pub(super) depth: BitDepth,
+    pub(super) interlaced: bool,
 }
 
 /// Whether `path` has the `.png` extension (any case).
-fn is_png(path: &Path) -> bool {
+pub(super) fn is_png(path: &Path) -> bool {
     path.extension()
         .and_then(|e| e.to_str())
         .is_some_and(|e| e.eq_ignore_ascii_case("png"))

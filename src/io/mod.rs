@@ -6,6 +6,7 @@ mod encode;
 mod image;
 mod leftovers;
 mod mask;
+mod narrow;
 mod npy;
 mod table;
 
@@ -17,8 +18,8 @@ pub use image::{
 };
 pub use leftovers::{host_tag, remove_temporaries};
 pub(crate) use leftovers::{owned_prefix, register, remove_stale, unregister};
-pub(crate) use mask::LabelMask;
 pub use mask::{Mask, MaskReader, is_mask_file, read_mask};
+pub(crate) use narrow::LabelMask;
 pub use npy::{NpyFormat, parse_npy, parse_npy_with_format};
 #[cfg(test)]
 pub(crate) use table::text_file;
