@@ -188,12 +188,9 @@ impl MaskReader {
         Ok((out, format))
     }
 
-    fn decode_png_into<R: BufRead + Seek>(
-        &mut self,
-        path: &Path,
-        source: R,
-        out: &mut Mask,
-    ) -> Result<PngMaskFormat> {
+    /// Reads and checks a PNG mask's header: its reader, storage format,
+    /// width, height, bit depth and whether it is interlaced.
+    pub(super) fn open_png<R: BufRead + Seek>(&self, path: &Path, source: R) -> Result<OpenPng<R>> {
         // The decoder's own allocations (scanline buffers, ancillary chunks)
         // stay within what a mask of the limit's size needs at 16 bits.
         let limits = png::Limits {
@@ -205,7 +202,7 @@ impl MaskReader {
         decoder.set_transformations(Transformations::IDENTITY);
         decoder.set_ignore_text_chunk(true);
         let bad = |e: png::DecodingError| Error::decode(path, format!("not a valid PNG file: {e}"));
-        let mut reader = decoder.read_info().map_err(bad)?;
+        let reader = decoder.read_info().map_err(bad)?;
         let info = reader.info();
         let (width, height) = (info.width as usize, info.height as usize);
         if width == 0 || height == 0 {
@@ -254,6 +251,41 @@ impl MaskReader {
                 ));
             }
         }
+        Ok(OpenPng {
+            reader,
+            format,
+            width,
+            height,
+            depth,
+            interlaced,
+        })
+    }
+
+    fn decode_png_into<R: BufRead + Seek>(
+        &mut self,
+        path: &Path,
+        source: R,
+        out: &mut Mask,
+    ) -> Result<PngMaskFormat> {
+        let open = self.open_png(path, source)?;
+        self.decode_opened(path, open, out)
+    }
+
+    /// Decodes an opened PNG into 16-bit labels.
+    pub(super) fn decode_opened<R: BufRead + Seek>(
+        &mut self,
+        path: &Path,
+        open: OpenPng<R>,
+        out: &mut Mask,
+    ) -> Result<PngMaskFormat> {
+        let OpenPng {
+            mut reader,
+            format,
+            width,
+            height,
+            depth,
+            interlaced,
+        } = open;
         let size = reader
             .output_buffer_size()
             .ok_or_else(|| Error::decode(path, "image too large"))?;
@@ -284,8 +316,18 @@ impl MaskReader {
     }
 }
 
+/// A PNG mask whose header has been read and checked.
+pub(super) struct OpenPng<R: BufRead + Seek> {
+    pub(super) reader: png::Reader<R>,
+    pub(super) format: PngMaskFormat,
+    pub(super) width: usize,
+    pub(super) height: usize,
+    pub(super) depth: BitDepth,
+    pub(super) interlaced: bool,
+}
+
 /// Whether `path` has the `.png` extension (any case).
-fn is_png(path: &Path) -> bool {
+pub(super) fn is_png(path: &Path) -> bool {
     path.extension()
         .and_then(|e| e.to_str())
         .is_some_and(|e| e.eq_ignore_ascii_case("png"))

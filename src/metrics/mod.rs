@@ -7,6 +7,7 @@ mod exact_sum;
 mod fbeta_means;
 mod filter;
 mod image_means;
+mod label;
 mod matrix;
 
 pub(crate) use confusion::Histogram;
@@ -15,11 +16,13 @@ pub use edt::{DistanceMaps, DistanceTransform, distance_transform};
 pub use exact_sum::ExactSum;
 pub use fbeta_means::FbetaMeans;
 pub use image_means::ImageMeans;
+pub(crate) use label::{Label, Slots};
 pub use matrix::{ConfusionMatrix, Normalize, confusion_matrix};
 mod fbeta;
 
+pub use fbeta::fbeta_cost_inputs;
 pub use fbeta::{
-    FbetaParams, FbetaResult, FbetaScratch, weighted_fbeta, weighted_fbeta_all,
+    FbetaParams, FbetaPath, FbetaResult, FbetaScratch, weighted_fbeta, weighted_fbeta_all,
     weighted_fbeta_class,
 };
 pub use filter::{GaussianFilter, convolve_same_separable, gaussian_factor};

@@ -41,6 +41,7 @@ mod axis;
 mod bars;
 mod boxes;
 mod confusion;
+mod downsample;
 mod frame;
 mod heatmap;
 mod heatmap_tex;

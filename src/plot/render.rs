@@ -1,8 +1,8 @@
-//! From a figure to its target: draw on a bitmap (encoded as PNG), an SVG
+//! From a figure to its target: draw on a bitmap (downscaled from the
+//! supersampled drawing, encoded as PNG with the `png` crate), an SVG
 //! string or a pgfplots document, and write it atomically to a file (or to
 //! standard output).
 
-use image::ImageEncoder;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -150,10 +150,13 @@ pub(crate) fn render<P: Picture>(
                     .map_err(|e| draw_err(&e))?;
                 root.present().map_err(|e| draw_err(&e))?;
             }
-            let big = image::RgbImage::from_raw(bw, bh, buf).expect("buffer matches its size");
-            let small =
-                image::imageops::resize(&big, pw, ph, image::imageops::FilterType::Triangle);
-            encode_png(&small, target.dpi()).map_err(|source| PlotError::Write {
+            let small = if ss == 1 {
+                buf
+            } else {
+                let (bw, bh) = (bw as usize, bh as usize);
+                super::downsample::resize_rgb(&buf, bw, bh, pw as usize, ph as usize)
+            };
+            encode_png(&small, pw, ph, target.dpi()).map_err(|source| PlotError::Write {
                 path: path.to_path_buf(),
                 source,
             })?
@@ -231,29 +234,23 @@ fn xml_escape(s: &str) -> String {
 
 /// Encodes an RGB image as PNG; with `dpi`, a `pHYs` chunk records it
 /// (in pixels per metre, as PNG stores it).
-fn encode_png(img: &image::RgbImage, dpi: Option<f64>) -> std::io::Result<Vec<u8>> {
-    let (w, h) = img.dimensions();
+fn encode_png(rgb: &[u8], w: u32, h: u32, dpi: Option<f64>) -> std::io::Result<Vec<u8>> {
     let mut png = Vec::new();
-    match dpi {
-        None => image::codecs::png::PngEncoder::new(&mut png)
-            .write_image(img.as_raw(), w, h, image::ExtendedColorType::Rgb8)
-            .map_err(std::io::Error::other)?,
-        Some(dpi) => {
-            let mut enc = ::png::Encoder::new(&mut png, w, h);
-            enc.set_color(::png::ColorType::Rgb);
-            enc.set_depth(::png::BitDepth::Eight);
-            let ppm = (dpi / 0.0254).round() as u32;
-            enc.set_pixel_dims(Some(::png::PixelDimensions {
-                xppu: ppm,
-                yppu: ppm,
-                unit: ::png::Unit::Meter,
-            }));
-            let mut writer = enc.write_header().map_err(std::io::Error::other)?;
-            writer
-                .write_image_data(img.as_raw())
-                .map_err(std::io::Error::other)?;
-            writer.finish().map_err(std::io::Error::other)?;
-        }
+    let mut enc = ::png::Encoder::new(&mut png, w, h);
+    enc.set_color(::png::ColorType::Rgb);
+    enc.set_depth(::png::BitDepth::Eight);
+    if let Some(dpi) = dpi {
+        let ppm = (dpi / 0.0254).round() as u32;
+        enc.set_pixel_dims(Some(::png::PixelDimensions {
+            xppu: ppm,
+            yppu: ppm,
+            unit: ::png::Unit::Meter,
+        }));
     }
+    let mut writer = enc.write_header().map_err(std::io::Error::other)?;
+    writer
+        .write_image_data(rgb)
+        .map_err(std::io::Error::other)?;
+    writer.finish().map_err(std::io::Error::other)?;
     Ok(png)
 }
