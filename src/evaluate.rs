@@ -199,6 +199,9 @@ pub struct EvalScratch {
     pred: Mask,
     gt_labels: LabelMask,
     pred_labels: LabelMask,
+    /// The last pair was measured from its 8-bit labels: `gt` and `pred`
+    /// are widened only when asked for.
+    narrow: bool,
 }
 
 impl Default for EvalScratch {
@@ -209,8 +212,13 @@ impl Default for EvalScratch {
 
 impl EvalScratch {
     /// The prediction and annotation of the pair read last (by
-    /// [`Evaluator::evaluate_pair`]), e.g. to draw them.
-    pub fn masks(&self) -> (&Mask, &Mask) {
+    /// [`Evaluator::evaluate_pair`], label conventions applied), e.g. to
+    /// draw them.
+    pub fn masks(&mut self) -> (&Mask, &Mask) {
+        if std::mem::take(&mut self.narrow) {
+            self.gt_labels.widen_into(&mut self.gt);
+            self.pred_labels.widen_into(&mut self.pred);
+        }
         (&self.pred, &self.gt)
     }
 
@@ -223,6 +231,7 @@ impl EvalScratch {
             pred: Mask::zeros((0, 0)),
             gt_labels: LabelMask::default(),
             pred_labels: LabelMask::default(),
+            narrow: false,
         }
     }
 }
@@ -253,7 +262,9 @@ impl Evaluator {
             pred,
             gt_labels,
             pred_labels,
+            narrow,
         } = scratch;
+        *narrow = false;
         reader.read_labels_into(&pair.gt, gt_labels)?;
         reader.read_labels_into(&pair.pred, pred_labels)?;
         // Two 8-bit masks without label conventions: measured as decoded.
@@ -276,6 +287,7 @@ impl Evaluator {
                 o.confusion_matrix,
             )
             .map_err(|e| self.label_error(pair, e))?;
+            *narrow = true;
             let occupancy = o.occupancy.as_ref().and_then(|objects| {
                 gt_labels.widen_into(gt);
                 occupancy(gt.view(), objects)
