@@ -90,6 +90,8 @@ struct Run {
     images: Vec<ImageScores>,
     occupancies: Option<Vec<f64>>,
     pairs: Vec<Pair>,
+    /// The confusion matrix, when the report scored the folders itself.
+    matrix: Option<crate::ConfusionMatrix>,
 }
 
 pub fn run(args: ReportArgs) -> Result<(), CliError> {
@@ -159,6 +161,7 @@ pub fn run(args: ReportArgs) -> Result<(), CliError> {
         bins: bins.as_ref(),
         worst: &worst,
         overlays: &overlays,
+        confusion: run.matrix.as_ref(),
     };
     let html = report_html(&data).map_err(|e| CliError::Data(e.into()))?;
     check_interrupt()?;
@@ -200,6 +203,7 @@ fn score(args: &ReportArgs, dirs: Option<&(PathBuf, PathBuf)>) -> Result<Run, Cl
             classes.ignore(),
         )),
         max_pixels: args.input.max_pixels,
+        confusion_matrix: metrics.jaccard,
         ..EvalOptions::new(classes.clone())
     });
     let (mut images, mut occupancies) = (Vec::new(), Vec::new());
@@ -211,7 +215,8 @@ fn score(args: &ReportArgs, dirs: Option<&(PathBuf, PathBuf)>) -> Result<Run, Cl
         Ok(())
     });
     bar.finish_and_clear();
-    let mut summary = acc?.finish(&classes);
+    let acc = acc?;
+    let mut summary = acc.finish(&classes);
     let mut extra = serde_json::Map::new();
     extra.insert("input_sha256".into(), json!(fingerprint(&pairing.pairs)?));
     if let Some(opts) = &bootstrap {
@@ -243,6 +248,7 @@ fn score(args: &ReportArgs, dirs: Option<&(PathBuf, PathBuf)>) -> Result<Run, Cl
         images,
         occupancies: Some(occupancies),
         pairs: pairing.pairs,
+        matrix: acc.matrix().cloned(),
     })
 }
 
@@ -299,6 +305,7 @@ fn read_back(
         images: table.images,
         occupancies: None,
         pairs,
+        matrix: None,
     })
 }
 

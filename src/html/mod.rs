@@ -48,6 +48,8 @@ pub struct ReportData<'a> {
     pub worst: &'a WorstImages,
     /// Overlays by image key (those of the worst lists that were drawn).
     pub overlays: &'a BTreeMap<String, OverlayImages>,
+    /// The run's confusion matrix, drawn as a heat map when given.
+    pub confusion: Option<&'a crate::ConfusionMatrix>,
 }
 
 /// The page, as one HTML document.
@@ -59,7 +61,7 @@ pub fn report_html(data: &ReportData<'_>) -> Result<String, crate::plot::PlotErr
     body.push_str(&sections::provenance(data));
     body.push_str(&sections::summary_table(data));
     body.push_str(&sections::figures(data)?);
-    body.push_str(&sections::counts(data));
+    body.push_str(&sections::counts(data)?);
     body.push_str(&sections::occupancy(data)?);
     body.push_str(&sections::worst(data));
     body.push_str(&sections::per_image(data));

@@ -169,7 +169,7 @@ pub(super) fn figures(data: &ReportData<'_>) -> Result<String, PlotError> {
     ))
 }
 
-pub(super) fn counts(data: &ReportData<'_>) -> String {
+pub(super) fn counts(data: &ReportData<'_>) -> Result<String, PlotError> {
     let mut s = String::from(
         "<section id=\"counts\">\n<h2>Per-class counts</h2>\n<table>\n\
          <caption>Pixels summed over the images (ignored pixels count nowhere).</caption>\n\
@@ -188,12 +188,31 @@ pub(super) fn counts(data: &ReportData<'_>) -> String {
             n(c.tn)
         );
     }
-    // The hook for a confusion-matrix heat map (`score --confusion`,
-    // `plot confusion`) once those exist: it goes into this element.
-    s.push_str(
-        "</tbody>\n</table>\n<div id=\"confusion-matrix\" data-hook=\"confusion\"></div>\n</section>\n",
-    );
-    s
+    s.push_str("</tbody>\n</table>\n<div id=\"confusion-matrix\">\n");
+    match data.confusion {
+        Some(m) => {
+            let table = crate::plot::ConfusionTable::from_matrix(m, data.classes);
+            let n = table.columns.len();
+            let opts = PlotOptions {
+                width: (160 + 46 * n as u32).clamp(520, 1400),
+                height: (140 + 40 * table.rows.len() as u32).clamp(420, 1400),
+                ..PlotOptions::default()
+            };
+            let svg = figure_svg(|p| {
+                crate::plot::confusion_heatmap(&table, &opts, &crate::plot::Target::file(p)?)
+            });
+            s.push_str(&figure(
+                svg,
+                "Heat map of the confusion matrix: rows are annotated classes, columns predicted classes, each cell's pixel count shaded by its share of the row",
+                "Confusion matrix (pixels; rows: annotation, columns: prediction)",
+            )?);
+        }
+        None => s.push_str(
+            "<p class=\"note\">No confusion matrix: a report read back from files has only the per-class counts.</p>\n",
+        ),
+    }
+    s.push_str("</div>\n</section>\n");
+    Ok(s)
 }
 
 pub(super) fn occupancy(data: &ReportData<'_>) -> Result<String, PlotError> {

@@ -39,6 +39,31 @@ pub struct ConfusionTable {
 }
 
 impl ConfusionTable {
+    /// The counts of a run's matrix, as `score --confusion` writes them:
+    /// the class names, and the `ignore:<id>` column when there is an
+    /// ignore id.
+    pub fn from_matrix(m: &crate::ConfusionMatrix, classes: &crate::ClassSet) -> Self {
+        let rows = classes.names().to_vec();
+        let mut columns = rows.clone();
+        if let Some(i) = classes.ignore() {
+            columns.push(format!("ignore:{i}"));
+        }
+        let cells = (0..m.classes())
+            .map(|g| {
+                m.row(g)[..columns.len()]
+                    .iter()
+                    .map(|&v| Some(v as f64))
+                    .collect()
+            })
+            .collect();
+        Self {
+            rows,
+            columns,
+            cells,
+            normalization: Normalization::None,
+        }
+    }
+
     /// Checks shape and values; `path` names the file in errors.
     fn checked(self, path: &Path) -> Result<Self> {
         let bad = |m: String| Error::format(path, m);

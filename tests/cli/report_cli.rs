@@ -156,8 +156,20 @@ fn a_run_read_back_gives_the_same_tables_and_thumbnails() {
         h[start..start + h[start..].find("</section>").unwrap()].to_string()
     };
     for id in ["summary", "counts", "worst"] {
-        assert_eq!(section(&from, id), section(&direct, id), "section {id}");
+        // The counts table is the same; only a scored run has the matrix
+        // (the files read back hold per-class counts only).
+        let cut = |s: String| match s.find("<div id=\"confusion-matrix\"") {
+            Some(i) => s[..i].to_string(),
+            None => s,
+        };
+        assert_eq!(
+            cut(section(&from, id)),
+            cut(section(&direct, id)),
+            "section {id}"
+        );
     }
+    assert!(section(&from, "counts").contains("No confusion matrix"));
+    assert!(section(&direct, "counts").contains("<figure>"));
     // Without the folders: no overlays, the lists still there.
     let bare = dir.path().join("bare.html");
     affmetrics()
@@ -384,4 +396,74 @@ fn the_page_renders_and_sorts_in_headless_chromium() {
     });
     assert_eq!(sorted, expected);
     assert_ne!(sorted, rows(&unsorted), "sorting reordered the rows");
+}
+
+/// The SVG text of the `<figure>` inside the element with id `id`.
+fn figure_svg_in(html: &str, id: &str) -> Option<String> {
+    use base64::Engine;
+    let at = html.find(&format!("id=\"{id}\""))?;
+    let rest = &html[at..];
+    let start = rest.find("data:image/svg+xml;base64,")? + "data:image/svg+xml;base64,".len();
+    let end = start + rest[start..].find('"')?;
+    let bytes = base64::engine::general_purpose::STANDARD
+        .decode(&rest[start..end])
+        .ok()?;
+    String::from_utf8(bytes).ok()
+}
+
+#[test]
+fn the_confusion_matrix_is_drawn_from_the_runs_counts() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("report.html");
+    report(&out, &[]).success();
+    let html = std::fs::read_to_string(&out).unwrap();
+    let svg = figure_svg_in(&html, "confusion-matrix").expect("a heat map in the counts section");
+    // The cells' numbers are those of `score --confusion` (below 10 000 they
+    // are printed in full; the SVG keeps its text for search).
+    let csv = affmetrics()
+        .arg("score")
+        .arg(umd().join("pred"))
+        .arg(umd().join("gt"))
+        .args(["--preset", "umd", "-q", "--confusion", "-"])
+        .output()
+        .unwrap();
+    let csv = String::from_utf8(csv.stdout).unwrap();
+    let grasp: Vec<&str> = csv.lines().nth(2).unwrap().split(',').collect();
+    assert_eq!(grasp[0], "grasp");
+    for v in &grasp[1..] {
+        if v.parse::<u64>().unwrap() < 10_000 {
+            assert!(
+                svg.contains(&format!(">{v}<")),
+                "no cell {v} in the heat map"
+            );
+        }
+    }
+    for name in ["background", "wrap-grasp"] {
+        assert!(svg.contains(name), "{name}");
+    }
+    // Read back from files, there is no matrix: the page says so.
+    let summary = dir.path().join("s.json");
+    let pi = dir.path().join("pi.csv");
+    affmetrics()
+        .arg("score")
+        .arg(umd().join("pred"))
+        .arg(umd().join("gt"))
+        .args(["--preset", "umd", "-q", "--json"])
+        .arg(&summary)
+        .arg("--per-image")
+        .arg(&pi)
+        .assert()
+        .success();
+    let back = dir.path().join("back.html");
+    affmetrics()
+        .args(["report", "-q", "--preset", "umd", "--from"])
+        .arg(&summary)
+        .arg("--per-image")
+        .arg(&pi)
+        .arg("-o")
+        .arg(&back)
+        .assert()
+        .success();
+    let html = std::fs::read_to_string(&back).unwrap();
+    assert!(html.contains("No confusion matrix"), "read-back page");
 }
