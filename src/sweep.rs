@@ -92,7 +92,9 @@ pub struct SweepPoint {
 
 /// Long CSV: `model,factor,class,jaccard,precision,recall,fwb` with one row
 /// per class (background included) and a `mean` row; fractions at full
-/// precision, empty where undefined.
+/// precision, empty where undefined. When the summaries carry bootstrap
+/// intervals (`sweep --bootstrap`), the columns `jaccard_lo, jaccard_hi, …,
+/// fwb_lo, fwb_hi` follow (what `plot sweep --intervals` draws).
 pub fn sweep_csv(points: &[SweepPoint]) -> String {
     const SHOWN: [Metric; 4] = [
         Metric::Jaccard,
@@ -100,8 +102,15 @@ pub fn sweep_csv(points: &[SweepPoint]) -> String {
         Metric::Recall,
         Metric::Fwb,
     ];
-    let mut header = vec!["model", "factor", "class"];
-    header.extend(SHOWN.map(Metric::name));
+    let with_ci = points.iter().any(|p| p.summary.mean.intervals.is_some());
+    let mut header: Vec<String> = ["model", "factor", "class"].map(String::from).to_vec();
+    header.extend(SHOWN.map(|m| m.name().to_string()));
+    if with_ci {
+        for m in SHOWN {
+            header.extend([format!("{}_lo", m.name()), format!("{}_hi", m.name())]);
+        }
+    }
+    let bounds = |iv: Option<[f64; 2]>| [cell(iv.map(|i| i[0])), cell(iv.map(|i| i[1]))];
     let mut doc = CsvDoc::new(header);
     for p in points {
         let lead = [p.model.clone(), p.set.label.clone()];
@@ -109,11 +118,21 @@ pub fn sweep_csv(points: &[SweepPoint]) -> String {
             let mut row = lead.to_vec();
             row.push(c.name.clone());
             row.extend(SHOWN.map(|m| cell(c.value(m))));
+            if with_ci {
+                row.extend(SHOWN.into_iter().flat_map(|m| bounds(c.interval(m))));
+            }
             doc.row(row);
         }
         let mut row = lead.to_vec();
         row.push("mean".into());
         row.extend(SHOWN.map(|m| cell(p.summary.mean.value(m))));
+        if with_ci {
+            row.extend(
+                SHOWN
+                    .into_iter()
+                    .flat_map(|m| bounds(p.summary.mean.interval(m))),
+            );
+        }
         doc.row(row);
     }
     doc.finish()

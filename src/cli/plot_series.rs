@@ -166,7 +166,7 @@ pub fn sweep_series(
         return Err(data_err(
             input,
             format!(
-                "no `{m}_lo` and `{m}_hi` columns: --intervals needs them (`sweep` does not bootstrap; add them from bootstrap runs)",
+                "no `{m}_lo` and `{m}_hi` columns: --intervals needs them (`sweep --bootstrap N --out FILE.csv` writes them)",
                 m = metric.name()
             ),
         ));

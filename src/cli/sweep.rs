@@ -10,8 +10,8 @@ use crate::sweep::{SweepPoint, discover_sets, masks_dir, sweep_csv, sweep_pgfplo
 use crate::{EvalOptions, Evaluator, PairOptions, pair_directories};
 
 use super::common::{
-    ClassArgs, CliError, InputArgs, MeasureArg, MeasureArgs, Outputs, RunArgs, check_interrupt,
-    check_outputs, progress_bar, split_outputs, thread_pool, usage,
+    BootstrapArgs, ClassArgs, CliError, InputArgs, MeasureArg, MeasureArgs, Outputs, RunArgs,
+    check_interrupt, check_outputs, progress_bar, split_outputs, thread_pool, usage,
 };
 use super::labels::LabelArgs;
 
@@ -59,6 +59,8 @@ pub struct SweepArgs {
     /// Suffix stripped from annotation file stems before pairing.
     #[arg(long, value_name = "SUFFIX")]
     pub gt_suffix: Option<String>,
+    #[command(flatten)]
+    pub bootstrap: BootstrapArgs,
     #[command(flatten)]
     pub run: RunArgs,
 }
@@ -153,6 +155,7 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
         image_means: false,
         labels: args.labels.mapping(&classes, args.classes.preset())?.0,
     });
+    let bootstrap = args.bootstrap.options()?;
     let pool = thread_pool(args.run.jobs)?;
     let mut points = Vec::new();
     for (model, set, pred_dir, gt_dir) in jobs {
@@ -171,17 +174,27 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
             args.run.quiet,
             &format!("{model} {}", set.name),
         );
+        // The bootstrap needs the per-image values (counts, never masks).
+        let mut images = Vec::new();
         let acc = pool.install(|| {
-            evaluator.run(&pairing.pairs, &|| bar.inc(1), |_| {
+            evaluator.run(&pairing.pairs, &|| bar.inc(1), |rec| {
                 check_interrupt()?;
+                if bootstrap.is_some() {
+                    images.push(rec.scores());
+                }
                 Ok(())
             })
         });
         bar.finish_and_clear();
+        let mut summary = acc?.finish(&classes);
+        if let Some(opts) = &bootstrap {
+            let b = pool.install(|| crate::stats::bootstrap(&images, &classes, metrics, opts))?;
+            summary.attach_intervals(&b);
+        }
         points.push(SweepPoint {
             model,
             set,
-            summary: acc?.finish(&classes),
+            summary,
         });
     }
     let names: Vec<String> = models.iter().map(|(n, _)| n.clone()).collect();

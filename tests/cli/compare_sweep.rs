@@ -320,6 +320,64 @@ fn sweep_tabulates_mean_jaccard_per_factor() {
     assert_eq!(printed, table);
     assert_eq!(std::fs::read_to_string(&out_csv).unwrap(), csv);
     assert!(!d.path().join("-").exists());
+
+    // `--bootstrap`: interval columns, the same intervals as `score
+    // --bootstrap` of that set, and what `plot sweep --intervals` draws.
+    let boot_csv = d.path().join("boot.csv");
+    run_ok(&[
+        "sweep",
+        "--gt-root",
+        &g,
+        "--model",
+        &format!("M={p}"),
+        "--preset",
+        "umd",
+        "-q",
+        "--allow-missing",
+        "--out",
+        boot_csv.to_str().unwrap(),
+        "--bootstrap",
+        "200",
+    ]);
+    let boot = std::fs::read_to_string(&boot_csv).unwrap();
+    let header: Vec<&str> = boot.lines().next().unwrap().split(',').collect();
+    assert_eq!(&header[7..9], &["jaccard_lo", "jaccard_hi"], "{header:?}");
+    let mean_x1: Vec<&str> = boot
+        .lines()
+        .find(|l| l.starts_with("M,1,mean,"))
+        .unwrap()
+        .split(',')
+        .collect();
+    let (pf, gf) = (
+        fixture("pred").display().to_string(),
+        fixture("gt").display().to_string(),
+    );
+    let json: serde_json::Value = serde_json::from_str(&run_ok(&[
+        "score",
+        &pf,
+        &gf,
+        "--preset",
+        "umd",
+        "-q",
+        "--bootstrap",
+        "200",
+        "--json",
+        "-",
+    ]))
+    .unwrap();
+    let ci = json["mean"]["jaccard_ci"].as_array().unwrap();
+    assert_eq!(mean_x1[7].parse::<f64>().unwrap(), ci[0].as_f64().unwrap());
+    assert_eq!(mean_x1[8].parse::<f64>().unwrap(), ci[1].as_f64().unwrap());
+    let fig = d.path().join("curve.svg");
+    run_ok(&[
+        "plot",
+        "sweep",
+        boot_csv.to_str().unwrap(),
+        "--intervals",
+        "-o",
+        fig.to_str().unwrap(),
+    ]);
+    assert!(fig.exists());
 }
 
 #[test]
