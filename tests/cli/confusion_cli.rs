@@ -114,20 +114,26 @@ fn files_by_extension_and_normalized_rows() {
     }
 }
 
+/// Three shard states of the fixture written into `dir`: their paths.
+fn shard_states(dir: &std::path::Path) -> Vec<String> {
+    (1..=3)
+        .map(|k| {
+            let s = dir.join(format!("s{k}.json"));
+            ok(score(&[
+                "--shard",
+                &format!("{k}/3"),
+                "--save-state",
+                s.to_str().unwrap(),
+            ]));
+            s.to_str().unwrap().to_string()
+        })
+        .collect()
+}
+
 #[test]
 fn merged_shards_give_the_single_runs_matrix() {
     let d = tempfile::tempdir().unwrap();
-    let mut states = Vec::new();
-    for k in 1..=3 {
-        let s = d.path().join(format!("s{k}.json"));
-        ok(score(&[
-            "--shard",
-            &format!("{k}/3"),
-            "--save-state",
-            s.to_str().unwrap(),
-        ]));
-        states.push(s.to_str().unwrap().to_string());
-    }
+    let states = shard_states(d.path());
     let mut a = vec!["merge", "--quiet", "--confusion", "-"];
     a.extend(states.iter().map(String::as_str));
     let merged = ok(affmetrics().args(&a).output().unwrap());
@@ -224,17 +230,7 @@ fn every_score_output_flag_takes_a_dash() {
 #[test]
 fn merged_shards_average_over_images_as_one_run() {
     let d = tempfile::tempdir().unwrap();
-    let mut states = Vec::new();
-    for k in 1..=3 {
-        let s = d.path().join(format!("s{k}.json"));
-        ok(score(&[
-            "--shard",
-            &format!("{k}/3"),
-            "--save-state",
-            s.to_str().unwrap(),
-        ]));
-        states.push(s.to_str().unwrap().to_string());
-    }
+    let states = shard_states(d.path());
     let mut a = vec!["merge", "--quiet", "--average", "both", "--json", "-"];
     a.extend(states.iter().map(String::as_str));
     let merged: serde_json::Value =
