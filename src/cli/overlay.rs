@@ -17,6 +17,7 @@ use super::common::{
     ClassArgs, CliError, InputArgs, RunArgs, check_interrupt, progress_bar, resolved, thread_pool,
     usage,
 };
+use super::labels::LabelArgs;
 
 /// Pairs drawn per parallel batch (memory: one picture per thread at a time).
 const BATCH: usize = 64;
@@ -61,6 +62,8 @@ pub struct OverlayArgs {
     pub out: PathBuf,
     #[command(flatten)]
     pub classes: ClassArgs,
+    #[command(flatten)]
+    pub labels: LabelArgs,
     /// The classes whose errors are drawn, by name or id (default: every
     /// class but the background).
     #[arg(long = "class", value_name = "NAME", value_delimiter = ',')]
@@ -148,11 +151,18 @@ pub fn images_of(
 }
 
 /// The evaluator behind overlays: the Jaccard family (the counts), and
-/// F-beta when `fwb`.
-pub fn overlay_evaluator(classes: &ClassSet, fwb: bool, max_pixels: u64) -> Evaluator {
+/// F-beta when `fwb`, with the run's label conventions (so the colours
+/// are those of the ids `score` counts).
+pub fn overlay_evaluator(
+    classes: &ClassSet,
+    fwb: bool,
+    max_pixels: u64,
+    labels: crate::LabelMapping,
+) -> Evaluator {
     Evaluator::new(EvalOptions {
         metrics: MetricSet { jaccard: true, fwb },
         max_pixels,
+        labels,
         ..EvalOptions::new(classes.clone())
     })
 }
@@ -217,6 +227,7 @@ pub fn run(args: OverlayArgs) -> Result<(), CliError> {
         &classes,
         args.only_worst.is_some() && args.by == RankBy::Fwb,
         args.input.max_pixels,
+        args.labels.mapping(&classes, args.classes.preset())?.0,
     );
     let pool = thread_pool(args.run.jobs)?;
     let mut pairs = pairing.pairs.clone();

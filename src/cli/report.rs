@@ -21,6 +21,7 @@ use super::common::{
     BootstrapArgs, ClassArgs, CliError, InputArgs, MeasureArgs, RunArgs, check_interrupt,
     check_outputs, new_output, progress_bar, thread_pool, usage,
 };
+use super::labels::LabelArgs;
 
 /// Width of the thumbnails and of the enlarged overlays, at most.
 const THUMB_WIDTH: usize = 220;
@@ -72,6 +73,8 @@ pub struct ReportArgs {
     pub occupancy_bins: String,
     #[command(flatten)]
     pub classes: ClassArgs,
+    #[command(flatten)]
+    pub labels: LabelArgs,
     #[command(flatten)]
     pub measures: MeasureArgs,
     #[command(flatten)]
@@ -194,6 +197,7 @@ fn score(args: &ReportArgs, dirs: Option<&(PathBuf, PathBuf)>) -> Result<Run, Cl
         return Err(usage("give PRED_DIR and GT_DIR"));
     };
     let pairing = crate::pair_directories(pred, gt, &pair_options(args))?;
+    let (labels, labels_config) = args.labels.mapping(&classes, args.classes.preset())?;
     let evaluator = Evaluator::new(EvalOptions {
         classes: classes.clone(),
         metrics,
@@ -204,6 +208,7 @@ fn score(args: &ReportArgs, dirs: Option<&(PathBuf, PathBuf)>) -> Result<Run, Cl
         )),
         max_pixels: args.input.max_pixels,
         confusion_matrix: metrics.jaccard,
+        labels: labels.clone(),
         ..EvalOptions::new(classes.clone())
     });
     let (mut images, mut occupancies) = (Vec::new(), Vec::new());
@@ -240,6 +245,10 @@ fn score(args: &ReportArgs, dirs: Option<&(PathBuf, PathBuf)>) -> Result<Run, Cl
         }),
         extra,
     };
+    let mut info = info;
+    if let (Some(Value::Object(add)), Value::Object(c)) = (labels_config, &mut info.config) {
+        c.extend(add);
+    }
     let document = crate::report::summary_json(&summary, &info);
     Ok(Run {
         classes,
@@ -346,7 +355,9 @@ fn draw_overlays(
         )?),
         None => None,
     };
-    let evaluator = super::overlay::overlay_evaluator(&run.classes, false, args.input.max_pixels);
+    let labels = args.labels.mapping(&run.classes, args.classes.preset())?.0;
+    let evaluator =
+        super::overlay::overlay_evaluator(&run.classes, false, args.input.max_pixels, labels);
     let opts = OverlayOptions {
         classes: run.classes.clone(),
         chosen: run.classes.foreground().collect(),

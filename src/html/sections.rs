@@ -169,6 +169,10 @@ pub(super) fn figures(data: &ReportData<'_>) -> Result<String, PlotError> {
     ))
 }
 
+/// The most classes whose confusion matrix the page draws (beyond, the
+/// cells are too small to read at any width that fits a page).
+const MAX_HEATMAP_CLASSES: usize = 30;
+
 pub(super) fn counts(data: &ReportData<'_>) -> Result<String, PlotError> {
     let mut s = String::from(
         "<section id=\"counts\">\n<h2>Per-class counts</h2>\n<table>\n\
@@ -190,6 +194,15 @@ pub(super) fn counts(data: &ReportData<'_>) -> Result<String, PlotError> {
     }
     s.push_str("</tbody>\n</table>\n<div id=\"confusion-matrix\">\n");
     match data.confusion {
+        Some(m) if m.classes() > MAX_HEATMAP_CLASSES => {
+            let _ = writeln!(
+                s,
+                "<p class=\"note\">The confusion matrix of {} classes is too large for this page: \
+                 write it with <code>affmetrics score … --confusion cm.csv</code> and draw it with \
+                 <code>affmetrics plot confusion cm.csv -o cm.png --width 4000 --height 4000</code>.</p>",
+                m.classes()
+            );
+        }
         Some(m) => {
             let table = crate::plot::ConfusionTable::from_matrix(m, data.classes);
             let n = table.columns.len();

@@ -345,3 +345,45 @@ fn hostile_label_and_class_options_get_clear_errors() {
         assert!(err.contains(needle), "{extra:?}: {err}");
     }
 }
+
+#[test]
+fn overlay_and_report_apply_the_presets_label_conventions() {
+    let g = golden("ade20k/expected.json");
+    let (pred, gt) = (dir("ade20k/pred"), dir("ade20k/gt"));
+    let d = tempfile::tempdir().unwrap();
+    // Without reduce-zero-label the annotations hold id 150, out of range:
+    // these commands failed on the ADE20K preset before they applied it.
+    let ov = d.path().join("ov");
+    run(&[
+        "overlay",
+        "-q",
+        &pred,
+        &gt,
+        "--preset",
+        "ade20k",
+        "--out",
+        ov.to_str().unwrap(),
+    ]);
+    assert_eq!(std::fs::read_dir(&ov).unwrap().count(), 5);
+    let page = d.path().join("r.html");
+    run(&[
+        "report",
+        "-q",
+        &pred,
+        &gt,
+        "--preset",
+        "ade20k",
+        "-o",
+        page.to_str().unwrap(),
+    ]);
+    let html = std::fs::read_to_string(&page).unwrap();
+    let mean = 100.0 * g["dataset_mean"]["iou"].as_f64().unwrap();
+    assert!(
+        html.contains(&format!("{mean:.2}")),
+        "mean J {mean:.2} not in the page"
+    );
+    assert!(
+        html.contains("too large for this page"),
+        "150 classes: no heat map"
+    );
+}
