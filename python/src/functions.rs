@@ -80,6 +80,7 @@ pub fn confusion<'py>(
     )?;
     same_shape(p.view().shape(), g.view().shape(), ctx)?;
     let (pv, gv) = (p.view(), g.view());
+    let (p2, g2) = (two_d(p.view())?, two_d(g.view())?);
     let m = guarded(py, || -> Result<Array2<i64>, String> {
         check_labels(gv.view(), num_classes, ignore_index, ctx, "annotation")?;
         check_labels(pv.view(), num_classes, ignore_index, ctx, "prediction")?;
@@ -87,18 +88,9 @@ pub fn confusion<'py>(
         // the ignore id (they predict no class: false negatives, as in the
         // Evaluator), so that every row sums to the class's annotated pixels.
         let cols = num_classes + usize::from(ignore_index.is_some());
-        let mut m = Array2::<i64>::zeros((num_classes, cols));
-        for (&p, &g) in pv.iter().zip(gv.iter()) {
-            if Some(g) == ignore_index {
-                continue;
-            }
-            let col = if Some(p) == ignore_index {
-                num_classes
-            } else {
-                usize::from(p)
-            };
-            m[(usize::from(g), col)] += 1;
-        }
+        let counts = affmetrics::confusion_matrix(p2, g2, num_classes, ignore_index)
+            .map_err(|e| format!("{ctx}: label ids out of range: {:?}", e.offending))?;
+        let m = Array2::from_shape_fn((num_classes, cols), |(g, p)| counts.get(g, p) as i64);
         Ok(m)
     })?
     .map_err(PyValueError::new_err)?;

@@ -380,6 +380,33 @@ fn read_class_names(path: &Path) -> Result<Vec<String>, CliError> {
     Ok(names)
 }
 
+/// How predictions pair with annotations: shared by the commands that pair
+/// two folders (`score`, `overlay`, `report`).
+#[derive(Debug, Clone, Args)]
+pub struct PairArgs {
+    /// Suffix stripped from prediction file stems before pairing.
+    #[arg(long, value_name = "SUFFIX")]
+    pub pred_suffix: Option<String>,
+    /// Suffix stripped from annotation file stems before pairing (UMD: `_label`).
+    #[arg(long, value_name = "SUFFIX")]
+    pub gt_suffix: Option<String>,
+    /// Use the pairs found and report unpaired files instead of failing.
+    #[arg(long)]
+    pub allow_missing: bool,
+}
+
+impl PairArgs {
+    /// The pairing options (`hidden`: read hidden files and folders too).
+    pub fn options(&self, hidden: bool) -> crate::PairOptions {
+        crate::PairOptions {
+            pred_suffix: self.pred_suffix.clone(),
+            gt_suffix: self.gt_suffix.clone(),
+            allow_missing: self.allow_missing,
+            hidden,
+        }
+    }
+}
+
 /// How input folders are read: shared by every command that reads masks.
 #[derive(Debug, Clone, Args)]
 pub struct InputArgs {

@@ -11,8 +11,9 @@ use crate::dataset::Pair;
 use crate::overlay::{OverlayOptions, Picture, overlay_pair};
 use crate::rescale::batch::{Staging, list_images};
 use crate::summary::MetricSet;
-use crate::{ClassSet, EvalOptions, EvalScratch, Evaluator, Metric, PairOptions, WorstImages};
+use crate::{ClassSet, EvalOptions, EvalScratch, Evaluator, Metric, WorstImages};
 
+use super::common::PairArgs;
 use super::common::{
     ClassArgs, CliError, InputArgs, RunArgs, check_interrupt, progress_bar, resolved, thread_pool,
     usage,
@@ -78,18 +79,11 @@ pub struct OverlayArgs {
     /// Annotation | prediction | errors panels side by side.
     #[arg(long)]
     pub side_by_side: bool,
-    /// Suffix stripped from prediction file stems before pairing.
-    #[arg(long, value_name = "SUFFIX")]
-    pub pred_suffix: Option<String>,
-    /// Suffix stripped from annotation file stems before pairing.
-    #[arg(long, value_name = "SUFFIX")]
-    pub gt_suffix: Option<String>,
+    #[command(flatten)]
+    pub pairing: PairArgs,
     /// Suffix stripped from image file stems before matching (e.g. `_rgb`).
     #[arg(long, value_name = "SUFFIX")]
     pub image_suffix: Option<String>,
-    /// Draw the pairs found and report unpaired masks instead of failing.
-    #[arg(long)]
-    pub allow_missing: bool,
     /// Write into OUT even if it is not empty (files of the same name are replaced).
     #[arg(long)]
     pub force: bool,
@@ -216,12 +210,7 @@ pub fn run(args: OverlayArgs) -> Result<(), CliError> {
     let pairing = crate::pair_directories(
         &args.pred_dir,
         &args.gt_dir,
-        &PairOptions {
-            pred_suffix: args.pred_suffix.clone(),
-            gt_suffix: args.gt_suffix.clone(),
-            allow_missing: args.allow_missing,
-            hidden: args.input.hidden,
-        },
+        &args.pairing.options(args.input.hidden),
     )?;
     let evaluator = overlay_evaluator(
         &classes,

@@ -17,6 +17,7 @@ use crate::stats::BinEdges;
 use crate::summary::Summary;
 use crate::{ClassSet, EvalOptions, Evaluator, Metric, PairOptions, WorstImages};
 
+use super::common::PairArgs;
 use super::common::{
     BootstrapArgs, ClassArgs, CliError, InputArgs, MeasureArgs, RunArgs, check_interrupt,
     check_outputs, new_output, progress_bar, thread_pool, usage,
@@ -76,6 +77,8 @@ pub struct ReportArgs {
     #[command(flatten)]
     pub labels: LabelArgs,
     #[command(flatten)]
+    pub pairing: PairArgs,
+    #[command(flatten)]
     pub measures: MeasureArgs,
     #[command(flatten)]
     pub bootstrap: BootstrapArgs,
@@ -95,6 +98,8 @@ struct Run {
     pairs: Vec<Pair>,
     /// The confusion matrix, when the report scored the folders itself.
     matrix: Option<crate::ConfusionMatrix>,
+    /// The label conventions (read once; the overlays use them too).
+    labels: crate::LabelMapping,
 }
 
 pub fn run(args: ReportArgs) -> Result<(), CliError> {
@@ -181,10 +186,7 @@ pub fn run(args: ReportArgs) -> Result<(), CliError> {
 }
 
 fn pair_options(args: &ReportArgs) -> PairOptions {
-    PairOptions {
-        hidden: args.input.hidden,
-        ..PairOptions::default()
-    }
+    args.pairing.options(args.input.hidden)
 }
 
 /// Scores the folders as `score` does (with occupancy and the bootstrap).
@@ -258,6 +260,7 @@ fn score(args: &ReportArgs, dirs: Option<&(PathBuf, PathBuf)>) -> Result<Run, Cl
         occupancies: Some(occupancies),
         pairs: pairing.pairs,
         matrix: acc.matrix().cloned(),
+        labels,
     })
 }
 
@@ -303,6 +306,7 @@ fn read_back(
             pi.display()
         )));
     }
+    let labels = args.labels.mapping(&classes, args.classes.preset())?.0;
     let pairs = match dirs {
         Some((p, g)) => crate::pair_directories(p, g, &pair_options(args))?.pairs,
         None => Vec::new(),
@@ -315,6 +319,7 @@ fn read_back(
         occupancies: None,
         pairs,
         matrix: None,
+        labels,
     })
 }
 
@@ -355,9 +360,12 @@ fn draw_overlays(
         )?),
         None => None,
     };
-    let labels = args.labels.mapping(&run.classes, args.classes.preset())?.0;
-    let evaluator =
-        super::overlay::overlay_evaluator(&run.classes, false, args.input.max_pixels, labels);
+    let evaluator = super::overlay::overlay_evaluator(
+        &run.classes,
+        false,
+        args.input.max_pixels,
+        run.labels.clone(),
+    );
     let opts = OverlayOptions {
         classes: run.classes.clone(),
         chosen: run.classes.foreground().collect(),

@@ -12,8 +12,9 @@ use crate::per_image::{LegacyCsvWriter, LongCsvWriter};
 use crate::report::{self, RunInfo};
 use crate::state::SavedState;
 use crate::stats::BinEdges;
-use crate::{EvalOptions, Evaluator, PairOptions, pair_directories};
+use crate::{EvalOptions, Evaluator, pair_directories};
 
+use super::common::PairArgs;
 use super::common::{
     AverageArgs, BootstrapArgs, ClassArgs, CliError, FormatArg, InputArgs, MeasureArgs, OutputSink,
     Outputs, RunArgs, SummaryOutputArgs, check_interrupt, check_outputs, named, progress_bar,
@@ -45,15 +46,8 @@ pub struct ScoreArgs {
     pub input: InputArgs,
     #[command(flatten)]
     pub output: SummaryOutputArgs,
-    /// Suffix stripped from prediction file stems before pairing.
-    #[arg(long, value_name = "SUFFIX")]
-    pub pred_suffix: Option<String>,
-    /// Suffix stripped from annotation file stems before pairing (UMD: `_label`).
-    #[arg(long, value_name = "SUFFIX")]
-    pub gt_suffix: Option<String>,
-    /// Score the pairs found and report unpaired files instead of failing.
-    #[arg(long)]
-    pub allow_missing: bool,
+    #[command(flatten)]
+    pub pairing: PairArgs,
     #[command(flatten)]
     pub measures: MeasureArgs,
     /// Write per-image, per-class values to FILE: one row per image and class,
@@ -156,12 +150,7 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     let pairing = pair_directories(
         &args.pred_dir,
         &args.gt_dir,
-        &PairOptions {
-            pred_suffix: args.pred_suffix.clone(),
-            gt_suffix: args.gt_suffix.clone(),
-            allow_missing: args.allow_missing,
-            hidden: args.input.hidden,
-        },
+        &args.pairing.options(args.input.hidden),
     )?;
     if !args.run.quiet {
         for what in &pairing.unmatched_suffixes {
@@ -202,8 +191,8 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         "classes": classes.names(),
         "background": classes.background(),
         "ignore_index": classes.ignore(),
-        "pred_suffix": args.pred_suffix,
-        "gt_suffix": args.gt_suffix,
+        "pred_suffix": args.pairing.pred_suffix,
+        "gt_suffix": args.pairing.gt_suffix,
         "metrics": metrics,
         "fwb": metrics.fwb.then_some(fbeta),
     });
