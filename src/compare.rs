@@ -66,6 +66,14 @@ pub struct CellTest {
     /// How many groups there were (with `resampling_unit`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub groups: Option<usize>,
+    /// `p_value` adjusted over every tested best cell of the table by
+    /// [`correction`](Self::correction) ([`CompareTable::correct_tests`]);
+    /// it decides `significant`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub p_adjusted: Option<f64>,
+    /// The multiple-comparison correction applied.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub correction: Option<crate::stats::Correction>,
 }
 
 /// What a paired test of a best cell found (see
@@ -378,11 +386,41 @@ impl CompareTable {
                         test: t.test,
                         resampling_unit: t.unit.groups.map(|_| t.unit.unit.clone()),
                         groups: t.unit.groups,
+                        p_adjusted: None,
+                        correction: None,
                     });
                 }
             }
         }
         Ok(())
+    }
+
+    /// Corrects the paired tests of [`mark_significant`](Self::mark_significant)
+    /// for their number: the p-values of every tested best cell, over all
+    /// test sets, form one family adjusted by `correction`; a cell stays
+    /// significant only when its adjusted p-value is below `alpha`. Returns
+    /// the number of tests.
+    pub fn correct_tests(&mut self, correction: crate::stats::Correction, alpha: f64) -> usize {
+        let mut cells: Vec<&mut Cell> = self
+            .groups
+            .iter_mut()
+            .flat_map(|g| g.rows.iter_mut())
+            .flat_map(|r| r.cells.iter_mut())
+            .filter(|c| c.paired.is_some())
+            .collect();
+        let raw: Vec<Option<f64>> = cells
+            .iter()
+            .map(|c| c.paired.as_ref().and_then(|t| t.p_value))
+            .collect();
+        let adjusted = crate::stats::adjust_p_values(&raw, correction);
+        for (cell, p) in cells.iter_mut().zip(adjusted) {
+            if let Some(t) = cell.paired.as_mut() {
+                t.p_adjusted = p;
+                t.correction = Some(correction);
+            }
+            cell.significant = cell.significant && p.is_some_and(|p| p < alpha);
+        }
+        raw.iter().flatten().count()
     }
 }
 

@@ -150,8 +150,9 @@ pub use rescale::{
 // Statistics.
 pub use stats::{
     BinEdges, BinSummary, BootstrapOptions, BootstrapSummary, ClassDifferences, ClassEstimates,
-    Difference, Estimate, Interval, OccupancyBins, PairedComparison, PairedOptions, bootstrap,
-    compare_paired, occupancy_bins, percentile_interval, quantile_sorted,
+    Correction, Difference, Estimate, Interval, OccupancyBins, PairedComparison, PairedOptions,
+    adjust_p_values, bootstrap, compare_paired, correct_family, occupancy_bins,
+    percentile_interval, quantile_sorted,
 };
 // Worst images.
 pub use worst::{WorstImage, WorstImages, WorstList};

@@ -153,6 +153,18 @@ impl<T> PerMetric<T> {
         }
     }
 
+    /// Every measure with its value, mutably, in [`Metric::ALL`] order.
+    pub fn iter_mut(&mut self) -> impl Iterator<Item = (Metric, &mut T)> {
+        [
+            (Metric::Jaccard, &mut self.jaccard),
+            (Metric::Precision, &mut self.precision),
+            (Metric::Recall, &mut self.recall),
+            (Metric::Dice, &mut self.dice),
+            (Metric::Fwb, &mut self.fwb),
+        ]
+        .into_iter()
+    }
+
     /// Applies `f` to every value, in [`Metric::ALL`] order.
     pub fn map<U>(&self, mut f: impl FnMut(&T) -> U) -> PerMetric<U> {
         PerMetric::from_fn(|m| f(self.get(m)))

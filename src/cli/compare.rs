@@ -83,6 +83,10 @@ pub struct CompareArgs {
     /// Confidence level (the test's level is 1 − LEVEL).
     #[arg(long, value_name = "LEVEL", default_value_t = 0.95)]
     pub ci: f64,
+    /// With --paired: correction for multiple comparisons over every tested
+    /// best cell of the table (holm, bonferroni or none).
+    #[arg(long, value_enum, value_name = "METHOD", default_value_t = super::significance::CorrectionArg::Holm)]
+    pub correction: super::significance::CorrectionArg,
     #[command(flatten)]
     pub groups: GroupArgs,
     /// No warnings on stderr.
@@ -265,6 +269,11 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
     let mut table = CompareTable::build(&runs, &metrics, overall);
     if args.paired {
         mark_significant(&mut table, &runs, &per_image, &args)?;
+        let opts = crate::stats::PairedOptions {
+            level: args.ci,
+            ..Default::default()
+        };
+        table.correct_tests(args.correction.into(), opts.alpha());
     }
     if let Some(p) = &json {
         crate::io::write_atomic(p, report::compare_json(&table).as_bytes())?;

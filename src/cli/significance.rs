@@ -7,8 +7,8 @@ use clap::Args;
 
 use crate::per_image::{PerImageTable, read_per_image_csv};
 use crate::report::{
-    RunComparison, RunLabel, significance_csv, significance_json, significance_rows,
-    significance_text,
+    RunComparison, RunLabel, correct_significance, significance_csv, significance_json,
+    significance_rows, significance_text,
 };
 use crate::stats::{PairedOptions, compare_paired_by};
 use crate::summary::Metric;
@@ -30,8 +30,10 @@ use super::groups::{GroupArgs, warn_few_groups};
 /// images for both runs, and recomputes each dataset-level value; its p-value
 /// is twice the smaller share of resampled differences on either side of 0.
 /// `--permutation R` adds an approximate randomisation test (each image's two
-/// records swapped with probability ½). A difference is marked `*` when every
-/// p-value computed is below 1 − the confidence level. With `--group-by`,
+/// records swapped with probability ½). A difference is marked `*` when its
+/// p-value (the larger of the two when both are computed), adjusted for the
+/// number of tests in the table by `--correction` (Holm's by default), is
+/// below 1 − the confidence level. With `--group-by`,
 /// whole groups of images (e.g. the frames of one video) are resampled and
 /// swapped instead. See docs/statistics.md.
 #[derive(Debug, Args)]
@@ -63,10 +65,38 @@ pub struct SignificanceArgs {
     pub classes: ClassArgs,
     #[command(flatten)]
     pub output: SummaryOutputArgs,
+    /// Correction for multiple comparisons over every test the table shows
+    /// (each class and the mean, each measure, each run against the first):
+    /// holm (step-down, never less powerful than bonferroni), bonferroni, or
+    /// none (each test on its own: with 28 tests at α = 0.05, about one
+    /// false star is expected where nothing differs).
+    #[arg(long, value_enum, value_name = "METHOD", default_value_t = CorrectionArg::Holm)]
+    pub correction: CorrectionArg,
     #[command(flatten)]
     pub groups: GroupArgs,
     #[command(flatten)]
     pub run: RunArgs,
+}
+
+/// `--correction`: how p-values are adjusted for the number of tests.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum CorrectionArg {
+    /// Holm's step-down procedure.
+    Holm,
+    /// Bonferroni: each p-value times the number of tests.
+    Bonferroni,
+    /// No correction.
+    None,
+}
+
+impl From<CorrectionArg> for crate::stats::Correction {
+    fn from(c: CorrectionArg) -> Self {
+        match c {
+            CorrectionArg::Holm => Self::Holm,
+            CorrectionArg::Bonferroni => Self::Bonferroni,
+            CorrectionArg::None => Self::None,
+        }
+    }
 }
 
 /// A run: its name, file and records.
@@ -203,7 +233,7 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
         seed: args.seed,
     };
     let pool = thread_pool(args.run.jobs)?;
-    let comparisons = pool.install(|| {
+    let mut comparisons = pool.install(|| {
         runs[1..]
             .iter()
             .map(|b| {
@@ -239,20 +269,36 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
     if !args.run.quiet {
         notes(&comparisons, &shown);
     }
-    let doc = || significance_json(&comparisons, &shown, &opts);
+    let family = correct_significance(
+        &mut comparisons,
+        &shown,
+        args.output.show_background,
+        args.correction.into(),
+    );
+    let doc = || significance_json(&comparisons, &shown, &opts, &family);
     if let Some(p) = &json {
         crate::io::write_atomic(p, doc().as_bytes())?;
     }
     let stdout_json = args.output.json.as_deref().is_some_and(is_stdout);
     let text = match args.output.format {
         _ if stdout_json => doc(),
-        FormatArg::Table => {
-            significance_text(&comparisons, &shown, args.output.show_background, false)
+        FormatArg::Table => significance_text(
+            &comparisons,
+            &shown,
+            args.output.show_background,
+            false,
+            &family,
+        ),
+        FormatArg::Markdown => significance_text(
+            &comparisons,
+            &shown,
+            args.output.show_background,
+            true,
+            &family,
+        ),
+        FormatArg::Csv => {
+            significance_csv(&comparisons, &shown, args.output.show_background, &family)
         }
-        FormatArg::Markdown => {
-            significance_text(&comparisons, &shown, args.output.show_background, true)
-        }
-        FormatArg::Csv => significance_csv(&comparisons, &shown, args.output.show_background),
         FormatArg::Json => doc(),
     };
     use std::io::Write;

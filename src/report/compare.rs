@@ -139,13 +139,36 @@ fn md_escape(s: &str) -> String {
 fn significance_note(t: &CompareTable) -> String {
     let unit = paired_unit(t);
     if any_significant(t) {
-        format!("; † significantly better than the runner-up (paired test{unit})")
+        format!(
+            "; † significantly better than the runner-up (paired test{unit}{})",
+            correction_note(t)
+        )
     } else if !unit.is_empty() {
         // Only with --group-by: say what the tests resampled even when they
         // found nothing (without it the legend stays as it was).
         format!("; paired tests{unit}: no best value significantly better than the runner-up")
     } else {
         String::new()
+    }
+}
+
+/// `"; Holm's correction over the 8 tested best cells"` when the tests were
+/// corrected, `""` otherwise (or when no correction is recorded).
+fn correction_note(t: &CompareTable) -> String {
+    let tests: Vec<&crate::compare::CellTest> = t
+        .groups
+        .iter()
+        .flat_map(|g| &g.rows)
+        .flat_map(|r| &r.cells)
+        .filter_map(|c| c.paired.as_ref())
+        .collect();
+    match tests.first().and_then(|c| c.correction) {
+        Some(c) if c != crate::stats::Correction::None => format!(
+            "; {} over the {} tested best cells",
+            c.describe(),
+            tests.iter().filter(|c| c.p_value.is_some()).count()
+        ),
+        _ => String::new(),
     }
 }
 

@@ -26,7 +26,8 @@ pub use occupancy::{occupancy_json, occupancy_table};
 #[doc(hidden)]
 pub use significance::significance_rows;
 pub use significance::{
-    RunComparison, RunLabel, significance_csv, significance_json, significance_text,
+    RunComparison, RunLabel, correct_significance, significance_csv, significance_json,
+    significance_text,
 };
 pub use table::column_widths;
 pub use table::render_csv;

@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use serde_json::json;
 
 use super::{CsvDoc, csv_cell_of, percent};
-use crate::stats::{Difference, PairedComparison, PairedOptions};
+use crate::stats::{Correction, Difference, PairedComparison, PairedOptions, correct_family};
 use crate::summary::Metric;
 
 /// A run as the comparison names it: its label and its file.
@@ -50,6 +50,71 @@ pub fn significance_rows<'c>(
         out.push(("mean".to_string(), m, r.mean.get(m)));
     }
     out
+}
+
+/// The family of tests one significance document reports, and how its
+/// p-values were corrected for their number.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct TestFamily {
+    /// The correction applied over the family.
+    pub correction: Correction,
+    /// The number of tests (rows shown with a p-value, over every comparison).
+    pub tests: usize,
+}
+
+/// Corrects the p-values of every row shown ([`significance_rows`] of every
+/// comparison, the same measures and background choice) as one family: the
+/// document's stars then hold for the whole table at once. Rows not shown
+/// are not tests and keep no adjusted value.
+pub fn correct_significance(
+    cs: &mut [RunComparison],
+    shown: &[Metric],
+    show_background: bool,
+    correction: Correction,
+) -> TestFamily {
+    let mut family: Vec<&mut Difference> = Vec::new();
+    for c in cs.iter_mut() {
+        let r = &mut c.result;
+        for class in r
+            .classes
+            .iter_mut()
+            .filter(|c| show_background || !c.background)
+        {
+            family.extend(
+                class
+                    .metrics
+                    .iter_mut()
+                    .filter(|(m, _)| shown.contains(m))
+                    .map(|(_, d)| d),
+            );
+        }
+        family.extend(
+            r.mean
+                .iter_mut()
+                .filter(|(m, _)| shown.contains(m))
+                .map(|(_, d)| d),
+        );
+    }
+    let tests = correct_family(family, correction);
+    TestFamily { correction, tests }
+}
+
+/// The footer's sentence on what a star means, in plain words.
+fn star_rule(family: &TestFamily, alpha: f64) -> String {
+    let which = "its p-value (the larger of p boot and p perm where both are computed)";
+    match family.correction {
+        Correction::None => format!(
+            "* = significant: {which} is below {}; each of the {} tests is taken on its own (no correction for their number)",
+            short(alpha),
+            family.tests
+        ),
+        c => format!(
+            "* = significant: {which}, after {} for the {} tests of this table (p adj), is below {}",
+            c.describe(),
+            family.tests,
+            short(alpha)
+        ),
+    }
 }
 
 /// A p-value: three decimals, `<1/N` when no replicate crossed zero.
@@ -117,7 +182,9 @@ pub fn significance_text(
     shown: &[Metric],
     bg: bool,
     markdown: bool,
+    family: &TestFamily,
 ) -> String {
+    let adjusted = family.correction != Correction::None;
     let mut out = String::new();
     for (k, c) in cs.iter().enumerate() {
         let r = &c.result;
@@ -132,9 +199,11 @@ pub fn significance_text(
             format!("{level} CI"),
             "p boot".into(),
             "p perm".into(),
-            "sig".into(),
         ]
-        .into();
+        .into_iter()
+        .chain(adjusted.then(|| "p adj".to_string()))
+        .chain(["sig".to_string()])
+        .collect();
         let mut body: Vec<Vec<String>> = Vec::new();
         let mut last = String::new();
         for (class, m, d) in significance_rows(r, shown, bg) {
@@ -151,7 +220,7 @@ pub fn significance_text(
                 Some(true) => "*",
                 _ => "",
             };
-            body.push(vec![
+            let mut row = vec![
                 label,
                 m.short().into(),
                 percent(d.a.value),
@@ -160,15 +229,19 @@ pub fn significance_text(
                 ci,
                 fmt_p(d.p_bootstrap),
                 fmt_p(d.p_permutation),
-                sig.into(),
-            ]);
+            ];
+            if adjusted {
+                row.push(fmt_p(d.p_adjusted));
+            }
+            row.push(sig.into());
+            body.push(row);
         }
         if k > 0 {
             out.push('\n');
         }
         let foot = format!(
-            "values in %, differences in percentage points; * = significant at α = {} (every p-value computed below it); mean over the non-background classes of the defined values",
-            short(1.0 - o.level)
+            "values in %, differences in percentage points; {}; mean over the non-background classes of the defined values",
+            star_rule(family, r.alpha())
         );
         if markdown {
             let _ = writeln!(out, "{}\n", header_line(c, o));
@@ -221,7 +294,14 @@ fn aligned(header: &[String], body: &[Vec<String>]) -> String {
 
 /// The comparisons as one long CSV, fractions at full precision; with
 /// `--group-by`, the columns `resampling_unit,groups` follow.
-pub fn significance_csv(cs: &[RunComparison], shown: &[Metric], bg: bool) -> String {
+/// The columns `p_adjusted` (after `p_permutation`) and `correction` (after
+/// `level`) say how the `significant` column was decided.
+pub fn significance_csv(
+    cs: &[RunComparison],
+    shown: &[Metric],
+    bg: bool,
+    family: &TestFamily,
+) -> String {
     let grouped = cs.iter().any(|c| c.result.unit.is_grouped());
     let mut header = vec![
         "a",
@@ -239,9 +319,11 @@ pub fn significance_csv(cs: &[RunComparison], shown: &[Metric], bg: bool) -> Str
         "b_hi",
         "p_bootstrap",
         "p_permutation",
+        "p_adjusted",
         "significant",
         "images",
         "level",
+        "correction",
     ];
     if grouped {
         header.extend(["resampling_unit", "groups"]);
@@ -274,9 +356,11 @@ pub fn significance_csv(cs: &[RunComparison], shown: &[Metric], bg: bool) -> Str
                 bh,
                 f(d.p_bootstrap),
                 f(d.p_permutation),
+                f(d.p_adjusted),
                 sig,
                 r.images.to_string(),
                 r.options.level.to_string(),
+                family.correction.name().to_string(),
             ];
             let unit = [
                 r.unit.unit.clone(),
@@ -293,7 +377,14 @@ pub fn significance_csv(cs: &[RunComparison], shown: &[Metric], bg: bool) -> Str
 }
 
 /// The comparisons as the JSON document of `affmetrics significance`.
-pub fn significance_json(cs: &[RunComparison], shown: &[Metric], opts: &PairedOptions) -> String {
+/// `correction` and `tests` at the top level say how each difference's
+/// `p_adjusted` (which decides significance) was computed.
+pub fn significance_json(
+    cs: &[RunComparison],
+    shown: &[Metric],
+    opts: &PairedOptions,
+    family: &TestFamily,
+) -> String {
     let comparisons: Vec<serde_json::Value> = cs
         .iter()
         .map(|c| {
@@ -312,6 +403,8 @@ pub fn significance_json(cs: &[RunComparison], shown: &[Metric], opts: &PairedOp
         "permutation": opts.permutations,
         "seed": opts.seed,
         "ci": opts.level,
+        "correction": family.correction.name(),
+        "tests": family.tests,
         "comparisons": comparisons,
     });
     let mut doc = doc;

@@ -43,6 +43,7 @@
 
 mod bins;
 mod bootstrap;
+mod correction;
 mod dense;
 mod groups;
 mod paired;
@@ -56,13 +57,14 @@ use crate::summary::Metric;
 
 pub use bins::{BinEdges, BinSummary, OccupancyBins, occupancy_bins};
 pub use bootstrap::{BootstrapOptions, BootstrapSummary, ClassEstimates, bootstrap, bootstrap_by};
+pub use correction::{Correction, adjust_p_values};
 pub(crate) use groups::add_unit_json;
 pub use groups::{
     FEW_GROUPS, GroupBy, Groups, MAX_PATTERN_LEN, Pattern, Resampling, ResamplingUnit,
 };
 pub use paired::{
     ClassDifferences, Difference, FEW_PAIRED_IMAGES, PairedComparison, PairedOptions,
-    compare_paired, compare_paired_by,
+    compare_paired, compare_paired_by, correct_family,
 };
 pub use quantile::{Interval, percentile_interval, quantile_sorted};
 

@@ -5,6 +5,8 @@
 use crate::measure::PerMetric;
 use serde::Serialize;
 
+use super::correction::{Correction, adjust_p_values};
+
 use crate::classes::ClassSet;
 use crate::error::{Error, Result};
 use crate::per_image::ImageScores;
@@ -67,6 +69,12 @@ pub struct Difference {
     pub p_permutation: Option<f64>,
     /// `R'`: permutations in which the difference was defined.
     pub permutations_defined: usize,
+    /// The deciding p-value ([`Difference::deciding_p`]) adjusted over the
+    /// family of tests it was reported with ([`correct_family`]); `None`
+    /// until a correction is applied, and for a difference outside the
+    /// family or with no p-value. Absent from JSON when `None`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub p_adjusted: Option<f64>,
 }
 
 impl Difference {
@@ -79,18 +87,63 @@ impl Difference {
     ///     b: affmetrics::Estimate::UNDEFINED,
     ///     diff: affmetrics::Estimate::UNDEFINED,
     ///     p_bootstrap: Some(0.01), p_permutation: None, permutations_defined: 0,
+    ///     p_adjusted: None,
     /// };
     /// assert_eq!(d.significant(0.05), Some(true));
     /// d.p_permutation = Some(0.2);
     /// assert_eq!(d.significant(0.05), Some(false));
+    /// // After a correction, the adjusted p-value decides.
+    /// d.p_permutation = None;
+    /// d.p_adjusted = Some(0.08);
+    /// assert_eq!(d.significant(0.05), Some(false));
     /// ```
+    ///
+    /// Once [`correct_family`] has set [`p_adjusted`](Self::p_adjusted),
+    /// it decides: significant when `p_adjusted < alpha`.
     pub fn significant(&self, alpha: f64) -> Option<bool> {
-        let ps: Vec<f64> = [self.p_bootstrap, self.p_permutation]
+        if let Some(p) = self.p_adjusted {
+            return Some(p < alpha);
+        }
+        self.deciding_p().map(|p| p < alpha)
+    }
+
+    /// The p-value that decides: the largest of those computed (both tests
+    /// must agree for a difference to count), `None` when none was.
+    /// "Every p-value below α" is "the largest below α", so this one value
+    /// is what a multiple-comparison correction adjusts.
+    pub fn deciding_p(&self) -> Option<f64> {
+        [self.p_bootstrap, self.p_permutation]
             .into_iter()
             .flatten()
-            .collect();
-        (!ps.is_empty()).then(|| ps.iter().all(|&p| p < alpha))
+            .reduce(f64::max)
     }
+}
+
+/// Applies `correction` over one family of tests: the deciding p-values of
+/// `family` are adjusted together ([`adjust_p_values`]) and stored in each
+/// difference's [`p_adjusted`](Difference::p_adjusted), which then decides
+/// [`Difference::significant`]. Returns the number of tests in the family
+/// (the differences with a p-value). With [`Correction::None`] the adjusted
+/// value is the deciding one, so significance is unchanged.
+///
+/// ```
+/// use affmetrics::{Correction, Difference, Estimate, correct_family};
+/// let d = |p| Difference {
+///     a: Estimate::UNDEFINED, b: Estimate::UNDEFINED, diff: Estimate::UNDEFINED,
+///     p_bootstrap: Some(p), p_permutation: None, permutations_defined: 0, p_adjusted: None,
+/// };
+/// let (mut x, mut y) = (d(0.02), d(0.04));
+/// assert_eq!(correct_family(vec![&mut x, &mut y], Correction::Holm), 2);
+/// assert_eq!((x.p_adjusted, y.p_adjusted), (Some(0.04), Some(0.04)));
+/// assert_eq!(x.significant(0.05), Some(true));
+/// ```
+pub fn correct_family(family: Vec<&mut Difference>, correction: Correction) -> usize {
+    let raw: Vec<Option<f64>> = family.iter().map(|d| d.deciding_p()).collect();
+    let adjusted = adjust_p_values(&raw, correction);
+    for (d, p) in family.into_iter().zip(adjusted) {
+        d.p_adjusted = p;
+    }
+    raw.iter().flatten().count()
 }
 
 /// One class's differences.
@@ -144,10 +197,17 @@ impl PairedComparison {
 
     /// The significance level `α = 1 − level`.
     pub fn alpha(&self) -> f64 {
+        self.options.alpha()
+    }
+}
+
+impl PairedOptions {
+    /// The significance level `α = 1 − level`.
+    pub fn alpha(&self) -> f64 {
         // `1 − 0.95` is 0.050000000000000044 in binary floating point; the
         // level was given in decimal, so its complement is rounded back to
         // the decimal it stands for (12 significant digits).
-        let a = 1.0 - self.options.level;
+        let a = 1.0 - self.level;
         format!("{a:.12e}").parse().unwrap_or(a)
     }
 }
@@ -368,6 +428,7 @@ pub fn compare_paired_by(
             p_bootstrap,
             p_permutation,
             permutations_defined: p.len(),
+            p_adjusted: None,
         }
     };
     let classes_out = sum_a

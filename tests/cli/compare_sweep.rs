@@ -412,6 +412,11 @@ fn compare_paired_marks_significant_best_cells() {
     assert!(row("A").contains("| **53.20**† |"), "{md}");
     assert!(row("B").contains("| **61.28** |"), "{md}");
     assert!(md.contains("† significantly better than the runner-up"));
+    // Corrected for the number of tested best cells (Holm by default).
+    assert!(
+        md.contains("Holm's correction over the 6 tested best cells"),
+        "{md}"
+    );
     let csv = run_ok(&[
         "compare",
         "-q",
@@ -457,6 +462,20 @@ fn compare_paired_marks_significant_best_cells() {
     assert_eq!(grasp["paired"]["test"], "paired bootstrap", "{json}");
     let p = grasp["paired"]["p_value"].as_f64().unwrap();
     assert!(p > 0.0 && p < 0.05, "{json}");
+    // The adjusted p-values are Holm's over every tested cell of the table.
+    assert_eq!(grasp["paired"]["correction"], "holm", "{json}");
+    let tested: Vec<&serde_json::Value> = doc["comparison"]["groups"][0]["rows"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|r| r["cells"].as_array().unwrap())
+        .filter_map(|c| c.get("paired"))
+        .collect();
+    let raw: Vec<Option<f64>> = tested.iter().map(|t| t["p_value"].as_f64()).collect();
+    let adjusted = affmetrics::adjust_p_values(&raw, affmetrics::Correction::Holm);
+    for (t, a) in tested.iter().zip(adjusted) {
+        assert_eq!(t["p_adjusted"].as_f64(), a, "{t}");
+    }
     let cut = &rows[1]["cells"][1];
     assert_eq!(cut["significant"], false, "{json}");
     assert!(cut["paired"]["p_value"].as_f64().unwrap() >= 0.05, "{json}");

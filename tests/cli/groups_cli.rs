@@ -196,7 +196,7 @@ fn significance_and_compare_report_the_groups() {
         "{text}"
     );
     let (csv_out, _) = sig(&["dir:1", "--bootstrap", "500", "--format", "csv"]);
-    assert_unit_columns(&csv_out, ",images,level");
+    assert_unit_columns(&csv_out, ",images,level,correction");
 
     // compare --paired: each tested cell records the unit; the legend says it.
     let ca = format!("A:seq={}", a.display());
@@ -232,7 +232,7 @@ fn significance_and_compare_report_the_groups() {
     }
     let table = cmp(&["--group-by", "dir:1"]);
     assert!(
-        table.contains("(paired test over 12 groups (dir:1) of images)")
+        table.contains("(paired test over 12 groups (dir:1) of images; Holm's correction over the 4 tested best cells)")
             || table.contains("paired tests over 12 groups (dir:1) of images: no best"),
         "{table}"
     );

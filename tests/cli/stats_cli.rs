@@ -42,7 +42,12 @@ fn marks_the_significant_differences() {
     let scoop = text.lines().find(|l| l.starts_with("scoop")).unwrap();
     assert!(!scoop.contains('*') && scoop.contains(" 1.00 "), "{scoop}");
     assert!(text.contains("worse vs A"), "{text}");
-    assert!(text.contains("α = 0.05"), "{text}");
+    assert!(
+        text.contains(
+            "after Holm's correction for the 7 tests of this table (p adj), is below 0.05"
+        ),
+        "{text}"
+    );
 
     // Identical runs: nothing is significant, every p-value is 1.
     let same = ok(&[
@@ -59,8 +64,8 @@ fn marks_the_significant_differences() {
     assert!(rows.len() > 10, "{same}");
     for l in rows {
         assert!(!l.trim_end().ends_with('*'), "{l}");
-        // p = 1 in three significant digits, for both tests.
-        assert!(l.matches(" 1.00").count() == 2, "{l}");
+        // p = 1 in three significant digits, for both tests and adjusted.
+        assert!(l.matches(" 1.00").count() == 3, "{l}");
     }
 }
 
@@ -199,4 +204,119 @@ fn data_errors_exit_1_and_name_the_file() {
     assert!(text.status.success());
     let text = String::from_utf8(text.stdout).unwrap();
     assert!(!text.contains("Fwb") && text.contains(" J "), "{text}");
+}
+
+/// The deciding p-value of a difference in the JSON: the largest computed.
+fn deciding(d: &serde_json::Value) -> Option<f64> {
+    ["p_bootstrap", "p_permutation"]
+        .iter()
+        .filter_map(|k| d[*k].as_f64())
+        .reduce(f64::max)
+}
+
+/// Every shown difference of the document (classes but the background, and
+/// the mean), in order, with the measures given.
+fn shown_differences<'v>(
+    doc: &'v serde_json::Value,
+    metrics: &[&str],
+) -> Vec<&'v serde_json::Value> {
+    let mut out = Vec::new();
+    for c in doc["comparisons"].as_array().unwrap() {
+        let r = &c["result"];
+        for class in r["classes"].as_array().unwrap() {
+            if class["background"] == true {
+                continue;
+            }
+            out.extend(metrics.iter().map(|m| &class["metrics"][*m]));
+        }
+        out.extend(metrics.iter().map(|m| &r["mean"][*m]));
+    }
+    out
+}
+
+#[test]
+fn holm_is_the_default_and_removes_the_stars_chance_explains() {
+    let (a, b) = (run("A", "umd_a.csv"), run("B", "umd_b.csv"));
+    let base = ["significance", "--run", &a, "--run", &b, "-q"];
+    let with = |extra: &[&str]| {
+        let mut v = base.to_vec();
+        v.extend(extra);
+        ok(&v)
+    };
+    // Uncorrected, wrap-grasp's J (p = 0.024) is starred; among the 25 tests
+    // of the table Holm's correction lifts it to 0.529: no star.
+    let line = |text: &str| {
+        text.lines()
+            .skip_while(|l| !l.starts_with("wrap-grasp"))
+            .find(|l| l.trim_start().starts_with("J "))
+            .unwrap()
+            .to_string()
+    };
+    let none = with(&["--correction", "none"]);
+    assert!(line(&none).trim_end().ends_with('*'), "{none}");
+    assert!(none.contains("no correction for their number"), "{none}");
+    let holm = with(&[]);
+    assert!(!line(&holm).trim_end().ends_with('*'), "{holm}");
+    assert!(line(&holm).contains("0.529"), "{holm}");
+    assert!(holm.contains("p adj"), "{holm}");
+
+    // The JSON: the family and, per shown difference, the adjusted p-value
+    // equal to the library's adjustment of the deciding p-values (which
+    // tests/cli/stats_golden.rs holds against statsmodels).
+    let metrics = ["precision", "recall", "jaccard", "fwb"];
+    for (method, correction) in [
+        ("holm", affmetrics::Correction::Holm),
+        ("bonferroni", affmetrics::Correction::Bonferroni),
+        ("none", affmetrics::Correction::None),
+    ] {
+        let json = with(&["--format", "json", "--correction", method]);
+        let doc: serde_json::Value = serde_json::from_str(&json).unwrap();
+        assert_eq!(doc["correction"], method);
+        let diffs = shown_differences(&doc, &metrics);
+        let raw: Vec<Option<f64>> = diffs.iter().map(|d| deciding(d)).collect();
+        let tests = raw.iter().flatten().count();
+        assert_eq!(doc["tests"].as_u64(), Some(tests as u64));
+        assert_eq!(tests, 25);
+        let want = affmetrics::adjust_p_values(&raw, correction);
+        for (d, w) in diffs.iter().zip(&want) {
+            assert_eq!(d["p_adjusted"].as_f64(), *w, "{method}: {d}");
+        }
+        // The background is not shown, so it is not a test.
+        let bg = &doc["comparisons"][0]["result"]["classes"][0]["metrics"]["jaccard"];
+        assert!(bg.get("p_adjusted").is_none(), "{bg}");
+    }
+
+    // CSV: p_adjusted after p_permutation, the correction after the level;
+    // `significant` follows the adjusted value.
+    let csv = with(&["--format", "csv", "--metrics", "jaccard"]);
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let col = |name: &str| header.iter().position(|h| *h == name).unwrap();
+    assert_eq!(col("p_adjusted"), col("p_permutation") + 1);
+    assert_eq!(col("correction"), col("level") + 1);
+    for l in lines {
+        let cells: Vec<&str> = l.split(',').collect();
+        assert_eq!(cells[col("correction")], "holm");
+        if let Ok(p) = cells[col("p_adjusted")].parse::<f64>() {
+            assert_eq!(cells[col("significant")], (p < 0.05).to_string(), "{l}");
+        }
+    }
+}
+
+#[test]
+fn a_bad_correction_is_a_usage_error() {
+    let (a, b) = (run("A", "umd_a.csv"), run("B", "umd_b.csv"));
+    affmetrics()
+        .args([
+            "significance",
+            "--run",
+            &a,
+            "--run",
+            &b,
+            "--correction",
+            "sidak",
+        ])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("holm"));
 }

@@ -256,3 +256,36 @@ fn occupancy_of_the_fixture_annotations_matches_numpy() {
         assert_eq!(occupancy(mask.view(), &objects), Some(want), "{key}");
     }
 }
+
+/// `adjust_p_values` against statsmodels' `multipletests`
+/// (`scripts/golden_multipletests.py`): equal to the last bit.
+#[test]
+fn adjusted_p_values_equal_statsmodels() {
+    let doc = expected("multipletests.json");
+    let parse = |v: &Value| -> Vec<Option<f64>> {
+        v.as_array()
+            .unwrap()
+            .iter()
+            .map(|x| x.as_str().map(|s| s.parse::<f64>().unwrap()))
+            .collect()
+    };
+    let families = doc["families"].as_array().unwrap();
+    assert!(families.len() >= 9);
+    for f in families {
+        let p = parse(&f["p"]);
+        for (key, c) in [
+            ("holm", affmetrics::Correction::Holm),
+            ("bonferroni", affmetrics::Correction::Bonferroni),
+        ] {
+            assert_eq!(
+                affmetrics::adjust_p_values(&p, c),
+                parse(&f[key]),
+                "{key} of {p:?}"
+            );
+        }
+        assert_eq!(
+            affmetrics::adjust_p_values(&p, affmetrics::Correction::None),
+            p
+        );
+    }
+}
