@@ -247,8 +247,9 @@ impl CompareTable {
     /// class shows `None` in its cells, and `None` overall too (its mean is
     /// over fewer classes, so it is not comparable). Best cells are the
     /// largest values of a column within a test set, compared at the two
-    /// decimals of percent the tables print (ties are all marked); a test set
-    /// with a single run marks nothing.
+    /// decimals of percent the tables print (ties are all marked), among the
+    /// defined values only: a column with fewer than two defined values (a
+    /// test set with a single run, or one value beside n/a) marks nothing.
     pub fn build(runs: &[Run], metrics: &[Metric], overall: Metric) -> Self {
         let mut classes: Vec<String> = Vec::new();
         for r in runs {
@@ -302,12 +303,15 @@ impl CompareTable {
         for g in groups.iter_mut().filter(|g| g.rows.len() > 1) {
             let ncols = g.rows.first().map_or(0, |r| r.cells.len());
             for col in 0..ncols {
-                let best = g
+                let defined: Vec<i64> = g
                     .rows
                     .iter()
                     .filter_map(|r| r.cells[col].value)
                     .map(shown)
-                    .max();
+                    .collect();
+                // A value is best only against another defined one: a 0.00
+                // beside n/a is no win.
+                let best = defined.iter().copied().max().filter(|_| defined.len() > 1);
                 if let Some(b) = best {
                     for r in &mut g.rows {
                         let cell = &mut r.cells[col];

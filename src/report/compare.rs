@@ -90,7 +90,7 @@ pub fn compare_text(t: &CompareTable) -> String {
         out.push('\n');
     }
     out.push_str(&format!(
-        "values in %; * best in its column within a test set; n/a undefined; - no such class in the run; overall = mean {} over the classes{}\n",
+        "values in %; * best of the defined values in its column within a test set; n/a undefined; - no such class in the run; overall = mean {} over the classes{}\n",
         t.overall.short(),
         significance_note(t)
     ));
@@ -124,7 +124,7 @@ pub fn compare_markdown(t: &CompareTable) -> String {
         }
     }
     out.push_str(&format!(
-        "\nValues in %. **Bold**: best in its column within a test set. n/a: undefined; `-`: no such class in the run. Overall: mean {} over the classes{}.\n",
+        "\nValues in %. **Bold**: best of the defined values in its column within a test set. n/a: undefined; `-`: no such class in the run. Overall: mean {} over the classes{}.\n",
         t.overall.short(),
         significance_note(t)
     ));
@@ -331,7 +331,7 @@ pub fn compare_latex(t: &CompareTable) -> String {
         String::new()
     };
     out.push_str(&format!(
-        "\\multicolumn{{{ncols}}}{{l}}{{\\parbox{{0.95\\columnwidth}}{{\\scriptsize{{Values in \\%. Highlighted in \\textbf{{bold}} the best result per column within a testing set{}; n/a: undefined; -: no such class in the run. KEY -- {}; overall: mean over the classes.}}}}}}\n",
+        "\\multicolumn{{{ncols}}}{{l}}{{\\parbox{{0.95\\columnwidth}}{{\\scriptsize{{Values in \\%. Highlighted in \\textbf{{bold}} the best defined result per column within a testing set{}; n/a: undefined; -: no such class in the run. KEY -- {}; overall: mean over the classes.}}}}}}\n",
         latex_dagger,
         keys.join(", ")
     ));

@@ -84,12 +84,12 @@ fn compare_marks_the_best_cells() {
         "| test set | model | grasp J | cut J | scoop J | contain J | pound J | support J | wrap-grasp J | overall J |"
     );
     // Model: scoop J is 0 (predicted, never annotated) and the oracle's scoop
-    // J is undefined, so the model's 0.00 is the column's best; support is
-    // undefined for both: undefined is `n/a` (`-` is for a class the run
-    // does not have).
+    // J is undefined, so the model's 0.00 has nothing to beat and is not
+    // bold; support is undefined for both: undefined is `n/a` (`-` is for a
+    // class the run does not have).
     assert_eq!(
         lines[2],
-        "| **UMD-mini** | Model | 53.20 | 60.75 | **0.00** | 56.85 | 0.00 | n/a | 74.35 | 40.86 |"
+        "| **UMD-mini** | Model | 53.20 | 60.75 | 0.00 | 56.85 | 0.00 | n/a | 74.35 | 40.86 |"
     );
     assert_eq!(
         lines[3],
@@ -533,17 +533,72 @@ fn compare_tells_a_missing_class_from_an_undefined_value() {
             .to_string()
     };
     // Columns x, y, z, overall: A has no z, B has no y; the overall mean of a
-    // run lacking a class is not available either.
+    // run lacking a class is not available either. A value alone in its
+    // column has nothing to beat: only x, where both runs have one, is bold.
     assert!(
-        row("A").ends_with("| **100.00** | **100.00** | - | - |"),
+        row("A").ends_with("| **100.00** | 100.00 | - | - |"),
         "{md}"
     );
     assert!(
-        row("B").ends_with("| **100.00** | - | **100.00** | - |"),
+        row("B").ends_with("| **100.00** | - | 100.00 | - |"),
         "{md}"
     );
     assert!(
         md.contains("n/a: undefined; `-`: no such class in the run"),
         "{md}"
     );
+}
+
+/// A 0.00 beside n/a is not "best": a value wins only against another
+/// defined one (it was bold, and so was its overall cell).
+#[test]
+fn compare_bolds_only_among_defined_values() {
+    let d = tempfile::tempdir().unwrap();
+    // One 4-pixel image annotated all background. A predicts 3 cup pixels
+    // (cup J = 0, defined); B predicts none (cup J undefined).
+    let a = d.path().join("a.csv");
+    let b = d.path().join("b.csv");
+    std::fs::write(
+        &a,
+        "image,class,tp,fp,fn,tn,iou\na,bg,1,0,3,0,\na,cup,0,3,0,1,\n",
+    )
+    .unwrap();
+    std::fs::write(
+        &b,
+        "image,class,tp,fp,fn,tn,iou\na,bg,4,0,0,0,\na,cup,0,0,0,4,\n",
+    )
+    .unwrap();
+    let ra = format!("A:S={}", a.display());
+    let rb = format!("B:S={}", b.display());
+    let md = run_ok(&[
+        "compare",
+        "--run",
+        &ra,
+        "--run",
+        &rb,
+        "--metrics",
+        "jaccard",
+        "--format",
+        "markdown",
+    ]);
+    assert!(md.contains("| **S** | A | 0.00 | 0.00 |"), "{md}");
+    assert!(!md.contains("**0.00**"), "{md}");
+    assert!(md.contains("best of the defined values"), "{md}");
+    let json = run_ok(&[
+        "compare",
+        "--run",
+        &ra,
+        "--run",
+        &rb,
+        "--metrics",
+        "jaccard",
+        "--format",
+        "json",
+    ]);
+    let doc: serde_json::Value = serde_json::from_str(&json).unwrap();
+    for row in doc["comparison"]["groups"][0]["rows"].as_array().unwrap() {
+        for cell in row["cells"].as_array().unwrap() {
+            assert_eq!(cell["best"], false, "{json}");
+        }
+    }
 }
