@@ -145,15 +145,17 @@ pub struct SweepPlot {
 }
 
 /// Grouped per-class bars, one bar per model, from a `compare --json` table
-/// or several summary JSONs (`score --json`; model = file stem).
+/// or several summary JSONs (`score --json`; model = NAME of NAME=FILE, or
+/// the file stem).
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Examples:\n  affmetrics plot classes compare.json -o per_class.png\n  affmetrics plot classes cnn.json m2f.json -o per_class.svg --metric fwb\n  affmetrics plot classes cnn.json m2f.json -o per_class.tex --intervals"
+    after_help = "Examples:\n  affmetrics plot classes compare.json -o per_class.png\n  affmetrics plot classes CNN=cnn.json M2F-AFF=m2f.json -o per_class.svg --metric fwb\n  affmetrics plot classes cnn.json m2f.json -o per_class.tex --intervals"
 )]
 pub struct ClassesPlot {
-    /// A compare JSON, or one summary JSON per model.
-    #[arg(required = true, value_name = "JSON")]
-    pub inputs: Vec<PathBuf>,
+    /// A compare JSON, or one summary JSON per model, each FILE or
+    /// NAME=FILE (NAME labels the model in the legend).
+    #[arg(required = true, value_name = "[NAME=]JSON")]
+    pub inputs: Vec<String>,
     #[command(flatten)]
     pub figure: FigureArgs,
     /// The measure.
@@ -294,11 +296,22 @@ fn sweep(a: SweepPlot) -> Result<(), CliError> {
     plot::sweep_curves_to(&ticks, &series, &what, &opts, &target).map_err(plot_err)
 }
 
+/// `NAME=FILE` or `FILE` (a file whose own name holds `=` stays a file).
+fn named_input(s: &str) -> (Option<String>, PathBuf) {
+    match s.split_once('=') {
+        Some((m, f)) if !m.is_empty() && !Path::new(s).exists() => {
+            (Some(m.to_string()), PathBuf::from(f))
+        }
+        _ => (None, PathBuf::from(s)),
+    }
+}
+
 fn classes(a: ClassesPlot) -> Result<(), CliError> {
-    let inputs: Vec<&Path> = a.inputs.iter().map(PathBuf::as_path).collect();
+    let named: Vec<(Option<String>, PathBuf)> = a.inputs.iter().map(|s| named_input(s)).collect();
+    let inputs: Vec<&Path> = named.iter().map(|(_, p)| p.as_path()).collect();
     let target = a.figure.target(&inputs)?;
     let metric = Metric::from(a.metric);
-    let (labels, series) = class_series(&a.inputs, metric, a.test_set.as_deref(), a.intervals)?;
+    let (labels, series) = class_series(&named, metric, a.test_set.as_deref(), a.intervals)?;
     let opts = a.figure.options(None, range(a.y_range));
     let ylabel = format!("{} (%)", metric.short());
     plot::class_bars_to(&labels, &series, &ylabel, &opts, &target).map_err(plot_err)
@@ -309,11 +322,9 @@ fn bins(a: BinsPlot) -> Result<(), CliError> {
     let inputs: Vec<(String, PathBuf)> = a
         .inputs
         .iter()
-        .map(|s| match s.split_once('=') {
-            Some((m, f)) if !m.is_empty() && !Path::new(s).exists() => {
-                (m.to_string(), PathBuf::from(f))
-            }
-            _ => (label_of(Path::new(s)), PathBuf::from(s)),
+        .map(|s| {
+            let (name, path) = named_input(s);
+            (name.unwrap_or_else(|| label_of(&path)), path)
         })
         .collect();
     let paths: Vec<&Path> = inputs.iter().map(|(_, p)| p.as_path()).collect();

@@ -42,14 +42,14 @@ fn file_label(path: &Path) -> String {
 /// undefined. With `intervals`, every run must carry them (summary JSONs of
 /// `score --bootstrap`).
 pub fn class_series(
-    inputs: &[PathBuf],
+    inputs: &[(Option<String>, PathBuf)],
     metric: Metric,
     test_set: Option<&str>,
     intervals: bool,
 ) -> Result<(Vec<String>, Vec<Series>), CliError> {
     let mut groups: Vec<String> = Vec::new();
     let mut runs: Vec<RunValues> = Vec::new();
-    for input in inputs {
+    for (name, input) in inputs {
         let text = crate::io::read_text_limited(input, 256 << 20)?;
         let is_table = crate::compare::is_compare_json(&text)
             .map_err(|e| data_err(input, format!("not valid JSON: {e}")))?;
@@ -58,6 +58,14 @@ pub fn class_series(
                 return Err(data_err(
                     input,
                     "a compare table carries no intervals; for --intervals give the summary JSONs of `score --bootstrap` runs",
+                ));
+            }
+            if let Some(name) = name {
+                return Err(data_err(
+                    input,
+                    format!(
+                        "is a compare table, which names its own models: {name}= would name one model of several (give the file alone)"
+                    ),
                 ));
             }
             let table = crate::compare::parse_compare_json(input, &text)?;
@@ -87,7 +95,7 @@ pub fn class_series(
             let summary = crate::summary::parse_summary_json(input, &text)?.summary;
             let fg: Vec<_> = summary.classes.iter().filter(|c| !c.background).collect();
             let run = RunValues {
-                model: file_label(input),
+                model: name.clone().unwrap_or_else(|| file_label(input)),
                 classes: fg
                     .iter()
                     .map(|c| {

@@ -311,3 +311,62 @@ fn occupancy_bins_figure() {
         ],
     );
 }
+
+/// `plot classes NAME=FILE` names the model in the legend (it failed with
+/// "does not exist"); a file name holding `=` still works as a file; a
+/// compare table, which names its own models, refuses a NAME.
+#[test]
+fn plot_classes_takes_named_models() {
+    let d = tempfile::tempdir().unwrap();
+    let t = d.path();
+    let fx = root().join("fixtures/umd-mini");
+    let score = |out: &Path| {
+        run_ok(&[
+            "score",
+            &s(&fx.join("pred")),
+            &s(&fx.join("gt")),
+            "--preset",
+            "umd",
+            "-q",
+            "--json",
+            &s(out),
+        ])
+    };
+    let cnn = t.join("cnn.json");
+    let odd = t.join("m=2.json");
+    score(&cnn);
+    score(&odd);
+    let svg = t.join("named.svg");
+    run_ok(&[
+        "plot",
+        "classes",
+        &format!("CNN={}", s(&cnn)),
+        &format!("M2F-AFF={}", s(&cnn)),
+        &s(&odd),
+        "-o",
+        &s(&svg),
+    ]);
+    check_svg(&svg, &["CNN", "M2F-AFF", "m=2", "grasp"]);
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(!text.contains(">cnn<"), "the stem is not the label");
+    run_ok(&[
+        "compare",
+        "-q",
+        "--run",
+        &format!("A:UMD={}", s(&cnn)),
+        "--json",
+        &s(&t.join("cmp.json")),
+    ]);
+    affmetrics()
+        .args([
+            "plot",
+            "classes",
+            &format!("X={}", s(&t.join("cmp.json"))),
+            "-o",
+            &s(&t.join("x.svg")),
+        ])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("compare table"));
+    assert!(!t.join("x.svg").exists());
+}
