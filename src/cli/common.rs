@@ -142,8 +142,10 @@ pub enum PresetArg {
     Choc,
     /// Cityscapes: the 19 train ids (road … bicycle); ignore 255; no
     /// background: every class, road included, counts in the mean. Masks
-    /// hold train ids (`*_labelTrainIds.png`); label ids need
-    /// `--label-map` (see docs/metrics.md).
+    /// hold train ids (`*_labelTrainIds.png`); annotations in label ids need
+    /// `--label-map` (it rewrites annotations only, by default); add
+    /// `--label-map-on both` when the predictions are in label ids too, as
+    /// cityscapesScripts expects them (see docs/metrics.md).
     Cityscapes,
     /// ADE20K: 150 classes (wall … flag); reduce-zero-label (annotation 0
     /// becomes the ignore id 255, every other id − 1, as mmseg reads

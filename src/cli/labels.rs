@@ -33,8 +33,11 @@ pub struct LabelArgs {
     /// An id the label map does not list is an error naming the file.
     #[arg(long, requires = "label_map")]
     pub label_map_strict: bool,
-    /// Which masks the label map rewrites.
-    #[arg(long, value_enum, value_name = "SIDE", default_value_t = MapSide::Both, requires = "label_map")]
+    /// Which masks the label map rewrites: gt (annotations only, as mmseg
+    /// applies its label_map; predictions already hold the train ids a
+    /// model outputs), pred, or both (predictions in the same ids as the
+    /// annotations, e.g. cityscapesScripts-style label-id predictions).
+    #[arg(long, value_enum, value_name = "SIDE", default_value_t = MapSide::Gt, requires = "label_map")]
     pub label_map_on: MapSide,
     /// Read annotations as mmseg's reduce_zero_label does: 0 becomes the
     /// ignore id, every other id − 1 (the ignore id stays); predictions are

@@ -387,3 +387,42 @@ fn overlay_and_report_apply_the_presets_label_conventions() {
         "150 classes: no heat map"
     );
 }
+
+/// `--label-map` rewrites the annotations only unless told otherwise, as
+/// mmseg applies its label_map: predictions that already hold train ids
+/// were silently rewritten too (IoU 0.955 apart on a user's set).
+#[test]
+fn the_label_map_rewrites_annotations_only_by_default() {
+    let g = golden("cityscapes/expected_labelids.json");
+    let (pred, gt, map) = (
+        dir("cityscapes/pred"),
+        dir("cityscapes/gt_labelids"),
+        dir("cityscapes/labelid_to_trainid.csv"),
+    );
+    let score = |extra: &[&str]| -> Value {
+        let mut args = vec![
+            "score",
+            "-q",
+            &pred,
+            &gt,
+            "--preset",
+            "cityscapes",
+            "--label-map",
+            &map,
+            "--average",
+            "both",
+            "--json",
+            "-",
+        ];
+        args.extend(extra);
+        serde_json::from_str(&run(&args)).unwrap()
+    };
+    let default = score(&[]);
+    check(&default, &g, "cityscapes label ids, default side");
+    assert_eq!(default["config"]["label_map"]["on"], "gt");
+    // `both` also maps the train-id predictions through the label-id map:
+    // other numbers.
+    let both = score(&["--label-map-on", "both"]);
+    assert_eq!(both["config"]["label_map"]["on"], "both");
+    assert_ne!(both["mean"]["jaccard"], default["mean"]["jaccard"]);
+}
