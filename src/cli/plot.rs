@@ -279,8 +279,26 @@ fn occupancy(a: OccupancyPlot) -> Result<(), CliError> {
             "no occupancy values to plot"
         )));
     }
+    merge_identity_set(&mut series);
     let opts = a.figure.options(Some("Set"), YRange::Auto);
     plot::occupancy_boxes_to(&series, "Object occupancy (%)", &opts, &target).map_err(plot_err)
+}
+
+/// `rescale --factors …,1,…` writes the set `x1`, a copy of `original`: the
+/// figure drew two identical boxes. When `x1` equals `original` (the same
+/// five numbers and outliers), one box stays, labelled `original = x1`.
+fn merge_identity_set(series: &mut Vec<BoxSeries>) {
+    let find = |s: &[BoxSeries], l: &str| s.iter().position(|b| b.label == l);
+    let (Some(o), Some(x)) = (find(series, "original"), find(series, "x1")) else {
+        return;
+    };
+    let (a, b) = (&series[o], &series[x]);
+    let same = [a.min, a.q1, a.median, a.q3, a.max] == [b.min, b.q1, b.median, b.q3, b.max]
+        && a.outliers == b.outliers;
+    if same {
+        series[o].label = "original = x1".to_string();
+        series.remove(x);
+    }
 }
 
 fn sweep(a: SweepPlot) -> Result<(), CliError> {

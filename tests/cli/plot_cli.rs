@@ -370,3 +370,37 @@ fn plot_classes_takes_named_models() {
         .stderr(predicate::str::contains("compare table"));
     assert!(!t.join("x.svg").exists());
 }
+
+/// `rescale --factors …,1,…` writes `x1`, a copy of `original`: the
+/// occupancy figure drew two identical boxes. One box now stands for both;
+/// sets that differ stay apart.
+#[test]
+fn plot_occupancy_draws_original_and_an_identical_x1_once() {
+    let d = tempfile::tempdir().unwrap();
+    let t = d.path();
+    let same = t.join("same.csv");
+    std::fs::write(
+        &same,
+        "set,image,occupancy\noriginal,a,1.5\noriginal,b,4\nx1,a,1.5\nx1,b,4\nx2,a,6\nx2,b,16\n",
+    )
+    .unwrap();
+    let svg = t.join("same.svg");
+    run_ok(&["plot", "occupancy", &s(&same), "-o", &s(&svg)]);
+    check_svg(&svg, &["original = x1", "x2"]);
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(!text.contains(">x1<"), "x1 drawn on its own");
+    // A set named x1 that differs from the original stays a box of its own.
+    let other = t.join("other.csv");
+    std::fs::write(
+        &other,
+        "set,image,occupancy\noriginal,a,1.5\noriginal,b,4\nx1,a,1.5\nx1,b,5\n",
+    )
+    .unwrap();
+    let svg = t.join("other.svg");
+    run_ok(&["plot", "occupancy", &s(&other), "-o", &s(&svg)]);
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        text.contains(">x1<") && text.contains(">original<"),
+        "{text}"
+    );
+}
