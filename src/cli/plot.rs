@@ -314,6 +314,22 @@ fn sweep(a: SweepPlot) -> Result<(), CliError> {
     plot::sweep_curves_to(&ticks, &series, &what, &opts, &target).map_err(plot_err)
 }
 
+/// Each bin's label with its number of images, `[0, 1) n=12`, so that a
+/// bar resting on three images reads as such; models whose files count
+/// different images per bin show each count (`n=12/13`).
+fn with_image_counts(labels: &[String], counts: &[Vec<usize>]) -> Vec<String> {
+    labels
+        .iter()
+        .enumerate()
+        .map(|(i, l)| {
+            let mut ns: Vec<usize> = counts.iter().map(|c| c[i]).collect();
+            ns.dedup();
+            let ns: Vec<String> = ns.iter().map(usize::to_string).collect();
+            format!("{l} n={}", ns.join("/"))
+        })
+        .collect()
+}
+
 /// `NAME=FILE` or `FILE` (a file whose own name holds `=` stays a file).
 fn named_input(s: &str) -> (Option<String>, PathBuf) {
     match s.split_once('=') {
@@ -348,9 +364,12 @@ fn bins(a: BinsPlot) -> Result<(), CliError> {
     let paths: Vec<&Path> = inputs.iter().map(|(_, p)| p.as_path()).collect();
     let target = a.figure.target(&paths)?;
     let mut labels: Vec<String> = Vec::new();
+    let mut counts: Vec<Vec<usize>> = Vec::new();
     let mut series: Vec<plot::Series> = Vec::new();
     for (model, path) in &inputs {
-        let (mine, fractions) = read_bin_means(path, metric)?;
+        let means = read_bin_means(path, metric)?;
+        let (mine, fractions) = (means.labels, means.values);
+        counts.push(means.images);
         // Every bin is in every file; an empty mean is undefined (no image
         // of the bin has the measure defined).
         let vals = fractions
@@ -370,6 +389,7 @@ fn bins(a: BinsPlot) -> Result<(), CliError> {
     if labels.is_empty() {
         return Err(CliError::Data(anyhow::anyhow!("no bins to plot")));
     }
+    let labels = with_image_counts(&labels, &counts);
     let opts = a.figure.options(
         Some("Object occupancy of the annotation (%)"),
         range(a.y_range),

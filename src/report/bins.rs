@@ -116,10 +116,7 @@ pub fn bins_csv(bins: &OccupancyBins) -> String {
 /// (`[lo, hi)`, the last `[lo, hi]`) and the mean values (fractions; `None`
 /// where undefined). Bins must ascend and meet, each once, and values must
 /// be fractions in `[0, 1]`.
-pub(crate) fn read_bin_means(
-    path: &Path,
-    metric: Metric,
-) -> Result<(Vec<String>, Vec<Option<f64>>)> {
+pub(crate) fn read_bin_means(path: &Path, metric: Metric) -> Result<BinMeans> {
     let t = CsvTable::read(path)?;
     let col = |n: &str| {
         t.column(n).ok_or_else(|| {
@@ -129,16 +126,17 @@ pub(crate) fn read_bin_means(
             )
         })
     };
-    let (ilo, ihi, icl, ival) = (
+    let (ilo, ihi, icl, ival, iimg) = (
         col("bin_lo")?,
         col("bin_hi")?,
         col("class")?,
         col(metric.name())?,
+        col("images")?,
     );
     let means: Vec<usize> = (0..t.rows.len())
         .filter(|&i| t.cell(i, icl) == "mean")
         .collect();
-    let (mut labels, mut values) = (Vec::new(), Vec::new());
+    let (mut labels, mut values, mut images) = (Vec::new(), Vec::new(), Vec::new());
     let mut previous_hi: Option<f64> = None;
     for (k, &i) in means.iter().enumerate() {
         let (slo, shi) = (t.cell(i, ilo), t.cell(i, ihi));
@@ -156,6 +154,10 @@ pub(crate) fn read_bin_means(
         previous_hi = Some(hi);
         let close = if k + 1 == means.len() { ']' } else { ')' };
         labels.push(format!("[{slo}, {shi}{close}"));
+        let n = t.cell(i, iimg);
+        images.push(n.parse::<usize>().map_err(|_| {
+            Error::format(path, format!("line {}: images {n:?} is not a count", i + 2))
+        })?);
         values.push(match t.cell(i, ival) {
             "" => None,
             v => {
@@ -174,7 +176,22 @@ pub(crate) fn read_bin_means(
             }
         });
     }
-    Ok((labels, values))
+    Ok(BinMeans {
+        labels,
+        values,
+        images,
+    })
+}
+
+/// One measure's mean per occupancy bin, read back from a `--bins-csv` file.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) struct BinMeans {
+    /// The bins as intervals, `[lo, hi)` (the last `[lo, hi]`).
+    pub labels: Vec<String>,
+    /// The mean of the measure per bin (a fraction; `None` when undefined).
+    pub values: Vec<Option<f64>>,
+    /// The number of images per bin.
+    pub images: Vec<usize>,
 }
 
 /// The bins as JSON: edges, per bin its interval, image count, per-class
@@ -206,7 +223,7 @@ mod tests {
             "bin_lo,bin_hi,images,class,jaccard,precision,recall,dice,fwb\n\
              0,10,2,grasp,0.5,,,,\n0,10,2,mean,0.25,,,,\n10,100,1,mean,,,,,\n",
         );
-        let (labels, values) = read_bin_means(f.path(), Metric::Jaccard).unwrap();
+        let BinMeans { labels, values, .. } = read_bin_means(f.path(), Metric::Jaccard).unwrap();
         assert_eq!(labels, ["[0, 10)", "[10, 100]"]);
         assert_eq!(values, [Some(0.25), None]);
     }

@@ -294,16 +294,25 @@ fn occupancy_bins_figure() {
     ]);
     let text = std::fs::read_to_string(&tex).unwrap();
     assert!(text.contains("\\begin{axis}") && text.contains("\\addlegendentry{DRNAtt}"));
+    // Each bin says how many images its bar rests on (the `images` column of
+    // the bins CSV: 2, 2, 9 and 7 of the fixture's 20).
+    let counts: Vec<String> = std::fs::read_to_string(&bins)
+        .unwrap()
+        .lines()
+        .filter(|l| l.contains(",mean,"))
+        .map(|l| l.split(',').nth(2).unwrap().to_string())
+        .collect();
+    assert_eq!(counts, ["2", "2", "9", "7"]);
     assert!(
-        text.contains("xticklabels={{[0, 2)},{[2, 5)},{[5, 10)},{[10, 100]}}"),
+        text.contains("xticklabels={{[0, 2) n=2},{[2, 5) n=2},{[5, 10) n=9},{[10, 100] n=7}}"),
         "{text}"
     );
     check_png(&png, 800, 500);
     check_svg(
         &svg,
         &[
-            "[0, 2)",
-            "[10, 100]",
+            "[0, 2) n=2",
+            "[10, 100] n=7",
             "DRNAtt",
             "bins",
             "Average Fwb (%)",
