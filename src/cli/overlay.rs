@@ -11,7 +11,7 @@ use crate::dataset::Pair;
 use crate::overlay::{OverlayOptions, Picture, overlay_pair};
 use crate::rescale::batch::{Staging, list_images};
 use crate::summary::MetricSet;
-use crate::{ClassSet, EvalOptions, EvalScratch, Evaluator, Metric, WorstImages};
+use crate::{ClassSet, EvalOptions, EvalScratch, Evaluator, Metric, WorstImage, WorstImages};
 
 use super::common::PairArgs;
 use super::common::{
@@ -70,7 +70,9 @@ pub struct OverlayArgs {
     #[arg(long = "class", value_name = "NAME", value_delimiter = ',')]
     pub class: Vec<String>,
     /// Draw only the N worst images (by --by; of the one --class given, or
-    /// overall).
+    /// overall), named by rank so that they list worst first
+    /// (`OUT/001_<key>.png`, `/` in a key as `__`), with `OUT/worst.csv`
+    /// (rank, key, measure, value, file).
     #[arg(long, value_name = "N")]
     pub only_worst: Option<usize>,
     /// The measure --only-worst ranks by.
@@ -220,10 +222,20 @@ pub fn run(args: OverlayArgs) -> Result<(), CliError> {
     );
     let pool = thread_pool(args.run.jobs)?;
     let mut pairs = pairing.pairs.clone();
+    // With --only-worst: the ranked list, and each pair's file name.
+    let mut ranked: Option<(Vec<WorstImage>, String)> = None;
     if let Some(n) = args.only_worst {
-        let keys = pool.install(|| worst_keys(&evaluator, &pairs, n, &chosen, &args))?;
-        pairs.retain(|p| keys.contains(&p.key));
+        let (list, what) = pool.install(|| worst_list(&evaluator, &pairs, n, &chosen, &args))?;
+        let keys: Vec<&str> = list.iter().map(|w| w.key.as_str()).collect();
+        pairs.retain(|p| keys.contains(&p.key.as_str()));
+        ranked = Some((list, what));
     }
+    let file_of = |key: &str| -> String {
+        match &ranked {
+            Some((list, _)) => ranked_name(list, key),
+            None => format!("{key}.png"),
+        }
+    };
     let images = match &args.images {
         Some(dir) => Some(images_of(
             &pairs,
@@ -249,7 +261,7 @@ pub fn run(args: OverlayArgs) -> Result<(), CliError> {
                 &evaluator,
                 &opts,
                 |pair, picture| {
-                    let target = staging.path().join(format!("{}.png", pair.key));
+                    let target = staging.path().join(file_of(&pair.key));
                     if let Some(dir) = target.parent() {
                         std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir, e))?;
                     }
@@ -263,6 +275,13 @@ pub fn run(args: OverlayArgs) -> Result<(), CliError> {
         Ok::<(), crate::Error>(())
     });
     bar.finish_and_clear();
+    let result = result.and_then(|()| match &ranked {
+        Some((list, what)) => {
+            let index = staging.path().join(WORST_INDEX);
+            crate::io::write_atomic(&index, worst_index_csv(list, what, &file_of).as_bytes())
+        }
+        None => Ok(()),
+    });
     if let Err(e) = result.and_then(|()| check_interrupt()) {
         staging.abandon();
         return Err(e.into());
@@ -277,14 +296,42 @@ pub fn run(args: OverlayArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// The keys of the `n` worst pairs by `--by` (of the one `--class`, or overall).
-fn worst_keys(
+/// The index `overlay --only-worst` writes beside the pictures.
+const WORST_INDEX: &str = "worst.csv";
+
+/// `--only-worst`'s file name of `key`: its rank, zero-padded so that the
+/// names sort as the ranks (`001_…`, at least three digits), then the key
+/// with `/` as `__` (the pictures sit side by side, worst first).
+fn ranked_name(list: &[WorstImage], key: &str) -> String {
+    let width = list.len().to_string().len().max(3);
+    let rank = list.iter().position(|w| w.key == key).map_or(0, |i| i + 1);
+    format!("{rank:0width$}_{}.png", key.replace('/', "__"))
+}
+
+/// `rank,key,ranked_by,value,file`: which picture is which image, and why.
+fn worst_index_csv(list: &[WorstImage], what: &str, file_of: &dyn Fn(&str) -> String) -> String {
+    let mut doc = crate::report::CsvDoc::new(vec!["rank", "key", "ranked_by", "value", "file"]);
+    for (i, w) in list.iter().enumerate() {
+        doc.row([
+            (i + 1).to_string(),
+            w.key.clone(),
+            what.to_string(),
+            crate::report::csv_cell_of(Some(w.value)),
+            file_of(&w.key),
+        ]);
+    }
+    doc.finish()
+}
+
+/// The `n` worst pairs by `--by` (of the one `--class`, or overall), worst
+/// first, and what ranked them (`grasp jaccard`, `mean jaccard`).
+fn worst_list(
     evaluator: &Evaluator,
     pairs: &[Pair],
     n: usize,
     chosen: &[usize],
     args: &OverlayArgs,
-) -> Result<Vec<String>, CliError> {
+) -> Result<(Vec<WorstImage>, String), CliError> {
     let classes = &evaluator.options().classes;
     let mut worst = WorstImages::new(classes, evaluator.options().metrics, n);
     evaluator.run(pairs, &|| {}, |rec| {
@@ -307,5 +354,10 @@ fn worst_keys(
                 target.map_or("", |c| classes.name(c))
             ))
         })?;
-    Ok(list.images.into_iter().map(|im| im.key).collect())
+    let what = format!(
+        "{} {}",
+        target.map_or("mean", |c| classes.name(c)),
+        metric.name()
+    );
+    Ok((list.images, what))
 }

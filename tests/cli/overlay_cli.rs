@@ -306,17 +306,41 @@ fn only_worst_draws_the_worst_list_of_the_class() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("ov");
     overlay(&out, &["--only-worst", "2", "--class", "grasp"]).success();
-    // The two worst grasp images of fixtures/umd-mini/expected/worst_k3.json.
+    // The two worst grasp images of fixtures/umd-mini/expected/worst_k3.json,
+    // named by rank (worst first) so that a file browser lists them in
+    // order, with an index saying which is which.
     let names: Vec<String> = files_below(&out)
         .iter()
         .map(|p| p.strip_prefix(&out).unwrap().display().to_string())
         .collect();
+    let golden: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(root().join("fixtures/umd-mini/expected/worst_k3.json")).unwrap(),
+    )
+    .unwrap();
+    let grasp = &golden["jaccard"][0];
+    assert_eq!(grasp["class"], "grasp");
+    let keys: Vec<&str> = grasp["images"].as_array().unwrap()[..2]
+        .iter()
+        .map(|i| i["key"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        keys,
+        ["knife_01/knife_01_00000004", "mug_02/mug_02_00000002"]
+    );
     assert_eq!(
         names,
         [
-            "knife_01/knife_01_00000004.png",
-            "mug_02/mug_02_00000002.png"
+            "001_knife_01__knife_01_00000004.png",
+            "002_mug_02__mug_02_00000002.png",
+            "worst.csv"
         ]
+    );
+    let index = std::fs::read_to_string(out.join("worst.csv")).unwrap();
+    assert_eq!(
+        index,
+        "rank,key,ranked_by,value,file\n\
+         1,knife_01/knife_01_00000004,grasp jaccard,0,001_knife_01__knife_01_00000004.png\n\
+         2,mug_02/mug_02_00000002,grasp jaccard,0,002_mug_02__mug_02_00000002.png\n"
     );
     overlay(
         &dir.path().join("x"),
