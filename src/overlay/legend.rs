@@ -19,14 +19,27 @@ struct Entry {
 pub(super) struct Legend {
     font: Option<FontRef<'static>>,
     size: f32,
+    /// Panel names centred under their panels, on the first line:
+    /// `(centre x, text)` (side-by-side pictures only).
+    captions: Vec<(f32, &'static str)>,
     /// `(x, line, entry)`.
     placed: Vec<(f32, usize, Entry)>,
     lines: usize,
 }
 
+/// The panels of a side-by-side picture, left to right.
+pub(super) const PANEL_NAMES: [&str; 3] = ["annotation", "prediction", "errors"];
+
 impl Legend {
-    /// Lays out the key and the chosen classes' IoU for a picture `width` wide.
-    pub(super) fn new(width: usize, counts: &[ClassCounts], opts: &OverlayOptions) -> Self {
+    /// Lays out the key and the chosen classes' IoU for a picture `width` wide;
+    /// `panels` gives the left edge and width of each side-by-side panel,
+    /// whose names then head the strip.
+    pub(super) fn new(
+        width: usize,
+        counts: &[ClassCounts],
+        opts: &OverlayOptions,
+        panels: &[(usize, usize)],
+    ) -> Self {
         let mut entries = vec![
             (TP, "TP"),
             (FP, "FP"),
@@ -68,11 +81,19 @@ impl Legend {
         let mut legend = Self {
             font,
             size,
+            captions: Vec::new(),
             placed: Vec::new(),
             lines: 1,
         };
         let pad = size * 0.5;
         let (mut x, mut line) = (pad, 0usize);
+        if panels.len() == PANEL_NAMES.len() {
+            for (&(x0, w), name) in panels.iter().zip(PANEL_NAMES) {
+                let centre = x0 as f32 + w as f32 / 2.0 - legend.text_width(name) / 2.0;
+                legend.captions.push((centre.max(x0 as f32), name));
+            }
+            line = 1;
+        }
         for e in entries {
             let w = legend.entry_width(&e);
             if x > pad && x + w > width as f32 - pad {
@@ -122,6 +143,10 @@ impl Legend {
             }
         }
         let lh = self.line_height();
+        for (x, name) in &self.captions {
+            let y = top as f32 + self.size * 0.25;
+            self.draw_text(pic, *x, y + lh * 0.72, name);
+        }
         for (x, line, e) in &self.placed {
             let y = top as f32 + self.size * 0.25 + *line as f32 * lh;
             let mut pen = *x;

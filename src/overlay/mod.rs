@@ -176,14 +176,29 @@ fn label_grey(label: u16, background: Option<u16>) -> u8 {
     }
 }
 
-/// The colour of a label in the annotation and prediction panels.
+/// Class colours of the annotation and prediction panels: Paul Tol's
+/// "muted" scheme less its sand, rose and purple (too close to FN yellow, FP
+/// vermillion and the confused purple), so that no class reads as an error
+/// colour of the errors panel.
+const CLASS_COLOURS: [[u8; 3]; 6] = [
+    [51, 34, 136],   // indigo
+    [136, 204, 238], // cyan
+    [68, 170, 153],  // teal
+    [17, 119, 51],   // green
+    [153, 153, 51],  // olive
+    [136, 34, 85],   // wine
+];
+
+/// The colour of a label in the annotation and prediction panels: never
+/// one of the error colours ([`TP`], [`FP`], [`FN`], [`CONFUSED`]), the
+/// contour white, or (but for the ignore id) the ignored grey.
 fn label_colour(label: u16, classes: &ClassSet) -> [u8; 3] {
     if Some(label) == classes.ignore() {
         IGNORED
     } else if Some(label) == classes.background() {
         [30, 30, 30]
     } else {
-        crate::plot::PALETTE[usize::from(label) % 7]
+        CLASS_COLOURS[usize::from(label) % CLASS_COLOURS.len()]
     }
 }
 
@@ -231,7 +246,11 @@ pub fn render_overlay(
     let ignore = classes.ignore();
     let panels = if opts.side_by_side { 3 } else { 1 };
     let width = panels * w + (panels - 1) * GAP;
-    let strip = legend::Legend::new(width, counts, opts);
+    let edges: Vec<(usize, usize)> = (0..panels)
+        .filter(|_| opts.side_by_side)
+        .map(|i| (i * (w + GAP), w))
+        .collect();
+    let strip = legend::Legend::new(width, counts, opts, &edges);
     let mut pic = Picture::new(width, h + strip.height(), GAP_COLOUR);
     let x0 = (panels - 1) * (w + GAP);
     for y in 0..h {
@@ -296,6 +315,74 @@ mod tests {
         assert_eq!(s.get(0, 0), [33, 17, 1]);
         assert_eq!(s.get(1, 0), [23, 23, 23]);
         assert_eq!(p.shrunk_to(5), p);
+    }
+
+    #[test]
+    fn class_colours_are_never_error_colours() {
+        let classes = ClassSet::numbered(200)
+            .unwrap()
+            .with_ignore(Some(255))
+            .unwrap();
+        let reserved = [TP, FP, FN, CONFUSED, CONTOUR];
+        for l in (0..200u16).chain([255]) {
+            let c = label_colour(l, &classes);
+            assert!(!reserved.contains(&c), "label {l}: {c:?}");
+            assert_eq!(c == IGNORED, l == 255, "label {l}");
+        }
+        // Far from the error colours, not just different (squared RGB
+        // distance, at least 40 per channel on average).
+        for c in CLASS_COLOURS {
+            for r in [TP, FP, FN, CONFUSED] {
+                let d: i32 = (0..3)
+                    .map(|i| (i32::from(c[i]) - i32::from(r[i])).pow(2))
+                    .sum();
+                assert!(d >= 3 * 40 * 40, "{c:?} vs {r:?}: {d}");
+            }
+        }
+    }
+
+    #[test]
+    fn side_by_side_panels_are_named_under_each_panel() {
+        let classes = ClassSet::numbered(3).unwrap();
+        let gt = ndarray::Array2::from_shape_fn((40, 120), |(y, x)| u16::from(x > 60 && y > 10));
+        let pred = gt.clone();
+        let counts = crate::class_counts(pred.view(), gt.view(), 3, None).unwrap();
+        let draw = |side_by_side| {
+            let opts = OverlayOptions {
+                classes: classes.clone(),
+                chosen: vec![1, 2],
+                side_by_side,
+            };
+            render_overlay(pred.view(), gt.view(), None, &counts, &opts)
+        };
+        let (single, panels) = (draw(false), draw(true));
+        // The first strip line (11 px text, 16 px line) holds the names:
+        // dark text under each panel, and no colour swatch.
+        let line = 40..56;
+        let first_line_dark = |pic: &Picture| {
+            line.clone()
+                .flat_map(|y| (0..pic.width).map(move |x| (x, y)))
+                .filter(|&(x, y)| pic.get(x, y)[0] < 128)
+                .count()
+        };
+        assert!(first_line_dark(&single) > 0, "the key is on the first line");
+        for y in line.clone() {
+            for x in 0..panels.width {
+                assert!(
+                    ![TP, FP, FN, CONFUSED].contains(&panels.get(x, y)),
+                    "swatch at {x},{y}"
+                );
+            }
+        }
+        for p in 0..3 {
+            let xs = p * (120 + GAP)..p * (120 + GAP) + 120;
+            let dark = line
+                .clone()
+                .flat_map(|y| xs.clone().map(move |x| (x, y)))
+                .filter(|&(x, y)| panels.get(x, y)[0] < 128)
+                .count();
+            assert!(dark > 20, "panel {p}: {dark} text pixels");
+        }
     }
 
     #[test]
