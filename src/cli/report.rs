@@ -323,37 +323,42 @@ fn read_back(
     })
 }
 
-/// Draws the overlays of the worst lists' images (at most --max-images,
-/// in list order), when the pairs are known.
+/// Draws the overlays of the worst lists' images (at most --max-images in
+/// all, in list order), each with its list's class only (the overall list:
+/// every class), when the pairs are known.
 fn draw_overlays(
     args: &ReportArgs,
     run: &Run,
     worst: &WorstImages,
-) -> Result<BTreeMap<String, OverlayImages>, CliError> {
-    let mut keys: Vec<String> = Vec::new();
+) -> Result<BTreeMap<(Option<usize>, String), OverlayImages>, CliError> {
     let metric = if run.summary.metrics.jaccard {
         Metric::Jaccard
     } else {
         Metric::Fwb
     };
+    let by_key: BTreeMap<&str, &Pair> = run.pairs.iter().map(|p| (p.key.as_str(), p)).collect();
+    // (class of the list, its pairs), within the overall budget.
+    let mut budget = args.max_images;
+    let mut lists: Vec<(Option<usize>, Vec<Pair>)> = Vec::new();
     for list in worst.lists(metric) {
-        for im in list.images {
-            if keys.len() < args.max_images && !keys.contains(&im.key) {
-                keys.push(im.key);
-            }
+        let pairs: Vec<Pair> = list
+            .images
+            .iter()
+            .filter_map(|im| by_key.get(im.key.as_str()).map(|p| (*p).clone()))
+            .take(budget)
+            .collect();
+        budget -= pairs.len();
+        if !pairs.is_empty() {
+            lists.push((list.class, pairs));
         }
     }
-    let by_key: BTreeMap<&str, &Pair> = run.pairs.iter().map(|p| (p.key.as_str(), p)).collect();
-    let pairs: Vec<Pair> = keys
-        .iter()
-        .filter_map(|k| by_key.get(k.as_str()).map(|p| (*p).clone()))
-        .collect();
-    if pairs.is_empty() {
+    if lists.is_empty() {
         return Ok(BTreeMap::new());
     }
+    let all: Vec<Pair> = lists.iter().flat_map(|(_, p)| p.iter().cloned()).collect();
     let images = match &args.images {
         Some(dir) => Some(super::overlay::images_of(
-            &pairs,
+            &all,
             dir,
             args.image_suffix.as_deref(),
             args.input.hidden,
@@ -366,28 +371,32 @@ fn draw_overlays(
         args.input.max_pixels,
         run.labels.clone(),
     );
-    let opts = OverlayOptions {
-        classes: run.classes.clone(),
-        chosen: run.classes.foreground().collect(),
-        side_by_side: false,
-    };
-    let drawn = super::overlay::draw_each(
-        &pairs,
-        images.as_ref(),
-        &evaluator,
-        &opts,
-        |pair, picture| {
-            let png = |p: crate::overlay::Picture| {
-                p.to_png().map_err(|e| crate::Error::io(&args.output, e))
-            };
-            Ok((
-                pair.key.clone(),
-                OverlayImages {
-                    thumbnail: png(picture.shrunk_to(THUMB_WIDTH))?,
-                    full: png(picture.shrunk_to(FULL_WIDTH))?,
-                },
-            ))
-        },
-    )?;
-    Ok(drawn.into_iter().collect())
+    let mut out = BTreeMap::new();
+    for (class, pairs) in lists {
+        let opts = OverlayOptions {
+            classes: run.classes.clone(),
+            chosen: class.map_or_else(|| run.classes.foreground().collect(), |c| vec![c]),
+            side_by_side: false,
+        };
+        let drawn = super::overlay::draw_each(
+            &pairs,
+            images.as_ref(),
+            &evaluator,
+            &opts,
+            |pair, picture| {
+                let png = |p: crate::overlay::Picture| {
+                    p.to_png().map_err(|e| crate::Error::io(&args.output, e))
+                };
+                Ok((
+                    (class, pair.key.clone()),
+                    OverlayImages {
+                        thumbnail: png(picture.shrunk_to(THUMB_WIDTH))?,
+                        full: png(picture.shrunk_to(FULL_WIDTH))?,
+                    },
+                ))
+            },
+        )?;
+        out.extend(drawn);
+    }
+    Ok(out)
 }

@@ -46,8 +46,10 @@ pub struct ReportData<'a> {
     pub bins: Option<&'a OccupancyBins>,
     /// The worst-image lists.
     pub worst: &'a WorstImages,
-    /// Overlays by image key (those of the worst lists that were drawn).
-    pub overlays: &'a BTreeMap<String, OverlayImages>,
+    /// Overlays of the worst lists' images that were drawn, by (list's
+    /// class, image key): a class's list shows that class's TP, FP and FN
+    /// only; the overall list (class `None`) every class's.
+    pub overlays: &'a BTreeMap<(Option<usize>, String), OverlayImages>,
     /// The run's confusion matrix, drawn as a heat map when given.
     pub confusion: Option<&'a crate::ConfusionMatrix>,
 }

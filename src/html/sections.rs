@@ -6,7 +6,9 @@ use std::path::Path;
 use super::{ReportData, data_uri, escape};
 use crate::measure::Metric;
 use crate::occupancy::BoxStats;
-use crate::plot::{BoxSeries, PlotError, PlotOptions, class_bars, occupancy_boxes};
+use crate::plot::{
+    BoxSeries, PlotError, PlotOptions, Series, Target, Value, class_bars_to, occupancy_boxes,
+};
 use crate::report::percent;
 
 /// Draws a figure with one of the [`crate::plot`] functions into a
@@ -142,15 +144,25 @@ pub(super) fn figures(data: &ReportData<'_>) -> Result<String, PlotError> {
         .collect();
     let mut groups: Vec<String> = classes.iter().map(|c| c.name.clone()).collect();
     groups.push("mean".into());
+    // The path `plot classes` takes: an undefined value is a hatched n/a
+    // stub (never empty space, which reads as a 0), and the bootstrap
+    // intervals, when the run has them, are error bars.
+    let percent = |v: Option<f64>| v.map_or(Value::Undefined, |v| Value::Number(100.0 * v));
+    let percent_iv = |iv: Option<[f64; 2]>| iv.map(|[a, b]| [100.0 * a, 100.0 * b]);
     let mut series = Vec::new();
     for (m, label, _) in measures(data) {
         if matches!(m, Metric::Jaccard | Metric::Fwb) {
-            let mut values: Vec<Option<f64>> = classes
-                .iter()
-                .map(|c| c.value(m).map(|v| 100.0 * v))
-                .collect();
-            values.push(data.summary.mean.value(m).map(|v| 100.0 * v));
-            series.push((label.to_string(), values));
+            let mut values: Vec<Value> = classes.iter().map(|c| percent(c.value(m))).collect();
+            values.push(percent(data.summary.mean.value(m)));
+            let mut ivs: Vec<Option<[f64; 2]>> =
+                classes.iter().map(|c| percent_iv(c.interval(m))).collect();
+            ivs.push(percent_iv(data.summary.mean.interval(m)));
+            let s = Series::new(label, values);
+            series.push(if ivs.iter().any(Option::is_some) {
+                s.with_intervals(ivs)
+            } else {
+                s
+            });
         }
     }
     let opts = PlotOptions {
@@ -158,7 +170,8 @@ pub(super) fn figures(data: &ReportData<'_>) -> Result<String, PlotError> {
         height: 420,
         ..PlotOptions::default()
     };
-    let svg = figure_svg(|p| class_bars(&groups, &series, "value (%)", &opts, p));
+    let svg =
+        figure_svg(|p| class_bars_to(&groups, &series, "value (%)", &opts, &Target::file(p)?));
     let bars = figure(
         svg,
         "Bar chart of the Jaccard index and F-beta per class and their mean, in percent",
@@ -298,8 +311,10 @@ pub(super) fn worst(data: &ReportData<'_>) -> String {
     let mut s = format!(
         "<section id=\"worst\">\n<h2>Worst images</h2>\n<p class=\"note\">Per class, the {} \
          images with the lowest {short} among those where the class is {} \
-         (ties by key). Overlays: blue TP, vermillion FP, yellow FN, purple annotated as one \
-         class and predicted as another, light grey ignored. Select a thumbnail to enlarge it.</p>\n",
+         (ties by key). Each overlay shows its list's class only (the overall list: every \
+         class) over the dimmed image: blue TP, vermillion FP, yellow FN, purple annotated \
+         as one class and predicted as another, light grey ignored. Select a thumbnail to \
+         enlarge it.</p>\n",
         data.worst.k(),
         if metric == Metric::Jaccard {
             "annotated or predicted"
@@ -307,11 +322,11 @@ pub(super) fn worst(data: &ReportData<'_>) -> String {
             "annotated"
         }
     );
-    let ids: std::collections::BTreeMap<&str, usize> = data
+    let ids: std::collections::BTreeMap<&(Option<usize>, String), usize> = data
         .overlays
         .keys()
         .enumerate()
-        .map(|(i, k)| (k.as_str(), i))
+        .map(|(i, k)| (k, i))
         .collect();
     for list in data.worst.lists(metric) {
         let _ = writeln!(
@@ -332,7 +347,8 @@ pub(super) fn worst(data: &ReportData<'_>) -> String {
                 .unwrap_or_default();
             let label = format!("{}: {short} {}{counts}", im.key, percent(Some(im.value)));
             s.push_str("<li>");
-            if let (Some(ov), Some(id)) = (data.overlays.get(&im.key), ids.get(im.key.as_str())) {
+            let at = (list.class, im.key.clone());
+            if let (Some(ov), Some(id)) = (data.overlays.get(&at), ids.get(&at)) {
                 let _ = write!(
                     s,
                     "<a href=\"#ov-{id}\"><img class=\"thumb\" src=\"{}\" alt=\"Overlay of {} for {}\"></a><br>",
@@ -345,14 +361,19 @@ pub(super) fn worst(data: &ReportData<'_>) -> String {
         }
         s.push_str("</ol>\n");
     }
-    for (key, ov) in data.overlays {
-        let id = ids[key.as_str()];
+    for (at, ov) in data.overlays {
+        let id = ids[at];
+        let (class, key) = at;
+        let of = class.map_or("every class".to_string(), |c| {
+            data.classes.name(c).to_string()
+        });
         let _ = writeln!(
             s,
             "<div class=\"lightbox\" id=\"ov-{id}\"><a href=\"#worst\">Close (back to the lists)</a>\
-             <img src=\"{}\" alt=\"Overlay of {} at full size\"></div>",
+             <img src=\"{}\" alt=\"Overlay of {} ({}) at full size\"></div>",
             data_uri("image/png", &ov.full),
-            escape(key)
+            escape(key),
+            escape(&of)
         );
     }
     s.push_str("</section>\n");

@@ -9,9 +9,9 @@ use predicates::prelude::*;
 
 use crate::common::{affmetrics, files_below, root, write_gray};
 
-const TP: [u8; 3] = [0, 114, 178];
-const FP: [u8; 3] = [213, 94, 0];
-const FN: [u8; 3] = [240, 228, 66];
+pub(crate) const TP: [u8; 3] = [0, 114, 178];
+pub(crate) const FP: [u8; 3] = [213, 94, 0];
+pub(crate) const FN: [u8; 3] = [240, 228, 66];
 const CONFUSED: [u8; 3] = [204, 121, 167];
 const IGNORED: [u8; 3] = [200, 200, 200];
 const CONTOUR: [u8; 3] = [255, 255, 255];
@@ -21,7 +21,7 @@ fn umd() -> PathBuf {
 }
 
 /// Decodes an 8-bit RGB PNG: (width, height, samples).
-fn read_rgb(path: &Path) -> (usize, usize, Vec<u8>) {
+pub(crate) fn read_rgb(path: &Path) -> (usize, usize, Vec<u8>) {
     let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
     let mut reader = decoder.read_info().unwrap();
     let mut buf = vec![0; reader.output_buffer_size().unwrap()];
@@ -32,7 +32,7 @@ fn read_rgb(path: &Path) -> (usize, usize, Vec<u8>) {
 }
 
 /// The golden `(tp, fp, fn)` per image key and class id.
-fn golden_counts() -> BTreeMap<(String, usize), [u64; 3]> {
+pub(crate) fn golden_counts() -> BTreeMap<(String, usize), [u64; 3]> {
     let mut r = csv::Reader::from_path(umd().join("expected/per_image.csv")).unwrap();
     r.records()
         .map(|rec| {

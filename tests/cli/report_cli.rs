@@ -467,3 +467,101 @@ fn the_confusion_matrix_is_drawn_from_the_runs_counts() {
     let html = std::fs::read_to_string(&back).unwrap();
     assert!(html.contains("No confusion matrix"), "read-back page");
 }
+
+/// The per-class bar chart takes the path `plot classes` takes: an
+/// undefined value is a hatched "n/a" stub (it was empty space, like a 0),
+/// and after `--bootstrap` each defined value has its interval (it had none).
+#[test]
+fn the_bar_chart_marks_undefined_values_and_draws_the_intervals() {
+    let dir = tempfile::tempdir().unwrap();
+    let (plain, boot) = (dir.path().join("a.html"), dir.path().join("b.html"));
+    report(&plain, &[]).success();
+    report(&boot, &["--bootstrap", "200"]).success();
+    let svg = |p: &Path| figure_svg_in(&std::fs::read_to_string(p).unwrap(), "figures").unwrap();
+    let (a, b) = (svg(&plain), svg(&boot));
+    // Undefined J and F-beta values of the non-background classes and the
+    // means, from the summary score --json gives.
+    let summary: serde_json::Value = serde_json::from_slice(
+        &affmetrics()
+            .arg("score")
+            .arg(umd().join("pred"))
+            .arg(umd().join("gt"))
+            .args(["--preset", "umd", "-q", "--bootstrap", "200", "--json", "-"])
+            .output()
+            .unwrap()
+            .stdout,
+    )
+    .unwrap();
+    let (mut undefined, mut intervals) = (0, 0);
+    let mut count = |v: &serde_json::Value| {
+        for m in ["jaccard", "fwb"] {
+            undefined += usize::from(v[m].is_null());
+            intervals += usize::from(v[format!("{m}_ci")].is_array());
+        }
+    };
+    for c in summary["classes"].as_array().unwrap() {
+        if c["background"] != true {
+            count(c);
+        }
+    }
+    count(&summary["mean"]);
+    assert_eq!(undefined, 3, "support J, support and scoop F-beta");
+    assert_eq!(a.matches(">n/a<").count(), undefined, "{a}");
+    assert_eq!(b.matches(">n/a<").count(), undefined);
+    // An error bar is three strokes: the bar and its two caps.
+    assert_eq!(
+        b.matches("<polyline").count() - a.matches("<polyline").count(),
+        3 * intervals,
+        "{intervals} intervals"
+    );
+}
+
+/// A class's worst list shows that class's TP, FP and FN only (each
+/// thumbnail showed every class's errors): the full-size overlay of every
+/// image of the grasp list has exactly grasp's counts of
+/// `expected/per_image.csv` (the independent NumPy golden) in the error
+/// colours.
+#[test]
+fn each_worst_list_shows_its_own_class() {
+    use crate::overlay_cli::{FN, FP, TP, golden_counts, read_rgb};
+    use base64::Engine;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("r.html");
+    report(&out, &[]).success();
+    let html = std::fs::read_to_string(&out).unwrap();
+    let golden = golden_counts();
+    let worst = &html[html.find("id=\"worst\"").unwrap()..];
+    let mut checked = 0;
+    for (class_id, class) in [(1usize, "grasp"), (7, "wrap-grasp")] {
+        let head = format!("<h3>{class} <span");
+        let list = &worst[worst.find(&head).unwrap()..];
+        let list = &list[..list.find("</ol>").unwrap()];
+        for item in list.split("<li>").skip(1) {
+            let id = &item[item.find("href=\"#ov-").unwrap() + 10..];
+            let id = &id[..id.find('"').unwrap()];
+            let key = &item[item.find("alt=\"Overlay of ").unwrap() + 16..];
+            let key = &key[..key.find(" for ").unwrap()];
+            let box_at = worst.find(&format!("id=\"ov-{id}\"")).unwrap();
+            let src = &worst[box_at..];
+            let start = src.find("base64,").unwrap() + 7;
+            let png = base64::engine::general_purpose::STANDARD
+                .decode(&src[start..start + src[start..].find('"').unwrap()])
+                .unwrap();
+            let path = dir.path().join(format!("ov-{id}.png"));
+            std::fs::write(&path, png).unwrap();
+            let (w, _, rgb) = read_rgb(&path);
+            let gt = image::open(umd().join("gt").join(format!("{key}.png"))).unwrap();
+            assert_eq!(w as u32, gt.width(), "not shrunk");
+            let h = gt.height() as usize;
+            let mut n = [0u64; 3];
+            for px in rgb[..h * w * 3].chunks(3) {
+                for (k, c) in [TP, FP, FN].iter().enumerate() {
+                    n[k] += u64::from(px == c);
+                }
+            }
+            assert_eq!(n, golden[&(key.to_string(), class_id)], "{class} {key}");
+            checked += 1;
+        }
+    }
+    assert!(checked >= 6, "{checked} overlays checked");
+}
