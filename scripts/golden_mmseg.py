@@ -22,7 +22,9 @@ a denominator is 0; aAcc = sum I / sum L. The image-averaged value of a class
 is the mean over the images where it is defined (math.fsum, an exactly
 rounded sum); the means over classes skip NaN and add in class order, one by
 one (as a plain loop does); fwIoU = sum_c L_c IoU_c / sum_c L_c over the
-classes with L_c > 0. The confusion matrix counts (annotation, prediction)
+classes with L_c > 0; micro IoU = sum I / sum (P + L - I) (torchmetrics'
+average="micro"); mFscore = nanmean of mmseg's f_score(precision, recall)
+= 2PR / (P + R), NaN where either is NaN or both are 0. The confusion matrix counts (annotation, prediction)
 over the kept pixels, plus a last column for predictions equal to the
 ignore id. Nothing here calls affmetrics.
 """
@@ -125,12 +127,23 @@ def main() -> None:
     for c in range(n):
         if L[c] > 0:
             fw += L[c] * dataset["iou"][c]
+    # torchmetrics' micro JaccardIndex: the pooled counts over the classes.
+    micro_iou = float(I.sum() / (P + L - I).sum())
+    # mmseg's mFscore: f_score(precision, recall) per class, NaN (dropped by
+    # nanmean) wherever precision or recall is NaN or both are 0.
+    with np.errstate(divide="ignore", invalid="ignore"):
+        prec = I / P
+        rec = I / L
+        fscore = 2 * prec * rec / (prec + rec)
     nan_to_none = lambda xs: [None if math.isnan(x) else x for x in xs]
     out = {
         "images": len(keys),
         "classes": n,
         "aAcc": float(I.sum() / L.sum()),
         "fwIoU": fw / total_label,
+        "micro_iou": micro_iou,
+        "mFscore": seq_nanmean([float(x) for x in fscore]),
+        "fscore": nan_to_none([float(x) for x in fscore]),
         "dataset": {k: nan_to_none(v) for k, v in dataset.items()},
         "dataset_mean": {k: seq_nanmean(v) for k, v in dataset.items()},
         "over_images": {k: nan_to_none(v) for k, v in images.items()},

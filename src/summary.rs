@@ -322,11 +322,18 @@ impl Accumulator {
                 .sum::<f64>()
                 / total as f64
         });
+        // Micro-averaged Jaccard index over the classes of the mean: their
+        // counts pooled, then divided (torchmetrics' average="micro").
+        let pooled = |f: &dyn Fn(&ClassSummary) -> u64| in_mean.iter().map(|r| f(r)).sum::<u64>();
+        let micro_tp = pooled(&|r| r.tp.unwrap_or(0));
+        let micro_all = pooled(&|r| r.tp.unwrap_or(0) + r.fp.unwrap_or(0) + r.fn_.unwrap_or(0));
+        let micro_jaccard = (j && micro_all > 0).then(|| micro_tp as f64 / micro_all as f64);
         Summary {
             images: self.images,
             metrics: self.metrics,
             pixel_accuracy: self.confusion.pixel_accuracy().filter(|_| j),
             frequency_weighted_jaccard,
+            micro_jaccard,
             classes: rows,
             mean,
             mean_classes: classes
@@ -427,6 +434,10 @@ pub struct Summary {
     /// classes of the mean, `t_c = ΣTP_c + ΣFN_c` the annotated pixels.
     #[serde(default)]
     pub frequency_weighted_jaccard: Option<f64>,
+    /// Micro-averaged Jaccard index `Σ_c TP_c / Σ_c (TP_c + FP_c + FN_c)`
+    /// over the classes of the mean (torchmetrics' `average="micro"`).
+    #[serde(default)]
+    pub micro_jaccard: Option<f64>,
     /// One entry per class, in id order (background included).
     pub classes: Vec<ClassSummary>,
     /// Means over the non-background classes.

@@ -28,6 +28,7 @@ pub fn summary_json(summary: &Summary, info: &RunInfo) -> Value {
         "metrics": summary.metrics,
         "pixel_accuracy": summary.pixel_accuracy,
         "frequency_weighted_jaccard": summary.frequency_weighted_jaccard,
+        "micro_jaccard": summary.micro_jaccard,
         "classes": summary.classes,
         "mean": summary.mean,
     });

@@ -72,6 +72,7 @@ fn footer(summary: &Summary, over_images: bool) -> String {
             "; fwIoU {}%",
             percent(summary.frequency_weighted_jaccard)
         ));
+        s.push_str(&format!("; micro J {}%", percent(summary.micro_jaccard)));
     }
     let over = match &summary.mean_classes {
         Some(ids) => format!(

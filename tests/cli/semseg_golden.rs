@@ -49,6 +49,23 @@ fn check(ours: &Value, g: &Value, what: &str) {
         ours["frequency_weighted_jaccard"], g["fwIoU"],
         "{what}: fwIoU"
     );
+    assert_eq!(ours["micro_jaccard"], g["micro_iou"], "{what}: micro IoU");
+    // mmseg's mFscore is the mean Dice over the classes with a true
+    // positive (its f_score is NaN, and dropped, wherever precision or
+    // recall is undefined or both are 0): docs/metrics.md's mapping.
+    let with_tp: Vec<f64> = ours["classes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter(|c| c["tp"].as_u64().unwrap() > 0)
+        .map(|c| c["dice"].as_f64().unwrap())
+        .collect();
+    let mapped = with_tp.iter().sum::<f64>() / with_tp.len() as f64;
+    let mfscore = g["mFscore"].as_f64().unwrap();
+    assert!(
+        (mapped - mfscore).abs() < 1e-12,
+        "{what}: mFscore {mapped} vs {mfscore}"
+    );
     for (theirs, mine) in MEASURES {
         for c in 0..n {
             assert_eq!(
