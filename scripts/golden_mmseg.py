@@ -24,7 +24,9 @@ rounded sum); the means over classes skip NaN and add in class order, one by
 one (as a plain loop does); fwIoU = sum_c L_c IoU_c / sum_c L_c over the
 classes with L_c > 0; micro IoU = sum I / sum (P + L - I) (torchmetrics'
 average="micro"); mFscore = nanmean of mmseg's f_score(precision, recall)
-= 2PR / (P + R), NaN where either is NaN or both are 0. The confusion matrix counts (annotation, prediction)
+= 2PR / (P + R), NaN where either is NaN or both are 0; torchmetrics' macro
+precision and recall with zero_division=0 count 0/0 as 0 over the classes
+with any TP, FP or FN. The confusion matrix counts (annotation, prediction)
 over the kept pixels, plus a last column for predictions equal to the
 ignore id. Nothing here calls affmetrics.
 """
@@ -135,6 +137,15 @@ def main() -> None:
         prec = I / P
         rec = I / L
         fscore = 2 * prec * rec / (prec + rec)
+    # torchmetrics' macro precision and recall with zero_division=0: a 0/0
+    # counts as 0, and a class with no TP, FP nor FN gets weight 0.
+    present = (I + (P - I) + (L - I)) > 0
+    zero_div = lambda num, den: [float(num[c] / den[c]) if den[c] > 0 else 0.0 for c in range(n)]
+    macro = lambda vals: seq_nanmean([v for c, v in enumerate(vals) if present[c]])
+    torchmetrics_zero = {
+        "precision": macro(zero_div(I, P)),
+        "recall": macro(zero_div(I, L)),
+    }
     nan_to_none = lambda xs: [None if math.isnan(x) else x for x in xs]
     out = {
         "images": len(keys),
@@ -143,6 +154,7 @@ def main() -> None:
         "fwIoU": fw / total_label,
         "micro_iou": micro_iou,
         "mFscore": seq_nanmean([float(x) for x in fscore]),
+        "torchmetrics_macro_zero_division": torchmetrics_zero,
         "fscore": nan_to_none([float(x) for x in fscore]),
         "dataset": {k: nan_to_none(v) for k, v in dataset.items()},
         "dataset_mean": {k: seq_nanmean(v) for k, v in dataset.items()},

@@ -127,7 +127,7 @@ pub use summary::{Accumulator, MetricSet};
 pub use evaluate::{EvalOptions, EvalScratch, Evaluator, ImageRecord, PairMeasures, measure_pair};
 // Summarise.
 pub use summary::{
-    ClassSummary, Intervals, MeanSummary, Metric, PerMetric, Summary, SummaryDocument,
+    ClassSummary, Intervals, MeanSummary, Metric, PerMetric, Summary, SummaryDocument, UndefinedAs,
     parse_summary_json,
 };
 // Report.

@@ -344,6 +344,74 @@ impl Accumulator {
     }
 }
 
+/// What the tables and means make of a precision or recall that is
+/// undefined for a class the run annotates or predicts somewhere.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum UndefinedAs {
+    /// Left undefined and out of the means (the default).
+    #[default]
+    Skip,
+    /// Counted as 0, as torchmetrics' `zero_division=0` does: a class never
+    /// predicted gets precision 0, one never annotated recall 0. A class
+    /// neither annotated nor predicted stays undefined and out of the
+    /// means (torchmetrics gives it weight 0 too).
+    Zero,
+}
+
+impl Summary {
+    /// The same summary under `policy`: with [`UndefinedAs::Zero`], the
+    /// undefined precision and recall of every class with
+    /// `ΣTP + ΣFP + ΣFN > 0` become 0 and the means are taken again over
+    /// `classes`' classes of the mean (J and Dice are defined for those
+    /// classes anyway; F-beta, the image averages and any intervals are
+    /// left as they are).
+    ///
+    /// ```
+    /// use affmetrics::{Accumulator, ClassSet, Metric, MetricSet, UndefinedAs, class_counts};
+    /// let classes = ClassSet::numbered(3).unwrap().with_background(None).unwrap();
+    /// let mut acc = Accumulator::new(3, MetricSet { jaccard: true, fwb: false });
+    /// // Class 2 is annotated but never predicted: its precision is 0/0.
+    /// let gt = ndarray::array![[0u16, 1, 2, 2]];
+    /// let pred = ndarray::array![[0u16, 1, 1, 1]];
+    /// acc.add_image(Some(&class_counts(pred.view(), gt.view(), 3, None).unwrap()), None);
+    /// let skip = acc.finish(&classes);
+    /// assert_eq!(skip.classes[2].value(Metric::Precision), None);
+    /// let zero = skip.clone().with_undefined_as(UndefinedAs::Zero, &classes);
+    /// assert_eq!(zero.classes[2].value(Metric::Precision), Some(0.0));
+    /// // Means over the three classes: P = (1 + 1/3 + 0) / 3 against (1 + 1/3) / 2.
+    /// assert_eq!(zero.mean.value(Metric::Precision), Some((1.0 + 1.0 / 3.0) / 3.0));
+    /// assert_eq!(skip.mean.value(Metric::Precision), Some((1.0 + 1.0 / 3.0) / 2.0));
+    /// ```
+    pub fn with_undefined_as(mut self, policy: UndefinedAs, classes: &ClassSet) -> Summary {
+        if policy == UndefinedAs::Skip || !self.metrics.jaccard {
+            return self;
+        }
+        for c in &mut self.classes {
+            let seen = c.tp.unwrap_or(0) + c.fp.unwrap_or(0) + c.fn_.unwrap_or(0) > 0;
+            if seen {
+                for m in [Metric::Precision, Metric::Recall] {
+                    let v = c.values.get_mut(m);
+                    if v.is_none() {
+                        *v = Some(0.0);
+                    }
+                }
+            }
+        }
+        let in_mean: Vec<&ClassSummary> = self
+            .classes
+            .iter()
+            .filter(|r| classes.in_mean(r.id))
+            .collect();
+        for m in [Metric::Precision, Metric::Recall] {
+            let vals: Vec<f64> = in_mean.iter().filter_map(|r| r.value(m)).collect();
+            *self.mean.values.get_mut(m) =
+                (!vals.is_empty()).then(|| vals.iter().sum::<f64>() / vals.len() as f64);
+        }
+        self
+    }
+}
+
 /// Dataset-level values of one class. Fractions in `[0, 1]`; `None` where
 /// undefined or not computed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -137,7 +137,10 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
             "--average: the files hold no confusion counts (F-beta only), so there are no per-image J, P, R, Dice to average"
         )));
     }
-    let mut summary = acc.finish(&classes);
+    args.average.check_undefined_as(bootstrap.is_some())?;
+    let mut summary = acc
+        .finish(&classes)
+        .with_undefined_as(args.average.undefined_as(), &classes);
     let mut extra = serde_json::Map::new();
     if let Some(opts) = &bootstrap {
         let b = crate::stats::bootstrap_by(&images, &classes, metrics, opts, &resampling)?;
@@ -154,17 +157,20 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
     if let Some(w) = &worst {
         extra.insert("worst".to_string(), w.to_json());
     }
-    let info = RunInfo {
-        config: json!({
-            "command": "aggregate",
-            "files": args.files,
-            "layouts": layouts,
-            "classes": classes.names(),
-            "background": classes.background(),
-            "metrics": metrics,
-        }),
-        extra,
-    };
+    let mut config = json!({
+        "command": "aggregate",
+        "files": args.files,
+        "layouts": layouts,
+        "classes": classes.names(),
+        "background": classes.background(),
+        "metrics": metrics,
+    });
+    if let (Some((k, v)), serde_json::Value::Object(c)) =
+        (args.average.undefined_config(), &mut config)
+    {
+        c.insert(k, v);
+    }
+    let info = RunInfo { config, extra };
     let mut output = args.output.clone();
     output.average = args.average.average();
     write_summary_outputs(&summary, &output, &info, Vec::new())?;

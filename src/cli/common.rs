@@ -474,9 +474,58 @@ pub struct AverageArgs {
     /// JSON `mean_over_images`), or `both`.
     #[arg(long, value_enum, value_name = "HOW", default_value_t = AverageArg::Dataset)]
     pub average: AverageArg,
+    /// An undefined precision or recall of a class that is annotated or
+    /// predicted somewhere: `skip` leaves it n/a and out of the means;
+    /// `zero` counts it as 0 (torchmetrics' zero_division=0: a class never
+    /// predicted has P 0, one never annotated R 0). Dataset averages only.
+    #[arg(long, value_enum, value_name = "HOW", default_value_t = UndefinedArg::Skip)]
+    pub undefined_as: UndefinedArg,
+}
+
+/// `--undefined-as`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum UndefinedArg {
+    /// Left out (n/a).
+    Skip,
+    /// Counted as 0.
+    Zero,
 }
 
 impl AverageArgs {
+    /// The policy for undefined precision and recall.
+    pub fn undefined_as(&self) -> crate::UndefinedAs {
+        match self.undefined_as {
+            UndefinedArg::Skip => crate::UndefinedAs::Skip,
+            UndefinedArg::Zero => crate::UndefinedAs::Zero,
+        }
+    }
+
+    /// Refuses `--undefined-as zero` beside what it cannot change: the
+    /// bootstrap intervals (of the means without zeros) and the
+    /// image averages.
+    pub fn check_undefined_as(&self, bootstrap: bool) -> Result<(), CliError> {
+        if self.undefined_as == UndefinedArg::Skip {
+            return Ok(());
+        }
+        if bootstrap {
+            return Err(usage(
+                "--undefined-as zero: the bootstrap intervals are of the means that leave undefined values out; drop --bootstrap or --undefined-as",
+            ));
+        }
+        if self.over_images() {
+            return Err(usage(
+                "--undefined-as zero applies to the dataset averages; --average images|both would mix the two conventions",
+            ));
+        }
+        Ok(())
+    }
+
+    /// What a run's config records of `--undefined-as` (nothing for the
+    /// default, so such documents stay as they were).
+    pub fn undefined_config(&self) -> Option<(String, serde_json::Value)> {
+        (self.undefined_as == UndefinedArg::Zero)
+            .then(|| ("undefined_as".to_string(), serde_json::json!("zero")))
+    }
     /// The renderers' choice.
     pub fn average(&self) -> crate::report::Average {
         match self.average {

@@ -70,7 +70,11 @@ pub fn run(args: MergeArgs) -> Result<(), CliError> {
         }
     }
     let merged = merge_states(&states, args.allow_partial)?;
-    let mut summary = merged.accumulator.finish(&merged.classes);
+    args.average.check_undefined_as(false)?;
+    let mut summary = merged
+        .accumulator
+        .finish(&merged.classes)
+        .with_undefined_as(args.average.undefined_as(), &merged.classes);
     if !args.average.over_images() {
         summary = summary.without_image_means();
     } else if merged.accumulator.image_means().is_none() {
@@ -105,10 +109,13 @@ pub fn run(args: MergeArgs) -> Result<(), CliError> {
             out.add(p, doc)?;
         }
     }
-    let info = RunInfo {
-        config: merged.config.clone(),
-        extra,
-    };
+    let mut config = merged.config.clone();
+    if let (Some((k, v)), serde_json::Value::Object(c)) =
+        (args.average.undefined_config(), &mut config)
+    {
+        c.insert(k, v);
+    }
+    let info = RunInfo { config, extra };
     let mut output = args.output.clone();
     output.average = args.average.average();
     write_outputs(&summary, &output, &info, out.files, out.stdout).map(|_| ())

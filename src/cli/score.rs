@@ -132,6 +132,7 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         ));
     }
     let bootstrap = args.bootstrap.options()?;
+    args.average.check_undefined_as(bootstrap.is_some())?;
     let resampling = args.groups.resampling()?;
     args.groups.require(bootstrap.is_some(), "--bootstrap N")?;
     let bins = match &args.occupancy_bins {
@@ -257,7 +258,9 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     bar.finish_and_clear();
     let acc = acc?;
     check_interrupt()?;
-    let mut summary = acc.finish(&classes);
+    let mut summary = acc
+        .finish(&classes)
+        .with_undefined_as(args.average.undefined_as(), &classes);
     if !args.average.over_images() {
         summary = summary.without_image_means();
     }
@@ -304,6 +307,9 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     }
     if let Some(w) = &worst {
         extra.insert("worst".to_string(), w.to_json());
+    }
+    if let (Some((k, v)), Value::Object(c)) = (args.average.undefined_config(), &mut config) {
+        c.insert(k, v);
     }
     let info = RunInfo { config, extra };
     // Everything computed: commit every file (all or none), then print.

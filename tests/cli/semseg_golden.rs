@@ -443,3 +443,86 @@ fn the_label_map_rewrites_annotations_only_by_default() {
     assert_eq!(both["config"]["label_map"]["on"], "both");
     assert_ne!(both["mean"]["jaccard"], default["mean"]["jaccard"]);
 }
+
+/// `--undefined-as zero` reproduces torchmetrics' macro precision and recall
+/// (zero_division=0), whose numbers were 0.112 and 0.135 from ours with no
+/// option to match them; `score`, `aggregate` and `merge` agree; the default
+/// is unchanged; the bootstrap, whose intervals are of the other means, is
+/// refused beside it.
+#[test]
+fn undefined_as_zero_gives_torchmetrics_macro_means() {
+    let g = golden("ade20k/expected.json");
+    let want = &g["torchmetrics_macro_zero_division"];
+    let (pred, gt) = (dir("ade20k/pred"), dir("ade20k/gt"));
+    let d = tempfile::tempdir().unwrap();
+    let pi = d.path().join("pi.csv");
+    let st = d.path().join("s.json");
+    let score = |extra: &[&str]| -> Value {
+        let mut args = vec![
+            "score", "-q", &pred, &gt, "--preset", "ade20k", "--json", "-",
+        ];
+        args.extend(extra);
+        serde_json::from_str(&run(&args)).unwrap()
+    };
+    let skip = score(&[
+        "--per-image",
+        pi.to_str().unwrap(),
+        "--save-state",
+        st.to_str().unwrap(),
+    ]);
+    let zero = score(&["--undefined-as", "zero"]);
+    assert_eq!(zero["config"]["undefined_as"], "zero");
+    assert!(skip["config"].get("undefined_as").is_none());
+    assert_eq!(skip["mean"]["recall"], g["dataset_mean"]["acc"]);
+    for m in ["precision", "recall"] {
+        let (ours, theirs) = (zero["mean"][m].as_f64().unwrap(), want[m].as_f64().unwrap());
+        assert!((ours - theirs).abs() < 1e-12, "{m}: {ours} vs {theirs}");
+    }
+    assert!(
+        (zero["mean"]["recall"].as_f64().unwrap() - skip["mean"]["recall"].as_f64().unwrap()).abs()
+            > 0.1
+    );
+    // J is defined wherever the class is seen: unchanged.
+    assert_eq!(zero["mean"]["jaccard"], skip["mean"]["jaccard"]);
+    // The same from the per-image file and from the saved state.
+    let agg: Value = serde_json::from_str(&run(&[
+        "aggregate",
+        "-q",
+        pi.to_str().unwrap(),
+        "--preset",
+        "ade20k",
+        "--undefined-as",
+        "zero",
+        "--format",
+        "json",
+    ]))
+    .unwrap();
+    let merged: Value = serde_json::from_str(&run(&[
+        "merge",
+        "-q",
+        st.to_str().unwrap(),
+        "--undefined-as",
+        "zero",
+        "--json",
+        "-",
+    ]))
+    .unwrap();
+    for doc in [&agg, &merged] {
+        assert_eq!(doc["mean"], zero["mean"]);
+    }
+    affmetrics()
+        .args([
+            "score",
+            "-q",
+            &pred,
+            &gt,
+            "--preset",
+            "ade20k",
+            "--undefined-as",
+            "zero",
+        ])
+        .args(["--bootstrap", "100"])
+        .assert()
+        .code(2)
+        .stderr(predicates::str::contains("--undefined-as"));
+}
