@@ -42,6 +42,7 @@
 //! | report | [`render`], [`summary_json`], [`LongCsvWriter`], [`LegacyCsvWriter`], [`write_atomic`], [`AtomicFile`] |
 //! | read back | [`read_per_image_csv`], [`parse_summary_json`], [`SavedState`], [`merge_states`] |
 //! | scale studies | [`rescale_mask`], [`rescale_image`], [`Factor`], [`occupancy`], [`ObjectSet`], [`BoxStats`] |
+//! | soft maps (salient objects) | `sod::measure_soft`, `sod::SodAccumulator`, `sod::SodRun`, `sod::smeasure`, `sod::emeasure_at`, `sod::weighted_fmeasure` |
 //! | worst images | [`WorstImages`], [`WorstList`], [`WorstImage`] |
 //! | statistics | [`bootstrap`], [`compare_paired`], [`occupancy_bins`], [`quantile_sorted`]; over sequences [`bootstrap_by`], [`compare_paired_by`] with [`GroupBy`] |
 //! | figures (feature `plot`) | `plot::occupancy_boxes`, `plot::sweep_curves`, `plot::class_bars` |
@@ -74,6 +75,8 @@ mod stats;
 mod summary;
 mod sweep;
 mod worst;
+
+pub mod sod;
 
 #[cfg(feature = "plot")]
 pub mod html;

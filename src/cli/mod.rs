@@ -19,6 +19,8 @@ mod rescale;
 mod score;
 mod shell;
 mod significance;
+mod sod;
+mod sod_merge;
 mod sweep;
 mod worst;
 
@@ -66,6 +68,9 @@ pub enum Command {
     // These two also document themselves on their argument structs.
     Overlay(overlay::OverlayArgs),
     Report(report::ReportArgs),
+    // These two document themselves on their argument structs.
+    Sod(Box<sod::SodArgs>),
+    SodMerge(sod_merge::SodMergeArgs),
     /// Print a shell completion script (bash, zsh, fish, powershell, elvish).
     Completions(shell::CompletionsArgs),
     /// Print the man page of affmetrics or of one of its commands (roff).
@@ -100,6 +105,8 @@ pub fn run(cli: Cli) -> Result<(), CliError> {
         Command::Significance(args) => significance::run(args),
         Command::Overlay(args) => overlay::run(args),
         Command::Report(args) => report::run(args),
+        Command::Sod(args) => sod::run(*args),
+        Command::SodMerge(args) => sod_merge::run(args),
         Command::Completions(args) => shell::completions(args),
         Command::Man(args) => shell::man(args),
     }

@@ -20,6 +20,7 @@ pub use leftovers::{host_tag, remove_temporaries};
 pub(crate) use leftovers::{owned_prefix, register, remove_stale, unregister};
 pub use mask::{Mask, MaskReader, is_mask_file, read_mask};
 pub(crate) use narrow::LabelMask;
+pub(crate) use npy::dict_value as npy_dict_value;
 pub use npy::{NpyFormat, parse_npy, parse_npy_with_format};
 #[cfg(test)]
 pub(crate) use table::text_file;

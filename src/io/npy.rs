@@ -249,7 +249,7 @@ fn decode_value(chunk: &[u8], order: Order, kind: Kind) -> i128 {
 
 /// Finds the text of `key`'s value in a Python dict literal (values here are
 /// a quoted string, `True`/`False`, or a parenthesised tuple).
-fn dict_value<'a>(header: &'a str, key: &str) -> Option<&'a str> {
+pub(crate) fn dict_value<'a>(header: &'a str, key: &str) -> Option<&'a str> {
     let pos = header
         .find(&format!("'{key}'"))
         .or_else(|| header.find(&format!("\"{key}\"")))?;

@@ -29,6 +29,8 @@ mod score_golden;
 mod score_stats;
 mod semseg_golden;
 mod shell_cli;
+mod sod_cli;
+mod sod_golden;
 mod stats_cli;
 mod stats_golden;
 mod stats_properties;

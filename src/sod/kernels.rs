@@ -1,0 +1,227 @@
+//! The per-image measures of a soft map that read every pixel: preparation
+//! (PySODMetrics' `prepare_data`), MAE, S-measure and the adaptive threshold.
+
+use ndarray::{Array2, ArrayView2, s};
+
+use crate::metrics::ExactSum;
+
+/// `f64` machine epsilon, NumPy's `np.spacing(1)` and MATLAB's `eps`.
+pub(crate) const EPS: f64 = f64::EPSILON;
+
+/// The mean of `values`: [`signed_sum`] divided by the count (`0` for none).
+pub(crate) fn exact_mean(values: impl Iterator<Item = f64>) -> f64 {
+    let (sum, n) = signed_sum(values);
+    if n == 0 { 0.0 } else { sum / n as f64 }
+}
+
+/// The sum of signed `values` and their count: the positive and the negative
+/// parts are each summed exactly and rounded once, so the result does not
+/// depend on the order of the values.
+pub(crate) fn signed_sum(values: impl Iterator<Item = f64>) -> (f64, usize) {
+    let (mut pos, mut neg, mut n) = (ExactSum::default(), ExactSum::default(), 0usize);
+    for v in values {
+        if v >= 0.0 {
+            pos.add(v);
+        } else {
+            neg.add(-v);
+        }
+        n += 1;
+    }
+    (pos.value() - neg.value(), n)
+}
+
+/// PySODMetrics' `prepare_data` for the prediction: `pred` already divided
+/// by its format's maximum (255, 65535, or 1 for float maps), then min–max
+/// normalised to `[0, 1]` unless it is constant (MATLAB's
+/// `mapminmax(im2double(…))`): `p' = (p − min) / (max − min)`.
+///
+/// ```
+/// use ndarray::array;
+/// let p = affmetrics::sod::normalize_prediction(array![[0.25, 0.5], [0.75, 0.25]].view());
+/// assert_eq!(p, array![[0.0, 0.5], [1.0, 0.0]]);
+/// // A constant map is left as it is.
+/// let c = affmetrics::sod::normalize_prediction(array![[0.5, 0.5]].view());
+/// assert_eq!(c, array![[0.5, 0.5]]);
+/// ```
+pub fn normalize_prediction(pred: ArrayView2<f64>) -> Array2<f64> {
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    for &v in pred {
+        lo = lo.min(v);
+        hi = hi.max(v);
+    }
+    if pred.is_empty() || lo == hi {
+        return pred.to_owned();
+    }
+    let span = hi - lo;
+    pred.mapv(|v| (v - lo) / span)
+}
+
+/// Mean absolute error `MAE = (1/N) Σ |p − y|` (Perazzi et al., CVPR 2012)
+/// of a map `pred` in `[0, 1]` against the annotation `gt`.
+///
+/// ```
+/// use ndarray::array;
+/// let gt = array![[true, false], [false, false]];
+/// let pred = array![[0.5, 0.0], [0.25, 0.25]];
+/// assert_eq!(affmetrics::sod::mae(pred.view(), gt.view()), 0.25);
+/// ```
+///
+/// # Panics
+/// If the shapes differ.
+pub fn mae(pred: ArrayView2<f64>, gt: ArrayView2<bool>) -> f64 {
+    assert_eq!(
+        pred.dim(),
+        gt.dim(),
+        "prediction and annotation differ in size"
+    );
+    exact_mean(
+        pred.iter()
+            .zip(gt.iter())
+            .map(|(&p, &y)| (p - f64::from(u8::from(y))).abs()),
+    )
+}
+
+/// PySODMetrics' adaptive threshold `min(2 · mean(pred), 1)`.
+///
+/// ```
+/// use ndarray::array;
+/// assert_eq!(affmetrics::sod::adaptive_threshold(array![[0.1, 0.3]].view()), 0.4);
+/// assert_eq!(affmetrics::sod::adaptive_threshold(array![[0.9, 0.7]].view()), 1.0);
+/// ```
+pub fn adaptive_threshold(pred: ArrayView2<f64>) -> f64 {
+    (2.0 * exact_mean(pred.iter().copied())).min(1.0)
+}
+
+/// The structure measure (S-measure, Fan et al., "Structure-measure: A new
+/// way to evaluate foreground maps", ICCV 2017), as PySODMetrics computes it:
+///
+/// ```text
+/// ȳ = mean(gt)
+/// ȳ = 0: S = 1 − mean(p)      ȳ = 1: S = mean(p)
+/// else:  S = max(0, α·S_o + (1 − α)·S_r)
+/// S_o = ȳ·o(p[gt]) + (1 − ȳ)·o((1 − p)[¬gt]),  o(x) = 2x̄ / (x̄² + 1 + σ_x + eps)
+/// S_r = Σ_q w_q · ssim_q   over the four quadrants split at the annotation
+///       centroid (row and column rounded half to even, plus one)
+/// ssim = 4 x̄ȳ σ_xy / ((x̄² + ȳ²)(σ_x² + σ_y²) + eps)   (1 if both factors are 0)
+/// ```
+///
+/// `σ_x` of `o` is the standard deviation with `n − 1` (0 for one pixel);
+/// the variances of `ssim` divide by `N − 1 + eps`. A quadrant without pixels
+/// (the centroid in the last row or column) has weight 0 and adds nothing
+/// here, where PySODMetrics' mean of an empty slice makes S NaN.
+///
+/// ```
+/// use ndarray::array;
+/// let gt = array![[true, false], [false, false]];
+/// // A perfect binary prediction scores 1 (up to the eps of the formula).
+/// let pred = array![[1.0, 0.0], [0.0, 0.0]];
+/// assert!((affmetrics::sod::smeasure(pred.view(), gt.view(), 0.5) - 1.0).abs() < 1e-12);
+/// // An empty annotation scores 1 − mean(pred).
+/// let none = array![[false, false]];
+/// assert_eq!(affmetrics::sod::smeasure(array![[0.5, 0.0]].view(), none.view(), 0.5), 0.75);
+/// ```
+///
+/// # Panics
+/// If the shapes differ.
+pub fn smeasure(pred: ArrayView2<f64>, gt: ArrayView2<bool>, alpha: f64) -> f64 {
+    assert_eq!(
+        pred.dim(),
+        gt.dim(),
+        "prediction and annotation differ in size"
+    );
+    let n = gt.len();
+    let fg = gt.iter().filter(|&&y| y).count();
+    if fg == 0 {
+        return 1.0 - exact_mean(pred.iter().copied());
+    }
+    if fg == n {
+        return exact_mean(pred.iter().copied());
+    }
+    let object = object_score(pred, gt, fg as f64 / n as f64) * alpha;
+    let region = region_score(pred, gt) * (1.0 - alpha);
+    (object + region).max(0.0)
+}
+
+/// `S_o`: the object-aware score of the foreground and of the background.
+fn object_score(pred: ArrayView2<f64>, gt: ArrayView2<bool>, gt_mean: f64) -> f64 {
+    let fg: Vec<f64> = pred
+        .iter()
+        .zip(gt.iter())
+        .filter_map(|(&p, &y)| y.then_some(p))
+        .collect();
+    let bg: Vec<f64> = pred
+        .iter()
+        .zip(gt.iter())
+        .filter_map(|(&p, &y)| (!y).then_some(1.0 - p))
+        .collect();
+    s_object(&fg) * gt_mean + s_object(&bg) * (1.0 - gt_mean)
+}
+
+/// `o(x) = 2x̄ / (x̄² + 1 + σ_x + eps)`, `σ_x` with `n − 1` (0 for one value).
+fn s_object(x: &[f64]) -> f64 {
+    let mean = exact_mean(x.iter().copied());
+    let std = if x.len() > 1 {
+        (signed_sum(x.iter().map(|&v| (v - mean) * (v - mean))).0 / (x.len() - 1) as f64).sqrt()
+    } else {
+        0.0
+    };
+    2.0 * mean / (mean * mean + 1.0 + std + EPS)
+}
+
+/// `S_r`: the area-weighted SSIM of the four quadrants around the centroid.
+fn region_score(pred: ArrayView2<f64>, gt: ArrayView2<bool>) -> f64 {
+    let (h, w) = gt.dim();
+    let (mut rows, mut cols, mut count) = (0u128, 0u128, 0u128);
+    for ((r, c), &y) in gt.indexed_iter() {
+        if y {
+            rows += r as u128;
+            cols += c as u128;
+            count += 1;
+        }
+    }
+    // NumPy: argwhere(gt).mean(axis=0).round() — the sums are exact
+    // integers, one division, round half to even.
+    let cy = ((rows as f64 / count as f64).round_ties_even() as usize + 1).min(h);
+    let cx = ((cols as f64 / count as f64).round_ties_even() as usize + 1).min(w);
+    let area = (h * w) as f64;
+    let w_lt = (cx * cy) as f64 / area;
+    let w_rt = (cy * (w - cx)) as f64 / area;
+    let w_lb = ((h - cy) * cx) as f64 / area;
+    let w_rb = 1.0 - w_lt - w_rt - w_lb;
+    let q = |r0: usize, r1: usize, c0: usize, c1: usize| {
+        ssim(pred.slice(s![r0..r1, c0..c1]), gt.slice(s![r0..r1, c0..c1]))
+    };
+    q(0, cy, 0, cx) * w_lt
+        + q(0, cy, cx, w) * w_rt
+        + q(cy, h, 0, cx) * w_lb
+        + q(cy, h, cx, w) * w_rb
+}
+
+/// SSIM of one quadrant as PySODMetrics writes it (0 for an empty one).
+fn ssim(pred: ArrayView2<f64>, gt: ArrayView2<bool>) -> f64 {
+    let n = pred.len();
+    if n == 0 {
+        return 0.0;
+    }
+    let y_of = |y: bool| f64::from(u8::from(y));
+    let x = exact_mean(pred.iter().copied());
+    let y = gt.iter().filter(|&&v| v).count() as f64 / n as f64;
+    let denom = n as f64 - 1.0 + EPS;
+    let sigma_x = signed_sum(pred.iter().map(|&p| (p - x) * (p - x))).0 / denom;
+    let sigma_y = signed_sum(gt.iter().map(|&g| (y_of(g) - y) * (y_of(g) - y))).0 / denom;
+    let sigma_xy = signed_sum(
+        pred.iter()
+            .zip(gt.iter())
+            .map(|(&p, &g)| (p - x) * (y_of(g) - y)),
+    )
+    .0 / denom;
+    let alpha = 4.0 * x * y * sigma_xy;
+    let beta = (x * x + y * y) * (sigma_x + sigma_y);
+    if alpha != 0.0 {
+        alpha / (beta + EPS)
+    } else if beta == 0.0 {
+        1.0
+    } else {
+        0.0
+    }
+}

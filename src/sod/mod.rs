@@ -1,0 +1,142 @@
+//! Salient-object measures of soft maps, exact to PySODMetrics: MAE,
+//! S-measure, E-measure, F-measure (adaptive, mean, max, precision–recall
+//! curves) and the weighted F-measure; docs/metrics.md §8 and docs/sod.md.
+//!
+//! A prediction is a map in `[0, 1]` (8/16-bit PNGs divided by 255 or
+//! 65535, float NPY as is), min–max normalised unless constant; the
+//! annotation is foreground where it exceeds a threshold (128 on the 8-bit
+//! scale). Every function here takes the prepared map and annotation as
+//! [`ndarray`] views; [`measure_soft`] computes them all for one image, and
+//! [`SodAccumulator`] averages images exactly and merges across shards.
+//!
+//! ```
+//! use ndarray::array;
+//! use affmetrics::sod::{SodAccumulator, SodOptions, SodScratch, measure_soft};
+//! let opts = SodOptions::default();
+//! let gt = array![[false, true], [true, true]];
+//! let pred = array![[0.0, 1.0], [1.0, 1.0]];
+//! let scores = measure_soft(pred.view(), gt.view(), &opts, &mut SodScratch::default());
+//! assert_eq!(scores.mae, 0.0);
+//! let mut acc = SodAccumulator::new();
+//! acc.add(&scores, &opts);
+//! let summary = acc.finish(&opts).unwrap();
+//! assert_eq!(summary.fmeasure.max, 1.0);
+//! ```
+
+mod accumulate;
+mod curves;
+mod kernels;
+mod npy;
+mod read;
+mod report;
+mod run;
+#[cfg(test)]
+mod tests;
+mod wfm;
+
+use ndarray::ArrayView2;
+use serde::{Deserialize, Serialize};
+
+pub use accumulate::{SodAccumulator, SodCurves, SodSummary, ThresholdSummary};
+pub use curves::{
+    ImageCurves, THRESHOLDS, ThresholdCounts, emeasure_at, emeasure_from_counts, fmeasure_at,
+};
+pub use kernels::{adaptive_threshold, mae, normalize_prediction, smeasure};
+pub use npy::NpyKind;
+pub use npy::parse_npy_f64;
+pub use read::{SoftReader, gt_foreground};
+pub use report::{SodCsvWriter, curves_csv, sod_csv, sod_json, sod_table};
+pub use run::{SodImageRecord, SodRun};
+pub use wfm::{WfmScratch, weighted_fmeasure};
+
+use crate::metrics::FbetaParams;
+
+/// The choices of an evaluation; the defaults are PySODMetrics'.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SodOptions {
+    /// Annotation foreground: values above this on the 8-bit scale (128;
+    /// a 16-bit value `v` is compared as `v / 257`).
+    pub gt_threshold: u8,
+    /// Min–max normalise each prediction unless constant (PySODMetrics'
+    /// `prepare_data`; default true).
+    pub normalize: bool,
+    /// α of the S-measure (0.5).
+    pub alpha: f64,
+    /// β² of the F-measure (0.3; PySODMetrics calls it `beta`).
+    pub fm_beta2: f64,
+    /// β of the weighted F-measure (1: PySODMetrics' `beta` is this β²).
+    pub wfm_beta: f64,
+    /// Leave images whose annotation is empty out of the weighted
+    /// F-measure's mean, where PySODMetrics counts them as 0 (default false).
+    pub wfm_skip_empty: bool,
+}
+
+impl Default for SodOptions {
+    fn default() -> Self {
+        Self {
+            gt_threshold: 128,
+            normalize: true,
+            alpha: 0.5,
+            fm_beta2: 0.3,
+            wfm_beta: 1.0,
+            wfm_skip_empty: false,
+        }
+    }
+}
+
+/// One image's measures.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SodScores {
+    /// Mean absolute error.
+    pub mae: f64,
+    /// S-measure.
+    pub smeasure: f64,
+    /// Weighted F-measure; `None` when the annotation is empty (PySODMetrics
+    /// counts those images as 0).
+    pub wfmeasure: Option<f64>,
+    /// F-measure at the adaptive threshold.
+    pub fm_adaptive: f64,
+    /// E-measure at the adaptive threshold.
+    pub em_adaptive: f64,
+    /// The per-level counts the curves come from.
+    pub counts: ThresholdCounts,
+}
+
+impl SodScores {
+    /// The image's own curves (F-measure weighted by `beta2`).
+    pub fn curves(&self, beta2: f64) -> ImageCurves {
+        self.counts.curves(beta2)
+    }
+}
+
+/// Reusable buffers of [`measure_soft`]: keep one per thread.
+#[derive(Debug, Clone, Default)]
+pub struct SodScratch {
+    wfm: WfmScratch,
+}
+
+/// Every measure of one image: `pred` the prepared map in `[0, 1]` (after
+/// [`normalize_prediction`] where wanted), `gt` the annotation.
+///
+/// # Panics
+/// If the shapes differ.
+pub fn measure_soft(
+    pred: ArrayView2<f64>,
+    gt: ArrayView2<bool>,
+    opts: &SodOptions,
+    scratch: &mut SodScratch,
+) -> SodScores {
+    let threshold = adaptive_threshold(pred);
+    let params = FbetaParams {
+        beta: opts.wfm_beta,
+        ..FbetaParams::default()
+    };
+    SodScores {
+        mae: mae(pred, gt),
+        smeasure: smeasure(pred, gt, opts.alpha),
+        wfmeasure: weighted_fmeasure(pred, gt, &params, &mut scratch.wfm).map(|r| r.fbeta),
+        fm_adaptive: fmeasure_at(pred, gt, threshold, opts.fm_beta2),
+        em_adaptive: emeasure_at(pred, gt, threshold),
+        counts: ThresholdCounts::new(pred, gt),
+    }
+}

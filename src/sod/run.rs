@@ -1,0 +1,106 @@
+//! A folder evaluation of soft maps: read, prepare, measure in parallel,
+//! accumulate in the order of the pairs.
+
+use rayon::prelude::*;
+
+use super::{SodAccumulator, SodOptions, SodScores, SodScratch, SoftReader, measure_soft};
+use crate::dataset::Pair;
+use crate::error::{Error, Result};
+
+/// Pairs evaluated in parallel between two calls of the record callback.
+const BATCH: usize = 256;
+
+/// One evaluated pair.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SodImageRecord {
+    /// The pair's key (relative path without extension).
+    pub key: String,
+    /// Its measures.
+    pub scores: SodScores,
+}
+
+/// Evaluates prediction/annotation pairs of soft maps.
+#[derive(Debug, Clone)]
+pub struct SodRun {
+    opts: SodOptions,
+    max_pixels: u64,
+}
+
+impl SodRun {
+    /// A run with these options, refusing files of more than `max_pixels`.
+    pub fn new(opts: SodOptions, max_pixels: u64) -> Self {
+        Self { opts, max_pixels }
+    }
+
+    /// The options.
+    pub fn options(&self) -> &SodOptions {
+        &self.opts
+    }
+
+    /// Reads and measures one pair (the prediction normalised as the
+    /// options say).
+    pub fn evaluate_pair(
+        &self,
+        pair: &Pair,
+        reader: &mut SoftReader,
+        scratch: &mut SodScratch,
+    ) -> Result<SodImageRecord> {
+        let pred = reader.read_prediction(&pair.pred)?;
+        let gt = reader.read_annotation(&pair.gt, self.opts.gt_threshold)?;
+        if pred.dim() != gt.dim() {
+            return Err(Error::SizeMismatch {
+                pred: pair.pred.clone(),
+                pred_w: pred.ncols(),
+                pred_h: pred.nrows(),
+                gt: pair.gt.clone(),
+                gt_w: gt.ncols(),
+                gt_h: gt.nrows(),
+            });
+        }
+        let pred = if self.opts.normalize {
+            super::normalize_prediction(pred.view())
+        } else {
+            pred
+        };
+        Ok(SodImageRecord {
+            key: pair.key.clone(),
+            scores: measure_soft(pred.view(), gt.view(), &self.opts, scratch),
+        })
+    }
+
+    /// Evaluates every pair on the current rayon pool, calling `on_record`
+    /// with each record in the order of `pairs` and `progress` once per
+    /// finished pair. Stops at the first error in `pairs` order.
+    pub fn run(
+        &self,
+        pairs: &[Pair],
+        progress: &(dyn Fn() + Sync),
+        mut on_record: impl FnMut(&SodImageRecord) -> Result<()>,
+    ) -> Result<SodAccumulator> {
+        let mut acc = SodAccumulator::new();
+        for batch in pairs.chunks(BATCH) {
+            let records: Vec<Result<SodImageRecord>> = batch
+                .par_iter()
+                .map_init(
+                    || {
+                        (
+                            SoftReader::with_max_pixels(self.max_pixels),
+                            SodScratch::default(),
+                        )
+                    },
+                    |(reader, scratch), pair| {
+                        let r = self.evaluate_pair(pair, reader, scratch);
+                        progress();
+                        r
+                    },
+                )
+                .collect();
+            for record in records {
+                let record = record?;
+                acc.add(&record.scores, &self.opts);
+                on_record(&record)?;
+            }
+        }
+        Ok(acc)
+    }
+}

@@ -1,0 +1,97 @@
+//! Weighted F-measure of a soft map over the whole image, with the crate's
+//! exact distance transform and separable Gaussian filter.
+
+use ndarray::ArrayView2;
+
+use crate::metrics::{DistanceTransform, ExactSum, FbetaParams, FbetaResult, GaussianFilter};
+
+/// Reusable buffers of [`weighted_fmeasure`]: keep one per thread.
+#[derive(Debug, Clone, Default)]
+pub struct WfmScratch {
+    dt: DistanceTransform,
+    filter: Option<GaussianFilter>,
+    gt: Vec<bool>,
+    e: Vec<f64>,
+    et: Vec<f64>,
+    ea: Vec<f64>,
+}
+
+/// The weighted F-measure (Margolin, Zelnik-Manor, Tal, CVPR 2014) of a map
+/// `pred` in `[0, 1]` against `gt`, as [`weighted_fbeta`](crate::weighted_fbeta)
+/// defines it (docs/metrics.md §2), computed over the whole image with the
+/// separable 7×7 filter (equal to the direct convolution within a few ulps).
+/// `None` when `gt` has no pixel.
+///
+/// `params.beta` is the β of `F = (1+β²)·R·P / (eps + R + β²·P)`:
+/// PySODMetrics' `WeightedFmeasure(beta=b)` weighs with `b` where this
+/// formula has β², i.e. it equals `beta = √b` here (the same at `b = 1`).
+///
+/// ```
+/// use ndarray::array;
+/// use affmetrics::{FbetaParams, weighted_fbeta};
+/// use affmetrics::sod::{WfmScratch, weighted_fmeasure};
+/// let gt = array![[false, true, true, false], [false, true, false, false]];
+/// let pred = array![[0.1, 0.9, 0.6, 0.0], [0.3, 0.8, 0.2, 0.0]];
+/// let p = FbetaParams::default();
+/// let fast = weighted_fmeasure(pred.view(), gt.view(), &p, &mut WfmScratch::default()).unwrap();
+/// let reference = weighted_fbeta(gt.view(), pred.view(), &p).unwrap();
+/// assert!((fast.fbeta - reference.fbeta).abs() < 1e-12);
+/// ```
+///
+/// # Panics
+/// If the shapes differ, or `params` has an even kernel size or a bad σ.
+pub fn weighted_fmeasure(
+    pred: ArrayView2<f64>,
+    gt: ArrayView2<bool>,
+    params: &FbetaParams,
+    scratch: &mut WfmScratch,
+) -> Option<FbetaResult> {
+    assert_eq!(
+        pred.dim(),
+        gt.dim(),
+        "prediction and annotation differ in size"
+    );
+    let (rows, cols) = gt.dim();
+    let s = scratch;
+    s.gt.clear();
+    s.gt.extend(gt.iter().copied());
+    let sum_y = s.gt.iter().filter(|&&y| y).count();
+    if sum_y == 0 || !s.dt.compute_slice(&s.gt, rows, cols) {
+        return None;
+    }
+    // E = |Ŷ − Y|; Et(x) = E(x) on the annotation, else E at its nearest pixel.
+    s.e.clear();
+    s.e.extend(
+        pred.iter()
+            .zip(&s.gt)
+            .map(|(&p, &y)| (p - f64::from(u8::from(y))).abs()),
+    );
+    s.et.clear();
+    s.et.resize(rows * cols, 0.0);
+    let (near_r, near_c) = (s.dt.nearest_rows(), s.dt.nearest_cols());
+    for i in 0..rows * cols {
+        s.et[i] = s.e[near_r[i] as usize * cols + near_c[i] as usize];
+    }
+    // EA = Et ∗ K.
+    let filter = match &mut s.filter {
+        Some(f) if f.matches(params.kernel_size, params.sigma) => f,
+        slot => slot.insert(GaussianFilter::new(params.kernel_size, params.sigma)),
+    };
+    filter.apply(&s.et, rows, cols, &mut s.ea);
+    let alpha = 0.5f64.ln() / 5.0;
+    let (mut fnw, mut fpw) = (ExactSum::default(), ExactSum::default());
+    for i in 0..rows * cols {
+        if s.gt[i] {
+            fnw.add(s.e[i].min(s.ea[i]));
+        } else {
+            let d = s.dt.distance(i / cols, i % cols);
+            fpw.add(s.e[i] * (2.0 - (alpha * d).exp()));
+        }
+    }
+    Some(FbetaResult::from_weighted_errors(
+        sum_y as f64,
+        fnw.value(),
+        fpw.value(),
+        params,
+    ))
+}
