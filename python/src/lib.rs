@@ -9,6 +9,7 @@ mod convert;
 mod evaluator;
 mod functions;
 mod options;
+mod sod;
 
 use pyo3::prelude::*;
 
@@ -19,6 +20,7 @@ fn _affmetrics(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("UMD", affmetrics::UMD.to_vec())?;
     m.add("CHOC", affmetrics::CHOC.to_vec())?;
     m.add_class::<evaluator::PyEvaluator>()?;
+    m.add_class::<sod::PySodEvaluator>()?;
     m.add_function(wrap_pyfunction!(functions::confusion, m)?)?;
     m.add_function(wrap_pyfunction!(functions::weighted_fbeta, m)?)?;
     m.add_function(wrap_pyfunction!(functions::rescale_mask, m)?)?;

@@ -413,3 +413,26 @@ fn sod_reads_gray_saved_as_rgb_and_refuses_real_colour() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("transparent"));
 }
+
+#[test]
+fn sod_refuses_a_lying_npy_header_before_allocating() {
+    // 40 bytes of data behind a header that claims 10^10 float64 values,
+    // then one that claims more data than the file holds.
+    let dir = dataset();
+    let p = dir.path().join("pred/a.npy");
+    std::fs::write(&p, npy("<f8", 100_000, 100_000, &[0u8; 40])).unwrap();
+    let out = sod(dir.path()).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("a.npy") && err.contains("--max-pixels"),
+        "{err}"
+    );
+    std::fs::write(&p, npy("<f8", 2, 3, &[0u8; 40])).unwrap();
+    let out = sod(dir.path()).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("truncated"));
+    std::fs::write(&p, npy("<f8", 2, 0, &[])).unwrap();
+    let out = sod(dir.path()).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+}

@@ -1,0 +1,276 @@
+//! `affmetrics.sod.Evaluator`'s engine: soft maps in, PySODMetrics'
+//! measures out (the crate's `affmetrics::sod`), the GIL released while
+//! measuring.
+
+use affmetrics::sod::{
+    SodAccumulator, SodOptions, SodScores, SodScratch, gt_foreground, measure_soft,
+};
+use ndarray::{Array2, ArrayD, ArrayViewD, Axis, Ix2};
+use numpy::PyReadonlyArrayDyn;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyBytes;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+use crate::convert::guarded;
+
+const PICKLE_FORMAT: &str = "affmetrics-python-sod-evaluator";
+const PICKLE_VERSION: u32 = 1;
+
+/// The pickled form.
+#[derive(Serialize, Deserialize)]
+struct Pickled {
+    format: String,
+    version: u32,
+    options: SodOptions,
+    accumulator: SodAccumulator,
+}
+
+/// The accumulating soft-map evaluator (wrapped by `affmetrics.sod.Evaluator`).
+#[pyclass(module = "affmetrics._affmetrics", name = "_SodEvaluator")]
+pub struct PySodEvaluator {
+    opts: SodOptions,
+    acc: SodAccumulator,
+    scratch: SodScratch,
+}
+
+/// A prediction as values in `[0, 1]`: `uint8` / 255, `uint16` / 65535,
+/// `bool` as 0/1, floats as given (checked).
+fn prediction(obj: &Bound<'_, PyAny>) -> PyResult<ArrayD<f64>> {
+    if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'_, u8>>() {
+        return Ok(a.as_array().mapv(|v| f64::from(v) / 255.0));
+    }
+    if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'_, u16>>() {
+        return Ok(a.as_array().mapv(|v| f64::from(v) / 65535.0));
+    }
+    if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'_, bool>>() {
+        return Ok(a.as_array().mapv(|v| f64::from(u8::from(v))));
+    }
+    let floats = if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'_, f64>>() {
+        a.as_array().to_owned()
+    } else if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'_, f32>>() {
+        a.as_array().mapv(f64::from)
+    } else {
+        return Err(PyValueError::new_err(
+            "the prediction must be a uint8 (0..255), uint16 (0..65535), bool or float (0..1) array",
+        ));
+    };
+    if let Some((i, v)) = floats
+        .iter()
+        .enumerate()
+        .find(|(_, v)| !(0.0..=1.0).contains(*v))
+    {
+        return Err(PyValueError::new_err(format!(
+            "the prediction holds {v} (flat index {i}): a float prediction must lie in [0, 1] \
+             (apply the sigmoid first; NaN is not a score)"
+        )));
+    }
+    Ok(floats)
+}
+
+/// An annotation's foreground: `bool` as given, `uint8`/`uint16` above the
+/// threshold on the 8-bit scale, floats above `threshold / 255`.
+fn annotation(obj: &Bound<'_, PyAny>, threshold: u8) -> PyResult<ArrayD<bool>> {
+    if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'_, bool>>() {
+        return Ok(a.as_array().to_owned());
+    }
+    if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'_, u8>>() {
+        return Ok(gt_foreground(
+            a.as_array().mapv(u16::from).view(),
+            255,
+            threshold,
+        ));
+    }
+    if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'_, u16>>() {
+        return Ok(gt_foreground(a.as_array(), u16::MAX, threshold));
+    }
+    let t = f64::from(threshold) / 255.0;
+    if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'_, f64>>() {
+        return finite(a.as_array().mapv(|v| v), t);
+    }
+    if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'_, f32>>() {
+        return finite(a.as_array().mapv(f64::from), t);
+    }
+    Err(PyValueError::new_err(
+        "the annotation must be a bool, uint8, uint16 or float array",
+    ))
+}
+
+fn finite(a: ArrayD<f64>, t: f64) -> PyResult<ArrayD<bool>> {
+    if let Some(v) = a.iter().find(|v| !v.is_finite()) {
+        return Err(PyValueError::new_err(format!(
+            "the annotation holds {v}: it must be finite"
+        )));
+    }
+    Ok(a.mapv(|v| v > t))
+}
+
+/// Measures one prepared pair.
+fn measure(
+    pred: ArrayViewD<'_, f64>,
+    gt: ArrayViewD<'_, bool>,
+    opts: &SodOptions,
+    scratch: &mut SodScratch,
+) -> Result<SodScores, String> {
+    let p = pred
+        .into_dimensionality::<Ix2>()
+        .map_err(|e| e.to_string())?;
+    let g = gt.into_dimensionality::<Ix2>().map_err(|e| e.to_string())?;
+    if g.is_empty() {
+        return Err("the arrays have no pixel".into());
+    }
+    let p: Array2<f64> = if opts.normalize {
+        affmetrics::sod::normalize_prediction(p)
+    } else {
+        p.to_owned()
+    };
+    Ok(measure_soft(p.view(), g, opts, scratch))
+}
+
+#[pymethods]
+impl PySodEvaluator {
+    /// See `affmetrics.sod.Evaluator`.
+    #[new]
+    #[pyo3(signature = (gt_threshold=128, normalize=true, wfm_skip_empty=false))]
+    fn new(gt_threshold: u8, normalize: bool, wfm_skip_empty: bool) -> Self {
+        Self {
+            opts: SodOptions {
+                gt_threshold,
+                normalize,
+                wfm_skip_empty,
+                ..SodOptions::default()
+            },
+            acc: SodAccumulator::new(),
+            scratch: SodScratch::default(),
+        }
+    }
+
+    /// Measures one (H, W) pair or a (N, H, W) batch (in parallel) and adds
+    /// it; nothing is added when a pair of the call is invalid. `normalize`
+    /// overrides the evaluator's setting for this call.
+    #[pyo3(signature = (pred, gt, normalize=None))]
+    fn step(
+        &mut self,
+        py: Python<'_>,
+        pred: &Bound<'_, PyAny>,
+        gt: &Bound<'_, PyAny>,
+        normalize: Option<bool>,
+    ) -> PyResult<()> {
+        let p = prediction(pred)?;
+        let g = annotation(gt, self.opts.gt_threshold)?;
+        if p.shape() != g.shape() {
+            return Err(PyValueError::new_err(format!(
+                "shape mismatch: the prediction has shape {:?} but the annotation {:?}",
+                p.shape(),
+                g.shape()
+            )));
+        }
+        let mut opts = self.opts;
+        opts.normalize = normalize.unwrap_or(opts.normalize);
+        let scores: Vec<SodScores> = match p.ndim() {
+            2 => {
+                let scratch = &mut self.scratch;
+                vec![
+                    guarded(py, || measure(p.view(), g.view(), &opts, scratch))?
+                        .map_err(PyValueError::new_err)?,
+                ]
+            }
+            3 => {
+                let n = p.len_of(Axis(0));
+                let results: Vec<Result<SodScores, String>> = guarded(py, || {
+                    (0..n)
+                        .into_par_iter()
+                        .map_init(SodScratch::default, |scratch, i| {
+                            measure(
+                                p.index_axis(Axis(0), i),
+                                g.index_axis(Axis(0), i),
+                                &opts,
+                                scratch,
+                            )
+                        })
+                        .collect()
+                })?;
+                let mut out = Vec::with_capacity(n);
+                for (i, r) in results.into_iter().enumerate() {
+                    out.push(
+                        r.map_err(|e| PyValueError::new_err(format!("batch index {i}: {e}")))?,
+                    );
+                }
+                out
+            }
+            d => {
+                return Err(PyValueError::new_err(format!(
+                    "expected an (H, W) pair or an (N, H, W) batch, got {d} dimensions"
+                )));
+            }
+        };
+        for s in &scores {
+            self.acc.add(s, &self.opts);
+        }
+        Ok(())
+    }
+
+    /// Images added.
+    fn images(&self) -> u64 {
+        self.acc.images()
+    }
+
+    /// The summary (with the mean curves by threshold) as JSON, or `None`
+    /// before the first image.
+    fn summary_json(&self) -> PyResult<Option<String>> {
+        self.acc
+            .finish(&self.opts)
+            .map(|s| serde_json::to_string(&s).map_err(|e| PyValueError::new_err(e.to_string())))
+            .transpose()
+    }
+
+    /// The options as JSON (the `config` of `compute()`).
+    fn options_json(&self) -> PyResult<String> {
+        serde_json::to_string(&self.opts).map_err(|e| PyValueError::new_err(e.to_string()))
+    }
+
+    /// Adds everything `other` holds (exact); the options must agree.
+    fn merge(&mut self, other: &PySodEvaluator) -> PyResult<()> {
+        if other.opts != self.opts {
+            return Err(PyValueError::new_err(
+                "cannot merge evaluators with different options (gt_threshold, normalize, wfm_empty_gt)",
+            ));
+        }
+        self.acc
+            .checked_merge(&other.acc)
+            .ok_or_else(|| PyValueError::new_err("the sums cannot be merged (a corrupt state)"))
+    }
+
+    /// The state as bytes (JSON), for pickling.
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        let p = Pickled {
+            format: PICKLE_FORMAT.into(),
+            version: PICKLE_VERSION,
+            options: self.opts,
+            accumulator: self.acc.clone(),
+        };
+        let bytes = serde_json::to_vec(&p).map_err(|e| PyValueError::new_err(e.to_string()))?;
+        Ok(PyBytes::new(py, &bytes))
+    }
+
+    /// An evaluator from `state()` bytes.
+    #[staticmethod]
+    fn from_state(data: &[u8]) -> PyResult<Self> {
+        let bad = |e: String| {
+            PyValueError::new_err(format!("not an affmetrics sod evaluator state: {e}"))
+        };
+        let p: Pickled = serde_json::from_slice(data).map_err(|e| bad(e.to_string()))?;
+        if p.format != PICKLE_FORMAT || p.version != PICKLE_VERSION {
+            return Err(bad(format!("format {:?} version {}", p.format, p.version)));
+        }
+        if !p.accumulator.is_well_formed() {
+            return Err(bad("the sums are malformed".into()));
+        }
+        Ok(Self {
+            opts: p.options,
+            acc: p.accumulator,
+            scratch: SodScratch::default(),
+        })
+    }
+}
