@@ -5,7 +5,7 @@
 use ndarray::ArrayView2;
 use serde::{Deserialize, Serialize};
 
-use super::kernels::EPS;
+use super::kernels::{EPS, contiguous};
 
 /// The number of thresholds of the curves: `0, 1, …, 255`.
 pub const THRESHOLDS: usize = 256;
@@ -43,6 +43,7 @@ impl ThresholdCounts {
             "prediction and annotation differ in size"
         );
         let (mut fg, mut bg) = (vec![0u64; THRESHOLDS], vec![0u64; THRESHOLDS]);
+        let (pred, gt) = (contiguous(pred), contiguous(gt));
         for (&p, &y) in pred.iter().zip(gt.iter()) {
             // Truncation toward zero, saturating at the ends, as the cast
             // to uint8 of a value in [0, 255].
@@ -147,6 +148,12 @@ fn pr_point(tp: u64, fp: u64, gt: u64, beta2: f64) -> PrPoint {
 /// ```
 pub fn fmeasure_at(pred: ArrayView2<f64>, gt: ArrayView2<bool>, threshold: f64, beta2: f64) -> f64 {
     let (tp, fp, gt_count) = binary_counts(pred, gt, threshold);
+    fmeasure_from_counts(tp, fp, gt_count, beta2)
+}
+
+/// [`fmeasure_at`] from the counts `TP`, `FP` of the kept pixels and the
+/// annotated pixels `T`.
+pub(crate) fn fmeasure_from_counts(tp: u64, fp: u64, gt_count: u64, beta2: f64) -> f64 {
     if tp == 0 {
         return 0.0;
     }
@@ -172,13 +179,18 @@ pub fn emeasure_at(pred: ArrayView2<f64>, gt: ArrayView2<bool>, threshold: f64) 
 }
 
 /// `(TP, FP, T)` of `pred ≥ threshold` against `gt`.
-fn binary_counts(pred: ArrayView2<f64>, gt: ArrayView2<bool>, threshold: f64) -> (u64, u64, u64) {
+pub(crate) fn binary_counts(
+    pred: ArrayView2<f64>,
+    gt: ArrayView2<bool>,
+    threshold: f64,
+) -> (u64, u64, u64) {
     assert_eq!(
         pred.dim(),
         gt.dim(),
         "prediction and annotation differ in size"
     );
     let (mut tp, mut fp, mut t) = (0u64, 0u64, 0u64);
+    let (pred, gt) = (contiguous(pred), contiguous(gt));
     for (&p, &y) in pred.iter().zip(gt.iter()) {
         let kept = p >= threshold;
         tp += u64::from(kept && y);

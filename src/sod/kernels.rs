@@ -1,9 +1,7 @@
 //! The per-image measures of a soft map that read every pixel: preparation
 //! (PySODMetrics' `prepare_data`), MAE, S-measure and the adaptive threshold.
 
-use ndarray::{Array2, ArrayView2, s};
-
-use crate::metrics::ExactSum;
+use ndarray::{Array2, ArrayView2};
 
 /// `f64` machine epsilon, NumPy's `np.spacing(1)` and MATLAB's `eps`.
 pub(crate) const EPS: f64 = f64::EPSILON;
@@ -14,20 +12,51 @@ pub(crate) fn exact_mean(values: impl Iterator<Item = f64>) -> f64 {
     if n == 0 { 0.0 } else { sum / n as f64 }
 }
 
-/// The sum of signed `values` and their count: the positive and the negative
-/// parts are each summed exactly and rounded once, so the result does not
-/// depend on the order of the values.
+/// The sum of `values` in their order and their count (see [`Sum`]).
 pub(crate) fn signed_sum(values: impl Iterator<Item = f64>) -> (f64, usize) {
-    let (mut pos, mut neg, mut n) = (ExactSum::default(), ExactSum::default(), 0usize);
+    let (mut sum, mut n) = (Sum::default(), 0usize);
     for v in values {
-        if v >= 0.0 {
-            pos.add(v);
-        } else {
-            neg.add(-v);
-        }
+        sum.add(v);
         n += 1;
     }
-    (pos.value() - neg.value(), n)
+    (sum.value(), n)
+}
+
+/// Compensated (Neumaier) summation: deterministic for a fixed order, and
+/// within about one rounding of the exact sum at the sizes of images
+/// (NumPy's pairwise sums, which PySODMetrics uses, are within a few), at a
+/// fraction of the cost of an exact sum.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Sum {
+    sum: f64,
+    comp: f64,
+}
+
+impl Sum {
+    /// Adds `v`.
+    #[inline]
+    pub(crate) fn add(&mut self, v: f64) {
+        let t = self.sum + v;
+        self.comp += if self.sum.abs() >= v.abs() {
+            (self.sum - t) + v
+        } else {
+            (v - t) + self.sum
+        };
+        self.sum = t;
+    }
+
+    /// The sum.
+    pub(crate) fn value(self) -> f64 {
+        self.sum + self.comp
+    }
+}
+
+/// A view as one row-major slice (copied when it is not contiguous).
+pub(crate) fn contiguous<T: Clone>(a: ArrayView2<'_, T>) -> std::borrow::Cow<'_, [T]> {
+    match a.to_slice() {
+        Some(s) => std::borrow::Cow::Borrowed(s),
+        None => std::borrow::Cow::Owned(a.iter().cloned().collect()),
+    }
 }
 
 /// PySODMetrics' `prepare_data` for the prediction: `pred` already divided
@@ -74,9 +103,10 @@ pub fn mae(pred: ArrayView2<f64>, gt: ArrayView2<bool>) -> f64 {
         gt.dim(),
         "prediction and annotation differ in size"
     );
+    let (p, g) = (contiguous(pred), contiguous(gt));
     exact_mean(
-        pred.iter()
-            .zip(gt.iter())
+        p.iter()
+            .zip(g.iter())
             .map(|(&p, &y)| (p - f64::from(u8::from(y))).abs()),
     )
 }
@@ -89,7 +119,7 @@ pub fn mae(pred: ArrayView2<f64>, gt: ArrayView2<bool>) -> f64 {
 /// assert_eq!(affmetrics::sod::adaptive_threshold(array![[0.9, 0.7]].view()), 1.0);
 /// ```
 pub fn adaptive_threshold(pred: ArrayView2<f64>) -> f64 {
-    (2.0 * exact_mean(pred.iter().copied())).min(1.0)
+    (2.0 * exact_mean(contiguous(pred).iter().copied())).min(1.0)
 }
 
 /// The structure measure (S-measure, Fan et al., "Structure-measure: A new
@@ -129,39 +159,52 @@ pub fn smeasure(pred: ArrayView2<f64>, gt: ArrayView2<bool>, alpha: f64) -> f64 
         gt.dim(),
         "prediction and annotation differ in size"
     );
-    let n = gt.len();
-    let fg = gt.iter().filter(|&&y| y).count();
+    let (h, w) = gt.dim();
+    let (p, g) = (contiguous(pred), contiguous(gt));
+    let n = g.len();
+    let fg = g.iter().filter(|&&y| y).count();
     if fg == 0 {
-        return 1.0 - exact_mean(pred.iter().copied());
+        return 1.0 - exact_mean(p.iter().copied());
     }
     if fg == n {
-        return exact_mean(pred.iter().copied());
+        return exact_mean(p.iter().copied());
     }
-    let object = object_score(pred, gt, fg as f64 / n as f64) * alpha;
-    let region = region_score(pred, gt) * (1.0 - alpha);
+    let object = object_score(&p, &g, fg as f64 / n as f64) * alpha;
+    let region = region_score(&p, &g, h, w) * (1.0 - alpha);
     (object + region).max(0.0)
 }
 
 /// `S_o`: the object-aware score of the foreground and of the background.
-fn object_score(pred: ArrayView2<f64>, gt: ArrayView2<bool>, gt_mean: f64) -> f64 {
-    let fg: Vec<f64> = pred
-        .iter()
-        .zip(gt.iter())
-        .filter_map(|(&p, &y)| y.then_some(p))
-        .collect();
-    let bg: Vec<f64> = pred
-        .iter()
-        .zip(gt.iter())
-        .filter_map(|(&p, &y)| (!y).then_some(1.0 - p))
-        .collect();
-    s_object(&fg) * gt_mean + s_object(&bg) * (1.0 - gt_mean)
+fn object_score(pred: &[f64], gt: &[bool], gt_mean: f64) -> f64 {
+    let (mut fg, mut bg, mut n_fg) = (Sum::default(), Sum::default(), 0usize);
+    for (&p, &y) in pred.iter().zip(gt) {
+        if y {
+            fg.add(p);
+            n_fg += 1;
+        } else {
+            bg.add(1.0 - p);
+        }
+    }
+    let n_bg = pred.len() - n_fg;
+    let (m_fg, m_bg) = (fg.value() / n_fg as f64, bg.value() / n_bg as f64);
+    let (mut sq_fg, mut sq_bg) = (Sum::default(), Sum::default());
+    for (&p, &y) in pred.iter().zip(gt) {
+        if y {
+            sq_fg.add((p - m_fg) * (p - m_fg));
+        } else {
+            let q = 1.0 - p;
+            sq_bg.add((q - m_bg) * (q - m_bg));
+        }
+    }
+    s_object(m_fg, sq_fg.value(), n_fg) * gt_mean
+        + s_object(m_bg, sq_bg.value(), n_bg) * (1.0 - gt_mean)
 }
 
-/// `o(x) = 2x̄ / (x̄² + 1 + σ_x + eps)`, `σ_x` with `n − 1` (0 for one value).
-fn s_object(x: &[f64]) -> f64 {
-    let mean = exact_mean(x.iter().copied());
-    let std = if x.len() > 1 {
-        (signed_sum(x.iter().map(|&v| (v - mean) * (v - mean))).0 / (x.len() - 1) as f64).sqrt()
+/// `o(x) = 2x̄ / (x̄² + 1 + σ_x + eps)` from the mean, the centred sum of
+/// squares and the count; `σ_x` with `n − 1` (0 for one value).
+fn s_object(mean: f64, squares: f64, n: usize) -> f64 {
+    let std = if n > 1 {
+        (squares / (n - 1) as f64).sqrt()
     } else {
         0.0
     };
@@ -169,15 +212,12 @@ fn s_object(x: &[f64]) -> f64 {
 }
 
 /// `S_r`: the area-weighted SSIM of the four quadrants around the centroid.
-fn region_score(pred: ArrayView2<f64>, gt: ArrayView2<bool>) -> f64 {
-    let (h, w) = gt.dim();
+fn region_score(pred: &[f64], gt: &[bool], h: usize, w: usize) -> f64 {
     let (mut rows, mut cols, mut count) = (0u128, 0u128, 0u128);
-    for ((r, c), &y) in gt.indexed_iter() {
-        if y {
-            rows += r as u128;
-            cols += c as u128;
-            count += 1;
-        }
+    for (i, _) in gt.iter().enumerate().filter(|(_, y)| **y) {
+        rows += (i / w) as u128;
+        cols += (i % w) as u128;
+        count += 1;
     }
     // NumPy: argwhere(gt).mean(axis=0).round() — the sums are exact
     // integers, one division, round half to even.
@@ -188,33 +228,49 @@ fn region_score(pred: ArrayView2<f64>, gt: ArrayView2<bool>) -> f64 {
     let w_rt = (cy * (w - cx)) as f64 / area;
     let w_lb = ((h - cy) * cx) as f64 / area;
     let w_rb = 1.0 - w_lt - w_rt - w_lb;
-    let q = |r0: usize, r1: usize, c0: usize, c1: usize| {
-        ssim(pred.slice(s![r0..r1, c0..c1]), gt.slice(s![r0..r1, c0..c1]))
-    };
-    q(0, cy, 0, cx) * w_lt
-        + q(0, cy, cx, w) * w_rt
-        + q(cy, h, 0, cx) * w_lb
-        + q(cy, h, cx, w) * w_rb
+    let q = |r: std::ops::Range<usize>, c: std::ops::Range<usize>| ssim(pred, gt, w, r, c);
+    q(0..cy, 0..cx) * w_lt
+        + q(0..cy, cx..w) * w_rt
+        + q(cy..h, 0..cx) * w_lb
+        + q(cy..h, cx..w) * w_rb
 }
 
-/// SSIM of one quadrant as PySODMetrics writes it (0 for an empty one).
-fn ssim(pred: ArrayView2<f64>, gt: ArrayView2<bool>) -> f64 {
-    let n = pred.len();
+/// SSIM of the quadrant `rows × cols` of the row-major `· × w` maps, as
+/// PySODMetrics writes it (0 for an empty quadrant).
+fn ssim(
+    pred: &[f64],
+    gt: &[bool],
+    w: usize,
+    rows: std::ops::Range<usize>,
+    cols: std::ops::Range<usize>,
+) -> f64 {
+    let n = rows.len() * cols.len();
     if n == 0 {
         return 0.0;
     }
-    let y_of = |y: bool| f64::from(u8::from(y));
-    let x = exact_mean(pred.iter().copied());
-    let y = gt.iter().filter(|&&v| v).count() as f64 / n as f64;
+    let quadrant = || {
+        rows.clone().flat_map(move |r| {
+            let span = r * w + cols.start..r * w + cols.end;
+            pred[span.clone()].iter().zip(&gt[span])
+        })
+    };
+    let (mut sum, mut fg) = (Sum::default(), 0usize);
+    for (&p, &g) in quadrant() {
+        sum.add(p);
+        fg += usize::from(g);
+    }
+    let x = sum.value() / n as f64;
+    let y = fg as f64 / n as f64;
+    let (mut sx, mut sy, mut sxy) = (Sum::default(), Sum::default(), Sum::default());
+    for (&p, &g) in quadrant() {
+        let (dp, dg) = (p - x, f64::from(u8::from(g)) - y);
+        sx.add(dp * dp);
+        sy.add(dg * dg);
+        sxy.add(dp * dg);
+    }
     let denom = n as f64 - 1.0 + EPS;
-    let sigma_x = signed_sum(pred.iter().map(|&p| (p - x) * (p - x))).0 / denom;
-    let sigma_y = signed_sum(gt.iter().map(|&g| (y_of(g) - y) * (y_of(g) - y))).0 / denom;
-    let sigma_xy = signed_sum(
-        pred.iter()
-            .zip(gt.iter())
-            .map(|(&p, &g)| (p - x) * (y_of(g) - y)),
-    )
-    .0 / denom;
+    let (sigma_x, sigma_y, sigma_xy) =
+        (sx.value() / denom, sy.value() / denom, sxy.value() / denom);
     let alpha = 4.0 * x * y * sigma_xy;
     let beta = (x * x + y * y) * (sigma_x + sigma_y);
     if alpha != 0.0 {

@@ -1,4 +1,4 @@
-//! Salient-object measures of soft maps, exact to PySODMetrics: MAE,
+//! Salient-object measures of soft maps, equal to PySODMetrics' (to 1e-12): MAE,
 //! S-measure, E-measure, F-measure (adaptive, mean, max, precision–recall
 //! curves) and the weighted F-measure; docs/metrics.md §8 and docs/sod.md.
 //!
@@ -127,6 +127,8 @@ pub fn measure_soft(
     scratch: &mut SodScratch,
 ) -> SodScores {
     let threshold = adaptive_threshold(pred);
+    // The adaptive F- and E-measure keep the same pixels.
+    let (tp, fp, gt_count) = curves::binary_counts(pred, gt, threshold);
     let params = FbetaParams {
         beta: opts.wfm_beta,
         ..FbetaParams::default()
@@ -135,8 +137,8 @@ pub fn measure_soft(
         mae: mae(pred, gt),
         smeasure: smeasure(pred, gt, opts.alpha),
         wfmeasure: weighted_fmeasure(pred, gt, &params, &mut scratch.wfm).map(|r| r.fbeta),
-        fm_adaptive: fmeasure_at(pred, gt, threshold, opts.fm_beta2),
-        em_adaptive: emeasure_at(pred, gt, threshold),
+        fm_adaptive: curves::fmeasure_from_counts(tp, fp, gt_count, opts.fm_beta2),
+        em_adaptive: emeasure_from_counts(tp, fp, gt_count, gt.len() as u64),
         counts: ThresholdCounts::new(pred, gt),
     }
 }

@@ -3,7 +3,8 @@
 
 use ndarray::ArrayView2;
 
-use crate::metrics::{DistanceTransform, ExactSum, FbetaParams, FbetaResult, GaussianFilter};
+use super::kernels::{Sum, contiguous};
+use crate::metrics::{DistanceTransform, FbetaParams, FbetaResult, GaussianFilter};
 
 /// Reusable buffers of [`weighted_fmeasure`]: keep one per thread.
 #[derive(Debug, Clone, Default)]
@@ -14,13 +15,17 @@ pub struct WfmScratch {
     e: Vec<f64>,
     et: Vec<f64>,
     ea: Vec<f64>,
+    /// `2 − exp(α·√d²)` by squared distance `d²`, filled as met (NaN: not
+    /// yet): the same values as computing them, one `exp` per distance.
+    importance: Vec<f64>,
 }
 
 /// The weighted F-measure (Margolin, Zelnik-Manor, Tal, CVPR 2014) of a map
 /// `pred` in `[0, 1]` against `gt`, as [`weighted_fbeta`](crate::weighted_fbeta)
 /// defines it (docs/metrics.md §2), computed over the whole image with the
-/// separable 7×7 filter (equal to the direct convolution within a few ulps).
-/// `None` when `gt` has no pixel.
+/// separable 7×7 filter (equal to the direct convolution within a few ulps)
+/// and compensated sums in row-major order (equal to the exact sums within
+/// about one rounding). `None` when `gt` has no pixel.
 ///
 /// `params.beta` is the β of `F = (1+β²)·R·P / (eps + R + β²·P)`:
 /// PySODMetrics' `WeightedFmeasure(beta=b)` weighs with `b` where this
@@ -54,7 +59,7 @@ pub fn weighted_fmeasure(
     let (rows, cols) = gt.dim();
     let s = scratch;
     s.gt.clear();
-    s.gt.extend(gt.iter().copied());
+    s.gt.extend_from_slice(&contiguous(gt));
     let sum_y = s.gt.iter().filter(|&&y| y).count();
     if sum_y == 0 || !s.dt.compute_slice(&s.gt, rows, cols) {
         return None;
@@ -62,16 +67,20 @@ pub fn weighted_fmeasure(
     // E = |Ŷ − Y|; Et(x) = E(x) on the annotation, else E at its nearest pixel.
     s.e.clear();
     s.e.extend(
-        pred.iter()
+        contiguous(pred)
+            .iter()
             .zip(&s.gt)
             .map(|(&p, &y)| (p - f64::from(u8::from(y))).abs()),
     );
     s.et.clear();
-    s.et.resize(rows * cols, 0.0);
     let (near_r, near_c) = (s.dt.nearest_rows(), s.dt.nearest_cols());
-    for i in 0..rows * cols {
-        s.et[i] = s.e[near_r[i] as usize * cols + near_c[i] as usize];
-    }
+    let e = &s.e;
+    s.et.extend(
+        near_r
+            .iter()
+            .zip(near_c)
+            .map(|(&r, &c)| e[r as usize * cols + c as usize]),
+    );
     // EA = Et ∗ K.
     let filter = match &mut s.filter {
         Some(f) if f.matches(params.kernel_size, params.sigma) => f,
@@ -79,13 +88,27 @@ pub fn weighted_fmeasure(
     };
     filter.apply(&s.et, rows, cols, &mut s.ea);
     let alpha = 0.5f64.ln() / 5.0;
-    let (mut fnw, mut fpw) = (ExactSum::default(), ExactSum::default());
-    for i in 0..rows * cols {
-        if s.gt[i] {
-            fnw.add(s.e[i].min(s.ea[i]));
-        } else {
-            let d = s.dt.distance(i / cols, i % cols);
-            fpw.add(s.e[i] * (2.0 - (alpha * d).exp()));
+    let (mut fnw, mut fpw) = (Sum::default(), Sum::default());
+    for r in 0..rows {
+        for c in 0..cols {
+            let i = r * cols + c;
+            if s.gt[i] {
+                fnw.add(s.e[i].min(s.ea[i]));
+            } else if s.e[i] != 0.0 {
+                // Where the prediction is right (E = 0) Ew is 0 whatever B is.
+                let dr = r.abs_diff(near_r[i] as usize);
+                let dc = c.abs_diff(near_c[i] as usize);
+                let d2 = dr * dr + dc * dc;
+                if d2 >= s.importance.len() {
+                    s.importance.resize(d2 + 1, f64::NAN);
+                }
+                let mut b = s.importance[d2];
+                if b.is_nan() {
+                    b = 2.0 - (alpha * (d2 as f64).sqrt()).exp();
+                    s.importance[d2] = b;
+                }
+                fpw.add(s.e[i] * b);
+            }
         }
     }
     Some(FbetaResult::from_weighted_errors(
