@@ -14,6 +14,7 @@ mod overlay;
 mod paths;
 mod plot;
 mod plot_series;
+mod plot_sod;
 mod report;
 mod rescale;
 mod score;

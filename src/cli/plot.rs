@@ -36,6 +36,11 @@ pub enum Figure {
     Bins(BinsPlot),
     /// A confusion matrix (`score --confusion`) as a heat map.
     Confusion(ConfusionPlot),
+    /// Precision–recall curves of soft maps (`sod --curves`), one per model.
+    Pr(super::plot_sod::PrPlot),
+    /// F-measure (or E-measure, precision, recall) against the threshold
+    /// (`sod --curves`), one line per model.
+    Fcurve(super::plot_sod::FcurvePlot),
 }
 
 /// A heat map of a confusion matrix written by `score --confusion` (CSV or
@@ -193,6 +198,8 @@ pub fn run(args: PlotArgs) -> Result<(), CliError> {
         Figure::Classes(a) => classes(a),
         Figure::Bins(a) => bins(a),
         Figure::Confusion(a) => confusion(a),
+        Figure::Pr(a) => super::plot_sod::pr(a),
+        Figure::Fcurve(a) => super::plot_sod::fcurve(a),
     }
 }
 

@@ -9,6 +9,7 @@
 //! | [`sweep_curves`] | one line with markers per model over categorical scale factors |
 //! | [`class_bars`] | grouped vertical bars, one group per class, one bar per model |
 //! | [`confusion_heatmap`] | a confusion matrix ([`read_confusion`]) as a heat map |
+//! | [`pr_curves_to`], [`threshold_curves_to`] | precision–recall curves and a measure against the threshold (soft maps), one line per model |
 //!
 //! The format follows the extension of the output path (`.png`, `.svg` or
 //! `.tex`) and files are written atomically; the `…_to` variants take a
@@ -56,6 +57,7 @@ mod sweep;
 mod tex;
 mod text;
 mod theme;
+mod xy;
 
 pub use bars::{class_bars, class_bars_to};
 pub use boxes::{BoxSeries, occupancy_boxes, occupancy_boxes_to};
@@ -66,5 +68,6 @@ pub use output::{CSS_PX_PER_INCH, DEFAULT_DPI, FigureFormat, Target};
 pub use series::{Series, Value};
 pub use sweep::{sweep_curves, sweep_curves_to};
 pub use theme::PALETTE;
+pub use xy::{XyCurve, pr_curves, pr_curves_to, threshold_curves_to};
 // The bundled font, also used by the overlays' legend strip.
 pub(crate) use theme::DEJAVU_SANS;

@@ -45,7 +45,7 @@ pub use kernels::{adaptive_threshold, mae, normalize_prediction, smeasure};
 pub use npy::NpyKind;
 pub use npy::parse_npy_f64;
 pub use read::{SoftReader, gt_foreground};
-pub use report::{SodCsvWriter, curves_csv, sod_csv, sod_json, sod_table};
+pub use report::{SodCsvWriter, curves_csv, read_curves_csv, sod_csv, sod_json, sod_table};
 pub use run::{SodImageRecord, SodRun};
 pub use wfm::{WfmScratch, weighted_fmeasure};
 

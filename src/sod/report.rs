@@ -177,3 +177,48 @@ fn mean_max(curve: &[f64]) -> (f64, f64) {
 fn csv_err(e: csv::Error) -> Error {
     Error::io("<per-image output>", std::io::Error::other(e.to_string()))
 }
+
+/// Reads a `--curves` file back ([`curves_csv`]'s layout: the header, then
+/// thresholds 0..=255 in order, finite values in `[0, ∞)`); the error names
+/// the file and the line.
+pub fn read_curves_csv(path: &std::path::Path) -> Result<super::SodCurves> {
+    let text = crate::io::read_text_limited(path, 1 << 20)?;
+    let bad = |reason: String| Error::format(path, reason);
+    let mut lines = text.lines();
+    if lines.next().map(str::trim) != Some("threshold,precision,recall,fmeasure,emeasure") {
+        return Err(bad(
+            "not a curves file of `affmetrics sod --curves` (header threshold,precision,recall,fmeasure,emeasure)".into(),
+        ));
+    }
+    let mut c = super::SodCurves::default();
+    for (t, line) in lines.enumerate() {
+        let cells: Vec<&str> = line.trim().split(',').collect();
+        let nums: Option<Vec<f64>> = cells.iter().map(|v| v.parse::<f64>().ok()).collect();
+        let ok = match &nums {
+            Some(v) => {
+                v.len() == 5
+                    && v[0] == t as f64
+                    && v[1..].iter().all(|x| x.is_finite() && *x >= 0.0)
+            }
+            None => false,
+        };
+        if !ok || t >= THRESHOLDS {
+            return Err(bad(format!(
+                "line {}: expected threshold {t} and four finite non-negative numbers, got {line:?}",
+                t + 2
+            )));
+        }
+        let v = nums.unwrap_or_default();
+        c.precision.push(v[1]);
+        c.recall.push(v[2]);
+        c.fmeasure.push(v[3]);
+        c.emeasure.push(v[4]);
+    }
+    if c.precision.len() != THRESHOLDS {
+        return Err(bad(format!(
+            "{} thresholds, expected 256 (0..255)",
+            c.precision.len()
+        )));
+    }
+    Ok(c)
+}

@@ -436,3 +436,119 @@ fn sod_refuses_a_lying_npy_header_before_allocating() {
     let out = sod(dir.path()).output().unwrap();
     assert_eq!(out.status.code(), Some(1));
 }
+
+/// `sod --curves` of the fixtures, into `dir/<name>.csv`.
+fn fixture_curves(dir: &Path, name: &str, extra: &[&str]) -> std::path::PathBuf {
+    let fixtures = root().join("fixtures/sod");
+    let out = dir.join(format!("{name}.csv"));
+    let run = affmetrics()
+        .arg("sod")
+        .arg(fixtures.join("pred"))
+        .arg(fixtures.join("gt"))
+        .args(["-q", "--curves"])
+        .arg(&out)
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    out
+}
+
+#[cfg(feature = "plot")]
+#[test]
+fn plot_pr_and_fcurve_draw_png_svg_and_tex() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = fixture_curves(dir.path(), "a", &[]);
+    let b = fixture_curves(dir.path(), "b", &["--no-normalize"]);
+    for (kind, ext) in [
+        ("pr", "png"),
+        ("pr", "svg"),
+        ("pr", "tex"),
+        ("fcurve", "png"),
+        ("fcurve", "svg"),
+        ("fcurve", "tex"),
+    ] {
+        let out = dir.path().join(format!("{kind}.{ext}"));
+        let run = affmetrics()
+            .args([
+                "plot",
+                kind,
+                &format!("norm={}", a.display()),
+                &format!("raw={}", b.display()),
+                "-o",
+            ])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(
+            run.status.success(),
+            "{kind} {ext}: {}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        let bytes = std::fs::read(&out).unwrap();
+        match ext {
+            "png" => {
+                let img = image::load_from_memory(&bytes).unwrap();
+                assert!(img.width() > 300 && img.height() > 200);
+            }
+            "svg" => {
+                let text = String::from_utf8(bytes).unwrap();
+                roxmltree::Document::parse(&text).unwrap();
+                assert!(text.contains("norm") && text.contains("raw"));
+            }
+            _ => {
+                let text = String::from_utf8(bytes).unwrap();
+                assert_eq!(text.matches("\\addplot").count(), 2, "{text}");
+                assert!(text.contains("\\addlegendentry{raw}"));
+            }
+        }
+    }
+    // The F curve has the 256 thresholds of the file, x from 0 to 5 ticks.
+    let tex = std::fs::read_to_string(dir.path().join("fcurve.tex")).unwrap();
+    assert!(
+        tex.contains("xticklabels={{0},{51},{102},{153},{204},{255}}"),
+        "{tex}"
+    );
+}
+
+#[cfg(feature = "plot")]
+#[test]
+fn plot_pr_refuses_a_bad_curves_file_and_an_output_on_its_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = fixture_curves(dir.path(), "a", &[]);
+    let text = std::fs::read_to_string(&a).unwrap();
+    let cut = dir.path().join("cut.csv");
+    std::fs::write(&cut, text.lines().take(100).collect::<Vec<_>>().join("\n")).unwrap();
+    let bad = dir.path().join("bad.csv");
+    std::fs::write(&bad, text.replacen("\n3,", "\n3,NaN", 1)).unwrap();
+    for (file, words) in [(&cut, "256"), (&bad, "line 5")] {
+        let out = affmetrics()
+            .args(["plot", "pr"])
+            .arg(file)
+            .arg("-o")
+            .arg(dir.path().join("x.png"))
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(1));
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(
+            err.contains(file.file_name().unwrap().to_str().unwrap()) && err.contains(words),
+            "{err}"
+        );
+        assert!(!dir.path().join("x.png").exists());
+    }
+    let before = std::fs::read(&a).unwrap();
+    let out = affmetrics()
+        .args(["plot", "fcurve"])
+        .arg(&a)
+        .arg("-o")
+        .arg(&a)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert_eq!(std::fs::read(&a).unwrap(), before);
+}
