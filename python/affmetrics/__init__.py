@@ -92,6 +92,13 @@ def _int(name: str, v: Any, lo: int, hi: int, none_ok: bool = True) -> Any:
     return int(v)
 
 
+def _real(name: str, v: Any) -> float:
+    """``v`` checked to be a real number (``True`` is not ``beta=1``)."""
+    if isinstance(v, bool) or not isinstance(v, (int, float, _np.integer, _np.floating)):
+        raise TypeError(f"{name} must be a number, not {type(v).__name__}")
+    return float(v)
+
+
 def _label(name: str, v: Any) -> Any:
     return _int(name, v, 0, 65535)
 
@@ -170,7 +177,9 @@ class Evaluator:
     ``affmetrics score`` does over two folders.
 
     Classes: ``num_classes=N``, ``class_names=[...]`` or ``preset="umd"|"choc"``;
-    ``background`` (default 0; ``None``: every class counts in the means),
+    ``background`` (default 0, left out of the means as by ``affmetrics
+    score``; ``None``: every class counts in the means, as torchmetrics and
+    mmseg average; ``compute()["mean_classes"]`` lists the classes a mean covers),
     ``ignore_index`` (annotation pixels that count nowhere, e.g. 255).
     ``metrics``: ``"all"`` (default), ``"jaccard"``, ``"fwb"``, or a list.
     ``keep_per_image`` keeps each pair's counts (a few hundred bytes per pair,
@@ -202,7 +211,7 @@ class Evaluator:
             ignore_index=_label("ignore_index", ignore_index),
             jaccard=jaccard,
             fwb=fwb,
-            beta=beta,
+            beta=_real("beta", beta),
             fwb_legacy_beta=fwb_legacy_beta,
             keep_per_image=keep_per_image,
         )
@@ -245,7 +254,8 @@ class Evaluator:
         group_by: Optional[str] = None,
     ) -> Dict[str, Any]:
         """The summary: the schema of ``affmetrics score --json`` (fractions in
-        [0, 1], ``None`` where undefined). ``bootstrap=B`` adds percentile
+        [0, 1], ``None`` where undefined), plus ``mean_classes``: the ids of
+        the classes the means are over (all but ``background``). ``bootstrap=B`` adds percentile
         intervals (``jaccard_ci``: ``[lo, hi]``, ...) from ``B`` resamples of
         the images, as ``score --bootstrap B --seed S`` does; with
         ``group_by="dir:N"`` or ``"regex:PATTERN"`` (``--group-by``) the
@@ -312,6 +322,11 @@ class Evaluator:
             return {"state": self._inner.state(), "max_pixels": self._max_pixels}
 
     def __setstate__(self, state: Dict[str, Any]) -> None:
+        if not isinstance(state, dict) or not isinstance(state.get("state"), bytes):
+            raise ValueError(
+                "not an affmetrics evaluator state: expected the dict Evaluator.__getstate__ makes "
+                "({'state': bytes, 'max_pixels': int})"
+            )
         self._lock = _threading.RLock()
         self._max_pixels = _int("max_pixels", state.get("max_pixels", MAX_PIXELS), 1, 1 << 62)
         self._inner = _affmetrics._Evaluator.from_state(state["state"])
@@ -383,7 +398,7 @@ def score(
         hidden=hidden,
         jaccard=jaccard,
         fwb=fwb,
-        beta=beta,
+        beta=_real("beta", beta),
         fwb_legacy_beta=fwb_legacy_beta,
         jobs=_int("jobs", jobs, 0, _MAX_JOBS, none_ok=False),
         bootstrap=_resamples(bootstrap),
@@ -400,10 +415,15 @@ def score(
 
 def weighted_fbeta(pred: Any, gt: Any, beta: float = 1.0, *, fwb_legacy_beta: bool = False) -> Optional[float]:
     """Weighted F-beta (Margolin et al. 2014, docs/metrics.md §2) of one class
-    given as two boolean (or 0/1) ``(H, W)`` masks; ``None`` when the
-    annotation has no pixel of the class."""
+    given as two boolean (or integer 0/1) ``(H, W)`` masks; ``None`` when the
+    annotation has no pixel of the class. Any other value is a ``ValueError``
+    (a label mask is not binarised): for class ``c`` of label masks pass
+    ``pred == c, gt == c``."""
     return _affmetrics.weighted_fbeta(
-        _array(pred, "prediction"), _array(gt, "annotation"), beta=beta, fwb_legacy_beta=fwb_legacy_beta
+        _array(pred, "prediction"),
+        _array(gt, "annotation"),
+        beta=_real("beta", beta),
+        fwb_legacy_beta=fwb_legacy_beta,
     )
 
 

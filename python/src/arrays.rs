@@ -111,13 +111,14 @@ pub fn labels<'py>(
     role: &Role<'_>,
 ) -> PyResult<Labels<'py>> {
     let arr = as_ndarray(obj)?;
-    check_ndim(&arr, ndims, role)?;
+    // The dtype first: float scores of shape (N, C, H, W) need an argmax
+    // over the class axis, not the squeeze a shape message would suggest.
     let dtype = arr.dtype();
     let kind = dtype.kind();
     if kind != b'i' && kind != b'u' {
         let hint = match kind {
             b'f' | b'c' => {
-                " (label masks hold integer class ids: take the argmax of the scores, or round and cast with .astype(np.int64))"
+                " (label masks hold integer class ids: for scores or logits take the argmax over the class axis, e.g. logits.argmax(1) for (N, C, H, W) or .argmax(0) for (C, H, W); for rounded ids cast with .astype(np.int64))"
             }
             b'b' => {
                 " (a boolean mask: cast it with .astype(np.uint8), or use weighted_fbeta for one class)"
@@ -129,6 +130,7 @@ pub fn labels<'py>(
             format!("has dtype {}, not an integer dtype{hint}", dtype_name(&arr)),
         ));
     }
+    check_ndim(&arr, ndims, role)?;
     macro_rules! convert {
         ($t:ty) => {{
             let a = arr
@@ -181,13 +183,26 @@ pub fn labels<'py>(
     }
 }
 
-/// A boolean (or 0/1 integer) mask of one class as `u16` 0/1: nonzero is 1.
+/// A boolean (or integer 0/1) mask of one class as `u16` 0/1. Any other
+/// value is an error naming the values found: a label mask of several
+/// classes would otherwise be binarised without a word (all 7s against all
+/// 3s scoring 1.0).
 pub fn binary<'py>(obj: &Bound<'py, PyAny>, role: &Role<'_>) -> PyResult<ArrayD<u16>> {
     let arr = as_ndarray(obj)?;
-    check_ndim(&arr, &[2], role)?;
     let dtype = arr.dtype();
-    macro_rules! nonzero {
-        ($t:ty, $zero:expr) => {{
+    let (kind, size) = (dtype.kind(), dtype.itemsize());
+    if !matches!((kind, size), (b'b', 1) | (b'u' | b'i', 1 | 2 | 4 | 8)) {
+        return Err(value_error(
+            role,
+            format!(
+                "has dtype {}; a class mask is boolean or integer 0/1 (threshold scores first, e.g. probs > 0.5)",
+                dtype_name(&arr)
+            ),
+        ));
+    }
+    check_ndim(&arr, &[2], role)?;
+    macro_rules! zero_one {
+        ($t:ty) => {{
             let a = arr
                 .cast::<PyArrayDyn<$t>>()
                 .map_err(|e| PyValueError::new_err(e.to_string()))?;
@@ -195,31 +210,89 @@ pub fn binary<'py>(obj: &Bound<'py, PyAny>, role: &Role<'_>) -> PyResult<ArrayD<
                 .try_readonly()
                 .map_err(|e| value_error(role, e.to_string()))?;
             let view = ro.as_array();
-            Ok(arr.py().detach(|| {
-                view.mapv(|v| u16::from(v != $zero))
-                    .as_standard_layout()
-                    .into_owned()
-            }))
+            arr.py()
+                .detach(|| convert_zero_one(view))
+                .map_err(|found| not_zero_one(role, &found))
         }};
     }
-    match (dtype.kind(), dtype.itemsize()) {
-        (b'b', 1) => nonzero!(bool, false),
-        (b'u', 1) => nonzero!(u8, 0),
-        (b'u', 2) => nonzero!(u16, 0),
-        (b'u', 4) => nonzero!(u32, 0),
-        (b'u', 8) => nonzero!(u64, 0),
-        (b'i', 1) => nonzero!(i8, 0),
-        (b'i', 2) => nonzero!(i16, 0),
-        (b'i', 4) => nonzero!(i32, 0),
-        (b'i', 8) => nonzero!(i64, 0),
-        _ => Err(value_error(
-            role,
-            format!(
-                "has dtype {}; a class mask is boolean or integer 0/1 (threshold scores first, e.g. probs > 0.5)",
-                dtype_name(&arr)
-            ),
-        )),
+    match (kind, size) {
+        (b'b', _) => {
+            let a = arr
+                .cast::<PyArrayDyn<bool>>()
+                .map_err(|e| PyValueError::new_err(e.to_string()))?;
+            let ro = a
+                .try_readonly()
+                .map_err(|e| value_error(role, e.to_string()))?;
+            let view = ro.as_array();
+            Ok(arr
+                .py()
+                .detach(|| view.mapv(u16::from).as_standard_layout().into_owned()))
+        }
+        (b'u', 1) => zero_one!(u8),
+        (b'u', 2) => zero_one!(u16),
+        (b'u', 4) => zero_one!(u32),
+        (b'u', 8) => zero_one!(u64),
+        (b'i', 1) => zero_one!(i8),
+        (b'i', 2) => zero_one!(i16),
+        (b'i', 4) => zero_one!(i32),
+        _ => zero_one!(i64),
     }
+}
+
+/// An integer 0/1 mask as `u16`; otherwise every value that is neither,
+/// with its pixel count.
+fn convert_zero_one<T: Label>(view: ArrayViewD<'_, T>) -> Result<ArrayD<u16>, Offending> {
+    let mut bad = false;
+    let out = view.mapv(|v| match v.wide() {
+        0 => 0,
+        1 => 1,
+        _ => {
+            bad = true;
+            0
+        }
+    });
+    if !bad {
+        return Ok(out.as_standard_layout().into_owned());
+    }
+    let mut counts = BTreeMap::<i128, u64>::new();
+    for &v in view.iter() {
+        let w = v.wide();
+        if w != 0 && w != 1 {
+            *counts.entry(w).or_default() += 1;
+        }
+    }
+    Err(counts.into_iter().collect())
+}
+
+fn not_zero_one(role: &Role<'_>, found: &[(i128, u64)]) -> PyErr {
+    let mut shown: Vec<String> = found
+        .iter()
+        .take(10)
+        .map(|(v, n)| format!("{v} ({n} px)"))
+        .collect();
+    if found.len() > 10 {
+        shown.push(format!("and {} more values", found.len() - 10));
+    }
+    value_error(
+        role,
+        format!(
+            "holds values other than 0 and 1: {}; it is the mask of one class (boolean or 0/1): for a label mask pass pred == c and gt == c",
+            shown.join(", ")
+        ),
+    )
+}
+
+/// Refuses a mask without pixels (`(0, W)`, `(H, 0)`), as the command line
+/// refuses such a `.npy`: it would count as an image with nothing in it.
+pub fn check_not_empty(shape: &[usize], role: &Role<'_>) -> PyResult<()> {
+    let n = shape.len();
+    if n >= 2 && (shape[n - 2] == 0 || shape[n - 1] == 0) {
+        return Err(value_error(
+            role,
+            format!("has shape {shape:?}: an empty mask has no pixels to score"),
+        ));
+    }
+    Ok(())
 }
 
 fn dtype_name(arr: &Bound<'_, PyUntypedArray>) -> String {
@@ -238,10 +311,18 @@ fn check_ndim(arr: &Bound<'_, PyUntypedArray>, ndims: &[usize], role: &Role<'_>)
         [2, 3] => "a 2-D (H, W) array or a 3-D (N, H, W) batch".to_string(),
         _ => format!("{ndims:?}-D"),
     };
+    let max = ndims.iter().copied().max().unwrap_or(2);
+    let hint = if arr.ndim() > max && arr.shape().contains(&1) {
+        " (squeeze the size-1 channel axis, e.g. mask[..., 0] or mask.squeeze(1))"
+    } else if arr.ndim() > max {
+        " (one class id per pixel: for one-hot or score maps take the argmax over the class axis, e.g. .argmax(1) for (N, C, H, W))"
+    } else {
+        ""
+    };
     Err(value_error(
         role,
         format!(
-            "has shape {:?} ({}-D); expected {want} of class ids (squeeze channel axes, e.g. mask[..., 0] or mask.squeeze(1))",
+            "has shape {:?} ({}-D); expected {want} of class ids{hint}",
             arr.shape(),
             arr.ndim()
         ),
@@ -268,7 +349,7 @@ macro_rules! impl_label {
         }
     )*};
 }
-impl_label!(u8, u32, u64, i8, i16, i32, i64);
+impl_label!(u8, u16, u32, u64, i8, i16, i32, i64);
 
 fn convert_checked<T: Label>(
     view: ArrayViewD<'_, T>,

@@ -17,8 +17,9 @@ use pyo3::types::PyBytes;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::arrays::{Labels, Role, label_message, labels, offending_u16};
+use crate::arrays::{Labels, Role, check_not_empty, label_message, labels, offending_u16};
 use crate::convert::{guarded, py_err, to_py};
+use crate::keys::{auto_number, context_of, next_free_auto, quoted};
 use crate::options;
 
 /// The measures of one pair, kept for `per_image` (counts and F-beta
@@ -120,22 +121,6 @@ pub struct PyEvaluator {
     scratch: FbetaScratch,
 }
 
-/// A key as Python shows a string: `'a'`.
-pub fn quoted(key: &str) -> String {
-    if key.contains('\'') || key.contains('\\') || key.chars().any(char::is_control) {
-        format!("{key:?}")
-    } else {
-        format!("'{key}'")
-    }
-}
-
-fn context_of(key: &str, index: Option<usize>) -> String {
-    match index {
-        Some(i) => format!("batch index {i} (key {})", quoted(key)),
-        None => format!("key {}", quoted(key)),
-    }
-}
-
 impl PyEvaluator {
     fn from_parts(
         classes: ClassSet,
@@ -160,12 +145,22 @@ impl PyEvaluator {
     }
 
     /// Keys for `n` new pairs: the given ones (checked for repeats, within
-    /// the call and against the pairs already counted), or made-up ones.
-    fn new_keys(&self, given: Option<Vec<String>>, n: usize) -> PyResult<Vec<(String, bool)>> {
+    /// the call, against the keys already given and against the automatic
+    /// keys already handed out), or made-up ones that skip every given key.
+    /// Also the automatic counter once these are added.
+    fn new_keys(
+        &self,
+        given: Option<Vec<String>>,
+        n: usize,
+    ) -> PyResult<(Vec<(String, bool)>, u64)> {
         match given {
-            None => Ok((0..n as u64)
-                .map(|i| (format!("{:06}", self.next_auto + i), true))
-                .collect()),
+            None => {
+                let mut next = self.next_auto;
+                let keys = (0..n)
+                    .map(|_| (next_free_auto(&mut next, &self.keys), true))
+                    .collect();
+                Ok((keys, next))
+            }
             Some(keys) => {
                 if keys.len() != n {
                     return Err(PyValueError::new_err(format!(
@@ -181,21 +176,29 @@ impl PyEvaluator {
                             quoted(k)
                         )));
                     }
+                    if auto_number(k).is_some_and(|i| i < self.next_auto) {
+                        return Err(PyValueError::new_err(format!(
+                            "key {} is the automatic key of an earlier pair given without a key: give every pair a key, or none",
+                            quoted(k)
+                        )));
+                    }
                 }
-                Ok(keys.into_iter().map(|k| (k, false)).collect())
+                Ok((
+                    keys.into_iter().map(|k| (k, false)).collect(),
+                    self.next_auto,
+                ))
             }
         }
     }
 
-    fn add(&mut self, keys: Vec<(String, bool)>, measured: Vec<MeasuredPair>) {
+    fn add(&mut self, keys: Vec<(String, bool)>, next_auto: u64, measured: Vec<MeasuredPair>) {
+        self.next_auto = next_auto;
         for ((key, auto), (size, counts, fwb)) in keys.into_iter().zip(measured) {
             let fwb_values: Option<Vec<Option<f64>>> = fwb
                 .as_ref()
                 .map(|v| v.iter().map(|r| r.map(|r| r.fbeta)).collect());
             self.acc.add_image(counts.as_deref(), fwb_values.as_deref());
-            if auto {
-                self.next_auto += 1;
-            } else {
+            if !auto {
                 self.keys.insert(key.clone());
             }
             if let Some(records) = &mut self.records {
@@ -280,6 +283,8 @@ impl PyEvaluator {
         let gt_l: Labels<'py> = labels(py, gt, &[2, 3], &role("annotation"))?;
         let pred_l: Labels<'py> = labels(py, pred, &[2, 3], &role("prediction"))?;
         let (pv, gv) = (pred_l.view(), gt_l.view());
+        check_not_empty(gv.shape(), &role("annotation"))?;
+        check_not_empty(pv.shape(), &role("prediction"))?;
         if pv.shape() != gv.shape() {
             return Err(PyValueError::new_err(format!(
                 "{context}: shape mismatch: the prediction has shape {:?} but the annotation {:?}",
@@ -299,7 +304,7 @@ impl PyEvaluator {
                     "keys= is for a (N, H, W) batch; give key= for one pair",
                 ));
             }
-            let new_keys = self.new_keys(key.map(|k| vec![k]), 1)?;
+            let (new_keys, next_auto) = self.new_keys(key.map(|k| vec![k]), 1)?;
             let (p2, g2) = (
                 pv.into_dimensionality::<Ix2>().map_err(dim_err)?,
                 gv.into_dimensionality::<Ix2>().map_err(dim_err)?,
@@ -308,7 +313,11 @@ impl PyEvaluator {
             let ctx = context.as_str();
             let r = guarded(py, || engine.measure(p2, g2, ctx, scratch))?;
             let (counts, fwb) = r.map_err(PyValueError::new_err)?;
-            self.add(new_keys, vec![((g2.ncols(), g2.nrows()), counts, fwb)]);
+            self.add(
+                new_keys,
+                next_auto,
+                vec![((g2.ncols(), g2.nrows()), counts, fwb)],
+            );
             return Ok(borrowed);
         }
         if key.is_some() {
@@ -317,7 +326,7 @@ impl PyEvaluator {
             ));
         }
         let n = gv.len_of(Axis(0));
-        let new_keys = self.new_keys(keys, n)?;
+        let (new_keys, next_auto) = self.new_keys(keys, n)?;
         let pool = batch_pool()?;
         let results: Vec<Result<MeasuredPair, String>> = guarded(py, || {
             pool.install(|| {
@@ -346,7 +355,7 @@ impl PyEvaluator {
             .into_iter()
             .collect::<Result<Vec<_>, String>>()
             .map_err(PyValueError::new_err)?;
-        self.add(new_keys, measured);
+        self.add(new_keys, next_auto, measured);
         Ok(borrowed)
     }
 
@@ -396,8 +405,9 @@ impl PyEvaluator {
                 Some(b.map_err(py_err)?)
             }
         };
-        let doc =
-            options::summary_document(&summary, self.config(), Default::default(), boot.as_ref());
+        let mut extra = serde_json::Map::new();
+        extra.insert("mean_classes".into(), options::mean_classes(&self.classes));
+        let doc = options::summary_document(&summary, self.config(), extra, boot.as_ref());
         to_py(py, &doc)
     }
 
@@ -455,17 +465,16 @@ impl PyEvaluator {
                 quoted(k)
             )));
         }
+        let given: HashSet<String> = self.keys.union(&other.keys).cloned().collect();
         let mut records = None;
         if let (Some(mine), Some(theirs)) = (&self.records, &other.records) {
-            let mut next = self.next_auto;
-            let mut merged = mine.clone();
-            for r in theirs {
-                let mut r = r.clone();
-                if r.auto {
-                    r.key = format!("{next:06}");
-                    next += 1;
-                }
-                merged.push(r);
+            // The automatic keys of both, numbered again in order (this
+            // evaluator's first) past every key given to either: a key
+            // given to one never meets an automatic key of the other.
+            let mut next = 0;
+            let mut merged: Vec<Record> = mine.iter().chain(theirs).cloned().collect();
+            for r in merged.iter_mut().filter(|r| r.auto) {
+                r.key = next_free_auto(&mut next, &given);
             }
             records = Some((merged, next));
         }
@@ -473,7 +482,7 @@ impl PyEvaluator {
         acc.checked_merge(&other.acc)
             .map_err(|e| PyValueError::new_err(format!("cannot merge: {e}")))?;
         self.acc = acc;
-        self.keys.extend(other.keys.iter().cloned());
+        self.keys = given;
         match records {
             Some((merged, next)) => {
                 self.records = Some(merged);
@@ -565,11 +574,15 @@ impl PyEvaluator {
         if user_keys.len() != p.keys.len() {
             return Err(bad("a key appears twice".into()));
         }
-        if p.next_auto.checked_add(p.keys.len() as u64) != Some(images) {
+        // The automatic counter skips the numbers given keys spell, so it
+        // may run ahead of the pairs counted without a key (never behind),
+        // by at most one number per given key.
+        let auto_images = images.checked_sub(p.keys.len() as u64);
+        if auto_images.is_none_or(|a| a > p.next_auto) || p.next_auto > images {
             return Err(bad(format!(
-                "{} automatic and {} given keys for {images} images",
-                p.next_auto,
-                p.keys.len()
+                "{} given keys and an automatic counter of {} for {images} images",
+                p.keys.len(),
+                p.next_auto
             )));
         }
         let mut ev = Self::from_parts(state.classes, metrics, fbeta, p.records.is_some());
@@ -578,6 +591,7 @@ impl PyEvaluator {
             let n = ev.classes.len();
             let mut acc = Accumulator::new(n, metrics);
             let mut keys = HashSet::new();
+            let mut all_keys = HashSet::new();
             for r in records {
                 let counts_ok = match &r.counts {
                     Some(c) => metrics.jaccard && c.len() == n,
@@ -593,8 +607,17 @@ impl PyEvaluator {
                         quoted(&r.key)
                     )));
                 }
-                if !r.auto && !keys.insert(r.key.clone()) {
+                if !all_keys.insert(r.key.as_str()) {
                     return Err(bad(format!("key {} appears twice", quoted(&r.key))));
+                }
+                if r.auto && auto_number(&r.key).is_none_or(|i| i >= p.next_auto) {
+                    return Err(bad(format!(
+                        "key {} is marked automatic but is not one the counter handed out",
+                        quoted(&r.key)
+                    )));
+                }
+                if !r.auto {
+                    keys.insert(r.key.clone());
                 }
                 let fwb: Option<Vec<Option<f64>>> = r
                     .fwb

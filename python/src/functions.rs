@@ -14,7 +14,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use serde_json::json;
 
-use crate::arrays::{Role, binary, labels};
+use crate::arrays::{Role, binary, check_not_empty, labels};
 use crate::convert::{guarded, py_err, to_py};
 use crate::evaluator::check_labels;
 use crate::options;
@@ -78,6 +78,14 @@ pub fn confusion<'py>(
         &[2],
         &role("prediction", ctx, num_classes, ignore_index),
     )?;
+    check_not_empty(
+        g.view().shape(),
+        &role("annotation", ctx, num_classes, ignore_index),
+    )?;
+    check_not_empty(
+        p.view().shape(),
+        &role("prediction", ctx, num_classes, ignore_index),
+    )?;
     same_shape(p.view().shape(), g.view().shape(), ctx)?;
     let (pv, gv) = (p.view(), g.view());
     let (p2, g2) = (two_d(p.view())?, two_d(g.view())?);
@@ -112,6 +120,8 @@ pub fn weighted_fbeta<'py>(
     let ctx = "weighted_fbeta";
     let g = binary(gt, &role("annotation", ctx, 2, None))?;
     let p = binary(pred, &role("prediction", ctx, 2, None))?;
+    check_not_empty(g.shape(), &role("annotation", ctx, 2, None))?;
+    check_not_empty(p.shape(), &role("prediction", ctx, 2, None))?;
     same_shape(p.shape(), g.shape(), ctx)?;
     let (p, g) = (two_d(p.view())?, two_d(g.view())?);
     guarded(py, || {

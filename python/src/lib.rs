@@ -8,6 +8,7 @@ mod arrays;
 mod convert;
 mod evaluator;
 mod functions;
+mod keys;
 mod options;
 
 use pyo3::prelude::*;

@@ -93,6 +93,13 @@ pub fn config(classes: &ClassSet, metrics: MetricSet, fbeta: &FbetaParams) -> Va
     })
 }
 
+/// The ids of the classes the means cover (all but the background, or the
+/// chosen ones), for the document's `mean_classes`: the Python result
+/// always says which classes its means are over.
+pub fn mean_classes(classes: &ClassSet) -> Value {
+    json!(classes.foreground().collect::<Vec<usize>>())
+}
+
 /// The summary document, as `score --json` writes it, with the bootstrap
 /// intervals (`jaccard_ci`: `[lo, hi]`, … on each class and on the mean,
 /// absent where undefined) and the `bootstrap` settings when one was run.
