@@ -13,7 +13,7 @@ use crate::io::{LabelMask, Mask, MaskReader};
 use crate::labels::LabelMapping;
 use crate::metrics::{
     ClassCounts, ConfusionMatrix, FbetaParams, FbetaResult, FbetaScratch, Histogram, Label,
-    LabelError, Slots,
+    LabelError, MeasureError, Slots, same_size,
 };
 use crate::occupancy::{ObjectSet, occupancy};
 use crate::per_image::ImageScores;
@@ -42,7 +42,8 @@ pub struct PairMeasures {
 /// computes them: one validating confusion pass (it runs even when only
 /// F-beta is asked for, so bad labels never pass; it also yields the full
 /// confusion matrix when `matrix` is set), then weighted F-beta of every
-/// class the annotation holds.
+/// class the annotation holds. Views of different shapes, and F-beta
+/// parameters outside their domain when F-beta is computed, are an error.
 pub fn measure_pair(
     pred: ndarray::ArrayView2<u16>,
     gt: ndarray::ArrayView2<u16>,
@@ -51,8 +52,14 @@ pub fn measure_pair(
     fbeta: &FbetaParams,
     scratch: &mut FbetaScratch,
     matrix: bool,
-) -> std::result::Result<PairMeasures, LabelError> {
-    measure_labels(pred, gt, classes, metrics, fbeta, scratch, matrix)
+) -> std::result::Result<PairMeasures, MeasureError> {
+    same_size(pred.dim(), gt.dim())?;
+    if metrics.fwb {
+        fbeta.check()?;
+    }
+    Ok(measure_labels(
+        pred, gt, classes, metrics, fbeta, scratch, matrix,
+    )?)
 }
 
 /// [`measure_pair`] on labels of either width (8-bit masks are measured as
@@ -255,6 +262,7 @@ impl Evaluator {
 
     /// Reads one pair and computes its measures.
     pub fn evaluate_pair(&self, pair: &Pair, scratch: &mut EvalScratch) -> Result<ImageRecord> {
+        self.check_fbeta()?;
         let EvalScratch {
             reader,
             fbeta,
@@ -368,7 +376,7 @@ impl Evaluator {
             fbeta,
             o.confusion_matrix,
         )
-        .map_err(|e| self.label_error(pair, e))?;
+        .map_err(|e| self.measure_error(pair, e))?;
         Ok(ImageRecord {
             key: pair.key.clone(),
             pred: pair.pred.clone(),
@@ -397,6 +405,31 @@ impl Evaluator {
         }
     }
 
+    /// A [`measure_pair`] error as the library's, naming the pair's files
+    /// (sizes were compared before, with the file names).
+    fn measure_error(&self, pair: &Pair, e: MeasureError) -> Error {
+        match e {
+            MeasureError::Labels(e) => self.label_error(pair, e),
+            other => Error::Config(format!(
+                "{} / {}: {other}",
+                pair.pred.display(),
+                pair.gt.display()
+            )),
+        }
+    }
+
+    /// The F-beta parameters, checked when F-beta is computed: a bad kernel
+    /// or β is a configuration error before any pair is read.
+    fn check_fbeta(&self) -> Result<()> {
+        if self.opts.metrics.fwb {
+            self.opts
+                .fbeta
+                .check()
+                .map_err(|e| Error::Config(format!("weighted F-beta: {e}")))?;
+        }
+        Ok(())
+    }
+
     /// Evaluates every pair on the current rayon pool, calling `on_record`
     /// with each record in the order of `pairs`, and `progress` once per
     /// finished pair (from any thread). Stops at the first error (the first
@@ -407,6 +440,7 @@ impl Evaluator {
         progress: &(dyn Fn() + Sync),
         mut on_record: impl FnMut(&ImageRecord) -> Result<()>,
     ) -> Result<Accumulator> {
+        self.check_fbeta()?;
         let classes = self.opts.classes.len();
         let mut acc = Accumulator::new(classes, self.opts.metrics);
         if self.opts.image_means && self.opts.metrics.jaccard {

@@ -112,7 +112,7 @@ pub use labels::{LabelMap, LabelMapping, LabelTransform};
 // Per-image measures.
 pub use metrics::{
     ClassCounts, DistanceMaps, DistanceTransform, FbetaParams, FbetaResult, FbetaScratch,
-    GaussianFilter, LabelError, class_counts, convolve_same, convolve_same_separable,
+    GaussianFilter, LabelError, MeasureError, class_counts, convolve_same, convolve_same_separable,
     distance_transform, gaussian_factor, gaussian_kernel, weighted_fbeta, weighted_fbeta_all,
     weighted_fbeta_class,
 };

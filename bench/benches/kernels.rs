@@ -89,7 +89,7 @@ fn kernels(cr: &mut Criterion) {
     let yb = gt.mapv(|g| g == 1);
     let pb = pred.mapv(|p| f64::from(u8::from(p == 1)));
     slow.bench_function("fbeta/reference full image class 1", |b| {
-        b.iter(|| weighted_fbeta(black_box(yb.view()), pb.view(), &params))
+        b.iter(|| weighted_fbeta(black_box(yb.view()), pb.view(), &params).expect("valid input"))
     });
     slow.finish();
 
@@ -109,6 +109,7 @@ fn kernels(cr: &mut Criterion) {
                     &params,
                     &mut scratch,
                 )
+                .expect("valid input")
             })
         });
     }
@@ -122,6 +123,7 @@ fn kernels(cr: &mut Criterion) {
                 &params,
                 &mut scratch,
             )
+            .expect("valid input")
         })
     });
     let mut full = FbetaScratch::new();
@@ -136,6 +138,7 @@ fn kernels(cr: &mut Criterion) {
                 &params,
                 &mut full,
             )
+            .expect("valid input")
         })
     });
 

@@ -73,6 +73,9 @@ impl Engine<'_> {
         )
         .map(|m| (m.counts, m.fwb))
         .map_err(|e| {
+            let Some(e) = e.labels() else {
+                return format!("{context}: {e}");
+            };
             let which = if e.in_prediction {
                 "prediction"
             } else {

@@ -97,7 +97,7 @@ pub fn confusion<'py>(
         // Evaluator), so that every row sums to the class's annotated pixels.
         let cols = num_classes + usize::from(ignore_index.is_some());
         let counts = affmetrics::confusion_matrix(p2, g2, num_classes, ignore_index)
-            .map_err(|e| format!("{ctx}: label ids out of range: {:?}", e.offending))?;
+            .map_err(|e| format!("{ctx}: {e}"))?;
         let m = Array2::from_shape_fn((num_classes, cols), |(g, p)| counts.get(g, p) as i64);
         Ok(m)
     })?
@@ -126,8 +126,10 @@ pub fn weighted_fbeta<'py>(
     let (p, g) = (two_d(p.view())?, two_d(g.view())?);
     guarded(py, || {
         let mut scratch = FbetaScratch::new();
-        weighted_fbeta_class(p, g, 1, None, &params, &mut scratch).map(|r| r.fbeta)
-    })
+        weighted_fbeta_class(p, g, 1, None, &params, &mut scratch)
+            .map(|r| r.map(|r| r.fbeta))
+            .map_err(|e| PyValueError::new_err(format!("{ctx}: {e}")))
+    })?
 }
 
 /// The label mask rescaled by an exact rational factor (`"2/3"`, `"0.5"`,

@@ -10,6 +10,7 @@
 use ndarray::ArrayView2;
 use serde::{Deserialize, Serialize};
 
+use super::errors::{LabelError, MeasureError, class_count, same_size};
 use super::label::Label;
 use super::matrix::ConfusionMatrix;
 
@@ -90,21 +91,13 @@ impl ClassCounts {
     }
 }
 
-/// Ids outside the class range found in a mask, with their pixel counts.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct LabelError {
-    /// True if the prediction holds them, false if the annotation does.
-    pub in_prediction: bool,
-    /// `(id, pixels)` ascending by id.
-    pub offending: Vec<(u16, u64)>,
-}
-
 /// Per-class confusion counts of one prediction against its annotation, in a
 /// single pass over the pixels (a full confusion matrix whose extra rows and
 /// columns stand for the ignore id and for invalid ids).
 ///
 /// Every label must be `< classes` or equal to `ignore`; otherwise the error
-/// lists the offending ids.
+/// lists the offending ids. Views of different shapes, or a class count
+/// outside `1..=`[`MAX_CLASSES`](crate::MAX_CLASSES), are an error too.
 ///
 /// ```
 /// use ndarray::array;
@@ -114,15 +107,13 @@ pub struct LabelError {
 /// assert_eq!(c[1], affmetrics::ClassCounts { tp: 1, fp: 1, fn_: 1, tn: 3 });
 /// assert_eq!(c[2].jaccard(), Some(1.0));
 /// ```
-///
-/// # Panics
-/// If the two views differ in shape (callers check sizes first, with file names).
 pub fn class_counts(
     pred: ArrayView2<u16>,
     gt: ArrayView2<u16>,
     classes: usize,
     ignore: Option<u16>,
-) -> Result<Vec<ClassCounts>, LabelError> {
+) -> Result<Vec<ClassCounts>, MeasureError> {
+    class_count(classes)?;
     Ok(Histogram::count(pred, gt, classes, ignore)?.class_counts())
 }
 
@@ -137,21 +128,15 @@ pub(crate) struct Histogram {
 
 impl Histogram {
     /// Counts every pixel pair in one pass; an id that is neither a class
-    /// nor the ignore id makes it an error listing the offending ids.
-    ///
-    /// # Panics
-    /// If the two views differ in shape.
+    /// nor the ignore id makes it an error listing the offending ids, and
+    /// so do views of different shapes.
     pub(crate) fn count(
         pred: ArrayView2<u16>,
         gt: ArrayView2<u16>,
         classes: usize,
         ignore: Option<u16>,
-    ) -> Result<Self, LabelError> {
-        assert_eq!(
-            pred.dim(),
-            gt.dim(),
-            "prediction and annotation differ in size"
-        );
+    ) -> Result<Self, MeasureError> {
+        same_size(pred.dim(), gt.dim())?;
         let s = classes;
         // Slots: 0..s the classes, s the ignore id, s + 1 anything else (invalid).
         let side = s + 2;
@@ -196,7 +181,7 @@ impl Histogram {
         let invalid_row = &hist[(s + 1) * side..];
         let invalid_col = (0..side).map(|g| hist[g * side + s + 1]);
         if invalid_row.iter().any(|&n| n > 0) || invalid_col.into_iter().any(|n| n > 0) {
-            return Err(find_invalid(pred, gt, s, ignore));
+            return Err(find_invalid(pred, gt, s, ignore).into());
         }
         Ok(Self {
             classes,
@@ -351,12 +336,14 @@ impl Confusion {
     }
 
     /// Counts one image pair in; returns that image's per-class counts.
+    /// Nothing is counted when the pair is refused ([`class_counts`]'s
+    /// errors).
     pub fn add_masks(
         &mut self,
         pred: ArrayView2<u16>,
         gt: ArrayView2<u16>,
         ignore: Option<u16>,
-    ) -> Result<Vec<ClassCounts>, LabelError> {
+    ) -> Result<Vec<ClassCounts>, MeasureError> {
         let counts = class_counts(pred, gt, self.classes(), ignore)?;
         self.add_counts(&counts);
         Ok(counts)
@@ -453,10 +440,11 @@ mod tests {
         let gt = array![[0u16, 9], [9, 7]];
         let pred = array![[0u16, 0], [0, 0]];
         let e = class_counts(pred.view(), gt.view(), 3, None).unwrap_err();
+        let e = e.labels().expect("a label error");
         assert!(!e.in_prediction);
         assert_eq!(e.offending, vec![(7, 1), (9, 2)]);
         let e = class_counts(gt.view(), pred.view(), 3, None).unwrap_err();
-        assert!(e.in_prediction);
+        assert!(e.labels().expect("a label error").in_prediction);
     }
 
     #[test]

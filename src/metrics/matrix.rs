@@ -11,7 +11,8 @@
 use ndarray::ArrayView2;
 use serde::{Deserialize, Serialize};
 
-use super::confusion::{ClassCounts, Histogram, LabelError};
+use super::confusion::{ClassCounts, Histogram};
+use super::errors::{MeasureError, class_count};
 
 /// Pixel counts by annotated class (rows) and predicted class (columns, the
 /// last one the ignore id), mergeable like [`Confusion`](crate::Confusion).
@@ -54,16 +55,15 @@ impl TryFrom<MatrixFields> for ConfusionMatrix {
 }
 
 /// The per-pair confusion matrix of a prediction against its annotation,
-/// in one validating pass (every id must be `< classes` or the ignore id).
-///
-/// # Panics
-/// If the two views differ in shape.
+/// in one validating pass (every id must be `< classes` or the ignore id);
+/// the errors of [`class_counts`](crate::class_counts).
 pub fn confusion_matrix(
     pred: ArrayView2<u16>,
     gt: ArrayView2<u16>,
     classes: usize,
     ignore: Option<u16>,
-) -> Result<ConfusionMatrix, LabelError> {
+) -> Result<ConfusionMatrix, MeasureError> {
+    class_count(classes)?;
     Ok(Histogram::count(pred, gt, classes, ignore)?.matrix())
 }
 

@@ -3,6 +3,7 @@
 
 mod confusion;
 mod edt;
+mod errors;
 mod exact_sum;
 mod fbeta_means;
 mod filter;
@@ -11,8 +12,10 @@ mod label;
 mod matrix;
 
 pub(crate) use confusion::Histogram;
-pub use confusion::{ClassCounts, Confusion, LabelError, class_counts};
+pub use confusion::{ClassCounts, Confusion, class_counts};
 pub use edt::{DistanceMaps, DistanceTransform, distance_transform};
+pub(crate) use errors::same_size;
+pub use errors::{LabelError, MeasureError};
 pub use exact_sum::ExactSum;
 pub use fbeta_means::FbetaMeans;
 pub use image_means::ImageMeans;

@@ -122,6 +122,7 @@ fn random_cases_match_scipy() {
                 let c = case["class"].as_u64().expect("class") as u16;
                 let pred = decode(map, h, w).mapv(|v| f64::from(v) / 255.0);
                 let r = weighted_fbeta(gt.mapv(|g| g == c).view(), pred.view(), &params)
+                    .expect("valid input")
                     .expect("class present");
                 let e = &want[&key(c)];
                 worst_ref = worst_ref.max(max_diff(&r, e));
@@ -136,13 +137,15 @@ fn random_cases_match_scipy() {
                 ignore,
                 &params,
                 &mut scratch,
-            );
+            )
+            .expect("valid input");
             for c in 0..classes as u16 {
                 let fast =
-                    weighted_fbeta_class(pred.view(), gt.view(), c, ignore, &params, &mut scratch);
+                    weighted_fbeta_class(pred.view(), gt.view(), c, ignore, &params, &mut scratch)
+                        .expect("valid input");
                 assert_eq!(fast, all[usize::from(c)], "{id} class {c}: all vs class");
                 let (y, p) = binary(&gt, &pred, c, ignore);
-                let reference = weighted_fbeta(y.view(), p.view(), &params);
+                let reference = weighted_fbeta(y.view(), p.view(), &params).expect("valid input");
                 match (want.get(&key(c)), fast, reference) {
                     (Some(e), Some(f), Some(r)) => {
                         worst_fast = worst_fast.max(max_diff(&f, e));
@@ -221,11 +224,12 @@ fn umd_mini_matches_scipy() {
     for (key, gt_path, pred_path) in &pairs {
         let gt = affmetrics::read_mask(gt_path).expect("gt");
         let pred = affmetrics::read_mask(pred_path).expect("pred");
-        let all = weighted_fbeta_all(pred.view(), gt.view(), 8, None, &params, &mut scratch);
+        let all = weighted_fbeta_all(pred.view(), gt.view(), 8, None, &params, &mut scratch)
+            .expect("valid input");
         for (c, fast) in all.iter().enumerate() {
             let c16 = c as u16;
             let (y, p) = binary(&gt, &pred, c16, None);
-            let reference = weighted_fbeta(y.view(), p.view(), &params);
+            let reference = weighted_fbeta(y.view(), p.view(), &params).expect("valid input");
             match (want.get(&(key.clone(), c16)), fast, reference) {
                 (Some(e), Some(f), Some(r)) => {
                     worst = worst.max(max_diff(f, e)).max(max_diff(&r, e));

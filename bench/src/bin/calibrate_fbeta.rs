@@ -57,7 +57,8 @@ fn main() {
                 (0..repeats)
                     .map(|_| {
                         let t = Instant::now();
-                        let r = weighted_fbeta_class(pv, gv, class, None, &params, &mut scratch);
+                        let r = weighted_fbeta_class(pv, gv, class, None, &params, &mut scratch)
+                            .expect("valid input");
                         let ns = t.elapsed().as_nanos();
                         std::hint::black_box(r);
                         ns

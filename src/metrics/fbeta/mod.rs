@@ -66,6 +66,7 @@ use ndarray::ArrayView2;
 use serde::{Deserialize, Serialize};
 
 use super::edt::DistanceTransform;
+use super::errors::{MeasureError, same_size};
 use super::exact_sum::ExactSum;
 use super::filter::GaussianFilter;
 
@@ -162,6 +163,53 @@ impl Default for FbetaParams {
             legacy_beta: false,
         }
     }
+}
+
+impl FbetaParams {
+    /// The largest kernel side accepted (its 2-D form has `side²` weights).
+    pub const MAX_KERNEL_SIZE: usize = 1001;
+
+    /// `Ok` when every parameter lies in its domain: β positive and at most
+    /// `1e100` (as `--beta`), an odd kernel side in
+    /// `1..=`[`MAX_KERNEL_SIZE`](Self::MAX_KERNEL_SIZE), σ positive and
+    /// finite. Every function taking parameters checks them.
+    ///
+    /// ```
+    /// let p = affmetrics::FbetaParams { kernel_size: 6, ..Default::default() };
+    /// assert!(p.check().unwrap_err().to_string().contains("kernel size 6"));
+    /// assert!(affmetrics::FbetaParams::default().check().is_ok());
+    /// ```
+    pub fn check(&self) -> Result<(), MeasureError> {
+        let Self {
+            beta,
+            kernel_size,
+            sigma,
+            ..
+        } = *self;
+        if !(beta.is_finite() && beta > 0.0 && beta <= 1e100) {
+            return Err(MeasureError::invalid(format!(
+                "beta must be a positive number up to 1e100, not {beta}"
+            )));
+        }
+        check_kernel(kernel_size, sigma)
+    }
+}
+
+/// The Gaussian kernel's domain: an odd side in `1..=MAX_KERNEL_SIZE`, σ
+/// positive and finite.
+pub(crate) fn check_kernel(size: usize, sigma: f64) -> Result<(), MeasureError> {
+    if size % 2 == 0 || size > FbetaParams::MAX_KERNEL_SIZE {
+        return Err(MeasureError::invalid(format!(
+            "kernel size {size}: it must be odd, from 1 to {}",
+            FbetaParams::MAX_KERNEL_SIZE
+        )));
+    }
+    if !(sigma.is_finite() && sigma > 0.0) {
+        return Err(MeasureError::invalid(format!(
+            "sigma must be positive and finite, not {sigma}"
+        )));
+    }
+    Ok(())
 }
 
 /// Reusable buffers of the fast weighted F-beta path: keep one per thread
@@ -361,13 +409,13 @@ pub fn fbeta_cost_inputs(
 /// let pred = array![[0u16, 1, 1, 0], [0, 1, 1, 0]];
 /// let mut scratch = FbetaScratch::new();
 /// let p = FbetaParams::default();
-/// let r = weighted_fbeta_class(pred.view(), gt.view(), 1, None, &p, &mut scratch).unwrap();
+/// let r = weighted_fbeta_class(pred.view(), gt.view(), 1, None, &p, &mut scratch).unwrap().unwrap();
 /// assert_eq!((r.tpw, r.fpw, r.fnw, r.recall), (4.0, 0.0, 0.0, 1.0));
-/// assert_eq!(weighted_fbeta_class(pred.view(), gt.view(), 2, None, &p, &mut scratch), None);
+/// assert_eq!(weighted_fbeta_class(pred.view(), gt.view(), 2, None, &p, &mut scratch), Ok(None));
 /// ```
 ///
-/// # Panics
-/// If the shapes differ, or `params` has an even kernel size or a bad σ.
+/// Views of different shapes, and parameters outside their domain
+/// ([`FbetaParams::check`]), are an error.
 pub fn weighted_fbeta_class(
     pred: ArrayView2<u16>,
     gt: ArrayView2<u16>,
@@ -375,22 +423,21 @@ pub fn weighted_fbeta_class(
     ignore: Option<u16>,
     params: &FbetaParams,
     scratch: &mut FbetaScratch,
-) -> Option<FbetaResult> {
-    assert_eq!(
-        pred.dim(),
-        gt.dim(),
-        "prediction and annotation differ in size"
-    );
+) -> Result<Option<FbetaResult>, MeasureError> {
+    same_size(pred.dim(), gt.dim())?;
+    params.check()?;
     if Some(class) == ignore {
-        return None;
+        return Ok(None);
     }
     let c = usize::from(class);
     scratch.extents.scan(pred, gt, c + 1);
     if scratch.extents.gt_count[c] == 0 {
-        return None;
+        return Ok(None);
     }
     let win = scratch.window(c, params);
-    Some(scratch.class_on_window(pred, gt, class, ignore, win, params, false))
+    Ok(Some(scratch.class_on_window(
+        pred, gt, class, ignore, win, params, false,
+    )))
 }
 
 /// Weighted F-beta of every class `0..classes` (see [`weighted_fbeta_class`]):
@@ -405,15 +452,14 @@ pub fn weighted_fbeta_class(
 /// let gt   = array![[0u16, 1, 1], [0, 0, 0]];
 /// let pred = array![[0u16, 1, 2], [0, 0, 0]];
 /// let r = weighted_fbeta_all(pred.view(), gt.view(), 3, None, &FbetaParams::default(),
-///                            &mut FbetaScratch::new());
+///                            &mut FbetaScratch::new()).unwrap();
 /// assert_eq!(r.len(), 3);
 /// assert!(r[0].unwrap().fbeta > 0.99);
 /// assert!(r[1].unwrap().fnw > 0.0);
 /// assert_eq!(r[2], None); // predicted, but not in the annotation
 /// ```
 ///
-/// # Panics
-/// As [`weighted_fbeta_class`].
+/// The errors of [`weighted_fbeta_class`].
 pub fn weighted_fbeta_all(
     pred: ArrayView2<u16>,
     gt: ArrayView2<u16>,
@@ -421,12 +467,9 @@ pub fn weighted_fbeta_all(
     ignore: Option<u16>,
     params: &FbetaParams,
     scratch: &mut FbetaScratch,
-) -> Vec<Option<FbetaResult>> {
-    assert_eq!(
-        pred.dim(),
-        gt.dim(),
-        "prediction and annotation differ in size"
-    );
+) -> Result<Vec<Option<FbetaResult>>, MeasureError> {
+    same_size(pred.dim(), gt.dim())?;
+    params.check()?;
     let classes = classes.min(usize::from(u16::MAX) + 1);
     let slots = Slots::new(classes, ignore);
     let outputs = PassOutputs {
@@ -436,7 +479,7 @@ pub fn weighted_fbeta_all(
     scratch.extents.scan_with(pred, gt, &slots, outputs);
     let mut out = Vec::with_capacity(classes);
     scratch.fbeta_after_pass(pred, gt, classes, ignore, params, &mut out);
-    out
+    Ok(out)
 }
 
 impl FbetaScratch {

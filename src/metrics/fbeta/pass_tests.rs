@@ -71,7 +71,8 @@ fn shared_pass_equals_the_per_class_path_bit_for_bit() {
         let set = ClassSet::numbered(usize::from(classes))
             .and_then(|s| s.with_ignore(ignore))
             .expect("255 is outside the classes");
-        let all = weighted_fbeta_all(pred.view(), gt.view(), 8, ignore, &params, &mut shared);
+        let all = weighted_fbeta_all(pred.view(), gt.view(), 8, ignore, &params, &mut shared)
+            .expect("valid input");
         let (g8, p8) = (gt.mapv(|v| v as u8), pred.mapv(|v| v as u8));
         let narrow = measure_labels(
             p8.view(),
@@ -99,7 +100,8 @@ fn shared_pass_equals_the_per_class_path_bit_for_bit() {
         let fwb = wide.fwb.expect("F-beta asked for");
         for c in 0..classes {
             let one =
-                weighted_fbeta_class(pred.view(), gt.view(), c, ignore, &params, &mut per_class);
+                weighted_fbeta_class(pred.view(), gt.view(), c, ignore, &params, &mut per_class)
+                    .expect("valid input");
             let i = usize::from(c);
             // Bit for bit: the same f64 values, not merely close ones.
             assert_eq!(all[i].map(bits), one.map(bits), "pair {seed} class {c}");
@@ -177,10 +179,12 @@ fn an_ignore_id_inside_the_class_range_is_never_judged() {
     for seed in 0..60u64 {
         let (gt, pred, _) = random_pair(seed, 8);
         let ignore = Some(3);
-        let all = weighted_fbeta_all(pred.view(), gt.view(), 8, ignore, &params, &mut shared);
+        let all = weighted_fbeta_all(pred.view(), gt.view(), 8, ignore, &params, &mut shared)
+            .expect("valid input");
         for c in 0..8u16 {
             let one =
-                weighted_fbeta_class(pred.view(), gt.view(), c, ignore, &params, &mut per_class);
+                weighted_fbeta_class(pred.view(), gt.view(), c, ignore, &params, &mut per_class)
+                    .expect("valid input");
             assert_eq!(
                 all[usize::from(c)].map(bits),
                 one.map(bits),

@@ -6,6 +6,7 @@ use ndarray::ArrayView2;
 
 use super::{FbetaParams, FbetaResult, alpha};
 use crate::metrics::edt::DistanceTransform;
+use crate::metrics::errors::{MeasureError, same_size};
 use crate::metrics::exact_sum::ExactSum;
 use crate::metrics::filter::{convolve_same, gaussian_kernel};
 
@@ -23,29 +24,31 @@ use crate::metrics::filter::{convolve_same, gaussian_kernel};
 /// // B = 2 − exp(5α) = 1.5, so FPw = 1.5, TPw = 1, P = 1/2.5, R = 1, F = 4/7.
 /// let gt = array![[true, false, false, false, false, false]];
 /// let pred = array![[1.0, 0.0, 0.0, 0.0, 0.0, 1.0]];
-/// let r = weighted_fbeta(gt.view(), pred.view(), &FbetaParams::default()).unwrap();
+/// let r = weighted_fbeta(gt.view(), pred.view(), &FbetaParams::default()).unwrap().unwrap();
 /// assert!((r.fpw - 1.5).abs() < 1e-12 && r.fnw == 0.0 && r.recall == 1.0);
 /// assert!((r.fbeta - 4.0 / 7.0).abs() < 1e-12);
-/// assert_eq!(weighted_fbeta(array![[false]].view(), array![[1.0]].view(), &FbetaParams::default()), None);
+/// assert_eq!(weighted_fbeta(array![[false]].view(), array![[1.0]].view(), &FbetaParams::default()), Ok(None));
 /// ```
 ///
-/// # Panics
-/// If the shapes differ, `pred` holds a value that is not finite, or `params`
-/// has an even kernel size or a bad σ.
+/// Views of different shapes, a prediction value outside `[0, 1]` (NaN
+/// included) and parameters outside their domain ([`FbetaParams::check`])
+/// are an error.
 pub fn weighted_fbeta(
     gt: ArrayView2<bool>,
     pred: ArrayView2<f64>,
     params: &FbetaParams,
-) -> Option<FbetaResult> {
-    assert_eq!(
-        gt.dim(),
-        pred.dim(),
-        "prediction and annotation differ in size"
-    );
+) -> Result<Option<FbetaResult>, MeasureError> {
+    same_size(pred.dim(), gt.dim())?;
+    params.check()?;
+    if let Some(v) = pred.iter().find(|v| !(0.0..=1.0).contains(*v)) {
+        return Err(MeasureError::invalid(format!(
+            "the prediction map holds {v}: its values must lie in [0, 1]"
+        )));
+    }
     let sum_y = gt.iter().filter(|&&y| y).count();
     let mut dt = DistanceTransform::new();
     if sum_y == 0 || !dt.compute(gt) {
-        return None;
+        return Ok(None);
     }
     // 1. E = |Ŷ − Y|
     let e = ndarray::Zip::from(&pred)
@@ -81,10 +84,10 @@ pub fn weighted_fbeta(
             fpw.add(ew);
         }
     }
-    Some(FbetaResult::from_weighted_errors(
+    Ok(Some(FbetaResult::from_weighted_errors(
         sum_y as f64,
         fnw.value(),
         fpw.value(),
         params,
-    ))
+    )))
 }

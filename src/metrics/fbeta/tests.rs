@@ -40,6 +40,7 @@ fn fast(
         &FbetaParams::default(),
         &mut s,
     )
+    .expect("valid input")
 }
 
 fn close(a: &FbetaResult, b: &FbetaResult, tol: f64) -> bool {
@@ -62,7 +63,9 @@ fn missed_pixel_costs_the_kernel_centre() {
     let pred = array![[1u16, 1, 0]];
     let k33 = gaussian_kernel(7, 5.0)[[3, 3]];
     let (y, p) = binary(&gt, &pred, 1, None);
-    let r = weighted_fbeta(y.view(), p.view(), &FbetaParams::default()).unwrap();
+    let r = weighted_fbeta(y.view(), p.view(), &FbetaParams::default())
+        .expect("valid input")
+        .unwrap();
     assert_eq!(r.fnw, k33);
     assert_eq!(r.tpw, 3.0 - k33);
     assert_eq!(r.fpw, 0.0);
@@ -87,7 +90,9 @@ fn false_positive_weighted_by_distance() {
     // Background: annotated at 5 pixels, 3 of them predicted as class 1.
     let b = fast(&gt, &pred, 0, None, true).unwrap();
     let (y, p) = binary(&gt, &pred, 0, None);
-    let rb = weighted_fbeta(y.view(), p.view(), &FbetaParams::default()).unwrap();
+    let rb = weighted_fbeta(y.view(), p.view(), &FbetaParams::default())
+        .expect("valid input")
+        .unwrap();
     assert!(close(&b, &rb, 1e-15));
     assert!(b.fnw > 0.0 && b.fpw == 0.0);
 }
@@ -106,8 +111,12 @@ fn beta_forms() {
             legacy_beta: true,
             ..p
         };
-        let r = weighted_fbeta_class(pred.view(), gt.view(), 1, None, &p, &mut s).unwrap();
-        let rl = weighted_fbeta_class(pred.view(), gt.view(), 1, None, &l, &mut s).unwrap();
+        let r = weighted_fbeta_class(pred.view(), gt.view(), 1, None, &p, &mut s)
+            .expect("valid input")
+            .unwrap();
+        let rl = weighted_fbeta_class(pred.view(), gt.view(), 1, None, &l, &mut s)
+            .expect("valid input")
+            .unwrap();
         let (rw, pw) = (r.recall, r.precision);
         assert_eq!(
             r.fbeta,
@@ -124,10 +133,11 @@ fn beta_forms() {
         legacy_beta: true,
         ..one
     };
-    let a = weighted_fbeta_class(pred.view(), gt.view(), 1, None, &one, &mut s);
+    let a =
+        weighted_fbeta_class(pred.view(), gt.view(), 1, None, &one, &mut s).expect("valid input");
     assert_eq!(
         a,
-        weighted_fbeta_class(pred.view(), gt.view(), 1, None, &leg, &mut s)
+        weighted_fbeta_class(pred.view(), gt.view(), 1, None, &leg, &mut s).expect("valid input")
     );
 }
 
@@ -138,7 +148,9 @@ fn ignored_pixels_are_not_judged() {
     for c in [0u16, 1] {
         let f = fast(&gt, &pred, c, Some(9), true).unwrap();
         let (y, p) = binary(&gt, &pred, c, Some(9));
-        let r = weighted_fbeta(y.view(), p.view(), &FbetaParams::default()).unwrap();
+        let r = weighted_fbeta(y.view(), p.view(), &FbetaParams::default())
+            .expect("valid input")
+            .unwrap();
         assert!(close(&f, &r, 1e-15), "class {c}");
     }
     assert_eq!(fast(&gt, &pred, 9, Some(9), true), None);
@@ -149,7 +161,8 @@ fn ignored_pixels_are_not_judged() {
         Some(9),
         &FbetaParams::default(),
         &mut FbetaScratch::new(),
-    );
+    )
+    .expect("valid input");
     assert_eq!(all[9], None);
     assert_eq!(all[1], fast(&gt, &pred, 1, Some(9), true));
 }
@@ -160,24 +173,30 @@ fn degenerate_images() {
     let mut s = FbetaScratch::new();
     let empty = Array2::<u16>::zeros((0, 0));
     assert_eq!(
-        weighted_fbeta_all(empty.view(), empty.view(), 3, None, &p, &mut s),
+        weighted_fbeta_all(empty.view(), empty.view(), 3, None, &p, &mut s).expect("valid input"),
         vec![None; 3]
     );
     // The class covers the whole image and is predicted everywhere.
     let full = Array2::<u16>::from_elem((4, 5), 2);
-    let r = weighted_fbeta_class(full.view(), full.view(), 2, None, &p, &mut s).unwrap();
+    let r = weighted_fbeta_class(full.view(), full.view(), 2, None, &p, &mut s)
+        .expect("valid input")
+        .unwrap();
     assert_eq!((r.tpw, r.fpw, r.fnw, r.recall), (20.0, 0.0, 0.0, 1.0));
     assert_eq!(Some(r), fast(&full, &full, 2, None, false));
     // Nothing of the class predicted. Away from the border EA = 1 and
     // TPw = 0; here zero padding keeps EA < 1 at the border, so TPw > 0.
     let zero = Array2::<u16>::zeros((4, 5));
-    let r = weighted_fbeta_class(zero.view(), full.view(), 2, None, &p, &mut s).unwrap();
+    let r = weighted_fbeta_class(zero.view(), full.view(), 2, None, &p, &mut s)
+        .expect("valid input")
+        .unwrap();
     assert!(r.recall < 1.0 && r.tpw > 0.0 && r.fpw == 0.0);
     let big = Array2::<u16>::from_shape_fn((30, 30), |(r, c)| {
         u16::from((8..22).contains(&r) && (8..22).contains(&c))
     });
     let none = Array2::<u16>::zeros((30, 30));
-    let r = weighted_fbeta_class(none.view(), big.view(), 1, None, &p, &mut s).unwrap();
+    let r = weighted_fbeta_class(none.view(), big.view(), 1, None, &p, &mut s)
+        .expect("valid input")
+        .unwrap();
     assert!(r.tpw.abs() < 1e-12 && r.fbeta.abs() < 1e-12);
 }
 
@@ -267,14 +286,14 @@ proptest! {
         let (gt, pred, ignore) = pair(seed, h, w, kind);
         let p = FbetaParams::default();
         let mut s = FbetaScratch::new();
-        let all = weighted_fbeta_all(pred.view(), gt.view(), 6, ignore, &p, &mut s);
+        let all = weighted_fbeta_all(pred.view(), gt.view(), 6, ignore, &p, &mut s).expect("valid input");
         for c in 0..6u16 {
             let cropped = fast(&gt, &pred, c, ignore, true);
             let full = fast(&gt, &pred, c, ignore, false);
             prop_assert_eq!(cropped, full, "class {}", c);
             prop_assert_eq!(all[usize::from(c)], cropped);
             let (y, pm) = binary(&gt, &pred, c, ignore);
-            let reference = weighted_fbeta(y.view(), pm.view(), &p);
+            let reference = weighted_fbeta(y.view(), pm.view(), &p).expect("valid input");
             prop_assert_eq!(reference.is_some(), cropped.is_some());
             if let (Some(a), Some(b)) = (reference, cropped) {
                 prop_assert!(close(&a, &b, 1e-12), "class {}: {:?} vs {:?}", c, a, b);
@@ -337,8 +356,9 @@ fn non_contiguous_views_agree() {
     let (gt, pred, _) = pair(42, 23, 31, 2);
     let p = FbetaParams::default();
     let mut s = FbetaScratch::new();
-    let a = weighted_fbeta_all(pred.t(), gt.t(), 6, None, &p, &mut s);
+    let a = weighted_fbeta_all(pred.t(), gt.t(), 6, None, &p, &mut s).expect("valid input");
     let (gt_t, pred_t) = (gt.t().to_owned(), pred.t().to_owned());
-    let b = weighted_fbeta_all(pred_t.view(), gt_t.view(), 6, None, &p, &mut s);
+    let b =
+        weighted_fbeta_all(pred_t.view(), gt_t.view(), 6, None, &p, &mut s).expect("valid input");
     assert_eq!(a, b);
 }
