@@ -411,7 +411,7 @@ mod tests {
                 tn: 0,
             })
             .collect();
-        acc.add_image(Some(&counts), None);
+        acc.add_image(Some(&counts), None).unwrap();
         Run {
             model: model.into(),
             test_set: set.into(),

@@ -469,9 +469,11 @@ impl Evaluator {
                 .collect();
             for record in records {
                 let record = record?;
-                acc.add_image(record.counts.as_deref(), record.fwb_values().as_deref());
+                let internal = |e: MeasureError| Error::Config(format!("{}: {e}", record.key));
+                acc.add_image(record.counts.as_deref(), record.fwb_values().as_deref())
+                    .map_err(internal)?;
                 if let Some(m) = &record.matrix {
-                    acc.add_matrix(m);
+                    acc.add_matrix(m).map_err(internal)?;
                 }
                 on_record(&record)?;
             }

@@ -97,7 +97,8 @@ pub fn check_per_image_csv(data: &[u8]) {
         None => ClassSet::numbered(table.classes),
     };
     let Ok(classes) = classes else { return };
-    let acc = table.accumulate();
+    // A parsed table is valid, so it accumulates.
+    let acc = table.accumulate().expect("a parsed table accumulates");
     let _ = acc.finish(&classes);
 }
 

@@ -191,9 +191,9 @@ impl BoxStats {
         let (mut pos, mut neg) = (ExactSum::default(), ExactSum::default());
         for &v in &x {
             if v >= 0.0 {
-                pos.add(v);
+                pos.add_value(v);
             } else {
-                neg.add(-v);
+                neg.add_value(-v);
             }
         }
         let mean = (pos.value() - neg.value()) / n as f64;

@@ -6,7 +6,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::classes::ClassSet;
 pub use crate::measure::{Intervals, Metric, PerMetric};
-use crate::metrics::{ClassCounts, Confusion, ConfusionMatrix, FbetaMeans, ImageMeans};
+use crate::metrics::{
+    ClassCounts, Confusion, ConfusionMatrix, FbetaMeans, ImageMeans, MeasureError, one_per_class,
+};
 use crate::stats::{BootstrapSummary, Estimate, ResamplingUnit};
 
 /// Which measures a run computed.
@@ -80,13 +82,12 @@ impl Accumulator {
     }
 
     /// Adds one image's confusion matrix (ignored unless the accumulator
-    /// was made [`with_matrix`](Accumulator::with_matrix)).
-    ///
-    /// # Panics
-    /// If the matrix has another class count.
-    pub fn add_matrix(&mut self, m: &ConfusionMatrix) {
-        if let Some(acc) = &mut self.matrix {
-            acc.add(m);
+    /// was made [`with_matrix`](Accumulator::with_matrix)); the errors of
+    /// [`ConfusionMatrix::add`].
+    pub fn add_matrix(&mut self, m: &ConfusionMatrix) -> Result<(), MeasureError> {
+        match &mut self.matrix {
+            Some(acc) => acc.add(m),
+            None => Ok(()),
         }
     }
 
@@ -97,43 +98,49 @@ impl Accumulator {
 
     /// Counts one image: its per-class confusion counts (if J was computed)
     /// and its per-class F-beta values (`None` where the class is absent
-    /// from the annotation).
-    ///
-    /// # Panics
-    /// If a slice does not hold one entry per class.
-    pub fn add_image(&mut self, counts: Option<&[ClassCounts]>, fwb: Option<&[Option<f64>]>) {
-        self.images += 1;
+    /// from the annotation). A slice without one entry per class, an F-beta
+    /// value that is negative, NaN or infinite, or a count that would
+    /// overflow is an error, and nothing of the image is counted.
+    pub fn add_image(
+        &mut self,
+        counts: Option<&[ClassCounts]>,
+        fwb: Option<&[Option<f64>]>,
+    ) -> Result<(), MeasureError> {
+        let classes = self.confusion.classes();
         if let Some(c) = counts {
-            self.confusion.add_counts(c);
+            one_per_class("the image's counts", c.len(), classes)?;
+        }
+        if let Some(f) = fwb {
+            one_per_class("the image's F-beta values", f.len(), classes)?;
+            if let Some(v) = f.iter().flatten().find(|v| !(v.is_finite() && **v >= 0.0)) {
+                return Err(MeasureError::Invalid(format!(
+                    "an F-beta value of {v}: values are finite and at least 0"
+                )));
+            }
+        }
+        let images = self
+            .images
+            .checked_add(1)
+            .ok_or_else(|| MeasureError::Invalid("the image count would overflow".into()))?;
+        if let Some(c) = counts {
+            // The only refusal left: a count overflow, before anything is added.
+            self.confusion.add_counts(c)?;
             if let Some(m) = &mut self.image_means {
-                m.add_image(c);
+                m.add_image(c)?;
             }
         }
         if let Some(f) = fwb {
-            self.fwb.add_image(f);
+            self.fwb.add_image(f)?;
         }
+        self.images = images;
+        Ok(())
     }
 
-    /// Merges another accumulator of the same class count.
-    pub fn merge(&mut self, other: &Accumulator) {
-        self.images += other.images;
-        self.confusion.merge(&other.confusion);
-        self.fwb.merge(&other.fwb);
-        self.matrix = match (self.matrix.take(), &other.matrix) {
-            (Some(mut a), Some(b)) => {
-                a.add(b);
-                Some(a)
-            }
-            // A part without the matrix: the merged whole has none.
-            _ => None,
-        };
-        self.image_means = match (self.image_means.take(), &other.image_means) {
-            (Some(mut a), Some(b)) => {
-                a.merge(b);
-                Some(a)
-            }
-            _ => None,
-        };
+    /// Merges another accumulator of the same class count and measures;
+    /// anything else, or a count that would overflow, is an error and
+    /// merges nothing (as [`checked_merge`](Accumulator::checked_merge)).
+    pub fn merge(&mut self, other: &Accumulator) -> Result<(), MeasureError> {
+        self.checked_merge(other).map_err(MeasureError::Invalid)
     }
 
     /// Merges another accumulator read from a file: like
@@ -595,7 +602,8 @@ mod tests {
                 tn: 10,
             },
         ];
-        acc.add_image(Some(&counts), Some(&[Some(1.0), Some(0.25), None]));
+        acc.add_image(Some(&counts), Some(&[Some(1.0), Some(0.25), None]))
+            .unwrap();
         let s = acc.finish(&classes);
         assert_eq!(s.classes[2].values.jaccard, None);
         assert_eq!(s.classes[2].values.fwb, None);

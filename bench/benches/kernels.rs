@@ -71,10 +71,10 @@ fn kernels(cr: &mut Criterion) {
 
     let mut dt = DistanceTransform::new();
     cr.bench_function("edt/full 640x480", |b| {
-        b.iter(|| dt.compute_slice(black_box(&y1), H, W))
+        b.iter(|| dt.compute_slice(black_box(&y1), H, W).expect("valid map"))
     });
 
-    let mut filter = GaussianFilter::new(7, 5.0);
+    let mut filter = GaussianFilter::new(7, 5.0).expect("valid kernel");
     let mut out = Vec::new();
     cr.bench_function("filter/separable 7x7 640x480", |b| {
         b.iter(|| filter.apply(black_box(&e1), H, W, &mut out))

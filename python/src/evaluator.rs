@@ -194,13 +194,22 @@ impl PyEvaluator {
         }
     }
 
-    fn add(&mut self, keys: Vec<(String, bool)>, next_auto: u64, measured: Vec<MeasuredPair>) {
+    /// Adds measured pairs. The engine's measures always fit; the one
+    /// refusal left, a count past 2⁶⁴, is an error rather than a wrap.
+    fn add(
+        &mut self,
+        keys: Vec<(String, bool)>,
+        next_auto: u64,
+        measured: Vec<MeasuredPair>,
+    ) -> PyResult<()> {
         self.next_auto = next_auto;
         for ((key, auto), (size, counts, fwb)) in keys.into_iter().zip(measured) {
             let fwb_values: Option<Vec<Option<f64>>> = fwb
                 .as_ref()
                 .map(|v| v.iter().map(|r| r.map(|r| r.fbeta)).collect());
-            self.acc.add_image(counts.as_deref(), fwb_values.as_deref());
+            self.acc
+                .add_image(counts.as_deref(), fwb_values.as_deref())
+                .map_err(|e| PyValueError::new_err(format!("key {}: {e}", quoted(&key))))?;
             if !auto {
                 self.keys.insert(key.clone());
             }
@@ -214,6 +223,7 @@ impl PyEvaluator {
                 });
             }
         }
+        Ok(())
     }
 
     fn records(&self) -> PyResult<&[Record]> {
@@ -320,7 +330,7 @@ impl PyEvaluator {
                 new_keys,
                 next_auto,
                 vec![((g2.ncols(), g2.nrows()), counts, fwb)],
-            );
+            )?;
             return Ok(borrowed);
         }
         if key.is_some() {
@@ -358,7 +368,7 @@ impl PyEvaluator {
             .into_iter()
             .collect::<Result<Vec<_>, String>>()
             .map_err(PyValueError::new_err)?;
-        self.add(new_keys, next_auto, measured);
+        self.add(new_keys, next_auto, measured)?;
         Ok(borrowed)
     }
 
@@ -626,7 +636,8 @@ impl PyEvaluator {
                     .fwb
                     .as_ref()
                     .map(|v| v.iter().map(|x| x.map(|x| x.fbeta)).collect());
-                acc.add_image(r.counts.as_deref(), fwb.as_deref());
+                acc.add_image(r.counts.as_deref(), fwb.as_deref())
+                    .map_err(|e| bad(format!("the record of key {}: {e}", quoted(&r.key))))?;
             }
             if keys != user_keys {
                 return Err(bad("the records' keys differ from the keys counted".into()));

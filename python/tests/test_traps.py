@@ -200,3 +200,17 @@ def test_a_crafted_pickle_is_a_value_error_naming_the_state(state):
     data = pickle.dumps(_Crafted(state))
     with pytest.raises(ValueError, match="not an affmetrics evaluator state"):
         pickle.loads(data)
+
+
+def test_a_state_whose_record_holds_a_negative_fbeta_is_a_value_error_not_a_panic():
+    import json
+
+    m = np.zeros((4, 4), np.uint8)
+    m[1:3, 1:3] = 1
+    ev = affmetrics.Evaluator(num_classes=2)
+    ev.update(m, m, key="a")
+    doc = json.loads(ev.__getstate__()["state"])
+    doc["records"][0]["fwb"][1]["fbeta"] = -1.0
+    bad = {"state": json.dumps(doc).encode(), "max_pixels": affmetrics.MAX_PIXELS}
+    with pytest.raises(ValueError, match="not an affmetrics evaluator state: the record of key 'a'"):
+        affmetrics.Evaluator.__new__(affmetrics.Evaluator).__setstate__(bad)

@@ -92,7 +92,9 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
         if args.average.over_images() && table.metrics.jaccard {
             part = part.with_image_means();
         }
-        let part = table.accumulate_into(part);
+        let part = table
+            .accumulate_into(part)
+            .map_err(|e| CliError::Data(anyhow::anyhow!("{}: {e}", file.display())))?;
         if bootstrap.is_some() || args.worst.worst.is_some() {
             images.extend(table.images.iter().cloned());
         }
@@ -115,7 +117,8 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
                         describe(a.metrics())
                     )));
                 }
-                a.merge(&part);
+                a.merge(&part)
+                    .map_err(|e| CliError::Data(anyhow::anyhow!("{}: {e}", file.display())))?;
             }
         }
         layouts.push(match table.layout {

@@ -175,7 +175,9 @@ pub fn load_summary(
         return Ok((summary, hash, None));
     }
     let table = read_per_image_csv(path)?;
-    let acc = table.accumulate();
+    let acc = table
+        .accumulate()
+        .map_err(|e| CliError::Data(anyhow::anyhow!("{}: {e}", path.display())))?;
     let set = classes.class_set_for_files(
         table.class_names.clone(),
         table.classes,

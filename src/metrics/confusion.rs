@@ -10,7 +10,7 @@
 use ndarray::ArrayView2;
 use serde::{Deserialize, Serialize};
 
-use super::errors::{LabelError, MeasureError, class_count, same_size};
+use super::errors::{LabelError, MeasureError, class_count, one_per_class, same_size};
 use super::label::Label;
 use super::matrix::ConfusionMatrix;
 
@@ -313,7 +313,7 @@ fn find_invalid<L: Label>(
 /// a.add_masks(pred.view(), gt.view(), None).unwrap();
 /// let mut b = Confusion::new(2);
 /// b.add_masks(gt.view(), gt.view(), None).unwrap();
-/// a.merge(&b);
+/// a.merge(&b).unwrap();
 /// // Class 1 over both images: TP = 2 + 3, FP = 1, FN = 1.
 /// assert_eq!(a.class(1).jaccard(), Some(5.0 / 7.0));
 /// ```
@@ -345,24 +345,34 @@ impl Confusion {
         ignore: Option<u16>,
     ) -> Result<Vec<ClassCounts>, MeasureError> {
         let counts = class_counts(pred, gt, self.classes(), ignore)?;
-        self.add_counts(&counts);
+        self.add_counts(&counts)?;
         Ok(counts)
     }
 
-    /// Adds one image's per-class counts (e.g. read back from a CSV).
-    ///
-    /// # Panics
-    /// If `counts` does not have one entry per class.
-    pub fn add_counts(&mut self, counts: &[ClassCounts]) {
-        assert_eq!(counts.len(), self.counts.len(), "class count mismatch");
+    /// Adds one image's per-class counts (e.g. read back from a CSV). A
+    /// slice without one entry per class, or a sum that would overflow, is
+    /// an error and adds nothing.
+    pub fn add_counts(&mut self, counts: &[ClassCounts]) -> Result<(), MeasureError> {
+        one_per_class("the image's counts", counts.len(), self.counts.len())?;
+        let overflows = self.counts.iter().zip(counts).any(|(a, b)| {
+            a.tp.checked_add(b.tp).is_none()
+                || a.fp.checked_add(b.fp).is_none()
+                || a.fn_.checked_add(b.fn_).is_none()
+                || a.tn.checked_add(b.tn).is_none()
+        });
+        if overflows {
+            return Err(MeasureError::invalid("a confusion count would overflow"));
+        }
         for (a, b) in self.counts.iter_mut().zip(counts) {
             a.add(b);
         }
+        Ok(())
     }
 
-    /// Merges another accumulator (same class count) into this one.
-    pub fn merge(&mut self, other: &Confusion) {
-        self.add_counts(&other.counts);
+    /// Merges another accumulator into this one; another class count, or a
+    /// sum that would overflow, is an error and merges nothing.
+    pub fn merge(&mut self, other: &Confusion) -> Result<(), MeasureError> {
+        self.add_counts(&other.counts)
     }
 
     /// Like [`Confusion::merge`] into a copy, or `None` if the class counts

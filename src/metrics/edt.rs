@@ -14,6 +14,7 @@
 //! on an equal intersection and the query only moves on to a strictly nearer
 //! one, which together give the smallest column.
 
+use super::errors::MeasureError;
 use ndarray::{Array2, ArrayView2};
 
 /// Marks "no feature in this column" in the column pass.
@@ -33,7 +34,7 @@ const NONE: u32 = u32::MAX;
 ///                [false, false, false],
 ///                [true,  false, false]];
 /// let mut dt = DistanceTransform::new();
-/// assert!(dt.compute(y.view()));
+/// assert_eq!(dt.compute(y.view()), Ok(true));
 /// // (1, 1), (0, 0) and (2, 2) are equidistant from (0, 2) and (2, 0):
 /// // the smallest column wins.
 /// assert_eq!(dt.nearest(1, 1), (2, 0));
@@ -44,10 +45,10 @@ const NONE: u32 = u32::MAX;
 /// assert_eq!(dt.distance(1, 1), 2f64.sqrt());
 /// // Same column, one above and one below: the smaller row wins.
 /// let v = array![[true], [false], [true]];
-/// assert!(dt.compute(v.view()));
+/// assert_eq!(dt.compute(v.view()), Ok(true));
 /// assert_eq!(dt.nearest(1, 0), (0, 0));
 /// // An empty map has no nearest pixel.
-/// assert!(!dt.compute(ndarray::Array2::from_elem((2, 2), false).view()));
+/// assert_eq!(dt.compute(ndarray::Array2::from_elem((2, 2), false).view()), Ok(false));
 /// assert_eq!(dt.rows(), 0);
 /// ```
 #[derive(Debug, Clone, Default)]
@@ -74,8 +75,9 @@ impl DistanceTransform {
     /// Computes the transform of `features` (`true` = feature pixel, e.g.
     /// `Y = 1`). Returns `false`, and leaves the transform empty
     /// (`rows() == cols() == 0`), when no pixel is a feature: distances are
-    /// then undefined. A non-contiguous view is copied first.
-    pub fn compute(&mut self, features: ArrayView2<bool>) -> bool {
+    /// then undefined. A non-contiguous view is copied first. A map with a
+    /// side of `2³¹` or more (and pixels) is an error.
+    pub fn compute(&mut self, features: ArrayView2<bool>) -> Result<bool, MeasureError> {
         let (rows, cols) = features.dim();
         match features.as_slice() {
             Some(s) => self.compute_slice(s, rows, cols),
@@ -86,17 +88,30 @@ impl DistanceTransform {
         }
     }
 
-    /// As [`compute`](Self::compute), for a row-major `rows × cols` slice.
-    ///
-    /// # Panics
-    /// If `features.len() != rows * cols`, or a side is `≥ 2³¹`.
-    pub fn compute_slice(&mut self, features: &[bool], rows: usize, cols: usize) -> bool {
-        assert_eq!(
-            features.len(),
-            rows * cols,
-            "slice length is not rows × cols"
-        );
-        assert!(rows < 1 << 31 && cols < 1 << 31, "map too large");
+    /// As [`compute`](Self::compute), for a row-major `rows × cols` slice;
+    /// a slice of another length is an error too.
+    pub fn compute_slice(
+        &mut self,
+        features: &[bool],
+        rows: usize,
+        cols: usize,
+    ) -> Result<bool, MeasureError> {
+        if rows.checked_mul(cols) != Some(features.len()) {
+            return Err(MeasureError::invalid(format!(
+                "a slice of {} values is not {rows} rows × {cols} columns",
+                features.len()
+            )));
+        }
+        if !features.is_empty() && (rows >= 1 << 31 || cols >= 1 << 31) {
+            return Err(MeasureError::invalid(format!(
+                "a {rows} × {cols} map: the distance transform takes sides below 2^31"
+            )));
+        }
+        Ok(self.fill(features, rows, cols))
+    }
+
+    /// [`compute_slice`](Self::compute_slice) of a checked slice.
+    pub(crate) fn fill(&mut self, features: &[bool], rows: usize, cols: usize) -> bool {
         self.rows = 0;
         self.cols = 0;
         let n = rows * cols;
@@ -289,19 +304,23 @@ pub type DistanceMaps = (Array2<f64>, Array2<(usize, usize)>);
 /// ```
 /// use ndarray::array;
 /// let y = array![[true, false, false, false]];
-/// let (d, idx) = affmetrics::distance_transform(y.view()).unwrap();
+/// let (d, idx) = affmetrics::distance_transform(y.view()).unwrap().unwrap();
 /// assert_eq!(d, array![[0.0, 1.0, 2.0, 3.0]]);
 /// assert_eq!(idx[[0, 3]], (0, 0));
 /// ```
-pub fn distance_transform(features: ArrayView2<bool>) -> Option<DistanceMaps> {
+///
+/// The errors of [`DistanceTransform::compute`].
+pub fn distance_transform(
+    features: ArrayView2<bool>,
+) -> Result<Option<DistanceMaps>, MeasureError> {
     let mut dt = DistanceTransform::new();
-    if !dt.compute(features) {
-        return None;
+    if !dt.compute(features)? {
+        return Ok(None);
     }
     let dim = features.dim();
     let dist = Array2::from_shape_fn(dim, |(r, c)| dt.distance(r, c));
     let idx = Array2::from_shape_fn(dim, |(r, c)| dt.nearest(r, c));
-    Some((dist, idx))
+    Ok(Some((dist, idx)))
 }
 
 /// The nearest feature pixel of `(r, c)` in a `rows × cols` row-major
@@ -385,7 +404,7 @@ mod tests {
 
     fn check(y: &Array2<bool>, dt: &mut DistanceTransform) -> Result<(), TestCaseError> {
         let expected = brute(y);
-        let found = dt.compute(y.view());
+        let found = dt.compute(y.view()).unwrap();
         prop_assert_eq!(found, expected.is_some());
         if let Some(exp) = expected {
             for ((r, c), &(d2, er, ec)) in exp.indexed_iter() {
@@ -464,7 +483,7 @@ mod tests {
         let mut y = vec![false; cols];
         feats.iter().for_each(|&c| y[c] = true);
         let mut dt = DistanceTransform::new();
-        assert!(dt.compute_slice(&y, 1, cols));
+        assert_eq!(dt.compute_slice(&y, 1, cols), Ok(true));
         for c in (0..cols)
             .step_by(997)
             .chain([0, 500, 262_145, 262_146, cols - 1])
@@ -485,9 +504,9 @@ mod tests {
         let t = y.t().to_owned();
         check(&t, &mut dt).unwrap();
         // A non-contiguous view gives the same as its owned copy.
-        assert!(dt.compute(y.t()));
+        assert_eq!(dt.compute(y.t()), Ok(true));
         let a: Vec<u32> = dt.nearest_cols().to_vec();
-        assert!(dt.compute(t.view()));
+        assert_eq!(dt.compute(t.view()), Ok(true));
         assert_eq!(a, dt.nearest_cols());
     }
 
@@ -506,7 +525,7 @@ mod tests {
         ) {
             prop_assume!(cells.iter().any(|&f| f));
             let mut dt = DistanceTransform::new();
-            dt.compute_slice(&cells, rows, cols);
+            dt.compute_slice(&cells, rows, cols).unwrap();
             let i = pick.index(rows * cols);
             let (r, c) = (i / cols, i % cols);
             let local = nearest_feature_local(&cells, rows, cols, r, c, max_radius);

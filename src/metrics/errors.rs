@@ -92,6 +92,17 @@ pub(crate) fn class_count(classes: usize) -> Result<(), MeasureError> {
     }
 }
 
+/// `Err(Invalid)` unless a slice holds one entry per class.
+pub(crate) fn one_per_class(what: &str, len: usize, classes: usize) -> Result<(), MeasureError> {
+    if len == classes {
+        Ok(())
+    } else {
+        Err(MeasureError::invalid(format!(
+            "{what} hold {len} entries for {classes} classes (one per class)"
+        )))
+    }
+}
+
 fn counts(offending: &[(u16, u64)]) -> String {
     let mut shown: Vec<String> = offending
         .iter()

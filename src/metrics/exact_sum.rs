@@ -9,6 +9,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::errors::MeasureError;
+
 /// Limbs of 64 bits: 2,098 bits span every finite `f64`, plus headroom for
 /// 2^64 additions.
 const LIMBS: usize = 34;
@@ -18,11 +20,12 @@ const LIMBS: usize = 34;
 /// ```
 /// use affmetrics::ExactSum;
 /// let mut a = ExactSum::default();
-/// for v in [1e16, 1.0, -0.0, 1.0] { a.add(v); }
+/// for v in [1e16, 1.0, -0.0, 1.0] { a.add(v).unwrap(); }
 /// // Naive left-to-right f64 addition gives 1e16 here; the exact sum is 1e16 + 2.
 /// assert_eq!(a.value(), 1e16 + 2.0);
 /// let mut b = ExactSum::default();
-/// b.add(0.5);
+/// b.add(0.5).unwrap();
+/// assert!(b.add(f64::NAN).is_err() && b.add(-1.0).is_err());
 /// a.merge(&b);
 /// assert_eq!(a.value(), 1e16 + 2.0); // 1e16 + 2.5 rounds to even
 /// ```
@@ -39,6 +42,17 @@ impl Default for ExactSum {
     }
 }
 
+/// `Ok` for the values an [`ExactSum`] holds: finite and not negative.
+pub(crate) fn check_value(v: f64) -> Result<(), MeasureError> {
+    if v.is_finite() && v.is_sign_positive() || v == 0.0 {
+        Ok(())
+    } else {
+        Err(MeasureError::invalid(format!(
+            "an exact sum takes finite values of at least 0, not {v}"
+        )))
+    }
+}
+
 impl ExactSum {
     /// A placeholder that holds no storage (and so allocates nothing); it
     /// must be [`ExactSum::reset`] before use.
@@ -52,15 +66,17 @@ impl ExactSum {
         self.limbs.resize(LIMBS, 0);
     }
 
-    /// Adds `v` exactly.
-    ///
-    /// # Panics
-    /// If `v` is negative, NaN or infinite.
-    pub fn add(&mut self, v: f64) {
-        assert!(
-            v.is_finite() && v.is_sign_positive() || v == 0.0,
-            "ExactSum takes finite non-negative values, got {v}"
-        );
+    /// Adds `v` exactly; a negative, NaN or infinite `v` is an error (and
+    /// adds nothing).
+    pub fn add(&mut self, v: f64) -> Result<(), MeasureError> {
+        check_value(v)?;
+        self.add_value(v);
+        Ok(())
+    }
+
+    /// [`ExactSum::add`] of a value known to be finite and not negative
+    /// (the weighted errors of F-beta, by construction).
+    pub(crate) fn add_value(&mut self, v: f64) {
         let bits = v.to_bits();
         let exp = ((bits >> 52) & 0x7ff) as usize;
         let frac = bits & ((1u64 << 52) - 1);
@@ -162,12 +178,12 @@ mod tests {
     #[test]
     fn small_and_subnormal_values() {
         let mut s = ExactSum::default();
-        s.add(f64::from_bits(1));
-        s.add(f64::from_bits(1));
+        s.add(f64::from_bits(1)).unwrap();
+        s.add(f64::from_bits(1)).unwrap();
         assert_eq!(s.value(), f64::from_bits(2));
         let mut s = ExactSum::default();
-        s.add(0.1);
-        s.add(0.2);
+        s.add(0.1).unwrap();
+        s.add(0.2).unwrap();
         // Two-operand IEEE addition is correctly rounded, so it must agree.
         assert_eq!(s.value(), 0.1 + 0.2);
     }
@@ -176,13 +192,13 @@ mod tests {
         #[test]
         fn order_and_grouping_do_not_matter(values in prop::collection::vec(0.0f64..1.0, 0..200), split in 0usize..200) {
             let mut whole = ExactSum::default();
-            for &v in &values { whole.add(v); }
+            for &v in &values { whole.add(v).unwrap(); }
             let mut rev = ExactSum::default();
-            for &v in values.iter().rev() { rev.add(v); }
+            for &v in values.iter().rev() { rev.add(v).unwrap(); }
             let k = split.min(values.len());
             let (mut a, mut b) = (ExactSum::default(), ExactSum::default());
-            for &v in &values[..k] { a.add(v); }
-            for &v in &values[k..] { b.add(v); }
+            for &v in &values[..k] { a.add(v).unwrap(); }
+            for &v in &values[k..] { b.add(v).unwrap(); }
             a.merge(&b);
             prop_assert_eq!(whole.value(), rev.value());
             prop_assert_eq!(whole.value(), a.value());

@@ -6,6 +6,9 @@
 use serde::{Deserialize, Serialize};
 
 use super::ExactSum;
+use super::errors::MeasureError;
+use super::errors::one_per_class;
+use super::exact_sum::check_value;
 
 /// Per-class exact sums and counts of per-image F-beta values; the F-beta
 /// counterpart of [`Confusion`](super::Confusion).
@@ -13,8 +16,10 @@ use super::ExactSum;
 /// ```
 /// use affmetrics::FbetaMeans;
 /// let mut m = FbetaMeans::new(3);
-/// m.add_image(&[Some(1.0), Some(0.5), None]); // class 2 not annotated
-/// m.add_image(&[Some(0.5), None, None]);
+/// m.add_image(&[Some(1.0), Some(0.5), None]).unwrap(); // class 2 not annotated
+/// m.add_image(&[Some(0.5), None, None]).unwrap();
+/// assert!(m.add_image(&[Some(f64::NAN), None, None]).is_err()); // nothing counted
+/// assert!(m.add_image(&[None]).is_err()); // one value per class
 /// assert_eq!(m.mean(0), Some(0.75));
 /// assert_eq!((m.mean(1), m.images(1)), (Some(0.5), 1));
 /// assert_eq!(m.mean(2), None); // never annotated: undefined, not 0
@@ -41,18 +46,26 @@ impl FbetaMeans {
     }
 
     /// Counts one image's per-class values (`None` where its annotation does
-    /// not hold the class).
-    ///
-    /// # Panics
-    /// If `values` does not hold one entry per class.
-    pub fn add_image(&mut self, values: &[Option<f64>]) {
-        assert_eq!(values.len(), self.classes(), "class count mismatch");
+    /// not hold the class). A slice without one entry per class, or a
+    /// value that is negative, NaN or infinite, is an error and counts
+    /// nothing.
+    pub fn add_image(&mut self, values: &[Option<f64>]) -> Result<(), MeasureError> {
+        one_per_class("the image's values", values.len(), self.classes())?;
+        for (&v, &n) in values.iter().zip(&self.fwb_images) {
+            if let Some(v) = v {
+                check_value(v)?;
+                if n == u64::MAX {
+                    return Err(MeasureError::invalid("an image count would overflow"));
+                }
+            }
+        }
         for (c, v) in values.iter().enumerate() {
             if let Some(v) = v {
-                self.fwb_sum[c].add(*v);
+                self.fwb_sum[c].add(*v)?;
                 self.fwb_images[c] += 1;
             }
         }
+        Ok(())
     }
 
     /// Adds the images counted by `other` (same class count).

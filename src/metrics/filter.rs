@@ -9,6 +9,9 @@
 
 use ndarray::{Array2, ArrayView2};
 
+use super::errors::MeasureError;
+use super::fbeta::FbetaParams;
+
 /// `f64` machine epsilon, MATLAB's `eps`.
 const EPS: f64 = f64::EPSILON;
 
@@ -28,7 +31,7 @@ fn raw_kernel(size: usize, sigma: f64) -> Array2<f64> {
 /// column-major order).
 ///
 /// ```
-/// let k = affmetrics::gaussian_kernel(3, 1.0);
+/// let k = affmetrics::gaussian_kernel(3, 1.0).unwrap();
 /// let (e1, e2) = ((-0.5f64).exp(), (-1.0f64).exp());
 /// let sum = 1.0 + 4.0 * e1 + 4.0 * e2;
 /// assert!((k[[1, 1]] - 1.0 / sum).abs() < 1e-16);
@@ -37,10 +40,15 @@ fn raw_kernel(size: usize, sigma: f64) -> Array2<f64> {
 /// assert!((k.sum() - 1.0).abs() < 1e-15);
 /// ```
 ///
-/// # Panics
-/// If `size` is 0 or `sigma` is not positive and finite.
-pub fn gaussian_kernel(size: usize, sigma: f64) -> Array2<f64> {
-    check_kernel_params(size, sigma);
+/// A side outside `1..=`[`FbetaParams::MAX_KERNEL_SIZE`] or a σ that is
+/// not positive and finite is an error.
+pub fn gaussian_kernel(size: usize, sigma: f64) -> Result<Array2<f64>, MeasureError> {
+    check_kernel(size, sigma, false)?;
+    Ok(kernel_of(size, sigma))
+}
+
+/// [`gaussian_kernel`] of checked parameters.
+pub(crate) fn kernel_of(size: usize, sigma: f64) -> Array2<f64> {
     let mut h = raw_kernel(size, sigma);
     let max = h.iter().copied().fold(0.0, f64::max);
     h.map_inplace(|v| {
@@ -61,16 +69,20 @@ pub fn gaussian_kernel(size: usize, sigma: f64) -> Array2<f64> {
 /// cut-off zeroed an entry of the 2-D kernel (which is then not separable).
 ///
 /// ```
-/// let k = affmetrics::gaussian_factor(7, 5.0).unwrap();
-/// let k2 = affmetrics::gaussian_kernel(7, 5.0);
+/// let k = affmetrics::gaussian_factor(7, 5.0).unwrap().unwrap();
+/// let k2 = affmetrics::gaussian_kernel(7, 5.0).unwrap();
 /// assert!((k[0] * k[6] - k2[[0, 6]]).abs() < 1e-17);
-/// assert!(affmetrics::gaussian_factor(41, 1.0).is_none());
+/// assert_eq!(affmetrics::gaussian_factor(41, 1.0), Ok(None));
 /// ```
 ///
-/// # Panics
-/// As [`gaussian_kernel`].
-pub fn gaussian_factor(size: usize, sigma: f64) -> Option<Vec<f64>> {
-    check_kernel_params(size, sigma);
+/// The errors of [`gaussian_kernel`].
+pub fn gaussian_factor(size: usize, sigma: f64) -> Result<Option<Vec<f64>>, MeasureError> {
+    check_kernel(size, sigma, false)?;
+    Ok(factor_of(size, sigma))
+}
+
+/// [`gaussian_factor`] of checked parameters.
+fn factor_of(size: usize, sigma: f64) -> Option<Vec<f64>> {
     let h = raw_kernel(size, sigma);
     let max = h.iter().copied().fold(0.0, f64::max);
     if h.iter().any(|&v| v < EPS * max) {
@@ -87,12 +99,32 @@ pub fn gaussian_factor(size: usize, sigma: f64) -> Option<Vec<f64>> {
     Some(g.into_iter().map(|v| v / sum).collect())
 }
 
-fn check_kernel_params(size: usize, sigma: f64) {
-    assert!(size >= 1, "kernel size must be at least 1");
-    assert!(
-        sigma.is_finite() && sigma > 0.0,
-        "sigma must be positive and finite, got {sigma}"
-    );
+/// The Gaussian kernel's domain: a side in `1..=MAX_KERNEL_SIZE` (odd when
+/// `odd`: a filter needs a centre), σ positive and finite.
+pub(crate) fn check_kernel(size: usize, sigma: f64, odd: bool) -> Result<(), MeasureError> {
+    let max = FbetaParams::MAX_KERNEL_SIZE;
+    if size == 0 || size > max || (odd && size % 2 == 0) {
+        let parity = if odd { "odd, " } else { "" };
+        return Err(MeasureError::invalid(format!(
+            "kernel size {size}: it must be {parity}from 1 to {max}"
+        )));
+    }
+    if !(sigma.is_finite() && sigma > 0.0) {
+        return Err(MeasureError::invalid(format!(
+            "sigma must be positive and finite, not {sigma}"
+        )));
+    }
+    Ok(())
+}
+
+fn odd_kernel(len: usize) -> Result<(), MeasureError> {
+    if len % 2 == 1 {
+        Ok(())
+    } else {
+        Err(MeasureError::invalid(format!(
+            "a kernel of side {len}: the side must be odd (a kernel needs a centre)"
+        )))
+    }
 }
 
 /// Direct 2-D convolution with zero padding, output the size of the input:
@@ -105,17 +137,27 @@ fn check_kernel_params(size: usize, sigma: f64) {
 /// let k = array![[0.0, 0.0, 0.0], [1.0, 2.0, 3.0], [0.0, 0.0, 0.0]];
 /// let x = array![[1.0, 0.0, 0.0]];
 /// // A true convolution (the kernel flipped), as SciPy's convolve2d.
-/// assert_eq!(affmetrics::convolve_same(x.view(), k.view()), array![[2.0, 3.0, 0.0]]);
+/// assert_eq!(affmetrics::convolve_same(x.view(), k.view()), Ok(array![[2.0, 3.0, 0.0]]));
 /// ```
 ///
-/// # Panics
-/// If the kernel is not square with an odd side.
-pub fn convolve_same(input: ArrayView2<f64>, kernel: ArrayView2<f64>) -> Array2<f64> {
+/// A kernel that is not square with an odd side is an error.
+pub fn convolve_same(
+    input: ArrayView2<f64>,
+    kernel: ArrayView2<f64>,
+) -> Result<Array2<f64>, MeasureError> {
     let (n, m) = kernel.dim();
-    assert!(
-        n == m && n % 2 == 1,
-        "kernel must be square with an odd side"
-    );
+    if n != m {
+        return Err(MeasureError::invalid(format!(
+            "a {n}x{m} kernel: the kernel must be square"
+        )));
+    }
+    odd_kernel(n)?;
+    Ok(convolve(input, kernel))
+}
+
+/// [`convolve_same`] with a square kernel of odd side.
+pub(crate) fn convolve(input: ArrayView2<f64>, kernel: ArrayView2<f64>) -> Array2<f64> {
+    let n = kernel.nrows();
     let half = n / 2;
     let (rows, cols) = input.dim();
     Array2::from_shape_fn((rows, cols), |(r, c)| {
@@ -167,17 +209,18 @@ fn correlate_line_into(out: &mut [f64], inp: &[f64], k: &[f64]) {
 /// use ndarray::array;
 /// let k = [0.25, 0.5, 0.25];
 /// let x = array![[0.0, 0.0, 0.0], [0.0, 16.0, 0.0], [0.0, 0.0, 0.0]];
-/// let y = affmetrics::convolve_same_separable(x.view(), &k, &k);
+/// let y = affmetrics::convolve_same_separable(x.view(), &k, &k).unwrap();
 /// assert_eq!(y, array![[1.0, 2.0, 1.0], [2.0, 4.0, 2.0], [1.0, 2.0, 1.0]]);
 /// ```
 ///
-/// # Panics
-/// If a kernel has an even length.
+/// A kernel of even length is an error.
 pub fn convolve_same_separable(
     input: ArrayView2<f64>,
     col_kernel: &[f64],
     row_kernel: &[f64],
-) -> Array2<f64> {
+) -> Result<Array2<f64>, MeasureError> {
+    odd_kernel(col_kernel.len())?;
+    odd_kernel(row_kernel.len())?;
     let (rows, cols) = input.dim();
     let flat: Vec<f64> = input.iter().copied().collect();
     let mut tmp = Vec::new();
@@ -185,7 +228,7 @@ pub fn convolve_same_separable(
     separable_into(
         &flat, rows, cols, col_kernel, row_kernel, &mut tmp, &mut out,
     );
-    Array2::from_shape_vec((rows, cols), out).unwrap_or_else(|_| unreachable!())
+    Ok(Array2::from_shape_vec((rows, cols), out).unwrap_or_else(|_| unreachable!()))
 }
 
 fn separable_into(
@@ -233,12 +276,12 @@ fn separable_into(
 ///
 /// ```
 /// use affmetrics::GaussianFilter;
-/// let mut f = GaussianFilter::new(3, 1.0);
+/// let mut f = GaussianFilter::new(3, 1.0).unwrap();
 /// assert!(f.is_separable());
 /// let mut out = Vec::new();
 /// // A single 1 in a 1×3 map: only the middle row of the kernel meets it.
-/// f.apply(&[0.0, 1.0, 0.0], 1, 3, &mut out);
-/// let k = affmetrics::gaussian_kernel(3, 1.0);
+/// f.apply(&[0.0, 1.0, 0.0], 1, 3, &mut out).unwrap();
+/// let k = affmetrics::gaussian_kernel(3, 1.0).unwrap();
 /// assert!((out[1] - k[[1, 1]]).abs() < 1e-16 && (out[0] - k[[1, 0]]).abs() < 1e-16);
 /// ```
 #[derive(Debug, Clone)]
@@ -251,17 +294,20 @@ pub struct GaussianFilter {
 }
 
 impl GaussianFilter {
-    /// The filter of [`gaussian_kernel`]`(size, sigma)`.
-    ///
-    /// # Panics
-    /// If `size` is even or 0, or `sigma` is not positive and finite.
-    pub fn new(size: usize, sigma: f64) -> Self {
-        assert!(size % 2 == 1, "kernel size must be odd, got {size}");
+    /// The filter of [`gaussian_kernel`]`(size, sigma)`; an even side is an
+    /// error too.
+    pub fn new(size: usize, sigma: f64) -> Result<Self, MeasureError> {
+        check_kernel(size, sigma, true)?;
+        Ok(Self::build(size, sigma))
+    }
+
+    /// [`GaussianFilter::new`] of checked parameters.
+    pub(crate) fn build(size: usize, sigma: f64) -> Self {
         Self {
             size,
             sigma,
-            kernel: gaussian_kernel(size, sigma),
-            factor: gaussian_factor(size, sigma),
+            kernel: kernel_of(size, sigma),
+            factor: factor_of(size, sigma),
             tmp: Vec::new(),
         }
     }
@@ -282,17 +328,38 @@ impl GaussianFilter {
     }
 
     /// Filters the row-major `rows × cols` map `input` into `out` (resized to
-    /// `rows × cols`).
-    ///
-    /// # Panics
-    /// If `input.len() != rows * cols`.
-    pub fn apply(&mut self, input: &[f64], rows: usize, cols: usize, out: &mut Vec<f64>) {
+    /// `rows × cols`); an `input` of another length is an error.
+    pub fn apply(
+        &mut self,
+        input: &[f64],
+        rows: usize,
+        cols: usize,
+        out: &mut Vec<f64>,
+    ) -> Result<(), MeasureError> {
+        if rows.checked_mul(cols) != Some(input.len()) {
+            return Err(MeasureError::invalid(format!(
+                "an input of {} values is not {rows} rows × {cols} columns",
+                input.len()
+            )));
+        }
+        self.apply_into(input, rows, cols, out);
+        Ok(())
+    }
+
+    /// [`GaussianFilter::apply`] of an input of `rows × cols` values.
+    pub(crate) fn apply_into(
+        &mut self,
+        input: &[f64],
+        rows: usize,
+        cols: usize,
+        out: &mut Vec<f64>,
+    ) {
         match &self.factor {
             Some(k) => separable_into(input, rows, cols, k, k, &mut self.tmp, out),
             None => {
                 let view = ArrayView2::from_shape((rows, cols), input)
                     .unwrap_or_else(|_| panic!("input is not rows × cols"));
-                let full = convolve_same(view, self.kernel.view());
+                let full = convolve(view, self.kernel.view());
                 out.clear();
                 out.extend(full.iter());
             }
@@ -313,7 +380,7 @@ mod tests {
 
     #[test]
     fn fspecial_7_5_values() {
-        let k = gaussian_kernel(7, 5.0);
+        let k = gaussian_kernel(7, 5.0).unwrap();
         // NumPy: exp(-(x²+y²)/50) / sum → centre 0.023835778808354184,
         // corner 0.016629658588054284.
         assert!((k[[3, 3]] - 0.023_835_778_808_354_184).abs() < 1e-16);
@@ -324,18 +391,18 @@ mod tests {
 
     #[test]
     fn cut_off_makes_kernel_non_separable() {
-        let k = gaussian_kernel(21, 1.5);
+        let k = gaussian_kernel(21, 1.5).unwrap();
         assert_eq!(k[[0, 0]], 0.0);
         assert!(k[[10, 0]] > 0.0);
-        assert!(gaussian_factor(21, 1.5).is_none());
-        assert!(!GaussianFilter::new(21, 1.5).is_separable());
-        assert!(GaussianFilter::new(7, 5.0).is_separable());
+        assert!(gaussian_factor(21, 1.5).unwrap().is_none());
+        assert!(!GaussianFilter::new(21, 1.5).unwrap().is_separable());
+        assert!(GaussianFilter::new(7, 5.0).unwrap().is_separable());
     }
 
     #[test]
     fn separable_equals_direct() {
         let mut seed = 7;
-        let mut f = GaussianFilter::new(7, 5.0);
+        let mut f = GaussianFilter::new(7, 5.0).unwrap();
         let mut out = Vec::new();
         for (rows, cols) in [
             (1, 1),
@@ -355,14 +422,14 @@ mod tests {
                         0.0
                     }
                 });
-                let direct = convolve_same(x.view(), f.kernel());
+                let direct = convolve_same(x.view(), f.kernel()).unwrap();
                 let flat: Vec<f64> = x.iter().copied().collect();
-                f.apply(&flat, rows, cols, &mut out);
+                f.apply(&flat, rows, cols, &mut out).unwrap();
                 for (a, b) in direct.iter().zip(&out) {
                     assert!((a - b).abs() <= 1e-12, "{rows}x{cols}: {a} vs {b}");
                 }
-                let k = gaussian_factor(7, 5.0).unwrap();
-                let sep = convolve_same_separable(x.view(), &k, &k);
+                let k = gaussian_factor(7, 5.0).unwrap().unwrap();
+                let sep = convolve_same_separable(x.view(), &k, &k).unwrap();
                 assert_eq!(sep.as_slice().unwrap(), &out[..]);
             }
         }
@@ -370,11 +437,11 @@ mod tests {
 
     #[test]
     fn non_separable_filter_is_the_direct_one() {
-        let mut f = GaussianFilter::new(5, 0.3);
+        let mut f = GaussianFilter::new(5, 0.3).unwrap();
         let x = Array2::from_shape_fn((6, 8), |(r, c)| ((r * 3 + c) % 4) as f64);
         let mut out = Vec::new();
-        f.apply(x.as_slice().unwrap(), 6, 8, &mut out);
-        let direct = convolve_same(x.view(), f.kernel());
+        f.apply(x.as_slice().unwrap(), 6, 8, &mut out).unwrap();
+        let direct = convolve_same(x.view(), f.kernel()).unwrap();
         assert_eq!(direct.as_slice().unwrap(), &out[..]);
     }
 }

@@ -5,6 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::errors::{MeasureError, one_per_class};
 use super::{ClassCounts, FbetaMeans};
 
 /// Per-class exact sums and counts of per-image J, P, R and Dice.
@@ -12,9 +13,9 @@ use super::{ClassCounts, FbetaMeans};
 /// ```
 /// use affmetrics::{ClassCounts, ImageMeans};
 /// let mut m = ImageMeans::new(1);
-/// m.add_image(&[ClassCounts { tp: 1, fp: 1, fn_: 0, tn: 2 }]); // J = 1/2
-/// m.add_image(&[ClassCounts { tp: 3, fp: 0, fn_: 0, tn: 1 }]); // J = 1
-/// m.add_image(&[ClassCounts { tp: 0, fp: 0, fn_: 0, tn: 4 }]); // J undefined
+/// m.add_image(&[ClassCounts { tp: 1, fp: 1, fn_: 0, tn: 2 }]).unwrap(); // J = 1/2
+/// m.add_image(&[ClassCounts { tp: 3, fp: 0, fn_: 0, tn: 1 }]).unwrap(); // J = 1
+/// m.add_image(&[ClassCounts { tp: 0, fp: 0, fn_: 0, tn: 4 }]).unwrap(); // J undefined
 /// assert_eq!(m.jaccard(0), Some(0.75));
 /// ```
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -40,16 +41,17 @@ impl ImageMeans {
         [&self.jaccard, &self.precision, &self.recall, &self.dice]
     }
 
-    /// Counts one image's per-class counts in.
-    ///
-    /// # Panics
-    /// If `counts` does not hold one entry per class.
-    pub fn add_image(&mut self, counts: &[ClassCounts]) {
+    /// Counts one image's per-class counts in; a slice without one entry
+    /// per class is an error and counts nothing.
+    pub fn add_image(&mut self, counts: &[ClassCounts]) -> Result<(), MeasureError> {
+        one_per_class("the image's counts", counts.len(), self.jaccard.classes())?;
         let of = |f: fn(&ClassCounts) -> Option<f64>| counts.iter().map(f).collect::<Vec<_>>();
-        self.jaccard.add_image(&of(ClassCounts::jaccard));
-        self.precision.add_image(&of(ClassCounts::precision));
-        self.recall.add_image(&of(ClassCounts::recall));
-        self.dice.add_image(&of(ClassCounts::dice));
+        // Ratios of counts are finite and in [0, 1], so once the length is
+        // right no part can refuse (short of 2⁶⁴ images).
+        self.jaccard.add_image(&of(ClassCounts::jaccard))?;
+        self.precision.add_image(&of(ClassCounts::precision))?;
+        self.recall.add_image(&of(ClassCounts::recall))?;
+        self.dice.add_image(&of(ClassCounts::dice))
     }
 
     /// Adds the images counted by `other`.

@@ -137,15 +137,20 @@ impl ConfusionMatrix {
         &self.cells[gt * w..(gt + 1) * w]
     }
 
-    /// Adds another matrix of the same size.
-    ///
-    /// # Panics
-    /// If the class counts differ.
-    pub fn add(&mut self, other: &ConfusionMatrix) {
-        assert_eq!(self.classes, other.classes, "class count mismatch");
-        for (a, b) in self.cells.iter_mut().zip(&other.cells) {
-            *a += b;
+    /// Adds another matrix of the same size; another class count, or a
+    /// cell that would overflow, is an error and adds nothing.
+    pub fn add(&mut self, other: &ConfusionMatrix) -> Result<(), MeasureError> {
+        if self.classes != other.classes {
+            return Err(MeasureError::invalid(format!(
+                "a confusion matrix of {} classes added to one of {}",
+                other.classes, self.classes
+            )));
         }
+        let sum = self
+            .checked_merge(other)
+            .ok_or_else(|| MeasureError::invalid("a confusion matrix cell would overflow"))?;
+        *self = sum;
+        Ok(())
     }
 
     /// The sum with another matrix, or `None` if the sizes differ or a cell

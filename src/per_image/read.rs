@@ -6,7 +6,7 @@
 use std::path::Path;
 
 use crate::error::{Error, Result};
-use crate::metrics::ClassCounts;
+use crate::metrics::{ClassCounts, MeasureError};
 use crate::summary::{Accumulator, MetricSet};
 
 /// The per-image values the dataset-level numbers are made from.
@@ -47,18 +47,23 @@ pub struct PerImageTable {
 }
 
 impl PerImageTable {
-    /// Accumulates every image into a fresh [`Accumulator`].
-    pub fn accumulate(&self) -> Accumulator {
+    /// Accumulates every image into a fresh [`Accumulator`]; the errors of
+    /// [`accumulate_into`](Self::accumulate_into).
+    pub fn accumulate(&self) -> Result<Accumulator, MeasureError> {
         self.accumulate_into(Accumulator::new(self.classes, self.metrics))
     }
 
     /// Adds every image to `acc` (e.g. one made
-    /// [`with_image_means`](Accumulator::with_image_means)).
-    pub fn accumulate_into(&self, mut acc: Accumulator) -> Accumulator {
+    /// [`with_image_means`](Accumulator::with_image_means)). An image
+    /// without one value per class, or with an F-beta value that is
+    /// negative or not finite (a table built by hand; a parsed one has
+    /// none), is an error naming its key.
+    pub fn accumulate_into(&self, mut acc: Accumulator) -> Result<Accumulator, MeasureError> {
         for im in &self.images {
-            acc.add_image(im.counts.as_deref(), im.fwb.as_deref());
+            acc.add_image(im.counts.as_deref(), im.fwb.as_deref())
+                .map_err(|e| MeasureError::Invalid(format!("image {:?}: {e}", im.key)))?;
         }
-        acc
+        Ok(acc)
     }
 }
 

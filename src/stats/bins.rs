@@ -194,16 +194,16 @@ pub fn occupancy_bins(
         .enumerate()
         .map(|(k, idx)| {
             let ims: Vec<&ImageScores> = idx.iter().map(|&i| &images[i]).collect();
-            BinSummary {
+            Ok(BinSummary {
                 lo: edges.edges()[k],
                 hi: edges.edges()[k + 1],
                 upper_inclusive: k + 1 == edges.len(),
                 images: idx.len(),
-                summary: dense::accumulate(&ims, classes.len(), metrics).finish(classes),
+                summary: dense::accumulate(&ims, classes.len(), metrics)?.finish(classes),
                 members: idx,
-            }
+            })
         })
-        .collect();
+        .collect::<Result<Vec<_>>>()?;
     Ok(OccupancyBins {
         edges: edges.edges().to_vec(),
         bins,

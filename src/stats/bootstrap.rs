@@ -219,7 +219,7 @@ pub fn bootstrap_by(
     let sorted = dense::sorted_by_key(images, "the run")?;
     dense::validate(&sorted, classes, metrics, "the run")?;
     let (groups, unit) = gather(sorted.iter().map(|im| im.key.as_str()), resampling)?;
-    let summary = dense::accumulate(&sorted, classes.len(), metrics).finish(classes);
+    let summary = dense::accumulate(&sorted, classes.len(), metrics)?.finish(classes);
     let layout = Layout::new(classes, metrics);
     let data = Dense::new(layout, &sorted);
     let data = match &groups {

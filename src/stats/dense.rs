@@ -271,15 +271,16 @@ pub(crate) fn accumulate(
     images: &[&ImageScores],
     classes: usize,
     metrics: MetricSet,
-) -> Accumulator {
+) -> Result<Accumulator> {
     let mut acc = Accumulator::new(classes, metrics);
     for im in images {
         acc.add_image(
             im.counts.as_deref().filter(|_| metrics.jaccard),
             im.fwb.as_deref().filter(|_| metrics.fwb),
-        );
+        )
+        .map_err(|e| Error::Config(format!("image {:?}: {e}", im.key)))?;
     }
-    acc
+    Ok(acc)
 }
 
 #[cfg(test)]
@@ -317,7 +318,7 @@ mod tests {
         let d = Dense::new(layout, &sorted);
         let mut out = vec![0.0; layout.stat_len()];
         layout.statistic(&d.totals(), &mut out);
-        let s = accumulate(&sorted, 2, metrics).finish(&classes);
+        let s = accumulate(&sorted, 2, metrics).unwrap().finish(&classes);
         let c = &s.classes[1];
         let expect = [
             c.values.jaccard,

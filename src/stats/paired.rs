@@ -262,8 +262,8 @@ pub fn compare_paired_by(
     dense::validate(&sa, classes, metrics, "run A")?;
     dense::validate(&sb, classes, metrics, "run B")?;
     let (groups, unit) = gather(sa.iter().map(|im| im.key.as_str()), resampling)?;
-    let sum_a = dense::accumulate(&sa, classes.len(), metrics).finish(classes);
-    let sum_b = dense::accumulate(&sb, classes.len(), metrics).finish(classes);
+    let sum_a = dense::accumulate(&sa, classes.len(), metrics)?.finish(classes);
+    let sum_b = dense::accumulate(&sb, classes.len(), metrics)?.finish(classes);
     let layout = Layout::new(classes, metrics);
     let (da, db) = (Dense::new(layout, &sa), Dense::new(layout, &sb));
     let (da, db) = match &groups {

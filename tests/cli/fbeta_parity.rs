@@ -253,7 +253,7 @@ fn umd_mini_matches_scipy() {
     let mean = |vals: &[f64]| {
         (!vals.is_empty()).then(|| {
             let mut s = ExactSum::default();
-            vals.iter().for_each(|&v| s.add(v));
+            vals.iter().for_each(|&v| s.add(v).expect("a finite value"));
             s.value() / vals.len() as f64
         })
     };

@@ -4,6 +4,7 @@
 mod common;
 
 mod aggregate_merge;
+mod api_accumulate;
 mod api_errors;
 mod compare_sweep;
 mod confusion_cli;

@@ -111,7 +111,7 @@ fn bootstrap_intervals_agree_with_numpy() {
         let b = bootstrap(&t.images, &classes, t.metrics, &opts).unwrap();
         assert_eq!(b.images, want["images"].as_u64().unwrap() as usize);
         // The point estimates are the summary's, which aggregate reproduces.
-        assert_eq!(b.summary, t.accumulate().finish(&classes));
+        assert_eq!(b.summary, t.accumulate().unwrap().finish(&classes));
         for (c, name, m) in rows(&classes) {
             let got = match c {
                 Some(c) => b.class(c, m),
@@ -140,8 +140,8 @@ fn paired_differences_and_p_values_agree_with_numpy() {
             seed: 5,
         };
         let r = compare_paired(&ta.images, &tb.images, &classes, ta.metrics, &opts).unwrap();
-        assert_eq!(r.a, ta.accumulate().finish(&classes));
-        assert_eq!(r.b, tb.accumulate().finish(&classes));
+        assert_eq!(r.a, ta.accumulate().unwrap().finish(&classes));
+        assert_eq!(r.b, tb.accumulate().unwrap().finish(&classes));
         let mut p_checked = 0;
         for (c, name, m) in rows(&classes) {
             let d = match c {

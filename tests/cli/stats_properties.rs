@@ -263,7 +263,7 @@ proptest! {
             for &i in &b.members {
                 seen[i] += 1;
                 prop_assert_eq!(edges.bin_of(occ[i]), Some(k));
-                merged.add_image(images[i].counts.as_deref(), None);
+                merged.add_image(images[i].counts.as_deref(), None).unwrap();
             }
             prop_assert_eq!(b.summary.images as usize, b.images);
         }
@@ -278,7 +278,7 @@ proptest! {
         let mut inside = Accumulator::new(3, metrics);
         for (im, x) in images.iter().zip(&occ) {
             if edges.bin_of(*x).is_some() {
-                inside.add_image(im.counts.as_deref(), None);
+                inside.add_image(im.counts.as_deref(), None).unwrap();
             }
         }
         prop_assert_eq!(merged.finish(&classes), inside.finish(&classes));
@@ -296,7 +296,7 @@ proptest! {
         let opts = BootstrapOptions { resamples: 50, level: 0.9, seed };
         let b = bootstrap(&images, &classes, metrics, &opts).unwrap();
         let mut acc = Accumulator::new(3, metrics);
-        for im in &images { acc.add_image(im.counts.as_deref(), im.fwb.as_deref()); }
+        for im in &images { acc.add_image(im.counts.as_deref(), im.fwb.as_deref()).unwrap(); }
         prop_assert_eq!(&b.summary, &acc.finish(&classes));
         for c in 0..3 {
             for m in Metric::ALL {

@@ -14,7 +14,7 @@ impl FbetaScratch {
         w: usize,
         params: &FbetaParams,
     ) -> FbetaResult {
-        self.dt.compute_slice(&self.y, h, w);
+        self.dt.fill(&self.y, h, w);
         self.full_edt = true;
         // 3. Et
         self.et.clear();
@@ -30,9 +30,9 @@ impl FbetaScratch {
         // 4. EA
         let filter = match &mut self.filter {
             Some(f) if f.matches(params.kernel_size, params.sigma) => f,
-            slot => slot.insert(GaussianFilter::new(params.kernel_size, params.sigma)),
+            slot => slot.insert(GaussianFilter::build(params.kernel_size, params.sigma)),
         };
-        filter.apply(&self.et, h, w, &mut self.ea);
+        filter.apply_into(&self.et, h, w, &mut self.ea);
         // 5.–8. E is 0 or 1: Ew = min(1, EA) on Y, B off Y, 0 where E = 0.
         let a = alpha();
         let (fnw, fpw) = self.weighted_errors(

@@ -191,25 +191,8 @@ impl FbetaParams {
                 "beta must be a positive number up to 1e100, not {beta}"
             )));
         }
-        check_kernel(kernel_size, sigma)
+        super::filter::check_kernel(kernel_size, sigma, true)
     }
-}
-
-/// The Gaussian kernel's domain: an odd side in `1..=MAX_KERNEL_SIZE`, σ
-/// positive and finite.
-pub(crate) fn check_kernel(size: usize, sigma: f64) -> Result<(), MeasureError> {
-    if size % 2 == 0 || size > FbetaParams::MAX_KERNEL_SIZE {
-        return Err(MeasureError::invalid(format!(
-            "kernel size {size}: it must be odd, from 1 to {}",
-            FbetaParams::MAX_KERNEL_SIZE
-        )));
-    }
-    if !(sigma.is_finite() && sigma > 0.0) {
-        return Err(MeasureError::invalid(format!(
-            "sigma must be positive and finite, not {sigma}"
-        )));
-    }
-    Ok(())
 }
 
 /// Reusable buffers of the fast weighted F-beta path: keep one per thread
@@ -324,9 +307,9 @@ impl FbetaScratch {
                     continue;
                 }
                 if self.y[i] {
-                    fnw.add(missed(self, r, c, i));
+                    fnw.add_value(missed(self, r, c, i));
                 } else {
-                    fpw.add(false_pos(self, r, c, i));
+                    fpw.add_value(false_pos(self, r, c, i));
                 }
             }
         }

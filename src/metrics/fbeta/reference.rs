@@ -8,7 +8,7 @@ use super::{FbetaParams, FbetaResult, alpha};
 use crate::metrics::edt::DistanceTransform;
 use crate::metrics::errors::{MeasureError, same_size};
 use crate::metrics::exact_sum::ExactSum;
-use crate::metrics::filter::{convolve_same, gaussian_kernel};
+use crate::metrics::filter::{convolve, kernel_of};
 
 /// The reference weighted F-beta: docs/metrics.md §2 steps 1–10 literally, on the
 /// whole image, with the direct 2-D convolution. `gt` is the annotation `Y`
@@ -47,7 +47,7 @@ pub fn weighted_fbeta(
     }
     let sum_y = gt.iter().filter(|&&y| y).count();
     let mut dt = DistanceTransform::new();
-    if sum_y == 0 || !dt.compute(gt) {
+    if sum_y == 0 || !dt.compute(gt)? {
         return Ok(None);
     }
     // 1. E = |Ŷ − Y|
@@ -63,9 +63,9 @@ pub fn weighted_fbeta(
         }
     });
     // 4. EA = Et ∗ K
-    let ea = convolve_same(
+    let ea = convolve(
         et.view(),
-        gaussian_kernel(params.kernel_size, params.sigma).view(),
+        kernel_of(params.kernel_size, params.sigma).view(),
     );
     let a = alpha();
     let (mut fnw, mut fpw) = (ExactSum::default(), ExactSum::default());
@@ -79,9 +79,9 @@ pub fn weighted_fbeta(
         let ew = min_e_ea * b;
         // 8.
         if y {
-            fnw.add(ew);
+            fnw.add_value(ew);
         } else {
-            fpw.add(ew);
+            fpw.add_value(ew);
         }
     }
     Ok(Some(FbetaResult::from_weighted_errors(

@@ -9,7 +9,7 @@ use super::{
     Rect, SPARSE_COST_FALSE_POSITIVE, SPARSE_COST_MISSED, UNKNOWN, alpha,
 };
 use crate::metrics::edt::nearest_feature_local;
-use crate::metrics::filter::gaussian_kernel;
+use crate::metrics::filter::kernel_of;
 use crate::metrics::label::Label;
 
 impl FbetaScratch {
@@ -76,7 +76,7 @@ impl FbetaScratch {
             .as_ref()
             .is_none_or(|(size, sigma, _)| *size != k || *sigma != params.sigma)
         {
-            let kern = gaussian_kernel(k, params.sigma);
+            let kern = kernel_of(k, params.sigma);
             self.kernel = Some((k, params.sigma, kern.iter().copied().collect()));
         }
         // Et is needed only around the missed annotation pixels; memoised
@@ -137,9 +137,9 @@ impl FbetaScratch {
             for c in d.c0 as usize..d.c1 as usize {
                 let c = c - win.c0;
                 if is_missed {
-                    fnw.add(missed(self, r, c));
+                    fnw.add_value(missed(self, r, c));
                 } else {
-                    fpw.add(false_pos(self, r, c));
+                    fpw.add_value(false_pos(self, r, c));
                 }
             }
         }
@@ -221,7 +221,7 @@ impl FbetaScratch {
             }
         }
         if !self.full_edt {
-            self.dt.compute_slice(&self.y, h, w);
+            self.dt.fill(&self.y, h, w);
             self.full_edt = true;
         }
         let (nr, nc) = (self.dt.nearest_rows(), self.dt.nearest_cols());

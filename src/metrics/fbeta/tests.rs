@@ -2,7 +2,7 @@
 //! whole image, and special cases.
 
 use super::*;
-use crate::metrics::filter::gaussian_kernel;
+use crate::metrics::filter::kernel_of;
 use ndarray::{Array2, array, s};
 use proptest::prelude::*;
 
@@ -61,7 +61,7 @@ fn missed_pixel_costs_the_kernel_centre() {
     // Y = [1 1 1], Ŷ = [1 1 0]: Et = E = [0 0 1]; EA(0, 2) = K(3, 3) alone.
     let gt = array![[1u16, 1, 1]];
     let pred = array![[1u16, 1, 0]];
-    let k33 = gaussian_kernel(7, 5.0)[[3, 3]];
+    let k33 = kernel_of(7, 5.0)[[3, 3]];
     let (y, p) = binary(&gt, &pred, 1, None);
     let r = weighted_fbeta(y.view(), p.view(), &FbetaParams::default())
         .expect("valid input")
