@@ -243,7 +243,7 @@ impl BoxStats {
 /// The `p`-quantile (type 7) of sorted, non-empty `x`: the one quantile of
 /// the crate, [`crate::stats::quantile_sorted`] (NumPy's arithmetic).
 fn quantile_sorted(x: &[f64], p: f64) -> f64 {
-    crate::stats::quantile_sorted(x, p).unwrap_or(f64::NAN)
+    crate::stats::quantile_of(x, p).unwrap_or(f64::NAN)
 }
 
 /// Renders box statistics as a pgfplots table (whitespace-separated, header

@@ -263,6 +263,10 @@ class Evaluator:
         ``doc["bootstrap"]`` says ``resampling_unit`` and ``groups``."""
         bootstrap = _resamples(bootstrap)
         seed = _int("seed", seed, 0, (1 << 64) - 1, none_ok=False)
+        level = _real("level", level)
+        if not 0.0 < level < 1.0:
+            # Checked without bootstrap= too: a wrong level is never ignored.
+            raise ValueError(f"level={level} must lie strictly between 0 and 1 (e.g. 0.95)")
         group_by = _spec("group_by", group_by)
         with self._lock:
             return self._inner.compute(bootstrap=bootstrap, seed=seed, level=level, group_by=group_by)
@@ -308,9 +312,15 @@ class Evaluator:
         evs = list(evaluators)
         if not evs:
             raise ValueError("merged() needs at least one evaluator")
-        for ev in evs:
+        seen = set()
+        for i, ev in enumerate(evs):
             if not isinstance(ev, Evaluator):
                 raise TypeError(f"can only merge Evaluators, not {type(ev).__name__}")
+            if id(ev) in seen:
+                raise ValueError(
+                    f"evaluators[{i}] is an evaluator listed earlier: merging it again would count its pairs twice"
+                )
+            seen.add(id(ev))
         total = cls.__new__(cls)
         total.__setstate__(evs[0].__getstate__())
         for ev in evs[1:]:

@@ -214,3 +214,23 @@ def test_a_state_whose_record_holds_a_negative_fbeta_is_a_value_error_not_a_pani
     bad = {"state": json.dumps(doc).encode(), "max_pixels": affmetrics.MAX_PIXELS}
     with pytest.raises(ValueError, match="not an affmetrics evaluator state: the record of key 'a'"):
         affmetrics.Evaluator.__new__(affmetrics.Evaluator).__setstate__(bad)
+
+
+def test_merged_refuses_the_same_evaluator_twice():
+    m = zeros((2, 2))
+    ev = affmetrics.Evaluator(num_classes=2)
+    ev.update(m, m)
+    with pytest.raises(ValueError, match=r"evaluators\[1\] is an evaluator listed earlier"):
+        affmetrics.Evaluator.merged([ev, ev])
+    other = affmetrics.Evaluator(num_classes=2)
+    other.update(m, m)
+    assert affmetrics.Evaluator.merged([ev, other]).num_images == 2
+
+
+def test_a_confidence_level_outside_0_1_is_refused_even_without_bootstrap():
+    ev = affmetrics.Evaluator(num_classes=2)
+    for level in (7, 0.0, 1.0, float("nan")):
+        with pytest.raises(ValueError, match="level="):
+            ev.compute(level=level)
+    with pytest.raises(TypeError, match="level must be a number"):
+        ev.compute(level="0.9")

@@ -68,14 +68,17 @@ impl FbetaMeans {
         Ok(())
     }
 
-    /// Adds the images counted by `other` (same class count).
-    pub fn merge(&mut self, other: &FbetaMeans) {
-        for (a, b) in self.fwb_sum.iter_mut().zip(&other.fwb_sum) {
-            a.merge(b);
-        }
-        for (a, b) in self.fwb_images.iter_mut().zip(&other.fwb_images) {
-            *a += b;
-        }
+    /// Adds the images counted by `other`. Another class count (which
+    /// would merge only the classes both have), or a count that would
+    /// overflow, is an error and merges nothing.
+    pub fn merge(&mut self, other: &FbetaMeans) -> Result<(), MeasureError> {
+        self.checked_merge(other).ok_or_else(|| {
+            MeasureError::Invalid(format!(
+                "cannot merge F-beta means of {} classes into {} classes (or a count overflows)",
+                other.classes(),
+                self.classes()
+            ))
+        })
     }
 
     /// Like [`FbetaMeans::merge`], but `None` (and `self` unchanged) when a

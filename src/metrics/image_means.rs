@@ -54,12 +54,16 @@ impl ImageMeans {
         self.dice.add_image(&of(ClassCounts::dice))
     }
 
-    /// Adds the images counted by `other`.
-    pub fn merge(&mut self, other: &ImageMeans) {
-        self.jaccard.merge(&other.jaccard);
-        self.precision.merge(&other.precision);
-        self.recall.merge(&other.recall);
-        self.dice.merge(&other.dice);
+    /// Adds the images counted by `other`; the errors of
+    /// [`FbetaMeans::merge`], and nothing merged then.
+    pub fn merge(&mut self, other: &ImageMeans) -> Result<(), MeasureError> {
+        self.checked_merge(other).ok_or_else(|| {
+            MeasureError::Invalid(format!(
+                "cannot merge image means of {} classes into {} classes (or a count overflows)",
+                other.jaccard.classes(),
+                self.jaccard.classes()
+            ))
+        })
     }
 
     /// Like [`ImageMeans::merge`], but `None` (and `self` unchanged) when a

@@ -32,7 +32,7 @@ use ndarray::ArrayView2;
 
 use crate::classes::ClassSet;
 use crate::io::ImagePixels;
-use crate::metrics::ClassCounts;
+use crate::metrics::{ClassCounts, MeasureError};
 
 /// True positives: annotated and predicted as a chosen class.
 pub const TP: [u8; 3] = [0, 114, 178];
@@ -207,19 +207,26 @@ fn error_colour(g: u16, p: u16, chosen: &[bool], ignore: Option<u16>) -> Option<
 /// same size too; callers check sizes with file names). `counts` are the
 /// pair's per-class counts (for the legend).
 ///
-/// # Panics
-/// If the sizes differ.
+/// Masks of different sizes, or an image of another size, are an error.
 pub fn render_overlay(
     pred: ArrayView2<u16>,
     gt: ArrayView2<u16>,
     image: Option<&ImagePixels>,
     counts: &[ClassCounts],
     opts: &OverlayOptions,
-) -> Picture {
-    assert_eq!(pred.dim(), gt.dim(), "prediction and annotation sizes");
+) -> Result<Picture, MeasureError> {
+    if pred.dim() != gt.dim() {
+        return Err(MeasureError::SizeMismatch {
+            pred: pred.dim(),
+            gt: gt.dim(),
+        });
+    }
     let (h, w) = gt.dim();
-    if let Some(im) = image {
-        assert_eq!(im.size(), (w, h), "image and annotation sizes");
+    if let Some(im) = image.filter(|im| im.size() != (w, h)) {
+        let (iw, ih) = im.size();
+        return Err(MeasureError::Invalid(format!(
+            "the image is {iw}x{ih} but the annotation {w}x{h} (width x height)"
+        )));
     }
     let classes = &opts.classes;
     let mut chosen = vec![false; classes.len()];
@@ -264,7 +271,7 @@ pub fn render_overlay(
         }
     }
     strip.draw(&mut pic, h);
-    pic
+    Ok(pic)
 }
 
 #[cfg(test)]

@@ -45,6 +45,7 @@ pub fn overlay_pair(
     };
     let (pred, gt) = scratch.masks();
     let counts = record.counts.as_deref().unwrap_or(&[]);
-    let picture = render_overlay(pred.view(), gt.view(), pixels.as_ref(), counts, opts);
+    let picture = render_overlay(pred.view(), gt.view(), pixels.as_ref(), counts, opts)
+        .map_err(|e| Error::Config(format!("{}: {e}", pair.gt.display())))?;
     Ok((picture, record))
 }

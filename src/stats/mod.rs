@@ -65,6 +65,7 @@ pub use paired::{
     compare_paired, compare_paired_by,
 };
 pub use quantile::{Interval, percentile_interval, quantile_sorted};
+pub(crate) use quantile::{interval_of, quantile_of};
 
 /// The measures the resampling methods compute, in [`Metric::ALL`] order.
 pub(crate) const METRICS: [Metric; 5] = Metric::ALL;
@@ -135,7 +136,7 @@ fn estimate(value: Option<f64>, reps: &[f64], width: usize, col: usize, level: f
     let defined = v.len();
     Estimate {
         value,
-        ci: value.and_then(|_| percentile_interval(&mut v, level)),
+        ci: value.and_then(|_| interval_of(&mut v, level)),
         defined,
     }
 }

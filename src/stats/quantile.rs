@@ -4,6 +4,8 @@
 
 use serde::{Serialize, Serializer};
 
+use crate::metrics::MeasureError;
+
 /// A confidence interval `[lo, hi]` (fractions, like the values it brackets).
 /// Serialises as the two-element array `[lo, hi]`.
 ///
@@ -42,19 +44,25 @@ impl Serialize for Interval {
 /// ```
 /// use affmetrics::quantile_sorted;
 /// let x = [1.0, 2.0, 3.0, 4.0, 5.0];
-/// assert_eq!(quantile_sorted(&x, 0.5), Some(3.0));
-/// assert_eq!(quantile_sorted(&x, 0.1), Some(1.4)); // h = 0.4
-/// assert_eq!(quantile_sorted(&x, 1.0), Some(5.0));
-/// assert_eq!(quantile_sorted(&[], 0.5), None);
+/// assert_eq!(quantile_sorted(&x, 0.5), Ok(Some(3.0)));
+/// assert_eq!(quantile_sorted(&x, 0.1), Ok(Some(1.4))); // h = 0.4
+/// assert_eq!(quantile_sorted(&x, 1.0), Ok(Some(5.0)));
+/// assert_eq!(quantile_sorted(&[], 0.5), Ok(None));
+/// assert!(quantile_sorted(&x, 1.5).is_err());
 /// ```
 ///
-/// # Panics
-/// If `q` is outside `[0, 1]`.
-pub fn quantile_sorted(sorted: &[f64], q: f64) -> Option<f64> {
-    assert!(
-        (0.0..=1.0).contains(&q),
-        "quantile level {q} outside [0, 1]"
-    );
+/// A level `q` outside `[0, 1]` (NaN included) is an error.
+pub fn quantile_sorted(sorted: &[f64], q: f64) -> Result<Option<f64>, MeasureError> {
+    if !(0.0..=1.0).contains(&q) {
+        return Err(MeasureError::Invalid(format!(
+            "quantile level {q}: it must lie in [0, 1]"
+        )));
+    }
+    Ok(quantile_of(sorted, q))
+}
+
+/// [`quantile_sorted`] of a level in `[0, 1]`.
+pub(crate) fn quantile_of(sorted: &[f64], q: f64) -> Option<f64> {
     let m = sorted.len();
     if m == 0 {
         return None;
@@ -89,15 +97,31 @@ pub fn quantile_sorted(sorted: &[f64], q: f64) -> Option<f64> {
 /// ```
 /// use affmetrics::{Interval, percentile_interval};
 /// let mut v: Vec<f64> = (0..=100).rev().map(f64::from).collect();
-/// let i = percentile_interval(&mut v, 0.9).unwrap();
+/// let i = percentile_interval(&mut v, 0.9).unwrap().unwrap();
 /// assert_eq!(i, Interval { lo: 5.0, hi: 95.0 });
+/// assert!(percentile_interval(&mut v, 1.5).is_err());
 /// ```
-pub fn percentile_interval(values: &mut [f64], level: f64) -> Option<Interval> {
+///
+/// A `level` outside `(0, 1)` (NaN included) is an error.
+pub fn percentile_interval(
+    values: &mut [f64],
+    level: f64,
+) -> Result<Option<Interval>, MeasureError> {
+    if !(level > 0.0 && level < 1.0) {
+        return Err(MeasureError::Invalid(format!(
+            "confidence level {level}: it must lie strictly between 0 and 1"
+        )));
+    }
+    Ok(interval_of(values, level))
+}
+
+/// [`percentile_interval`] of a level in `(0, 1)`.
+pub(crate) fn interval_of(values: &mut [f64], level: f64) -> Option<Interval> {
     values.sort_unstable_by(f64::total_cmp);
     let alpha = 1.0 - level;
     Some(Interval {
-        lo: quantile_sorted(values, alpha / 2.0)?,
-        hi: quantile_sorted(values, 1.0 - alpha / 2.0)?,
+        lo: quantile_of(values, alpha / 2.0)?,
+        hi: quantile_of(values, 1.0 - alpha / 2.0)?,
     })
 }
 
@@ -111,9 +135,9 @@ mod tests {
         // the default method='linear'.
         let mut x = [3.0, 1.0, 4.0, 1.0, 5.0, 9.0, 2.0, 6.0];
         x.sort_unstable_by(f64::total_cmp);
-        assert_eq!(quantile_sorted(&x, 0.025), Some(1.0));
-        assert!((quantile_sorted(&x, 0.3).unwrap() - 2.1).abs() < 1e-12);
-        assert!((quantile_sorted(&x, 0.975).unwrap() - 8.475).abs() < 1e-12);
-        assert_eq!(quantile_sorted(&[7.0], 0.3), Some(7.0));
+        assert_eq!(quantile_of(&x, 0.025), Some(1.0));
+        assert!((quantile_of(&x, 0.3).unwrap() - 2.1).abs() < 1e-12);
+        assert!((quantile_of(&x, 0.975).unwrap() - 8.475).abs() < 1e-12);
+        assert_eq!(quantile_of(&[7.0], 0.3), Some(7.0));
     }
 }

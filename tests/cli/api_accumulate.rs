@@ -175,3 +175,51 @@ fn a_hand_built_table_with_a_bad_value_is_an_error_naming_the_image() {
     let e = table.accumulate().unwrap_err();
     assert!(e.to_string().contains("image \"a/b\""), "{e}");
 }
+
+#[test]
+fn quantile_levels_outside_their_range_are_an_error() {
+    use affmetrics::{percentile_interval, quantile_sorted};
+    let x = [1.0, 2.0, 3.0];
+    for q in [-0.1, 1.5, f64::NAN] {
+        assert!(quantile_sorted(&x, q).is_err_and(|e| invalid(e, "quantile level")));
+    }
+    assert_eq!(quantile_sorted(&x, 0.5), Ok(Some(2.0)));
+    let mut v = vec![3.0, 1.0, 2.0];
+    for level in [0.0, 1.0, 1.5, -0.5, f64::NAN] {
+        let e = percentile_interval(&mut v, level).unwrap_err();
+        assert!(invalid(e, "confidence level"));
+    }
+    assert!(percentile_interval(&mut v, 0.5).unwrap().is_some());
+}
+
+#[cfg(feature = "plot")]
+#[test]
+fn an_overlay_of_masks_or_an_image_of_other_sizes_is_an_error() {
+    use affmetrics::ClassSet;
+    use affmetrics::overlay::{OverlayOptions, render_overlay};
+    let opts = OverlayOptions {
+        classes: ClassSet::numbered(2).unwrap(),
+        chosen: vec![1],
+        side_by_side: true,
+    };
+    let (a, b) = (Array2::<u16>::zeros((2, 3)), Array2::<u16>::zeros((3, 2)));
+    let e = render_overlay(a.view(), b.view(), None, &[], &opts).unwrap_err();
+    assert!(matches!(e, MeasureError::SizeMismatch { .. }));
+    let image = affmetrics::ImagePixels::U8(ndarray::Array3::zeros((3, 3, 3)));
+    let e = render_overlay(a.view(), a.view(), Some(&image), &[], &opts).unwrap_err();
+    assert!(invalid(e, "the image is 3x3 but the annotation 3x2"));
+    assert!(render_overlay(a.view(), a.view(), None, &[], &opts).is_ok());
+}
+
+#[test]
+fn means_of_other_class_counts_do_not_merge_class_by_class() {
+    let mut a = FbetaMeans::new(2);
+    a.add_image(&[Some(1.0), Some(1.0)]).unwrap();
+    let mut b = FbetaMeans::new(3);
+    b.add_image(&[Some(0.0), Some(0.0), Some(0.0)]).unwrap();
+    assert!(a.merge(&b).is_err_and(|e| invalid(e, "3 classes into 2")));
+    assert_eq!((a.images(0), a.mean(0)), (1, Some(1.0)));
+    let mut m = ImageMeans::new(2);
+    assert!(m.merge(&ImageMeans::new(1)).is_err());
+    assert!(m.merge(&ImageMeans::new(2)).is_ok());
+}
