@@ -150,8 +150,8 @@ pub use rescale::{
 // Statistics.
 pub use stats::{
     BinEdges, BinSummary, BootstrapOptions, BootstrapSummary, ClassDifferences, ClassEstimates,
-    Difference, Estimate, Interval, OccupancyBins, PairedComparison, PairedOptions, bootstrap,
-    compare_paired, occupancy_bins, percentile_interval, quantile_sorted,
+    Difference, Estimate, Interval, MAX_RESAMPLES, OccupancyBins, PairedComparison, PairedOptions,
+    bootstrap, compare_paired, occupancy_bins, percentile_interval, quantile_sorted,
 };
 // Worst images.
 pub use worst::{WorstImage, WorstImages, WorstList};

@@ -268,6 +268,10 @@ impl Accumulator {
     /// `J_c = ΣTP/(ΣTP+ΣFP+ΣFN)`, `P_c`, `R_c`, `Dice_c` from summed counts;
     /// `F^w_β(c)` = mean over the images whose annotation holds `c`; means over
     /// the classes that are not the background, of the defined values only.
+    ///
+    /// # Panics
+    /// If `classes` has fewer classes than the accumulator (it names each
+    /// class by id: pass the class set the accumulator was made for).
     pub fn finish(&self, classes: &ClassSet) -> Summary {
         let bg = classes.background().map(usize::from);
         let j = self.metrics.jaccard;

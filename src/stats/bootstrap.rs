@@ -13,7 +13,7 @@ use crate::summary::{MetricSet, Summary};
 use super::dense::{self, Dense, Layout, M};
 use super::groups::{Resampling, ResamplingUnit, gather};
 use super::rng::{Rng, STREAM_BOOTSTRAP};
-use super::{Estimate, METRICS, check_level, estimate, metric_index, replicate_rows};
+use super::{Estimate, METRICS, check_draws, check_level, estimate, metric_index, replicate_rows};
 
 /// Settings of a bootstrap.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -45,6 +45,7 @@ impl BootstrapOptions {
                 "the bootstrap needs at least one resample".into(),
             ));
         }
+        check_draws("bootstrap resamples", self.resamples)?;
         check_level(self.level)
     }
 }

@@ -109,6 +109,22 @@ impl Estimate {
 }
 
 /// Checks a confidence level.
+/// The most resamples (or permutations) one run draws, as the command
+/// line's `--bootstrap` and `--permutations` allow: each draw keeps a row of
+/// replicate values, so a count near `usize::MAX` would overflow the table.
+pub const MAX_RESAMPLES: usize = 1_000_000;
+
+/// `Err(Config)` unless `n ≤ MAX_RESAMPLES`.
+fn check_draws(what: &str, n: usize) -> crate::Result<()> {
+    if n <= MAX_RESAMPLES {
+        Ok(())
+    } else {
+        Err(crate::Error::Config(format!(
+            "{n} {what}: at most {MAX_RESAMPLES} (1000 is usual; 10000 for p-values near 0.01)"
+        )))
+    }
+}
+
 fn check_level(level: f64) -> crate::Result<()> {
     if level > 0.0 && level < 1.0 {
         Ok(())
@@ -169,7 +185,10 @@ where
     F: Fn(&mut S, usize, &mut [f64]) + Sync + Send,
 {
     use rayon::prelude::*;
-    let mut out = vec![f64::NAN; count * width];
+    let cells = count.checked_mul(width).ok_or_else(|| {
+        crate::Error::Config(format!("{count} replicates of {width} values overflow"))
+    })?;
+    let mut out = vec![f64::NAN; cells];
     if width > 0 {
         out.par_chunks_mut(width)
             .enumerate()

@@ -16,7 +16,7 @@ use super::dense::{self, Dense, Layout, M};
 use super::groups::{Resampling, ResamplingUnit, gather};
 use super::pairing::pair_by_key;
 use super::rng::{Rng, STREAM_PERMUTATION};
-use super::{Estimate, check_level, column, estimate, metric_index, replicate_rows};
+use super::{Estimate, check_draws, check_level, column, estimate, metric_index, replicate_rows};
 
 /// Differences smaller than this count as equal in the permutation test
 /// (absorbs the rounding of F-beta sums taken in another order).
@@ -246,6 +246,8 @@ pub fn compare_paired_by(
     resampling: &Resampling,
 ) -> Result<PairedComparison> {
     check_level(opts.level)?;
+    check_draws("paired bootstrap resamples", opts.resamples)?;
+    check_draws("permutations", opts.permutations)?;
     if opts.resamples == 0 && opts.permutations == 0 {
         return Err(Error::Config(
             "a paired comparison needs bootstrap resamples or permutations (or both)".into(),

@@ -223,3 +223,39 @@ fn means_of_other_class_counts_do_not_merge_class_by_class() {
     assert!(m.merge(&ImageMeans::new(1)).is_err());
     assert!(m.merge(&ImageMeans::new(2)).is_ok());
 }
+
+#[test]
+fn resample_counts_past_the_limit_are_an_error_not_an_overflow() {
+    use affmetrics::{
+        BootstrapOptions, ClassSet, MAX_RESAMPLES, PairedOptions, bootstrap, compare_paired,
+    };
+    let images: Vec<ImageScores> = (0..4)
+        .map(|i| ImageScores {
+            key: format!("{i}"),
+            counts: None,
+            fwb: Some(vec![None, Some(0.25 * f64::from(i))]),
+        })
+        .collect();
+    let classes = ClassSet::numbered(2).unwrap();
+    let metrics = MetricSet {
+        jaccard: false,
+        fwb: true,
+    };
+    for resamples in [MAX_RESAMPLES + 1, usize::MAX] {
+        let opts = BootstrapOptions {
+            resamples,
+            ..BootstrapOptions::default()
+        };
+        let e = bootstrap(&images, &classes, metrics, &opts).unwrap_err();
+        assert!(e.to_string().contains("at most 1000000"), "{e}");
+        for (resamples, permutations) in [(resamples, 0), (0, resamples)] {
+            let opts = PairedOptions {
+                resamples,
+                permutations,
+                ..PairedOptions::default()
+            };
+            let e = compare_paired(&images, &images, &classes, metrics, &opts).unwrap_err();
+            assert!(e.to_string().contains("at most 1000000"), "{e}");
+        }
+    }
+}
