@@ -380,3 +380,19 @@ fn convert_checked<T: Label>(
     }
     Err(counts.into_iter().collect())
 }
+
+/// Ids of a checked `u16` mask that are not class ids (used by `confusion`).
+pub fn check_labels(
+    mask: ArrayViewD<'_, u16>,
+    classes: usize,
+    ignore: Option<u16>,
+    context: &str,
+    which: &str,
+) -> Result<(), String> {
+    let bad = offending_u16(mask, classes, ignore);
+    if bad.is_empty() {
+        Ok(())
+    } else {
+        Err(label_message(context, which, classes, ignore, &bad))
+    }
+}

@@ -17,7 +17,7 @@ use pyo3::types::PyBytes;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::arrays::{Labels, Role, check_not_empty, label_message, labels, offending_u16};
+use crate::arrays::{Labels, Role, check_not_empty, label_message, labels};
 use crate::convert::{guarded, py_err, to_py};
 use crate::keys::{auto_number, context_of, next_free_auto, quoted};
 use crate::options;
@@ -691,20 +691,4 @@ fn batch_pool() -> PyResult<Arc<rayon::ThreadPool>> {
 
 fn dim_err(e: ndarray::ShapeError) -> PyErr {
     PyValueError::new_err(e.to_string())
-}
-
-/// Ids of a checked `u16` mask that are not class ids (used by `confusion`).
-pub fn check_labels(
-    mask: ndarray::ArrayViewD<'_, u16>,
-    classes: usize,
-    ignore: Option<u16>,
-    context: &str,
-    which: &str,
-) -> Result<(), String> {
-    let bad = offending_u16(mask, classes, ignore);
-    if bad.is_empty() {
-        Ok(())
-    } else {
-        Err(label_message(context, which, classes, ignore, &bad))
-    }
 }

@@ -14,9 +14,8 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use serde_json::json;
 
-use crate::arrays::{Role, binary, check_not_empty, labels};
+use crate::arrays::{Role, binary, check_labels, check_not_empty, labels};
 use crate::convert::{guarded, py_err, to_py};
-use crate::evaluator::check_labels;
 use crate::options;
 
 fn two_d<'a>(a: ndarray::ArrayViewD<'a, u16>) -> PyResult<ndarray::ArrayView2<'a, u16>> {

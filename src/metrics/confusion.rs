@@ -82,12 +82,23 @@ impl ClassCounts {
             .unwrap_or(u64::MAX)
     }
 
-    /// Adds another set of counts to this one.
-    pub fn add(&mut self, other: &ClassCounts) {
-        self.tp += other.tp;
-        self.fp += other.fp;
-        self.fn_ += other.fn_;
-        self.tn += other.tn;
+    /// Adds another set of counts to this one; a sum that would overflow is
+    /// an error and adds nothing.
+    pub fn add(&mut self, other: &ClassCounts) -> Result<(), MeasureError> {
+        *self = self
+            .checked_sum(other)
+            .ok_or_else(|| MeasureError::invalid("a confusion count would overflow"))?;
+        Ok(())
+    }
+
+    /// The sum of two sets of counts, `None` if one would overflow.
+    fn checked_sum(&self, other: &ClassCounts) -> Option<ClassCounts> {
+        Some(ClassCounts {
+            tp: self.tp.checked_add(other.tp)?,
+            fp: self.fp.checked_add(other.fp)?,
+            fn_: self.fn_.checked_add(other.fn_)?,
+            tn: self.tn.checked_add(other.tn)?,
+        })
     }
 }
 
@@ -354,17 +365,17 @@ impl Confusion {
     /// an error and adds nothing.
     pub fn add_counts(&mut self, counts: &[ClassCounts]) -> Result<(), MeasureError> {
         one_per_class("the image's counts", counts.len(), self.counts.len())?;
-        let overflows = self.counts.iter().zip(counts).any(|(a, b)| {
-            a.tp.checked_add(b.tp).is_none()
-                || a.fp.checked_add(b.fp).is_none()
-                || a.fn_.checked_add(b.fn_).is_none()
-                || a.tn.checked_add(b.tn).is_none()
-        });
-        if overflows {
+        // Checked before anything is added (no allocation per image).
+        if self
+            .counts
+            .iter()
+            .zip(counts)
+            .any(|(a, b)| a.checked_sum(b).is_none())
+        {
             return Err(MeasureError::invalid("a confusion count would overflow"));
         }
         for (a, b) in self.counts.iter_mut().zip(counts) {
-            a.add(b);
+            a.add(b)?;
         }
         Ok(())
     }
@@ -385,14 +396,7 @@ impl Confusion {
             .counts
             .iter()
             .zip(&other.counts)
-            .map(|(a, b)| {
-                Some(ClassCounts {
-                    tp: a.tp.checked_add(b.tp)?,
-                    fp: a.fp.checked_add(b.fp)?,
-                    fn_: a.fn_.checked_add(b.fn_)?,
-                    tn: a.tn.checked_add(b.tn)?,
-                })
-            })
+            .map(|(a, b)| a.checked_sum(b))
             .collect::<Option<Vec<_>>>()?;
         Some(Confusion { counts })
     }

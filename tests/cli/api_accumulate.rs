@@ -259,3 +259,22 @@ fn resample_counts_past_the_limit_are_an_error_not_an_overflow() {
         }
     }
 }
+
+#[test]
+fn class_counts_that_would_overflow_are_an_error_not_a_wrap() {
+    let mut c = ClassCounts {
+        tp: u64::MAX,
+        fp: 1,
+        fn_: 2,
+        tn: 3,
+    };
+    let before = c;
+    let one = ClassCounts {
+        tp: 1,
+        ..ClassCounts::default()
+    };
+    assert!(c.add(&one).is_err_and(|e| invalid(e, "overflow")));
+    assert_eq!(c, before);
+    c.add(&ClassCounts { tp: 0, ..before }).unwrap();
+    assert_eq!((c.fp, c.fn_, c.tn), (2, 4, 6));
+}
