@@ -115,7 +115,7 @@ pub use labels::{LabelMap, LabelMapping, LabelTransform};
 // Per-image measures.
 pub use metrics::{
     ClassCounts, DistanceMaps, DistanceTransform, FbetaParams, FbetaResult, FbetaScratch,
-    GaussianFilter, LabelError, class_counts, convolve_same, convolve_same_separable,
+    GaussianFilter, LabelError, MeasureError, class_counts, convolve_same, convolve_same_separable,
     distance_transform, gaussian_factor, gaussian_kernel, weighted_fbeta, weighted_fbeta_all,
     weighted_fbeta_class,
 };
@@ -153,8 +153,8 @@ pub use rescale::{
 // Statistics.
 pub use stats::{
     BinEdges, BinSummary, BootstrapOptions, BootstrapSummary, ClassDifferences, ClassEstimates,
-    Correction, Difference, Estimate, Interval, OccupancyBins, PairedComparison, PairedOptions,
-    adjust_p_values, bootstrap, compare_paired, correct_family, occupancy_bins,
+    Correction, Difference, Estimate, Interval, MAX_RESAMPLES, OccupancyBins, PairedComparison,
+    PairedOptions, adjust_p_values, bootstrap, compare_paired, correct_family, occupancy_bins,
     percentile_interval, quantile_sorted,
 };
 // Worst images.

@@ -14,9 +14,8 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use serde_json::json;
 
-use crate::arrays::{Role, binary, labels};
+use crate::arrays::{Role, binary, check_labels, check_not_empty, labels};
 use crate::convert::{guarded, py_err, to_py};
-use crate::evaluator::check_labels;
 use crate::options;
 
 fn two_d<'a>(a: ndarray::ArrayViewD<'a, u16>) -> PyResult<ndarray::ArrayView2<'a, u16>> {
@@ -78,6 +77,14 @@ pub fn confusion<'py>(
         &[2],
         &role("prediction", ctx, num_classes, ignore_index),
     )?;
+    check_not_empty(
+        g.view().shape(),
+        &role("annotation", ctx, num_classes, ignore_index),
+    )?;
+    check_not_empty(
+        p.view().shape(),
+        &role("prediction", ctx, num_classes, ignore_index),
+    )?;
     same_shape(p.view().shape(), g.view().shape(), ctx)?;
     let (pv, gv) = (p.view(), g.view());
     let (p2, g2) = (two_d(p.view())?, two_d(g.view())?);
@@ -89,7 +96,7 @@ pub fn confusion<'py>(
         // Evaluator), so that every row sums to the class's annotated pixels.
         let cols = num_classes + usize::from(ignore_index.is_some());
         let counts = affmetrics::confusion_matrix(p2, g2, num_classes, ignore_index)
-            .map_err(|e| format!("{ctx}: label ids out of range: {:?}", e.offending))?;
+            .map_err(|e| format!("{ctx}: {e}"))?;
         let m = Array2::from_shape_fn((num_classes, cols), |(g, p)| counts.get(g, p) as i64);
         Ok(m)
     })?
@@ -112,12 +119,16 @@ pub fn weighted_fbeta<'py>(
     let ctx = "weighted_fbeta";
     let g = binary(gt, &role("annotation", ctx, 2, None))?;
     let p = binary(pred, &role("prediction", ctx, 2, None))?;
+    check_not_empty(g.shape(), &role("annotation", ctx, 2, None))?;
+    check_not_empty(p.shape(), &role("prediction", ctx, 2, None))?;
     same_shape(p.shape(), g.shape(), ctx)?;
     let (p, g) = (two_d(p.view())?, two_d(g.view())?);
     guarded(py, || {
         let mut scratch = FbetaScratch::new();
-        weighted_fbeta_class(p, g, 1, None, &params, &mut scratch).map(|r| r.fbeta)
-    })
+        weighted_fbeta_class(p, g, 1, None, &params, &mut scratch)
+            .map(|r| r.map(|r| r.fbeta))
+            .map_err(|e| PyValueError::new_err(format!("{ctx}: {e}")))
+    })?
 }
 
 /// The label mask rescaled by an exact rational factor (`"2/3"`, `"0.5"`,

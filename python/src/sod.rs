@@ -125,7 +125,7 @@ fn measure(
     } else {
         p.to_owned()
     };
-    Ok(measure_soft(p.view(), g, opts, scratch))
+    measure_soft(p.view(), g, opts, scratch).map_err(|e| e.to_string())
 }
 
 #[pymethods]
@@ -206,7 +206,9 @@ impl PySodEvaluator {
             }
         };
         for s in &scores {
-            self.acc.add(s, &self.opts);
+            self.acc
+                .add(s, &self.opts)
+                .map_err(|e| PyValueError::new_err(e.to_string()))?;
         }
         Ok(())
     }

@@ -10,6 +10,7 @@
 use ndarray::ArrayView2;
 use serde::{Deserialize, Serialize};
 
+use super::errors::{LabelError, MeasureError, class_count, one_per_class, same_size};
 use super::label::Label;
 use super::matrix::ConfusionMatrix;
 
@@ -81,22 +82,24 @@ impl ClassCounts {
             .unwrap_or(u64::MAX)
     }
 
-    /// Adds another set of counts to this one.
-    pub fn add(&mut self, other: &ClassCounts) {
-        self.tp += other.tp;
-        self.fp += other.fp;
-        self.fn_ += other.fn_;
-        self.tn += other.tn;
+    /// Adds another set of counts to this one; a sum that would overflow is
+    /// an error and adds nothing.
+    pub fn add(&mut self, other: &ClassCounts) -> Result<(), MeasureError> {
+        *self = self
+            .checked_sum(other)
+            .ok_or_else(|| MeasureError::invalid("a confusion count would overflow"))?;
+        Ok(())
     }
-}
 
-/// Ids outside the class range found in a mask, with their pixel counts.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct LabelError {
-    /// True if the prediction holds them, false if the annotation does.
-    pub in_prediction: bool,
-    /// `(id, pixels)` ascending by id.
-    pub offending: Vec<(u16, u64)>,
+    /// The sum of two sets of counts, `None` if one would overflow.
+    fn checked_sum(&self, other: &ClassCounts) -> Option<ClassCounts> {
+        Some(ClassCounts {
+            tp: self.tp.checked_add(other.tp)?,
+            fp: self.fp.checked_add(other.fp)?,
+            fn_: self.fn_.checked_add(other.fn_)?,
+            tn: self.tn.checked_add(other.tn)?,
+        })
+    }
 }
 
 /// Per-class confusion counts of one prediction against its annotation, in a
@@ -104,7 +107,8 @@ pub struct LabelError {
 /// columns stand for the ignore id and for invalid ids).
 ///
 /// Every label must be `< classes` or equal to `ignore`; otherwise the error
-/// lists the offending ids.
+/// lists the offending ids. Views of different shapes, or a class count
+/// outside `1..=`[`MAX_CLASSES`](crate::MAX_CLASSES), are an error too.
 ///
 /// ```
 /// use ndarray::array;
@@ -114,15 +118,13 @@ pub struct LabelError {
 /// assert_eq!(c[1], affmetrics::ClassCounts { tp: 1, fp: 1, fn_: 1, tn: 3 });
 /// assert_eq!(c[2].jaccard(), Some(1.0));
 /// ```
-///
-/// # Panics
-/// If the two views differ in shape (callers check sizes first, with file names).
 pub fn class_counts(
     pred: ArrayView2<u16>,
     gt: ArrayView2<u16>,
     classes: usize,
     ignore: Option<u16>,
-) -> Result<Vec<ClassCounts>, LabelError> {
+) -> Result<Vec<ClassCounts>, MeasureError> {
+    class_count(classes)?;
     Ok(Histogram::count(pred, gt, classes, ignore)?.class_counts())
 }
 
@@ -137,21 +139,15 @@ pub(crate) struct Histogram {
 
 impl Histogram {
     /// Counts every pixel pair in one pass; an id that is neither a class
-    /// nor the ignore id makes it an error listing the offending ids.
-    ///
-    /// # Panics
-    /// If the two views differ in shape.
+    /// nor the ignore id makes it an error listing the offending ids, and
+    /// so do views of different shapes.
     pub(crate) fn count(
         pred: ArrayView2<u16>,
         gt: ArrayView2<u16>,
         classes: usize,
         ignore: Option<u16>,
-    ) -> Result<Self, LabelError> {
-        assert_eq!(
-            pred.dim(),
-            gt.dim(),
-            "prediction and annotation differ in size"
-        );
+    ) -> Result<Self, MeasureError> {
+        same_size(pred.dim(), gt.dim())?;
         let s = classes;
         // Slots: 0..s the classes, s the ignore id, s + 1 anything else (invalid).
         let side = s + 2;
@@ -196,7 +192,7 @@ impl Histogram {
         let invalid_row = &hist[(s + 1) * side..];
         let invalid_col = (0..side).map(|g| hist[g * side + s + 1]);
         if invalid_row.iter().any(|&n| n > 0) || invalid_col.into_iter().any(|n| n > 0) {
-            return Err(find_invalid(pred, gt, s, ignore));
+            return Err(find_invalid(pred, gt, s, ignore).into());
         }
         Ok(Self {
             classes,
@@ -328,7 +324,7 @@ fn find_invalid<L: Label>(
 /// a.add_masks(pred.view(), gt.view(), None).unwrap();
 /// let mut b = Confusion::new(2);
 /// b.add_masks(gt.view(), gt.view(), None).unwrap();
-/// a.merge(&b);
+/// a.merge(&b).unwrap();
 /// // Class 1 over both images: TP = 2 + 3, FP = 1, FN = 1.
 /// assert_eq!(a.class(1).jaccard(), Some(5.0 / 7.0));
 /// ```
@@ -351,31 +347,43 @@ impl Confusion {
     }
 
     /// Counts one image pair in; returns that image's per-class counts.
+    /// Nothing is counted when the pair is refused ([`class_counts`]'s
+    /// errors).
     pub fn add_masks(
         &mut self,
         pred: ArrayView2<u16>,
         gt: ArrayView2<u16>,
         ignore: Option<u16>,
-    ) -> Result<Vec<ClassCounts>, LabelError> {
+    ) -> Result<Vec<ClassCounts>, MeasureError> {
         let counts = class_counts(pred, gt, self.classes(), ignore)?;
-        self.add_counts(&counts);
+        self.add_counts(&counts)?;
         Ok(counts)
     }
 
-    /// Adds one image's per-class counts (e.g. read back from a CSV).
-    ///
-    /// # Panics
-    /// If `counts` does not have one entry per class.
-    pub fn add_counts(&mut self, counts: &[ClassCounts]) {
-        assert_eq!(counts.len(), self.counts.len(), "class count mismatch");
-        for (a, b) in self.counts.iter_mut().zip(counts) {
-            a.add(b);
+    /// Adds one image's per-class counts (e.g. read back from a CSV). A
+    /// slice without one entry per class, or a sum that would overflow, is
+    /// an error and adds nothing.
+    pub fn add_counts(&mut self, counts: &[ClassCounts]) -> Result<(), MeasureError> {
+        one_per_class("the image's counts", counts.len(), self.counts.len())?;
+        // Checked before anything is added (no allocation per image).
+        if self
+            .counts
+            .iter()
+            .zip(counts)
+            .any(|(a, b)| a.checked_sum(b).is_none())
+        {
+            return Err(MeasureError::invalid("a confusion count would overflow"));
         }
+        for (a, b) in self.counts.iter_mut().zip(counts) {
+            a.add(b)?;
+        }
+        Ok(())
     }
 
-    /// Merges another accumulator (same class count) into this one.
-    pub fn merge(&mut self, other: &Confusion) {
-        self.add_counts(&other.counts);
+    /// Merges another accumulator into this one; another class count, or a
+    /// sum that would overflow, is an error and merges nothing.
+    pub fn merge(&mut self, other: &Confusion) -> Result<(), MeasureError> {
+        self.add_counts(&other.counts)
     }
 
     /// Like [`Confusion::merge`] into a copy, or `None` if the class counts
@@ -388,14 +396,7 @@ impl Confusion {
             .counts
             .iter()
             .zip(&other.counts)
-            .map(|(a, b)| {
-                Some(ClassCounts {
-                    tp: a.tp.checked_add(b.tp)?,
-                    fp: a.fp.checked_add(b.fp)?,
-                    fn_: a.fn_.checked_add(b.fn_)?,
-                    tn: a.tn.checked_add(b.tn)?,
-                })
-            })
+            .map(|(a, b)| a.checked_sum(b))
             .collect::<Option<Vec<_>>>()?;
         Some(Confusion { counts })
     }
@@ -453,10 +454,11 @@ mod tests {
         let gt = array![[0u16, 9], [9, 7]];
         let pred = array![[0u16, 0], [0, 0]];
         let e = class_counts(pred.view(), gt.view(), 3, None).unwrap_err();
+        let e = e.labels().expect("a label error");
         assert!(!e.in_prediction);
         assert_eq!(e.offending, vec![(7, 1), (9, 2)]);
         let e = class_counts(gt.view(), pred.view(), 3, None).unwrap_err();
-        assert!(e.in_prediction);
+        assert!(e.labels().expect("a label error").in_prediction);
     }
 
     #[test]

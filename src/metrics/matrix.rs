@@ -11,7 +11,8 @@
 use ndarray::ArrayView2;
 use serde::{Deserialize, Serialize};
 
-use super::confusion::{ClassCounts, Histogram, LabelError};
+use super::confusion::{ClassCounts, Histogram};
+use super::errors::{MeasureError, class_count};
 
 /// Pixel counts by annotated class (rows) and predicted class (columns, the
 /// last one the ignore id), mergeable like [`Confusion`](crate::Confusion).
@@ -54,16 +55,15 @@ impl TryFrom<MatrixFields> for ConfusionMatrix {
 }
 
 /// The per-pair confusion matrix of a prediction against its annotation,
-/// in one validating pass (every id must be `< classes` or the ignore id).
-///
-/// # Panics
-/// If the two views differ in shape.
+/// in one validating pass (every id must be `< classes` or the ignore id);
+/// the errors of [`class_counts`](crate::class_counts).
 pub fn confusion_matrix(
     pred: ArrayView2<u16>,
     gt: ArrayView2<u16>,
     classes: usize,
     ignore: Option<u16>,
-) -> Result<ConfusionMatrix, LabelError> {
+) -> Result<ConfusionMatrix, MeasureError> {
+    class_count(classes)?;
     Ok(Histogram::count(pred, gt, classes, ignore)?.matrix())
 }
 
@@ -137,15 +137,20 @@ impl ConfusionMatrix {
         &self.cells[gt * w..(gt + 1) * w]
     }
 
-    /// Adds another matrix of the same size.
-    ///
-    /// # Panics
-    /// If the class counts differ.
-    pub fn add(&mut self, other: &ConfusionMatrix) {
-        assert_eq!(self.classes, other.classes, "class count mismatch");
-        for (a, b) in self.cells.iter_mut().zip(&other.cells) {
-            *a += b;
+    /// Adds another matrix of the same size; another class count, or a
+    /// cell that would overflow, is an error and adds nothing.
+    pub fn add(&mut self, other: &ConfusionMatrix) -> Result<(), MeasureError> {
+        if self.classes != other.classes {
+            return Err(MeasureError::invalid(format!(
+                "a confusion matrix of {} classes added to one of {}",
+                other.classes, self.classes
+            )));
         }
+        let sum = self
+            .checked_merge(other)
+            .ok_or_else(|| MeasureError::invalid("a confusion matrix cell would overflow"))?;
+        *self = sum;
+        Ok(())
     }
 
     /// The sum with another matrix, or `None` if the sizes differ or a cell

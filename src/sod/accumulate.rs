@@ -3,9 +3,9 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::curves::{THRESHOLDS, ThresholdCounts};
+use super::curves::THRESHOLDS;
 use super::{SodOptions, SodScores};
-use crate::metrics::ExactSum;
+use crate::metrics::{ExactSum, MeasureError};
 
 /// Sums of every measure over images: per-image values are added exactly
 /// ([`ExactSum`]), curves per threshold, so the means do not depend on the
@@ -104,27 +104,51 @@ impl SodAccumulator {
     }
 
     /// Adds one image's scores (`beta2` weighs the F-measure curve).
-    pub fn add(&mut self, scores: &SodScores, opts: &SodOptions) {
+    ///
+    /// # Errors
+    /// A value that is negative, NaN or infinite (scores built by hand; the
+    /// measures never give one): nothing is added then.
+    pub fn add(&mut self, scores: &SodScores, opts: &SodOptions) -> Result<(), MeasureError> {
+        let c = scores.counts.curves(opts.fm_beta2);
+        let values = [
+            scores.mae,
+            scores.smeasure,
+            scores.fm_adaptive,
+            scores.em_adaptive,
+        ]
+        .into_iter()
+        .chain(scores.wfmeasure)
+        .chain(
+            c.precision
+                .iter()
+                .chain(&c.recall)
+                .chain(&c.fmeasure)
+                .chain(&c.emeasure)
+                .copied(),
+        );
+        for v in values {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(MeasureError::Invalid(format!(
+                    "a soft-map score of {v} cannot be averaged (scores are finite and not negative)"
+                )));
+            }
+        }
         self.images += 1;
-        self.mae.add(scores.mae);
-        self.smeasure.add(scores.smeasure);
+        self.mae.add_value(scores.mae);
+        self.smeasure.add_value(scores.smeasure);
         if let Some(w) = scores.wfmeasure {
             self.wfm_defined += 1;
-            self.wfmeasure.add(w);
+            self.wfmeasure.add_value(w);
         }
-        self.fm_adaptive.add(scores.fm_adaptive);
-        self.em_adaptive.add(scores.em_adaptive);
-        self.add_curves(&scores.counts, opts.fm_beta2);
-    }
-
-    fn add_curves(&mut self, counts: &ThresholdCounts, beta2: f64) {
-        let c = counts.curves(beta2);
+        self.fm_adaptive.add_value(scores.fm_adaptive);
+        self.em_adaptive.add_value(scores.em_adaptive);
         for t in 0..THRESHOLDS {
-            self.precision[t].add(c.precision[t]);
-            self.recall[t].add(c.recall[t]);
-            self.fmeasure[t].add(c.fmeasure[t]);
-            self.emeasure[t].add(c.emeasure[t]);
+            self.precision[t].add_value(c.precision[t]);
+            self.recall[t].add_value(c.recall[t]);
+            self.fmeasure[t].add_value(c.fmeasure[t]);
+            self.emeasure[t].add_value(c.emeasure[t]);
         }
+        Ok(())
     }
 
     /// Adds everything `other` holds.
@@ -239,7 +263,8 @@ impl SodAccumulator {
 /// The adaptive value with the mean and the maximum of `curve`.
 fn summarise(adaptive: f64, curve: &[f64]) -> ThresholdSummary {
     let mut sum = ExactSum::default();
-    curve.iter().for_each(|&v| sum.add(v));
+    // Curve points are fractions in [0, 1] by construction.
+    curve.iter().for_each(|&v| sum.add_value(v));
     ThresholdSummary {
         adaptive,
         mean: sum.value() / curve.len() as f64,

@@ -15,10 +15,10 @@
 //! let opts = SodOptions::default();
 //! let gt = array![[false, true], [true, true]];
 //! let pred = array![[0.0, 1.0], [1.0, 1.0]];
-//! let scores = measure_soft(pred.view(), gt.view(), &opts, &mut SodScratch::default());
+//! let scores = measure_soft(pred.view(), gt.view(), &opts, &mut SodScratch::default()).unwrap();
 //! assert_eq!(scores.mae, 0.0);
 //! let mut acc = SodAccumulator::new();
-//! acc.add(&scores, &opts);
+//! acc.add(&scores, &opts).unwrap();
 //! let summary = acc.finish(&opts).unwrap();
 //! assert_eq!(summary.fmeasure.max, 1.0);
 //! ```
@@ -118,14 +118,21 @@ pub struct SodScratch {
 /// Every measure of one image: `pred` the prepared map in `[0, 1]` (after
 /// [`normalize_prediction`] where wanted), `gt` the annotation.
 ///
-/// # Panics
-/// If the shapes differ.
+/// # Errors
+/// [`MeasureError::SizeMismatch`] when the shapes differ;
+/// [`MeasureError::Invalid`] for a weighted F-measure β outside its domain.
 pub fn measure_soft(
     pred: ArrayView2<f64>,
     gt: ArrayView2<bool>,
     opts: &SodOptions,
     scratch: &mut SodScratch,
-) -> SodScores {
+) -> Result<SodScores, crate::metrics::MeasureError> {
+    if pred.dim() != gt.dim() {
+        return Err(crate::metrics::MeasureError::SizeMismatch {
+            pred: pred.dim(),
+            gt: gt.dim(),
+        });
+    }
     let threshold = adaptive_threshold(pred);
     // The adaptive F- and E-measure keep the same pixels.
     let (tp, fp, gt_count) = curves::binary_counts(pred, gt, threshold);
@@ -133,12 +140,13 @@ pub fn measure_soft(
         beta: opts.wfm_beta,
         ..FbetaParams::default()
     };
-    SodScores {
+    let wfmeasure = weighted_fmeasure(pred, gt, &params, &mut scratch.wfm)?.map(|r| r.fbeta);
+    Ok(SodScores {
         mae: mae(pred, gt),
         smeasure: smeasure(pred, gt, opts.alpha),
-        wfmeasure: weighted_fmeasure(pred, gt, &params, &mut scratch.wfm).map(|r| r.fbeta),
+        wfmeasure,
         fm_adaptive: curves::fmeasure_from_counts(tp, fp, gt_count, opts.fm_beta2),
         em_adaptive: emeasure_from_counts(tp, fp, gt_count, gt.len() as u64),
         counts: ThresholdCounts::new(pred, gt),
-    }
+    })
 }

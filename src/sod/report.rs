@@ -53,7 +53,8 @@ fn columns(s: &SodSummary) -> [(&'static str, &'static str, Option<f64>); 9] {
 /// let pred = ndarray::array![[1.0, 0.0]];
 /// let opts = SodOptions::default();
 /// let mut acc = SodAccumulator::new();
-/// acc.add(&measure_soft(pred.view(), gt.view(), &opts, &mut SodScratch::default()), &opts);
+/// let scores = measure_soft(pred.view(), gt.view(), &opts, &mut SodScratch::default()).unwrap();
+/// acc.add(&scores, &opts).unwrap();
 /// let table = sod_table(&acc.finish(&opts).unwrap(), false);
 /// assert!(table.contains("MAE         0.0000"));
 /// ```

@@ -64,7 +64,8 @@ impl SodRun {
         };
         Ok(SodImageRecord {
             key: pair.key.clone(),
-            scores: measure_soft(pred.view(), gt.view(), &self.opts, scratch),
+            scores: measure_soft(pred.view(), gt.view(), &self.opts, scratch)
+                .map_err(|e| crate::Error::format(&pair.pred, e.to_string()))?,
         })
     }
 
@@ -97,7 +98,8 @@ impl SodRun {
                 .collect();
             for record in records {
                 let record = record?;
-                acc.add(&record.scores, &self.opts);
+                acc.add(&record.scores, &self.opts)
+                    .map_err(|e| crate::Error::format(&record.key, e.to_string()))?;
                 on_record(&record)?;
             }
         }

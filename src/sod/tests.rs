@@ -38,8 +38,8 @@ proptest! {
     #[test]
     fn soft_wfm_equals_the_reference((pred, gt) in pair_strategy()) {
         let p = FbetaParams::default();
-        let fast = weighted_fmeasure(pred.view(), gt.view(), &p, &mut WfmScratch::default());
-        let reference = weighted_fbeta(gt.view(), pred.view(), &p);
+        let fast = weighted_fmeasure(pred.view(), gt.view(), &p, &mut WfmScratch::default()).unwrap();
+        let reference = weighted_fbeta(gt.view(), pred.view(), &p).unwrap();
         match (fast, reference) {
             (Some(a), Some(b)) => {
                 prop_assert!((a.fbeta - b.fbeta).abs() <= 1e-12, "{} vs {}", a.fbeta, b.fbeta);
@@ -85,12 +85,12 @@ proptest! {
         let opts = SodOptions::default();
         let mut scratch = SodScratch::default();
         let scores: Vec<SodScores> = pairs.iter()
-            .map(|(p, g)| measure_soft(p.view(), g.view(), &opts, &mut scratch)).collect();
+            .map(|(p, g)| measure_soft(p.view(), g.view(), &opts, &mut scratch).unwrap()).collect();
         let mut all = SodAccumulator::new();
-        scores.iter().for_each(|s| all.add(s, &opts));
+        scores.iter().for_each(|s| all.add(s, &opts).unwrap());
         let (mut a, mut b) = (SodAccumulator::new(), SodAccumulator::new());
         for (i, s) in scores.iter().enumerate().rev() {
-            if i % 2 == 0 { a.add(s, &opts) } else { b.add(s, &opts) }
+            if i % 2 == 0 { a.add(s, &opts).unwrap() } else { b.add(s, &opts).unwrap() }
         }
         b.merge(&a);
         prop_assert!(b.is_well_formed());
@@ -107,7 +107,7 @@ fn a_perfect_map_scores_perfectly() {
     ];
     let pred = gt.mapv(|y| f64::from(u8::from(y)));
     let opts = SodOptions::default();
-    let s = measure_soft(pred.view(), gt.view(), &opts, &mut SodScratch::default());
+    let s = measure_soft(pred.view(), gt.view(), &opts, &mut SodScratch::default()).unwrap();
     assert_eq!(s.mae, 0.0);
     assert!((s.smeasure - 1.0).abs() < 1e-9, "{}", s.smeasure);
     assert!((s.wfmeasure.unwrap() - 1.0).abs() < 1e-12);

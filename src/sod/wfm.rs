@@ -4,7 +4,7 @@
 use ndarray::ArrayView2;
 
 use super::kernels::{Sum, contiguous};
-use crate::metrics::{DistanceTransform, FbetaParams, FbetaResult, GaussianFilter};
+use crate::metrics::{DistanceTransform, FbetaParams, FbetaResult, GaussianFilter, MeasureError};
 
 /// Reusable buffers of [`weighted_fmeasure`]: keep one per thread.
 #[derive(Debug, Clone, Default)]
@@ -38,31 +38,37 @@ pub struct WfmScratch {
 /// let gt = array![[false, true, true, false], [false, true, false, false]];
 /// let pred = array![[0.1, 0.9, 0.6, 0.0], [0.3, 0.8, 0.2, 0.0]];
 /// let p = FbetaParams::default();
-/// let fast = weighted_fmeasure(pred.view(), gt.view(), &p, &mut WfmScratch::default()).unwrap();
+/// let fast = weighted_fmeasure(pred.view(), gt.view(), &p, &mut WfmScratch::default())
+///     .unwrap()
+///     .unwrap();
 /// let reference = weighted_fbeta(gt.view(), pred.view(), &p).unwrap();
 /// assert!((fast.fbeta - reference.fbeta).abs() < 1e-12);
 /// ```
 ///
-/// # Panics
-/// If the shapes differ, or `params` has an even kernel size or a bad σ.
+/// # Errors
+/// [`MeasureError::SizeMismatch`] when the shapes differ;
+/// [`MeasureError::Invalid`] for parameters outside their domain (an even
+/// kernel size, a bad σ or β). `Ok(None)` when the annotation is empty.
 pub fn weighted_fmeasure(
     pred: ArrayView2<f64>,
     gt: ArrayView2<bool>,
     params: &FbetaParams,
     scratch: &mut WfmScratch,
-) -> Option<FbetaResult> {
-    assert_eq!(
-        pred.dim(),
-        gt.dim(),
-        "prediction and annotation differ in size"
-    );
+) -> Result<Option<FbetaResult>, MeasureError> {
+    if pred.dim() != gt.dim() {
+        return Err(MeasureError::SizeMismatch {
+            pred: pred.dim(),
+            gt: gt.dim(),
+        });
+    }
+    params.check()?;
     let (rows, cols) = gt.dim();
     let s = scratch;
     s.gt.clear();
     s.gt.extend_from_slice(&contiguous(gt));
     let sum_y = s.gt.iter().filter(|&&y| y).count();
-    if sum_y == 0 || !s.dt.compute_slice(&s.gt, rows, cols) {
-        return None;
+    if sum_y == 0 || !s.dt.compute_slice(&s.gt, rows, cols)? {
+        return Ok(None);
     }
     // E = |Ŷ − Y|; Et(x) = E(x) on the annotation, else E at its nearest pixel.
     s.e.clear();
@@ -84,9 +90,9 @@ pub fn weighted_fmeasure(
     // EA = Et ∗ K.
     let filter = match &mut s.filter {
         Some(f) if f.matches(params.kernel_size, params.sigma) => f,
-        slot => slot.insert(GaussianFilter::new(params.kernel_size, params.sigma)),
+        slot => slot.insert(GaussianFilter::new(params.kernel_size, params.sigma)?),
     };
-    filter.apply(&s.et, rows, cols, &mut s.ea);
+    filter.apply(&s.et, rows, cols, &mut s.ea)?;
     let alpha = 0.5f64.ln() / 5.0;
     let (mut fnw, mut fpw) = (Sum::default(), Sum::default());
     for r in 0..rows {
@@ -111,10 +117,10 @@ pub fn weighted_fmeasure(
             }
         }
     }
-    Some(FbetaResult::from_weighted_errors(
+    Ok(Some(FbetaResult::from_weighted_errors(
         sum_y as f64,
         fnw.value(),
         fpw.value(),
         params,
-    ))
+    )))
 }

@@ -67,6 +67,7 @@ pub use paired::{
     compare_paired, compare_paired_by, correct_family,
 };
 pub use quantile::{Interval, percentile_interval, quantile_sorted};
+pub(crate) use quantile::{interval_of, quantile_of};
 
 /// The measures the resampling methods compute, in [`Metric::ALL`] order.
 pub(crate) const METRICS: [Metric; 5] = Metric::ALL;
@@ -110,6 +111,22 @@ impl Estimate {
 }
 
 /// Checks a confidence level.
+/// The most resamples (or permutations) one run draws, as the command
+/// line's `--bootstrap` and `--permutations` allow: each draw keeps a row of
+/// replicate values, so a count near `usize::MAX` would overflow the table.
+pub const MAX_RESAMPLES: usize = 1_000_000;
+
+/// `Err(Config)` unless `n ≤ MAX_RESAMPLES`.
+fn check_draws(what: &str, n: usize) -> crate::Result<()> {
+    if n <= MAX_RESAMPLES {
+        Ok(())
+    } else {
+        Err(crate::Error::Config(format!(
+            "{n} {what}: at most {MAX_RESAMPLES} (1000 is usual; 10000 for p-values near 0.01)"
+        )))
+    }
+}
+
 fn check_level(level: f64) -> crate::Result<()> {
     if level > 0.0 && level < 1.0 {
         Ok(())
@@ -137,7 +154,7 @@ fn estimate(value: Option<f64>, reps: &[f64], width: usize, col: usize, level: f
     let defined = v.len();
     Estimate {
         value,
-        ci: value.and_then(|_| percentile_interval(&mut v, level)),
+        ci: value.and_then(|_| interval_of(&mut v, level)),
         defined,
     }
 }
@@ -170,7 +187,10 @@ where
     F: Fn(&mut S, usize, &mut [f64]) + Sync + Send,
 {
     use rayon::prelude::*;
-    let mut out = vec![f64::NAN; count * width];
+    let cells = count.checked_mul(width).ok_or_else(|| {
+        crate::Error::Config(format!("{count} replicates of {width} values overflow"))
+    })?;
+    let mut out = vec![f64::NAN; cells];
     if width > 0 {
         out.par_chunks_mut(width)
             .enumerate()

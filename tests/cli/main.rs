@@ -4,6 +4,8 @@
 mod common;
 
 mod aggregate_merge;
+mod api_accumulate;
+mod api_errors;
 mod compare_sweep;
 mod confusion_cli;
 mod fault_matrix;
