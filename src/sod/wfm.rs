@@ -41,7 +41,7 @@ pub struct WfmScratch {
 /// let fast = weighted_fmeasure(pred.view(), gt.view(), &p, &mut WfmScratch::default())
 ///     .unwrap()
 ///     .unwrap();
-/// let reference = weighted_fbeta(gt.view(), pred.view(), &p).unwrap();
+/// let reference = weighted_fbeta(gt.view(), pred.view(), &p).unwrap().unwrap();
 /// assert!((fast.fbeta - reference.fbeta).abs() < 1e-12);
 /// ```
 ///
