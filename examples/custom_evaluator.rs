@@ -32,6 +32,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         confusion_matrix: false,
         image_means: false,
         labels: Default::default(),
+        boundary: None,
     });
 
     // Per-image records stream in key order; keep the five worst.

@@ -12,8 +12,8 @@ use crate::error::{Error, Result};
 use crate::io::{LabelMask, Mask, MaskReader};
 use crate::labels::LabelMapping;
 use crate::metrics::{
-    ClassCounts, ConfusionMatrix, FbetaParams, FbetaResult, FbetaScratch, Histogram, Label,
-    LabelError, Slots,
+    BoundaryCounts, BoundaryScratch, BoundaryWidth, ClassCounts, ConfusionMatrix, FbetaParams,
+    FbetaResult, FbetaScratch, Histogram, Label, LabelError, Slots, boundary_counts,
 };
 use crate::occupancy::{ObjectSet, occupancy};
 use crate::per_image::ImageScores;
@@ -36,6 +36,9 @@ pub struct PairMeasures {
     pub fwb: Option<Vec<Option<FbetaResult>>>,
     /// The full confusion matrix (when asked for).
     pub matrix: Option<ConfusionMatrix>,
+    /// Per-class Boundary IoU counts (when asked for; [`measure_pair`]
+    /// leaves them out, the [`Evaluator`] adds them).
+    pub boundary: Option<Vec<BoundaryCounts>>,
 }
 
 /// The measures of one decoded pair of equal size, as the [`Evaluator`]
@@ -101,7 +104,31 @@ pub(crate) fn measure_labels<L: Label>(
         counts,
         fwb,
         matrix,
+        boundary: None,
     })
+}
+
+/// The per-class Boundary IoU counts of a pair whose ids passed the
+/// validating pass, with the band width `width` gives its size.
+fn boundary_of<L: Label>(
+    pred: ndarray::ArrayView2<L>,
+    gt: ndarray::ArrayView2<L>,
+    classes: &ClassSet,
+    width: BoundaryWidth,
+    scratch: &mut BoundaryScratch,
+) -> Vec<BoundaryCounts> {
+    let slots = Slots::new(classes.len(), classes.ignore());
+    let (rows, cols) = gt.dim();
+    let mut out = vec![BoundaryCounts::default(); classes.len()];
+    boundary_counts(
+        pred,
+        gt,
+        &slots,
+        width.pixels(rows, cols),
+        scratch,
+        &mut out,
+    );
+    out
 }
 
 /// What to compute.
@@ -128,12 +155,16 @@ pub struct EvalOptions {
     /// Label conventions applied to each decoded mask before it is
     /// measured (label map, reduce-zero-label); the default changes nothing.
     pub labels: LabelMapping,
+    /// Also count Boundary IoU, with bands of this width (`None`: not
+    /// computed).
+    pub boundary: Option<BoundaryWidth>,
 }
 
 impl EvalOptions {
     /// The default options for `classes`: every measure, the paper's F-beta
     /// settings, no occupancy, the default pixel limit, no confusion
-    /// matrix, no image means, no label remapping. Change fields with
+    /// matrix, no image means, no label remapping, no boundary measures.
+    /// Change fields with
     /// struct-update syntax: `EvalOptions { image_means: true, ..EvalOptions::new(c) }`.
     pub fn new(classes: ClassSet) -> Self {
         Self {
@@ -145,6 +176,7 @@ impl EvalOptions {
             confusion_matrix: false,
             image_means: false,
             labels: LabelMapping::default(),
+            boundary: None,
         }
     }
 }
@@ -169,6 +201,8 @@ pub struct ImageRecord {
     pub occupancy: Option<f64>,
     /// The pair's full confusion matrix, when asked for.
     pub matrix: Option<ConfusionMatrix>,
+    /// Per-class Boundary IoU counts, when asked for.
+    pub boundary: Option<Vec<BoundaryCounts>>,
 }
 
 impl ImageRecord {
@@ -195,6 +229,7 @@ impl ImageRecord {
 pub struct EvalScratch {
     reader: MaskReader,
     fbeta: FbetaScratch,
+    boundary: BoundaryScratch,
     gt: Mask,
     pred: Mask,
     gt_labels: LabelMask,
@@ -227,6 +262,7 @@ impl EvalScratch {
         Self {
             reader: MaskReader::with_max_pixels(max_pixels),
             fbeta: FbetaScratch::new(),
+            boundary: BoundaryScratch::default(),
             gt: Mask::zeros((0, 0)),
             pred: Mask::zeros((0, 0)),
             gt_labels: LabelMask::default(),
@@ -258,6 +294,7 @@ impl Evaluator {
         let EvalScratch {
             reader,
             fbeta,
+            boundary,
             gt,
             pred,
             gt_labels,
@@ -277,7 +314,7 @@ impl Evaluator {
                 return Err(self.size_mismatch(pair, p.dim(), g.dim()));
             }
             let o = &self.opts;
-            let measures = measure_labels(
+            let mut measures = measure_labels(
                 p.view(),
                 g.view(),
                 &o.classes,
@@ -287,6 +324,9 @@ impl Evaluator {
                 o.confusion_matrix,
             )
             .map_err(|e| self.label_error(pair, e))?;
+            measures.boundary = o
+                .boundary
+                .map(|w| boundary_of(p.view(), g.view(), &o.classes, w, boundary));
             *narrow = true;
             let occupancy = o.occupancy.as_ref().and_then(|objects| {
                 gt_labels.widen_into(gt);
@@ -298,7 +338,7 @@ impl Evaluator {
         pred_labels.widen_into(pred);
         self.opts.labels.apply(true, gt, &pair.gt)?;
         self.opts.labels.apply(false, pred, &pair.pred)?;
-        self.evaluate_masks(pair, pred, gt, fbeta)
+        self.measure_masks(pair, pred, gt, fbeta, boundary)
     }
 
     fn size_mismatch(&self, pair: &Pair, pred: (usize, usize), gt: (usize, usize)) -> Error {
@@ -323,6 +363,7 @@ impl Evaluator {
             counts,
             fwb,
             matrix,
+            boundary,
         } = measures;
         ImageRecord {
             key: pair.key.clone(),
@@ -333,10 +374,12 @@ impl Evaluator {
             occupancy,
             fwb,
             matrix,
+            boundary,
         }
     }
 
-    /// Computes the measures of an already decoded pair.
+    /// Computes the measures of an already decoded pair (the boundary
+    /// measures too, when asked for).
     pub fn evaluate_masks(
         &self,
         pair: &Pair,
@@ -344,22 +387,23 @@ impl Evaluator {
         gt: &Mask,
         fbeta: &mut FbetaScratch,
     ) -> Result<ImageRecord> {
+        self.measure_masks(pair, pred, gt, fbeta, &mut BoundaryScratch::default())
+    }
+
+    /// [`Evaluator::evaluate_masks`] with the boundary buffers of a thread.
+    fn measure_masks(
+        &self,
+        pair: &Pair,
+        pred: &Mask,
+        gt: &Mask,
+        fbeta: &mut FbetaScratch,
+        boundary: &mut BoundaryScratch,
+    ) -> Result<ImageRecord> {
         if pred.dim() != gt.dim() {
-            return Err(Error::SizeMismatch {
-                pred: pair.pred.clone(),
-                pred_w: pred.ncols(),
-                pred_h: pred.nrows(),
-                gt: pair.gt.clone(),
-                gt_w: gt.ncols(),
-                gt_h: gt.nrows(),
-            });
+            return Err(self.size_mismatch(pair, pred.dim(), gt.dim()));
         }
         let o = &self.opts;
-        let PairMeasures {
-            counts,
-            fwb,
-            matrix,
-        } = measure_pair(
+        let mut measures = measure_pair(
             pred.view(),
             gt.view(),
             &o.classes,
@@ -369,19 +413,14 @@ impl Evaluator {
             o.confusion_matrix,
         )
         .map_err(|e| self.label_error(pair, e))?;
-        Ok(ImageRecord {
-            key: pair.key.clone(),
-            pred: pair.pred.clone(),
-            gt: pair.gt.clone(),
-            size: (gt.ncols(), gt.nrows()),
-            counts,
-            occupancy: o
-                .occupancy
-                .as_ref()
-                .and_then(|objects| occupancy(gt.view(), objects)),
-            fwb,
-            matrix,
-        })
+        measures.boundary = o
+            .boundary
+            .map(|w| boundary_of(pred.view(), gt.view(), &o.classes, w, boundary));
+        let occupancy = o
+            .occupancy
+            .as_ref()
+            .and_then(|objects| occupancy(gt.view(), objects));
+        Ok(self.record(pair, (gt.ncols(), gt.nrows()), measures, occupancy))
     }
 
     fn label_error(&self, pair: &Pair, e: LabelError) -> Error {
@@ -412,6 +451,9 @@ impl Evaluator {
         if self.opts.image_means && self.opts.metrics.jaccard {
             acc = acc.with_image_means();
         }
+        if let Some(width) = self.opts.boundary {
+            acc = acc.with_boundary(width);
+        }
         let mut batch = BATCH;
         if self.opts.confusion_matrix {
             acc = acc.with_matrix();
@@ -438,6 +480,9 @@ impl Evaluator {
                 acc.add_image(record.counts.as_deref(), record.fwb_values().as_deref());
                 if let Some(m) = &record.matrix {
                     acc.add_matrix(m);
+                }
+                if let Some(b) = &record.boundary {
+                    acc.add_boundary(b);
                 }
                 on_record(&record)?;
             }

@@ -56,6 +56,7 @@
 // the sweep and compare tables, batch rescaling); they are not API.
 #![cfg_attr(not(feature = "cli"), allow(dead_code, unused_imports))]
 
+mod boundary_summary;
 mod classes;
 mod compare;
 mod dataset;
@@ -110,6 +111,7 @@ pub use dataset::{
 pub use classes::{ADE20K, CHOC, CITYSCAPES, ClassSet, MAX_CLASSES, Preset, UMD};
 pub use labels::{LabelMap, LabelMapping, LabelTransform};
 // Per-image measures.
+pub use metrics::{BoundaryCounts, BoundaryWidth, boundary_width, edge_distance, mask_boundary};
 pub use metrics::{
     ClassCounts, DistanceMaps, DistanceTransform, FbetaParams, FbetaResult, FbetaScratch,
     GaussianFilter, LabelError, class_counts, convolve_same, convolve_same_separable,
@@ -120,15 +122,16 @@ pub use metrics::{
 pub use metrics::{FbetaPath, fbeta_cost_inputs};
 // Accumulate.
 pub use metrics::{
-    Confusion, ConfusionMatrix, ExactSum, FbetaMeans, ImageMeans, Normalize, confusion_matrix,
+    BoundarySums, Confusion, ConfusionMatrix, ExactSum, FbetaMeans, ImageMeans, Normalize,
+    confusion_matrix,
 };
 pub use summary::{Accumulator, MetricSet};
 // Evaluate folders.
 pub use evaluate::{EvalOptions, EvalScratch, Evaluator, ImageRecord, PairMeasures, measure_pair};
 // Summarise.
 pub use summary::{
-    ClassSummary, Intervals, MeanSummary, Metric, PerMetric, Summary, SummaryDocument,
-    parse_summary_json,
+    ClassBoundary, ClassSummary, Intervals, MeanBoundary, MeanSummary, Metric, PerMetric, Summary,
+    SummaryDocument, parse_summary_json,
 };
 // Report.
 pub use report::{

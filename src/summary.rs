@@ -4,9 +4,13 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::boundary_summary::{ClassBoundary, MeanBoundary};
 use crate::classes::ClassSet;
 pub use crate::measure::{Intervals, Metric, PerMetric};
-use crate::metrics::{ClassCounts, Confusion, ConfusionMatrix, FbetaMeans, ImageMeans};
+use crate::metrics::{
+    BoundaryCounts, BoundarySums, BoundaryWidth, ClassCounts, Confusion, ConfusionMatrix,
+    FbetaMeans, ImageMeans,
+};
 use crate::stats::{BootstrapSummary, Estimate, ResamplingUnit};
 
 /// Which measures a run computed.
@@ -45,6 +49,9 @@ pub struct Accumulator {
     /// Sums of per-image J, P, R, Dice, when the run averages over images.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     image_means: Option<ImageMeans>,
+    /// Summed Boundary IoU counts, when the run computed them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    boundary: Option<BoundarySums>,
 }
 
 impl Accumulator {
@@ -57,7 +64,31 @@ impl Accumulator {
             fwb: FbetaMeans::new(classes),
             matrix: None,
             image_means: None,
+            boundary: None,
         }
+    }
+
+    /// The same accumulator, also summing Boundary IoU counts of bands of
+    /// width `width` (fed by [`Accumulator::add_boundary`]).
+    pub fn with_boundary(mut self, width: BoundaryWidth) -> Self {
+        self.boundary = Some(BoundarySums::new(self.confusion.classes(), width));
+        self
+    }
+
+    /// Adds one image's per-class Boundary IoU counts (ignored unless the
+    /// accumulator was made [`with_boundary`](Accumulator::with_boundary)).
+    ///
+    /// # Panics
+    /// If `counts` does not hold one entry per class.
+    pub fn add_boundary(&mut self, counts: &[BoundaryCounts]) {
+        if let Some(b) = &mut self.boundary {
+            b.add_image(counts);
+        }
+    }
+
+    /// The summed Boundary IoU counts, if the run computed them.
+    pub fn boundary(&self) -> Option<&BoundarySums> {
+        self.boundary.as_ref()
     }
 
     /// The same accumulator, also summing each image's J, P, R and Dice for
@@ -134,6 +165,10 @@ impl Accumulator {
             }
             _ => None,
         };
+        self.boundary = match (self.boundary.take(), &other.boundary) {
+            (Some(a), Some(b)) => a.checked_merge(b),
+            _ => None,
+        };
     }
 
     /// Merges another accumulator read from a file: like
@@ -147,8 +182,16 @@ impl Accumulator {
                 other.confusion.classes()
             ));
         }
-        if other.metrics != self.metrics {
+        if other.metrics != self.metrics || other.boundary.is_some() != self.boundary.is_some() {
             return Err("it was made with other --metrics".into());
+        }
+        if let (Some(a), Some(b)) = (&self.boundary, &other.boundary) {
+            if a.width != b.width {
+                return Err(format!(
+                    "its boundary width ({:?}) differs from the other states' ({:?})",
+                    b.width, a.width
+                ));
+            }
         }
         let overflow = || "merged counts overflow 64 bits: the counts are corrupt".to_string();
         let mut out = self.clone();
@@ -168,6 +211,10 @@ impl Accumulator {
                 a.checked_merge(b).ok_or_else(overflow)?;
                 Some(a)
             }
+            _ => None,
+        };
+        out.boundary = match (&self.boundary, &other.boundary) {
+            (Some(a), Some(b)) => Some(a.checked_merge(b).ok_or_else(overflow)?),
             _ => None,
         };
         *self = out;
@@ -234,6 +281,9 @@ impl Accumulator {
             }
             m.check(classes, self.images)?;
         }
+        if let Some(b) = &self.boundary {
+            b.check(classes)?;
+        }
         self.fwb.check(classes, self.images)
     }
 
@@ -294,6 +344,10 @@ impl Accumulator {
                         // The dataset-level F-beta is already a mean over images.
                         fwb: self.fwb.mean(c).filter(|_| fwb),
                     }),
+                    boundary: self
+                        .boundary
+                        .as_ref()
+                        .map(|b| ClassBoundary::from_counts(b.counts[c])),
                 }
             })
             .collect();
@@ -309,6 +363,9 @@ impl Accumulator {
                 PerMetric::from_fn(|m| {
                     mean_of(&|r| r.mean_over_images.as_ref().and_then(|v| *v.get(m)))
                 })
+            }),
+            boundary: self.boundary.as_ref().map(|_| MeanBoundary {
+                boundary_iou: mean_of(&|r| r.boundary.and_then(|b| b.boundary_iou)),
             }),
         };
         // Frequency-weighted IoU over the classes of the mean: each class's
@@ -372,6 +429,9 @@ pub struct ClassSummary {
     /// defined (`--average images|both`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mean_over_images: Option<PerMetric<Option<f64>>>,
+    /// The boundary measures, when computed (`--metrics …,boundary`).
+    #[serde(default, flatten, skip_serializing_if = "Option::is_none")]
+    pub boundary: Option<ClassBoundary>,
 }
 
 impl ClassSummary {
@@ -400,6 +460,9 @@ pub struct MeanSummary {
     /// (`--average images|both`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mean_over_images: Option<PerMetric<Option<f64>>>,
+    /// The mean boundary measures, when computed.
+    #[serde(default, flatten, skip_serializing_if = "Option::is_none")]
+    pub boundary: Option<MeanBoundary>,
 }
 
 impl MeanSummary {

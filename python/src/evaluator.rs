@@ -418,6 +418,7 @@ impl PyEvaluator {
                     fwb: r.fwb.clone(),
                     occupancy: None,
                     matrix: None,
+                    boundary: None,
                 })?;
             }
             w.finish()

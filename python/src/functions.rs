@@ -255,6 +255,7 @@ pub fn score<'py>(
         confusion_matrix: false,
         image_means: false,
         labels: Default::default(),
+        boundary: None,
     });
     let boot_opts = bootstrap.map(|resamples| BootstrapOptions {
         resamples,

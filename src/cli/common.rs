@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::metrics::FbetaParams;
+use crate::metrics::{BoundaryWidth, FbetaParams};
 use crate::report::Format;
 use crate::summary::MetricSet;
 use crate::{ClassSet, Preset};
@@ -504,10 +504,18 @@ impl SummaryOutputArgs {
 #[derive(Debug, Clone, Args)]
 pub struct MeasureArgs {
     /// Measures to compute, comma-separated: `jaccard` (J, P, R, Dice and the
-    /// confusion counts), `fwb` (weighted F-beta), `all`, or `none` (only read
-    /// and validate the masks: the floor of the job's cost).
+    /// confusion counts), `fwb` (weighted F-beta), `all` (both), `boundary`
+    /// (Boundary IoU; not part of `all`: `--metrics all,boundary`), or `none`
+    /// (only read and validate the masks: the floor of the job's cost).
     #[arg(long, value_enum, value_delimiter = ',', default_value = "all")]
     pub metrics: Vec<MetricArg>,
+    /// Boundary IoU's band width as a fraction of the image diagonal:
+    /// d = max(1, round(RATIO·√(H²+W²))) pixels, per image.
+    #[arg(long, value_name = "RATIO", conflicts_with = "boundary_px")]
+    pub boundary_ratio: Option<f64>,
+    /// Boundary IoU's band width in pixels, the same for every image.
+    #[arg(long, value_name = "N")]
+    pub boundary_px: Option<u32>,
     /// β of the weighted F-beta measure (β > 0; 1 weighs precision and
     /// recall equally).
     #[arg(long, value_name = "B", default_value_t = 1.0)]
@@ -522,6 +530,30 @@ impl MeasureArgs {
     /// The measures asked for.
     pub fn metric_set(&self) -> MetricSet {
         metric_set(&self.metrics)
+    }
+
+    /// The band width of Boundary IoU when `boundary` is asked for (the
+    /// paper's ratio 0.02 unless set), or a usage error for a bad width or
+    /// a width given without `boundary`.
+    pub fn boundary(&self) -> Result<Option<BoundaryWidth>, CliError> {
+        let asked = self.metrics.contains(&MetricArg::Boundary);
+        if !asked && (self.boundary_ratio.is_some() || self.boundary_px.is_some()) {
+            return Err(usage(
+                "--boundary-ratio and --boundary-px set Boundary IoU's band: add boundary to --metrics",
+            ));
+        }
+        let width = match (self.boundary_ratio, self.boundary_px) {
+            (Some(r), _) if !(r.is_finite() && r > 0.0 && r <= 1.0) => {
+                return Err(usage(format!(
+                    "--boundary-ratio must be a fraction of the diagonal in (0, 1], not {r}"
+                )));
+            }
+            (Some(r), _) => BoundaryWidth::Ratio(r),
+            (None, Some(0)) => return Err(usage("--boundary-px must be at least 1")),
+            (None, Some(d)) => BoundaryWidth::Pixels(d),
+            (None, None) => BoundaryWidth::default(),
+        };
+        Ok(asked.then_some(width))
     }
 
     /// The F-beta parameters, or a usage error for a bad β.
@@ -548,8 +580,10 @@ pub enum MetricArg {
     Jaccard,
     /// Weighted F-beta.
     Fwb,
-    /// Everything.
+    /// Jaccard and F-beta (not the boundary measures).
     All,
+    /// Boundary IoU.
+    Boundary,
     /// Nothing: read and validate only.
     None,
 }

@@ -211,6 +211,7 @@ fn score(args: &ReportArgs, dirs: Option<&(PathBuf, PathBuf)>) -> Result<Run, Cl
         max_pixels: args.input.max_pixels,
         confusion_matrix: metrics.jaccard,
         labels: labels.clone(),
+        boundary: args.measures.boundary()?,
         ..EvalOptions::new(classes.clone())
     });
     let (mut images, mut occupancies) = (Vec::new(), Vec::new());

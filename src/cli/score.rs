@@ -120,6 +120,7 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     // Every argument is checked before any file is read.
     let metrics = args.measures.metric_set();
     let fbeta = args.measures.fbeta()?;
+    let boundary = args.measures.boundary()?;
     let (labels, labels_config) = args.labels.mapping(&classes, args.classes.preset())?;
     if args.average.over_images() && !metrics.jaccard {
         return Err(usage(
@@ -179,6 +180,7 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         // `merge --average` can report them).
         image_means: args.average.over_images() || args.save_state.is_some(),
         labels,
+        boundary,
     });
     // The bootstrap and the bins need the per-image values (small: counts,
     // never masks).
@@ -197,6 +199,9 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         "fwb": metrics.fwb.then_some(fbeta),
     });
     let mut config = config;
+    if let (Some(w), Value::Object(c)) = (boundary, &mut config) {
+        c.insert("boundary".into(), json!(w));
+    }
     if let (Some(Value::Object(add)), Value::Object(c)) = (labels_config, &mut config) {
         c.extend(add);
     }
@@ -225,7 +230,11 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     check_keys(pairs.iter().map(|p| p.key.as_str()), &resampling)?;
 
     let mut long = match &args.per_image {
-        Some(p) => Some(LongCsvWriter::new(OutputSink::create(p)?, &classes)?),
+        Some(p) => Some(LongCsvWriter::with_boundary(
+            OutputSink::create(p)?,
+            &classes,
+            boundary.is_some(),
+        )?),
         None => None,
     };
     let mut legacy = match &args.per_image_legacy {

@@ -154,6 +154,7 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
         confusion_matrix: false,
         image_means: false,
         labels: args.labels.mapping(&classes, args.classes.preset())?.0,
+        boundary: args.measures.boundary()?,
     });
     let bootstrap = args.bootstrap.options()?;
     let pool = thread_pool(args.run.jobs)?;

@@ -1,6 +1,7 @@
 //! Per-image measures: confusion counts and the scores derived from them,
 //! the exact distance transform, the Gaussian filter, and weighted F-beta.
 
+mod boundary;
 mod confusion;
 mod edt;
 mod exact_sum;
@@ -10,6 +11,10 @@ mod image_means;
 mod label;
 mod matrix;
 
+pub use boundary::{
+    BoundaryCounts, BoundarySums, BoundaryWidth, boundary_width, edge_distance, mask_boundary,
+};
+pub(crate) use boundary::{BoundaryScratch, boundary_counts};
 pub(crate) use confusion::Histogram;
 pub use confusion::{ClassCounts, Confusion, LabelError, class_counts};
 pub use edt::{DistanceMaps, DistanceTransform, distance_transform};

@@ -15,23 +15,35 @@ fn io_err(e: std::io::Error) -> Error {
 /// and class: image is the pair's key, class the class name, empty cells where
 /// undefined or not computed. Floats are written with the shortest text that
 /// reads back to the same `f64`, so `aggregate` reproduces `score` exactly.
+/// A run with the boundary measures adds the column `biou` (the image's
+/// Boundary IoU `I/U` of the class, empty when `U = 0`).
 #[derive(Debug)]
 pub struct LongCsvWriter<W: Write> {
     out: csv::Writer<W>,
     names: Vec<String>,
+    boundary: bool,
 }
 
 impl<W: Write> LongCsvWriter<W> {
     /// Writes the header.
     pub fn new(out: W, classes: &ClassSet) -> Result<Self> {
+        Self::with_boundary(out, classes, false)
+    }
+
+    /// Writes the header, with the boundary column when `boundary`.
+    pub fn with_boundary(out: W, classes: &ClassSet, boundary: bool) -> Result<Self> {
         let mut out = csv::Writer::from_writer(out);
-        out.write_record([
+        let mut header = vec![
             "image", "class", "tp", "fp", "fn", "tn", "iou", "tpw", "fpw", "fnw", "fwb",
-        ])
-        .map_err(csv_err)?;
+        ];
+        if boundary {
+            header.push("biou");
+        }
+        out.write_record(header).map_err(csv_err)?;
         Ok(Self {
             out,
             names: classes.names().to_vec(),
+            boundary,
         })
     }
 
@@ -50,21 +62,26 @@ impl<W: Write> LongCsvWriter<W> {
             let wf = |f: fn(&crate::metrics::FbetaResult) -> f64| {
                 w.map(|w| f(&w).to_string()).unwrap_or_default()
             };
-            self.out
-                .write_record([
-                    rec.key.as_str(),
-                    name,
-                    &int(|k| k.tp),
-                    &int(|k| k.fp),
-                    &int(|k| k.fn_),
-                    &int(|k| k.tn),
-                    &iou,
-                    &wf(|w| w.tpw),
-                    &wf(|w| w.fpw),
-                    &wf(|w| w.fnw),
-                    &wf(|w| w.fbeta),
-                ])
-                .map_err(csv_err)?;
+            let cells = [
+                int(|k| k.tp),
+                int(|k| k.fp),
+                int(|k| k.fn_),
+                int(|k| k.tn),
+                iou,
+                wf(|w| w.tpw),
+                wf(|w| w.fpw),
+                wf(|w| w.fnw),
+                wf(|w| w.fbeta),
+            ];
+            let biou = self
+                .boundary
+                .then(|| rec.boundary.as_ref().and_then(|v| v[c].boundary_iou()))
+                .map(|b| b.map(|v| v.to_string()).unwrap_or_default());
+            let row = [rec.key.as_str(), name.as_str()]
+                .into_iter()
+                .chain(cells.iter().map(String::as_str))
+                .chain(biou.as_deref());
+            self.out.write_record(row).map_err(csv_err)?;
         }
         Ok(())
     }

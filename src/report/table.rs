@@ -46,11 +46,17 @@ fn rows(summary: &Summary, opts: TableOptions) -> Vec<Vec<String>> {
         }
         let mut row = vec![c.id.to_string(), c.name.clone()];
         row.extend(cols.iter().map(|m| cell(c.value(*m), c.interval(*m))));
+        if summary.mean.boundary.is_some() {
+            row.push(percent(c.boundary.and_then(|b| b.boundary_iou)));
+        }
         out.push(row);
     }
     let m = &summary.mean;
     let mut row = vec![String::new(), "mean".to_string()];
     row.extend(cols.iter().map(|k| cell(m.value(*k), m.interval(*k))));
+    if let Some(b) = m.boundary {
+        row.push(percent(b.boundary_iou));
+    }
     out.push(row);
     out
 }
@@ -58,6 +64,9 @@ fn rows(summary: &Summary, opts: TableOptions) -> Vec<Vec<String>> {
 fn header(summary: &Summary) -> Vec<String> {
     let mut h = vec!["id".to_string(), "class".to_string()];
     h.extend(columns(summary).iter().map(|m| m.short().to_string()));
+    if summary.mean.boundary.is_some() {
+        h.push("BIoU".to_string());
+    }
     h
 }
 
@@ -179,7 +188,9 @@ pub fn render_markdown(summary: &Summary, opts: TableOptions, over_images: bool)
 /// With bootstrap intervals (`--bootstrap`), the columns `jaccard_lo,
 /// jaccard_hi, …, fwb_lo, fwb_hi` follow (empty where no interval), and
 /// when they resampled whole groups of images (`--group-by`), the columns
-/// `resampling_unit,groups` (`group (dir:1)`, `12`) on every row.
+/// `resampling_unit,groups` (`group (dir:1)`, `12`) on every row. With the
+/// boundary measures, the columns `boundary_iou,boundary_intersection,
+/// boundary_union` come last.
 pub fn render_csv(summary: &Summary) -> String {
     let u = |v: Option<u64>| v.map(|x| x.to_string()).unwrap_or_default();
     let with_ci =
@@ -209,6 +220,11 @@ pub fn render_csv(summary: &Summary) -> String {
     if unit.is_some() {
         header.extend(["resampling_unit", "groups"].map(String::from));
     }
+    let boundary = summary.mean.boundary.is_some();
+    if boundary {
+        header
+            .extend(["boundary_iou", "boundary_intersection", "boundary_union"].map(String::from));
+    }
     let mut doc = CsvDoc::new(header);
     for c in &summary.classes {
         let mut row = vec![c.id.to_string(), c.name.clone()];
@@ -221,6 +237,12 @@ pub fn render_csv(summary: &Summary) -> String {
             row.extend(image_means(&c.mean_over_images));
         }
         row.extend(unit.iter().flatten().cloned());
+        if boundary {
+            let b = c.boundary;
+            row.push(csv_value(b.and_then(|b| b.boundary_iou)));
+            row.push(u(b.map(|b| b.boundary_intersection)));
+            row.push(u(b.map(|b| b.boundary_union)));
+        }
         doc.row(row);
     }
     let mut row = vec![String::new(), "mean".to_string()];
@@ -237,6 +259,9 @@ pub fn render_csv(summary: &Summary) -> String {
         row.extend(image_means(&summary.mean.mean_over_images));
     }
     row.extend(unit.iter().flatten().cloned());
+    if let Some(b) = summary.mean.boundary {
+        row.extend([csv_value(b.boundary_iou), String::new(), String::new()]);
+    }
     doc.row(row);
     doc.finish()
 }

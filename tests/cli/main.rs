@@ -4,6 +4,7 @@
 mod common;
 
 mod aggregate_merge;
+mod boundary_golden;
 mod compare_sweep;
 mod confusion_cli;
 mod fault_matrix;

@@ -1,0 +1,302 @@
+//! The boundary measures on fixtures/boundary against the values of their
+//! reference code (scripts/golden_boundary.py runs the official
+//! `mask_to_boundary`; the command is in fixtures/boundary/expected/README.md).
+
+use predicates::prelude::*;
+use serde_json::Value;
+
+use crate::common::{affmetrics, root, write_gray};
+
+fn fixture(sub: &str) -> String {
+    root()
+        .join("fixtures/boundary")
+        .join(sub)
+        .display()
+        .to_string()
+}
+
+fn golden() -> Value {
+    let path = root().join("fixtures/boundary/expected/boundary.json");
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// `score` on the fixture (4 classes, ignore 255) with `extra`; stdout.
+fn score(extra: &[&str]) -> String {
+    let out = affmetrics()
+        .args(["score", &fixture("pred"), &fixture("gt")])
+        .args(["--classes", "4", "--ignore-index", "255", "--quiet"])
+        .args(extra)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn json(extra: &[&str]) -> Value {
+    let mut args = extra.to_vec();
+    args.extend(["--format", "json"]);
+    serde_json::from_str(&score(&args)).unwrap()
+}
+
+fn ints(v: &Value) -> Vec<u64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_u64().unwrap())
+        .collect()
+}
+
+/// The golden runs and the flags that ask for their band width.
+const RUNS: [(&str, &[&str]); 3] = [
+    ("ratio_0.02", &[]),
+    ("ratio_0.05", &["--boundary-ratio", "0.05"]),
+    ("px_3", &["--boundary-px", "3"]),
+];
+
+#[test]
+fn boundary_iou_sums_equal_the_official_mask_to_boundary() {
+    let g = golden();
+    for (run, flags) in RUNS {
+        let want = &g["boundary_iou"][run];
+        let (wi, wu) = (ints(&want["intersection"]), ints(&want["union"]));
+        let mut args = vec!["--metrics", "boundary"];
+        args.extend(flags);
+        let doc = json(&args);
+        let classes = doc["classes"].as_array().unwrap();
+        let mut defined = Vec::new();
+        for (c, entry) in classes.iter().enumerate() {
+            assert_eq!(entry["boundary_intersection"], wi[c], "{run} class {c}");
+            assert_eq!(entry["boundary_union"], wu[c], "{run} class {c}");
+            let biou = wi[c] as f64 / wu[c] as f64;
+            assert_eq!(
+                entry["boundary_iou"].as_f64(),
+                Some(biou),
+                "{run} class {c}"
+            );
+            if c > 0 {
+                defined.push(biou);
+            }
+        }
+        let mean = defined.iter().sum::<f64>() / defined.len() as f64;
+        assert_eq!(doc["mean"]["boundary_iou"].as_f64(), Some(mean), "{run}");
+        assert_eq!(doc["config"]["boundary"], want["width"], "{run}");
+    }
+}
+
+#[test]
+fn per_image_biou_is_each_images_own_ratio() {
+    let g = golden();
+    let d = tempfile::tempdir().unwrap();
+    let csv_path = d.path().join("per_image.csv");
+    score(&[
+        "--metrics",
+        "all,boundary",
+        "--per-image",
+        csv_path.to_str().unwrap(),
+    ]);
+    let mut r = csv::Reader::from_path(&csv_path).unwrap();
+    let h = r.headers().unwrap().clone();
+    assert_eq!(h.iter().next_back(), Some("biou"));
+    let (ik, ic, ib) = (0, 1, h.len() - 1);
+    let mut rows = 0;
+    for rec in r.records() {
+        let rec = rec.unwrap();
+        let class: usize = rec[ic].trim_start_matches("class").parse().unwrap();
+        let img = &g["boundary_iou"]["ratio_0.02"]["images"][&rec[ik]];
+        let (i, u) = (
+            img["intersection"][class].as_u64().unwrap(),
+            img["union"][class].as_u64().unwrap(),
+        );
+        let want = if u == 0 {
+            String::new()
+        } else {
+            (i as f64 / u as f64).to_string()
+        };
+        assert_eq!(&rec[ib], want, "{} class {class}", &rec[ik]);
+        rows += 1;
+    }
+    assert_eq!(rows, 9 * 4);
+}
+
+#[test]
+fn undefined_boundary_iou_is_null_and_out_of_the_mean() {
+    // Class 3 is in neither mask; class 2 only in the prediction.
+    let d = tempfile::tempdir().unwrap();
+    write_gray(&d.path().join("gt/a.png"), &[vec![0, 1, 1], vec![0, 1, 1]]);
+    write_gray(
+        &d.path().join("pred/a.png"),
+        &[vec![2, 1, 1], vec![0, 1, 1]],
+    );
+    let out = affmetrics()
+        .args(["score", d.path().join("pred").to_str().unwrap()])
+        .args([d.path().join("gt").to_str().unwrap(), "--classes", "4"])
+        .args(["--metrics", "boundary", "--format", "json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let doc: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let c = &doc["classes"];
+    assert_eq!(c[3]["boundary_iou"], Value::Null);
+    assert_eq!(c[3]["boundary_union"], 0);
+    assert_eq!(c[2]["boundary_iou"].as_f64(), Some(0.0));
+    assert_eq!(c[1]["boundary_iou"].as_f64(), Some(1.0));
+    // Mean over classes 1 and 2 (3 is undefined).
+    assert_eq!(doc["mean"]["boundary_iou"].as_f64(), Some(0.5));
+    assert_eq!(doc["metrics"]["jaccard"], false);
+    assert!(c[1].get("jaccard").is_some_and(Value::is_null));
+}
+
+/// Every key of `v` named `boundary…`, removed (recursively).
+fn without_boundary(mut v: Value) -> Value {
+    match &mut v {
+        Value::Object(m) => {
+            m.retain(|k, _| !k.starts_with("boundary"));
+            for x in m.values_mut() {
+                *x = without_boundary(x.take());
+            }
+        }
+        Value::Array(a) => {
+            for x in a.iter_mut() {
+                *x = without_boundary(x.take());
+            }
+        }
+        _ => {}
+    }
+    v
+}
+
+#[test]
+fn all_is_unchanged_and_boundary_only_adds_its_fields() {
+    let all = json(&["--metrics", "all"]);
+    assert_eq!(without_boundary(all.clone()), all);
+    let with = json(&["--metrics", "all,boundary"]);
+    assert_ne!(with, all);
+    assert_eq!(without_boundary(with), all);
+    assert!(!score(&[]).contains("BIoU"));
+    let table = score(&["--metrics", "all,boundary"]);
+    let header = table.lines().next().unwrap();
+    let cols: Vec<&str> = header.split_whitespace().collect();
+    assert_eq!(cols[cols.len() - 2..], ["Fwb", "BIoU"], "{header}");
+    let csv = score(&["--metrics", "boundary", "--format", "csv"]);
+    assert!(
+        csv.lines()
+            .next()
+            .unwrap()
+            .ends_with(",boundary_iou,boundary_intersection,boundary_union")
+    );
+}
+
+#[test]
+fn bad_band_widths_are_usage_errors() {
+    for (flags, says) in [
+        (
+            &["--metrics", "boundary", "--boundary-ratio", "0"][..],
+            "--boundary-ratio",
+        ),
+        (
+            &["--metrics", "boundary", "--boundary-ratio=-0.1"],
+            "--boundary-ratio",
+        ),
+        (
+            &["--metrics", "boundary", "--boundary-ratio", "NaN"],
+            "--boundary-ratio",
+        ),
+        (
+            &["--metrics", "boundary", "--boundary-ratio", "inf"],
+            "--boundary-ratio",
+        ),
+        (
+            &["--metrics", "boundary", "--boundary-ratio", "1.5"],
+            "--boundary-ratio",
+        ),
+        (
+            &["--metrics", "boundary", "--boundary-px", "0"],
+            "--boundary-px",
+        ),
+        (
+            &["--metrics", "boundary", "--boundary-px=-3"],
+            "--boundary-px",
+        ),
+        (&["--boundary-px", "3"], "add boundary to --metrics"),
+        (
+            &[
+                "--metrics",
+                "boundary",
+                "--boundary-px",
+                "3",
+                "--boundary-ratio",
+                "0.1",
+            ],
+            "cannot be used with",
+        ),
+    ] {
+        affmetrics()
+            .args(["score", &fixture("pred"), &fixture("gt"), "--classes", "4"])
+            .args(["--ignore-index", "255"])
+            .args(flags)
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains(says));
+    }
+}
+
+#[test]
+fn a_band_wider_than_the_image_takes_every_mask_pixel() {
+    // d far beyond the image: every class pixel is boundary, so BIoU is J.
+    let doc = json(&["--metrics", "all,boundary", "--boundary-px", "4000000000"]);
+    for c in doc["classes"].as_array().unwrap() {
+        assert_eq!(c["boundary_intersection"], c["tp"], "{c}");
+        assert_eq!(
+            c["boundary_union"].as_u64().unwrap(),
+            ["tp", "fp", "fn"]
+                .iter()
+                .map(|k| c[k].as_u64().unwrap())
+                .sum::<u64>()
+        );
+    }
+}
+
+#[test]
+fn sharded_states_merge_to_the_exact_sums() {
+    let d = tempfile::tempdir().unwrap();
+    let state = |name: &str, extra: &[&str]| {
+        let p = d.path().join(name).display().to_string();
+        let mut args = vec!["--metrics", "all,boundary", "--save-state", &p];
+        args.extend(extra);
+        score(&args);
+        p
+    };
+    let whole = json(&["--metrics", "all,boundary"]);
+    let parts = [
+        state("s1.json", &["--shard", "1/3"]),
+        state("s2.json", &["--shard", "2/3"]),
+        state("s3.json", &["--shard", "3/3"]),
+    ];
+    let merged = d.path().join("merged.json");
+    affmetrics()
+        .arg("merge")
+        .args(&parts)
+        .args(["--json", merged.to_str().unwrap()])
+        .assert()
+        .success();
+    let m: Value = serde_json::from_str(&std::fs::read_to_string(&merged).unwrap()).unwrap();
+    assert_eq!(m["classes"], whole["classes"]);
+    assert_eq!(m["mean"], whole["mean"]);
+    // A state without the boundary sums, or with another width, does not merge.
+    let plain = {
+        let p = d.path().join("plain.json").display().to_string();
+        score(&["--shard", "2/3", "--save-state", &p]);
+        p
+    };
+    let wide = state("wide.json", &["--shard", "2/3", "--boundary-px", "5"]);
+    for other in [plain, wide] {
+        affmetrics()
+            .args(["merge", &parts[0], &other, &parts[2]])
+            .assert()
+            .code(1);
+    }
+}
