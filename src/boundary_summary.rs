@@ -4,7 +4,7 @@
 
 use serde::{Deserialize, Deserializer, Serialize};
 
-use crate::metrics::BoundaryCounts;
+use crate::metrics::BoundarySums;
 
 /// Boundary IoU of one class over the set: `ΣI / ΣU` of the per-image band
 /// counts (docs/metrics.md §7), `None` when `ΣU = 0`.
@@ -17,15 +17,37 @@ pub struct ClassBoundary {
     pub boundary_intersection: u64,
     /// `ΣU_c`: pixels in either boundary band.
     pub boundary_union: u64,
+    /// The mean HD95 over the images whose masks both hold the class
+    /// (docs/metrics.md §8), `null` when there are none.
+    #[serde(deserialize_with = "nullable")]
+    pub hd95: Option<f64>,
+    /// The mean ASSD over the same images.
+    #[serde(deserialize_with = "nullable")]
+    pub assd: Option<f64>,
+    /// The number of those images.
+    pub distance_images: u64,
+    /// The mean boundary F over the images where either mask holds the
+    /// class (docs/metrics.md §9), `null` when there are none.
+    #[serde(deserialize_with = "nullable")]
+    pub bf: Option<f64>,
+    /// The number of those images.
+    pub bf_images: u64,
 }
 
 impl ClassBoundary {
-    /// The class's values from its summed counts.
-    pub fn from_counts(k: BoundaryCounts) -> Self {
+    /// Class `c`'s values from the summed measures.
+    pub fn of_class(sums: &BoundarySums, c: usize) -> Self {
+        let k = sums.counts[c];
+        let d = sums.mean_distances(c);
         Self {
             boundary_iou: k.boundary_iou(),
             boundary_intersection: k.intersection,
             boundary_union: k.union,
+            hd95: d.map(|d| d.hd95),
+            assd: d.map(|d| d.assd),
+            distance_images: sums.distance_images[c],
+            bf: sums.mean_bf(c),
+            bf_images: sums.bf_images[c],
         }
     }
 }
@@ -37,6 +59,15 @@ pub struct MeanBoundary {
     /// The mean Boundary IoU, `null` when no class of the mean has one.
     #[serde(deserialize_with = "nullable")]
     pub boundary_iou: Option<f64>,
+    /// The mean HD95 over the classes of the mean that have one.
+    #[serde(deserialize_with = "nullable")]
+    pub hd95: Option<f64>,
+    /// The mean ASSD over the classes of the mean that have one.
+    #[serde(deserialize_with = "nullable")]
+    pub assd: Option<f64>,
+    /// The mean boundary F over the classes of the mean that have one.
+    #[serde(deserialize_with = "nullable")]
+    pub bf: Option<f64>,
 }
 
 /// A field that must be present but may be `null` (so a summary without

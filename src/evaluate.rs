@@ -12,8 +12,8 @@ use crate::error::{Error, Result};
 use crate::io::{LabelMask, Mask, MaskReader};
 use crate::labels::LabelMapping;
 use crate::metrics::{
-    BoundaryCounts, BoundaryScratch, BoundaryWidth, ClassCounts, ConfusionMatrix, FbetaParams,
-    FbetaResult, FbetaScratch, Histogram, Label, LabelError, Slots, boundary_counts,
+    BoundaryBuffers, BoundaryMeasures, BoundaryParams, ClassCounts, ConfusionMatrix, FbetaParams,
+    FbetaResult, FbetaScratch, Histogram, Label, LabelError, Slots, measure_boundary,
 };
 use crate::occupancy::{ObjectSet, occupancy};
 use crate::per_image::ImageScores;
@@ -36,9 +36,9 @@ pub struct PairMeasures {
     pub fwb: Option<Vec<Option<FbetaResult>>>,
     /// The full confusion matrix (when asked for).
     pub matrix: Option<ConfusionMatrix>,
-    /// Per-class Boundary IoU counts (when asked for; [`measure_pair`]
-    /// leaves them out, the [`Evaluator`] adds them).
-    pub boundary: Option<Vec<BoundaryCounts>>,
+    /// The boundary measures (when asked for; [`measure_pair`] leaves them
+    /// out, the [`Evaluator`] adds them).
+    pub boundary: Option<BoundaryMeasures>,
 }
 
 /// The measures of one decoded pair of equal size, as the [`Evaluator`]
@@ -108,27 +108,16 @@ pub(crate) fn measure_labels<L: Label>(
     })
 }
 
-/// The per-class Boundary IoU counts of a pair whose ids passed the
-/// validating pass, with the band width `width` gives its size.
+/// The boundary measures of a pair whose ids passed the validating pass.
 fn boundary_of<L: Label>(
     pred: ndarray::ArrayView2<L>,
     gt: ndarray::ArrayView2<L>,
     classes: &ClassSet,
-    width: BoundaryWidth,
-    scratch: &mut BoundaryScratch,
-) -> Vec<BoundaryCounts> {
+    params: &BoundaryParams,
+    buffers: &mut BoundaryBuffers,
+) -> BoundaryMeasures {
     let slots = Slots::new(classes.len(), classes.ignore());
-    let (rows, cols) = gt.dim();
-    let mut out = vec![BoundaryCounts::default(); classes.len()];
-    boundary_counts(
-        pred,
-        gt,
-        &slots,
-        width.pixels(rows, cols),
-        scratch,
-        &mut out,
-    );
-    out
+    measure_boundary(pred, gt, &slots, params, buffers)
 }
 
 /// What to compute.
@@ -155,9 +144,9 @@ pub struct EvalOptions {
     /// Label conventions applied to each decoded mask before it is
     /// measured (label map, reduce-zero-label); the default changes nothing.
     pub labels: LabelMapping,
-    /// Also count Boundary IoU, with bands of this width (`None`: not
-    /// computed).
-    pub boundary: Option<BoundaryWidth>,
+    /// Also compute the boundary measures, with these settings (`None`:
+    /// not computed).
+    pub boundary: Option<BoundaryParams>,
 }
 
 impl EvalOptions {
@@ -201,8 +190,8 @@ pub struct ImageRecord {
     pub occupancy: Option<f64>,
     /// The pair's full confusion matrix, when asked for.
     pub matrix: Option<ConfusionMatrix>,
-    /// Per-class Boundary IoU counts, when asked for.
-    pub boundary: Option<Vec<BoundaryCounts>>,
+    /// The boundary measures, when asked for.
+    pub boundary: Option<BoundaryMeasures>,
 }
 
 impl ImageRecord {
@@ -229,7 +218,7 @@ impl ImageRecord {
 pub struct EvalScratch {
     reader: MaskReader,
     fbeta: FbetaScratch,
-    boundary: BoundaryScratch,
+    boundary: BoundaryBuffers,
     gt: Mask,
     pred: Mask,
     gt_labels: LabelMask,
@@ -262,7 +251,7 @@ impl EvalScratch {
         Self {
             reader: MaskReader::with_max_pixels(max_pixels),
             fbeta: FbetaScratch::new(),
-            boundary: BoundaryScratch::default(),
+            boundary: BoundaryBuffers::default(),
             gt: Mask::zeros((0, 0)),
             pred: Mask::zeros((0, 0)),
             gt_labels: LabelMask::default(),
@@ -326,7 +315,8 @@ impl Evaluator {
             .map_err(|e| self.label_error(pair, e))?;
             measures.boundary = o
                 .boundary
-                .map(|w| boundary_of(p.view(), g.view(), &o.classes, w, boundary));
+                .as_ref()
+                .map(|b| boundary_of(p.view(), g.view(), &o.classes, b, boundary));
             *narrow = true;
             let occupancy = o.occupancy.as_ref().and_then(|objects| {
                 gt_labels.widen_into(gt);
@@ -387,7 +377,7 @@ impl Evaluator {
         gt: &Mask,
         fbeta: &mut FbetaScratch,
     ) -> Result<ImageRecord> {
-        self.measure_masks(pair, pred, gt, fbeta, &mut BoundaryScratch::default())
+        self.measure_masks(pair, pred, gt, fbeta, &mut BoundaryBuffers::default())
     }
 
     /// [`Evaluator::evaluate_masks`] with the boundary buffers of a thread.
@@ -397,7 +387,7 @@ impl Evaluator {
         pred: &Mask,
         gt: &Mask,
         fbeta: &mut FbetaScratch,
-        boundary: &mut BoundaryScratch,
+        boundary: &mut BoundaryBuffers,
     ) -> Result<ImageRecord> {
         if pred.dim() != gt.dim() {
             return Err(self.size_mismatch(pair, pred.dim(), gt.dim()));
@@ -415,7 +405,8 @@ impl Evaluator {
         .map_err(|e| self.label_error(pair, e))?;
         measures.boundary = o
             .boundary
-            .map(|w| boundary_of(pred.view(), gt.view(), &o.classes, w, boundary));
+            .as_ref()
+            .map(|b| boundary_of(pred.view(), gt.view(), &o.classes, b, boundary));
         let occupancy = o
             .occupancy
             .as_ref()
@@ -451,8 +442,8 @@ impl Evaluator {
         if self.opts.image_means && self.opts.metrics.jaccard {
             acc = acc.with_image_means();
         }
-        if let Some(width) = self.opts.boundary {
-            acc = acc.with_boundary(width);
+        if let Some(params) = self.opts.boundary {
+            acc = acc.with_boundary(params);
         }
         let mut batch = BATCH;
         if self.opts.confusion_matrix {

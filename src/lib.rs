@@ -111,7 +111,10 @@ pub use dataset::{
 pub use classes::{ADE20K, CHOC, CITYSCAPES, ClassSet, MAX_CLASSES, Preset, UMD};
 pub use labels::{LabelMap, LabelMapping, LabelTransform};
 // Per-image measures.
-pub use metrics::{BoundaryCounts, BoundaryWidth, boundary_width, edge_distance, mask_boundary};
+pub use metrics::{
+    BfTolerance, BoundaryCounts, BoundaryMeasures, BoundaryParams, BoundaryWidth, SurfaceDistances,
+    boundary_f, boundary_width, edge_distance, mask_boundary, surface_distances,
+};
 pub use metrics::{
     ClassCounts, DistanceMaps, DistanceTransform, FbetaParams, FbetaResult, FbetaScratch,
     GaussianFilter, LabelError, class_counts, convolve_same, convolve_same_separable,

@@ -8,7 +8,7 @@ pub use crate::boundary_summary::{ClassBoundary, MeanBoundary};
 use crate::classes::ClassSet;
 pub use crate::measure::{Intervals, Metric, PerMetric};
 use crate::metrics::{
-    BoundaryCounts, BoundarySums, BoundaryWidth, ClassCounts, Confusion, ConfusionMatrix,
+    BoundaryMeasures, BoundaryParams, BoundarySums, ClassCounts, Confusion, ConfusionMatrix,
     FbetaMeans, ImageMeans,
 };
 use crate::stats::{BootstrapSummary, Estimate, ResamplingUnit};
@@ -68,25 +68,25 @@ impl Accumulator {
         }
     }
 
-    /// The same accumulator, also summing Boundary IoU counts of bands of
-    /// width `width` (fed by [`Accumulator::add_boundary`]).
-    pub fn with_boundary(mut self, width: BoundaryWidth) -> Self {
-        self.boundary = Some(BoundarySums::new(self.confusion.classes(), width));
+    /// The same accumulator, also summing the boundary measures computed
+    /// with `params` (fed by [`Accumulator::add_boundary`]).
+    pub fn with_boundary(mut self, params: BoundaryParams) -> Self {
+        self.boundary = Some(BoundarySums::new(self.confusion.classes(), params));
         self
     }
 
-    /// Adds one image's per-class Boundary IoU counts (ignored unless the
-    /// accumulator was made [`with_boundary`](Accumulator::with_boundary)).
+    /// Adds one image's boundary measures (ignored unless the accumulator
+    /// was made [`with_boundary`](Accumulator::with_boundary)).
     ///
     /// # Panics
-    /// If `counts` does not hold one entry per class.
-    pub fn add_boundary(&mut self, counts: &[BoundaryCounts]) {
+    /// If they do not hold one entry per class.
+    pub fn add_boundary(&mut self, m: &BoundaryMeasures) {
         if let Some(b) = &mut self.boundary {
-            b.add_image(counts);
+            b.add_image(m);
         }
     }
 
-    /// The summed Boundary IoU counts, if the run computed them.
+    /// The summed boundary measures, if the run computed them.
     pub fn boundary(&self) -> Option<&BoundarySums> {
         self.boundary.as_ref()
     }
@@ -186,10 +186,10 @@ impl Accumulator {
             return Err("it was made with other --metrics".into());
         }
         if let (Some(a), Some(b)) = (&self.boundary, &other.boundary) {
-            if a.width != b.width {
+            if a.params != b.params {
                 return Err(format!(
-                    "its boundary width ({:?}) differs from the other states' ({:?})",
-                    b.width, a.width
+                    "its boundary settings ({:?}) differ from the other states' ({:?})",
+                    b.params, a.params
                 ));
             }
         }
@@ -282,7 +282,7 @@ impl Accumulator {
             m.check(classes, self.images)?;
         }
         if let Some(b) = &self.boundary {
-            b.check(classes)?;
+            b.check(classes, self.images)?;
         }
         self.fwb.check(classes, self.images)
     }
@@ -347,7 +347,7 @@ impl Accumulator {
                     boundary: self
                         .boundary
                         .as_ref()
-                        .map(|b| ClassBoundary::from_counts(b.counts[c])),
+                        .map(|b| ClassBoundary::of_class(b, c)),
                 }
             })
             .collect();
@@ -366,6 +366,9 @@ impl Accumulator {
             }),
             boundary: self.boundary.as_ref().map(|_| MeanBoundary {
                 boundary_iou: mean_of(&|r| r.boundary.and_then(|b| b.boundary_iou)),
+                hd95: mean_of(&|r| r.boundary.and_then(|b| b.hd95)),
+                assd: mean_of(&|r| r.boundary.and_then(|b| b.assd)),
+                bf: mean_of(&|r| r.boundary.and_then(|b| b.bf)),
             }),
         };
         // Frequency-weighted IoU over the classes of the mean: each class's

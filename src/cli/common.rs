@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::metrics::{BoundaryWidth, FbetaParams};
+use crate::metrics::{BfTolerance, BoundaryParams, BoundaryWidth, FbetaParams};
 use crate::report::Format;
 use crate::summary::MetricSet;
 use crate::{ClassSet, Preset};
@@ -505,7 +505,7 @@ impl SummaryOutputArgs {
 pub struct MeasureArgs {
     /// Measures to compute, comma-separated: `jaccard` (J, P, R, Dice and the
     /// confusion counts), `fwb` (weighted F-beta), `all` (both), `boundary`
-    /// (Boundary IoU; not part of `all`: `--metrics all,boundary`), or `none`
+    /// (Boundary IoU, boundary F, HD95, ASSD; not part of `all`: `--metrics all,boundary`), or `none`
     /// (only read and validate the masks: the floor of the job's cost).
     #[arg(long, value_enum, value_delimiter = ',', default_value = "all")]
     pub metrics: Vec<MetricArg>,
@@ -516,6 +516,15 @@ pub struct MeasureArgs {
     /// Boundary IoU's band width in pixels, the same for every image.
     #[arg(long, value_name = "N")]
     pub boundary_px: Option<u32>,
+    /// The pixel size (row height, column width) of the surface distances
+    /// HD95 and ASSD, e.g. `0.5,0.5` (mm); default: distances in pixels.
+    #[arg(long, value_name = "SY,SX", value_delimiter = ',', num_args = 1)]
+    pub spacing: Option<Vec<f64>>,
+    /// The boundary F-score's match tolerance: below 1 a fraction of the
+    /// image diagonal (radius ceil(T·√(H²+W²)), DAVIS's 0.008), else a
+    /// whole number of pixels.
+    #[arg(long, value_name = "T")]
+    pub bf_tolerance: Option<f64>,
     /// β of the weighted F-beta measure (β > 0; 1 weighs precision and
     /// recall equally).
     #[arg(long, value_name = "B", default_value_t = 1.0)]
@@ -532,16 +541,45 @@ impl MeasureArgs {
         metric_set(&self.metrics)
     }
 
-    /// The band width of Boundary IoU when `boundary` is asked for (the
-    /// paper's ratio 0.02 unless set), or a usage error for a bad width or
-    /// a width given without `boundary`.
-    pub fn boundary(&self) -> Result<Option<BoundaryWidth>, CliError> {
+    /// The settings of the boundary measures when `boundary` is asked for
+    /// (Boundary IoU's band at the paper's ratio 0.02 unless set, distances
+    /// in pixels unless `--spacing`), or a usage error for a bad setting or
+    /// a setting given without `boundary`.
+    pub fn boundary(&self) -> Result<Option<BoundaryParams>, CliError> {
         let asked = self.metrics.contains(&MetricArg::Boundary);
-        if !asked && (self.boundary_ratio.is_some() || self.boundary_px.is_some()) {
+        let set = self.boundary_ratio.is_some() || self.boundary_px.is_some();
+        if !asked && (set || self.spacing.is_some() || self.bf_tolerance.is_some()) {
             return Err(usage(
-                "--boundary-ratio and --boundary-px set Boundary IoU's band: add boundary to --metrics",
+                "--boundary-ratio, --boundary-px, --spacing and --bf-tolerance set the boundary measures: add boundary to --metrics",
             ));
         }
+        let bf_tolerance = match self.bf_tolerance {
+            None => BfTolerance::default(),
+            Some(t) if t > 0.0 && t < 1.0 => BfTolerance::Fraction(t),
+            Some(t) if t >= 1.0 && t <= f64::from(u32::MAX) && t.fract() == 0.0 => {
+                BfTolerance::Pixels(t as u32)
+            }
+            Some(t) => {
+                return Err(usage(format!(
+                    "--bf-tolerance must be a fraction of the diagonal in (0, 1) or a whole number of pixels, not {t}"
+                )));
+            }
+        };
+        let spacing = match self.spacing.as_deref() {
+            None => None,
+            Some(&[sy, sx])
+                if [sy, sx]
+                    .iter()
+                    .all(|v| v.is_finite() && *v > 0.0 && *v <= 1e100) =>
+            {
+                Some([sy, sx])
+            }
+            Some(s) => {
+                return Err(usage(format!(
+                    "--spacing takes two positive numbers SY,SX (row height, column width), not {s:?}"
+                )));
+            }
+        };
         let width = match (self.boundary_ratio, self.boundary_px) {
             (Some(r), _) if !(r.is_finite() && r > 0.0 && r <= 1.0) => {
                 return Err(usage(format!(
@@ -553,7 +591,11 @@ impl MeasureArgs {
             (None, Some(d)) => BoundaryWidth::Pixels(d),
             (None, None) => BoundaryWidth::default(),
         };
-        Ok(asked.then_some(width))
+        Ok(asked.then_some(BoundaryParams {
+            width,
+            spacing,
+            bf_tolerance,
+        }))
     }
 
     /// The F-beta parameters, or a usage error for a bad β.
@@ -582,7 +624,7 @@ pub enum MetricArg {
     Fwb,
     /// Jaccard and F-beta (not the boundary measures).
     All,
-    /// Boundary IoU.
+    /// The boundary measures: Boundary IoU, boundary F, HD95, ASSD.
     Boundary,
     /// Nothing: read and validate only.
     None,

@@ -199,8 +199,10 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         "fwb": metrics.fwb.then_some(fbeta),
     });
     let mut config = config;
-    if let (Some(w), Value::Object(c)) = (boundary, &mut config) {
-        c.insert("boundary".into(), json!(w));
+    if let (Some(b), Value::Object(c)) = (boundary, &mut config) {
+        c.insert("boundary".into(), json!(b.width));
+        c.insert("spacing".into(), json!(b.spacing));
+        c.insert("bf_tolerance".into(), json!(b.bf_tolerance));
     }
     if let (Some(Value::Object(add)), Value::Object(c)) = (labels_config, &mut config) {
         c.extend(add);

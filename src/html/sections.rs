@@ -84,22 +84,56 @@ pub(super) fn provenance(data: &ReportData<'_>) -> String {
     s
 }
 
+/// The boundary measures' cells of a class or of the mean: BIoU and BF in
+/// percent, HD95 and ASSD as distances.
+fn boundary_cells(values: [Option<f64>; 4]) -> String {
+    let [biou, bf, hd95, assd] = values;
+    let d = |v: Option<f64>| v.map_or_else(|| "n/a".to_string(), |x| format!("{x:.2}"));
+    format!(
+        "<td>{}</td><td>{}</td><td>{}</td><td>{}</td>",
+        percent(biou),
+        percent(bf),
+        d(hd95),
+        d(assd)
+    )
+}
+
 pub(super) fn summary_table(data: &ReportData<'_>) -> String {
     let cols = measures(data);
-    let mut s = String::from(
+    let boundary = data.summary.mean.boundary.is_some();
+    let distances = if boundary {
+        " HD95 and ASSD: means over images of distances in pixels (or --spacing units)."
+    } else {
+        ""
+    };
+    let mut s = format!(
         "<section id=\"summary\">\n<h2>Summary</h2>\n<table class=\"summary\">\n\
          <caption>Dataset-level values in percent (counts summed over the images, then divided); \
-         n/a where undefined; bracketed: bootstrap confidence interval.</caption>\n\
+         n/a where undefined; bracketed: bootstrap confidence interval.{distances}</caption>\n\
          <thead><tr><th scope=\"col\">class</th>",
     );
     for (_, head, _) in &cols {
         let _ = write!(s, "<th scope=\"col\">{head}</th>");
+    }
+    if boundary {
+        for head in ["BIoU", "BF", "HD95", "ASSD"] {
+            let _ = write!(s, "<th scope=\"col\">{head}</th>");
+        }
     }
     s.push_str("</tr></thead>\n<tbody>\n");
     for c in data.summary.classes.iter().filter(|c| !c.background) {
         let _ = write!(s, "<tr><th scope=\"row\">{}</th>", escape(&c.name));
         for (m, _, _) in &cols {
             s.push_str(&cell(c.value(*m), c.interval(*m)));
+        }
+        if boundary {
+            let b = c.boundary;
+            s.push_str(&boundary_cells([
+                b.and_then(|b| b.boundary_iou),
+                b.and_then(|b| b.bf),
+                b.and_then(|b| b.hd95),
+                b.and_then(|b| b.assd),
+            ]));
         }
         s.push_str("</tr>\n");
     }
@@ -109,6 +143,9 @@ pub(super) fn summary_table(data: &ReportData<'_>) -> String {
             data.summary.mean.value(*m),
             data.summary.mean.interval(*m),
         ));
+    }
+    if let Some(b) = data.summary.mean.boundary {
+        s.push_str(&boundary_cells([b.boundary_iou, b.bf, b.hd95, b.assd]));
     }
     s.push_str("</tr>\n</tbody>\n</table>\n</section>\n");
     s

@@ -12,9 +12,10 @@ mod label;
 mod matrix;
 
 pub use boundary::{
-    BoundaryCounts, BoundarySums, BoundaryWidth, boundary_width, edge_distance, mask_boundary,
+    BfTolerance, BoundaryCounts, BoundaryMeasures, BoundaryParams, BoundarySums, BoundaryWidth,
+    SurfaceDistances, boundary_f, boundary_width, edge_distance, mask_boundary, surface_distances,
 };
-pub(crate) use boundary::{BoundaryScratch, boundary_counts};
+pub(crate) use boundary::{BoundaryBuffers, measure_boundary};
 pub(crate) use confusion::Histogram;
 pub use confusion::{ClassCounts, Confusion, LabelError, class_counts};
 pub use edt::{DistanceMaps, DistanceTransform, distance_transform};

@@ -15,8 +15,10 @@ fn io_err(e: std::io::Error) -> Error {
 /// and class: image is the pair's key, class the class name, empty cells where
 /// undefined or not computed. Floats are written with the shortest text that
 /// reads back to the same `f64`, so `aggregate` reproduces `score` exactly.
-/// A run with the boundary measures adds the column `biou` (the image's
-/// Boundary IoU `I/U` of the class, empty when `U = 0`).
+/// A run with the boundary measures adds the columns `biou` (the image's
+/// Boundary IoU `I/U` of the class, empty when `U = 0`), `bf` (empty when
+/// neither mask holds the class), `hd95` and `assd` (empty unless both
+/// masks hold it).
 #[derive(Debug)]
 pub struct LongCsvWriter<W: Write> {
     out: csv::Writer<W>,
@@ -37,7 +39,7 @@ impl<W: Write> LongCsvWriter<W> {
             "image", "class", "tp", "fp", "fn", "tn", "iou", "tpw", "fpw", "fnw", "fwb",
         ];
         if boundary {
-            header.push("biou");
+            header.extend(["biou", "bf", "hd95", "assd"]);
         }
         out.write_record(header).map_err(csv_err)?;
         Ok(Self {
@@ -73,14 +75,21 @@ impl<W: Write> LongCsvWriter<W> {
                 wf(|w| w.fnw),
                 wf(|w| w.fbeta),
             ];
-            let biou = self
-                .boundary
-                .then(|| rec.boundary.as_ref().and_then(|v| v[c].boundary_iou()))
-                .map(|b| b.map(|v| v.to_string()).unwrap_or_default());
+            let text = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();
+            let b = rec.boundary.as_ref();
+            let d = b.and_then(|b| b.distances[c]);
+            let boundary = self.boundary.then(|| {
+                [
+                    text(b.and_then(|b| b.counts[c].boundary_iou())),
+                    text(b.and_then(|b| b.bf[c])),
+                    text(d.map(|d| d.hd95)),
+                    text(d.map(|d| d.assd)),
+                ]
+            });
             let row = [rec.key.as_str(), name.as_str()]
                 .into_iter()
                 .chain(cells.iter().map(String::as_str))
-                .chain(biou.as_deref());
+                .chain(boundary.iter().flatten().map(String::as_str));
             self.out.write_record(row).map_err(csv_err)?;
         }
         Ok(())

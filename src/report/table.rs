@@ -47,7 +47,11 @@ fn rows(summary: &Summary, opts: TableOptions) -> Vec<Vec<String>> {
         let mut row = vec![c.id.to_string(), c.name.clone()];
         row.extend(cols.iter().map(|m| cell(c.value(*m), c.interval(*m))));
         if summary.mean.boundary.is_some() {
-            row.push(percent(c.boundary.and_then(|b| b.boundary_iou)));
+            let b = c.boundary;
+            row.push(percent(b.and_then(|b| b.boundary_iou)));
+            row.push(percent(b.and_then(|b| b.bf)));
+            row.push(distance(b.and_then(|b| b.hd95)));
+            row.push(distance(b.and_then(|b| b.assd)));
         }
         out.push(row);
     }
@@ -56,6 +60,9 @@ fn rows(summary: &Summary, opts: TableOptions) -> Vec<Vec<String>> {
     row.extend(cols.iter().map(|k| cell(m.value(*k), m.interval(*k))));
     if let Some(b) = m.boundary {
         row.push(percent(b.boundary_iou));
+        row.push(percent(b.bf));
+        row.push(distance(b.hd95));
+        row.push(distance(b.assd));
     }
     out.push(row);
     out
@@ -65,9 +72,14 @@ fn header(summary: &Summary) -> Vec<String> {
     let mut h = vec!["id".to_string(), "class".to_string()];
     h.extend(columns(summary).iter().map(|m| m.short().to_string()));
     if summary.mean.boundary.is_some() {
-        h.push("BIoU".to_string());
+        h.extend(["BIoU", "BF", "HD95", "ASSD"].map(String::from));
     }
     h
+}
+
+/// A distance (pixels or spacing units) with two decimals, `n/a` if undefined.
+fn distance(v: Option<f64>) -> String {
+    v.map_or_else(|| "n/a".to_string(), |x| format!("{x:.2}"))
 }
 
 fn footer(summary: &Summary, over_images: bool) -> String {
@@ -95,10 +107,10 @@ fn footer(summary: &Summary, over_images: bool) -> String {
         }
         None => "all classes".to_string(),
     };
-    let values = if over_images {
-        "values in %, each the mean over the images where it is defined"
-    } else {
-        "values in %"
+    let values = match (over_images, summary.mean.boundary.is_some()) {
+        (true, _) => "values in %, each the mean over the images where it is defined",
+        (false, true) => "values in % (HD95 and ASSD: mean distances over images)",
+        (false, false) => "values in %",
     };
     s.push_str(&format!(
         "; {values}, mean over {over} of the defined values (n/a = undefined)"
@@ -190,7 +202,7 @@ pub fn render_markdown(summary: &Summary, opts: TableOptions, over_images: bool)
 /// when they resampled whole groups of images (`--group-by`), the columns
 /// `resampling_unit,groups` (`group (dir:1)`, `12`) on every row. With the
 /// boundary measures, the columns `boundary_iou,boundary_intersection,
-/// boundary_union` come last.
+/// boundary_union,bf,bf_images,hd95,assd,distance_images` come last.
 pub fn render_csv(summary: &Summary) -> String {
     let u = |v: Option<u64>| v.map(|x| x.to_string()).unwrap_or_default();
     let with_ci =
@@ -222,8 +234,19 @@ pub fn render_csv(summary: &Summary) -> String {
     }
     let boundary = summary.mean.boundary.is_some();
     if boundary {
-        header
-            .extend(["boundary_iou", "boundary_intersection", "boundary_union"].map(String::from));
+        header.extend(
+            [
+                "boundary_iou",
+                "boundary_intersection",
+                "boundary_union",
+                "bf",
+                "bf_images",
+                "hd95",
+                "assd",
+                "distance_images",
+            ]
+            .map(String::from),
+        );
     }
     let mut doc = CsvDoc::new(header);
     for c in &summary.classes {
@@ -242,6 +265,11 @@ pub fn render_csv(summary: &Summary) -> String {
             row.push(csv_value(b.and_then(|b| b.boundary_iou)));
             row.push(u(b.map(|b| b.boundary_intersection)));
             row.push(u(b.map(|b| b.boundary_union)));
+            row.push(csv_value(b.and_then(|b| b.bf)));
+            row.push(u(b.map(|b| b.bf_images)));
+            row.push(csv_value(b.and_then(|b| b.hd95)));
+            row.push(csv_value(b.and_then(|b| b.assd)));
+            row.push(u(b.map(|b| b.distance_images)));
         }
         doc.row(row);
     }
@@ -261,6 +289,8 @@ pub fn render_csv(summary: &Summary) -> String {
     row.extend(unit.iter().flatten().cloned());
     if let Some(b) = summary.mean.boundary {
         row.extend([csv_value(b.boundary_iou), String::new(), String::new()]);
+        row.extend([csv_value(b.bf), String::new()]);
+        row.extend([csv_value(b.hd95), csv_value(b.assd), String::new()]);
     }
     doc.row(row);
     doc.finish()

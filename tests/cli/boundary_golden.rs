@@ -1,6 +1,7 @@
 //! The boundary measures on fixtures/boundary against the values of their
 //! reference code (scripts/golden_boundary.py runs the official
-//! `mask_to_boundary`; the command is in fixtures/boundary/expected/README.md).
+//! `mask_to_boundary` and MedPy's `hd95`/`assd`; the command is in
+//! fixtures/boundary/expected/README.md).
 
 use predicates::prelude::*;
 use serde_json::Value;
@@ -100,8 +101,9 @@ fn per_image_biou_is_each_images_own_ratio() {
     ]);
     let mut r = csv::Reader::from_path(&csv_path).unwrap();
     let h = r.headers().unwrap().clone();
-    assert_eq!(h.iter().next_back(), Some("biou"));
-    let (ik, ic, ib) = (0, 1, h.len() - 1);
+    let tail: Vec<&str> = h.iter().skip(h.len() - 4).collect();
+    assert_eq!(tail, ["biou", "bf", "hd95", "assd"]);
+    let (ik, ic, ib) = (0, 1, h.len() - 4);
     let mut rows = 0;
     for rec in r.records() {
         let rec = rec.unwrap();
@@ -150,11 +152,21 @@ fn undefined_boundary_iou_is_null_and_out_of_the_mean() {
     assert!(c[1].get("jaccard").is_some_and(Value::is_null));
 }
 
-/// Every key of `v` named `boundary…`, removed (recursively).
+/// Every key of the boundary measures in `v`, removed (recursively).
 fn without_boundary(mut v: Value) -> Value {
     match &mut v {
         Value::Object(m) => {
-            m.retain(|k, _| !k.starts_with("boundary"));
+            const FAMILY: [&str; 8] = [
+                "hd95",
+                "assd",
+                "distance_images",
+                "bf",
+                "bf_images",
+                "spacing",
+                "bf_tolerance",
+                "boundary",
+            ];
+            m.retain(|k, _| !k.starts_with("boundary") && !FAMILY.contains(&k.as_str()));
             for x in m.values_mut() {
                 *x = without_boundary(x.take());
             }
@@ -180,14 +192,15 @@ fn all_is_unchanged_and_boundary_only_adds_its_fields() {
     let table = score(&["--metrics", "all,boundary"]);
     let header = table.lines().next().unwrap();
     let cols: Vec<&str> = header.split_whitespace().collect();
-    assert_eq!(cols[cols.len() - 2..], ["Fwb", "BIoU"], "{header}");
-    let csv = score(&["--metrics", "boundary", "--format", "csv"]);
-    assert!(
-        csv.lines()
-            .next()
-            .unwrap()
-            .ends_with(",boundary_iou,boundary_intersection,boundary_union")
+    assert_eq!(
+        cols[cols.len() - 5..],
+        ["Fwb", "BIoU", "BF", "HD95", "ASSD"],
+        "{header}"
     );
+    let csv = score(&["--metrics", "boundary", "--format", "csv"]);
+    let tail =
+        ",boundary_iou,boundary_intersection,boundary_union,bf,bf_images,hd95,assd,distance_images";
+    assert!(csv.lines().next().unwrap().ends_with(tail), "{csv}");
 }
 
 #[test]
@@ -299,4 +312,218 @@ fn sharded_states_merge_to_the_exact_sums() {
             .assert()
             .code(1);
     }
+}
+
+/// `|got - want| <= 1e-12` (relative above 1).
+fn close(got: f64, want: f64) -> bool {
+    (got - want).abs() <= 1e-12 * want.abs().max(1.0)
+}
+
+#[test]
+fn surface_distances_equal_medpy_per_image_and_on_average() {
+    let g = golden();
+    for (run, flags) in [
+        ("unit", &[][..]),
+        ("spacing_0.5_2", &["--spacing", "0.5,2"]),
+    ] {
+        let want = &g["distances"][run];
+        let d = tempfile::tempdir().unwrap();
+        let csv_path = d.path().join("per_image.csv");
+        let mut args = vec![
+            "--metrics",
+            "boundary",
+            "--per-image",
+            csv_path.to_str().unwrap(),
+        ];
+        args.extend(flags);
+        args.extend(["--format", "json"]);
+        let doc: Value = serde_json::from_str(&score(&args)).unwrap();
+        let mut r = csv::Reader::from_path(&csv_path).unwrap();
+        let h = r.headers().unwrap().clone();
+        let col = |name: &str| h.iter().position(|x| x == name).unwrap();
+        let (ih, ia) = (col("hd95"), col("assd"));
+        let mut sums = [[0.0f64; 2]; 4];
+        let mut counts = [0u64; 4];
+        for rec in r.records() {
+            let rec = rec.unwrap();
+            let class: usize = rec[1].trim_start_matches("class").parse().unwrap();
+            let img = &want[&rec[0]];
+            for (i, key) in [(ih, "hd95"), (ia, "assd")] {
+                match img[key][class].as_f64() {
+                    None => assert_eq!(&rec[i], "", "{run} {} class {class} {key}", &rec[0]),
+                    Some(v) => {
+                        let got: f64 = rec[i].parse().unwrap();
+                        assert!(
+                            close(got, v),
+                            "{run} {} class {class} {key}: {got} vs {v}",
+                            &rec[0]
+                        );
+                    }
+                }
+            }
+            if let Some(v) = img["hd95"][class].as_f64() {
+                sums[class][0] += v;
+                sums[class][1] += img["assd"][class].as_f64().unwrap();
+                counts[class] += 1;
+            }
+        }
+        for (c, entry) in doc["classes"].as_array().unwrap().iter().enumerate() {
+            assert_eq!(entry["distance_images"], counts[c], "{run} class {c}");
+            let n = counts[c] as f64;
+            assert!(
+                close(entry["hd95"].as_f64().unwrap(), sums[c][0] / n),
+                "{run} class {c}"
+            );
+            assert!(
+                close(entry["assd"].as_f64().unwrap(), sums[c][1] / n),
+                "{run} class {c}"
+            );
+        }
+        assert_eq!(
+            doc["config"]["spacing"],
+            if flags.is_empty() {
+                Value::Null
+            } else {
+                serde_json::json!([0.5, 2.0])
+            }
+        );
+    }
+}
+
+#[test]
+fn distances_without_a_shared_class_are_null_never_infinite() {
+    // Class 2 only in the prediction, class 3 nowhere, class 1 in both.
+    let d = tempfile::tempdir().unwrap();
+    write_gray(&d.path().join("gt/a.png"), &[vec![0, 1, 1], vec![0, 1, 1]]);
+    write_gray(
+        &d.path().join("pred/a.png"),
+        &[vec![2, 1, 1], vec![0, 0, 1]],
+    );
+    let out = affmetrics()
+        .args(["score", d.path().join("pred").to_str().unwrap()])
+        .args([d.path().join("gt").to_str().unwrap(), "--classes", "4"])
+        .args(["--metrics", "boundary", "--format", "json"])
+        .output()
+        .unwrap();
+    assert!(out.status.success());
+    let doc: Value = serde_json::from_slice(&out.stdout).unwrap();
+    for c in [2, 3] {
+        assert_eq!(doc["classes"][c]["hd95"], Value::Null);
+        assert_eq!(doc["classes"][c]["assd"], Value::Null);
+        assert_eq!(doc["classes"][c]["distance_images"], 0);
+    }
+    // Class 1: every pixel of both masks is surface (2 rows); the
+    // prediction's (1,1) lies one column from the annotation's (1,1)... and
+    // every other surface pixel is on the other surface.
+    assert_eq!(doc["classes"][1]["distance_images"], 1);
+    assert!(doc["classes"][1]["hd95"].as_f64().unwrap() > 0.0);
+    assert_eq!(doc["mean"]["hd95"], doc["classes"][1]["hd95"]);
+}
+
+#[test]
+fn bad_spacings_are_usage_errors() {
+    for s in ["0,1", "1", "1,2,3", "-1,1", "nan,1", "inf,1", "a,b"] {
+        affmetrics()
+            .args(["score", &fixture("pred"), &fixture("gt"), "--classes", "4"])
+            .args(["--ignore-index", "255", "--metrics", "boundary"])
+            .arg(format!("--spacing={s}"))
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains("--spacing"));
+    }
+}
+
+#[test]
+fn boundary_f_equals_davis_per_image_and_on_average() {
+    let g = golden();
+    for (run, flags) in [
+        ("tolerance_0.008", &[][..]),
+        ("tolerance_2px", &["--bf-tolerance", "2"]),
+    ] {
+        let want = &g["bf"][run];
+        let d = tempfile::tempdir().unwrap();
+        let csv_path = d.path().join("per_image.csv");
+        let mut args = vec![
+            "--metrics",
+            "boundary",
+            "--per-image",
+            csv_path.to_str().unwrap(),
+        ];
+        args.extend(flags);
+        args.extend(["--format", "json"]);
+        let doc: Value = serde_json::from_str(&score(&args)).unwrap();
+        let mut r = csv::Reader::from_path(&csv_path).unwrap();
+        let ib = r.headers().unwrap().iter().position(|x| x == "bf").unwrap();
+        let (mut sums, mut counts) = ([0.0f64; 4], [0u64; 4]);
+        for rec in r.records() {
+            let rec = rec.unwrap();
+            let class: usize = rec[1].trim_start_matches("class").parse().unwrap();
+            match want[&rec[0]][class].as_f64() {
+                None => assert_eq!(&rec[ib], "", "{run} {} class {class}", &rec[0]),
+                Some(v) => {
+                    let got: f64 = rec[ib].parse().unwrap();
+                    assert!(
+                        close(got, v),
+                        "{run} {} class {class}: {got} vs {v}",
+                        &rec[0]
+                    );
+                    sums[class] += v;
+                    counts[class] += 1;
+                }
+            }
+        }
+        for (c, entry) in doc["classes"].as_array().unwrap().iter().enumerate() {
+            assert_eq!(entry["bf_images"], counts[c], "{run} class {c}");
+            let mean = sums[c] / counts[c] as f64;
+            assert!(
+                close(entry["bf"].as_f64().unwrap(), mean),
+                "{run} class {c}"
+            );
+        }
+    }
+}
+
+#[test]
+fn bad_bf_tolerances_are_usage_errors() {
+    for t in ["0", "-0.1", "1.5", "nan", "inf", "1e300"] {
+        affmetrics()
+            .args(["score", &fixture("pred"), &fixture("gt"), "--classes", "4"])
+            .args(["--ignore-index", "255", "--metrics", "boundary"])
+            .arg(format!("--bf-tolerance={t}"))
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains("--bf-tolerance"));
+    }
+}
+
+#[cfg(feature = "plot")]
+#[test]
+fn the_html_report_shows_the_boundary_columns_only_when_computed() {
+    let d = tempfile::tempdir().unwrap();
+    let html = |name: &str, metrics: &str| {
+        let out = d.path().join(name);
+        affmetrics()
+            .args(["report", &fixture("pred"), &fixture("gt"), "--classes", "4"])
+            .args([
+                "--ignore-index",
+                "255",
+                "--quiet",
+                "--metrics",
+                metrics,
+                "-o",
+            ])
+            .arg(&out)
+            .assert()
+            .success();
+        std::fs::read_to_string(out).unwrap()
+    };
+    let with = html("with.html", "all,boundary");
+    for head in ["BIoU", "BF", "HD95", "ASSD"] {
+        assert!(
+            with.contains(&format!("<th scope=\"col\">{head}</th>")),
+            "{head}"
+        );
+    }
+    let without = html("without.html", "all");
+    assert!(!without.contains("<th scope=\"col\">BIoU</th>"));
 }

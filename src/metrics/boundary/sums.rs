@@ -1,8 +1,11 @@
-//! Exact, mergeable sums of the per-class Boundary IoU counts.
+//! Exact, mergeable sums of the per-class boundary measures: integer
+//! Boundary IoU counts and exact sums of the per-image surface distances.
 
 use serde::{Deserialize, Serialize};
 
-use super::band::BoundaryWidth;
+use super::BoundaryParams;
+use super::surface::SurfaceDistances;
+use crate::metrics::ExactSum;
 
 /// One class's Boundary IoU counts over one image or a set:
 /// `I = |B(G) ∩ B(P)|` and `U = |B(G) ∪ B(P)|`, ignore pixels left out.
@@ -29,42 +32,103 @@ impl BoundaryCounts {
     }
 }
 
-/// Per-class Boundary IoU counts summed over images, with the band width
-/// they were counted with. Sums are integers: adding images in any order
-/// and merging in any grouping gives identical results.
+/// The boundary measures of one image pair, per class.
+#[derive(Debug, Clone, PartialEq)]
+pub struct BoundaryMeasures {
+    /// Boundary IoU counts, one entry per class.
+    pub counts: Vec<BoundaryCounts>,
+    /// HD95 and ASSD, one entry per class: `None` unless both masks hold
+    /// the class.
+    pub distances: Vec<Option<SurfaceDistances>>,
+    /// Boundary F, one entry per class: `None` when neither mask holds it.
+    pub bf: Vec<Option<f64>>,
+}
+
+/// Per-class boundary measures summed over images, with the settings they
+/// were computed with: integer Boundary IoU counts, and exact sums of the
+/// per-image HD95 and ASSD with the number of images that have them.
+/// Adding images in any order and merging in any grouping gives identical
+/// results.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct BoundarySums {
-    /// The band width of every image counted.
-    pub width: BoundaryWidth,
-    /// One entry per class.
+    /// The settings of every image counted.
+    #[serde(flatten)]
+    pub params: BoundaryParams,
+    /// Boundary IoU counts, one entry per class.
     pub counts: Vec<BoundaryCounts>,
+    /// Sums of the per-image HD95, one per class.
+    pub hd95_sum: Vec<ExactSum>,
+    /// Sums of the per-image ASSD, one per class.
+    pub assd_sum: Vec<ExactSum>,
+    /// Images whose masks both hold the class, one per class.
+    pub distance_images: Vec<u64>,
+    /// Sums of the per-image boundary F, one per class.
+    pub bf_sum: Vec<ExactSum>,
+    /// Images where either mask holds the class, one per class.
+    pub bf_images: Vec<u64>,
 }
 
 impl BoundarySums {
     /// Empty sums of `classes` classes.
-    pub fn new(classes: usize, width: BoundaryWidth) -> Self {
+    pub fn new(classes: usize, params: BoundaryParams) -> Self {
         Self {
-            width,
+            params,
             counts: vec![BoundaryCounts::default(); classes],
+            hd95_sum: vec![ExactSum::default(); classes],
+            assd_sum: vec![ExactSum::default(); classes],
+            distance_images: vec![0; classes],
+            bf_sum: vec![ExactSum::default(); classes],
+            bf_images: vec![0; classes],
         }
     }
 
-    /// Adds one image's per-class counts.
+    /// Adds one image's per-class measures.
     ///
     /// # Panics
-    /// If `counts` does not hold one entry per class.
-    pub fn add_image(&mut self, counts: &[BoundaryCounts]) {
-        assert_eq!(counts.len(), self.counts.len(), "one entry per class");
-        for (a, b) in self.counts.iter_mut().zip(counts) {
+    /// If they do not hold one entry per class.
+    pub fn add_image(&mut self, m: &BoundaryMeasures) {
+        assert_eq!(m.counts.len(), self.counts.len(), "one entry per class");
+        assert_eq!(m.distances.len(), self.counts.len(), "one entry per class");
+        assert_eq!(m.bf.len(), self.counts.len(), "one entry per class");
+        for (a, b) in self.counts.iter_mut().zip(&m.counts) {
             a.intersection += b.intersection;
             a.union += b.union;
         }
+        for (c, d) in m.distances.iter().enumerate() {
+            if let Some(d) = d {
+                self.hd95_sum[c].add(d.hd95);
+                self.assd_sum[c].add(d.assd);
+                self.distance_images[c] += 1;
+            }
+        }
+        for (c, f) in m.bf.iter().enumerate() {
+            if let Some(f) = f {
+                self.bf_sum[c].add(*f);
+                self.bf_images[c] += 1;
+            }
+        }
     }
 
-    /// Adds another sum of the same classes and width; `None` (and `self`
-    /// unchanged) if the classes or widths differ or a count overflows.
+    /// The mean boundary F of class `c` over the images where either mask
+    /// holds it.
+    pub fn mean_bf(&self, c: usize) -> Option<f64> {
+        let n = self.bf_images[c];
+        (n > 0).then(|| self.bf_sum[c].value() / n as f64)
+    }
+
+    /// The mean HD95 and ASSD of class `c` over the images that have them.
+    pub fn mean_distances(&self, c: usize) -> Option<SurfaceDistances> {
+        let n = self.distance_images[c];
+        (n > 0).then(|| SurfaceDistances {
+            hd95: self.hd95_sum[c].value() / n as f64,
+            assd: self.assd_sum[c].value() / n as f64,
+        })
+    }
+
+    /// Adds another sum of the same classes and settings; `None` if the
+    /// classes or settings differ or a count overflows.
     pub fn checked_merge(&self, other: &BoundarySums) -> Option<BoundarySums> {
-        if self.width != other.width || self.counts.len() != other.counts.len() {
+        if self.params != other.params || self.counts.len() != other.counts.len() {
             return None;
         }
         let counts = self
@@ -78,17 +142,41 @@ impl BoundarySums {
                 })
             })
             .collect::<Option<Vec<_>>>()?;
-        Some(BoundarySums {
-            width: self.width,
-            counts,
-        })
+        let mut out = self.clone();
+        out.counts = counts;
+        for (a, b) in out.hd95_sum.iter_mut().zip(&other.hd95_sum) {
+            a.checked_merge(b)?;
+        }
+        for (a, b) in out.assd_sum.iter_mut().zip(&other.assd_sum) {
+            a.checked_merge(b)?;
+        }
+        for (a, b) in out.distance_images.iter_mut().zip(&other.distance_images) {
+            *a = a.checked_add(*b)?;
+        }
+        for (a, b) in out.bf_sum.iter_mut().zip(&other.bf_sum) {
+            a.checked_merge(b)?;
+        }
+        for (a, b) in out.bf_images.iter_mut().zip(&other.bf_images) {
+            *a = a.checked_add(*b)?;
+        }
+        Some(out)
     }
 
-    /// Checks sums read from a file: one entry per class and `I ≤ U`.
-    pub fn check(&self, classes: usize) -> Result<(), String> {
-        if self.counts.len() != classes {
+    /// Checks sums read from a file of `images` images: one entry per
+    /// class, `I ≤ U`, no more distance images than images, well-formed
+    /// distance sums, valid settings.
+    pub fn check(&self, classes: usize, images: u64) -> Result<(), String> {
+        let lens = [
+            self.counts.len(),
+            self.hd95_sum.len(),
+            self.assd_sum.len(),
+            self.distance_images.len(),
+            self.bf_sum.len(),
+            self.bf_images.len(),
+        ];
+        if lens.iter().any(|&n| n != classes) {
             return Err(format!(
-                "its boundary counts are for {} classes, not {classes}",
+                "its boundary sums are for {} classes, not {classes}",
                 self.counts.len()
             ));
         }
@@ -97,12 +185,22 @@ impl BoundarySums {
                 "class {c}: boundary intersection above the boundary union"
             ));
         }
-        match self.width {
-            BoundaryWidth::Ratio(r) if !(r.is_finite() && r > 0.0) => {
-                Err(format!("boundary ratio {r} is not a positive number"))
+        for c in 0..classes {
+            if self.distance_images[c] > images {
+                return Err(format!(
+                    "class {c} has surface distances of more images than the {images} counted"
+                ));
             }
-            BoundaryWidth::Pixels(0) => Err("boundary width of 0 pixels".into()),
-            _ => Ok(()),
+            if !self.hd95_sum[c].is_well_formed() || !self.assd_sum[c].is_well_formed() {
+                return Err(format!("class {c}: a surface-distance sum is corrupt"));
+            }
+            let n = self.bf_images[c];
+            if n > images || !self.bf_sum[c].is_well_formed() || self.bf_sum[c].value() > n as f64 {
+                return Err(format!(
+                    "class {c}: the boundary F sum is not a sum of {n} values in [0, 1] of at most {images} images"
+                ));
+            }
         }
+        self.params.check()
     }
 }
