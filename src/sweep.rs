@@ -8,7 +8,64 @@ use crate::error::{Error, Result};
 use crate::report::CsvDoc;
 use crate::report::csv_cell_of as cell;
 use crate::summary::Metric;
-use crate::summary::Summary;
+use crate::summary::{ClassSummary, MeanSummary, Summary};
+
+/// A measure a sweep tabulates and plots against the scale factor: one of
+/// the summary measures, or a boundary measure (`--metrics …,boundary`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum CurveMeasure {
+    /// J, P, R, Dice or F-beta.
+    Measure(Metric),
+    /// Boundary IoU.
+    BoundaryIou,
+    /// The boundary F-score.
+    BoundaryF,
+}
+
+impl CurveMeasure {
+    /// The sweep CSV column: `jaccard`, …, `boundary_iou`, `bf`.
+    pub fn name(self) -> &'static str {
+        match self {
+            CurveMeasure::Measure(m) => m.name(),
+            CurveMeasure::BoundaryIou => "boundary_iou",
+            CurveMeasure::BoundaryF => "bf",
+        }
+    }
+
+    /// The short label: `J`, …, `BIoU`, `BF`.
+    pub fn short(self) -> &'static str {
+        match self {
+            CurveMeasure::Measure(m) => m.short(),
+            CurveMeasure::BoundaryIou => "BIoU",
+            CurveMeasure::BoundaryF => "BF",
+        }
+    }
+
+    /// Whether a run with these measures computes it.
+    pub fn computed(self, metrics: crate::summary::MetricSet, boundary: bool) -> bool {
+        match self {
+            CurveMeasure::Measure(Metric::Fwb) => metrics.fwb,
+            CurveMeasure::Measure(_) => metrics.jaccard,
+            CurveMeasure::BoundaryIou | CurveMeasure::BoundaryF => boundary,
+        }
+    }
+
+    fn of_class(self, c: &ClassSummary) -> Option<f64> {
+        match self {
+            CurveMeasure::Measure(m) => c.value(m),
+            CurveMeasure::BoundaryIou => c.boundary.and_then(|b| b.boundary_iou),
+            CurveMeasure::BoundaryF => c.boundary.and_then(|b| b.bf),
+        }
+    }
+
+    fn of_mean(self, m: &MeanSummary) -> Option<f64> {
+        match self {
+            CurveMeasure::Measure(k) => m.value(k),
+            CurveMeasure::BoundaryIou => m.boundary.and_then(|b| b.boundary_iou),
+            CurveMeasure::BoundaryF => m.boundary.and_then(|b| b.bf),
+        }
+    }
+}
 
 /// One rescaled test set found under a root.
 #[derive(Debug, Clone, PartialEq)]
@@ -94,7 +151,8 @@ pub struct SweepPoint {
 /// per class (background included) and a `mean` row; fractions at full
 /// precision, empty where undefined. When the summaries carry bootstrap
 /// intervals (`sweep --bootstrap`), the columns `jaccard_lo, jaccard_hi, …,
-/// fwb_lo, fwb_hi` follow (what `plot sweep --intervals` draws).
+/// fwb_lo, fwb_hi` follow (what `plot sweep --intervals` draws). When they
+/// carry the boundary measures, the columns `boundary_iou,bf` come last.
 pub fn sweep_csv(points: &[SweepPoint]) -> String {
     const SHOWN: [Metric; 4] = [
         Metric::Jaccard,
@@ -110,6 +168,11 @@ pub fn sweep_csv(points: &[SweepPoint]) -> String {
             header.extend([format!("{}_lo", m.name()), format!("{}_hi", m.name())]);
         }
     }
+    const BOUNDARY: [CurveMeasure; 2] = [CurveMeasure::BoundaryIou, CurveMeasure::BoundaryF];
+    let boundary = points.iter().any(|p| p.summary.mean.boundary.is_some());
+    if boundary {
+        header.extend(BOUNDARY.map(|m| m.name().to_string()));
+    }
     let bounds = |iv: Option<[f64; 2]>| [cell(iv.map(|i| i[0])), cell(iv.map(|i| i[1]))];
     let mut doc = CsvDoc::new(header);
     for p in points {
@@ -120,6 +183,9 @@ pub fn sweep_csv(points: &[SweepPoint]) -> String {
             row.extend(SHOWN.map(|m| cell(c.value(m))));
             if with_ci {
                 row.extend(SHOWN.into_iter().flat_map(|m| bounds(c.interval(m))));
+            }
+            if boundary {
+                row.extend(BOUNDARY.map(|m| cell(m.of_class(c))));
             }
             doc.row(row);
         }
@@ -132,6 +198,9 @@ pub fn sweep_csv(points: &[SweepPoint]) -> String {
                     .into_iter()
                     .flat_map(|m| bounds(p.summary.mean.interval(m))),
             );
+        }
+        if boundary {
+            row.extend(BOUNDARY.map(|m| cell(m.of_mean(&p.summary.mean))));
         }
         doc.row(row);
     }
@@ -159,7 +228,7 @@ pub struct SweepCurves {
 /// a sweep CSV, refusing impossible or contradictory rows with the line
 /// named: a factor that is not positive, one factor spelt two ways, a value
 /// outside `[0, 1]`, two rows for one point.
-pub fn read_sweep_curves(path: &Path, metric: Metric, class: &str) -> Result<SweepCurves> {
+pub fn read_sweep_curves(path: &Path, metric: CurveMeasure, class: &str) -> Result<SweepCurves> {
     let file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
@@ -328,7 +397,7 @@ pub fn sweep_pgfplots(
     models: &[String],
     sets: &[FactorSet],
     points: &[SweepPoint],
-    metric: Metric,
+    metric: CurveMeasure,
 ) -> String {
     let mut out = String::from("CoID factor");
     for m in models {
@@ -342,7 +411,7 @@ pub fn sweep_pgfplots(
             let v = points
                 .iter()
                 .find(|p| &p.model == m && p.set.name == s.name)
-                .and_then(|p| p.summary.mean.value(metric));
+                .and_then(|p| metric.of_mean(&p.summary.mean));
             match v {
                 Some(v) => out.push_str(&format!(" {:.2}", 100.0 * v)),
                 None => out.push_str(" nan"),

@@ -118,6 +118,48 @@ pub enum MeasureArg {
     Fwb,
 }
 
+/// A measure a sweep tabulates and `plot sweep` draws against scale.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum CurveArg {
+    /// Jaccard index (IoU).
+    #[value(alias = "iou", alias = "miou", alias = "j")]
+    Jaccard,
+    /// Precision.
+    #[value(alias = "p")]
+    Precision,
+    /// Recall.
+    #[value(alias = "r")]
+    Recall,
+    /// Dice (F1).
+    #[value(alias = "f1")]
+    Dice,
+    /// Weighted F-beta.
+    #[value(alias = "fbeta", alias = "wfb", alias = "fbw", alias = "wfm")]
+    Fwb,
+    /// Boundary IoU (needs boundary in --metrics).
+    #[value(name = "boundary-iou", alias = "biou", alias = "boundary_iou")]
+    BoundaryIou,
+    /// Boundary F-score (needs boundary in --metrics).
+    #[value(alias = "boundary-f")]
+    Bf,
+}
+
+impl From<CurveArg> for crate::sweep::CurveMeasure {
+    fn from(m: CurveArg) -> Self {
+        use crate::summary::Metric;
+        use crate::sweep::CurveMeasure;
+        match m {
+            CurveArg::Jaccard => CurveMeasure::Measure(Metric::Jaccard),
+            CurveArg::Precision => CurveMeasure::Measure(Metric::Precision),
+            CurveArg::Recall => CurveMeasure::Measure(Metric::Recall),
+            CurveArg::Dice => CurveMeasure::Measure(Metric::Dice),
+            CurveArg::Fwb => CurveMeasure::Measure(Metric::Fwb),
+            CurveArg::BoundaryIou => CurveMeasure::BoundaryIou,
+            CurveArg::Bf => CurveMeasure::BoundaryF,
+        }
+    }
+}
+
 impl From<MeasureArg> for crate::summary::Metric {
     fn from(m: MeasureArg) -> Self {
         use crate::summary::Metric;

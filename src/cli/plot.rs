@@ -10,7 +10,7 @@ use crate::plot::{self, BoxSeries, Value, YRange};
 use crate::report::read_bin_means;
 use crate::summary::Metric;
 
-use super::common::{CliError, InputArgs, MeasureArg, usage};
+use super::common::{CliError, CurveArg, InputArgs, MeasureArg, usage};
 use super::figure::FigureArgs;
 use super::occupancy::{ObjectArgs, WhiskersArg, mask_occupancies};
 use super::plot_series::{class_series, sweep_series};
@@ -129,9 +129,10 @@ pub struct SweepPlot {
     pub input: PathBuf,
     #[command(flatten)]
     pub figure: FigureArgs,
-    /// The measure (dice is not in a sweep CSV).
+    /// The measure (dice is not in a sweep CSV; boundary-iou and bf are
+    /// when the sweep computed the boundary measures).
     #[arg(long, value_enum, default_value = "jaccard")]
-    pub metric: MeasureArg,
+    pub metric: CurveArg,
     /// The class to plot (`mean`: the mean over the classes).
     #[arg(long, default_value = "mean")]
     pub class: String,
@@ -283,7 +284,7 @@ fn occupancy(a: OccupancyPlot) -> Result<(), CliError> {
 
 fn sweep(a: SweepPlot) -> Result<(), CliError> {
     let target = a.figure.target(&[&a.input])?;
-    let metric = Metric::from(a.metric);
+    let metric = crate::sweep::CurveMeasure::from(a.metric);
     let (ticks, series) = sweep_series(&a.input, metric, &a.class, a.intervals)?;
     let what = if a.class == "mean" {
         format!("Average {} (%)", metric.short())

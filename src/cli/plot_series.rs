@@ -156,7 +156,7 @@ fn merge_groups(groups: &mut Vec<String>, names: &[String]) {
 /// with `intervals`, from its `<measure>_lo`/`<measure>_hi` columns.
 pub fn sweep_series(
     input: &Path,
-    metric: Metric,
+    metric: crate::sweep::CurveMeasure,
     class: &str,
     intervals: bool,
 ) -> Result<(Vec<String>, Vec<Series>), CliError> {

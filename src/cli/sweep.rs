@@ -5,12 +5,11 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
-use crate::summary::Metric;
-use crate::sweep::{SweepPoint, discover_sets, masks_dir, sweep_csv, sweep_pgfplots};
+use crate::sweep::{CurveMeasure, SweepPoint, discover_sets, masks_dir, sweep_csv, sweep_pgfplots};
 use crate::{EvalOptions, Evaluator, PairOptions, pair_directories};
 
 use super::common::{
-    BootstrapArgs, ClassArgs, CliError, InputArgs, MeasureArg, MeasureArgs, Outputs, RunArgs,
+    BootstrapArgs, ClassArgs, CliError, CurveArg, InputArgs, MeasureArgs, Outputs, RunArgs,
     check_interrupt, check_outputs, progress_bar, split_outputs, thread_pool, usage,
 };
 use super::labels::LabelArgs;
@@ -43,8 +42,9 @@ pub struct SweepArgs {
     pub labels: LabelArgs,
     /// The measure whose mean the pgfplots table and the printed table show.
     #[arg(long, value_enum, value_name = "METRIC", default_value = "jaccard")]
-    pub metric: MeasureArg,
-    /// Write the long table (model,factor,class,jaccard,precision,recall,fwb).
+    pub metric: CurveArg,
+    /// Write the long table (model,factor,class,jaccard,precision,recall,fwb;
+    /// then boundary_iou,bf with boundary in --metrics).
     #[arg(long, value_name = "FILE.csv")]
     pub out: Option<PathBuf>,
     /// Write the pgfplots table (CoID factor <models…>, mean in percent).
@@ -68,11 +68,10 @@ pub struct SweepArgs {
 pub fn run(args: SweepArgs) -> Result<(), CliError> {
     let classes = args.classes.class_set()?;
     args.input.check()?;
-    let metric = Metric::from(args.metric);
+    let metric = CurveMeasure::from(args.metric);
     let metrics = args.measures.metric_set();
-    if matches!(metric, Metric::Fwb) && !metrics.fwb
-        || !matches!(metric, Metric::Fwb) && !metrics.jaccard
-    {
+    let boundary = args.measures.boundary()?;
+    if !metric.computed(metrics, boundary.is_some()) {
         return Err(usage(format!(
             "--metric {} is not among the --metrics computed",
             metric.name()
@@ -154,7 +153,7 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
         confusion_matrix: false,
         image_means: false,
         labels: args.labels.mapping(&classes, args.classes.preset())?.0,
-        boundary: args.measures.boundary()?,
+        boundary,
     });
     let bootstrap = args.bootstrap.options()?;
     let pool = thread_pool(args.run.jobs)?;

@@ -527,3 +527,93 @@ fn the_html_report_shows_the_boundary_columns_only_when_computed() {
     let without = html("without.html", "all");
     assert!(!without.contains("<th scope=\"col\">BIoU</th>"));
 }
+
+#[cfg(feature = "plot")]
+#[test]
+fn a_sweep_over_the_rescaled_fixture_plots_boundary_iou_against_scale() {
+    let d = tempfile::tempdir().unwrap();
+    let (gt_root, pred_root) = (d.path().join("gt"), d.path().join("pred"));
+    for (masks, out) in [(fixture("gt"), &gt_root), (fixture("pred"), &pred_root)] {
+        affmetrics()
+            .args([
+                "rescale",
+                "--factors",
+                "0.5,1,2",
+                "--masks",
+                &masks,
+                "--out",
+            ])
+            .arg(out)
+            .assert()
+            .success();
+    }
+    let csv_path = d.path().join("sweep.csv");
+    let out = affmetrics()
+        .args(["sweep", "--gt-root", gt_root.to_str().unwrap()])
+        .arg(format!("--model=M={}", pred_root.display()))
+        .args(["--classes", "4", "--ignore-index", "255", "-q"])
+        .args([
+            "--metrics",
+            "all,boundary",
+            "--metric",
+            "boundary-iou",
+            "--out",
+        ])
+        .arg(&csv_path)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut r = csv::Reader::from_path(&csv_path).unwrap();
+    let h = r.headers().unwrap().clone();
+    let col = |n: &str| h.iter().position(|x| x == n).unwrap();
+    let (ifac, icl, ib) = (col("factor"), col("class"), col("boundary_iou"));
+    let rows: Vec<csv::StringRecord> = r.records().map(Result::unwrap).collect();
+    let mean_at = |f: &str| -> f64 {
+        let row = rows
+            .iter()
+            .find(|x| &x[ifac] == f && &x[icl] == "mean")
+            .unwrap();
+        row[ib].parse().unwrap()
+    };
+    // At scale 1 the sweep scores the fixture itself.
+    let whole = json(&["--metrics", "boundary"]);
+    assert_eq!(Some(mean_at("1")), whole["mean"]["boundary_iou"].as_f64());
+    for f in ["0.5", "2"] {
+        assert!((0.0..=1.0).contains(&mean_at(f)), "{f}");
+    }
+    let fig = d.path().join("curve.svg");
+    affmetrics()
+        .args([
+            "plot",
+            "sweep",
+            csv_path.to_str().unwrap(),
+            "--metric",
+            "boundary-iou",
+            "-o",
+        ])
+        .arg(&fig)
+        .assert()
+        .success();
+    let svg = std::fs::read_to_string(&fig).unwrap();
+    assert!(svg.contains("BIoU"), "the y axis names the measure");
+    // Without boundary in --metrics, the sweep refuses to tabulate it.
+    affmetrics()
+        .args(["sweep", "--gt-root", gt_root.to_str().unwrap()])
+        .arg(format!("--model=M={}", pred_root.display()))
+        .args([
+            "--classes",
+            "4",
+            "--ignore-index",
+            "255",
+            "-q",
+            "--metric",
+            "biou",
+        ])
+        .assert()
+        .code(2)
+        .stderr(predicate::str::contains("not among the --metrics computed"));
+}
