@@ -617,3 +617,115 @@ fn a_sweep_over_the_rescaled_fixture_plots_boundary_iou_against_scale() {
         .code(2)
         .stderr(predicate::str::contains("not among the --metrics computed"));
 }
+
+/// The fixture's masks rewritten as 16-bit PNGs (the widened path).
+fn sixteen_bit_copy(dir: &std::path::Path) {
+    for sub in ["gt", "pred"] {
+        for e in std::fs::read_dir(root().join("fixtures/boundary").join(sub)).unwrap() {
+            let path = e.unwrap().path();
+            let decoder =
+                png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&path).unwrap()));
+            let mut reader = decoder.read_info().unwrap();
+            let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+            let info = reader.next_frame(&mut buf).unwrap();
+            let wide: Vec<u8> = buf[..info.buffer_size()]
+                .iter()
+                .flat_map(|&v| u16::from(v).to_be_bytes())
+                .collect();
+            crate::common::write_png(
+                &dir.join(sub).join(path.file_name().unwrap()),
+                info.width as usize,
+                info.height as usize,
+                png::ColorType::Grayscale,
+                png::BitDepth::Sixteen,
+                &wide,
+            );
+        }
+    }
+}
+
+#[test]
+fn sixteen_bit_masks_give_the_same_boundary_measures() {
+    let d = tempfile::tempdir().unwrap();
+    sixteen_bit_copy(d.path());
+    let out = affmetrics()
+        .args(["score", d.path().join("pred").to_str().unwrap()])
+        .args([d.path().join("gt").to_str().unwrap()])
+        .args(["--classes", "4", "--ignore-index", "255", "--quiet"])
+        .args(["--metrics", "boundary", "--format", "json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let wide: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let narrow = json(&["--metrics", "boundary"]);
+    assert_eq!(wide["classes"], narrow["classes"]);
+    assert_eq!(wide["mean"], narrow["mean"]);
+}
+
+#[test]
+fn a_one_pixel_image_is_measured_not_a_crash() {
+    let d = tempfile::tempdir().unwrap();
+    write_gray(&d.path().join("gt/a.png"), &[vec![1]]);
+    write_gray(&d.path().join("pred/a.png"), &[vec![1]]);
+    let out = affmetrics()
+        .args(["score", d.path().join("pred").to_str().unwrap()])
+        .args([d.path().join("gt").to_str().unwrap(), "--classes", "2"])
+        .args(["--metrics", "boundary", "--format", "json"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let doc: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let c = &doc["classes"][1];
+    assert_eq!(c["boundary_iou"].as_f64(), Some(1.0));
+    assert_eq!(c["hd95"].as_f64(), Some(0.0));
+    // seg2bmap never marks the last pixel: both maps empty, DAVIS's F = 1.
+    assert_eq!(c["bf"].as_f64(), Some(1.0));
+    assert_eq!(doc["classes"][0]["bf"], Value::Null);
+}
+
+#[test]
+fn a_state_with_tampered_boundary_sums_is_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let state = d.path().join("s.json");
+    score(&[
+        "--metrics",
+        "boundary",
+        "--save-state",
+        state.to_str().unwrap(),
+    ]);
+    let text = std::fs::read_to_string(&state).unwrap();
+    let mut v: Value = serde_json::from_str(&text).unwrap();
+    // Find the boundary counts wherever the state keeps the accumulator.
+    fn tamper(v: &mut Value) -> bool {
+        match v {
+            Value::Object(m) => {
+                if let Some(Value::Array(counts)) = m.get_mut("counts") {
+                    if let Some(first) = counts.first_mut().and_then(Value::as_object_mut) {
+                        if first.contains_key("intersection") {
+                            first.insert("intersection".into(), serde_json::json!(u64::MAX));
+                            return true;
+                        }
+                    }
+                }
+                m.values_mut().any(tamper)
+            }
+            Value::Array(a) => a.iter_mut().any(tamper),
+            _ => false,
+        }
+    }
+    assert!(tamper(&mut v), "the state holds boundary counts");
+    std::fs::write(&state, serde_json::to_string(&v).unwrap()).unwrap();
+    affmetrics()
+        .args(["merge", state.to_str().unwrap()])
+        .assert()
+        .code(1)
+        .stderr(predicate::str::contains("boundary"));
+}
