@@ -201,11 +201,98 @@ pub fn mask_boundary(mask: ArrayView2<bool>, d: usize) -> Array2<bool> {
         .map_collect(|&m, &t| m && t as usize <= d)
 }
 
+/// Marks in `out` the pixels within chessboard distance `d` of another
+/// label or of the frame, i.e. [`edge_distance`] `≤ d`, by separable
+/// passes instead of the sequential chamfer: `edge_distance = 1 +` the
+/// chessboard distance to the seeds (the pixels next to another label or
+/// the frame), and a pixel is within `reach = d − 1` of a seed exactly when
+/// some row within `reach` of it has a seed within `reach` columns; so one
+/// pass along the rows finds each pixel's nearest seed column, and one
+/// down and one up the columns (independent per column, so they vectorise)
+/// dilate by `reach`.
+fn band_into<T: Copy + PartialEq>(
+    labels: &[T],
+    rows: usize,
+    cols: usize,
+    d: u32,
+    buf: &mut BandBuffers,
+    out: &mut Vec<bool>,
+) {
+    out.clear();
+    out.resize(rows * cols, false);
+    if rows == 0 || cols == 0 {
+        return;
+    }
+    let BandBuffers { seeds, near, since } = buf;
+    seeds.clear();
+    seeds.resize(rows * cols, FAR);
+    mark_seeds(labels, rows, cols, seeds);
+    let reach = d.saturating_sub(1);
+    near.clear();
+    near.resize(rows * cols, FAR);
+    for r in 0..rows {
+        let (s, h) = (
+            &seeds[r * cols..(r + 1) * cols],
+            &mut near[r * cols..(r + 1) * cols],
+        );
+        let mut last = FAR;
+        for c in 0..cols {
+            last = if s[c] == 1 { 0 } else { last.saturating_add(1) };
+            h[c] = last;
+        }
+        last = FAR;
+        for c in (0..cols).rev() {
+            last = if s[c] == 1 { 0 } else { last.saturating_add(1) };
+            h[c] = h[c].min(last);
+        }
+    }
+    since.clear();
+    since.resize(cols, FAR);
+    for r in 0..rows {
+        let (h, o) = (
+            &near[r * cols..(r + 1) * cols],
+            &mut out[r * cols..(r + 1) * cols],
+        );
+        for c in 0..cols {
+            since[c] = if h[c] <= reach {
+                0
+            } else {
+                since[c].saturating_add(1)
+            };
+            o[c] = since[c] <= reach;
+        }
+    }
+    since.fill(FAR);
+    for r in (0..rows).rev() {
+        let (h, o) = (
+            &near[r * cols..(r + 1) * cols],
+            &mut out[r * cols..(r + 1) * cols],
+        );
+        for c in 0..cols {
+            since[c] = if h[c] <= reach {
+                0
+            } else {
+                since[c].saturating_add(1)
+            };
+            o[c] |= since[c] <= reach;
+        }
+    }
+}
+
+/// The buffers of [`band_into`].
+#[derive(Debug, Clone, Default)]
+struct BandBuffers {
+    seeds: Vec<u32>,
+    near: Vec<u32>,
+    since: Vec<u32>,
+}
+
 /// Per-thread buffers of [`boundary_counts`].
 #[derive(Debug, Clone, Default)]
 pub(crate) struct BoundaryScratch {
-    gt: Vec<u32>,
-    pred: Vec<u32>,
+    gt: Vec<bool>,
+    pred: Vec<bool>,
+    buf: BandBuffers,
 }
 
 /// Adds one pair's per-class Boundary IoU counts to `out` (one entry per
@@ -224,18 +311,22 @@ pub(crate) fn boundary_counts<L: Label>(
     let (rows, cols) = gt.dim();
     let d = u32::try_from(d).unwrap_or(u32::MAX);
     let n = slots.classes();
-    let BoundaryScratch { gt: dg, pred: dp } = scratch;
+    let BoundaryScratch {
+        gt: bg,
+        pred: bp,
+        buf,
+    } = scratch;
     let g = contiguous(gt);
-    edge_distance_into(&g, rows, cols, dg);
+    band_into(&g, rows, cols, d, buf, bg);
     let p = contiguous(pred);
-    edge_distance_into(&p, rows, cols, dp);
-    for (((&gl, &pl), &tg), &tp) in g.iter().zip(p.iter()).zip(dg.iter()).zip(dp.iter()) {
+    band_into(&p, rows, cols, d, buf, bp);
+    for (((&gl, &pl), &tg), &tp) in g.iter().zip(p.iter()).zip(bg.iter()).zip(bp.iter()) {
         if slots.is_ignore(gl) {
             continue;
         }
         let (gc, pc) = (gl.id(), pl.id());
-        let in_g = tg <= d && gc < n;
-        let in_p = tp <= d && pc < n;
+        let in_g = tg && gc < n;
+        let in_p = tp && pc < n;
         if in_g && in_p && gc == pc {
             out[gc].intersection += 1;
             out[gc].union += 1;
@@ -307,6 +398,12 @@ mod tests {
         #[test]
         fn distance_band_is_the_repeated_erosion(labels in labels_strategy(), d in 1usize..7) {
             let dist = edge_distance(labels.view());
+            let mut band = Vec::new();
+            let (r, c) = labels.dim();
+            band_into(labels.as_slice().unwrap(), r, c, d as u32, &mut BandBuffers::default(), &mut band);
+            for (i, (&t, &b)) in dist.iter().zip(&band).enumerate() {
+                prop_assert_eq!(t as usize <= d, b, "pixel {}", i);
+            }
             for class in 0u8..3 {
                 let mask = labels.mapv(|l| l == class);
                 let fast = Array2::from_shape_fn(labels.dim(), |p| mask[p] && dist[p] as usize <= d);

@@ -51,16 +51,20 @@ impl BfTolerance {
 /// the south one, and the last pixel never is.
 pub(crate) fn seg2bmap_into(seg: &[bool], rows: usize, cols: usize, out: &mut Vec<bool>) {
     out.clear();
-    out.extend((0..rows * cols).map(|i| {
-        let (r, c) = (i / cols, i % cols);
-        let v = seg[i];
-        match (r + 1 == rows, c + 1 == cols) {
-            (true, true) => false,
-            (true, false) => v != seg[i + 1],
-            (false, true) => v != seg[i + cols],
-            (false, false) => v != seg[i + 1] || v != seg[i + cols] || v != seg[i + cols + 1],
+    out.resize(rows * cols, false);
+    for r in 0..rows {
+        let last_row = r + 1 == rows;
+        for c in 0..cols {
+            let i = r * cols + c;
+            let v = seg[i];
+            out[i] = match (last_row, c + 1 == cols) {
+                (true, true) => false,
+                (true, false) => v != seg[i + 1],
+                (false, true) => v != seg[i + cols],
+                (false, false) => v != seg[i + 1] || v != seg[i + cols] || v != seg[i + cols + 1],
+            };
         }
-    }));
+    }
 }
 
 /// The boundary F-score of `pred` against `gt` with disk radius `radius`,

@@ -113,13 +113,11 @@ pub(crate) fn measure_boundary<L: Label>(
         let (g, p) = (&mut buffers.gt_crop, &mut buffers.pred_crop);
         g.clear();
         p.clear();
-        for r in r0..=r1 {
-            for c in c0..=c1 {
-                let gl = gt[[r, c]];
-                let keep = !slots.is_ignore(gl);
-                g.push(gl.id() == class && keep);
-                p.push(pred[[r, c]].id() == class && keep);
-            }
+        let window = ndarray::s![r0..=r1, c0..=c1];
+        for (&gl, &pl) in gt.slice(window).iter().zip(pred.slice(window).iter()) {
+            let keep = !slots.is_ignore(gl);
+            g.push(gl.id() == class && keep);
+            p.push(pl.id() == class && keep);
         }
         let (h, w) = (r1 - r0 + 1, c1 - c0 + 1);
         distances.push(
@@ -147,20 +145,22 @@ fn class_boxes<L: Label>(pred: ArrayView2<L>, gt: ArrayView2<L>, slots: &Slots) 
         };
         n
     ];
-    for (((r, c), &g), &p) in gt.indexed_iter().zip(pred.iter()) {
-        if slots.is_ignore(g) {
-            continue;
-        }
-        for (is_gt, id) in [(true, g.id()), (false, p.id())] {
-            if id < n {
-                let b = &mut boxes[id];
-                if is_gt {
-                    b.in_gt = true;
-                } else {
-                    b.in_pred = true;
+    for (r, (grow, prow)) in gt.rows().into_iter().zip(pred.rows()).enumerate() {
+        for (c, (&g, &p)) in grow.iter().zip(prow.iter()).enumerate() {
+            if slots.is_ignore(g) {
+                continue;
+            }
+            for (is_gt, id) in [(true, g.id()), (false, p.id())] {
+                if id < n {
+                    let b = &mut boxes[id];
+                    if is_gt {
+                        b.in_gt = true;
+                    } else {
+                        b.in_pred = true;
+                    }
+                    let k = &mut b.bbox;
+                    *k = [k[0].min(r), k[1].max(r), k[2].min(c), k[3].max(c)];
                 }
-                let k = &mut b.bbox;
-                *k = [k[0].min(r), k[1].max(r), k[2].min(c), k[3].max(c)];
             }
         }
     }

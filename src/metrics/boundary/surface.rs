@@ -135,20 +135,21 @@ impl SurfaceScratch {
 /// the mask or outside the image.
 fn surface_into(mask: &[bool], rows: usize, cols: usize, out: &mut Vec<bool>) {
     out.clear();
-    out.extend((0..rows * cols).map(|i| {
-        if !mask[i] {
-            return false;
+    out.resize(rows * cols, false);
+    for r in 0..rows {
+        for c in 0..cols {
+            let i = r * cols + c;
+            out[i] = mask[i]
+                && (r == 0
+                    || c == 0
+                    || r + 1 == rows
+                    || c + 1 == cols
+                    || !mask[i - 1]
+                    || !mask[i + 1]
+                    || !mask[i - cols]
+                    || !mask[i + cols]);
         }
-        let (r, c) = (i / cols, i % cols);
-        r == 0
-            || c == 0
-            || r + 1 == rows
-            || c + 1 == cols
-            || !mask[i - 1]
-            || !mask[i + 1]
-            || !mask[i - cols]
-            || !mask[i + cols]
-    }));
+    }
 }
 
 /// The nearest feature of every pixel under the metric
