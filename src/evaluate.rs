@@ -12,8 +12,9 @@ use crate::error::{Error, Result};
 use crate::io::{LabelMask, Mask, MaskReader};
 use crate::labels::LabelMapping;
 use crate::metrics::{
-    ClassCounts, ConfusionMatrix, FbetaParams, FbetaResult, FbetaScratch, Histogram, Label,
-    LabelError, MeasureError, Slots, same_size,
+    BoundaryBuffers, BoundaryMeasures, BoundaryParams, ClassCounts, ConfusionMatrix, FbetaParams,
+    FbetaResult, FbetaScratch, Histogram, Label, LabelError, MeasureError, Slots, measure_boundary,
+    same_size,
 };
 use crate::occupancy::{ObjectSet, occupancy};
 use crate::per_image::ImageScores;
@@ -36,6 +37,9 @@ pub struct PairMeasures {
     pub fwb: Option<Vec<Option<FbetaResult>>>,
     /// The full confusion matrix (when asked for).
     pub matrix: Option<ConfusionMatrix>,
+    /// The boundary measures (when asked for; [`measure_pair`] leaves them
+    /// out, the [`Evaluator`] adds them).
+    pub boundary: Option<BoundaryMeasures>,
 }
 
 /// The measures of one decoded pair of equal size, as the [`Evaluator`]
@@ -108,7 +112,20 @@ pub(crate) fn measure_labels<L: Label>(
         counts,
         fwb,
         matrix,
+        boundary: None,
     })
+}
+
+/// The boundary measures of a pair whose ids passed the validating pass.
+fn boundary_of<L: Label>(
+    pred: ndarray::ArrayView2<L>,
+    gt: ndarray::ArrayView2<L>,
+    classes: &ClassSet,
+    params: &BoundaryParams,
+    buffers: &mut BoundaryBuffers,
+) -> BoundaryMeasures {
+    let slots = Slots::new(classes.len(), classes.ignore());
+    measure_boundary(pred, gt, &slots, params, buffers)
 }
 
 /// What to compute.
@@ -135,12 +152,16 @@ pub struct EvalOptions {
     /// Label conventions applied to each decoded mask before it is
     /// measured (label map, reduce-zero-label); the default changes nothing.
     pub labels: LabelMapping,
+    /// Also compute the boundary measures, with these settings (`None`:
+    /// not computed).
+    pub boundary: Option<BoundaryParams>,
 }
 
 impl EvalOptions {
     /// The default options for `classes`: every measure, the paper's F-beta
     /// settings, no occupancy, the default pixel limit, no confusion
-    /// matrix, no image means, no label remapping. Change fields with
+    /// matrix, no image means, no label remapping, no boundary measures.
+    /// Change fields with
     /// struct-update syntax: `EvalOptions { image_means: true, ..EvalOptions::new(c) }`.
     pub fn new(classes: ClassSet) -> Self {
         Self {
@@ -152,6 +173,7 @@ impl EvalOptions {
             confusion_matrix: false,
             image_means: false,
             labels: LabelMapping::default(),
+            boundary: None,
         }
     }
 }
@@ -176,6 +198,8 @@ pub struct ImageRecord {
     pub occupancy: Option<f64>,
     /// The pair's full confusion matrix, when asked for.
     pub matrix: Option<ConfusionMatrix>,
+    /// The boundary measures, when asked for.
+    pub boundary: Option<BoundaryMeasures>,
 }
 
 impl ImageRecord {
@@ -202,6 +226,7 @@ impl ImageRecord {
 pub struct EvalScratch {
     reader: MaskReader,
     fbeta: FbetaScratch,
+    boundary: BoundaryBuffers,
     gt: Mask,
     pred: Mask,
     gt_labels: LabelMask,
@@ -234,6 +259,7 @@ impl EvalScratch {
         Self {
             reader: MaskReader::with_max_pixels(max_pixels),
             fbeta: FbetaScratch::new(),
+            boundary: BoundaryBuffers::default(),
             gt: Mask::zeros((0, 0)),
             pred: Mask::zeros((0, 0)),
             gt_labels: LabelMask::default(),
@@ -266,6 +292,7 @@ impl Evaluator {
         let EvalScratch {
             reader,
             fbeta,
+            boundary,
             gt,
             pred,
             gt_labels,
@@ -285,7 +312,7 @@ impl Evaluator {
                 return Err(self.size_mismatch(pair, p.dim(), g.dim()));
             }
             let o = &self.opts;
-            let measures = measure_labels(
+            let mut measures = measure_labels(
                 p.view(),
                 g.view(),
                 &o.classes,
@@ -295,6 +322,10 @@ impl Evaluator {
                 o.confusion_matrix,
             )
             .map_err(|e| self.label_error(pair, e))?;
+            measures.boundary = o
+                .boundary
+                .as_ref()
+                .map(|b| boundary_of(p.view(), g.view(), &o.classes, b, boundary));
             *narrow = true;
             let occupancy = o.occupancy.as_ref().and_then(|objects| {
                 gt_labels.widen_into(gt);
@@ -306,7 +337,7 @@ impl Evaluator {
         pred_labels.widen_into(pred);
         self.opts.labels.apply(true, gt, &pair.gt)?;
         self.opts.labels.apply(false, pred, &pair.pred)?;
-        self.evaluate_masks(pair, pred, gt, fbeta)
+        self.measure_masks(pair, pred, gt, fbeta, boundary)
     }
 
     fn size_mismatch(&self, pair: &Pair, pred: (usize, usize), gt: (usize, usize)) -> Error {
@@ -331,6 +362,7 @@ impl Evaluator {
             counts,
             fwb,
             matrix,
+            boundary,
         } = measures;
         ImageRecord {
             key: pair.key.clone(),
@@ -341,10 +373,12 @@ impl Evaluator {
             occupancy,
             fwb,
             matrix,
+            boundary,
         }
     }
 
-    /// Computes the measures of an already decoded pair.
+    /// Computes the measures of an already decoded pair (the boundary
+    /// measures too, when asked for).
     pub fn evaluate_masks(
         &self,
         pair: &Pair,
@@ -352,22 +386,23 @@ impl Evaluator {
         gt: &Mask,
         fbeta: &mut FbetaScratch,
     ) -> Result<ImageRecord> {
+        self.measure_masks(pair, pred, gt, fbeta, &mut BoundaryBuffers::default())
+    }
+
+    /// [`Evaluator::evaluate_masks`] with the boundary buffers of a thread.
+    fn measure_masks(
+        &self,
+        pair: &Pair,
+        pred: &Mask,
+        gt: &Mask,
+        fbeta: &mut FbetaScratch,
+        boundary: &mut BoundaryBuffers,
+    ) -> Result<ImageRecord> {
         if pred.dim() != gt.dim() {
-            return Err(Error::SizeMismatch {
-                pred: pair.pred.clone(),
-                pred_w: pred.ncols(),
-                pred_h: pred.nrows(),
-                gt: pair.gt.clone(),
-                gt_w: gt.ncols(),
-                gt_h: gt.nrows(),
-            });
+            return Err(self.size_mismatch(pair, pred.dim(), gt.dim()));
         }
         let o = &self.opts;
-        let PairMeasures {
-            counts,
-            fwb,
-            matrix,
-        } = measure_pair(
+        let mut measures = measure_pair(
             pred.view(),
             gt.view(),
             &o.classes,
@@ -377,19 +412,15 @@ impl Evaluator {
             o.confusion_matrix,
         )
         .map_err(|e| self.measure_error(pair, e))?;
-        Ok(ImageRecord {
-            key: pair.key.clone(),
-            pred: pair.pred.clone(),
-            gt: pair.gt.clone(),
-            size: (gt.ncols(), gt.nrows()),
-            counts,
-            occupancy: o
-                .occupancy
-                .as_ref()
-                .and_then(|objects| occupancy(gt.view(), objects)),
-            fwb,
-            matrix,
-        })
+        measures.boundary = o
+            .boundary
+            .as_ref()
+            .map(|b| boundary_of(pred.view(), gt.view(), &o.classes, b, boundary));
+        let occupancy = o
+            .occupancy
+            .as_ref()
+            .and_then(|objects| occupancy(gt.view(), objects));
+        Ok(self.record(pair, (gt.ncols(), gt.nrows()), measures, occupancy))
     }
 
     fn label_error(&self, pair: &Pair, e: LabelError) -> Error {
@@ -446,6 +477,9 @@ impl Evaluator {
         if self.opts.image_means && self.opts.metrics.jaccard {
             acc = acc.with_image_means();
         }
+        if let Some(params) = self.opts.boundary {
+            acc = acc.with_boundary(params);
+        }
         let mut batch = BATCH;
         if self.opts.confusion_matrix {
             acc = acc.with_matrix();
@@ -474,6 +508,9 @@ impl Evaluator {
                     .map_err(internal)?;
                 if let Some(m) = &record.matrix {
                     acc.add_matrix(m).map_err(internal)?;
+                }
+                if let Some(b) = &record.boundary {
+                    acc.add_boundary(b).map_err(internal)?;
                 }
                 on_record(&record)?;
             }

@@ -4,10 +4,12 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::boundary_summary::{ClassBoundary, MeanBoundary};
 use crate::classes::ClassSet;
 pub use crate::measure::{Intervals, Metric, PerMetric};
 use crate::metrics::{
-    ClassCounts, Confusion, ConfusionMatrix, FbetaMeans, ImageMeans, MeasureError, one_per_class,
+    BoundaryMeasures, BoundaryParams, BoundarySums, ClassCounts, Confusion, ConfusionMatrix,
+    FbetaMeans, ImageMeans, MeasureError, one_per_class,
 };
 use crate::stats::{BootstrapSummary, Estimate, ResamplingUnit};
 
@@ -47,6 +49,9 @@ pub struct Accumulator {
     /// Sums of per-image J, P, R, Dice, when the run averages over images.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     image_means: Option<ImageMeans>,
+    /// Summed Boundary IoU counts, when the run computed them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    boundary: Option<BoundarySums>,
 }
 
 impl Accumulator {
@@ -59,7 +64,33 @@ impl Accumulator {
             fwb: FbetaMeans::new(classes),
             matrix: None,
             image_means: None,
+            boundary: None,
         }
+    }
+
+    /// The same accumulator, also summing the boundary measures computed
+    /// with `params` (fed by [`Accumulator::add_boundary`]).
+    pub fn with_boundary(mut self, params: BoundaryParams) -> Self {
+        self.boundary = Some(BoundarySums::new(self.confusion.classes(), params));
+        self
+    }
+
+    /// Adds one image's boundary measures (ignored unless the accumulator
+    /// was made [`with_boundary`](Accumulator::with_boundary)).
+    ///
+    /// # Errors
+    /// Measures without one entry per class, or with a negative or
+    /// non-finite value (nothing is added then).
+    pub fn add_boundary(&mut self, m: &BoundaryMeasures) -> Result<(), MeasureError> {
+        match &mut self.boundary {
+            Some(b) => b.add_image(m),
+            None => Ok(()),
+        }
+    }
+
+    /// The summed boundary measures, if the run computed them.
+    pub fn boundary(&self) -> Option<&BoundarySums> {
+        self.boundary.as_ref()
     }
 
     /// The same accumulator, also summing each image's J, P, R and Dice for
@@ -154,8 +185,16 @@ impl Accumulator {
                 other.confusion.classes()
             ));
         }
-        if other.metrics != self.metrics {
+        if other.metrics != self.metrics || other.boundary.is_some() != self.boundary.is_some() {
             return Err("it was made with other --metrics".into());
+        }
+        if let (Some(a), Some(b)) = (&self.boundary, &other.boundary) {
+            if a.params != b.params {
+                return Err(format!(
+                    "its boundary settings ({:?}) differ from the other states' ({:?})",
+                    b.params, a.params
+                ));
+            }
         }
         let overflow = || "merged counts overflow 64 bits: the counts are corrupt".to_string();
         let mut out = self.clone();
@@ -175,6 +214,10 @@ impl Accumulator {
                 a.checked_merge(b).ok_or_else(overflow)?;
                 Some(a)
             }
+            _ => None,
+        };
+        out.boundary = match (&self.boundary, &other.boundary) {
+            (Some(a), Some(b)) => Some(a.checked_merge(b).ok_or_else(overflow)?),
             _ => None,
         };
         *self = out;
@@ -241,6 +284,9 @@ impl Accumulator {
             }
             m.check(classes, self.images)?;
         }
+        if let Some(b) = &self.boundary {
+            b.check(classes, self.images)?;
+        }
         self.fwb.check(classes, self.images)
     }
 
@@ -305,6 +351,10 @@ impl Accumulator {
                         // The dataset-level F-beta is already a mean over images.
                         fwb: self.fwb.mean(c).filter(|_| fwb),
                     }),
+                    boundary: self
+                        .boundary
+                        .as_ref()
+                        .map(|b| ClassBoundary::of_class(b, c)),
                 }
             })
             .collect();
@@ -320,6 +370,12 @@ impl Accumulator {
                 PerMetric::from_fn(|m| {
                     mean_of(&|r| r.mean_over_images.as_ref().and_then(|v| *v.get(m)))
                 })
+            }),
+            boundary: self.boundary.as_ref().map(|_| MeanBoundary {
+                boundary_iou: mean_of(&|r| r.boundary.and_then(|b| b.boundary_iou)),
+                hd95: mean_of(&|r| r.boundary.and_then(|b| b.hd95)),
+                assd: mean_of(&|r| r.boundary.and_then(|b| b.assd)),
+                bf: mean_of(&|r| r.boundary.and_then(|b| b.bf)),
             }),
         };
         // Frequency-weighted IoU over the classes of the mean: each class's
@@ -458,6 +514,9 @@ pub struct ClassSummary {
     /// defined (`--average images|both`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mean_over_images: Option<PerMetric<Option<f64>>>,
+    /// The boundary measures, when computed (`--metrics …,boundary`).
+    #[serde(default, flatten, skip_serializing_if = "Option::is_none")]
+    pub boundary: Option<ClassBoundary>,
 }
 
 impl ClassSummary {
@@ -486,6 +545,9 @@ pub struct MeanSummary {
     /// (`--average images|both`).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub mean_over_images: Option<PerMetric<Option<f64>>>,
+    /// The mean boundary measures, when computed.
+    #[serde(default, flatten, skip_serializing_if = "Option::is_none")]
+    pub boundary: Option<MeanBoundary>,
 }
 
 impl MeanSummary {

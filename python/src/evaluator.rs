@@ -441,6 +441,7 @@ impl PyEvaluator {
                     fwb: r.fwb.clone(),
                     occupancy: None,
                     matrix: None,
+                    boundary: None,
                 })?;
             }
             w.finish()

@@ -1,6 +1,7 @@
 //! Per-image measures: confusion counts and the scores derived from them,
 //! the exact distance transform, the Gaussian filter, and weighted F-beta.
 
+mod boundary;
 mod confusion;
 mod edt;
 mod errors;
@@ -11,6 +12,11 @@ mod image_means;
 mod label;
 mod matrix;
 
+pub use boundary::{
+    BfTolerance, BoundaryCounts, BoundaryMeasures, BoundaryParams, BoundarySums, BoundaryWidth,
+    SurfaceDistances, boundary_f, boundary_width, edge_distance, mask_boundary, surface_distances,
+};
+pub(crate) use boundary::{BoundaryBuffers, measure_boundary};
 pub(crate) use confusion::Histogram;
 pub use confusion::{ClassCounts, Confusion, class_counts};
 pub use edt::{DistanceMaps, DistanceTransform, distance_transform};

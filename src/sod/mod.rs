@@ -1,6 +1,6 @@
 //! Salient-object measures of soft maps, equal to PySODMetrics' (to 1e-12): MAE,
 //! S-measure, E-measure, F-measure (adaptive, mean, max, precision–recall
-//! curves) and the weighted F-measure; docs/metrics.md §8 and docs/sod.md.
+//! curves) and the weighted F-measure; docs/metrics.md §10 and docs/sod.md.
 //!
 //! A prediction is a map in `[0, 1]` (8/16-bit PNGs divided by 255 or
 //! 65535, float NPY as is), min–max normalised unless constant; the

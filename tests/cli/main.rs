@@ -6,6 +6,7 @@ mod common;
 mod aggregate_merge;
 mod api_accumulate;
 mod api_errors;
+mod boundary_golden;
 mod compare_sweep;
 mod confusion_cli;
 mod fault_matrix;
