@@ -72,6 +72,10 @@ pub const ADE20K: [&str; 150] = [
 /// The most classes a [`ClassSet`] may hold.
 pub const MAX_CLASSES: usize = 1024;
 
+/// The largest class name file read (1 MiB: 1024 names of up to a
+/// kilobyte each).
+pub const MAX_CLASS_NAMES_BYTES: u64 = 1 << 20;
+
 fn too_many_classes(n: usize) -> Error {
     Error::Config(format!(
         "{n} classes is more than affmetrics handles ({MAX_CLASSES}: the confusion matrix has classes² cells per image)"
@@ -208,6 +212,11 @@ impl ClassSet {
             if n.trim().is_empty() {
                 return Err(Error::Config(format!("class {i} has an empty name")));
             }
+            if let Some(c) = n.chars().find(|c| c.is_control()) {
+                return Err(Error::Config(format!(
+                    "class {i} ({n:?}) holds the control character {c:?}: class names are one line of text"
+                )));
+            }
             if names[..i].contains(n) {
                 return Err(Error::Config(format!("class name {n:?} appears twice")));
             }
@@ -218,6 +227,42 @@ impl ClassSet {
             ignore: None,
             mean_classes: None,
         })
+    }
+
+    /// Reads class names in id order from `path`: a JSON list of strings
+    /// (`.json`) or one name per line (surrounding blanks trimmed; blank
+    /// lines at the end ignored; a UTF-8 byte-order mark skipped). Only a
+    /// regular file of at most [`MAX_CLASS_NAMES_BYTES`] is read; the names
+    /// are checked as [`ClassSet::named`] checks them, with errors naming
+    /// the file.
+    pub fn read_names(path: &std::path::Path) -> Result<Vec<String>> {
+        let text = crate::io::read_user_text(path, MAX_CLASS_NAMES_BYTES, "class name file")?;
+        let bad = |reason: String| Error::format(path, reason);
+        let is_json = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+        let names: Vec<String> = if is_json {
+            let names: Vec<String> = serde_json::from_str(&text)
+                .map_err(|e| bad(format!("expected a JSON list of class names: {e}")))?;
+            names.into_iter().map(|n| n.trim().to_string()).collect()
+        } else {
+            let mut names: Vec<String> = text.lines().map(|l| l.trim().to_string()).collect();
+            while names.last().is_some_and(String::is_empty) {
+                names.pop();
+            }
+            if let Some(i) = names.iter().position(String::is_empty) {
+                return Err(bad(format!(
+                    "line {} is blank: one class name per line, in id order",
+                    i + 1
+                )));
+            }
+            names
+        };
+        if names.is_empty() {
+            return Err(bad("no class names".into()));
+        }
+        Self::named(names.clone()).map_err(|e| bad(e.to_string()))?;
+        Ok(names)
     }
 
     /// The preset's classes, background and ignore id.
@@ -345,6 +390,28 @@ impl ClassSet {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn control_characters_in_names_are_refused_and_files_are_read_in_the_library() {
+        for bad in ["a\nb", "a\tb", "a\rb", "\u{1b}[31m", "a\u{7f}"] {
+            let e = ClassSet::named(vec!["bg".into(), bad.into()]).unwrap_err();
+            assert!(e.to_string().contains("control character"), "{bad:?}: {e}");
+        }
+        let d = tempfile::tempdir().unwrap();
+        let p = d.path().join("n.txt");
+        std::fs::write(&p, "\u{feff}bg\r\ncup\n\n").unwrap();
+        assert_eq!(ClassSet::read_names(&p).unwrap(), ["bg", "cup"]);
+        std::fs::write(&p, "bg\nc\u{7}up\n").unwrap();
+        let e = ClassSet::read_names(&p).unwrap_err().to_string();
+        assert!(
+            e.contains("n.txt") && e.contains("control character"),
+            "{e}"
+        );
+        let e = ClassSet::read_names(std::path::Path::new("/dev/zero"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not a regular file"), "{e}");
+    }
 
     #[test]
     fn presets_and_validation() {

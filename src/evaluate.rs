@@ -296,8 +296,12 @@ impl Evaluator {
         }
         gt_labels.widen_into(gt);
         pred_labels.widen_into(pred);
-        self.opts.labels.apply(true, gt, &pair.gt)?;
-        self.opts.labels.apply(false, pred, &pair.pred)?;
+        self.opts
+            .labels
+            .apply(true, gt, &pair.gt, &self.opts.classes)?;
+        self.opts
+            .labels
+            .apply(false, pred, &pair.pred, &self.opts.classes)?;
         self.evaluate_masks(pair, pred, gt, fbeta)
     }
 

@@ -39,11 +39,13 @@ impl LabelMap {
     }
 
     /// Reads a map file: CSV rows `from,to` (an optional header `from,to`;
-    /// lines starting with `#` are comments), or JSON — an object
-    /// `{"7": 0, …}` or a list of `[from, to]` pairs — chosen by the `.json`
-    /// extension. Ids are integers in `0..=65535`.
+    /// lines starting with `#` are comments; a UTF-8 byte-order mark, as
+    /// Excel writes it, is skipped), or JSON — an object `{"7": 0, …}` or a
+    /// list of `[from, to]` pairs — chosen by the `.json` extension. Ids are
+    /// integers in `0..=65535`; an id listed twice is an error in every
+    /// form. Only a regular file of at most [`MAX_LABEL_MAP_BYTES`] is read.
     pub fn read(path: &Path, strict: bool) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
+        let text = crate::io::read_user_text(path, MAX_LABEL_MAP_BYTES, "label map")?;
         let bad = |reason: String| Error::Format {
             path: path.to_path_buf(),
             reason,
@@ -109,56 +111,138 @@ fn csv_pairs(text: &str) -> std::result::Result<Vec<(u16, u16)>, String> {
     Ok(out)
 }
 
-fn json_pairs(text: &str) -> std::result::Result<Vec<(u16, u16)>, String> {
-    let v: serde_json::Value =
-        serde_json::from_str(text).map_err(|e| format!("not valid JSON: {e}"))?;
-    let num = |v: &serde_json::Value, what: &str| -> std::result::Result<u16, String> {
-        v.as_u64()
-            .and_then(|n| u16::try_from(n).ok())
-            .ok_or_else(|| format!("{what}: {v} is not a label id (an integer in 0..=65535)"))
-    };
-    match v {
-        serde_json::Value::Object(m) => m
-            .iter()
-            .map(|(k, to)| {
-                let from = k
-                    .parse::<u16>()
-                    .map_err(|_| format!("key {k:?} is not a label id"))?;
-                Ok((from, num(to, &format!("the value of {k:?}"))?))
-            })
-            .collect(),
-        serde_json::Value::Array(items) => items
-            .iter()
-            .enumerate()
-            .map(|(i, item)| match item.as_array().map(Vec::as_slice) {
-                Some([from, to]) => Ok((
-                    num(from, &format!("entry {i}"))?,
-                    num(to, &format!("entry {i}"))?,
-                )),
-                _ => Err(format!(
-                    "entry {i}: expected a pair [from, to], found {item}"
-                )),
-            })
-            .collect(),
-        _ => Err("expected an object {\"from\": to, …} or a list of [from, to] pairs".into()),
+/// The largest label map file read (16 MiB: every one of the 65536 ids
+/// listed takes some 1.3 MB; the rest is room for comments).
+pub const MAX_LABEL_MAP_BYTES: u64 = 16 << 20;
+
+fn json_id(v: &serde_json::Value, what: &str) -> std::result::Result<u16, String> {
+    v.as_u64()
+        .and_then(|n| u16::try_from(n).ok())
+        .ok_or_else(|| format!("{what}: {v} is not a label id (an integer in 0..=65535)"))
+}
+
+/// The pairs of a JSON map, read by a visitor that sees every key of an
+/// object as it is parsed: `serde_json::Value` keeps only the last of a
+/// repeated key, which would let `{"7": 0, "7": 3}` pass as `7 → 3`.
+struct JsonPairs;
+
+impl<'de> serde::de::Visitor<'de> for JsonPairs {
+    type Value = Vec<(u16, u16)>;
+
+    fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+        f.write_str("an object {\"from\": to, …} or a list of [from, to] pairs")
     }
+
+    fn visit_map<A: serde::de::MapAccess<'de>>(
+        self,
+        mut map: A,
+    ) -> std::result::Result<Self::Value, A::Error> {
+        use serde::de::Error as _;
+        let mut seen: BTreeMap<u16, u16> = BTreeMap::new();
+        let mut out = Vec::new();
+        while let Some(k) = map.next_key::<String>()? {
+            let to: serde_json::Value = map.next_value()?;
+            let from = k
+                .parse::<u16>()
+                .map_err(|_| A::Error::custom(format!("key {k:?} is not a label id")))?;
+            let to = json_id(&to, &format!("the value of {k:?}")).map_err(A::Error::custom)?;
+            if let Some(prev) = seen.insert(from, to) {
+                return Err(A::Error::custom(format!(
+                    "label map: id {from} is mapped twice (to {prev} and to {to})"
+                )));
+            }
+            out.push((from, to));
+        }
+        Ok(out)
+    }
+
+    fn visit_seq<A: serde::de::SeqAccess<'de>>(
+        self,
+        mut seq: A,
+    ) -> std::result::Result<Self::Value, A::Error> {
+        use serde::de::Error as _;
+        let mut out = Vec::new();
+        while let Some(item) = seq.next_element::<serde_json::Value>()? {
+            let i = out.len();
+            let pair = match item.as_array().map(Vec::as_slice) {
+                Some([from, to]) => (
+                    json_id(from, &format!("entry {i}")).map_err(A::Error::custom)?,
+                    json_id(to, &format!("entry {i}")).map_err(A::Error::custom)?,
+                ),
+                _ => {
+                    return Err(A::Error::custom(format!(
+                        "entry {i}: expected a pair [from, to], found {item}"
+                    )));
+                }
+            };
+            out.push(pair);
+        }
+        Ok(out)
+    }
+}
+
+fn json_pairs(text: &str) -> std::result::Result<Vec<(u16, u16)>, String> {
+    use serde::Deserializer as _;
+    let mut de = serde_json::Deserializer::from_str(text);
+    let pairs = de.deserialize_any(JsonPairs).and_then(|p| {
+        de.end()?;
+        Ok(p)
+    });
+    pairs.map_err(|e| match e.classify() {
+        serde_json::error::Category::Data => e.to_string(),
+        _ => format!("not valid JSON: {e}"),
+    })
 }
 
 /// Marks an id that a strict label map does not list.
 const UNMAPPED: u32 = u32::MAX;
+
+/// Marks an annotation id that reduce-zero-label would send onto the ignore
+/// id without being 0 (16-bit 256 with ignore 255): out of range, since its
+/// pixels would silently count nowhere.
+const ONTO_IGNORE: u32 = u32::MAX - 1;
+
+/// Why a [`LabelTransform`] refused a mask.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LabelRefusal {
+    /// Reduce-zero-label takes this id (not 0) down onto the ignore id:
+    /// the annotation holds an id past the classes.
+    OntoIgnore,
+    /// A strict label map does not list the id the mask holds after
+    /// reduce-zero-label (`reduced`: that id, when reduce-zero-label
+    /// changed it).
+    Unlisted {
+        /// The id after reduce-zero-label, when it differs from the one read.
+        reduced: Option<u16>,
+    },
+}
+
+/// The smallest id of a mask a [`LabelTransform`] refused, as the file
+/// holds it, with its pixel count and the step that refused it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RefusedLabel {
+    /// The id as read from the mask.
+    pub id: u16,
+    /// Pixels holding it.
+    pub pixels: u64,
+    /// Which step refused it.
+    pub why: LabelRefusal,
+}
 
 /// One lookup table over every 16-bit id: reduce-zero-label first (as
 /// mmseg's `LoadAnnotations` does), then the label map.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct LabelTransform {
     lut: Arc<Vec<u32>>,
+    reduce_zero: Option<u16>,
 }
 
 impl LabelTransform {
     /// The transform of reduce-zero-label (when `reduce_zero` holds the
     /// ignore id) followed by `map`. Reduce-zero-label sends 0 and the
     /// ignore id to the ignore id and every other id `v` to `v − 1`, as
-    /// mmseg's ADE20K pipeline does with ignore 255.
+    /// mmseg's ADE20K pipeline does with ignore 255; an id that `v − 1`
+    /// would send onto the ignore id (256 with ignore 255) is refused.
     ///
     /// ```
     /// use affmetrics::LabelTransform;
@@ -166,12 +250,15 @@ impl LabelTransform {
     /// let mut m = ndarray::array![[0u16, 1, 2], [150, 255, 151]];
     /// t.apply(&mut m).unwrap();
     /// assert_eq!(m, ndarray::array![[255u16, 0, 1], [149, 255, 150]]);
+    /// let mut m = ndarray::array![[1u16, 256]];
+    /// assert_eq!(t.apply(&mut m).unwrap_err().id, 256);
     /// ```
     pub fn new(reduce_zero: Option<u16>, map: Option<&LabelMap>) -> Self {
         let lut = (0..=u16::MAX)
             .map(|v| {
                 let v = match reduce_zero {
                     Some(ignore) if v == 0 || v == ignore => ignore,
+                    Some(ignore) if v - 1 == ignore => return ONTO_IGNORE,
                     Some(_) => v - 1,
                     None => v,
                 };
@@ -185,7 +272,10 @@ impl LabelTransform {
                 }
             })
             .collect();
-        Self { lut: Arc::new(lut) }
+        Self {
+            lut: Arc::new(lut),
+            reduce_zero,
+        }
     }
 
     /// Reduce-zero-label alone, with ignore id `ignore`.
@@ -193,25 +283,41 @@ impl LabelTransform {
         Self::new(Some(ignore), None)
     }
 
-    /// Rewrites every pixel of `mask`; an id a strict map does not list
-    /// leaves the mask partly rewritten and returns `Err((id, pixels))` for
-    /// the smallest such id (the caller names the file).
-    pub fn apply(&self, mask: &mut Mask) -> std::result::Result<(), (u16, u64)> {
-        // The smallest unmapped id and its pixels.
-        let mut unmapped: Option<(u16, u64)> = None;
+    /// Rewrites every pixel of `mask`; an id refused (one a strict map does
+    /// not list, or one reduce-zero-label would send onto the ignore id)
+    /// leaves the mask partly rewritten and returns the smallest such id,
+    /// as read, with its pixels (the caller names the file).
+    pub fn apply(&self, mask: &mut Mask) -> std::result::Result<(), RefusedLabel> {
+        // The smallest refused id and its pixels.
+        let mut refused: Option<(u16, u64)> = None;
         for v in mask.iter_mut() {
             let to = self.lut[usize::from(*v)];
-            if to != UNMAPPED {
+            if to < ONTO_IGNORE {
                 *v = to as u16;
                 continue;
             }
-            unmapped = match unmapped {
+            refused = match refused {
                 Some((id, n)) if id == *v => Some((id, n + 1)),
                 Some((id, n)) if id < *v => Some((id, n)),
                 _ => Some((*v, 1)),
             };
         }
-        unmapped.map_or(Ok(()), Err)
+        let Some((id, pixels)) = refused else {
+            return Ok(());
+        };
+        let why = if self.lut[usize::from(id)] == ONTO_IGNORE {
+            LabelRefusal::OntoIgnore
+        } else {
+            let reduced = match self.reduce_zero {
+                Some(ignore) if id == 0 || id == ignore => ignore,
+                Some(_) => id - 1,
+                None => id,
+            };
+            LabelRefusal::Unlisted {
+                reduced: (reduced != id).then_some(reduced),
+            }
+        };
+        Err(RefusedLabel { id, pixels, why })
     }
 }
 
@@ -227,20 +333,50 @@ pub struct LabelMapping {
 }
 
 impl LabelMapping {
-    /// Applies the side's transform to a mask read from `path`.
-    pub(crate) fn apply(&self, gt_side: bool, mask: &mut Mask, path: &Path) -> Result<()> {
+    /// Applies the side's transform to a mask read from `path`, whose ids
+    /// must then be one of the `classes` (or the ignore id).
+    pub(crate) fn apply(
+        &self,
+        gt_side: bool,
+        mask: &mut Mask,
+        path: &Path,
+        classes: &crate::ClassSet,
+    ) -> Result<()> {
         let t = if gt_side { &self.gt } else { &self.pred };
         let Some(t) = t else { return Ok(()) };
-        t.apply(mask).map_err(|(id, pixels)| Error::Format {
+        t.apply(mask).map_err(|r| self.refusal(r, path, classes))
+    }
+
+    fn refusal(&self, r: RefusedLabel, path: &Path, classes: &crate::ClassSet) -> Error {
+        let RefusedLabel { id, pixels, why } = r;
+        let reduced = match why {
+            LabelRefusal::OntoIgnore => {
+                return Error::LabelOutOfRange {
+                    path: path.to_path_buf(),
+                    classes: classes.len(),
+                    ignore: classes.ignore(),
+                    offending: vec![(id, pixels)],
+                };
+            }
+            LabelRefusal::Unlisted { reduced } => reduced,
+        };
+        let file = self
+            .map_file
+            .as_ref()
+            .map(|p| format!(" {}", p.display()))
+            .unwrap_or_default();
+        let step = match reduced {
+            Some(r) => format!(
+                ", which reduce-zero-label made {r}, and the map applies after it: list the reduced ids"
+            ),
+            None => ": list every id the masks hold".to_string(),
+        };
+        Error::Format {
             path: path.to_path_buf(),
             reason: format!(
-                "label id {id} ({pixels} pixels) is not in the strict label map{}: list every id the masks hold",
-                self.map_file
-                    .as_ref()
-                    .map(|p| format!(" {}", p.display()))
-                    .unwrap_or_default()
+                "label id {id} ({pixels} pixels) is not in the strict label map{file}{step}"
             ),
-        })
+        }
     }
 }
 
@@ -280,6 +416,57 @@ mod tests {
     }
 
     #[test]
+    fn a_repeated_json_key_is_mapped_twice_like_the_other_forms() {
+        let d = tempfile::tempdir().unwrap();
+        let json = d.path().join("m.json");
+        for text in [
+            r#"{"7": 0, "7": 3}"#,
+            r#"{"7": 0, "8": 1, "7": 0}"#,
+            "[[7, 0], [7, 3]]",
+        ] {
+            std::fs::write(&json, text).unwrap();
+            let e = LabelMap::read(&json, false).unwrap_err().to_string();
+            assert!(
+                e.contains("m.json") && e.contains("id 7 is mapped twice"),
+                "{text}: {e}"
+            );
+        }
+        std::fs::write(&json, r#"{"7": 0"#).unwrap();
+        let e = LabelMap::read(&json, false).unwrap_err().to_string();
+        assert!(e.contains("not valid JSON"), "{e}");
+        std::fs::write(&json, r#"{"7": 0} {"#).unwrap();
+        assert!(LabelMap::read(&json, false).is_err());
+    }
+
+    #[test]
+    fn a_byte_order_mark_is_skipped() {
+        let d = tempfile::tempdir().unwrap();
+        let (plain, bom) = (d.path().join("a.csv"), d.path().join("b.csv"));
+        std::fs::write(&plain, "from,to\n7,0\n").unwrap();
+        std::fs::write(&bom, "\u{feff}from,to\r\n7,0\r\n").unwrap();
+        assert_eq!(
+            LabelMap::read(&bom, false).unwrap(),
+            LabelMap::read(&plain, false).unwrap()
+        );
+    }
+
+    #[test]
+    fn reduce_zero_label_refuses_an_id_it_would_send_onto_the_ignore_id() {
+        let t = LabelTransform::reduce_zero_label(255);
+        let mut mask = ndarray::array![[0u16, 255, 256, 256, 257]];
+        let e = t.apply(&mut mask).unwrap_err();
+        assert_eq!((e.id, e.pixels, e.why), (256, 2, LabelRefusal::OntoIgnore));
+        // With a strict map after it, the refused id is the one read, and
+        // the reduced id is named too.
+        let strict = LabelMap::from_pairs([(0, 0)], true).unwrap();
+        let t = LabelTransform::new(Some(255), Some(&strict));
+        let mut mask = ndarray::array![[1u16, 2, 2]];
+        let e = t.apply(&mut mask).unwrap_err();
+        assert_eq!((e.id, e.pixels), (2, 2));
+        assert_eq!(e.why, LabelRefusal::Unlisted { reduced: Some(1) });
+    }
+
+    #[test]
     fn reduce_then_map_and_strict_maps() {
         // mmseg order: reduce-zero-label, then the map.
         let m = LabelMap::from_pairs([(0, 5)], false).unwrap();
@@ -291,6 +478,8 @@ mod tests {
         let strict = LabelMap::from_pairs([(1, 0)], true).unwrap();
         let t = LabelTransform::new(None, Some(&strict));
         let mut mask = ndarray::array![[1u16, 9, 9, 4]];
-        assert_eq!(t.apply(&mut mask), Err((4, 1)));
+        let e = t.apply(&mut mask).unwrap_err();
+        assert_eq!((e.id, e.pixels), (4, 1));
+        assert_eq!(e.why, LabelRefusal::Unlisted { reduced: None });
     }
 }

@@ -107,8 +107,12 @@ pub use dataset::{
     list_masks, pair_directories,
 };
 // Classes.
-pub use classes::{ADE20K, CHOC, CITYSCAPES, ClassSet, MAX_CLASSES, Preset, UMD};
-pub use labels::{LabelMap, LabelMapping, LabelTransform};
+pub use classes::{
+    ADE20K, CHOC, CITYSCAPES, ClassSet, MAX_CLASS_NAMES_BYTES, MAX_CLASSES, Preset, UMD,
+};
+pub use labels::{
+    LabelMap, LabelMapping, LabelRefusal, LabelTransform, MAX_LABEL_MAP_BYTES, RefusedLabel,
+};
 // Per-image measures.
 pub use metrics::{
     ClassCounts, DistanceMaps, DistanceTransform, FbetaParams, FbetaResult, FbetaScratch,

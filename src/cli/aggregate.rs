@@ -54,7 +54,8 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
     args.worst.check()?;
     let json = json_file(&args.output.json);
     let outputs: Vec<&std::path::Path> = json.iter().map(PathBuf::as_path).collect();
-    let inputs: Vec<&std::path::Path> = args.files.iter().map(PathBuf::as_path).collect();
+    let mut inputs: Vec<&std::path::Path> = args.files.iter().map(PathBuf::as_path).collect();
+    inputs.extend(args.classes.files());
     check_outputs(&outputs, &inputs)?;
 
     let mut acc: Option<Accumulator> = None;
@@ -169,7 +170,7 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
     output.average = args.average.average();
     write_summary_outputs(&summary, &output, &info, Vec::new())?;
     if let Some(w) = &worst {
-        super::worst::print_worst(w, &output);
+        super::worst::print_worst(w, &output)?;
     }
     Ok(())
 }

@@ -284,16 +284,7 @@ impl ClassArgs {
         } else if let Some(names) = &c.class_names {
             ClassSet::named(names.iter().map(|s| s.trim().to_string()).collect())
         } else if let Some(file) = &c.class_names_file {
-            let names = read_class_names(file)?;
-            match ClassSet::named(names) {
-                Ok(set) => Ok(set),
-                Err(e) => {
-                    return Err(CliError::from(crate::Error::Format {
-                        path: file.clone(),
-                        reason: e.to_string(),
-                    }));
-                }
-            }
+            ClassSet::named(ClassSet::read_names(file)?)
         } else {
             Ok(ClassSet::preset(c.preset.unwrap_or(PresetArg::Umd).into()))
         }
@@ -340,44 +331,16 @@ impl ClassArgs {
         }
     }
 
+    /// The files the class options read (`--class-names-file`), which the
+    /// output guard protects like every other input.
+    pub fn files(&self) -> impl Iterator<Item = &Path> {
+        self.choice.class_names_file.as_deref().into_iter()
+    }
+
     /// The preset given, if any.
     pub fn preset(&self) -> Option<Preset> {
         self.choice.preset.map(Preset::from)
     }
-}
-
-/// Reads `--class-names-file`: a JSON list of strings (`.json`) or one name
-/// per line (surrounding blanks trimmed; blank lines at the end ignored).
-fn read_class_names(path: &Path) -> Result<Vec<String>, CliError> {
-    let text = std::fs::read_to_string(path).map_err(|e| crate::Error::io(path, e))?;
-    let bad = |reason: String| {
-        CliError::from(crate::Error::Format {
-            path: path.to_path_buf(),
-            reason,
-        })
-    };
-    let is_json = path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
-    if is_json {
-        let names: Vec<String> = serde_json::from_str(&text)
-            .map_err(|e| bad(format!("expected a JSON list of class names: {e}")))?;
-        return Ok(names.into_iter().map(|n| n.trim().to_string()).collect());
-    }
-    let mut names: Vec<String> = text.lines().map(|l| l.trim().to_string()).collect();
-    while names.last().is_some_and(String::is_empty) {
-        names.pop();
-    }
-    if let Some(i) = names.iter().position(String::is_empty) {
-        return Err(bad(format!(
-            "line {} is blank: one class name per line, in id order",
-            i + 1
-        )));
-    }
-    if names.is_empty() {
-        return Err(bad("no class names".into()));
-    }
-    Ok(names)
 }
 
 /// How predictions pair with annotations: shared by the commands that pair
@@ -708,7 +671,6 @@ pub fn write_outputs(
     others: Vec<crate::io::AtomicFile>,
     stdout_doc: Option<Vec<u8>>,
 ) -> Result<bool, CliError> {
-    use std::io::Write;
     let (format, table, json) = (output.format, output.table(), output.json.as_deref());
     let mut files = others;
     let to_stdout = json.is_some_and(is_stdout);
@@ -717,10 +679,8 @@ pub fn write_outputs(
         files.push(new_output(p, text.as_bytes())?);
     }
     crate::io::commit_all(files)?;
-    let mut out = std::io::stdout().lock();
-    // A closed pipe (e.g. `| head`) is not an error worth reporting.
     if let Some(doc) = stdout_doc {
-        let _ = out.write_all(&doc);
+        super::paths::print_stdout(&doc)?;
         return Ok(false);
     }
     // `--json -`: the JSON document takes standard output, instead of the table.
@@ -730,7 +690,7 @@ pub fn write_outputs(
         format.into()
     };
     let text = crate::report::render(summary, format, table, info);
-    let _ = out.write_all(text.as_bytes());
+    super::paths::print_stdout(text.as_bytes())?;
     Ok(!to_stdout)
 }
 

@@ -207,7 +207,8 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
         .collect::<Result<Vec<_>, _>>()?;
     let json = json_file(&args.json);
     let outputs: Vec<&Path> = json.iter().map(PathBuf::as_path).collect();
-    let inputs: Vec<&Path> = specs.iter().map(|s| s.2.as_path()).collect();
+    let mut inputs: Vec<&Path> = specs.iter().map(|s| s.2.as_path()).collect();
+    inputs.extend(args.classes.files());
     check_outputs(&outputs, &inputs)?;
     if args.paired && !(args.ci > 0.0 && args.ci < 1.0) {
         return Err(usage(format!(
@@ -277,8 +278,7 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
         CompareFormat::Csv => report::compare_csv(&table),
         CompareFormat::Json => report::compare_json(&table),
     };
-    use std::io::Write;
-    let _ = std::io::stdout().lock().write_all(text.as_bytes());
+    super::paths::print_stdout(text.as_bytes())?;
     Ok(())
 }
 

@@ -45,6 +45,12 @@ pub struct LabelArgs {
 }
 
 impl LabelArgs {
+    /// The files these options read (`--label-map`), which the output guard
+    /// protects like every other input.
+    pub fn files(&self) -> impl Iterator<Item = &std::path::Path> {
+        self.label_map.as_deref().into_iter()
+    }
+
     /// The transforms for each side, and what the run's config records of
     /// them (`None` when nothing is remapped, so that such runs keep their
     /// config unchanged).

@@ -1,7 +1,6 @@
 //! `affmetrics occupancy MASK_DIR`: object occupancy per mask and its box
 //! statistics.
 
-use std::io::Write;
 use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
@@ -244,7 +243,7 @@ pub fn run(args: OccupancyArgs) -> Result<(), CliError> {
     // Both files or neither; an output given as `-` takes stdout.
     crate::io::commit_all(out.files)?;
     if let Some(doc) = out.stdout {
-        let _ = std::io::stdout().lock().write_all(&doc);
+        super::paths::print_stdout(&doc)?;
         return Ok(());
     }
     let set = args.mask_dir.display().to_string();
@@ -253,6 +252,6 @@ pub fn run(args: OccupancyArgs) -> Result<(), CliError> {
         "object_classes": args.objects.describe(None),
     });
     let text = render_stats(&[(set, stats)], args.format, whiskers, info);
-    let _ = std::io::stdout().lock().write_all(text.as_bytes());
+    super::paths::print_stdout(text.as_bytes())?;
     Ok(())
 }

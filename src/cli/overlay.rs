@@ -204,6 +204,7 @@ pub fn run(args: OverlayArgs) -> Result<(), CliError> {
     }
     let mut inputs: Vec<&Path> = vec![&args.pred_dir, &args.gt_dir];
     inputs.extend(args.images.as_deref());
+    inputs.extend(args.classes.files().chain(args.labels.files()));
     super::common::check_inputs_exist(&inputs)?;
     super::rescale::check_out_dir(&args.out, &inputs, args.force)?;
 

@@ -335,3 +335,19 @@ pub fn check_outputs(outputs: &[&Path], inputs: &[&Path]) -> Result<(), CliError
     }
     Ok(())
 }
+
+/// Writes `bytes` to standard output and flushes it. A write error (a full
+/// disk behind `> file`, `> /dev/full`, a closed terminal) is exit 1 naming
+/// standard output, so a lost document is never reported as success; a
+/// closed pipe (`| head`) ends the output quietly, as `rg` and `grep` do:
+/// the reader asked for no more.
+pub fn print_stdout(bytes: &[u8]) -> Result<(), CliError> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(bytes).and_then(|()| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(CliError::Data(
+            anyhow::anyhow!("cannot write to standard output: {e}"),
+        )),
+        _ => Ok(()),
+    }
+}

@@ -138,6 +138,7 @@ pub fn run(args: ReportArgs) -> Result<(), CliError> {
     inputs.extend(args.images.as_deref());
     inputs.extend(args.from.as_deref());
     inputs.extend(args.per_image.as_deref());
+    inputs.extend(args.classes.files().chain(args.labels.files()));
     check_outputs(&[&args.output], &inputs)?;
     let pool = thread_pool(args.run.jobs)?;
     let run = match &args.from {

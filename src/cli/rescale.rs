@@ -1,7 +1,6 @@
 //! `affmetrics rescale`: zoom-in / zoom-out test sets of images and masks,
 //! with the object occupancy of every set.
 
-use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use clap::{ArgGroup, Args, ValueEnum};
@@ -424,13 +423,10 @@ pub fn run(args: RescaleArgs) -> Result<(), CliError> {
         );
     }
     if args.pgfplots.as_deref().is_some_and(is_stdout) {
-        let _ = std::io::stdout()
-            .lock()
-            .write_all(table_of(&rows).as_bytes());
+        super::paths::print_stdout(table_of(&rows).as_bytes())?;
     } else if !rows.is_empty() {
         let text = render_stats(&rows, StatsFormat::Table, whiskers, json!({}));
-        // A closed pipe (e.g. `| head`) is not an error worth reporting.
-        let _ = std::io::stdout().lock().write_all(text.as_bytes());
+        super::paths::print_stdout(text.as_bytes())?;
     }
     Ok(())
 }

@@ -107,7 +107,9 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         ("--bins-csv", &args.bins_csv),
         ("--confusion", &args.confusion.confusion),
     ])?;
-    check_outputs(&outputs, &[&args.pred_dir, &args.gt_dir])?;
+    let mut inputs = vec![args.pred_dir.as_path(), args.gt_dir.as_path()];
+    inputs.extend(args.classes.files().chain(args.labels.files()));
+    check_outputs(&outputs, &inputs)?;
     if !args.run.quiet
         && args.pred_dir.exists()
         && args.pred_dir.canonicalize().ok() == args.gt_dir.canonicalize().ok()
@@ -337,7 +339,7 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         return Ok(());
     }
     if let Some(w) = &worst {
-        super::worst::print_worst(w, &args.output);
+        super::worst::print_worst(w, &args.output)?;
     }
     if let Some(b) = &binned {
         let text = match args.output.format {
@@ -346,10 +348,7 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
             _ => None,
         };
         if let Some(t) = text {
-            use std::io::Write;
-            let _ = std::io::stdout()
-                .lock()
-                .write_all(format!("\nby annotation occupancy:\n{t}").as_bytes());
+            super::paths::print_stdout(format!("\nby annotation occupancy:\n{t}").as_bytes())?;
         }
     }
     Ok(())

@@ -88,8 +88,6 @@ pub fn man(args: ManArgs) -> Result<(), CliError> {
 }
 
 fn print(bytes: &[u8]) -> Result<(), CliError> {
-    use std::io::Write;
-    // A closed pipe is not an error worth reporting.
-    let _ = std::io::stdout().lock().write_all(bytes);
+    super::paths::print_stdout(bytes)?;
     Ok(())
 }

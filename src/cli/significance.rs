@@ -134,7 +134,8 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
     };
     let json = json_file(&args.output.json);
     let outputs: Vec<&Path> = json.iter().map(PathBuf::as_path).collect();
-    let inputs: Vec<&Path> = specs.iter().map(|s| s.1.as_path()).collect();
+    let mut inputs: Vec<&Path> = specs.iter().map(|s| s.1.as_path()).collect();
+    inputs.extend(args.classes.files());
     check_outputs(&outputs, &inputs)?;
 
     let runs = specs
@@ -255,8 +256,7 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
         FormatArg::Csv => significance_csv(&comparisons, &shown, args.output.show_background),
         FormatArg::Json => doc(),
     };
-    use std::io::Write;
-    let _ = std::io::stdout().lock().write_all(text.as_bytes());
+    super::paths::print_stdout(text.as_bytes())?;
     Ok(())
 }
 

@@ -102,6 +102,7 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
     let (outputs, _) = split_outputs(&[("--out", &args.out), ("--pgfplots", &args.pgfplots)])?;
     let mut inputs: Vec<&Path> = vec![args.gt_root.as_path()];
     inputs.extend(models.iter().map(|(_, p)| p.as_path()));
+    inputs.extend(args.classes.files().chain(args.labels.files()));
     check_outputs(&outputs, &inputs)?;
 
     let sets = discover_sets(&args.gt_root)?;
@@ -209,8 +210,7 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
     }
     crate::io::commit_all(out.files)?;
     if let Some(doc) = out.stdout {
-        use std::io::Write;
-        let _ = std::io::stdout().lock().write_all(&doc);
+        super::paths::print_stdout(&doc)?;
         return Ok(());
     }
     // The pgfplots table, aligned for the terminal (without the CoID column).
@@ -231,7 +231,6 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
         text.push_str(&cells.join("  "));
         text.push('\n');
     }
-    use std::io::Write;
-    let _ = std::io::stdout().lock().write_all(text.as_bytes());
+    super::paths::print_stdout(text.as_bytes())?;
     Ok(())
 }

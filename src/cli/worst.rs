@@ -52,14 +52,10 @@ impl WorstArgs {
 
 /// Prints the lists after the table (only for `--format table|markdown`,
 /// and not when `--json -` took standard output).
-pub fn print_worst(worst: &WorstImages, output: &SummaryOutputArgs) {
-    use std::io::Write;
+pub fn print_worst(worst: &WorstImages, output: &SummaryOutputArgs) -> Result<(), CliError> {
     let to_stdout = output.json.as_deref().is_some_and(is_stdout);
     if to_stdout || !matches!(output.format, FormatArg::Table | FormatArg::Markdown) {
-        return;
+        return Ok(());
     }
-    // A closed pipe (e.g. `| head`) is not an error worth reporting.
-    let _ = std::io::stdout()
-        .lock()
-        .write_all(worst.render_text().as_bytes());
+    super::paths::print_stdout(worst.render_text().as_bytes())
 }

@@ -152,7 +152,12 @@ impl Target {
         };
         if self.stdout {
             let mut out = std::io::stdout().lock();
-            return out.write_all(bytes).and_then(|()| out.flush()).map_err(err);
+            // A closed pipe (`| head`) ends the output quietly, as in every
+            // command; any other write error is one.
+            return match out.write_all(bytes).and_then(|()| out.flush()) {
+                Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(err(e)),
+                _ => Ok(()),
+            };
         }
         crate::io::write_atomic(&self.path, bytes).map_err(|e| {
             err(match e {

@@ -7,5 +7,7 @@ mod cases;
 mod helpers;
 mod interrupts;
 mod mutation;
+mod option_inputs;
 mod png_depths;
 mod round_trips;
+mod stdout_errors;
