@@ -110,7 +110,16 @@ pub fn list_files(
     for entry in walk {
         let entry = entry.map_err(|e| walk_error(root, e))?;
         let path = entry.path();
-        if !entry.file_type().is_file() || !wanted(path) {
+        let kind = entry.file_type();
+        if !kind.is_file() && !kind.is_dir() && wanted(path) {
+            // A FIFO, socket or device named like a mask: skipping it would
+            // blame its partner on the other side as unpaired.
+            return Err(Error::Pairing(format!(
+                "{}: is not a regular file (a FIFO, socket or device), so it cannot be read as one of the {plural}: remove it or replace it with a file",
+                path.display()
+            )));
+        }
+        if !kind.is_file() || !wanted(path) {
             continue;
         }
         let key = key_of(root, path, suffix)?;

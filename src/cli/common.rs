@@ -284,6 +284,8 @@ impl ClassArgs {
         } else if let Some(names) = &c.class_names {
             ClassSet::named(names.iter().map(|s| s.trim().to_string()).collect())
         } else if let Some(file) = &c.class_names_file {
+            // A path argument that does not exist is exit 2 in every command.
+            check_inputs_exist(&[file])?;
             ClassSet::named(ClassSet::read_names(file)?)
         } else {
             Ok(ClassSet::preset(c.preset.unwrap_or(PresetArg::Umd).into()))

@@ -70,7 +70,11 @@ impl LabelArgs {
             }
         };
         let map = match &self.label_map {
-            Some(p) => Some(LabelMap::read(p, self.label_map_strict)?),
+            Some(p) => {
+                // A path argument that does not exist is exit 2 in every command.
+                super::common::check_inputs_exist(&[p])?;
+                Some(LabelMap::read(p, self.label_map_strict)?)
+            }
             None => None,
         };
         if reduce_ignore.is_none() && map.is_none() {

@@ -87,6 +87,11 @@ impl MaskReader {
         self.buf.resize(len, 0xA5);
     }
 
+    /// The scanline buffer, shared by the decoders of this module.
+    pub(super) fn scratch(&mut self) -> &mut Vec<u8> {
+        &mut self.buf
+    }
+
     /// The largest mask (in pixels) this reader decodes.
     pub fn max_pixels(&self) -> u64 {
         self.max_pixels
@@ -286,30 +291,18 @@ impl MaskReader {
             depth,
             interlaced,
         } = open;
-        let size = reader
-            .output_buffer_size()
-            .ok_or_else(|| Error::decode(path, "image too large"))?;
-        if interlaced {
-            // The decoder ORs the pixels of low-bit-depth interlaced passes
-            // into the buffer, so a reused buffer must start all zero.
-            self.buf.clear();
-        }
-        self.buf.resize(size, 0);
-        let frame = reader
-            .next_frame(&mut self.buf)
-            .map_err(|e| Error::decode(path, format!("corrupt or truncated PNG data: {e}")))?;
-        let line = frame.line_size;
-        let data = &self.buf[..frame.buffer_size()];
-        // Reuse the allocation of `out`: every sample is overwritten below.
+        // Reuse the allocation of `out`: rows are appended as they arrive.
         let (mut samples, _) =
             std::mem::replace(out, Mask::zeros((0, 0))).into_raw_vec_and_offset();
-        samples.resize(width * height, 0);
-        for (row, dst) in data
-            .chunks_exact(line)
-            .zip(samples.chunks_exact_mut(width.max(1)))
-        {
-            unpack_row(row, depth, dst);
-        }
+        super::png_rows::read_rows(
+            &mut reader,
+            path,
+            (width, height, 1),
+            interlaced,
+            &mut self.buf,
+            &mut samples,
+            |row, dst| unpack_row(row, depth, dst),
+        )?;
         *out = Array2::from_shape_vec((height, width), samples)
             .map_err(|e| Error::decode(path, format!("bad image shape: {e}")))?;
         Ok(format)

@@ -8,6 +8,7 @@ mod leftovers;
 mod mask;
 mod narrow;
 mod npy;
+mod png_rows;
 mod table;
 mod text;
 

@@ -82,6 +82,17 @@ pub(crate) fn parse_npy_limited(
         .get(start..start + header_len)
         .ok_or("truncated NPY header")?;
     let header = std::str::from_utf8(header).map_err(|_| "NPY header is not text")?;
+    // NumPy's header is a Python dict literal, whose last repeated key wins;
+    // a header that names a key twice is refused rather than guessed.
+    for key in ["descr", "fortran_order", "shape"] {
+        let times = header.matches(&format!("'{key}'")).count()
+            + header.matches(&format!("\"{key}\"")).count();
+        if times > 1 {
+            return Err(format!(
+                "NPY header names '{key}' {times} times (NumPy would take the last, we would take the first): the file is corrupt"
+            ));
+        }
+    }
     let descr = dict_value(header, "descr").ok_or("NPY header has no 'descr'")?;
     let descr = descr.trim_matches(|c| c == '\'' || c == '"');
     let fortran = dict_value(header, "fortran_order").ok_or("NPY header has no 'fortran_order'")?;
@@ -268,6 +279,41 @@ fn dict_value<'a>(header: &'a str, key: &str) -> Option<&'a str> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_header_key_given_twice_is_refused() {
+        let file = |header: &str| {
+            let mut header = header.to_string();
+            while (10 + header.len() + 1) % 64 != 0 {
+                header.push(' ');
+            }
+            header.push('\n');
+            let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+            bytes.extend((header.len() as u16).to_le_bytes());
+            bytes.extend(header.as_bytes());
+            bytes.extend([3u8, 4]);
+            bytes
+        };
+        let ok = file("{'descr': '|u1', 'fortran_order': False, 'shape': (1, 2), }");
+        assert!(parse_npy_with_format(&ok).is_ok());
+        for (header, key) in [
+            (
+                "{'descr': '|u1', 'fortran_order': False, 'shape': (1, 1), 'shape': (1, 2), }",
+                "'shape' 2 times",
+            ),
+            (
+                "{\"descr\": '<u2', 'descr': '|u1', 'fortran_order': False, 'shape': (1, 2), }",
+                "'descr' 2 times",
+            ),
+            (
+                "{'descr': '|u1', 'fortran_order': True, 'fortran_order': False, 'shape': (1, 2), }",
+                "'fortran_order' 2 times",
+            ),
+        ] {
+            let e = parse_npy_with_format(&file(header)).unwrap_err();
+            assert!(e.contains(key), "{header}: {e}");
+        }
+    }
 
     fn npy(descr: &str, shape: &str, fortran: bool, data: &[u8]) -> Vec<u8> {
         let mut header = format!(

@@ -309,8 +309,8 @@ fn hostile_label_and_class_options_get_clear_errors() {
         ),
         (
             vec!["--preset", "cityscapes", "--label-map", &missing],
-            1,
-            "missing.csv",
+            2,
+            "missing.csv does not exist",
         ),
         (
             vec!["--preset", "cityscapes", "--label-map-strict"],

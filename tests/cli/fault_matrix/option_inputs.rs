@@ -123,6 +123,50 @@ fn gray16(path: &Path, row: &[u16]) {
     );
 }
 
+/// A PNG of `w` × `h` one-channel pixels at `depth` bits (`interlace`:
+/// Adam7) whose data holds only the first `rows` rows: a header that lies
+/// about the file's size. Made by encoding the rows, then raising the
+/// header's height (and setting its interlace flag).
+fn lying_png_of(path: &Path, w: u32, h: u32, depth: png::BitDepth, interlace: bool, rows: u32) {
+    let mut bytes = Vec::new();
+    {
+        let mut enc = png::Encoder::new(&mut bytes, w, rows.max(1));
+        enc.set_color(png::ColorType::Grayscale);
+        enc.set_depth(depth);
+        let mut writer = enc.write_header().unwrap();
+        let line = (w as usize * depth as usize).div_ceil(8);
+        writer
+            .write_image_data(&vec![1u8; line * rows.max(1) as usize])
+            .unwrap();
+    }
+    // IHDR: bytes 8..33 (length, type, 13 bytes of data, CRC).
+    let mut ihdr = bytes[16..29].to_vec();
+    ihdr[4..8].copy_from_slice(&h.to_be_bytes());
+    // The rows then read as the first lines of the Adam7 passes.
+    ihdr[12] = u8::from(interlace);
+    let mut out = bytes[..8].to_vec();
+    out.extend(png_chunk(b"IHDR", &ihdr));
+    out.extend(&bytes[33..]);
+    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+    std::fs::write(path, out).unwrap();
+}
+
+/// `pred/a.png` a real 2 × 2 mask; `gt/a.png` made by `gt`; the command
+/// scores them with the pixel limit raised to 10^10.
+fn lying_gt(d: &Path, gt: impl FnOnce(&Path)) -> Vec<String> {
+    gray_png(&d.join("pred/a.png"), &[vec![0, 1], vec![1, 0]]);
+    gt(&d.join("gt/a.png"));
+    args(&[
+        "score",
+        "pred",
+        "gt",
+        "--classes",
+        "2",
+        "--max-pixels",
+        "10000000000",
+    ])
+}
+
 const ROWS: &[Row] = &[
     // ---- outputs onto files read through options ----
     Row {
@@ -406,6 +450,25 @@ const ROWS: &[Row] = &[
         code: 1,
         words: &["m.csv", "NUL"],
     },
+    Row {
+        name: "a --class-names-file that does not exist",
+        setup: |d| {
+            umd(d);
+            args(&["score", "pred", "gt", "--class-names-file", "no.txt"])
+        },
+        code: 2,
+        words: &["no.txt does not exist"],
+    },
+    Row {
+        name: "a --label-map that is a dangling link",
+        setup: |d| {
+            umd(d);
+            symlink("gone.csv", &d.join("m.csv"));
+            score(&["--label-map", "m.csv"])
+        },
+        code: 2,
+        words: &["m.csv does not exist", "symbolic link"],
+    },
     // ---- label maps ----
     Row {
         name: "a JSON-object label map with a repeated key",
@@ -532,6 +595,98 @@ const ROWS: &[Row] = &[
         },
         code: 2,
         words: &["control character '\\u{1b}'"],
+    },
+    // ---- lying headers under a raised --max-pixels (2 GiB of address space) ----
+    Row {
+        name: "a 16-bit PNG claiming 100000x100000 with no rows, --max-pixels 1e10",
+        setup: |d| {
+            lying_gt(d, |p| {
+                lying_png_of(p, 100_000, 100_000, png::BitDepth::Sixteen, false, 0)
+            })
+        },
+        code: 1,
+        words: &["gt/a.png", "PNG data"],
+    },
+    Row {
+        name: "an 8-bit PNG claiming 100000x100000 holding 10 rows, --max-pixels 1e10",
+        setup: |d| {
+            lying_gt(d, |p| {
+                lying_png_of(p, 100_000, 100_000, png::BitDepth::Eight, false, 10)
+            })
+        },
+        code: 1,
+        words: &["gt/a.png", "truncated", "PNG data"],
+    },
+    Row {
+        name: "an interlaced 16-bit PNG claiming 100000x100000 holding 16 rows, --max-pixels 1e10",
+        setup: |d| {
+            lying_gt(d, |p| {
+                lying_png_of(p, 100_000, 100_000, png::BitDepth::Sixteen, true, 16)
+            })
+        },
+        code: 1,
+        words: &["gt/a.png", "PNG data"],
+    },
+    Row {
+        name: "a 1-bit PNG claiming 100000x100000 with no rows, --max-pixels 1e10",
+        setup: |d| {
+            lying_gt(d, |p| {
+                lying_png_of(p, 100_000, 100_000, png::BitDepth::One, false, 0)
+            })
+        },
+        code: 1,
+        words: &["gt/a.png", "PNG data"],
+    },
+    Row {
+        name: "an NPY claiming (100000, 100000) of u2 holding 4 bytes, --max-pixels 1e10",
+        setup: |d| {
+            gray_png(&d.join("pred/a.png"), &[vec![0, 1], vec![1, 0]]);
+            npy(
+                &d.join("gt/a.npy"),
+                "<u2",
+                "(100000, 100000)",
+                &[0, 0, 1, 0],
+            );
+            args(&[
+                "score",
+                "pred",
+                "gt",
+                "--classes",
+                "2",
+                "--max-pixels",
+                "10000000000",
+            ])
+        },
+        code: 1,
+        words: &["gt/a.npy", "truncated NPY data"],
+    },
+    // ---- what a mask folder holds ----
+    Row {
+        name: "a FIFO named like a mask in the annotation folder",
+        setup: |d| {
+            gray_png(&d.join("pred/a.png"), &[vec![0, 1]]);
+            gray_png(&d.join("pred/b.png"), &[vec![0, 1]]);
+            gray_png(&d.join("gt/a.png"), &[vec![0, 1]]);
+            fifo(&d.join("gt/b.png"));
+            args(&["score", "pred", "gt", "--classes", "2"])
+        },
+        code: 1,
+        words: &["gt/b.png", "not a regular file"],
+    },
+    Row {
+        name: "an NPY header naming 'shape' twice",
+        setup: |d| {
+            gray_png(&d.join("pred/a.png"), &[vec![0, 1]]);
+            npy(
+                &d.join("gt/a.npy"),
+                "|u1",
+                "(1, 1), 'shape': (1, 2)",
+                &[0, 1],
+            );
+            args(&["score", "pred", "gt", "--classes", "2"])
+        },
+        code: 1,
+        words: &["gt/a.npy", "'shape' 2 times"],
     },
 ];
 
