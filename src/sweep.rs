@@ -205,7 +205,7 @@ pub fn read_sweep_curves(path: &Path, metric: Metric, class: &str) -> Result<Swe
     for (i, rec) in reader.records().enumerate() {
         let r = rec.map_err(csv_err)?;
         let line = i + 2;
-        let cell = |k: usize| r.get(k).unwrap_or("");
+        let cell = |k: usize| crate::report::cell_text(r.get(k).unwrap_or(""));
         if cell(icl) != class {
             continue;
         }

@@ -198,7 +198,9 @@ pub struct ClassArgs {
     #[arg(long, value_name = "ID")]
     pub ignore_index: Option<u16>,
     /// The classes that enter the means (ids or names, comma-separated), in
-    /// place of every class but the background.
+    /// place of every class but the background. `id:N` and `name:TEXT` say
+    /// which is meant; a bare item that is an id and also another class's
+    /// name is refused as ambiguous.
     #[arg(long, value_name = "A,B,…", value_delimiter = ',')]
     pub mean_classes: Option<Vec<String>>,
 }
@@ -311,21 +313,7 @@ impl ClassArgs {
             Some(list) => {
                 let ids = list
                     .iter()
-                    .map(|item| {
-                        let item = item.trim();
-                        item.parse::<u16>()
-                            .ok()
-                            .filter(|&i| usize::from(i) < set.len())
-                            .or_else(|| {
-                                set.names().iter().position(|n| n == item).map(|i| i as u16)
-                            })
-                            .ok_or_else(|| {
-                                usage(format!(
-                                    "--mean-classes: {item:?} is neither a class id (0..={}) nor a class name",
-                                    set.len() - 1
-                                ))
-                            })
-                    })
+                    .map(|item| mean_class_id(&set, item.trim()))
                     .collect::<Result<Vec<u16>, CliError>>()?;
                 set.with_mean_classes(&ids)
                     .map_err(|e| usage(format!("--mean-classes: {e}")))
@@ -342,6 +330,34 @@ impl ClassArgs {
     /// The preset given, if any.
     pub fn preset(&self) -> Option<Preset> {
         self.choice.preset.map(Preset::from)
+    }
+}
+
+/// The class id an item of `--mean-classes` names: `id:N`, `name:TEXT`, or
+/// a bare id or name. A bare item that is both an id and the name of
+/// another class (`1` when class 2 is named "1") is ambiguous and refused.
+fn mean_class_id(set: &ClassSet, item: &str) -> Result<u16, CliError> {
+    let by_id = |s: &str| {
+        s.parse::<u16>()
+            .ok()
+            .filter(|&i| usize::from(i) < set.len())
+    };
+    let by_name = |s: &str| set.names().iter().position(|n| n == s).map(|i| i as u16);
+    let (id, name) = match (item.strip_prefix("id:"), item.strip_prefix("name:")) {
+        (Some(s), _) => (by_id(s.trim()), None),
+        (_, Some(s)) => (None, by_name(s.trim())),
+        _ => (by_id(item), by_name(item)),
+    };
+    match (id, name) {
+        (Some(i), Some(n)) if i != n => Err(usage(format!(
+            "--mean-classes: {item:?} is both class id {i} (named {:?}) and the name of class {n}: write id:{i} or name:{item}",
+            set.name(usize::from(i))
+        ))),
+        (Some(i), _) | (None, Some(i)) => Ok(i),
+        (None, None) => Err(usage(format!(
+            "--mean-classes: {item:?} is neither a class id (0..={}) nor a class name",
+            set.len() - 1
+        ))),
     }
 }
 

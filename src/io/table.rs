@@ -25,13 +25,17 @@ impl CsvTable {
             .headers()
             .map_err(|e| crate::per_image::csv_error(path, e))?
             .iter()
-            .map(String::from)
+            .map(|c| crate::report::cell_text(c).to_string())
             .collect();
         let rows = r
             .records()
             .map(|rec| {
-                rec.map(|r| r.iter().map(String::from).collect())
-                    .map_err(|e| crate::per_image::csv_error(path, e))
+                rec.map(|r| {
+                    r.iter()
+                        .map(|c| crate::report::cell_text(c).to_string())
+                        .collect()
+                })
+                .map_err(|e| crate::per_image::csv_error(path, e))
             })
             .collect::<Result<_>>()?;
         Ok(Self { header, rows })

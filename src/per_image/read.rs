@@ -293,7 +293,7 @@ fn read_legacy<R: std::io::Read>(
         let has_counts = without_counts.is_empty();
         any_counts |= has_counts;
         images.push(ImageScores {
-            key: rec[0].to_string(),
+            key: crate::report::cell_text(&rec[0]).to_string(),
             counts: has_counts.then_some(counts),
             fwb: Some(fwb),
         });
@@ -352,8 +352,8 @@ fn read_long<R: std::io::Read>(
             None => None,
         };
         rows.push(LongRow {
-            key: get(i_image).to_string(),
-            class: get(i_class).trim().to_string(),
+            key: crate::report::cell_text(get(i_image)).to_string(),
+            class: crate::report::cell_text(get(i_class).trim()).to_string(),
             counts,
             fwb,
             line,

@@ -5,7 +5,7 @@ use std::io::Write;
 use crate::classes::ClassSet;
 use crate::error::{Error, Result};
 use crate::evaluate::ImageRecord;
-use crate::report::python_float;
+use crate::report::{python_float, safe_cell};
 
 fn io_err(e: std::io::Error) -> Error {
     Error::io("<per-image output>", e)
@@ -52,8 +52,8 @@ impl<W: Write> LongCsvWriter<W> {
             };
             self.out
                 .write_record([
-                    rec.key.as_str(),
-                    name,
+                    &*safe_cell(&rec.key),
+                    &*safe_cell(name),
                     &int(|k| k.tp),
                     &int(|k| k.fp),
                     &int(|k| k.fn_),
@@ -124,7 +124,7 @@ impl<W: Write> LegacyCsvWriter<W> {
             Some((dirs, _)) => format!("{dirs}/{file}"),
             None => file,
         };
-        let mut cells = vec![name];
+        let mut cells = vec![safe_cell(&name).into_owned()];
         let missing = python_float(-1.0);
         for c in 0..self.classes {
             match rec.counts.as_ref().map(|v| v[c]) {

@@ -203,7 +203,11 @@ fn parse_csv(path: &Path, text: &str) -> Result<ConfusionTable> {
             ),
         ));
     }
-    let columns: Vec<String> = header.iter().skip(1).map(String::from).collect();
+    let columns: Vec<String> = header
+        .iter()
+        .skip(1)
+        .map(|c| crate::report::cell_text(c).to_string())
+        .collect();
     let (mut rows, mut cells) = (Vec::new(), Vec::new());
     let mut fractional = false;
     for (i, rec) in records.enumerate() {
@@ -220,7 +224,7 @@ fn parse_csv(path: &Path, text: &str) -> Result<ConfusionTable> {
                 ),
             ));
         }
-        rows.push(r.get(0).unwrap_or("").to_string());
+        rows.push(crate::report::cell_text(r.get(0).unwrap_or("")).to_string());
         let mut row = Vec::with_capacity(columns.len());
         for (j, cell) in r.iter().skip(1).enumerate() {
             if cell.is_empty() {

@@ -1,7 +1,46 @@
 //! CSV documents built in memory through the `csv` crate, so every CSV the
 //! tool writes quotes its cells the same way (RFC 4180: a cell holding a
-//! comma, a quote or a line break is quoted, quotes doubled) and ends its
-//! lines with `\n`.
+//! comma, a quote or a line break is quoted, quotes doubled), ends its
+//! lines with `\n`, and neutralises cells a spreadsheet would run as a
+//! formula (see [`safe_cell`]).
+
+use std::borrow::Cow;
+
+/// Whether a spreadsheet would read a cell starting with `c` as a formula
+/// (OWASP's list: `=`, `+`, `-`, `@`, tab, carriage return).
+fn formula_start(c: char) -> bool {
+    matches!(c, '=' | '+' | '-' | '@' | '\t' | '\r')
+}
+
+/// Whether `s` needs the guard: its first character after any leading
+/// `'` starts a formula, and it is not a plain number (`-0.5` stays as it
+/// is: a spreadsheet reads it as the number it is).
+fn needs_guard(s: &str) -> bool {
+    s.trim_start_matches('\'').starts_with(formula_start) && s.parse::<f64>().is_err()
+}
+
+/// A text cell (an image key, a class or model name) as written into a CSV:
+/// a cell that a spreadsheet would run as a formula (`=cmd|' calc'!A1`,
+/// `+1+1`, `@SUM(A1)`, a leading tab) gets a leading `'`, as OWASP
+/// advises, so Excel and LibreOffice show it as text. A cell that already
+/// starts with `'` before such a character gets one more, so that
+/// [`cell_text`] gives back exactly what was written, whatever it was.
+pub(crate) fn safe_cell(s: &str) -> Cow<'_, str> {
+    if needs_guard(s) {
+        Cow::Owned(format!("'{s}"))
+    } else {
+        Cow::Borrowed(s)
+    }
+}
+
+/// The text of a cell written by [`safe_cell`]: one leading `'` removed
+/// where the guard added it.
+pub(crate) fn cell_text(s: &str) -> &str {
+    match s.strip_prefix('\'') {
+        Some(rest) if needs_guard(rest) => rest,
+        _ => s,
+    }
+}
 
 /// A CSV document under construction: a header, then rows.
 pub(crate) struct CsvDoc {
@@ -37,6 +76,14 @@ impl CsvDoc {
 }
 
 fn write<S: AsRef<[u8]>>(out: &mut csv::Writer<Vec<u8>>, cells: impl IntoIterator<Item = S>) {
+    // Every cell through the formula guard: numbers pass unchanged.
+    let cells: Vec<Vec<u8>> = cells
+        .into_iter()
+        .map(|c| match std::str::from_utf8(c.as_ref()) {
+            Ok(s) => safe_cell(s).into_owned().into_bytes(),
+            Err(_) => c.as_ref().to_vec(),
+        })
+        .collect();
     // A flexible writer into memory has no failure mode (no I/O, no record
     // length check).
     if out.write_record(cells).is_err() {
@@ -53,6 +100,32 @@ pub(crate) fn cell(v: Option<f64>) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn formula_cells_are_neutralised_and_read_back_exactly() {
+        for (text, written) in [
+            ("=cmd|' calc'!A1", "'=cmd|' calc'!A1"),
+            ("+1+1", "'+1+1"),
+            ("-2+3", "'-2+3"),
+            ("@SUM(A1)", "'@SUM(A1)"),
+            ("\tx", "'\tx"),
+            ("\rx", "'\rx"),
+            ("'=x", "''=x"),
+            ("''@x", "'''@x"),
+            ("-0.5", "-0.5"),
+            ("+1", "+1"),
+            ("-1.0", "-1.0"),
+            ("'quoted'", "'quoted'"),
+            ("a=b", "a=b"),
+            ("", ""),
+        ] {
+            assert_eq!(safe_cell(text), written, "{text:?}");
+            assert_eq!(cell_text(written), text, "{written:?}");
+        }
+        let mut d = CsvDoc::new(["image", "v"]);
+        d.row(["=1+1", "-0.25"]);
+        assert_eq!(d.finish(), "image,v\n'=1+1,-0.25\n");
+    }
 
     #[test]
     fn quotes_only_what_needs_quoting() {

@@ -16,7 +16,7 @@ pub use bins::{bins_csv, bins_json, bins_table};
 pub(crate) use compare::latex_escape;
 pub use compare::{compare_csv, compare_json, compare_latex, compare_markdown, compare_text};
 pub use confusion::{confusion_csv, confusion_json};
-pub(crate) use csv_doc::{CsvDoc, cell as csv_cell_of};
+pub(crate) use csv_doc::{CsvDoc, cell as csv_cell_of, cell_text, safe_cell};
 pub use json::{RunInfo, summary_json};
 #[doc(hidden)]
 pub use numbers::percent;

@@ -576,6 +576,65 @@ const ROWS: &[Row] = &[
             "m.csv",
         ],
     },
+    // ---- --mean-classes with numeric class names ----
+    Row {
+        name: "--mean-classes 1 where class 2 is named 1",
+        setup: |d| {
+            umd(d);
+            args(&[
+                "score",
+                "pred",
+                "gt",
+                "--class-names",
+                "0,2,1,3,4,5,6,7",
+                "--mean-classes",
+                "1",
+            ])
+        },
+        code: 2,
+        words: &[
+            "\"1\" is both class id 1 (named \"2\") and the name of class 2",
+            "id:1 or name:1",
+        ],
+    },
+    Row {
+        name: "--mean-classes name:1 where class 2 is named 1",
+        setup: |d| {
+            umd(d);
+            args(&[
+                "score",
+                "pred",
+                "gt",
+                "--class-names",
+                "0,2,1,3,4,5,6,7",
+                "--mean-classes",
+                "name:1",
+                "--format",
+                "json",
+            ])
+        },
+        code: 0,
+        words: &["\"mean_classes\": [\n    2\n  ]"],
+    },
+    Row {
+        name: "--mean-classes id:1 where class 2 is named 1",
+        setup: |d| {
+            umd(d);
+            args(&[
+                "score",
+                "pred",
+                "gt",
+                "--class-names",
+                "0,2,1,3,4,5,6,7",
+                "--mean-classes",
+                "id:1",
+                "--format",
+                "json",
+            ])
+        },
+        code: 0,
+        words: &["\"mean_classes\": [\n    1\n  ]"],
+    },
     // ---- class names ----
     Row {
         name: "a class name with a tab in --class-names-file",

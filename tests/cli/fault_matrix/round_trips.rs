@@ -325,3 +325,76 @@ fn npy_descriptors_without_a_byte_order_mark_read_as_numpy_does() {
     // Class 1: predicted at columns 1, 2; annotated at column 1.
     assert!(out.contains("\n1,class1,0.5,0.5,1,"), "{out}");
 }
+
+#[test]
+fn keys_and_names_that_look_like_formulas_are_neutralised_and_read_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let keys = [
+        "=cmd|' calc'!A1",
+        "+1+1",
+        "@SUM(A1)",
+        "-2+3",
+        "'=y",
+        "-1",
+        "\tz",
+    ];
+    for (i, key) in keys.iter().enumerate() {
+        for side in ["pred", "gt"] {
+            let last = if side == "gt" || i % 2 == 0 { 1 } else { 0 };
+            gray_png(
+                &d.join(side).join(format!("{key}.png")),
+                &[vec![0, 1], vec![1, last]],
+            );
+        }
+    }
+    let classes = ["--class-names", "bg,=HYPERLINK(\"x\")"];
+    let mut score = vec!["score", "pred", "gt", "-q", "--worst", "10"];
+    score.extend(classes);
+    score.extend([
+        "--json",
+        "s.json",
+        "--per-image",
+        "p.csv",
+        "--per-image-legacy",
+        "l.csv",
+        "--confusion",
+        "c.csv",
+    ]);
+    ok_in(d, &score);
+    // No cell of any CSV starts a formula (a number such as -1 is a number).
+    for file in ["p.csv", "l.csv", "c.csv"] {
+        let mut r = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .from_path(d.join(file))
+            .unwrap();
+        for rec in r.records() {
+            for cell in rec.unwrap().iter() {
+                let live = cell.starts_with(['=', '+', '-', '@', '\t', '\r'])
+                    && cell.parse::<f64>().is_err();
+                assert!(!live, "{file}: the cell {cell:?} is a live formula");
+            }
+        }
+    }
+    // aggregate reads every key and name back exactly.
+    for file in ["p.csv", "l.csv"] {
+        let mut agg = vec!["aggregate", file, "-q", "--worst", "10", "--json", "a.json"];
+        if file == "l.csv" {
+            agg.extend(classes);
+        }
+        ok_in(d, &agg);
+        let (mut a, mut s) = (json_of(d, "a.json"), json_of(d, "s.json"));
+        if file == "l.csv" {
+            // The legacy layout names images by file name, extension included.
+            for (v, strip) in [(&mut a, ".png"), (&mut s, "")] {
+                let text = v["worst"].to_string().replace(strip, "");
+                v["worst"] = serde_json::from_str(&text).unwrap();
+            }
+        }
+        assert_eq!(a, s, "{file}");
+    }
+    let p = std::fs::read_to_string(d.join("p.csv")).unwrap();
+    assert!(p.contains("\n'=cmd|' calc'!A1,bg,"), "{p}");
+    assert!(p.contains("''=y,bg,") && p.contains("\n-1,bg,"), "{p}");
+}
