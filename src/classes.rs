@@ -212,7 +212,13 @@ impl ClassSet {
             if n.trim().is_empty() {
                 return Err(Error::Config(format!("class {i} has an empty name")));
             }
-            if let Some(c) = n.chars().find(|c| c.is_control()) {
+            // Control characters break the table layout; bidirectional
+            // controls (U+202A–U+202E, U+2066–U+2069) reorder what a
+            // terminal or a spreadsheet shows.
+            let hidden = |c: &char| {
+                c.is_control() || matches!(c, '\u{202A}'..='\u{202E}' | '\u{2066}'..='\u{2069}')
+            };
+            if let Some(c) = n.chars().find(hidden) {
                 return Err(Error::Config(format!(
                     "class {i} ({n:?}) holds the control character {c:?}: class names are one line of text"
                 )));
@@ -393,7 +399,15 @@ mod tests {
 
     #[test]
     fn control_characters_in_names_are_refused_and_files_are_read_in_the_library() {
-        for bad in ["a\nb", "a\tb", "a\rb", "\u{1b}[31m", "a\u{7f}"] {
+        for bad in [
+            "a\nb",
+            "a\tb",
+            "a\rb",
+            "\u{1b}[31m",
+            "a\u{7f}",
+            "a\u{202e}b",
+            "\u{2066}x",
+        ] {
             let e = ClassSet::named(vec!["bg".into(), bad.into()]).unwrap_err();
             assert!(e.to_string().contains("control character"), "{bad:?}: {e}");
         }

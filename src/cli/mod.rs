@@ -1,6 +1,17 @@
 //! The command line: clap definitions and one small module per subcommand.
 //! No maths lives here: each subcommand parses, calls the library, renders.
 
+/// Diagnostics on standard error are best-effort: std's `eprintln!` panics
+/// when stderr cannot be written (`2> /dev/full`, a closed terminal), which
+/// would abort with exit 101 a run whose outputs are fine. This one, in
+/// scope in every subcommand module below, drops the line instead.
+macro_rules! eprintln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let _ = writeln!(std::io::stderr(), $($arg)*);
+    }};
+}
+
 mod aggregate;
 mod common;
 mod compare;

@@ -647,7 +647,22 @@ const ROWS: &[Row] = &[
         words: &["n.txt", "control character '\\t'"],
     },
     Row {
-        name: "a class name with a newline in --class-names",
+        name: "a class name with a right-to-left override in --class-names",
+        setup: |d| {
+            umd(d);
+            args(&[
+                "score",
+                "pred",
+                "gt",
+                "--class-names",
+                "bg,a\u{202e}b,c,d,e,f,g,h",
+            ])
+        },
+        code: 2,
+        words: &["control character '\\u{202e}'"],
+    },
+    Row {
+        name: "a class name with an escape sequence in --class-names",
         setup: |d| {
             umd(d);
             args(&["score", "pred", "gt", "--class-names", "bg,a\u{1b}[31mred"])

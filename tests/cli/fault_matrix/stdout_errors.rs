@@ -124,3 +124,43 @@ fn a_closed_pipe_ends_the_output_quietly_with_exit_0() {
     }
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
+
+#[test]
+fn a_full_stderr_never_turns_a_run_into_a_panic() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    umd(d);
+    let full = || {
+        std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .unwrap()
+    };
+    // Progress lines and notes cannot be written: the run still succeeds.
+    let out = Command::new(bin())
+        .args(["score", "pred", "gt", "--preset", "umd", "--json", "s.json"])
+        .current_dir(d)
+        .stdout(Stdio::null())
+        .stderr(full())
+        .status()
+        .unwrap();
+    assert_eq!(out.code(), Some(0));
+    assert!(d.join("s.json").is_file());
+    // The error message cannot be written: the exit code still says it.
+    let out = Command::new(bin())
+        .args([
+            "score",
+            "pred",
+            "gt",
+            "--preset",
+            "umd",
+            "--label-map",
+            "no.csv",
+        ])
+        .current_dir(d)
+        .stdout(Stdio::null())
+        .stderr(full())
+        .status()
+        .unwrap();
+    assert_eq!(out.code(), Some(2));
+}
