@@ -287,15 +287,16 @@ impl WorstImages {
                 if list.images.is_empty() {
                     out.push_str("    none\n");
                 }
-                let width = list.images.iter().map(|i| i.key.len()).max().unwrap_or(0);
-                for im in &list.images {
+                let keys: Vec<String> = list.images.iter().map(|i| shown_key(&i.key)).collect();
+                let width = keys.iter().map(String::len).max().unwrap_or(0);
+                for (im, key) in list.images.iter().zip(&keys) {
                     let counts = im
                         .counts
                         .map(|c| format!("  tp {} fp {} fn {}", c.tp, c.fp, c.fn_))
                         .unwrap_or_default();
                     out.push_str(&format!(
                         "    {:<width$}  {:>6.2}{counts}\n",
-                        im.key,
+                        key,
                         100.0 * im.value
                     ));
                 }
@@ -303,4 +304,18 @@ impl WorstImages {
         }
         out
     }
+}
+
+/// An image key as the text lists show it: control characters (a line
+/// break or a tab in a file name) escaped, so each image stays on its line.
+fn shown_key(key: &str) -> String {
+    key.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_default().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
 }

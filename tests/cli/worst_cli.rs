@@ -162,3 +162,29 @@ fn worst_refuses_zero_and_absurd_k_before_reading() {
         .code(2)
         .stderr(predicate::str::contains("needs --metrics"));
 }
+
+#[test]
+fn a_key_with_a_line_break_stays_on_its_line_of_the_worst_list() {
+    let d = tempfile::tempdir().unwrap();
+    for side in ["pred", "gt"] {
+        let last = if side == "gt" { 1 } else { 0 };
+        crate::common::write_gray(
+            &d.path().join(side).join("a\nb\tc.png"),
+            &[vec![0, 1], vec![1, last]],
+        );
+    }
+    let out = affmetrics()
+        .arg("score")
+        .arg(d.path().join("pred"))
+        .arg(d.path().join("gt"))
+        .args(["--classes", "2", "--worst", "1", "-q"])
+        .assert()
+        .success()
+        .get_output()
+        .stdout
+        .clone();
+    let text = String::from_utf8(out).unwrap();
+    // Every line of the list is its own: the key is shown escaped.
+    assert!(text.contains("    a\\nb\\tc  "), "{text}");
+    assert!(!text.lines().any(|l| l.starts_with('b')), "{text}");
+}
