@@ -125,24 +125,31 @@ fn decode_png(bytes: &[u8], max_pixels: u64) -> std::result::Result<ImagePixels,
         return Err(ImageFailure::TooLarge(w, h));
     }
     let (color, depth) = reader.output_color_type();
-    // Row by row: memory follows the data the file delivers, whatever its
-    // header claims.
     let interlaced = reader.info().interlaced;
     let mut buf: Vec<u8> = Vec::new();
     let channels = color.samples() * if depth == BitDepth::Sixteen { 2 } else { 1 };
-    super::png_rows::read_rows(
-        &mut reader,
-        Path::new(""),
-        (w, h, channels),
-        interlaced,
-        &mut Vec::new(),
-        &mut buf,
-        |row, dst| dst.copy_from_slice(&row[..dst.len()]),
-    )
-    .map_err(|e| match e {
-        Error::Decode { reason, .. } => invalid(reason),
-        other => invalid(other),
-    })?;
+    let size = reader.output_buffer_size();
+    if let Some(size) = size.filter(|&s| s <= super::png_rows::WHOLE_FRAME_BYTES) {
+        buf.resize(size, 0);
+        let frame = reader.next_frame(&mut buf).map_err(invalid)?;
+        buf.truncate(frame.buffer_size());
+    } else {
+        // Row by row: memory follows the data the file delivers, whatever its
+        // header claims.
+        super::png_rows::read_rows(
+            &mut reader,
+            Path::new(""),
+            (w, h, channels),
+            interlaced,
+            &mut Vec::new(),
+            &mut buf,
+            |row, dst| dst.copy_from_slice(&row[..dst.len()]),
+        )
+        .map_err(|e| match e {
+            Error::Decode { reason, .. } => invalid(reason),
+            other => invalid(other),
+        })?;
+    }
     let shape = (h, w, color.samples());
     if depth == BitDepth::Sixteen {
         let samples = buf

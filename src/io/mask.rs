@@ -294,15 +294,37 @@ impl MaskReader {
         // Reuse the allocation of `out`: rows are appended as they arrive.
         let (mut samples, _) =
             std::mem::replace(out, Mask::zeros((0, 0))).into_raw_vec_and_offset();
-        super::png_rows::read_rows(
-            &mut reader,
-            path,
-            (width, height, 1),
-            interlaced,
-            &mut self.buf,
-            &mut samples,
-            |row, dst| unpack_row(row, depth, dst),
-        )?;
+        let size = reader.output_buffer_size();
+        if let Some(size) = size.filter(|&s| s <= super::png_rows::WHOLE_FRAME_BYTES) {
+            if interlaced {
+                // The decoder ORs the pixels of low-bit-depth interlaced passes
+                // into the buffer, so a reused buffer must start all zero.
+                self.buf.clear();
+            }
+            self.buf.resize(size, 0);
+            let frame = reader
+                .next_frame(&mut self.buf)
+                .map_err(|e| Error::decode(path, format!("corrupt or truncated PNG data: {e}")))?;
+            let line = frame.line_size;
+            let data = &self.buf[..frame.buffer_size()];
+            samples.resize(width * height, 0);
+            for (row, dst) in data
+                .chunks_exact(line)
+                .zip(samples.chunks_exact_mut(width.max(1)))
+            {
+                unpack_row(row, depth, dst);
+            }
+        } else {
+            super::png_rows::read_rows(
+                &mut reader,
+                path,
+                (width, height, 1),
+                interlaced,
+                &mut self.buf,
+                &mut samples,
+                |row, dst| unpack_row(row, depth, dst),
+            )?;
+        }
         *out = Array2::from_shape_vec((height, width), samples)
             .map_err(|e| Error::decode(path, format!("bad image shape: {e}")))?;
         Ok(format)
@@ -327,7 +349,7 @@ pub(super) fn is_png(path: &Path) -> bool {
 }
 
 /// Unpacks one PNG scanline of single-channel samples into `dst`.
-fn unpack_row(row: &[u8], depth: BitDepth, dst: &mut [u16]) {
+pub(super) fn unpack_row(row: &[u8], depth: BitDepth, dst: &mut [u16]) {
     match depth {
         BitDepth::Eight => {
             for (d, &s) in dst.iter_mut().zip(row) {

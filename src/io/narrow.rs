@@ -39,16 +39,32 @@ impl MaskReader {
             ..
         } = open;
         let (mut samples, _) = out.take_narrow().into_raw_vec_and_offset();
-        // One byte per pixel: each scanline is the row's labels.
-        super::png_rows::read_rows(
-            &mut reader,
-            path,
-            (width, height, 1),
-            interlaced,
-            self.scratch(),
-            &mut samples,
-            |row, dst| dst.copy_from_slice(&row[..dst.len()]),
-        )?;
+        let size = reader.output_buffer_size();
+        if let Some(size) = size.filter(|&s| s <= super::png_rows::WHOLE_FRAME_BYTES) {
+            if interlaced {
+                // Passes are ORed into the buffer (see `decode_opened`).
+                samples.clear();
+            }
+            samples.resize(size, 0);
+            let frame = reader
+                .next_frame(&mut samples)
+                .map_err(|e| Error::decode(path, format!("corrupt or truncated PNG data: {e}")))?;
+            // One byte per pixel: the rows are contiguous, `line == width`.
+            if frame.line_size != width {
+                return Err(Error::decode(path, "unexpected 8-bit row size"));
+            }
+            samples.truncate(width * height);
+        } else {
+            // One byte per pixel: each scanline is the row's labels.
+            super::png_rows::read_rows_u8(
+                &mut reader,
+                path,
+                (width, height),
+                interlaced,
+                self.scratch(),
+                &mut samples,
+            )?;
+        }
         *out = LabelMask::U8(
             Array2::from_shape_vec((height, width), samples)
                 .map_err(|e| Error::decode(path, format!("bad image shape: {e}")))?,

@@ -11,6 +11,12 @@ use png::{Adam7Info, InterlaceInfo};
 
 use crate::error::{Error, Result};
 
+/// Images whose decoded frame is at most this many bytes (64 MiB: a
+/// 5792 × 5792 16-bit mask) are decoded whole, in one call, as fast as the
+/// decoder goes; larger ones row by row. A header that lies about its size
+/// therefore costs at most this much before its data is found missing.
+pub(super) const WHOLE_FRAME_BYTES: usize = 64 << 20;
+
 /// The Adam7 passes: (x offset, y offset, x step, y step).
 const PASSES: [(usize, usize, usize, usize); 7] = [
     (0, 0, 8, 8),
@@ -84,6 +90,54 @@ pub(super) fn read_rows<R: BufRead + Seek, T: Copy + Default>(
     }
 }
 
+/// [`read_rows`] for scanlines that are the samples themselves (8-bit,
+/// one channel): each row is inflated straight into `out`, no copy.
+pub(super) fn read_rows_u8<R: BufRead + Seek>(
+    reader: &mut png::Reader<R>,
+    path: &Path,
+    (width, height): (usize, usize),
+    interlaced: bool,
+    scratch: &mut Vec<u8>,
+    out: &mut Vec<u8>,
+) -> Result<()> {
+    let copy = |row: &[u8], dst: &mut [u8]| dst.copy_from_slice(&row[..dst.len()]);
+    let line = u32::try_from(width)
+        .ok()
+        .and_then(|w| reader.output_line_size(w));
+    if interlaced || line != Some(width) {
+        return read_rows(
+            reader,
+            path,
+            (width, height, 1),
+            interlaced,
+            scratch,
+            out,
+            copy,
+        );
+    }
+    let bad =
+        |e: png::DecodingError| Error::decode(path, format!("corrupt or truncated PNG data: {e}"));
+    out.clear();
+    for y in 0..height {
+        let start = out.len();
+        out.resize(start + width, 0);
+        if reader.read_row(&mut out[start..]).map_err(bad)?.is_none() {
+            return Err(Error::decode(
+                path,
+                format!(
+                    "truncated PNG data: the header claims {width}x{height} pixels but the image data ends after {y} rows"
+                ),
+            ));
+        }
+    }
+    scratch.clear();
+    scratch.resize(width, 0);
+    match reader.read_row(scratch).map_err(bad)? {
+        None => Ok(()),
+        Some(_) => Err(Error::decode(path, "more PNG rows than the header claims")),
+    }
+}
+
 /// The interlaced case of [`read_rows`]: the samples of each pass, in the
 /// order the decoder delivers them (checked against the Adam7 order), then
 /// placed into the image.
@@ -145,4 +199,70 @@ fn read_passes<R: BufRead + Seek, T: Copy + Default>(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Decodes `path` row by row, as a header too large for the whole-frame
+    /// path would be.
+    fn by_rows(path: &Path) -> (Vec<u16>, Vec<u8>) {
+        let bytes = std::fs::read(path).unwrap();
+        let open = |b: &[u8]| {
+            let mut d = png::Decoder::new(std::io::Cursor::new(b.to_vec()));
+            d.set_transformations(png::Transformations::IDENTITY);
+            d.read_info().unwrap()
+        };
+        let mut reader = open(&bytes);
+        let info = reader.info();
+        let (w, h) = (info.width as usize, info.height as usize);
+        let (depth, interlaced) = (info.bit_depth, info.interlaced);
+        let (mut wide, mut scratch) = (Vec::new(), Vec::new());
+        read_rows(
+            &mut reader,
+            path,
+            (w, h, 1),
+            interlaced,
+            &mut scratch,
+            &mut wide,
+            |row, dst| super::super::mask::unpack_row(row, depth, dst),
+        )
+        .unwrap();
+        let mut narrow = Vec::new();
+        if depth == png::BitDepth::Eight {
+            let mut reader = open(&bytes);
+            read_rows_u8(
+                &mut reader,
+                path,
+                (w, h),
+                interlaced,
+                &mut scratch,
+                &mut narrow,
+            )
+            .unwrap();
+        }
+        (wide, narrow)
+    }
+
+    #[test]
+    fn row_by_row_decodes_every_depth_and_interlace_like_the_whole_frame() {
+        let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fixtures/png-depths");
+        let mut seen = 0;
+        for entry in std::fs::read_dir(&dir).unwrap() {
+            let path = entry.unwrap().path();
+            if path.extension().is_none_or(|e| e != "png") {
+                continue;
+            }
+            let whole = crate::io::MaskReader::new().read(&path).unwrap();
+            let (wide, narrow) = by_rows(&path);
+            assert_eq!(wide, whole.iter().copied().collect::<Vec<_>>(), "{path:?}");
+            if !narrow.is_empty() {
+                let as_u8: Vec<u8> = whole.iter().map(|&v| v as u8).collect();
+                assert_eq!(narrow, as_u8, "{path:?}");
+            }
+            seen += 1;
+        }
+        assert!(seen >= 20, "only {seen} fixtures");
+    }
 }
