@@ -8,6 +8,7 @@ mod helpers;
 mod interrupts;
 mod mutation;
 mod option_inputs;
+mod option_setups;
 mod png_depths;
 mod round_trips;
 mod stdout_errors;
