@@ -111,8 +111,12 @@ pub use dataset::{
     list_masks, pair_directories,
 };
 // Classes.
-pub use classes::{ADE20K, CHOC, CITYSCAPES, ClassSet, MAX_CLASSES, Preset, UMD};
-pub use labels::{LabelMap, LabelMapping, LabelTransform};
+pub use classes::{
+    ADE20K, CHOC, CITYSCAPES, ClassSet, MAX_CLASS_NAMES_BYTES, MAX_CLASSES, Preset, UMD,
+};
+pub use labels::{
+    LabelMap, LabelMapping, LabelRefusal, LabelTransform, MAX_LABEL_MAP_BYTES, RefusedLabel,
+};
 // Per-image measures.
 pub use metrics::{
     BfTolerance, BoundaryCounts, BoundaryMeasures, BoundaryParams, BoundaryWidth, SurfaceDistances,

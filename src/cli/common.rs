@@ -242,7 +242,9 @@ pub struct ClassArgs {
     #[arg(long, value_name = "ID")]
     pub ignore_index: Option<u16>,
     /// The classes that enter the means (ids or names, comma-separated), in
-    /// place of every class but the background.
+    /// place of every class but the background. `id:N` and `name:TEXT` say
+    /// which is meant; a bare item that is an id and also another class's
+    /// name is refused as ambiguous.
     #[arg(long, value_name = "A,B,…", value_delimiter = ',')]
     pub mean_classes: Option<Vec<String>>,
 }
@@ -328,16 +330,9 @@ impl ClassArgs {
         } else if let Some(names) = &c.class_names {
             ClassSet::named(names.iter().map(|s| s.trim().to_string()).collect())
         } else if let Some(file) = &c.class_names_file {
-            let names = read_class_names(file)?;
-            match ClassSet::named(names) {
-                Ok(set) => Ok(set),
-                Err(e) => {
-                    return Err(CliError::from(crate::Error::Format {
-                        path: file.clone(),
-                        reason: e.to_string(),
-                    }));
-                }
-            }
+            // A path argument that does not exist is exit 2 in every command.
+            check_inputs_exist(&[file])?;
+            ClassSet::named(ClassSet::read_names(file)?)
         } else {
             Ok(ClassSet::preset(c.preset.unwrap_or(PresetArg::Umd).into()))
         }
@@ -362,26 +357,18 @@ impl ClassArgs {
             Some(list) => {
                 let ids = list
                     .iter()
-                    .map(|item| {
-                        let item = item.trim();
-                        item.parse::<u16>()
-                            .ok()
-                            .filter(|&i| usize::from(i) < set.len())
-                            .or_else(|| {
-                                set.names().iter().position(|n| n == item).map(|i| i as u16)
-                            })
-                            .ok_or_else(|| {
-                                usage(format!(
-                                    "--mean-classes: {item:?} is neither a class id (0..={}) nor a class name",
-                                    set.len() - 1
-                                ))
-                            })
-                    })
+                    .map(|item| mean_class_id(&set, item.trim()))
                     .collect::<Result<Vec<u16>, CliError>>()?;
                 set.with_mean_classes(&ids)
                     .map_err(|e| usage(format!("--mean-classes: {e}")))
             }
         }
+    }
+
+    /// The files the class options read (`--class-names-file`), which the
+    /// output guard protects like every other input.
+    pub fn files(&self) -> impl Iterator<Item = &Path> {
+        self.choice.class_names_file.as_deref().into_iter()
     }
 
     /// The preset given, if any.
@@ -390,38 +377,32 @@ impl ClassArgs {
     }
 }
 
-/// Reads `--class-names-file`: a JSON list of strings (`.json`) or one name
-/// per line (surrounding blanks trimmed; blank lines at the end ignored).
-fn read_class_names(path: &Path) -> Result<Vec<String>, CliError> {
-    let text = std::fs::read_to_string(path).map_err(|e| crate::Error::io(path, e))?;
-    let bad = |reason: String| {
-        CliError::from(crate::Error::Format {
-            path: path.to_path_buf(),
-            reason,
-        })
+/// The class id an item of `--mean-classes` names: `id:N`, `name:TEXT`, or
+/// a bare id or name. A bare item that is both an id and the name of
+/// another class (`1` when class 2 is named "1") is ambiguous and refused.
+fn mean_class_id(set: &ClassSet, item: &str) -> Result<u16, CliError> {
+    let by_id = |s: &str| {
+        s.parse::<u16>()
+            .ok()
+            .filter(|&i| usize::from(i) < set.len())
     };
-    let is_json = path
-        .extension()
-        .is_some_and(|e| e.eq_ignore_ascii_case("json"));
-    if is_json {
-        let names: Vec<String> = serde_json::from_str(&text)
-            .map_err(|e| bad(format!("expected a JSON list of class names: {e}")))?;
-        return Ok(names.into_iter().map(|n| n.trim().to_string()).collect());
+    let by_name = |s: &str| set.names().iter().position(|n| n == s).map(|i| i as u16);
+    let (id, name) = match (item.strip_prefix("id:"), item.strip_prefix("name:")) {
+        (Some(s), _) => (by_id(s.trim()), None),
+        (_, Some(s)) => (None, by_name(s.trim())),
+        _ => (by_id(item), by_name(item)),
+    };
+    match (id, name) {
+        (Some(i), Some(n)) if i != n => Err(usage(format!(
+            "--mean-classes: {item:?} is both class id {i} (named {:?}) and the name of class {n}: write id:{i} or name:{item}",
+            set.name(usize::from(i))
+        ))),
+        (Some(i), _) | (None, Some(i)) => Ok(i),
+        (None, None) => Err(usage(format!(
+            "--mean-classes: {item:?} is neither a class id (0..={}) nor a class name",
+            set.len() - 1
+        ))),
     }
-    let mut names: Vec<String> = text.lines().map(|l| l.trim().to_string()).collect();
-    while names.last().is_some_and(String::is_empty) {
-        names.pop();
-    }
-    if let Some(i) = names.iter().position(String::is_empty) {
-        return Err(bad(format!(
-            "line {} is blank: one class name per line, in id order",
-            i + 1
-        )));
-    }
-    if names.is_empty() {
-        return Err(bad("no class names".into()));
-    }
-    Ok(names)
 }
 
 /// How predictions pair with annotations: shared by the commands that pair
@@ -877,7 +858,6 @@ pub fn write_outputs(
     others: Vec<crate::io::AtomicFile>,
     stdout_doc: Option<Vec<u8>>,
 ) -> Result<bool, CliError> {
-    use std::io::Write;
     let (format, table, json) = (output.format, output.table(), output.json.as_deref());
     let mut files = others;
     let to_stdout = json.is_some_and(is_stdout);
@@ -886,10 +866,8 @@ pub fn write_outputs(
         files.push(new_output(p, text.as_bytes())?);
     }
     crate::io::commit_all(files)?;
-    let mut out = std::io::stdout().lock();
-    // A closed pipe (e.g. `| head`) is not an error worth reporting.
     if let Some(doc) = stdout_doc {
-        let _ = out.write_all(&doc);
+        super::paths::print_stdout(&doc)?;
         return Ok(false);
     }
     // `--json -`: the JSON document takes standard output, instead of the table.
@@ -899,7 +877,7 @@ pub fn write_outputs(
         format.into()
     };
     let text = crate::report::render(summary, format, table, info);
-    let _ = out.write_all(text.as_bytes());
+    super::paths::print_stdout(text.as_bytes())?;
     Ok(!to_stdout)
 }
 

@@ -48,6 +48,12 @@ pub struct LabelArgs {
 }
 
 impl LabelArgs {
+    /// The files these options read (`--label-map`), which the output guard
+    /// protects like every other input.
+    pub fn files(&self) -> impl Iterator<Item = &std::path::Path> {
+        self.label_map.as_deref().into_iter()
+    }
+
     /// The transforms for each side, and what the run's config records of
     /// them (`None` when nothing is remapped, so that such runs keep their
     /// config unchanged).
@@ -67,7 +73,11 @@ impl LabelArgs {
             }
         };
         let map = match &self.label_map {
-            Some(p) => Some(LabelMap::read(p, self.label_map_strict)?),
+            Some(p) => {
+                // A path argument that does not exist is exit 2 in every command.
+                super::common::check_inputs_exist(&[p])?;
+                Some(LabelMap::read(p, self.label_map_strict)?)
+            }
             None => None,
         };
         if reduce_ignore.is_none() && map.is_none() {

@@ -253,14 +253,12 @@ pub fn render(
 
 /// Commits the files, then writes the stdout document or `text`.
 fn finish_outputs(out: Outputs, text: Option<String>) -> Result<(), CliError> {
-    use std::io::Write;
     crate::io::commit_all(out.files)?;
-    let mut stdout = std::io::stdout().lock();
-    // A closed pipe (e.g. `| head`) is not an error worth reporting.
+    // A write error is exit 1; a closed pipe (`| head`) ends quietly.
     if let Some(doc) = out.stdout {
-        let _ = stdout.write_all(&doc);
+        super::paths::print_stdout(&doc)?;
     } else if let Some(t) = text {
-        let _ = stdout.write_all(t.as_bytes());
+        super::paths::print_stdout(t.as_bytes())?;
     }
     Ok(())
 }

@@ -5,7 +5,7 @@ use std::io::Write;
 use crate::classes::ClassSet;
 use crate::error::{Error, Result};
 use crate::evaluate::ImageRecord;
-use crate::report::python_float;
+use crate::report::{python_float, safe_cell};
 
 fn io_err(e: std::io::Error) -> Error {
     Error::io("<per-image output>", e)
@@ -86,7 +86,8 @@ impl<W: Write> LongCsvWriter<W> {
                     text(d.map(|d| d.assd)),
                 ]
             });
-            let row = [rec.key.as_str(), name.as_str()]
+            let (key, name) = (safe_cell(&rec.key), safe_cell(name));
+            let row = [&*key, &*name]
                 .into_iter()
                 .chain(cells.iter().map(String::as_str))
                 .chain(boundary.iter().flatten().map(String::as_str));
@@ -150,7 +151,7 @@ impl<W: Write> LegacyCsvWriter<W> {
             Some((dirs, _)) => format!("{dirs}/{file}"),
             None => file,
         };
-        let mut cells = vec![name];
+        let mut cells = vec![safe_cell(&name).into_owned()];
         let missing = python_float(-1.0);
         for c in 0..self.classes {
             match rec.counts.as_ref().map(|v| v[c]) {

@@ -144,7 +144,7 @@ impl<W: Write> SodCsvWriter<W> {
         let f = |v: f64| v.to_string();
         self.out
             .write_record([
-                rec.key.clone(),
+                crate::report::safe_cell(&rec.key).into_owned(),
                 f(s.mae),
                 f(s.smeasure),
                 s.wfmeasure.map(f).unwrap_or_default(),

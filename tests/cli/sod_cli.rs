@@ -552,3 +552,28 @@ fn plot_pr_refuses_a_bad_curves_file_and_an_output_on_its_input() {
     assert_eq!(out.status.code(), Some(2));
     assert_eq!(std::fs::read(&a).unwrap(), before);
 }
+
+/// The per-image CSV of `sod` neutralises an image key a spreadsheet would
+/// run as a formula, as every other CSV writer does (it wrote it verbatim).
+#[test]
+fn sod_per_image_keys_are_safe_csv_cells() {
+    let dir = tempfile::tempdir().unwrap();
+    let rows = [vec![0u8, 255, 255], vec![0, 0, 255]];
+    for side in ["gt", "pred"] {
+        write_gray(&dir.path().join(side).join("=cmd.png"), &rows);
+    }
+    let csv = dir.path().join("per_image.csv");
+    let out = sod(dir.path())
+        .arg("--per-image")
+        .arg(&csv)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let row = text.lines().nth(1).unwrap();
+    assert!(row.starts_with("'=cmd,"), "{text}");
+}

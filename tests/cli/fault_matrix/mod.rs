@@ -7,5 +7,8 @@ mod cases;
 mod helpers;
 mod interrupts;
 mod mutation;
+mod option_inputs;
+mod option_setups;
 mod png_depths;
 mod round_trips;
+mod stdout_errors;
