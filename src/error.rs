@@ -61,7 +61,8 @@ pub enum Error {
     /// A setting is inconsistent (e.g. a background id outside the class range).
     #[error("{0}")]
     Config(String),
-    /// The user interrupted the run (Ctrl-C); no output file was written.
+    /// The run was interrupted (Ctrl-C, SIGTERM or SIGHUP); no output file was
+    /// written.
     #[error("interrupted: no output file was written")]
     Interrupted,
     /// A saved file (CSV, JSON state) is malformed.

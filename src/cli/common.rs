@@ -36,7 +36,7 @@ impl CliError {
                     Some(crate::Error::Interrupted)
                 ) =>
             {
-                130
+                interrupt_exit_code()
             }
             CliError::Data(_) => 1,
             CliError::Usage(_) => 2,
@@ -746,21 +746,60 @@ pub fn new_output(path: &Path, bytes: &[u8]) -> Result<crate::io::AtomicFile, Cl
 
 static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
-/// Installs the Ctrl-C handler: the first Ctrl-C asks the running command to
-/// stop at the next batch boundary (its temporary files are removed and no
-/// output is committed); a second one removes the temporary files and
-/// staging folders still open and exits at once.
+/// The exit code of the first stopping signal received: 130 (Ctrl-C,
+/// SIGINT), 143 (SIGTERM) or 129 (SIGHUP), the shells' `128 + signal`; 0
+/// until one arrives.
+static STOP_EXIT_CODE: std::sync::atomic::AtomicU8 = std::sync::atomic::AtomicU8::new(0);
+
+/// Installs the handlers of Ctrl-C (SIGINT) and, on Unix, of SIGTERM and
+/// SIGHUP (a scheduler's time limit or preemption, `timeout`, `docker stop`,
+/// a closed terminal), all handled alike: the first signal asks the running
+/// command to stop at the next batch boundary (its temporary files are
+/// removed and no output is committed); a second one removes the temporary
+/// files and staging folders still open and exits at once. The exit code is
+/// `128 + signal` of the first one: 130, 143 or 129.
 pub fn install_interrupt_handler() {
     crate::stats::set_cancel_flag(&INTERRUPTED);
-    let _ = ctrlc::set_handler(|| {
-        if INTERRUPTED.swap(true, std::sync::atomic::Ordering::SeqCst) {
-            crate::io::remove_temporaries();
-            std::process::exit(130);
+    let _ = ctrlc::set_handler(|| on_stop_signal(130));
+    #[cfg(unix)]
+    {
+        use signal_hook::consts::{SIGHUP, SIGTERM};
+        if let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGTERM, SIGHUP]) {
+            let _ = std::thread::Builder::new()
+                .name("affmetrics-signals".into())
+                .spawn(move || {
+                    for signal in signals.forever() {
+                        // 143 and 129: both signal numbers are below 128.
+                        on_stop_signal(128 + signal as u8);
+                    }
+                });
         }
-    });
+    }
 }
 
-/// `Err(Interrupted)` once Ctrl-C was pressed.
+/// A stopping signal arrived (`code` = its exit code): the first one records
+/// its code, then raises the flag the commands poll; a second one cleans up
+/// and exits with the first one's code.
+fn on_stop_signal(code: u8) {
+    use std::sync::atomic::Ordering::SeqCst;
+    match STOP_EXIT_CODE.compare_exchange(0, code, SeqCst, SeqCst) {
+        Ok(_) => INTERRUPTED.store(true, SeqCst),
+        Err(first) => {
+            crate::io::remove_temporaries();
+            std::process::exit(i32::from(first));
+        }
+    }
+}
+
+/// The exit code of an interrupted run: that of the signal that stopped it.
+fn interrupt_exit_code() -> u8 {
+    match STOP_EXIT_CODE.load(std::sync::atomic::Ordering::SeqCst) {
+        0 => 130,
+        code => code,
+    }
+}
+
+/// `Err(Interrupted)` once Ctrl-C, SIGTERM or SIGHUP arrived.
 pub fn check_interrupt() -> Result<(), crate::Error> {
     if INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst) {
         Err(crate::Error::Interrupted)

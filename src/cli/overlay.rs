@@ -250,11 +250,13 @@ pub fn run(args: OverlayArgs) -> Result<(), CliError> {
                 &opts,
                 |pair, picture| {
                     let target = staging.path().join(format!("{}.png", pair.key));
-                    if let Some(dir) = target.parent() {
-                        std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir, e))?;
-                    }
                     let png = picture.to_png().map_err(|e| crate::Error::io(&target, e))?;
-                    crate::io::write_atomic(&target, &png)?;
+                    crate::io::write_in_temporary(|| {
+                        if let Some(dir) = target.parent() {
+                            std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir, e))?;
+                        }
+                        crate::io::write_atomic(&target, &png)
+                    })?;
                     bar.inc(1);
                     Ok(())
                 },

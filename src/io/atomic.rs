@@ -192,7 +192,11 @@ impl Drop for Unregister {
 impl Drop for AtomicFile {
     fn drop(&mut self) {
         if let Sink::Temp(w, _) = &self.sink {
-            super::leftovers::unregister(w.get_ref().path());
+            // Removed before it is forgotten, so that an exit in between (a
+            // second signal) still finds it registered and removes it.
+            let path = w.get_ref().path();
+            let _ = std::fs::remove_file(path);
+            super::leftovers::unregister(path);
         }
     }
 }

@@ -9,7 +9,8 @@
 //! run on another node writing into the same shared folder.
 
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Mutex, PoisonError, RwLock};
 
 /// Live temporary paths of this process (files and folders).
 static LIVE: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
@@ -131,10 +132,35 @@ pub(crate) fn unregister(path: &Path) {
     }
 }
 
-/// Removes every live temporary file and folder of this process. Meant for
-/// an exit that skips destructors (a second Ctrl-C): nothing half-written is
+/// Held, shared, while a file is written into a temporary folder (see
+/// [`write_in_temporary`]); [`remove_temporaries`] takes it alone.
+static WRITING: RwLock<()> = RwLock::new(());
+
+/// Set by [`remove_temporaries`]: no more writes into temporary folders.
+static CLOSED: AtomicBool = AtomicBool::new(false);
+
+/// Runs `write`, which writes one file into a temporary folder of this
+/// process (a staging folder), unless [`remove_temporaries`] ran already
+/// (then it is [`Error::Interrupted`](crate::Error::Interrupted) and
+/// nothing is written). [`remove_temporaries`] waits for writes under way,
+/// so no file (nor the parent folders a write creates) can appear in a
+/// temporary folder after it was removed.
+pub fn write_in_temporary<T>(write: impl FnOnce() -> crate::Result<T>) -> crate::Result<T> {
+    let _shared = WRITING.read().unwrap_or_else(PoisonError::into_inner);
+    if CLOSED.load(Ordering::SeqCst) {
+        return Err(crate::Error::Interrupted);
+    }
+    write()
+}
+
+/// Removes every live temporary file and folder of this process, after the
+/// writes into them under way have ended; later writes through
+/// [`write_in_temporary`] are refused. Meant for an exit that skips
+/// destructors (a second Ctrl-C or SIGTERM): nothing half-written is
 /// left behind.
 pub fn remove_temporaries() {
+    let _alone = WRITING.write().unwrap_or_else(PoisonError::into_inner);
+    CLOSED.store(true, Ordering::SeqCst);
     let paths = match LIVE.lock() {
         Ok(mut live) => std::mem::take(&mut *live),
         Err(_) => return,

@@ -16,7 +16,7 @@ pub use image::{
     ImageFormat, ImagePixels, decode_image, decode_image_limited, encode_image, is_image_file,
     read_image,
 };
-pub use leftovers::{host_tag, remove_temporaries};
+pub use leftovers::{host_tag, remove_temporaries, write_in_temporary};
 pub(crate) use leftovers::{owned_prefix, register, remove_stale, unregister};
 pub use mask::{Mask, MaskReader, is_mask_file, read_mask};
 pub(crate) use narrow::LabelMask;

@@ -99,10 +99,12 @@ fn slash_name(rel: &Path) -> String {
 /// atomicity; it is not fsynced (that costs ≈ 4 ms per file, i.e. most of the
 /// run time of a 10,000-file set).
 fn write_file(target: &Path, bytes: &[u8]) -> Result<()> {
-    if let Some(dir) = target.parent() {
-        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
-    }
-    std::fs::write(target, bytes).map_err(|e| Error::io(target, e))
+    crate::io::write_in_temporary(|| {
+        if let Some(dir) = target.parent() {
+            std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, e))?;
+        }
+        std::fs::write(target, bytes).map_err(|e| Error::io(target, e))
+    })
 }
 
 /// Reads one item, rescales it to every factor and writes the results under

@@ -150,8 +150,11 @@ impl Staging {
 
     /// Removes the staged files.
     pub fn abandon(self) {
-        crate::io::unregister(self.dir.path());
-        drop(self.dir);
+        // Removed before it is forgotten, so that an exit during the
+        // removal (a second signal) still finds it registered and finishes.
+        let path = self.dir.path().to_path_buf();
+        let _ = self.dir.close();
+        crate::io::unregister(&path);
     }
 }
 

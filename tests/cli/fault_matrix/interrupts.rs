@@ -1,6 +1,8 @@
 //! What an interrupted run leaves: `kill -9` at several moments of `score`
 //! and `rescale` (no torn output, inputs unchanged, the next run cleans up
-//! and gives the same bytes), and a double Ctrl-C (no temporary file left).
+//! and gives the same bytes), a double Ctrl-C (no temporary file left), and
+//! SIGTERM, SIGHUP and SIGINT sent to `score`, `overlay` and `rescale`
+//! mid-run (each stops cleanly with `128 + signal`, leaving nothing).
 
 use std::path::Path;
 use std::process::{Command, Stdio};
@@ -332,4 +334,118 @@ fn an_output_through_a_bind_mount_of_an_input_is_refused() {
     let _ = Command::new("umount").arg("bm").current_dir(d).status();
     assert_eq!(codes, vec![2, 2, 2]);
     assert_eq!(snapshot(&d.join("gt")), before);
+}
+
+/// Starts `cmd` in `d`, waits until its temporary files or staging folder
+/// exist (so the run is caught mid-way, not before or after), sends it each
+/// of `signals` (names for `kill -s`), and checks that it exits with `code`,
+/// leaving no temporary file, no staging folder and none of `outputs`.
+fn stop_mid_run(d: &Path, cmd: &[&str], signals: &[&str], code: i32, outputs: &[&str]) {
+    let mut child = spawn(d, cmd);
+    let started = std::time::Instant::now();
+    while leftovers(d).is_empty() {
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("{cmd:?} ended ({status}) before its temporary files were seen");
+        }
+        assert!(
+            started.elapsed() < Duration::from_secs(60),
+            "{cmd:?} never started"
+        );
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let pid = child.id().to_string();
+    for signal in signals {
+        let sent = Command::new("kill").args(["-s", signal, &pid]).status();
+        assert!(sent.unwrap().success(), "kill -s {signal}");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(code), "{cmd:?} after {signals:?}");
+    assert!(
+        leftovers(d).is_empty(),
+        "left after {signals:?}: {:?}",
+        leftovers(d)
+    );
+    for o in outputs {
+        assert!(!d.join(o).exists(), "{o} was written after {signals:?}");
+    }
+}
+
+/// Each way a run is stopped, and the exit code it must give: one signal
+/// (stop at the next batch), and two (clean up and exit at once, with the
+/// first signal's code).
+const STOPS: [(&[&str], i32); 5] = [
+    (&["TERM"], 143),
+    (&["HUP"], 129),
+    (&["INT"], 130),
+    (&["TERM", "TERM"], 143),
+    (&["HUP", "INT"], 129),
+];
+
+#[test]
+fn sigterm_and_sighup_stop_score_like_ctrl_c() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    big_umd(d, 25);
+    std::fs::create_dir_all(d.join("out")).unwrap();
+    let cmd = [
+        "score",
+        "pred",
+        "gt",
+        "--preset",
+        "umd",
+        "--jobs",
+        "1",
+        "-q",
+        "--json",
+        "out/s.json",
+        "--per-image",
+        "out/pi.csv",
+        "--save-state",
+        "out/state.json",
+    ];
+    for (signals, code) in STOPS {
+        stop_mid_run(
+            d,
+            &cmd,
+            signals,
+            code,
+            &["out/s.json", "out/pi.csv", "out/state.json"],
+        );
+    }
+}
+
+#[test]
+fn sigterm_and_sighup_stop_overlay_like_ctrl_c() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    big_umd(d, 25);
+    let cmd = [
+        "overlay", "pred", "gt", "--preset", "umd", "--jobs", "1", "-q", "--out", "ov",
+    ];
+    for (signals, code) in STOPS {
+        stop_mid_run(d, &cmd, signals, code, &["ov"]);
+    }
+}
+
+#[test]
+fn sigterm_and_sighup_stop_rescale_like_ctrl_c() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    big_umd(d, 25);
+    let cmd = [
+        "rescale",
+        "--factors",
+        "0.5,2",
+        "--masks",
+        "gt",
+        "--out",
+        "out",
+        "--jobs",
+        "1",
+        "-q",
+    ];
+    for (signals, code) in STOPS {
+        stop_mid_run(d, &cmd, signals, code, &["out"]);
+    }
 }
