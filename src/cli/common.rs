@@ -751,6 +751,10 @@ static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBoo
 /// until one arrives.
 static STOP_EXIT_CODE: std::sync::atomic::AtomicU8 = std::sync::atomic::AtomicU8::new(0);
 
+/// How many stopping signals arrived (counted in the signal handler).
+#[cfg(unix)]
+static STOP_SIGNALS: std::sync::atomic::AtomicU8 = std::sync::atomic::AtomicU8::new(0);
+
 /// Installs the handlers of Ctrl-C (SIGINT) and, on Unix, of SIGTERM and
 /// SIGHUP (a scheduler's time limit or preemption, `timeout`, `docker stop`,
 /// a closed terminal), all handled alike: the first signal asks the running
@@ -760,35 +764,55 @@ static STOP_EXIT_CODE: std::sync::atomic::AtomicU8 = std::sync::atomic::AtomicU8
 /// `128 + signal` of the first one: 130, 143 or 129.
 pub fn install_interrupt_handler() {
     crate::stats::set_cancel_flag(&INTERRUPTED);
-    let _ = ctrlc::set_handler(|| on_stop_signal(130));
     #[cfg(unix)]
     {
-        use signal_hook::consts::{SIGHUP, SIGTERM};
-        if let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGTERM, SIGHUP]) {
+        use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+        use std::sync::atomic::Ordering::SeqCst;
+        for signal in [SIGINT, SIGTERM, SIGHUP] {
+            // 130, 143, 129: the three signal numbers are below 128.
+            let code = 128 + signal as u8;
+            // SAFETY: the action only touches atomics, which is
+            // async-signal-safe. It records which signal came first, in the
+            // order they arrived (the thread below may see them later, or
+            // coalesced).
+            let _ = unsafe {
+                signal_hook::low_level::register(signal, move || {
+                    let _ = STOP_EXIT_CODE.compare_exchange(0, code, SeqCst, SeqCst);
+                    let _ = STOP_SIGNALS.fetch_update(SeqCst, SeqCst, |n| n.checked_add(1));
+                })
+            };
+        }
+        if let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) {
             let _ = std::thread::Builder::new()
                 .name("affmetrics-signals".into())
                 .spawn(move || {
-                    for signal in signals.forever() {
-                        // 143 and 129: both signal numbers are below 128.
-                        on_stop_signal(128 + signal as u8);
+                    for _ in signals.forever() {
+                        if STOP_SIGNALS.load(SeqCst) >= 2 {
+                            stop_now();
+                        }
+                        INTERRUPTED.store(true, SeqCst);
                     }
                 });
         }
     }
+    #[cfg(not(unix))]
+    let _ = ctrlc::set_handler(|| {
+        use std::sync::atomic::Ordering::SeqCst;
+        if STOP_EXIT_CODE
+            .compare_exchange(0, 130, SeqCst, SeqCst)
+            .is_err()
+        {
+            stop_now();
+        }
+        INTERRUPTED.store(true, SeqCst);
+    });
 }
 
-/// A stopping signal arrived (`code` = its exit code): the first one records
-/// its code, then raises the flag the commands poll; a second one cleans up
-/// and exits with the first one's code.
-fn on_stop_signal(code: u8) {
-    use std::sync::atomic::Ordering::SeqCst;
-    match STOP_EXIT_CODE.compare_exchange(0, code, SeqCst, SeqCst) {
-        Ok(_) => INTERRUPTED.store(true, SeqCst),
-        Err(first) => {
-            crate::io::remove_temporaries();
-            std::process::exit(i32::from(first));
-        }
-    }
+/// The second stopping signal: removes the temporary files and staging
+/// folders still open and exits with the first signal's code.
+fn stop_now() -> ! {
+    crate::io::remove_temporaries();
+    std::process::exit(i32::from(interrupt_exit_code()));
 }
 
 /// The exit code of an interrupted run: that of the signal that stopped it.
