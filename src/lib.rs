@@ -140,7 +140,9 @@ pub use per_image::{
     read_per_image_csv,
 };
 // Shard states.
-pub use state::{RunSources, STATE_FORMAT, STATE_VERSION, SavedState, ShardSet, merge_states};
+pub use state::{
+    RunSources, STATE_FORMAT, STATE_VERSION, SavedState, ShardSet, StateMerger, merge_states,
+};
 // Scale studies.
 pub use occupancy::{BoxStats, ObjectSet, Whiskers, object_pixels, occupancy};
 pub use rescale::{

@@ -303,8 +303,11 @@ fn json_reason(e: &serde_json::Error) -> String {
     }
 }
 
-/// Settings that are paths: `preds/`, `preds` and `/abs/preds` name the
-/// same folder.
+/// Settings that are paths: provenance, not identity. States that record
+/// their fingerprints ([`RunSources`]) merge whatever these say (the same
+/// set mounted elsewhere, a moved folder, a scratch copy); older states
+/// without them merge only when these name the same folder (`preds/`,
+/// `preds` and `/abs/preds` do).
 const PATH_SETTINGS: [&str; 2] = ["pred_dir", "gt_dir"];
 
 /// A path setting in a comparable form: absolute and resolved when it
@@ -324,8 +327,13 @@ fn normal_path(v: &serde_json::Value) -> serde_json::Value {
     serde_json::json!(clean)
 }
 
-/// The first setting in which two configs differ, by name.
-fn differing_setting(a: &serde_json::Value, b: &serde_json::Value) -> Option<String> {
+/// The first setting in which two configs differ, by name; the path
+/// settings are compared only when `compare_paths`.
+fn differing_setting(
+    a: &serde_json::Value,
+    b: &serde_json::Value,
+    compare_paths: bool,
+) -> Option<String> {
     let (Some(a), Some(b)) = (a.as_object(), b.as_object()) else {
         return (a != b).then(|| "settings".to_string());
     };
@@ -335,7 +343,7 @@ fn differing_setting(a: &serde_json::Value, b: &serde_json::Value) -> Option<Str
     for k in keys {
         let (x, y) = (a.get(k), b.get(k));
         let same = if PATH_SETTINGS.contains(&k.as_str()) {
-            x.map(normal_path) == y.map(normal_path)
+            !compare_paths || x.map(normal_path) == y.map(normal_path)
         } else {
             x == y
         };
@@ -348,131 +356,191 @@ fn differing_setting(a: &serde_json::Value, b: &serde_json::Value) -> Option<Str
     None
 }
 
-/// Merges states of the same run (same classes and settings). States must
-/// cover disjoint shards (a shard counted twice is refused, also through
-/// nested merges); unless `allow_partial`, together they must cover every
-/// shard. The result of merging partial merges equals the one-run result
-/// bit for bit; a partial result keeps the set of shards it covers.
+/// Merges states of the same run: the same classes and settings, and the
+/// same data, told by content (the fingerprints of the annotations,
+/// `input_sha256`, and of the predictions, [`RunSources::pred_sha256`]), not
+/// by the folders it was read from. States must cover disjoint shards (a
+/// shard counted twice is refused, also through nested merges); unless
+/// `allow_partial`, together they must cover every shard. The result of
+/// merging partial merges equals the one-run result bit for bit; a partial
+/// result keeps the set of shards it covers. See [`StateMerger`] to merge
+/// states one at a time as they are read.
 pub fn merge_states(
     states: &[(std::path::PathBuf, SavedState)],
     allow_partial: bool,
 ) -> Result<SavedState> {
-    let Some((first_path, first)) = states.first() else {
-        return Err(Error::Config("no state files to merge".into()));
-    };
-    let mut merged = first.clone();
-    // Which file holds each shard (for the overlap message).
-    let count = first.shards.as_ref().map(|s| s.count);
-    let mut owner: std::collections::BTreeMap<usize, &std::path::Path> = Default::default();
-    for (path, s) in states {
-        let differ = |what: String| {
-            Error::Config(format!(
-                "{} and {} were made with different {what}; only states of the same run merge",
-                first_path.display(),
-                path.display()
-            ))
+    let mut merger = StateMerger::new();
+    for (path, state) in states {
+        merger.add(path, state)?;
+    }
+    merger.finish(allow_partial)
+}
+
+/// Merges states one at a time, checking each as it is added (the rules of
+/// [`merge_states`]): memory holds the running sum and which shards are
+/// covered, never the states added, however many.
+///
+/// The merged state keeps the settings of the first state added, its paths
+/// included (they are provenance: where that shard was read).
+#[derive(Debug, Default)]
+pub struct StateMerger {
+    /// The running sum, from the first state added.
+    merged: Option<SavedState>,
+    /// The files added, in order (for messages).
+    paths: Vec<std::path::PathBuf>,
+    /// Which added file holds each shard (an index into `paths`).
+    owner: std::collections::BTreeMap<usize, usize>,
+    /// The added file holding the whole set, if any.
+    whole: Option<usize>,
+}
+
+impl StateMerger {
+    /// A merger holding nothing yet.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Checks `state` (read from `path`) against the states added before
+    /// and adds it to the running sum.
+    pub fn add(&mut self, path: &Path, state: &SavedState) -> Result<()> {
+        let index = self.paths.len();
+        let Some(first) = &self.merged else {
+            self.paths.push(path.to_path_buf());
+            self.claim_shards(index, state)?;
+            self.merged = Some(state.clone());
+            return Ok(());
         };
-        if s.classes != first.classes {
-            return Err(differ("classes".into()));
-        }
-        if let Some(what) = differing_setting(&first.config, &s.config) {
-            return Err(differ(format!("settings: {what}")));
-        }
-        if let (Some(a), Some(b)) = (&first.sources, &s.sources) {
-            if a.gt_dir != b.gt_dir {
-                return Err(differ(format!(
-                    "annotation folders ({} vs {})",
-                    a.gt_dir.display(),
-                    b.gt_dir.display()
-                )));
-            }
-            if a.pred_dir != b.pred_dir || a.pred_sha256 != b.pred_sha256 {
-                return Err(differ(format!(
-                    "predictions ({} vs {}{}): shards of two models",
-                    a.pred_dir.display(),
-                    b.pred_dir.display(),
-                    if a.pred_dir == b.pred_dir {
-                        ", whose files changed between the runs"
-                    } else {
-                        ""
-                    }
-                )));
-            }
-        }
-        let fingerprint = |x: &SavedState| x.extra.get("input_sha256").cloned();
-        if fingerprint(s) != fingerprint(first) {
-            return Err(differ(
-                "test sets (their input fingerprints, input_sha256, differ: other annotation files)"
-                    .into(),
-            ));
-        }
-        if s.total_pairs != first.total_pairs {
-            return Err(differ(format!(
-                "test sets ({} vs {} pairs)",
-                first.total_pairs, s.total_pairs
-            )));
-        }
-        if s.shards.as_ref().map(|x| x.count) != count {
-            let show = |c: Option<usize>| c.map_or("no sharding".into(), |n| format!("{n} shards"));
-            return Err(differ(format!(
-                "shard counts ({} vs {})",
-                show(count),
-                show(s.shards.as_ref().map(|x| x.count))
-            )));
-        }
-        match &s.shards {
-            Some(set) => {
-                for &k in &set.covered {
-                    if let Some(&other) = owner.get(&k) {
-                        if other == path.as_path() {
-                            return Err(Error::Config(format!(
-                                "{} appears more than once: merging would count shard {k}/{} twice",
-                                path.display(),
-                                set.count
-                            )));
-                        }
-                        return Err(Error::Config(format!(
-                            "shard {k}/{} is in both {} and {}: merging would count its images twice",
-                            set.count,
-                            other.display(),
-                            path.display()
-                        )));
-                    }
-                    owner.insert(k, path);
-                }
-            }
-            None if states.len() > 1 => {
-                return Err(Error::Config(format!(
-                    "{} holds the whole set, so merging it with {} would count images twice",
-                    path.display(),
-                    if path == first_path {
-                        states[1].0.display()
-                    } else {
-                        first_path.display()
-                    }
-                )));
-            }
-            None => {}
-        }
-        if !std::ptr::eq(s, first) {
+        check_same_run(&self.paths[0], first, path, state)?;
+        self.paths.push(path.to_path_buf());
+        self.claim_shards(index, state)?;
+        if let Some(merged) = self.merged.as_mut() {
             merged
                 .accumulator
-                .checked_merge(&s.accumulator)
+                .checked_merge(&state.accumulator)
                 .map_err(|reason| Error::format(path, reason))?;
         }
+        Ok(())
     }
-    if let Some(n) = count {
-        let covered: Vec<usize> = owner.keys().copied().collect();
-        let set = ShardSet { count: n, covered };
-        if !set.is_complete() && !allow_partial {
-            return Err(Error::Config(format!(
-                "missing shard(s) {} (use --allow-partial to merge what is there)",
-                set.missing_summary()
+
+    /// Records the shards of the state `index`, refusing any counted before.
+    fn claim_shards(&mut self, index: usize, state: &SavedState) -> Result<()> {
+        let path = &self.paths[index];
+        let whole_error = |whole: &Path, other: &Path| {
+            Error::Config(format!(
+                "{} holds the whole set, so merging it with {} would count images twice",
+                whole.display(),
+                other.display()
+            ))
+        };
+        if let Some(w) = self.whole {
+            return Err(whole_error(&self.paths[w], path));
+        }
+        let Some(set) = &state.shards else {
+            if index > 0 {
+                return Err(whole_error(path, &self.paths[0]));
+            }
+            self.whole = Some(index);
+            return Ok(());
+        };
+        for &k in &set.covered {
+            if let Some(&other) = self.owner.get(&k) {
+                let other = &self.paths[other];
+                if other == path {
+                    return Err(Error::Config(format!(
+                        "{} appears more than once: merging would count shard {k}/{} twice",
+                        path.display(),
+                        set.count
+                    )));
+                }
+                return Err(Error::Config(format!(
+                    "shard {k}/{} is in both {} and {}: merging would count its images twice",
+                    set.count,
+                    other.display(),
+                    path.display()
+                )));
+            }
+            self.owner.insert(k, index);
+        }
+        Ok(())
+    }
+
+    /// The merged state: an error when nothing was added, or when shards
+    /// are missing and not `allow_partial`.
+    pub fn finish(self, allow_partial: bool) -> Result<SavedState> {
+        let Some(mut merged) = self.merged else {
+            return Err(Error::Config("no state files to merge".into()));
+        };
+        if let Some(n) = merged.shards.as_ref().map(|s| s.count) {
+            let covered: Vec<usize> = self.owner.keys().copied().collect();
+            let set = ShardSet { count: n, covered };
+            if !set.is_complete() && !allow_partial {
+                return Err(Error::Config(format!(
+                    "missing shard(s) {} (use --allow-partial to merge what is there)",
+                    set.missing_summary()
+                )));
+            }
+            merged.shards = (!set.is_complete()).then_some(set);
+        }
+        merged.version = STATE_VERSION;
+        merged.affmetrics_version = env!("CARGO_PKG_VERSION").to_string();
+        Ok(merged)
+    }
+}
+
+/// Checks that `state` (from `path`) is of the same run as `first` (from
+/// `first_path`): classes, settings, data (by fingerprint) and shard count.
+fn check_same_run(
+    first_path: &Path,
+    first: &SavedState,
+    path: &Path,
+    state: &SavedState,
+) -> Result<()> {
+    let differ = |what: String| {
+        Error::Config(format!(
+            "{} and {} were made with different {what}; only states of the same run merge",
+            first_path.display(),
+            path.display()
+        ))
+    };
+    if state.classes != first.classes {
+        return Err(differ("classes".into()));
+    }
+    // Without the prediction fingerprint (older states) the folders are all
+    // that tells two models apart.
+    let fingerprinted = first.sources.is_some() && state.sources.is_some();
+    if let Some(what) = differing_setting(&first.config, &state.config, !fingerprinted) {
+        return Err(differ(format!("settings: {what}")));
+    }
+    if let (Some(a), Some(b)) = (&first.sources, &state.sources) {
+        if a.pred_sha256 != b.pred_sha256 {
+            return Err(differ(format!(
+                "predictions ({} vs {}, other files: their fingerprints, pred_sha256, differ): shards of two models, or of predictions that changed between the runs",
+                a.pred_dir.display(),
+                b.pred_dir.display(),
             )));
         }
-        merged.shards = (!set.is_complete()).then_some(set);
     }
-    merged.version = STATE_VERSION;
-    merged.affmetrics_version = env!("CARGO_PKG_VERSION").to_string();
-    Ok(merged)
+    let fingerprint = |x: &SavedState| x.extra.get("input_sha256").cloned();
+    if fingerprint(state) != fingerprint(first) {
+        return Err(differ(
+            "test sets (their input fingerprints, input_sha256, differ: other annotation files)"
+                .into(),
+        ));
+    }
+    if state.total_pairs != first.total_pairs {
+        return Err(differ(format!(
+            "test sets ({} vs {} pairs)",
+            first.total_pairs, state.total_pairs
+        )));
+    }
+    let count = |x: &SavedState| x.shards.as_ref().map(|s| s.count);
+    if count(state) != count(first) {
+        let show = |c: Option<usize>| c.map_or("no sharding".into(), |n| format!("{n} shards"));
+        return Err(differ(format!(
+            "shard counts ({} vs {})",
+            show(count(first)),
+            show(count(state))
+        )));
+    }
+    Ok(())
 }

@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 
 use crate::report::RunInfo;
-use crate::state::{SavedState, merge_states};
+use crate::state::{SavedState, StateMerger};
 
 use super::common::{
     AverageArgs, CliError, Outputs, SummaryOutputArgs, check_outputs, split_outputs, write_outputs,
@@ -15,9 +15,12 @@ use super::confusion::ConfusionArgs;
 /// Merge the partial states written by `score --shard K/N --save-state FILE`.
 ///
 /// The result (table, JSON) is identical, bit for bit, to a single run over
-/// the whole set: counts are integers and F-beta sums are exact. States made
-/// with different classes or settings are refused, and so is an incomplete
-/// set of shards unless `--allow-partial`.
+/// the whole set: counts are integers and F-beta sums are exact. States are
+/// read one at a time (memory: one state and the running sum, however many).
+/// States of other data (told by the files' fingerprints, not their
+/// folders: copies at other paths merge) or made with different classes or
+/// settings are refused, and so is an incomplete set of shards unless
+/// `--allow-partial`.
 #[derive(Debug, Args)]
 #[command(
     after_help = "Example:\n  for k in 1 2 3 4; do affmetrics score preds/ gt/ --preset umd --shard $k/4 \\\n      --save-state s$k.json; done\n  affmetrics merge s1.json s2.json s3.json s4.json --json summary.json"
@@ -54,22 +57,19 @@ pub fn run(args: MergeArgs) -> Result<(), CliError> {
     ])?;
     let inputs: Vec<&std::path::Path> = args.states.iter().map(PathBuf::as_path).collect();
     check_outputs(&outputs, &inputs)?;
-    let states = args
-        .states
-        .iter()
-        .map(|p| SavedState::load(p).map(|s| (p.clone(), s)))
-        .collect::<Result<Vec<_>, _>>()?;
-    if !args.quiet {
-        for (p, s) in &states {
-            if s.sources.is_none() {
-                eprintln!(
-                    "warning: {} does not record the folders it read (an older state): cannot check that the states are of one model",
-                    p.display()
-                );
-            }
+    // One state in memory at a time: read, checked, added, dropped.
+    let mut merger = StateMerger::new();
+    for path in &args.states {
+        let state = SavedState::load(path)?;
+        if state.sources.is_none() && !args.quiet {
+            eprintln!(
+                "warning: {} does not record the folders it read (an older state): cannot check that the states are of one model",
+                path.display()
+            );
         }
+        merger.add(path, &state)?;
     }
-    let merged = merge_states(&states, args.allow_partial)?;
+    let merged = merger.finish(args.allow_partial)?;
     let mut summary = merged.accumulator.finish(&merged.classes);
     if !args.average.over_images() {
         summary = summary.without_image_means();

@@ -10,6 +10,7 @@ mod fault_matrix;
 mod fbeta_parity;
 mod groups_cli;
 mod groups_golden;
+mod merge_content;
 mod occupancy_cli;
 #[cfg(feature = "plot")]
 mod overlay_cli;
