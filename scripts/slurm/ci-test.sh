@@ -21,6 +21,34 @@ log() { echo "ci-test.sh: $* (at ${SECONDS}s)"; }
 now() { date +%s.%N; }
 since() { awk -v a="$1" -v b="$(now)" 'BEGIN { printf "%.1f", b - a }'; }
 
+# 0. Which shard each task id gives (no Slurm needed): a stub prints the
+#    score arguments score-array.sh would run.
+stub=$(mktemp /tmp/affmetrics-stub.XXXXXX)
+printf '#!/bin/sh\necho "$@"\n' >"$stub"
+chmod +x "$stub"
+shard_of() { # ID COUNT MIN MAX [SHARDS] → the --shard argument, or "refused"
+    env AFFMETRICS="$stub" SLURM_ARRAY_TASK_ID="$1" SLURM_ARRAY_TASK_COUNT="$2" \
+        SLURM_ARRAY_TASK_MIN="$3" SLURM_ARRAY_TASK_MAX="$4" AFFMETRICS_SHARDS="${5:-}" \
+        SLURM_CPUS_PER_TASK=3 scripts/slurm/score-array.sh P G "$stub.d" 2>/dev/null \
+        | sed -n 's/.*--jobs 3 --shard \([0-9]*\/[0-9]*\) --save-state .*/\1/p' \
+        || echo refused
+}
+check_shard() { # EXPECTED ID COUNT MIN MAX [SHARDS]
+    local got
+    got=$(shard_of "${@:2}")
+    [ "$got" = "$1" ] || fail "score-array.sh with task ${*:2}: got '${got}', expected '$1'"
+}
+check_shard 3/4 3 4 1 4          # --array=1-4
+check_shard 1/4 0 4 0 3          # --array=0-3
+check_shard 4/4 3 4 0 3
+check_shard 2/8 2 8 1 8          # --array=1-8%2: the throttle changes nothing
+check_shard 3/4 3 1 3 3 4        # AFFMETRICS_SHARDS=4 sbatch --array=3
+check_shard refused 5 3 1 5      # --array=1,3,5 without AFFMETRICS_SHARDS
+check_shard refused 5 1 5 5 4    # shard 5 of 4
+check_shard refused x 4 1 4
+rm -rf "$stub" "$stub.d"
+log "score-array.sh maps task ids to shards"
+
 scripts/slurm/local-cluster.sh
 
 work=$(mktemp -d /tmp/affmetrics-slurm.XXXXXX)

@@ -64,6 +64,8 @@ is_count "${SLURM_CPUS_PER_TASK:-1}" || jobs=(--jobs 1)
 for a in "$@"; do
     case "$a" in
         --jobs | --jobs=* | -j | -j[0-9]*) jobs=() ;;
+        --shard | --shard=* | --save-state | --save-state=*)
+            die "$a: the script sets --shard and --save-state itself (from the array task and STATES_DIR)" ;;
     esac
 done
 
