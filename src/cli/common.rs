@@ -768,7 +768,13 @@ pub fn install_interrupt_handler() {
     {
         use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
         use std::sync::atomic::Ordering::SeqCst;
-        for signal in [SIGINT, SIGTERM, SIGHUP] {
+        // A signal the parent made us ignore stays ignored (`nohup` for
+        // SIGHUP, `cmd &` in a script for SIGINT).
+        let handled: Vec<i32> = [SIGINT, SIGTERM, SIGHUP]
+            .into_iter()
+            .filter(|&s| !is_ignored(s))
+            .collect();
+        for &signal in &handled {
             // 130, 143, 129: the three signal numbers are below 128.
             let code = 128 + signal as u8;
             // SAFETY: the action only touches atomics, which is
@@ -782,7 +788,7 @@ pub fn install_interrupt_handler() {
                 })
             };
         }
-        if let Ok(mut signals) = signal_hook::iterator::Signals::new([SIGINT, SIGTERM, SIGHUP]) {
+        if let Ok(mut signals) = signal_hook::iterator::Signals::new(&handled) {
             let _ = std::thread::Builder::new()
                 .name("affmetrics-signals".into())
                 .spawn(move || {
@@ -806,6 +812,18 @@ pub fn install_interrupt_handler() {
         }
         INTERRUPTED.store(true, SeqCst);
     });
+}
+
+/// Whether `signal` is ignored (its disposition inherited as `SIG_IGN`).
+#[cfg(unix)]
+fn is_ignored(signal: i32) -> bool {
+    // SAFETY: sigaction with no new action only reads the current one into
+    // `old`, a zeroed plain C struct.
+    unsafe {
+        let mut old: libc::sigaction = std::mem::zeroed();
+        libc::sigaction(signal, std::ptr::null(), &mut old) == 0
+            && old.sa_sigaction == libc::SIG_IGN
+    }
 }
 
 /// The second stopping signal: removes the temporary files and staging

@@ -449,3 +449,52 @@ fn sigterm_and_sighup_stop_rescale_like_ctrl_c() {
         stop_mid_run(d, &cmd, signals, code, &["out"]);
     }
 }
+
+#[test]
+fn a_sighup_ignored_by_the_parent_stays_ignored() {
+    // `nohup affmetrics score …`: the run must survive the terminal closing.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    big_umd(d, 25);
+    std::fs::create_dir_all(d.join("out")).unwrap();
+    let mut child = Command::new("nohup")
+        .arg(bin())
+        .args([
+            "score",
+            "pred",
+            "gt",
+            "--preset",
+            "umd",
+            "--jobs",
+            "1",
+            "-q",
+            "--per-image",
+            "out/pi.csv",
+        ])
+        .current_dir(d)
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let started = std::time::Instant::now();
+    while leftovers(d).is_empty() {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "ended before its temporaries were seen"
+        );
+        assert!(started.elapsed() < Duration::from_secs(60));
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let sent = Command::new("kill")
+        .args(["-s", "HUP", &child.id().to_string()])
+        .status();
+    assert!(sent.unwrap().success());
+    assert_eq!(
+        child.wait().unwrap().code(),
+        Some(0),
+        "SIGHUP stopped a nohup run"
+    );
+    assert!(d.join("out/pi.csv").exists());
+    assert!(leftovers(d).is_empty(), "left: {:?}", leftovers(d));
+}
