@@ -4,8 +4,9 @@
 # the running sum, whatever their number).
 #
 #   scripts/bench/merge_memory.sh [AFFMETRICS_BIN] [COUNT…]   # default: target/release/affmetrics 100 1000 10000
+#   CLASSES=151 scripts/bench/merge_memory.sh target/release/affmetrics 400   # ADE20K-sized states (~0.5 MB each)
 #
-# For each COUNT: a set of COUNT identical 3×2 pairs of a 3-class run, the
+# For each COUNT: a set of COUNT identical 3×2 pairs of a CLASSES-class run (3), the
 # state of shard 1/COUNT from `score --save-state`, copied into the states of
 # shards 2..COUNT (only the shard number differs), then
 # `/usr/bin/time -v affmetrics merge <COUNT states> --json …`; the merge is
@@ -31,8 +32,8 @@ for n in "${counts[@]}"; do
         ln "$work/mask.png" "$d/gt/$i.png"
         ln "$work/mask.png" "$d/pred/$i.png"
     done
-    "$bin" score "$d/pred" "$d/gt" --classes 3 -q --json "$d/one.json" >/dev/null
-    "$bin" score "$d/pred" "$d/gt" --classes 3 -q --shard "1/$n" --save-state "$d/s.json" >/dev/null
+    "$bin" score "$d/pred" "$d/gt" --classes "${CLASSES:-3}" -q --json "$d/one.json" >/dev/null
+    "$bin" score "$d/pred" "$d/gt" --classes "${CLASSES:-3}" -q --shard "1/$n" --save-state "$d/s.json" >/dev/null
     grep -q '"covered":\[1\]' "$d/s.json"
     for k in $(seq 1 "$n"); do
         sed "s/\"covered\":\[1\]/\"covered\":[$k]/" "$d/s.json" >"$d/states/$k.json"
