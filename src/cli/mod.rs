@@ -18,6 +18,7 @@ mod report;
 mod rescale;
 mod score;
 mod shell;
+mod signals;
 mod significance;
 mod sweep;
 mod worst;
@@ -87,7 +88,7 @@ pub fn main() -> std::process::ExitCode {
 
 /// Runs the parsed command line.
 pub fn run(cli: Cli) -> Result<(), CliError> {
-    common::install_interrupt_handler();
+    signals::install_interrupt_handler();
     match cli.command {
         Command::Score(args) => score::run(*args),
         Command::Aggregate(args) => aggregate::run(args),
