@@ -338,9 +338,15 @@ fn an_output_through_a_bind_mount_of_an_input_is_refused() {
 
 /// Starts `cmd` in `d`, waits until its temporary files or staging folder
 /// exist (so the run is caught mid-way, not before or after), sends it each
-/// of `signals` (names for `kill -s`), and checks that it exits with `code`,
+/// of `signals` (names for `kill -s`, `gap_ms` apart), and checks that it
+/// exits with `code`,
 /// leaving no temporary file, no staging folder and none of `outputs`.
-fn stop_mid_run(d: &Path, cmd: &[&str], signals: &[&str], code: i32, outputs: &[&str]) {
+fn stop_mid_run(
+    d: &Path,
+    cmd: &[&str],
+    (signals, gap_ms, code): (&[&str], u64, i32),
+    outputs: &[&str],
+) {
     let mut child = spawn(d, cmd);
     let started = std::time::Instant::now();
     while leftovers(d).is_empty() {
@@ -357,7 +363,7 @@ fn stop_mid_run(d: &Path, cmd: &[&str], signals: &[&str], code: i32, outputs: &[
     for signal in signals {
         let sent = Command::new("kill").args(["-s", signal, &pid]).status();
         assert!(sent.unwrap().success(), "kill -s {signal}");
-        std::thread::sleep(Duration::from_millis(2));
+        std::thread::sleep(Duration::from_millis(gap_ms));
     }
     let status = child.wait().unwrap();
     assert_eq!(status.code(), Some(code), "{cmd:?} after {signals:?}");
@@ -371,15 +377,17 @@ fn stop_mid_run(d: &Path, cmd: &[&str], signals: &[&str], code: i32, outputs: &[
     }
 }
 
-/// Each way a run is stopped, and the exit code it must give: one signal
-/// (stop at the next batch), and two (clean up and exit at once, with the
-/// first signal's code).
-const STOPS: [(&[&str], i32); 5] = [
-    (&["TERM"], 143),
-    (&["HUP"], 129),
-    (&["INT"], 130),
-    (&["TERM", "TERM"], 143),
-    (&["HUP", "INT"], 129),
+/// Each way a run is stopped (signals, milliseconds between them) and the
+/// exit code it must give: one signal (stop at the next batch), two at once
+/// (clean up and exit at once), and a different second signal once the
+/// first was surely delivered (the first one's code stays; two different
+/// signals both pending at once have no order).
+const STOPS: [(&[&str], u64, i32); 5] = [
+    (&["TERM"], 0, 143),
+    (&["HUP"], 0, 129),
+    (&["INT"], 0, 130),
+    (&["TERM", "TERM"], 2, 143),
+    (&["HUP", "INT"], 100, 129),
 ];
 
 #[test]
@@ -404,12 +412,11 @@ fn sigterm_and_sighup_stop_score_like_ctrl_c() {
         "--save-state",
         "out/state.json",
     ];
-    for (signals, code) in STOPS {
+    for stop in STOPS {
         stop_mid_run(
             d,
             &cmd,
-            signals,
-            code,
+            stop,
             &["out/s.json", "out/pi.csv", "out/state.json"],
         );
     }
@@ -423,8 +430,8 @@ fn sigterm_and_sighup_stop_overlay_like_ctrl_c() {
     let cmd = [
         "overlay", "pred", "gt", "--preset", "umd", "--jobs", "1", "-q", "--out", "ov",
     ];
-    for (signals, code) in STOPS {
-        stop_mid_run(d, &cmd, signals, code, &["ov"]);
+    for stop in STOPS {
+        stop_mid_run(d, &cmd, stop, &["ov"]);
     }
 }
 
@@ -445,8 +452,8 @@ fn sigterm_and_sighup_stop_rescale_like_ctrl_c() {
         "1",
         "-q",
     ];
-    for (signals, code) in STOPS {
-        stop_mid_run(d, &cmd, signals, code, &["out"]);
+    for stop in STOPS {
+        stop_mid_run(d, &cmd, stop, &["out"]);
     }
 }
 
