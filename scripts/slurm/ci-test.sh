@@ -99,12 +99,17 @@ log "4-task array + merge job: identical to one run"
 array=$(sbatch --parsable --array=1-2 --cpus-per-task=1 -o "$work/logs/term-%A_%a.out" \
     scripts/slurm/score-array.sh "$set_dir/pred" "$set_dir/gt" "$work/term" --preset umd -q --jobs 1)
 task="${array}_2"
-for _ in $(seq 600); do
-    [ "$(squeue -h -j "$task" -o %T 2>/dev/null)" = RUNNING ] && break
-    sleep 0.1
+# Caught once affmetrics itself runs (the job script execs it): its command
+# line is the only one naming that state file.
+pid=""
+for _ in $(seq 1200); do
+    pid=$(pgrep -f -- "--save-state $work/term/2.json" | head -n 1 || true)
+    [ -n "$pid" ] && [ "$(cat "/proc/$pid/comm" 2>/dev/null)" = affmetrics ] && break
+    pid=""
+    [ -e "$work/term/2.json" ] && fail "task $task ended before it was caught running (a faster machine: make the set larger)"
+    sleep 0.02
 done
-[ "$(squeue -h -j "$task" -o %T 2>/dev/null)" = RUNNING ] || fail "task $task never ran"
-sleep 0.5
+[ -n "$pid" ] || fail "task $task never ran"
 scancel --batch --signal=TERM "$task"
 wait_done "$array"
 exit_code=$(scontrol show job "$task" | sed -n 's/.*ExitCode=\([0-9:]*\).*/\1/p' | head -n 1)
