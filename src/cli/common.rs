@@ -12,6 +12,9 @@ use crate::report::Format;
 use crate::summary::MetricSet;
 use crate::{ClassSet, Preset};
 
+pub use super::signals::check_interrupt;
+use super::signals::interrupt_exit_code;
+
 pub use super::paths::{
     OutputSink, Outputs, Overlap, check_inputs_exist, check_outputs, input_reach, is_stdout,
     json_file, overlap, resolved, split_outputs,
@@ -36,7 +39,7 @@ impl CliError {
                     Some(crate::Error::Interrupted)
                 ) =>
             {
-                130
+                interrupt_exit_code()
             }
             CliError::Data(_) => 1,
             CliError::Usage(_) => 2,
@@ -889,31 +892,6 @@ pub fn new_output(path: &Path, bytes: &[u8]) -> Result<crate::io::AtomicFile, Cl
     f.write_all(bytes)
         .map_err(|e| CliError::from(crate::Error::io(path, e)))?;
     Ok(f)
-}
-
-static INTERRUPTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
-
-/// Installs the Ctrl-C handler: the first Ctrl-C asks the running command to
-/// stop at the next batch boundary (its temporary files are removed and no
-/// output is committed); a second one removes the temporary files and
-/// staging folders still open and exits at once.
-pub fn install_interrupt_handler() {
-    crate::stats::set_cancel_flag(&INTERRUPTED);
-    let _ = ctrlc::set_handler(|| {
-        if INTERRUPTED.swap(true, std::sync::atomic::Ordering::SeqCst) {
-            crate::io::remove_temporaries();
-            std::process::exit(130);
-        }
-    });
-}
-
-/// `Err(Interrupted)` once Ctrl-C was pressed.
-pub fn check_interrupt() -> Result<(), crate::Error> {
-    if INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst) {
-        Err(crate::Error::Interrupted)
-    } else {
-        Ok(())
-    }
 }
 
 /// The most worker threads `--jobs` accepts.

@@ -263,11 +263,13 @@ pub fn run(args: OverlayArgs) -> Result<(), CliError> {
                 &opts,
                 |pair, picture| {
                     let target = staging.path().join(file_of(&pair.key));
-                    if let Some(dir) = target.parent() {
-                        std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir, e))?;
-                    }
                     let png = picture.to_png().map_err(|e| crate::Error::io(&target, e))?;
-                    crate::io::write_atomic(&target, &png)?;
+                    crate::io::write_in_temporary(|| {
+                        if let Some(dir) = target.parent() {
+                            std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir, e))?;
+                        }
+                        crate::io::write_atomic(&target, &png)
+                    })?;
                     bar.inc(1);
                     Ok(())
                 },
@@ -279,7 +281,8 @@ pub fn run(args: OverlayArgs) -> Result<(), CliError> {
     let result = result.and_then(|()| match &ranked {
         Some((list, what)) => {
             let index = staging.path().join(WORST_INDEX);
-            crate::io::write_atomic(&index, worst_index_csv(list, what, &file_of).as_bytes())
+            let csv = worst_index_csv(list, what, &file_of);
+            crate::io::write_in_temporary(|| crate::io::write_atomic(&index, csv.as_bytes()))
         }
         None => Ok(()),
     });
