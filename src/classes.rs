@@ -69,8 +69,7 @@ pub const ADE20K: [&str; 150] = [
     "clock", "flag",
 ];
 
-/// The most classes a [`ClassSet`] may hold.
-pub const MAX_CLASSES: usize = 1024;
+pub use crate::metrics::MAX_CLASSES;
 
 /// The largest class name file read (1 MiB: 1024 names of up to a
 /// kilobyte each).
@@ -242,7 +241,8 @@ impl ClassSet {
     /// are checked as [`ClassSet::named`] checks them, with errors naming
     /// the file.
     pub fn read_names(path: &std::path::Path) -> Result<Vec<String>> {
-        let text = crate::io::read_user_text(path, MAX_CLASS_NAMES_BYTES, "class name file")?;
+        let text =
+            crate::user_text::read_user_text(path, MAX_CLASS_NAMES_BYTES, "class name file")?;
         let bad = |reason: String| Error::format(path, reason);
         let is_json = path
             .extension()

@@ -45,7 +45,7 @@ impl LabelMap {
     /// integers in `0..=65535`; an id listed twice is an error in every
     /// form. Only a regular file of at most [`MAX_LABEL_MAP_BYTES`] is read.
     pub fn read(path: &Path, strict: bool) -> Result<Self> {
-        let text = crate::io::read_user_text(path, MAX_LABEL_MAP_BYTES, "label map")?;
+        let text = crate::user_text::read_user_text(path, MAX_LABEL_MAP_BYTES, "label map")?;
         let bad = |reason: String| Error::Format {
             path: path.to_path_buf(),
             reason,

@@ -75,6 +75,7 @@ mod state;
 mod stats;
 mod summary;
 mod sweep;
+mod user_text;
 mod worst;
 
 pub mod sod;

@@ -10,7 +10,6 @@ mod narrow;
 mod npy;
 mod png_rows;
 mod table;
-mod text;
 
 pub use atomic::{AtomicFile, commit_all, write_atomic};
 pub use encode::{MaskFormat, PngMaskFormat, encode_mask, encode_npy, encode_png_mask};
@@ -27,7 +26,6 @@ pub use npy::{NpyFormat, parse_npy, parse_npy_with_format};
 #[cfg(test)]
 pub(crate) use table::text_file;
 pub(crate) use table::{CsvTable, table_number};
-pub(crate) use text::read_user_text;
 
 /// The default largest mask or image, in pixels, that is decoded: 2^28
 /// (e.g. 16384 × 16384), 512 MiB as 16-bit labels. A header that claims more

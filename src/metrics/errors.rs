@@ -82,12 +82,12 @@ pub(crate) fn same_size(pred: (usize, usize), gt: (usize, usize)) -> Result<(), 
 /// `Err(Invalid)` unless a class count lies in `1..=MAX_CLASSES` (the
 /// per-pair histogram has `(classes + 2)²` cells).
 pub(crate) fn class_count(classes: usize) -> Result<(), MeasureError> {
-    if (1..=crate::classes::MAX_CLASSES).contains(&classes) {
+    if (1..=MAX_CLASSES).contains(&classes) {
         Ok(())
     } else {
         Err(MeasureError::invalid(format!(
             "{classes} classes: the count must lie in 1..={}",
-            crate::classes::MAX_CLASSES
+            MAX_CLASSES
         )))
     }
 }
@@ -114,3 +114,7 @@ fn counts(offending: &[(u16, u64)]) -> String {
     }
     shown.join(", ")
 }
+
+/// The most classes a [`ClassSet`](crate::ClassSet) may hold (and every
+/// per-class accumulator).
+pub const MAX_CLASSES: usize = 1024;

@@ -10,7 +10,6 @@
 use ndarray::{Array2, ArrayView2};
 
 use super::errors::MeasureError;
-use super::fbeta::FbetaParams;
 
 /// `f64` machine epsilon, MATLAB's `eps`.
 const EPS: f64 = f64::EPSILON;
@@ -40,7 +39,7 @@ fn raw_kernel(size: usize, sigma: f64) -> Array2<f64> {
 /// assert!((k.sum() - 1.0).abs() < 1e-15);
 /// ```
 ///
-/// A side outside `1..=`[`FbetaParams::MAX_KERNEL_SIZE`] or a σ that is
+/// A side outside `1..=`[`MAX_KERNEL_SIZE`] or a σ that is
 /// not positive and finite is an error.
 pub fn gaussian_kernel(size: usize, sigma: f64) -> Result<Array2<f64>, MeasureError> {
     check_kernel(size, sigma, false)?;
@@ -99,10 +98,14 @@ fn factor_of(size: usize, sigma: f64) -> Option<Vec<f64>> {
     Some(g.into_iter().map(|v| v / sum).collect())
 }
 
+/// The largest side of a Gaussian kernel (a bound that keeps the 2-D
+/// kernel's allocation small whatever a caller asks).
+pub const MAX_KERNEL_SIZE: usize = 1001;
+
 /// The Gaussian kernel's domain: a side in `1..=MAX_KERNEL_SIZE` (odd when
 /// `odd`: a filter needs a centre), σ positive and finite.
 pub(crate) fn check_kernel(size: usize, sigma: f64, odd: bool) -> Result<(), MeasureError> {
-    let max = FbetaParams::MAX_KERNEL_SIZE;
+    let max = MAX_KERNEL_SIZE;
     if size == 0 || size > max || (odd && size % 2 == 0) {
         let parity = if odd { "odd, " } else { "" };
         return Err(MeasureError::invalid(format!(

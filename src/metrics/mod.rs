@@ -20,7 +20,7 @@ pub(crate) use boundary::{BoundaryBuffers, measure_boundary};
 pub(crate) use confusion::Histogram;
 pub use confusion::{ClassCounts, Confusion, class_counts};
 pub use edt::{DistanceMaps, DistanceTransform, distance_transform};
-pub use errors::{LabelError, MeasureError};
+pub use errors::{LabelError, MAX_CLASSES, MeasureError};
 pub(crate) use errors::{one_per_class, same_size};
 pub use exact_sum::ExactSum;
 pub use fbeta_means::FbetaMeans;

@@ -167,7 +167,7 @@ impl Default for FbetaParams {
 
 impl FbetaParams {
     /// The largest kernel side accepted (its 2-D form has `side²` weights).
-    pub const MAX_KERNEL_SIZE: usize = 1001;
+    pub const MAX_KERNEL_SIZE: usize = super::filter::MAX_KERNEL_SIZE;
 
     /// `Ok` when every parameter lies in its domain: β positive and at most
     /// `1e100` (as `--beta`), an odd kernel side in
