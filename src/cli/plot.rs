@@ -339,17 +339,25 @@ fn with_image_counts(labels: &[String], counts: &[Vec<usize>]) -> Vec<String> {
 }
 
 /// `NAME=FILE` or `FILE` (a file whose own name holds `=` stays a file).
-fn named_input(s: &str) -> (Option<String>, PathBuf) {
+/// `NAME=` with no file is a usage error saying so.
+fn named_input(s: &str) -> Result<(Option<String>, PathBuf), CliError> {
     match s.split_once('=') {
+        Some((m, "")) if !m.is_empty() && !Path::new(s).exists() => Err(usage(format!(
+            "{s:?}: give the file after the name (NAME=FILE)"
+        ))),
         Some((m, f)) if !m.is_empty() && !Path::new(s).exists() => {
-            (Some(m.to_string()), PathBuf::from(f))
+            Ok((Some(m.to_string()), PathBuf::from(f)))
         }
-        _ => (None, PathBuf::from(s)),
+        _ => Ok((None, PathBuf::from(s))),
     }
 }
 
 fn classes(a: ClassesPlot) -> Result<(), CliError> {
-    let named: Vec<(Option<String>, PathBuf)> = a.inputs.iter().map(|s| named_input(s)).collect();
+    let named: Vec<(Option<String>, PathBuf)> = a
+        .inputs
+        .iter()
+        .map(|s| named_input(s))
+        .collect::<Result<_, _>>()?;
     let inputs: Vec<&Path> = named.iter().map(|(_, p)| p.as_path()).collect();
     let target = a.figure.target(&inputs)?;
     let metric = Metric::from(a.metric);
@@ -365,10 +373,10 @@ fn bins(a: BinsPlot) -> Result<(), CliError> {
         .inputs
         .iter()
         .map(|s| {
-            let (name, path) = named_input(s);
-            (name.unwrap_or_else(|| label_of(&path)), path)
+            let (name, path) = named_input(s)?;
+            Ok((name.unwrap_or_else(|| label_of(&path)), path))
         })
-        .collect();
+        .collect::<Result<_, CliError>>()?;
     let paths: Vec<&Path> = inputs.iter().map(|(_, p)| p.as_path()).collect();
     let target = a.figure.target(&paths)?;
     let mut labels: Vec<String> = Vec::new();

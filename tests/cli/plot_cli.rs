@@ -378,6 +378,14 @@ fn plot_classes_takes_named_models() {
         .code(1)
         .stderr(predicate::str::contains("compare table"));
     assert!(!t.join("x.svg").exists());
+    // A name without a file says so (it said " does not exist").
+    for kind in ["classes", "bins"] {
+        affmetrics()
+            .args(["plot", kind, "CNN=", "-o", &s(&t.join("y.svg"))])
+            .assert()
+            .code(2)
+            .stderr(predicate::str::contains("give the file after the name"));
+    }
 }
 
 /// `rescale --factors …,1,…` writes `x1`, a copy of `original`: the
