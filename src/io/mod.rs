@@ -21,8 +21,8 @@ pub use leftovers::{host_tag, remove_temporaries, write_in_temporary};
 pub(crate) use leftovers::{owned_prefix, register, remove_stale, unregister};
 pub use mask::{Mask, MaskReader, is_mask_file, read_mask};
 pub(crate) use narrow::LabelMask;
-pub(crate) use npy::dict_value as npy_dict_value;
 pub use npy::{NpyFormat, parse_npy, parse_npy_with_format};
+pub(crate) use npy::{NpyHeader, parse_npy_header};
 #[cfg(test)]
 pub(crate) use table::text_file;
 pub(crate) use table::{CsvTable, table_number};

@@ -62,56 +62,13 @@ pub(crate) fn parse_npy_limited(
     bytes: &[u8],
     max_pixels: u64,
 ) -> Result<(Array2<u16>, NpyFormat), String> {
-    const MAGIC: &[u8] = b"\x93NUMPY";
-    if bytes.len() < 10 || &bytes[..6] != MAGIC {
-        return Err("not an NPY file (missing the \\x93NUMPY magic)".into());
-    }
-    let major = bytes[6];
-    let (header_len, start) = match major {
-        1 => (usize::from(u16::from_le_bytes([bytes[8], bytes[9]])), 10),
-        2 | 3 => {
-            if bytes.len() < 12 {
-                return Err("truncated NPY header".into());
-            }
-            let n = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]);
-            (n as usize, 12)
-        }
-        v => return Err(format!("unsupported NPY format version {v}")),
-    };
-    let header = bytes
-        .get(start..start + header_len)
-        .ok_or("truncated NPY header")?;
-    let header = std::str::from_utf8(header).map_err(|_| "NPY header is not text")?;
-    // NumPy's header is a Python dict literal, whose last repeated key wins;
-    // a header that names a key twice is refused rather than guessed.
-    for key in ["descr", "fortran_order", "shape"] {
-        let times = header.matches(&format!("'{key}'")).count()
-            + header.matches(&format!("\"{key}\"")).count();
-        if times > 1 {
-            return Err(format!(
-                "NPY header names '{key}' {times} times (NumPy would take the last, we would take the first): the file is corrupt"
-            ));
-        }
-    }
-    let descr = dict_value(header, "descr").ok_or("NPY header has no 'descr'")?;
-    let descr = descr.trim_matches(|c| c == '\'' || c == '"');
-    let fortran = dict_value(header, "fortran_order").ok_or("NPY header has no 'fortran_order'")?;
-    let fortran = match fortran.trim() {
-        "True" => true,
-        "False" => false,
-        other => return Err(format!("bad fortran_order {other:?} in NPY header")),
-    };
-    let shape = dict_value(header, "shape").ok_or("NPY header has no 'shape'")?;
-    let dims: Vec<usize> = shape
-        .trim_matches(|c| c == '(' || c == ')')
-        .split(',')
-        .map(str::trim)
-        .filter(|s| !s.is_empty())
-        .map(|s| {
-            s.parse::<usize>()
-                .map_err(|_| format!("bad shape {shape:?}"))
-        })
-        .collect::<Result<_, _>>()?;
+    let NpyHeader {
+        descr,
+        fortran,
+        dims,
+        data_start,
+    } = parse_npy_header(bytes)?;
+    let descr = descr.as_str();
     if dims.len() != 2 {
         return Err(format!(
             "NPY array has shape ({}), a label mask must be 2-D (height, width){}",
@@ -137,7 +94,7 @@ pub(crate) fn parse_npy_limited(
     if n as u64 > max_pixels {
         return Err(super::too_many_pixels(w, h, max_pixels));
     }
-    let data = &bytes[start + header_len..];
+    let data = &bytes[data_start..];
     let needed = n.checked_mul(size).ok_or("NPY shape too large")?;
     if data.len() < needed {
         return Err(format!(
@@ -189,6 +146,80 @@ pub(crate) fn parse_npy_limited(
             fortran_order: fortran,
         },
     ))
+}
+
+/// The parts of an NPY header both readers need: the dtype as written,
+/// the order, the shape, and where the data start.
+pub(crate) struct NpyHeader {
+    /// `descr`, quotes removed (`<u2`, `|b1`, …).
+    pub descr: String,
+    /// Whether the data are in column-major (Fortran) order.
+    pub fortran: bool,
+    /// The shape, as listed.
+    pub dims: Vec<usize>,
+    /// The offset of the first data byte.
+    pub data_start: usize,
+}
+
+/// Parses the magic, version and header dict of an NPY file: a key named
+/// twice and a `fortran_order` other than `True`/`False` are refused.
+pub(crate) fn parse_npy_header(bytes: &[u8]) -> Result<NpyHeader, String> {
+    const MAGIC: &[u8] = b"\x93NUMPY";
+    if bytes.len() < 10 || &bytes[..6] != MAGIC {
+        return Err("not an NPY file (missing the \\x93NUMPY magic)".into());
+    }
+    let major = bytes[6];
+    let (header_len, start) = match major {
+        1 => (usize::from(u16::from_le_bytes([bytes[8], bytes[9]])), 10),
+        2 | 3 => {
+            if bytes.len() < 12 {
+                return Err("truncated NPY header".into());
+            }
+            let n = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]);
+            (n as usize, 12)
+        }
+        v => return Err(format!("unsupported NPY format version {v}")),
+    };
+    let header = bytes
+        .get(start..start + header_len)
+        .ok_or("truncated NPY header")?;
+    let header = std::str::from_utf8(header).map_err(|_| "NPY header is not text")?;
+    // NumPy's header is a Python dict literal, whose last repeated key wins;
+    // a header that names a key twice is refused rather than guessed.
+    for key in ["descr", "fortran_order", "shape"] {
+        let times = header.matches(&format!("'{key}'")).count()
+            + header.matches(&format!("\"{key}\"")).count();
+        if times > 1 {
+            return Err(format!(
+                "NPY header names '{key}' {times} times (NumPy would take the last, we would take the first): the file is corrupt"
+            ));
+        }
+    }
+    let descr = dict_value(header, "descr").ok_or("NPY header has no 'descr'")?;
+    let descr = descr.trim_matches(|c| c == '\'' || c == '"');
+    let fortran = dict_value(header, "fortran_order").ok_or("NPY header has no 'fortran_order'")?;
+    let fortran = match fortran.trim() {
+        "True" => true,
+        "False" => false,
+        other => return Err(format!("bad fortran_order {other:?} in NPY header")),
+    };
+    let shape = dict_value(header, "shape").ok_or("NPY header has no 'shape'")?;
+    let dims: Vec<usize> = shape
+        .trim_matches(|c| c == '(' || c == ')')
+        .split(',')
+        .map(str::trim)
+        .filter(|s| !s.is_empty())
+        .map(|s| {
+            s.parse::<usize>()
+                .map_err(|_| format!("bad shape {shape:?}"))
+        })
+        .collect::<Result<_, _>>()?;
+    Ok(NpyHeader {
+        descr: descr.to_string(),
+        fortran,
+        dims,
+        data_start: start + header_len,
+    })
 }
 
 #[derive(Clone, Copy)]

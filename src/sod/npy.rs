@@ -4,8 +4,6 @@
 
 use ndarray::{Array2, ShapeBuilder};
 
-use crate::io::npy_dict_value;
-
 /// What an NPY array holds.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum NpyKind {
@@ -108,40 +106,19 @@ struct Header {
 
 impl Header {
     fn parse(bytes: &[u8]) -> Result<Self, String> {
-        if bytes.len() < 10 || &bytes[..6] != b"\x93NUMPY" {
-            return Err("not an NPY file (missing the \\x93NUMPY magic)".into());
-        }
-        let (len, start): (usize, usize) = match bytes[6] {
-            1 => (usize::from(u16::from_le_bytes([bytes[8], bytes[9]])), 10),
-            2 | 3 if bytes.len() >= 12 => {
-                let n = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]);
-                (n as usize, 12)
-            }
-            2 | 3 => return Err("truncated NPY header".into()),
-            v => return Err(format!("unsupported NPY format version {v}")),
-        };
-        let text = bytes
-            .get(start..start.saturating_add(len))
-            .ok_or("truncated NPY header")?;
-        let text = std::str::from_utf8(text).map_err(|_| "NPY header is not text")?;
-        let field = |key: &str| {
-            npy_dict_value(text, key).ok_or_else(|| format!("NPY header has no '{key}'"))
-        };
-        let descr = field("descr")?
-            .trim_matches(|c| c == '\'' || c == '"')
-            .to_string();
-        let fortran = field("fortran_order")?.trim() == "True";
-        let shape = field("shape")?;
-        let dims: Vec<usize> = shape
-            .trim_matches(|c| c == '(' || c == ')')
-            .split(',')
-            .map(str::trim)
-            .filter(|s| !s.is_empty())
-            .map(|s| {
-                s.parse::<usize>()
-                    .map_err(|_| format!("bad shape {shape:?}"))
-            })
-            .collect::<Result<_, _>>()?;
+        let crate::io::NpyHeader {
+            descr,
+            fortran,
+            dims,
+            data_start,
+        } = crate::io::parse_npy_header(bytes)?;
+        let shape = format!(
+            "({})",
+            dims.iter()
+                .map(usize::to_string)
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
         let [h, w] = dims[..] else {
             return Err(format!(
                 "NPY array has shape {shape}: a soft map must be 2-D (height, width)"
@@ -157,7 +134,7 @@ impl Header {
             fortran,
             h,
             w,
-            data_start: start + len,
+            data_start,
         })
     }
 }

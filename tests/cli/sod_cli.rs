@@ -577,3 +577,33 @@ fn sod_per_image_keys_are_safe_csv_cells() {
     let row = text.lines().nth(1).unwrap();
     assert!(row.starts_with("'=cmd,"), "{text}");
 }
+
+/// The soft-map NPY reader shares the mask reader's header checks: a key
+/// named twice is refused (it took the first, NumPy the last), and so is a
+/// `fortran_order` that is neither True nor False (it read as False).
+#[test]
+fn sod_refuses_npy_headers_the_mask_reader_refuses() {
+    let data: Vec<u8> = [0.0f64, 0.5, 1.0, 0.0, 0.1, 1.0]
+        .iter()
+        .flat_map(|v| v.to_le_bytes())
+        .collect();
+    let twice = "{'descr': '<f8', 'fortran_order': False, 'shape': (3, 2), 'shape': (2, 3), }";
+    let odd = "{'descr': '<f8', 'fortran_order': Maybe, 'shape': (2, 3), }";
+    for (header, words) in [(twice, "'shape' 2 times"), (odd, "fortran_order")] {
+        let dir = dataset();
+        let mut h = header.to_string();
+        while (10 + h.len() + 1) % 64 != 0 {
+            h.push(' ');
+        }
+        h.push('\n');
+        let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+        bytes.extend((h.len() as u16).to_le_bytes());
+        bytes.extend(h.as_bytes());
+        bytes.extend(&data);
+        std::fs::write(dir.path().join("pred/a.npy"), bytes).unwrap();
+        let out = sod(dir.path()).output().unwrap();
+        assert_eq!(out.status.code(), Some(1), "{header}");
+        let err = String::from_utf8_lossy(&out.stderr);
+        assert!(err.contains("a.npy") && err.contains(words), "{err}");
+    }
+}
