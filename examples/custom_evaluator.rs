@@ -28,7 +28,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         },
         fbeta: Default::default(),
         occupancy: None,
-        max_pixels: affmetrics::DEFAULT_MAX_PIXELS,
+        max_pixels: affmetrics::io::DEFAULT_MAX_PIXELS,
         confusion_matrix: false,
         image_means: false,
         labels: Default::default(),

@@ -124,7 +124,7 @@ impl Preset {
     }
 
     /// Whether annotations are read with reduce-zero-label (see
-    /// [`LabelTransform::reduce_zero_label`](crate::LabelTransform::reduce_zero_label)).
+    /// [`LabelTransform::reduce_zero_label`](crate::labels::LabelTransform::reduce_zero_label)).
     pub fn reduce_zero_label(self) -> bool {
         self == Preset::Ade20k
     }

@@ -126,7 +126,7 @@ pub(crate) type ModelCells<'t> = (String, Vec<Option<&'t Cell>>);
 
 impl CompareTable {
     /// The rows of test set `name`, or of the first test set when `None`.
-    pub(crate) fn group(&self, name: Option<&str>) -> std::result::Result<&Group, String> {
+    pub fn group(&self, name: Option<&str>) -> std::result::Result<&Group, String> {
         match name {
             Some(name) => self
                 .groups
@@ -146,7 +146,7 @@ impl CompareTable {
     /// Per row of `group`: the model and its `metric` cell of every class
     /// (in [`CompareTable::classes`] order), then the overall cell when the
     /// overall column is `metric` (`None` otherwise).
-    pub(crate) fn cells_of<'t>(
+    pub fn cells_of<'t>(
         &self,
         group: &'t Group,
         metric: Metric,
@@ -180,7 +180,7 @@ impl CompareTable {
 
 /// Whether `text` is a `compare --json` document (rather than a summary);
 /// an error when it is not JSON at all.
-pub(crate) fn is_compare_json(text: &str) -> std::result::Result<bool, serde_json::Error> {
+pub fn is_compare_json(text: &str) -> std::result::Result<bool, serde_json::Error> {
     Ok(serde_json::from_str::<serde_json::Value>(text)?
         .get("comparison")
         .is_some())
@@ -190,7 +190,10 @@ pub(crate) fn is_compare_json(text: &str) -> std::result::Result<bool, serde_jso
 /// errors) and checks its shape: every row has one cell per class and
 /// measure plus the overall one, and every value is a fraction in `[0, 1]`
 /// or `null`.
-pub fn parse_compare_json(path: &std::path::Path, text: &str) -> crate::Result<CompareTable> {
+pub fn parse_compare_json(
+    path: &std::path::Path,
+    text: &str,
+) -> crate::error::Result<CompareTable> {
     use crate::error::Error;
     let doc: serde_json::Value = serde_json::from_str(text).map_err(|e| {
         Error::format(

@@ -311,7 +311,7 @@ pub const MAX_SHARDS: usize = 100_000;
 /// equal slices (`K` from 1). The `N` shards partition the list exactly.
 ///
 /// ```
-/// use affmetrics::Shard;
+/// use affmetrics::dataset::Shard;
 /// let s: Shard = "2/3".parse().unwrap();
 /// let items: Vec<u32> = (0..10).collect();
 /// assert_eq!(s.range(items.len()), 3..6);

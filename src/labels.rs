@@ -14,7 +14,7 @@ use crate::io::Mask;
 /// their value, or are an error when the map is strict.
 ///
 /// ```
-/// let m = affmetrics::LabelMap::from_pairs([(7, 0), (8, 1)], false).unwrap();
+/// let m = affmetrics::labels::LabelMap::from_pairs([(7, 0), (8, 1)], false).unwrap();
 /// assert_eq!(m.get(7), Some(0));
 /// assert_eq!(m.get(9), None);
 /// ```
@@ -245,7 +245,7 @@ impl LabelTransform {
     /// would send onto the ignore id (256 with ignore 255) is refused.
     ///
     /// ```
-    /// use affmetrics::LabelTransform;
+    /// use affmetrics::labels::LabelTransform;
     /// let t = LabelTransform::new(Some(255), None);
     /// let mut m = ndarray::array![[0u16, 1, 2], [150, 255, 151]];
     /// t.apply(&mut m).unwrap();
@@ -340,14 +340,14 @@ impl LabelMapping {
         gt_side: bool,
         mask: &mut Mask,
         path: &Path,
-        classes: &crate::ClassSet,
+        classes: &crate::classes::ClassSet,
     ) -> Result<()> {
         let t = if gt_side { &self.gt } else { &self.pred };
         let Some(t) = t else { return Ok(()) };
         t.apply(mask).map_err(|r| self.refusal(r, path, classes))
     }
 
-    fn refusal(&self, r: RefusedLabel, path: &Path, classes: &crate::ClassSet) -> Error {
+    fn refusal(&self, r: RefusedLabel, path: &Path, classes: &crate::classes::ClassSet) -> Error {
         let RefusedLabel { id, pixels, why } = r;
         let reduced = match why {
             LabelRefusal::OntoIgnore => {

@@ -99,7 +99,7 @@ impl Metric {
 /// to value (`{"jaccard": …, "precision": …, …}`).
 ///
 /// ```
-/// use affmetrics::{Metric, PerMetric};
+/// use affmetrics::{Metric, summary::PerMetric};
 /// let mut p = PerMetric::from_fn(|m| m.short());
 /// assert_eq!(*p.get(Metric::Recall), "R");
 /// *p.get_mut(Metric::Recall) = "recall";
@@ -172,7 +172,7 @@ impl<T> PerMetric<T> {
 }
 
 /// Bootstrap confidence intervals `[lo, hi]` of the measures of a class or of
-/// the mean (see [`crate::bootstrap`]); `None` where not computed or
+/// the mean (see [`crate::stats::bootstrap`]); `None` where not computed or
 /// undefined. In JSON each defined interval is a field `<measure>_ci` of the
 /// class or mean entry (`"jaccard_ci": [0.41, 0.47]`); undefined ones are
 /// left out.
@@ -236,6 +236,55 @@ impl<'de> Deserialize<'de> for Intervals {
             }
         }
         d.deserialize_map(V)
+    }
+}
+
+/// The resampling unit a result was computed with, as outputs report it.
+///
+/// ```
+/// let u = affmetrics::stats::ResamplingUnit::image();
+/// assert_eq!(serde_json::to_string(&u).unwrap(), r#"{"resampling_unit":"image","groups":null}"#);
+/// ```
+#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+pub struct ResamplingUnit {
+    /// `image`, or `group (SPEC)` with the `--group-by` spec (`group (dir:1)`).
+    #[serde(rename = "resampling_unit")]
+    pub unit: String,
+    /// Number of groups; `None` for the image unit.
+    pub groups: Option<usize>,
+}
+
+impl ResamplingUnit {
+    /// The image unit.
+    pub fn image() -> Self {
+        Self {
+            unit: "image".into(),
+            groups: None,
+        }
+    }
+
+    /// Whether whole groups were resampled.
+    pub fn is_grouped(&self) -> bool {
+        self.groups.is_some()
+    }
+
+    /// Whether images were resampled, each on its own.
+    pub fn is_image(&self) -> bool {
+        !self.is_grouped()
+    }
+
+    /// A phrase for table legends: `images` or `12 groups (dir:1) of images`.
+    pub fn describe(&self) -> String {
+        match self.groups {
+            None => "images".into(),
+            Some(g) => format!(
+                "{g} groups ({}) of images",
+                self.unit
+                    .strip_prefix("group (")
+                    .and_then(|s| s.strip_suffix(')'))
+                    .unwrap_or(&self.unit)
+            ),
+        }
     }
 }
 

@@ -4,7 +4,7 @@
 //!
 //! ```
 //! use ndarray::array;
-//! use affmetrics::{BoxStats, ObjectSet, occupancy};
+//! use affmetrics::{BoxStats, occupancy::ObjectSet, occupancy};
 //!
 //! let objects = ObjectSet::non_background(Some(0), None);
 //! let mask = array![[0u16, 1], [2, 0]];
@@ -47,7 +47,7 @@ impl ObjectSet {
     /// Exactly the given class ids are objects.
     ///
     /// ```
-    /// let s = affmetrics::ObjectSet::classes(&[1, 2]);
+    /// let s = affmetrics::occupancy::ObjectSet::classes(&[1, 2]);
     /// assert!(s.contains(2) && !s.contains(3) && !s.contains(0));
     /// ```
     pub fn classes(ids: &[u16]) -> Self {
@@ -63,7 +63,7 @@ impl ObjectSet {
     /// classes"; ignored pixels are not objects either.
     ///
     /// ```
-    /// let s = affmetrics::ObjectSet::non_background(Some(0), Some(255));
+    /// let s = affmetrics::occupancy::ObjectSet::non_background(Some(0), Some(255));
     /// assert!(s.contains(1) && s.contains(7) && !s.contains(0) && !s.contains(255));
     /// ```
     pub fn non_background(background: Option<u16>, ignore: Option<u16>) -> Self {
@@ -94,7 +94,7 @@ impl ObjectSet {
 /// Number of pixels of `mask` whose class is in `objects`.
 ///
 /// ```
-/// use affmetrics::{ObjectSet, object_pixels};
+/// use affmetrics::{occupancy::ObjectSet, occupancy::object_pixels};
 /// let m = ndarray::array![[0u16, 1, 2], [3, 1, 0]];
 /// assert_eq!(object_pixels(m.view(), &ObjectSet::classes(&[1, 2])), 3);
 /// ```
@@ -115,7 +115,7 @@ pub fn object_pixels(mask: ArrayView2<u16>, objects: &ObjectSet) -> u64 {
 /// `100 * count / size`).
 ///
 /// ```
-/// use affmetrics::{ObjectSet, occupancy};
+/// use affmetrics::{occupancy::ObjectSet, occupancy};
 /// let m = ndarray::array![[0u16, 0, 0, 1], [0, 0, 2, 3]];
 /// // object set {1, 2}: 2 of 8 pixels
 /// assert_eq!(occupancy(m.view(), &ObjectSet::classes(&[1, 2])), Some(25.0));
@@ -227,7 +227,7 @@ impl BoxStats {
     /// The lower and upper whisker under the given rule.
     ///
     /// ```
-    /// use affmetrics::{BoxStats, Whiskers};
+    /// use affmetrics::{BoxStats, occupancy::Whiskers};
     /// let s = BoxStats::from_values(&[1.0, 2.0, 3.0, 4.0, 100.0]).unwrap();
     /// assert_eq!(s.whiskers(Whiskers::MinMax), (1.0, 100.0));
     /// assert_eq!(s.whiskers(Whiskers::Tukey), (1.0, 4.0));
@@ -263,7 +263,7 @@ pub fn pgfplots_table(sets: &[BoxStats], whiskers: Whiskers) -> String {
 /// per-image values (`[set,]image,occupancy`, empty cells for masks without
 /// pixels), grouped by set in file order.
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) enum OccupancyTable {
+pub enum OccupancyTable {
     /// Per set: its label and `[min, q1, median, q3, max]`.
     Boxes(Vec<(String, [f64; 5])>),
     /// Per set: its label and the defined values, in file order.
@@ -272,7 +272,7 @@ pub(crate) enum OccupancyTable {
 
 /// Reads an occupancy CSV (see [`OccupancyTable`]); a per-image file
 /// without a `set` column is one set named `default_set`.
-pub(crate) fn read_occupancy_table(path: &Path, default_set: &str) -> Result<OccupancyTable> {
+pub fn read_occupancy_table(path: &Path, default_set: &str) -> Result<OccupancyTable> {
     let t = CsvTable::read(path)?;
     let col = |n: &str| t.column(n);
     if let (Some(is), Some(imin), Some(iq1), Some(imed), Some(iq3), Some(imax)) = (
@@ -325,8 +325,8 @@ pub fn occupancies_of_files(
     objects: &ObjectSet,
     max_pixels: u64,
     progress: &(dyn Fn() + Sync),
-    check: &(dyn Fn() -> crate::Result<()> + Sync),
-) -> crate::Result<Vec<Option<f64>>> {
+    check: &(dyn Fn() -> crate::error::Result<()> + Sync),
+) -> crate::error::Result<Vec<Option<f64>>> {
     use rayon::prelude::*;
     paths
         .par_iter()

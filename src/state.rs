@@ -140,7 +140,7 @@ pub struct RunSources {
     /// The annotation folder, absolute, links resolved.
     pub gt_dir: std::path::PathBuf,
     /// SHA-256 of the prediction keys and file sizes
-    /// ([`fingerprint_predictions`](crate::fingerprint_predictions)).
+    /// ([`fingerprint_predictions`](crate::dataset::fingerprint_predictions)).
     pub pred_sha256: String,
 }
 

@@ -6,12 +6,12 @@ use serde::{Deserialize, Serialize};
 
 pub use crate::boundary_summary::{ClassBoundary, MeanBoundary};
 use crate::classes::ClassSet;
+use crate::measure::ResamplingUnit;
 pub use crate::measure::{Intervals, Metric, PerMetric};
 use crate::metrics::{
     BoundaryMeasures, BoundaryParams, BoundarySums, ClassCounts, Confusion, ConfusionMatrix,
     FbetaMeans, ImageMeans, MeasureError, one_per_class,
 };
-use crate::stats::{BootstrapSummary, Estimate, ResamplingUnit};
 
 /// Which measures a run computed.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -435,7 +435,7 @@ impl Summary {
     /// left as they are).
     ///
     /// ```
-    /// use affmetrics::{Accumulator, ClassSet, Metric, MetricSet, UndefinedAs, class_counts};
+    /// use affmetrics::{Accumulator, ClassSet, Metric, MetricSet, summary::UndefinedAs, class_counts};
     /// let classes = ClassSet::numbered(3).unwrap().with_background(None).unwrap();
     /// let mut acc = Accumulator::new(3, MetricSet { jaccard: true, fwb: false });
     /// // Class 2 is annotated but never predicted: its precision is 0/0.
@@ -619,16 +619,6 @@ impl Summary {
         }
         self
     }
-    /// Attaches the percentile intervals of a bootstrap of the same run to
-    /// every class and to the mean (what `score --bootstrap` shows).
-    pub fn attach_intervals(&mut self, b: &BootstrapSummary) {
-        let pick = |e: &Estimate| e.ci.map(|i| [i.lo, i.hi]);
-        for c in &mut self.classes {
-            c.intervals = Some(Intervals(PerMetric::from_fn(|m| pick(b.class(c.id, m)))));
-        }
-        self.mean.intervals = Some(Intervals(PerMetric::from_fn(|m| pick(b.mean(m)))));
-        self.interval_groups = b.unit.is_grouped().then(|| b.unit.clone());
-    }
 }
 
 /// A JSON summary document read back: what `score`, `aggregate` and
@@ -651,7 +641,10 @@ pub struct SummaryDocument {
 /// let e = parse_summary_json("x.json".as_ref(), "{\"hello\": 1}").unwrap_err();
 /// assert!(e.to_string().contains("not an affmetrics summary"));
 /// ```
-pub fn parse_summary_json(path: &std::path::Path, text: &str) -> crate::Result<SummaryDocument> {
+pub fn parse_summary_json(
+    path: &std::path::Path,
+    text: &str,
+) -> crate::error::Result<SummaryDocument> {
     use crate::error::Error;
     let doc: serde_json::Value = serde_json::from_str(text).map_err(|e| {
         Error::format(

@@ -233,7 +233,7 @@ pub fn read_sweep_curves(path: &Path, metric: CurveMeasure, class: &str) -> Resu
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .from_reader(crate::io::LineLimited::new(file, crate::io::MAX_CSV_LINE));
-    let csv_err = |e| crate::per_image::csv_error(path, e);
+    let csv_err = |e| crate::text::csv_error(path, e);
     let header = reader.headers().map_err(csv_err)?.clone();
     let col = |n: &str| {
         header.iter().position(|h| h == n).ok_or_else(|| {

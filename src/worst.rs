@@ -135,7 +135,7 @@ impl WorstImages {
     }
 
     /// Adds one image's per-class counts and F-beta values (as in
-    /// [`ImageScores`](crate::ImageScores)); ids beyond the class set are
+    /// [`ImageScores`](crate::per_image::ImageScores)); ids beyond the class set are
     /// ignored.
     pub fn add(&mut self, key: &str, counts: Option<&[ClassCounts]>, fwb: Option<&[Option<f64>]>) {
         if self.k == 0 {

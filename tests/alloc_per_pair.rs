@@ -5,7 +5,7 @@
 
 use std::alloc::{GlobalAlloc, Layout, System};
 
-use affmetrics::{ClassSet, FbetaParams, FbetaScratch, MetricSet, measure_pair};
+use affmetrics::{ClassSet, FbetaParams, MetricSet, evaluate::measure_pair, metrics::FbetaScratch};
 use ndarray::Array2;
 
 /// The system allocator, counting the allocations (and reallocations) made

@@ -9,7 +9,8 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use affmetrics::{
-    BoundaryParams, ClassSet, EvalOptions, Evaluator, FbetaScratch, MetricSet, Pair, edge_distance,
+    ClassSet, EvalOptions, Evaluator, MetricSet, dataset::Pair, metrics::BoundaryParams,
+    metrics::FbetaScratch, metrics::edge_distance,
 };
 use criterion::{Criterion, criterion_group, criterion_main};
 use ndarray::Array2;

@@ -10,8 +10,9 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use affmetrics::{
-    DistanceTransform, FbetaParams, FbetaScratch, GaussianFilter, class_counts, convolve_same,
-    weighted_fbeta, weighted_fbeta_all, weighted_fbeta_class,
+    FbetaParams, class_counts, metrics::DistanceTransform, metrics::FbetaScratch,
+    metrics::GaussianFilter, metrics::convolve_same, metrics::weighted_fbeta,
+    metrics::weighted_fbeta_all, weighted_fbeta_class,
 };
 use criterion::{Criterion, criterion_group, criterion_main};
 use ndarray::Array2;

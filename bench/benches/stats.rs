@@ -7,9 +7,9 @@ use criterion::{Criterion, criterion_group, criterion_main};
 
 use affmetrics::ClassCounts;
 use affmetrics::ClassSet;
-use affmetrics::ImageScores;
 use affmetrics::MetricSet;
-use affmetrics::{BootstrapOptions, PairedOptions, bootstrap, compare_paired};
+use affmetrics::per_image::ImageScores;
+use affmetrics::{BootstrapOptions, bootstrap, stats::PairedOptions, stats::compare_paired};
 
 /// Synthetic per-image records: 640×480 images, counts and F-beta values from
 /// a fixed linear congruential generator; classes 1..8 present in about half

@@ -7,8 +7,9 @@ use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
 use affmetrics::{
-    Accumulator, BootstrapOptions, ClassCounts, ClassSet, FbetaParams, FbetaResult, FbetaScratch,
-    ImageRecord, ImageScores, LongCsvWriter, MetricSet, SavedState, measure_pair,
+    Accumulator, BootstrapOptions, ClassCounts, ClassSet, FbetaParams, ImageRecord, MetricSet,
+    SavedState, evaluate::measure_pair, metrics::FbetaResult, metrics::FbetaScratch,
+    per_image::ImageScores, per_image::LongCsvWriter,
 };
 use ndarray::{ArrayView2, Axis, Ix2};
 use pyo3::exceptions::PyValueError;
@@ -413,7 +414,7 @@ impl PyEvaluator {
                 };
                 let (classes, metrics) = (&self.classes, self.metrics);
                 let b = guarded(py, || {
-                    affmetrics::bootstrap_by(&images, classes, metrics, &opts, &resampling)
+                    affmetrics::stats::bootstrap_by(&images, classes, metrics, &opts, &resampling)
                 })?;
                 Some(b.map_err(py_err)?)
             }

@@ -4,9 +4,9 @@
 use std::path::PathBuf;
 
 use affmetrics::{
-    BootstrapOptions, DEFAULT_MAX_PIXELS, EvalOptions, Evaluator, Factor, FbetaScratch,
-    ImageScores, LongCsvWriter, MaskOptions, ObjectSet, PairOptions, pair_directories,
-    weighted_fbeta_class,
+    BootstrapOptions, EvalOptions, Evaluator, Factor, PairOptions, io::DEFAULT_MAX_PIXELS,
+    metrics::FbetaScratch, occupancy::ObjectSet, pair_directories, per_image::ImageScores,
+    per_image::LongCsvWriter, rescale::MaskOptions, weighted_fbeta_class,
 };
 use ndarray::{Array2, Ix2};
 use numpy::{IntoPyArray, PyArray2};
@@ -53,10 +53,10 @@ pub fn confusion<'py>(
     num_classes: usize,
     ignore_index: Option<u16>,
 ) -> PyResult<Bound<'py, PyArray2<i64>>> {
-    if num_classes == 0 || num_classes > affmetrics::MAX_CLASSES {
+    if num_classes == 0 || num_classes > affmetrics::classes::MAX_CLASSES {
         return Err(PyValueError::new_err(format!(
             "num_classes must lie in 1..={}, not {num_classes}",
-            affmetrics::MAX_CLASSES
+            affmetrics::classes::MAX_CLASSES
         )));
     }
     if let Some(i) = ignore_index.filter(|&i| usize::from(i) < num_classes) {
@@ -95,7 +95,7 @@ pub fn confusion<'py>(
         // the ignore id (they predict no class: false negatives, as in the
         // Evaluator), so that every row sums to the class's annotated pixels.
         let cols = num_classes + usize::from(ignore_index.is_some());
-        let counts = affmetrics::confusion_matrix(p2, g2, num_classes, ignore_index)
+        let counts = affmetrics::metrics::confusion_matrix(p2, g2, num_classes, ignore_index)
             .map_err(|e| format!("{ctx}: {e}"))?;
         let m = Array2::from_shape_fn((num_classes, cols), |(g, p)| counts.get(g, p) as i64);
         Ok(m)
@@ -275,9 +275,9 @@ pub fn score<'py>(
     });
     let work = || -> Result<_, PyErr> {
         let pairing = pair_directories(&pred_dir, &gt_dir, &pair_opts).map_err(py_err)?;
-        if let affmetrics::Resampling::Groups(by) = &resampling {
+        if let affmetrics::stats::Resampling::Groups(by) = &resampling {
             // Every key's group, before any mask is read.
-            affmetrics::Groups::new(pairing.pairs.iter().map(|p| p.key.as_str()), by)
+            affmetrics::stats::Groups::new(pairing.pairs.iter().map(|p| p.key.as_str()), by)
                 .map_err(py_err)?;
         }
         let pool = rayon::ThreadPoolBuilder::new()
@@ -305,7 +305,7 @@ pub fn score<'py>(
         let summary = acc.finish(&classes);
         let boot = match &boot_opts {
             Some(o) => Some(
-                affmetrics::bootstrap_by(&images, &classes, metrics, o, &resampling)
+                affmetrics::stats::bootstrap_by(&images, &classes, metrics, o, &resampling)
                     .map_err(py_err)?,
             ),
             None => None,
@@ -318,7 +318,7 @@ pub fn score<'py>(
             None => None,
         };
         let unpaired = (pairing.unpaired_pred.len(), pairing.unpaired_gt.len());
-        let input_sha256 = affmetrics::fingerprint(&pairing.pairs).map_err(py_err)?;
+        let input_sha256 = affmetrics::dataset::fingerprint(&pairing.pairs).map_err(py_err)?;
         Ok((summary, boot, text, unpaired, input_sha256))
     };
     // PyErr is Send: the whole run happens with the GIL released.

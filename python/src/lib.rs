@@ -18,8 +18,8 @@ use pyo3::prelude::*;
 #[pymodule]
 fn _affmetrics(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
-    m.add("UMD", affmetrics::UMD.to_vec())?;
-    m.add("CHOC", affmetrics::CHOC.to_vec())?;
+    m.add("UMD", affmetrics::classes::UMD.to_vec())?;
+    m.add("CHOC", affmetrics::classes::CHOC.to_vec())?;
     m.add_class::<evaluator::PyEvaluator>()?;
     m.add_class::<sod::PySodEvaluator>()?;
     m.add_function(wrap_pyfunction!(functions::confusion, m)?)?;

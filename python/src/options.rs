@@ -2,8 +2,8 @@
 //! parameters, and the JSON fields the command line writes with them.
 
 use affmetrics::{
-    BootstrapSummary, ClassSet, FbetaParams, GroupBy, MetricSet, Preset, Resampling, Summary,
-    summary_json,
+    ClassSet, FbetaParams, MetricSet, Preset, Summary, report::summary_json,
+    stats::BootstrapSummary, stats::GroupBy, stats::Resampling,
 };
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
@@ -118,9 +118,9 @@ pub fn summary_document(
         Some(b) => {
             let mut summary = summary.clone();
             summary.attach_intervals(b);
-            summary_json(&summary, &affmetrics::RunInfo { config, extra })
+            summary_json(&summary, &affmetrics::report::RunInfo { config, extra })
         }
-        None => summary_json(summary, &affmetrics::RunInfo { config, extra }),
+        None => summary_json(summary, &affmetrics::report::RunInfo { config, extra }),
     }
 }
 

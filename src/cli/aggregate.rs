@@ -6,9 +6,9 @@ use std::path::PathBuf;
 use clap::Args;
 use serde_json::json;
 
-use crate::per_image::{Layout, read_per_image_csv};
-use crate::report::RunInfo;
-use crate::summary::Accumulator;
+use affmetrics::per_image::{Layout, read_per_image_csv};
+use affmetrics::report::RunInfo;
+use affmetrics::summary::Accumulator;
 
 use super::common::{
     AverageArgs, BootstrapArgs, ClassArgs, CliError, SummaryOutputArgs, check_outputs, json_file,
@@ -147,7 +147,7 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
         .with_undefined_as(args.average.undefined_as(), &classes);
     let mut extra = serde_json::Map::new();
     if let Some(opts) = &bootstrap {
-        let b = crate::stats::bootstrap_by(&images, &classes, metrics, opts, &resampling)?;
+        let b = affmetrics::stats::bootstrap_by(&images, &classes, metrics, opts, &resampling)?;
         warn_few_groups("", &b.unit, args.quiet);
         summary.attach_intervals(&b);
         extra.insert("bootstrap".to_string(), b.settings_json());
@@ -184,7 +184,7 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-fn describe(m: crate::summary::MetricSet) -> &'static str {
+fn describe(m: affmetrics::summary::MetricSet) -> &'static str {
     match (m.jaccard, m.fwb) {
         (true, true) => "Jaccard-family and F-beta values",
         (true, false) => "Jaccard-family values (no F-beta)",

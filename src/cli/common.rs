@@ -7,10 +7,10 @@ use std::path::{Path, PathBuf};
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use crate::metrics::{BfTolerance, BoundaryParams, BoundaryWidth, FbetaParams};
-use crate::report::Format;
-use crate::summary::MetricSet;
-use crate::{ClassSet, Preset};
+use affmetrics::metrics::{BfTolerance, BoundaryParams, BoundaryWidth, FbetaParams};
+use affmetrics::report::Format;
+use affmetrics::summary::MetricSet;
+use affmetrics::{ClassSet, Preset};
 
 pub use super::signals::check_interrupt;
 use super::signals::interrupt_exit_code;
@@ -35,8 +35,8 @@ impl CliError {
         match self {
             CliError::Data(e)
                 if matches!(
-                    e.downcast_ref::<crate::Error>(),
-                    Some(crate::Error::Interrupted)
+                    e.downcast_ref::<affmetrics::Error>(),
+                    Some(affmetrics::Error::Interrupted)
                 ) =>
             {
                 interrupt_exit_code()
@@ -58,8 +58,8 @@ impl std::fmt::Display for CliError {
     }
 }
 
-impl From<crate::Error> for CliError {
-    fn from(e: crate::Error) -> Self {
+impl From<affmetrics::Error> for CliError {
+    fn from(e: affmetrics::Error) -> Self {
         CliError::Data(e.into())
     }
 }
@@ -147,10 +147,10 @@ pub enum CurveArg {
     Bf,
 }
 
-impl From<CurveArg> for crate::sweep::CurveMeasure {
+impl From<CurveArg> for affmetrics::sweep::CurveMeasure {
     fn from(m: CurveArg) -> Self {
-        use crate::summary::Metric;
-        use crate::sweep::CurveMeasure;
+        use affmetrics::summary::Metric;
+        use affmetrics::sweep::CurveMeasure;
         match m {
             CurveArg::Jaccard => CurveMeasure::Measure(Metric::Jaccard),
             CurveArg::Precision => CurveMeasure::Measure(Metric::Precision),
@@ -163,9 +163,9 @@ impl From<CurveArg> for crate::sweep::CurveMeasure {
     }
 }
 
-impl From<MeasureArg> for crate::summary::Metric {
+impl From<MeasureArg> for affmetrics::summary::Metric {
     fn from(m: MeasureArg) -> Self {
-        use crate::summary::Metric;
+        use affmetrics::summary::Metric;
         match m {
             MeasureArg::Jaccard => Metric::Jaccard,
             MeasureArg::Precision => Metric::Precision,
@@ -425,8 +425,8 @@ pub struct PairArgs {
 
 impl PairArgs {
     /// The pairing options (`hidden`: read hidden files and folders too).
-    pub fn options(&self, hidden: bool) -> crate::PairOptions {
-        crate::PairOptions {
+    pub fn options(&self, hidden: bool) -> affmetrics::PairOptions {
+        affmetrics::PairOptions {
             pred_suffix: self.pred_suffix.clone(),
             gt_suffix: self.gt_suffix.clone(),
             allow_missing: self.allow_missing,
@@ -441,7 +441,7 @@ pub struct InputArgs {
     /// Refuse a mask or image larger than N pixels (checked from its header
     /// before anything is allocated, so a corrupt header cannot exhaust
     /// memory); the default is 2^28 = 268435456 (16384 x 16384).
-    #[arg(long, value_name = "N", default_value_t = crate::io::DEFAULT_MAX_PIXELS)]
+    #[arg(long, value_name = "N", default_value_t = affmetrics::io::DEFAULT_MAX_PIXELS)]
     pub max_pixels: u64,
     /// Also read hidden files and folders (names starting with `.`, such as
     /// `.ipynb_checkpoints/` or `.cache/`), which are skipped by default.
@@ -476,7 +476,7 @@ pub struct SummaryOutputArgs {
     /// Which averages the tables show (set from [`AverageArgs`] by the
     /// commands that have them).
     #[arg(skip)]
-    pub average: crate::report::Average,
+    pub average: affmetrics::report::Average,
 }
 
 /// `--average`: dataset-level values, means over images, or both.
@@ -519,10 +519,10 @@ pub enum UndefinedArg {
 
 impl AverageArgs {
     /// The policy for undefined precision and recall.
-    pub fn undefined_as(&self) -> crate::UndefinedAs {
+    pub fn undefined_as(&self) -> affmetrics::summary::UndefinedAs {
         match self.undefined_as {
-            UndefinedArg::Skip => crate::UndefinedAs::Skip,
-            UndefinedArg::Zero => crate::UndefinedAs::Zero,
+            UndefinedArg::Skip => affmetrics::summary::UndefinedAs::Skip,
+            UndefinedArg::Zero => affmetrics::summary::UndefinedAs::Zero,
         }
     }
 
@@ -553,11 +553,11 @@ impl AverageArgs {
             .then(|| ("undefined_as".to_string(), serde_json::json!("zero")))
     }
     /// The renderers' choice.
-    pub fn average(&self) -> crate::report::Average {
+    pub fn average(&self) -> affmetrics::report::Average {
         match self.average {
-            AverageArg::Dataset => crate::report::Average::Dataset,
-            AverageArg::Images => crate::report::Average::Images,
-            AverageArg::Both => crate::report::Average::Both,
+            AverageArg::Dataset => affmetrics::report::Average::Dataset,
+            AverageArg::Images => affmetrics::report::Average::Images,
+            AverageArg::Both => affmetrics::report::Average::Both,
         }
     }
 
@@ -569,8 +569,8 @@ impl AverageArgs {
 
 impl SummaryOutputArgs {
     /// The table options these arguments ask for.
-    pub fn table(&self) -> crate::report::TableOptions {
-        crate::report::TableOptions {
+    pub fn table(&self) -> affmetrics::report::TableOptions {
+        affmetrics::report::TableOptions {
             show_background: self.show_background,
             average: self.average,
         }
@@ -708,9 +708,9 @@ pub enum MetricArg {
 }
 
 /// A per-image writer's I/O error, with the file it was writing named.
-pub fn named(e: crate::Error, path: &std::path::Path) -> crate::Error {
+pub fn named(e: affmetrics::Error, path: &std::path::Path) -> affmetrics::Error {
     match e {
-        crate::Error::Io { source, .. } => crate::Error::io(path, source),
+        affmetrics::Error::Io { source, .. } => affmetrics::Error::io(path, source),
         other => other,
     }
 }
@@ -843,10 +843,10 @@ fn format_duration(secs: f64) -> String {
 /// other output files `others` — all of them or none — and then prints the
 /// summary in `format` on stdout.
 pub fn write_summary_outputs(
-    summary: &crate::Summary,
+    summary: &affmetrics::Summary,
     output: &SummaryOutputArgs,
-    info: &crate::report::RunInfo,
-    others: Vec<crate::io::AtomicFile>,
+    info: &affmetrics::report::RunInfo,
+    others: Vec<affmetrics::io::AtomicFile>,
 ) -> Result<(), CliError> {
     write_outputs(summary, output, info, others, None).map(|_| ())
 }
@@ -855,20 +855,20 @@ pub fn write_summary_outputs(
 /// output flag given as `-`) takes standard output in place of the table.
 /// Returns whether the table (or `--json -`) was printed.
 pub fn write_outputs(
-    summary: &crate::Summary,
+    summary: &affmetrics::Summary,
     output: &SummaryOutputArgs,
-    info: &crate::report::RunInfo,
-    others: Vec<crate::io::AtomicFile>,
+    info: &affmetrics::report::RunInfo,
+    others: Vec<affmetrics::io::AtomicFile>,
     stdout_doc: Option<Vec<u8>>,
 ) -> Result<bool, CliError> {
     let (format, table, json) = (output.format, output.table(), output.json.as_deref());
     let mut files = others;
     let to_stdout = json.is_some_and(is_stdout);
     if let Some(p) = json.filter(|p| !is_stdout(p)) {
-        let text = crate::report::render(summary, Format::Json, table, info);
+        let text = affmetrics::report::render(summary, Format::Json, table, info);
         files.push(new_output(p, text.as_bytes())?);
     }
-    crate::io::commit_all(files)?;
+    affmetrics::io::commit_all(files)?;
     if let Some(doc) = stdout_doc {
         super::paths::print_stdout(&doc)?;
         return Ok(false);
@@ -879,18 +879,18 @@ pub fn write_outputs(
     } else {
         format.into()
     };
-    let text = crate::report::render(summary, format, table, info);
+    let text = affmetrics::report::render(summary, format, table, info);
     super::paths::print_stdout(text.as_bytes())?;
     Ok(!to_stdout)
 }
 
 /// An output file holding `bytes`, not yet committed (see
-/// [`crate::io::commit_all`]).
-pub fn new_output(path: &Path, bytes: &[u8]) -> Result<crate::io::AtomicFile, CliError> {
+/// [`affmetrics::io::commit_all`]).
+pub fn new_output(path: &Path, bytes: &[u8]) -> Result<affmetrics::io::AtomicFile, CliError> {
     use std::io::Write;
-    let mut f = crate::io::AtomicFile::create(path)?;
+    let mut f = affmetrics::io::AtomicFile::create(path)?;
     f.write_all(bytes)
-        .map_err(|e| CliError::from(crate::Error::io(path, e)))?;
+        .map_err(|e| CliError::from(affmetrics::Error::io(path, e)))?;
     Ok(f)
 }
 
@@ -932,7 +932,7 @@ pub struct BootstrapArgs {
 
 impl BootstrapArgs {
     /// The options, or `None` without `--bootstrap`.
-    pub fn options(&self) -> Result<Option<crate::stats::BootstrapOptions>, CliError> {
+    pub fn options(&self) -> Result<Option<affmetrics::stats::BootstrapOptions>, CliError> {
         let Some(n) = self.bootstrap else {
             return Ok(None);
         };
@@ -943,7 +943,7 @@ impl BootstrapArgs {
                 self.ci
             )));
         }
-        Ok(Some(crate::stats::BootstrapOptions {
+        Ok(Some(affmetrics::stats::BootstrapOptions {
             resamples: n,
             level: self.ci,
             seed: self.seed,

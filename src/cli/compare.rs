@@ -4,10 +4,10 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 
-use crate::compare::{CompareTable, Run};
-use crate::per_image::read_per_image_csv;
-use crate::report;
-use crate::summary::Metric;
+use affmetrics::compare::{CompareTable, Run};
+use affmetrics::per_image::read_per_image_csv;
+use affmetrics::report;
+use affmetrics::summary::Metric;
 
 use super::common::{
     ClassArgs, CliError, MeasureArg, check_outputs, check_resamples, is_stdout, json_file, usage,
@@ -95,7 +95,10 @@ pub struct CompareArgs {
 }
 
 /// A run's per-image values and classes, when it was read from a CSV.
-type PerImage = Option<(Vec<crate::per_image::ImageScores>, crate::ClassSet)>;
+type PerImage = Option<(
+    Vec<affmetrics::per_image::ImageScores>,
+    affmetrics::ClassSet,
+)>;
 
 /// Splits `MODEL:TESTSET=PATH`.
 fn parse_run(spec: &str) -> Result<(String, String, PathBuf), CliError> {
@@ -119,7 +122,7 @@ fn parse_run(spec: &str) -> Result<(String, String, PathBuf), CliError> {
 /// say otherwise are refused (not silently ignored).
 fn check_json_classes(
     path: &Path,
-    summary: &crate::Summary,
+    summary: &affmetrics::Summary,
     classes: &ClassArgs,
 ) -> Result<(), CliError> {
     if !classes.given() {
@@ -165,16 +168,16 @@ fn check_json_classes(
 pub fn load_summary(
     path: &Path,
     classes: &ClassArgs,
-) -> Result<(crate::Summary, Option<String>, PerImage), CliError> {
+) -> Result<(affmetrics::Summary, Option<String>, PerImage), CliError> {
     let is_json = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("json"));
     if is_json {
-        let text = crate::io::read_text_limited(path, 256 << 20)?;
-        let crate::summary::SummaryDocument {
+        let text = affmetrics::io::read_text_limited(path, 256 << 20)?;
+        let affmetrics::summary::SummaryDocument {
             summary,
             input_sha256: hash,
-        } = crate::summary::parse_summary_json(path, &text)?;
+        } = affmetrics::summary::parse_summary_json(path, &text)?;
         check_json_classes(path, &summary, classes)?;
         return Ok((summary, hash, None));
     }
@@ -272,14 +275,14 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
     let mut table = CompareTable::build(&runs, &metrics, overall);
     if args.paired {
         mark_significant(&mut table, &runs, &per_image, &args)?;
-        let opts = crate::stats::PairedOptions {
+        let opts = affmetrics::stats::PairedOptions {
             level: args.ci,
             ..Default::default()
         };
         table.correct_tests(args.correction.into(), opts.alpha());
     }
     if let Some(p) = &json {
-        crate::io::write_atomic(p, report::compare_json(&table).as_bytes())?;
+        affmetrics::io::write_atomic(p, report::compare_json(&table).as_bytes())?;
     }
     let text = match args.format {
         _ if args.json.as_deref().is_some_and(is_stdout) => report::compare_json(&table),
@@ -326,7 +329,7 @@ fn mark_significant(
     per_image: &[PerImage],
     args: &CompareArgs,
 ) -> Result<(), CliError> {
-    use crate::stats::{PairedComparison, PairedOptions, compare_paired_by};
+    use affmetrics::stats::{PairedComparison, PairedOptions, compare_paired_by};
     let resampling = args.groups.resampling()?;
     use std::collections::HashMap;
     // Row r of group g is the r-th run with that test set, in order.
@@ -348,7 +351,7 @@ fn mark_significant(
     };
     let mut cache: HashMap<(usize, usize), PairedComparison> = HashMap::new();
     table.mark_significant(
-        |g, best, runner, column| -> Result<Option<crate::compare::TestOutcome>, CliError> {
+        |g, best, runner, column| -> Result<Option<affmetrics::compare::TestOutcome>, CliError> {
             let (b, r) = (index[g][best], index[g][runner]);
             let (Some((ib, cb)), Some((ir, cr))) = (&per_image[b], &per_image[r]) else {
                 return Ok(None);
@@ -398,7 +401,7 @@ fn mark_significant(
                 .into_iter()
                 .flatten()
                 .reduce(f64::max);
-            Ok(Some(crate::compare::TestOutcome {
+            Ok(Some(affmetrics::compare::TestOutcome {
                 significant: better && d.significant(pc.alpha()) == Some(true),
                 p_value,
                 test: test.to_string(),

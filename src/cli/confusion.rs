@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 
-use crate::ClassSet;
-use crate::metrics::{ConfusionMatrix, Normalize};
+use affmetrics::ClassSet;
+use affmetrics::metrics::{ConfusionMatrix, Normalize};
 
 use super::common::{CliError, is_stdout, usage};
 
@@ -74,11 +74,12 @@ impl ConfusionArgs {
         };
         let how = self.confusion_normalize.into();
         let text = match form(p)? {
-            Form::Csv => crate::report::confusion_csv(m, classes, how),
+            Form::Csv => affmetrics::report::confusion_csv(m, classes, how),
             Form::Json => {
-                let mut t =
-                    serde_json::to_string_pretty(&crate::report::confusion_json(m, classes, how))
-                        .map_err(|e| CliError::Data(e.into()))?;
+                let mut t = serde_json::to_string_pretty(&affmetrics::report::confusion_json(
+                    m, classes, how,
+                ))
+                .map_err(|e| CliError::Data(e.into()))?;
                 t.push('\n');
                 t
             }

@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 
-use crate::plot::{CSS_PX_PER_INCH, FigureFormat, PlotOptions, Target, YRange};
+use affmetrics::plot::{CSS_PX_PER_INCH, FigureFormat, PlotOptions, Target, YRange};
 
 use super::common::{CliError, usage};
 use super::paths::{check_outputs, is_stdout};
@@ -193,7 +193,7 @@ impl FigureArgs {
         };
         Ok(match self.dpi {
             Some(d) => target.with_dpi(d),
-            None if self.inches().is_some() => target.with_dpi(crate::plot::DEFAULT_DPI),
+            None if self.inches().is_some() => target.with_dpi(affmetrics::plot::DEFAULT_DPI),
             None => target,
         })
     }

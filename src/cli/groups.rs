@@ -3,7 +3,7 @@
 
 use clap::Args;
 
-use crate::stats::{FEW_GROUPS, GroupBy, Groups, Resampling, ResamplingUnit};
+use affmetrics::stats::{FEW_GROUPS, GroupBy, Groups, Resampling, ResamplingUnit};
 
 use super::common::{CliError, usage};
 

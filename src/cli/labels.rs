@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 use serde_json::{Value, json};
 
-use crate::{ClassSet, LabelMap, LabelMapping, LabelTransform, Preset};
+use affmetrics::{ClassSet, LabelMapping, Preset, labels::LabelMap, labels::LabelTransform};
 
 use super::common::{CliError, usage};
 

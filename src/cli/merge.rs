@@ -4,8 +4,8 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use crate::report::RunInfo;
-use crate::state::{SavedState, StateMerger};
+use affmetrics::report::RunInfo;
+use affmetrics::state::{SavedState, StateMerger};
 
 use super::common::{
     AverageArgs, CliError, Outputs, SummaryOutputArgs, check_outputs, split_outputs, write_outputs,

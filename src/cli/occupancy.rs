@@ -6,9 +6,9 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 use serde_json::json;
 
-use crate::dataset::{key_of, list_masks};
-use crate::occupancy::{BoxStats, ObjectSet, Whiskers, pgfplots_table};
-use crate::report::{CsvDoc, python_float};
+use affmetrics::dataset::{key_of, list_masks};
+use affmetrics::occupancy::{BoxStats, ObjectSet, Whiskers, pgfplots_table};
+use affmetrics::report::{CsvDoc, python_float};
 
 use super::common::{
     CliError, InputArgs, Outputs, RunArgs, check_interrupt, check_outputs, progress_bar,
@@ -159,13 +159,13 @@ pub fn render_stats(
     info: serde_json::Value,
 ) -> String {
     match format {
-        StatsFormat::Table => crate::report::occupancy_table(rows),
+        StatsFormat::Table => affmetrics::report::occupancy_table(rows),
         StatsFormat::Csv => {
             let names: Vec<String> = rows.iter().map(|(n, _)| n.clone()).collect();
             let stats: Vec<Option<BoxStats>> = rows.iter().map(|(_, b)| Some(*b)).collect();
-            crate::rescale::batch::occupancy_summary_csv(&names, &stats)
+            affmetrics::rescale::batch::occupancy_summary_csv(&names, &stats)
         }
-        StatsFormat::Json => crate::report::occupancy_json(rows, whiskers, info),
+        StatsFormat::Json => affmetrics::report::occupancy_json(rows, whiskers, info),
     }
 }
 
@@ -187,7 +187,7 @@ pub fn mask_occupancies(
     let pool = thread_pool(jobs)?;
     let paths: Vec<&std::path::Path> = masks.iter().map(|(_, p)| p.as_path()).collect();
     let values = pool.install(|| {
-        crate::occupancy::occupancies_of_files(
+        affmetrics::occupancy::occupancies_of_files(
             &paths,
             objects,
             input.max_pixels,
@@ -241,7 +241,7 @@ pub fn run(args: OccupancyArgs) -> Result<(), CliError> {
         out.add(p, pgfplots_table(&[stats], whiskers).into_bytes())?;
     }
     // Both files or neither; an output given as `-` takes stdout.
-    crate::io::commit_all(out.files)?;
+    affmetrics::io::commit_all(out.files)?;
     if let Some(doc) = out.stdout {
         super::paths::print_stdout(&doc)?;
         return Ok(());

@@ -7,11 +7,13 @@ use std::path::{Path, PathBuf};
 use clap::{Args, ValueEnum};
 use rayon::prelude::*;
 
-use crate::dataset::Pair;
-use crate::overlay::{OverlayOptions, Picture, overlay_pair};
-use crate::rescale::batch::{Staging, list_images};
-use crate::summary::MetricSet;
-use crate::{ClassSet, EvalOptions, EvalScratch, Evaluator, Metric, WorstImage, WorstImages};
+use affmetrics::dataset::Pair;
+use affmetrics::overlay::{OverlayOptions, Picture, overlay_pair};
+use affmetrics::rescale::batch::{Staging, list_images};
+use affmetrics::summary::MetricSet;
+use affmetrics::{
+    ClassSet, EvalOptions, Evaluator, Metric, WorstImages, evaluate::EvalScratch, worst::WorstImage,
+};
 
 use super::common::PairArgs;
 use super::common::{
@@ -153,7 +155,7 @@ pub fn overlay_evaluator(
     classes: &ClassSet,
     fwb: bool,
     max_pixels: u64,
-    labels: crate::LabelMapping,
+    labels: affmetrics::LabelMapping,
 ) -> Evaluator {
     Evaluator::new(EvalOptions {
         metrics: MetricSet { jaccard: true, fwb },
@@ -171,8 +173,8 @@ pub fn draw_each<T: Send>(
     images: Option<&BTreeMap<String, PathBuf>>,
     evaluator: &Evaluator,
     opts: &OverlayOptions,
-    then: impl Fn(&Pair, Picture) -> crate::Result<T> + Sync,
-) -> crate::Result<Vec<T>> {
+    then: impl Fn(&Pair, Picture) -> affmetrics::Result<T> + Sync,
+) -> affmetrics::Result<Vec<T>> {
     let max_pixels = evaluator.options().max_pixels;
     pairs
         .par_iter()
@@ -210,7 +212,7 @@ pub fn run(args: OverlayArgs) -> Result<(), CliError> {
     super::common::check_inputs_exist(&inputs)?;
     super::rescale::check_out_dir(&args.out, &inputs, args.force)?;
 
-    let pairing = crate::pair_directories(
+    let pairing = affmetrics::pair_directories(
         &args.pred_dir,
         &args.gt_dir,
         &args.pairing.options(args.input.hidden),
@@ -263,26 +265,31 @@ pub fn run(args: OverlayArgs) -> Result<(), CliError> {
                 &opts,
                 |pair, picture| {
                     let target = staging.path().join(file_of(&pair.key));
-                    let png = picture.to_png().map_err(|e| crate::Error::io(&target, e))?;
-                    crate::io::write_in_temporary(|| {
+                    let png = picture
+                        .to_png()
+                        .map_err(|e| affmetrics::Error::io(&target, e))?;
+                    affmetrics::io::write_in_temporary(|| {
                         if let Some(dir) = target.parent() {
-                            std::fs::create_dir_all(dir).map_err(|e| crate::Error::io(dir, e))?;
+                            std::fs::create_dir_all(dir)
+                                .map_err(|e| affmetrics::Error::io(dir, e))?;
                         }
-                        crate::io::write_atomic(&target, &png)
+                        affmetrics::io::write_atomic(&target, &png)
                     })?;
                     bar.inc(1);
                     Ok(())
                 },
             )?;
         }
-        Ok::<(), crate::Error>(())
+        Ok::<(), affmetrics::Error>(())
     });
     bar.finish_and_clear();
     let result = result.and_then(|()| match &ranked {
         Some((list, what)) => {
             let index = staging.path().join(WORST_INDEX);
             let csv = worst_index_csv(list, what, &file_of);
-            crate::io::write_in_temporary(|| crate::io::write_atomic(&index, csv.as_bytes()))
+            affmetrics::io::write_in_temporary(|| {
+                affmetrics::io::write_atomic(&index, csv.as_bytes())
+            })
         }
         None => Ok(()),
     });
@@ -314,13 +321,14 @@ fn ranked_name(list: &[WorstImage], key: &str) -> String {
 
 /// `rank,key,ranked_by,value,file`: which picture is which image, and why.
 fn worst_index_csv(list: &[WorstImage], what: &str, file_of: &dyn Fn(&str) -> String) -> String {
-    let mut doc = crate::report::CsvDoc::new(vec!["rank", "key", "ranked_by", "value", "file"]);
+    let mut doc =
+        affmetrics::report::CsvDoc::new(vec!["rank", "key", "ranked_by", "value", "file"]);
     for (i, w) in list.iter().enumerate() {
         doc.row([
             (i + 1).to_string(),
             w.key.clone(),
             what.to_string(),
-            crate::report::csv_cell_of(Some(w.value)),
+            affmetrics::report::csv_cell_of(Some(w.value)),
             file_of(&w.key),
         ]);
     }

@@ -45,7 +45,7 @@ pub fn split_outputs<'a>(
 /// run prints no partial document either).
 pub enum OutputSink {
     /// A file, committed at the end.
-    File(crate::io::AtomicFile),
+    File(affmetrics::io::AtomicFile),
     /// Bytes for standard output.
     Stdout(Vec<u8>),
 }
@@ -56,7 +56,7 @@ impl OutputSink {
         if is_stdout(path) {
             Ok(OutputSink::Stdout(Vec::new()))
         } else {
-            Ok(OutputSink::File(crate::io::AtomicFile::create(path)?))
+            Ok(OutputSink::File(affmetrics::io::AtomicFile::create(path)?))
         }
     }
 }
@@ -66,7 +66,7 @@ impl OutputSink {
 #[derive(Default)]
 pub struct Outputs {
     /// Files to commit together (all or none).
-    pub files: Vec<crate::io::AtomicFile>,
+    pub files: Vec<affmetrics::io::AtomicFile>,
     /// The document for standard output, in place of the table.
     pub stdout: Option<Vec<u8>>,
 }
@@ -321,7 +321,7 @@ pub fn check_outputs(outputs: &[&Path], inputs: &[&Path]) -> Result<(), CliError
         }
         // Unwritable (read-only directory, /proc, …): refuse before any work,
         // so no output is committed before another one fails.
-        crate::io::AtomicFile::check_writable(a)
+        affmetrics::io::AtomicFile::check_writable(a)
             .map_err(|e| usage(format!("cannot write {}: {e}", a.display())))?;
         for b in &outputs[..i] {
             if resolved(a) == resolved(b) {

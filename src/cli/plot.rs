@@ -5,10 +5,10 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, Subcommand, ValueEnum};
 
-use crate::occupancy::{BoxStats, OccupancyTable, Whiskers, read_occupancy_table};
-use crate::plot::{self, BoxSeries, Value, YRange};
-use crate::report::read_bin_means;
-use crate::summary::Metric;
+use affmetrics::occupancy::{BoxStats, OccupancyTable, Whiskers, read_occupancy_table};
+use affmetrics::plot::{self, BoxSeries, Value, YRange};
+use affmetrics::report::read_bin_means;
+use affmetrics::summary::Metric;
 
 use super::common::{CliError, CurveArg, InputArgs, MeasureArg, usage};
 use super::figure::FigureArgs;
@@ -311,7 +311,7 @@ fn merge_identity_set(series: &mut Vec<BoxSeries>) {
 
 fn sweep(a: SweepPlot) -> Result<(), CliError> {
     let target = a.figure.target(&[&a.input])?;
-    let metric = crate::sweep::CurveMeasure::from(a.metric);
+    let metric = affmetrics::sweep::CurveMeasure::from(a.metric);
     let (ticks, series) = sweep_series(&a.input, metric, &a.class, a.intervals)?;
     let what = if a.class == "mean" {
         format!("Average {} (%)", metric.short())

@@ -5,8 +5,8 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::plot::{Series, Value};
-use crate::summary::Metric;
+use affmetrics::plot::{Series, Value};
+use affmetrics::summary::Metric;
 
 use super::common::CliError;
 
@@ -50,8 +50,8 @@ pub fn class_series(
     let mut groups: Vec<String> = Vec::new();
     let mut runs: Vec<RunValues> = Vec::new();
     for (name, input) in inputs {
-        let text = crate::io::read_text_limited(input, 256 << 20)?;
-        let is_table = crate::compare::is_compare_json(&text)
+        let text = affmetrics::io::read_text_limited(input, 256 << 20)?;
+        let is_table = affmetrics::compare::is_compare_json(&text)
             .map_err(|e| data_err(input, format!("not valid JSON: {e}")))?;
         if is_table {
             if intervals {
@@ -68,12 +68,12 @@ pub fn class_series(
                     ),
                 ));
             }
-            let table = crate::compare::parse_compare_json(input, &text)?;
+            let table = affmetrics::compare::parse_compare_json(input, &text)?;
             let group = table.group(test_set).map_err(|e| data_err(input, e))?;
             let rows = table
                 .cells_of(group, metric)
                 .map_err(|e| data_err(input, e))?;
-            let cell_value = |c: Option<&crate::compare::Cell>| match c {
+            let cell_value = |c: Option<&affmetrics::compare::Cell>| match c {
                 Some(c) if !c.absent => percent(c.value),
                 _ => Value::Absent,
             };
@@ -92,7 +92,7 @@ pub fn class_series(
             }
             merge_groups(&mut groups, &table.classes);
         } else {
-            let summary = crate::summary::parse_summary_json(input, &text)?.summary;
+            let summary = affmetrics::summary::parse_summary_json(input, &text)?.summary;
             let fg: Vec<_> = summary.classes.iter().filter(|c| !c.background).collect();
             let run = RunValues {
                 model: name.clone().unwrap_or_else(|| file_label(input)),
@@ -164,11 +164,11 @@ fn merge_groups(groups: &mut Vec<String>, names: &[String]) {
 /// with `intervals`, from its `<measure>_lo`/`<measure>_hi` columns.
 pub fn sweep_series(
     input: &Path,
-    metric: crate::sweep::CurveMeasure,
+    metric: affmetrics::sweep::CurveMeasure,
     class: &str,
     intervals: bool,
 ) -> Result<(Vec<String>, Vec<Series>), CliError> {
-    let curves = crate::sweep::read_sweep_curves(input, metric, class)?;
+    let curves = affmetrics::sweep::read_sweep_curves(input, metric, class)?;
     let ticks: Vec<String> = curves.factors.iter().map(|f| f.1.clone()).collect();
     if intervals && curves.intervals.is_none() {
         return Err(data_err(

@@ -5,8 +5,8 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 
-use crate::plot::{self, XyCurve, YRange};
-use crate::sod::{SodCurves, read_curves_csv};
+use affmetrics::plot::{self, XyCurve, YRange};
+use affmetrics::sod::{SodCurves, read_curves_csv};
 
 use super::common::CliError;
 use super::figure::FigureArgs;

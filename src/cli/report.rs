@@ -7,15 +7,15 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use serde_json::{Value, json};
 
-use crate::dataset::{Pair, fingerprint};
-use crate::html::{OverlayImages, ReportData, report_html};
-use crate::occupancy::ObjectSet;
-use crate::overlay::OverlayOptions;
-use crate::per_image::{ImageScores, read_per_image_csv};
-use crate::report::RunInfo;
-use crate::stats::BinEdges;
-use crate::summary::Summary;
-use crate::{ClassSet, EvalOptions, Evaluator, Metric, PairOptions, WorstImages};
+use affmetrics::dataset::{Pair, fingerprint};
+use affmetrics::html::{OverlayImages, ReportData, report_html};
+use affmetrics::occupancy::ObjectSet;
+use affmetrics::overlay::OverlayOptions;
+use affmetrics::per_image::{ImageScores, read_per_image_csv};
+use affmetrics::report::RunInfo;
+use affmetrics::stats::BinEdges;
+use affmetrics::summary::Summary;
+use affmetrics::{ClassSet, EvalOptions, Evaluator, Metric, PairOptions, WorstImages};
 
 use super::common::PairArgs;
 use super::common::{
@@ -97,9 +97,9 @@ struct Run {
     occupancies: Option<Vec<f64>>,
     pairs: Vec<Pair>,
     /// The confusion matrix, when the report scored the folders itself.
-    matrix: Option<crate::ConfusionMatrix>,
+    matrix: Option<affmetrics::ConfusionMatrix>,
     /// The label conventions (read once; the overlays use them too).
-    labels: crate::LabelMapping,
+    labels: affmetrics::LabelMapping,
 }
 
 pub fn run(args: ReportArgs) -> Result<(), CliError> {
@@ -151,7 +151,7 @@ pub fn run(args: ReportArgs) -> Result<(), CliError> {
         worst.add(&im.key, im.counts.as_deref(), im.fwb.as_deref());
     }
     let bins = match &run.occupancies {
-        Some(occ) => Some(crate::stats::occupancy_bins(
+        Some(occ) => Some(affmetrics::stats::occupancy_bins(
             &run.images,
             occ,
             &edges,
@@ -199,7 +199,7 @@ fn score(args: &ReportArgs, dirs: Option<&(PathBuf, PathBuf)>) -> Result<Run, Cl
     let Some((pred, gt)) = dirs else {
         return Err(usage("give PRED_DIR and GT_DIR"));
     };
-    let pairing = crate::pair_directories(pred, gt, &pair_options(args))?;
+    let pairing = affmetrics::pair_directories(pred, gt, &pair_options(args))?;
     let (labels, labels_config) = args.labels.mapping(&classes, args.classes.preset())?;
     let evaluator = Evaluator::new(EvalOptions {
         classes: classes.clone(),
@@ -229,7 +229,7 @@ fn score(args: &ReportArgs, dirs: Option<&(PathBuf, PathBuf)>) -> Result<Run, Cl
     let mut extra = serde_json::Map::new();
     extra.insert("input_sha256".into(), json!(fingerprint(&pairing.pairs)?));
     if let Some(opts) = &bootstrap {
-        let b = crate::stats::bootstrap(&images, &classes, metrics, opts)?;
+        let b = affmetrics::stats::bootstrap(&images, &classes, metrics, opts)?;
         summary.attach_intervals(&b);
         extra.insert(
             "bootstrap".into(),
@@ -253,7 +253,7 @@ fn score(args: &ReportArgs, dirs: Option<&(PathBuf, PathBuf)>) -> Result<Run, Cl
     if let (Some(Value::Object(add)), Value::Object(c)) = (labels_config, &mut info.config) {
         c.extend(add);
     }
-    let document = crate::report::summary_json(&summary, &info);
+    let document = affmetrics::report::summary_json(&summary, &info);
     Ok(Run {
         classes,
         summary,
@@ -272,8 +272,8 @@ fn read_back(
     from: &Path,
     dirs: Option<&(PathBuf, PathBuf)>,
 ) -> Result<Run, CliError> {
-    let text = crate::io::read_text_limited(from, 256 << 20)?;
-    let parsed = crate::parse_summary_json(from, &text)?;
+    let text = affmetrics::io::read_text_limited(from, 256 << 20)?;
+    let parsed = affmetrics::parse_summary_json(from, &text)?;
     let document: Value = serde_json::from_str(&text).map_err(|e| CliError::Data(e.into()))?;
     let Some(pi) = &args.per_image else {
         return Err(usage("--from needs --per-image FILE.csv"));
@@ -310,7 +310,7 @@ fn read_back(
     }
     let labels = args.labels.mapping(&classes, args.classes.preset())?.0;
     let pairs = match dirs {
-        Some((p, g)) => crate::pair_directories(p, g, &pair_options(args))?.pairs,
+        Some((p, g)) => affmetrics::pair_directories(p, g, &pair_options(args))?.pairs,
         None => Vec::new(),
     };
     Ok(Run {
@@ -386,8 +386,9 @@ fn draw_overlays(
             &evaluator,
             &opts,
             |pair, picture| {
-                let png = |p: crate::overlay::Picture| {
-                    p.to_png().map_err(|e| crate::Error::io(&args.output, e))
+                let png = |p: affmetrics::overlay::Picture| {
+                    p.to_png()
+                        .map_err(|e| affmetrics::Error::io(&args.output, e))
                 };
                 Ok((
                     (class, pair.key.clone()),

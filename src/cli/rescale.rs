@@ -6,10 +6,10 @@ use std::path::{Path, PathBuf};
 use clap::{ArgGroup, Args, ValueEnum};
 use serde_json::json;
 
-use crate::io::write_atomic;
-use crate::occupancy::{BoxStats, Whiskers, pgfplots_table};
-use crate::rescale::batch::{self, BatchOptions, Sources, Staging};
-use crate::rescale::{Factor, ImageOptions, Interpolation, MaskOptions, NearestConvention};
+use affmetrics::io::write_atomic;
+use affmetrics::occupancy::{BoxStats, Whiskers, pgfplots_table};
+use affmetrics::rescale::batch::{self, BatchOptions, Sources, Staging};
+use affmetrics::rescale::{Factor, ImageOptions, Interpolation, MaskOptions, NearestConvention};
 
 use super::common::{
     CliError, InputArgs, Overlap, RunArgs, check_inputs_exist, check_interrupt, check_outputs,
@@ -164,7 +164,7 @@ pub(super) fn check_out_dir(out: &Path, inputs: &[&Path], force: bool) -> Result
             );
         }
         let entries: Vec<_> = std::fs::read_dir(out)
-            .map_err(|e| CliError::from(crate::Error::io(out, e)))?
+            .map_err(|e| CliError::from(affmetrics::Error::io(out, e)))?
             .filter_map(|e| e.ok())
             .collect();
         if let Some(busy) = entries

@@ -5,14 +5,14 @@ use std::path::PathBuf;
 use clap::Args;
 use serde_json::{Value, json};
 
-use crate::dataset::{Shard, fingerprint};
-use crate::occupancy::ObjectSet;
-use crate::per_image::ImageScores;
-use crate::per_image::{LegacyCsvWriter, LongCsvWriter};
-use crate::report::{self, RunInfo};
-use crate::state::SavedState;
-use crate::stats::BinEdges;
-use crate::{EvalOptions, Evaluator, pair_directories};
+use affmetrics::dataset::{Shard, fingerprint};
+use affmetrics::occupancy::ObjectSet;
+use affmetrics::per_image::ImageScores;
+use affmetrics::per_image::{LegacyCsvWriter, LongCsvWriter};
+use affmetrics::report::{self, RunInfo};
+use affmetrics::state::SavedState;
+use affmetrics::stats::BinEdges;
+use affmetrics::{EvalOptions, Evaluator, pair_directories};
 
 use super::common::PairArgs;
 use super::common::{
@@ -223,10 +223,10 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     .into_iter()
     .collect();
     let total_pairs = pairing.pairs.len();
-    let sources = crate::state::RunSources {
+    let sources = affmetrics::state::RunSources {
         pred_dir: resolved(&args.pred_dir),
         gt_dir: resolved(&args.gt_dir),
-        pred_sha256: crate::dataset::fingerprint_predictions(&pairing.pairs)?,
+        pred_sha256: affmetrics::dataset::fingerprint_predictions(&pairing.pairs)?,
     };
     let pairs = match args.shard {
         Some(shard) => &pairing.pairs[shard.range(total_pairs)],
@@ -279,13 +279,13 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     }
     let mut boot_settings = None;
     if let Some(opts) = &bootstrap {
-        let b = crate::stats::bootstrap_by(&images, &classes, metrics, opts, &resampling)?;
+        let b = affmetrics::stats::bootstrap_by(&images, &classes, metrics, opts, &resampling)?;
         warn_few_groups("", &b.unit, args.run.quiet);
         summary.attach_intervals(&b);
         boot_settings = Some(b.settings_json());
     }
     let binned = match &bins {
-        Some(edges) => Some(crate::stats::occupancy_bins(
+        Some(edges) => Some(affmetrics::stats::occupancy_bins(
             &images,
             &occupancies,
             edges,

@@ -20,7 +20,7 @@ static STOP_SIGNALS: std::sync::atomic::AtomicU8 = std::sync::atomic::AtomicU8::
 /// files and staging folders still open and exits at once. The exit code is
 /// `128 + signal` of the first one: 130, 143 or 129.
 pub fn install_interrupt_handler() {
-    crate::stats::set_cancel_flag(&INTERRUPTED);
+    affmetrics::stats::set_cancel_flag(&INTERRUPTED);
     #[cfg(unix)]
     {
         use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
@@ -86,7 +86,7 @@ fn is_ignored(signal: i32) -> bool {
 /// The second stopping signal: removes the temporary files and staging
 /// folders still open and exits with the first signal's code.
 fn stop_now() -> ! {
-    crate::io::remove_temporaries();
+    affmetrics::io::remove_temporaries();
     std::process::exit(i32::from(interrupt_exit_code()));
 }
 
@@ -99,9 +99,9 @@ pub(super) fn interrupt_exit_code() -> u8 {
 }
 
 /// `Err(Interrupted)` once Ctrl-C, SIGTERM or SIGHUP arrived.
-pub fn check_interrupt() -> Result<(), crate::Error> {
+pub fn check_interrupt() -> Result<(), affmetrics::Error> {
     if INTERRUPTED.load(std::sync::atomic::Ordering::SeqCst) {
-        Err(crate::Error::Interrupted)
+        Err(affmetrics::Error::Interrupted)
     } else {
         Ok(())
     }

@@ -5,14 +5,14 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
-use crate::per_image::{PerImageTable, read_per_image_csv};
-use crate::report::{
+use affmetrics::per_image::{PerImageTable, read_per_image_csv};
+use affmetrics::report::{
     RunComparison, RunLabel, correct_significance, significance_csv, significance_json,
     significance_rows, significance_text,
 };
-use crate::stats::{PairedOptions, compare_paired_by};
-use crate::summary::Metric;
-use crate::summary::MetricSet;
+use affmetrics::stats::{PairedOptions, compare_paired_by};
+use affmetrics::summary::Metric;
+use affmetrics::summary::MetricSet;
 
 use super::common::{
     ClassArgs, CliError, FormatArg, MeasureArg, RunArgs, SummaryOutputArgs, check_outputs,
@@ -89,7 +89,7 @@ pub enum CorrectionArg {
     None,
 }
 
-impl From<CorrectionArg> for crate::stats::Correction {
+impl From<CorrectionArg> for affmetrics::stats::Correction {
     fn from(c: CorrectionArg) -> Self {
         match c {
             CorrectionArg::Holm => Self::Holm,
@@ -178,7 +178,7 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
     let first = &runs[0];
     let tables: Vec<(&Path, &PerImageTable)> =
         runs.iter().map(|r| (r.path.as_path(), &r.table)).collect();
-    let names = crate::per_image::common_class_names(&tables)?;
+    let names = affmetrics::per_image::common_class_names(&tables)?;
     let n = first.table.classes;
     let classes = args
         .classes
@@ -278,7 +278,7 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
     );
     let doc = || significance_json(&comparisons, &shown, &opts, &family);
     if let Some(p) = &json {
-        crate::io::write_atomic(p, doc().as_bytes())?;
+        affmetrics::io::write_atomic(p, doc().as_bytes())?;
     }
     let stdout_json = args.output.json.as_deref().is_some_and(is_stdout);
     let text = match args.output.format {
@@ -310,13 +310,13 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
 fn notes(cs: &[RunComparison], shown: &[Metric]) {
     for c in cs {
         let r = &c.result;
-        if r.images < crate::stats::FEW_PAIRED_IMAGES {
+        if r.images < affmetrics::stats::FEW_PAIRED_IMAGES {
             eprintln!(
                 "warning: {} vs {}: only {} paired images; resampling p-values and intervals are unreliable below {}",
                 c.b.name,
                 c.a.name,
                 r.images,
-                crate::stats::FEW_PAIRED_IMAGES
+                affmetrics::stats::FEW_PAIRED_IMAGES
             );
         }
         warn_few_groups(&format!("{} vs {}: ", c.b.name, c.a.name), &r.unit, false);

@@ -5,9 +5,9 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 use serde_json::{Value, json};
 
-use crate::dataset::{Shard, fingerprint};
-use crate::pair_directories;
-use crate::sod::{
+use affmetrics::dataset::{Shard, fingerprint};
+use affmetrics::pair_directories;
+use affmetrics::sod::{
     SodAccumulator, SodCsvWriter, SodOptions, SodRun, SodSummary, curves_csv, sod_csv, sod_json,
     sod_table,
 };
@@ -253,7 +253,7 @@ pub fn render(
 
 /// Commits the files, then writes the stdout document or `text`.
 fn finish_outputs(out: Outputs, text: Option<String>) -> Result<(), CliError> {
-    crate::io::commit_all(out.files)?;
+    affmetrics::io::commit_all(out.files)?;
     // A write error is exit 1; a closed pipe (`| head`) ends quietly.
     if let Some(doc) = out.stdout {
         super::paths::print_stdout(&doc)?;

@@ -39,8 +39,8 @@ pub fn run(args: SodMergeArgs) -> Result<(), CliError> {
     check_outputs(&outputs, &inputs)?;
     let mut states = Vec::new();
     for p in &args.states {
-        let text = crate::io::read_text_limited(p, MAX_STATE_BYTES)?;
-        let bad = |reason: String| CliError::from(crate::Error::format(p, reason));
+        let text = affmetrics::io::read_text_limited(p, MAX_STATE_BYTES)?;
+        let bad = |reason: String| CliError::from(affmetrics::Error::format(p, reason));
         let state: SodState = serde_json::from_str(&text)
             .map_err(|e| bad(format!("not a saved `sod` state: {e}")))?;
         if state.format != SOD_STATE_FORMAT {
@@ -54,7 +54,7 @@ pub fn run(args: SodMergeArgs) -> Result<(), CliError> {
     let (first_path, first) = &states[0];
     let count = match &first.shard {
         Some(s) => {
-            s.parse::<crate::Shard>()
+            s.parse::<affmetrics::dataset::Shard>()
                 .map_err(|e| usage(format!("{}: {e}", first_path.display())))?
                 .count
         }
@@ -62,7 +62,7 @@ pub fn run(args: SodMergeArgs) -> Result<(), CliError> {
     };
     let mut seen = vec![false; count];
     let mut merged = first.clone();
-    merged.accumulator = crate::sod::SodAccumulator::new();
+    merged.accumulator = affmetrics::sod::SodAccumulator::new();
     for (p, s) in &states {
         let same = s.options == first.options
             && s.input_sha256 == first.input_sha256
@@ -76,9 +76,9 @@ pub fn run(args: SodMergeArgs) -> Result<(), CliError> {
         }
         let shard = match &s.shard {
             Some(t) => t
-                .parse::<crate::Shard>()
+                .parse::<affmetrics::dataset::Shard>()
                 .map_err(|e| usage(format!("{}: {e}", p.display())))?,
-            None => crate::Shard { index: 1, count: 1 },
+            None => affmetrics::dataset::Shard { index: 1, count: 1 },
         };
         if shard.count != count || seen[shard.index - 1] {
             return Err(usage(format!(
@@ -91,7 +91,7 @@ pub fn run(args: SodMergeArgs) -> Result<(), CliError> {
             .accumulator
             .checked_merge(&s.accumulator)
             .ok_or_else(|| {
-                CliError::from(crate::Error::format(*p, "the saved sums are corrupt"))
+                CliError::from(affmetrics::Error::format(*p, "the saved sums are corrupt"))
             })?;
     }
     if let Some(missing) = seen.iter().position(|&s| !s) {

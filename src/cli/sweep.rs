@@ -5,8 +5,10 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
-use crate::sweep::{CurveMeasure, SweepPoint, discover_sets, masks_dir, sweep_csv, sweep_pgfplots};
-use crate::{EvalOptions, Evaluator, PairOptions, pair_directories};
+use affmetrics::sweep::{
+    CurveMeasure, SweepPoint, discover_sets, masks_dir, sweep_csv, sweep_pgfplots,
+};
+use affmetrics::{EvalOptions, Evaluator, PairOptions, pair_directories};
 
 use super::common::{
     BootstrapArgs, ClassArgs, CliError, CurveArg, InputArgs, MeasureArgs, Outputs, RunArgs,
@@ -87,10 +89,10 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
             return Err(usage(format!("model {name:?} is given twice")));
         }
         let name = name.trim().to_string();
-        let column = crate::sweep::pgfplots_name(&name);
+        let column = affmetrics::sweep::pgfplots_name(&name);
         if let Some((other, _)) = models
             .iter()
-            .find(|(n, _)| crate::sweep::pgfplots_name(n) == column)
+            .find(|(n, _)| affmetrics::sweep::pgfplots_name(n) == column)
         {
             return Err(usage(format!(
                 "models {other:?} and {name:?} would share the pgfplots column {column:?}; rename one"
@@ -110,7 +112,7 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
     for (model, root) in &models {
         // A model's folders pair with the annotation sets by factor value
         // (`x0.50` is `x0.5`), not by spelling.
-        let own = match crate::sweep::discover_sets(root) {
+        let own = match affmetrics::sweep::discover_sets(root) {
             Ok(own) => own,
             Err(_) if args.allow_missing => Vec::new(),
             Err(e) => return Err(e.into()),
@@ -189,7 +191,8 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
         bar.finish_and_clear();
         let mut summary = acc?.finish(&classes);
         if let Some(opts) = &bootstrap {
-            let b = pool.install(|| crate::stats::bootstrap(&images, &classes, metrics, opts))?;
+            let b =
+                pool.install(|| affmetrics::stats::bootstrap(&images, &classes, metrics, opts))?;
             summary.attach_intervals(&b);
         }
         points.push(SweepPoint {
@@ -208,7 +211,7 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
     if let Some(p) = &args.pgfplots {
         out.add(p, pgf.clone().into_bytes())?;
     }
-    crate::io::commit_all(out.files)?;
+    affmetrics::io::commit_all(out.files)?;
     if let Some(doc) = out.stdout {
         super::paths::print_stdout(&doc)?;
         return Ok(());

@@ -3,8 +3,8 @@
 
 use clap::Args;
 
-use crate::summary::MetricSet;
-use crate::{ClassSet, WorstImages};
+use affmetrics::summary::MetricSet;
+use affmetrics::{ClassSet, WorstImages};
 
 use super::common::{CliError, FormatArg, SummaryOutputArgs, is_stdout, usage};
 

@@ -51,7 +51,7 @@ pub struct ReportData<'a> {
     /// only; the overall list (class `None`) every class's.
     pub overlays: &'a BTreeMap<(Option<usize>, String), OverlayImages>,
     /// The run's confusion matrix, drawn as a heat map when given.
-    pub confusion: Option<&'a crate::ConfusionMatrix>,
+    pub confusion: Option<&'a crate::metrics::ConfusionMatrix>,
 }
 
 /// The page, as one HTML document.

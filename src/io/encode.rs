@@ -50,7 +50,7 @@ impl MaskFormat {
 /// Encodes `mask` in `format`; the error says which value does not fit.
 ///
 /// ```
-/// use affmetrics::{MaskFormat, PngMaskFormat, encode_mask};
+/// use affmetrics::{io::MaskFormat, io::PngMaskFormat, io::encode_mask};
 /// let m = ndarray::array![[0u16, 1], [2, 3]];
 /// let gray2 = MaskFormat::Png(PngMaskFormat { bit_depth: 2, palette: None, trns: None });
 /// assert!(encode_mask(m.view(), &gray2).is_ok());
@@ -147,7 +147,7 @@ pub fn encode_png_mask(mask: ArrayView2<u16>, format: &PngMaskFormat) -> Result<
 /// memory order.
 ///
 /// ```
-/// use affmetrics::{NpyFormat, encode_npy, parse_npy_with_format};
+/// use affmetrics::{io::NpyFormat, io::encode_npy, io::parse_npy_with_format};
 /// let m = ndarray::array![[0u16, 1, 2], [3, 4, 5]];
 /// let f = NpyFormat { descr: ">i4".into(), fortran_order: true };
 /// let bytes = encode_npy(m.view(), &f).unwrap();

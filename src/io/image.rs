@@ -19,8 +19,8 @@ const IMAGE_EXTENSIONS: [&str; 3] = ["png", "jpg", "jpeg"];
 ///
 /// ```
 /// use std::path::Path;
-/// assert!(affmetrics::is_image_file(Path::new("a/0001_rgb.JPG")));
-/// assert!(!affmetrics::is_image_file(Path::new("a/0001.npy")));
+/// assert!(affmetrics::io::is_image_file(Path::new("a/0001_rgb.JPG")));
+/// assert!(!affmetrics::io::is_image_file(Path::new("a/0001.npy")));
 /// ```
 pub fn is_image_file(path: &Path) -> bool {
     path.extension()
@@ -205,7 +205,7 @@ pub fn read_image(path: &Path) -> Result<(ImagePixels, ImageFormat)> {
 /// only 8-bit gray or RGB.
 ///
 /// ```
-/// use affmetrics::{ImageFormat, ImagePixels, decode_image, encode_image};
+/// use affmetrics::{io::ImageFormat, io::ImagePixels, io::decode_image, io::encode_image};
 /// let px = ImagePixels::U8(ndarray::Array3::from_elem((2, 3, 3), 200u8));
 /// let png = encode_image(&px, ImageFormat::Png, 95).unwrap();
 /// let (back, _) = decode_image(std::path::Path::new("x.png"), &png).unwrap();

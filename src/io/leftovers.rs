@@ -141,14 +141,16 @@ static CLOSED: AtomicBool = AtomicBool::new(false);
 
 /// Runs `write`, which writes one file into a temporary folder of this
 /// process (a staging folder), unless [`remove_temporaries`] ran already
-/// (then it is [`Error::Interrupted`](crate::Error::Interrupted) and
+/// (then it is [`Error::Interrupted`](crate::error::Error::Interrupted) and
 /// nothing is written). [`remove_temporaries`] waits for writes under way,
 /// so no file (nor the parent folders a write creates) can appear in a
 /// temporary folder after it was removed.
-pub fn write_in_temporary<T>(write: impl FnOnce() -> crate::Result<T>) -> crate::Result<T> {
+pub fn write_in_temporary<T>(
+    write: impl FnOnce() -> crate::error::Result<T>,
+) -> crate::error::Result<T> {
     let _shared = WRITING.read().unwrap_or_else(PoisonError::into_inner);
     if CLOSED.load(Ordering::SeqCst) {
-        return Err(crate::Error::Interrupted);
+        return Err(crate::error::Error::Interrupted);
     }
     write()
 }

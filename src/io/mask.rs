@@ -66,7 +66,7 @@ impl MaskReader {
     ///
     /// ```
     /// let mut r = affmetrics::MaskReader::with_max_pixels(4);
-    /// use affmetrics::{PngMaskFormat, encode_png_mask};
+    /// use affmetrics::{io::PngMaskFormat, io::encode_png_mask};
     /// let format = PngMaskFormat { bit_depth: 8, palette: None, trns: None };
     /// let png = encode_png_mask(ndarray::Array2::zeros((3, 3)).view(), &format).unwrap();
     /// let err = r.decode_with_format(std::path::Path::new("big.png"), &png).unwrap_err();

@@ -44,13 +44,16 @@ pub(crate) fn too_many_pixels(width: usize, height: usize, max_pixels: u64) -> S
 /// Reads a whole mask or image file, refusing one larger than any file of
 /// at most `max_pixels` pixels can be (8 bytes per pixel, 16-bit RGBA, plus
 /// 16 MiB of headers and chunks): a huge file is not read into memory.
-pub(crate) fn read_limited(path: &std::path::Path, max_pixels: u64) -> crate::Result<Vec<u8>> {
+pub(crate) fn read_limited(
+    path: &std::path::Path,
+    max_pixels: u64,
+) -> crate::error::Result<Vec<u8>> {
     let len = std::fs::metadata(path)
-        .map_err(|e| crate::Error::io(path, e))?
+        .map_err(|e| crate::error::Error::io(path, e))?
         .len();
     let cap = max_pixels.saturating_mul(8).saturating_add(16 << 20);
     if len > cap {
-        return Err(crate::Error::decode(
+        return Err(crate::error::Error::decode(
             path,
             format!(
                 "is {len} bytes, more than a file of at most {max_pixels} pixels holds \
@@ -58,28 +61,29 @@ pub(crate) fn read_limited(path: &std::path::Path, max_pixels: u64) -> crate::Re
             ),
         ));
     }
-    std::fs::read(path).map_err(|e| crate::Error::io(path, e))
+    std::fs::read(path).map_err(|e| crate::error::Error::io(path, e))
 }
 
 /// Reads a text file of at most `max_bytes` (a saved state, a JSON summary):
 /// a larger file, or an endless one such as `/dev/zero`, is an error naming
 /// it, after at most `max_bytes + 1` bytes were read.
 #[doc(hidden)]
-pub fn read_text_limited(path: &std::path::Path, max_bytes: u64) -> crate::Result<String> {
+pub fn read_text_limited(path: &std::path::Path, max_bytes: u64) -> crate::error::Result<String> {
     use std::io::Read;
-    let file = std::fs::File::open(path).map_err(|e| crate::Error::io(path, e))?;
+    let file = std::fs::File::open(path).map_err(|e| crate::error::Error::io(path, e))?;
     let mut bytes = Vec::new();
     file.take(max_bytes.saturating_add(1))
         .read_to_end(&mut bytes)
-        .map_err(|e| crate::Error::io(path, e))?;
+        .map_err(|e| crate::error::Error::io(path, e))?;
     if bytes.len() as u64 > max_bytes {
-        return Err(crate::Error::format(
+        return Err(crate::error::Error::format(
             path,
             format!("is larger than {max_bytes} bytes: not a file affmetrics wrote"),
         ));
     }
-    String::from_utf8(bytes)
-        .map_err(|_| crate::Error::format(path, "is not UTF-8 text: not a file affmetrics wrote"))
+    String::from_utf8(bytes).map_err(|_| {
+        crate::error::Error::format(path, "is not UTF-8 text: not a file affmetrics wrote")
+    })
 }
 
 /// A reader that fails once a line grows past `max_line` bytes: CSV readers

@@ -21,7 +21,7 @@ use ndarray::{Array2, ShapeBuilder};
 /// bytes.extend((header.len() as u16).to_le_bytes());
 /// bytes.extend(header.as_bytes());
 /// bytes.extend([3u8, 4]);
-/// let mask = affmetrics::parse_npy(&bytes).unwrap();
+/// let mask = affmetrics::io::parse_npy(&bytes).unwrap();
 /// assert_eq!(mask, ndarray::array![[3u16, 4]]);
 /// ```
 pub fn parse_npy(bytes: &[u8]) -> Result<Array2<u16>, String> {
@@ -48,7 +48,7 @@ pub struct NpyFormat {
 /// bytes.extend((header.len() as u16).to_le_bytes());
 /// bytes.extend(header.as_bytes());
 /// bytes.extend(7i64.to_le_bytes());
-/// let (mask, format) = affmetrics::parse_npy_with_format(&bytes).unwrap();
+/// let (mask, format) = affmetrics::io::parse_npy_with_format(&bytes).unwrap();
 /// assert_eq!(mask, ndarray::array![[7u16]]);
 /// assert_eq!((format.descr.as_str(), format.fortran_order), ("<i8", false));
 /// ```

@@ -23,7 +23,7 @@ impl CsvTable {
             .from_reader(super::LineLimited::new(file, super::MAX_CSV_LINE));
         let header = r
             .headers()
-            .map_err(|e| crate::per_image::csv_error(path, e))?
+            .map_err(|e| crate::text::csv_error(path, e))?
             .iter()
             .map(|c| crate::report::cell_text(c).to_string())
             .collect();
@@ -35,7 +35,7 @@ impl CsvTable {
                         .map(|c| crate::report::cell_text(c).to_string())
                         .collect()
                 })
-                .map_err(|e| crate::per_image::csv_error(path, e))
+                .map_err(|e| crate::text::csv_error(path, e))
             })
             .collect::<Result<_>>()?;
         Ok(Self { header, rows })

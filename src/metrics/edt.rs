@@ -28,7 +28,7 @@ const NONE: u32 = u32::MAX;
 ///
 /// ```
 /// use ndarray::array;
-/// use affmetrics::DistanceTransform;
+/// use affmetrics::metrics::DistanceTransform;
 ///
 /// let y = array![[false, false, true ],
 ///                [false, false, false],

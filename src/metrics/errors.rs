@@ -24,7 +24,7 @@ pub struct LabelError {
 ///
 /// ```
 /// use ndarray::array;
-/// use affmetrics::{Confusion, MeasureError};
+/// use affmetrics::{Confusion, metrics::MeasureError};
 /// let mut acc = Confusion::new(2);
 /// let e = acc.add_masks(array![[0u16, 1]].view(), array![[0u16], [1]].view(), None).unwrap_err();
 /// assert_eq!(e, MeasureError::SizeMismatch { pred: (1, 2), gt: (2, 1) });
@@ -115,6 +115,6 @@ fn counts(offending: &[(u16, u64)]) -> String {
     shown.join(", ")
 }
 
-/// The most classes a [`ClassSet`](crate::ClassSet) may hold (and every
+/// The most classes a [`ClassSet`](crate::classes::ClassSet) may hold (and every
 /// per-class accumulator).
 pub const MAX_CLASSES: usize = 1024;

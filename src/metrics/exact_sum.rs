@@ -18,7 +18,7 @@ const LIMBS: usize = 34;
 /// An exact, order-independent sum of finite non-negative `f64` values.
 ///
 /// ```
-/// use affmetrics::ExactSum;
+/// use affmetrics::metrics::ExactSum;
 /// let mut a = ExactSum::default();
 /// for v in [1e16, 1.0, -0.0, 1.0] { a.add(v).unwrap(); }
 /// // Naive left-to-right f64 addition gives 1e16 here; the exact sum is 1e16 + 2.

@@ -14,7 +14,7 @@ use super::exact_sum::check_value;
 /// counterpart of [`Confusion`](super::Confusion).
 ///
 /// ```
-/// use affmetrics::FbetaMeans;
+/// use affmetrics::metrics::FbetaMeans;
 /// let mut m = FbetaMeans::new(3);
 /// m.add_image(&[Some(1.0), Some(0.5), None]).unwrap(); // class 2 not annotated
 /// m.add_image(&[Some(0.5), None, None]).unwrap();

@@ -30,7 +30,7 @@ fn raw_kernel(size: usize, sigma: f64) -> Array2<f64> {
 /// column-major order).
 ///
 /// ```
-/// let k = affmetrics::gaussian_kernel(3, 1.0).unwrap();
+/// let k = affmetrics::metrics::gaussian_kernel(3, 1.0).unwrap();
 /// let (e1, e2) = ((-0.5f64).exp(), (-1.0f64).exp());
 /// let sum = 1.0 + 4.0 * e1 + 4.0 * e2;
 /// assert!((k[[1, 1]] - 1.0 / sum).abs() < 1e-16);
@@ -39,7 +39,7 @@ fn raw_kernel(size: usize, sigma: f64) -> Array2<f64> {
 /// assert!((k.sum() - 1.0).abs() < 1e-15);
 /// ```
 ///
-/// A side outside `1..=`[`MAX_KERNEL_SIZE`] or a σ that is
+/// A side outside `1..=1001` or a σ that is
 /// not positive and finite is an error.
 pub fn gaussian_kernel(size: usize, sigma: f64) -> Result<Array2<f64>, MeasureError> {
     check_kernel(size, sigma, false)?;
@@ -68,10 +68,10 @@ pub(crate) fn kernel_of(size: usize, sigma: f64) -> Array2<f64> {
 /// cut-off zeroed an entry of the 2-D kernel (which is then not separable).
 ///
 /// ```
-/// let k = affmetrics::gaussian_factor(7, 5.0).unwrap().unwrap();
-/// let k2 = affmetrics::gaussian_kernel(7, 5.0).unwrap();
+/// let k = affmetrics::metrics::gaussian_factor(7, 5.0).unwrap().unwrap();
+/// let k2 = affmetrics::metrics::gaussian_kernel(7, 5.0).unwrap();
 /// assert!((k[0] * k[6] - k2[[0, 6]]).abs() < 1e-17);
-/// assert_eq!(affmetrics::gaussian_factor(41, 1.0), Ok(None));
+/// assert_eq!(affmetrics::metrics::gaussian_factor(41, 1.0), Ok(None));
 /// ```
 ///
 /// The errors of [`gaussian_kernel`].
@@ -140,7 +140,7 @@ fn odd_kernel(len: usize) -> Result<(), MeasureError> {
 /// let k = array![[0.0, 0.0, 0.0], [1.0, 2.0, 3.0], [0.0, 0.0, 0.0]];
 /// let x = array![[1.0, 0.0, 0.0]];
 /// // A true convolution (the kernel flipped), as SciPy's convolve2d.
-/// assert_eq!(affmetrics::convolve_same(x.view(), k.view()), Ok(array![[2.0, 3.0, 0.0]]));
+/// assert_eq!(affmetrics::metrics::convolve_same(x.view(), k.view()), Ok(array![[2.0, 3.0, 0.0]]));
 /// ```
 ///
 /// A kernel that is not square with an odd side is an error.
@@ -212,7 +212,7 @@ fn correlate_line_into(out: &mut [f64], inp: &[f64], k: &[f64]) {
 /// use ndarray::array;
 /// let k = [0.25, 0.5, 0.25];
 /// let x = array![[0.0, 0.0, 0.0], [0.0, 16.0, 0.0], [0.0, 0.0, 0.0]];
-/// let y = affmetrics::convolve_same_separable(x.view(), &k, &k).unwrap();
+/// let y = affmetrics::metrics::convolve_same_separable(x.view(), &k, &k).unwrap();
 /// assert_eq!(y, array![[1.0, 2.0, 1.0], [2.0, 4.0, 2.0], [1.0, 2.0, 1.0]]);
 /// ```
 ///
@@ -278,13 +278,13 @@ fn separable_into(
 /// calls.
 ///
 /// ```
-/// use affmetrics::GaussianFilter;
+/// use affmetrics::metrics::GaussianFilter;
 /// let mut f = GaussianFilter::new(3, 1.0).unwrap();
 /// assert!(f.is_separable());
 /// let mut out = Vec::new();
 /// // A single 1 in a 1×3 map: only the middle row of the kernel meets it.
 /// f.apply(&[0.0, 1.0, 0.0], 1, 3, &mut out).unwrap();
-/// let k = affmetrics::gaussian_kernel(3, 1.0).unwrap();
+/// let k = affmetrics::metrics::gaussian_kernel(3, 1.0).unwrap();
 /// assert!((out[1] - k[[1, 1]]).abs() < 1e-16 && (out[0] - k[[1, 0]]).abs() < 1e-16);
 /// ```
 #[derive(Debug, Clone)]

@@ -11,7 +11,7 @@ use super::{ClassCounts, FbetaMeans};
 /// Per-class exact sums and counts of per-image J, P, R and Dice.
 ///
 /// ```
-/// use affmetrics::{ClassCounts, ImageMeans};
+/// use affmetrics::{ClassCounts, metrics::ImageMeans};
 /// let mut m = ImageMeans::new(1);
 /// m.add_image(&[ClassCounts { tp: 1, fp: 1, fn_: 0, tn: 2 }]).unwrap(); // J = 1/2
 /// m.add_image(&[ClassCounts { tp: 3, fp: 0, fn_: 0, tn: 1 }]).unwrap(); // J = 1

@@ -8,20 +8,19 @@
 //! `FN_c = Σ_p M[c][p] − TP_c` (the ignore column included),
 //! `FP_c = Σ_g M[g][c] − TP_c`.
 
-use ndarray::ArrayView2;
 use serde::{Deserialize, Serialize};
 
-use super::confusion::{ClassCounts, Histogram};
-use super::errors::{MeasureError, class_count};
+use super::counts::ClassCounts;
+use super::errors::MeasureError;
 
 /// Pixel counts by annotated class (rows) and predicted class (columns, the
-/// last one the ignore id), mergeable like [`Confusion`](crate::Confusion).
+/// last one the ignore id), mergeable like [`Confusion`](crate::metrics::Confusion).
 ///
 /// ```
 /// use ndarray::array;
 /// let gt   = array![[0u16, 1, 1], [0, 2, 255]];
 /// let pred = array![[0u16, 1, 0], [255, 2, 2]];
-/// let m = affmetrics::confusion_matrix(pred.view(), gt.view(), 3, Some(255)).unwrap();
+/// let m = affmetrics::metrics::confusion_matrix(pred.view(), gt.view(), 3, Some(255)).unwrap();
 /// assert_eq!(m.get(1, 0), 1); // one pixel of class 1 predicted as 0
 /// assert_eq!(m.ignored_prediction(0), 1); // one pixel of class 0 predicted as 255
 /// assert_eq!(m.row(2), &[0, 0, 1, 0]); // the annotated-255 pixel counts nowhere
@@ -52,19 +51,6 @@ impl TryFrom<MatrixFields> for ConfusionMatrix {
             )
         })
     }
-}
-
-/// The per-pair confusion matrix of a prediction against its annotation,
-/// in one validating pass (every id must be `< classes` or the ignore id);
-/// the errors of [`class_counts`](crate::class_counts).
-pub fn confusion_matrix(
-    pred: ArrayView2<u16>,
-    gt: ArrayView2<u16>,
-    classes: usize,
-    ignore: Option<u16>,
-) -> Result<ConfusionMatrix, MeasureError> {
-    class_count(classes)?;
-    Ok(Histogram::count(pred, gt, classes, ignore)?.matrix())
 }
 
 /// How [`ConfusionMatrix::normalized`] scales the counts.
@@ -225,7 +211,7 @@ impl ConfusionMatrix {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::metrics::class_counts;
+    use crate::metrics::{class_counts, confusion_matrix};
     use proptest::prelude::*;
 
     proptest! {

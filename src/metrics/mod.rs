@@ -3,11 +3,13 @@
 
 mod boundary;
 mod confusion;
+mod counts;
 mod edt;
 mod errors;
 mod exact_sum;
 mod fbeta_means;
 mod filter;
+mod histogram;
 mod image_means;
 mod label;
 mod matrix;
@@ -17,16 +19,18 @@ pub use boundary::{
     SurfaceDistances, boundary_f, boundary_width, edge_distance, mask_boundary, surface_distances,
 };
 pub(crate) use boundary::{BoundaryBuffers, measure_boundary};
-pub(crate) use confusion::Histogram;
-pub use confusion::{ClassCounts, Confusion, class_counts};
+pub use confusion::Confusion;
+pub use counts::ClassCounts;
 pub use edt::{DistanceMaps, DistanceTransform, distance_transform};
 pub use errors::{LabelError, MAX_CLASSES, MeasureError};
 pub(crate) use errors::{one_per_class, same_size};
 pub use exact_sum::ExactSum;
 pub use fbeta_means::FbetaMeans;
+pub(crate) use histogram::Histogram;
+pub use histogram::{class_counts, confusion_matrix};
 pub use image_means::ImageMeans;
 pub(crate) use label::{Label, Slots};
-pub use matrix::{ConfusionMatrix, Normalize, confusion_matrix};
+pub use matrix::{ConfusionMatrix, Normalize};
 mod fbeta;
 
 pub use fbeta::fbeta_cost_inputs;

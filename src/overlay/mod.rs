@@ -353,7 +353,7 @@ mod tests {
         let classes = ClassSet::numbered(3).unwrap();
         let gt = ndarray::Array2::from_shape_fn((40, 120), |(y, x)| u16::from(x > 60 && y > 10));
         let pred = gt.clone();
-        let counts = crate::class_counts(pred.view(), gt.view(), 3, None).unwrap();
+        let counts = crate::metrics::class_counts(pred.view(), gt.view(), 3, None).unwrap();
         let draw = |side_by_side| {
             let opts = OverlayOptions {
                 classes: classes.clone(),

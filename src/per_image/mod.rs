@@ -7,7 +7,6 @@ mod read;
 mod write;
 
 pub use read::{
-    ImageScores, Layout, PerImageTable, common_class_names, csv_error, parse_per_image_csv,
-    read_per_image_csv,
+    ImageScores, Layout, PerImageTable, common_class_names, parse_per_image_csv, read_per_image_csv,
 };
 pub use write::{LegacyCsvWriter, LongCsvWriter};

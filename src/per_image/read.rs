@@ -8,6 +8,7 @@ use std::path::Path;
 use crate::error::{Error, Result};
 use crate::metrics::{ClassCounts, MeasureError};
 use crate::summary::{Accumulator, MetricSet};
+use crate::text::csv_error;
 
 /// The per-image values the dataset-level numbers are made from.
 #[derive(Debug, Clone, PartialEq)]
@@ -127,36 +128,6 @@ pub fn common_class_names(tables: &[(&Path, &PerImageTable)]) -> Result<Option<V
         }
     }
     Ok(names)
-}
-
-/// A CSV reading error in plain words: the file, the line, what was wrong
-/// (for every reader of the CSV files affmetrics writes).
-#[doc(hidden)]
-pub fn csv_error(path: &Path, e: csv::Error) -> Error {
-    let line =
-        |pos: Option<&csv::Position>| pos.map_or(String::new(), |p| format!("line {}: ", p.line()));
-    match e.into_kind() {
-        csv::ErrorKind::Io(io) => Error::io(path, io),
-        csv::ErrorKind::UnequalLengths {
-            pos,
-            expected_len,
-            len,
-        } => Error::format(
-            path,
-            format!(
-                "{}{len} cells, but the rows before have {expected_len} (a cell with a comma must be quoted)",
-                line(pos.as_ref())
-            ),
-        ),
-        csv::ErrorKind::Utf8 { pos, .. } => Error::format(
-            path,
-            format!(
-                "{}not UTF-8 text: expected a CSV file written by affmetrics or the paper's evaluator",
-                line(pos.as_ref())
-            ),
-        ),
-        other => Error::format(path, format!("not a readable CSV file ({other:?})")),
-    }
 }
 
 /// Parses a count cell: an integer, or a float with no fraction (`225894.0`).

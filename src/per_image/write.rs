@@ -53,7 +53,7 @@ impl<W: Write> LongCsvWriter<W> {
     pub fn write(&mut self, rec: &ImageRecord) -> Result<()> {
         for (c, name) in self.names.iter().enumerate() {
             let k = rec.counts.as_ref().map(|v| v[c]);
-            let int = |f: fn(&crate::ClassCounts) -> u64| {
+            let int = |f: fn(&crate::metrics::ClassCounts) -> u64| {
                 k.map(|k| f(&k).to_string()).unwrap_or_default()
             };
             let iou = k

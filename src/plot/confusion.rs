@@ -42,7 +42,10 @@ impl ConfusionTable {
     /// The counts of a run's matrix, as `score --confusion` writes them:
     /// the class names, and the `ignore:<id>` column when there is an
     /// ignore id.
-    pub fn from_matrix(m: &crate::ConfusionMatrix, classes: &crate::ClassSet) -> Self {
+    pub fn from_matrix(
+        m: &crate::metrics::ConfusionMatrix,
+        classes: &crate::classes::ClassSet,
+    ) -> Self {
         let rows = classes.names().to_vec();
         let mut columns = rows.clone();
         if let Some(i) = classes.ignore() {
@@ -189,7 +192,7 @@ fn parse_csv(path: &Path, text: &str) -> Result<ConfusionTable> {
         .trim(csv::Trim::All)
         .from_reader(text.as_bytes());
     let mut records = reader.records();
-    let csv_err = |e| crate::per_image::csv_error(path, e);
+    let csv_err = |e| crate::text::csv_error(path, e);
     let header = match records.next() {
         Some(h) => h.map_err(csv_err)?,
         None => return Err(Error::format(path, "empty file: no header row")),

@@ -353,7 +353,7 @@ impl Picture for Heatmap<'_> {
     }
 
     fn tex(&self, opts: &PlotOptions, target: &Target) -> String {
-        super::heatmap_tex::document(self, opts, target)
+        self.tex_document(opts, target)
     }
 }
 

@@ -161,7 +161,7 @@ impl Target {
         }
         crate::io::write_atomic(&self.path, bytes).map_err(|e| {
             err(match e {
-                crate::Error::Io { source, .. } => source,
+                crate::error::Error::Io { source, .. } => source,
                 other => std::io::Error::other(other.to_string()),
             })
         })

@@ -12,7 +12,7 @@ use super::options::PlotOptions;
 use super::output::{CSS_PX_PER_INCH, Target};
 use super::theme::{GRID, Marker, Theme};
 
-pub(crate) use crate::report::latex_escape as escape;
+pub(crate) use crate::text::latex_escape as escape;
 
 /// A number as pgfplots reads it: shortest round trip, `nan` for a
 /// missing or non-finite value.

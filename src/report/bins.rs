@@ -6,11 +6,11 @@ use serde_json::{Value, json};
 use std::path::Path;
 
 use super::csv_doc::{CsvDoc, cell};
-use super::numbers::percent;
 use crate::error::{Error, Result};
 use crate::io::{CsvTable, table_number};
 use crate::stats::OccupancyBins;
 use crate::summary::{Metric, MetricSet};
+use crate::text::percent;
 
 fn metrics_of(m: MetricSet) -> Vec<Metric> {
     let mut v = Vec::new();
@@ -116,7 +116,7 @@ pub fn bins_csv(bins: &OccupancyBins) -> String {
 /// (`[lo, hi)`, the last `[lo, hi]`) and the mean values (fractions; `None`
 /// where undefined). Bins must ascend and meet, each once, and values must
 /// be fractions in `[0, 1]`.
-pub(crate) fn read_bin_means(path: &Path, metric: Metric) -> Result<BinMeans> {
+pub fn read_bin_means(path: &Path, metric: Metric) -> Result<BinMeans> {
     let t = CsvTable::read(path)?;
     let col = |n: &str| {
         t.column(n).ok_or_else(|| {
@@ -185,7 +185,7 @@ pub(crate) fn read_bin_means(path: &Path, metric: Metric) -> Result<BinMeans> {
 
 /// One measure's mean per occupancy bin, read back from a `--bins-csv` file.
 #[derive(Debug, Clone, PartialEq)]
-pub(crate) struct BinMeans {
+pub struct BinMeans {
     /// The bins as intervals, `[lo, hi)` (the last `[lo, hi]`).
     pub labels: Vec<String>,
     /// The mean of the measure per bin (a fraction; `None` when undefined).

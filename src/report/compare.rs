@@ -1,8 +1,8 @@
 //! Renderers of comparison tables: text, Markdown, LaTeX (booktabs), CSV, JSON.
 
 use super::CsvDoc;
-use super::numbers::percent;
 use crate::compare::{Cell, CompareTable};
+use crate::text::{latex_escape, percent};
 
 /// A value in percent; `n/a` when the run has it but it is undefined, `-`
 /// when the run has no such class.
@@ -207,24 +207,6 @@ fn paired_unit(t: &CompareTable) -> String {
     } else {
         format!(" over {}", units.join(", "))
     }
-}
-
-/// Escapes LaTeX's special characters in a label.
-pub fn latex_escape(s: &str) -> String {
-    let mut out = String::with_capacity(s.len());
-    for ch in s.chars() {
-        match ch {
-            '\\' => out.push_str("\\textbackslash{}"),
-            '&' | '%' | '$' | '#' | '_' | '{' | '}' => {
-                out.push('\\');
-                out.push(ch);
-            }
-            '~' => out.push_str("\\textasciitilde{}"),
-            '^' => out.push_str("\\textasciicircum{}"),
-            _ => out.push(ch),
-        }
-    }
-    out
 }
 
 fn latex_metric(m: crate::summary::Metric) -> &'static str {

@@ -38,8 +38,8 @@ fn values(m: &ConfusionMatrix, classes: &ClassSet, how: Normalize) -> Vec<Vec<Op
 /// let classes = affmetrics::ClassSet::named(vec!["bg".into(), "cup".into()]).unwrap();
 /// let gt = array![[0u16, 1], [1, 1]];
 /// let pred = array![[0u16, 0], [1, 1]];
-/// let m = affmetrics::confusion_matrix(pred.view(), gt.view(), 2, None).unwrap();
-/// let csv = affmetrics::confusion_csv(&m, &classes, affmetrics::Normalize::None);
+/// let m = affmetrics::metrics::confusion_matrix(pred.view(), gt.view(), 2, None).unwrap();
+/// let csv = affmetrics::report::confusion_csv(&m, &classes, affmetrics::metrics::Normalize::None);
 /// assert_eq!(csv, "gt\\pred,bg,cup\nbg,1,0\ncup,1,2\n");
 /// ```
 pub fn confusion_csv(m: &ConfusionMatrix, classes: &ClassSet, how: Normalize) -> String {

@@ -43,13 +43,13 @@ pub(crate) fn cell_text(s: &str) -> &str {
 }
 
 /// A CSV document under construction: a header, then rows.
-pub(crate) struct CsvDoc {
+pub struct CsvDoc {
     out: csv::Writer<Vec<u8>>,
 }
 
 impl CsvDoc {
     /// Starts a document with its header row.
-    pub(crate) fn new<S: AsRef<[u8]>>(header: impl IntoIterator<Item = S>) -> Self {
+    pub fn new<S: AsRef<[u8]>>(header: impl IntoIterator<Item = S>) -> Self {
         // Flexible: the legacy layouts and the `mean` rows are rectangular
         // anyway; the writer must never refuse a row it was given.
         let mut out = csv::WriterBuilder::new()
@@ -60,12 +60,12 @@ impl CsvDoc {
     }
 
     /// Appends one row.
-    pub(crate) fn row<S: AsRef<[u8]>>(&mut self, cells: impl IntoIterator<Item = S>) {
+    pub fn row<S: AsRef<[u8]>>(&mut self, cells: impl IntoIterator<Item = S>) {
         write(&mut self.out, cells);
     }
 
     /// The finished document.
-    pub(crate) fn finish(self) -> String {
+    pub fn finish(self) -> String {
         let bytes = self
             .out
             .into_inner()
@@ -93,7 +93,7 @@ fn write<S: AsRef<[u8]>>(out: &mut csv::Writer<Vec<u8>>, cells: impl IntoIterato
 
 /// The text of an optional fraction at full precision (shortest text that
 /// reads back to the same `f64`); empty where undefined.
-pub(crate) fn cell(v: Option<f64>) -> String {
+pub fn cell(v: Option<f64>) -> String {
     v.map(|x| x.to_string()).unwrap_or_default()
 }
 

@@ -6,21 +6,22 @@ mod compare;
 mod confusion;
 mod csv_doc;
 mod json;
-mod numbers;
+
 mod occupancy;
 mod significance;
 mod table;
 
-pub(crate) use bins::read_bin_means;
+pub use crate::text::latex_escape;
+#[doc(hidden)]
+pub use crate::text::percent;
+pub use crate::text::python_float;
+pub use bins::{BinMeans, read_bin_means};
 pub use bins::{bins_csv, bins_json, bins_table};
-pub(crate) use compare::latex_escape;
 pub use compare::{compare_csv, compare_json, compare_latex, compare_markdown, compare_text};
 pub use confusion::{confusion_csv, confusion_json};
-pub(crate) use csv_doc::{CsvDoc, cell as csv_cell_of, cell_text, safe_cell};
+pub use csv_doc::{CsvDoc, cell as csv_cell_of};
+pub(crate) use csv_doc::{cell_text, safe_cell};
 pub use json::{RunInfo, summary_json};
-#[doc(hidden)]
-pub use numbers::percent;
-pub use numbers::python_float;
 pub use occupancy::{occupancy_json, occupancy_table};
 
 #[doc(hidden)]
@@ -66,7 +67,7 @@ pub struct TableOptions {
     /// Include the background class as a row (it never counts in the mean).
     pub show_background: bool,
     /// Which averages to show (the image averages need a summary that
-    /// holds them; see [`Summary::over_images`](crate::Summary::over_images)).
+    /// holds them; see [`Summary::over_images`](crate::summary::Summary::over_images)).
     pub average: Average,
 }
 

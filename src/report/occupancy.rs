@@ -54,7 +54,7 @@ mod examples {
 
     #[test]
     fn example_occupancy_table() {
-        use crate::BoxStats;
+        use crate::occupancy::BoxStats;
         let b = BoxStats::from_values(&[1.0, 2.0, 3.0]).unwrap();
         let t = crate::report::occupancy_table(&[("x0.5".to_string(), b)]);
         assert!(t.starts_with("set") && t.contains("x0.5"));

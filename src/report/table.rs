@@ -2,8 +2,8 @@
 
 use super::TableOptions;
 use super::csv_doc::{CsvDoc, cell as csv_value};
-use super::numbers::percent;
 use crate::summary::{Metric, Summary};
+use crate::text::percent;
 
 /// The measures shown, for the measures the run computed.
 fn columns(summary: &Summary) -> Vec<Metric> {
@@ -218,7 +218,7 @@ pub fn render_csv(summary: &Summary) -> String {
         }
     }
     let over_images = summary.mean.mean_over_images.is_some();
-    let image_means = |v: &Option<crate::PerMetric<Option<f64>>>| {
+    let image_means = |v: &Option<crate::summary::PerMetric<Option<f64>>>| {
         Metric::ALL.map(|m| csv_value(v.as_ref().and_then(|v| *v.get(m))))
     };
     if over_images {

@@ -316,9 +316,9 @@ mod examples {
 
     #[test]
     fn example_module() {
-        use crate::ObjectSet;
+        use crate::occupancy::ObjectSet;
         use crate::rescale::batch::{self, BatchOptions, Sources, Staging};
-        use crate::{MaskFormat, PngMaskFormat, encode_mask, read_mask};
+        use crate::{io::MaskFormat, io::PngMaskFormat, io::encode_mask, io::read_mask};
 
         let tmp = tempfile::tempdir().unwrap();
         let (gt, out) = (tmp.path().join("gt"), tmp.path().join("out"));
@@ -342,7 +342,7 @@ mod examples {
             image: Default::default(),
             jpeg_quality: 95,
             objects: ObjectSet::non_background(Some(0), None),
-            max_pixels: crate::DEFAULT_MAX_PIXELS,
+            max_pixels: crate::io::DEFAULT_MAX_PIXELS,
         };
         let items = batch::list_items(&sources).unwrap().items;
         let staging = Staging::new(&out).unwrap();

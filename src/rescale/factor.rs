@@ -198,7 +198,7 @@ impl Factor {
     /// pixels, under `convention`.
     ///
     /// ```
-    /// use affmetrics::{Factor, NearestConvention::*};
+    /// use affmetrics::{Factor, rescale::NearestConvention::*};
     /// let s: Factor = "1.5".parse().unwrap();
     /// // (d + 0.5) / 1.5 for d = 0..6: 0.33, 1, 1.67, 2.33, 3, 3.67
     /// let centre: Vec<usize> = (0..6).map(|d| s.nearest_source(d, 4, PixelCentre)).collect();
@@ -233,7 +233,7 @@ impl Axis {
     /// The geometry of an axis of `n` pixels scaled by `s`.
     ///
     /// ```
-    /// use affmetrics::{Axis, Factor};
+    /// use affmetrics::{rescale::Axis, Factor};
     /// let a = Axis::new(160, "0.5".parse::<Factor>().unwrap());
     /// assert_eq!((a.resized, a.shift, a.valid()), (80, -40, 40..120));
     /// let b = Axis::new(120, "1.5".parse::<Factor>().unwrap());

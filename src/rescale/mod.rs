@@ -76,7 +76,7 @@ pub struct ImageOptions {
 ///
 /// ```
 /// use ndarray::array;
-/// use affmetrics::{Factor, MaskOptions, rescale_mask};
+/// use affmetrics::{Factor, rescale::MaskOptions, rescale_mask};
 ///
 /// let m = array![[1u16, 1, 2, 2], [1, 1, 2, 2], [3, 3, 4, 4], [3, 3, 4, 4]];
 /// let half: Factor = "0.5".parse().unwrap();
@@ -108,7 +108,7 @@ pub fn rescale_mask(mask: ArrayView2<u16>, s: Factor, opts: &MaskOptions) -> Mas
 ///
 /// ```
 /// use ndarray::array;
-/// use affmetrics::{Factor, ImageOptions, Interpolation, rescale_image};
+/// use affmetrics::{Factor, rescale::ImageOptions, rescale::Interpolation, rescale::rescale_image};
 ///
 /// // A 1×2 gray image [0, 100] zoomed 2×: the centre window of [0, 25, 75, 100].
 /// let img = array![[[0u8], [100]]];

@@ -119,8 +119,8 @@ pub struct SodScratch {
 /// [`normalize_prediction`] where wanted), `gt` the annotation.
 ///
 /// # Errors
-/// [`MeasureError::SizeMismatch`] when the shapes differ;
-/// [`MeasureError::Invalid`] for a weighted F-measure β outside its domain.
+/// [`MeasureError::SizeMismatch`](crate::metrics::MeasureError::SizeMismatch) when the shapes differ;
+/// [`MeasureError::Invalid`](crate::metrics::MeasureError::Invalid) for a weighted F-measure β outside its domain.
 pub fn measure_soft(
     pred: ArrayView2<f64>,
     gt: ArrayView2<bool>,

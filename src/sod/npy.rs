@@ -53,7 +53,7 @@ pub fn parse_npy_f64(bytes: &[u8], max_pixels: u64) -> Result<(Array2<f64>, NpyK
         _ => None,
     };
     let Some(size) = float else {
-        let (mask, format) = crate::parse_npy_with_format(bytes)?;
+        let (mask, format) = crate::io::parse_npy_with_format(bytes)?;
         let kind = match format.descr.trim_start_matches(['<', '>', '|']) {
             "b1" => NpyKind::Bool,
             "u1" => NpyKind::U8,

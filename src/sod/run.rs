@@ -65,7 +65,7 @@ impl SodRun {
         Ok(SodImageRecord {
             key: pair.key.clone(),
             scores: measure_soft(pred.view(), gt.view(), &self.opts, scratch)
-                .map_err(|e| crate::Error::format(&pair.pred, e.to_string()))?,
+                .map_err(|e| crate::error::Error::format(&pair.pred, e.to_string()))?,
         })
     }
 
@@ -99,7 +99,7 @@ impl SodRun {
             for record in records {
                 let record = record?;
                 acc.add(&record.scores, &self.opts)
-                    .map_err(|e| crate::Error::format(&record.key, e.to_string()))?;
+                    .map_err(|e| crate::error::Error::format(&record.key, e.to_string()))?;
                 on_record(&record)?;
             }
         }

@@ -4,7 +4,7 @@ use ndarray::Array2;
 use proptest::prelude::*;
 
 use super::*;
-use crate::{FbetaParams, weighted_fbeta};
+use crate::{metrics::FbetaParams, metrics::weighted_fbeta};
 
 fn pair_strategy() -> impl Strategy<Value = (Array2<f64>, Array2<bool>)> {
     (1usize..12, 1usize..12).prop_flat_map(|(h, w)| {

@@ -21,7 +21,7 @@ pub struct WfmScratch {
 }
 
 /// The weighted F-measure (Margolin, Zelnik-Manor, Tal, CVPR 2014) of a map
-/// `pred` in `[0, 1]` against `gt`, as [`weighted_fbeta`](crate::weighted_fbeta)
+/// `pred` in `[0, 1]` against `gt`, as [`weighted_fbeta`](crate::metrics::weighted_fbeta)
 /// defines it (docs/metrics.md §2), computed over the whole image with the
 /// separable 7×7 filter (equal to the direct convolution within a few ulps)
 /// and compensated sums in row-major order (equal to the exact sums within
@@ -33,7 +33,7 @@ pub struct WfmScratch {
 ///
 /// ```
 /// use ndarray::array;
-/// use affmetrics::{FbetaParams, weighted_fbeta};
+/// use affmetrics::{FbetaParams, metrics::weighted_fbeta};
 /// use affmetrics::sod::{WfmScratch, weighted_fmeasure};
 /// let gt = array![[false, true, true, false], [false, true, false, false]];
 /// let pred = array![[0.1, 0.9, 0.6, 0.0], [0.3, 0.8, 0.2, 0.0]];

@@ -16,7 +16,7 @@ use super::dense;
 /// `[e_0, e_m]`, and a value outside it (or NaN) is in no bin.
 ///
 /// ```
-/// use affmetrics::BinEdges;
+/// use affmetrics::stats::BinEdges;
 /// let e = BinEdges::parse("0,1,2,5,10,20,100").unwrap();
 /// assert_eq!(e.len(), 6);
 /// assert_eq!(e.bin_of(0.0), Some(0));
@@ -147,8 +147,8 @@ pub struct OccupancyBins {
 /// ```
 /// use affmetrics::ClassSet;
 /// use affmetrics::ClassCounts;
-/// use affmetrics::ImageScores;
-/// use affmetrics::{BinEdges, occupancy_bins};
+/// use affmetrics::per_image::ImageScores;
+/// use affmetrics::{stats::BinEdges, stats::occupancy_bins};
 /// use affmetrics::MetricSet;
 ///
 /// let im = |k: &str, tp| ImageScores {

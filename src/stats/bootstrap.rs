@@ -6,14 +6,15 @@ use serde::Serialize;
 
 use crate::classes::ClassSet;
 use crate::error::{Error, Result};
+use crate::measure::{Intervals, Metric};
 use crate::per_image::ImageScores;
-use crate::summary::Metric;
 use crate::summary::{MetricSet, Summary};
 
 use super::dense::{self, Dense, Layout, M};
-use super::groups::{Resampling, ResamplingUnit, gather};
+use super::groups::{Resampling, gather};
 use super::rng::{Rng, STREAM_BOOTSTRAP};
 use super::{Estimate, METRICS, check_draws, check_level, estimate, metric_index, replicate_rows};
+use crate::measure::ResamplingUnit;
 
 /// Settings of a bootstrap.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -141,7 +142,7 @@ pub(crate) fn draw_weights(seed: u64, replicate: usize, weights: &mut [u32]) {
 /// ```
 /// use affmetrics::ClassSet;
 /// use affmetrics::Metric;
-/// use affmetrics::ImageScores;
+/// use affmetrics::per_image::ImageScores;
 /// use affmetrics::{BootstrapOptions, bootstrap};
 /// use affmetrics::MetricSet;
 ///
@@ -180,8 +181,8 @@ pub fn bootstrap(
 /// [`bootstrap`], bit for bit.
 ///
 /// ```
-/// use affmetrics::{BootstrapOptions, ClassCounts, ClassSet, ImageScores};
-/// use affmetrics::{GroupBy, Metric, MetricSet, Resampling, bootstrap_by};
+/// use affmetrics::{BootstrapOptions, ClassCounts, ClassSet, per_image::ImageScores};
+/// use affmetrics::{stats::GroupBy, Metric, MetricSet, stats::Resampling, stats::bootstrap_by};
 ///
 /// // Four sequences of five identical frames each.
 /// let images: Vec<_> = (0..20).map(|i| {
@@ -203,7 +204,7 @@ pub fn bootstrap(
 /// assert_eq!(g.unit.groups, Some(4));
 /// assert_eq!(g.unit.unit, "group (dir:1)");
 /// let f = bootstrap_by(&images, &classes, metrics, &opts, &Resampling::Images).unwrap();
-/// let width = |b: &affmetrics::BootstrapSummary| {
+/// let width = |b: &affmetrics::stats::BootstrapSummary| {
 ///     let ci = b.class(1, Metric::Jaccard).ci.unwrap();
 ///     ci.hi - ci.lo
 /// };
@@ -276,6 +277,21 @@ fn assemble(
         summary,
         classes,
         mean,
+    }
+}
+
+// Defined here rather than in summary.rs so that the arrows run one way:
+// the bootstrap reads summaries; a summary knows nothing of the bootstrap.
+impl Summary {
+    /// Attaches the percentile intervals of a bootstrap of the same run to
+    /// every class and to the mean (what `score --bootstrap` shows).
+    pub fn attach_intervals(&mut self, b: &BootstrapSummary) {
+        let pick = |e: &Estimate| e.ci.map(|i| [i.lo, i.hi]);
+        for c in &mut self.classes {
+            c.intervals = Some(Intervals(PerMetric::from_fn(|m| pick(b.class(c.id, m)))));
+        }
+        self.mean.intervals = Some(Intervals(PerMetric::from_fn(|m| pick(b.mean(m)))));
+        self.interval_groups = b.unit.is_grouped().then(|| b.unit.clone());
     }
 }
 

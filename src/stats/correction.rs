@@ -54,7 +54,7 @@ impl Correction {
 /// their positions (the input order is kept; `None` stays `None`).
 ///
 /// ```
-/// use affmetrics::{Correction, adjust_p_values};
+/// use affmetrics::{stats::Correction, stats::adjust_p_values};
 /// let p = [Some(0.01), Some(0.04), None, Some(0.03)];
 /// // m = 3: sorted 0.01, 0.03, 0.04 -> 3·0.01, max(0.03, 2·0.03), max(0.06, 1·0.04)
 /// let holm = adjust_p_values(&p, Correction::Holm);

@@ -10,7 +10,7 @@
 //! methods exactly.
 //!
 //! ```
-//! use affmetrics::GroupBy;
+//! use affmetrics::stats::GroupBy;
 //! let by: GroupBy = "dir:1".parse().unwrap();
 //! assert_eq!(by.group_of("seq03/000117").unwrap(), "seq03");
 //! let by: GroupBy = r"regex:^(.+)_\d+$".parse().unwrap();
@@ -20,9 +20,8 @@
 
 use std::collections::BTreeMap;
 
-use serde::Serialize;
-
 use crate::error::{Error, Result};
+use crate::measure::ResamplingUnit;
 
 /// The longest `regex:` pattern accepted (in bytes): a pattern is compiled in
 /// time and memory proportional to its length, and a key-naming pattern is
@@ -210,55 +209,6 @@ pub enum Resampling {
     Images,
     /// Whole groups of images (block bootstrap; group-wise swaps).
     Groups(GroupBy),
-}
-
-/// The resampling unit a result was computed with, as outputs report it.
-///
-/// ```
-/// let u = affmetrics::ResamplingUnit::image();
-/// assert_eq!(serde_json::to_string(&u).unwrap(), r#"{"resampling_unit":"image","groups":null}"#);
-/// ```
-#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
-pub struct ResamplingUnit {
-    /// `image`, or `group (SPEC)` with the `--group-by` spec (`group (dir:1)`).
-    #[serde(rename = "resampling_unit")]
-    pub unit: String,
-    /// Number of groups; `None` for the image unit.
-    pub groups: Option<usize>,
-}
-
-impl ResamplingUnit {
-    /// The image unit.
-    pub fn image() -> Self {
-        Self {
-            unit: "image".into(),
-            groups: None,
-        }
-    }
-
-    /// Whether whole groups were resampled.
-    pub fn is_grouped(&self) -> bool {
-        self.groups.is_some()
-    }
-
-    /// Whether images were resampled, each on its own.
-    pub fn is_image(&self) -> bool {
-        !self.is_grouped()
-    }
-
-    /// A phrase for table legends: `images` or `12 groups (dir:1) of images`.
-    pub fn describe(&self) -> String {
-        match self.groups {
-            None => "images".into(),
-            Some(g) => format!(
-                "{g} groups ({}) of images",
-                self.unit
-                    .strip_prefix("group (")
-                    .and_then(|s| s.strip_suffix(')'))
-                    .unwrap_or(&self.unit)
-            ),
-        }
-    }
 }
 
 /// Adds `"resampling_unit"` and `"groups"` to the JSON object `obj`

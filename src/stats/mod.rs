@@ -18,7 +18,7 @@
 //! use affmetrics::ClassSet;
 //! use affmetrics::Metric;
 //! use affmetrics::ClassCounts;
-//! use affmetrics::ImageScores;
+//! use affmetrics::per_image::ImageScores;
 //! use affmetrics::{BootstrapOptions, bootstrap};
 //! use affmetrics::MetricSet;
 //!
@@ -53,15 +53,14 @@ mod rng;
 
 use serde::Serialize;
 
-use crate::summary::Metric;
+use crate::measure::Metric;
 
+pub use crate::measure::ResamplingUnit;
 pub use bins::{BinEdges, BinSummary, OccupancyBins, occupancy_bins};
 pub use bootstrap::{BootstrapOptions, BootstrapSummary, ClassEstimates, bootstrap, bootstrap_by};
 pub use correction::{Correction, adjust_p_values};
 pub(crate) use groups::add_unit_json;
-pub use groups::{
-    FEW_GROUPS, GroupBy, Groups, MAX_PATTERN_LEN, Pattern, Resampling, ResamplingUnit,
-};
+pub use groups::{FEW_GROUPS, GroupBy, Groups, MAX_PATTERN_LEN, Pattern, Resampling};
 pub use paired::{
     ClassDifferences, Difference, FEW_PAIRED_IMAGES, PairedComparison, PairedOptions,
     compare_paired, compare_paired_by, correct_family,
@@ -87,7 +86,7 @@ fn metric_index(m: Metric) -> usize {
 /// being defined; `defined` says in how many replicates it was.
 ///
 /// ```
-/// let e = affmetrics::Estimate { value: Some(0.5), ci: None, defined: 0 };
+/// let e = affmetrics::stats::Estimate { value: Some(0.5), ci: None, defined: 0 };
 /// assert_eq!(serde_json::to_string(&e).unwrap(), r#"{"value":0.5,"ci":null,"defined":0}"#);
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
@@ -117,21 +116,21 @@ impl Estimate {
 pub const MAX_RESAMPLES: usize = 1_000_000;
 
 /// `Err(Config)` unless `n ≤ MAX_RESAMPLES`.
-fn check_draws(what: &str, n: usize) -> crate::Result<()> {
+fn check_draws(what: &str, n: usize) -> crate::error::Result<()> {
     if n <= MAX_RESAMPLES {
         Ok(())
     } else {
-        Err(crate::Error::Config(format!(
+        Err(crate::error::Error::Config(format!(
             "{n} {what}: at most {MAX_RESAMPLES} (1000 is usual; 10000 for p-values near 0.01)"
         )))
     }
 }
 
-fn check_level(level: f64) -> crate::Result<()> {
+fn check_level(level: f64) -> crate::error::Result<()> {
     if level > 0.0 && level < 1.0 {
         Ok(())
     } else {
-        Err(crate::Error::Config(format!(
+        Err(crate::error::Error::Config(format!(
             "confidence level {level} must lie strictly between 0 and 1 (e.g. 0.95)"
         )))
     }
@@ -165,7 +164,7 @@ static CANCEL: std::sync::OnceLock<&'static std::sync::atomic::AtomicBool> =
 
 /// Makes the resampling methods ([`bootstrap`], [`compare_paired`]) watch
 /// `flag`: once it is set (e.g. by a Ctrl-C handler) they stop between
-/// replicates and return [`Error::Interrupted`](crate::Error::Interrupted).
+/// replicates and return [`Error::Interrupted`](crate::error::Error::Interrupted).
 /// Set once per process; later calls are ignored.
 pub fn set_cancel_flag(flag: &'static std::sync::atomic::AtomicBool) {
     let _ = CANCEL.set(flag);
@@ -181,14 +180,19 @@ fn cancelled() -> bool {
 /// row `b` written by `f(scratch, b, row)`. Each row depends only on `b`, so
 /// the result is the same for any thread count. Stops early, with
 /// `Err(Interrupted)`, once the cancel flag is set.
-fn replicate_rows<S, I, F>(count: usize, width: usize, init: I, f: F) -> crate::Result<Vec<f64>>
+fn replicate_rows<S, I, F>(
+    count: usize,
+    width: usize,
+    init: I,
+    f: F,
+) -> crate::error::Result<Vec<f64>>
 where
     I: Fn() -> S + Sync + Send,
     F: Fn(&mut S, usize, &mut [f64]) + Sync + Send,
 {
     use rayon::prelude::*;
     let cells = count.checked_mul(width).ok_or_else(|| {
-        crate::Error::Config(format!("{count} replicates of {width} values overflow"))
+        crate::error::Error::Config(format!("{count} replicates of {width} values overflow"))
     })?;
     let mut out = vec![f64::NAN; cells];
     if width > 0 {
@@ -201,7 +205,7 @@ where
             });
     }
     if cancelled() {
-        return Err(crate::Error::Interrupted);
+        return Err(crate::error::Error::Interrupted);
     }
     Ok(out)
 }

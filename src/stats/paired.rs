@@ -15,10 +15,11 @@ use crate::summary::{MetricSet, Summary};
 
 use super::bootstrap::draw_weights;
 use super::dense::{self, Dense, Layout, M};
-use super::groups::{Resampling, ResamplingUnit, gather};
+use super::groups::{Resampling, gather};
 use super::pairing::pair_by_key;
 use super::rng::{Rng, STREAM_PERMUTATION};
 use super::{Estimate, check_draws, check_level, column, estimate, metric_index, replicate_rows};
+use crate::measure::ResamplingUnit;
 
 /// Differences smaller than this count as equal in the permutation test
 /// (absorbs the rounding of F-beta sums taken in another order).
@@ -82,10 +83,10 @@ impl Difference {
     /// every p-value computed is below `alpha`. `None` when none was computed.
     ///
     /// ```
-    /// let mut d = affmetrics::Difference {
-    ///     a: affmetrics::Estimate::UNDEFINED,
-    ///     b: affmetrics::Estimate::UNDEFINED,
-    ///     diff: affmetrics::Estimate::UNDEFINED,
+    /// let mut d = affmetrics::stats::Difference {
+    ///     a: affmetrics::stats::Estimate::UNDEFINED,
+    ///     b: affmetrics::stats::Estimate::UNDEFINED,
+    ///     diff: affmetrics::stats::Estimate::UNDEFINED,
     ///     p_bootstrap: Some(0.01), p_permutation: None, permutations_defined: 0,
     ///     p_adjusted: None,
     /// };
@@ -127,7 +128,7 @@ impl Difference {
 /// value is the deciding one, so significance is unchanged.
 ///
 /// ```
-/// use affmetrics::{Correction, Difference, Estimate, correct_family};
+/// use affmetrics::{stats::Correction, stats::Difference, stats::Estimate, stats::correct_family};
 /// let d = |p| Difference {
 ///     a: Estimate::UNDEFINED, b: Estimate::UNDEFINED, diff: Estimate::UNDEFINED,
 ///     p_bootstrap: Some(p), p_permutation: None, permutations_defined: 0, p_adjusted: None,
@@ -247,8 +248,8 @@ pub const FEW_PAIRED_IMAGES: usize = 10;
 /// use affmetrics::ClassSet;
 /// use affmetrics::Metric;
 /// use affmetrics::ClassCounts;
-/// use affmetrics::ImageScores;
-/// use affmetrics::{PairedOptions, compare_paired};
+/// use affmetrics::per_image::ImageScores;
+/// use affmetrics::{stats::PairedOptions, stats::compare_paired};
 /// use affmetrics::MetricSet;
 ///
 /// let run = |miss: u64| -> Vec<ImageScores> {

@@ -66,7 +66,7 @@ mod examples {
 
     #[test]
     fn example_pair_by_key() {
-        use crate::ImageScores;
+        use crate::per_image::ImageScores;
         let im = |k: &str| ImageScores {
             key: k.into(),
             counts: None,

@@ -10,7 +10,7 @@ use crate::metrics::MeasureError;
 /// Serialises as the two-element array `[lo, hi]`.
 ///
 /// ```
-/// let i = affmetrics::Interval { lo: 0.25, hi: 0.5 };
+/// let i = affmetrics::stats::Interval { lo: 0.25, hi: 0.5 };
 /// assert!(i.contains(0.3) && !i.contains(0.0));
 /// assert_eq!(serde_json::to_string(&i).unwrap(), "[0.25,0.5]");
 /// ```
@@ -42,7 +42,7 @@ impl Serialize for Interval {
 /// hit their order statistic). `None` for an empty slice.
 ///
 /// ```
-/// use affmetrics::quantile_sorted;
+/// use affmetrics::stats::quantile_sorted;
 /// let x = [1.0, 2.0, 3.0, 4.0, 5.0];
 /// assert_eq!(quantile_sorted(&x, 0.5), Ok(Some(3.0)));
 /// assert_eq!(quantile_sorted(&x, 0.1), Ok(Some(1.4))); // h = 0.4
@@ -95,7 +95,7 @@ pub(crate) fn quantile_of(sorted: &[f64], q: f64) -> Option<f64> {
 /// [`quantile_sorted`]. Sorts `values` in place; `None` if it is empty.
 ///
 /// ```
-/// use affmetrics::{Interval, percentile_interval};
+/// use affmetrics::{stats::Interval, stats::percentile_interval};
 /// let mut v: Vec<f64> = (0..=100).rev().map(f64::from).collect();
 /// let i = percentile_interval(&mut v, 0.9).unwrap().unwrap();
 /// assert_eq!(i, Interval { lo: 5.0, hi: 95.0 });

@@ -3,9 +3,11 @@
 //! here panicked before (or, for a sum, wrapped).
 
 use affmetrics::{
-    Accumulator, ClassCounts, Confusion, DistanceTransform, ExactSum, FbetaMeans, GaussianFilter,
-    ImageMeans, ImageScores, Layout, MeasureError, MetricSet, PerImageTable, confusion_matrix,
-    convolve_same, convolve_same_separable, distance_transform, gaussian_factor, gaussian_kernel,
+    Accumulator, ClassCounts, Confusion, MetricSet, distance_transform, metrics::DistanceTransform,
+    metrics::ExactSum, metrics::FbetaMeans, metrics::GaussianFilter, metrics::ImageMeans,
+    metrics::MeasureError, metrics::confusion_matrix, metrics::convolve_same,
+    metrics::convolve_same_separable, metrics::gaussian_factor, metrics::gaussian_kernel,
+    per_image::ImageScores, per_image::Layout, per_image::PerImageTable,
 };
 use ndarray::{Array2, array};
 
@@ -178,7 +180,7 @@ fn a_hand_built_table_with_a_bad_value_is_an_error_naming_the_image() {
 
 #[test]
 fn quantile_levels_outside_their_range_are_an_error() {
-    use affmetrics::{percentile_interval, quantile_sorted};
+    use affmetrics::{stats::percentile_interval, stats::quantile_sorted};
     let x = [1.0, 2.0, 3.0];
     for q in [-0.1, 1.5, f64::NAN] {
         assert!(quantile_sorted(&x, q).is_err_and(|e| invalid(e, "quantile level")));
@@ -205,7 +207,7 @@ fn an_overlay_of_masks_or_an_image_of_other_sizes_is_an_error() {
     let (a, b) = (Array2::<u16>::zeros((2, 3)), Array2::<u16>::zeros((3, 2)));
     let e = render_overlay(a.view(), b.view(), None, &[], &opts).unwrap_err();
     assert!(matches!(e, MeasureError::SizeMismatch { .. }));
-    let image = affmetrics::ImagePixels::U8(ndarray::Array3::zeros((3, 3, 3)));
+    let image = affmetrics::io::ImagePixels::U8(ndarray::Array3::zeros((3, 3, 3)));
     let e = render_overlay(a.view(), a.view(), Some(&image), &[], &opts).unwrap_err();
     assert!(invalid(e, "the image is 3x3 but the annotation 3x2"));
     assert!(render_overlay(a.view(), a.view(), None, &[], &opts).is_ok());
@@ -227,7 +229,8 @@ fn means_of_other_class_counts_do_not_merge_class_by_class() {
 #[test]
 fn resample_counts_past_the_limit_are_an_error_not_an_overflow() {
     use affmetrics::{
-        BootstrapOptions, ClassSet, MAX_RESAMPLES, PairedOptions, bootstrap, compare_paired,
+        BootstrapOptions, ClassSet, bootstrap, stats::MAX_RESAMPLES, stats::PairedOptions,
+        stats::compare_paired,
     };
     let images: Vec<ImageScores> = (0..4)
         .map(|i| ImageScores {

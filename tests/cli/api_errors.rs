@@ -4,8 +4,9 @@
 use std::error::Error as StdError;
 
 use affmetrics::{
-    ClassSet, Confusion, FbetaParams, FbetaScratch, MeasureError, MetricSet, class_counts,
-    confusion_matrix, measure_pair, weighted_fbeta, weighted_fbeta_all, weighted_fbeta_class,
+    ClassSet, Confusion, FbetaParams, MetricSet, class_counts, evaluate::measure_pair,
+    metrics::FbetaScratch, metrics::MeasureError, metrics::confusion_matrix,
+    metrics::weighted_fbeta, metrics::weighted_fbeta_all, weighted_fbeta_class,
 };
 use ndarray::{Array2, array};
 
@@ -81,7 +82,7 @@ fn weighted_fbeta_of_a_pair_of_different_shapes_is_an_error() {
 #[test]
 fn a_class_count_outside_one_to_max_classes_is_an_error() {
     let m = wide();
-    for classes in [0, affmetrics::MAX_CLASSES + 1, usize::MAX] {
+    for classes in [0, affmetrics::classes::MAX_CLASSES + 1, usize::MAX] {
         let e = class_counts(m.view(), m.view(), classes, None).unwrap_err();
         assert!(
             matches!(&e, MeasureError::Invalid(msg) if msg.contains(&format!("{classes} classes"))),
@@ -89,7 +90,7 @@ fn a_class_count_outside_one_to_max_classes_is_an_error() {
         );
         assert!(confusion_matrix(m.view(), m.view(), classes, None).is_err());
     }
-    assert!(class_counts(m.view(), m.view(), affmetrics::MAX_CLASSES, None).is_ok());
+    assert!(class_counts(m.view(), m.view(), affmetrics::classes::MAX_CLASSES, None).is_ok());
 }
 
 fn bad_params() -> Vec<(FbetaParams, &'static str)> {

@@ -472,7 +472,7 @@ fn compare_paired_marks_significant_best_cells() {
         .filter_map(|c| c.get("paired"))
         .collect();
     let raw: Vec<Option<f64>> = tested.iter().map(|t| t["p_value"].as_f64()).collect();
-    let adjusted = affmetrics::adjust_p_values(&raw, affmetrics::Correction::Holm);
+    let adjusted = affmetrics::stats::adjust_p_values(&raw, affmetrics::stats::Correction::Holm);
     for (t, a) in tested.iter().zip(adjusted) {
         assert_eq!(t["p_adjusted"].as_f64(), a, "{t}");
     }

@@ -6,10 +6,10 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
-use affmetrics::ExactSum;
+use affmetrics::metrics::ExactSum;
 use affmetrics::{
-    FbetaParams, FbetaResult, FbetaScratch, weighted_fbeta, weighted_fbeta_all,
-    weighted_fbeta_class,
+    FbetaParams, metrics::FbetaResult, metrics::FbetaScratch, metrics::weighted_fbeta,
+    metrics::weighted_fbeta_all, weighted_fbeta_class,
 };
 use ndarray::{Array2, Zip};
 use serde_json::Value;

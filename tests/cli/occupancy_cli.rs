@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use assert_cmd::Command;
 use predicates::prelude::*;
 
-use affmetrics::{BoxStats, Whiskers};
+use affmetrics::{BoxStats, occupancy::Whiskers};
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))

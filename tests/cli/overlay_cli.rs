@@ -355,7 +355,7 @@ fn only_worst_draws_the_worst_list_of_the_class() {
 
 #[test]
 fn images_of_any_depth_and_format_stay_grey_and_hidden_folders_are_skipped() {
-    use affmetrics::{ImageFormat, ImagePixels, encode_image};
+    use affmetrics::{io::ImageFormat, io::ImagePixels, io::encode_image};
     let dir = tempfile::tempdir().unwrap();
     small_set(dir.path());
     // The same masks under keys b and c: b with a 16-bit RGB PNG, c with an

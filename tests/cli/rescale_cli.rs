@@ -8,7 +8,8 @@ use assert_cmd::Command;
 use predicates::prelude::*;
 
 use affmetrics::{
-    ImageFormat, ImagePixels, MaskFormat, MaskReader, encode_image, read_image, read_mask,
+    MaskReader, io::ImageFormat, io::ImagePixels, io::MaskFormat, io::encode_image, io::read_image,
+    read_mask,
 };
 
 const SETS: [&str; 5] = ["x0.5", "x0.667", "x1", "x1.5", "x2"];

@@ -206,7 +206,7 @@ fn ade20k_preset_reduces_zero_label_as_mmseg() {
     // The same numbers from the explicit options.
     let d = tempfile::tempdir().unwrap();
     let names = d.path().join("ade20k_classes.txt");
-    std::fs::write(&names, affmetrics::ADE20K.join("\n") + "\n").unwrap();
+    std::fs::write(&names, affmetrics::classes::ADE20K.join("\n") + "\n").unwrap();
     let explicit = [
         "score",
         "-q",

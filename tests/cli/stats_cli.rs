@@ -265,9 +265,9 @@ fn holm_is_the_default_and_removes_the_stars_chance_explains() {
     // tests/cli/stats_golden.rs holds against statsmodels).
     let metrics = ["precision", "recall", "jaccard", "fwb"];
     for (method, correction) in [
-        ("holm", affmetrics::Correction::Holm),
-        ("bonferroni", affmetrics::Correction::Bonferroni),
-        ("none", affmetrics::Correction::None),
+        ("holm", affmetrics::stats::Correction::Holm),
+        ("bonferroni", affmetrics::stats::Correction::Bonferroni),
+        ("none", affmetrics::stats::Correction::None),
     ] {
         let json = with(&["--format", "json", "--correction", method]);
         let doc: serde_json::Value = serde_json::from_str(&json).unwrap();
@@ -277,7 +277,7 @@ fn holm_is_the_default_and_removes_the_stars_chance_explains() {
         let tests = raw.iter().flatten().count();
         assert_eq!(doc["tests"].as_u64(), Some(tests as u64));
         assert_eq!(tests, 25);
-        let want = affmetrics::adjust_p_values(&raw, correction);
+        let want = affmetrics::stats::adjust_p_values(&raw, correction);
         for (d, w) in diffs.iter().zip(&want) {
             assert_eq!(d["p_adjusted"].as_f64(), *w, "{method}: {d}");
         }

@@ -16,8 +16,11 @@ use serde_json::Value;
 use affmetrics::BootstrapOptions;
 use affmetrics::ClassSet;
 use affmetrics::Metric;
-use affmetrics::{BinEdges, Estimate, PairedOptions, bootstrap, compare_paired, occupancy_bins};
-use affmetrics::{PerImageTable, read_per_image_csv};
+use affmetrics::{
+    bootstrap, stats::BinEdges, stats::Estimate, stats::PairedOptions, stats::compare_paired,
+    stats::occupancy_bins,
+};
+use affmetrics::{per_image::PerImageTable, per_image::read_per_image_csv};
 
 fn path(name: &str) -> PathBuf {
     crate::common::root().join("fixtures/stats").join(name)
@@ -246,7 +249,7 @@ fn occupancy_bins_agree_with_numpy_exactly() {
 fn occupancy_of_the_fixture_annotations_matches_numpy() {
     // The occupancies the bins above use, recomputed from the annotation
     // masks with `affmetrics::occupancy` (the function; object set: every class but 0).
-    use affmetrics::{ObjectSet, occupancy};
+    use affmetrics::{occupancy, occupancy::ObjectSet};
     let objects = ObjectSet::non_background(Some(0), None);
     for (key, want) in occupancies("umd_occupancy.csv") {
         let gt = crate::common::root()
@@ -274,17 +277,17 @@ fn adjusted_p_values_equal_statsmodels() {
     for f in families {
         let p = parse(&f["p"]);
         for (key, c) in [
-            ("holm", affmetrics::Correction::Holm),
-            ("bonferroni", affmetrics::Correction::Bonferroni),
+            ("holm", affmetrics::stats::Correction::Holm),
+            ("bonferroni", affmetrics::stats::Correction::Bonferroni),
         ] {
             assert_eq!(
-                affmetrics::adjust_p_values(&p, c),
+                affmetrics::stats::adjust_p_values(&p, c),
                 parse(&f[key]),
                 "{key} of {p:?}"
             );
         }
         assert_eq!(
-            affmetrics::adjust_p_values(&p, affmetrics::Correction::None),
+            affmetrics::stats::adjust_p_values(&p, affmetrics::stats::Correction::None),
             p
         );
     }

@@ -9,9 +9,10 @@ use affmetrics::ClassSet;
 use affmetrics::Metric;
 use affmetrics::{Accumulator, MetricSet};
 use affmetrics::{
-    BinEdges, BootstrapOptions, PairedOptions, bootstrap, compare_paired, occupancy_bins,
+    BootstrapOptions, bootstrap, stats::BinEdges, stats::PairedOptions, stats::compare_paired,
+    stats::occupancy_bins,
 };
-use affmetrics::{ImageScores, PerImageTable, read_per_image_csv};
+use affmetrics::{per_image::ImageScores, per_image::PerImageTable, per_image::read_per_image_csv};
 
 fn fixture(name: &str) -> (PerImageTable, ClassSet) {
     let t = read_per_image_csv(&crate::common::root().join("fixtures/stats").join(name)).unwrap();

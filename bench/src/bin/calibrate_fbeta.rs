@@ -11,7 +11,8 @@ use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use affmetrics::{
-    FbetaParams, FbetaPath, FbetaScratch, fbeta_cost_inputs, read_mask, weighted_fbeta_class,
+    FbetaParams, metrics::FbetaPath, metrics::FbetaScratch, metrics::fbeta_cost_inputs, read_mask,
+    weighted_fbeta_class,
 };
 
 fn masks(dir: &Path) -> Vec<PathBuf> {

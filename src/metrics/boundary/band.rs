@@ -55,7 +55,7 @@ impl BoundaryWidth {
 /// A non-finite or huge product saturates.
 ///
 /// ```
-/// use affmetrics::boundary_width;
+/// use affmetrics::metrics::boundary_width;
 /// // 640×480: 0.02 · 800 = 16.
 /// assert_eq!(boundary_width(480, 640, 0.02), 16);
 /// // 3×4: 0.5 · 5 = 2.5 rounds to 2 (half to even), 0.7 · 5 = 3.5 to 4.
@@ -80,7 +80,7 @@ pub fn boundary_width(rows: usize, cols: usize, ratio: f64) -> usize {
 ///
 /// ```
 /// use ndarray::array;
-/// use affmetrics::edge_distance;
+/// use affmetrics::metrics::edge_distance;
 ///
 /// let labels = array![[0, 0, 0, 0, 0],
 ///                     [0, 0, 0, 0, 0],
@@ -179,7 +179,7 @@ fn mark_seeds<T: Copy + PartialEq>(labels: &[T], rows: usize, cols: usize, out: 
 ///
 /// ```
 /// use ndarray::array;
-/// use affmetrics::mask_boundary;
+/// use affmetrics::metrics::mask_boundary;
 ///
 /// let m = array![[false, true, true, true, true],
 ///                [false, true, true, true, true],

@@ -29,7 +29,7 @@ impl BfTolerance {
     /// `np.ceil(bound_th * np.linalg.norm(shape))` (saturating).
     ///
     /// ```
-    /// use affmetrics::BfTolerance;
+    /// use affmetrics::metrics::BfTolerance;
     /// // 480×854 (DAVIS): 0.008 · 979.7 = 7.84 → 8.
     /// assert_eq!(BfTolerance::Fraction(0.008).radius(480, 854), 8);
     /// assert_eq!(BfTolerance::Pixels(3).radius(480, 854), 3);
@@ -73,7 +73,7 @@ pub(crate) fn seg2bmap_into(seg: &[bool], rows: usize, cols: usize, out: &mut Ve
 ///
 /// ```
 /// use ndarray::array;
-/// use affmetrics::boundary_f;
+/// use affmetrics::metrics::boundary_f;
 ///
 /// let gt = array![[true, true, false, false],
 ///                 [true, true, false, false],

@@ -22,7 +22,7 @@ impl BoundaryCounts {
     /// boundary pixel outside the ignore pixels).
     ///
     /// ```
-    /// use affmetrics::BoundaryCounts;
+    /// use affmetrics::metrics::BoundaryCounts;
     /// let k = BoundaryCounts { intersection: 3, union: 4 };
     /// assert_eq!(k.boundary_iou(), Some(0.75));
     /// assert_eq!(BoundaryCounts::default().boundary_iou(), None);

@@ -26,7 +26,7 @@ pub struct SurfaceDistances {
 ///
 /// ```
 /// use ndarray::array;
-/// use affmetrics::surface_distances;
+/// use affmetrics::metrics::surface_distances;
 ///
 /// let gt = array![[true, true, false, false],
 ///                 [true, true, false, false]];

@@ -116,7 +116,7 @@ impl FbetaResult {
     /// `F = (1+β²)·(R·P) / (eps + R + β²·P)` (`β·P` with `legacy_beta`).
     ///
     /// ```
-    /// use affmetrics::{FbetaParams, FbetaResult};
+    /// use affmetrics::{FbetaParams, metrics::FbetaResult};
     /// let r = FbetaResult::from_weighted_errors(4.0, 1.0, 3.0, &FbetaParams::default());
     /// assert_eq!((r.tpw, r.recall), (3.0, 0.75));
     /// assert!((r.precision - 0.5).abs() < 1e-15);
@@ -387,7 +387,7 @@ pub fn fbeta_cost_inputs(
 ///
 /// ```
 /// use ndarray::array;
-/// use affmetrics::{FbetaParams, FbetaScratch, weighted_fbeta_class};
+/// use affmetrics::{FbetaParams, metrics::FbetaScratch, weighted_fbeta_class};
 /// let gt   = array![[0u16, 1, 1, 0], [0, 1, 1, 0]];
 /// let pred = array![[0u16, 1, 1, 0], [0, 1, 1, 0]];
 /// let mut scratch = FbetaScratch::new();
@@ -431,7 +431,7 @@ pub fn weighted_fbeta_class(
 ///
 /// ```
 /// use ndarray::array;
-/// use affmetrics::{FbetaParams, FbetaScratch, weighted_fbeta_all};
+/// use affmetrics::{FbetaParams, metrics::FbetaScratch, metrics::weighted_fbeta_all};
 /// let gt   = array![[0u16, 1, 1], [0, 0, 0]];
 /// let pred = array![[0u16, 1, 2], [0, 0, 0]];
 /// let r = weighted_fbeta_all(pred.view(), gt.view(), 3, None, &FbetaParams::default(),

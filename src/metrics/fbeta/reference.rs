@@ -19,7 +19,7 @@ use crate::metrics::filter::{convolve, kernel_of};
 ///
 /// ```
 /// use ndarray::array;
-/// use affmetrics::{FbetaParams, weighted_fbeta};
+/// use affmetrics::{FbetaParams, metrics::weighted_fbeta};
 /// // One annotated pixel, found; one false positive 5 pixels away:
 /// // B = 2 − exp(5α) = 1.5, so FPw = 1.5, TPw = 1, P = 1/2.5, R = 1, F = 4/7.
 /// let gt = array![[true, false, false, false, false, false]];

@@ -577,12 +577,12 @@ const CASES: &[Case] = &[
             let p = d.join(GT_FILE);
             let mut m = affmetrics::read_mask(&p).unwrap();
             m[[0, 0]] = 1;
-            let fmt = affmetrics::MaskFormat::Png(affmetrics::PngMaskFormat {
+            let fmt = affmetrics::io::MaskFormat::Png(affmetrics::io::PngMaskFormat {
                 bit_depth: 8,
                 palette: None,
                 trns: None,
             });
-            let bytes = affmetrics::encode_mask(m.view(), &fmt).unwrap();
+            let bytes = affmetrics::io::encode_mask(m.view(), &fmt).unwrap();
             std::fs::write(&p, [bytes, vec![0; 7]].concat()).unwrap();
             shard_state(d, 2, 2, "s2.json");
             args(&["merge", "s1.json", "s2.json"])

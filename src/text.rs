@@ -1,4 +1,10 @@
-//! Number formatting shared by the renderers.
+//! How numbers, labels and reading errors are written as text: the small
+//! conventions every renderer and reader shares, below all of them (it
+//! depends on nothing but the error type).
+
+use std::path::Path;
+
+use crate::error::Error;
 
 /// A fraction as a percentage with two decimals, or `n/a` when undefined.
 pub fn percent(v: Option<f64>) -> String {
@@ -52,6 +58,53 @@ pub fn python_float(x: f64) -> String {
         format!("{int}.{frac}")
     };
     format!("{sign}{body}")
+}
+
+/// Escapes LaTeX's special characters in a label.
+pub fn latex_escape(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for ch in s.chars() {
+        match ch {
+            '\\' => out.push_str("\\textbackslash{}"),
+            '&' | '%' | '$' | '#' | '_' | '{' | '}' => {
+                out.push('\\');
+                out.push(ch);
+            }
+            '~' => out.push_str("\\textasciitilde{}"),
+            '^' => out.push_str("\\textasciicircum{}"),
+            _ => out.push(ch),
+        }
+    }
+    out
+}
+
+/// A CSV reading error in plain words: the file, the line, what was wrong
+/// (for every reader of the CSV files affmetrics writes).
+pub fn csv_error(path: &Path, e: csv::Error) -> Error {
+    let line =
+        |pos: Option<&csv::Position>| pos.map_or(String::new(), |p| format!("line {}: ", p.line()));
+    match e.into_kind() {
+        csv::ErrorKind::Io(io) => Error::io(path, io),
+        csv::ErrorKind::UnequalLengths {
+            pos,
+            expected_len,
+            len,
+        } => Error::format(
+            path,
+            format!(
+                "{}{len} cells, but the rows before have {expected_len} (a cell with a comma must be quoted)",
+                line(pos.as_ref())
+            ),
+        ),
+        csv::ErrorKind::Utf8 { pos, .. } => Error::format(
+            path,
+            format!(
+                "{}not UTF-8 text: expected a CSV file written by affmetrics or the paper's evaluator",
+                line(pos.as_ref())
+            ),
+        ),
+        other => Error::format(path, format!("not a readable CSV file ({other:?})")),
+    }
 }
 
 #[cfg(test)]
