@@ -7,6 +7,9 @@ use std::collections::BTreeMap;
 use std::path::Path;
 use std::sync::Arc;
 
+use serde::{Deserialize, Serialize};
+
+use crate::classes::ClassSet;
 use crate::error::{Error, Result};
 use crate::io::Mask;
 
@@ -377,6 +380,124 @@ impl LabelMapping {
                 "label id {id} ({pixels} pixels) is not in the strict label map{file}{step}"
             ),
         }
+    }
+}
+
+/// Which masks a label map rewrites.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum MapSide {
+    /// Annotations only, as mmseg applies its `label_map` (predictions
+    /// already hold the train ids a model outputs).
+    #[default]
+    Gt,
+    /// Predictions only.
+    Pred,
+    /// Both (predictions in the annotations' ids, e.g. cityscapesScripts'
+    /// label-id predictions).
+    Both,
+}
+
+/// A run's label conventions as given, before they meet its classes:
+/// reduce-zero-label (a preset's, or asked for) and a label map read from
+/// a file. [`LabelOptions::resolve`] turns them, once, into the transforms
+/// each side applies and what the run's config records of them.
+#[derive(Debug, Clone, Default)]
+pub struct LabelOptions {
+    /// Read annotations as mmseg's `reduce_zero_label` does (0 → the
+    /// ignore id, every other id − 1); needs an ignore id.
+    pub reduce_zero_label: bool,
+    /// The label map and the file it was read from.
+    pub map: Option<(std::path::PathBuf, LabelMap)>,
+    /// Which masks the label map rewrites.
+    pub map_on: MapSide,
+}
+
+/// What a run's config records of its label conventions (the keys
+/// `reduce_zero_label` and `label_map`, beside the other settings).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LabelConfig {
+    /// Whether annotations were reduced.
+    pub reduce_zero_label: bool,
+    /// The label map, when one was given.
+    pub label_map: Option<LabelMapConfig>,
+}
+
+/// A label map as a run's config records it.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct LabelMapConfig {
+    /// The file it was read from.
+    pub file: std::path::PathBuf,
+    /// Which masks it rewrote.
+    pub on: MapSide,
+    /// Whether an unlisted id was an error.
+    pub strict: bool,
+    /// Its `[from, to]` pairs, ascending by `from`.
+    pub pairs: Vec<[u16; 2]>,
+}
+
+/// Why label conventions cannot apply to a class set.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum LabelOptionsError {
+    /// Reduce-zero-label sends annotation 0 to the ignore id, and the
+    /// classes have none.
+    #[error(
+        "reduce-zero-label sends annotation 0 to the ignore id: the classes need one (mmseg uses 255)"
+    )]
+    ReduceWithoutIgnore,
+}
+
+impl LabelOptions {
+    /// The transforms for each side, and what the run's config records of
+    /// them (`None` when nothing is remapped, so that such runs keep their
+    /// config unchanged).
+    ///
+    /// ```
+    /// use affmetrics::labels::{LabelOptions, LabelOptionsError};
+    /// use affmetrics::ClassSet;
+    /// let reduce = LabelOptions { reduce_zero_label: true, ..Default::default() };
+    /// let classes = ClassSet::numbered(150).unwrap();
+    /// assert_eq!(reduce.resolve(&classes).unwrap_err(), LabelOptionsError::ReduceWithoutIgnore);
+    /// let classes = classes.with_ignore(Some(255)).unwrap();
+    /// let (mapping, config) = reduce.resolve(&classes).unwrap();
+    /// assert!(mapping.gt.is_some() && mapping.pred.is_none());
+    /// assert!(config.unwrap().reduce_zero_label);
+    /// ```
+    pub fn resolve(
+        &self,
+        classes: &ClassSet,
+    ) -> std::result::Result<(LabelMapping, Option<LabelConfig>), LabelOptionsError> {
+        let reduce_ignore = match (self.reduce_zero_label, classes.ignore()) {
+            (false, _) => None,
+            (true, Some(i)) => Some(i),
+            (true, None) => return Err(LabelOptionsError::ReduceWithoutIgnore),
+        };
+        if reduce_ignore.is_none() && self.map.is_none() {
+            return Ok((LabelMapping::default(), None));
+        }
+        let on_gt = matches!(self.map_on, MapSide::Gt | MapSide::Both);
+        let on_pred = matches!(self.map_on, MapSide::Pred | MapSide::Both);
+        let map = self.map.as_ref().map(|(_, m)| m);
+        let gt_map = map.filter(|_| on_gt);
+        let pred_map = map.filter(|_| on_pred);
+        let gt = (reduce_ignore.is_some() || gt_map.is_some())
+            .then(|| LabelTransform::new(reduce_ignore, gt_map));
+        let pred = pred_map.map(|m| LabelTransform::new(None, Some(m)));
+        let config = LabelConfig {
+            reduce_zero_label: self.reduce_zero_label,
+            label_map: self.map.as_ref().map(|(file, m)| LabelMapConfig {
+                file: file.clone(),
+                on: self.map_on,
+                strict: m.is_strict(),
+                pairs: m.pairs().map(|(f, t)| [f, t]).collect(),
+            }),
+        };
+        let mapping = LabelMapping {
+            gt,
+            pred,
+            map_file: self.map.as_ref().map(|(file, _)| file.clone()),
+        };
+        Ok((mapping, Some(config)))
     }
 }
 

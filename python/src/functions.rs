@@ -4,15 +4,14 @@
 use std::path::PathBuf;
 
 use affmetrics::{
-    BootstrapOptions, EvalOptions, Evaluator, Factor, PairOptions, io::DEFAULT_MAX_PIXELS,
-    metrics::FbetaScratch, occupancy::ObjectSet, pair_directories, per_image::ImageScores,
-    per_image::LongCsvWriter, rescale::MaskOptions, weighted_fbeta_class,
+    BootstrapOptions, EvalOptions, Factor, FolderRun, PairOptions, io::DEFAULT_MAX_PIXELS,
+    metrics::FbetaScratch, occupancy::ObjectSet, per_image::LongCsvWriter, rescale::MaskOptions,
+    weighted_fbeta_class,
 };
 use ndarray::{Array2, Ix2};
 use numpy::{IntoPyArray, PyArray2};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use serde_json::json;
 
 use crate::arrays::{Role, binary, check_labels, check_not_empty, labels};
 use crate::convert::{guarded, py_err, to_py};
@@ -240,76 +239,47 @@ pub fn score<'py>(
             )));
         }
     }
-    let pair_opts = PairOptions {
-        pred_suffix: pred_suffix.clone(),
-        gt_suffix: gt_suffix.clone(),
-        allow_missing,
-        hidden,
+    let run = FolderRun {
+        pairing: PairOptions {
+            pred_suffix,
+            gt_suffix,
+            allow_missing,
+            hidden,
+        },
+        eval: EvalOptions {
+            metrics,
+            fbeta,
+            max_pixels,
+            ..EvalOptions::new(classes.clone())
+        },
+        bootstrap: bootstrap.map(|resamples| {
+            let opts = BootstrapOptions {
+                resamples,
+                level,
+                seed,
+            };
+            (opts, resampling)
+        }),
+        ..FolderRun::new(&pred_dir, &gt_dir, classes.clone())
     };
-    let config = json!({
-        "pred_dir": pred_dir,
-        "gt_dir": gt_dir,
-        "classes": classes.names(),
-        "background": classes.background(),
-        "ignore_index": classes.ignore(),
-        "pred_suffix": pred_suffix,
-        "gt_suffix": gt_suffix,
-        "metrics": metrics,
-        "fwb": metrics.fwb.then_some(fbeta),
-    });
-    let evaluator = Evaluator::new(EvalOptions {
-        classes: classes.clone(),
-        metrics,
-        fbeta,
-        occupancy: None,
-        max_pixels,
-        confusion_matrix: false,
-        image_means: false,
-        labels: Default::default(),
-        boundary: None,
-    });
-    let boot_opts = bootstrap.map(|resamples| BootstrapOptions {
-        resamples,
-        level,
-        seed,
-    });
     let work = || -> Result<_, PyErr> {
-        let pairing = pair_directories(&pred_dir, &gt_dir, &pair_opts).map_err(py_err)?;
-        if let affmetrics::stats::Resampling::Groups(by) = &resampling {
-            // Every key's group, before any mask is read.
-            affmetrics::stats::Groups::new(pairing.pairs.iter().map(|p| p.key.as_str()), by)
-                .map_err(py_err)?;
-        }
+        let paired = run.pair().map_err(py_err)?;
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(jobs)
             .build()
             .map_err(|e| PyValueError::new_err(format!("jobs={jobs}: {e}")))?;
-        let mut images: Vec<ImageScores> = Vec::new();
         let mut csv = match per_image {
             true => Some(LongCsvWriter::new(Vec::new(), &classes).map_err(py_err)?),
             false => None,
         };
-        let acc = pool
+        let result = pool
             .install(|| {
-                evaluator.run(&pairing.pairs, &|| {}, |rec| {
-                    if boot_opts.is_some() {
-                        images.push(rec.scores());
-                    }
-                    if let Some(w) = csv.as_mut() {
-                        w.write(rec)?;
-                    }
-                    Ok(())
+                paired.evaluate(&|| {}, |rec| match csv.as_mut() {
+                    Some(w) => w.write(rec),
+                    None => Ok(()),
                 })
             })
             .map_err(py_err)?;
-        let summary = acc.finish(&classes);
-        let boot = match &boot_opts {
-            Some(o) => Some(
-                affmetrics::stats::bootstrap_by(&images, &classes, metrics, o, &resampling)
-                    .map_err(py_err)?,
-            ),
-            None => None,
-        };
         let text = match csv {
             Some(w) => {
                 let bytes = w.finish().map_err(py_err)?;
@@ -317,19 +287,10 @@ pub fn score<'py>(
             }
             None => None,
         };
-        let unpaired = (pairing.unpaired_pred.len(), pairing.unpaired_gt.len());
-        let input_sha256 = affmetrics::dataset::fingerprint(&pairing.pairs).map_err(py_err)?;
-        Ok((summary, boot, text, unpaired, input_sha256))
+        Ok((result.document(), text))
     };
     // PyErr is Send: the whole run happens with the GIL released.
-    let (summary, boot, text, unpaired, input_sha256) = guarded(py, work)??;
-    let mut extra = serde_json::Map::new();
-    extra.insert(
-        "unpaired".into(),
-        json!({"predictions": unpaired.0, "annotations": unpaired.1}),
-    );
-    extra.insert("input_sha256".into(), json!(input_sha256));
-    let doc = options::summary_document(&summary, config, extra, boot.as_ref());
+    let (doc, text) = guarded(py, work)??;
     Ok((to_py(py, &doc)?, text))
 }
 

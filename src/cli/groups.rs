@@ -3,7 +3,7 @@
 
 use clap::Args;
 
-use affmetrics::stats::{FEW_GROUPS, GroupBy, Groups, Resampling, ResamplingUnit};
+use affmetrics::stats::{FEW_GROUPS, GroupBy, Resampling, ResamplingUnit};
 
 use super::common::{CliError, usage};
 
@@ -42,18 +42,6 @@ impl GroupArgs {
             ))),
             _ => Ok(()),
         }
-    }
-}
-
-/// Checks that every key has a group and that there are at least two, before
-/// any long work; `None` for the image unit.
-pub fn check_keys<'k>(
-    keys: impl IntoIterator<Item = &'k str>,
-    r: &Resampling,
-) -> Result<Option<Groups>, CliError> {
-    match r {
-        Resampling::Images => Ok(None),
-        Resampling::Groups(by) => Ok(Some(Groups::new(keys, by)?)),
     }
 }
 

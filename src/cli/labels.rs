@@ -4,21 +4,31 @@
 use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
-use serde_json::{Value, json};
 
-use affmetrics::{ClassSet, LabelMapping, Preset, labels::LabelMap, labels::LabelTransform};
+use affmetrics::labels::{LabelConfig, LabelMap, LabelOptions, LabelOptionsError, MapSide};
+use affmetrics::{ClassSet, LabelMapping, Preset};
 
 use super::common::{CliError, usage};
 
-/// Which masks the label map rewrites.
+/// Which masks the label map rewrites (`--label-map-on`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum MapSide {
+pub enum MapSideArg {
     /// Annotations only.
     Gt,
     /// Predictions only.
     Pred,
     /// Both.
     Both,
+}
+
+impl From<MapSideArg> for MapSide {
+    fn from(a: MapSideArg) -> Self {
+        match a {
+            MapSideArg::Gt => MapSide::Gt,
+            MapSideArg::Pred => MapSide::Pred,
+            MapSideArg::Both => MapSide::Both,
+        }
+    }
 }
 
 /// Label remapping options.
@@ -37,8 +47,8 @@ pub struct LabelArgs {
     /// applies its label_map; predictions already hold the train ids a
     /// model outputs), pred, or both (predictions in the same ids as the
     /// annotations, e.g. cityscapesScripts-style label-id predictions).
-    #[arg(long, value_enum, value_name = "SIDE", default_value_t = MapSide::Gt, requires = "label_map")]
-    pub label_map_on: MapSide,
+    #[arg(long, value_enum, value_name = "SIDE", default_value_t = MapSideArg::Gt, requires = "label_map")]
+    pub label_map_on: MapSideArg,
     /// Read annotations as mmseg's reduce_zero_label does: 0 becomes the
     /// ignore id, every other id − 1 (the ignore id stays); predictions are
     /// taken as already reduced. Applied before --label-map. Implied by
@@ -54,58 +64,44 @@ impl LabelArgs {
         self.label_map.as_deref().into_iter()
     }
 
-    /// The transforms for each side, and what the run's config records of
-    /// them (`None` when nothing is remapped, so that such runs keep their
-    /// config unchanged).
-    pub fn mapping(
-        &self,
-        classes: &ClassSet,
-        preset: Option<Preset>,
-    ) -> Result<(LabelMapping, Option<Value>), CliError> {
-        let reduce = self.reduce_zero_label || preset.is_some_and(Preset::reduce_zero_label);
-        let reduce_ignore = match (reduce, classes.ignore()) {
-            (false, _) => None,
-            (true, Some(i)) => Some(i),
-            (true, None) => {
-                return Err(usage(
-                    "--reduce-zero-label sends annotation 0 to the ignore id: give one with --ignore-index (mmseg uses 255)",
-                ));
-            }
-        };
+    /// The label conventions as given (the label map read, a preset's
+    /// reduce-zero-label included).
+    pub fn options(&self, preset: Option<Preset>) -> Result<LabelOptions, CliError> {
         let map = match &self.label_map {
             Some(p) => {
                 // A path argument that does not exist is exit 2 in every command.
                 super::common::check_inputs_exist(&[p])?;
-                Some(LabelMap::read(p, self.label_map_strict)?)
+                Some((p.clone(), LabelMap::read(p, self.label_map_strict)?))
             }
             None => None,
         };
-        if reduce_ignore.is_none() && map.is_none() {
-            return Ok((LabelMapping::default(), None));
-        }
-        let on_gt = matches!(self.label_map_on, MapSide::Gt | MapSide::Both);
-        let on_pred = matches!(self.label_map_on, MapSide::Pred | MapSide::Both);
-        let gt_map = map.as_ref().filter(|_| on_gt);
-        let pred_map = map.as_ref().filter(|_| on_pred);
-        let gt = (reduce_ignore.is_some() || gt_map.is_some())
-            .then(|| LabelTransform::new(reduce_ignore, gt_map));
-        let pred = pred_map.map(|m| LabelTransform::new(None, Some(m)));
-        let config = json!({
-            "reduce_zero_label": reduce,
-            "label_map": map.as_ref().map(|m| json!({
-                "file": self.label_map,
-                "on": format!("{:?}", self.label_map_on).to_ascii_lowercase(),
-                "strict": m.is_strict(),
-                "pairs": m.pairs().map(|(f, t)| [f, t]).collect::<Vec<_>>(),
-            })),
-        });
-        Ok((
-            LabelMapping {
-                gt,
-                pred,
-                map_file: self.label_map.clone(),
-            },
-            Some(config),
-        ))
+        Ok(LabelOptions {
+            reduce_zero_label: self.reduce_zero_label
+                || preset.is_some_and(Preset::reduce_zero_label),
+            map,
+            map_on: self.label_map_on.into(),
+        })
     }
+
+    /// The transforms for each side, and what the run's config records of
+    /// them (resolved by the library; this only words its error in flags).
+    pub fn mapping(
+        &self,
+        classes: &ClassSet,
+        preset: Option<Preset>,
+    ) -> Result<(LabelMapping, Option<LabelConfig>), CliError> {
+        resolve(&self.options(preset)?, classes)
+    }
+}
+
+/// [`LabelOptions::resolve`], its error in the command line's words.
+pub fn resolve(
+    opts: &LabelOptions,
+    classes: &ClassSet,
+) -> Result<(LabelMapping, Option<LabelConfig>), CliError> {
+    opts.resolve(classes).map_err(|e| match e {
+        LabelOptionsError::ReduceWithoutIgnore => usage(
+            "--reduce-zero-label sends annotation 0 to the ignore id: give one with --ignore-index (mmseg uses 255)",
+        ),
+    })
 }

@@ -106,52 +106,7 @@ impl std::io::Write for OutputSink {
     }
 }
 
-/// `p` made absolute with every symbolic link resolved, as far as the path
-/// exists: a link that is the last component is followed too (also when it
-/// dangles), so the result is the file a write to `p` would change.
-pub fn resolved(p: &Path) -> PathBuf {
-    let mut abs = std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
-    // Follow a chain of links in the last component (bounded: a loop of
-    // links is left as it is; opening it fails later with a clear error).
-    for _ in 0..40 {
-        match std::fs::read_link(&abs) {
-            Ok(target) => {
-                let base = abs.parent().map(Path::to_path_buf).unwrap_or_default();
-                abs = base.join(target);
-            }
-            Err(_) => break,
-        }
-    }
-    let mut existing = abs.as_path();
-    let mut rest = Vec::new();
-    while existing.canonicalize().is_err() {
-        match (existing.parent(), existing.file_name()) {
-            (Some(parent), Some(name)) => {
-                rest.push(name.to_owned());
-                existing = parent;
-            }
-            _ => break,
-        }
-    }
-    let mut out = existing
-        .canonicalize()
-        .unwrap_or_else(|_| existing.to_path_buf());
-    for name in rest.iter().rev() {
-        out.push(name);
-    }
-    // Lexically remove `.` and `..` left in the part that does not exist.
-    let mut clean = PathBuf::new();
-    for c in out.components() {
-        match c {
-            std::path::Component::CurDir => {}
-            std::path::Component::ParentDir => {
-                clean.pop();
-            }
-            other => clean.push(other),
-        }
-    }
-    clean
-}
+pub use affmetrics::io::resolved;
 
 /// A path argument that does not exist is a usage error (exit 2), naming it.
 pub fn check_inputs_exist(inputs: &[&Path]) -> Result<(), CliError> {

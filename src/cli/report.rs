@@ -5,17 +5,17 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use serde_json::{Value, json};
+use serde_json::Value;
 
-use affmetrics::dataset::{Pair, fingerprint};
+use affmetrics::dataset::Pair;
 use affmetrics::html::{OverlayImages, ReportData, report_html};
-use affmetrics::occupancy::ObjectSet;
 use affmetrics::overlay::OverlayOptions;
 use affmetrics::per_image::{ImageScores, read_per_image_csv};
-use affmetrics::report::RunInfo;
+use affmetrics::run::default_objects;
 use affmetrics::stats::BinEdges;
+use affmetrics::stats::Resampling;
 use affmetrics::summary::Summary;
-use affmetrics::{ClassSet, EvalOptions, Evaluator, Metric, PairOptions, WorstImages};
+use affmetrics::{ClassSet, EvalOptions, FolderRun, Metric, PairOptions, WorstImages};
 
 use super::common::PairArgs;
 use super::common::{
@@ -194,74 +194,41 @@ fn pair_options(args: &ReportArgs) -> PairOptions {
 fn score(args: &ReportArgs, dirs: Option<&(PathBuf, PathBuf)>) -> Result<Run, CliError> {
     let classes = args.classes.class_set()?;
     let metrics = args.measures.metric_set();
-    let fbeta = args.measures.fbeta()?;
-    let bootstrap = args.bootstrap.options()?;
     let Some((pred, gt)) = dirs else {
         return Err(usage("give PRED_DIR and GT_DIR"));
     };
-    let pairing = affmetrics::pair_directories(pred, gt, &pair_options(args))?;
     let (labels, labels_config) = args.labels.mapping(&classes, args.classes.preset())?;
-    let evaluator = Evaluator::new(EvalOptions {
-        classes: classes.clone(),
-        metrics,
-        fbeta,
-        occupancy: Some(ObjectSet::non_background(
-            classes.background(),
-            classes.ignore(),
-        )),
-        max_pixels: args.input.max_pixels,
-        confusion_matrix: metrics.jaccard,
-        labels: labels.clone(),
-        boundary: args.measures.boundary()?,
-        ..EvalOptions::new(classes.clone())
-    });
-    let (mut images, mut occupancies) = (Vec::new(), Vec::new());
-    let bar = progress_bar(pairing.pairs.len() as u64, args.run.quiet, "scoring");
-    let acc = evaluator.run(&pairing.pairs, &|| bar.inc(1), |rec| {
-        check_interrupt()?;
-        images.push(rec.scores());
-        occupancies.push(rec.occupancy.unwrap_or(f64::NAN));
-        Ok(())
-    });
-    bar.finish_and_clear();
-    let acc = acc?;
-    let mut summary = acc.finish(&classes);
-    let mut extra = serde_json::Map::new();
-    extra.insert("input_sha256".into(), json!(fingerprint(&pairing.pairs)?));
-    if let Some(opts) = &bootstrap {
-        let b = affmetrics::stats::bootstrap(&images, &classes, metrics, opts)?;
-        summary.attach_intervals(&b);
-        extra.insert(
-            "bootstrap".into(),
-            json!({"resamples": opts.resamples, "level": opts.level, "seed": opts.seed}),
-        );
-    }
-    let info = RunInfo {
-        config: json!({
-            "command": "report",
-            "pred_dir": pred,
-            "gt_dir": gt,
-            "classes": classes.names(),
-            "background": classes.background(),
-            "ignore_index": classes.ignore(),
-            "metrics": metrics,
-            "fwb": metrics.fwb.then_some(fbeta),
-        }),
-        extra,
+    let run = FolderRun {
+        pairing: pair_options(args),
+        eval: EvalOptions {
+            metrics,
+            fbeta: args.measures.fbeta()?,
+            occupancy: Some(default_objects(&classes)),
+            max_pixels: args.input.max_pixels,
+            confusion_matrix: metrics.jaccard,
+            labels: labels.clone(),
+            boundary: args.measures.boundary()?,
+            ..EvalOptions::new(classes.clone())
+        },
+        labels_config,
+        bootstrap: args.bootstrap.options()?.map(|b| (b, Resampling::Images)),
+        keep_images: true,
+        command: Some("report".into()),
+        ..FolderRun::new(pred, gt, classes.clone())
     };
-    let mut info = info;
-    if let (Some(Value::Object(add)), Value::Object(c)) = (labels_config, &mut info.config) {
-        c.extend(add);
-    }
-    let document = affmetrics::report::summary_json(&summary, &info);
+    let paired = run.pair()?;
+    let bar = progress_bar(paired.pairs().len() as u64, args.run.quiet, "scoring");
+    let result = paired.evaluate(&|| bar.inc(1), |_| check_interrupt());
+    bar.finish_and_clear();
+    let result = result?;
     Ok(Run {
         classes,
-        summary,
-        document,
-        images,
-        occupancies: Some(occupancies),
-        pairs: pairing.pairs,
-        matrix: acc.matrix().cloned(),
+        document: result.document(),
+        matrix: result.accumulator.matrix().cloned(),
+        summary: result.summary,
+        images: result.images,
+        occupancies: result.occupancies,
+        pairs: result.pairs,
         labels,
     })
 }

@@ -3,25 +3,22 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use serde_json::{Value, json};
 
-use affmetrics::dataset::{Shard, fingerprint};
+use affmetrics::dataset::Shard;
 use affmetrics::occupancy::ObjectSet;
-use affmetrics::per_image::ImageScores;
 use affmetrics::per_image::{LegacyCsvWriter, LongCsvWriter};
-use affmetrics::report::{self, RunInfo};
-use affmetrics::state::SavedState;
+use affmetrics::report;
 use affmetrics::stats::BinEdges;
-use affmetrics::{EvalOptions, Evaluator, pair_directories};
+use affmetrics::{EvalOptions, FolderRun, RunResult};
 
 use super::common::PairArgs;
 use super::common::{
     AverageArgs, BootstrapArgs, ClassArgs, CliError, FormatArg, InputArgs, MeasureArgs, OutputSink,
     Outputs, RunArgs, SummaryOutputArgs, check_interrupt, check_outputs, named, progress_bar,
-    resolved, split_outputs, thread_pool, usage, write_outputs,
+    split_outputs, thread_pool, usage, write_outputs,
 };
 use super::confusion::ConfusionArgs;
-use super::groups::{GroupArgs, check_keys, warn_few_groups};
+use super::groups::{GroupArgs, warn_few_groups};
 use super::labels::LabelArgs;
 
 /// Score predicted label masks against annotations.
@@ -97,7 +94,7 @@ pub struct ScoreArgs {
 pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     let classes = args.classes.class_set()?;
     args.input.check()?;
-    let mut worst = args.worst.collector(&classes, args.measures.metric_set())?;
+    args.worst.collector(&classes, args.measures.metric_set())?;
     args.confusion.check()?;
     let (outputs, stdout_flag) = split_outputs(&[
         ("--json", &args.output.json),
@@ -151,11 +148,36 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         }
         None => ObjectSet::non_background(classes.background(), classes.ignore()),
     };
-    let pairing = pair_directories(
-        &args.pred_dir,
-        &args.gt_dir,
-        &args.pairing.options(args.input.hidden),
-    )?;
+    let run = FolderRun {
+        pairing: args.pairing.options(args.input.hidden),
+        eval: EvalOptions {
+            classes: classes.clone(),
+            metrics,
+            fbeta,
+            occupancy: bins.is_some().then_some(objects),
+            max_pixels: args.input.max_pixels,
+            // Counted for --confusion, and into every saved state (so `merge
+            // --confusion` can write the matrix of sharded runs).
+            confusion_matrix: metrics.jaccard
+                && (args.confusion.confusion.is_some() || args.save_state.is_some()),
+            // Kept for --average images|both, and in every saved state (so
+            // `merge --average` can report them).
+            image_means: args.average.over_images() || args.save_state.is_some(),
+            labels,
+            boundary,
+        },
+        labels_config,
+        shard: args.shard,
+        bootstrap: bootstrap.map(|b| (b, resampling)),
+        bins,
+        worst: args.worst.collector(&classes, metrics)?,
+        over_images: args.average.over_images(),
+        undefined_as: args.average.undefined_as(),
+        save_state: args.save_state.is_some(),
+        ..FolderRun::new(&args.pred_dir, &args.gt_dir, classes.clone())
+    };
+    let paired = run.pair()?;
+    let pairing = paired.pairing();
     if !args.run.quiet {
         for what in &pairing.unmatched_suffixes {
             eprintln!("warning: {what}");
@@ -168,71 +190,6 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
             skipped.0, skipped.1
         );
     }
-
-    let evaluator = Evaluator::new(EvalOptions {
-        classes: classes.clone(),
-        metrics,
-        fbeta,
-        occupancy: bins.is_some().then_some(objects),
-        max_pixels: args.input.max_pixels,
-        // Counted for --confusion, and into every saved state (so `merge
-        // --confusion` can write the matrix of sharded runs).
-        confusion_matrix: metrics.jaccard
-            && (args.confusion.confusion.is_some() || args.save_state.is_some()),
-        // Kept for --average images|both, and in every saved state (so
-        // `merge --average` can report them).
-        image_means: args.average.over_images() || args.save_state.is_some(),
-        labels,
-        boundary,
-    });
-    // The bootstrap and the bins need the per-image values (small: counts,
-    // never masks).
-    let keep_images = bootstrap.is_some() || bins.is_some();
-    let mut images: Vec<ImageScores> = Vec::new();
-    let mut occupancies: Vec<f64> = Vec::new();
-    let config = json!({
-        "pred_dir": args.pred_dir,
-        "gt_dir": args.gt_dir,
-        "classes": classes.names(),
-        "background": classes.background(),
-        "ignore_index": classes.ignore(),
-        "pred_suffix": args.pairing.pred_suffix,
-        "gt_suffix": args.pairing.gt_suffix,
-        "metrics": metrics,
-        "fwb": metrics.fwb.then_some(fbeta),
-    });
-    let mut config = config;
-    if let (Some(b), Value::Object(c)) = (boundary, &mut config) {
-        c.insert("boundary".into(), json!(b.width));
-        c.insert("spacing".into(), json!(b.spacing));
-        c.insert("bf_tolerance".into(), json!(b.bf_tolerance));
-    }
-    if let (Some(Value::Object(add)), Value::Object(c)) = (labels_config, &mut config) {
-        c.extend(add);
-    }
-    let extra: serde_json::Map<String, serde_json::Value> = [
-        (
-            "unpaired".to_string(),
-            json!({"predictions": skipped.0, "annotations": skipped.1}),
-        ),
-        (
-            "input_sha256".to_string(),
-            json!(fingerprint(&pairing.pairs)?),
-        ),
-    ]
-    .into_iter()
-    .collect();
-    let total_pairs = pairing.pairs.len();
-    let sources = affmetrics::state::RunSources {
-        pred_dir: resolved(&args.pred_dir),
-        gt_dir: resolved(&args.gt_dir),
-        pred_sha256: affmetrics::dataset::fingerprint_predictions(&pairing.pairs)?,
-    };
-    let pairs = match args.shard {
-        Some(shard) => &pairing.pairs[shard.range(total_pairs)],
-        None => &pairing.pairs[..],
-    };
-    check_keys(pairs.iter().map(|p| p.key.as_str()), &resampling)?;
 
     let mut long = match &args.per_image {
         Some(p) => Some(LongCsvWriter::with_boundary(
@@ -247,18 +204,11 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         None => None,
     };
 
-    let bar = progress_bar(pairs.len() as u64, args.run.quiet, "scoring");
+    let bar = progress_bar(paired.pairs().len() as u64, args.run.quiet, "scoring");
     let pool = thread_pool(args.run.jobs)?;
-    let acc = pool.install(|| {
-        evaluator.run(pairs, &|| bar.inc(1), |rec| {
+    let result = pool.install(|| {
+        paired.evaluate(&|| bar.inc(1), |rec| {
             check_interrupt()?;
-            if let Some(w) = worst.as_mut() {
-                w.add(&rec.key, rec.counts.as_deref(), rec.fwb_values().as_deref());
-            }
-            if keep_images {
-                images.push(rec.scores());
-                occupancies.push(rec.occupancy.unwrap_or(f64::NAN));
-            }
             if let (Some(w), Some(p)) = (long.as_mut(), &args.per_image) {
                 w.write(rec).map_err(|e| named(e, p))?;
             }
@@ -269,62 +219,20 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         })
     });
     bar.finish_and_clear();
-    let acc = acc?;
+    let result = result?;
     check_interrupt()?;
-    let mut summary = acc
-        .finish(&classes)
-        .with_undefined_as(args.average.undefined_as(), &classes);
-    if !args.average.over_images() {
-        summary = summary.without_image_means();
-    }
-    let mut boot_settings = None;
-    if let Some(opts) = &bootstrap {
-        let b = affmetrics::stats::bootstrap_by(&images, &classes, metrics, opts, &resampling)?;
+    if let Some(b) = &result.bootstrap {
         warn_few_groups("", &b.unit, args.run.quiet);
-        summary.attach_intervals(&b);
-        boot_settings = Some(b.settings_json());
     }
-    let binned = match &bins {
-        Some(edges) => Some(affmetrics::stats::occupancy_bins(
-            &images,
-            &occupancies,
-            edges,
-            &classes,
-            metrics,
-        )?),
-        None => None,
-    };
-
-    let state = args.save_state.as_ref().map(|p| {
-        let state = SavedState::new(
-            classes.clone(),
-            config.clone(),
-            extra.clone(),
-            args.shard,
-            total_pairs,
-            acc.clone(),
-        )
-        .with_sources(sources.clone());
-        (p, state)
-    });
-    let mut extra = extra;
-    if let Some(shard) = args.shard {
-        extra.insert("shard".to_string(), json!(shard.to_string()));
-        extra.insert("complete".to_string(), json!(shard.count == 1));
-    }
-    if let Some(obj) = boot_settings {
-        extra.insert("bootstrap".to_string(), obj);
-    }
-    if let Some(b) = &binned {
-        extra.insert("occupancy_bins".to_string(), report::bins_json(b));
-    }
-    if let Some(w) = &worst {
-        extra.insert("worst".to_string(), w.to_json());
-    }
-    if let (Some((k, v)), Value::Object(c)) = (args.average.undefined_config(), &mut config) {
-        c.insert(k, v);
-    }
-    let info = RunInfo { config, extra };
+    let RunResult {
+        summary,
+        info,
+        accumulator: acc,
+        bins: binned,
+        worst,
+        state,
+        ..
+    } = result;
     // Everything computed: commit every file (all or none), then print.
     let mut out = Outputs::default();
     if let (Some(w), Some(p)) = (long, &args.per_image) {
@@ -336,7 +244,7 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     if let (Some(p), Some(b)) = (&args.bins_csv, &binned) {
         out.add(p, report::bins_csv(b).into_bytes())?;
     }
-    if let Some((p, state)) = state {
+    if let (Some(p), Some(state)) = (&args.save_state, state) {
         let text = serde_json::to_string(&state).map_err(|e| CliError::Data(e.into()))?;
         out.add(p, text.into_bytes())?;
     }

@@ -23,6 +23,7 @@ pub use mask::{Mask, MaskReader, is_mask_file, read_mask};
 pub(crate) use narrow::LabelMask;
 pub use npy::{NpyFormat, parse_npy, parse_npy_with_format};
 pub(crate) use npy::{NpyHeader, parse_npy_header};
+
 #[cfg(test)]
 pub(crate) use table::text_file;
 pub(crate) use table::{CsvTable, table_number};
@@ -161,6 +162,56 @@ impl<R: std::io::Read> std::io::Read for LineLimited<R> {
 /// classes is about 200 kB).
 #[doc(hidden)]
 pub const MAX_CSV_LINE: usize = 16 << 20;
+
+/// `p` made absolute with every symbolic link resolved, as far as the path
+/// exists: a link that is the last component is followed too (also when it
+/// dangles), so the result is the file a write to `p` would change.
+pub fn resolved(p: &std::path::Path) -> std::path::PathBuf {
+    let mut abs = std::path::absolute(p).unwrap_or_else(|_| p.to_path_buf());
+    // Follow a chain of links in the last component (bounded: a loop of
+    // links is left as it is; opening it fails later with a clear error).
+    for _ in 0..40 {
+        match std::fs::read_link(&abs) {
+            Ok(target) => {
+                let base = abs
+                    .parent()
+                    .map(std::path::Path::to_path_buf)
+                    .unwrap_or_default();
+                abs = base.join(target);
+            }
+            Err(_) => break,
+        }
+    }
+    let mut existing = abs.as_path();
+    let mut rest = Vec::new();
+    while existing.canonicalize().is_err() {
+        match (existing.parent(), existing.file_name()) {
+            (Some(parent), Some(name)) => {
+                rest.push(name.to_owned());
+                existing = parent;
+            }
+            _ => break,
+        }
+    }
+    let mut out = existing
+        .canonicalize()
+        .unwrap_or_else(|_| existing.to_path_buf());
+    for name in rest.iter().rev() {
+        out.push(name);
+    }
+    // Lexically remove `.` and `..` left in the part that does not exist.
+    let mut clean = std::path::PathBuf::new();
+    for c in out.components() {
+        match c {
+            std::path::Component::CurDir => {}
+            std::path::Component::ParentDir => {
+                clean.pop();
+            }
+            other => clean.push(other),
+        }
+    }
+    clean
+}
 
 #[cfg(test)]
 mod tests {
