@@ -23,7 +23,7 @@
 //! let run = FolderRun::new(&pred, &gt, ClassSet::numbered(2).unwrap());
 //! let result = run.pair().unwrap().evaluate(&|| {}, |_| Ok(())).unwrap();
 //! assert_eq!(result.summary.classes[1].values.jaccard, Some(2.0 / 3.0));
-//! assert_eq!(result.document()["config"]["classes"], serde_json::json!(["0", "1"]));
+//! assert_eq!(result.document()["config"]["classes"], serde_json::json!(["class0", "class1"]));
 //! ```
 
 use std::path::{Path, PathBuf};
