@@ -292,7 +292,7 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
         CompareFormat::Csv => report::compare_csv(&table),
         CompareFormat::Json => report::compare_json(&table),
     };
-    super::paths::print_stdout(text.as_bytes())?;
+    super::output::print_stdout(text.as_bytes())?;
     Ok(())
 }
 

@@ -10,7 +10,8 @@ use clap::{Args, ValueEnum};
 use affmetrics::plot::{CSS_PX_PER_INCH, FigureFormat, PlotOptions, Target, YRange};
 
 use super::common::{CliError, usage};
-use super::paths::{check_outputs, is_stdout};
+use super::output::is_stdout;
+use super::paths::check_outputs;
 
 /// Options every figure takes.
 #[derive(Debug, Args)]

@@ -13,21 +13,26 @@ macro_rules! eprintln {
 }
 
 mod aggregate;
+mod class_args;
 mod common;
 mod compare;
 mod confusion;
+mod error;
 mod figure;
 mod groups;
 mod labels;
 mod merge;
 mod occupancy;
+mod output;
 mod overlay;
 mod paths;
 mod plot;
 mod plot_series;
 mod plot_sod;
+mod progress;
 mod report;
 mod rescale;
+mod run_args;
 mod score;
 mod shell;
 mod signals;
@@ -35,6 +40,7 @@ mod significance;
 mod sod;
 mod sod_merge;
 mod sweep;
+mod values;
 mod worst;
 
 use clap::{Parser, Subcommand};

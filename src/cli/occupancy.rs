@@ -243,7 +243,7 @@ pub fn run(args: OccupancyArgs) -> Result<(), CliError> {
     // Both files or neither; an output given as `-` takes stdout.
     affmetrics::io::commit_all(out.files)?;
     if let Some(doc) = out.stdout {
-        super::paths::print_stdout(&doc)?;
+        super::output::print_stdout(&doc)?;
         return Ok(());
     }
     let set = args.mask_dir.display().to_string();
@@ -252,6 +252,6 @@ pub fn run(args: OccupancyArgs) -> Result<(), CliError> {
         "object_classes": args.objects.describe(None),
     });
     let text = render_stats(&[(set, stats)], args.format, whiskers, info);
-    super::paths::print_stdout(text.as_bytes())?;
+    super::output::print_stdout(text.as_bytes())?;
     Ok(())
 }

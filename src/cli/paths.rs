@@ -4,107 +4,8 @@
 
 use std::path::{Path, PathBuf};
 
-use super::common::{CliError, usage};
-
-/// Whether an output path means standard output (`-`).
-pub fn is_stdout(p: &Path) -> bool {
-    p.as_os_str() == "-"
-}
-
-/// The `--json` output as a file to write, `None` when it is absent or `-`
-/// (standard output, written instead of the table).
-pub fn json_file(json: &Option<PathBuf>) -> Option<PathBuf> {
-    json.clone().filter(|p| !is_stdout(p))
-}
-
-/// A command's output flags split into the files to write and the one flag
-/// (if any) given as `-`: its document takes standard output in place of
-/// the table. Two flags given `-` is a usage error.
-pub fn split_outputs<'a>(
-    flags: &[(&'static str, &'a Option<PathBuf>)],
-) -> Result<(Vec<&'a Path>, Option<&'static str>), CliError> {
-    let mut files = Vec::new();
-    let mut stdout: Option<&'static str> = None;
-    for (flag, path) in flags {
-        let Some(p) = path else { continue };
-        if !is_stdout(p) {
-            files.push(p.as_path());
-        } else if let Some(first) = stdout {
-            return Err(usage(format!(
-                "{first} - and {flag} - both ask for standard output; give one of them a file name"
-            )));
-        } else {
-            stdout = Some(flag);
-        }
-    }
-    Ok((files, stdout))
-}
-
-/// Where a streamed output goes: a file committed with the others, or
-/// memory printed on standard output once everything succeeded (so a failed
-/// run prints no partial document either).
-pub enum OutputSink {
-    /// A file, committed at the end.
-    File(affmetrics::io::AtomicFile),
-    /// Bytes for standard output.
-    Stdout(Vec<u8>),
-}
-
-impl OutputSink {
-    /// A sink for `path` (`-` is standard output).
-    pub fn create(path: &Path) -> Result<Self, CliError> {
-        if is_stdout(path) {
-            Ok(OutputSink::Stdout(Vec::new()))
-        } else {
-            Ok(OutputSink::File(affmetrics::io::AtomicFile::create(path)?))
-        }
-    }
-}
-
-/// The outputs of a command, gathered before any is committed: the files,
-/// and the document of the one flag given as `-`.
-#[derive(Default)]
-pub struct Outputs {
-    /// Files to commit together (all or none).
-    pub files: Vec<affmetrics::io::AtomicFile>,
-    /// The document for standard output, in place of the table.
-    pub stdout: Option<Vec<u8>>,
-}
-
-impl Outputs {
-    /// Adds the document `bytes` for `path` (`-`: standard output).
-    pub fn add(&mut self, path: &Path, bytes: Vec<u8>) -> Result<(), CliError> {
-        if is_stdout(path) {
-            self.stdout = Some(bytes);
-        } else {
-            self.files.push(super::common::new_output(path, &bytes)?);
-        }
-        Ok(())
-    }
-
-    /// Adds a finished streamed output.
-    pub fn add_sink(&mut self, sink: OutputSink) {
-        match sink {
-            OutputSink::File(f) => self.files.push(f),
-            OutputSink::Stdout(b) => self.stdout = Some(b),
-        }
-    }
-}
-
-impl std::io::Write for OutputSink {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        match self {
-            OutputSink::File(f) => f.write(buf),
-            OutputSink::Stdout(b) => b.write(buf),
-        }
-    }
-    fn flush(&mut self) -> std::io::Result<()> {
-        match self {
-            OutputSink::File(f) => f.flush(),
-            OutputSink::Stdout(b) => b.flush(),
-        }
-    }
-}
+use super::error::{CliError, usage};
+use super::output::is_stdout;
 
 pub use affmetrics::io::resolved;
 
@@ -289,20 +190,4 @@ pub fn check_outputs(outputs: &[&Path], inputs: &[&Path]) -> Result<(), CliError
         }
     }
     Ok(())
-}
-
-/// Writes `bytes` to standard output and flushes it. A write error (a full
-/// disk behind `> file`, `> /dev/full`, a closed terminal) is exit 1 naming
-/// standard output, so a lost document is never reported as success; a
-/// closed pipe (`| head`) ends the output quietly, as `rg` and `grep` do:
-/// the reader asked for no more.
-pub fn print_stdout(bytes: &[u8]) -> Result<(), CliError> {
-    use std::io::Write;
-    let mut out = std::io::stdout().lock();
-    match out.write_all(bytes).and_then(|()| out.flush()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(CliError::Data(
-            anyhow::anyhow!("cannot write to standard output: {e}"),
-        )),
-        _ => Ok(()),
-    }
 }

@@ -423,10 +423,10 @@ pub fn run(args: RescaleArgs) -> Result<(), CliError> {
         );
     }
     if args.pgfplots.as_deref().is_some_and(is_stdout) {
-        super::paths::print_stdout(table_of(&rows).as_bytes())?;
+        super::output::print_stdout(table_of(&rows).as_bytes())?;
     } else if !rows.is_empty() {
         let text = render_stats(&rows, StatsFormat::Table, whiskers, json!({}));
-        super::paths::print_stdout(text.as_bytes())?;
+        super::output::print_stdout(text.as_bytes())?;
     }
     Ok(())
 }

@@ -273,7 +273,7 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
             _ => None,
         };
         if let Some(t) = text {
-            super::paths::print_stdout(format!("\nby annotation occupancy:\n{t}").as_bytes())?;
+            super::output::print_stdout(format!("\nby annotation occupancy:\n{t}").as_bytes())?;
         }
     }
     Ok(())

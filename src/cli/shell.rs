@@ -88,6 +88,6 @@ pub fn man(args: ManArgs) -> Result<(), CliError> {
 }
 
 fn print(bytes: &[u8]) -> Result<(), CliError> {
-    super::paths::print_stdout(bytes)?;
+    super::output::print_stdout(bytes)?;
     Ok(())
 }

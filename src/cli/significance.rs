@@ -302,7 +302,7 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
         }
         FormatArg::Json => doc(),
     };
-    super::paths::print_stdout(text.as_bytes())?;
+    super::output::print_stdout(text.as_bytes())?;
     Ok(())
 }
 

@@ -256,9 +256,9 @@ fn finish_outputs(out: Outputs, text: Option<String>) -> Result<(), CliError> {
     affmetrics::io::commit_all(out.files)?;
     // A write error is exit 1; a closed pipe (`| head`) ends quietly.
     if let Some(doc) = out.stdout {
-        super::paths::print_stdout(&doc)?;
+        super::output::print_stdout(&doc)?;
     } else if let Some(t) = text {
-        super::paths::print_stdout(t.as_bytes())?;
+        super::output::print_stdout(t.as_bytes())?;
     }
     Ok(())
 }

@@ -213,7 +213,7 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
     }
     affmetrics::io::commit_all(out.files)?;
     if let Some(doc) = out.stdout {
-        super::paths::print_stdout(&doc)?;
+        super::output::print_stdout(&doc)?;
         return Ok(());
     }
     // The pgfplots table, aligned for the terminal (without the CoID column).
@@ -234,6 +234,6 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
         text.push_str(&cells.join("  "));
         text.push('\n');
     }
-    super::paths::print_stdout(text.as_bytes())?;
+    super::output::print_stdout(text.as_bytes())?;
     Ok(())
 }

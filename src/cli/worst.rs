@@ -57,5 +57,5 @@ pub fn print_worst(worst: &WorstImages, output: &SummaryOutputArgs) -> Result<()
     if to_stdout || !matches!(output.format, FormatArg::Table | FormatArg::Markdown) {
         return Ok(());
     }
-    super::paths::print_stdout(worst.render_text().as_bytes())
+    super::output::print_stdout(worst.render_text().as_bytes())
 }

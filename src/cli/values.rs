@@ -1,0 +1,188 @@
+//! The value enums of the options (`--format`, `--metrics`, `--preset`,
+//! `--average`, …) and their library counterparts.
+
+use clap::ValueEnum;
+
+use affmetrics::Preset;
+use affmetrics::report::Format;
+use affmetrics::summary::MetricSet;
+
+/// Output formats on stdout.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum FormatArg {
+    /// Aligned text table, percent with two decimals.
+    Table,
+    /// Markdown table, percent with two decimals.
+    Markdown,
+    /// CSV with fractions at full precision.
+    Csv,
+    /// The JSON summary document.
+    Json,
+}
+
+impl From<FormatArg> for Format {
+    fn from(f: FormatArg) -> Self {
+        match f {
+            FormatArg::Table => Format::Table,
+            FormatArg::Markdown => Format::Markdown,
+            FormatArg::Csv => Format::Csv,
+            FormatArg::Json => Format::Json,
+        }
+    }
+}
+
+/// A dataset-level measure, by the names users type (`iou` and `miou` are
+/// the Jaccard index, `fbw` and `wfm` the weighted F-beta, as other
+/// evaluators call them).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MeasureArg {
+    /// Jaccard index (IoU).
+    #[value(alias = "iou", alias = "miou", alias = "j")]
+    Jaccard,
+    /// Precision.
+    #[value(alias = "p")]
+    Precision,
+    /// Recall.
+    #[value(alias = "r")]
+    Recall,
+    /// Dice (F1).
+    #[value(alias = "f1")]
+    Dice,
+    /// Weighted F-beta.
+    #[value(alias = "fbw", alias = "wfm", alias = "fbeta", alias = "wfb")]
+    Fwb,
+}
+
+/// A measure a sweep tabulates and `plot sweep` draws against scale.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum CurveArg {
+    /// Jaccard index (IoU).
+    #[value(alias = "iou", alias = "miou", alias = "j")]
+    Jaccard,
+    /// Precision.
+    #[value(alias = "p")]
+    Precision,
+    /// Recall.
+    #[value(alias = "r")]
+    Recall,
+    /// Dice (F1).
+    #[value(alias = "f1")]
+    Dice,
+    /// Weighted F-beta.
+    #[value(alias = "fbeta", alias = "wfb", alias = "fbw", alias = "wfm")]
+    Fwb,
+    /// Boundary IoU (needs boundary in --metrics).
+    #[value(name = "boundary-iou", alias = "biou", alias = "boundary_iou")]
+    BoundaryIou,
+    /// Boundary F-score (needs boundary in --metrics).
+    #[value(alias = "boundary-f")]
+    Bf,
+}
+
+impl From<CurveArg> for affmetrics::sweep::CurveMeasure {
+    fn from(m: CurveArg) -> Self {
+        use affmetrics::summary::Metric;
+        use affmetrics::sweep::CurveMeasure;
+        match m {
+            CurveArg::Jaccard => CurveMeasure::Measure(Metric::Jaccard),
+            CurveArg::Precision => CurveMeasure::Measure(Metric::Precision),
+            CurveArg::Recall => CurveMeasure::Measure(Metric::Recall),
+            CurveArg::Dice => CurveMeasure::Measure(Metric::Dice),
+            CurveArg::Fwb => CurveMeasure::Measure(Metric::Fwb),
+            CurveArg::BoundaryIou => CurveMeasure::BoundaryIou,
+            CurveArg::Bf => CurveMeasure::BoundaryF,
+        }
+    }
+}
+
+impl From<MeasureArg> for affmetrics::summary::Metric {
+    fn from(m: MeasureArg) -> Self {
+        use affmetrics::summary::Metric;
+        match m {
+            MeasureArg::Jaccard => Metric::Jaccard,
+            MeasureArg::Precision => Metric::Precision,
+            MeasureArg::Recall => Metric::Recall,
+            MeasureArg::Dice => Metric::Dice,
+            MeasureArg::Fwb => Metric::Fwb,
+        }
+    }
+}
+
+/// Preset class sets, each with its dataset's conventions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PresetArg {
+    /// UMD: 8 classes (background, grasp, cut, scoop, contain, pound,
+    /// support, wrap-grasp); background 0 left out of the mean; no ignore id.
+    Umd,
+    /// CHOC-AFF / hand-occluded sets: 4 classes (background, graspable,
+    /// contain, arm); background 0 left out of the mean; no ignore id.
+    Choc,
+    /// Cityscapes: the 19 train ids (road … bicycle); ignore 255; no
+    /// background: every class, road included, counts in the mean. Masks
+    /// hold train ids (`*_labelTrainIds.png`); annotations in label ids need
+    /// `--label-map` (it rewrites annotations only, by default); add
+    /// `--label-map-on both` when the predictions are in label ids too, as
+    /// cityscapesScripts expects them (see docs/metrics.md).
+    Cityscapes,
+    /// ADE20K: 150 classes (wall … flag); reduce-zero-label (annotation 0
+    /// becomes the ignore id 255, every other id − 1, as mmseg reads
+    /// ADE20K; predictions are taken as already in 0..=149); no background.
+    Ade20k,
+}
+
+impl From<PresetArg> for Preset {
+    fn from(p: PresetArg) -> Self {
+        match p {
+            PresetArg::Umd => Preset::Umd,
+            PresetArg::Choc => Preset::Choc,
+            PresetArg::Cityscapes => Preset::Cityscapes,
+            PresetArg::Ade20k => Preset::Ade20k,
+        }
+    }
+}
+
+/// `--average`: dataset-level values, means over images, or both.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum AverageArg {
+    /// Sum the counts over images, then divide (the paper's and mmseg's
+    /// numbers).
+    Dataset,
+    /// The mean of each image's value over the images where it is defined
+    /// (e.g. J over the images that annotate or predict the class).
+    Images,
+    /// Both, each under its own name.
+    Both,
+}
+
+/// `--undefined-as`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum UndefinedArg {
+    /// Left out (n/a).
+    Skip,
+    /// Counted as 0.
+    Zero,
+}
+
+/// A measure for `--metrics`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum MetricArg {
+    /// Jaccard index, precision, recall, Dice, confusion counts.
+    Jaccard,
+    /// Weighted F-beta.
+    Fwb,
+    /// Jaccard and F-beta (not the boundary measures).
+    All,
+    /// The boundary measures: Boundary IoU, boundary F, HD95, ASSD.
+    Boundary,
+    /// Nothing: read and validate only.
+    None,
+}
+
+/// The measures a `--metrics` list asks for.
+pub fn metric_set(list: &[MetricArg]) -> MetricSet {
+    let has = |m| list.contains(&m) || list.contains(&MetricArg::All);
+    MetricSet {
+        jaccard: has(MetricArg::Jaccard),
+        fwb: has(MetricArg::Fwb),
+    }
+}
