@@ -128,6 +128,10 @@ fn boundary_of<L: Label>(
     measure_boundary(pred, gt, &slots, params, buffers)
 }
 
+/// The most worker threads a run starts (`--jobs`, Python's `jobs=`);
+/// 0 means one per core.
+pub const MAX_JOBS: usize = 1024;
+
 /// What to compute.
 #[derive(Debug, Clone)]
 pub struct EvalOptions {

@@ -47,11 +47,11 @@ _PER_IMAGE_FLOAT = ("iou", "tpw", "fpw", "fnw", "fwb")
 
 
 #: The default pixel limit of one mask, as the CLI's ``--max-pixels``.
-MAX_PIXELS = 1 << 28
+MAX_PIXELS = _affmetrics.DEFAULT_MAX_PIXELS
 # A batch is converted at once when it is not C-contiguous uint16.
 _MAX_BATCH_PIXELS = 1 << 31
-_MAX_RESAMPLES = 1_000_000
-_MAX_JOBS = 1024
+_MAX_RESAMPLES = _affmetrics.MAX_RESAMPLES
+_MAX_JOBS = _affmetrics.MAX_JOBS
 
 
 def _array(x: Any, what: str = "mask", max_pixels: Optional[int] = MAX_PIXELS) -> Any:

@@ -10,6 +10,9 @@ import numpy.typing as npt
 __version__: str
 UMD: List[str]
 CHOC: List[str]
+MAX_JOBS: int
+MAX_RESAMPLES: int
+DEFAULT_MAX_PIXELS: int
 
 _Path = Union[str, PathLike[str]]
 

@@ -221,16 +221,10 @@ pub fn score<'py>(
     let classes = options::class_set(num_classes, class_names, preset, background, ignore_index)?;
     let metrics = options::metric_set(jaccard, fwb);
     let fbeta = options::fbeta_params(beta, fwb_legacy_beta)?;
-    if bootstrap == Some(0) {
-        return Err(PyValueError::new_err(
-            "bootstrap needs at least one resample",
-        ));
-    }
-    if !(level > 0.0 && level < 1.0) {
-        return Err(PyValueError::new_err(format!(
-            "level must lie strictly between 0 and 1, not {level}"
-        )));
-    }
+    // Checked before any file is read, by the library's own rules (the
+    // level also without a bootstrap: a wrong one is never silently unused).
+    let checked = BootstrapOptions::new(bootstrap.unwrap_or(1), level, seed).map_err(py_err)?;
+    let boot = bootstrap.map(|_| checked);
     for (name, dir) in [("pred_dir", &pred_dir), ("gt_dir", &gt_dir)] {
         if !dir.is_dir() {
             return Err(pyo3::exceptions::PyFileNotFoundError::new_err(format!(
@@ -252,14 +246,7 @@ pub fn score<'py>(
             max_pixels,
             ..EvalOptions::new(classes.clone())
         },
-        bootstrap: bootstrap.map(|resamples| {
-            let opts = BootstrapOptions {
-                resamples,
-                level,
-                seed,
-            };
-            (opts, resampling)
-        }),
+        bootstrap: boot.map(|opts| (opts, resampling)),
         ..FolderRun::new(&pred_dir, &gt_dir, classes.clone())
     };
     let work = || -> Result<_, PyErr> {

@@ -20,6 +20,10 @@ fn _affmetrics(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("UMD", affmetrics::classes::UMD.to_vec())?;
     m.add("CHOC", affmetrics::classes::CHOC.to_vec())?;
+    // The library's limits, so that the Python layer never re-types them.
+    m.add("MAX_JOBS", affmetrics::evaluate::MAX_JOBS)?;
+    m.add("MAX_RESAMPLES", affmetrics::stats::MAX_RESAMPLES)?;
+    m.add("DEFAULT_MAX_PIXELS", affmetrics::io::DEFAULT_MAX_PIXELS)?;
     m.add_class::<evaluator::PyEvaluator>()?;
     m.add_class::<sod::PySodEvaluator>()?;
     m.add_function(wrap_pyfunction!(functions::confusion, m)?)?;

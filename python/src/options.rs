@@ -69,16 +69,7 @@ pub fn metric_set(jaccard: bool, fwb: bool) -> MetricSet {
 
 /// F-beta parameters, β checked as `--beta` is.
 pub fn fbeta_params(beta: f64, legacy_beta: bool) -> PyResult<FbetaParams> {
-    if !(beta.is_finite() && beta > 0.0 && beta <= 1e100) {
-        return Err(PyValueError::new_err(format!(
-            "beta must be a positive number up to 1e100, not {beta}"
-        )));
-    }
-    Ok(FbetaParams {
-        beta,
-        legacy_beta,
-        ..FbetaParams::default()
-    })
+    FbetaParams::new(beta, legacy_beta).map_err(|e| PyValueError::new_err(e.to_string()))
 }
 
 /// The `config` fields of the command line's JSON summary that do not name

@@ -6,7 +6,7 @@ use std::io::IsTerminal;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use super::error::{CliError, usage};
-use super::run_args::MAX_JOBS;
+use affmetrics::evaluate::MAX_JOBS;
 
 /// Builds the rayon pool for `--jobs` (0 = one thread per core).
 pub fn thread_pool(jobs: usize) -> Result<rayon::ThreadPool, CliError> {

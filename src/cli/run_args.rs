@@ -275,23 +275,11 @@ pub struct RunArgs {
 
 /// F-beta parameters from `--beta` and `--fwb-legacy-beta`.
 pub fn fbeta_params(beta: f64, legacy_beta: bool) -> Result<FbetaParams, CliError> {
-    if !(beta.is_finite() && beta > 0.0 && beta <= 1e100) {
-        return Err(usage(format!(
-            "--beta must be a positive number up to 1e100, not {beta}"
-        )));
-    }
-    Ok(FbetaParams {
-        beta,
-        legacy_beta,
-        ..FbetaParams::default()
-    })
+    // The library's message names the parameter; the flag is `--` + it.
+    FbetaParams::new(beta, legacy_beta).map_err(|e| usage(format!("--{e}")))
 }
 
-/// The most worker threads `--jobs` accepts.
-pub const MAX_JOBS: usize = 1024;
-
-/// The most resamples or permutations accepted (memory grows with them).
-pub const MAX_RESAMPLES: usize = 1_000_000;
+pub use affmetrics::stats::MAX_RESAMPLES;
 
 /// Checks a resample count: 0 allowed only where `zero_ok` (the test is then
 /// skipped); otherwise at least 100, so that p-values and percentile
@@ -330,16 +318,14 @@ impl BootstrapArgs {
             return Ok(None);
         };
         check_resamples("--bootstrap", n, false)?;
-        if !(self.ci > 0.0 && self.ci < 1.0) {
-            return Err(usage(format!(
-                "--ci must lie strictly between 0 and 1, not {}",
-                self.ci
-            )));
-        }
-        Ok(Some(affmetrics::stats::BootstrapOptions {
-            resamples: n,
-            level: self.ci,
-            seed: self.seed,
-        }))
+        // The resample count is in range: only the level can be refused.
+        affmetrics::stats::BootstrapOptions::new(n, self.ci, self.seed)
+            .map(Some)
+            .map_err(|_| {
+                usage(format!(
+                    "--ci must lie strictly between 0 and 1, not {}",
+                    self.ci
+                ))
+            })
     }
 }

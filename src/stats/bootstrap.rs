@@ -40,7 +40,27 @@ impl Default for BootstrapOptions {
 }
 
 impl BootstrapOptions {
-    pub(crate) fn check(&self) -> Result<()> {
+    /// The options, checked: at least one and at most
+    /// [`MAX_RESAMPLES`](super::MAX_RESAMPLES) resamples, a level strictly
+    /// between 0 and 1.
+    ///
+    /// ```
+    /// use affmetrics::BootstrapOptions;
+    /// assert!(BootstrapOptions::new(1000, 0.95, 7).is_ok());
+    /// let e = BootstrapOptions::new(1000, 1.0, 7).unwrap_err();
+    /// assert!(e.to_string().contains("strictly between 0 and 1"));
+    /// ```
+    pub fn new(resamples: usize, level: f64, seed: u64) -> Result<Self> {
+        let o = Self {
+            resamples,
+            level,
+            seed,
+        };
+        o.check().map(|()| o)
+    }
+
+    /// `Ok` when the options lie in their domains (see [`BootstrapOptions::new`]).
+    pub fn check(&self) -> Result<()> {
         if self.resamples == 0 {
             return Err(Error::Config(
                 "the bootstrap needs at least one resample".into(),

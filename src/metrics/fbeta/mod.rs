@@ -169,6 +169,24 @@ impl FbetaParams {
     /// The largest kernel side accepted (its 2-D form has `side²` weights).
     pub const MAX_KERNEL_SIZE: usize = super::filter::MAX_KERNEL_SIZE;
 
+    /// The paper's kernel (7, σ = 5) with this β and denominator, checked
+    /// as [`FbetaParams::check`] checks (β positive and at most `1e100`).
+    ///
+    /// ```
+    /// use affmetrics::FbetaParams;
+    /// assert_eq!(FbetaParams::new(0.5, false).unwrap().beta, 0.5);
+    /// let e = FbetaParams::new(f64::NAN, false).unwrap_err();
+    /// assert_eq!(e.to_string(), "beta must be a positive number up to 1e100, not NaN");
+    /// ```
+    pub fn new(beta: f64, legacy_beta: bool) -> Result<Self, MeasureError> {
+        let p = Self {
+            beta,
+            legacy_beta,
+            ..Self::default()
+        };
+        p.check().map(|()| p)
+    }
+
     /// `Ok` when every parameter lies in its domain: β positive and at most
     /// `1e100` (as `--beta`), an odd kernel side in
     /// `1..=`[`MAX_KERNEL_SIZE`](Self::MAX_KERNEL_SIZE), σ positive and
