@@ -9,7 +9,7 @@ use affmetrics::occupancy::ObjectSet;
 use affmetrics::per_image::{LegacyCsvWriter, LongCsvWriter};
 use affmetrics::report;
 use affmetrics::stats::BinEdges;
-use affmetrics::{EvalOptions, FolderRun, RunResult};
+use affmetrics::{ClassSet, EvalOptions, FolderRun, RunResult};
 
 use super::common::PairArgs;
 use super::common::{
@@ -96,131 +96,10 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     args.input.check()?;
     args.worst.collector(&classes, args.measures.metric_set())?;
     args.confusion.check()?;
-    let (outputs, stdout_flag) = split_outputs(&[
-        ("--json", &args.output.json),
-        ("--per-image", &args.per_image),
-        ("--per-image-legacy", &args.per_image_legacy),
-        ("--save-state", &args.save_state),
-        ("--bins-csv", &args.bins_csv),
-        ("--confusion", &args.confusion.confusion),
-    ])?;
-    let mut inputs = vec![args.pred_dir.as_path(), args.gt_dir.as_path()];
-    inputs.extend(args.classes.files().chain(args.labels.files()));
-    check_outputs(&outputs, &inputs)?;
-    if !args.run.quiet
-        && args.pred_dir.exists()
-        && args.pred_dir.canonicalize().ok() == args.gt_dir.canonicalize().ok()
-    {
-        eprintln!(
-            "warning: PRED_DIR and GT_DIR are the same directory: every score will be perfect"
-        );
-    }
-
-    // Every argument is checked before any file is read.
-    let metrics = args.measures.metric_set();
-    let fbeta = args.measures.fbeta()?;
-    let boundary = args.measures.boundary()?;
-    let (labels, labels_config) = args.labels.mapping(&classes, args.classes.preset())?;
-    if args.average.over_images() && !metrics.jaccard {
-        return Err(usage(
-            "--average images|both averages the per-image J, P, R and Dice: add jaccard to --metrics (F-beta is a mean over images already)",
-        ));
-    }
-    if args.confusion.confusion.is_some() && !metrics.jaccard {
-        return Err(usage(
-            "--confusion needs the confusion counts: add jaccard to --metrics",
-        ));
-    }
-    let bootstrap = args.bootstrap.options()?;
-    args.average.check_undefined_as(bootstrap.is_some())?;
-    let resampling = args.groups.resampling()?;
-    args.groups.require(bootstrap.is_some(), "--bootstrap N")?;
-    let bins = match &args.occupancy_bins {
-        Some(s) => Some(BinEdges::parse(s).map_err(|e| usage(format!("--occupancy-bins: {e}")))?),
-        None => None,
-    };
-    let objects = match &args.object_classes {
-        Some(ids) => {
-            if let Some(bad) = ids.iter().find(|&&i| usize::from(i) >= classes.len()) {
-                return Err(usage(format!("--object-classes: {bad} is not a class id")));
-            }
-            ObjectSet::classes(ids)
-        }
-        None => ObjectSet::non_background(classes.background(), classes.ignore()),
-    };
-    let run = FolderRun {
-        pairing: args.pairing.options(args.input.hidden),
-        eval: EvalOptions {
-            classes: classes.clone(),
-            metrics,
-            fbeta,
-            occupancy: bins.is_some().then_some(objects),
-            max_pixels: args.input.max_pixels,
-            // Counted for --confusion, and into every saved state (so `merge
-            // --confusion` can write the matrix of sharded runs).
-            confusion_matrix: metrics.jaccard
-                && (args.confusion.confusion.is_some() || args.save_state.is_some()),
-            // Kept for --average images|both, and in every saved state (so
-            // `merge --average` can report them).
-            image_means: args.average.over_images() || args.save_state.is_some(),
-            labels,
-            boundary,
-        },
-        labels_config,
-        shard: args.shard,
-        bootstrap: bootstrap.map(|b| (b, resampling)),
-        bins,
-        worst: args.worst.collector(&classes, metrics)?,
-        over_images: args.average.over_images(),
-        undefined_as: args.average.undefined_as(),
-        save_state: args.save_state.is_some(),
-        ..FolderRun::new(&args.pred_dir, &args.gt_dir, classes.clone())
-    };
-    let paired = run.pair()?;
-    let pairing = paired.pairing();
-    if !args.run.quiet {
-        for what in &pairing.unmatched_suffixes {
-            eprintln!("warning: {what}");
-        }
-    }
-    let skipped = (pairing.unpaired_pred.len(), pairing.unpaired_gt.len());
-    if (skipped.0 > 0 || skipped.1 > 0) && !args.run.quiet {
-        eprintln!(
-            "warning: skipped {} unpaired prediction(s) and {} unpaired annotation(s) (--allow-missing)",
-            skipped.0, skipped.1
-        );
-    }
-
-    let mut long = match &args.per_image {
-        Some(p) => Some(LongCsvWriter::with_boundary(
-            OutputSink::create(p)?,
-            &classes,
-            boundary.is_some(),
-        )?),
-        None => None,
-    };
-    let mut legacy = match &args.per_image_legacy {
-        Some(p) => Some(LegacyCsvWriter::new(OutputSink::create(p)?, &classes)?),
-        None => None,
-    };
-
-    let bar = progress_bar(paired.pairs().len() as u64, args.run.quiet, "scoring");
-    let pool = thread_pool(args.run.jobs)?;
-    let result = pool.install(|| {
-        paired.evaluate(&|| bar.inc(1), |rec| {
-            check_interrupt()?;
-            if let (Some(w), Some(p)) = (long.as_mut(), &args.per_image) {
-                w.write(rec).map_err(|e| named(e, p))?;
-            }
-            if let (Some(w), Some(p)) = (legacy.as_mut(), &args.per_image_legacy) {
-                w.write(rec).map_err(|e| named(e, p))?;
-            }
-            Ok(())
-        })
-    });
-    bar.finish_and_clear();
-    let result = result?;
-    check_interrupt()?;
+    let stdout_flag = check_paths(&args)?;
+    let run = folder_run(&args, classes.clone())?;
+    let metrics = run.eval.metrics;
+    let (result, PerImageFiles { long, legacy }) = evaluate(&args, run)?;
     if let Some(b) = &result.bootstrap {
         warn_few_groups("", &b.unit, args.run.quiet);
     }
@@ -277,4 +156,153 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         }
     }
     Ok(())
+}
+
+/// Checks the output flags (one `-` at most) and that no output lands on an
+/// input; returns the flag given `-`, if any.
+fn check_paths(args: &ScoreArgs) -> Result<Option<&'static str>, CliError> {
+    let (outputs, stdout_flag) = split_outputs(&[
+        ("--json", &args.output.json),
+        ("--per-image", &args.per_image),
+        ("--per-image-legacy", &args.per_image_legacy),
+        ("--save-state", &args.save_state),
+        ("--bins-csv", &args.bins_csv),
+        ("--confusion", &args.confusion.confusion),
+    ])?;
+    let mut inputs = vec![args.pred_dir.as_path(), args.gt_dir.as_path()];
+    inputs.extend(args.classes.files().chain(args.labels.files()));
+    check_outputs(&outputs, &inputs)?;
+    if !args.run.quiet
+        && args.pred_dir.exists()
+        && args.pred_dir.canonicalize().ok() == args.gt_dir.canonicalize().ok()
+    {
+        eprintln!(
+            "warning: PRED_DIR and GT_DIR are the same directory: every score will be perfect"
+        );
+    }
+    Ok(stdout_flag)
+}
+
+/// The run the arguments describe, every argument checked before any file
+/// is read.
+fn folder_run(args: &ScoreArgs, classes: ClassSet) -> Result<FolderRun, CliError> {
+    // Every argument is checked before any file is read.
+    let metrics = args.measures.metric_set();
+    let fbeta = args.measures.fbeta()?;
+    let boundary = args.measures.boundary()?;
+    let (labels, labels_config) = args.labels.mapping(&classes, args.classes.preset())?;
+    if args.average.over_images() && !metrics.jaccard {
+        return Err(usage(
+            "--average images|both averages the per-image J, P, R and Dice: add jaccard to --metrics (F-beta is a mean over images already)",
+        ));
+    }
+    if args.confusion.confusion.is_some() && !metrics.jaccard {
+        return Err(usage(
+            "--confusion needs the confusion counts: add jaccard to --metrics",
+        ));
+    }
+    let bootstrap = args.bootstrap.options()?;
+    args.average.check_undefined_as(bootstrap.is_some())?;
+    let resampling = args.groups.resampling()?;
+    args.groups.require(bootstrap.is_some(), "--bootstrap N")?;
+    let bins = match &args.occupancy_bins {
+        Some(s) => Some(BinEdges::parse(s).map_err(|e| usage(format!("--occupancy-bins: {e}")))?),
+        None => None,
+    };
+    let objects = match &args.object_classes {
+        Some(ids) => {
+            if let Some(bad) = ids.iter().find(|&&i| usize::from(i) >= classes.len()) {
+                return Err(usage(format!("--object-classes: {bad} is not a class id")));
+            }
+            ObjectSet::classes(ids)
+        }
+        None => ObjectSet::non_background(classes.background(), classes.ignore()),
+    };
+    Ok(FolderRun {
+        pairing: args.pairing.options(args.input.hidden),
+        eval: EvalOptions {
+            classes: classes.clone(),
+            metrics,
+            fbeta,
+            occupancy: bins.is_some().then_some(objects),
+            max_pixels: args.input.max_pixels,
+            // Counted for --confusion, and into every saved state (so `merge
+            // --confusion` can write the matrix of sharded runs).
+            confusion_matrix: metrics.jaccard
+                && (args.confusion.confusion.is_some() || args.save_state.is_some()),
+            // Kept for --average images|both, and in every saved state (so
+            // `merge --average` can report them).
+            image_means: args.average.over_images() || args.save_state.is_some(),
+            labels,
+            boundary,
+        },
+        labels_config,
+        shard: args.shard,
+        bootstrap: bootstrap.map(|b| (b, resampling)),
+        bins,
+        worst: args.worst.collector(&classes, metrics)?,
+        over_images: args.average.over_images(),
+        undefined_as: args.average.undefined_as(),
+        save_state: args.save_state.is_some(),
+        ..FolderRun::new(&args.pred_dir, &args.gt_dir, classes.clone())
+    })
+}
+
+/// Pairs the folders (warning of what was left unpaired), then evaluates,
+/// streaming the per-image files.
+fn evaluate(args: &ScoreArgs, run: FolderRun) -> Result<(RunResult, PerImageFiles), CliError> {
+    let classes = run.eval.classes.clone();
+    let boundary = run.eval.boundary;
+    let paired = run.pair()?;
+    let pairing = paired.pairing();
+    if !args.run.quiet {
+        for what in &pairing.unmatched_suffixes {
+            eprintln!("warning: {what}");
+        }
+    }
+    let skipped = (pairing.unpaired_pred.len(), pairing.unpaired_gt.len());
+    if (skipped.0 > 0 || skipped.1 > 0) && !args.run.quiet {
+        eprintln!(
+            "warning: skipped {} unpaired prediction(s) and {} unpaired annotation(s) (--allow-missing)",
+            skipped.0, skipped.1
+        );
+    }
+
+    let mut long = match &args.per_image {
+        Some(p) => Some(LongCsvWriter::with_boundary(
+            OutputSink::create(p)?,
+            &classes,
+            boundary.is_some(),
+        )?),
+        None => None,
+    };
+    let mut legacy = match &args.per_image_legacy {
+        Some(p) => Some(LegacyCsvWriter::new(OutputSink::create(p)?, &classes)?),
+        None => None,
+    };
+
+    let bar = progress_bar(paired.pairs().len() as u64, args.run.quiet, "scoring");
+    let pool = thread_pool(args.run.jobs)?;
+    let result = pool.install(|| {
+        paired.evaluate(&|| bar.inc(1), |rec| {
+            check_interrupt()?;
+            if let (Some(w), Some(p)) = (long.as_mut(), &args.per_image) {
+                w.write(rec).map_err(|e| named(e, p))?;
+            }
+            if let (Some(w), Some(p)) = (legacy.as_mut(), &args.per_image_legacy) {
+                w.write(rec).map_err(|e| named(e, p))?;
+            }
+            Ok(())
+        })
+    });
+    bar.finish_and_clear();
+    let result = result?;
+    check_interrupt()?;
+    Ok((result, PerImageFiles { long, legacy }))
+}
+
+/// The per-image files streamed during the run, finished at the end.
+struct PerImageFiles {
+    long: Option<LongCsvWriter<OutputSink>>,
+    legacy: Option<LegacyCsvWriter<OutputSink>>,
 }
