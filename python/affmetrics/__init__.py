@@ -166,7 +166,7 @@ def _parse_per_image(text: str) -> List[Dict[str, Any]]:
 
 def _as_frame(rows: List[Dict[str, Any]]) -> Any:
     try:
-        import pandas as pd  # type: ignore[import-not-found]
+        import pandas as pd  # type: ignore[import-not-found, import-untyped, unused-ignore]
     except ImportError as e:  # pragma: no cover - depends on the environment
         raise ImportError("as_frame=True needs pandas (pip install pandas)") from e
     return pd.DataFrame(rows, columns=["image", "class", *_PER_IMAGE_INT, *_PER_IMAGE_FLOAT])
@@ -418,7 +418,7 @@ def score(
         group_by=_spec("group_by", group_by),
         **kwargs,
     )
-    if per_image:
+    if per_image and text is not None:
         return doc, _parse_per_image(text)
     return doc
 
