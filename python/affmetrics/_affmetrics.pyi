@@ -2,11 +2,29 @@
 wrappers in `affmetrics` (same names without the leading underscore)."""
 
 from os import PathLike
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union, final
+
 
 import numpy as np
 import numpy.typing as npt
 
+__all__ = [
+    "__version__",
+    "UMD",
+    "CHOC",
+    "MAX_JOBS",
+    "MAX_RESAMPLES",
+    "DEFAULT_MAX_PIXELS",
+    "_Evaluator",
+    "_SodEvaluator",
+    "confusion",
+    "weighted_fbeta",
+    "rescale_mask",
+    "occupancy",
+    "score",
+    "read_mask",
+    "_panic_for_tests",
+]
 __version__: str
 UMD: List[str]
 CHOC: List[str]
@@ -16,20 +34,21 @@ DEFAULT_MAX_PIXELS: int
 
 _Path = Union[str, PathLike[str]]
 
+@final
 class _Evaluator:
-    def __init__(
-        self,
+    def __new__(
+        cls,
         num_classes: Optional[int] = None,
         class_names: Optional[Sequence[str]] = None,
         preset: Optional[str] = None,
-        background: Optional[int] = 0,
+        background: Optional[int] = ...,  # 0
         ignore_index: Optional[int] = None,
         jaccard: bool = True,
         fwb: bool = True,
         beta: float = 1.0,
         fwb_legacy_beta: bool = False,
         keep_per_image: bool = True,
-    ) -> None: ...
+    ) -> "_Evaluator": ...
     def update(
         self,
         pred: npt.ArrayLike,
@@ -53,8 +72,9 @@ class _Evaluator:
     @property
     def keeps_per_image(self) -> bool: ...
 
+@final
 class _SodEvaluator:
-    def __init__(self, gt_threshold: int = 128, normalize: bool = True, wfm_skip_empty: bool = False) -> None: ...
+    def __new__(cls, gt_threshold: int = 128, normalize: bool = True, wfm_skip_empty: bool = False) -> "_SodEvaluator": ...
     def step(self, pred: npt.ArrayLike, gt: npt.ArrayLike, normalize: Optional[bool] = None) -> None: ...
     def images(self) -> int: ...
     def summary_json(self) -> Optional[str]: ...
@@ -74,7 +94,7 @@ def rescale_mask(mask: npt.ArrayLike, factor: str, pad_label: int = 0) -> npt.ND
 def occupancy(
     mask: npt.ArrayLike,
     object_classes: Optional[Sequence[int]] = None,
-    background: Optional[int] = 0,
+    background: Optional[int] = ...,  # 0
     ignore_index: Optional[int] = None,
 ) -> Optional[float]: ...
 def read_mask(path: _Path, max_pixels: int = ...) -> npt.NDArray[np.uint16]: ...
@@ -84,7 +104,7 @@ def score(
     num_classes: Optional[int] = None,
     class_names: Optional[Sequence[str]] = None,
     preset: Optional[str] = None,
-    background: Optional[int] = 0,
+    background: Optional[int] = ...,  # 0
     ignore_index: Optional[int] = None,
     pred_suffix: Optional[str] = None,
     gt_suffix: Optional[str] = None,
