@@ -492,3 +492,9 @@ def read_mask(path: Union[str, "_os.PathLike[str]"], *, max_pixels: Optional[int
     if max_pixels is None:
         return _affmetrics.read_mask(_os.fspath(path))
     return _affmetrics.read_mask(_os.fspath(path), max_pixels=max_pixels)
+
+
+def __dir__() -> List[str]:
+    # `dir(affmetrics)` lists the public names, not the helpers and typing
+    # names this module imports (PEP 562).
+    return sorted(__all__)

@@ -141,3 +141,13 @@ def test_read_mask_reads_what_score_reads():
     assert m.dtype == np.uint16 and m.shape == (120, 160)
     with pytest.raises(FileNotFoundError):
         affmetrics.read_mask(UMD_MINI / "nope.png")
+
+
+def test_dir_lists_the_public_names_only():
+    import affmetrics
+
+    names = dir(affmetrics)
+    assert names == sorted(affmetrics.__all__)
+    assert "Evaluator" in names and "score" in names
+    assert not any(n.startswith("_") and n != "__version__" for n in names)
+    assert "Optional" not in names
