@@ -6,9 +6,11 @@ use std::path::{Path, PathBuf};
 use clap::{ArgGroup, Args, ValueEnum};
 use serde_json::json;
 
-use affmetrics::io::write_atomic;
+use affmetrics::io::{AtomicFile, write_atomic};
 use affmetrics::occupancy::{BoxStats, Whiskers, pgfplots_table};
-use affmetrics::rescale::batch::{self, BatchOptions, Sources, Staging};
+use affmetrics::rescale::batch::{
+    self, BatchOptions, BatchOutcome, Item, ItemResult, Sources, Staging,
+};
 use affmetrics::rescale::{Factor, ImageOptions, Interpolation, MaskOptions, NearestConvention};
 
 use super::common::{
@@ -232,8 +234,8 @@ fn checked_factors(args: &RescaleArgs) -> Result<(Vec<Factor>, bool), CliError> 
     Ok((factors, per_dir))
 }
 
-pub fn run(args: RescaleArgs) -> Result<(), CliError> {
-    let (factors, per_factor_dirs) = checked_factors(&args)?;
+/// Checks the input directories, the output directory and `--pgfplots`.
+fn check_arguments(args: &RescaleArgs) -> Result<(), CliError> {
     args.input.check()?;
     if args.images.is_none() && args.masks.is_none() {
         return Err(usage(
@@ -258,58 +260,189 @@ pub fn run(args: RescaleArgs) -> Result<(), CliError> {
     }
     check_out_dir(&args.out, &inputs, args.force)?;
     if let Some(p) = &args.pgfplots {
-        if args.masks.is_none() {
-            return Err(usage(
-                "--pgfplots plots mask occupancy: it needs --masks DIR",
-            ));
-        }
-        if !is_stdout(p) {
-            check_outputs(&[p], &inputs)?;
-        }
-        // Not inside OUT either: it could replace a file of the set itself.
-        if overlap(&resolved(p), &args.out, &[resolved(&args.out)]).is_some() {
-            return Err(usage(format!(
-                "--pgfplots {} lies inside the output directory {}: write it elsewhere",
-                p.display(),
-                args.out.display()
-            )));
+        check_pgfplots(args, p, &inputs)?;
+    }
+    Ok(())
+}
+
+/// `--pgfplots FILE` needs masks, and FILE must be neither an input nor
+/// inside OUT.
+fn check_pgfplots(args: &RescaleArgs, p: &Path, inputs: &[&Path]) -> Result<(), CliError> {
+    if args.masks.is_none() {
+        return Err(usage(
+            "--pgfplots plots mask occupancy: it needs --masks DIR",
+        ));
+    }
+    if !is_stdout(p) {
+        check_outputs(&[p], inputs)?;
+    }
+    // Not inside OUT either: it could replace a file of the set itself.
+    if overlap(&resolved(p), &args.out, &[resolved(&args.out)]).is_some() {
+        return Err(usage(format!(
+            "--pgfplots {} lies inside the output directory {}: write it elsewhere",
+            p.display(),
+            args.out.display()
+        )));
+    }
+    Ok(())
+}
+
+impl From<NearestArg> for NearestConvention {
+    fn from(arg: NearestArg) -> Self {
+        match arg {
+            NearestArg::Centre => NearestConvention::PixelCentre,
+            NearestArg::Opencv => NearestConvention::OpenCv,
         }
     }
+}
+
+impl From<InterpArg> for Interpolation {
+    fn from(arg: InterpArg) -> Self {
+        match arg {
+            InterpArg::Nearest => Interpolation::Nearest,
+            InterpArg::Bilinear => Interpolation::Bilinear,
+            InterpArg::Area => Interpolation::Area,
+        }
+    }
+}
+
+/// The library's batch options from the command line.
+fn batch_options(
+    args: &RescaleArgs,
+    factors: Vec<Factor>,
+    per_factor_dirs: bool,
+) -> Result<BatchOptions, CliError> {
     let background = args.objects.background()?;
     let pad_label = args.pad_label.or(background).unwrap_or(0);
-    let opts = BatchOptions {
+    Ok(BatchOptions {
         factors,
         per_factor_dirs,
         mask: MaskOptions {
             pad_label,
-            nearest: match args.nearest_convention {
-                NearestArg::Centre => NearestConvention::PixelCentre,
-                NearestArg::Opencv => NearestConvention::OpenCv,
-            },
+            nearest: args.nearest_convention.into(),
         },
         image: ImageOptions {
-            interp: match args.interp {
-                InterpArg::Nearest => Interpolation::Nearest,
-                InterpArg::Bilinear => Interpolation::Bilinear,
-                InterpArg::Area => Interpolation::Area,
-            },
-            nearest: match args.nearest_convention {
-                NearestArg::Centre => NearestConvention::PixelCentre,
-                NearestArg::Opencv => NearestConvention::OpenCv,
-            },
+            interp: args.interp.into(),
+            nearest: args.nearest_convention.into(),
         },
         jpeg_quality: args.jpeg_quality,
         objects: args.objects.object_set(Some(pad_label))?,
         max_pixels: args.input.max_pixels,
-    };
-    let sources = Sources {
+    })
+}
+
+/// The folders to read and how to pair their files.
+fn sources(args: &RescaleArgs) -> Sources {
+    Sources {
         images: args.images.clone(),
         masks: args.masks.clone(),
         image_suffix: args.image_suffix.clone(),
         mask_suffix: args.mask_suffix.clone(),
         allow_missing: args.allow_missing,
         hidden: args.input.hidden,
-    };
+    }
+}
+
+/// Rescales every item into the staging folder; fails when no item
+/// succeeded. Warns about the items skipped with `--keep-going`.
+fn rescale_items(
+    args: &RescaleArgs,
+    items: &[Item],
+    sources: &Sources,
+    opts: &BatchOptions,
+    staging: &Staging,
+    pool: &rayon::ThreadPool,
+) -> Result<BatchOutcome, CliError> {
+    let bar = progress_bar(items.len() as u64, args.run.quiet, "rescaling");
+    let outcome = pool.install(|| {
+        batch::run(
+            items,
+            sources,
+            opts,
+            staging.path(),
+            args.keep_going,
+            &|| bar.inc(1),
+            &check_interrupt,
+        )
+    });
+    bar.finish_and_clear();
+    let outcome = outcome?;
+    if outcome.results.is_empty() {
+        let first = outcome.failures.first().map(|(_, e)| format!(": {e:#}"));
+        return Err(CliError::Data(anyhow::anyhow!(
+            "every input file failed, nothing written{}",
+            first.unwrap_or_default()
+        )));
+    }
+    if !outcome.failures.is_empty() {
+        eprintln!(
+            "warning: skipped {} bad item(s) (--keep-going):",
+            outcome.failures.len()
+        );
+        for (_, e) in &outcome.failures {
+            eprintln!("  {e}");
+        }
+    }
+    Ok(outcome)
+}
+
+/// The pgfplots table of the sets' occupancy box statistics.
+fn pgfplots_text(rows: &[(String, BoxStats)], whiskers: Whiskers) -> String {
+    let sets: Vec<BoxStats> = rows.iter().map(|(_, b)| *b).collect();
+    pgfplots_table(&sets, whiskers)
+}
+
+/// The occupancy of every set: the per-image results and box statistics.
+struct Occupancy<'a> {
+    names: &'a [String],
+    results: &'a [ItemResult],
+    stats: &'a [Option<BoxStats>],
+    /// The sets that have statistics, with their names.
+    rows: Vec<(String, BoxStats)>,
+}
+
+/// Writes the occupancy files into the staging folder (with masks) and
+/// makes the `--pgfplots` file ready (written, synced) before the set is
+/// committed, so a full disk fails the run with nothing committed.
+fn stage_occupancy(
+    args: &RescaleArgs,
+    staging: &Staging,
+    occupancy: &Occupancy,
+    whiskers: Whiskers,
+) -> Result<Option<AtomicFile>, CliError> {
+    if args.masks.is_some() {
+        let files = [
+            (
+                "occupancy.csv",
+                batch::occupancy_csv(occupancy.names, occupancy.results),
+            ),
+            (
+                "occupancy_summary.csv",
+                batch::occupancy_summary_csv(occupancy.names, occupancy.stats),
+            ),
+        ];
+        for (name, text) in files {
+            write_atomic(&staging.path().join(name), text.as_bytes())?;
+        }
+    }
+    check_interrupt()?;
+    match &args.pgfplots {
+        // `--pgfplots -`: printed in place of the table, after the commit.
+        Some(p) if is_stdout(p) => Ok(None),
+        Some(p) => {
+            let mut f = new_output(p, pgfplots_text(&occupancy.rows, whiskers).as_bytes())?;
+            f.prepare()?;
+            Ok(Some(f))
+        }
+        None => Ok(None),
+    }
+}
+
+pub fn run(args: RescaleArgs) -> Result<(), CliError> {
+    let (factors, per_factor_dirs) = checked_factors(&args)?;
+    check_arguments(&args)?;
+    let opts = batch_options(&args, factors, per_factor_dirs)?;
+    let sources = sources(&args);
     let listing = batch::list_items(&sources)?;
     let (ui, um) = (listing.unpaired_images.len(), listing.unpaired_masks.len());
     if (ui > 0 || um > 0) && !args.run.quiet {
@@ -320,95 +453,32 @@ pub fn run(args: RescaleArgs) -> Result<(), CliError> {
 
     let pool = thread_pool(args.run.jobs)?;
     let staging = Staging::new(&args.out)?;
-    let bar = progress_bar(listing.items.len() as u64, args.run.quiet, "rescaling");
-    let outcome = pool.install(|| {
-        batch::run(
-            &listing.items,
-            &sources,
-            &opts,
-            staging.path(),
-            args.keep_going,
-            &|| bar.inc(1),
-            &check_interrupt,
-        )
-    });
-    bar.finish_and_clear();
-    let outcome = match outcome {
-        Ok(o) if !o.results.is_empty() => o,
-        Ok(o) => {
-            staging.abandon();
-            let first = o.failures.first().map(|(_, e)| format!(": {e:#}"));
-            return Err(CliError::Data(anyhow::anyhow!(
-                "every input file failed, nothing written{}",
-                first.unwrap_or_default()
-            )));
-        }
+    let outcome = match rescale_items(&args, &listing.items, &sources, &opts, &staging, &pool) {
+        Ok(o) => o,
         Err(e) => {
             staging.abandon();
-            return Err(e.into());
+            return Err(e);
         }
     };
-    if !outcome.failures.is_empty() {
-        eprintln!(
-            "warning: skipped {} bad item(s) (--keep-going):",
-            outcome.failures.len()
-        );
-        for (_, e) in &outcome.failures {
-            eprintln!("  {e}");
-        }
-    }
-
     let names = opts.set_names();
     let stats = batch::occupancy_stats(&names, &outcome.results);
-    if args.masks.is_some() {
-        let files = [
-            (
-                "occupancy.csv",
-                batch::occupancy_csv(&names, &outcome.results),
-            ),
-            (
-                "occupancy_summary.csv",
-                batch::occupancy_summary_csv(&names, &stats),
-            ),
-        ];
-        for (name, text) in files {
-            if let Err(e) = write_atomic(&staging.path().join(name), text.as_bytes()) {
-                staging.abandon();
-                return Err(e.into());
-            }
-        }
-    }
-    if let Err(e) = check_interrupt() {
-        staging.abandon();
-        return Err(e.into());
-    }
     let whiskers: Whiskers = args.whiskers.into();
-    let rows: Vec<(String, BoxStats)> = names
-        .iter()
-        .zip(&stats)
-        .filter_map(|(n, b)| b.map(|b| (n.clone(), b)))
-        .collect();
-    // The pgfplots file is made ready (written, synced) before the set is
-    // committed, so a full disk fails the run with nothing committed.
-    let table_of = |rows: &[(String, BoxStats)]| {
-        let sets: Vec<BoxStats> = rows.iter().map(|(_, b)| *b).collect();
-        pgfplots_table(&sets, whiskers)
+    let occupancy = Occupancy {
+        names: &names,
+        results: &outcome.results,
+        stats: &stats,
+        rows: names
+            .iter()
+            .zip(&stats)
+            .filter_map(|(n, b)| b.map(|b| (n.clone(), b)))
+            .collect(),
     };
-    let pgfplots = match &args.pgfplots {
-        // `--pgfplots -`: printed in place of the table, after the commit.
-        Some(p) if is_stdout(p) => None,
-        Some(p) => {
-            let prepared = new_output(p, table_of(&rows).as_bytes())
-                .and_then(|mut f| f.prepare().map(|()| f).map_err(CliError::from));
-            match prepared {
-                Ok(f) => Some(f),
-                Err(e) => {
-                    staging.abandon();
-                    return Err(e);
-                }
-            }
+    let pgfplots = match stage_occupancy(&args, &staging, &occupancy, whiskers) {
+        Ok(f) => f,
+        Err(e) => {
+            staging.abandon();
+            return Err(e);
         }
-        None => None,
     };
     let written = staging.commit()?;
     if let Some(f) = pgfplots {
@@ -423,9 +493,9 @@ pub fn run(args: RescaleArgs) -> Result<(), CliError> {
         );
     }
     if args.pgfplots.as_deref().is_some_and(is_stdout) {
-        super::output::print_stdout(table_of(&rows).as_bytes())?;
-    } else if !rows.is_empty() {
-        let text = render_stats(&rows, StatsFormat::Table, whiskers, json!({}));
+        super::output::print_stdout(pgfplots_text(&occupancy.rows, whiskers).as_bytes())?;
+    } else if !occupancy.rows.is_empty() {
+        let text = render_stats(&occupancy.rows, StatsFormat::Table, whiskers, json!({}));
         super::output::print_stdout(text.as_bytes())?;
     }
     Ok(())
