@@ -5,12 +5,13 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
+use affmetrics::ClassSet;
 use affmetrics::per_image::{PerImageTable, read_per_image_csv};
 use affmetrics::report::{
     RunComparison, RunLabel, correct_significance, significance_csv, significance_json,
     significance_rows, significance_text,
 };
-use affmetrics::stats::{PairedOptions, compare_paired_by};
+use affmetrics::stats::{PairedOptions, Resampling, compare_paired_by};
 use affmetrics::summary::Metric;
 use affmetrics::summary::MetricSet;
 
@@ -119,7 +120,8 @@ fn data_err(path: &Path, msg: impl std::fmt::Display) -> CliError {
     CliError::Data(anyhow::anyhow!("{}: {msg}", path.display()))
 }
 
-pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
+/// The runs' names and files, each name once, at least two of them.
+fn parse_runs(args: &SignificanceArgs) -> Result<Vec<(String, PathBuf)>, CliError> {
     let specs = args
         .runs
         .iter()
@@ -133,6 +135,12 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
             return Err(usage(format!("run name {name:?} is given twice")));
         }
     }
+    Ok(specs)
+}
+
+/// Checks the level and the resample counts; returns how images are
+/// resampled.
+fn check_resampling(args: &SignificanceArgs) -> Result<Resampling, CliError> {
     if !(args.ci > 0.0 && args.ci < 1.0) {
         return Err(usage(format!(
             "--ci {} must lie strictly between 0 and 1 (e.g. 0.95)",
@@ -147,46 +155,35 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
             "nothing to compute: --bootstrap 0 needs --permutation R (R > 0)",
         ));
     }
-    let requested = match &args.metrics {
-        Some(list) => {
-            let mut v: Vec<Metric> = Vec::new();
-            for m in list.iter().map(|&m| Metric::from(m)) {
-                if !v.contains(&m) {
-                    v.push(m);
-                }
-            }
-            if v.is_empty() {
-                return Err(usage("--metrics needs at least one measure"));
-            }
-            Some(v)
-        }
-        None => None,
-    };
-    let json = json_file(&args.output.json);
-    let outputs: Vec<&Path> = json.iter().map(PathBuf::as_path).collect();
-    let mut inputs: Vec<&Path> = specs.iter().map(|s| s.1.as_path()).collect();
-    inputs.extend(args.classes.files());
-    check_outputs(&outputs, &inputs)?;
+    Ok(resampling)
+}
 
-    let runs = specs
-        .into_iter()
-        .map(|(name, path)| {
-            let table = read_per_image_csv(&path)?;
-            Ok(RunData { name, path, table })
-        })
-        .collect::<Result<Vec<_>, CliError>>()?;
-    let first = &runs[0];
-    let tables: Vec<(&Path, &PerImageTable)> =
-        runs.iter().map(|r| (r.path.as_path(), &r.table)).collect();
-    let names = affmetrics::per_image::common_class_names(&tables)?;
-    let n = first.table.classes;
-    let classes = args
-        .classes
-        .class_set_for_files(names.clone(), n, "the files")?;
-    let available = MetricSet {
-        jaccard: runs.iter().all(|r| r.table.metrics.jaccard),
-        fwb: runs.iter().all(|r| r.table.metrics.fwb),
+/// The measures of `--metrics`, each once, in the order given (`None`
+/// without the option).
+fn requested_metrics(args: &SignificanceArgs) -> Result<Option<Vec<Metric>>, CliError> {
+    let Some(list) = &args.metrics else {
+        return Ok(None);
     };
+    let mut v: Vec<Metric> = Vec::new();
+    for m in list.iter().map(|&m| Metric::from(m)) {
+        if !v.contains(&m) {
+            v.push(m);
+        }
+    }
+    if v.is_empty() {
+        return Err(usage("--metrics needs at least one measure"));
+    }
+    Ok(Some(v))
+}
+
+/// The measures the table shows: the requested ones, which every run must
+/// hold, or by default those of precision, recall, jaccard and fwb that
+/// every run holds.
+fn shown_metrics(
+    requested: Option<Vec<Metric>>,
+    runs: &[RunData],
+    available: MetricSet,
+) -> Result<Vec<Metric>, CliError> {
     let has = |m: Metric| match m {
         Metric::Fwb => available.fwb,
         _ => available.jaccard,
@@ -227,83 +224,129 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
             "the runs hold no measure in common"
         )));
     }
+    Ok(shown)
+}
+
+/// What every comparison of a later run with the first shares.
+struct Comparing<'a> {
+    classes: &'a ClassSet,
+    available: MetricSet,
+    opts: &'a PairedOptions,
+    resampling: &'a Resampling,
+}
+
+/// Compares every later run with the first (on the current thread pool).
+fn compare_with_first(runs: &[RunData], how: &Comparing) -> Result<Vec<RunComparison>, CliError> {
+    let first = &runs[0];
+    let label = |r: &RunData| RunLabel {
+        name: r.name.clone(),
+        path: r.path.clone(),
+    };
+    runs[1..]
+        .iter()
+        .map(|b| {
+            let result = compare_paired_by(
+                &first.table.images,
+                &b.table.images,
+                how.classes,
+                how.available,
+                how.opts,
+                how.resampling,
+            )
+            .map_err(|e| {
+                CliError::Data(anyhow::anyhow!(
+                    "{} (run {}) and {} (run {}): {e}",
+                    first.path.display(),
+                    first.name,
+                    b.path.display(),
+                    b.name
+                ))
+            })?;
+            Ok(RunComparison {
+                a: label(first),
+                b: label(b),
+                result,
+            })
+        })
+        .collect()
+}
+
+/// Corrects the p-values for the number of tests shown, writes `--json`
+/// and prints the table in the format asked for.
+fn write_outputs(
+    args: &SignificanceArgs,
+    comparisons: &mut [RunComparison],
+    shown: &[Metric],
+    opts: &PairedOptions,
+) -> Result<(), CliError> {
+    let show_background = args.output.show_background;
+    let family = correct_significance(comparisons, shown, show_background, args.correction.into());
+    let comparisons = &*comparisons;
+    let doc = || significance_json(comparisons, shown, opts, &family);
+    if let Some(p) = &json_file(&args.output.json) {
+        affmetrics::io::write_atomic(p, doc().as_bytes())?;
+    }
+    let stdout_json = args.output.json.as_deref().is_some_and(is_stdout);
+    let text = match args.output.format {
+        _ if stdout_json => doc(),
+        FormatArg::Table => significance_text(comparisons, shown, show_background, false, &family),
+        FormatArg::Markdown => {
+            significance_text(comparisons, shown, show_background, true, &family)
+        }
+        FormatArg::Csv => significance_csv(comparisons, shown, show_background, &family),
+        FormatArg::Json => doc(),
+    };
+    super::output::print_stdout(text.as_bytes())?;
+    Ok(())
+}
+
+pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
+    let specs = parse_runs(&args)?;
+    let resampling = check_resampling(&args)?;
+    let requested = requested_metrics(&args)?;
+    let json = json_file(&args.output.json);
+    let outputs: Vec<&Path> = json.iter().map(PathBuf::as_path).collect();
+    let mut inputs: Vec<&Path> = specs.iter().map(|s| s.1.as_path()).collect();
+    inputs.extend(args.classes.files());
+    check_outputs(&outputs, &inputs)?;
+
+    let runs = specs
+        .into_iter()
+        .map(|(name, path)| {
+            let table = read_per_image_csv(&path)?;
+            Ok(RunData { name, path, table })
+        })
+        .collect::<Result<Vec<_>, CliError>>()?;
+    let tables: Vec<(&Path, &PerImageTable)> =
+        runs.iter().map(|r| (r.path.as_path(), &r.table)).collect();
+    let names = affmetrics::per_image::common_class_names(&tables)?;
+    let n = runs[0].table.classes;
+    let classes = args
+        .classes
+        .class_set_for_files(names.clone(), n, "the files")?;
+    let available = MetricSet {
+        jaccard: runs.iter().all(|r| r.table.metrics.jaccard),
+        fwb: runs.iter().all(|r| r.table.metrics.fwb),
+    };
+    let shown = shown_metrics(requested, &runs, available)?;
     let opts = PairedOptions {
         resamples: args.bootstrap,
         permutations: args.permutation,
         level: args.ci,
         seed: args.seed,
     };
+    let how = Comparing {
+        classes: &classes,
+        available,
+        opts: &opts,
+        resampling: &resampling,
+    };
     let pool = thread_pool(args.run.jobs)?;
-    let mut comparisons = pool.install(|| {
-        runs[1..]
-            .iter()
-            .map(|b| {
-                let result = compare_paired_by(
-                    &first.table.images,
-                    &b.table.images,
-                    &classes,
-                    available,
-                    &opts,
-                    &resampling,
-                )
-                .map_err(|e| {
-                    CliError::Data(anyhow::anyhow!(
-                        "{} (run {}) and {} (run {}): {e}",
-                        first.path.display(),
-                        first.name,
-                        b.path.display(),
-                        b.name
-                    ))
-                })?;
-                let label = |r: &RunData| RunLabel {
-                    name: r.name.clone(),
-                    path: r.path.clone(),
-                };
-                Ok(RunComparison {
-                    a: label(first),
-                    b: label(b),
-                    result,
-                })
-            })
-            .collect::<Result<Vec<_>, CliError>>()
-    })?;
+    let mut comparisons = pool.install(|| compare_with_first(&runs, &how))?;
     if !args.run.quiet {
         notes(&comparisons, &shown);
     }
-    let family = correct_significance(
-        &mut comparisons,
-        &shown,
-        args.output.show_background,
-        args.correction.into(),
-    );
-    let doc = || significance_json(&comparisons, &shown, &opts, &family);
-    if let Some(p) = &json {
-        affmetrics::io::write_atomic(p, doc().as_bytes())?;
-    }
-    let stdout_json = args.output.json.as_deref().is_some_and(is_stdout);
-    let text = match args.output.format {
-        _ if stdout_json => doc(),
-        FormatArg::Table => significance_text(
-            &comparisons,
-            &shown,
-            args.output.show_background,
-            false,
-            &family,
-        ),
-        FormatArg::Markdown => significance_text(
-            &comparisons,
-            &shown,
-            args.output.show_background,
-            true,
-            &family,
-        ),
-        FormatArg::Csv => {
-            significance_csv(&comparisons, &shown, args.output.show_background, &family)
-        }
-        FormatArg::Json => doc(),
-    };
-    super::output::print_stdout(text.as_bytes())?;
-    Ok(())
+    write_outputs(&args, &mut comparisons, &shown, &opts)
 }
 
 /// Notes on stderr: intervals conditional on a value being defined.
