@@ -6,9 +6,11 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 
 use affmetrics::sweep::{
-    CurveMeasure, SweepPoint, discover_sets, masks_dir, sweep_csv, sweep_pgfplots,
+    CurveMeasure, FactorSet, SweepPoint, discover_sets, masks_dir, sweep_csv, sweep_pgfplots,
 };
-use affmetrics::{EvalOptions, Evaluator, PairOptions, pair_directories};
+use affmetrics::{
+    BootstrapOptions, ClassSet, EvalOptions, Evaluator, MetricSet, PairOptions, pair_directories,
+};
 
 use super::common::{
     BootstrapArgs, ClassArgs, CliError, CurveArg, InputArgs, MeasureArgs, Outputs, RunArgs,
@@ -67,18 +69,9 @@ pub struct SweepArgs {
     pub run: RunArgs,
 }
 
-pub fn run(args: SweepArgs) -> Result<(), CliError> {
-    let classes = args.classes.class_set()?;
-    args.input.check()?;
-    let metric = CurveMeasure::from(args.metric);
-    let metrics = args.measures.metric_set();
-    let boundary = args.measures.boundary()?;
-    if !metric.computed(metrics, boundary.is_some()) {
-        return Err(usage(format!(
-            "--metric {} is not among the --metrics computed",
-            metric.name()
-        )));
-    }
+/// The models' names and prediction roots, each name once and each with
+/// its own pgfplots column.
+fn parse_models(args: &SweepArgs) -> Result<Vec<(String, PathBuf)>, CliError> {
     let mut models: Vec<(String, PathBuf)> = Vec::new();
     for spec in &args.models {
         let (name, root) = spec
@@ -100,16 +93,26 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
         }
         models.push((name, PathBuf::from(root.trim())));
     }
-    let (outputs, _) = split_outputs(&[("--out", &args.out), ("--pgfplots", &args.pgfplots)])?;
-    let mut inputs: Vec<&Path> = vec![args.gt_root.as_path()];
-    inputs.extend(models.iter().map(|(_, p)| p.as_path()));
-    inputs.extend(args.classes.files().chain(args.labels.files()));
-    check_outputs(&outputs, &inputs)?;
+    Ok(models)
+}
 
-    let sets = discover_sets(&args.gt_root)?;
-    // Resolve every folder first, so a missing one fails before any work.
+/// One model on one set: the folders to pair.
+struct Job {
+    model: String,
+    set: FactorSet,
+    pred_dir: PathBuf,
+    gt_dir: PathBuf,
+}
+
+/// Resolves every model's folder for every set first, so a missing one
+/// fails before any work (or is skipped with `--allow-missing`).
+fn resolve_jobs(
+    args: &SweepArgs,
+    models: &[(String, PathBuf)],
+    sets: &[FactorSet],
+) -> Result<Vec<Job>, CliError> {
     let mut jobs = Vec::new();
-    for (model, root) in &models {
+    for (model, root) in models {
         // A model's folders pair with the annotation sets by factor value
         // (`x0.50` is `x0.5`), not by spelling.
         let own = match affmetrics::sweep::discover_sets(root) {
@@ -117,7 +120,7 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
             Err(_) if args.allow_missing => Vec::new(),
             Err(e) => return Err(e.into()),
         };
-        for set in &sets {
+        for set in sets {
             let name = own
                 .iter()
                 .find(|m| m.value == set.value)
@@ -139,84 +142,75 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
                     set.name
                 )));
             }
-            jobs.push((
-                model.clone(),
-                set.clone(),
-                masks_dir(&dir),
-                masks_dir(&args.gt_root.join(&set.name)),
-            ));
+            jobs.push(Job {
+                model: model.clone(),
+                set: set.clone(),
+                pred_dir: masks_dir(&dir),
+                gt_dir: masks_dir(&args.gt_root.join(&set.name)),
+            });
         }
     }
-    let evaluator = Evaluator::new(EvalOptions {
-        classes: classes.clone(),
-        metrics,
-        fbeta: args.measures.fbeta()?,
-        occupancy: None,
-        max_pixels: args.input.max_pixels,
-        confusion_matrix: false,
-        image_means: false,
-        labels: args.labels.mapping(&classes, args.classes.preset())?.0,
-        boundary,
-    });
-    let bootstrap = args.bootstrap.options()?;
-    let pool = thread_pool(args.run.jobs)?;
-    let mut points = Vec::new();
-    for (model, set, pred_dir, gt_dir) in jobs {
-        let pairing = pair_directories(
-            &pred_dir,
-            &gt_dir,
-            &PairOptions {
-                pred_suffix: args.pred_suffix.clone(),
-                gt_suffix: args.gt_suffix.clone(),
-                allow_missing: false,
-                hidden: args.input.hidden,
-            },
-        )?;
-        let bar = progress_bar(
-            pairing.pairs.len() as u64,
-            args.run.quiet,
-            &format!("{model} {}", set.name),
-        );
-        // The bootstrap needs the per-image values (counts, never masks).
-        let mut images = Vec::new();
-        let acc = pool.install(|| {
-            evaluator.run(&pairing.pairs, &|| bar.inc(1), |rec| {
+    Ok(jobs)
+}
+
+/// What scoring every job shares.
+struct Scoring<'a> {
+    args: &'a SweepArgs,
+    classes: &'a ClassSet,
+    metrics: MetricSet,
+    evaluator: &'a Evaluator,
+    bootstrap: Option<BootstrapOptions>,
+    pool: &'a rayon::ThreadPool,
+}
+
+/// Scores one model on one set: its summary, with intervals when asked.
+fn score_job(job: Job, scoring: &Scoring) -> Result<SweepPoint, CliError> {
+    let args = scoring.args;
+    let (classes, pool) = (scoring.classes, scoring.pool);
+    let pairing = pair_directories(
+        &job.pred_dir,
+        &job.gt_dir,
+        &PairOptions {
+            pred_suffix: args.pred_suffix.clone(),
+            gt_suffix: args.gt_suffix.clone(),
+            allow_missing: false,
+            hidden: args.input.hidden,
+        },
+    )?;
+    let bar = progress_bar(
+        pairing.pairs.len() as u64,
+        args.run.quiet,
+        &format!("{} {}", job.model, job.set.name),
+    );
+    // The bootstrap needs the per-image values (counts, never masks).
+    let mut images = Vec::new();
+    let acc = pool.install(|| {
+        scoring
+            .evaluator
+            .run(&pairing.pairs, &|| bar.inc(1), |rec| {
                 check_interrupt()?;
-                if bootstrap.is_some() {
+                if scoring.bootstrap.is_some() {
                     images.push(rec.scores());
                 }
                 Ok(())
             })
-        });
-        bar.finish_and_clear();
-        let mut summary = acc?.finish(&classes);
-        if let Some(opts) = &bootstrap {
-            let b =
-                pool.install(|| affmetrics::stats::bootstrap(&images, &classes, metrics, opts))?;
-            summary.attach_intervals(&b);
-        }
-        points.push(SweepPoint {
-            model,
-            set,
-            summary,
-        });
+    });
+    bar.finish_and_clear();
+    let mut summary = acc?.finish(classes);
+    if let Some(opts) = &scoring.bootstrap {
+        let b =
+            pool.install(|| affmetrics::stats::bootstrap(&images, classes, scoring.metrics, opts))?;
+        summary.attach_intervals(&b);
     }
-    let names: Vec<String> = models.iter().map(|(n, _)| n.clone()).collect();
-    let pgf = sweep_pgfplots(&names, &sets, &points, metric);
-    // Both files or neither; an output given as `-` takes stdout.
-    let mut out = Outputs::default();
-    if let Some(p) = &args.out {
-        out.add(p, sweep_csv(&points).into_bytes())?;
-    }
-    if let Some(p) = &args.pgfplots {
-        out.add(p, pgf.clone().into_bytes())?;
-    }
-    affmetrics::io::commit_all(out.files)?;
-    if let Some(doc) = out.stdout {
-        super::output::print_stdout(&doc)?;
-        return Ok(());
-    }
-    // The pgfplots table, aligned for the terminal (without the CoID column).
+    Ok(SweepPoint {
+        model: job.model,
+        set: job.set,
+        summary,
+    })
+}
+
+/// The pgfplots table, aligned for the terminal (without the CoID column).
+fn terminal_table(pgf: &str, metric: CurveMeasure) -> String {
     let rows: Vec<Vec<&str>> = pgf
         .lines()
         .map(|l| l.split(' ').skip(1).collect())
@@ -234,6 +228,70 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
         text.push_str(&cells.join("  "));
         text.push('\n');
     }
-    super::output::print_stdout(text.as_bytes())?;
+    text
+}
+
+pub fn run(args: SweepArgs) -> Result<(), CliError> {
+    let classes = args.classes.class_set()?;
+    args.input.check()?;
+    let metric = CurveMeasure::from(args.metric);
+    let metrics = args.measures.metric_set();
+    let boundary = args.measures.boundary()?;
+    if !metric.computed(metrics, boundary.is_some()) {
+        return Err(usage(format!(
+            "--metric {} is not among the --metrics computed",
+            metric.name()
+        )));
+    }
+    let models = parse_models(&args)?;
+    let (outputs, _) = split_outputs(&[("--out", &args.out), ("--pgfplots", &args.pgfplots)])?;
+    let mut inputs: Vec<&Path> = vec![args.gt_root.as_path()];
+    inputs.extend(models.iter().map(|(_, p)| p.as_path()));
+    inputs.extend(args.classes.files().chain(args.labels.files()));
+    check_outputs(&outputs, &inputs)?;
+
+    let sets = discover_sets(&args.gt_root)?;
+    let jobs = resolve_jobs(&args, &models, &sets)?;
+    let evaluator = Evaluator::new(EvalOptions {
+        classes: classes.clone(),
+        metrics,
+        fbeta: args.measures.fbeta()?,
+        occupancy: None,
+        max_pixels: args.input.max_pixels,
+        confusion_matrix: false,
+        image_means: false,
+        labels: args.labels.mapping(&classes, args.classes.preset())?.0,
+        boundary,
+    });
+    let bootstrap = args.bootstrap.options()?;
+    let pool = thread_pool(args.run.jobs)?;
+    let scoring = Scoring {
+        args: &args,
+        classes: &classes,
+        metrics,
+        evaluator: &evaluator,
+        bootstrap,
+        pool: &pool,
+    };
+    let points = jobs
+        .into_iter()
+        .map(|job| score_job(job, &scoring))
+        .collect::<Result<Vec<_>, CliError>>()?;
+    let names: Vec<String> = models.iter().map(|(n, _)| n.clone()).collect();
+    let pgf = sweep_pgfplots(&names, &sets, &points, metric);
+    // Both files or neither; an output given as `-` takes stdout.
+    let mut out = Outputs::default();
+    if let Some(p) = &args.out {
+        out.add(p, sweep_csv(&points).into_bytes())?;
+    }
+    if let Some(p) = &args.pgfplots {
+        out.add(p, pgf.clone().into_bytes())?;
+    }
+    affmetrics::io::commit_all(out.files)?;
+    if let Some(doc) = out.stdout {
+        super::output::print_stdout(&doc)?;
+        return Ok(());
+    }
+    super::output::print_stdout(terminal_table(&pgf, metric).as_bytes())?;
     Ok(())
 }
