@@ -287,6 +287,128 @@ pub fn compare_paired(
     compare_paired_by(a, b, classes, metrics, opts, &Resampling::Images)
 }
 
+/// Rows of `[A*, B*, B* − A*]`, one per paired bootstrap resample.
+fn paired_bootstrap(da: &Dense, db: &Dense, opts: &PairedOptions) -> Result<Vec<f64>> {
+    let layout = da.layout;
+    let (n, sl) = (da.rows, layout.stat_len());
+    replicate_rows(
+        opts.resamples,
+        3 * sl,
+        || (vec![0u32; n], vec![0.0; layout.width()]),
+        |(weights, sums), r, row| {
+            draw_weights(opts.seed, r, weights);
+            let (ra, rest) = row.split_at_mut(sl);
+            let (rb, rd) = rest.split_at_mut(sl);
+            da.weighted_sums(weights, sums);
+            layout.statistic(sums, ra);
+            db.weighted_sums(weights, sums);
+            layout.statistic(sums, rb);
+            for ((d, x), y) in rd.iter_mut().zip(ra.iter()).zip(rb.iter()) {
+                *d = y - x;
+            }
+        },
+    )
+}
+
+/// The permutation test: the observed differences `B − A` and one row of
+/// `B* − A*` per permutation, where A* = ΣA + Σ_{swapped} (B_i − A_i) and
+/// B* = ΣB − the same.
+fn permutation_rows(da: &Dense, db: &Dense, opts: &PairedOptions) -> Result<(Vec<f64>, Vec<f64>)> {
+    let layout = da.layout;
+    let (n, sl) = (da.rows, layout.stat_len());
+    let (tot_a, tot_b) = (da.totals(), db.totals());
+    let delta = Dense {
+        layout,
+        rows: n,
+        data: db.data.iter().zip(&da.data).map(|(y, x)| y - x).collect(),
+    };
+    let mut observed = vec![0.0; sl];
+    {
+        let (mut oa, mut ob) = (vec![0.0; sl], vec![0.0; sl]);
+        layout.statistic(&tot_a, &mut oa);
+        layout.statistic(&tot_b, &mut ob);
+        for ((d, x), y) in observed.iter_mut().zip(&oa).zip(&ob) {
+            *d = y - x;
+        }
+    }
+    let perm = replicate_rows(
+        opts.permutations,
+        sl,
+        || {
+            (
+                vec![false; n],
+                vec![0.0; layout.width()],
+                vec![0.0; layout.width()],
+                vec![0.0; sl],
+            )
+        },
+        |(swap, shift, pseudo, sa_row), r, row| {
+            let mut rng = Rng::for_replicate(opts.seed, STREAM_PERMUTATION, r as u64);
+            for chunk in swap.chunks_mut(64) {
+                let bits = rng.next_u64();
+                for (j, s) in chunk.iter_mut().enumerate() {
+                    *s = (bits >> j) & 1 == 1;
+                }
+            }
+            delta.masked_sums(swap, shift);
+            for ((p, t), s) in pseudo.iter_mut().zip(&tot_a).zip(shift.iter()) {
+                *p = t + s;
+            }
+            layout.statistic(pseudo, sa_row);
+            for ((p, t), s) in pseudo.iter_mut().zip(&tot_b).zip(shift.iter()) {
+                *p = t - s;
+            }
+            layout.statistic(pseudo, row);
+            for (d, x) in row.iter_mut().zip(sa_row.iter()) {
+                *d -= x;
+            }
+        },
+    )?;
+    Ok((observed, perm))
+}
+
+/// The resampled statistics of a paired comparison, `sl` values a side.
+struct PairedDraws {
+    /// Bootstrap rows of `[A*, B*, B* − A*]`.
+    boot: Vec<f64>,
+    /// Permutation rows of `B* − A*`.
+    perm: Vec<f64>,
+    /// The observed `B − A`.
+    observed: Vec<f64>,
+    sl: usize,
+    level: f64,
+}
+
+impl PairedDraws {
+    /// Both runs' values of statistic `col`, their difference, intervals and
+    /// p-values.
+    fn difference(&self, va: Option<f64>, vb: Option<f64>, col: usize) -> Difference {
+        let (boot, sl, level) = (&self.boot, self.sl, self.level);
+        let diff = va.zip(vb).map(|(x, y)| y - x);
+        let d = column(boot, 3 * sl, 2 * sl + col);
+        let p_bootstrap = diff.filter(|_| !d.is_empty()).map(|_| {
+            let le = d.iter().filter(|&&v| v <= 0.0).count();
+            let ge = d.iter().filter(|&&v| v >= 0.0).count();
+            (2.0 * le.min(ge) as f64 / d.len() as f64).min(1.0)
+        });
+        let p = column(&self.perm, sl, col);
+        let obs = self.observed[col].abs();
+        let p_permutation = diff.filter(|_| !p.is_empty()).map(|_| {
+            let hits = p.iter().filter(|&&v| v.abs() >= obs - TIE).count();
+            (1 + hits) as f64 / (1 + p.len()) as f64
+        });
+        Difference {
+            a: estimate(va, boot, 3 * sl, col, level),
+            b: estimate(vb, boot, 3 * sl, sl + col, level),
+            diff: estimate(diff, boot, 3 * sl, 2 * sl + col, level),
+            p_bootstrap,
+            p_permutation,
+            permutations_defined: p.len(),
+            p_adjusted: None,
+        }
+    }
+}
+
 /// [`compare_paired`] with a choice of resampling unit. With
 /// [`Resampling::Groups`] the paired images (sorted by key) are gathered into
 /// `G` groups, numbered by name: the paired bootstrap draws `G` groups with
@@ -337,103 +459,16 @@ pub fn compare_paired_by(
         None => (da, db),
     };
     let images = sa.len();
-    let n = da.rows;
-    let sl = layout.stat_len();
-
-    // Paired bootstrap: rows of [A*, B*, B* − A*].
-    let boot = replicate_rows(
-        opts.resamples,
-        3 * sl,
-        || (vec![0u32; n], vec![0.0; layout.width()]),
-        |(weights, sums), r, row| {
-            draw_weights(opts.seed, r, weights);
-            let (ra, rest) = row.split_at_mut(sl);
-            let (rb, rd) = rest.split_at_mut(sl);
-            da.weighted_sums(weights, sums);
-            layout.statistic(sums, ra);
-            db.weighted_sums(weights, sums);
-            layout.statistic(sums, rb);
-            for ((d, x), y) in rd.iter_mut().zip(ra.iter()).zip(rb.iter()) {
-                *d = y - x;
-            }
-        },
-    )?;
-
-    // Permutation test: A* = ΣA + Σ_{swapped} (B_i − A_i), B* = ΣB − the same.
-    let (tot_a, tot_b) = (da.totals(), db.totals());
-    let delta = Dense {
-        layout,
-        rows: n,
-        data: db.data.iter().zip(&da.data).map(|(y, x)| y - x).collect(),
+    let boot = paired_bootstrap(&da, &db, opts)?;
+    let (observed, perm) = permutation_rows(&da, &db, opts)?;
+    let draws = PairedDraws {
+        boot,
+        perm,
+        observed,
+        sl: layout.stat_len(),
+        level: opts.level,
     };
-    let mut observed = vec![0.0; sl];
-    {
-        let (mut oa, mut ob) = (vec![0.0; sl], vec![0.0; sl]);
-        layout.statistic(&tot_a, &mut oa);
-        layout.statistic(&tot_b, &mut ob);
-        for ((d, x), y) in observed.iter_mut().zip(&oa).zip(&ob) {
-            *d = y - x;
-        }
-    }
-    let perm = replicate_rows(
-        opts.permutations,
-        sl,
-        || {
-            (
-                vec![false; n],
-                vec![0.0; layout.width()],
-                vec![0.0; layout.width()],
-                vec![0.0; sl],
-            )
-        },
-        |(swap, shift, pseudo, sa_row), r, row| {
-            let mut rng = Rng::for_replicate(opts.seed, STREAM_PERMUTATION, r as u64);
-            for chunk in swap.chunks_mut(64) {
-                let bits = rng.next_u64();
-                for (j, s) in chunk.iter_mut().enumerate() {
-                    *s = (bits >> j) & 1 == 1;
-                }
-            }
-            delta.masked_sums(swap, shift);
-            for ((p, t), s) in pseudo.iter_mut().zip(&tot_a).zip(shift.iter()) {
-                *p = t + s;
-            }
-            layout.statistic(pseudo, sa_row);
-            for ((p, t), s) in pseudo.iter_mut().zip(&tot_b).zip(shift.iter()) {
-                *p = t - s;
-            }
-            layout.statistic(pseudo, row);
-            for (d, x) in row.iter_mut().zip(sa_row.iter()) {
-                *d -= x;
-            }
-        },
-    )?;
-
-    let level = opts.level;
-    let difference = |va: Option<f64>, vb: Option<f64>, col: usize| -> Difference {
-        let diff = va.zip(vb).map(|(x, y)| y - x);
-        let d = column(&boot, 3 * sl, 2 * sl + col);
-        let p_bootstrap = diff.filter(|_| !d.is_empty()).map(|_| {
-            let le = d.iter().filter(|&&v| v <= 0.0).count();
-            let ge = d.iter().filter(|&&v| v >= 0.0).count();
-            (2.0 * le.min(ge) as f64 / d.len() as f64).min(1.0)
-        });
-        let p = column(&perm, sl, col);
-        let obs = observed[col].abs();
-        let p_permutation = diff.filter(|_| !p.is_empty()).map(|_| {
-            let hits = p.iter().filter(|&&v| v.abs() >= obs - TIE).count();
-            (1 + hits) as f64 / (1 + p.len()) as f64
-        });
-        Difference {
-            a: estimate(va, &boot, 3 * sl, col, level),
-            b: estimate(vb, &boot, 3 * sl, sl + col, level),
-            diff: estimate(diff, &boot, 3 * sl, 2 * sl + col, level),
-            p_bootstrap,
-            p_permutation,
-            permutations_defined: p.len(),
-            p_adjusted: None,
-        }
-    };
+    let difference = |va, vb, col| draws.difference(va, vb, col);
     let classes_out = sum_a
         .classes
         .iter()
