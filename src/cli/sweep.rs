@@ -8,9 +8,7 @@ use clap::Args;
 use affmetrics::sweep::{
     CurveMeasure, FactorSet, SweepPoint, discover_sets, masks_dir, sweep_csv, sweep_pgfplots,
 };
-use affmetrics::{
-    BootstrapOptions, ClassSet, EvalOptions, Evaluator, MetricSet, PairOptions, pair_directories,
-};
+use affmetrics::{EvalOptions, FolderRun, PairOptions};
 
 use super::common::{
     BootstrapArgs, ClassArgs, CliError, CurveArg, InputArgs, MeasureArgs, Outputs, RunArgs,
@@ -153,59 +151,35 @@ fn resolve_jobs(
     Ok(jobs)
 }
 
-/// What scoring every job shares.
+/// What scoring every job shares: the run each job repeats on its folders.
 struct Scoring<'a> {
     args: &'a SweepArgs,
-    classes: &'a ClassSet,
-    metrics: MetricSet,
-    evaluator: &'a Evaluator,
-    bootstrap: Option<BootstrapOptions>,
+    template: FolderRun,
     pool: &'a rayon::ThreadPool,
 }
 
 /// Scores one model on one set: its summary, with intervals when asked.
 fn score_job(job: Job, scoring: &Scoring) -> Result<SweepPoint, CliError> {
     let args = scoring.args;
-    let (classes, pool) = (scoring.classes, scoring.pool);
-    let pairing = pair_directories(
-        &job.pred_dir,
-        &job.gt_dir,
-        &PairOptions {
-            pred_suffix: args.pred_suffix.clone(),
-            gt_suffix: args.gt_suffix.clone(),
-            allow_missing: false,
-            hidden: args.input.hidden,
-        },
-    )?;
+    let run = FolderRun {
+        pred_dir: job.pred_dir,
+        gt_dir: job.gt_dir,
+        ..scoring.template.clone()
+    };
+    let paired = run.pair()?;
     let bar = progress_bar(
-        pairing.pairs.len() as u64,
+        paired.pairs().len() as u64,
         args.run.quiet,
         &format!("{} {}", job.model, job.set.name),
     );
-    // The bootstrap needs the per-image values (counts, never masks).
-    let mut images = Vec::new();
-    let acc = pool.install(|| {
-        scoring
-            .evaluator
-            .run(&pairing.pairs, &|| bar.inc(1), |rec| {
-                check_interrupt()?;
-                if scoring.bootstrap.is_some() {
-                    images.push(rec.scores());
-                }
-                Ok(())
-            })
-    });
+    let result = scoring
+        .pool
+        .install(|| paired.evaluate(&|| bar.inc(1), |_| check_interrupt()));
     bar.finish_and_clear();
-    let mut summary = acc?.finish(classes);
-    if let Some(opts) = &scoring.bootstrap {
-        let b =
-            pool.install(|| affmetrics::stats::bootstrap(&images, classes, scoring.metrics, opts))?;
-        summary.attach_intervals(&b);
-    }
     Ok(SweepPoint {
         model: job.model,
         set: job.set,
-        summary,
+        summary: result?.summary,
     })
 }
 
@@ -252,25 +226,32 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
 
     let sets = discover_sets(&args.gt_root)?;
     let jobs = resolve_jobs(&args, &models, &sets)?;
-    let evaluator = Evaluator::new(EvalOptions {
-        classes: classes.clone(),
-        metrics,
-        fbeta: args.measures.fbeta()?,
-        occupancy: None,
-        max_pixels: args.input.max_pixels,
-        confusion_matrix: false,
-        image_means: false,
-        labels: args.labels.mapping(&classes, args.classes.preset())?.0,
-        boundary,
-    });
-    let bootstrap = args.bootstrap.options()?;
+    let (labels, _) = args.labels.mapping(&classes, args.classes.preset())?;
+    let template = FolderRun {
+        pairing: PairOptions {
+            pred_suffix: args.pred_suffix.clone(),
+            gt_suffix: args.gt_suffix.clone(),
+            allow_missing: false,
+            hidden: args.input.hidden,
+        },
+        eval: EvalOptions {
+            metrics,
+            fbeta: args.measures.fbeta()?,
+            max_pixels: args.input.max_pixels,
+            labels,
+            boundary,
+            ..EvalOptions::new(classes.clone())
+        },
+        bootstrap: args
+            .bootstrap
+            .options()?
+            .map(|b| (b, affmetrics::stats::Resampling::Images)),
+        ..FolderRun::new(&args.gt_root, &args.gt_root, classes.clone())
+    };
     let pool = thread_pool(args.run.jobs)?;
     let scoring = Scoring {
         args: &args,
-        classes: &classes,
-        metrics,
-        evaluator: &evaluator,
-        bootstrap,
+        template,
         pool: &pool,
     };
     let points = jobs
