@@ -73,6 +73,7 @@ pub mod occupancy;
 pub mod per_image;
 pub mod report;
 pub mod rescale;
+pub mod session;
 pub mod sod;
 pub mod state;
 pub mod stats;
@@ -104,6 +105,7 @@ pub use metrics::{
 };
 pub use occupancy::{BoxStats, occupancy};
 pub use rescale::{Factor, rescale_mask};
+pub use session::{Session, SessionOptions};
 pub use state::{SavedState, merge_states};
 pub use stats::{BootstrapOptions, bootstrap};
 pub use summary::{Accumulator, Metric, MetricSet, Summary, SummaryDocument, parse_summary_json};

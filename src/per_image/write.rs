@@ -5,6 +5,7 @@ use std::io::Write;
 use crate::classes::ClassSet;
 use crate::error::{Error, Result};
 use crate::evaluate::ImageRecord;
+use crate::metrics::{BoundaryMeasures, ClassCounts, FbetaResult};
 use crate::report::{python_float, safe_cell};
 
 fn io_err(e: std::io::Error) -> Error {
@@ -51,8 +52,40 @@ impl<W: Write> LongCsvWriter<W> {
 
     /// Writes the rows of one image.
     pub fn write(&mut self, rec: &ImageRecord) -> Result<()> {
+        self.write_measures(
+            &rec.key,
+            rec.counts.as_deref(),
+            rec.fwb.as_deref(),
+            rec.boundary.as_ref(),
+        )
+    }
+
+    /// Writes the rows of one image from its key and measures (one entry
+    /// per class in each slice given), for records that name no files.
+    pub fn write_measures(
+        &mut self,
+        key: &str,
+        counts: Option<&[ClassCounts]>,
+        fwb: Option<&[Option<FbetaResult>]>,
+        boundary: Option<&BoundaryMeasures>,
+    ) -> Result<()> {
+        let n = self.names.len();
+        let lens = [counts.map(<[_]>::len), fwb.map(<[_]>::len)];
+        let b_lens = boundary
+            .filter(|_| self.boundary)
+            .map(|b| [b.counts.len(), b.bf.len(), b.distances.len()]);
+        if lens
+            .iter()
+            .flatten()
+            .chain(b_lens.iter().flatten())
+            .any(|&l| l != n)
+        {
+            return Err(Error::Config(format!(
+                "the measures of image {key:?} do not hold one value per class ({n} classes)"
+            )));
+        }
         for (c, name) in self.names.iter().enumerate() {
-            let k = rec.counts.as_ref().map(|v| v[c]);
+            let k = counts.map(|v| v[c]);
             let int = |f: fn(&crate::metrics::ClassCounts) -> u64| {
                 k.map(|k| f(&k).to_string()).unwrap_or_default()
             };
@@ -60,7 +93,7 @@ impl<W: Write> LongCsvWriter<W> {
                 .and_then(|k| k.jaccard())
                 .map(|v| v.to_string())
                 .unwrap_or_default();
-            let w = rec.fwb.as_ref().and_then(|v| v[c]);
+            let w = fwb.and_then(|v| v[c]);
             let wf = |f: fn(&crate::metrics::FbetaResult) -> f64| {
                 w.map(|w| f(&w).to_string()).unwrap_or_default()
             };
@@ -76,7 +109,7 @@ impl<W: Write> LongCsvWriter<W> {
                 wf(|w| w.fbeta),
             ];
             let text = |v: Option<f64>| v.map(|v| v.to_string()).unwrap_or_default();
-            let b = rec.boundary.as_ref();
+            let b = boundary;
             let d = b.and_then(|b| b.distances[c]);
             let boundary = self.boundary.then(|| {
                 [
@@ -86,7 +119,7 @@ impl<W: Write> LongCsvWriter<W> {
                     text(d.map(|d| d.assd)),
                 ]
             });
-            let (key, name) = (safe_cell(&rec.key), safe_cell(name));
+            let (key, name) = (safe_cell(key), safe_cell(name));
             let row = [&*key, &*name]
                 .into_iter()
                 .chain(cells.iter().map(String::as_str))

@@ -1,0 +1,549 @@
+//! The in-memory keyed session: the evaluator of a validation loop. Each
+//! [`Session::update`] measures one pair of label arrays (or a batch, in
+//! parallel) exactly as `affmetrics score` measures a pair of files;
+//! [`Session::compute`] finishes into the `score --json` document.
+//!
+//! ```
+//! use ndarray::array;
+//! use affmetrics::{ClassSet, Session, SessionOptions};
+//!
+//! let mut session = Session::new(SessionOptions::new(ClassSet::numbered(3)?))?;
+//! let gt = array![[0u16, 1, 1], [0, 2, 2]];
+//! let pred = array![[0u16, 1, 0], [0, 2, 2]];
+//! session.update(Some("a"), pred.view(), gt.view())?;
+//! let doc = session.compute();
+//! assert_eq!(doc["images"], 1);
+//! assert_eq!(doc["classes"][1]["jaccard"], 0.5);
+//! assert_eq!(doc["mean_classes"], serde_json::json!([1, 2]));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! Every pair has a key: the one given, or an automatic one (`000000`,
+//! `000001`, …, skipping every number a given key spells). A key is counted
+//! once: a repeat is refused, across [`merge`](Session::merge)s too, so
+//! that a sampler padding its last batch cannot count a pair twice. The
+//! session keeps the per-image measures (counts and F-beta values, never
+//! masks) unless told not to; they feed [`per_image_csv`](Session::per_image_csv)
+//! and the bootstrap. Sessions merge exactly (integer counts, exact F-beta
+//! sums) and save to bytes ([`to_state_bytes`](Session::to_state_bytes)), the
+//! format the Python `Evaluator` pickles.
+//!
+//! Every refusal is a [`SessionError`] and counts nothing of the call.
+
+mod error;
+mod keys;
+mod state;
+#[cfg(test)]
+mod tests;
+
+use std::collections::HashSet;
+
+use ndarray::{ArrayView2, ArrayView3, Axis};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use serde_json::{Value, json};
+
+use crate::BootstrapOptions;
+use crate::classes::ClassSet;
+use crate::evaluate::measure_pair;
+use crate::metrics::{ClassCounts, FbetaParams, FbetaResult, FbetaScratch, MeasureError};
+use crate::per_image::{ImageScores, LongCsvWriter};
+use crate::report::{RunInfo, summary_json};
+use crate::stats::{BootstrapSummary, Resampling, bootstrap_by};
+use crate::summary::{Accumulator, MetricSet, Summary};
+
+pub use error::{MaskRole, OutOfRangeLabels, PairProblem, SessionError};
+pub use keys::PairAt;
+use keys::{Quoted, auto_number, next_free_auto};
+
+/// What a [`Session`] computes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SessionOptions {
+    /// The classes (with background and ignore ids).
+    pub classes: ClassSet,
+    /// Which measures to compute.
+    pub metrics: MetricSet,
+    /// Weighted F-beta parameters (checked by [`Session::new`] even when
+    /// F-beta is not computed).
+    pub fbeta: FbetaParams,
+    /// Keep each pair's measures, for [`Session::per_image_csv`] and the
+    /// bootstrap (a few hundred bytes per pair).
+    pub keep_per_image: bool,
+}
+
+impl SessionOptions {
+    /// Every measure, the paper's F-beta settings, per-image values kept.
+    /// Change fields with struct-update syntax:
+    /// `SessionOptions { keep_per_image: false, ..SessionOptions::new(c) }`.
+    pub fn new(classes: ClassSet) -> Self {
+        Self {
+            classes,
+            metrics: MetricSet::default(),
+            fbeta: FbetaParams::default(),
+            keep_per_image: true,
+        }
+    }
+}
+
+/// The measures of one pair that a [`Session`] keeps (counts and F-beta
+/// values, never masks).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct SessionRecord {
+    /// The pair's key.
+    pub key: String,
+    /// The key was made up (`000000`, …): numbered again when merged.
+    #[serde(rename = "auto")]
+    pub automatic: bool,
+    /// Width and height in pixels.
+    pub size: (usize, usize),
+    /// Per-class confusion counts, when the Jaccard family is computed.
+    pub counts: Option<Vec<ClassCounts>>,
+    /// Per-class weighted F-beta, when computed: `None` for the classes
+    /// absent from the pair's annotation.
+    pub fwb: Option<Vec<Option<FbetaResult>>>,
+}
+
+impl SessionRecord {
+    /// The values the dataset-level numbers (and the bootstrap) are made of.
+    fn scores(&self) -> ImageScores {
+        ImageScores {
+            key: self.key.clone(),
+            counts: self.counts.clone(),
+            fwb: fbeta_values(&self.fwb),
+        }
+    }
+}
+
+fn fbeta_values(fwb: &Option<Vec<Option<FbetaResult>>>) -> Option<Vec<Option<f64>>> {
+    fwb.as_ref()
+        .map(|v| v.iter().map(|r| r.map(|r| r.fbeta)).collect())
+}
+
+/// One measured pair, before it is counted.
+struct Measured {
+    size: (usize, usize),
+    counts: Option<Vec<ClassCounts>>,
+    fwb: Option<Vec<Option<FbetaResult>>>,
+}
+
+/// The in-memory keyed evaluator (see the [module docs](self)).
+#[derive(Debug, Clone)]
+pub struct Session {
+    classes: ClassSet,
+    metrics: MetricSet,
+    fbeta: FbetaParams,
+    acc: Accumulator,
+    /// Per-image records (`None` when not kept).
+    records: Option<Vec<SessionRecord>>,
+    /// The keys given by the caller (automatic ones are not listed).
+    keys: HashSet<String>,
+    /// The counter of automatic keys.
+    next_auto: u64,
+    scratch: FbetaScratch,
+}
+
+impl Session {
+    /// An empty session; F-beta parameters outside their domain are refused.
+    pub fn new(options: SessionOptions) -> Result<Self, SessionError> {
+        options.fbeta.check().map_err(SessionError::Options)?;
+        Ok(Self::empty(options))
+    }
+
+    fn empty(o: SessionOptions) -> Self {
+        Self {
+            acc: Accumulator::new(o.classes.len(), o.metrics),
+            classes: o.classes,
+            metrics: o.metrics,
+            fbeta: o.fbeta,
+            records: o.keep_per_image.then(Vec::new),
+            keys: HashSet::new(),
+            next_auto: 0,
+            scratch: FbetaScratch::new(),
+        }
+    }
+
+    /// The session's settings.
+    pub fn options(&self) -> SessionOptions {
+        SessionOptions {
+            classes: self.classes.clone(),
+            metrics: self.metrics,
+            fbeta: self.fbeta,
+            keep_per_image: self.records.is_some(),
+        }
+    }
+
+    /// The classes.
+    pub fn classes(&self) -> &ClassSet {
+        &self.classes
+    }
+
+    /// Number of pairs counted.
+    pub fn len(&self) -> u64 {
+        self.acc.images()
+    }
+
+    /// Whether no pair was counted.
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// Whether per-image values are kept (they are not after a merge with a
+    /// session that did not keep them).
+    pub fn keeps_per_image(&self) -> bool {
+        self.records.is_some()
+    }
+
+    /// The per-image records, in the order counted (`None` when not kept).
+    pub fn records(&self) -> Option<&[SessionRecord]> {
+        self.records.as_deref()
+    }
+
+    /// The exact sums everything is computed from.
+    pub fn accumulator(&self) -> &Accumulator {
+        &self.acc
+    }
+
+    /// How messages name the next pair given with `key` (or the next
+    /// batch, with `None`): `key 'a'`, or `pair N` after `N` pairs.
+    pub fn pair_at(&self, key: Option<&str>) -> PairAt {
+        match key {
+            Some(k) => PairAt::Key(k.to_string()),
+            None => PairAt::Counted(self.len()),
+        }
+    }
+
+    /// Checks the shapes of a pair (`[H, W]`) or a batch (`[N, H, W]`): no
+    /// mask without pixels (annotation first), the same shape for both.
+    /// [`update`](Self::update) and [`update_batch`](Self::update_batch)
+    /// check this themselves; a front end that converts arrays of any
+    /// dimension calls it first to report a mismatch in the same words.
+    pub fn check_shapes(at: &PairAt, pred: &[usize], gt: &[usize]) -> Result<(), SessionError> {
+        let problem = |problem| SessionError::Pair {
+            at: at.clone(),
+            problem,
+        };
+        for (role, shape) in [(MaskRole::Annotation, gt), (MaskRole::Prediction, pred)] {
+            if let Some(empty) = PairProblem::empty_mask(role, shape) {
+                return Err(problem(empty));
+            }
+        }
+        if pred != gt {
+            return Err(problem(PairProblem::ShapeMismatch {
+                pred: pred.to_vec(),
+                gt: gt.to_vec(),
+            }));
+        }
+        Ok(())
+    }
+
+    /// Measures one pair and counts it under `key` (`None`: the next
+    /// automatic key). An invalid pair or a repeated key is an error, and
+    /// nothing is counted.
+    pub fn update(
+        &mut self,
+        key: Option<&str>,
+        pred: ArrayView2<'_, u16>,
+        gt: ArrayView2<'_, u16>,
+    ) -> Result<(), SessionError> {
+        let at = self.pair_at(key);
+        Self::check_shapes(&at, pred.shape(), gt.shape())?;
+        let given = key.map(|k| vec![k.to_string()]);
+        let (keys, next_auto) = self.new_keys(given.as_deref(), 1)?;
+        let mut scratch = std::mem::take(&mut self.scratch);
+        let measured = self.measure(pred, gt, &mut scratch, || at);
+        self.scratch = scratch;
+        let measured = measured?;
+        let (key, automatic) = keys.into_iter().next().unwrap_or_default();
+        self.acc
+            .add_image(
+                measured.counts.as_deref(),
+                fbeta_values(&measured.fwb).as_deref(),
+            )
+            .map_err(|reason| SessionError::Overflow {
+                key: key.clone(),
+                reason,
+            })?;
+        self.next_auto = next_auto;
+        self.keep(key, automatic, measured);
+        Ok(())
+    }
+
+    /// Measures a batch of `N` pairs (`[N, H, W]` each) in parallel, on the
+    /// current rayon pool, and counts them in batch order under `keys` (one
+    /// per pair; `None`: automatic keys). The result does not depend on the
+    /// number of threads. When any pair is invalid the first one in batch
+    /// order is the error, and nothing of the batch is counted.
+    pub fn update_batch(
+        &mut self,
+        keys: Option<&[String]>,
+        pred: ArrayView3<'_, u16>,
+        gt: ArrayView3<'_, u16>,
+    ) -> Result<(), SessionError> {
+        Self::check_shapes(&self.pair_at(None), pred.shape(), gt.shape())?;
+        let n = gt.len_of(Axis(0));
+        let (new_keys, next_auto) = self.new_keys(keys, n)?;
+        let measured = (0..n)
+            .into_par_iter()
+            .map_init(FbetaScratch::new, |scratch, i| {
+                let (p, g) = (pred.index_axis(Axis(0), i), gt.index_axis(Axis(0), i));
+                self.measure(p, g, scratch, || PairAt::Batch {
+                    index: i,
+                    key: (!new_keys[i].1).then(|| new_keys[i].0.clone()),
+                })
+            })
+            .collect::<Vec<_>>()
+            .into_iter()
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut acc = self.acc.clone();
+        for ((key, _), m) in new_keys.iter().zip(&measured) {
+            acc.add_image(m.counts.as_deref(), fbeta_values(&m.fwb).as_deref())
+                .map_err(|reason| SessionError::Overflow {
+                    key: key.clone(),
+                    reason,
+                })?;
+        }
+        self.acc = acc;
+        self.next_auto = next_auto;
+        for ((key, automatic), m) in new_keys.into_iter().zip(measured) {
+            self.keep(key, automatic, m);
+        }
+        Ok(())
+    }
+
+    /// The measures of one pair of equal shape, through the library's
+    /// [`measure_pair`] (what the folder evaluator computes from files).
+    fn measure(
+        &self,
+        pred: ArrayView2<'_, u16>,
+        gt: ArrayView2<'_, u16>,
+        scratch: &mut FbetaScratch,
+        at: impl FnOnce() -> PairAt,
+    ) -> Result<Measured, SessionError> {
+        let (classes, ignore) = (self.classes.len(), self.classes.ignore());
+        let m = measure_pair(
+            pred,
+            gt,
+            &self.classes,
+            self.metrics,
+            &self.fbeta,
+            scratch,
+            false,
+        )
+        .map_err(|e| {
+            let problem = match e {
+                MeasureError::Labels(l) => PairProblem::Labels(OutOfRangeLabels {
+                    role: if l.in_prediction {
+                        MaskRole::Prediction
+                    } else {
+                        MaskRole::Annotation
+                    },
+                    classes,
+                    ignore,
+                    offending: l.offending.iter().map(|&(id, n)| (id.into(), n)).collect(),
+                }),
+                other => PairProblem::Measure(other),
+            };
+            SessionError::Pair { at: at(), problem }
+        })?;
+        Ok(Measured {
+            size: (gt.ncols(), gt.nrows()),
+            counts: m.counts,
+            fwb: m.fwb,
+        })
+    }
+
+    /// Keys for `n` new pairs: the given ones (checked for repeats within
+    /// the call, against the keys already given and against the automatic
+    /// keys already handed out), or made-up ones that skip every given key;
+    /// each with whether it is automatic. Also the automatic counter once
+    /// these are counted.
+    fn new_keys(
+        &self,
+        given: Option<&[String]>,
+        n: usize,
+    ) -> Result<(Vec<(String, bool)>, u64), SessionError> {
+        let Some(keys) = given else {
+            let mut next = self.next_auto;
+            let keys = (0..n)
+                .map(|_| (next_free_auto(&mut next, &self.keys), true))
+                .collect();
+            return Ok((keys, next));
+        };
+        if keys.len() != n {
+            return Err(SessionError::KeyCount {
+                keys: keys.len(),
+                pairs: n,
+            });
+        }
+        let mut seen = HashSet::new();
+        for k in keys {
+            if self.keys.contains(k) || !seen.insert(k) {
+                return Err(SessionError::RepeatedKey(k.clone()));
+            }
+            if auto_number(k).is_some_and(|i| i < self.next_auto) {
+                return Err(SessionError::AutomaticKeyTaken(k.clone()));
+            }
+        }
+        let keys = keys.iter().map(|k| (k.clone(), false)).collect();
+        Ok((keys, self.next_auto))
+    }
+
+    /// Records a pair already added to the accumulator.
+    fn keep(&mut self, key: String, automatic: bool, m: Measured) {
+        if !automatic {
+            self.keys.insert(key.clone());
+        }
+        if let Some(records) = &mut self.records {
+            records.push(SessionRecord {
+                key,
+                automatic,
+                size: m.size,
+                counts: m.counts,
+                fwb: m.fwb,
+            });
+        }
+    }
+
+    /// The dataset-level values.
+    pub fn summary(&self) -> Summary {
+        self.acc.finish(&self.classes)
+    }
+
+    /// The summary document: the schema of `score --json` (its `config`
+    /// holds the classes and the measures), plus `mean_classes`, the ids
+    /// of the classes the means are over.
+    pub fn compute(&self) -> Value {
+        self.document(&self.summary(), None)
+    }
+
+    /// [`compute`](Self::compute) with percentile bootstrap intervals
+    /// (`jaccard_ci`: `[lo, hi]`, … on each class and on the mean, absent
+    /// where undefined) and the `bootstrap` settings, over the images or
+    /// whole groups of their keys, as `score --bootstrap B --group-by G`.
+    /// It needs the per-image values.
+    pub fn compute_with_bootstrap(
+        &self,
+        options: &BootstrapOptions,
+        resampling: &Resampling,
+    ) -> Result<Value, SessionError> {
+        let records = self
+            .records
+            .as_deref()
+            .ok_or(SessionError::BootstrapNeedsPerImage)?;
+        let images: Vec<ImageScores> = records.iter().map(SessionRecord::scores).collect();
+        let b = bootstrap_by(&images, &self.classes, self.metrics, options, resampling)
+            .map_err(SessionError::Library)?;
+        Ok(self.document(&self.summary(), Some(&b)))
+    }
+
+    fn document(&self, summary: &Summary, boot: Option<&BootstrapSummary>) -> Value {
+        let mut extra = serde_json::Map::new();
+        let mean_classes: Vec<usize> = self.classes.foreground().collect();
+        extra.insert("mean_classes".into(), json!(mean_classes));
+        let info = |extra| RunInfo {
+            config: self.config(),
+            extra,
+        };
+        match boot {
+            Some(b) => {
+                extra.insert("bootstrap".into(), b.settings_json());
+                let mut summary = summary.clone();
+                summary.attach_intervals(b);
+                summary_json(&summary, &info(extra))
+            }
+            None => summary_json(summary, &info(extra)),
+        }
+    }
+
+    /// The `config` of the summary document and of the saved state.
+    fn config(&self) -> Value {
+        json!({
+            "classes": self.classes.names(),
+            "background": self.classes.background(),
+            "ignore_index": self.classes.ignore(),
+            "metrics": self.metrics,
+            "fwb": self.metrics.fwb.then_some(self.fbeta),
+        })
+    }
+
+    /// The per-image values as the tidy CSV of `score --per-image`
+    /// (`image,class,tp,fp,fn,tn,iou,tpw,fpw,fnw,fwb`), header included, in
+    /// the order counted.
+    pub fn per_image_csv(&self) -> Result<String, SessionError> {
+        let records = self
+            .records
+            .as_deref()
+            .ok_or(SessionError::PerImageNotKept)?;
+        let lib = SessionError::Library;
+        let mut w = LongCsvWriter::new(Vec::new(), &self.classes).map_err(lib)?;
+        for r in records {
+            w.write_measures(&r.key, r.counts.as_deref(), r.fwb.as_deref(), None)
+                .map_err(lib)?;
+        }
+        let bytes = w.finish().map_err(lib)?;
+        String::from_utf8(bytes).map_err(|e| lib(crate::Error::Config(e.to_string())))
+    }
+
+    /// Adds everything `other` counted (exact: the result equals one
+    /// session that saw every pair). Both must have the same classes,
+    /// measures and F-beta settings, and no key given to both. The
+    /// automatic keys of both are numbered again in order (this session's
+    /// first) past every given key. Per-image values stay kept only when
+    /// both kept them. On error nothing changes.
+    pub fn merge(&mut self, other: &Session) -> Result<(), SessionError> {
+        if other.classes != self.classes {
+            let words = |c: &ClassSet| {
+                format!(
+                    "[{}] (background {:?}, ignore {:?})",
+                    c.names().join(", "),
+                    c.background(),
+                    c.ignore()
+                )
+            };
+            return Err(SessionError::MergeClasses {
+                mine: words(&self.classes),
+                theirs: words(&other.classes),
+            });
+        }
+        if other.metrics != self.metrics || other.fbeta != self.fbeta {
+            return Err(SessionError::MergeMeasures);
+        }
+        let mut clash: Vec<&String> = other.keys.intersection(&self.keys).collect();
+        clash.sort();
+        if let Some(k) = clash.first() {
+            return Err(SessionError::MergeRepeatedKey((*k).clone()));
+        }
+        let mut acc = self.acc.clone();
+        acc.checked_merge(&other.acc)
+            .map_err(SessionError::MergeOverflow)?;
+        let given: HashSet<String> = self.keys.union(&other.keys).cloned().collect();
+        match (&self.records, &other.records) {
+            (Some(mine), Some(theirs)) => {
+                let mut next = 0;
+                let mut merged: Vec<SessionRecord> = mine.iter().chain(theirs).cloned().collect();
+                for r in merged.iter_mut().filter(|r| r.automatic) {
+                    r.key = next_free_auto(&mut next, &given);
+                }
+                self.records = Some(merged);
+                self.next_auto = next;
+            }
+            _ => {
+                self.records = None;
+                self.next_auto = self.next_auto.saturating_add(other.next_auto);
+            }
+        }
+        self.acc = acc;
+        self.keys = given;
+        Ok(())
+    }
+
+    /// Forgets every pair counted (the settings stay).
+    pub fn reset(&mut self) {
+        *self = Self::empty(self.options());
+    }
+}
+
+/// Kept for the error messages of the state reader.
+fn quoted(key: &str) -> String {
+    Quoted(key).to_string()
+}
