@@ -4,6 +4,7 @@
 
 use std::collections::BTreeMap;
 
+use affmetrics::session::{MaskRole, OutOfRangeLabels, PairProblem};
 use ndarray::{ArrayD, ArrayViewD};
 use numpy::prelude::*;
 use numpy::{PyArrayDyn, PyReadonlyArrayDyn, PyUntypedArray};
@@ -37,8 +38,8 @@ impl Labels<'_> {
 /// ascending (ids as `i128` so negative and 64-bit values fit).
 pub type Offending = Vec<(i128, u64)>;
 
-/// The message of a mask holding ids outside the classes, with the facts the
-/// command line gives: which mask, which ids, how many pixels of each.
+/// The message of a mask holding ids outside the classes: the library's
+/// words, after the pair's context.
 pub fn label_message(
     context: &str,
     which: &str,
@@ -46,20 +47,22 @@ pub fn label_message(
     ignore: Option<u16>,
     offending: &[(i128, u64)],
 ) -> String {
-    let mut found: Vec<String> = offending
-        .iter()
-        .take(10)
-        .map(|(id, n)| format!("id {id} ({n} px)"))
-        .collect();
-    if offending.len() > 10 {
-        found.push(format!("and {} more ids", offending.len() - 10));
+    let e = OutOfRangeLabels {
+        role: mask_role(which),
+        classes,
+        ignore,
+        offending: offending.to_vec(),
+    };
+    format!("{context}: {e}")
+}
+
+/// The library's name of a mask from the word messages use for it.
+fn mask_role(which: &str) -> MaskRole {
+    match which {
+        "prediction" => MaskRole::Prediction,
+        "annotation" => MaskRole::Annotation,
+        _ => MaskRole::Mask,
     }
-    format!(
-        "{context}: the {which} holds label ids out of range for {classes} classes (valid: 0..={}{}): {}",
-        classes.saturating_sub(1),
-        ignore.map(|i| format!(", ignore {i}")).unwrap_or_default(),
-        found.join(", ")
-    )
 }
 
 /// Ids of a `u16` mask that are neither `< classes` nor `ignore`.
@@ -282,17 +285,16 @@ fn not_zero_one(role: &Role<'_>, found: &[(i128, u64)]) -> PyErr {
     )
 }
 
-/// Refuses a mask without pixels (`(0, W)`, `(H, 0)`), as the command line
-/// refuses such a `.npy`: it would count as an image with nothing in it.
+/// Refuses a mask without pixels (`(0, W)`, `(H, 0)`), as the session
+/// and the command line refuse one, in the session's words.
 pub fn check_not_empty(shape: &[usize], role: &Role<'_>) -> PyResult<()> {
-    let n = shape.len();
-    if n >= 2 && (shape[n - 2] == 0 || shape[n - 1] == 0) {
-        return Err(value_error(
-            role,
-            format!("has shape {shape:?}: an empty mask has no pixels to score"),
-        ));
+    match PairProblem::empty_mask(mask_role(role.which), shape) {
+        Some(problem) => Err(PyValueError::new_err(format!(
+            "{}: {problem}",
+            role.context
+        ))),
+        None => Ok(()),
     }
-    Ok(())
 }
 
 fn dtype_name(arr: &Bound<'_, PyUntypedArray>) -> String {

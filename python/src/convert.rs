@@ -53,6 +53,12 @@ pub fn py_err(e: affmetrics::Error) -> PyErr {
     }
 }
 
+/// A session's refusal as a `ValueError` (every refusal is about the
+/// arrays, the keys, the settings or the state given), with its message.
+pub fn session_err(e: affmetrics::session::SessionError) -> PyErr {
+    PyValueError::new_err(e.to_string())
+}
+
 /// Runs `f` with the GIL released; a panic inside it (a bug) becomes a
 /// `RuntimeError` instead of unwinding into Python.
 pub fn guarded<T, F>(py: Python<'_>, f: F) -> PyResult<T>

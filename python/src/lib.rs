@@ -8,7 +8,6 @@ mod arrays;
 mod convert;
 mod evaluator;
 mod functions;
-mod keys;
 mod options;
 mod sod;
 

@@ -1,5 +1,5 @@
 //! Settings shared by the evaluator and `score`: classes, measures, F-beta
-//! parameters, and the JSON fields the command line writes with them.
+//! parameters, the resampling unit, and the summary document of `score`.
 
 use affmetrics::{
     ClassSet, FbetaParams, MetricSet, Preset, Summary, report::summary_json,
@@ -7,7 +7,7 @@ use affmetrics::{
 };
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use serde_json::{Value, json};
+use serde_json::Value;
 
 use crate::convert::py_err;
 
@@ -67,37 +67,17 @@ pub fn metric_set(jaccard: bool, fwb: bool) -> MetricSet {
     MetricSet { jaccard, fwb }
 }
 
-/// F-beta parameters, β checked as `--beta` is.
+/// F-beta parameters, β checked by the library (as `--beta` is).
 pub fn fbeta_params(beta: f64, legacy_beta: bool) -> PyResult<FbetaParams> {
-    if !(beta.is_finite() && beta > 0.0 && beta <= 1e100) {
-        return Err(PyValueError::new_err(format!(
-            "beta must be a positive number up to 1e100, not {beta}"
-        )));
-    }
-    Ok(FbetaParams {
+    let params = FbetaParams {
         beta,
         legacy_beta,
         ..FbetaParams::default()
-    })
-}
-
-/// The `config` fields of the command line's JSON summary that do not name
-/// folders.
-pub fn config(classes: &ClassSet, metrics: MetricSet, fbeta: &FbetaParams) -> Value {
-    json!({
-        "classes": classes.names(),
-        "background": classes.background(),
-        "ignore_index": classes.ignore(),
-        "metrics": metrics,
-        "fwb": metrics.fwb.then_some(fbeta),
-    })
-}
-
-/// The ids of the classes the means cover (all but the background, or the
-/// chosen ones), for the document's `mean_classes`: the Python result
-/// always says which classes its means are over.
-pub fn mean_classes(classes: &ClassSet) -> Value {
-    json!(classes.foreground().collect::<Vec<usize>>())
+    };
+    params
+        .check()
+        .map_err(|e| PyValueError::new_err(e.to_string()))?;
+    Ok(params)
 }
 
 /// The summary document, as `score --json` writes it, with the bootstrap
