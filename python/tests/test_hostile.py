@@ -181,3 +181,22 @@ def test_strings_are_not_split_into_characters_and_ints_are_range_checked():
         affmetrics.rescale_mask(p, "1/2", pad_label=70000)
     with pytest.raises(ValueError, match="object_classes"):
         affmetrics.occupancy(p, object_classes=[-1])
+
+
+def test_a_batch_whose_second_pair_would_overflow_the_counts_counts_nothing():
+    import json
+    m = np.zeros((1, 1), np.uint8)
+    ev = affmetrics.Evaluator(num_classes=2, metrics="jaccard", keep_per_image=False)
+    ev.update(m, m, key="big")
+    state = ev.__getstate__()
+    doc = json.loads(state["state"])
+    big = 2**64 - 3
+    doc["state"]["accumulator"]["confusion"]["counts"] = [
+        {"tp": big, "fp": 0, "fn": 0, "tn": 0}, {"tp": 0, "fp": 0, "fn": 0, "tn": big}]
+    state["state"] = json.dumps(doc).encode()
+    ev.__setstate__(state)
+    before = ev.__getstate__()
+    pair = np.zeros((2, 1, 2), np.uint8)
+    with pytest.raises(ValueError, match="key '000001': "):
+        ev.update(pair, pair)
+    assert ev.num_images == 1 and ev.__getstate__() == before

@@ -85,6 +85,15 @@ impl Session {
         let state = SavedState::parse("<evaluator state>".as_ref(), &text)
             .map_err(|e| bad(e.to_string()))?;
         saved.fbeta.check().map_err(|e| bad(e.to_string()))?;
+        let acc = &state.accumulator;
+        if acc.matrix().is_some() || acc.image_means().is_some() || acc.boundary().is_some() {
+            return Err(bad(
+                "its counts hold measures a session does not compute (confusion matrix, means over images, boundary)",
+            ));
+        }
+        if state.shards.is_some() {
+            return Err(bad("it is a shard of a folder run, not a session"));
+        }
         let images = state.accumulator.images();
         let given: HashSet<String> = saved.keys.iter().cloned().collect();
         if given.len() != saved.keys.len() {

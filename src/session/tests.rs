@@ -344,6 +344,27 @@ fn tampered_states_are_refused_naming_what_is_wrong() {
         assert!(e.starts_with("not an affmetrics evaluator state: "), "{e}");
         assert!(e.contains(want), "{want:?} not in {e}");
     }
+    // A folder run's state (shards, a confusion matrix) inside the wrapper.
+    let run = crate::state::SavedState::new(
+        s.classes().clone(),
+        Value::Null,
+        Default::default(),
+        Some("1/2".parse().unwrap()),
+        4,
+        s.accumulator().clone(),
+    );
+    let mut d = doc.clone();
+    d["state"] = serde_json::to_value(&run).unwrap();
+    let e = Session::from_state_bytes(&serde_json::to_vec(&d).unwrap()).unwrap_err();
+    assert!(e.to_string().contains("a shard of a folder run"), "{e}");
+    let mut d = doc.clone();
+    let matrix = |p: &Array2<u16>, g: &Array2<u16>| {
+        crate::metrics::confusion_matrix(p.view(), g.view(), 3, None).unwrap()
+    };
+    let both = matrix(&p, &g).checked_merge(&matrix(&g, &p)).unwrap();
+    d["state"]["accumulator"]["matrix"] = serde_json::to_value(both).unwrap();
+    let e = Session::from_state_bytes(&serde_json::to_vec(&d).unwrap()).unwrap_err();
+    assert!(e.to_string().contains("a session does not compute"), "{e}");
     let e = Session::from_state_bytes(b"{}").unwrap_err().to_string();
     assert!(
         e.starts_with("not an affmetrics evaluator state: missing field"),
@@ -442,4 +463,60 @@ proptest! {
         prop_assert_eq!(batched.to_state_bytes().unwrap(), single.to_state_bytes().unwrap());
         prop_assert_eq!(batched.compute(), single.compute());
     }
+}
+
+// -- found by a hostile pass --------------------------------------------------
+
+#[test]
+fn views_of_any_layout_give_the_numbers_of_their_standard_copies() {
+    let (p, g) = (mask(11, 7, 9, 3), mask(12, 7, 9, 3));
+    let mut strided = session(3, None);
+    strided.update(Some("t"), p.t(), g.t()).unwrap();
+    let every_other = ndarray::s![.., ..;2];
+    strided
+        .update(Some("s"), p.slice(every_other), g.slice(every_other))
+        .unwrap();
+    let mut copied = session(3, None);
+    let (pt, gt) = (p.t().to_owned(), g.t().to_owned());
+    copied.update(Some("t"), pt.view(), gt.view()).unwrap();
+    let (ps, gs) = (
+        p.slice(every_other).to_owned(),
+        g.slice(every_other).to_owned(),
+    );
+    copied.update(Some("s"), ps.view(), gs.view()).unwrap();
+    assert_eq!(
+        strided.to_state_bytes().unwrap(),
+        copied.to_state_bytes().unwrap()
+    );
+}
+
+#[test]
+fn a_batch_whose_second_pair_would_overflow_the_counts_counts_nothing() {
+    // A state one pixel short of 2⁶⁴ per class (Jaccard only, no records).
+    let o = SessionOptions {
+        metrics: MetricSet {
+            jaccard: true,
+            fwb: false,
+        },
+        keep_per_image: false,
+        ..SessionOptions::new(ClassSet::numbered(2).unwrap())
+    };
+    let mut s = Session::new(o).unwrap();
+    let m = Array2::<u16>::zeros((1, 1));
+    s.update(Some("big"), m.view(), m.view()).unwrap();
+    let mut doc: Value = serde_json::from_slice(&s.to_state_bytes().unwrap()).unwrap();
+    let big = u64::MAX - 2;
+    let counts = &mut doc["state"]["accumulator"]["confusion"]["counts"];
+    counts[0] = serde_json::json!({"tp": big, "fp": 0, "fn": 0, "tn": 0});
+    counts[1] = serde_json::json!({"tp": 0, "fp": 0, "fn": 0, "tn": big});
+    let mut s = Session::from_state_bytes(&serde_json::to_vec(&doc).unwrap()).unwrap();
+    let before = s.to_state_bytes().unwrap();
+    let two = Array2::<u16>::zeros((1, 2));
+    let pair = batch(&[two.clone(), two.clone()]);
+    let e = message(s.update_batch(None, pair.view(), pair.view()));
+    assert!(e.starts_with("key '000001': "), "{e}");
+    assert_eq!(s.to_state_bytes().unwrap(), before);
+    // One pair still fits, exactly.
+    s.update(None, two.view(), two.view()).unwrap();
+    assert_eq!(s.len(), 2);
 }
