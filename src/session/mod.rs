@@ -127,7 +127,7 @@ struct Measured {
 }
 
 /// The in-memory keyed evaluator (see the [module docs](self)).
-#[derive(Debug, Clone)]
+#[derive(Clone)]
 pub struct Session {
     classes: ClassSet,
     metrics: MetricSet,
@@ -140,6 +140,21 @@ pub struct Session {
     /// The counter of automatic keys.
     next_auto: u64,
     scratch: FbetaScratch,
+}
+
+impl std::fmt::Debug for Session {
+    /// The settings and what was counted; not the reused buffers.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Session")
+            .field("classes", &self.classes)
+            .field("metrics", &self.metrics)
+            .field("fbeta", &self.fbeta)
+            .field("pairs", &self.acc.images())
+            .field("records", &self.records.as_ref().map(Vec::len))
+            .field("given_keys", &self.keys.len())
+            .field("next_auto", &self.next_auto)
+            .finish()
+    }
 }
 
 impl Session {
