@@ -1,13 +1,9 @@
 //! Settings shared by the evaluator and `score`: classes, measures, F-beta
-//! parameters, and the JSON fields the command line writes with them.
+//! parameters and the resampling unit, from Python arguments.
 
-use affmetrics::{
-    ClassSet, FbetaParams, MetricSet, Preset, Summary, report::summary_json,
-    stats::BootstrapSummary, stats::GroupBy, stats::Resampling,
-};
+use affmetrics::{ClassSet, FbetaParams, MetricSet, Preset, stats::GroupBy, stats::Resampling};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use serde_json::{Value, json};
 
 use crate::convert::py_err;
 
@@ -67,52 +63,9 @@ pub fn metric_set(jaccard: bool, fwb: bool) -> MetricSet {
     MetricSet { jaccard, fwb }
 }
 
-/// F-beta parameters, β checked as `--beta` is.
+/// F-beta parameters, β checked by the library (as `--beta` is).
 pub fn fbeta_params(beta: f64, legacy_beta: bool) -> PyResult<FbetaParams> {
     FbetaParams::new(beta, legacy_beta).map_err(|e| PyValueError::new_err(e.to_string()))
-}
-
-/// The `config` fields of the command line's JSON summary that do not name
-/// folders.
-pub fn config(classes: &ClassSet, metrics: MetricSet, fbeta: &FbetaParams) -> Value {
-    json!({
-        "classes": classes.names(),
-        "background": classes.background(),
-        "ignore_index": classes.ignore(),
-        "metrics": metrics,
-        "fwb": metrics.fwb.then_some(fbeta),
-    })
-}
-
-/// The ids of the classes the means cover (all but the background, or the
-/// chosen ones), for the document's `mean_classes`: the Python result
-/// always says which classes its means are over.
-pub fn mean_classes(classes: &ClassSet) -> Value {
-    json!(classes.foreground().collect::<Vec<usize>>())
-}
-
-/// The summary document, as `score --json` writes it, with the bootstrap
-/// intervals (`jaccard_ci`: `[lo, hi]`, … on each class and on the mean,
-/// absent where undefined) and the `bootstrap` settings when one was run.
-pub fn summary_document(
-    summary: &Summary,
-    config: Value,
-    extra: serde_json::Map<String, Value>,
-    boot: Option<&BootstrapSummary>,
-) -> Value {
-    let mut extra = extra;
-    if let Some(b) = boot {
-        extra.insert("bootstrap".into(), b.settings_json());
-    }
-    match boot {
-        // The CLI's path: the intervals go into the summary, then to JSON.
-        Some(b) => {
-            let mut summary = summary.clone();
-            summary.attach_intervals(b);
-            summary_json(&summary, &affmetrics::report::RunInfo { config, extra })
-        }
-        None => summary_json(summary, &affmetrics::report::RunInfo { config, extra }),
-    }
 }
 
 /// The resampling unit of `group_by=` (`"dir:N"` or `"regex:PATTERN"`, as
