@@ -202,7 +202,7 @@ fn object_score(pred: &[f64], gt: &[bool], gt_mean: f64) -> f64 {
 
 /// `o(x) = 2x̄ / (x̄² + 1 + σ_x + eps)` from the mean, the centred sum of
 /// squares and the count; `σ_x` with `n − 1` (0 for one value).
-fn s_object(mean: f64, squares: f64, n: usize) -> f64 {
+pub(super) fn s_object(mean: f64, squares: f64, n: usize) -> f64 {
     let std = if n > 1 {
         (squares / (n - 1) as f64).sqrt()
     } else {
@@ -219,20 +219,39 @@ fn region_score(pred: &[f64], gt: &[bool], h: usize, w: usize) -> f64 {
         cols += (i % w) as u128;
         count += 1;
     }
-    // NumPy: argwhere(gt).mean(axis=0).round() — the sums are exact
-    // integers, one division, round half to even.
-    let cy = ((rows as f64 / count as f64).round_ties_even() as usize + 1).min(h);
-    let cx = ((cols as f64 / count as f64).round_ties_even() as usize + 1).min(w);
-    let area = (h * w) as f64;
-    let w_lt = (cx * cy) as f64 / area;
-    let w_rt = (cy * (w - cx)) as f64 / area;
-    let w_lb = ((h - cy) * cx) as f64 / area;
-    let w_rb = 1.0 - w_lt - w_rt - w_lb;
+    let (cy, cx) = centroid_split(rows, cols, count, h, w);
+    let [w_lt, w_rt, w_lb, w_rb] = quadrant_weights(cy, cx, h, w);
     let q = |r: std::ops::Range<usize>, c: std::ops::Range<usize>| ssim(pred, gt, w, r, c);
     q(0..cy, 0..cx) * w_lt
         + q(0..cy, cx..w) * w_rt
         + q(cy..h, 0..cx) * w_lb
         + q(cy..h, cx..w) * w_rb
+}
+
+/// The row and column the quadrants split at, from the sums of the rows and
+/// of the columns of the `count > 0` annotation pixels of an `h × w` map:
+/// NumPy's `argwhere(gt).mean(axis=0).round()` (the sums are exact
+/// integers, one division, round half to even) plus one.
+pub(super) fn centroid_split(
+    rows: u128,
+    cols: u128,
+    count: u128,
+    h: usize,
+    w: usize,
+) -> (usize, usize) {
+    let cy = ((rows as f64 / count as f64).round_ties_even() as usize + 1).min(h);
+    let cx = ((cols as f64 / count as f64).round_ties_even() as usize + 1).min(w);
+    (cy, cx)
+}
+
+/// The area weights of the quadrants split at `(cy, cx)`: left-top,
+/// right-top, left-bottom, right-bottom.
+pub(super) fn quadrant_weights(cy: usize, cx: usize, h: usize, w: usize) -> [f64; 4] {
+    let area = (h * w) as f64;
+    let w_lt = (cx * cy) as f64 / area;
+    let w_rt = (cy * (w - cx)) as f64 / area;
+    let w_lb = ((h - cy) * cx) as f64 / area;
+    [w_lt, w_rt, w_lb, 1.0 - w_lt - w_rt - w_lb]
 }
 
 /// SSIM of the quadrant `rows × cols` of the row-major `· × w` maps, as
@@ -268,9 +287,14 @@ fn ssim(
         sy.add(dg * dg);
         sxy.add(dp * dg);
     }
+    ssim_from_moments(x, y, sx.value(), sy.value(), sxy.value(), n)
+}
+
+/// The SSIM of a quadrant of `n > 0` pixels from the means `x` (map) and
+/// `y` (annotation) and the centred sums of squares and of products.
+pub(super) fn ssim_from_moments(x: f64, y: f64, sx: f64, sy: f64, sxy: f64, n: usize) -> f64 {
     let denom = n as f64 - 1.0 + EPS;
-    let (sigma_x, sigma_y, sigma_xy) =
-        (sx.value() / denom, sy.value() / denom, sxy.value() / denom);
+    let (sigma_x, sigma_y, sigma_xy) = (sx / denom, sy / denom, sxy / denom);
     let alpha = 4.0 * x * y * sigma_xy;
     let beta = (x * x + y * y) * (sigma_x + sigma_y);
     if alpha != 0.0 {

@@ -26,6 +26,9 @@
 mod accumulate;
 mod curves;
 mod kernels;
+#[cfg(test)]
+mod level_tests;
+mod levels;
 mod npy;
 mod read;
 mod report;
@@ -113,14 +116,25 @@ impl SodScores {
 #[derive(Debug, Clone, Default)]
 pub struct SodScratch {
     wfm: WfmScratch,
+    levels: levels::LevelScratch,
 }
 
 /// Every measure of one image: `pred` the prepared map in `[0, 1]` (after
 /// [`normalize_prediction`] where wanted), `gt` the annotation.
 ///
+/// A map of at most 4,096 distinct values (every map read from an 8-bit
+/// image) is measured from its pixel counts per value: its sums add each
+/// distinct term once, times its count, with a compensated dot product, and
+/// agree with the per-pixel sums of [`mae`], [`smeasure`] and
+/// [`adaptive_threshold`] to about one rounding; the weighted F-measure and
+/// every count are the same either way.
+///
 /// # Errors
 /// [`MeasureError::SizeMismatch`] when the shapes differ;
 /// [`MeasureError::Invalid`] for a weighted F-measure β outside its domain.
+///
+/// [`MeasureError::SizeMismatch`]: crate::metrics::MeasureError::SizeMismatch
+/// [`MeasureError::Invalid`]: crate::metrics::MeasureError::Invalid
 pub fn measure_soft(
     pred: ArrayView2<f64>,
     gt: ArrayView2<bool>,
@@ -133,6 +147,98 @@ pub fn measure_soft(
             gt: gt.dim(),
         });
     }
+    let (p, g) = (kernels::contiguous(pred), kernels::contiguous(gt));
+    let fast = levels::measure_floats(
+        &p,
+        &g,
+        pred.dim(),
+        opts,
+        &mut scratch.levels,
+        &mut scratch.wfm,
+    );
+    match fast {
+        Some(scores) => scores,
+        None => measure_pixels(pred, gt, opts, scratch),
+    }
+}
+
+/// [`measure_soft`] of an integer map: levels `0..=max` (a PNG's), divided
+/// by `max` and min–max normalised when `opts.normalize` says, then
+/// measured as [`measure_soft`] measures that map — without making it.
+///
+/// ```
+/// use ndarray::array;
+/// use affmetrics::sod::{SodOptions, SodScratch, measure_levels, measure_soft, normalize_prediction};
+/// let (opts, mut scratch) = (SodOptions::default(), SodScratch::default());
+/// let gt = array![[false, true], [true, true]];
+/// let levels = array![[10u16, 200], [255, 90]];
+/// let map = normalize_prediction(levels.mapv(|v| f64::from(v) / 255.0).view());
+/// assert_eq!(
+///     measure_levels(levels.view(), 255, gt.view(), &opts, &mut scratch),
+///     measure_soft(map.view(), gt.view(), &opts, &mut scratch),
+/// );
+/// ```
+///
+/// # Errors
+/// As [`measure_soft`]; [`MeasureError::Invalid`] for a level above `max`
+/// or a `max` of 0.
+///
+/// [`MeasureError::Invalid`]: crate::metrics::MeasureError::Invalid
+pub fn measure_levels(
+    pred: ArrayView2<u16>,
+    max: u16,
+    gt: ArrayView2<bool>,
+    opts: &SodOptions,
+    scratch: &mut SodScratch,
+) -> Result<SodScores, crate::metrics::MeasureError> {
+    use crate::metrics::MeasureError;
+    if pred.dim() != gt.dim() {
+        return Err(MeasureError::SizeMismatch {
+            pred: pred.dim(),
+            gt: gt.dim(),
+        });
+    }
+    if max == 0 {
+        return Err(MeasureError::invalid(
+            "the largest level of a map must be at least 1",
+        ));
+    }
+    let (p, g) = (kernels::contiguous(pred), kernels::contiguous(gt));
+    let fast = levels::measure_integers(
+        &p,
+        max,
+        &g,
+        pred.dim(),
+        opts,
+        &mut scratch.levels,
+        &mut scratch.wfm,
+    );
+    if let Some(scores) = fast {
+        return scores;
+    }
+    if let Some(v) = p.iter().find(|&&v| v > max) {
+        return Err(MeasureError::invalid(format!(
+            "a map of levels 0..={max} holds the level {v}"
+        )));
+    }
+    let scale = f64::from(max);
+    let map = pred.mapv(|v| f64::from(v) / scale);
+    let map = if opts.normalize {
+        normalize_prediction(map.view())
+    } else {
+        map
+    };
+    measure_soft(map.view(), gt, opts, scratch)
+}
+
+/// [`measure_soft`] pixel by pixel (shapes checked): the path of maps of
+/// many distinct values, and the reference of the counted one.
+fn measure_pixels(
+    pred: ArrayView2<f64>,
+    gt: ArrayView2<bool>,
+    opts: &SodOptions,
+    scratch: &mut SodScratch,
+) -> Result<SodScores, crate::metrics::MeasureError> {
     let threshold = adaptive_threshold(pred);
     // The adaptive F- and E-measure keep the same pixels.
     let (tp, fp, gt_count) = curves::binary_counts(pred, gt, threshold);

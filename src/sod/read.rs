@@ -17,6 +17,19 @@ pub struct SoftReader {
     masks: MaskReader,
 }
 
+/// A prediction as read: integer levels `0..=max`, or a float map in `[0, 1]`.
+pub(crate) enum Prediction {
+    /// A PNG's levels, or an NPY of bools, `u1` or `u2`.
+    Levels {
+        /// The levels.
+        values: Array2<u16>,
+        /// The largest level of the format (`2^d − 1`).
+        max: u16,
+    },
+    /// A float NPY.
+    Map(Array2<f64>),
+}
+
 /// A file's values with the largest value of its format.
 enum Levels {
     /// Integer levels `0..=max` (a PNG of that bit depth, or an NPY of
@@ -88,6 +101,18 @@ impl SoftReader {
     /// 255, of `u2` by 65535, of bools as 0/1, of floats as stored (every
     /// value must lie in `[0, 1]`; NaN and values outside are refused).
     pub fn read_prediction(&mut self, path: &Path) -> Result<Array2<f64>> {
+        Ok(match self.read_prediction_levels(path)? {
+            Prediction::Levels { values, max } => {
+                let scale = f64::from(max);
+                values.mapv(|v| f64::from(v) / scale)
+            }
+            Prediction::Map(map) => map,
+        })
+    }
+
+    /// [`SoftReader::read_prediction`] before the division: the integer
+    /// levels and their largest value, or the float map (checked).
+    pub(crate) fn read_prediction_levels(&mut self, path: &Path) -> Result<Prediction> {
         match self.levels(path)? {
             Levels::Integer {
                 npy_other: true, ..
@@ -96,10 +121,7 @@ impl SoftReader {
                 "an integer NPY prediction must be uint8 (divided by 255) or uint16 (by 65535); \
                  save other maps as float in [0, 1]",
             )),
-            Levels::Integer { values, max, .. } => {
-                let scale = f64::from(max);
-                Ok(values.mapv(|v| f64::from(v) / scale))
-            }
+            Levels::Integer { values, max, .. } => Ok(Prediction::Levels { values, max }),
             Levels::Float(map) => {
                 if let Some(((r, c), v)) =
                     map.indexed_iter().find(|(_, v)| !(0.0..=1.0).contains(*v))
@@ -112,7 +134,7 @@ impl SoftReader {
                         ),
                     ));
                 }
-                Ok(map)
+                Ok(Prediction::Map(map))
             }
         }
     }

@@ -3,7 +3,10 @@
 
 use rayon::prelude::*;
 
-use super::{SodAccumulator, SodOptions, SodScores, SodScratch, SoftReader, measure_soft};
+use super::read::Prediction;
+use super::{
+    SodAccumulator, SodOptions, SodScores, SodScratch, SoftReader, measure_levels, measure_soft,
+};
 use crate::dataset::Pair;
 use crate::error::{Error, Result};
 
@@ -45,27 +48,35 @@ impl SodRun {
         reader: &mut SoftReader,
         scratch: &mut SodScratch,
     ) -> Result<SodImageRecord> {
-        let pred = reader.read_prediction(&pair.pred)?;
+        let pred = reader.read_prediction_levels(&pair.pred)?;
         let gt = reader.read_annotation(&pair.gt, self.opts.gt_threshold)?;
-        if pred.dim() != gt.dim() {
+        let (pred_h, pred_w) = match &pred {
+            Prediction::Levels { values, .. } => values.dim(),
+            Prediction::Map(map) => map.dim(),
+        };
+        if (pred_h, pred_w) != gt.dim() {
             return Err(Error::SizeMismatch {
                 pred: pair.pred.clone(),
-                pred_w: pred.ncols(),
-                pred_h: pred.nrows(),
+                pred_w,
+                pred_h,
                 gt: pair.gt.clone(),
                 gt_w: gt.ncols(),
                 gt_h: gt.nrows(),
             });
         }
-        let pred = if self.opts.normalize {
-            super::normalize_prediction(pred.view())
-        } else {
-            pred
+        let scores = match pred {
+            Prediction::Levels { values, max } => {
+                measure_levels(values.view(), max, gt.view(), &self.opts, scratch)
+            }
+            Prediction::Map(map) if self.opts.normalize => {
+                let map = super::normalize_prediction(map.view());
+                measure_soft(map.view(), gt.view(), &self.opts, scratch)
+            }
+            Prediction::Map(map) => measure_soft(map.view(), gt.view(), &self.opts, scratch),
         };
         Ok(SodImageRecord {
             key: pair.key.clone(),
-            scores: measure_soft(pred.view(), gt.view(), &self.opts, scratch)
-                .map_err(|e| crate::Error::format(&pair.pred, e.to_string()))?,
+            scores: scores.map_err(|e| crate::Error::format(&pair.pred, e.to_string()))?,
         })
     }
 

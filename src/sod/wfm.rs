@@ -1,5 +1,12 @@
 //! Weighted F-measure of a soft map over the whole image, with the crate's
 //! exact distance transform and separable Gaussian filter.
+//!
+//! `EA = Et ∗ K` is read only at annotation pixels, so it is filtered on
+//! the annotation's bounding box widened by the kernel radius (clipped to
+//! the image): every annotation pixel's taps lie in that window or outside
+//! the image, where both skip them, so each `EA` value is the whole-image
+//! one bit for bit (the argument of the label-mask crop in
+//! `metrics::fbeta`).
 
 use ndarray::ArrayView2;
 
@@ -11,13 +18,38 @@ use crate::metrics::{DistanceTransform, FbetaParams, FbetaResult, GaussianFilter
 pub struct WfmScratch {
     dt: DistanceTransform,
     filter: Option<GaussianFilter>,
-    gt: Vec<bool>,
-    e: Vec<f64>,
+    pub(super) gt: Vec<bool>,
+    /// `E = |Ŷ − Y|`, row-major.
+    pub(super) e: Vec<f64>,
     et: Vec<f64>,
     ea: Vec<f64>,
-    /// `2 − exp(α·√d²)` by squared distance `d²`, filled as met (NaN: not
-    /// yet): the same values as computing them, one `exp` per distance.
-    importance: Vec<f64>,
+}
+
+/// Rows and columns of offsets whose importance is tabulated.
+const TABLE_SIDE: usize = 1024;
+
+/// `B = 2 − exp(α·√(dr² + dc²))`, `α = ln(0.5)/5`: the importance of a
+/// pixel `(dr, dc)` away from its nearest annotation pixel.
+fn importance_of(dr: usize, dc: usize) -> f64 {
+    let alpha = 0.5f64.ln() / 5.0;
+    let d2 = dr * dr + dc * dc;
+    2.0 - (alpha * (d2 as f64).sqrt()).exp()
+}
+
+/// [`importance_of`] from a table made once per process, one row of
+/// offsets `dr` at a time when first needed (the same values: the table
+/// holds what the function returns). Along an image row the offsets of
+/// neighbouring pixels are neighbours in the table, where a table by `d²`
+/// would be read about `2·dc` entries apart.
+#[inline]
+fn importance(dr: usize, dc: usize) -> f64 {
+    static ROWS: [std::sync::OnceLock<Box<[f64]>>; TABLE_SIDE] =
+        [const { std::sync::OnceLock::new() }; TABLE_SIDE];
+    if dr >= TABLE_SIDE || dc >= TABLE_SIDE {
+        return importance_of(dr, dc);
+    }
+    let row = ROWS[dr].get_or_init(|| (0..TABLE_SIDE).map(|dc| importance_of(dr, dc)).collect());
+    row[dc]
 }
 
 /// The weighted F-measure (Margolin, Zelnik-Manor, Tal, CVPR 2014) of a map
@@ -66,11 +98,7 @@ pub fn weighted_fmeasure(
     let s = scratch;
     s.gt.clear();
     s.gt.extend_from_slice(&contiguous(gt));
-    let sum_y = s.gt.iter().filter(|&&y| y).count();
-    if sum_y == 0 || !s.dt.compute_slice(&s.gt, rows, cols)? {
-        return Ok(None);
-    }
-    // E = |Ŷ − Y|; Et(x) = E(x) on the annotation, else E at its nearest pixel.
+    // E = |Ŷ − Y|.
     s.e.clear();
     s.e.extend(
         contiguous(pred)
@@ -78,42 +106,83 @@ pub fn weighted_fmeasure(
             .zip(&s.gt)
             .map(|(&p, &y)| (p - f64::from(u8::from(y))).abs()),
     );
-    s.et.clear();
+    from_errors(s, rows, cols, params)
+}
+
+/// The rows and columns (inclusive) of the annotation's bounding box, or
+/// `None` when it has no pixel.
+fn bounding_box(gt: &[bool], cols: usize) -> Option<(usize, usize, usize, usize)> {
+    let mut bbox: Option<(usize, usize, usize, usize)> = None;
+    for (r, row) in gt.chunks_exact(cols).enumerate() {
+        let (Some(first), Some(last)) = (row.iter().position(|&y| y), row.iter().rposition(|&y| y))
+        else {
+            continue;
+        };
+        bbox = Some(match bbox {
+            None => (r, r, first, last),
+            Some((r0, _, c0, c1)) => (r0, r, c0.min(first), c1.max(last)),
+        });
+    }
+    bbox
+}
+
+/// [`weighted_fmeasure`] from the annotation `s.gt` and the errors `s.e`
+/// (both row-major `rows × cols`, filled by the caller); `params` checked.
+pub(super) fn from_errors(
+    s: &mut WfmScratch,
+    rows: usize,
+    cols: usize,
+    params: &FbetaParams,
+) -> Result<Option<FbetaResult>, MeasureError> {
+    let Some((r0, r1, c0, c1)) = bounding_box(&s.gt, cols.max(1)) else {
+        return Ok(None);
+    };
+    let sum_y = s.gt.iter().filter(|&&y| y).count();
+    if !s.dt.compute_slice(&s.gt, rows, cols)? {
+        return Ok(None);
+    }
     let (near_r, near_c) = (s.dt.nearest_rows(), s.dt.nearest_cols());
+    // The filter's window: the box widened by the kernel radius.
+    let radius = params.kernel_size / 2;
+    let (wr0, wr1) = (r0.saturating_sub(radius), (r1 + radius).min(rows - 1));
+    let (wc0, wc1) = (c0.saturating_sub(radius), (c1 + radius).min(cols - 1));
+    let (wrows, wcols) = (wr1 - wr0 + 1, wc1 - wc0 + 1);
+    // Et(x) = E(x) on the annotation, else E at its nearest pixel.
+    s.et.clear();
     let e = &s.e;
-    s.et.extend(
-        near_r
-            .iter()
-            .zip(near_c)
-            .map(|(&r, &c)| e[r as usize * cols + c as usize]),
-    );
-    // EA = Et ∗ K.
+    for r in wr0..=wr1 {
+        let span = r * cols + wc0..r * cols + wc1 + 1;
+        s.et.extend(
+            near_r[span.clone()]
+                .iter()
+                .zip(&near_c[span])
+                .map(|(&nr, &nc)| e[nr as usize * cols + nc as usize]),
+        );
+    }
+    // EA = Et ∗ K on the window.
     let filter = match &mut s.filter {
         Some(f) if f.matches(params.kernel_size, params.sigma) => f,
         slot => slot.insert(GaussianFilter::new(params.kernel_size, params.sigma)?),
     };
-    filter.apply(&s.et, rows, cols, &mut s.ea)?;
-    let alpha = 0.5f64.ln() / 5.0;
+    filter.apply(&s.et, wrows, wcols, &mut s.ea)?;
     let (mut fnw, mut fpw) = (Sum::default(), Sum::default());
     for r in 0..rows {
+        let start = r * cols;
+        let row_e = &s.e[start..start + cols];
+        let row_gt = &s.gt[start..start + cols];
+        let (row_nr, row_nc) = (&near_r[start..start + cols], &near_c[start..start + cols]);
         for c in 0..cols {
-            let i = r * cols + c;
-            if s.gt[i] {
-                fnw.add(s.e[i].min(s.ea[i]));
-            } else if s.e[i] != 0.0 {
-                // Where the prediction is right (E = 0) Ew is 0 whatever B is.
-                let dr = r.abs_diff(near_r[i] as usize);
-                let dc = c.abs_diff(near_c[i] as usize);
-                let d2 = dr * dr + dc * dc;
-                if d2 >= s.importance.len() {
-                    s.importance.resize(d2 + 1, f64::NAN);
-                }
-                let mut b = s.importance[d2];
-                if b.is_nan() {
-                    b = 2.0 - (alpha * (d2 as f64).sqrt()).exp();
-                    s.importance[d2] = b;
-                }
-                fpw.add(s.e[i] * b);
+            let e = row_e[c];
+            if row_gt[c] {
+                fnw.add(e.min(s.ea[(r - wr0) * wcols + (c - wc0)]));
+            } else {
+                // Where the prediction is right (E = +0) the term is +0,
+                // which leaves both parts of the sum as they were: adding
+                // it rather than branching on it is the same sum, without
+                // a branch that a noisy map mispredicts half the time.
+                let dr = r.abs_diff(row_nr[c] as usize);
+                let dc = c.abs_diff(row_nc[c] as usize);
+                fpw.add(e * importance(dr, dc));
             }
         }
     }
