@@ -36,20 +36,21 @@ fn importance_of(dr: usize, dc: usize) -> f64 {
     2.0 - (alpha * (d2 as f64).sqrt()).exp()
 }
 
-/// [`importance_of`] from a table made once per process, one row of
-/// offsets `dr` at a time when first needed (the same values: the table
-/// holds what the function returns). Along an image row the offsets of
-/// neighbouring pixels are neighbours in the table, where a table by `d²`
-/// would be read about `2·dc` entries apart.
-#[inline]
-fn importance(dr: usize, dc: usize) -> f64 {
+/// The rows `dr < min(rows, TABLE_SIDE)` of a table of [`importance_of`]
+/// made once per process, each row when first needed (the table holds what
+/// the function returns). Along an image row the offsets of neighbouring
+/// pixels are neighbouring entries, where a table by `d²` would be read
+/// about `2·dc` entries apart.
+fn importance_rows(rows: usize) -> Vec<&'static [f64]> {
     static ROWS: [std::sync::OnceLock<Box<[f64]>>; TABLE_SIDE] =
         [const { std::sync::OnceLock::new() }; TABLE_SIDE];
-    if dr >= TABLE_SIDE || dc >= TABLE_SIDE {
-        return importance_of(dr, dc);
-    }
-    let row = ROWS[dr].get_or_init(|| (0..TABLE_SIDE).map(|dc| importance_of(dr, dc)).collect());
-    row[dc]
+    ROWS.iter()
+        .take(rows)
+        .enumerate()
+        .map(|(dr, row)| {
+            &**row.get_or_init(|| (0..TABLE_SIDE).map(|dc| importance_of(dr, dc)).collect())
+        })
+        .collect()
 }
 
 /// The weighted F-measure (Margolin, Zelnik-Manor, Tal, CVPR 2014) of a map
@@ -165,24 +166,29 @@ pub(super) fn from_errors(
         slot => slot.insert(GaussianFilter::new(params.kernel_size, params.sigma)?),
     };
     filter.apply(&s.et, wrows, wcols, &mut s.ea)?;
+    let table = importance_rows(rows);
     let (mut fnw, mut fpw) = (Sum::default(), Sum::default());
     for r in 0..rows {
         let start = r * cols;
         let row_e = &s.e[start..start + cols];
         let row_gt = &s.gt[start..start + cols];
         let (row_nr, row_nc) = (&near_r[start..start + cols], &near_c[start..start + cols]);
-        for c in 0..cols {
-            let e = row_e[c];
-            if row_gt[c] {
+        let pixels = row_e.iter().zip(row_gt).zip(row_nr.iter().zip(row_nc));
+        for (c, ((&e, &y), (&nr, &nc))) in pixels.enumerate() {
+            if y {
                 fnw.add(e.min(s.ea[(r - wr0) * wcols + (c - wc0)]));
             } else {
                 // Where the prediction is right (E = +0) the term is +0,
                 // which leaves both parts of the sum as they were: adding
                 // it rather than branching on it is the same sum, without
                 // a branch that a noisy map mispredicts half the time.
-                let dr = r.abs_diff(row_nr[c] as usize);
-                let dc = c.abs_diff(row_nc[c] as usize);
-                fpw.add(e * importance(dr, dc));
+                let dr = r.abs_diff(nr as usize);
+                let dc = c.abs_diff(nc as usize);
+                let b = match table.get(dr) {
+                    Some(row) if dc < TABLE_SIDE => row[dc],
+                    _ => importance_of(dr, dc),
+                };
+                fpw.add(e * b);
             }
         }
     }
