@@ -87,9 +87,11 @@ impl LevelScratch {
         self.keys.resize(SLOTS, EMPTY);
         self.slots.resize(SLOTS, 0);
         self.found.clear();
-        self.index.clear();
+        // Every entry is written: a buffer of the same size needs no clearing.
+        self.index.resize(pred.len(), 0);
+        let (keys, slots, found) = (&mut self.keys[..], &mut self.slots[..], &mut self.found);
         let (mut last_bits, mut last) = (EMPTY, 0u16);
-        for &p in pred {
+        for (&p, out) in pred.iter().zip(self.index.iter_mut()) {
             let bits = p.to_bits();
             if bits != last_bits {
                 if bits == EMPTY {
@@ -97,26 +99,26 @@ impl LevelScratch {
                 }
                 let mut h = (bits.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 51) as usize;
                 loop {
-                    let k = self.keys[h];
+                    let k = keys[h];
                     if k == bits {
-                        last = self.slots[h];
+                        last = slots[h];
                         break;
                     }
                     if k == EMPTY {
-                        if self.found.len() == MAX_LEVELS {
+                        if found.len() == MAX_LEVELS {
                             return false;
                         }
-                        last = self.found.len() as u16;
-                        self.keys[h] = bits;
-                        self.slots[h] = last;
-                        self.found.push(p);
+                        last = found.len() as u16;
+                        keys[h] = bits;
+                        slots[h] = last;
+                        found.push(p);
                         break;
                     }
                     h = (h + 1) % SLOTS;
                 }
                 last_bits = bits;
             }
-            self.index.push(last);
+            *out = last;
         }
         let mut order: Vec<u16> = (0..self.found.len() as u16).collect();
         order.sort_unstable_by(|&a, &b| self.found[a as usize].total_cmp(&self.found[b as usize]));
