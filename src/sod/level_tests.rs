@@ -245,3 +245,20 @@ fn float_maps_with_negative_zero_or_reused_scratch_agree() {
     let fresh = measure_soft(small.view(), one.view(), &opts, &mut SodScratch::default()).unwrap();
     assert_eq!(again, fresh);
 }
+
+#[test]
+fn maps_without_pixels_agree_on_both_paths() {
+    let opts = SodOptions::default();
+    let mut scratch = SodScratch::default();
+    for (h, w) in [(0, 3), (3, 0), (0, 0)] {
+        let pred = Array2::<f64>::zeros((h, w));
+        let gt = Array2::from_elem((h, w), false);
+        let fast = measure_soft(pred.view(), gt.view(), &opts, &mut scratch).unwrap();
+        let pixels = measure_pixels(pred.view(), gt.view(), &opts, &mut scratch).unwrap();
+        assert_eq!(fast, pixels, "{h}x{w}");
+        assert_eq!(fast.wfmeasure, None);
+        let levels = Array2::<u16>::zeros((h, w));
+        let from_levels = measure_levels(levels.view(), 255, gt.view(), &opts, &mut scratch);
+        assert_eq!(from_levels.unwrap(), pixels, "{h}x{w}");
+    }
+}

@@ -177,7 +177,8 @@ impl LevelScratch {
 }
 
 /// [`super::measure_soft`] of a float map through this path, or `None`
-/// when it has more than [`MAX_LEVELS`] distinct values. Shapes checked.
+/// when it has more than [`MAX_LEVELS`] distinct values or no pixel.
+/// Shapes checked.
 pub(crate) fn measure_floats(
     pred: &[f64],
     gt: &[bool],
@@ -186,7 +187,8 @@ pub(crate) fn measure_floats(
     levels: &mut LevelScratch,
     wfm: &mut WfmScratch,
 ) -> Option<Result<SodScores, MeasureError>> {
-    if gt.len() > u32::MAX as usize || !levels.index_floats(pred) {
+    // A map without pixels has no value to count: the per-pixel path.
+    if gt.is_empty() || gt.len() > u32::MAX as usize || !levels.index_floats(pred) {
         return None;
     }
     let mut hist = std::mem::take(&mut levels.hist);
@@ -321,23 +323,7 @@ fn measure_indexed(
     };
     params.check()?;
     let n = gt.len();
-    // The annotation's pixels and their centroid (the S-measure's split).
-    let (mut row_sum, mut col_sum, mut fg) = (0u128, 0u128, 0u64);
-    for (r, row) in gt.chunks_exact(cols.max(1)).enumerate() {
-        let (mut count, mut cs) = (0u64, 0u64);
-        for (c, &y) in row.iter().enumerate() {
-            count += u64::from(y);
-            cs += if y { c as u64 } else { 0 };
-        }
-        fg += count;
-        row_sum += r as u128 * u128::from(count);
-        col_sum += u128::from(cs);
-    }
-    let (cy, cx) = if fg == 0 || fg as usize == n {
-        (0, 0)
-    } else {
-        centroid_split(row_sum, col_sum, u128::from(fg), rows, cols)
-    };
+    let (fg, (cy, cx)) = annotation_split(gt, (rows, cols));
     // One pass: the counts, the annotation and E = |Ŷ − Y| for the weighted F-measure.
     let levels = map.values.len();
     let e_of: Vec<[f64; 2]> = map
@@ -355,23 +341,7 @@ fn measure_indexed(
         levels,
     };
     let v = map.values;
-    let mut total = Dot::default();
-    let mut abs_err = Dot::default();
-    let mut curve = ThresholdCounts {
-        fg: vec![0; THRESHOLDS],
-        bg: vec![0; THRESHOLDS],
-    };
-    for (k, &p) in v.iter().enumerate() {
-        let (f, b) = (counts.class(true, k), counts.class(false, k));
-        total.add(f, p);
-        total.add(b, p);
-        abs_err.add(f, e_of[k][1]);
-        abs_err.add(b, e_of[k][0]);
-        // q = ⌊255 · p⌋, as ThresholdCounts::new quantises.
-        let level = usize::from((p * 255.0) as u8);
-        curve.fg[level] += f;
-        curve.bg[level] += b;
-    }
+    let (total, abs_err, curve) = value_sums(&counts, v, &e_of);
     let mean = if n == 0 {
         0.0
     } else {
@@ -405,6 +375,52 @@ fn measure_indexed(
         em_adaptive: emeasure_from_counts(tp, fp, fg, n as u64),
         counts: curve,
     })
+}
+
+/// The annotation's pixel count and the S-measure's split: the centroid's
+/// row and column plus one, `(0, 0)` (one quadrant) when the annotation is
+/// empty or full.
+fn annotation_split(gt: &[bool], (rows, cols): (usize, usize)) -> (u64, (usize, usize)) {
+    let (mut row_sum, mut col_sum, mut fg) = (0u128, 0u128, 0u64);
+    for (r, row) in gt.chunks_exact(cols.max(1)).enumerate() {
+        let (mut count, mut cs) = (0u64, 0u64);
+        for (c, &y) in row.iter().enumerate() {
+            count += u64::from(y);
+            cs += if y { c as u64 } else { 0 };
+        }
+        fg += count;
+        row_sum += r as u128 * u128::from(count);
+        col_sum += u128::from(cs);
+    }
+    let split = if fg == 0 || fg as usize == gt.len() {
+        (0, 0)
+    } else {
+        centroid_split(row_sum, col_sum, u128::from(fg), rows, cols)
+    };
+    (fg, split)
+}
+
+/// Over the whole map: the sum of the values, the sum of `E = |p − y|` and
+/// the counts by quantised level `⌊255 · p⌋` of the curves.
+fn value_sums(counts: &Counts<'_>, v: &[f64], e_of: &[[f64; 2]]) -> (Dot, Dot, ThresholdCounts) {
+    let mut total = Dot::default();
+    let mut abs_err = Dot::default();
+    let mut curve = ThresholdCounts {
+        fg: vec![0; THRESHOLDS],
+        bg: vec![0; THRESHOLDS],
+    };
+    for (k, &p) in v.iter().enumerate() {
+        let (f, b) = (counts.class(true, k), counts.class(false, k));
+        total.add(f, p);
+        total.add(b, p);
+        abs_err.add(f, e_of[k][1]);
+        abs_err.add(b, e_of[k][0]);
+        // q = ⌊255 · p⌋, as ThresholdCounts::new quantises.
+        let level = usize::from((p * 255.0) as u8);
+        curve.fg[level] += f;
+        curve.bg[level] += b;
+    }
+    (total, abs_err, curve)
 }
 
 /// `S_o` from the counts ([`super::kernels`]' `object_score`).
