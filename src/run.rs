@@ -45,11 +45,45 @@ use crate::stats::{BinEdges, BootstrapOptions, BootstrapSummary, OccupancyBins, 
 use crate::summary::{Accumulator, MetricSet, Summary, UndefinedAs};
 use crate::worst::WorstImages;
 
+/// What every run's config records of its measures: the classes and what
+/// was computed (the part a folder run and an in-memory session share).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MeasureConfig {
+    /// The class names.
+    pub classes: Vec<String>,
+    /// The background class id.
+    pub background: Option<u16>,
+    /// The ignore id.
+    pub ignore_index: Option<u16>,
+    /// The measures computed.
+    pub metrics: MetricSet,
+    /// The weighted F-beta parameters, when it was computed.
+    pub fwb: Option<FbetaParams>,
+}
+
+impl MeasureConfig {
+    /// The config of `classes`, `metrics` and `fbeta` (recorded only when
+    /// F-beta is computed).
+    pub fn new(classes: &ClassSet, metrics: MetricSet, fbeta: FbetaParams) -> Self {
+        Self {
+            classes: classes.names().to_vec(),
+            background: classes.background(),
+            ignore_index: classes.ignore(),
+            metrics,
+            fwb: metrics.fwb.then_some(fbeta),
+        }
+    }
+
+    /// The config as the JSON documents hold it.
+    pub fn to_json(&self) -> Value {
+        serde_json::to_value(self).unwrap_or_else(|e| json!({ "error": e.to_string() }))
+    }
+}
+
 /// What a folder run's JSON `config` records, typed: the one place that
-/// decides its keys (`pred_dir`, `gt_dir`, `classes`, `background`,
-/// `ignore_index`, the suffixes, `metrics`, `fwb`, and when set the
-/// boundary settings, the label conventions, `undefined_as` and the
-/// command).
+/// decides its keys (`pred_dir`, `gt_dir`, the suffixes, the measures'
+/// [`MeasureConfig`], and when set the boundary settings, the label
+/// conventions, `undefined_as` and the command).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct RunConfig {
     /// The command that made a document other than `score`'s (`report`).
@@ -59,20 +93,13 @@ pub struct RunConfig {
     pub pred_dir: PathBuf,
     /// The annotation folder, as given.
     pub gt_dir: PathBuf,
-    /// The class names.
-    pub classes: Vec<String>,
-    /// The background class id.
-    pub background: Option<u16>,
-    /// The ignore id.
-    pub ignore_index: Option<u16>,
     /// The suffix stripped from prediction file stems.
     pub pred_suffix: Option<String>,
     /// The suffix stripped from annotation file stems.
     pub gt_suffix: Option<String>,
-    /// The measures computed.
-    pub metrics: MetricSet,
-    /// The weighted F-beta parameters, when it was computed.
-    pub fwb: Option<FbetaParams>,
+    /// The classes and measures.
+    #[serde(flatten)]
+    pub measures: MeasureConfig,
     /// The boundary settings, when the boundary measures were computed.
     #[serde(flatten, default, skip_serializing_if = "Option::is_none")]
     pub boundary: Option<BoundaryParams>,
@@ -151,18 +178,14 @@ impl FolderRun {
 
     /// The config its documents record.
     pub fn config(&self) -> RunConfig {
-        let (c, m) = (&self.eval.classes, self.eval.metrics);
+        let e = &self.eval;
         RunConfig {
             command: self.command.clone(),
             pred_dir: self.pred_dir.clone(),
             gt_dir: self.gt_dir.clone(),
-            classes: c.names().to_vec(),
-            background: c.background(),
-            ignore_index: c.ignore(),
             pred_suffix: self.pairing.pred_suffix.clone(),
             gt_suffix: self.pairing.gt_suffix.clone(),
-            metrics: m,
-            fwb: m.fwb.then_some(self.eval.fbeta),
+            measures: MeasureConfig::new(&e.classes, e.metrics, e.fbeta),
             boundary: self.eval.boundary,
             labels: self.labels_config.clone(),
             undefined_as: (self.undefined_as != UndefinedAs::default())

@@ -177,7 +177,7 @@ pub enum SessionError {
     /// The library refused: the bootstrap its settings or the keys'
     /// groups; the per-image CSV or the state could not be written.
     #[error(transparent)]
-    Library(crate::Error),
+    Library(crate::error::Error),
     /// Merging sessions of different classes.
     #[error("cannot merge evaluators of different classes: {mine} and {theirs}")]
     MergeClasses {

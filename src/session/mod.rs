@@ -43,13 +43,13 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use serde_json::{Value, json};
 
-use crate::BootstrapOptions;
 use crate::classes::ClassSet;
 use crate::evaluate::measure_pair;
 use crate::metrics::{ClassCounts, FbetaParams, FbetaResult, FbetaScratch, MeasureError};
 use crate::per_image::{ImageScores, LongCsvWriter};
 use crate::report::{RunInfo, summary_json};
-use crate::stats::{BootstrapSummary, Resampling, bootstrap_by};
+use crate::run::MeasureConfig;
+use crate::stats::{BootstrapOptions, BootstrapSummary, Resampling, bootstrap_by};
 use crate::summary::{Accumulator, MetricSet, Summary};
 
 pub use error::{MaskRole, OutOfRangeLabels, PairProblem, SessionError};
@@ -472,13 +472,7 @@ impl Session {
 
     /// The `config` of the summary document and of the saved state.
     fn config(&self) -> Value {
-        json!({
-            "classes": self.classes.names(),
-            "background": self.classes.background(),
-            "ignore_index": self.classes.ignore(),
-            "metrics": self.metrics,
-            "fwb": self.metrics.fwb.then_some(self.fbeta),
-        })
+        MeasureConfig::new(&self.classes, self.metrics, self.fbeta).to_json()
     }
 
     /// The per-image values as the tidy CSV of `score --per-image`
@@ -496,7 +490,7 @@ impl Session {
                 .map_err(lib)?;
         }
         let bytes = w.finish().map_err(lib)?;
-        String::from_utf8(bytes).map_err(|e| lib(crate::Error::Config(e.to_string())))
+        String::from_utf8(bytes).map_err(|e| lib(crate::error::Error::Config(e.to_string())))
     }
 
     /// Adds everything `other` counted (exact: the result equals one

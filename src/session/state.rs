@@ -52,7 +52,7 @@ impl Session {
             self.acc.clone(),
         );
         let write =
-            |e: serde_json::Error| SessionError::Library(crate::Error::Config(e.to_string()));
+            |e: serde_json::Error| SessionError::Library(crate::error::Error::Config(e.to_string()));
         let mut keys: Vec<String> = self.keys.iter().cloned().collect();
         keys.sort();
         let saved = Saved {
