@@ -39,6 +39,7 @@
 //! | classes and label conventions | [`classes`], [`labels`] | [`ClassSet`], [`Preset`], [`LabelMapping`] |
 //! | per-image measures, accumulators | [`metrics`] | [`class_counts`], [`ClassCounts`], [`Confusion`], [`ConfusionMatrix`], [`weighted_fbeta_class`], [`FbetaParams`], [`distance_transform`] |
 //! | evaluate folders | [`evaluate`] | [`Evaluator`], [`EvalOptions`], [`ImageRecord`] |
+//! | the use cases | [`run`], [`session`] | [`FolderRun`] (pair two folders, evaluate, summarise: what `score` does), [`RunConfig`], [`RunResult`]; [`Session`] (in memory, keyed: what Python's `Evaluator` wraps), [`SessionOptions`] |
 //! | summarise | [`summary`] | [`Accumulator`], [`MetricSet`], [`Metric`], [`Summary`], [`SummaryDocument`], [`parse_summary_json`] |
 //! | render (table, Markdown, CSV, JSON, LaTeX) | [`report`] | `report::render`, `report::summary_json` |
 //! | per-image records | [`per_image`] | `per_image::LongCsvWriter`, `per_image::read_per_image_csv` |
