@@ -224,6 +224,214 @@ pub struct SweepCurves {
     pub intervals: Option<Vec<Vec<Option<[f64; 2]>>>>,
 }
 
+/// A point of a curve: the value and its interval.
+type Point = (Option<f64>, Option<[f64; 2]>);
+
+/// The columns of a sweep CSV that the curves of one measure read.
+struct CurveColumns {
+    model: usize,
+    factor: usize,
+    class: usize,
+    value: usize,
+    /// `<measure>_lo` and `<measure>_hi`, when both are there.
+    interval: Option<(usize, usize)>,
+}
+
+impl CurveColumns {
+    /// Finds the columns in `header`, refusing a CSV that lacks one.
+    fn find(header: &csv::StringRecord, path: &Path, metric: CurveMeasure) -> Result<Self> {
+        let col = |n: &str| {
+            header.iter().position(|h| h == n).ok_or_else(|| {
+                Error::format(
+                    path,
+                    format!("no column `{n}` (expected a `sweep --out` CSV)"),
+                )
+            })
+        };
+        let (model, factor, class, value) = (
+            col("model")?,
+            col("factor")?,
+            col("class")?,
+            col(metric.name())?,
+        );
+        let interval = match (
+            header
+                .iter()
+                .position(|h| h == format!("{}_lo", metric.name())),
+            header
+                .iter()
+                .position(|h| h == format!("{}_hi", metric.name())),
+        ) {
+            (Some(lo), Some(hi)) => Some((lo, hi)),
+            _ => None,
+        };
+        Ok(Self {
+            model,
+            factor,
+            class,
+            value,
+            interval,
+        })
+    }
+}
+
+/// The rows of one class read so far from a sweep CSV.
+struct CurveReader<'a> {
+    path: &'a Path,
+    metric: CurveMeasure,
+    class: &'a str,
+    cols: CurveColumns,
+    /// `(value, spelling)` in order of first appearance.
+    factors: Vec<(f64, String)>,
+    /// Models in order of first appearance.
+    models: Vec<String>,
+    values: std::collections::BTreeMap<(String, String), Point>,
+}
+
+impl CurveReader<'_> {
+    /// An error at `line` of the file.
+    fn bad(&self, line: usize, what: String) -> Error {
+        Error::format(self.path, format!("line {line}: {what}"))
+    }
+
+    /// A finite number, or an error at `line`.
+    fn number(&self, line: usize, s: &str) -> Result<f64> {
+        s.parse::<f64>()
+            .ok()
+            .filter(|v| v.is_finite())
+            .ok_or_else(|| self.bad(line, format!("{s:?} is not a number")))
+    }
+
+    /// Reads one record (file line `line`), skipping other classes.
+    fn read_row(&mut self, r: &csv::StringRecord, line: usize) -> Result<()> {
+        let cell = |k: usize| crate::report::cell_text(r.get(k).unwrap_or(""));
+        if cell(self.cols.class) != self.class {
+            return Ok(());
+        }
+        let f = cell(self.cols.factor).to_string();
+        self.add_factor(line, &f)?;
+        let model = cell(self.cols.model).to_string();
+        if !self.models.contains(&model) {
+            self.models.push(model.clone());
+        }
+        let point = self.point(line, &cell)?;
+        if self
+            .values
+            .insert((model.clone(), f.clone()), point)
+            .is_some()
+        {
+            return Err(self.bad(
+                line,
+                format!(
+                    "a second row for model {model:?} at factor {f} (class {:?})",
+                    self.class
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// Checks the factor `f` of `line` (positive, one spelling) and records
+    /// it on first sight.
+    fn add_factor(&mut self, line: usize, f: &str) -> Result<()> {
+        let fv = self.number(line, f)?;
+        if fv <= 0.0 {
+            return Err(self.bad(line, format!("factor {f} is not a scale factor (> 0)")));
+        }
+        // One factor, one spelling: `0.5` and `0.50` would be two points.
+        match self.factors.iter().find(|x| x.0 == fv) {
+            Some(x) if x.1 != f => Err(self.bad(
+                line,
+                format!("factor {f} is written {} on an earlier line", x.1),
+            )),
+            Some(_) => Ok(()),
+            None => {
+                self.factors.push((fv, f.to_string()));
+                Ok(())
+            }
+        }
+    }
+
+    /// The value (a fraction, or empty) and interval (an ordered pair of
+    /// fractions) of `line`.
+    fn point<'r>(&self, line: usize, cell: &dyn Fn(usize) -> &'r str) -> Result<Point> {
+        let v = match cell(self.cols.value) {
+            "" => None,
+            s => {
+                let x = self.number(line, s)?;
+                if !(0.0..=1.0).contains(&x) {
+                    return Err(self.bad(
+                        line,
+                        format!("{} {x} is not a fraction in [0, 1]", self.metric.name()),
+                    ));
+                }
+                Some(x)
+            }
+        };
+        let interval = match self.cols.interval {
+            Some((ilo, ihi)) if !cell(ilo).is_empty() || !cell(ihi).is_empty() => {
+                let (lo, hi) = (self.number(line, cell(ilo))?, self.number(line, cell(ihi))?);
+                if !(0.0..=1.0).contains(&lo) || !(0.0..=1.0).contains(&hi) || lo > hi {
+                    return Err(self.bad(
+                        line,
+                        format!("interval [{lo}, {hi}] is not an ordered pair of fractions"),
+                    ));
+                }
+                Some([lo, hi])
+            }
+            _ => None,
+        };
+        Ok((v, interval))
+    }
+
+    /// The curves, factors ascending; an error when the class had no row.
+    fn finish(mut self) -> Result<SweepCurves> {
+        if self.models.is_empty() {
+            return Err(Error::format(
+                self.path,
+                format!("no rows for class {:?}", self.class),
+            ));
+        }
+        self.factors.sort_by(|x, y| x.0.total_cmp(&y.0));
+        let (models, factors, values) = (&self.models, &self.factors, &self.values);
+        let point = |m: &String, f: &String| values.get(&(m.clone(), f.clone()));
+        let per_model = |g: &dyn Fn(Option<&Point>) -> _| -> Vec<Vec<_>> {
+            models
+                .iter()
+                .map(|m| factors.iter().map(|(_, f)| g(point(m, f))).collect())
+                .collect()
+        };
+        let undefined = per_model(&|p| matches!(p, Some((None, _))));
+        let intervals = self.cols.interval.map(|_| {
+            models
+                .iter()
+                .map(|m| {
+                    factors
+                        .iter()
+                        .map(|(_, f)| point(m, f).and_then(|p| p.1))
+                        .collect()
+                })
+                .collect()
+        });
+        let curves = models
+            .iter()
+            .map(|m| {
+                let vals = factors
+                    .iter()
+                    .map(|(_, f)| point(m, f).and_then(|p| p.0))
+                    .collect();
+                (m.clone(), vals)
+            })
+            .collect();
+        Ok(SweepCurves {
+            factors: self.factors,
+            models: curves,
+            undefined,
+            intervals,
+        })
+    }
+}
+
 /// Reads the curves of `metric` for `class` (`mean` for the mean row) from
 /// a sweep CSV, refusing impossible or contradictory rows with the line
 /// named: a factor that is not positive, one factor spelt two ways, a value
@@ -235,144 +443,19 @@ pub fn read_sweep_curves(path: &Path, metric: CurveMeasure, class: &str) -> Resu
         .from_reader(crate::io::LineLimited::new(file, crate::io::MAX_CSV_LINE));
     let csv_err = |e| crate::text::csv_error(path, e);
     let header = reader.headers().map_err(csv_err)?.clone();
-    let col = |n: &str| {
-        header.iter().position(|h| h == n).ok_or_else(|| {
-            Error::format(
-                path,
-                format!("no column `{n}` (expected a `sweep --out` CSV)"),
-            )
-        })
+    let mut curves = CurveReader {
+        path,
+        metric,
+        class,
+        cols: CurveColumns::find(&header, path, metric)?,
+        factors: Vec::new(),
+        models: Vec::new(),
+        values: Default::default(),
     };
-    let (im, ifac, icl, ival) = (
-        col("model")?,
-        col("factor")?,
-        col("class")?,
-        col(metric.name())?,
-    );
-    let interval_cols = match (
-        header
-            .iter()
-            .position(|h| h == format!("{}_lo", metric.name())),
-        header
-            .iter()
-            .position(|h| h == format!("{}_hi", metric.name())),
-    ) {
-        (Some(lo), Some(hi)) => Some((lo, hi)),
-        _ => None,
-    };
-    let bad = |line: usize, what: String| Error::format(path, format!("line {line}: {what}"));
-    let number = |line: usize, s: &str| {
-        s.parse::<f64>()
-            .ok()
-            .filter(|v| v.is_finite())
-            .ok_or_else(|| bad(line, format!("{s:?} is not a number")))
-    };
-    let mut factors: Vec<(f64, String)> = Vec::new();
-    let mut models: Vec<String> = Vec::new();
-    type Point = (Option<f64>, Option<[f64; 2]>);
-    let mut values: std::collections::BTreeMap<(String, String), Point> = Default::default();
     for (i, rec) in reader.records().enumerate() {
-        let r = rec.map_err(csv_err)?;
-        let line = i + 2;
-        let cell = |k: usize| crate::report::cell_text(r.get(k).unwrap_or(""));
-        if cell(icl) != class {
-            continue;
-        }
-        let f = cell(ifac).to_string();
-        let fv = number(line, &f)?;
-        if fv <= 0.0 {
-            return Err(bad(line, format!("factor {f} is not a scale factor (> 0)")));
-        }
-        // One factor, one spelling: `0.5` and `0.50` would be two points.
-        match factors.iter().find(|x| x.0 == fv) {
-            Some(x) if x.1 != f => {
-                return Err(bad(
-                    line,
-                    format!("factor {f} is written {} on an earlier line", x.1),
-                ));
-            }
-            Some(_) => {}
-            None => factors.push((fv, f.clone())),
-        }
-        let model = cell(im).to_string();
-        if !models.contains(&model) {
-            models.push(model.clone());
-        }
-        let v = match cell(ival) {
-            "" => None,
-            s => {
-                let x = number(line, s)?;
-                if !(0.0..=1.0).contains(&x) {
-                    return Err(bad(
-                        line,
-                        format!("{} {x} is not a fraction in [0, 1]", metric.name()),
-                    ));
-                }
-                Some(x)
-            }
-        };
-        let interval = match interval_cols {
-            Some((ilo, ihi)) if !cell(ilo).is_empty() || !cell(ihi).is_empty() => {
-                let (lo, hi) = (number(line, cell(ilo))?, number(line, cell(ihi))?);
-                if !(0.0..=1.0).contains(&lo) || !(0.0..=1.0).contains(&hi) || lo > hi {
-                    return Err(bad(
-                        line,
-                        format!("interval [{lo}, {hi}] is not an ordered pair of fractions"),
-                    ));
-                }
-                Some([lo, hi])
-            }
-            _ => None,
-        };
-        if values
-            .insert((model.clone(), f.clone()), (v, interval))
-            .is_some()
-        {
-            return Err(bad(
-                line,
-                format!("a second row for model {model:?} at factor {f} (class {class:?})"),
-            ));
-        }
+        curves.read_row(&rec.map_err(csv_err)?, i + 2)?;
     }
-    if models.is_empty() {
-        return Err(Error::format(path, format!("no rows for class {class:?}")));
-    }
-    factors.sort_by(|x, y| x.0.total_cmp(&y.0));
-    let point = |m: &String, f: &String| values.get(&(m.clone(), f.clone()));
-    let per_model = |g: &dyn Fn(Option<&Point>) -> _| -> Vec<Vec<_>> {
-        models
-            .iter()
-            .map(|m| factors.iter().map(|(_, f)| g(point(m, f))).collect())
-            .collect()
-    };
-    let undefined = per_model(&|p| matches!(p, Some((None, _))));
-    let intervals = interval_cols.map(|_| {
-        models
-            .iter()
-            .map(|m| {
-                factors
-                    .iter()
-                    .map(|(_, f)| point(m, f).and_then(|p| p.1))
-                    .collect()
-            })
-            .collect()
-    });
-    let curves = models
-        .iter()
-        .map(|m| {
-            let vals = factors
-                .iter()
-                .map(|(_, f)| point(m, f).and_then(|p| p.0))
-                .collect();
-            (m.clone(), vals)
-        })
-        .collect();
-    Ok(SweepCurves {
-        factors,
-        models: curves,
-        undefined,
-        intervals,
-    })
+    curves.finish()
 }
 
 /// A column name pgfplots accepts: spaces and braces become `_`.
