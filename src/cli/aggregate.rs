@@ -1,12 +1,12 @@
 //! `affmetrics aggregate FILE…`: the dataset summary from saved per-image CSVs.
 
 use std::collections::HashMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::Args;
 use serde_json::json;
 
-use affmetrics::per_image::{Layout, read_per_image_csv};
+use affmetrics::per_image::{ImageScores, Layout, read_per_image_csv};
 use affmetrics::report::RunInfo;
 use affmetrics::summary::Accumulator;
 
@@ -50,22 +50,24 @@ pub struct AggregateArgs {
     pub quiet: bool,
 }
 
-pub fn run(args: AggregateArgs) -> Result<(), CliError> {
-    args.worst.check()?;
-    let json = json_file(&args.output.json);
-    let outputs: Vec<&std::path::Path> = json.iter().map(PathBuf::as_path).collect();
-    let mut inputs: Vec<&std::path::Path> = args.files.iter().map(PathBuf::as_path).collect();
-    inputs.extend(args.classes.files());
-    check_outputs(&outputs, &inputs)?;
+/// The per-image files read and merged, in the order given.
+#[derive(Default)]
+struct Merged {
+    /// The merged counts (`None` without files).
+    acc: Option<Accumulator>,
+    /// The class names the files carry (legacy files carry none).
+    names_from_file: Option<Vec<String>>,
+    /// Every image's record, kept for the bootstrap and the worst list.
+    images: Vec<ImageScores>,
+    /// Each file's layout: `long` or `legacy`.
+    layouts: Vec<&'static str>,
+}
 
-    let mut acc: Option<Accumulator> = None;
-    let mut names_from_file: Option<Vec<String>> = None;
+/// Reads every file and merges its counts, refusing an image found twice
+/// and files that disagree on the classes or the measures.
+fn read_and_merge(args: &AggregateArgs, keep_images: bool) -> Result<Merged, CliError> {
+    let mut merged = Merged::default();
     let mut seen: HashMap<String, PathBuf> = HashMap::new();
-    let mut layouts = Vec::new();
-    let bootstrap = args.bootstrap.options()?;
-    let resampling = args.groups.resampling()?;
-    args.groups.require(bootstrap.is_some(), "--bootstrap N")?;
-    let mut images = Vec::new();
     for file in &args.files {
         let table = read_per_image_csv(file)?;
         for im in &table.images {
@@ -79,14 +81,14 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
             }
         }
         if let Some(names) = &table.class_names {
-            match &names_from_file {
+            match &merged.names_from_file {
                 Some(prev) if prev != names => {
                     return Err(CliError::Data(anyhow::anyhow!(
                         "{}: classes {names:?} differ from {prev:?} in the earlier files",
                         file.display()
                     )));
                 }
-                _ => names_from_file = Some(names.clone()),
+                _ => merged.names_from_file = Some(names.clone()),
             }
         }
         let mut part = Accumulator::new(table.classes, table.metrics);
@@ -96,37 +98,60 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
         let part = table
             .accumulate_into(part)
             .map_err(|e| CliError::Data(anyhow::anyhow!("{}: {e}", file.display())))?;
-        if bootstrap.is_some() || args.worst.worst.is_some() {
-            images.extend(table.images.iter().cloned());
+        if keep_images {
+            merged.images.extend(table.images.iter().cloned());
         }
-        match &mut acc {
-            None => acc = Some(part),
-            Some(a) => {
-                if a.confusion().classes() != part.confusion().classes() {
-                    return Err(CliError::Data(anyhow::anyhow!(
-                        "{}: {} classes, the earlier files have {}",
-                        file.display(),
-                        part.confusion().classes(),
-                        a.confusion().classes()
-                    )));
-                }
-                if a.metrics() != part.metrics() {
-                    return Err(CliError::Data(anyhow::anyhow!(
-                        "{}: holds {} but the earlier files hold {}",
-                        file.display(),
-                        describe(part.metrics()),
-                        describe(a.metrics())
-                    )));
-                }
-                a.merge(&part)
-                    .map_err(|e| CliError::Data(anyhow::anyhow!("{}: {e}", file.display())))?;
-            }
+        match &mut merged.acc {
+            None => merged.acc = Some(part),
+            Some(a) => merge_part(a, &part, file)?,
         }
-        layouts.push(match table.layout {
+        merged.layouts.push(match table.layout {
             Layout::Long => "long",
             Layout::Legacy => "legacy",
         });
     }
+    Ok(merged)
+}
+
+/// Merges one file's counts into those of the earlier files.
+fn merge_part(a: &mut Accumulator, part: &Accumulator, file: &Path) -> Result<(), CliError> {
+    if a.confusion().classes() != part.confusion().classes() {
+        return Err(CliError::Data(anyhow::anyhow!(
+            "{}: {} classes, the earlier files have {}",
+            file.display(),
+            part.confusion().classes(),
+            a.confusion().classes()
+        )));
+    }
+    if a.metrics() != part.metrics() {
+        return Err(CliError::Data(anyhow::anyhow!(
+            "{}: holds {} but the earlier files hold {}",
+            file.display(),
+            describe(part.metrics()),
+            describe(a.metrics())
+        )));
+    }
+    a.merge(part)
+        .map_err(|e| CliError::Data(anyhow::anyhow!("{}: {e}", file.display())))
+}
+
+pub fn run(args: AggregateArgs) -> Result<(), CliError> {
+    args.worst.check()?;
+    let json = json_file(&args.output.json);
+    let outputs: Vec<&std::path::Path> = json.iter().map(PathBuf::as_path).collect();
+    let mut inputs: Vec<&std::path::Path> = args.files.iter().map(PathBuf::as_path).collect();
+    inputs.extend(args.classes.files());
+    check_outputs(&outputs, &inputs)?;
+
+    let bootstrap = args.bootstrap.options()?;
+    let resampling = args.groups.resampling()?;
+    args.groups.require(bootstrap.is_some(), "--bootstrap N")?;
+    let Merged {
+        acc,
+        names_from_file,
+        images,
+        layouts,
+    } = read_and_merge(&args, bootstrap.is_some() || args.worst.worst.is_some())?;
     let acc = acc.ok_or_else(|| usage("no input files"))?;
     let n = acc.confusion().classes();
     let classes = args
