@@ -189,23 +189,94 @@ pub fn draw_each<T: Send>(
         .collect()
 }
 
+/// `--only-worst N`: N within the limit, and at most one `--class`.
+fn check_only_worst(args: &OverlayArgs) -> Result<(), CliError> {
+    let Some(n) = args.only_worst else {
+        return Ok(());
+    };
+    if !(1..=super::worst::MAX_WORST).contains(&n) {
+        return Err(usage(format!(
+            "--only-worst {n}: give a number of images between 1 and {}",
+            super::worst::MAX_WORST
+        )));
+    }
+    if args.class.len() > 1 {
+        return Err(usage(
+            "--only-worst ranks one class (or, without --class, the mean over the classes): give at most one --class",
+        ));
+    }
+    Ok(())
+}
+
+/// The overlays to draw and how.
+struct Drawing<'a> {
+    pairs: &'a [Pair],
+    images: Option<&'a BTreeMap<String, PathBuf>>,
+    evaluator: &'a Evaluator,
+    opts: &'a OverlayOptions,
+    /// With `--only-worst`: the ranked list, and what it ranks by.
+    ranked: Option<&'a (Vec<WorstImage>, String)>,
+}
+
+impl Drawing<'_> {
+    /// The file name of the overlay of image `key`.
+    fn file_of(&self, key: &str) -> String {
+        match self.ranked {
+            Some((list, _)) => ranked_name(list, key),
+            None => format!("{key}.png"),
+        }
+    }
+
+    /// Draws every overlay into `dir` in batches, stopping when
+    /// interrupted; `done` is called after each picture is written.
+    fn draw_into(&self, dir: &Path, done: &(dyn Fn() + Sync)) -> affmetrics::Result<()> {
+        for batch in self.pairs.chunks(BATCH) {
+            check_interrupt()?;
+            draw_each(
+                batch,
+                self.images,
+                self.evaluator,
+                self.opts,
+                |pair, picture| {
+                    let target = dir.join(self.file_of(&pair.key));
+                    let png = picture
+                        .to_png()
+                        .map_err(|e| affmetrics::Error::io(&target, e))?;
+                    affmetrics::io::write_in_temporary(|| {
+                        if let Some(dir) = target.parent() {
+                            std::fs::create_dir_all(dir)
+                                .map_err(|e| affmetrics::Error::io(dir, e))?;
+                        }
+                        affmetrics::io::write_atomic(&target, &png)
+                    })?;
+                    done();
+                    Ok(())
+                },
+            )?;
+        }
+        Ok(())
+    }
+
+    /// With `--only-worst`, writes the index of the ranked pictures into `dir`.
+    fn write_index(&self, dir: &Path) -> affmetrics::Result<()> {
+        match self.ranked {
+            Some((list, what)) => {
+                let index = dir.join(WORST_INDEX);
+                let csv = worst_index_csv(list, what, &|key| self.file_of(key));
+                affmetrics::io::write_in_temporary(|| {
+                    affmetrics::io::write_atomic(&index, csv.as_bytes())
+                })
+            }
+            None => Ok(()),
+        }
+    }
+}
+
 pub fn run(args: OverlayArgs) -> Result<(), CliError> {
     let classes = args.classes.class_set()?;
     args.input.check()?;
     let chosen = chosen_classes(&args.class, &classes)?;
-    if let Some(n) = args.only_worst {
-        if !(1..=super::worst::MAX_WORST).contains(&n) {
-            return Err(usage(format!(
-                "--only-worst {n}: give a number of images between 1 and {}",
-                super::worst::MAX_WORST
-            )));
-        }
-        if args.class.len() > 1 {
-            return Err(usage(
-                "--only-worst ranks one class (or, without --class, the mean over the classes): give at most one --class",
-            ));
-        }
-    }
+    check_only_worst(&args)?;
     let mut inputs: Vec<&Path> = vec![&args.pred_dir, &args.gt_dir];
     inputs.extend(args.images.as_deref());
     inputs.extend(args.classes.files().chain(args.labels.files()));
@@ -233,12 +304,6 @@ pub fn run(args: OverlayArgs) -> Result<(), CliError> {
         pairs.retain(|p| keys.contains(&p.key.as_str()));
         ranked = Some((list, what));
     }
-    let file_of = |key: &str| -> String {
-        match &ranked {
-            Some((list, _)) => ranked_name(list, key),
-            None => format!("{key}.png"),
-        }
-    };
     let images = match &args.images {
         Some(dir) => Some(images_of(
             &pairs,
@@ -253,46 +318,18 @@ pub fn run(args: OverlayArgs) -> Result<(), CliError> {
         chosen,
         side_by_side: args.side_by_side,
     };
+    let drawing = Drawing {
+        pairs: &pairs,
+        images: images.as_ref(),
+        evaluator: &evaluator,
+        opts: &opts,
+        ranked: ranked.as_ref(),
+    };
     let staging = Staging::new(&args.out)?;
     let bar = progress_bar(pairs.len() as u64, args.run.quiet, "drawing");
-    let result = pool.install(|| {
-        for batch in pairs.chunks(BATCH) {
-            check_interrupt()?;
-            draw_each(
-                batch,
-                images.as_ref(),
-                &evaluator,
-                &opts,
-                |pair, picture| {
-                    let target = staging.path().join(file_of(&pair.key));
-                    let png = picture
-                        .to_png()
-                        .map_err(|e| affmetrics::Error::io(&target, e))?;
-                    affmetrics::io::write_in_temporary(|| {
-                        if let Some(dir) = target.parent() {
-                            std::fs::create_dir_all(dir)
-                                .map_err(|e| affmetrics::Error::io(dir, e))?;
-                        }
-                        affmetrics::io::write_atomic(&target, &png)
-                    })?;
-                    bar.inc(1);
-                    Ok(())
-                },
-            )?;
-        }
-        Ok::<(), affmetrics::Error>(())
-    });
+    let result = pool.install(|| drawing.draw_into(staging.path(), &|| bar.inc(1)));
     bar.finish_and_clear();
-    let result = result.and_then(|()| match &ranked {
-        Some((list, what)) => {
-            let index = staging.path().join(WORST_INDEX);
-            let csv = worst_index_csv(list, what, &file_of);
-            affmetrics::io::write_in_temporary(|| {
-                affmetrics::io::write_atomic(&index, csv.as_bytes())
-            })
-        }
-        None => Ok(()),
-    });
+    let result = result.and_then(|()| drawing.write_index(staging.path()));
     if let Err(e) = result.and_then(|()| check_interrupt()) {
         staging.abandon();
         return Err(e.into());
