@@ -171,11 +171,9 @@ fn check_fwb(path: &Path, line: u64, col: &str, v: f64) -> Result<f64> {
 
 const LEGACY_FIELDS: [&str; 9] = ["TP", "FP", "FN", "TN", "IOU", "TPw", "FPw", "FNw", "FWB"];
 
-fn read_legacy<R: std::io::Read>(
-    path: &Path,
-    headers: &csv::StringRecord,
-    mut reader: csv::Reader<crate::io::LineLimited<R>>,
-) -> Result<PerImageTable> {
+/// The number of classes of a legacy header (`Image`, then `TP0..FWB0`,
+/// `TP1..`), refusing a header that is not one.
+fn legacy_classes(path: &Path, headers: &csv::StringRecord) -> Result<usize> {
     let n = headers.len().saturating_sub(1);
     if n == 0 || n % 9 != 0 {
         return Err(Error::format(
@@ -199,6 +197,15 @@ fn read_legacy<R: std::io::Read>(
             }
         }
     }
+    Ok(classes)
+}
+
+fn read_legacy<R: std::io::Read>(
+    path: &Path,
+    headers: &csv::StringRecord,
+    mut reader: csv::Reader<crate::io::LineLimited<R>>,
+) -> Result<PerImageTable> {
+    let classes = legacy_classes(path, headers)?;
     let mut images = Vec::new();
     let (mut any_counts, mut any_fwb) = (false, false);
     for (row, rec) in reader.records().enumerate() {
@@ -214,65 +221,10 @@ fn read_legacy<R: std::io::Read>(
                 ),
             ));
         }
-        let mut counts = Vec::with_capacity(classes);
-        let mut fwb = Vec::with_capacity(classes);
-        // Classes whose four counts are -1 ("not computed").
-        let mut without_counts = Vec::new();
-        for c in 0..classes {
-            let cell = |i: usize| &rec[1 + 9 * c + i];
-            let col = |i: usize| format!("{}{c}", LEGACY_FIELDS[i]);
-            let raw: Vec<f64> = (0..4)
-                .map(|i| parse_float(path, line, &col(i), cell(i)))
-                .collect::<Result<_>>()?;
-            if raw.iter().all(|&v| v == -1.0) {
-                without_counts.push(c);
-            } else {
-                let k: Vec<u64> = (0..4)
-                    .map(|i| parse_count(path, line, &col(i), cell(i)))
-                    .collect::<Result<_>>()?;
-                counts.push(ClassCounts {
-                    tp: k[0],
-                    fp: k[1],
-                    fn_: k[2],
-                    tn: k[3],
-                });
-            }
-            let f = parse_float(path, line, &col(8), cell(8))?;
-            fwb.push(if f == -1.0 {
-                None
-            } else {
-                any_fwb = true;
-                Some(check_fwb(path, line, &col(8), f)?)
-            });
-        }
-        // -1 counts mean "J not computed": for every class or for none. A
-        // class with -1 next to classes with counts would silently vanish
-        // from the means, so it is refused, named.
-        if !without_counts.is_empty() && without_counts.len() != classes {
-            let named: Vec<String> = without_counts
-                .iter()
-                .map(|c| format!("class {c} (TP{c}..TN{c})"))
-                .collect();
-            return Err(Error::format(
-                path,
-                format!(
-                    "line {line}: {} -1 (not computed) while other classes have counts; \
-                     a class either has counts on every row or the file has none",
-                    if named.len() == 1 {
-                        format!("{} is", named[0])
-                    } else {
-                        format!("{} are", named.join(", "))
-                    }
-                ),
-            ));
-        }
-        let has_counts = without_counts.is_empty();
-        any_counts |= has_counts;
-        images.push(ImageScores {
-            key: crate::report::cell_text(&rec[0]).to_string(),
-            counts: has_counts.then_some(counts),
-            fwb: Some(fwb),
-        });
+        let (image, has_fwb) = legacy_image(path, line, &rec, classes)?;
+        any_counts |= image.counts.is_some();
+        any_fwb |= has_fwb;
+        images.push(image);
     }
     finish_table(
         path,
@@ -285,11 +237,82 @@ fn read_legacy<R: std::io::Read>(
     )
 }
 
-fn read_long<R: std::io::Read>(
+/// The record of one legacy row (file line `line`) and whether it holds an
+/// F-beta value (not -1).
+fn legacy_image(
+    path: &Path,
+    line: u64,
+    rec: &csv::StringRecord,
+    classes: usize,
+) -> Result<(ImageScores, bool)> {
+    let mut any_fwb = false;
+    let mut counts = Vec::with_capacity(classes);
+    let mut fwb = Vec::with_capacity(classes);
+    // Classes whose four counts are -1 ("not computed").
+    let mut without_counts = Vec::new();
+    for c in 0..classes {
+        let cell = |i: usize| &rec[1 + 9 * c + i];
+        let col = |i: usize| format!("{}{c}", LEGACY_FIELDS[i]);
+        let raw: Vec<f64> = (0..4)
+            .map(|i| parse_float(path, line, &col(i), cell(i)))
+            .collect::<Result<_>>()?;
+        if raw.iter().all(|&v| v == -1.0) {
+            without_counts.push(c);
+        } else {
+            let k: Vec<u64> = (0..4)
+                .map(|i| parse_count(path, line, &col(i), cell(i)))
+                .collect::<Result<_>>()?;
+            counts.push(ClassCounts {
+                tp: k[0],
+                fp: k[1],
+                fn_: k[2],
+                tn: k[3],
+            });
+        }
+        let f = parse_float(path, line, &col(8), cell(8))?;
+        fwb.push(if f == -1.0 {
+            None
+        } else {
+            any_fwb = true;
+            Some(check_fwb(path, line, &col(8), f)?)
+        });
+    }
+    // -1 counts mean "J not computed": for every class or for none. A
+    // class with -1 next to classes with counts would silently vanish
+    // from the means, so it is refused, named.
+    if !without_counts.is_empty() && without_counts.len() != classes {
+        let named: Vec<String> = without_counts
+            .iter()
+            .map(|c| format!("class {c} (TP{c}..TN{c})"))
+            .collect();
+        return Err(Error::format(
+            path,
+            format!(
+                "line {line}: {} -1 (not computed) while other classes have counts; \
+                 a class either has counts on every row or the file has none",
+                if named.len() == 1 {
+                    format!("{} is", named[0])
+                } else {
+                    format!("{} are", named.join(", "))
+                }
+            ),
+        ));
+    }
+    let has_counts = without_counts.is_empty();
+    let image = ImageScores {
+        key: crate::report::cell_text(&rec[0]).to_string(),
+        counts: has_counts.then_some(counts),
+        fwb: Some(fwb),
+    };
+    Ok((image, any_fwb))
+}
+
+/// The rows of a long-layout CSV, each checked on its own.
+fn read_long_rows<R: std::io::Read>(
     path: &Path,
     headers: &csv::StringRecord,
     mut reader: csv::Reader<crate::io::LineLimited<R>>,
-) -> Result<PerImageTable> {
+) -> Result<Vec<LongRow>> {
     let col = |name: &str| headers.iter().position(|h| h == name);
     let need = |name: &str| {
         col(name).ok_or_else(|| Error::format(path, format!("missing column `{name}`")))
@@ -335,8 +358,13 @@ fn read_long<R: std::io::Read>(
             line,
         });
     }
-    // Class order: the order of the first image's rows; every image has one
-    // row per class, consecutive, in that order.
+    Ok(rows)
+}
+
+/// The class order of a long-layout CSV: the order of the first image's
+/// rows, each class once.
+fn long_class_names(path: &Path, rows: &[LongRow]) -> Result<Vec<String>> {
+    // Every image has one row per class, consecutive, in that order.
     let names: Vec<String> = match rows.first() {
         Some(first) => rows
             .iter()
@@ -356,6 +384,16 @@ fn read_long<R: std::io::Read>(
             ));
         }
     }
+    Ok(names)
+}
+
+fn read_long<R: std::io::Read>(
+    path: &Path,
+    headers: &csv::StringRecord,
+    reader: csv::Reader<crate::io::LineLimited<R>>,
+) -> Result<PerImageTable> {
+    let rows = read_long_rows(path, headers, reader)?;
+    let names = long_class_names(path, &rows)?;
     let classes = names.len();
     if classes > 0 && rows.len() % classes != 0 {
         return Err(Error::format(
