@@ -106,6 +106,20 @@ pub(super) struct Layout {
     height: i32,
 }
 
+impl Layout {
+    /// The left edge of grid column `j` (`j` = the number of columns: the
+    /// grid's right edge).
+    fn x(&self, j: usize) -> i32 {
+        self.left + (j as f64 * self.cell).round() as i32
+    }
+
+    /// The top edge of grid row `i` (`i` = the number of rows: the grid's
+    /// bottom edge).
+    fn y(&self, i: usize) -> i32 {
+        self.top + (i as f64 * self.cell).round() as i32
+    }
+}
+
 /// The colour of fraction `t` (0 white, 1 the palette's blue).
 pub(super) fn shade(t: f64) -> RGBColor {
     let t = t.clamp(0.0, 1.0);
@@ -247,10 +261,36 @@ impl Picture for Heatmap<'_> {
         theme: &Theme,
     ) -> DrawResult<DB> {
         root.fill(&WHITE)?;
+        self.paint_cells(l, root, theme)?;
         let t = self.table;
-        let (nr, nc) = (t.rows.len(), t.columns.len());
-        let x = |j: usize| l.left + (j as f64 * l.cell).round() as i32;
-        let y = |i: usize| l.top + (i as f64 * l.cell).round() as i32;
+        let (right, bottom) = (l.x(t.columns.len()), l.y(t.rows.len()));
+        let frame = AXIS.stroke_width(theme.frame_width);
+        root.draw(&Rectangle::new([(l.left, l.top), (right, bottom)], frame))?;
+        self.paint_labels(l, root, theme, bottom)?;
+        self.paint_axis_names(l, root, theme, (right, bottom))?;
+        self.paint_bar(l, root, theme, (l.top, bottom))
+    }
+
+    fn tex(&self, opts: &PlotOptions, target: &Target) -> String {
+        self.tex_document(opts, target)
+    }
+}
+
+impl Heatmap<'_> {
+    fn title(&self) -> Option<String> {
+        self.title.clone().filter(|t| !t.is_empty())
+    }
+
+    /// The cells: shaded by their share, hatched grey where undefined,
+    /// with their values when they fit.
+    fn paint_cells<DB: DrawingBackend>(
+        &self,
+        l: &Layout,
+        root: &DrawingArea<DB, Shift>,
+        theme: &Theme,
+    ) -> DrawResult<DB> {
+        let t = self.table;
+        let (x, y) = (|j| l.x(j), |i| l.y(i));
         let value_font = {
             let widest = t
                 .cells
@@ -292,12 +332,21 @@ impl Picture for Heatmap<'_> {
                 }
             }
         }
-        let frame = AXIS.stroke_width(theme.frame_width);
-        let (right, bottom) = (x(nc), y(nr));
-        root.draw(&Rectangle::new([(l.left, l.top), (right, bottom)], frame))?;
+        Ok(())
+    }
+
+    /// The row labels, right-aligned before their ticks, and the column
+    /// labels below theirs (the grid ends at `bottom`).
+    fn paint_labels<DB: DrawingBackend>(
+        &self,
+        l: &Layout,
+        root: &DrawingArea<DB, Shift>,
+        theme: &Theme,
+        bottom: i32,
+    ) -> DrawResult<DB> {
+        let (x, y) = (|j| l.x(j), |i| l.y(i));
         let tick = AXIS.stroke_width(theme.frame_width);
         let (tl, gap) = (theme.tick_len, theme.pad / 2);
-        // Row labels, right-aligned before their ticks.
         for (i, lines) in l.rows.lines.iter().enumerate() {
             let cy = (y(i) + y(i + 1)) / 2;
             root.draw(&PathElement::new(
@@ -307,7 +356,6 @@ impl Picture for Heatmap<'_> {
             let place = Place::new((l.left - tl - gap, cy), HPos::Right, VPos::Center);
             theme.text(root, &lines[0], l.rows.font, place)?;
         }
-        // Column labels below their ticks.
         for (j, lines) in l.cols.lines.iter().enumerate() {
             let cx = (x(j) + x(j + 1)) / 2;
             root.draw(&PathElement::new(
@@ -330,7 +378,18 @@ impl Picture for Heatmap<'_> {
                 )?;
             }
         }
-        // Axis names.
+        Ok(())
+    }
+
+    /// The axis names (Annotation, Prediction) and the title, around the
+    /// grid that ends at `(right, bottom)`.
+    fn paint_axis_names<DB: DrawingBackend>(
+        &self,
+        l: &Layout,
+        root: &DrawingArea<DB, Shift>,
+        theme: &Theme,
+        (right, bottom): (i32, i32),
+    ) -> DrawResult<DB> {
         let font = theme.label_font;
         let mid_y = (l.top + bottom) / 2;
         let x_label = (l.left - l.rows.extent - theme.tick_len - theme.pad / 2 - theme.pad)
@@ -349,17 +408,7 @@ impl Picture for Heatmap<'_> {
             let place = Place::new((l.width / 2, theme.margin), HPos::Center, VPos::Top);
             theme.text(root, &title, theme.title_font, place)?;
         }
-        self.paint_bar(l, root, theme, (l.top, bottom))
-    }
-
-    fn tex(&self, opts: &PlotOptions, target: &Target) -> String {
-        self.tex_document(opts, target)
-    }
-}
-
-impl Heatmap<'_> {
-    fn title(&self) -> Option<String> {
-        self.title.clone().filter(|t| !t.is_empty())
+        Ok(())
     }
 
     fn paint_bar<DB: DrawingBackend>(
