@@ -5,12 +5,12 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 use serde_json::{Value, json};
 
-use affmetrics::dataset::{Shard, fingerprint};
-use affmetrics::pair_directories;
+use affmetrics::dataset::{Pair, Shard, fingerprint};
 use affmetrics::sod::{
     SodAccumulator, SodCsvWriter, SodOptions, SodRun, SodSummary, curves_csv, sod_csv, sod_json,
     sod_table,
 };
+use affmetrics::{Pairing, pair_directories};
 
 use super::common::{
     CliError, FormatArg, InputArgs, OutputSink, Outputs, PairArgs, RunArgs, check_interrupt,
@@ -108,26 +108,19 @@ pub struct SodState {
 /// The `format` of a saved `sod` state.
 pub const SOD_STATE_FORMAT: &str = "affmetrics-sod-state-1";
 
-pub fn run(args: SodArgs) -> Result<(), CliError> {
-    args.input.check()?;
-    let (outputs, stdout_flag) = split_outputs(&[
-        ("--json", &args.json),
-        ("--per-image", &args.per_image),
-        ("--curves", &args.curves),
-        ("--save-state", &args.save_state),
-    ])?;
-    check_outputs(&outputs, &[&args.pred_dir, &args.gt_dir])?;
-    let opts = SodOptions {
+/// The measures' options from the command line.
+fn sod_options(args: &SodArgs) -> SodOptions {
+    SodOptions {
         gt_threshold: args.gt_threshold,
         normalize: !args.no_normalize,
         wfm_skip_empty: args.wfm_empty_gt == EmptyGt::Skip,
         ..SodOptions::default()
-    };
-    let pairing = pair_directories(
-        &args.pred_dir,
-        &args.gt_dir,
-        &args.pairing.options(args.input.hidden),
-    )?;
+    }
+}
+
+/// Warns (unless `-q`) of suffixes that matched no file and of unpaired
+/// files; returns the numbers of unpaired predictions and annotations.
+fn warn_unpaired(args: &SodArgs, pairing: &Pairing) -> (usize, usize) {
     let skipped = (pairing.unpaired_pred.len(), pairing.unpaired_gt.len());
     if !args.run.quiet {
         for what in &pairing.unmatched_suffixes {
@@ -140,7 +133,12 @@ pub fn run(args: SodArgs) -> Result<(), CliError> {
             );
         }
     }
-    let config = json!({
+    skipped
+}
+
+/// The run's `config` object of the JSON document and the saved state.
+fn run_config(args: &SodArgs, opts: &SodOptions, skipped: (usize, usize)) -> Value {
+    json!({
         "pred_dir": args.pred_dir,
         "gt_dir": args.gt_dir,
         "pred_suffix": args.pairing.pred_suffix,
@@ -153,14 +151,16 @@ pub fn run(args: SodArgs) -> Result<(), CliError> {
         "wfm_empty_gt": if opts.wfm_skip_empty { "skip" } else { "zero" },
         "unpaired": {"predictions": skipped.0, "annotations": skipped.1},
         "shard": args.shard.map(|s| s.to_string()),
-    });
-    let input_sha256 = fingerprint(&pairing.pairs)?;
-    let total_pairs = pairing.pairs.len();
-    let pairs = match args.shard {
-        Some(shard) => &pairing.pairs[shard.range(total_pairs)],
-        None => &pairing.pairs[..],
-    };
+    })
+}
 
+/// Scores `pairs`, writing the `--per-image` rows as they come; returns
+/// the accumulated measures and the (unfinished) per-image writer.
+fn score_pairs(
+    args: &SodArgs,
+    opts: SodOptions,
+    pairs: &[Pair],
+) -> Result<(SodAccumulator, Option<SodCsvWriter<OutputSink>>), CliError> {
     let mut per_image = match &args.per_image {
         Some(p) => Some(SodCsvWriter::new(OutputSink::create(p)?, opts.fm_beta2)?),
         None => None,
@@ -180,6 +180,33 @@ pub fn run(args: SodArgs) -> Result<(), CliError> {
     bar.finish_and_clear();
     let acc = acc?;
     check_interrupt()?;
+    Ok((acc, per_image))
+}
+
+pub fn run(args: SodArgs) -> Result<(), CliError> {
+    args.input.check()?;
+    let (outputs, stdout_flag) = split_outputs(&[
+        ("--json", &args.json),
+        ("--per-image", &args.per_image),
+        ("--curves", &args.curves),
+        ("--save-state", &args.save_state),
+    ])?;
+    check_outputs(&outputs, &[&args.pred_dir, &args.gt_dir])?;
+    let opts = sod_options(&args);
+    let pairing = pair_directories(
+        &args.pred_dir,
+        &args.gt_dir,
+        &args.pairing.options(args.input.hidden),
+    )?;
+    let skipped = warn_unpaired(&args, &pairing);
+    let config = run_config(&args, &opts, skipped);
+    let input_sha256 = fingerprint(&pairing.pairs)?;
+    let total_pairs = pairing.pairs.len();
+    let pairs = match args.shard {
+        Some(shard) => &pairing.pairs[shard.range(total_pairs)],
+        None => &pairing.pairs[..],
+    };
+    let (acc, per_image) = score_pairs(&args, opts, pairs)?;
     let state = SodState {
         format: SOD_STATE_FORMAT.into(),
         options: opts,
