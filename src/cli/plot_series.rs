@@ -47,6 +47,11 @@ pub fn class_series(
     test_set: Option<&str>,
     intervals: bool,
 ) -> Result<(Vec<String>, Vec<Series>), CliError> {
+    let wanted = Wanted {
+        metric,
+        test_set,
+        intervals,
+    };
     let mut groups: Vec<String> = Vec::new();
     let mut runs: Vec<RunValues> = Vec::new();
     for (name, input) in inputs {
@@ -54,101 +59,140 @@ pub fn class_series(
         let is_table = affmetrics::compare::is_compare_json(&text)
             .map_err(|e| data_err(input, format!("not valid JSON: {e}")))?;
         if is_table {
-            if intervals {
-                return Err(data_err(
-                    input,
-                    "a compare table carries no intervals; for --intervals give the summary JSONs of `score --bootstrap` runs",
-                ));
-            }
-            if let Some(name) = name {
-                return Err(data_err(
-                    input,
-                    format!(
-                        "is a compare table, which names its own models: {name}= would name one model of several (give the file alone)"
-                    ),
-                ));
-            }
-            let table = affmetrics::compare::parse_compare_json(input, &text)?;
-            let group = table.group(test_set).map_err(|e| data_err(input, e))?;
-            let rows = table
-                .cells_of(group, metric)
-                .map_err(|e| data_err(input, e))?;
-            let cell_value = |c: Option<&affmetrics::compare::Cell>| match c {
-                Some(c) if !c.absent => percent(c.value),
-                _ => Value::Absent,
-            };
-            for (model, cells) in rows {
-                let (last, per_class) = cells.split_last().unwrap_or((&None, &[]));
-                runs.push(RunValues {
-                    model,
-                    classes: table
-                        .classes
-                        .iter()
-                        .zip(per_class)
-                        .map(|(n, c)| (n.clone(), cell_value(*c), None))
-                        .collect(),
-                    average: (cell_value(*last), None),
-                });
-            }
-            merge_groups(&mut groups, &table.classes);
+            let (table_runs, classes) = compare_table_runs(input, &text, name.as_deref(), &wanted)?;
+            runs.extend(table_runs);
+            merge_groups(&mut groups, &classes);
         } else {
-            let summary = affmetrics::summary::parse_summary_json(input, &text)?.summary;
-            let fg: Vec<_> = summary.classes.iter().filter(|c| !c.background).collect();
-            let run = RunValues {
-                model: name.clone().unwrap_or_else(|| file_label(input)),
-                classes: fg
-                    .iter()
-                    .map(|c| {
-                        let iv = percent_interval(c.interval(metric));
-                        (c.name.clone(), percent(c.value(metric)), iv)
-                    })
-                    .collect(),
-                average: (
-                    percent(summary.mean.value(metric)),
-                    percent_interval(summary.mean.interval(metric)),
-                ),
-            };
-            if intervals && run.average.1.is_none() && run.classes.iter().all(|c| c.2.is_none()) {
-                return Err(data_err(
-                    input,
-                    format!(
-                        "no {} intervals (`{}_ci` keys): --intervals needs the summary of a `score --bootstrap N` run",
-                        metric.name(),
-                        metric.name()
-                    ),
-                ));
-            }
-            let names: Vec<String> = fg.iter().map(|c| c.name.clone()).collect();
+            let (run, names) = summary_run(input, &text, name.as_deref(), &wanted)?;
             merge_groups(&mut groups, &names);
             runs.push(run);
         }
     }
     let series = runs
         .into_iter()
-        .map(|r| {
-            let mut values: Vec<Value> = Vec::with_capacity(groups.len() + 1);
-            let mut ivs: Vec<Option<[f64; 2]>> = Vec::with_capacity(groups.len() + 1);
-            for g in &groups {
-                match r.classes.iter().find(|c| &c.0 == g) {
-                    Some((_, v, iv)) => {
-                        values.push(*v);
-                        ivs.push(*iv);
-                    }
-                    None => {
-                        values.push(Value::Absent);
-                        ivs.push(None);
-                    }
-                }
-            }
-            values.push(r.average.0);
-            ivs.push(r.average.1);
-            let s = Series::new(r.model, values);
-            if intervals { s.with_intervals(ivs) } else { s }
-        })
+        .map(|r| series_of(r, &groups, intervals))
         .collect();
     let mut labels = groups;
     labels.push("average".to_string());
     Ok((labels, series))
+}
+
+/// What the series show: the measure, the compare table's test set, and
+/// whether intervals are drawn.
+struct Wanted<'a> {
+    metric: Metric,
+    test_set: Option<&'a str>,
+    intervals: bool,
+}
+
+/// The runs of a compare JSON `input` (`text`), and its classes.
+fn compare_table_runs(
+    input: &Path,
+    text: &str,
+    name: Option<&str>,
+    wanted: &Wanted,
+) -> Result<(Vec<RunValues>, Vec<String>), CliError> {
+    if wanted.intervals {
+        return Err(data_err(
+            input,
+            "a compare table carries no intervals; for --intervals give the summary JSONs of `score --bootstrap` runs",
+        ));
+    }
+    if let Some(name) = name {
+        return Err(data_err(
+            input,
+            format!(
+                "is a compare table, which names its own models: {name}= would name one model of several (give the file alone)"
+            ),
+        ));
+    }
+    let table = affmetrics::compare::parse_compare_json(input, text)?;
+    let group = table
+        .group(wanted.test_set)
+        .map_err(|e| data_err(input, e))?;
+    let rows = table
+        .cells_of(group, wanted.metric)
+        .map_err(|e| data_err(input, e))?;
+    let cell_value = |c: Option<&affmetrics::compare::Cell>| match c {
+        Some(c) if !c.absent => percent(c.value),
+        _ => Value::Absent,
+    };
+    let mut runs = Vec::new();
+    for (model, cells) in rows {
+        let (last, per_class) = cells.split_last().unwrap_or((&None, &[]));
+        runs.push(RunValues {
+            model,
+            classes: table
+                .classes
+                .iter()
+                .zip(per_class)
+                .map(|(n, c)| (n.clone(), cell_value(*c), None))
+                .collect(),
+            average: (cell_value(*last), None),
+        });
+    }
+    Ok((runs, table.classes.clone()))
+}
+
+/// The run of a summary JSON `input` (`text`), and its foreground classes.
+fn summary_run(
+    input: &Path,
+    text: &str,
+    name: Option<&str>,
+    wanted: &Wanted,
+) -> Result<(RunValues, Vec<String>), CliError> {
+    let metric = wanted.metric;
+    let summary = affmetrics::summary::parse_summary_json(input, text)?.summary;
+    let fg: Vec<_> = summary.classes.iter().filter(|c| !c.background).collect();
+    let run = RunValues {
+        model: name.map_or_else(|| file_label(input), str::to_string),
+        classes: fg
+            .iter()
+            .map(|c| {
+                let iv = percent_interval(c.interval(metric));
+                (c.name.clone(), percent(c.value(metric)), iv)
+            })
+            .collect(),
+        average: (
+            percent(summary.mean.value(metric)),
+            percent_interval(summary.mean.interval(metric)),
+        ),
+    };
+    if wanted.intervals && run.average.1.is_none() && run.classes.iter().all(|c| c.2.is_none()) {
+        return Err(data_err(
+            input,
+            format!(
+                "no {} intervals (`{}_ci` keys): --intervals needs the summary of a `score --bootstrap N` run",
+                metric.name(),
+                metric.name()
+            ),
+        ));
+    }
+    let names: Vec<String> = fg.iter().map(|c| c.name.clone()).collect();
+    Ok((run, names))
+}
+
+/// A run's series over `groups` (absent where it has no such class), then
+/// its average.
+fn series_of(r: RunValues, groups: &[String], intervals: bool) -> Series {
+    let mut values: Vec<Value> = Vec::with_capacity(groups.len() + 1);
+    let mut ivs: Vec<Option<[f64; 2]>> = Vec::with_capacity(groups.len() + 1);
+    for g in groups {
+        match r.classes.iter().find(|c| &c.0 == g) {
+            Some((_, v, iv)) => {
+                values.push(*v);
+                ivs.push(*iv);
+            }
+            None => {
+                values.push(Value::Absent);
+                ivs.push(None);
+            }
+        }
+    }
+    values.push(r.average.0);
+    ivs.push(r.average.1);
+    let s = Series::new(r.model, values);
+    if intervals { s.with_intervals(ivs) } else { s }
 }
 
 /// Adds classes not yet in `groups`, keeping the order of first appearance.
