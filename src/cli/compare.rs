@@ -194,7 +194,9 @@ pub fn load_summary(
     Ok((summary, None, Some((table.images, set))))
 }
 
-pub fn run(args: CompareArgs) -> Result<(), CliError> {
+/// The measures of `--metrics` (each once, in the order given) and the
+/// one `--overall` ranks by.
+fn chosen_metrics(args: &CompareArgs) -> Result<(Vec<Metric>, Metric), CliError> {
     let mut metrics: Vec<Metric> = Vec::new();
     for m in args.metrics.iter().map(|&m| Metric::from(m)) {
         if !metrics.contains(&m) {
@@ -209,16 +211,11 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
         None if metrics.contains(&Metric::Jaccard) => Metric::Jaccard,
         None => metrics[0],
     };
-    let specs = args
-        .runs
-        .iter()
-        .map(|s| parse_run(s))
-        .collect::<Result<Vec<_>, _>>()?;
-    let json = json_file(&args.json);
-    let outputs: Vec<&Path> = json.iter().map(PathBuf::as_path).collect();
-    let mut inputs: Vec<&Path> = specs.iter().map(|s| s.2.as_path()).collect();
-    inputs.extend(args.classes.files());
-    check_outputs(&outputs, &inputs)?;
+    Ok((metrics, overall))
+}
+
+/// `--paired`: the level and the resample counts.
+fn check_paired(args: &CompareArgs) -> Result<(), CliError> {
     if args.paired && !(args.ci > 0.0 && args.ci < 1.0) {
         return Err(usage(format!(
             "--ci must lie strictly between 0 and 1, not {}",
@@ -231,6 +228,16 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
         check_resamples("--bootstrap", args.bootstrap, false)?;
         check_resamples("--permutation", args.permutation, true)?;
     }
+    Ok(())
+}
+
+/// Loads every run (each model and test set once), warning of the
+/// measures a run lacks; with the per-image values of each.
+fn load_runs(
+    args: &CompareArgs,
+    specs: Vec<(String, String, PathBuf)>,
+    metrics: &[Metric],
+) -> Result<(Vec<Run>, Vec<PerImage>), CliError> {
     let mut runs = Vec::new();
     let mut per_image: Vec<PerImage> = Vec::new();
     for (model, test_set, path) in specs {
@@ -248,7 +255,7 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
             )));
         }
         per_image.push(images);
-        for m in &metrics {
+        for m in metrics {
             let has = match m {
                 Metric::Fwb => summary.metrics.fwb,
                 _ => summary.metrics.jaccard,
@@ -269,6 +276,23 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
             input_sha256,
         });
     }
+    Ok((runs, per_image))
+}
+
+pub fn run(args: CompareArgs) -> Result<(), CliError> {
+    let (metrics, overall) = chosen_metrics(&args)?;
+    let specs = args
+        .runs
+        .iter()
+        .map(|s| parse_run(s))
+        .collect::<Result<Vec<_>, _>>()?;
+    let json = json_file(&args.json);
+    let outputs: Vec<&Path> = json.iter().map(PathBuf::as_path).collect();
+    let mut inputs: Vec<&Path> = specs.iter().map(|s| s.2.as_path()).collect();
+    inputs.extend(args.classes.files());
+    check_outputs(&outputs, &inputs)?;
+    check_paired(&args)?;
+    let (runs, per_image) = load_runs(&args, specs, &metrics)?;
     if !args.quiet {
         warn_on_different_test_sets(&runs);
     }
