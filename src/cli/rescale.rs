@@ -185,24 +185,30 @@ pub(super) fn check_out_dir(out: &Path, inputs: &[&Path], force: bool) -> Result
                 out.display()
             )));
         }
-        // With --force, files are replaced in place: a symbolic link inside
-        // OUT that leads into an input would make us overwrite the input.
-        for entry in walkdir::WalkDir::new(out).min_depth(1) {
-            let Ok(entry) = entry else { continue };
-            if !entry.path_is_symlink() {
-                continue;
-            }
-            let target = resolved(entry.path());
-            for input in inputs {
-                let i = resolved(input);
-                if target == i || target.starts_with(&i) || i.starts_with(&target) {
-                    return Err(usage(format!(
-                        "refusing to write into {}: it is a symbolic link to {}, inside the input {}",
-                        entry.path().display(),
-                        target.display(),
-                        input.display()
-                    )));
-                }
+        refuse_links_into_inputs(out, inputs)?;
+    }
+    Ok(())
+}
+
+/// With `--force`, files are replaced in place: a symbolic link inside
+/// `out` that leads into (or around) an input would make us overwrite the
+/// input, so it is refused.
+fn refuse_links_into_inputs(out: &Path, inputs: &[&Path]) -> Result<(), CliError> {
+    for entry in walkdir::WalkDir::new(out).min_depth(1) {
+        let Ok(entry) = entry else { continue };
+        if !entry.path_is_symlink() {
+            continue;
+        }
+        let target = resolved(entry.path());
+        for input in inputs {
+            let i = resolved(input);
+            if target == i || target.starts_with(&i) || i.starts_with(&target) {
+                return Err(usage(format!(
+                    "refusing to write into {}: it is a symbolic link to {}, inside the input {}",
+                    entry.path().display(),
+                    target.display(),
+                    input.display()
+                )));
             }
         }
     }
