@@ -415,22 +415,32 @@ fn mark_significant(
                 },
                 None => pc.mean(column.metric),
             };
-            let better = d.diff.value.is_some_and(|v| v > 0.0);
-            let test = match (d.p_bootstrap.is_some(), d.p_permutation.is_some()) {
-                (true, true) => "paired bootstrap + approximate randomisation (largest p)",
-                (false, true) => "approximate randomisation",
-                _ => "paired bootstrap",
-            };
-            let p_value = [d.p_bootstrap, d.p_permutation]
-                .into_iter()
-                .flatten()
-                .reduce(f64::max);
-            Ok(Some(affmetrics::compare::TestOutcome {
-                significant: better && d.significant(pc.alpha()) == Some(true),
-                p_value,
-                test: test.to_string(),
-                unit: pc.unit.clone(),
-            }))
+            Ok(Some(test_outcome(d, pc)))
         },
     )
+}
+
+/// The table's verdict on difference `d` of comparison `pc`: significant
+/// only when the best run is ahead, with the larger p-value when both tests
+/// ran.
+fn test_outcome(
+    d: &affmetrics::stats::Difference,
+    pc: &affmetrics::stats::PairedComparison,
+) -> affmetrics::compare::TestOutcome {
+    let better = d.diff.value.is_some_and(|v| v > 0.0);
+    let test = match (d.p_bootstrap.is_some(), d.p_permutation.is_some()) {
+        (true, true) => "paired bootstrap + approximate randomisation (largest p)",
+        (false, true) => "approximate randomisation",
+        _ => "paired bootstrap",
+    };
+    let p_value = [d.p_bootstrap, d.p_permutation]
+        .into_iter()
+        .flatten()
+        .reduce(f64::max);
+    affmetrics::compare::TestOutcome {
+        significant: better && d.significant(pc.alpha()) == Some(true),
+        p_value,
+        test: test.to_string(),
+        unit: pc.unit.clone(),
+    }
 }
