@@ -1,4 +1,4 @@
-//! How numbers, labels and reading errors are written as text: the small
+//! How numbers, labels, CSV cells and reading errors are written as text: the small
 //! conventions every renderer and reader shares, below all of them (it
 //! depends on nothing but the error type).
 
@@ -104,6 +104,42 @@ pub fn csv_error(path: &Path, e: csv::Error) -> Error {
             ),
         ),
         other => Error::format(path, format!("not a readable CSV file ({other:?})")),
+    }
+}
+
+/// Whether a spreadsheet would read a cell starting with `c` as a formula
+/// (OWASP's list: `=`, `+`, `-`, `@`, tab, carriage return).
+fn formula_start(c: char) -> bool {
+    matches!(c, '=' | '+' | '-' | '@' | '\t' | '\r')
+}
+
+/// Whether `s` needs the guard: its first character after any leading
+/// `'` starts a formula, and it is not a plain number (`-0.5` stays as it
+/// is: a spreadsheet reads it as the number it is).
+fn needs_guard(s: &str) -> bool {
+    s.trim_start_matches('\'').starts_with(formula_start) && s.parse::<f64>().is_err()
+}
+
+/// A text cell (an image key, a class or model name) as written into a CSV:
+/// a cell that a spreadsheet would run as a formula (`=cmd|' calc'!A1`,
+/// `+1+1`, `@SUM(A1)`, a leading tab) gets a leading `'`, as OWASP
+/// advises, so Excel and LibreOffice show it as text. A cell that already
+/// starts with `'` before such a character gets one more, so that
+/// [`cell_text`] gives back exactly what was written, whatever it was.
+pub fn safe_cell(s: &str) -> std::borrow::Cow<'_, str> {
+    if needs_guard(s) {
+        std::borrow::Cow::Owned(format!("'{s}"))
+    } else {
+        std::borrow::Cow::Borrowed(s)
+    }
+}
+
+/// The text of a cell written by [`safe_cell`]: one leading `'` removed
+/// where the guard added it.
+pub fn cell_text(s: &str) -> &str {
+    match s.strip_prefix('\'') {
+        Some(rest) if needs_guard(rest) => rest,
+        _ => s,
     }
 }
 

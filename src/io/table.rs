@@ -25,14 +25,14 @@ impl CsvTable {
             .headers()
             .map_err(|e| crate::text::csv_error(path, e))?
             .iter()
-            .map(|c| crate::report::cell_text(c).to_string())
+            .map(|c| crate::text::cell_text(c).to_string())
             .collect();
         let rows = r
             .records()
             .map(|rec| {
                 rec.map(|r| {
                     r.iter()
-                        .map(|c| crate::report::cell_text(c).to_string())
+                        .map(|c| crate::text::cell_text(c).to_string())
                         .collect()
                 })
                 .map_err(|e| crate::text::csv_error(path, e))

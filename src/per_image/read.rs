@@ -300,7 +300,7 @@ fn legacy_image(
     }
     let has_counts = without_counts.is_empty();
     let image = ImageScores {
-        key: crate::report::cell_text(&rec[0]).to_string(),
+        key: crate::text::cell_text(&rec[0]).to_string(),
         counts: has_counts.then_some(counts),
         fwb: Some(fwb),
     };
@@ -351,8 +351,8 @@ fn read_long_rows<R: std::io::Read>(
             None => None,
         };
         rows.push(LongRow {
-            key: crate::report::cell_text(get(i_image)).to_string(),
-            class: crate::report::cell_text(get(i_class).trim()).to_string(),
+            key: crate::text::cell_text(get(i_image)).to_string(),
+            class: crate::text::cell_text(get(i_class).trim()).to_string(),
             counts,
             fwb,
             line,

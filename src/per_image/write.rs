@@ -6,7 +6,7 @@ use crate::classes::ClassSet;
 use crate::error::{Error, Result};
 use crate::evaluate::ImageRecord;
 use crate::metrics::{BoundaryMeasures, ClassCounts, FbetaResult};
-use crate::report::{python_float, safe_cell};
+use crate::text::{python_float, safe_cell};
 
 fn io_err(e: std::io::Error) -> Error {
     Error::io("<per-image output>", e)

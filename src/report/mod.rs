@@ -15,12 +15,12 @@ pub use crate::text::latex_escape;
 #[doc(hidden)]
 pub use crate::text::percent;
 pub use crate::text::python_float;
+pub(crate) use crate::text::{cell_text, safe_cell};
 pub use bins::{BinMeans, read_bin_means};
 pub use bins::{bins_csv, bins_json, bins_table};
 pub use compare::{compare_csv, compare_json, compare_latex, compare_markdown, compare_text};
 pub use confusion::{confusion_csv, confusion_json};
 pub use csv_doc::{CsvDoc, cell as csv_cell_of};
-pub(crate) use csv_doc::{cell_text, safe_cell};
 pub use json::{RunInfo, summary_json};
 pub use occupancy::{occupancy_json, occupancy_table};
 

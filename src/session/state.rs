@@ -51,8 +51,9 @@ impl Session {
             usize::try_from(self.acc.images()).unwrap_or(usize::MAX),
             self.acc.clone(),
         );
-        let write =
-            |e: serde_json::Error| SessionError::Library(crate::error::Error::Config(e.to_string()));
+        let write = |e: serde_json::Error| {
+            SessionError::Library(crate::error::Error::Config(e.to_string()))
+        };
         let mut keys: Vec<String> = self.keys.iter().cloned().collect();
         keys.sort();
         let saved = Saved {
