@@ -16,7 +16,9 @@
 
 use ndarray::{Array2, ArrayView2};
 
+#[cfg(test)]
 use super::sums::BoundaryCounts;
+#[cfg(test)]
 use crate::metrics::{Label, Slots};
 
 /// Larger than any distance in an image (rows and columns are far below it).
@@ -201,6 +203,7 @@ pub fn mask_boundary(mask: ArrayView2<bool>, d: usize) -> Array2<bool> {
         .map_collect(|&m, &t| m && t as usize <= d)
 }
 
+#[cfg(test)]
 /// Marks in `out` the pixels within chessboard distance `d` of another
 /// label or of the frame, i.e. [`edge_distance`] `≤ d`, by separable
 /// passes instead of the sequential chamfer: `edge_distance = 1 +` the
@@ -279,6 +282,7 @@ fn band_into<T: Copy + PartialEq>(
     }
 }
 
+#[cfg(test)]
 /// The buffers of [`band_into`].
 #[derive(Debug, Clone, Default)]
 struct BandBuffers {
@@ -287,20 +291,22 @@ struct BandBuffers {
     since: Vec<u32>,
 }
 
+#[cfg(test)]
 /// Per-thread buffers of [`boundary_counts`].
 #[derive(Debug, Clone, Default)]
-pub(crate) struct BoundaryScratch {
+pub(super) struct BoundaryScratch {
     gt: Vec<bool>,
     pred: Vec<bool>,
     buf: BandBuffers,
 }
 
+#[cfg(test)]
 /// Adds one pair's per-class Boundary IoU counts to `out` (one entry per
 /// class): `I_c = |B(G_c) ∩ B(P_c)|`, `U_c = |B(G_c) ∪ B(P_c)|` over the
 /// pixels not annotated with the ignore id, with bands of width `d`. The
 /// ids must have passed the validating pass (every id a class or the
 /// ignore id); a predicted ignore id belongs to no class.
-pub(crate) fn boundary_counts<L: Label>(
+pub(super) fn boundary_counts<L: Label>(
     pred: ArrayView2<L>,
     gt: ArrayView2<L>,
     slots: &Slots,
@@ -342,7 +348,7 @@ pub(crate) fn boundary_counts<L: Label>(
 }
 
 /// The labels of `v` in row-major order, borrowed when already contiguous.
-fn contiguous<T: Copy>(v: ArrayView2<'_, T>) -> std::borrow::Cow<'_, [T]> {
+pub(super) fn contiguous<T: Copy>(v: ArrayView2<'_, T>) -> std::borrow::Cow<'_, [T]> {
     match v.to_slice() {
         Some(s) => std::borrow::Cow::Borrowed(s),
         None => std::borrow::Cow::Owned(v.iter().copied().collect()),

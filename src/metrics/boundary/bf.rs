@@ -94,6 +94,25 @@ pub fn boundary_f(pred: ArrayView2<bool>, gt: ArrayView2<bool>, radius: u64) -> 
     BfScratch::default().f_measure(&p, &g, rows, cols, radius)
 }
 
+/// DAVIS's F from the boundary pixel counts `[prediction, annotation]` and
+/// how many of each are matched: both boundaries empty gives 1, one empty 0.
+pub(crate) fn f_of_counts(pixels: [u64; 2], matched: [u64; 2]) -> f64 {
+    let (precision, recall) = match pixels {
+        [0, 0] => (1.0, 1.0),
+        [0, _] => (1.0, 0.0),
+        [_, 0] => (0.0, 1.0),
+        [n_fg, n_gt] => (
+            matched[0] as f64 / n_fg as f64,
+            matched[1] as f64 / n_gt as f64,
+        ),
+    };
+    if precision + recall == 0.0 {
+        0.0
+    } else {
+        2.0 * precision * recall / (precision + recall)
+    }
+}
+
 /// Reusable buffers of the boundary F-score.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct BfScratch {
@@ -116,25 +135,16 @@ impl BfScratch {
         let mut gb = std::mem::take(&mut self.gt);
         seg2bmap_into(pred, rows, cols, &mut fb);
         seg2bmap_into(gt, rows, cols, &mut gb);
-        let n_fg = fb.iter().filter(|&&v| v).count();
-        let n_gt = gb.iter().filter(|&&v| v).count();
-        let (precision, recall) = match (n_fg, n_gt) {
-            (0, 0) => (1.0, 1.0),
-            (0, _) => (1.0, 0.0),
-            (_, 0) => (0.0, 1.0),
-            _ => {
-                let fg_match = self.matched(&fb, &gb, rows, cols, radius);
-                let gt_match = self.matched(&gb, &fb, rows, cols, radius);
-                (fg_match as f64 / n_fg as f64, gt_match as f64 / n_gt as f64)
-            }
-        };
+        let n_fg = fb.iter().filter(|&&v| v).count() as u64;
+        let n_gt = gb.iter().filter(|&&v| v).count() as u64;
+        let matches = (n_fg > 0 && n_gt > 0).then(|| {
+            let fg_match = self.matched(&fb, &gb, rows, cols, radius);
+            let gt_match = self.matched(&gb, &fb, rows, cols, radius);
+            [fg_match, gt_match]
+        });
         self.fg = fb;
         self.gt = gb;
-        if precision + recall == 0.0 {
-            0.0
-        } else {
-            2.0 * precision * recall / (precision + recall)
-        }
+        f_of_counts([n_fg, n_gt], matches.unwrap_or_default())
     }
 
     /// The pixels of `from` within Euclidean distance `radius` of a pixel

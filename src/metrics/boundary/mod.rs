@@ -3,21 +3,29 @@
 
 mod band;
 mod bf;
+mod bits;
+mod scan;
+mod sparse;
 mod sums;
 mod surface;
+#[cfg(test)]
+mod test_masks;
 
 use ndarray::ArrayView2;
 use serde::{Deserialize, Serialize};
 
 use crate::metrics::{Label, Slots};
 
-use band::{BoundaryScratch, boundary_counts};
+use band::contiguous;
 pub use band::{BoundaryWidth, boundary_width, edge_distance, mask_boundary};
-use bf::BfScratch;
+use bf::{BfScratch, f_of_counts};
 pub use bf::{BfTolerance, boundary_f};
+use bits::{BandMaps, band_counts};
+use scan::{ClassPixels, PairScan, scan_pair};
+use sparse::{Budget, RowIndex};
 pub use sums::{BoundaryCounts, BoundaryMeasures, BoundarySums};
-use surface::SurfaceScratch;
 pub use surface::{SurfaceDistances, surface_distances};
+use surface::{SurfaceScratch, summarize};
 
 /// The settings of the boundary measures (`--metrics …,boundary`).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
@@ -61,31 +69,30 @@ impl BoundaryParams {
 /// Per-thread buffers of [`measure_boundary`].
 #[derive(Debug, Clone, Default)]
 pub(crate) struct BoundaryBuffers {
-    band: BoundaryScratch,
+    scan: PairScan,
+    bands: BandMaps,
+    index: [RowIndex; 2],
+    squared: Vec<u64>,
+    values: Vec<f64>,
     surface: SurfaceScratch,
     bf: BfScratch,
     gt_crop: Vec<bool>,
     pred_crop: Vec<bool>,
 }
 
-/// Where a class lies in a pair: the bounding box `[row0, row1, col0,
-/// col1]` (inclusive) of `G_c ∪ P_c`, and whether each is non-empty.
-#[derive(Debug, Clone, Copy)]
-struct ClassBox {
-    bbox: [usize; 4],
-    in_gt: bool,
-    in_pred: bool,
-}
-
 /// The boundary measures of a label pair whose ids passed the validating
 /// pass: Boundary IoU counts, surface distances and boundary F of every
 /// class. `G_c = [G == c]`; for the distances and F, `P_c = [P == c]`
 /// without the pixels annotated with the ignore id (DAVIS's void pixels).
-/// Distances and F of a class are computed on the bounding box of
-/// `G_c ∪ P_c` widened by one pixel: every surface and `seg2bmap` pixel
-/// lies in it, and the widening is outside both masks as the image's
-/// outside is, so the values are those of the whole image and the cost
-/// follows the object.
+///
+/// One scan of each mask finds the seeds of Boundary IoU's bands and, per
+/// class, the surface and `seg2bmap` pixels as sparse lists; distances
+/// and matches are then searched among those pixels (exact integers). A
+/// class whose search would cost more than a distance transform of its
+/// box, and the distances with a pixel spacing, are computed on the
+/// bounding box of `G_c ∪ P_c` widened by one pixel instead: every surface
+/// and `seg2bmap` pixel lies in it, and the widening is outside both masks
+/// as the image's outside is, so the values are those of the whole image.
 pub(crate) fn measure_boundary<L: Label>(
     pred: ArrayView2<L>,
     gt: ArrayView2<L>,
@@ -93,39 +100,102 @@ pub(crate) fn measure_boundary<L: Label>(
     params: &BoundaryParams,
     buffers: &mut BoundaryBuffers,
 ) -> BoundaryMeasures {
+    measure(pred, gt, slots, params, buffers, Path::Sparse)
+}
+
+/// How [`measure`] computes the distances and F.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Path {
+    /// Searches among the sparse pixels, the box's transforms past the budget.
+    Sparse,
+    /// Always the transforms over the class's box (the reference).
+    #[cfg(test)]
+    Dense,
+}
+
+fn measure<L: Label>(
+    pred: ArrayView2<L>,
+    gt: ArrayView2<L>,
+    slots: &Slots,
+    params: &BoundaryParams,
+    buffers: &mut BoundaryBuffers,
+    path: Path,
+) -> BoundaryMeasures {
     let (rows, cols) = gt.dim();
     let n = slots.classes();
+    let (g, p) = (contiguous(gt), contiguous(pred));
+    scan_pair(&p, &g, rows, cols, slots, &mut buffers.scan);
     let mut counts = vec![BoundaryCounts::default(); n];
     let d = params.width.pixels(rows, cols);
-    boundary_counts(pred, gt, slots, d, &mut buffers.band, &mut counts);
+    let seeds = &buffers.scan.seeds;
+    band_counts(
+        &p,
+        &g,
+        rows,
+        cols,
+        slots,
+        d,
+        seeds,
+        &mut buffers.bands,
+        &mut counts,
+    );
     let radius = params.bf_tolerance.radius(rows, cols);
     let mut distances = Vec::with_capacity(n);
     let mut bf = Vec::with_capacity(n);
-    for (class, b) in class_boxes(pred, gt, slots).into_iter().enumerate() {
-        if !(b.in_gt || b.in_pred) {
+    for class in 0..n {
+        let px = &buffers.scan.classes[class];
+        let (in_gt, in_pred) = (!px.surface[0].is_empty(), !px.surface[1].is_empty());
+        let boxes = [px.surface[0].bbox(), px.surface[1].bbox()];
+        let Some(bbox) = boxes.into_iter().flatten().reduce(|a, b| {
+            [
+                a[0].min(b[0]),
+                a[1].max(b[1]),
+                a[2].min(b[2]),
+                a[3].max(b[3]),
+            ]
+        }) else {
             distances.push(None);
             bf.push(None);
             continue;
+        };
+        let crop = Crop::around(bbox, rows, cols);
+        let budget = (crop.h * crop.w) as u64;
+        let sparse = path == Path::Sparse;
+        let mut dist = None;
+        if in_gt && in_pred && sparse && params.spacing.is_none() {
+            dist = sparse_distances(
+                px,
+                &mut buffers.index,
+                budget,
+                &mut buffers.squared,
+                &mut buffers.values,
+            );
         }
-        let [r0, r1, c0, c1] = b.bbox;
-        let (r0, r1) = (r0.saturating_sub(1), (r1 + 1).min(rows - 1));
-        let (c0, c1) = (c0.saturating_sub(1), (c1 + 1).min(cols - 1));
-        let (g, p) = (&mut buffers.gt_crop, &mut buffers.pred_crop);
-        g.clear();
-        p.clear();
-        let window = ndarray::s![r0..=r1, c0..=c1];
-        for (&gl, &pl) in gt.slice(window).iter().zip(pred.slice(window).iter()) {
-            let keep = !slots.is_ignore(gl);
-            g.push(gl.id() == class && keep);
-            p.push(pl.id() == class && keep);
+        let mut f = None;
+        if sparse {
+            f = sparse_bf(px, &mut buffers.index, radius, budget);
         }
-        let (h, w) = (r1 - r0 + 1, c1 - c0 + 1);
-        distances.push(
-            (b.in_gt && b.in_pred)
-                .then(|| buffers.surface.distances(p, g, h, w, params.spacing))
-                .flatten(),
-        );
-        bf.push(Some(buffers.bf.f_measure(p, g, h, w, radius)));
+        if (in_gt && in_pred && dist.is_none()) || f.is_none() {
+            crop.fill(
+                pred,
+                gt,
+                slots,
+                class,
+                &mut buffers.pred_crop,
+                &mut buffers.gt_crop,
+            );
+            let (pc, gc) = (&buffers.pred_crop, &buffers.gt_crop);
+            if in_gt && in_pred && dist.is_none() {
+                dist = buffers
+                    .surface
+                    .distances(pc, gc, crop.h, crop.w, params.spacing);
+            }
+            if f.is_none() {
+                f = Some(buffers.bf.f_measure(pc, gc, crop.h, crop.w, radius));
+            }
+        }
+        distances.push(dist);
+        bf.push(f);
     }
     BoundaryMeasures {
         counts,
@@ -134,37 +204,81 @@ pub(crate) fn measure_boundary<L: Label>(
     }
 }
 
-/// Every class's [`ClassBox`] (ignore pixels belong to no class).
-fn class_boxes<L: Label>(pred: ArrayView2<L>, gt: ArrayView2<L>, slots: &Slots) -> Vec<ClassBox> {
-    let n = slots.classes();
-    let mut boxes = vec![
-        ClassBox {
-            bbox: [usize::MAX, 0, usize::MAX, 0],
-            in_gt: false,
-            in_pred: false,
-        };
-        n
-    ];
-    for (r, (grow, prow)) in gt.rows().into_iter().zip(pred.rows()).enumerate() {
-        for (c, (&g, &p)) in grow.iter().zip(prow.iter()).enumerate() {
-            if slots.is_ignore(g) {
-                continue;
-            }
-            for (is_gt, id) in [(true, g.id()), (false, p.id())] {
-                if id < n {
-                    let b = &mut boxes[id];
-                    if is_gt {
-                        b.in_gt = true;
-                    } else {
-                        b.in_pred = true;
-                    }
-                    let k = &mut b.bbox;
-                    *k = [k[0].min(r), k[1].max(r), k[2].min(c), k[3].max(c)];
-                }
-            }
+/// HD95 and ASSD from the sparse surfaces (both non-empty); `None` past the
+/// budget.
+fn sparse_distances(
+    px: &ClassPixels,
+    index: &mut [RowIndex; 2],
+    budget: u64,
+    squared: &mut Vec<u64>,
+    values: &mut Vec<f64>,
+) -> Option<SurfaceDistances> {
+    let mut budget = Budget(budget);
+    index[0].build(&px.surface[0]);
+    index[1].build(&px.surface[1]);
+    squared.clear();
+    sparse::squared_distances(&px.surface[1], &index[0], &mut budget, squared)?;
+    sparse::squared_distances(&px.surface[0], &index[1], &mut budget, squared)?;
+    values.clear();
+    values.extend(squared.iter().map(|&d| (d as f64).sqrt()));
+    Some(summarize(values))
+}
+
+/// The boundary F from the sparse `seg2bmap` pixels; `None` past the budget.
+fn sparse_bf(px: &ClassPixels, index: &mut [RowIndex; 2], radius: u64, budget: u64) -> Option<f64> {
+    let [gt_edges, pred_edges] = &px.edges;
+    let pixels = [pred_edges.len() as u64, gt_edges.len() as u64];
+    if pixels.contains(&0) {
+        return Some(f_of_counts(pixels, [0, 0]));
+    }
+    let mut budget = Budget(budget);
+    index[0].build(gt_edges);
+    index[1].build(pred_edges);
+    let fg = sparse::matched(pred_edges, &index[0], radius, &mut budget)?;
+    let gm = sparse::matched(gt_edges, &index[1], radius, &mut budget)?;
+    Some(f_of_counts(pixels, [fg, gm]))
+}
+
+/// A class's bounding box widened by one pixel (clipped to the image).
+#[derive(Debug, Clone, Copy)]
+struct Crop {
+    r0: usize,
+    c0: usize,
+    h: usize,
+    w: usize,
+}
+
+impl Crop {
+    fn around([r0, r1, c0, c1]: [usize; 4], rows: usize, cols: usize) -> Self {
+        let (r0, r1) = (r0.saturating_sub(1), (r1 + 1).min(rows - 1));
+        let (c0, c1) = (c0.saturating_sub(1), (c1 + 1).min(cols - 1));
+        Crop {
+            r0,
+            c0,
+            h: r1 - r0 + 1,
+            w: c1 - c0 + 1,
         }
     }
-    boxes
+
+    /// `P_c` and `G_c` over the crop, row-major.
+    fn fill<L: Label>(
+        &self,
+        pred: ArrayView2<L>,
+        gt: ArrayView2<L>,
+        slots: &Slots,
+        class: usize,
+        p: &mut Vec<bool>,
+        g: &mut Vec<bool>,
+    ) {
+        g.clear();
+        p.clear();
+        let window = ndarray::s![self.r0..self.r0 + self.h, self.c0..self.c0 + self.w];
+        for (&gl, &pl) in gt.slice(window).iter().zip(pred.slice(window).iter()) {
+            let keep = !slots.is_ignore(gl);
+            g.push(gl.id() == class && keep);
+            p.push(pl.id() == class && keep);
+        }
+    }
 }
 
 #[cfg(test)]
@@ -203,5 +317,98 @@ mod tests {
                 prop_assert_eq!(m.bf[c], want);
             }
         }
+    }
+
+    fn check_paths(
+        g: &Array2<u8>,
+        p: &Array2<u8>,
+        params: &BoundaryParams,
+    ) -> Result<(), TestCaseError> {
+        let slots = Slots::new(4, Some(test_masks::IGNORE.into()));
+        let mut buffers = BoundaryBuffers::default();
+        let sparse = measure(
+            p.view(),
+            g.view(),
+            &slots,
+            params,
+            &mut buffers,
+            Path::Sparse,
+        );
+        let dense = measure(
+            p.view(),
+            g.view(),
+            &slots,
+            params,
+            &mut buffers,
+            Path::Dense,
+        );
+        prop_assert_eq!(&sparse, &dense);
+        // The buffers carry nothing from one pair to the next.
+        let fresh = measure(
+            p.view(),
+            g.view(),
+            &slots,
+            params,
+            &mut BoundaryBuffers::default(),
+            Path::Sparse,
+        );
+        prop_assert_eq!(&sparse, &fresh);
+        Ok(())
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(600))]
+
+        /// The sparse searches give exactly the transforms' values (the
+        /// distances to the bit), on masks large enough for the scan to
+        /// skip blocks, with ignore pixels in both masks.
+        #[test]
+        fn sparse_search_equals_the_transforms(
+            (g, p) in test_masks::pair(4),
+            radius in prop_oneof![0u32..4, Just(40u32)],
+            spacing in prop_oneof![4 => Just(None), 1 => Just(Some([0.5, 2.0]))],
+        ) {
+            let params = BoundaryParams {
+                bf_tolerance: BfTolerance::Pixels(radius),
+                spacing,
+                ..BoundaryParams::default()
+            };
+            check_paths(&g, &p, &params)?;
+        }
+    }
+
+    /// Far-apart thin masks: the search outruns its budget and the
+    /// transforms take over, with the same values.
+    #[test]
+    fn searches_past_the_budget_fall_back() {
+        let mut g = Array2::<u8>::zeros((200, 320));
+        let mut p = Array2::<u8>::zeros((200, 320));
+        for r in 0..200 {
+            g[[r, 1]] = 1;
+            p[[r, 300]] = 1;
+        }
+        let slots = Slots::new(4, Some(test_masks::IGNORE.into()));
+        let mut buffers = BoundaryBuffers::default();
+        let (gs, ps) = (g.as_slice().unwrap(), p.as_slice().unwrap());
+        scan_pair(ps, gs, 200, 320, &slots, &mut buffers.scan);
+        let px = &buffers.scan.classes[1];
+        let (budget, mut sq, mut v) = (200 * 302, Vec::new(), Vec::new());
+        assert!(sparse_distances(px, &mut buffers.index, budget, &mut sq, &mut v).is_none());
+        assert!(sparse_distances(px, &mut buffers.index, u64::MAX, &mut sq, &mut v).is_some());
+        let params = BoundaryParams {
+            bf_tolerance: BfTolerance::Pixels(500),
+            ..BoundaryParams::default()
+        };
+        check_paths(&g, &p, &params).unwrap();
+        let m = measure(
+            p.view(),
+            g.view(),
+            &slots,
+            &params,
+            &mut buffers,
+            Path::Sparse,
+        );
+        let d = m.distances[1].unwrap();
+        assert_eq!((d.hd95, d.assd), (299.0, 299.0));
     }
 }

@@ -86,18 +86,7 @@ impl SurfaceScratch {
         self.directed(&gs, &ps, rows, cols, spacing);
         self.pred_surface = ps;
         self.gt_surface = gs;
-        let v = &mut self.values;
-        let mut sum = ExactSum::default();
-        for &x in v.iter() {
-            // Distances: finite and not negative.
-            sum.add_value(x);
-        }
-        let assd = sum.value() / v.len() as f64;
-        v.sort_unstable_by(f64::total_cmp);
-        Some(SurfaceDistances {
-            hd95: percentile_linear(v, 0.95),
-            assd,
-        })
+        Some(summarize(&mut self.values))
     }
 
     /// Appends the distance of every pixel of `from` to the nearest pixel
@@ -130,6 +119,22 @@ impl SurfaceScratch {
                 }
             }
         }
+    }
+}
+
+/// HD95 and ASSD of the union of both directed distance sets (not empty;
+/// reordered).
+pub(crate) fn summarize(values: &mut [f64]) -> SurfaceDistances {
+    let mut sum = ExactSum::default();
+    for &x in values.iter() {
+        // Distances: finite and not negative.
+        sum.add_value(x);
+    }
+    let assd = sum.value() / values.len() as f64;
+    values.sort_unstable_by(f64::total_cmp);
+    SurfaceDistances {
+        hd95: percentile_linear(values, 0.95),
+        assd,
     }
 }
 

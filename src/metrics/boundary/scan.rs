@@ -1,0 +1,303 @@
+//! One pass over each mask of a label pair that finds everything the
+//! boundary measures read: the pixels with an 8-neighbour of another label
+//! (Boundary IoU's seeds, as a bit map), and per class the surface pixels
+//! (a 4-neighbour outside the class or outside the image, §8) and the
+//! `seg2bmap` pixels (§9) as sparse lists.
+//!
+//! Blocks of [`CHUNK`] columns whose 3-row neighbourhood holds one label are
+//! skipped whole: no pixel in them differs from a neighbour, so none is a
+//! seed, a surface or a `seg2bmap` pixel. Only the blocks an edge crosses and
+//! the image's frame are read pixel by pixel.
+
+use super::bits::Bits;
+use crate::metrics::{Label, Slots};
+
+/// The effective label of a pixel that belongs to no class.
+pub(crate) const NONE: u32 = u32::MAX;
+
+/// Columns per block of the skip test.
+const CHUNK: usize = 32;
+
+/// A set of pixels in row-major order: their columns, and where each row's
+/// run of columns starts.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct PixelList {
+    cols: Vec<u32>,
+    /// `(row, index of its first column in cols)`, rows ascending.
+    rows: Vec<(usize, usize)>,
+}
+
+impl PixelList {
+    fn clear(&mut self) {
+        self.cols.clear();
+        self.rows.clear();
+    }
+
+    /// Appends pixel `(r, c)`; pixels come in row-major order.
+    #[inline]
+    fn push(&mut self, r: usize, c: usize) {
+        if self.rows.last().map(|&(row, _)| row) != Some(r) {
+            self.rows.push((r, self.cols.len()));
+        }
+        self.cols.push(c as u32);
+    }
+
+    /// The number of pixels.
+    pub(crate) fn len(&self) -> usize {
+        self.cols.len()
+    }
+
+    /// Whether the set is empty.
+    pub(crate) fn is_empty(&self) -> bool {
+        self.cols.is_empty()
+    }
+
+    /// The rows that hold pixels, with their columns (ascending).
+    pub(crate) fn row_runs(&self) -> impl Iterator<Item = (usize, &[u32])> + '_ {
+        self.rows.iter().enumerate().map(|(k, &(r, start))| {
+            let end = self.rows.get(k + 1).map_or(self.cols.len(), |&(_, s)| s);
+            (r, &self.cols[start..end])
+        })
+    }
+
+    /// Every pixel `(row, column)` in row-major order.
+    pub(crate) fn pixels(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        self.row_runs()
+            .flat_map(|(r, cols)| cols.iter().map(move |&c| (r, c as usize)))
+    }
+
+    /// The bounding box `[row0, row1, col0, col1]` (inclusive) of a
+    /// non-empty set.
+    pub(crate) fn bbox(&self) -> Option<[usize; 4]> {
+        let (r0, r1) = (self.rows.first()?.0, self.rows.last()?.0);
+        let c0 = self.row_runs().map(|(_, c)| c[0]).min()? as usize;
+        let c1 = self.row_runs().map(|(_, c)| c[c.len() - 1]).max()? as usize;
+        Some([r0, r1, c0, c1])
+    }
+}
+
+/// One class's pixel sets in the annotation (`[0]`) and the prediction
+/// (`[1]`).
+#[derive(Debug, Clone, Default)]
+pub(crate) struct ClassPixels {
+    /// Surface pixels of `G_c` and `P_c`.
+    pub(crate) surface: [PixelList; 2],
+    /// `seg2bmap` pixels of `G_c` and `P_c`.
+    pub(crate) edges: [PixelList; 2],
+}
+
+/// What [`scan_pair`] finds, in reusable buffers.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct PairScan {
+    /// Per class.
+    pub(crate) classes: Vec<ClassPixels>,
+    /// The classes with a pixel in some list (to clear them cheaply).
+    touched: Vec<usize>,
+    /// Boundary IoU's seeds of the annotation and of the prediction: the
+    /// pixels off the frame with an 8-neighbour of another id.
+    pub(crate) seeds: [Bits; 2],
+}
+
+impl PairScan {
+    #[inline]
+    fn lists(&mut self, class: u32) -> &mut ClassPixels {
+        let c = class as usize;
+        let p = &mut self.classes[c];
+        if p.surface.iter().chain(&p.edges).all(PixelList::is_empty) {
+            self.touched.push(c);
+        }
+        &mut self.classes[c]
+    }
+}
+
+/// Scans a validated pair: `G_c = [G = c]`, `P_c = [P = c]` without the
+/// pixels annotated with the ignore id (labels that are no class belong to
+/// no list); the seeds come from the raw ids of each mask.
+pub(crate) fn scan_pair<L: Label>(
+    pred: &[L],
+    gt: &[L],
+    rows: usize,
+    cols: usize,
+    slots: &Slots,
+    out: &mut PairScan,
+) {
+    let n = slots.classes();
+    for c in std::mem::take(&mut out.touched) {
+        let p = &mut out.classes[c];
+        p.surface
+            .iter_mut()
+            .chain(&mut p.edges)
+            .for_each(PixelList::clear);
+    }
+    out.classes.resize_with(n, ClassPixels::default);
+    let class_of = |l: L| {
+        let id = l.id();
+        if id < n { id as u32 } else { NONE }
+    };
+    let eff_gt = |i: usize| {
+        if slots.is_ignore(gt[i]) {
+            NONE
+        } else {
+            class_of(gt[i])
+        }
+    };
+    let eff_pred = |i: usize| {
+        if slots.is_ignore(gt[i]) {
+            NONE
+        } else {
+            class_of(pred[i])
+        }
+    };
+    let mut seeds = std::mem::take(&mut out.seeds);
+    let img = Image { rows, cols };
+    let [gt_seeds, pred_seeds] = &mut seeds;
+    img.scan(gt, None, None, eff_gt, 0, gt_seeds, out);
+    img.scan(pred, Some(gt), Some(gt_seeds), eff_pred, 1, pred_seeds, out);
+    out.seeds = seeds;
+}
+
+/// The shape of the pair.
+#[derive(Debug, Clone, Copy)]
+struct Image {
+    rows: usize,
+    cols: usize,
+}
+
+impl Image {
+    /// Scans one mask `raw` whose effective labels are `eff` (side 0 the
+    /// annotation, 1 the prediction); `guard` is a second mask the
+    /// effective labels also depend on (the annotation's ignore pixels),
+    /// and `guard_seeds` its seeds.
+    #[allow(clippy::too_many_arguments)]
+    fn scan<L: Label, F: Fn(usize) -> u32>(
+        self,
+        raw: &[L],
+        guard: Option<&[L]>,
+        guard_seeds: Option<&Bits>,
+        eff: F,
+        side: usize,
+        seeds: &mut Bits,
+        out: &mut PairScan,
+    ) {
+        let Image { rows, cols } = self;
+        seeds.reset(rows, cols);
+        for r in 0..rows {
+            if r == 0 || r + 1 == rows || cols < 3 {
+                for c in 0..cols {
+                    self.frame_pixel(r, c, &eff, side, out);
+                }
+                continue;
+            }
+            self.frame_pixel(r, 0, &eff, side, out);
+            let mut s = 1;
+            while s < cols - 1 {
+                let e = (s + CHUNK).min(cols - 1);
+                let flat =
+                    self.uniform(raw, r, s, e) && guard.is_none_or(|g| self.uniform(g, r, s, e));
+                if !flat {
+                    for c in s..e {
+                        self.inner_pixel(raw, r, c, &eff, side, seeds, guard_seeds, out);
+                    }
+                }
+                s = e;
+            }
+            self.frame_pixel(r, cols - 1, &eff, side, out);
+        }
+    }
+
+    /// Whether rows `r − 1 ..= r + 1`, columns `s − 1 ..= e` hold one id.
+    #[inline]
+    fn uniform<L: Label>(self, raw: &[L], r: usize, s: usize, e: usize) -> bool {
+        let cols = self.cols;
+        let v = raw[(r - 1) * cols + s - 1];
+        let mut differs = false;
+        for rr in r - 1..=r + 1 {
+            let row = &raw[rr * cols + s - 1..=rr * cols + e];
+            differs |= row.iter().fold(false, |a, &x| a | (x != v));
+        }
+        !differs
+    }
+
+    /// A pixel off the frame: all eight neighbours exist.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn inner_pixel<L: Label, F: Fn(usize) -> u32>(
+        self,
+        raw: &[L],
+        r: usize,
+        c: usize,
+        eff: &F,
+        side: usize,
+        seeds: &mut Bits,
+        guard_seeds: Option<&Bits>,
+        out: &mut PairScan,
+    ) {
+        let cols = self.cols;
+        let i = r * cols + c;
+        let v = raw[i];
+        let (up, down) = (i - cols, i + cols);
+        let around = [up - 1, up, up + 1, i - 1, i + 1, down - 1, down, down + 1];
+        if around.iter().any(|&j| raw[j] != v) {
+            seeds.set(r, c);
+        } else if !guard_seeds.is_some_and(|g| g.get(r, c)) {
+            // Neither its ids nor the annotation's (the ignore pixels)
+            // change around it: no list takes it.
+            return;
+        }
+        let e = eff(i);
+        let (east, south, south_east) = (eff(i + 1), eff(down), eff(down + 1));
+        if e != NONE && (east != e || south != e || eff(up) != e || eff(i - 1) != e) {
+            out.lists(e).surface[side].push(r, c);
+        }
+        push_edges(e, &[east, south, south_east], r, c, side, out);
+    }
+
+    /// A pixel on the image's frame: always on its class's surface; its
+    /// `seg2bmap` neighbours as DAVIS takes them at the last row and column.
+    #[inline]
+    fn frame_pixel<F: Fn(usize) -> u32>(
+        self,
+        r: usize,
+        c: usize,
+        eff: &F,
+        side: usize,
+        out: &mut PairScan,
+    ) {
+        let Image { rows, cols } = self;
+        let i = r * cols + c;
+        let e = eff(i);
+        if e != NONE {
+            out.lists(e).surface[side].push(r, c);
+        }
+        let (last_row, last_col) = (r + 1 == rows, c + 1 == cols);
+        match (last_row, last_col) {
+            (true, true) => {}
+            (true, false) => push_edges(e, &[eff(i + 1)], r, c, side, out),
+            (false, true) => push_edges(e, &[eff(i + cols)], r, c, side, out),
+            (false, false) => push_edges(
+                e,
+                &[eff(i + 1), eff(i + cols), eff(i + cols + 1)],
+                r,
+                c,
+                side,
+                out,
+            ),
+        }
+    }
+}
+
+/// `seg2bmap` for every class at once: pixel `(r, c)` of label `e` is on
+/// the map of class `k` when `[e = k]` differs from `[n = k]` for one of
+/// its compared neighbours `n`, i.e. on `e`'s map when a neighbour differs
+/// from `e`, and on the map of every other class a neighbour holds.
+#[inline]
+fn push_edges(e: u32, near: &[u32], r: usize, c: usize, side: usize, out: &mut PairScan) {
+    if e != NONE && near.iter().any(|&x| x != e) {
+        out.lists(e).edges[side].push(r, c);
+    }
+    for (k, &x) in near.iter().enumerate() {
+        if x != e && x != NONE && !near[..k].contains(&x) {
+            out.lists(x).edges[side].push(r, c);
+        }
+    }
+}
