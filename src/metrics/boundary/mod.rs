@@ -217,8 +217,8 @@ fn sparse_distances(
     index[0].build(&px.surface[0]);
     index[1].build(&px.surface[1]);
     squared.clear();
-    sparse::squared_distances(&px.surface[1], &index[0], &mut budget, squared)?;
-    sparse::squared_distances(&px.surface[0], &index[1], &mut budget, squared)?;
+    sparse::squared_distances(&px.surface[1], &mut index[0], &mut budget, squared)?;
+    sparse::squared_distances(&px.surface[0], &mut index[1], &mut budget, squared)?;
     values.clear();
     values.extend(squared.iter().map(|&d| (d as f64).sqrt()));
     Some(summarize(values))
@@ -234,8 +234,8 @@ fn sparse_bf(px: &ClassPixels, index: &mut [RowIndex; 2], radius: u64, budget: u
     let mut budget = Budget(budget);
     index[0].build(gt_edges);
     index[1].build(pred_edges);
-    let fg = sparse::matched(pred_edges, &index[0], radius, &mut budget)?;
-    let gm = sparse::matched(gt_edges, &index[1], radius, &mut budget)?;
+    let fg = sparse::matched(pred_edges, &mut index[0], radius, &mut budget)?;
+    let gm = sparse::matched(gt_edges, &mut index[1], radius, &mut budget)?;
     Some(f_of_counts(pixels, [fg, gm]))
 }
 

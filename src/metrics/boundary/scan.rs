@@ -181,6 +181,8 @@ impl Image {
     ) {
         let Image { rows, cols } = self;
         seeds.reset(rows, cols);
+        let flat_rows =
+            |x: &[L], r: usize| self.flat_with_next(x, r - 1) && self.flat_with_next(x, r);
         for r in 0..rows {
             if r == 0 || r + 1 == rows || cols < 3 {
                 for c in 0..cols {
@@ -189,6 +191,10 @@ impl Image {
                 continue;
             }
             self.frame_pixel(r, 0, &eff, side, out);
+            if flat_rows(raw, r) && guard.is_none_or(|g| flat_rows(g, r)) {
+                self.frame_pixel(r, cols - 1, &eff, side, out);
+                continue;
+            }
             let mut s = 1;
             while s < cols - 1 {
                 let e = (s + CHUNK).min(cols - 1);
@@ -203,6 +209,15 @@ impl Image {
             }
             self.frame_pixel(r, cols - 1, &eff, side, out);
         }
+    }
+
+    /// Whether row `r` holds one id and row `r + 1` the same ids (compared
+    /// as slices, which the standard library does with `memcmp`).
+    #[inline]
+    fn flat_with_next<L: Label>(self, raw: &[L], r: usize) -> bool {
+        let cols = self.cols;
+        let row = &raw[r * cols..(r + 1) * cols];
+        row[..cols - 1] == row[1..] && *row == raw[(r + 1) * cols..(r + 2) * cols]
     }
 
     /// Whether rows `r − 1 ..= r + 1`, columns `s − 1 ..= e` hold one id.

@@ -19,6 +19,10 @@ pub(crate) struct RowIndex {
     /// `starts[y − first] .. starts[y − first + 1]`: row `y`'s columns.
     starts: Vec<usize>,
     cols: Vec<u32>,
+    /// Per row: the query row it was last searched for and where in
+    /// `cols` that search stopped. A query row's pixels come in ascending
+    /// columns, so each row's search goes on from there.
+    cursor: Vec<(usize, usize)>,
 }
 
 /// Row visits left; `None` from a query once they run out.
@@ -52,20 +56,41 @@ impl RowIndex {
             self.last = r;
         }
         self.starts.push(self.cols.len());
+        self.cursor.clear();
+        self.cursor.resize(self.starts.len() - 1, (usize::MAX, 0));
     }
 
     /// The smallest `|c − x|` over row `y`'s pixels, `None` for a row
-    /// without any.
+    /// without any; `from_row` is the query's row (its queries come with
+    /// ascending `x`).
     #[inline]
-    fn row_gap(&self, y: usize, x: usize) -> Option<u64> {
+    fn row_gap(&mut self, y: usize, x: usize, from_row: usize) -> Option<u64> {
         if y < self.first || y > self.last {
             return None;
         }
         let k = y - self.first;
-        let row = &self.cols[self.starts[k]..self.starts[k + 1]];
-        let p = row.partition_point(|&c| (c as usize) < x);
-        let after = row.get(p).map(|&c| c as u64 - x as u64);
-        let before = p.checked_sub(1).map(|q| x as u64 - row[q] as u64);
+        let (start, end) = (self.starts[k], self.starts[k + 1]);
+        if start == end {
+            return None;
+        }
+        let cur = &mut self.cursor[k];
+        if cur.0 != from_row {
+            *cur = (from_row, start);
+        }
+        let mut p = cur.1;
+        // A few steps on, else a binary search of the rest.
+        let mut steps = 0;
+        while p < end && (self.cols[p] as usize) < x {
+            p += 1;
+            steps += 1;
+            if steps == 8 {
+                p += self.cols[p..end].partition_point(|&c| (c as usize) < x);
+                break;
+            }
+        }
+        cur.1 = p;
+        let after = (p < end).then(|| self.cols[p] as u64 - x as u64);
+        let before = (p > start).then(|| x as u64 - self.cols[p - 1] as u64);
         match (after, before) {
             (Some(a), Some(b)) => Some(a.min(b)),
             (a, b) => a.or(b),
@@ -74,10 +99,11 @@ impl RowIndex {
 
     /// The nearest squared distance from `(y, x)` to a pixel of the index
     /// within row offset `reach` (inclusive), stopping at the first found
-    /// within `enough` and when the offset alone reaches the best found.
+    /// within `enough` and when the offset alone reaches the best found
+    /// (`u64::MAX` when none is within reach).
     #[inline]
     fn nearest(
-        &self,
+        &mut self,
         y: usize,
         x: usize,
         reach: u64,
@@ -85,28 +111,29 @@ impl RowIndex {
         budget: &mut Budget,
     ) -> Option<u64> {
         let mut best = u64::MAX;
-        let mut dy = 0u64;
+        let reach = usize::try_from(reach).unwrap_or(usize::MAX);
+        let mut dy = 0usize;
         while dy <= reach {
-            let d2 = dy.saturating_mul(dy);
+            let d2 = (dy as u64).saturating_mul(dy as u64);
             if d2 >= best {
                 break;
             }
-            let up = (y as u64).checked_sub(dy).map(|v| v as usize);
-            let down = (y as u64).saturating_add(dy);
-            let above_end = up.is_none_or(|u| u < self.first);
-            let below_end = down > self.last as u64;
-            if above_end && below_end {
+            // Rows above `first` or below `last` stay out of reach as the
+            // offset grows.
+            let up = y.checked_sub(dy).filter(|&u| u >= self.first);
+            let down = y.saturating_add(dy);
+            if up.is_none() && down > self.last {
                 break;
             }
-            for row in [
-                up.filter(|_| !above_end),
-                (dy > 0 && !below_end).then_some(down as usize),
-            ]
-            .into_iter()
-            .flatten()
-            {
+            if let Some(u) = up {
                 budget.spend()?;
-                if let Some(g) = self.row_gap(row, x) {
+                if let Some(g) = self.row_gap(u, x, y) {
+                    best = best.min(g.saturating_mul(g).saturating_add(d2));
+                }
+            }
+            if dy > 0 && down <= self.last {
+                budget.spend()?;
+                if let Some(g) = self.row_gap(down, x, y) {
                     best = best.min(g.saturating_mul(g).saturating_add(d2));
                 }
             }
@@ -123,7 +150,7 @@ impl RowIndex {
 /// pixel of `to` (non-empty) to `out`; `None` when the budget runs out.
 pub(crate) fn squared_distances(
     from: &PixelList,
-    to: &RowIndex,
+    to: &mut RowIndex,
     budget: &mut Budget,
     out: &mut Vec<u64>,
 ) -> Option<()> {
@@ -137,7 +164,7 @@ pub(crate) fn squared_distances(
 /// pixel of `to`; `None` when the budget runs out.
 pub(crate) fn matched(
     from: &PixelList,
-    to: &RowIndex,
+    to: &mut RowIndex,
     radius: u64,
     budget: &mut Budget,
 ) -> Option<u64> {
