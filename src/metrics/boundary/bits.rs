@@ -233,6 +233,19 @@ pub(crate) fn band_counts<L: Label>(
     work.bands = bands;
 }
 
+/// The end of the run of `v` in `x` from `j` on (blocks of 16 compared
+/// at once, then one by one).
+#[inline]
+fn same_until<L: Label>(x: &[L], v: L, mut j: usize) -> usize {
+    while j + 16 <= x.len() && x[j..j + 16].iter().fold(true, |a, &y| a & (y == v)) {
+        j += 16;
+    }
+    while j < x.len() && x[j] == v {
+        j += 1;
+    }
+    j
+}
+
 /// Adds the pixels of band runs to the counts.
 struct Counter<'a, L> {
     pred: &'a [L],
@@ -249,10 +262,7 @@ impl<L: Label> Counter<'_, L> {
         let mut i = 0;
         while i < len {
             let (gl, pl) = (g[i], p[i]);
-            let mut j = i + 1;
-            while j < len && g[j] == gl && p[j] == pl {
-                j += 1;
-            }
+            let j = same_until(g, gl, i + 1).min(same_until(p, pl, i + 1));
             let m = (j - i) as u64;
             i = j;
             if self.slots.is_ignore(gl) {
@@ -280,10 +290,7 @@ impl<L: Label> Counter<'_, L> {
         let mut i = 0;
         while i < len {
             let gl = g[i];
-            let mut j = i + 1;
-            while j < len && g[j] == gl {
-                j += 1;
-            }
+            let j = same_until(g, gl, i + 1);
             let gc = gl.id();
             if gc < self.n && !self.slots.is_ignore(gl) {
                 self.out[gc].union += (j - i) as u64;
@@ -298,10 +305,7 @@ impl<L: Label> Counter<'_, L> {
         let mut i = 0;
         while i < len {
             let (ig, pl) = (self.slots.is_ignore(g[i]), p[i]);
-            let mut j = i + 1;
-            while j < len && p[j] == pl && self.slots.is_ignore(g[j]) == ig {
-                j += 1;
-            }
+            let j = same_until(p, pl, i + 1).min(same_until(g, g[i], i + 1));
             let pc = pl.id();
             if pc < self.n && !ig {
                 self.out[pc].union += (j - i) as u64;

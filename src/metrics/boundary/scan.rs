@@ -201,8 +201,18 @@ impl Image {
                 let flat =
                     self.uniform(raw, r, s, e) && guard.is_none_or(|g| self.uniform(g, r, s, e));
                 if !flat {
-                    for c in s..e {
-                        self.inner_pixel(raw, r, c, &eff, side, seeds, guard_seeds, out);
+                    let mut changes = [false; CHUNK];
+                    self.changes(raw, r, s, e, &mut changes);
+                    for (c, &changed) in (s..e).zip(&changes) {
+                        if changed {
+                            seeds.set(r, c);
+                        } else if !guard_seeds.is_some_and(|g| g.get(r, c)) {
+                            // Neither its ids nor the annotation's (the
+                            // ignore pixels) change around it: no list
+                            // takes it.
+                            continue;
+                        }
+                        self.inner_pixel(r, c, &eff, side, out);
                     }
                 }
                 s = e;
@@ -233,32 +243,45 @@ impl Image {
         !differs
     }
 
-    /// A pixel off the frame: all eight neighbours exist.
-    #[allow(clippy::too_many_arguments)]
+    /// Marks in `out[k]` whether pixel `(r, s + k)` (off the frame) has an
+    /// 8-neighbour of another id, for `s + k < e` (branch-free, so the
+    /// compiler vectorises it).
     #[inline]
-    fn inner_pixel<L: Label, F: Fn(usize) -> u32>(
+    fn changes<L: Label>(self, raw: &[L], r: usize, s: usize, e: usize, out: &mut [bool; CHUNK]) {
+        let (cols, len) = (self.cols, e - s);
+        let row = |rr: usize| &raw[rr * cols + s - 1..rr * cols + e + 1];
+        let (a, b, d) = (row(r - 1), row(r), row(r + 1));
+        let (a0, a1, a2) = (&a[..len], &a[1..=len], &a[2..len + 2]);
+        let (b0, b1, b2) = (&b[..len], &b[1..=len], &b[2..len + 2]);
+        let (d0, d1, d2) = (&d[..len], &d[1..=len], &d[2..len + 2]);
+        let o = &mut out[..len];
+        for k in 0..len {
+            let v = b1[k];
+            o[k] = (a0[k] != v)
+                | (a1[k] != v)
+                | (a2[k] != v)
+                | (b0[k] != v)
+                | (b2[k] != v)
+                | (d0[k] != v)
+                | (d1[k] != v)
+                | (d2[k] != v);
+        }
+    }
+
+    /// The lists of a pixel off the frame (all eight neighbours exist)
+    /// whose neighbourhood changes.
+    #[inline]
+    fn inner_pixel<F: Fn(usize) -> u32>(
         self,
-        raw: &[L],
         r: usize,
         c: usize,
         eff: &F,
         side: usize,
-        seeds: &mut Bits,
-        guard_seeds: Option<&Bits>,
         out: &mut PairScan,
     ) {
         let cols = self.cols;
         let i = r * cols + c;
-        let v = raw[i];
         let (up, down) = (i - cols, i + cols);
-        let around = [up - 1, up, up + 1, i - 1, i + 1, down - 1, down, down + 1];
-        if around.iter().any(|&j| raw[j] != v) {
-            seeds.set(r, c);
-        } else if !guard_seeds.is_some_and(|g| g.get(r, c)) {
-            // Neither its ids nor the annotation's (the ignore pixels)
-            // change around it: no list takes it.
-            return;
-        }
         let e = eff(i);
         let (east, south, south_east) = (eff(i + 1), eff(down), eff(down + 1));
         if e != NONE && (east != e || south != e || eff(up) != e || eff(i - 1) != e) {
