@@ -16,7 +16,7 @@ What it does:
      its parameters are unchanged) and hard-links the subsets it times;
   4. times whole commands (wall clock of the process, interleaved round-robin
      so that a load spike on this shared machine hits every configuration):
-       affmetrics score --metrics all|jaccard|fwb|none, each --jobs 1 and 2;
+       affmetrics score --metrics all|jaccard|fwb|none|boundary, each --jobs 1 and 2;
        scripts/bench/numpy_eval.py (one process, the paper evaluator's way) on
          a subset, scaled per pair;
        scripts/bench/pysod_eval.py (py_sod_metrics.WeightedFmeasure) on a
@@ -64,7 +64,7 @@ DEFAULTS = dict(pairs=2000, repeat=5, numpy_pairs=200, numpy_repeat=3, pysod_pai
                 pysod_repeat=3, rss_pairs="1000,4000", rss_jobs="1,2")
 QUICK = dict(pairs=500, repeat=3, numpy_pairs=50, numpy_repeat=2, pysod_pairs=30,
              pysod_repeat=3, rss_pairs="1000,4000", rss_jobs="2")
-MODES = ["all", "jaccard", "fwb", "none"]
+MODES = ["all", "jaccard", "fwb", "none", "boundary"]
 # Baselines run single-threaded, as the paper's evaluator does.
 SINGLE_THREAD_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1",
                      "OPENCV_FOR_THREADS_NUM": "1"}
@@ -772,6 +772,10 @@ def main(argv=None) -> int:
             ratio(f"J only vs decode only, `--jobs {j}` (lower is better)", med("jaccard", j), med("none", j),
                   "≤ 1.5×", lambda v: v <= 1.5, med("jaccard", j, "min"), med("none", j, "min"),
                   div(cpu_of("jaccard", j), cpu_of("none", j)))
+        if med("boundary", j) and med("fwb", j):
+            ratio(f"boundary family (`--metrics boundary`) vs F-beta only, `--jobs {j}`", med("boundary", j),
+                  med("fwb", j), "≤ 1×", lambda v: v <= 1, med("boundary", j, "min"), med("fwb", j, "min"),
+                  div(cpu_of("boundary", j), cpu_of("fwb", j)))
     for j in args.jobs:
         if med("none", j):
             ratio(f"all metrics vs decode only, `--jobs {j}` (lower is better)", med("all", j), med("none", j),
