@@ -2,8 +2,9 @@
 //! measures they sit beside, on the 640×480 pair of `kernels.rs` (an
 //! object of ~4 % of the image in two classes, ragged edges): one pair
 //! through `Evaluator::evaluate_masks` with J only, J + the boundary family,
-//! and F-beta only, plus the chessboard map that Boundary IoU's bands come
-//! from. `cargo bench -p affmetrics-bench --bench boundary`.
+//! and F-beta only, plus the public chessboard map `edge_distance` (the
+//! form of Boundary IoU's band that band.rs proves equal to the official
+//! erosion). `cargo bench -p affmetrics-bench --bench boundary`.
 
 use std::hint::black_box;
 use std::time::Duration;
