@@ -29,16 +29,27 @@ impl Bits {
         self.data.resize(rows * self.words, 0);
     }
 
-    /// Sets pixel `(r, c)`.
+    /// Sets pixels `(r, s + k)` for the set bits `k` of `m` (`s + k` within
+    /// the row).
     #[inline]
-    pub(crate) fn set(&mut self, r: usize, c: usize) {
-        self.data[r * self.words + c / 64] |= 1 << (c % 64);
+    pub(crate) fn or_bits(&mut self, r: usize, s: usize, m: u64) {
+        let (w, off) = (r * self.words + s / 64, s % 64);
+        self.data[w] |= m << off;
+        if off > 0 && m >> (64 - off) != 0 {
+            self.data[w + 1] |= m >> (64 - off);
+        }
     }
 
-    /// Whether pixel `(r, c)` is set.
+    /// Pixels `(r, s .. s + len)` as the low `len` bits (`len ≤ 64`).
     #[inline]
-    pub(crate) fn get(&self, r: usize, c: usize) -> bool {
-        self.data[r * self.words + c / 64] >> (c % 64) & 1 == 1
+    pub(crate) fn bits(&self, r: usize, s: usize, len: usize) -> u64 {
+        let (j, off) = (s / 64, s % 64);
+        let row = self.row(r);
+        let mut v = row[j] >> off;
+        if off > 0 && j + 1 < row.len() {
+            v |= row[j + 1] << (64 - off);
+        }
+        if len < 64 { v & ((1 << len) - 1) } else { v }
     }
 
     fn row(&self, r: usize) -> &[u64] {
@@ -358,5 +369,12 @@ mod tests {
         assert_eq!(runs(u64::MAX).collect::<Vec<_>>(), [(0, 64)]);
         assert_eq!(runs(0b1110_0110).collect::<Vec<_>>(), [(1, 2), (5, 3)]);
         assert_eq!(runs(1 << 63).collect::<Vec<_>>(), [(63, 1)]);
+        let mut b = Bits::default();
+        b.reset(2, 130);
+        b.or_bits(1, 50, 0b1011 << 12);
+        assert_eq!(ones(b.row(1)).collect::<Vec<_>>(), [62, 63, 65]);
+        assert_eq!(b.bits(1, 60, 8), 0b10_1100);
+        assert_eq!(b.bits(1, 63, 2), 0b01);
+        assert_eq!(b.bits(0, 0, 64), 0);
     }
 }

@@ -203,16 +203,19 @@ impl Image {
                 if !flat {
                     let mut changes = [false; CHUNK];
                     self.changes(raw, r, s, e, &mut changes);
-                    for (c, &changed) in (s..e).zip(&changes) {
-                        if changed {
-                            seeds.set(r, c);
-                        } else if !guard_seeds.is_some_and(|g| g.get(r, c)) {
-                            // Neither its ids nor the annotation's (the
-                            // ignore pixels) change around it: no list
-                            // takes it.
-                            continue;
-                        }
-                        self.inner_pixel(r, c, &eff, side, out);
+                    let changed = changes
+                        .iter()
+                        .enumerate()
+                        .fold(0u64, |m, (k, &f)| m | (u64::from(f) << k));
+                    seeds.or_bits(r, s, changed);
+                    // The pixels whose ids or whose annotation's ids (the
+                    // ignore pixels) change around them: only those can
+                    // reach a list.
+                    let mut todo = changed | guard_seeds.map_or(0, |g| g.bits(r, s, e - s));
+                    while todo != 0 {
+                        let k = todo.trailing_zeros() as usize;
+                        todo &= todo - 1;
+                        self.inner_pixel(r, s + k, &eff, side, out);
                     }
                 }
                 s = e;
