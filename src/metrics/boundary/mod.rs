@@ -290,7 +290,8 @@ mod tests {
     proptest! {
         #![proptest_config(ProptestConfig::with_cases(400))]
 
-        /// The cropped per-class values equal those of the whole masks.
+        /// The per-class values (sparse searches, box transforms past the
+        /// budget) equal those of the whole masks.
         #[test]
         fn crops_change_nothing(
             (g, p) in (1usize..12, 1usize..12).prop_flat_map(|(r, c)| (
