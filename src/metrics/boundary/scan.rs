@@ -241,7 +241,12 @@ impl Image {
         let mut differs = false;
         for rr in r - 1..=r + 1 {
             let row = &raw[rr * cols + s - 1..=rr * cols + e];
-            differs |= row.iter().fold(false, |a, &x| a | (x != v));
+            // A whole block has a length known here, so the compiler
+            // unrolls its compares.
+            differs |= match <&[L; CHUNK + 2]>::try_from(row) {
+                Ok(block) => block.iter().fold(false, |a, &x| a | (x != v)),
+                Err(_) => row.iter().fold(false, |a, &x| a | (x != v)),
+            };
         }
         !differs
     }
@@ -251,23 +256,14 @@ impl Image {
     /// compiler vectorises it).
     #[inline]
     fn changes<L: Label>(self, raw: &[L], r: usize, s: usize, e: usize, out: &mut [bool; CHUNK]) {
-        let (cols, len) = (self.cols, e - s);
+        let cols = self.cols;
         let row = |rr: usize| &raw[rr * cols + s - 1..rr * cols + e + 1];
         let (a, b, d) = (row(r - 1), row(r), row(r + 1));
-        let (a0, a1, a2) = (&a[..len], &a[1..=len], &a[2..len + 2]);
-        let (b0, b1, b2) = (&b[..len], &b[1..=len], &b[2..len + 2]);
-        let (d0, d1, d2) = (&d[..len], &d[1..=len], &d[2..len + 2]);
-        let o = &mut out[..len];
-        for k in 0..len {
-            let v = b1[k];
-            o[k] = (a0[k] != v)
-                | (a1[k] != v)
-                | (a2[k] != v)
-                | (b0[k] != v)
-                | (b2[k] != v)
-                | (d0[k] != v)
-                | (d1[k] != v)
-                | (d2[k] != v);
+        // A whole block (a constant length, unrolled) or the last, shorter one.
+        if e - s == CHUNK {
+            mark_changes(a, b, d, CHUNK, out);
+        } else {
+            mark_changes(a, b, d, e - s, out);
         }
     }
 
@@ -324,6 +320,27 @@ impl Image {
                 out,
             ),
         }
+    }
+}
+
+/// `out[k]` = whether pixel `k + 1` of row `b` differs from one of its 8
+/// neighbours in rows `a`, `b` and `d` (each `len + 2` long).
+#[inline(always)]
+fn mark_changes<L: Label>(a: &[L], b: &[L], d: &[L], len: usize, out: &mut [bool; CHUNK]) {
+    let (a0, a1, a2) = (&a[..len], &a[1..=len], &a[2..len + 2]);
+    let (b0, b1, b2) = (&b[..len], &b[1..=len], &b[2..len + 2]);
+    let (d0, d1, d2) = (&d[..len], &d[1..=len], &d[2..len + 2]);
+    let o = &mut out[..len];
+    for k in 0..len {
+        let v = b1[k];
+        o[k] = (a0[k] != v)
+            | (a1[k] != v)
+            | (a2[k] != v)
+            | (b0[k] != v)
+            | (b2[k] != v)
+            | (d0[k] != v)
+            | (d1[k] != v)
+            | (d2[k] != v);
     }
 }
 
