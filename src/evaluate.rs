@@ -17,7 +17,7 @@ use crate::metrics::{
     same_size,
 };
 use crate::occupancy::{ObjectSet, occupancy};
-use crate::per_image::ImageScores;
+use crate::per_image::{ImageScores, LegacyCsvWriter, LongCsvWriter};
 use crate::summary::{Accumulator, MetricSet};
 
 /// Pairs evaluated per parallel batch: big enough to keep every thread busy,
@@ -524,5 +524,36 @@ impl Evaluator {
             }
         }
         Ok(acc)
+    }
+}
+// The writers' methods for a record live here, beside the record, so that
+// the per-image writers (a module below this one) never import it.
+impl<W: std::io::Write> LongCsvWriter<W> {
+    /// Writes the rows of one image.
+    pub fn write(&mut self, rec: &ImageRecord) -> Result<()> {
+        self.write_measures(
+            &rec.key,
+            rec.counts.as_deref(),
+            rec.fwb.as_deref(),
+            rec.boundary.as_ref(),
+        )
+    }
+}
+
+impl<W: std::io::Write> LegacyCsvWriter<W> {
+    /// Writes the row of one image, named as the paper's evaluator names it:
+    /// the key's folders (relative to the annotation root) and the
+    /// annotation's file name.
+    pub fn write(&mut self, rec: &ImageRecord) -> Result<()> {
+        let file = rec
+            .gt
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let name = match rec.key.rsplit_once('/') {
+            Some((dirs, _)) => format!("{dirs}/{file}"),
+            None => file,
+        };
+        self.write_row(&name, rec.counts.as_deref(), rec.fwb.as_deref())
     }
 }

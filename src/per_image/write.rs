@@ -4,7 +4,6 @@ use std::io::Write;
 
 use crate::classes::ClassSet;
 use crate::error::{Error, Result};
-use crate::evaluate::ImageRecord;
 use crate::metrics::{BoundaryMeasures, ClassCounts, FbetaResult};
 use crate::text::{python_float, safe_cell};
 
@@ -48,16 +47,6 @@ impl<W: Write> LongCsvWriter<W> {
             names: classes.names().to_vec(),
             boundary,
         })
-    }
-
-    /// Writes the rows of one image.
-    pub fn write(&mut self, rec: &ImageRecord) -> Result<()> {
-        self.write_measures(
-            &rec.key,
-            rec.counts.as_deref(),
-            rec.fwb.as_deref(),
-            rec.boundary.as_ref(),
-        )
     }
 
     /// Writes the rows of one image from its key and measures (one entry
@@ -172,22 +161,29 @@ impl<W: Write> LegacyCsvWriter<W> {
         })
     }
 
-    /// Writes the row of one image.
-    pub fn write(&mut self, rec: &ImageRecord) -> Result<()> {
-        let file = rec
-            .gt
-            .file_name()
-            .map(|n| n.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        // The key's folders (relative to the annotation root) + the file name.
-        let name = match rec.key.rsplit_once('/') {
-            Some((dirs, _)) => format!("{dirs}/{file}"),
-            None => file,
-        };
-        let mut cells = vec![safe_cell(&name).into_owned()];
+    /// Writes the row of one image: its name in the legacy layout (the
+    /// key's folders and the annotation's file name) and its measures (one
+    /// entry per class in each slice given).
+    pub fn write_row(
+        &mut self,
+        name: &str,
+        counts: Option<&[ClassCounts]>,
+        fwb: Option<&[Option<FbetaResult>]>,
+    ) -> Result<()> {
+        let n = self.classes;
+        if [counts.map(<[_]>::len), fwb.map(<[_]>::len)]
+            .iter()
+            .flatten()
+            .any(|&l| l != n)
+        {
+            return Err(Error::Config(format!(
+                "{name}: a per-image row needs one value per class ({n})"
+            )));
+        }
+        let mut cells = vec![safe_cell(name).into_owned()];
         let missing = python_float(-1.0);
         for c in 0..self.classes {
-            match rec.counts.as_ref().map(|v| v[c]) {
+            match counts.map(|v| v[c]) {
                 Some(k) => {
                     for v in [k.tp, k.fp, k.fn_, k.tn] {
                         cells.push(python_float(v as f64));
@@ -196,7 +192,7 @@ impl<W: Write> LegacyCsvWriter<W> {
                 }
                 None => cells.extend(std::iter::repeat_n(missing.clone(), 5)),
             }
-            match rec.fwb.as_ref().and_then(|v| v[c]) {
+            match fwb.and_then(|v| v[c]) {
                 Some(w) => {
                     for v in [w.tpw, w.fpw, w.fnw, w.fbeta] {
                         cells.push(python_float(v));
@@ -213,5 +209,29 @@ impl<W: Write> LegacyCsvWriter<W> {
         self.out
             .into_inner()
             .map_err(|e| io_err(std::io::Error::other(e.to_string())))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_legacy_row_with_the_wrong_number_of_classes_is_an_error_not_a_panic() {
+        let classes = ClassSet::numbered(3).unwrap();
+        let mut w = LegacyCsvWriter::new(Vec::new(), &classes).unwrap();
+        let two = [ClassCounts::default(); 2];
+        let e = w.write_row("a.png", Some(&two), None).unwrap_err();
+        assert!(e.to_string().contains("one value per class (3)"), "{e}");
+        let three = [ClassCounts::default(); 3];
+        w.write_row("a.png", Some(&three), None).unwrap();
+        let text = String::from_utf8(w.finish().unwrap()).unwrap();
+        assert_eq!(text.lines().count(), 2);
+        assert!(
+            text.lines()
+                .nth(1)
+                .unwrap()
+                .starts_with("a.png,0.0,0.0,0.0,0.0,0.0,-1.0")
+        );
     }
 }
