@@ -4,9 +4,11 @@
 //! and gives back the records the accumulators and statistics take.
 
 mod read;
+mod record;
 mod write;
 
 pub use read::{
-    ImageScores, Layout, PerImageTable, common_class_names, parse_per_image_csv, read_per_image_csv,
+    Layout, PerImageTable, common_class_names, parse_per_image_csv, read_per_image_csv,
 };
+pub use record::ImageScores;
 pub use write::{LegacyCsvWriter, LongCsvWriter};

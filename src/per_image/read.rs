@@ -10,18 +10,7 @@ use crate::metrics::{ClassCounts, MeasureError};
 use crate::summary::{Accumulator, MetricSet};
 use crate::text::csv_error;
 
-/// The per-image values the dataset-level numbers are made from.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ImageScores {
-    /// The image key (relative path without extension; the file name with its
-    /// extension in legacy files).
-    pub key: String,
-    /// Per-class confusion counts, when the Jaccard family was computed.
-    pub counts: Option<Vec<ClassCounts>>,
-    /// Per-class weighted F-beta (`None` where the class is absent from the
-    /// image's annotation), when F-beta was computed.
-    pub fwb: Option<Vec<Option<f64>>>,
-}
+use super::record::ImageScores;
 
 /// Which per-image layout a file uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

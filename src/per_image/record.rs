@@ -1,0 +1,18 @@
+//! The per-image record the dataset-level numbers, the statistics and the
+//! worst lists are made from: what a run keeps of each image (counts and
+//! F-beta values, never masks), and what the readers give back.
+
+use crate::metrics::ClassCounts;
+
+/// The per-image values the dataset-level numbers are made from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImageScores {
+    /// The image key (relative path without extension; the file name with its
+    /// extension in legacy files).
+    pub key: String,
+    /// Per-class confusion counts, when the Jaccard family was computed.
+    pub counts: Option<Vec<ClassCounts>>,
+    /// Per-class weighted F-beta (`None` where the class is absent from the
+    /// image's annotation), when F-beta was computed.
+    pub fwb: Option<Vec<Option<f64>>>,
+}
