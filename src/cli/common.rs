@@ -5,8 +5,8 @@
 pub use super::class_args::ClassArgs;
 pub use super::error::{CliError, named, usage};
 pub use super::output::{
-    OutputSink, Outputs, is_stdout, json_file, new_output, split_outputs, write_outputs,
-    write_summary_outputs,
+    OutputPlan, OutputSink, Outputs, is_stdout, json_file, new_output, split_outputs,
+    write_outputs, write_summary_outputs,
 };
 pub use super::paths::{
     Overlap, check_inputs_exist, check_outputs, input_reach, overlap, resolved,

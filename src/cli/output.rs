@@ -6,7 +6,10 @@ use std::path::{Path, PathBuf};
 
 use affmetrics::report::Format;
 
+use affmetrics::io::AtomicFile;
+
 use super::error::{CliError, usage};
+use super::paths::check_outputs;
 use super::run_args::SummaryOutputArgs;
 
 /// Writes the JSON summary file (if asked) together with the command's
@@ -146,6 +149,130 @@ impl Outputs {
             OutputSink::File(f) => self.files.push(f),
             OutputSink::Stdout(b) => self.stdout = Some(b),
         }
+    }
+}
+
+/// A command's outputs, from its flags to the end of the run: the one type
+/// every command writes through. Built from the output flags and every
+/// path the run reads, it refuses two flags given `-`, and any output that
+/// would land on an input (see [`check_outputs`]), before any work; then
+/// it gathers the documents and streamed files, and at the end commits
+/// every file together (all or none) before printing the standard output
+/// document through [`print_stdout`].
+pub struct OutputPlan {
+    /// The flag given as `-`, if any.
+    stdout_flag: Option<&'static str>,
+    /// Files to commit together (all or none).
+    files: Vec<AtomicFile>,
+    /// The document for standard output, in place of the table.
+    stdout: Option<Vec<u8>>,
+}
+
+impl OutputPlan {
+    /// The plan for the output `flags` (name, path given; `-` is standard
+    /// output, for one flag at most) of a run that reads `inputs`: every
+    /// positional input and every file or folder read through an option.
+    pub fn new(
+        flags: &[(&'static str, &Option<PathBuf>)],
+        inputs: &[&Path],
+    ) -> Result<Self, CliError> {
+        let (files, stdout_flag) = split_outputs(flags)?;
+        check_outputs(&files, inputs)?;
+        Ok(OutputPlan {
+            stdout_flag,
+            files: Vec::new(),
+            stdout: None,
+        })
+    }
+
+    /// The plan for output files that do not take `-` (a usage error
+    /// naming it), of a run that reads `inputs`.
+    pub fn files_only(outputs: &[&Path], inputs: &[&Path]) -> Result<Self, CliError> {
+        check_outputs(outputs, inputs)?;
+        Ok(OutputPlan {
+            stdout_flag: None,
+            files: Vec::new(),
+            stdout: None,
+        })
+    }
+
+    /// The flag given as `-` (standard output), if any.
+    pub fn stdout_flag(&self) -> Option<&'static str> {
+        self.stdout_flag
+    }
+
+    /// Whether a document for standard output has been added (it then
+    /// takes standard output in place of the table).
+    pub fn has_stdout_document(&self) -> bool {
+        self.stdout.is_some()
+    }
+
+    /// A streamed output for `path` (`-`: standard output), to hand back
+    /// with [`OutputPlan::add_sink`] once finished.
+    pub fn sink(&self, path: &Path) -> Result<OutputSink, CliError> {
+        if is_stdout(path) {
+            Ok(OutputSink::Stdout(Vec::new()))
+        } else {
+            Ok(OutputSink::File(AtomicFile::create(path)?))
+        }
+    }
+
+    /// Adds the document `bytes` for `path` (`-`: standard output).
+    pub fn add(&mut self, path: &Path, bytes: Vec<u8>) -> Result<(), CliError> {
+        if is_stdout(path) {
+            self.stdout = Some(bytes);
+        } else {
+            self.files.push(new_output(path, &bytes)?);
+        }
+        Ok(())
+    }
+
+    /// Adds a finished streamed output.
+    pub fn add_sink(&mut self, sink: OutputSink) {
+        match sink {
+            OutputSink::File(f) => self.files.push(f),
+            OutputSink::Stdout(b) => self.stdout = Some(b),
+        }
+    }
+
+    /// Commits every file (all or none), then prints the standard output
+    /// document, or else `text()` if it gives one. Returns whether `text`
+    /// was printed.
+    pub fn finish(self, text: impl FnOnce() -> Option<String>) -> Result<bool, CliError> {
+        affmetrics::io::commit_all(self.files)?;
+        if let Some(doc) = self.stdout {
+            print_stdout(&doc)?;
+            return Ok(false);
+        }
+        match text() {
+            Some(t) => print_stdout(t.as_bytes()).map(|()| true),
+            None => Ok(false),
+        }
+    }
+
+    /// Adds the JSON summary of `--json` (a file, or `-`: the JSON takes
+    /// standard output), then finishes, printing the summary in the format
+    /// asked for unless a document took standard output. Returns whether
+    /// the summary was printed in that format.
+    pub fn finish_summary(
+        mut self,
+        summary: &affmetrics::Summary,
+        output: &SummaryOutputArgs,
+        info: &affmetrics::report::RunInfo,
+    ) -> Result<bool, CliError> {
+        let table = output.table();
+        if let Some(p) = &output.json {
+            let text = affmetrics::report::render(summary, Format::Json, table, info);
+            self.add(p, text.into_bytes())?;
+        }
+        self.finish(|| {
+            Some(affmetrics::report::render(
+                summary,
+                output.format.into(),
+                table,
+                info,
+            ))
+        })
     }
 }
 

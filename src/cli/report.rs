@@ -19,8 +19,8 @@ use affmetrics::{ClassSet, EvalOptions, FolderRun, Metric, PairOptions, WorstIma
 
 use super::common::PairArgs;
 use super::common::{
-    BootstrapArgs, ClassArgs, CliError, InputArgs, MeasureArgs, RunArgs, check_interrupt,
-    check_outputs, new_output, progress_bar, thread_pool, usage,
+    BootstrapArgs, ClassArgs, CliError, InputArgs, MeasureArgs, OutputPlan, RunArgs,
+    check_interrupt, progress_bar, thread_pool, usage,
 };
 use super::labels::LabelArgs;
 
@@ -139,7 +139,7 @@ pub fn run(args: ReportArgs) -> Result<(), CliError> {
     inputs.extend(args.from.as_deref());
     inputs.extend(args.per_image.as_deref());
     inputs.extend(args.classes.files().chain(args.labels.files()));
-    check_outputs(&[&args.output], &inputs)?;
+    let mut out = OutputPlan::files_only(&[&args.output], &inputs)?;
     let pool = thread_pool(args.run.jobs)?;
     let run = match &args.from {
         Some(from) => read_back(&args, from, dirs.as_ref())?,
@@ -174,12 +174,14 @@ pub fn run(args: ReportArgs) -> Result<(), CliError> {
     };
     let html = report_html(&data).map_err(|e| CliError::Data(e.into()))?;
     check_interrupt()?;
-    new_output(&args.output, html.as_bytes())?.commit()?;
+    let kb = html.len().div_ceil(1024);
+    out.add(&args.output, html.into_bytes())?;
+    out.finish(|| None)?;
     if !args.run.quiet {
         eprintln!(
             "wrote {} ({} KB, {} overlay(s))",
             args.output.display(),
-            html.len().div_ceil(1024),
+            kb,
             overlays.len()
         );
     }

@@ -13,9 +13,9 @@ use affmetrics::{ClassSet, EvalOptions, FolderRun, RunResult};
 
 use super::common::PairArgs;
 use super::common::{
-    AverageArgs, BootstrapArgs, ClassArgs, CliError, FormatArg, InputArgs, MeasureArgs, OutputSink,
-    Outputs, RunArgs, SummaryOutputArgs, check_interrupt, check_outputs, named, progress_bar,
-    split_outputs, thread_pool, usage, write_outputs,
+    AverageArgs, BootstrapArgs, ClassArgs, CliError, FormatArg, InputArgs, MeasureArgs, OutputPlan,
+    OutputSink, RunArgs, SummaryOutputArgs, check_interrupt, named, progress_bar, thread_pool,
+    usage,
 };
 use super::confusion::ConfusionArgs;
 use super::groups::{GroupArgs, warn_few_groups};
@@ -96,10 +96,10 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     args.input.check()?;
     args.worst.collector(&classes, args.measures.metric_set())?;
     args.confusion.check()?;
-    let stdout_flag = check_paths(&args)?;
+    let mut out = check_paths(&args)?;
     let run = folder_run(&args, classes.clone())?;
     let metrics = run.eval.metrics;
-    let (result, PerImageFiles { long, legacy }) = evaluate(&args, run)?;
+    let (result, PerImageFiles { long, legacy }) = evaluate(&args, run, &out)?;
     if let Some(b) = &result.bootstrap {
         warn_few_groups("", &b.unit, args.run.quiet);
     }
@@ -113,7 +113,6 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         ..
     } = result;
     // Everything computed: commit every file (all or none), then print.
-    let mut out = Outputs::default();
     if let (Some(w), Some(p)) = (long, &args.per_image) {
         out.add_sink(w.finish().map_err(|e| named(e, p))?);
     }
@@ -133,12 +132,12 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         }
     }
     debug_assert_eq!(
-        out.stdout.is_some(),
-        stdout_flag.is_some_and(|f| f != "--json")
+        out.has_stdout_document(),
+        out.stdout_flag().is_some_and(|f| f != "--json")
     );
     let mut output = args.output.clone();
     output.average = args.average.average();
-    let table_printed = write_outputs(&summary, &output, &info, out.files, out.stdout)?;
+    let table_printed = out.finish_summary(&summary, &output, &info)?;
     if !table_printed {
         return Ok(());
     }
@@ -158,20 +157,21 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// Checks the output flags (one `-` at most) and that no output lands on an
-/// input; returns the flag given `-`, if any.
-fn check_paths(args: &ScoreArgs) -> Result<Option<&'static str>, CliError> {
-    let (outputs, stdout_flag) = split_outputs(&[
-        ("--json", &args.output.json),
-        ("--per-image", &args.per_image),
-        ("--per-image-legacy", &args.per_image_legacy),
-        ("--save-state", &args.save_state),
-        ("--bins-csv", &args.bins_csv),
-        ("--confusion", &args.confusion.confusion),
-    ])?;
+/// The outputs, checked: one `-` at most, and none onto what the run reads.
+fn check_paths(args: &ScoreArgs) -> Result<OutputPlan, CliError> {
     let mut inputs = vec![args.pred_dir.as_path(), args.gt_dir.as_path()];
     inputs.extend(args.classes.files().chain(args.labels.files()));
-    check_outputs(&outputs, &inputs)?;
+    let plan = OutputPlan::new(
+        &[
+            ("--json", &args.output.json),
+            ("--per-image", &args.per_image),
+            ("--per-image-legacy", &args.per_image_legacy),
+            ("--save-state", &args.save_state),
+            ("--bins-csv", &args.bins_csv),
+            ("--confusion", &args.confusion.confusion),
+        ],
+        &inputs,
+    )?;
     if !args.run.quiet
         && args.pred_dir.exists()
         && args.pred_dir.canonicalize().ok() == args.gt_dir.canonicalize().ok()
@@ -180,7 +180,7 @@ fn check_paths(args: &ScoreArgs) -> Result<Option<&'static str>, CliError> {
             "warning: PRED_DIR and GT_DIR are the same directory: every score will be perfect"
         );
     }
-    Ok(stdout_flag)
+    Ok(plan)
 }
 
 /// The run the arguments describe, every argument checked before any file
@@ -250,7 +250,11 @@ fn folder_run(args: &ScoreArgs, classes: ClassSet) -> Result<FolderRun, CliError
 
 /// Pairs the folders (warning of what was left unpaired), then evaluates,
 /// streaming the per-image files.
-fn evaluate(args: &ScoreArgs, run: FolderRun) -> Result<(RunResult, PerImageFiles), CliError> {
+fn evaluate(
+    args: &ScoreArgs,
+    run: FolderRun,
+    out: &OutputPlan,
+) -> Result<(RunResult, PerImageFiles), CliError> {
     let classes = run.eval.classes.clone();
     let boundary = run.eval.boundary;
     let paired = run.pair()?;
@@ -270,14 +274,14 @@ fn evaluate(args: &ScoreArgs, run: FolderRun) -> Result<(RunResult, PerImageFile
 
     let mut long = match &args.per_image {
         Some(p) => Some(LongCsvWriter::with_boundary(
-            OutputSink::create(p)?,
+            out.sink(p)?,
             &classes,
             boundary.is_some(),
         )?),
         None => None,
     };
     let mut legacy = match &args.per_image_legacy {
-        Some(p) => Some(LegacyCsvWriter::new(OutputSink::create(p)?, &classes)?),
+        Some(p) => Some(LegacyCsvWriter::new(out.sink(p)?, &classes)?),
         None => None,
     };
 
