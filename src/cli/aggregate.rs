@@ -11,8 +11,7 @@ use affmetrics::report::RunInfo;
 use affmetrics::summary::Accumulator;
 
 use super::common::{
-    AverageArgs, BootstrapArgs, ClassArgs, CliError, SummaryOutputArgs, check_outputs, json_file,
-    usage, write_summary_outputs,
+    AverageArgs, BootstrapArgs, ClassArgs, CliError, OutputPlan, SummaryOutputArgs, usage,
 };
 use super::groups::{GroupArgs, warn_few_groups};
 
@@ -137,11 +136,9 @@ fn merge_part(a: &mut Accumulator, part: &Accumulator, file: &Path) -> Result<()
 
 pub fn run(args: AggregateArgs) -> Result<(), CliError> {
     args.worst.check()?;
-    let json = json_file(&args.output.json);
-    let outputs: Vec<&std::path::Path> = json.iter().map(PathBuf::as_path).collect();
     let mut inputs: Vec<&std::path::Path> = args.files.iter().map(PathBuf::as_path).collect();
     inputs.extend(args.classes.files());
-    check_outputs(&outputs, &inputs)?;
+    let out = OutputPlan::new(&[("--json", &args.output.json)], &inputs)?;
 
     let bootstrap = args.bootstrap.options()?;
     let resampling = args.groups.resampling()?;
@@ -202,7 +199,7 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
     let info = RunInfo { config, extra };
     let mut output = args.output.clone();
     output.average = args.average.average();
-    write_summary_outputs(&summary, &output, &info, Vec::new())?;
+    out.finish_summary(&summary, &output, &info)?;
     if let Some(w) = &worst {
         super::worst::print_worst(w, &output)?;
     }

@@ -4,13 +4,8 @@
 
 pub use super::class_args::ClassArgs;
 pub use super::error::{CliError, named, usage};
-pub use super::output::{
-    OutputPlan, OutputSink, Outputs, is_stdout, json_file, new_output, split_outputs,
-    write_outputs, write_summary_outputs,
-};
-pub use super::paths::{
-    Overlap, check_inputs_exist, check_outputs, input_reach, overlap, resolved,
-};
+pub use super::output::{OutputPlan, OutputSink, is_stdout};
+pub use super::paths::{check_inputs_exist, overlap, resolved};
 pub use super::progress::{progress_bar, thread_pool};
 pub use super::run_args::*;
 pub use super::signals::check_interrupt;

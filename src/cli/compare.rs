@@ -9,9 +9,7 @@ use affmetrics::per_image::read_per_image_csv;
 use affmetrics::report;
 use affmetrics::summary::Metric;
 
-use super::common::{
-    ClassArgs, CliError, MeasureArg, check_outputs, check_resamples, is_stdout, json_file, usage,
-};
+use super::common::{ClassArgs, CliError, MeasureArg, OutputPlan, check_resamples, usage};
 use super::groups::GroupArgs;
 
 /// Output formats of `compare`.
@@ -286,11 +284,9 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
         .iter()
         .map(|s| parse_run(s))
         .collect::<Result<Vec<_>, _>>()?;
-    let json = json_file(&args.json);
-    let outputs: Vec<&Path> = json.iter().map(PathBuf::as_path).collect();
     let mut inputs: Vec<&Path> = specs.iter().map(|s| s.2.as_path()).collect();
     inputs.extend(args.classes.files());
-    check_outputs(&outputs, &inputs)?;
+    let mut out = OutputPlan::new(&[("--json", &args.json)], &inputs)?;
     check_paired(&args)?;
     let (runs, per_image) = load_runs(&args, specs, &metrics)?;
     if !args.quiet {
@@ -305,18 +301,18 @@ pub fn run(args: CompareArgs) -> Result<(), CliError> {
         };
         table.correct_tests(args.correction.into(), opts.alpha());
     }
-    if let Some(p) = &json {
-        affmetrics::io::write_atomic(p, report::compare_json(&table).as_bytes())?;
+    // `--json -`: the JSON document takes standard output.
+    if let Some(p) = &args.json {
+        out.add(p, report::compare_json(&table).into_bytes())?;
     }
     let text = match args.format {
-        _ if args.json.as_deref().is_some_and(is_stdout) => report::compare_json(&table),
         CompareFormat::Table => report::compare_text(&table),
         CompareFormat::Markdown => report::compare_markdown(&table),
         CompareFormat::Latex => report::compare_latex(&table),
         CompareFormat::Csv => report::compare_csv(&table),
         CompareFormat::Json => report::compare_json(&table),
     };
-    super::output::print_stdout(text.as_bytes())?;
+    out.finish(|| Some(text))?;
     Ok(())
 }
 

@@ -10,8 +10,8 @@ use clap::{Args, ValueEnum};
 use affmetrics::plot::{CSS_PX_PER_INCH, FigureFormat, PlotOptions, Target, YRange};
 
 use super::common::{CliError, usage};
+use super::output::OutputPlan;
 use super::output::is_stdout;
-use super::paths::check_outputs;
 
 /// Options every figure takes.
 #[derive(Debug, Args)]
@@ -156,12 +156,9 @@ impl FigureArgs {
             ));
         }
         let stdout = is_stdout(&self.output);
-        let outputs: Vec<&Path> = if stdout {
-            Vec::new()
-        } else {
-            vec![&self.output]
-        };
-        check_outputs(&outputs, inputs)?;
+        // The figure itself is written by the plot's target, as a file
+        // committed atomically or all at once on standard output.
+        OutputPlan::new(&[("--output", &Some(self.output.clone()))], inputs)?;
         let target = match (stdout, self.format) {
             (true, Some(f)) => Target::stdout(match f {
                 FormatArg::Png => FigureFormat::Png,

@@ -7,9 +7,7 @@ use clap::Args;
 use affmetrics::report::RunInfo;
 use affmetrics::state::{SavedState, StateMerger};
 
-use super::common::{
-    AverageArgs, CliError, Outputs, SummaryOutputArgs, check_outputs, split_outputs, write_outputs,
-};
+use super::common::{AverageArgs, CliError, OutputPlan, SummaryOutputArgs};
 use super::confusion::ConfusionArgs;
 
 /// Merge the partial states written by `score --shard K/N --save-state FILE`.
@@ -50,13 +48,15 @@ pub struct MergeArgs {
 
 pub fn run(args: MergeArgs) -> Result<(), CliError> {
     args.confusion.check()?;
-    let (outputs, _) = split_outputs(&[
-        ("--json", &args.output.json),
-        ("--save-state", &args.save_state),
-        ("--confusion", &args.confusion.confusion),
-    ])?;
     let inputs: Vec<&std::path::Path> = args.states.iter().map(PathBuf::as_path).collect();
-    check_outputs(&outputs, &inputs)?;
+    let mut out = OutputPlan::new(
+        &[
+            ("--json", &args.output.json),
+            ("--save-state", &args.save_state),
+            ("--confusion", &args.confusion.confusion),
+        ],
+        &inputs,
+    )?;
     // One state in memory at a time: read, checked, added, dropped.
     let mut merger = StateMerger::new();
     for path in &args.states {
@@ -93,7 +93,6 @@ pub fn run(args: MergeArgs) -> Result<(), CliError> {
             );
         }
     }
-    let mut out = Outputs::default();
     if let Some(p) = &args.save_state {
         let text = serde_json::to_string(&merged).map_err(|e| CliError::Data(e.into()))?;
         out.add(p, text.into_bytes())?;
@@ -118,5 +117,5 @@ pub fn run(args: MergeArgs) -> Result<(), CliError> {
     let info = RunInfo { config, extra };
     let mut output = args.output.clone();
     output.average = args.average.average();
-    write_outputs(&summary, &output, &info, out.files, out.stdout).map(|_| ())
+    out.finish_summary(&summary, &output, &info).map(|_| ())
 }

@@ -11,8 +11,7 @@ use affmetrics::occupancy::{BoxStats, ObjectSet, Whiskers, pgfplots_table};
 use affmetrics::report::{CsvDoc, python_float};
 
 use super::common::{
-    CliError, InputArgs, Outputs, RunArgs, check_interrupt, check_outputs, progress_bar,
-    split_outputs, thread_pool, usage,
+    CliError, InputArgs, OutputPlan, RunArgs, check_interrupt, progress_bar, thread_pool, usage,
 };
 
 /// Which pixels are object pixels (shared with `rescale`).
@@ -201,11 +200,13 @@ pub fn mask_occupancies(
 
 pub fn run(args: OccupancyArgs) -> Result<(), CliError> {
     let objects = args.objects.object_set(None)?;
-    let (outputs, _) = split_outputs(&[
-        ("--per-image", &args.per_image),
-        ("--pgfplots", &args.pgfplots),
-    ])?;
-    check_outputs(&outputs, &[&args.mask_dir])?;
+    let mut out = OutputPlan::new(
+        &[
+            ("--per-image", &args.per_image),
+            ("--pgfplots", &args.pgfplots),
+        ],
+        &[&args.mask_dir],
+    )?;
     let (masks, values) = mask_occupancies(
         &args.mask_dir,
         &objects,
@@ -221,7 +222,6 @@ pub fn run(args: OccupancyArgs) -> Result<(), CliError> {
             args.mask_dir.display()
         ))
     })?;
-    let mut out = Outputs::default();
     if let Some(p) = &args.per_image {
         let mut doc = CsvDoc::new(["image", "occupancy"]);
         for ((_, path), v) in masks.iter().zip(&values) {
@@ -241,17 +241,13 @@ pub fn run(args: OccupancyArgs) -> Result<(), CliError> {
         out.add(p, pgfplots_table(&[stats], whiskers).into_bytes())?;
     }
     // Both files or neither; an output given as `-` takes stdout.
-    affmetrics::io::commit_all(out.files)?;
-    if let Some(doc) = out.stdout {
-        super::output::print_stdout(&doc)?;
-        return Ok(());
-    }
-    let set = args.mask_dir.display().to_string();
-    let info = json!({
-        "mask_dir": args.mask_dir,
-        "object_classes": args.objects.describe(None),
-    });
-    let text = render_stats(&[(set, stats)], args.format, whiskers, info);
-    super::output::print_stdout(text.as_bytes())?;
+    out.finish(|| {
+        let set = args.mask_dir.display().to_string();
+        let info = json!({
+            "mask_dir": args.mask_dir,
+            "object_classes": args.objects.describe(None),
+        });
+        Some(render_stats(&[(set, stats)], args.format, whiskers, info))
+    })?;
     Ok(())
 }

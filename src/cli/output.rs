@@ -4,84 +4,22 @@
 
 use std::path::{Path, PathBuf};
 
+use affmetrics::io::AtomicFile;
 use affmetrics::report::Format;
 
-use affmetrics::io::AtomicFile;
-
 use super::error::{CliError, usage};
-use super::paths::check_outputs;
+use super::paths::{check_out_dir, check_outputs};
 use super::run_args::SummaryOutputArgs;
-
-/// Writes the JSON summary file (if asked) together with the command's
-/// other output files `others` — all of them or none — and then prints the
-/// summary in `format` on stdout.
-pub fn write_summary_outputs(
-    summary: &affmetrics::Summary,
-    output: &SummaryOutputArgs,
-    info: &affmetrics::report::RunInfo,
-    others: Vec<affmetrics::io::AtomicFile>,
-) -> Result<(), CliError> {
-    write_outputs(summary, output, info, others, None).map(|_| ())
-}
-
-/// Like [`write_summary_outputs`], but `stdout_doc` (the document of an
-/// output flag given as `-`) takes standard output in place of the table.
-/// Returns whether the table (or `--json -`) was printed.
-pub fn write_outputs(
-    summary: &affmetrics::Summary,
-    output: &SummaryOutputArgs,
-    info: &affmetrics::report::RunInfo,
-    others: Vec<affmetrics::io::AtomicFile>,
-    stdout_doc: Option<Vec<u8>>,
-) -> Result<bool, CliError> {
-    let (format, table, json) = (output.format, output.table(), output.json.as_deref());
-    let mut files = others;
-    let to_stdout = json.is_some_and(is_stdout);
-    if let Some(p) = json.filter(|p| !is_stdout(p)) {
-        let text = affmetrics::report::render(summary, Format::Json, table, info);
-        files.push(new_output(p, text.as_bytes())?);
-    }
-    affmetrics::io::commit_all(files)?;
-    if let Some(doc) = stdout_doc {
-        print_stdout(&doc)?;
-        return Ok(false);
-    }
-    // `--json -`: the JSON document takes standard output, instead of the table.
-    let format = if to_stdout {
-        Format::Json
-    } else {
-        format.into()
-    };
-    let text = affmetrics::report::render(summary, format, table, info);
-    print_stdout(text.as_bytes())?;
-    Ok(!to_stdout)
-}
-
-/// An output file holding `bytes`, not yet committed (see
-/// [`affmetrics::io::commit_all`]).
-pub fn new_output(path: &Path, bytes: &[u8]) -> Result<affmetrics::io::AtomicFile, CliError> {
-    use std::io::Write;
-    let mut f = affmetrics::io::AtomicFile::create(path)?;
-    f.write_all(bytes)
-        .map_err(|e| CliError::from(affmetrics::Error::io(path, e)))?;
-    Ok(f)
-}
 
 /// Whether an output path means standard output (`-`).
 pub fn is_stdout(p: &Path) -> bool {
     p.as_os_str() == "-"
 }
 
-/// The `--json` output as a file to write, `None` when it is absent or `-`
-/// (standard output, written instead of the table).
-pub fn json_file(json: &Option<PathBuf>) -> Option<PathBuf> {
-    json.clone().filter(|p| !is_stdout(p))
-}
-
 /// A command's output flags split into the files to write and the one flag
 /// (if any) given as `-`: its document takes standard output in place of
 /// the table. Two flags given `-` is a usage error.
-pub fn split_outputs<'a>(
+fn split_outputs<'a>(
     flags: &[(&'static str, &'a Option<PathBuf>)],
 ) -> Result<(Vec<&'a Path>, Option<&'static str>), CliError> {
     let mut files = Vec::new();
@@ -101,55 +39,14 @@ pub fn split_outputs<'a>(
     Ok((files, stdout))
 }
 
-/// Where a streamed output goes: a file committed with the others, or
-/// memory printed on standard output once everything succeeded (so a failed
-/// run prints no partial document either).
+/// Where a streamed output goes (see [`OutputPlan::sink`]): a file
+/// committed with the others, or memory printed on standard output once
+/// everything succeeded (so a failed run prints no partial document either).
 pub enum OutputSink {
     /// A file, committed at the end.
-    File(affmetrics::io::AtomicFile),
+    File(AtomicFile),
     /// Bytes for standard output.
     Stdout(Vec<u8>),
-}
-
-impl OutputSink {
-    /// A sink for `path` (`-` is standard output).
-    pub fn create(path: &Path) -> Result<Self, CliError> {
-        if is_stdout(path) {
-            Ok(OutputSink::Stdout(Vec::new()))
-        } else {
-            Ok(OutputSink::File(affmetrics::io::AtomicFile::create(path)?))
-        }
-    }
-}
-
-/// The outputs of a command, gathered before any is committed: the files,
-/// and the document of the one flag given as `-`.
-#[derive(Default)]
-pub struct Outputs {
-    /// Files to commit together (all or none).
-    pub files: Vec<affmetrics::io::AtomicFile>,
-    /// The document for standard output, in place of the table.
-    pub stdout: Option<Vec<u8>>,
-}
-
-impl Outputs {
-    /// Adds the document `bytes` for `path` (`-`: standard output).
-    pub fn add(&mut self, path: &Path, bytes: Vec<u8>) -> Result<(), CliError> {
-        if is_stdout(path) {
-            self.stdout = Some(bytes);
-        } else {
-            self.files.push(new_output(path, &bytes)?);
-        }
-        Ok(())
-    }
-
-    /// Adds a finished streamed output.
-    pub fn add_sink(&mut self, sink: OutputSink) {
-        match sink {
-            OutputSink::File(f) => self.files.push(f),
-            OutputSink::Stdout(b) => self.stdout = Some(b),
-        }
-    }
 }
 
 /// A command's outputs, from its flags to the end of the run: the one type
@@ -196,6 +93,13 @@ impl OutputPlan {
         })
     }
 
+    /// Checks an output folder `out` of a run that reads `inputs` (see
+    /// [`check_out_dir`]): the folder is written into a staging folder and
+    /// committed whole, on its own; the files beside it go through a plan.
+    pub fn check_folder(out: &Path, inputs: &[&Path], force: bool) -> Result<(), CliError> {
+        check_out_dir(out, inputs, force)
+    }
+
     /// The flag given as `-` (standard output), if any.
     pub fn stdout_flag(&self) -> Option<&'static str> {
         self.stdout_flag
@@ -235,19 +139,29 @@ impl OutputPlan {
         }
     }
 
+    /// Makes every file ready to commit (written and synced) without
+    /// committing it, so that a folder committed before the files fails
+    /// for lack of space before anything lands.
+    pub fn prepare(&mut self) -> Result<(), CliError> {
+        for f in &mut self.files {
+            f.prepare()?;
+        }
+        Ok(())
+    }
+
+    /// Commits every file (all or none); what is left to print.
+    pub fn commit(self) -> Result<Committed, CliError> {
+        affmetrics::io::commit_all(self.files)?;
+        Ok(Committed {
+            stdout: self.stdout,
+        })
+    }
+
     /// Commits every file (all or none), then prints the standard output
     /// document, or else `text()` if it gives one. Returns whether `text`
     /// was printed.
     pub fn finish(self, text: impl FnOnce() -> Option<String>) -> Result<bool, CliError> {
-        affmetrics::io::commit_all(self.files)?;
-        if let Some(doc) = self.stdout {
-            print_stdout(&doc)?;
-            return Ok(false);
-        }
-        match text() {
-            Some(t) => print_stdout(t.as_bytes()).map(|()| true),
-            None => Ok(false),
-        }
+        self.commit()?.print(text)
     }
 
     /// Adds the JSON summary of `--json` (a file, or `-`: the JSON takes
@@ -273,6 +187,27 @@ impl OutputPlan {
                 info,
             ))
         })
+    }
+}
+
+/// The outputs once every file is committed: the standard output
+/// document, if a flag was given `-`.
+pub struct Committed {
+    stdout: Option<Vec<u8>>,
+}
+
+impl Committed {
+    /// Prints the standard output document, or else `text()` if it gives
+    /// one. Returns whether `text` was printed.
+    pub fn print(self, text: impl FnOnce() -> Option<String>) -> Result<bool, CliError> {
+        if let Some(doc) = self.stdout {
+            print_stdout(&doc)?;
+            return Ok(false);
+        }
+        match text() {
+            Some(t) => print_stdout(t.as_bytes()).map(|()| true),
+            None => Ok(false),
+        }
     }
 }
 
@@ -304,5 +239,71 @@ pub fn print_stdout(bytes: &[u8]) -> Result<(), CliError> {
             anyhow::anyhow!("cannot write to standard output: {e}"),
         )),
         _ => Ok(()),
+    }
+}
+
+/// An output file holding `bytes`, not yet committed (see
+/// [`affmetrics::io::commit_all`]).
+fn new_output(path: &Path, bytes: &[u8]) -> Result<AtomicFile, CliError> {
+    use std::io::Write;
+    let mut f = AtomicFile::create(path)?;
+    f.write_all(bytes)
+        .map_err(|e| CliError::from(affmetrics::Error::io(path, e)))?;
+    Ok(f)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Write;
+
+    #[test]
+    fn two_flags_given_dash_are_a_usage_error_naming_both() {
+        let dash = Some(PathBuf::from("-"));
+        let Err(e) = OutputPlan::new(&[("--json", &dash), ("--per-image", &dash)], &[]) else {
+            panic!("two `-` accepted")
+        };
+        assert_eq!(e.exit_code(), 2);
+        assert!(e.to_string().contains("--json - and --per-image -"), "{e}");
+    }
+
+    #[test]
+    fn an_output_onto_a_read_path_is_refused_before_any_work() {
+        let d = tempfile::tempdir().unwrap();
+        let map = d.path().join("m.csv");
+        std::fs::write(&map, "0,0\n").unwrap();
+        let json = Some(map.clone());
+        let Err(e) = OutputPlan::new(&[("--json", &json)], &[&map]) else {
+            panic!("output onto an input accepted")
+        };
+        assert_eq!(e.exit_code(), 2);
+        assert!(
+            e.to_string().contains("refusing to overwrite the input"),
+            "{e}"
+        );
+        assert_eq!(std::fs::read_to_string(&map).unwrap(), "0,0\n");
+    }
+
+    #[test]
+    fn files_land_together_at_the_commit_and_the_dash_document_is_kept_for_stdout() {
+        let d = tempfile::tempdir().unwrap();
+        let (a, b) = (Some(d.path().join("a.csv")), Some(d.path().join("b.csv")));
+        let dash = Some(PathBuf::from("-"));
+        let flags = [("--a", &a), ("--b", &b), ("--c", &dash)];
+        let mut plan = OutputPlan::new(&flags, &[]).unwrap();
+        assert_eq!(plan.stdout_flag(), Some("--c"));
+        plan.add(a.as_deref().unwrap(), b"one".to_vec()).unwrap();
+        let mut sink = plan.sink(b.as_deref().unwrap()).unwrap();
+        sink.write_all(b"two").unwrap();
+        plan.add_sink(sink);
+        assert!(!plan.has_stdout_document());
+        plan.add(Path::new("-"), b"doc".to_vec()).unwrap();
+        assert!(plan.has_stdout_document());
+        plan.prepare().unwrap();
+        assert!(!a.as_deref().unwrap().exists() && !b.as_deref().unwrap().exists());
+        let committed = plan.commit().unwrap();
+        assert_eq!(std::fs::read(a.unwrap()).unwrap(), b"one");
+        assert_eq!(std::fs::read(b.unwrap()).unwrap(), b"two");
+        assert_eq!(committed.stdout.as_deref(), Some(&b"doc"[..]));
     }
 }

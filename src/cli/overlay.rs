@@ -281,7 +281,7 @@ pub fn run(args: OverlayArgs) -> Result<(), CliError> {
     inputs.extend(args.images.as_deref());
     inputs.extend(args.classes.files().chain(args.labels.files()));
     super::common::check_inputs_exist(&inputs)?;
-    super::rescale::check_out_dir(&args.out, &inputs, args.force)?;
+    super::output::OutputPlan::check_folder(&args.out, &inputs, args.force)?;
 
     let pairing = affmetrics::pair_directories(
         &args.pred_dir,

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use clap::{ArgGroup, Args, ValueEnum};
 use serde_json::json;
 
-use affmetrics::io::{AtomicFile, write_atomic};
+use affmetrics::io::write_atomic;
 use affmetrics::occupancy::{BoxStats, Whiskers, pgfplots_table};
 use affmetrics::rescale::batch::{
     self, BatchOptions, BatchOutcome, Item, ItemResult, Sources, Staging,
@@ -14,8 +14,8 @@ use affmetrics::rescale::batch::{
 use affmetrics::rescale::{Factor, ImageOptions, Interpolation, MaskOptions, NearestConvention};
 
 use super::common::{
-    CliError, InputArgs, Overlap, RunArgs, check_inputs_exist, check_interrupt, check_outputs,
-    input_reach, is_stdout, new_output, overlap, progress_bar, resolved, thread_pool, usage,
+    CliError, InputArgs, OutputPlan, RunArgs, check_inputs_exist, check_interrupt, overlap,
+    progress_bar, resolved, thread_pool, usage,
 };
 use super::occupancy::{ObjectArgs, StatsFormat, WhiskersArg, render_stats};
 
@@ -115,106 +115,6 @@ pub struct RescaleArgs {
     pub run: RunArgs,
 }
 
-/// Refuses an output directory that is (inside) an input directory or
-/// contains one, that is a file, or that is not empty (without `--force`).
-pub(super) fn check_out_dir(out: &Path, inputs: &[&Path], force: bool) -> Result<(), CliError> {
-    let o = resolved(out);
-    for input in inputs {
-        // The input itself and every target of a link inside it.
-        let message = match overlap(&o, input, &input_reach(input)) {
-            None => continue,
-            Some((Overlap::Same, through)) => format!(
-                "the output directory {} is the input directory {}{through}",
-                out.display(),
-                input.display()
-            ),
-            Some((Overlap::Inside, through)) => format!(
-                "the output directory {} lies inside the input directory {}{through}",
-                out.display(),
-                input.display()
-            ),
-            Some((Overlap::Contains, through)) => format!(
-                "the input directory {}{through} lies inside the output directory {}",
-                input.display(),
-                out.display()
-            ),
-        };
-        return Err(usage(message));
-    }
-    // A staging folder left by a run that was killed (kill -9, power loss)
-    // is ours to remove: beside OUT (a new set) or inside it (--force).
-    if let Some(parent) = std::path::absolute(out)
-        .ok()
-        .as_deref()
-        .and_then(Path::parent)
-    {
-        for stale in Staging::remove_stale(parent)? {
-            eprintln!(
-                "note: removed {}, left by an interrupted run",
-                stale.display()
-            );
-        }
-    }
-    if out.exists() {
-        if !out.is_dir() {
-            return Err(usage(format!("{} is not a directory", out.display())));
-        }
-        for stale in Staging::remove_stale(out)? {
-            eprintln!(
-                "note: removed {}, left by an interrupted run",
-                stale.display()
-            );
-        }
-        let entries: Vec<_> = std::fs::read_dir(out)
-            .map_err(|e| CliError::from(affmetrics::Error::io(out, e)))?
-            .filter_map(|e| e.ok())
-            .collect();
-        if let Some(busy) = entries
-            .iter()
-            .find(|e| Staging::is_staging_name(&e.file_name()))
-        {
-            return Err(usage(format!(
-                "{} is being written by another running affmetrics ({}); wait for it to finish",
-                out.display(),
-                busy.path().display()
-            )));
-        }
-        if !entries.is_empty() && !force {
-            return Err(usage(format!(
-                "the output directory {} is not empty (use --force to write into it)",
-                out.display()
-            )));
-        }
-        refuse_links_into_inputs(out, inputs)?;
-    }
-    Ok(())
-}
-
-/// With `--force`, files are replaced in place: a symbolic link inside
-/// `out` that leads into (or around) an input would make us overwrite the
-/// input, so it is refused.
-fn refuse_links_into_inputs(out: &Path, inputs: &[&Path]) -> Result<(), CliError> {
-    for entry in walkdir::WalkDir::new(out).min_depth(1) {
-        let Ok(entry) = entry else { continue };
-        if !entry.path_is_symlink() {
-            continue;
-        }
-        let target = resolved(entry.path());
-        for input in inputs {
-            let i = resolved(input);
-            if target == i || target.starts_with(&i) || i.starts_with(&target) {
-                return Err(usage(format!(
-                    "refusing to write into {}: it is a symbolic link to {}, inside the input {}",
-                    entry.path().display(),
-                    target.display(),
-                    input.display()
-                )));
-            }
-        }
-    }
-    Ok(())
-}
-
 fn checked_factors(args: &RescaleArgs) -> Result<(Vec<Factor>, bool), CliError> {
     let (factors, per_dir) = match (&args.factor, &args.factors) {
         (Some(f), None) => (vec![*f], false),
@@ -241,7 +141,9 @@ fn checked_factors(args: &RescaleArgs) -> Result<(Vec<Factor>, bool), CliError> 
 }
 
 /// Checks the input directories, the output directory and `--pgfplots`.
-fn check_arguments(args: &RescaleArgs) -> Result<(), CliError> {
+/// Checks the arguments and plans the `--pgfplots` output (the folder
+/// OUT is checked too, and committed on its own).
+fn check_arguments(args: &RescaleArgs) -> Result<OutputPlan, CliError> {
     args.input.check()?;
     if args.images.is_none() && args.masks.is_none() {
         return Err(usage(
@@ -264,24 +166,22 @@ fn check_arguments(args: &RescaleArgs) -> Result<(), CliError> {
             return Err(usage("--images and --masks are the same directory"));
         }
     }
-    check_out_dir(&args.out, &inputs, args.force)?;
-    if let Some(p) = &args.pgfplots {
-        check_pgfplots(args, p, &inputs)?;
-    }
-    Ok(())
-}
-
-/// `--pgfplots FILE` needs masks, and FILE must be neither an input nor
-/// inside OUT.
-fn check_pgfplots(args: &RescaleArgs, p: &Path, inputs: &[&Path]) -> Result<(), CliError> {
-    if args.masks.is_none() {
+    OutputPlan::check_folder(&args.out, &inputs, args.force)?;
+    if args.pgfplots.is_some() && args.masks.is_none() {
         return Err(usage(
             "--pgfplots plots mask occupancy: it needs --masks DIR",
         ));
     }
-    if !is_stdout(p) {
-        check_outputs(&[p], inputs)?;
+    let plan = OutputPlan::new(&[("--pgfplots", &args.pgfplots)], &inputs)?;
+    if let Some(p) = &args.pgfplots {
+        check_pgfplots_outside(args, p)?;
     }
+    Ok(plan)
+}
+
+/// `--pgfplots FILE` (neither an input, which the plan checks, nor)
+/// inside OUT.
+fn check_pgfplots_outside(args: &RescaleArgs, p: &Path) -> Result<(), CliError> {
     // Not inside OUT either: it could replace a file of the set itself.
     if overlap(&resolved(p), &args.out, &[resolved(&args.out)]).is_some() {
         return Err(usage(format!(
@@ -415,7 +315,8 @@ fn stage_occupancy(
     staging: &Staging,
     occupancy: &Occupancy,
     whiskers: Whiskers,
-) -> Result<Option<AtomicFile>, CliError> {
+    out: &mut OutputPlan,
+) -> Result<(), CliError> {
     if args.masks.is_some() {
         let files = [
             (
@@ -432,21 +333,16 @@ fn stage_occupancy(
         }
     }
     check_interrupt()?;
-    match &args.pgfplots {
-        // `--pgfplots -`: printed in place of the table, after the commit.
-        Some(p) if is_stdout(p) => Ok(None),
-        Some(p) => {
-            let mut f = new_output(p, pgfplots_text(&occupancy.rows, whiskers).as_bytes())?;
-            f.prepare()?;
-            Ok(Some(f))
-        }
-        None => Ok(None),
+    // `--pgfplots -`: printed in place of the table, after the commit.
+    if let Some(p) = &args.pgfplots {
+        out.add(p, pgfplots_text(&occupancy.rows, whiskers).into_bytes())?;
     }
+    out.prepare()
 }
 
 pub fn run(args: RescaleArgs) -> Result<(), CliError> {
     let (factors, per_factor_dirs) = checked_factors(&args)?;
-    check_arguments(&args)?;
+    let mut out = check_arguments(&args)?;
     let opts = batch_options(&args, factors, per_factor_dirs)?;
     let sources = sources(&args);
     let listing = batch::list_items(&sources)?;
@@ -479,17 +375,12 @@ pub fn run(args: RescaleArgs) -> Result<(), CliError> {
             .filter_map(|(n, b)| b.map(|b| (n.clone(), b)))
             .collect(),
     };
-    let pgfplots = match stage_occupancy(&args, &staging, &occupancy, whiskers) {
-        Ok(f) => f,
-        Err(e) => {
-            staging.abandon();
-            return Err(e);
-        }
-    };
-    let written = staging.commit()?;
-    if let Some(f) = pgfplots {
-        f.commit()?;
+    if let Err(e) = stage_occupancy(&args, &staging, &occupancy, whiskers, &mut out) {
+        staging.abandon();
+        return Err(e);
     }
+    let written = staging.commit()?;
+    let committed = out.commit()?;
     if !args.run.quiet {
         eprintln!(
             "wrote {written} file(s) for {} item(s) and {} factor(s) into {}",
@@ -498,11 +389,9 @@ pub fn run(args: RescaleArgs) -> Result<(), CliError> {
             args.out.display()
         );
     }
-    if args.pgfplots.as_deref().is_some_and(is_stdout) {
-        super::output::print_stdout(pgfplots_text(&occupancy.rows, whiskers).as_bytes())?;
-    } else if !occupancy.rows.is_empty() {
-        let text = render_stats(&occupancy.rows, StatsFormat::Table, whiskers, json!({}));
-        super::output::print_stdout(text.as_bytes())?;
-    }
+    committed.print(|| {
+        (!occupancy.rows.is_empty())
+            .then(|| render_stats(&occupancy.rows, StatsFormat::Table, whiskers, json!({})))
+    })?;
     Ok(())
 }

@@ -16,8 +16,8 @@ use affmetrics::summary::Metric;
 use affmetrics::summary::MetricSet;
 
 use super::common::{
-    ClassArgs, CliError, FormatArg, MeasureArg, RunArgs, SummaryOutputArgs, check_outputs,
-    check_resamples, is_stdout, json_file, thread_pool, usage,
+    ClassArgs, CliError, FormatArg, MeasureArg, OutputPlan, RunArgs, SummaryOutputArgs,
+    check_resamples, thread_pool, usage,
 };
 use super::groups::{GroupArgs, warn_few_groups};
 
@@ -278,17 +278,17 @@ fn write_outputs(
     comparisons: &mut [RunComparison],
     shown: &[Metric],
     opts: &PairedOptions,
+    mut out: OutputPlan,
 ) -> Result<(), CliError> {
     let show_background = args.output.show_background;
     let family = correct_significance(comparisons, shown, show_background, args.correction.into());
     let comparisons = &*comparisons;
     let doc = || significance_json(comparisons, shown, opts, &family);
-    if let Some(p) = &json_file(&args.output.json) {
-        affmetrics::io::write_atomic(p, doc().as_bytes())?;
+    // `--json -`: the JSON document takes standard output.
+    if let Some(p) = &args.output.json {
+        out.add(p, doc().into_bytes())?;
     }
-    let stdout_json = args.output.json.as_deref().is_some_and(is_stdout);
-    let text = match args.output.format {
-        _ if stdout_json => doc(),
+    let text = || match args.output.format {
         FormatArg::Table => significance_text(comparisons, shown, show_background, false, &family),
         FormatArg::Markdown => {
             significance_text(comparisons, shown, show_background, true, &family)
@@ -296,7 +296,7 @@ fn write_outputs(
         FormatArg::Csv => significance_csv(comparisons, shown, show_background, &family),
         FormatArg::Json => doc(),
     };
-    super::output::print_stdout(text.as_bytes())?;
+    out.finish(|| Some(text()))?;
     Ok(())
 }
 
@@ -304,11 +304,9 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
     let specs = parse_runs(&args)?;
     let resampling = check_resampling(&args)?;
     let requested = requested_metrics(&args)?;
-    let json = json_file(&args.output.json);
-    let outputs: Vec<&Path> = json.iter().map(PathBuf::as_path).collect();
     let mut inputs: Vec<&Path> = specs.iter().map(|s| s.1.as_path()).collect();
     inputs.extend(args.classes.files());
-    check_outputs(&outputs, &inputs)?;
+    let out = OutputPlan::new(&[("--json", &args.output.json)], &inputs)?;
 
     let runs = specs
         .into_iter()
@@ -346,7 +344,7 @@ pub fn run(args: SignificanceArgs) -> Result<(), CliError> {
     if !args.run.quiet {
         notes(&comparisons, &shown);
     }
-    write_outputs(&args, &mut comparisons, &shown, &opts)
+    write_outputs(&args, &mut comparisons, &shown, &opts, out)
 }
 
 /// Notes on stderr: intervals conditional on a value being defined.

@@ -13,8 +13,8 @@ use affmetrics::sod::{
 use affmetrics::{Pairing, pair_directories};
 
 use super::common::{
-    CliError, FormatArg, InputArgs, OutputSink, Outputs, PairArgs, RunArgs, check_interrupt,
-    check_outputs, named, progress_bar, split_outputs, thread_pool,
+    CliError, FormatArg, InputArgs, OutputPlan, OutputSink, PairArgs, RunArgs, check_interrupt,
+    named, progress_bar, thread_pool,
 };
 
 /// Score soft maps (saliency, probability) with the salient-object measures.
@@ -160,9 +160,10 @@ fn score_pairs(
     args: &SodArgs,
     opts: SodOptions,
     pairs: &[Pair],
+    out: &OutputPlan,
 ) -> Result<(SodAccumulator, Option<SodCsvWriter<OutputSink>>), CliError> {
     let mut per_image = match &args.per_image {
-        Some(p) => Some(SodCsvWriter::new(OutputSink::create(p)?, opts.fm_beta2)?),
+        Some(p) => Some(SodCsvWriter::new(out.sink(p)?, opts.fm_beta2)?),
         None => None,
     };
     let bar = progress_bar(pairs.len() as u64, args.run.quiet, "scoring");
@@ -185,13 +186,15 @@ fn score_pairs(
 
 pub fn run(args: SodArgs) -> Result<(), CliError> {
     args.input.check()?;
-    let (outputs, stdout_flag) = split_outputs(&[
-        ("--json", &args.json),
-        ("--per-image", &args.per_image),
-        ("--curves", &args.curves),
-        ("--save-state", &args.save_state),
-    ])?;
-    check_outputs(&outputs, &[&args.pred_dir, &args.gt_dir])?;
+    let mut out = OutputPlan::new(
+        &[
+            ("--json", &args.json),
+            ("--per-image", &args.per_image),
+            ("--curves", &args.curves),
+            ("--save-state", &args.save_state),
+        ],
+        &[&args.pred_dir, &args.gt_dir],
+    )?;
     let opts = sod_options(&args);
     let pairing = pair_directories(
         &args.pred_dir,
@@ -206,7 +209,7 @@ pub fn run(args: SodArgs) -> Result<(), CliError> {
         Some(shard) => &pairing.pairs[shard.range(total_pairs)],
         None => &pairing.pairs[..],
     };
-    let (acc, per_image) = score_pairs(&args, opts, pairs)?;
+    let (acc, per_image) = score_pairs(&args, opts, pairs, &out)?;
     let state = SodState {
         format: SOD_STATE_FORMAT.into(),
         options: opts,
@@ -216,7 +219,6 @@ pub fn run(args: SodArgs) -> Result<(), CliError> {
         total_pairs,
         accumulator: acc,
     };
-    let mut out = Outputs::default();
     if let (Some(w), Some(p)) = (per_image, &args.per_image) {
         out.add_sink(w.finish().map_err(|e| named(e, p))?);
     }
@@ -225,8 +227,8 @@ pub fn run(args: SodArgs) -> Result<(), CliError> {
         out.add(p, text.into_bytes())?;
     }
     debug_assert_eq!(
-        out.stdout.is_some(),
-        matches!(stdout_flag, Some("--per-image" | "--save-state"))
+        out.has_stdout_document(),
+        matches!(out.stdout_flag(), Some("--per-image" | "--save-state"))
     );
     let Some(summary) = state.accumulator.finish(&opts) else {
         // An empty shard: its state is written, there is nothing to print.
@@ -235,7 +237,7 @@ pub fn run(args: SodArgs) -> Result<(), CliError> {
                 "this shard holds no pair: --json and --curves need at least one (use --save-state and sod-merge)".into(),
             ));
         }
-        return finish_outputs(out, None);
+        return out.finish(|| None).map(|_| ());
     };
     render(
         &summary,
@@ -255,7 +257,7 @@ pub fn render(
     format: &FormatArg,
     json_out: &Option<PathBuf>,
     curves: &Option<PathBuf>,
-    mut out: Outputs,
+    mut out: OutputPlan,
 ) -> Result<(), CliError> {
     let doc = sod_json(summary, state.config.clone(), &state.input_sha256);
     let json_text = format!(
@@ -268,24 +270,13 @@ pub fn render(
     if let Some(p) = curves {
         out.add(p, curves_csv(summary).into_bytes())?;
     }
-    let printed = match format {
-        _ if out.stdout.is_some() => None,
-        FormatArg::Table => Some(sod_table(summary, false)),
-        FormatArg::Markdown => Some(sod_table(summary, true)),
-        FormatArg::Csv => Some(sod_csv(summary)),
-        FormatArg::Json => Some(json_text),
-    };
-    finish_outputs(out, printed)
-}
-
-/// Commits the files, then writes the stdout document or `text`.
-fn finish_outputs(out: Outputs, text: Option<String>) -> Result<(), CliError> {
-    affmetrics::io::commit_all(out.files)?;
-    // A write error is exit 1; a closed pipe (`| head`) ends quietly.
-    if let Some(doc) = out.stdout {
-        super::output::print_stdout(&doc)?;
-    } else if let Some(t) = text {
-        super::output::print_stdout(t.as_bytes())?;
-    }
-    Ok(())
+    out.finish(|| {
+        Some(match format {
+            FormatArg::Table => sod_table(summary, false),
+            FormatArg::Markdown => sod_table(summary, true),
+            FormatArg::Csv => sod_csv(summary),
+            FormatArg::Json => json_text,
+        })
+    })
+    .map(|_| ())
 }

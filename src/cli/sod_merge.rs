@@ -4,7 +4,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use super::common::{CliError, FormatArg, Outputs, check_outputs, split_outputs, usage};
+use super::common::{CliError, FormatArg, OutputPlan, usage};
 use super::sod::{SOD_STATE_FORMAT, SodState, render};
 
 /// Merge the saved states of sharded `sod` runs into one summary.
@@ -34,9 +34,11 @@ pub struct SodMergeArgs {
 const MAX_STATE_BYTES: u64 = 64 << 20;
 
 pub fn run(args: SodMergeArgs) -> Result<(), CliError> {
-    let (outputs, _) = split_outputs(&[("--json", &args.json), ("--curves", &args.curves)])?;
     let inputs: Vec<&std::path::Path> = args.states.iter().map(PathBuf::as_path).collect();
-    check_outputs(&outputs, &inputs)?;
+    let out = OutputPlan::new(
+        &[("--json", &args.json), ("--curves", &args.curves)],
+        &inputs,
+    )?;
     let mut states = Vec::new();
     for p in &args.states {
         let text = affmetrics::io::read_text_limited(p, MAX_STATE_BYTES)?;
@@ -111,6 +113,6 @@ pub fn run(args: SodMergeArgs) -> Result<(), CliError> {
         &args.format,
         &args.json,
         &args.curves,
-        Outputs::default(),
+        out,
     )
 }

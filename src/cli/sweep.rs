@@ -11,8 +11,8 @@ use affmetrics::sweep::{
 use affmetrics::{EvalOptions, FolderRun, PairOptions};
 
 use super::common::{
-    BootstrapArgs, ClassArgs, CliError, CurveArg, InputArgs, MeasureArgs, Outputs, RunArgs,
-    check_interrupt, check_outputs, progress_bar, split_outputs, thread_pool, usage,
+    BootstrapArgs, ClassArgs, CliError, CurveArg, InputArgs, MeasureArgs, OutputPlan, RunArgs,
+    check_interrupt, progress_bar, thread_pool, usage,
 };
 use super::labels::LabelArgs;
 
@@ -218,11 +218,13 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
         )));
     }
     let models = parse_models(&args)?;
-    let (outputs, _) = split_outputs(&[("--out", &args.out), ("--pgfplots", &args.pgfplots)])?;
     let mut inputs: Vec<&Path> = vec![args.gt_root.as_path()];
     inputs.extend(models.iter().map(|(_, p)| p.as_path()));
     inputs.extend(args.classes.files().chain(args.labels.files()));
-    check_outputs(&outputs, &inputs)?;
+    let mut out = OutputPlan::new(
+        &[("--out", &args.out), ("--pgfplots", &args.pgfplots)],
+        &inputs,
+    )?;
 
     let sets = discover_sets(&args.gt_root)?;
     let jobs = resolve_jobs(&args, &models, &sets)?;
@@ -261,18 +263,12 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
     let names: Vec<String> = models.iter().map(|(n, _)| n.clone()).collect();
     let pgf = sweep_pgfplots(&names, &sets, &points, metric);
     // Both files or neither; an output given as `-` takes stdout.
-    let mut out = Outputs::default();
     if let Some(p) = &args.out {
         out.add(p, sweep_csv(&points).into_bytes())?;
     }
     if let Some(p) = &args.pgfplots {
         out.add(p, pgf.clone().into_bytes())?;
     }
-    affmetrics::io::commit_all(out.files)?;
-    if let Some(doc) = out.stdout {
-        super::output::print_stdout(&doc)?;
-        return Ok(());
-    }
-    super::output::print_stdout(terminal_table(&pgf, metric).as_bytes())?;
+    out.finish(|| Some(terminal_table(&pgf, metric)))?;
     Ok(())
 }
