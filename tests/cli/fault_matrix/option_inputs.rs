@@ -225,6 +225,73 @@ const ROWS: &[Row] = &[
         code: 2,
         words: &["out/m.csv", "lies inside the output directory out"],
     },
+    Row {
+        name: "report -o onto its --per-image (read with --from)",
+        setup: |d| {
+            umd(d);
+            std::fs::write(d.join("s.json"), "{}").unwrap();
+            std::fs::write(d.join("pi.csv"), "image\n").unwrap();
+            args(&[
+                "report",
+                "--from",
+                "s.json",
+                "--per-image",
+                "pi.csv",
+                "-o",
+                "pi.csv",
+            ])
+        },
+        code: 2,
+        words: &["refusing to overwrite the input pi.csv"],
+    },
+    Row {
+        name: "report -o inside its --images folder",
+        setup: |d| {
+            umd(d);
+            std::fs::create_dir(d.join("img")).unwrap();
+            args(&[
+                "report",
+                "pred",
+                "gt",
+                "--preset",
+                "umd",
+                "--images",
+                "img",
+                "-o",
+                "img/r.html",
+            ])
+        },
+        code: 2,
+        words: &["inside the input directory img"],
+    },
+    Row {
+        name: "rescale --pgfplots onto a mask it reads",
+        setup: |d| {
+            umd(d);
+            args(&[
+                "rescale",
+                "--masks",
+                "gt",
+                "--factor",
+                "0.5",
+                "--out",
+                "r",
+                "--pgfplots",
+                GT_FILE,
+            ])
+        },
+        code: 2,
+        words: &["inside the input directory gt"],
+    },
+    Row {
+        name: "sod-merge --curves onto a state it reads",
+        setup: |d| {
+            std::fs::write(d.join("a.json"), "{}").unwrap();
+            args(&["sod-merge", "a.json", "--curves", "a.json"])
+        },
+        code: 2,
+        words: &["refusing to overwrite the input a.json"],
+    },
     // ---- option files that are not regular files, or too big ----
     Row {
         name: "--label-map /dev/zero",
