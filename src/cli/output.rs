@@ -1,6 +1,7 @@
-//! Writing a command's outputs: files committed together (all or none),
-//! or the one document given `-` on standard output, whose write errors
-//! are exit 1.
+//! Writing a command's outputs, all through [`OutputPlan`]: files
+//! committed together (all or none), or the one document given `-` on
+//! standard output, whose write errors are exit 1. Output folders (rescale,
+//! overlay) are guarded through it and committed whole on their own.
 
 use std::path::{Path, PathBuf};
 
