@@ -199,11 +199,12 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
     let info = RunInfo { config, extra };
     let mut output = args.output.clone();
     output.average = args.average.average();
-    out.finish_summary(&summary, &output, &info)?;
-    if let Some(w) = &worst {
-        super::worst::print_worst(w, &output)?;
-    }
-    Ok(())
+    out.finish_summary(&summary, &output, &info, || {
+        worst
+            .as_ref()
+            .map(|w| super::worst::worst_text(w, output.format))
+            .unwrap_or_default()
+    })
 }
 
 fn describe(m: affmetrics::summary::MetricSet) -> &'static str {

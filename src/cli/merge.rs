@@ -117,5 +117,5 @@ pub fn run(args: MergeArgs) -> Result<(), CliError> {
     let info = RunInfo { config, extra };
     let mut output = args.output.clone();
     output.average = args.average.average();
-    out.finish_summary(&summary, &output, &info).map(|_| ())
+    out.finish_summary(&summary, &output, &info, String::new)
 }

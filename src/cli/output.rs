@@ -167,27 +167,25 @@ impl OutputPlan {
 
     /// Adds the JSON summary of `--json` (a file, or `-`: the JSON takes
     /// standard output), then finishes, printing the summary in the format
-    /// asked for unless a document took standard output. Returns whether
-    /// the summary was printed in that format.
+    /// asked for, followed by `tail()`, unless a document took standard
+    /// output.
     pub fn finish_summary(
         mut self,
         summary: &affmetrics::Summary,
         output: &SummaryOutputArgs,
         info: &affmetrics::report::RunInfo,
-    ) -> Result<bool, CliError> {
+        tail: impl FnOnce() -> String,
+    ) -> Result<(), CliError> {
         let table = output.table();
         if let Some(p) = &output.json {
             let text = affmetrics::report::render(summary, Format::Json, table, info);
             self.add(p, text.into_bytes())?;
         }
         self.finish(|| {
-            Some(affmetrics::report::render(
-                summary,
-                output.format.into(),
-                table,
-                info,
-            ))
+            let text = affmetrics::report::render(summary, output.format.into(), table, info);
+            Some(text + &tail())
         })
+        .map(|_| ())
     }
 }
 

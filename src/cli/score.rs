@@ -137,24 +137,22 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     );
     let mut output = args.output.clone();
     output.average = args.average.average();
-    let table_printed = out.finish_summary(&summary, &output, &info)?;
-    if !table_printed {
-        return Ok(());
-    }
-    if let Some(w) = &worst {
-        super::worst::print_worst(w, &args.output)?;
-    }
-    if let Some(b) = &binned {
-        let text = match args.output.format {
+    // After the table: the worst lists, then the occupancy bins.
+    out.finish_summary(&summary, &output, &info, || {
+        let mut tail = String::new();
+        if let Some(w) = &worst {
+            tail += &super::worst::worst_text(w, args.output.format);
+        }
+        let bins = binned.as_ref().and_then(|b| match args.output.format {
             FormatArg::Table => Some(report::bins_table(b, metrics, false)),
             FormatArg::Markdown => Some(report::bins_table(b, metrics, true)),
             _ => None,
-        };
-        if let Some(t) = text {
-            super::output::print_stdout(format!("\nby annotation occupancy:\n{t}").as_bytes())?;
+        });
+        if let Some(t) = bins {
+            tail += &format!("\nby annotation occupancy:\n{t}");
         }
-    }
-    Ok(())
+        tail
+    })
 }
 
 /// The outputs, checked: one `-` at most, and none onto what the run reads.

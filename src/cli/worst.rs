@@ -6,7 +6,7 @@ use clap::Args;
 use affmetrics::summary::MetricSet;
 use affmetrics::{ClassSet, WorstImages};
 
-use super::common::{CliError, FormatArg, SummaryOutputArgs, is_stdout, usage};
+use super::common::{CliError, FormatArg, usage};
 
 /// The most images a worst list may hold.
 pub const MAX_WORST: usize = 100_000;
@@ -50,12 +50,11 @@ impl WorstArgs {
     }
 }
 
-/// Prints the lists after the table (only for `--format table|markdown`,
-/// and not when `--json -` took standard output).
-pub fn print_worst(worst: &WorstImages, output: &SummaryOutputArgs) -> Result<(), CliError> {
-    let to_stdout = output.json.as_deref().is_some_and(is_stdout);
-    if to_stdout || !matches!(output.format, FormatArg::Table | FormatArg::Markdown) {
-        return Ok(());
+/// The lists printed after the table (only for `--format
+/// table|markdown`; empty otherwise).
+pub fn worst_text(worst: &WorstImages, format: FormatArg) -> String {
+    match format {
+        FormatArg::Table | FormatArg::Markdown => worst.render_text(),
+        _ => String::new(),
     }
-    super::output::print_stdout(worst.render_text().as_bytes())
 }
