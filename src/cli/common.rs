@@ -4,7 +4,8 @@
 
 pub use super::class_args::ClassArgs;
 pub use super::error::{CliError, named, usage};
-pub use super::output::{OutputPlan, OutputSink, is_stdout};
+pub use super::output::{OutputPlan, OutputSink};
+pub use super::paths::is_stdout;
 pub use super::paths::{check_inputs_exist, overlap, resolved};
 pub use super::progress::{progress_bar, thread_pool};
 pub use super::run_args::*;

@@ -11,7 +11,7 @@ use affmetrics::plot::{CSS_PX_PER_INCH, FigureFormat, PlotOptions, Target, YRang
 
 use super::common::{CliError, usage};
 use super::output::OutputPlan;
-use super::output::is_stdout;
+use super::paths::is_stdout;
 
 /// Options every figure takes.
 #[derive(Debug, Args)]

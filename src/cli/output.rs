@@ -9,13 +9,8 @@ use affmetrics::io::AtomicFile;
 use affmetrics::report::Format;
 
 use super::error::{CliError, usage};
-use super::paths::{check_out_dir, check_outputs};
+use super::paths::{check_out_dir, check_outputs, is_stdout};
 use super::run_args::SummaryOutputArgs;
-
-/// Whether an output path means standard output (`-`).
-pub fn is_stdout(p: &Path) -> bool {
-    p.as_os_str() == "-"
-}
 
 /// A command's output flags split into the files to write and the one flag
 /// (if any) given as `-`: its document takes standard output in place of

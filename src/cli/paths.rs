@@ -7,8 +7,12 @@
 use std::path::{Path, PathBuf};
 
 use super::error::{CliError, usage};
-use super::output::is_stdout;
 use affmetrics::rescale::batch::Staging;
+
+/// Whether an output path means standard output (`-`).
+pub fn is_stdout(p: &Path) -> bool {
+    p.as_os_str() == "-"
+}
 
 pub use affmetrics::io::resolved;
 
