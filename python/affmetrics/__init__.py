@@ -103,6 +103,55 @@ def _label(name: str, v: Any) -> Any:
     return _int(name, v, 0, 65535)
 
 
+class _Unset:
+    """The type of the default of ``background=``: not given, so the
+    preset's background (none for cityscapes and ade20k), else class 0 — as
+    the CLI without ``--background``. Distinct from ``0`` and from ``None``
+    (no background)."""
+
+    def __repr__(self) -> str:
+        return "<preset's, else 0>"
+
+
+_UNSET = _Unset()
+
+
+def _background(v: Any) -> Dict[str, Any]:
+    """The native ``background`` / ``background_default`` arguments."""
+    if v is _UNSET:
+        return {"background": None, "background_default": True}
+    return {"background": _label("background", v), "background_default": False}
+
+
+def _label_map(label_map: Any, label_map_on: Any, label_map_strict: Any, reduce_zero_label: Any) -> Dict[str, Any]:
+    """The native label-convention arguments: ``label_map`` a dict
+    ``{from: to}`` (ids in 0..=65535) or a path to a map file in the CLI's
+    formats (CSV ``from,to`` rows, or JSON)."""
+    for name, flag in (("label_map_strict", label_map_strict), ("reduce_zero_label", reduce_zero_label)):
+        if not isinstance(flag, (bool, _np.bool_)):
+            raise TypeError(f"{name} must be True or False, not {type(flag).__name__}")
+    if not isinstance(label_map_on, str):
+        raise TypeError(f"label_map_on must be 'gt', 'pred' or 'both', not {type(label_map_on).__name__}")
+    out: Dict[str, Any] = {
+        "label_map_on": label_map_on,
+        "label_map_strict": bool(label_map_strict),
+        "reduce_zero_label": bool(reduce_zero_label),
+    }
+    if label_map is None:
+        return out
+    if isinstance(label_map, dict):
+        out["label_map"] = [
+            (_label(f"label_map key {k!r}", k), _label(f"label_map[{k!r}]", v)) for k, v in label_map.items()
+        ]
+    elif isinstance(label_map, (str, _os.PathLike)):
+        out["label_map_file"] = _os.fspath(label_map)
+    else:
+        raise TypeError(
+            f"label_map takes a dict {{from: to}} or a path to a map file, not {type(label_map).__name__}"
+        )
+    return out
+
+
 def _names(class_names: Any) -> Optional[List[str]]:
     if class_names is None:
         return None
@@ -176,8 +225,10 @@ class Evaluator:
     """Accumulates per-pair measures over a test set, exactly as
     ``affmetrics score`` does over two folders.
 
-    Classes: ``num_classes=N``, ``class_names=[...]`` or ``preset="umd"|"choc"``;
-    ``background`` (default 0, left out of the means as by ``affmetrics
+    Classes: ``num_classes=N``, ``class_names=[...]`` or
+    ``preset="umd"|"choc"|"cityscapes"`` (``"ade20k"``, whose annotations need
+    reduce-zero-label, is scored by :func:`score`);
+    ``background`` (when not given: the preset's, else 0, left out of the means as by ``affmetrics
     score``; ``None``: every class counts in the means, as torchmetrics and
     mmseg average; ``compute()["mean_classes"]`` lists the classes a mean covers),
     ``ignore_index`` (annotation pixels that count nowhere, e.g. 255).
@@ -192,7 +243,7 @@ class Evaluator:
         *,
         class_names: Optional[Sequence[str]] = None,
         preset: Optional[str] = None,
-        background: Optional[int] = 0,
+        background: Union[int, None, _Unset] = _UNSET,
         ignore_index: Optional[int] = None,
         metrics: Union[str, Sequence[str]] = "all",
         beta: float = 1.0,
@@ -207,9 +258,9 @@ class Evaluator:
             num_classes=_int("num_classes", num_classes, 0, 1 << 62),
             class_names=_names(class_names),
             preset=preset,
-            background=_label("background", background),
             ignore_index=_label("ignore_index", ignore_index),
             jaccard=jaccard,
+            **_background(background),
             fwb=fwb,
             beta=_real("beta", beta),
             fwb_legacy_beta=fwb_legacy_beta,
@@ -367,8 +418,12 @@ def score(
     num_classes: Optional[int] = None,
     class_names: Optional[Sequence[str]] = None,
     preset: Optional[str] = None,
-    background: Optional[int] = 0,
+    background: Union[int, None, _Unset] = _UNSET,
     ignore_index: Optional[int] = None,
+    label_map: Union[Dict[int, int], str, "_os.PathLike[str]", None] = None,
+    label_map_on: str = "gt",
+    label_map_strict: bool = False,
+    reduce_zero_label: bool = False,
     pred_suffix: Optional[str] = None,
     gt_suffix: Optional[str] = None,
     allow_missing: bool = False,
@@ -389,7 +444,18 @@ def score(
     document; with ``per_image=True``, ``(summary, rows)`` where the rows are
     those of ``score --per-image``. ``jobs=0`` uses every core.
     ``group_by="dir:N"|"regex:PATTERN"`` is ``--group-by``: the bootstrap
-    resamples whole groups of images."""
+    resamples whole groups of images.
+
+    Label conventions, as ``score``'s: ``preset=`` any of ``"umd"``,
+    ``"choc"``, ``"cityscapes"``, ``"ade20k"`` (its background and ignore id
+    when ``background=`` / ``ignore_index=`` are not given; ``"ade20k"``
+    implies ``reduce_zero_label=True``); ``background=None`` counts every
+    class in the means. ``label_map=`` rewrites ids as masks are read: a dict
+    ``{from: to}`` or a path to a map file (CSV ``from,to`` rows, or JSON);
+    ``label_map_on="gt"|"pred"|"both"`` says which masks, and
+    ``label_map_strict=True`` makes an unlisted id an error.
+    ``reduce_zero_label=True`` reads annotations as mmseg does (0 becomes the
+    ignore id, every other id − 1; needs ``ignore_index=``), before the map."""
     jaccard, fwb = _metric_flags(metrics)
     kwargs: Dict[str, Any] = {}
     if max_pixels is not None:
@@ -400,7 +466,6 @@ def score(
         num_classes=_int("num_classes", num_classes, 0, 1 << 62),
         class_names=_names(class_names),
         preset=preset,
-        background=_label("background", background),
         ignore_index=_label("ignore_index", ignore_index),
         pred_suffix=pred_suffix,
         gt_suffix=gt_suffix,
@@ -416,6 +481,8 @@ def score(
         level=level,
         per_image=per_image,
         group_by=_spec("group_by", group_by),
+        **_background(background),
+        **_label_map(label_map, label_map_on, label_map_strict, reduce_zero_label),
         **kwargs,
     )
     if per_image and text is not None:

@@ -25,13 +25,14 @@ pub struct PyEvaluator {
 impl PyEvaluator {
     /// See `affmetrics.Evaluator`.
     #[new]
-    #[pyo3(signature = (num_classes=None, class_names=None, preset=None, background=Some(0), ignore_index=None, jaccard=true, fwb=true, beta=1.0, fwb_legacy_beta=false, keep_per_image=true))]
+    #[pyo3(signature = (num_classes=None, class_names=None, preset=None, background=None, background_default=true, ignore_index=None, jaccard=true, fwb=true, beta=1.0, fwb_legacy_beta=false, keep_per_image=true))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         num_classes: Option<usize>,
         class_names: Option<Vec<String>>,
         preset: Option<&str>,
         background: Option<u16>,
+        background_default: bool,
         ignore_index: Option<u16>,
         jaccard: bool,
         fwb: bool,
@@ -39,8 +40,16 @@ impl PyEvaluator {
         fwb_legacy_beta: bool,
         keep_per_image: bool,
     ) -> PyResult<Self> {
-        let classes =
+        let background = options::Background::from_args(background, background_default);
+        let (classes, parsed) =
             options::class_set(num_classes, class_names, preset, background, ignore_index)?;
+        if let (Some(p), true) = (preset, parsed.is_some_and(|p| p.reduce_zero_label())) {
+            // The session does not rewrite labels yet: refused rather than
+            // measured without the preset's reduce-zero-label.
+            return Err(PyValueError::new_err(format!(
+                "preset {p:?} reads annotations with reduce-zero-label, which Evaluator does not apply yet: score folders with affmetrics.score(preset={p:?})",
+            )));
+        }
         let session = Session::new(SessionOptions {
             classes,
             metrics: options::metric_set(jaccard, fwb),

@@ -186,11 +186,25 @@ pub fn occupancy<'py>(
     guarded(py, || affmetrics::occupancy(v, &objects))
 }
 
+/// `pred_dir` and `gt_dir` are directories, or a `FileNotFoundError` names
+/// the argument.
+fn check_dirs(pred_dir: &std::path::Path, gt_dir: &std::path::Path) -> PyResult<()> {
+    for (name, dir) in [("pred_dir", pred_dir), ("gt_dir", gt_dir)] {
+        if !dir.is_dir() {
+            return Err(pyo3::exceptions::PyFileNotFoundError::new_err(format!(
+                "{name}: {} is not a directory",
+                dir.display()
+            )));
+        }
+    }
+    Ok(())
+}
+
 /// Scores two folders as `affmetrics score PRED GT --json` does (pairing,
 /// reading, the engine, the bootstrap); returns the summary document and,
 /// when `per_image`, the tidy per-image CSV text.
 #[pyfunction]
-#[pyo3(signature = (pred_dir, gt_dir, num_classes=None, class_names=None, preset=None, background=Some(0), ignore_index=None, pred_suffix=None, gt_suffix=None, allow_missing=false, hidden=false, jaccard=true, fwb=true, beta=1.0, fwb_legacy_beta=false, jobs=0, bootstrap=None, seed=0, level=0.95, max_pixels=DEFAULT_MAX_PIXELS, per_image=false, group_by=None))]
+#[pyo3(signature = (pred_dir, gt_dir, num_classes=None, class_names=None, preset=None, background=None, background_default=true, ignore_index=None, label_map=None, label_map_file=None, label_map_on="gt", label_map_strict=false, reduce_zero_label=false, pred_suffix=None, gt_suffix=None, allow_missing=false, hidden=false, jaccard=true, fwb=true, beta=1.0, fwb_legacy_beta=false, jobs=0, bootstrap=None, seed=0, level=0.95, max_pixels=DEFAULT_MAX_PIXELS, per_image=false, group_by=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn score<'py>(
     py: Python<'py>,
@@ -200,7 +214,13 @@ pub fn score<'py>(
     class_names: Option<Vec<String>>,
     preset: Option<&str>,
     background: Option<u16>,
+    background_default: bool,
     ignore_index: Option<u16>,
+    label_map: Option<Vec<(u16, u16)>>,
+    label_map_file: Option<PathBuf>,
+    label_map_on: &str,
+    label_map_strict: bool,
+    reduce_zero_label: bool,
     pred_suffix: Option<String>,
     gt_suffix: Option<String>,
     allow_missing: bool,
@@ -218,21 +238,25 @@ pub fn score<'py>(
     group_by: Option<&str>,
 ) -> PyResult<(Bound<'py, PyAny>, Option<String>)> {
     let resampling = options::resampling(group_by, bootstrap)?;
-    let classes = options::class_set(num_classes, class_names, preset, background, ignore_index)?;
+    let background = options::Background::from_args(background, background_default);
+    let (classes, preset) =
+        options::class_set(num_classes, class_names, preset, background, ignore_index)?;
+    let map = options::map_source(label_map, label_map_file)?;
+    let (labels, labels_config) = options::label_mapping(
+        &classes,
+        preset,
+        map,
+        label_map_on,
+        label_map_strict,
+        reduce_zero_label,
+    )?;
     let metrics = options::metric_set(jaccard, fwb);
     let fbeta = options::fbeta_params(beta, fwb_legacy_beta)?;
     // Checked before any file is read, by the library's own rules (the
     // level also without a bootstrap: a wrong one is never silently unused).
     let checked = BootstrapOptions::new(bootstrap.unwrap_or(1), level, seed).map_err(py_err)?;
     let boot = bootstrap.map(|_| checked);
-    for (name, dir) in [("pred_dir", &pred_dir), ("gt_dir", &gt_dir)] {
-        if !dir.is_dir() {
-            return Err(pyo3::exceptions::PyFileNotFoundError::new_err(format!(
-                "{name}: {} is not a directory",
-                dir.display()
-            )));
-        }
-    }
+    check_dirs(&pred_dir, &gt_dir)?;
     let run = FolderRun {
         pairing: PairOptions {
             pred_suffix,
@@ -244,8 +268,10 @@ pub fn score<'py>(
             metrics,
             fbeta,
             max_pixels,
+            labels,
             ..EvalOptions::new(classes.clone())
         },
+        labels_config,
         bootstrap: boot.map(|opts| (opts, resampling)),
         ..FolderRun::new(&pred_dir, &gt_dir, classes.clone())
     };

@@ -1,28 +1,63 @@
 //! Settings shared by the evaluator and `score`: classes, measures, F-beta
 //! parameters and the resampling unit, from Python arguments.
 
-use affmetrics::{ClassSet, FbetaParams, MetricSet, Preset, stats::GroupBy, stats::Resampling};
+use std::path::PathBuf;
+
+use affmetrics::labels::{LabelConfig, LabelMap, LabelOptions, LabelOptionsError, MapSide};
+use affmetrics::{
+    ClassSet, FbetaParams, LabelMapping, MetricSet, Preset, stats::GroupBy, stats::Resampling,
+};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use crate::convert::py_err;
 
+/// The background id as the caller gave it: [`Background::Default`] when
+/// not given (the preset's, else 0, as `score` without `--background`),
+/// [`Background::Given`] otherwise (`None`: every class counts in the means).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Background {
+    /// Not given: the preset's background, else class 0.
+    Default,
+    /// Given (`None`: no background).
+    Given(Option<u16>),
+}
+
+impl Background {
+    /// From the two native arguments `background` and `background_default`.
+    pub fn from_args(background: Option<u16>, default: bool) -> Self {
+        match default {
+            true => Self::Default,
+            false => Self::Given(background),
+        }
+    }
+}
+
 /// The class set from exactly one of `num_classes`, `class_names`, `preset`,
-/// with the background (`None`: every class counts in the means) and ignore
-/// ids, checked as `score --classes/--class-names/--preset` checks them.
+/// with the background and ignore ids (a preset's when not given), checked
+/// as `score --classes/--class-names/--preset` checks them; the preset
+/// parsed, for its label conventions.
 pub fn class_set(
     num_classes: Option<usize>,
     class_names: Option<Vec<String>>,
     preset: Option<&str>,
-    background: Option<u16>,
+    background: Background,
     ignore_index: Option<u16>,
-) -> PyResult<ClassSet> {
+) -> PyResult<(ClassSet, Option<Preset>)> {
+    let parsed = match preset {
+        None => None,
+        Some(p) => Some(Preset::parse(p).ok_or_else(|| {
+            PyValueError::new_err(format!(
+                "unknown preset {p:?}: the presets are umd, choc, cityscapes, ade20k"
+            ))
+        })?),
+    };
     let given = [
         num_classes.is_some(),
         class_names.is_some(),
         preset.is_some(),
     ];
-    let set = match (num_classes, class_names, preset) {
+    let set = match (num_classes, class_names, parsed) {
         _ if given.iter().filter(|&&g| g).count() > 1 => {
             return Err(PyValueError::new_err(
                 "give one of num_classes, class_names, preset (not several)",
@@ -31,31 +66,105 @@ pub fn class_set(
         (Some(0), _, _) => return Err(PyValueError::new_err("num_classes must be at least 1")),
         (Some(n), _, _) => ClassSet::numbered(n).map_err(py_err)?,
         (_, Some(names), _) => ClassSet::named(names).map_err(py_err)?,
-        (_, _, Some(p)) => match Preset::parse(p) {
-            Some(p @ (Preset::Umd | Preset::Choc)) => ClassSet::preset(p),
-            // Their conventions (no background, ignore 255, ADE20K's
-            // reduce-zero-label) are the CLI's for now: refused rather than
-            // scored as if they had a background 0.
-            Some(_) => {
-                return Err(PyValueError::new_err(format!(
-                    "preset {p:?} is not in the Python package yet (its label conventions are the CLI's: affmetrics score --preset {p}); give class_names=, background=None, ignore_index=255"
-                )));
-            }
-            None => {
-                return Err(PyValueError::new_err(format!(
-                    "unknown preset {p:?}: the presets are umd, choc"
-                )));
-            }
-        },
+        (_, _, Some(p)) => ClassSet::preset(p),
         (None, None, None) => {
             return Err(PyValueError::new_err(
-                "say which classes the masks hold: num_classes=N, class_names=[...], or preset='umd'|'choc'",
+                "say which classes the masks hold: num_classes=N, class_names=[...], or preset='umd'|'choc'|'cityscapes'|'ade20k'",
             ));
         }
     };
-    set.with_background(background)
-        .and_then(|s| s.with_ignore(ignore_index))
-        .map_err(py_err)
+    let background = match background {
+        Background::Given(b) => b,
+        Background::Default => parsed.map_or(Some(0), Preset::background),
+    };
+    let ignore = ignore_index.or(parsed.and_then(Preset::ignore));
+    let set = set
+        .with_background(background)
+        .and_then(|s| s.with_ignore(ignore))
+        .map_err(py_err)?;
+    Ok((set, parsed))
+}
+
+/// A label map as Python gives it: `{from: to}` pairs, or a file in the
+/// command line's formats (CSV rows, or JSON).
+#[derive(Debug, Clone)]
+pub enum MapSource {
+    /// Pairs from a dict.
+    Pairs(Vec<(u16, u16)>),
+    /// A file.
+    File(PathBuf),
+}
+
+/// The label map of the native arguments `label_map` (a dict's pairs) and
+/// `label_map_file` (a path), at most one of them.
+pub fn map_source(
+    pairs: Option<Vec<(u16, u16)>>,
+    file: Option<PathBuf>,
+) -> PyResult<Option<MapSource>> {
+    match (pairs, file) {
+        (Some(pairs), None) => Ok(Some(MapSource::Pairs(pairs))),
+        (None, Some(path)) => Ok(Some(MapSource::File(path))),
+        (None, None) => Ok(None),
+        (Some(_), Some(_)) => Err(PyValueError::new_err(
+            "label_map takes a dict or a path, not both",
+        )),
+    }
+}
+
+/// What a dict label map is recorded as in the config's `label_map.file`.
+pub const DICT_MAP_FILE: &str = "<dict>";
+
+/// The label conventions of `label_map=`, `label_map_on=`,
+/// `label_map_strict=`, `reduce_zero_label=` (and a preset's
+/// reduce-zero-label), resolved by the library against `classes`.
+pub fn label_mapping(
+    classes: &ClassSet,
+    preset: Option<Preset>,
+    map: Option<MapSource>,
+    map_on: &str,
+    strict: bool,
+    reduce_zero_label: bool,
+) -> PyResult<(LabelMapping, Option<LabelConfig>)> {
+    let map_on = match map_on {
+        "gt" => MapSide::Gt,
+        "pred" => MapSide::Pred,
+        "both" => MapSide::Both,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "label_map_on must be 'gt', 'pred' or 'both', not {other:?}"
+            )));
+        }
+    };
+    if map.is_none() && (strict || map_on != MapSide::Gt) {
+        return Err(PyValueError::new_err(
+            "label_map_strict= and label_map_on= say how a label map applies: give label_map= too",
+        ));
+    }
+    let map = match map {
+        None => None,
+        Some(MapSource::File(path)) => {
+            let m = LabelMap::read(&path, strict).map_err(py_err)?;
+            Some((path, m))
+        }
+        Some(MapSource::Pairs(pairs)) => {
+            if pairs.is_empty() {
+                return Err(PyValueError::new_err("label_map: the dict lists no ids"));
+            }
+            let m = LabelMap::from_pairs(pairs, strict)
+                .map_err(|e| PyValueError::new_err(format!("label_map: {e}")))?;
+            Some((PathBuf::from(DICT_MAP_FILE), m))
+        }
+    };
+    let opts = LabelOptions {
+        reduce_zero_label: reduce_zero_label || preset.is_some_and(Preset::reduce_zero_label),
+        map,
+        map_on,
+    };
+    opts.resolve(classes).map_err(|e| match e {
+        LabelOptionsError::ReduceWithoutIgnore => PyValueError::new_err(
+            "reduce_zero_label=True sends annotation 0 to the ignore id: give one with ignore_index= (mmseg uses 255)",
+        ),
+    })
 }
 
 /// The measures from `jaccard` and `fwb` flags.

@@ -102,11 +102,13 @@ def test_settings_checked():
         affmetrics.Evaluator(3, preset="umd")
     with pytest.raises(ValueError, match="unknown preset"):
         affmetrics.Evaluator(preset="coco")
-    # The CLI's semantic-segmentation presets carry label conventions the
-    # package does not apply yet: refused, never scored with background 0.
-    for p in ("cityscapes", "ade20k"):
-        with pytest.raises(ValueError, match="not in the Python package yet"):
-            affmetrics.Evaluator(preset=p)
+    # ADE20K's reduce-zero-label is not applied by the Evaluator: refused,
+    # never scored as if annotations were already reduced.
+    with pytest.raises(ValueError, match="reduce-zero-label"):
+        affmetrics.Evaluator(preset="ade20k")
+    # Cityscapes needs no transform: no background, ignore 255.
+    ev = affmetrics.Evaluator(preset="cityscapes")
+    assert len(ev.class_names) == 19
     with pytest.raises(ValueError, match="beta must be a positive number"):
         affmetrics.Evaluator(3, beta=0.0)
     with pytest.raises(ValueError, match="unknown measure"):
