@@ -226,12 +226,16 @@ class Evaluator:
     ``affmetrics score`` does over two folders.
 
     Classes: ``num_classes=N``, ``class_names=[...]`` or
-    ``preset="umd"|"choc"|"cityscapes"`` (``"ade20k"``, whose annotations need
-    reduce-zero-label, is scored by :func:`score`);
+    ``preset="umd"|"choc"|"cityscapes"|"ade20k"``;
     ``background`` (when not given: the preset's, else 0, left out of the means as by ``affmetrics
     score``; ``None``: every class counts in the means, as torchmetrics and
     mmseg average; ``compute()["mean_classes"]`` lists the classes a mean covers),
-    ``ignore_index`` (annotation pixels that count nowhere, e.g. 255).
+    ``ignore_index`` (annotation pixels that count nowhere, e.g. 255; when
+    not given, the preset's). Label conventions, applied to every pair as
+    it is added, as :func:`score` applies them to files: ``label_map=``,
+    ``label_map_on=``, ``label_map_strict=``, ``reduce_zero_label=`` (the
+    ``"ade20k"`` preset implies it); a side they rewrite may hold any id in
+    0..=65535.
     ``metrics``: ``"all"`` (default), ``"jaccard"``, ``"fwb"``, or a list.
     ``keep_per_image`` keeps each pair's counts (a few hundred bytes per pair,
     never masks) for :meth:`per_image` and the bootstrap.
@@ -245,6 +249,10 @@ class Evaluator:
         preset: Optional[str] = None,
         background: Union[int, None, _Unset] = _UNSET,
         ignore_index: Optional[int] = None,
+        label_map: Union[Dict[int, int], str, "_os.PathLike[str]", None] = None,
+        label_map_on: str = "gt",
+        label_map_strict: bool = False,
+        reduce_zero_label: bool = False,
         metrics: Union[str, Sequence[str]] = "all",
         beta: float = 1.0,
         fwb_legacy_beta: bool = False,
@@ -261,6 +269,7 @@ class Evaluator:
             ignore_index=_label("ignore_index", ignore_index),
             jaccard=jaccard,
             **_background(background),
+            **_label_map(label_map, label_map_on, label_map_strict, reduce_zero_label),
             fwb=fwb,
             beta=_real("beta", beta),
             fwb_legacy_beta=fwb_legacy_beta,

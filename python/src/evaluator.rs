@@ -5,6 +5,7 @@
 
 use std::sync::{Arc, Mutex};
 
+use affmetrics::session::MaskRole;
 use affmetrics::{BootstrapOptions, FbetaParams, Session, SessionOptions};
 use ndarray::{ArrayViewD, Dimension};
 use pyo3::exceptions::PyValueError;
@@ -25,7 +26,7 @@ pub struct PyEvaluator {
 impl PyEvaluator {
     /// See `affmetrics.Evaluator`.
     #[new]
-    #[pyo3(signature = (num_classes=None, class_names=None, preset=None, background=None, background_default=true, ignore_index=None, jaccard=true, fwb=true, beta=1.0, fwb_legacy_beta=false, keep_per_image=true))]
+    #[pyo3(signature = (num_classes=None, class_names=None, preset=None, background=None, background_default=true, ignore_index=None, label_map=None, label_map_file=None, label_map_on="gt", label_map_strict=false, reduce_zero_label=false, jaccard=true, fwb=true, beta=1.0, fwb_legacy_beta=false, keep_per_image=true))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         num_classes: Option<usize>,
@@ -34,6 +35,11 @@ impl PyEvaluator {
         background: Option<u16>,
         background_default: bool,
         ignore_index: Option<u16>,
+        label_map: Option<Vec<(u16, u16)>>,
+        label_map_file: Option<std::path::PathBuf>,
+        label_map_on: &str,
+        label_map_strict: bool,
+        reduce_zero_label: bool,
         jaccard: bool,
         fwb: bool,
         beta: f64,
@@ -43,13 +49,15 @@ impl PyEvaluator {
         let background = options::Background::from_args(background, background_default);
         let (classes, parsed) =
             options::class_set(num_classes, class_names, preset, background, ignore_index)?;
-        if let (Some(p), true) = (preset, parsed.is_some_and(|p| p.reduce_zero_label())) {
-            // The session does not rewrite labels yet: refused rather than
-            // measured without the preset's reduce-zero-label.
-            return Err(PyValueError::new_err(format!(
-                "preset {p:?} reads annotations with reduce-zero-label, which Evaluator does not apply yet: score folders with affmetrics.score(preset={p:?})",
-            )));
-        }
+        let map = options::map_source(label_map, label_map_file)?;
+        let (labels, labels_config) = options::label_mapping(
+            &classes,
+            parsed,
+            map,
+            label_map_on,
+            label_map_strict,
+            reduce_zero_label,
+        )?;
         let session = Session::new(SessionOptions {
             classes,
             metrics: options::metric_set(jaccard, fwb),
@@ -59,6 +67,8 @@ impl PyEvaluator {
                 ..FbetaParams::default()
             },
             keep_per_image,
+            labels,
+            labels_config,
         })
         .map_err(session_err)?;
         Ok(Self { session })
@@ -79,14 +89,26 @@ impl PyEvaluator {
         let at = self.session.pair_at(key.as_deref());
         let context = at.to_string();
         let classes = self.session.classes();
-        let role = |which| Role {
-            which,
-            context: &context,
-            classes: classes.len(),
-            ignore: classes.ignore(),
+        let session_ref = &self.session;
+        // A side the label conventions rewrite may hold any 16-bit id: the
+        // session checks the ids it measures, after the rewrite.
+        let role = |which, remapped: MaskRole| match session_ref.remaps(remapped) {
+            true => Role {
+                which,
+                context: &context,
+                classes: usize::from(u16::MAX) + 1,
+                ignore: None,
+            },
+            false => Role {
+                which,
+                context: &context,
+                classes: classes.len(),
+                ignore: classes.ignore(),
+            },
         };
-        let gt_l: Labels<'py> = labels(py, gt, &[2, 3], &role("annotation"))?;
-        let pred_l: Labels<'py> = labels(py, pred, &[2, 3], &role("prediction"))?;
+        let gt_l: Labels<'py> = labels(py, gt, &[2, 3], &role("annotation", MaskRole::Annotation))?;
+        let pred_l: Labels<'py> =
+            labels(py, pred, &[2, 3], &role("prediction", MaskRole::Prediction))?;
         let (pv, gv) = (pred_l.view(), gt_l.view());
         Session::check_shapes(&at, pv.shape(), gv.shape()).map_err(session_err)?;
         let borrowed = pred_l.is_borrowed();

@@ -1,17 +1,19 @@
 """The label conventions (presets, label maps, reduce-zero-label) give the
-same documents through `affmetrics.score()` as through `affmetrics score`,
-on the semantic-segmentation fixtures (fixtures/semseg) and UMD; their
-errors name Python arguments."""
+same documents through `affmetrics.score()` and `affmetrics.Evaluator` as
+through `affmetrics score`, on the semantic-segmentation fixtures
+(fixtures/semseg) and UMD; their errors name Python arguments."""
 
 from __future__ import annotations
 
 import json
+import pickle
 import subprocess
 
+import numpy as np
 import pytest
 
 import affmetrics
-from conftest import FIXTURES, UMD_MINI
+from conftest import FIXTURES, UMD_MINI, numbers
 
 SEMSEG = FIXTURES / "semseg"
 CITY = SEMSEG / "cityscapes"
@@ -77,7 +79,8 @@ def cli_json(cli, tmp_path_factory):
     ids=["city-train-ids", "city-label-ids", "city-strict", "ade20k", "ade-explicit", "umd", "umd-dict",
          "umd-no-bg"],
 )
-def test_score_equals_cli_for_each_convention(cli_json, tmp_path, pred, gt, kwargs, args):
+def test_score_and_evaluator_equal_cli_for_each_convention(cli_json, tmp_path, pred, gt, kwargs, args):
+    check_evaluator(pred, gt, kwargs)
     if args is None:
         # The dict written as the map file the CLI reads.
         mapfile = tmp_path / "m.json"
@@ -94,6 +97,74 @@ def test_score_equals_cli_for_each_convention(cli_json, tmp_path, pred, gt, kwar
     # Everything equal: every float, the config (label map and
     # reduce_zero_label included), the fingerprint.
     assert ours == theirs
+
+
+def mask_pairs(pred, gt):
+    """[(key, pred, gt)] as arrays, paired by relative path without
+    extension (as `score` pairs files), sorted by key."""
+
+    def files(root):
+        return {p.relative_to(root).with_suffix("").as_posix(): p for p in root.rglob("*") if p.is_file()}
+
+    preds, gts = files(pred), files(gt)
+    assert sorted(preds) == sorted(gts)
+    return [(k, affmetrics.read_mask(preds[k]), affmetrics.read_mask(gts[k])) for k in sorted(preds)]
+
+
+def check_evaluator(pred, gt, kwargs):
+    """The Evaluator fed the same masks (read as the CLI reads them, in key
+    order) gives score()'s numbers and config, and keeps its conventions
+    through a pickle."""
+    doc = affmetrics.score(pred, gt, **kwargs)
+    pairs = mask_pairs(pred, gt)
+    assert len(pairs) == doc["images"]
+    ev = affmetrics.Evaluator(**kwargs)
+    half = None
+    for i, (key, p, g) in enumerate(pairs):
+        ev.update(p, g, key=key)
+        if i == 1:
+            half = pickle.loads(pickle.dumps(ev))
+    res = ev.compute()
+    assert numbers(res) == numbers(doc)
+    for k in ("classes", "background", "ignore_index", "metrics", "fwb", "reduce_zero_label", "label_map"):
+        assert res["config"].get(k) == doc["config"].get(k), k
+    # A pickled evaluator goes on applying them.
+    assert half is not None
+    rest = affmetrics.Evaluator(**kwargs)
+    for key, p, g in pairs[2:]:
+        rest.update(p, g, key=key)
+    assert half.merge(rest).compute() == res
+
+
+def test_evaluator_applies_the_conventions_to_any_integer_dtype():
+    ev = affmetrics.Evaluator(num_classes=3, background=None, ignore_index=255, reduce_zero_label=True)
+    ev.update(np.array([[0, 1], [2, 2]], np.int64), np.array([[1, 2], [3, 0]], np.int64))
+    by_hand = affmetrics.Evaluator(num_classes=3, background=None, ignore_index=255)
+    by_hand.update(np.array([[0, 1], [2, 2]], np.uint16), np.array([[0, 1], [2, 255]], np.uint16))
+    assert ev.compute()["classes"] == by_hand.compute()["classes"]
+    # The prediction is not rewritten: its ids are still checked.
+    with pytest.raises(ValueError, match="prediction"):
+        ev.update(np.array([[3]], np.int64), np.array([[1]], np.int64))
+    with pytest.raises(ValueError, match=r"id 70000|65535|out of range"):
+        ev.update(np.array([[0]], np.int64), np.array([[70000]], np.int64))
+    # An annotation id the strict map does not list names the pair.
+    strict = affmetrics.Evaluator(num_classes=3, label_map={7: 0, 8: 1}, label_map_strict=True)
+    with pytest.raises(ValueError, match=r"key 'k'.*annotation holds id 9 \(1 px\).*strict label map"):
+        strict.update(np.array([[0, 1]]), np.array([[7, 9]]), key="k")
+    assert strict.num_images == 0
+    # Evaluators of other conventions do not merge.
+    with pytest.raises(ValueError, match="label conventions"):
+        ev.merge(by_hand)
+
+
+def test_evaluator_convention_errors_name_python_arguments():
+    with pytest.raises(ValueError, match="ignore_index=") as e:
+        affmetrics.Evaluator(num_classes=150, background=None, reduce_zero_label=True)
+    assert "--" not in str(e.value)
+    with pytest.raises(ValueError, match="give label_map= too"):
+        affmetrics.Evaluator(num_classes=3, label_map_strict=True)
+    with pytest.raises(ValueError, match="label_map_on must be"):
+        affmetrics.Evaluator(num_classes=3, label_map={1: 2}, label_map_on="left")
 
 
 def test_a_dict_label_map_equals_its_file(tmp_path):

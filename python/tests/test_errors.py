@@ -102,13 +102,9 @@ def test_settings_checked():
         affmetrics.Evaluator(3, preset="umd")
     with pytest.raises(ValueError, match="unknown preset"):
         affmetrics.Evaluator(preset="coco")
-    # ADE20K's reduce-zero-label is not applied by the Evaluator: refused,
-    # never scored as if annotations were already reduced.
-    with pytest.raises(ValueError, match="reduce-zero-label"):
-        affmetrics.Evaluator(preset="ade20k")
-    # Cityscapes needs no transform: no background, ignore 255.
-    ev = affmetrics.Evaluator(preset="cityscapes")
-    assert len(ev.class_names) == 19
+    # Every preset, with its conventions (checked in test_conventions).
+    assert len(affmetrics.Evaluator(preset="cityscapes").class_names) == 19
+    assert len(affmetrics.Evaluator(preset="ade20k").class_names) == 150
     with pytest.raises(ValueError, match="beta must be a positive number"):
         affmetrics.Evaluator(3, beta=0.0)
     with pytest.raises(ValueError, match="unknown measure"):

@@ -105,9 +105,34 @@ pub enum PairProblem {
     /// A mask holds ids that are not class ids.
     #[error(transparent)]
     Labels(#[from] OutOfRangeLabels),
+    /// A label convention refused an id of a mask (a strict label map does
+    /// not list it, or reduce-zero-label would send it onto the ignore id).
+    #[error("{}", refused_words(*.role, .refused))]
+    Refused {
+        /// The mask holding it.
+        role: MaskRole,
+        /// The id as given, its pixels and why.
+        refused: crate::labels::RefusedLabel,
+    },
     /// The measures refused the pair for another reason.
     #[error(transparent)]
     Measure(MeasureError),
+}
+
+fn refused_words(role: MaskRole, r: &crate::labels::RefusedLabel) -> String {
+    use crate::labels::LabelRefusal;
+    let (id, n) = (r.id, r.pixels);
+    match r.why {
+        LabelRefusal::OntoIgnore => format!(
+            "the {role} holds id {id} ({n} px), which reduce-zero-label would make the ignore id: an id past the classes"
+        ),
+        LabelRefusal::Unlisted { reduced: Some(to) } => format!(
+            "the {role} holds id {id} ({n} px), which reduce-zero-label made {to}, and the strict label map does not list it (the map applies after reduce-zero-label: list the reduced ids)"
+        ),
+        LabelRefusal::Unlisted { reduced: None } => {
+            format!("the {role} holds id {id} ({n} px), which the strict label map does not list")
+        }
+    }
 }
 
 impl PairProblem {
@@ -189,6 +214,11 @@ pub enum SessionError {
     /// Merging sessions of different measures or F-beta settings.
     #[error("cannot merge evaluators that compute different measures (metrics, beta)")]
     MergeMeasures,
+    /// Merging sessions of different label conventions.
+    #[error(
+        "cannot merge evaluators that apply different label conventions (label_map, reduce_zero_label)"
+    )]
+    MergeLabels,
     /// A key given to both sessions of a merge.
     #[error(
         "key {} was counted by both evaluators: merging would count it twice (with DistributedSampler, padding repeats samples: pass drop_last=True or skip repeats)",

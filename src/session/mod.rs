@@ -32,6 +32,8 @@
 
 mod error;
 mod keys;
+#[cfg(test)]
+mod label_tests;
 mod state;
 #[cfg(test)]
 mod tests;
@@ -45,6 +47,7 @@ use serde_json::{Value, json};
 
 use crate::classes::ClassSet;
 use crate::evaluate::measure_pair;
+use crate::labels::{LabelConfig, LabelMapping};
 use crate::metrics::{ClassCounts, FbetaParams, FbetaResult, FbetaScratch, MeasureError};
 use crate::per_image::{ImageScores, LongCsvWriter};
 use crate::report::{RunInfo, summary_json};
@@ -69,6 +72,11 @@ pub struct SessionOptions {
     /// Keep each pair's measures, for [`Session::per_image_csv`] and the
     /// bootstrap (a few hundred bytes per pair).
     pub keep_per_image: bool,
+    /// The label transforms applied to each side as pairs are added (from
+    /// [`LabelOptions::resolve`](crate::labels::LabelOptions::resolve)).
+    pub labels: LabelMapping,
+    /// What the config records of them (`None`: nothing is remapped).
+    pub labels_config: Option<LabelConfig>,
 }
 
 impl SessionOptions {
@@ -81,6 +89,8 @@ impl SessionOptions {
             metrics: MetricSet::default(),
             fbeta: FbetaParams::default(),
             keep_per_image: true,
+            labels: LabelMapping::default(),
+            labels_config: None,
         }
     }
 }
@@ -132,6 +142,8 @@ pub struct Session {
     classes: ClassSet,
     metrics: MetricSet,
     fbeta: FbetaParams,
+    labels: LabelMapping,
+    labels_config: Option<LabelConfig>,
     acc: Accumulator,
     /// Per-image records (`None` when not kept).
     records: Option<Vec<SessionRecord>>,
@@ -170,6 +182,8 @@ impl Session {
             classes: o.classes,
             metrics: o.metrics,
             fbeta: o.fbeta,
+            labels: o.labels,
+            labels_config: o.labels_config,
             records: o.keep_per_image.then(Vec::new),
             keys: HashSet::new(),
             next_auto: 0,
@@ -184,6 +198,18 @@ impl Session {
             metrics: self.metrics,
             fbeta: self.fbeta,
             keep_per_image: self.records.is_some(),
+            labels: self.labels.clone(),
+            labels_config: self.labels_config.clone(),
+        }
+    }
+
+    /// Whether the label conventions rewrite this side's ids before they
+    /// are measured (then any 16-bit id may be given on that side).
+    pub fn remaps(&self, role: MaskRole) -> bool {
+        match role {
+            MaskRole::Annotation => self.labels.gt.is_some(),
+            MaskRole::Prediction => self.labels.pred.is_some(),
+            MaskRole::Mask => false,
         }
     }
 
@@ -335,6 +361,22 @@ impl Session {
         at: impl FnOnce() -> PairAt,
     ) -> Result<Measured, SessionError> {
         let (classes, ignore) = (self.classes.len(), self.classes.ignore());
+        let (pred_owned, gt_owned);
+        let (pred, gt) = match (&self.labels.pred, &self.labels.gt) {
+            (None, None) => (pred, gt),
+            (p, g) => {
+                let mut refused = None;
+                pred_owned = remapped(p.as_ref(), pred, MaskRole::Prediction, &mut refused);
+                gt_owned = remapped(g.as_ref(), gt, MaskRole::Annotation, &mut refused);
+                if let Some(problem) = refused {
+                    return Err(SessionError::Pair { at: at(), problem });
+                }
+                (
+                    pred_owned.as_ref().map_or(pred, |m| m.view()),
+                    gt_owned.as_ref().map_or(gt, |m| m.view()),
+                )
+            }
+        };
         let m = measure_pair(
             pred,
             gt,
@@ -472,7 +514,14 @@ impl Session {
 
     /// The `config` of the summary document and of the saved state.
     fn config(&self) -> Value {
-        MeasureConfig::new(&self.classes, self.metrics, self.fbeta).to_json()
+        let mut config = MeasureConfig::new(&self.classes, self.metrics, self.fbeta).to_json();
+        // The label conventions' keys, as a folder run's config has them.
+        if let (Some(labels), Some(map)) = (&self.labels_config, config.as_object_mut()) {
+            if let Ok(Value::Object(keys)) = serde_json::to_value(labels) {
+                map.extend(keys);
+            }
+        }
+        config
     }
 
     /// The per-image values as the tidy CSV of `score --per-image`
@@ -517,6 +566,9 @@ impl Session {
         if other.metrics != self.metrics || other.fbeta != self.fbeta {
             return Err(SessionError::MergeMeasures);
         }
+        if other.labels_config != self.labels_config {
+            return Err(SessionError::MergeLabels);
+        }
         let mut clash: Vec<&String> = other.keys.intersection(&self.keys).collect();
         clash.sort();
         if let Some(k) = clash.first() {
@@ -553,6 +605,25 @@ impl Session {
 }
 
 /// Kept for the error messages of the state reader.
+/// `mask` rewritten by `transform` (`None` when there is none, or when a
+/// refusal was already found: the first, the prediction's, is reported).
+fn remapped(
+    transform: Option<&crate::labels::LabelTransform>,
+    mask: ArrayView2<'_, u16>,
+    role: MaskRole,
+    refused: &mut Option<PairProblem>,
+) -> Option<crate::io::Mask> {
+    let t = transform.filter(|_| refused.is_none())?;
+    let mut owned = mask.to_owned();
+    match t.apply(&mut owned) {
+        Ok(()) => Some(owned),
+        Err(r) => {
+            *refused = Some(PairProblem::Refused { role, refused: r });
+            None
+        }
+    }
+}
+
 fn quoted(key: &str) -> String {
     Quoted(key).to_string()
 }

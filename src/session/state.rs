@@ -11,6 +11,8 @@ use serde::{Deserialize, Serialize};
 
 use super::keys::auto_number;
 use super::{Session, SessionError, SessionOptions, SessionRecord, fbeta_values, quoted};
+use crate::classes::ClassSet;
+use crate::labels::{LabelConfig, LabelMap, LabelMapping, LabelOptions};
 use crate::metrics::FbetaParams;
 use crate::state::SavedState;
 use crate::summary::Accumulator;
@@ -28,6 +30,10 @@ struct Saved {
     /// that a repeat is refused either way.
     #[serde(default)]
     keys: Vec<String>,
+    /// The label conventions, when the session applies any (absent
+    /// otherwise, so that such states keep their bytes).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    labels: Option<LabelConfig>,
 }
 
 const FORMAT: &str = "affmetrics-python-evaluator";
@@ -64,6 +70,7 @@ impl Session {
             records: self.records.clone(),
             next_auto: self.next_auto,
             keys,
+            labels: self.labels_config.clone(),
         };
         serde_json::to_vec(&saved).map_err(write)
     }
@@ -114,17 +121,47 @@ impl Session {
         if let Some(records) = &saved.records {
             check_records(records, saved.next_auto, &given, &state)?;
         }
+        let labels = match &saved.labels {
+            Some(config) => mapping(config, &state.classes)?,
+            None => LabelMapping::default(),
+        };
         let mut session = Session::empty(SessionOptions {
             classes: state.classes,
             metrics: state.accumulator.metrics(),
             fbeta: saved.fbeta,
             keep_per_image: saved.records.is_some(),
+            labels,
+            labels_config: saved.labels,
         });
         session.keys = given;
         session.acc = state.accumulator;
         session.records = saved.records;
         session.next_auto = saved.next_auto;
         Ok(session)
+    }
+}
+
+/// The transforms of saved label conventions, resolved against the classes
+/// as when the session was made; a config they do not give back exactly
+/// (a tampered state) is refused.
+fn mapping(config: &LabelConfig, classes: &ClassSet) -> Result<LabelMapping, SessionError> {
+    let map = match &config.label_map {
+        Some(m) => {
+            let pairs = m.pairs.iter().map(|&[from, to]| (from, to));
+            let map = LabelMap::from_pairs(pairs, m.strict).map_err(|e| bad(e.to_string()))?;
+            Some((m.file.clone(), map))
+        }
+        None => None,
+    };
+    let opts = LabelOptions {
+        reduce_zero_label: config.reduce_zero_label,
+        map_on: config.label_map.as_ref().map(|m| m.on).unwrap_or_default(),
+        map,
+    };
+    match opts.resolve(classes) {
+        Ok((mapping, Some(resolved))) if &resolved == config => Ok(mapping),
+        Ok(_) => Err(bad("its label conventions are not ones a session records")),
+        Err(e) => Err(bad(e.to_string())),
     }
 }
 
