@@ -111,6 +111,54 @@ pub struct RunConfig {
     pub undefined_as: Option<UndefinedAs>,
 }
 
+/// What `aggregate`'s JSON `config` records, typed: the per-image files it
+/// read and their layouts (`long` or `legacy`), the classes and measures.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct AggregateConfig {
+    /// Always `aggregate`.
+    pub command: String,
+    /// The per-image files, as given.
+    pub files: Vec<PathBuf>,
+    /// Each file's layout, in the same order.
+    pub layouts: Vec<String>,
+    /// The class names.
+    pub classes: Vec<String>,
+    /// The background class id.
+    pub background: Option<u16>,
+    /// The measures the files hold.
+    pub metrics: MetricSet,
+    /// How undefined values enter the means, when not the default.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub undefined_as: Option<UndefinedAs>,
+}
+
+impl AggregateConfig {
+    /// The config of an aggregation of `files` (with their `layouts`) over
+    /// `classes`.
+    pub fn new(
+        files: Vec<PathBuf>,
+        layouts: Vec<String>,
+        classes: &ClassSet,
+        metrics: MetricSet,
+        undefined_as: UndefinedAs,
+    ) -> Self {
+        Self {
+            command: "aggregate".into(),
+            files,
+            layouts,
+            classes: classes.names().to_vec(),
+            background: classes.background(),
+            metrics,
+            undefined_as: (undefined_as != UndefinedAs::default()).then_some(undefined_as),
+        }
+    }
+
+    /// The config as the JSON documents hold it.
+    pub fn to_json(&self) -> Value {
+        serde_json::to_value(self).unwrap_or_else(|e| json!({ "error": e.to_string() }))
+    }
+}
+
 impl RunConfig {
     /// The config as the JSON documents hold it.
     pub fn to_json(&self) -> Value {

@@ -4,10 +4,10 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
-use serde_json::json;
 
 use affmetrics::per_image::{ImageScores, Layout, read_per_image_csv};
 use affmetrics::report::RunInfo;
+use affmetrics::run::AggregateConfig;
 use affmetrics::summary::Accumulator;
 
 use super::common::{
@@ -183,19 +183,14 @@ pub fn run(args: AggregateArgs) -> Result<(), CliError> {
     if let Some(w) = &worst {
         extra.insert("worst".to_string(), w.to_json());
     }
-    let mut config = json!({
-        "command": "aggregate",
-        "files": args.files,
-        "layouts": layouts,
-        "classes": classes.names(),
-        "background": classes.background(),
-        "metrics": metrics,
-    });
-    if let (Some((k, v)), serde_json::Value::Object(c)) =
-        (args.average.undefined_config(), &mut config)
-    {
-        c.insert(k, v);
-    }
+    let config = AggregateConfig::new(
+        args.files.clone(),
+        layouts.iter().map(|l| l.to_string()).collect(),
+        &classes,
+        metrics,
+        args.average.undefined_as(),
+    )
+    .to_json();
     let info = RunInfo { config, extra };
     let mut output = args.output.clone();
     output.average = args.average.average();
