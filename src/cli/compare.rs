@@ -9,7 +9,7 @@ use affmetrics::per_image::read_per_image_csv;
 use affmetrics::report;
 use affmetrics::summary::Metric;
 
-use super::common::{ClassArgs, CliError, MeasureArg, OutputPlan, check_resamples, usage};
+use super::common::{ClassArgs, CliError, MetricArg, OutputPlan, check_resamples, usage};
 use super::groups::GroupArgs;
 
 /// Output formats of `compare`.
@@ -50,10 +50,10 @@ pub struct CompareArgs {
         value_delimiter = ',',
         default_value = "precision,recall,jaccard"
     )]
-    pub metrics: Vec<MeasureArg>,
+    pub metrics: Vec<MetricArg>,
     /// Measure of the overall column (default: jaccard if shown, else the first).
     #[arg(long, value_enum, value_name = "METRIC")]
-    pub overall: Option<MeasureArg>,
+    pub overall: Option<MetricArg>,
     /// Class names for per-image CSVs in the legacy layout (which carry none).
     #[command(flatten)]
     pub classes: ClassArgs,

@@ -10,7 +10,7 @@ use affmetrics::plot::{self, BoxSeries, Value, YRange};
 use affmetrics::report::read_bin_means;
 use affmetrics::summary::Metric;
 
-use super::common::{CliError, CurveArg, InputArgs, MeasureArg, usage};
+use super::common::{CliError, CurveArg, InputArgs, MetricArg, usage};
 use super::figure::FigureArgs;
 use super::occupancy::{ObjectArgs, WhiskersArg, mask_occupancies};
 use super::plot_series::{class_series, sweep_series};
@@ -73,7 +73,7 @@ pub struct BinsPlot {
     pub figure: FigureArgs,
     /// The measure.
     #[arg(long, value_enum, default_value = "jaccard")]
-    pub metric: MeasureArg,
+    pub metric: MetricArg,
     /// Value axis range.
     #[arg(long, value_enum, default_value_t = RangeArg::Percent)]
     pub y_range: RangeArg,
@@ -166,7 +166,7 @@ pub struct ClassesPlot {
     pub figure: FigureArgs,
     /// The measure.
     #[arg(long, value_enum, default_value = "jaccard")]
-    pub metric: MeasureArg,
+    pub metric: MetricArg,
     /// With a compare JSON: the test set to draw (default: the first).
     #[arg(long, value_name = "NAME")]
     pub test_set: Option<String>,

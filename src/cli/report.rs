@@ -19,7 +19,7 @@ use affmetrics::{ClassSet, EvalOptions, FolderRun, Metric, PairOptions, WorstIma
 
 use super::common::PairArgs;
 use super::common::{
-    BootstrapArgs, ClassArgs, CliError, InputArgs, MeasureArgs, OutputPlan, RunArgs,
+    BootstrapArgs, ClassArgs, CliError, InputArgs, MetricArgs, OutputPlan, RunArgs,
     check_interrupt, progress_bar, thread_pool, usage,
 };
 use super::labels::LabelArgs;
@@ -79,7 +79,7 @@ pub struct ReportArgs {
     #[command(flatten)]
     pub pairing: PairArgs,
     #[command(flatten)]
-    pub measures: MeasureArgs,
+    pub metrics: MetricArgs,
     #[command(flatten)]
     pub bootstrap: BootstrapArgs,
     #[command(flatten)]
@@ -114,7 +114,7 @@ pub fn run(args: ReportArgs) -> Result<(), CliError> {
             args.max_images
         )));
     }
-    let m = args.measures.metric_set();
+    let m = args.metrics.metric_set();
     if args.from.is_none() && !(m.jaccard || m.fwb) {
         return Err(usage(
             "--metrics none: a report needs measures (jaccard, fwb or all)",
@@ -195,7 +195,7 @@ fn pair_options(args: &ReportArgs) -> PairOptions {
 /// Scores the folders as `score` does (with occupancy and the bootstrap).
 fn score(args: &ReportArgs, dirs: Option<&(PathBuf, PathBuf)>) -> Result<Run, CliError> {
     let classes = args.classes.class_set()?;
-    let metrics = args.measures.metric_set();
+    let metrics = args.metrics.metric_set();
     let Some((pred, gt)) = dirs else {
         return Err(usage("give PRED_DIR and GT_DIR"));
     };
@@ -204,12 +204,12 @@ fn score(args: &ReportArgs, dirs: Option<&(PathBuf, PathBuf)>) -> Result<Run, Cl
         pairing: pair_options(args),
         eval: EvalOptions {
             metrics,
-            fbeta: args.measures.fbeta()?,
+            fbeta: args.metrics.fbeta()?,
             occupancy: Some(default_objects(&classes)),
             max_pixels: args.input.max_pixels,
             confusion_matrix: metrics.jaccard,
             labels: labels.clone(),
-            boundary: args.measures.boundary()?,
+            boundary: args.metrics.boundary()?,
             ..EvalOptions::new(classes.clone())
         },
         labels_config,

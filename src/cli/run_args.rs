@@ -160,13 +160,13 @@ impl SummaryOutputArgs {
 
 /// `--metrics --beta --fwb-legacy-beta`: which measures a run computes.
 #[derive(Debug, Clone, Args)]
-pub struct MeasureArgs {
+pub struct MetricArgs {
     /// Measures to compute, comma-separated: `jaccard` (J, P, R, Dice and the
     /// confusion counts), `fwb` (weighted F-beta), `all` (both), `boundary`
     /// (Boundary IoU, boundary F, HD95, ASSD; not part of `all`: `--metrics all,boundary`), or `none`
     /// (only read and validate the masks: the floor of the job's cost).
     #[arg(long, value_enum, value_delimiter = ',', default_value = "all")]
-    pub metrics: Vec<MetricArg>,
+    pub metrics: Vec<MetricSetArg>,
     /// Boundary IoU's band width as a fraction of the image diagonal:
     /// d = max(1, round(RATIO·√(H²+W²))) pixels, per image.
     #[arg(long, value_name = "RATIO", conflicts_with = "boundary_px")]
@@ -193,7 +193,7 @@ pub struct MeasureArgs {
     pub fwb_legacy_beta: bool,
 }
 
-impl MeasureArgs {
+impl MetricArgs {
     /// The measures asked for.
     pub fn metric_set(&self) -> MetricSet {
         metric_set(&self.metrics)
@@ -204,7 +204,7 @@ impl MeasureArgs {
     /// in pixels unless `--spacing`), or a usage error for a bad setting or
     /// a setting given without `boundary`.
     pub fn boundary(&self) -> Result<Option<BoundaryParams>, CliError> {
-        let asked = self.metrics.contains(&MetricArg::Boundary);
+        let asked = self.metrics.contains(&MetricSetArg::Boundary);
         let set = self.boundary_ratio.is_some() || self.boundary_px.is_some();
         if !asked && (set || self.spacing.is_some() || self.bf_tolerance.is_some()) {
             return Err(usage(

@@ -13,7 +13,7 @@ use affmetrics::{ClassSet, EvalOptions, FolderRun, RunResult};
 
 use super::common::PairArgs;
 use super::common::{
-    AverageArgs, BootstrapArgs, ClassArgs, CliError, FormatArg, InputArgs, MeasureArgs, OutputPlan,
+    AverageArgs, BootstrapArgs, ClassArgs, CliError, FormatArg, InputArgs, MetricArgs, OutputPlan,
     OutputSink, RunArgs, SummaryOutputArgs, check_interrupt, named, progress_bar, thread_pool,
     usage,
 };
@@ -46,7 +46,7 @@ pub struct ScoreArgs {
     #[command(flatten)]
     pub pairing: PairArgs,
     #[command(flatten)]
-    pub measures: MeasureArgs,
+    pub metrics: MetricArgs,
     /// Write per-image, per-class values to FILE: one row per image and class,
     /// `image,class,tp,fp,fn,tn,iou,tpw,fpw,fnw,fwb` (class by name; empty
     /// cells where undefined or not computed).
@@ -94,7 +94,7 @@ pub struct ScoreArgs {
 pub fn run(args: ScoreArgs) -> Result<(), CliError> {
     let classes = args.classes.class_set()?;
     args.input.check()?;
-    args.worst.collector(&classes, args.measures.metric_set())?;
+    args.worst.collector(&classes, args.metrics.metric_set())?;
     args.confusion.check()?;
     let mut out = check_paths(&args)?;
     let run = folder_run(&args, classes.clone())?;
@@ -185,9 +185,9 @@ fn check_paths(args: &ScoreArgs) -> Result<OutputPlan, CliError> {
 /// is read.
 fn folder_run(args: &ScoreArgs, classes: ClassSet) -> Result<FolderRun, CliError> {
     // Every argument is checked before any file is read.
-    let metrics = args.measures.metric_set();
-    let fbeta = args.measures.fbeta()?;
-    let boundary = args.measures.boundary()?;
+    let metrics = args.metrics.metric_set();
+    let fbeta = args.metrics.fbeta()?;
+    let boundary = args.metrics.boundary()?;
     let (labels, labels_config) = args.labels.mapping(&classes, args.classes.preset())?;
     if args.average.over_images() && !metrics.jaccard {
         return Err(usage(

@@ -16,7 +16,7 @@ use affmetrics::summary::Metric;
 use affmetrics::summary::MetricSet;
 
 use super::common::{
-    ClassArgs, CliError, FormatArg, MeasureArg, OutputPlan, RunArgs, SummaryOutputArgs,
+    ClassArgs, CliError, FormatArg, MetricArg, OutputPlan, RunArgs, SummaryOutputArgs,
     check_resamples, thread_pool, usage,
 };
 use super::groups::{GroupArgs, warn_few_groups};
@@ -60,7 +60,7 @@ pub struct SignificanceArgs {
     /// Measures, comma-separated: precision, recall, jaccard, dice, fwb
     /// (default: precision, recall, jaccard, and fwb when the files hold it).
     #[arg(long, value_enum, value_delimiter = ',')]
-    pub metrics: Option<Vec<MeasureArg>>,
+    pub metrics: Option<Vec<MetricArg>>,
     /// Class names for legacy-layout files (which carry none).
     #[command(flatten)]
     pub classes: ClassArgs,

@@ -11,7 +11,7 @@ use affmetrics::sweep::{
 use affmetrics::{EvalOptions, FolderRun, PairOptions};
 
 use super::common::{
-    BootstrapArgs, ClassArgs, CliError, CurveArg, InputArgs, MeasureArgs, OutputPlan, RunArgs,
+    BootstrapArgs, ClassArgs, CliError, CurveArg, InputArgs, MetricArgs, OutputPlan, RunArgs,
     check_interrupt, progress_bar, thread_pool, usage,
 };
 use super::labels::LabelArgs;
@@ -39,7 +39,7 @@ pub struct SweepArgs {
     #[command(flatten)]
     pub input: InputArgs,
     #[command(flatten)]
-    pub measures: MeasureArgs,
+    pub metrics: MetricArgs,
     #[command(flatten)]
     pub labels: LabelArgs,
     /// The measure whose mean the pgfplots table and the printed table show.
@@ -209,8 +209,8 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
     let classes = args.classes.class_set()?;
     args.input.check()?;
     let metric = CurveMeasure::from(args.metric);
-    let metrics = args.measures.metric_set();
-    let boundary = args.measures.boundary()?;
+    let metrics = args.metrics.metric_set();
+    let boundary = args.metrics.boundary()?;
     if !metric.computed(metrics, boundary.is_some()) {
         return Err(usage(format!(
             "--metric {} is not among the --metrics computed",
@@ -238,7 +238,7 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
         },
         eval: EvalOptions {
             metrics,
-            fbeta: args.measures.fbeta()?,
+            fbeta: args.metrics.fbeta()?,
             max_pixels: args.input.max_pixels,
             labels,
             boundary,

@@ -35,7 +35,7 @@ impl From<FormatArg> for Format {
 /// the Jaccard index, `fbw` and `wfm` the weighted F-beta, as other
 /// evaluators call them).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
-pub enum MeasureArg {
+pub enum MetricArg {
     /// Jaccard index (IoU).
     #[value(alias = "iou", alias = "miou", alias = "j")]
     Jaccard,
@@ -95,15 +95,15 @@ impl From<CurveArg> for affmetrics::sweep::CurveMeasure {
     }
 }
 
-impl From<MeasureArg> for affmetrics::summary::Metric {
-    fn from(m: MeasureArg) -> Self {
+impl From<MetricArg> for affmetrics::summary::Metric {
+    fn from(m: MetricArg) -> Self {
         use affmetrics::summary::Metric;
         match m {
-            MeasureArg::Jaccard => Metric::Jaccard,
-            MeasureArg::Precision => Metric::Precision,
-            MeasureArg::Recall => Metric::Recall,
-            MeasureArg::Dice => Metric::Dice,
-            MeasureArg::Fwb => Metric::Fwb,
+            MetricArg::Jaccard => Metric::Jaccard,
+            MetricArg::Precision => Metric::Precision,
+            MetricArg::Recall => Metric::Recall,
+            MetricArg::Dice => Metric::Dice,
+            MetricArg::Fwb => Metric::Fwb,
         }
     }
 }
@@ -165,7 +165,7 @@ pub enum UndefinedArg {
 
 /// A measure for `--metrics`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum MetricArg {
+pub enum MetricSetArg {
     /// Jaccard index, precision, recall, Dice, confusion counts.
     Jaccard,
     /// Weighted F-beta.
@@ -179,10 +179,10 @@ pub enum MetricArg {
 }
 
 /// The measures a `--metrics` list asks for.
-pub fn metric_set(list: &[MetricArg]) -> MetricSet {
-    let has = |m| list.contains(&m) || list.contains(&MetricArg::All);
+pub fn metric_set(list: &[MetricSetArg]) -> MetricSet {
+    let has = |m| list.contains(&m) || list.contains(&MetricSetArg::All);
     MetricSet {
-        jaccard: has(MetricArg::Jaccard),
-        fwb: has(MetricArg::Fwb),
+        jaccard: has(MetricSetArg::Jaccard),
+        fwb: has(MetricSetArg::Fwb),
     }
 }
