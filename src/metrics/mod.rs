@@ -38,5 +38,8 @@ pub use fbeta::{
     FbetaParams, FbetaPath, FbetaResult, FbetaScratch, weighted_fbeta, weighted_fbeta_all,
     weighted_fbeta_class,
 };
-pub use filter::{GaussianFilter, convolve_same_separable, gaussian_factor};
-pub use filter::{convolve_same, gaussian_kernel};
+pub use filter::{GaussianFilter, gaussian_kernel};
+// The filter's building blocks, public for the tests and benchmarks that
+// hold them to their references; not API.
+#[doc(hidden)]
+pub use filter::{convolve_same, convolve_same_separable, gaussian_factor};
