@@ -3,7 +3,7 @@
 //! measuring.
 
 use affmetrics::sod::{
-    SodAccumulator, SodOptions, SodScores, SodScratch, gt_foreground, measure_soft,
+    SodAccumulator, SodOptions, SodScores, SodScratch, gt_foreground, measure_levels, measure_soft,
 };
 use ndarray::{Array2, ArrayD, ArrayViewD, Axis, Ix2};
 use numpy::PyReadonlyArrayDyn;
@@ -37,15 +37,17 @@ pub struct PySodEvaluator {
 
 /// A prediction as values in `[0, 1]`: `uint8` / 255, `uint16` / 65535,
 /// `bool` as 0/1, floats as given (checked).
-fn prediction(obj: &Bound<'_, PyAny>) -> PyResult<ArrayD<f64>> {
+fn prediction(obj: &Bound<'_, PyAny>) -> PyResult<Prediction> {
+    // Integer maps stay integer levels: the library measures them from their
+    // counts per level, as the command line measures PNGs.
     if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'_, u8>>() {
-        return Ok(a.as_array().mapv(|v| f64::from(v) / 255.0));
+        return Ok(Prediction::Levels(a.as_array().mapv(u16::from), 255));
     }
     if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'_, u16>>() {
-        return Ok(a.as_array().mapv(|v| f64::from(v) / 65535.0));
+        return Ok(Prediction::Levels(a.as_array().to_owned(), 65535));
     }
     if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'_, bool>>() {
-        return Ok(a.as_array().mapv(|v| f64::from(u8::from(v))));
+        return Ok(Prediction::Levels(a.as_array().mapv(u16::from), 1));
     }
     let floats = if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'_, f64>>() {
         a.as_array().to_owned()
@@ -66,7 +68,45 @@ fn prediction(obj: &Bound<'_, PyAny>) -> PyResult<ArrayD<f64>> {
              (apply the sigmoid first; NaN is not a score)"
         )));
     }
-    Ok(floats)
+    Ok(Prediction::Floats(floats))
+}
+
+/// A prediction as given: integer levels over their maximum (uint8 over
+/// 255, uint16 over 65535, bool over 1), or a float map in [0, 1].
+enum Prediction {
+    Levels(ArrayD<u16>, u16),
+    Floats(ArrayD<f64>),
+}
+
+impl Prediction {
+    fn shape(&self) -> &[usize] {
+        match self {
+            Prediction::Levels(a, _) => a.shape(),
+            Prediction::Floats(a) => a.shape(),
+        }
+    }
+
+    fn ndim(&self) -> usize {
+        self.shape().len()
+    }
+
+    /// Pair `i` of a batch (`None`: the whole (H, W) array).
+    fn view(&self, i: Option<usize>) -> PredictionView<'_> {
+        match (self, i) {
+            (Prediction::Levels(a, m), None) => PredictionView::Levels(a.view(), *m),
+            (Prediction::Levels(a, m), Some(i)) => {
+                PredictionView::Levels(a.index_axis(Axis(0), i), *m)
+            }
+            (Prediction::Floats(a), None) => PredictionView::Floats(a.view()),
+            (Prediction::Floats(a), Some(i)) => PredictionView::Floats(a.index_axis(Axis(0), i)),
+        }
+    }
+}
+
+/// One pair's prediction, borrowed.
+enum PredictionView<'a> {
+    Levels(ArrayViewD<'a, u16>, u16),
+    Floats(ArrayViewD<'a, f64>),
 }
 
 /// An annotation's foreground: `bool` as given, `uint8`/`uint16` above the
@@ -108,24 +148,30 @@ fn finite(a: ArrayD<f64>, t: f64) -> PyResult<ArrayD<bool>> {
 
 /// Measures one prepared pair.
 fn measure(
-    pred: ArrayViewD<'_, f64>,
+    pred: PredictionView<'_>,
     gt: ArrayViewD<'_, bool>,
     opts: &SodOptions,
     scratch: &mut SodScratch,
 ) -> Result<SodScores, String> {
-    let p = pred
-        .into_dimensionality::<Ix2>()
-        .map_err(|e| e.to_string())?;
     let g = gt.into_dimensionality::<Ix2>().map_err(|e| e.to_string())?;
     if g.is_empty() {
         return Err("the arrays have no pixel".into());
     }
-    let p: Array2<f64> = if opts.normalize {
-        affmetrics::sod::normalize_prediction(p)
-    } else {
-        p.to_owned()
-    };
-    measure_soft(p.view(), g, opts, scratch).map_err(|e| e.to_string())
+    match pred {
+        PredictionView::Levels(p, max) => {
+            let p = p.into_dimensionality::<Ix2>().map_err(|e| e.to_string())?;
+            measure_levels(p, max, g, opts, scratch).map_err(|e| e.to_string())
+        }
+        PredictionView::Floats(p) => {
+            let p = p.into_dimensionality::<Ix2>().map_err(|e| e.to_string())?;
+            let p: Array2<f64> = if opts.normalize {
+                affmetrics::sod::normalize_prediction(p)
+            } else {
+                p.to_owned()
+            };
+            measure_soft(p.view(), g, opts, scratch).map_err(|e| e.to_string())
+        }
+    }
 }
 
 #[pymethods]
@@ -172,22 +218,17 @@ impl PySodEvaluator {
             2 => {
                 let scratch = &mut self.scratch;
                 vec![
-                    guarded(py, || measure(p.view(), g.view(), &opts, scratch))?
+                    guarded(py, || measure(p.view(None), g.view(), &opts, scratch))?
                         .map_err(PyValueError::new_err)?,
                 ]
             }
             3 => {
-                let n = p.len_of(Axis(0));
+                let n = p.shape()[0];
                 let results: Vec<Result<SodScores, String>> = guarded(py, || {
                     (0..n)
                         .into_par_iter()
                         .map_init(SodScratch::default, |scratch, i| {
-                            measure(
-                                p.index_axis(Axis(0), i),
-                                g.index_axis(Axis(0), i),
-                                &opts,
-                                scratch,
-                            )
+                            measure(p.view(Some(i)), g.index_axis(Axis(0), i), &opts, scratch)
                         })
                         .collect()
                 })?;

@@ -149,3 +149,28 @@ def test_refused_inputs_say_what_is_wrong():
     with pytest.raises(ValueError):
         pickle.loads(pickle.dumps(ev)).merge(Evaluator(normalize=False))
     assert ev.images == 0  # nothing refused was added
+
+
+def test_integer_maps_give_the_cli_numbers_bit_for_bit(cli, tmp_path):
+    # uint8 / uint16 arrays are measured from their levels as the command
+    # line measures PNGs: the same sums, so the same bits, not just 1e-12.
+    import shutil
+    import subprocess
+
+    pairs = [(k, p, g) for k, p, g in _pairs() if p.dtype != np.float64 and p.dtype != np.float32]
+    for side in ("pred", "gt"):
+        (tmp_path / side).mkdir()
+    for k, _, _ in pairs:
+        shutil.copy(SOD / "pred" / f"{k}.png", tmp_path / "pred" / f"{k}.png")
+        shutil.copy(SOD / "gt" / f"{k}.png", tmp_path / "gt" / f"{k}.png")
+    doc = _evaluator(pairs).compute()
+    out = subprocess.run(
+        [cli, "sod", str(tmp_path / "pred"), str(tmp_path / "gt"), "--format", "json", "-q"],
+        check=True, capture_output=True, text=True,
+    )
+    ref = json.loads(out.stdout)
+    assert ref["images"] == doc["images"] == len(pairs) >= 10
+    for k in ("mae", "smeasure", "wfmeasure"):
+        assert doc[k] == ref[k], k
+    for m in ("fmeasure", "emeasure"):
+        assert doc[m] == ref[m], m
