@@ -45,6 +45,12 @@ use crate::stats::{BinEdges, BootstrapOptions, BootstrapSummary, OccupancyBins, 
 use crate::summary::{Accumulator, MetricSet, Summary, UndefinedAs};
 use crate::worst::WorstImages;
 
+/// A config as JSON. Serialising these plain structs cannot fail; were it
+/// to, the document says so rather than the run panicking.
+fn config_json(config: &impl Serialize) -> Value {
+    serde_json::to_value(config).unwrap_or_else(|e| json!({ "error": e.to_string() }))
+}
+
 /// What every run's config records of its measures: the classes and what
 /// was computed (the part a folder run and an in-memory session share).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -76,7 +82,7 @@ impl MeasureConfig {
 
     /// The config as the JSON documents hold it.
     pub fn to_json(&self) -> Value {
-        serde_json::to_value(self).unwrap_or_else(|e| json!({ "error": e.to_string() }))
+        config_json(self)
     }
 }
 
@@ -155,14 +161,14 @@ impl AggregateConfig {
 
     /// The config as the JSON documents hold it.
     pub fn to_json(&self) -> Value {
-        serde_json::to_value(self).unwrap_or_else(|e| json!({ "error": e.to_string() }))
+        config_json(self)
     }
 }
 
 impl RunConfig {
     /// The config as the JSON documents hold it.
     pub fn to_json(&self) -> Value {
-        serde_json::to_value(self).unwrap_or_else(|e| json!({ "error": e.to_string() }))
+        config_json(self)
     }
 }
 
@@ -319,7 +325,8 @@ impl PairedRun {
         progress: &(dyn Fn() + Sync),
         mut on_record: impl FnMut(&ImageRecord) -> Result<()>,
     ) -> Result<RunResult> {
-        let config = self.run.config().to_json();
+        let run_config = self.run.config();
+        let config = run_config.to_json();
         let extra = self.provenance()?;
         let sources = match self.run.save_state {
             true => Some(RunSources {
@@ -378,7 +385,7 @@ impl PairedRun {
         let state = sources.map(|s| {
             SavedState::new(
                 classes.clone(),
-                self.run.config().without_undefined_as().to_json(),
+                run_config.without_undefined_as().to_json(),
                 extra.clone(),
                 run.shard,
                 self.pairing.pairs.len(),
