@@ -2,11 +2,12 @@
 //! `merge` combines into the summary a single run would have given, bit for
 //! bit (integer counts and exact F-beta sums merge without rounding).
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
 use crate::classes::ClassSet;
+use crate::config::RunConfig;
 use crate::dataset::Shard;
 use crate::error::{Error, Result};
 use crate::summary::Accumulator;
@@ -303,57 +304,106 @@ fn json_reason(e: &serde_json::Error) -> String {
     }
 }
 
-/// Settings that are paths: provenance, not identity. States that record
-/// their fingerprints ([`RunSources`]) merge whatever these say (the same
-/// set mounted elsewhere, a moved folder, a scratch copy); older states
-/// without them merge only when these name the same folder (`preds/`,
-/// `preds` and `/abs/preds` do).
-const PATH_SETTINGS: [&str; 2] = ["pred_dir", "gt_dir"];
-
 /// A path setting in a comparable form: absolute and resolved when it
 /// exists here, else with `.` parts and trailing separators removed.
-fn normal_path(v: &serde_json::Value) -> serde_json::Value {
-    let Some(s) = v.as_str() else {
-        return v.clone();
-    };
-    let p = Path::new(s);
+fn normal_path(p: &Path) -> PathBuf {
     if let Ok(c) = p.canonicalize() {
-        return serde_json::json!(c);
+        return c;
     }
-    let clean: std::path::PathBuf = p
-        .components()
+    p.components()
         .filter(|c| !matches!(c, std::path::Component::CurDir))
-        .collect();
-    serde_json::json!(clean)
+        .collect()
 }
 
-/// The first setting in which two configs differ, by name; the path
-/// settings are compared only when `compare_paths`.
-fn differing_setting(
-    a: &serde_json::Value,
-    b: &serde_json::Value,
-    compare_paths: bool,
-) -> Option<String> {
+/// The settings of a state read from `path`, typed: a score run's
+/// [`RunConfig`]. Settings this version does not know are refused by name
+/// rather than ignored, since two states that differ only in them could
+/// not be told apart.
+fn typed_config(path: &Path, config: &serde_json::Value) -> Result<RunConfig> {
+    let typed = RunConfig::deserialize(config).map_err(|e| {
+        Error::format(
+            path,
+            format!(
+                "its config is not the settings of a score run: {}",
+                json_reason(&e)
+            ),
+        )
+    })?;
+    let mut unknown = Vec::new();
+    unknown_keys(config, &typed.to_json(), "", &mut unknown);
+    if !unknown.is_empty() {
+        return Err(Error::format(
+            path,
+            format!(
+                "its config holds settings this version does not know: {} (written by another affmetrics version, or edited)",
+                unknown.join(", ")
+            ),
+        ));
+    }
+    Ok(typed)
+}
+
+/// The keys of `given` (dotted paths for nested ones) that reading it as a
+/// typed config did not keep, `known` being the typed config written back.
+/// A `null` the typed config leaves out is no setting.
+fn unknown_keys(
+    given: &serde_json::Value,
+    known: &serde_json::Value,
+    prefix: &str,
+    out: &mut Vec<String>,
+) {
+    let (Some(given), Some(known)) = (given.as_object(), known.as_object()) else {
+        return;
+    };
+    for (key, value) in given {
+        let name = if prefix.is_empty() {
+            key.clone()
+        } else {
+            format!("{prefix}.{key}")
+        };
+        match known.get(key) {
+            Some(kept) => unknown_keys(value, kept, &name, out),
+            None if value.is_null() => {}
+            None => out.push(name),
+        }
+    }
+}
+
+/// The first setting in which two configs differ, by name (`None`: they
+/// are equal). The folders are provenance, not identity: states that
+/// record their fingerprints ([`RunSources`]) merge whatever the folders
+/// say (the same set mounted elsewhere, a moved folder, a scratch copy),
+/// so the paths are compared, as resolved folders (`preds/`, `preds` and
+/// `/abs/preds` are one), only when `compare_paths`.
+fn differing_setting(a: &RunConfig, b: &RunConfig, compare_paths: bool) -> Option<String> {
+    let comparable = |c: &RunConfig| {
+        let mut c = c.clone();
+        for dir in [&mut c.pred_dir, &mut c.gt_dir] {
+            *dir = if compare_paths {
+                normal_path(dir)
+            } else {
+                PathBuf::new()
+            };
+        }
+        c
+    };
+    let (a, b) = (comparable(a), comparable(b));
+    if a == b {
+        return None;
+    }
+    // Equal typed configs are equal JSON, so some key differs: name it.
+    let (a, b) = (a.to_json(), b.to_json());
     let (Some(a), Some(b)) = (a.as_object(), b.as_object()) else {
-        return (a != b).then(|| "settings".to_string());
+        return Some("settings".to_string());
     };
     let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
     keys.sort();
     keys.dedup();
-    for k in keys {
-        let (x, y) = (a.get(k), b.get(k));
-        let same = if PATH_SETTINGS.contains(&k.as_str()) {
-            !compare_paths || x.map(normal_path) == y.map(normal_path)
-        } else {
-            x == y
-        };
-        if !same {
-            let show =
-                |v: Option<&serde_json::Value>| v.map_or("(unset)".into(), |v| v.to_string());
-            return Some(format!("{k} ({} vs {})", show(x), show(y)));
-        }
-    }
-    None
+    let show = |v: Option<&serde_json::Value>| v.map_or("(unset)".into(), |v| v.to_string());
+    keys.into_iter()
+        .find(|k| a.get(*k) != b.get(*k))
+        .map(|k| format!("{k} ({} vs {})", show(a.get(k)), show(b.get(k))))
+        .or_else(|| Some("settings".to_string()))
 }
 
 /// Merges states of the same run: the same classes and settings, and the
@@ -405,6 +455,7 @@ impl StateMerger {
     pub fn add(&mut self, path: &Path, state: &SavedState) -> Result<()> {
         let index = self.paths.len();
         let Some(first) = &self.merged else {
+            typed_config(path, &state.config)?;
             self.paths.push(path.to_path_buf());
             self.claim_shards(index, state)?;
             self.merged = Some(state.clone());
@@ -508,7 +559,11 @@ fn check_same_run(
     // Without the prediction fingerprint (older states) the folders are all
     // that tells two models apart.
     let fingerprinted = first.sources.is_some() && state.sources.is_some();
-    if let Some(what) = differing_setting(&first.config, &state.config, !fingerprinted) {
+    let settings = (
+        typed_config(first_path, &first.config)?,
+        typed_config(path, &state.config)?,
+    );
+    if let Some(what) = differing_setting(&settings.0, &settings.1, !fingerprinted) {
         return Err(differ(format!("settings: {what}")));
     }
     if let (Some(a), Some(b)) = (&first.sources, &state.sources) {

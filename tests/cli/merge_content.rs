@@ -240,3 +240,76 @@ fn two_thousand_states_fold_into_the_one_run() {
     assert_eq!(code, 1);
     assert!(err.contains(&format!("missing shard(s) {N}/{N}")), "{err}");
 }
+
+/// Rewrites the state file `name` in `d` with `edit` applied to its config.
+fn edit_config(
+    d: &Path,
+    name: &str,
+    edit: impl Fn(&mut serde_json::Map<String, serde_json::Value>),
+) {
+    let text = std::fs::read_to_string(d.join(name)).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    edit(v["config"].as_object_mut().unwrap());
+    std::fs::write(d.join(name), v.to_string()).unwrap();
+}
+
+#[test]
+fn settings_compare_as_typed_values_not_as_their_json_spelling() {
+    // β written `1` in one state and `1.0` in the other is one setting; the
+    // merge equals the one run.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    two_copies(d);
+    ok(
+        d,
+        &[
+            "score", "a/pred", "a/gt", "--preset", "umd", "-q", "--json", "one.json",
+        ],
+    );
+    shard(d, "a", "1/2", "s1.json");
+    shard(d, "a", "2/2", "s2.json");
+    edit_config(d, "s2.json", |c| {
+        assert_eq!(c["fwb"]["beta"], serde_json::json!(1.0));
+        c["fwb"]["beta"] = serde_json::json!(1);
+    });
+    ok(
+        d,
+        &["merge", "s1.json", "s2.json", "--json", "m.json", "-q"],
+    );
+    assert_eq!(
+        std::fs::read(d.join("m.json")).unwrap(),
+        std::fs::read(d.join("one.json")).unwrap()
+    );
+}
+
+#[test]
+fn a_setting_this_version_does_not_know_is_refused_by_name() {
+    // Ignoring it would merge states that may differ in it: both states
+    // carry it, with other values, and the merge still refuses, naming the
+    // file and the key.
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    two_copies(d);
+    shard(d, "a", "1/2", "s1.json");
+    shard(d, "a", "2/2", "s2.json");
+    for (name, value) in [("s1.json", 1), ("s2.json", 2)] {
+        edit_config(d, name, |c| {
+            c.insert("future_setting".into(), value.into());
+        });
+    }
+    let (code, err) = merge_fails(d, &["s1.json", "s2.json", "-q"]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("s1.json"), "{err}");
+    assert!(
+        err.contains("settings this version does not know: future_setting"),
+        "{err}"
+    );
+    // A config that is no score run's settings at all.
+    edit_config(d, "s1.json", |c| {
+        c.remove("future_setting");
+        c.insert("classes".into(), "all of them".into());
+    });
+    let (code, err) = merge_fails(d, &["s1.json", "-q"]);
+    assert_eq!(code, 1, "{err}");
+    assert!(err.contains("not the settings of a score run"), "{err}");
+}
