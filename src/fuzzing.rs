@@ -102,8 +102,9 @@ pub fn check_per_image_csv(data: &[u8]) {
     let _ = acc.finish(&classes);
 }
 
-/// State reader: an accepted state finishes, merges alone, and is refused
-/// when merged with itself (its images would count twice).
+/// State reader: an accepted state finishes, merges alone when its settings
+/// are a score run's (else the merge refuses it naming its config), and is
+/// refused when merged with itself (its images would count twice).
 pub fn check_state(data: &[u8]) {
     let path = Path::new("fuzz.json");
     let Ok(text) = std::str::from_utf8(data) else {
@@ -115,7 +116,17 @@ pub fn check_state(data: &[u8]) {
     let _ = state.accumulator.finish(&state.classes);
     let one = vec![(path.to_path_buf(), state.clone())];
     let merged = crate::state::merge_states(&one, true);
-    assert!(merged.is_ok(), "a valid state does not merge alone");
+    // A state merges alone exactly when its settings are a score run's
+    // (a state of another kind, or with settings this version does not
+    // know, is refused by name).
+    match crate::state::typed_config(path, &state.config) {
+        Ok(_) => assert!(merged.is_ok(), "a valid state does not merge alone"),
+        Err(_) => {
+            let e = merged.expect_err("a state with unreadable settings merged");
+            assert!(e.to_string().contains("config"), "{e}");
+            return;
+        }
+    }
     let twice = vec![
         (path.to_path_buf(), state.clone()),
         (Path::new("other.json").to_path_buf(), state),

@@ -319,7 +319,7 @@ fn normal_path(p: &Path) -> PathBuf {
 /// [`RunConfig`]. Settings this version does not know are refused by name
 /// rather than ignored, since two states that differ only in them could
 /// not be told apart.
-fn typed_config(path: &Path, config: &serde_json::Value) -> Result<RunConfig> {
+pub(crate) fn typed_config(path: &Path, config: &serde_json::Value) -> Result<RunConfig> {
     let typed = RunConfig::deserialize(config).map_err(|e| {
         Error::format(
             path,
