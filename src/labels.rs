@@ -9,7 +9,7 @@ use std::sync::Arc;
 
 use serde::{Deserialize, Serialize};
 
-use crate::classes::ClassSet;
+use crate::classes::{ClassSet, Preset};
 use crate::error::{Error, Result};
 use crate::io::Mask;
 
@@ -498,6 +498,65 @@ impl LabelOptions {
             map_file: self.map.as_ref().map(|(file, _)| file.clone()),
         };
         Ok((mapping, Some(config)))
+    }
+}
+
+/// A run's conventions as one value: its classes (names, background, ignore
+/// id) and how its masks are read (reduce-zero-label, a label map). A
+/// [`Preset`] yields one ([`Preset::conventions`]); a front end starts from
+/// it, or from [`Conventions::new`] for classes given by name or count,
+/// and overrides the fields its user set.
+///
+/// ```
+/// use affmetrics::labels::Conventions;
+/// use affmetrics::Preset;
+/// let ade = Preset::Ade20k.conventions();
+/// assert_eq!(ade.classes.len(), 150);
+/// assert_eq!(ade.classes.ignore(), Some(255));
+/// assert!(ade.labels.reduce_zero_label);
+/// let (mapping, config) = ade.resolve().unwrap();
+/// assert!(mapping.gt.is_some() && config.unwrap().reduce_zero_label);
+/// let umd = Preset::Umd.conventions();
+/// assert_eq!(umd.classes.background(), Some(0));
+/// assert_eq!(umd.resolve().unwrap().1, None);
+/// ```
+#[derive(Debug, Clone)]
+pub struct Conventions {
+    /// The classes, with the background and ignore ids.
+    pub classes: ClassSet,
+    /// How masks are read before they are measured.
+    pub labels: LabelOptions,
+}
+
+impl Conventions {
+    /// The conventions of `classes`, masks read as they are.
+    pub fn new(classes: ClassSet) -> Self {
+        Self {
+            classes,
+            labels: LabelOptions::default(),
+        }
+    }
+
+    /// The transforms for each side and what the run's config records of
+    /// them ([`LabelOptions::resolve`] against these classes).
+    pub fn resolve(
+        &self,
+    ) -> std::result::Result<(LabelMapping, Option<LabelConfig>), LabelOptionsError> {
+        self.labels.resolve(&self.classes)
+    }
+}
+
+impl Preset {
+    /// Everything the preset decides: its classes, background and ignore
+    /// id, and reduce-zero-label (ADE20K's); no label map.
+    pub fn conventions(self) -> Conventions {
+        Conventions {
+            classes: ClassSet::preset(self),
+            labels: LabelOptions {
+                reduce_zero_label: self.reduce_zero_label(),
+                ..LabelOptions::default()
+            },
+        }
     }
 }
 

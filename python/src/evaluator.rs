@@ -47,17 +47,17 @@ impl PyEvaluator {
         keep_per_image: bool,
     ) -> PyResult<Self> {
         let background = options::Background::from_args(background, background_default);
-        let (classes, parsed) =
-            options::class_set(num_classes, class_names, preset, background, ignore_index)?;
+        let conventions =
+            options::conventions(num_classes, class_names, preset, background, ignore_index)?;
         let map = options::map_source(label_map, label_map_file)?;
         let (labels, labels_config) = options::label_mapping(
-            &classes,
-            parsed,
+            &conventions,
             map,
             label_map_on,
             label_map_strict,
             reduce_zero_label,
         )?;
+        let classes = conventions.classes;
         let session = Session::new(SessionOptions {
             classes,
             metrics: options::metric_set(jaccard, fwb),

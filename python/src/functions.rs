@@ -239,17 +239,17 @@ pub fn score<'py>(
 ) -> PyResult<(Bound<'py, PyAny>, Option<String>)> {
     let resampling = options::resampling(group_by, bootstrap)?;
     let background = options::Background::from_args(background, background_default);
-    let (classes, preset) =
-        options::class_set(num_classes, class_names, preset, background, ignore_index)?;
+    let conventions =
+        options::conventions(num_classes, class_names, preset, background, ignore_index)?;
     let map = options::map_source(label_map, label_map_file)?;
     let (labels, labels_config) = options::label_mapping(
-        &classes,
-        preset,
+        &conventions,
         map,
         label_map_on,
         label_map_strict,
         reduce_zero_label,
     )?;
+    let classes = conventions.classes;
     let metrics = options::metric_set(jaccard, fwb);
     let fbeta = options::fbeta_params(beta, fwb_legacy_beta)?;
     // Checked before any file is read, by the library's own rules (the

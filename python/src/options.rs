@@ -3,7 +3,9 @@
 
 use std::path::PathBuf;
 
-use affmetrics::labels::{LabelConfig, LabelMap, LabelOptions, LabelOptionsError, MapSide};
+use affmetrics::labels::{
+    Conventions, LabelConfig, LabelMap, LabelOptions, LabelOptionsError, MapSide,
+};
 use affmetrics::{
     ClassSet, FbetaParams, LabelMapping, MetricSet, Preset, stats::GroupBy, stats::Resampling,
 };
@@ -33,17 +35,17 @@ impl Background {
     }
 }
 
-/// The class set from exactly one of `num_classes`, `class_names`, `preset`,
-/// with the background and ignore ids (a preset's when not given), checked
-/// as `score --classes/--class-names/--preset` checks them; the preset
-/// parsed, for its label conventions.
-pub fn class_set(
+/// The conventions of exactly one of `num_classes`, `class_names`,
+/// `preset` (a preset's [`Conventions`], or those of the classes given),
+/// with the background and ignore ids overridden when given, checked as
+/// `score --classes/--class-names/--preset` checks them.
+pub fn conventions(
     num_classes: Option<usize>,
     class_names: Option<Vec<String>>,
     preset: Option<&str>,
     background: Background,
     ignore_index: Option<u16>,
-) -> PyResult<(ClassSet, Option<Preset>)> {
+) -> PyResult<Conventions> {
     let parsed = match preset {
         None => None,
         Some(p) => Some(Preset::parse(p).ok_or_else(|| {
@@ -57,32 +59,35 @@ pub fn class_set(
         class_names.is_some(),
         preset.is_some(),
     ];
-    let set = match (num_classes, class_names, parsed) {
+    let conventions = match (num_classes, class_names, parsed) {
         _ if given.iter().filter(|&&g| g).count() > 1 => {
             return Err(PyValueError::new_err(
                 "give one of num_classes, class_names, preset (not several)",
             ));
         }
         (Some(0), _, _) => return Err(PyValueError::new_err("num_classes must be at least 1")),
-        (Some(n), _, _) => ClassSet::numbered(n).map_err(py_err)?,
-        (_, Some(names), _) => ClassSet::named(names).map_err(py_err)?,
-        (_, _, Some(p)) => ClassSet::preset(p),
+        (Some(n), _, _) => Conventions::new(ClassSet::numbered(n).map_err(py_err)?),
+        (_, Some(names), _) => Conventions::new(ClassSet::named(names).map_err(py_err)?),
+        (_, _, Some(p)) => p.conventions(),
         (None, None, None) => {
             return Err(PyValueError::new_err(
                 "say which classes the masks hold: num_classes=N, class_names=[...], or preset='umd'|'choc'|'cityscapes'|'ade20k'",
             ));
         }
     };
-    let background = match background {
-        Background::Given(b) => b,
-        Background::Default => parsed.map_or(Some(0), Preset::background),
-    };
-    let ignore = ignore_index.or(parsed.and_then(Preset::ignore));
-    let set = set
-        .with_background(background)
-        .and_then(|s| s.with_ignore(ignore))
-        .map_err(py_err)?;
-    Ok((set, parsed))
+    // Given ids override the preset's (or a class list's background 0 and
+    // no ignore id).
+    let mut set = conventions.classes;
+    if let Background::Given(b) = background {
+        set = set.with_background(b).map_err(py_err)?;
+    }
+    if let Some(i) = ignore_index {
+        set = set.with_ignore(Some(i)).map_err(py_err)?;
+    }
+    Ok(Conventions {
+        classes: set,
+        labels: conventions.labels,
+    })
 }
 
 /// A label map as Python gives it: `{from: to}` pairs, or a file in the
@@ -115,11 +120,10 @@ pub fn map_source(
 pub const DICT_MAP_FILE: &str = "<dict>";
 
 /// The label conventions of `label_map=`, `label_map_on=`,
-/// `label_map_strict=`, `reduce_zero_label=` (and a preset's
-/// reduce-zero-label), resolved by the library against `classes`.
+/// `label_map_strict=`, `reduce_zero_label=` over `base` (a preset's
+/// reduce-zero-label), resolved by the library against its classes.
 pub fn label_mapping(
-    classes: &ClassSet,
-    preset: Option<Preset>,
+    base: &Conventions,
     map: Option<MapSource>,
     map_on: &str,
     strict: bool,
@@ -156,11 +160,11 @@ pub fn label_mapping(
         }
     };
     let opts = LabelOptions {
-        reduce_zero_label: reduce_zero_label || preset.is_some_and(Preset::reduce_zero_label),
+        reduce_zero_label: reduce_zero_label || base.labels.reduce_zero_label,
         map,
         map_on,
     };
-    opts.resolve(classes).map_err(|e| match e {
+    opts.resolve(&base.classes).map_err(|e| match e {
         LabelOptionsError::ReduceWithoutIgnore => PyValueError::new_err(
             "reduce_zero_label=True sends annotation 0 to the ignore id: give one with ignore_index= (mmseg uses 255)",
         ),

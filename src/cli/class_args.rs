@@ -5,7 +5,8 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
-use affmetrics::{ClassSet, Preset};
+use affmetrics::ClassSet;
+use affmetrics::labels::Conventions;
 
 use super::error::{CliError, usage};
 use super::paths::check_inputs_exist;
@@ -77,11 +78,23 @@ impl ClassArgs {
         n: usize,
         what: &str,
     ) -> Result<ClassSet, CliError> {
+        Ok(self.conventions_for_files(file_names, n, what)?.classes)
+    }
+
+    /// [`ClassArgs::class_set_for_files`] with the preset's label
+    /// conventions.
+    pub fn conventions_for_files(
+        &self,
+        file_names: Option<Vec<String>>,
+        n: usize,
+        what: &str,
+    ) -> Result<Conventions, CliError> {
         let fallback = match &file_names {
             Some(names) => Some(names.clone()),
             None => ClassSet::numbered(n).ok().map(|set| set.names().to_vec()),
         };
-        let set = self.class_set_or(fallback)?;
+        let conventions = self.conventions_or(fallback)?;
+        let set = &conventions.classes;
         if set.len() != n {
             return Err(usage(format!(
                 "{what}: {n} classes, but the class options name {}",
@@ -101,26 +114,37 @@ impl ClassArgs {
                 )));
             }
         }
-        Ok(set)
+        Ok(conventions)
     }
 
-    /// Builds the class set, or a usage error explaining what does not fit.
-    /// One of `--classes`, `--class-names`, `--preset` is required.
-    pub fn class_set(&self) -> Result<ClassSet, CliError> {
-        self.class_set_or(None)
-    }
-
-    /// Like [`ClassArgs::class_set`], but with names to fall back on (e.g.
-    /// read from a file) when no class option is given.
+    /// The class set of [`ClassArgs::conventions`], with names to fall back
+    /// on (e.g. read from a file) when no class option is given.
     pub fn class_set_or(&self, fallback: Option<Vec<String>>) -> Result<ClassSet, CliError> {
+        Ok(self.conventions_or(fallback)?.classes)
+    }
+
+    /// The class set and the preset's label conventions, as one value, or a
+    /// usage error explaining what does not fit: a preset's
+    /// [`Conventions`] (or those of the classes given by count or name; one
+    /// of `--classes`, `--class-names`, `--class-names-file`, `--preset` is
+    /// required), overridden by `--background`, `--ignore-index` and
+    /// `--mean-classes`.
+    pub fn conventions(&self) -> Result<Conventions, CliError> {
+        self.conventions_or(None)
+    }
+
+    /// [`ClassArgs::conventions`] with names to fall back on when no class
+    /// option is given.
+    fn conventions_or(&self, fallback: Option<Vec<String>>) -> Result<Conventions, CliError> {
         let c = &self.choice;
         let none_given = c.classes.is_none()
             && c.class_names.is_none()
             && c.class_names_file.is_none()
             && c.preset.is_none();
-        let set = if none_given {
+        let named = |names: Vec<String>| ClassSet::named(names).map(Conventions::new);
+        let mut conventions = if none_given {
             match fallback {
-                Some(names) => ClassSet::named(names),
+                Some(names) => named(names),
                 None => {
                     return Err(usage(
                         "say which classes the masks hold: --classes N, --class-names a,b,c, --class-names-file FILE, or --preset umd|choc|cityscapes|ade20k",
@@ -131,54 +155,56 @@ impl ClassArgs {
             if n == 0 {
                 return Err(usage("--classes must be at least 1"));
             }
-            ClassSet::numbered(n)
+            ClassSet::numbered(n).map(Conventions::new)
         } else if let Some(names) = &c.class_names {
-            ClassSet::named(names.iter().map(|s| s.trim().to_string()).collect())
+            named(names.iter().map(|s| s.trim().to_string()).collect())
         } else if let Some(file) = &c.class_names_file {
             // A path argument that does not exist is exit 2 in every command.
             check_inputs_exist(&[file])?;
-            ClassSet::named(ClassSet::read_names(file)?)
+            // A file that cannot be read, or holds bad names, is a data error.
+            named(ClassSet::read_names(file)?)
         } else {
-            Ok(ClassSet::preset(c.preset.unwrap_or(PresetArg::Umd).into()))
+            Ok(affmetrics::Preset::from(c.preset.unwrap_or(PresetArg::Umd)).conventions())
         }
         .map_err(|e| usage(e.to_string()))?;
-        let preset = c.preset.map(Preset::from);
-        let background = match self.background.as_deref().map(str::trim) {
-            Some("none" | "None" | "") => None,
-            Some(s) => Some(s.parse::<u16>().map_err(|_| {
-                usage(format!(
-                    "--background takes a class id or `none`, not {s:?}"
-                ))
-            })?),
-            None => preset.map_or(Some(0), Preset::background),
-        };
-        let ignore = self.ignore_index.or(preset.and_then(Preset::ignore));
-        let set = set
-            .with_background(background)
-            .and_then(|s| s.with_ignore(ignore))
-            .map_err(|e| usage(e.to_string()))?;
-        match &self.mean_classes {
-            None => Ok(set),
-            Some(list) => {
-                let ids = list
-                    .iter()
-                    .map(|item| mean_class_id(&set, item.trim()))
-                    .collect::<Result<Vec<u16>, CliError>>()?;
-                set.with_mean_classes(&ids)
-                    .map_err(|e| usage(format!("--mean-classes: {e}")))
-            }
+        // Given options override the preset's (or a class list's background
+        // 0 and no ignore id).
+        let mut set = conventions.classes;
+        if let Some(given) = self.background.as_deref().map(str::trim) {
+            let background = match given {
+                "none" | "None" | "" => None,
+                s => Some(s.parse::<u16>().map_err(|_| {
+                    usage(format!(
+                        "--background takes a class id or `none`, not {s:?}"
+                    ))
+                })?),
+            };
+            set = set
+                .with_background(background)
+                .map_err(|e| usage(e.to_string()))?;
         }
+        if let Some(ignore) = self.ignore_index {
+            set = set
+                .with_ignore(Some(ignore))
+                .map_err(|e| usage(e.to_string()))?;
+        }
+        if let Some(list) = &self.mean_classes {
+            let ids = list
+                .iter()
+                .map(|item| mean_class_id(&set, item.trim()))
+                .collect::<Result<Vec<u16>, CliError>>()?;
+            set = set
+                .with_mean_classes(&ids)
+                .map_err(|e| usage(format!("--mean-classes: {e}")))?;
+        }
+        conventions.classes = set;
+        Ok(conventions)
     }
 
     /// The files the class options read (`--class-names-file`), which the
     /// output guard protects like every other input.
     pub fn files(&self) -> impl Iterator<Item = &Path> {
         self.choice.class_names_file.as_deref().into_iter()
-    }
-
-    /// The preset given, if any.
-    pub fn preset(&self) -> Option<Preset> {
-        self.choice.preset.map(Preset::from)
     }
 }
 

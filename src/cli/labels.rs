@@ -5,8 +5,10 @@ use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
 
-use affmetrics::labels::{LabelConfig, LabelMap, LabelOptions, LabelOptionsError, MapSide};
-use affmetrics::{ClassSet, LabelMapping, Preset};
+use affmetrics::LabelMapping;
+use affmetrics::labels::{
+    Conventions, LabelConfig, LabelMap, LabelOptions, LabelOptionsError, MapSide,
+};
 
 use super::common::{CliError, usage};
 
@@ -64,9 +66,9 @@ impl LabelArgs {
         self.label_map.as_deref().into_iter()
     }
 
-    /// The label conventions as given (the label map read, a preset's
-    /// reduce-zero-label included).
-    pub fn options(&self, preset: Option<Preset>) -> Result<LabelOptions, CliError> {
+    /// The label conventions as given over `base` (a preset's): the label
+    /// map read, reduce-zero-label when asked for or the preset's.
+    pub fn options(&self, base: &LabelOptions) -> Result<LabelOptions, CliError> {
         let map = match &self.label_map {
             Some(p) => {
                 // A path argument that does not exist is exit 2 in every command.
@@ -76,8 +78,7 @@ impl LabelArgs {
             None => None,
         };
         Ok(LabelOptions {
-            reduce_zero_label: self.reduce_zero_label
-                || preset.is_some_and(Preset::reduce_zero_label),
+            reduce_zero_label: self.reduce_zero_label || base.reduce_zero_label,
             map,
             map_on: self.label_map_on.into(),
         })
@@ -87,19 +88,19 @@ impl LabelArgs {
     /// them (resolved by the library; this only words its error in flags).
     pub fn mapping(
         &self,
-        classes: &ClassSet,
-        preset: Option<Preset>,
+        base: &Conventions,
     ) -> Result<(LabelMapping, Option<LabelConfig>), CliError> {
-        resolve(&self.options(preset)?, classes)
+        let conventions = Conventions {
+            classes: base.classes.clone(),
+            labels: self.options(&base.labels)?,
+        };
+        resolve(&conventions)
     }
 }
 
-/// [`LabelOptions::resolve`], its error in the command line's words.
-pub fn resolve(
-    opts: &LabelOptions,
-    classes: &ClassSet,
-) -> Result<(LabelMapping, Option<LabelConfig>), CliError> {
-    opts.resolve(classes).map_err(|e| match e {
+/// [`Conventions::resolve`], its error in the command line's words.
+pub fn resolve(conventions: &Conventions) -> Result<(LabelMapping, Option<LabelConfig>), CliError> {
+    conventions.resolve().map_err(|e| match e {
         LabelOptionsError::ReduceWithoutIgnore => usage(
             "--reduce-zero-label sends annotation 0 to the ignore id: give one with --ignore-index (mmseg uses 255)",
         ),

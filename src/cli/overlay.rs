@@ -273,7 +273,8 @@ impl Drawing<'_> {
 }
 
 pub fn run(args: OverlayArgs) -> Result<(), CliError> {
-    let classes = args.classes.class_set()?;
+    let conventions = args.classes.conventions()?;
+    let classes = conventions.classes.clone();
     args.input.check()?;
     let chosen = chosen_classes(&args.class, &classes)?;
     check_only_worst(&args)?;
@@ -292,7 +293,7 @@ pub fn run(args: OverlayArgs) -> Result<(), CliError> {
         &classes,
         args.only_worst.is_some() && args.by == RankBy::Fwb,
         args.input.max_pixels,
-        args.labels.mapping(&classes, args.classes.preset())?.0,
+        args.labels.mapping(&conventions)?.0,
     );
     let pool = thread_pool(args.run.jobs)?;
     let mut pairs = pairing.pairs.clone();

@@ -9,6 +9,7 @@ use serde_json::Value;
 
 use affmetrics::dataset::Pair;
 use affmetrics::html::{OverlayImages, ReportData, report_html};
+use affmetrics::labels::Conventions;
 use affmetrics::overlay::OverlayOptions;
 use affmetrics::per_image::{ImageScores, read_per_image_csv};
 use affmetrics::run::default_objects;
@@ -194,12 +195,13 @@ fn pair_options(args: &ReportArgs) -> PairOptions {
 
 /// Scores the folders as `score` does (with occupancy and the bootstrap).
 fn score(args: &ReportArgs, dirs: Option<&(PathBuf, PathBuf)>) -> Result<Run, CliError> {
-    let classes = args.classes.class_set()?;
+    let conventions = args.classes.conventions()?;
+    let classes = conventions.classes.clone();
     let metrics = args.metrics.metric_set();
     let Some((pred, gt)) = dirs else {
         return Err(usage("give PRED_DIR and GT_DIR"));
     };
-    let (labels, labels_config) = args.labels.mapping(&classes, args.classes.preset())?;
+    let (labels, labels_config) = args.labels.mapping(&conventions)?;
     let run = FolderRun {
         pairing: pair_options(args),
         eval: EvalOptions {
@@ -260,9 +262,12 @@ fn read_back(
         .iter()
         .position(|c| c.background)
         .map(|b| b as u16);
-    let classes =
-        args.classes
-            .class_set_for_files(Some(names), table.classes, &pi.display().to_string())?;
+    let conventions = args.classes.conventions_for_files(
+        Some(names),
+        table.classes,
+        &pi.display().to_string(),
+    )?;
+    let classes = conventions.classes;
     let classes = if args.classes.given() {
         classes
     } else {
@@ -277,7 +282,13 @@ fn read_back(
             pi.display()
         )));
     }
-    let labels = args.labels.mapping(&classes, args.classes.preset())?.0;
+    let labels = args
+        .labels
+        .mapping(&Conventions {
+            classes: classes.clone(),
+            labels: conventions.labels,
+        })?
+        .0;
     let pairs = match dirs {
         Some((p, g)) => affmetrics::pair_directories(p, g, &pair_options(args))?.pairs,
         None => Vec::new(),

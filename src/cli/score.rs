@@ -5,11 +5,12 @@ use std::path::PathBuf;
 use clap::Args;
 
 use affmetrics::dataset::Shard;
+use affmetrics::labels::Conventions;
 use affmetrics::occupancy::ObjectSet;
 use affmetrics::per_image::{LegacyCsvWriter, LongCsvWriter};
 use affmetrics::report;
 use affmetrics::stats::BinEdges;
-use affmetrics::{ClassSet, EvalOptions, FolderRun, RunResult};
+use affmetrics::{EvalOptions, FolderRun, RunResult};
 
 use super::common::PairArgs;
 use super::common::{
@@ -92,12 +93,13 @@ pub struct ScoreArgs {
 }
 
 pub fn run(args: ScoreArgs) -> Result<(), CliError> {
-    let classes = args.classes.class_set()?;
+    let conventions = args.classes.conventions()?;
+    let classes = conventions.classes.clone();
     args.input.check()?;
     args.worst.collector(&classes, args.metrics.metric_set())?;
     args.confusion.check()?;
     let mut out = check_paths(&args)?;
-    let run = folder_run(&args, classes.clone())?;
+    let run = folder_run(&args, &conventions)?;
     let metrics = run.eval.metrics;
     let (result, PerImageFiles { long, legacy }) = evaluate(&args, run, &out)?;
     if let Some(b) = &result.bootstrap {
@@ -183,12 +185,13 @@ fn check_paths(args: &ScoreArgs) -> Result<OutputPlan, CliError> {
 
 /// The run the arguments describe, every argument checked before any file
 /// is read.
-fn folder_run(args: &ScoreArgs, classes: ClassSet) -> Result<FolderRun, CliError> {
+fn folder_run(args: &ScoreArgs, conventions: &Conventions) -> Result<FolderRun, CliError> {
+    let classes = &conventions.classes;
     // Every argument is checked before any file is read.
     let metrics = args.metrics.metric_set();
     let fbeta = args.metrics.fbeta()?;
     let boundary = args.metrics.boundary()?;
-    let (labels, labels_config) = args.labels.mapping(&classes, args.classes.preset())?;
+    let (labels, labels_config) = args.labels.mapping(conventions)?;
     if args.average.over_images() && !metrics.jaccard {
         return Err(usage(
             "--average images|both averages the per-image J, P, R and Dice: add jaccard to --metrics (F-beta is a mean over images already)",
@@ -238,7 +241,7 @@ fn folder_run(args: &ScoreArgs, classes: ClassSet) -> Result<FolderRun, CliError
         shard: args.shard,
         bootstrap: bootstrap.map(|b| (b, resampling)),
         bins,
-        worst: args.worst.collector(&classes, metrics)?,
+        worst: args.worst.collector(classes, metrics)?,
         over_images: args.average.over_images(),
         undefined_as: args.average.undefined_as(),
         save_state: args.save_state.is_some(),

@@ -206,7 +206,8 @@ fn terminal_table(pgf: &str, metric: CurveMeasure) -> String {
 }
 
 pub fn run(args: SweepArgs) -> Result<(), CliError> {
-    let classes = args.classes.class_set()?;
+    let conventions = args.classes.conventions()?;
+    let classes = conventions.classes.clone();
     args.input.check()?;
     let metric = CurveMeasure::from(args.metric);
     let metrics = args.metrics.metric_set();
@@ -228,7 +229,7 @@ pub fn run(args: SweepArgs) -> Result<(), CliError> {
 
     let sets = discover_sets(&args.gt_root)?;
     let jobs = resolve_jobs(&args, &models, &sets)?;
-    let (labels, _) = args.labels.mapping(&classes, args.classes.preset())?;
+    let (labels, _) = args.labels.mapping(&conventions)?;
     let template = FolderRun {
         pairing: PairOptions {
             pred_suffix: args.pred_suffix.clone(),
