@@ -144,8 +144,9 @@ impl FigureArgs {
     }
 
     /// Where the figure goes, after checking the output against `inputs`
-    /// (never onto one) and the size and format options against each other.
-    pub fn target(&self, inputs: &[&Path]) -> Result<Target, CliError> {
+    /// (never onto one) and the size and format options against each other:
+    /// a target drawn in memory, which [`FigureOutput::commit`] writes.
+    pub fn target(&self, inputs: &[&Path]) -> Result<FigureOutput, CliError> {
         if matches!(
             (self.width, self.height),
             (Length::Pixels(_), Some(Length::Inches(_)))
@@ -156,9 +157,7 @@ impl FigureArgs {
             ));
         }
         let stdout = is_stdout(&self.output);
-        // The figure itself is written by the plot's target, as a file
-        // committed atomically or all at once on standard output.
-        OutputPlan::new(&[("--output", &Some(self.output.clone()))], inputs)?;
+        let plan = OutputPlan::new(&[("--output", &Some(self.output.clone()))], inputs)?;
         let target = match (stdout, self.format) {
             (true, Some(f)) => Target::stdout(match f {
                 FormatArg::Png => FigureFormat::Png,
@@ -189,11 +188,42 @@ impl FigureArgs {
             Some((w, h)) => target.with_inches(w, h),
             None => target,
         };
-        Ok(match self.dpi {
+        let target = match self.dpi {
             Some(d) => target.with_dpi(d),
             None if self.inches().is_some() => target.with_dpi(affmetrics::plot::DEFAULT_DPI),
             None => target,
+        };
+        Ok(FigureOutput {
+            target: target.in_memory(),
+            plan,
+            output: self.output.clone(),
         })
+    }
+}
+
+/// A figure to draw: its target, in memory, and the output plan that
+/// writes it once drawn (the file committed atomically, or the bytes on
+/// standard output), as every command writes.
+pub struct FigureOutput {
+    /// Where to draw the figure.
+    pub target: Target,
+    plan: OutputPlan,
+    output: PathBuf,
+}
+
+impl FigureOutput {
+    /// Writes the figure drawn to [`FigureOutput::target`].
+    pub fn commit(self) -> Result<(), CliError> {
+        let bytes = self.target.into_bytes().ok_or_else(|| {
+            CliError::Data(anyhow::anyhow!(
+                "{}: no figure was drawn",
+                self.output.display()
+            ))
+        })?;
+        let mut plan = self.plan;
+        plan.add(&self.output, bytes)?;
+        plan.finish(|| None)?;
+        Ok(())
     }
 }
 

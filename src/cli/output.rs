@@ -225,7 +225,7 @@ impl std::io::Write for OutputSink {
 /// standard output, so a lost document is never reported as success; a
 /// closed pipe (`| head`) ends the output quietly, as `rg` and `grep` do:
 /// the reader asked for no more.
-pub fn print_stdout(bytes: &[u8]) -> Result<(), CliError> {
+fn print_stdout(bytes: &[u8]) -> Result<(), CliError> {
     use std::io::Write;
     let mut out = std::io::stdout().lock();
     match out.write_all(bytes).and_then(|()| out.flush()) {

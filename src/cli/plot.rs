@@ -207,10 +207,11 @@ pub fn run(args: PlotArgs) -> Result<(), CliError> {
 }
 
 fn confusion(a: ConfusionPlot) -> Result<(), CliError> {
-    let target = a.figure.target(&[&a.input])?;
+    let out = a.figure.target(&[&a.input])?;
     let table = plot::read_confusion(&a.input)?;
     let opts = a.figure.options(None, YRange::Auto);
-    plot::confusion_heatmap(&table, &opts, &target).map_err(plot_err)
+    plot::confusion_heatmap(&table, &opts, &out.target).map_err(plot_err)?;
+    out.commit()
 }
 
 /// Reads a CSV into its header and rows of cells.
@@ -246,7 +247,7 @@ fn box_series(label: String, values: &[f64], whiskers: Whiskers) -> Option<BoxSe
 
 fn occupancy(a: OccupancyPlot) -> Result<(), CliError> {
     let inputs: Vec<&Path> = a.inputs.iter().map(PathBuf::as_path).collect();
-    let target = a.figure.target(&inputs)?;
+    let out = a.figure.target(&inputs)?;
     let whiskers: Whiskers = a.whiskers.into();
     let mut series: Vec<BoxSeries> = Vec::new();
     for input in &a.inputs {
@@ -289,7 +290,9 @@ fn occupancy(a: OccupancyPlot) -> Result<(), CliError> {
     }
     merge_identity_set(&mut series);
     let opts = a.figure.options(Some("Set"), YRange::Auto);
-    plot::occupancy_boxes_to(&series, "Object occupancy (%)", &opts, &target).map_err(plot_err)
+    plot::occupancy_boxes_to(&series, "Object occupancy (%)", &opts, &out.target)
+        .map_err(plot_err)?;
+    out.commit()
 }
 
 /// `rescale --factors …,1,…` writes the set `x1`, a copy of `original`: the
@@ -310,7 +313,7 @@ fn merge_identity_set(series: &mut Vec<BoxSeries>) {
 }
 
 fn sweep(a: SweepPlot) -> Result<(), CliError> {
-    let target = a.figure.target(&[&a.input])?;
+    let out = a.figure.target(&[&a.input])?;
     let metric = affmetrics::sweep::CurveMeasure::from(a.metric);
     let (ticks, series) = sweep_series(&a.input, metric, &a.class, a.intervals)?;
     let what = if a.class == "mean" {
@@ -319,7 +322,8 @@ fn sweep(a: SweepPlot) -> Result<(), CliError> {
         format!("{} {} (%)", a.class, metric.short())
     };
     let opts = a.figure.options(Some("Scaling factor"), range(a.y_range));
-    plot::sweep_curves_to(&ticks, &series, &what, &opts, &target).map_err(plot_err)
+    plot::sweep_curves_to(&ticks, &series, &what, &opts, &out.target).map_err(plot_err)?;
+    out.commit()
 }
 
 /// Each bin's label with its number of images, `[0, 1) n=12`, so that a
@@ -359,12 +363,13 @@ fn classes(a: ClassesPlot) -> Result<(), CliError> {
         .map(|s| named_input(s))
         .collect::<Result<_, _>>()?;
     let inputs: Vec<&Path> = named.iter().map(|(_, p)| p.as_path()).collect();
-    let target = a.figure.target(&inputs)?;
+    let out = a.figure.target(&inputs)?;
     let metric = Metric::from(a.metric);
     let (labels, series) = class_series(&named, metric, a.test_set.as_deref(), a.intervals)?;
     let opts = a.figure.options(None, range(a.y_range));
     let ylabel = format!("{} (%)", metric.short());
-    plot::class_bars_to(&labels, &series, &ylabel, &opts, &target).map_err(plot_err)
+    plot::class_bars_to(&labels, &series, &ylabel, &opts, &out.target).map_err(plot_err)?;
+    out.commit()
 }
 
 fn bins(a: BinsPlot) -> Result<(), CliError> {
@@ -378,7 +383,7 @@ fn bins(a: BinsPlot) -> Result<(), CliError> {
         })
         .collect::<Result<_, CliError>>()?;
     let paths: Vec<&Path> = inputs.iter().map(|(_, p)| p.as_path()).collect();
-    let target = a.figure.target(&paths)?;
+    let out = a.figure.target(&paths)?;
     let mut labels: Vec<String> = Vec::new();
     let mut counts: Vec<Vec<usize>> = Vec::new();
     let mut series: Vec<plot::Series> = Vec::new();
@@ -411,5 +416,6 @@ fn bins(a: BinsPlot) -> Result<(), CliError> {
         range(a.y_range),
     );
     let ylabel = format!("Average {} (%)", metric.short());
-    plot::class_bars_to(&labels, &series, &ylabel, &opts, &target).map_err(plot_err)
+    plot::class_bars_to(&labels, &series, &ylabel, &opts, &out.target).map_err(plot_err)?;
+    out.commit()
 }

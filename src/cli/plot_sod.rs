@@ -86,7 +86,7 @@ fn plot_err(e: plot::PlotError) -> CliError {
 pub fn pr(a: PrPlot) -> Result<(), CliError> {
     let models = models(&a.inputs)?;
     let paths: Vec<&Path> = models.iter().map(|(_, p, _)| p.as_path()).collect();
-    let target = a.figure.target(&paths)?;
+    let out = a.figure.target(&paths)?;
     let curves: Vec<XyCurve> = models
         .into_iter()
         .map(|(name, _, c)| XyCurve {
@@ -100,14 +100,15 @@ pub fn pr(a: PrPlot) -> Result<(), CliError> {
         })
         .collect();
     let opts = a.figure.options(None, YRange::Fixed { min: 0.0, max: 1.0 });
-    plot::pr_curves_to(&curves, &opts, &target).map_err(plot_err)
+    plot::pr_curves_to(&curves, &opts, &out.target).map_err(plot_err)?;
+    out.commit()
 }
 
 /// `plot fcurve`.
 pub fn fcurve(a: FcurvePlot) -> Result<(), CliError> {
     let models = models(&a.inputs)?;
     let paths: Vec<&Path> = models.iter().map(|(_, p, _)| p.as_path()).collect();
-    let target = a.figure.target(&paths)?;
+    let out = a.figure.target(&paths)?;
     let (label, pick): (&str, fn(&SodCurves) -> &Vec<f64>) = match a.measure {
         CurveArg::Fmeasure => ("F-measure", |c| &c.fmeasure),
         CurveArg::Emeasure => ("E-measure", |c| &c.emeasure),
@@ -126,5 +127,6 @@ pub fn fcurve(a: FcurvePlot) -> Result<(), CliError> {
         })
         .collect();
     let opts = a.figure.options(None, YRange::Auto);
-    plot::threshold_curves_to(&curves, label, &opts, &target).map_err(plot_err)
+    plot::threshold_curves_to(&curves, label, &opts, &out.target).map_err(plot_err)?;
+    out.commit()
 }

@@ -56,7 +56,7 @@ pub fn completions(args: CompletionsArgs) -> Result<(), CliError> {
     let mut cmd = Cli::command();
     let mut out = Vec::new();
     clap_complete::generate(shell, &mut cmd, "affmetrics", &mut out);
-    print(&out)
+    print(out)
 }
 
 /// Writes the man page.
@@ -84,10 +84,13 @@ pub fn man(args: ManArgs) -> Result<(), CliError> {
     clap_mangen::Man::new(page)
         .render(&mut out)
         .map_err(|e| CliError::Data(e.into()))?;
-    print(&out)
+    print(out)
 }
 
-fn print(bytes: &[u8]) -> Result<(), CliError> {
-    super::output::print_stdout(bytes)?;
+/// Prints `bytes` through an output plan, as every command writes.
+fn print(bytes: Vec<u8>) -> Result<(), CliError> {
+    let mut plan = super::output::OutputPlan::new(&[], &[])?;
+    plan.add(std::path::Path::new("-"), bytes)?;
+    plan.finish(|| None)?;
     Ok(())
 }

@@ -3,6 +3,7 @@
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
 
 use super::options::PlotError;
 
@@ -37,7 +38,8 @@ impl FigureFormat {
     }
 }
 
-/// A figure's destination: a file or standard output, its format, and
+/// A figure's destination: a file, standard output or memory (the bytes
+/// kept for the caller to write, [`Target::in_memory`]), its format, and
 /// optionally the physical size it is meant to be printed at.
 ///
 /// ```
@@ -48,15 +50,34 @@ impl FigureFormat {
 /// assert_eq!(t.format(), FigureFormat::Tex);
 /// let t = Target::stdout(FigureFormat::Png).with_dpi(300.0);
 /// assert_eq!(t.dpi(), Some(300.0));
+///
+/// // Drawn in memory: the caller writes the bytes where it wants.
+/// use affmetrics::plot::{class_bars_to, PlotOptions, Series};
+/// let t = Target::file(Path::new("bars.svg"))?.in_memory();
+/// let groups = ["grasp".to_string()];
+/// let series = [Series::from_options("model", &[Some(70.0)])];
+/// class_bars_to(&groups, &series, "J (%)", &PlotOptions::default(), &t)?;
+/// assert!(t.into_bytes().unwrap().starts_with(b"<svg"));
+/// assert!(!Path::new("bars.svg").exists());
 /// # Ok::<(), affmetrics::plot::PlotError>(())
 /// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Target {
     path: PathBuf,
     format: FigureFormat,
-    stdout: bool,
+    destination: Destination,
     dpi: Option<f64>,
     inches: Option<(f64, f64)>,
+    /// The figure drawn to a memory target.
+    bytes: OnceLock<Vec<u8>>,
+}
+
+/// Where [`Target::write`] puts the figure.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Destination {
+    File,
+    Stdout,
+    Memory,
 }
 
 impl Target {
@@ -76,9 +97,10 @@ impl Target {
         Ok(Self {
             path: path.to_path_buf(),
             format,
-            stdout: false,
+            destination: Destination::File,
             dpi: None,
             inches: None,
+            bytes: OnceLock::new(),
         })
     }
 
@@ -87,10 +109,25 @@ impl Target {
         Self {
             path: PathBuf::from("standard output"),
             format,
-            stdout: true,
+            destination: Destination::Stdout,
             dpi: None,
             inches: None,
+            bytes: OnceLock::new(),
         }
+    }
+
+    /// The same target drawn in memory: nothing is written, and
+    /// [`Target::into_bytes`] gives the figure; errors still name the file
+    /// (or standard output) it was meant for.
+    pub fn in_memory(mut self) -> Self {
+        self.destination = Destination::Memory;
+        self
+    }
+
+    /// The figure drawn to a memory target (`None`: none was drawn, or the
+    /// target is not in memory).
+    pub fn into_bytes(self) -> Option<Vec<u8>> {
+        self.bytes.into_inner()
     }
 
     /// Records `dpi` pixels per inch in a PNG (its `pHYs` chunk); ignored
@@ -143,14 +180,21 @@ impl Target {
         }
     }
 
-    /// Writes the finished figure: atomically to a file, or all at once to
-    /// standard output.
+    /// Writes the finished figure: atomically to a file, all at once to
+    /// standard output, or kept in memory (one figure per target).
     pub(crate) fn write(&self, bytes: &[u8]) -> Result<(), PlotError> {
         let err = |source| PlotError::Write {
             path: self.path.clone(),
             source,
         };
-        if self.stdout {
+        if self.destination == Destination::Memory {
+            return self.bytes.set(bytes.to_vec()).map_err(|_| {
+                err(std::io::Error::other(
+                    "a figure was already drawn to this target",
+                ))
+            });
+        }
+        if self.destination == Destination::Stdout {
             let mut out = std::io::stdout().lock();
             // A closed pipe (`| head`) ends the output quietly, as in every
             // command; any other write error is one.
