@@ -7,20 +7,23 @@ use super::{ReportData, data_uri, escape};
 use crate::measure::Metric;
 use crate::occupancy::BoxStats;
 use crate::plot::{
-    BoxSeries, PlotError, PlotOptions, Series, Target, Value, class_bars_to, occupancy_boxes,
+    BoxSeries, PlotError, PlotOptions, Series, Target, Value, class_bars_to, occupancy_boxes_to,
 };
 use crate::report::percent;
 
-/// Draws a figure with one of the [`crate::plot`] functions into a
-/// temporary `.svg` file and returns the SVG text.
-pub fn figure_svg(draw: impl FnOnce(&Path) -> Result<(), PlotError>) -> Result<String, PlotError> {
-    let dir = tempfile::tempdir().map_err(|source| PlotError::Write {
-        path: std::env::temp_dir(),
-        source,
-    })?;
-    let path = dir.path().join("figure.svg");
-    draw(&path)?;
-    std::fs::read_to_string(&path).map_err(|source| PlotError::Write { path, source })
+/// Draws a figure with one of the [`crate::plot`] functions in memory
+/// (an `.svg` target) and returns the SVG text.
+pub fn figure_svg(
+    draw: impl FnOnce(&Target) -> Result<(), PlotError>,
+) -> Result<String, PlotError> {
+    let path = Path::new("figure.svg");
+    let target = Target::file(path)?.in_memory();
+    draw(&target)?;
+    let bytes = target.into_bytes().unwrap_or_default();
+    String::from_utf8(bytes).map_err(|e| PlotError::Write {
+        path: path.to_path_buf(),
+        source: std::io::Error::other(e),
+    })
 }
 
 /// The measures of the summary, in table order, with their headers.
@@ -207,8 +210,7 @@ pub(super) fn figures(data: &ReportData<'_>) -> Result<String, PlotError> {
         height: 420,
         ..PlotOptions::default()
     };
-    let svg =
-        figure_svg(|p| class_bars_to(&groups, &series, "value (%)", &opts, &Target::file(p)?));
+    let svg = figure_svg(|t| class_bars_to(&groups, &series, "value (%)", &opts, t));
     let bars = figure(
         svg,
         "Bar chart of the Jaccard index and F-beta per class and their mean, in percent",
@@ -261,9 +263,7 @@ pub(super) fn counts(data: &ReportData<'_>) -> Result<String, PlotError> {
                 height: (140 + 40 * table.rows.len() as u32).clamp(420, 1400),
                 ..PlotOptions::default()
             };
-            let svg = figure_svg(|p| {
-                crate::plot::confusion_heatmap(&table, &opts, &crate::plot::Target::file(p)?)
-            });
+            let svg = figure_svg(|t| crate::plot::confusion_heatmap(&table, &opts, t));
             s.push_str(&figure(
                 svg,
                 "Heat map of the confusion matrix: rows are annotated classes, columns predicted classes, each cell's pixel count shaded by its share of the row",
@@ -293,7 +293,7 @@ pub(super) fn occupancy(data: &ReportData<'_>) -> Result<String, PlotError> {
             height: 220,
             ..PlotOptions::default()
         };
-        let svg = figure_svg(|p| occupancy_boxes(&series, "Object occupancy (%)", &opts, p));
+        let svg = figure_svg(|t| occupancy_boxes_to(&series, "Object occupancy (%)", &opts, t));
         s.push_str(&figure(
             svg,
             &format!(
