@@ -32,6 +32,9 @@ pub struct ClassBoundary {
     pub bf: Option<f64>,
     /// The number of those images.
     pub bf_images: u64,
+    /// Bootstrap confidence intervals, when asked for (`--bootstrap`).
+    #[serde(default, flatten)]
+    pub intervals: BoundaryIntervals,
 }
 
 impl ClassBoundary {
@@ -48,6 +51,7 @@ impl ClassBoundary {
             distance_images: sums.distance_images[c],
             bf: sums.mean_bf(c),
             bf_images: sums.bf_images[c],
+            intervals: BoundaryIntervals::default(),
         }
     }
 }
@@ -68,6 +72,36 @@ pub struct MeanBoundary {
     /// The mean boundary F over the classes of the mean that have one.
     #[serde(deserialize_with = "nullable")]
     pub bf: Option<f64>,
+    /// Bootstrap confidence intervals, when asked for (`--bootstrap`).
+    #[serde(default, flatten)]
+    pub intervals: BoundaryIntervals,
+}
+
+/// Bootstrap percentile intervals `[lo, hi]` of the boundary measures of a
+/// class or of the mean (see [`crate::stats::bootstrap`]); `None` where not
+/// computed or undefined. In JSON each defined interval is a field
+/// `<measure>_ci` of the class or mean entry (`"boundary_iou_ci": [0.41,
+/// 0.47]`), as the other measures' are; undefined ones are left out.
+///
+/// ```
+/// use affmetrics::summary::BoundaryIntervals;
+/// let iv = BoundaryIntervals { hd95_ci: Some([1.5, 4.0]), ..Default::default() };
+/// assert_eq!(serde_json::to_string(&iv).unwrap(), r#"{"hd95_ci":[1.5,4.0]}"#);
+/// ```
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct BoundaryIntervals {
+    /// The interval of Boundary IoU.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub boundary_iou_ci: Option<[f64; 2]>,
+    /// The interval of the mean boundary F.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub bf_ci: Option<[f64; 2]>,
+    /// The interval of the mean HD95.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub hd95_ci: Option<[f64; 2]>,
+    /// The interval of the mean ASSD.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub assd_ci: Option<[f64; 2]>,
 }
 
 /// A field that must be present but may be `null` (so a summary without

@@ -214,6 +214,7 @@ impl ImageRecord {
             key: self.key.clone(),
             counts: self.counts.clone(),
             fwb: self.fwb_values(),
+            boundary: self.boundary.clone(),
         }
     }
 

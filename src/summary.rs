@@ -7,7 +7,7 @@ mod read;
 
 use serde::{Deserialize, Serialize};
 
-pub use crate::boundary_summary::{ClassBoundary, MeanBoundary};
+pub use crate::boundary_summary::{BoundaryIntervals, ClassBoundary, MeanBoundary};
 use crate::classes::ClassSet;
 use crate::measure::ResamplingUnit;
 pub use crate::measure::{Intervals, Metric, PerMetric};
@@ -380,6 +380,7 @@ impl Accumulator {
                 hd95: mean_of(&|r| r.boundary.and_then(|b| b.hd95)),
                 assd: mean_of(&|r| r.boundary.and_then(|b| b.assd)),
                 bf: mean_of(&|r| r.boundary.and_then(|b| b.bf)),
+                intervals: Default::default(),
             }),
         };
         // Frequency-weighted IoU over the classes of the mean: each class's

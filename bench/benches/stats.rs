@@ -44,6 +44,7 @@ fn images(n: usize, classes: usize, salt: u64) -> Vec<ImageScores> {
                 key: format!("{i:06}"),
                 counts: Some(counts),
                 fwb: Some(fwb),
+                boundary: None,
             }
         })
         .collect()

@@ -10,6 +10,7 @@ use crate::plot::{
     BoxSeries, PlotError, PlotOptions, Series, Target, Value, class_bars_to, occupancy_boxes,
 };
 use crate::report::percent;
+use crate::summary::BoundaryIntervals;
 
 /// Draws a figure with one of the [`crate::plot`] functions into a
 /// temporary `.svg` file and returns the SVG text.
@@ -87,17 +88,24 @@ pub(super) fn provenance(data: &ReportData<'_>) -> String {
 }
 
 /// The boundary measures' cells of a class or of the mean: BIoU and BF in
-/// percent, HD95 and ASSD as distances.
-fn boundary_cells(values: [Option<f64>; 4]) -> String {
+/// percent, HD95 and ASSD as distances, each with its bootstrap interval
+/// when there is one.
+fn boundary_cells(values: [Option<f64>; 4], intervals: BoundaryIntervals) -> String {
     let [biou, bf, hd95, assd] = values;
-    let d = |v: Option<f64>| v.map_or_else(|| "n/a".to_string(), |x| format!("{x:.2}"));
-    format!(
-        "<td>{}</td><td>{}</td><td>{}</td><td>{}</td>",
-        percent(biou),
-        percent(bf),
-        d(hd95),
-        d(assd)
-    )
+    let d = |v: Option<f64>, iv: Option<[f64; 2]>| {
+        let ci = iv.map_or(String::new(), |[lo, hi]| {
+            format!(" <span class=\"ci\">[{lo:.2}, {hi:.2}]</span>")
+        });
+        let v = v.map_or_else(|| "n/a".to_string(), |x| format!("{x:.2}"));
+        format!("<td>{v}{ci}</td>")
+    };
+    [
+        cell(biou, intervals.boundary_iou_ci),
+        cell(bf, intervals.bf_ci),
+        d(hd95, intervals.hd95_ci),
+        d(assd, intervals.assd_ci),
+    ]
+    .concat()
 }
 
 pub(super) fn summary_table(data: &ReportData<'_>) -> String {
@@ -130,12 +138,15 @@ pub(super) fn summary_table(data: &ReportData<'_>) -> String {
         }
         if boundary {
             let b = c.boundary;
-            s.push_str(&boundary_cells([
-                b.and_then(|b| b.boundary_iou),
-                b.and_then(|b| b.bf),
-                b.and_then(|b| b.hd95),
-                b.and_then(|b| b.assd),
-            ]));
+            s.push_str(&boundary_cells(
+                [
+                    b.and_then(|b| b.boundary_iou),
+                    b.and_then(|b| b.bf),
+                    b.and_then(|b| b.hd95),
+                    b.and_then(|b| b.assd),
+                ],
+                b.map(|b| b.intervals).unwrap_or_default(),
+            ));
         }
         s.push_str("</tr>\n");
     }
@@ -147,7 +158,10 @@ pub(super) fn summary_table(data: &ReportData<'_>) -> String {
         ));
     }
     if let Some(b) = data.summary.mean.boundary {
-        s.push_str(&boundary_cells([b.boundary_iou, b.bf, b.hd95, b.assd]));
+        s.push_str(&boundary_cells(
+            [b.boundary_iou, b.bf, b.hd95, b.assd],
+            b.intervals,
+        ));
     }
     s.push_str("</tr>\n</tbody>\n</table>\n</section>\n");
     s

@@ -292,6 +292,7 @@ fn legacy_image(
         key: crate::text::cell_text(&rec[0]).to_string(),
         counts: has_counts.then_some(counts),
         fwb: Some(fwb),
+        boundary: None,
     };
     Ok((image, any_fwb))
 }
@@ -455,6 +456,7 @@ fn long_image(
         key,
         counts,
         fwb: Some(fwb),
+        boundary: None,
     })
 }
 

@@ -48,10 +48,11 @@ fn rows(summary: &Summary, opts: TableOptions) -> Vec<Vec<String>> {
         row.extend(cols.iter().map(|m| cell(c.value(*m), c.interval(*m))));
         if summary.mean.boundary.is_some() {
             let b = c.boundary;
-            row.push(percent(b.and_then(|b| b.boundary_iou)));
-            row.push(percent(b.and_then(|b| b.bf)));
-            row.push(distance(b.and_then(|b| b.hd95)));
-            row.push(distance(b.and_then(|b| b.assd)));
+            let iv = b.map(|b| b.intervals).unwrap_or_default();
+            row.push(cell(b.and_then(|b| b.boundary_iou), iv.boundary_iou_ci));
+            row.push(cell(b.and_then(|b| b.bf), iv.bf_ci));
+            row.push(distance(b.and_then(|b| b.hd95), iv.hd95_ci));
+            row.push(distance(b.and_then(|b| b.assd), iv.assd_ci));
         }
         out.push(row);
     }
@@ -59,10 +60,11 @@ fn rows(summary: &Summary, opts: TableOptions) -> Vec<Vec<String>> {
     let mut row = vec![String::new(), "mean".to_string()];
     row.extend(cols.iter().map(|k| cell(m.value(*k), m.interval(*k))));
     if let Some(b) = m.boundary {
-        row.push(percent(b.boundary_iou));
-        row.push(percent(b.bf));
-        row.push(distance(b.hd95));
-        row.push(distance(b.assd));
+        let iv = b.intervals;
+        row.push(cell(b.boundary_iou, iv.boundary_iou_ci));
+        row.push(cell(b.bf, iv.bf_ci));
+        row.push(distance(b.hd95, iv.hd95_ci));
+        row.push(distance(b.assd, iv.assd_ci));
     }
     out.push(row);
     out
@@ -77,9 +79,14 @@ fn header(summary: &Summary) -> Vec<String> {
     h
 }
 
-/// A distance (pixels or spacing units) with two decimals, `n/a` if undefined.
-fn distance(v: Option<f64>) -> String {
-    v.map_or_else(|| "n/a".to_string(), |x| format!("{x:.2}"))
+/// A distance (pixels or spacing units) with two decimals, `n/a` if
+/// undefined, followed by its interval when there is one: `2.80 [1.41, 4.12]`.
+fn distance(v: Option<f64>, ci: Option<[f64; 2]>) -> String {
+    match (v, ci) {
+        (Some(x), Some([lo, hi])) => format!("{x:.2} [{lo:.2}, {hi:.2}]"),
+        (Some(x), None) => format!("{x:.2}"),
+        (None, _) => "n/a".to_string(),
+    }
 }
 
 fn footer(summary: &Summary, over_images: bool) -> String {
@@ -203,7 +210,9 @@ pub fn render_markdown(summary: &Summary, opts: TableOptions, over_images: bool)
 /// when they resampled whole groups of images (`--group-by`), the columns
 /// `resampling_unit,groups` (`group (dir:1)`, `12`) on every row. With the
 /// boundary measures, the columns `boundary_iou,boundary_intersection,
-/// boundary_union,bf,bf_images,hd95,assd,distance_images` come last.
+/// boundary_union,bf,bf_images,hd95,assd,distance_images` come last, and
+/// with intervals then `boundary_iou_lo,boundary_iou_hi,bf_lo,bf_hi,
+/// hd95_lo,hd95_hi,assd_lo,assd_hi`.
 pub fn render_csv(summary: &Summary) -> String {
     let u = |v: Option<u64>| v.map(|x| x.to_string()).unwrap_or_default();
     let with_ci =
@@ -248,7 +257,18 @@ pub fn render_csv(summary: &Summary) -> String {
             ]
             .map(String::from),
         );
+        if with_ci {
+            for name in ["boundary_iou", "bf", "hd95", "assd"] {
+                header.extend([format!("{name}_lo"), format!("{name}_hi")]);
+            }
+        }
     }
+    let boundary_bounds = |iv: crate::summary::BoundaryIntervals| {
+        [iv.boundary_iou_ci, iv.bf_ci, iv.hd95_ci, iv.assd_ci]
+            .into_iter()
+            .flat_map(bounds)
+            .collect::<Vec<_>>()
+    };
     let mut doc = CsvDoc::new(header);
     for c in &summary.classes {
         let mut row = vec![c.id.to_string(), c.name.clone()];
@@ -271,6 +291,9 @@ pub fn render_csv(summary: &Summary) -> String {
             row.push(csv_value(b.and_then(|b| b.hd95)));
             row.push(csv_value(b.and_then(|b| b.assd)));
             row.push(u(b.map(|b| b.distance_images)));
+            if with_ci {
+                row.extend(boundary_bounds(b.map(|b| b.intervals).unwrap_or_default()));
+            }
         }
         doc.row(row);
     }
@@ -292,6 +315,9 @@ pub fn render_csv(summary: &Summary) -> String {
         row.extend([csv_value(b.boundary_iou), String::new(), String::new()]);
         row.extend([csv_value(b.bf), String::new()]);
         row.extend([csv_value(b.hd95), csv_value(b.assd), String::new()]);
+        if with_ci {
+            row.extend(boundary_bounds(b.intervals));
+        }
     }
     doc.row(row);
     doc.finish()

@@ -120,6 +120,7 @@ impl SessionRecord {
             key: self.key.clone(),
             counts: self.counts.clone(),
             fwb: fbeta_values(&self.fwb),
+            boundary: None,
         }
     }
 }

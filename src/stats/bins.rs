@@ -155,6 +155,7 @@ pub struct OccupancyBins {
 ///     key: k.into(),
 ///     counts: Some(vec![ClassCounts::default(), ClassCounts { tp, fp: 1, fn_: 1, tn: 0 }]),
 ///     fwb: None,
+///     boundary: None,
 /// };
 /// let images = [im("a", 1), im("b", 2), im("c", 8), im("d", 0)];
 /// let occ = [0.5, 3.0, 12.0, 250.0];
@@ -180,7 +181,7 @@ pub fn occupancy_bins(
         )));
     }
     let all: Vec<&ImageScores> = images.iter().collect();
-    dense::validate(&all, classes, metrics, "the run")?;
+    dense::validate(&all, classes, metrics, false, "the run")?;
     let mut members: Vec<Vec<usize>> = vec![Vec::new(); edges.len()];
     let mut outside = Vec::new();
     for (i, (im, &x)) in images.iter().zip(occupancies).enumerate() {
@@ -199,7 +200,7 @@ pub fn occupancy_bins(
                 hi: edges.edges()[k + 1],
                 upper_inclusive: k + 1 == edges.len(),
                 images: idx.len(),
-                summary: dense::accumulate(&ims, classes.len(), metrics)?.finish(classes),
+                summary: dense::accumulate(&ims, classes.len(), metrics, false)?.finish(classes),
                 members: idx,
             })
         })

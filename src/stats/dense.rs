@@ -1,8 +1,10 @@
 //! The dense per-image matrix the resampling methods work on, and the
 //! dataset-level statistic computed from its (weighted) column sums.
 //!
-//! One row per image; per class the columns `TP, FP, FN` (Jaccard family)
-//! and `F·[present], [present]` (weighted F-beta), as `f64`. A resample is a
+//! One row per image; per class the columns `TP, FP, FN` (Jaccard family),
+//! `F·[present], [present]` (weighted F-beta) and, with the boundary
+//! measures, `I, U, BF·[defined], [defined], HD95·[defined],
+//! ASSD·[defined], [defined]`, as `f64`. A resample is a
 //! vector of per-image weights (multiplicities); its dataset-level values come
 //! from the weighted column sums `Σ_i w_i·row_i`, which are exact integers for
 //! the counts as long as they stay below 2^53 (14,000 images of 640×480 sum to
@@ -10,6 +12,7 @@
 
 use crate::classes::ClassSet;
 use crate::error::{Error, Result};
+use crate::metrics::BoundaryParams;
 use crate::per_image::ImageScores;
 use crate::summary::{Accumulator, MetricSet};
 
@@ -24,11 +27,36 @@ const R: usize = 2;
 const DICE: usize = 3;
 const FWB: usize = 4;
 
+/// Boundary values per class (and for the mean) in a statistic vector:
+/// Boundary IoU, boundary F, HD95, ASSD, in [`BOUNDARY_VALUES`] order.
+pub(crate) const B: usize = 4;
+/// Dense columns per class of the boundary measures.
+const BOUNDARY_COLUMNS: usize = 7;
+
+/// The boundary values of a statistic vector, in their order there.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum BoundaryValue {
+    Iou,
+    Bf,
+    Hd95,
+    Assd,
+}
+
+/// Every boundary value, in statistic order.
+pub(crate) const BOUNDARY_VALUES: [BoundaryValue; B] = [
+    BoundaryValue::Iou,
+    BoundaryValue::Bf,
+    BoundaryValue::Hd95,
+    BoundaryValue::Assd,
+];
+
 /// Column layout of the dense matrix.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Layout {
     pub classes: usize,
     pub metrics: MetricSet,
+    /// Whether the rows hold the boundary measures.
+    pub boundary: bool,
     /// Bit `c` set: class `c` enters the means.
     pub in_mean: [u64; crate::classes::MAX_CLASSES / 64],
 }
@@ -38,6 +66,7 @@ impl Layout {
         Self {
             classes: classes.len(),
             metrics,
+            boundary: false,
             in_mean: std::array::from_fn(|w| {
                 (0..64)
                     .filter(|b| classes.in_mean(w * 64 + b))
@@ -46,12 +75,20 @@ impl Layout {
         }
     }
 
+    /// The same layout, with the boundary columns when `boundary`.
+    pub fn with_boundary(mut self, boundary: bool) -> Self {
+        self.boundary = boundary;
+        self
+    }
+
     fn in_mean(&self, c: usize) -> bool {
         self.in_mean[c / 64] >> (c % 64) & 1 == 1
     }
 
     fn per_class(&self) -> usize {
-        3 * usize::from(self.metrics.jaccard) + 2 * usize::from(self.metrics.fwb)
+        3 * usize::from(self.metrics.jaccard)
+            + 2 * usize::from(self.metrics.fwb)
+            + BOUNDARY_COLUMNS * usize::from(self.boundary)
     }
 
     /// Columns per image.
@@ -59,9 +96,17 @@ impl Layout {
         self.classes * self.per_class()
     }
 
-    /// Length of a statistic vector: `M` values per class, then `M` means.
+    /// Length of a statistic vector: `M` values per class, then `M` means;
+    /// with the boundary measures, then `B` boundary values per class and
+    /// `B` boundary means.
     pub fn stat_len(&self) -> usize {
-        (self.classes + 1) * M
+        (self.classes + 1) * (M + B * usize::from(self.boundary))
+    }
+
+    /// The position of boundary value `v` of class `c` (`c = classes`: of
+    /// the mean) in a statistic vector.
+    pub fn boundary_col(&self, c: usize, v: BoundaryValue) -> usize {
+        (self.classes + 1) * M + c * B + v as usize
     }
 
     /// Appends the row of one (validated) image to `out`.
@@ -75,6 +120,19 @@ impl Layout {
                 match im.fwb.as_ref().expect("validated")[c] {
                     Some(f) => out.extend([f, 1.0]),
                     None => out.extend([0.0, 0.0]),
+                }
+            }
+            if self.boundary {
+                let b = im.boundary.as_ref().expect("validated");
+                let k = b.counts[c];
+                out.extend([k.intersection as f64, k.union as f64]);
+                match b.bf[c] {
+                    Some(f) => out.extend([f, 1.0]),
+                    None => out.extend([0.0, 0.0]),
+                }
+                match b.distances[c] {
+                    Some(d) => out.extend([d.hd95, d.assd, 1.0]),
+                    None => out.extend([0.0, 0.0, 0.0]),
                 }
             }
         }
@@ -102,22 +160,44 @@ impl Layout {
                 o[..FWB].fill(f64::NAN);
             }
             o[FWB] = if self.metrics.fwb {
-                ratio(s[i], s[i + 1])
+                i += 2;
+                ratio(s[i - 2], s[i - 1])
             } else {
                 f64::NAN
             };
+            if self.boundary {
+                let b = &s[i..i + BOUNDARY_COLUMNS];
+                let at = self.boundary_col(c, BoundaryValue::Iou);
+                let o = &mut out[at..at + B];
+                o[BoundaryValue::Iou as usize] = ratio(b[0], b[1]);
+                o[BoundaryValue::Bf as usize] = ratio(b[2], b[3]);
+                o[BoundaryValue::Hd95 as usize] = ratio(b[4], b[6]);
+                o[BoundaryValue::Assd as usize] = ratio(b[5], b[6]);
+            }
         }
         for m in 0..M {
-            let (mut sum, mut n) = (0.0, 0usize);
-            for c in (0..self.classes).filter(|&c| self.in_mean(c)) {
-                let v = out[c * M + m];
-                if !v.is_nan() {
-                    sum += v;
-                    n += 1;
-                }
-            }
-            out[self.classes * M + m] = if n > 0 { sum / n as f64 } else { f64::NAN };
+            out[self.classes * M + m] = self.class_mean(out, |c| c * M + m);
         }
+        if self.boundary {
+            for v in BOUNDARY_VALUES {
+                let mean = self.class_mean(out, |c| self.boundary_col(c, v));
+                out[self.boundary_col(self.classes, v)] = mean;
+            }
+        }
+    }
+
+    /// The mean over the classes of the means of the defined (non-NaN)
+    /// values `out[col(c)]`; NaN when none is defined.
+    fn class_mean(&self, out: &[f64], col: impl Fn(usize) -> usize) -> f64 {
+        let (mut sum, mut n) = (0.0, 0usize);
+        for c in (0..self.classes).filter(|&c| self.in_mean(c)) {
+            let v = out[col(c)];
+            if !v.is_nan() {
+                sum += v;
+                n += 1;
+            }
+        }
+        if n > 0 { sum / n as f64 } else { f64::NAN }
     }
 }
 
@@ -219,19 +299,34 @@ pub(crate) fn sorted_by_key<'a>(
     Ok(sorted)
 }
 
+/// Whether the images hold the boundary measures: every one does (`true`)
+/// or none does (`false`); a mix is an error naming an image without them.
+pub(crate) fn holds_boundary(images: &[&ImageScores], what: &str) -> Result<bool> {
+    let with = images.iter().filter(|im| im.boundary.is_some()).count();
+    if with == 0 || with == images.len() {
+        return Ok(with > 0);
+    }
+    let im = images.iter().find(|im| im.boundary.is_none());
+    Err(Error::Config(format!(
+        "{what}: image {:?}: no boundary measures, which other images have",
+        im.map_or("", |im| im.key.as_str())
+    )))
+}
+
 /// Checks that there are images and that every one holds what `metrics`
-/// needs for `classes` classes (one entry per class, F-beta values in
-/// `[0, 1]`).
+/// (and `boundary`: the boundary measures) needs for `classes` classes (one
+/// entry per class, F-beta values in `[0, 1]`).
 pub(crate) fn validate(
     images: &[&ImageScores],
     classes: &ClassSet,
     metrics: MetricSet,
+    boundary: bool,
     what: &str,
 ) -> Result<()> {
     if images.is_empty() {
         return Err(Error::Config(format!("{what} holds no images")));
     }
-    if !metrics.jaccard && !metrics.fwb {
+    if !metrics.jaccard && !metrics.fwb && !boundary {
         return Err(Error::Config("no measures to resample".into()));
     }
     let n = classes.len();
@@ -262,23 +357,46 @@ pub(crate) fn validate(
                 }
             }
         }
+        if boundary {
+            match &im.boundary {
+                None => return Err(bad("no boundary measures".into())),
+                Some(b) if [b.counts.len(), b.bf.len(), b.distances.len()] != [n; 3] => {
+                    return Err(bad(format!(
+                        "boundary measures for {} classes, expected {n}",
+                        b.counts.len()
+                    )));
+                }
+                Some(_) => {}
+            }
+        }
     }
     Ok(())
 }
 
-/// The exact dataset-level accumulator of `images` (the point estimates).
+/// The exact dataset-level accumulator of `images` (the point estimates),
+/// with their boundary measures when `boundary` (summed as a run sums them;
+/// the settings they were computed with do not enter the values).
 pub(crate) fn accumulate(
     images: &[&ImageScores],
     classes: usize,
     metrics: MetricSet,
+    boundary: bool,
 ) -> Result<Accumulator> {
     let mut acc = Accumulator::new(classes, metrics);
+    if boundary {
+        acc = acc.with_boundary(BoundaryParams::default());
+    }
     for im in images {
+        let bad =
+            |e: crate::metrics::MeasureError| Error::Config(format!("image {:?}: {e}", im.key));
         acc.add_image(
             im.counts.as_deref().filter(|_| metrics.jaccard),
             im.fwb.as_deref().filter(|_| metrics.fwb),
         )
-        .map_err(|e| Error::Config(format!("image {:?}: {e}", im.key)))?;
+        .map_err(bad)?;
+        if let Some(b) = im.boundary.as_ref().filter(|_| boundary) {
+            acc.add_boundary(b).map_err(bad)?;
+        }
     }
     Ok(acc)
 }
@@ -299,6 +417,7 @@ mod tests {
             key: key.into(),
             counts: Some(vec![bg, ClassCounts { tp, fp, fn_, tn: 0 }]),
             fwb: Some(vec![Some(1.0), f]),
+            boundary: None,
         }
     }
 
@@ -312,13 +431,15 @@ mod tests {
             image("c", 0, 1, 0, Some(0.5)),
         ];
         let sorted = sorted_by_key(&ims, "run").unwrap();
-        validate(&sorted, &classes, metrics, "run").unwrap();
+        validate(&sorted, &classes, metrics, false, "run").unwrap();
         assert_eq!(sorted[0].key, "a");
         let layout = Layout::new(&classes, metrics);
         let d = Dense::new(layout, &sorted);
         let mut out = vec![0.0; layout.stat_len()];
         layout.statistic(&d.totals(), &mut out);
-        let s = accumulate(&sorted, 2, metrics).unwrap().finish(&classes);
+        let s = accumulate(&sorted, 2, metrics, false)
+            .unwrap()
+            .finish(&classes);
         let c = &s.classes[1];
         let expect = [
             c.values.jaccard,

@@ -29,6 +29,7 @@
 //!         ClassCounts { tp, fp: 10 - tp, fn_: 10 - tp, tn: 80 + tp },
 //!     ]),
 //!     fwb: None,
+//!     boundary: None,
 //! };
 //! let images: Vec<_> = (0..10).map(|i| image(&format!("im{i}"), i)).collect();
 //! let classes = ClassSet::numbered(2).unwrap();
@@ -57,7 +58,9 @@ use crate::measure::Metric;
 
 pub use crate::measure::ResamplingUnit;
 pub use bins::{BinEdges, BinSummary, OccupancyBins, occupancy_bins};
-pub use bootstrap::{BootstrapOptions, BootstrapSummary, ClassEstimates, bootstrap, bootstrap_by};
+pub use bootstrap::{
+    BootstrapOptions, BootstrapSummary, BoundaryEstimates, ClassEstimates, bootstrap, bootstrap_by,
+};
 pub use correction::{Correction, adjust_p_values};
 pub(crate) use groups::add_unit_json;
 pub use groups::{FEW_GROUPS, GroupBy, Groups, MAX_PATTERN_LEN, Pattern, Resampling};

@@ -260,6 +260,7 @@ pub const FEW_PAIRED_IMAGES: usize = 10;
 ///             ClassCounts { tp: 20 + i % 5 - miss, fp: 2, fn_: miss + i % 3, tn: 70 },
 ///         ]),
 ///         fwb: None,
+///         boundary: None,
 ///     }).collect()
 /// };
 /// let (a, b) = (run(0), run(4)); // B misses 4 more pixels of class 1 per image
@@ -444,11 +445,11 @@ pub fn compare_paired_by(
         )));
     }
     let (sa, sb): (Vec<&ImageScores>, Vec<&ImageScores>) = pairs.into_iter().unzip();
-    dense::validate(&sa, classes, metrics, "run A")?;
-    dense::validate(&sb, classes, metrics, "run B")?;
+    dense::validate(&sa, classes, metrics, false, "run A")?;
+    dense::validate(&sb, classes, metrics, false, "run B")?;
     let (groups, unit) = gather(sa.iter().map(|im| im.key.as_str()), resampling)?;
-    let sum_a = dense::accumulate(&sa, classes.len(), metrics)?.finish(classes);
-    let sum_b = dense::accumulate(&sb, classes.len(), metrics)?.finish(classes);
+    let sum_a = dense::accumulate(&sa, classes.len(), metrics, false)?.finish(classes);
+    let sum_b = dense::accumulate(&sb, classes.len(), metrics, false)?.finish(classes);
     let layout = Layout::new(classes, metrics);
     let (da, db) = (Dense::new(layout, &sa), Dense::new(layout, &sb));
     let (da, db) = match &groups {

@@ -71,6 +71,7 @@ mod examples {
             key: k.into(),
             counts: None,
             fwb: None,
+            boundary: None,
         };
         let (a, b) = ([im("y"), im("x")], [im("x"), im("y")]);
         let pairs = super::pair_by_key(&a, &b).unwrap();

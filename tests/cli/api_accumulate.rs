@@ -172,6 +172,7 @@ fn a_hand_built_table_with_a_bad_value_is_an_error_naming_the_image() {
             key: "a/b".into(),
             counts: None,
             fwb: Some(vec![Some(f64::NAN), None]),
+            boundary: None,
         }],
     };
     let e = table.accumulate().unwrap_err();
@@ -237,6 +238,7 @@ fn resample_counts_past_the_limit_are_an_error_not_an_overflow() {
             key: format!("{i}"),
             counts: None,
             fwb: Some(vec![None, Some(0.25 * f64::from(i))]),
+            boundary: None,
         })
         .collect();
     let classes = ClassSet::numbered(2).unwrap();

@@ -252,6 +252,7 @@ proptest! {
             key: format!("im{i}"),
             counts: Some(c.iter().map(|&(tp, fp, fn_)| ClassCounts { tp, fp, fn_, tn: 0 }).collect()),
             fwb: None,
+            boundary: None,
         }).collect();
         let occ: Vec<f64> = data.iter().map(|d| d.1).collect();
         let all_edges = [0.0, 1.0, 2.0, 5.0, 10.0, 20.0, 100.0];
@@ -293,6 +294,7 @@ proptest! {
             key: format!("im{i}"),
             counts: Some(c.iter().map(|&(tp, fp, fn_)| ClassCounts { tp, fp, fn_, tn: 0 }).collect()),
             fwb: Some(c.iter().map(|&(tp, _, fn_)| (tp + fn_ > 0).then(|| tp as f64 / 64.0)).collect()),
+            boundary: None,
         }).collect();
         let opts = BootstrapOptions { resamples: 50, level: 0.9, seed };
         let b = bootstrap(&images, &classes, metrics, &opts).unwrap();
