@@ -8,7 +8,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::summary::Summary;
 
-use crate::summary::Metric;
+pub use crate::compare_measure::Measure;
 
 /// One model's results on one test set.
 #[derive(Debug, Clone)]
@@ -114,9 +114,9 @@ pub struct CompareTable {
     /// Class names (columns), background excluded.
     pub classes: Vec<String>,
     /// Measures shown per class.
-    pub metrics: Vec<Metric>,
+    pub metrics: Vec<Measure>,
     /// Measure of the overall column (mean over classes).
-    pub overall: Metric,
+    pub overall: Measure,
     /// Test-set groups, in order of first appearance.
     pub groups: Vec<Group>,
 }
@@ -149,7 +149,7 @@ impl CompareTable {
     pub fn cells_of<'t>(
         &self,
         group: &'t Group,
-        metric: Metric,
+        metric: Measure,
     ) -> std::result::Result<Vec<ModelCells<'t>>, String> {
         let k = self
             .metrics
@@ -189,7 +189,7 @@ pub fn is_compare_json(text: &str) -> std::result::Result<bool, serde_json::Erro
 /// Reads the table of a `compare --json` document (`path` names it in
 /// errors) and checks its shape: every row has one cell per class and
 /// measure plus the overall one, and every value is a fraction in `[0, 1]`
-/// or `null`.
+/// (a distance of HD95 or ASSD: finite and at least 0) or `null`.
 pub fn parse_compare_json(
     path: &std::path::Path,
     text: &str,
@@ -225,17 +225,22 @@ pub fn parse_compare_json(
                     ),
                 ));
             }
-            if let Some(v) = r
-                .cells
-                .iter()
-                .filter_map(|c| c.value)
-                .find(|v| !(0.0..=1.0).contains(v))
-            {
+            for (col, cell) in r.cells.iter().enumerate() {
+                let (Some(v), m) = (cell.value, table.column(col).metric) else {
+                    continue;
+                };
+                let what = match m.is_fraction() {
+                    true if !(0.0..=1.0).contains(&v) => "not a fraction in [0, 1]",
+                    false if !(v.is_finite() && v >= 0.0) => "not a distance (finite, at least 0)",
+                    _ => continue,
+                };
                 return Err(Error::format(
                     path,
                     format!(
-                        "test set {:?}, model {:?}: value {v} is not a fraction in [0, 1]",
-                        g.test_set, r.model
+                        "test set {:?}, model {:?}: {} value {v} is {what}",
+                        g.test_set,
+                        r.model,
+                        m.name()
                     ),
                 ));
             }
@@ -249,11 +254,12 @@ impl CompareTable {
     /// appearance) of the runs' non-background classes. A run that lacks a
     /// class shows `None` in its cells, and `None` overall too (its mean is
     /// over fewer classes, so it is not comparable). Best cells are the
-    /// largest values of a column within a test set, compared at the two
-    /// decimals of percent the tables print (ties are all marked), among the
+    /// largest values of a column within a test set (the smallest for the
+    /// distances HD95 and ASSD), compared at the two decimals the tables
+    /// print (of percent for the fractions; ties are all marked), among the
     /// defined values only: a column with fewer than two defined values (a
     /// test set with a single run, or one value beside n/a) marks nothing.
-    pub fn build(runs: &[Run], metrics: &[Metric], overall: Metric) -> Self {
+    pub fn build(runs: &[Run], metrics: &[Measure], overall: Measure) -> Self {
         let mut classes: Vec<String> = Vec::new();
         for r in runs {
             for c in r.summary.classes.iter().filter(|c| !c.background) {
@@ -275,7 +281,7 @@ impl CompareTable {
                 complete &= c.is_some();
                 for m in metrics {
                     cells.push(Cell {
-                        value: c.and_then(|c| c.value(*m)),
+                        value: c.and_then(|c| m.of_class(c)),
                         absent: c.is_none(),
                         best: false,
                         significant: false,
@@ -284,7 +290,7 @@ impl CompareTable {
                 }
             }
             cells.push(Cell {
-                value: r.summary.mean.value(overall).filter(|_| complete),
+                value: overall.of_mean(&r.summary.mean).filter(|_| complete),
                 absent: !complete,
                 best: false,
                 significant: false,
@@ -302,23 +308,31 @@ impl CompareTable {
                 }),
             }
         }
-        let shown = |v: f64| (v * 10000.0).round() as i64;
+        let column_measure = |col: usize| match col / metrics.len().max(1) < classes.len() {
+            true => metrics[col % metrics.len()],
+            false => overall,
+        };
         for g in groups.iter_mut().filter(|g| g.rows.len() > 1) {
             let ncols = g.rows.first().map_or(0, |r| r.cells.len());
             for col in 0..ncols {
+                let m = column_measure(col);
                 let defined: Vec<i64> = g
                     .rows
                     .iter()
                     .filter_map(|r| r.cells[col].value)
-                    .map(shown)
+                    .map(|v| shown(m, v))
                     .collect();
                 // A value is best only against another defined one: a 0.00
                 // beside n/a is no win.
-                let best = defined.iter().copied().max().filter(|_| defined.len() > 1);
+                let best = match m.lower_is_better() {
+                    true => defined.iter().copied().min(),
+                    false => defined.iter().copied().max(),
+                };
+                let best = best.filter(|_| defined.len() > 1);
                 if let Some(b) = best {
                     for r in &mut g.rows {
                         let cell = &mut r.cells[col];
-                        cell.best = cell.value.map(shown) == Some(b);
+                        cell.best = cell.value.map(|v| shown(m, v)) == Some(b);
                     }
                 }
             }
@@ -332,13 +346,20 @@ impl CompareTable {
     }
 }
 
+/// A value as the tables print it, as an integer: hundredths of percent
+/// for a fraction, hundredths of a distance.
+fn shown(m: Measure, v: f64) -> i64 {
+    let scale = if m.is_fraction() { 10000.0 } else { 100.0 };
+    (v * scale).round() as i64
+}
+
 /// What the significance marking needs to know about a column.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ColumnRef {
     /// The class name, or `None` for the overall column.
     pub class: Option<String>,
     /// The measure.
-    pub metric: Metric,
+    pub metric: Measure,
 }
 
 impl CompareTable {
@@ -376,13 +397,17 @@ impl CompareTable {
                 if best.len() != 1 {
                     continue;
                 }
+                let column = self.column(col);
+                let order = |v: f64| match column.metric.lower_is_better() {
+                    true => -v,
+                    false => v,
+                };
                 let runner = (0..rows.len())
                     .filter(|&r| r != best[0])
-                    .filter_map(|r| rows[r].cells[col].value.map(|v| (r, v)))
+                    .filter_map(|r| rows[r].cells[col].value.map(|v| (r, order(v))))
                     .max_by(|a, b| a.1.total_cmp(&b.1))
                     .map(|(r, _)| r);
                 let Some(runner) = runner else { continue };
-                let column = self.column(col);
                 if let Some(t) = test(gi, best[0], runner, &column)? {
                     let runner_up = self.groups[gi].rows[runner].model.clone();
                     let cell = &mut self.groups[gi].rows[best[0]].cells[col];
@@ -474,7 +499,8 @@ mod tests {
             run("C", "S1", &["bg", "x"], &[5, 9]),
             run("A", "S2", &["bg", "x", "y"], &[5, 1, 1]),
         ];
-        let t = CompareTable::build(&runs, &[Metric::Jaccard], Metric::Jaccard);
+        let j = Measure::Region(crate::summary::Metric::Jaccard);
+        let t = CompareTable::build(&runs, &[j], j);
         assert_eq!(t.classes, vec!["x", "y"]);
         assert_eq!(t.groups.len(), 2);
         let g = &t.groups[0];

@@ -58,6 +58,7 @@
 #![warn(missing_docs)]
 
 mod boundary_summary;
+mod compare_measure;
 mod error;
 mod measure;
 mod text;

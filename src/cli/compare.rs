@@ -4,12 +4,12 @@ use std::path::{Path, PathBuf};
 
 use clap::{Args, ValueEnum};
 
-use affmetrics::compare::{CompareTable, Run};
+use affmetrics::compare::{CompareTable, Measure, Run};
 use affmetrics::per_image::read_per_image_csv;
 use affmetrics::report;
 use affmetrics::summary::Metric;
 
-use super::common::{ClassArgs, CliError, MetricArg, OutputPlan, check_resamples, usage};
+use super::common::{ClassArgs, CliError, MeasureArg, OutputPlan, check_resamples, usage};
 use super::groups::GroupArgs;
 
 /// Output formats of `compare`.
@@ -43,17 +43,20 @@ pub struct CompareArgs {
     /// A run: MODEL:TESTSET=PATH (repeat). `MODEL=PATH` puts it in an unnamed test set.
     #[arg(long = "run", value_name = "MODEL:TESTSET=PATH", required = true)]
     pub runs: Vec<String>,
-    /// Measures per class, comma-separated: precision, recall, jaccard, dice, fwb.
+    /// Measures per class, comma-separated: precision, recall, jaccard,
+    /// dice, fwb, and the boundary measures boundary-iou, bf, hd95, assd
+    /// (from summary JSONs of `score --metrics …,boundary`; for HD95 and
+    /// ASSD, distances, the smallest value is best).
     #[arg(
         long,
         value_enum,
         value_delimiter = ',',
         default_value = "precision,recall,jaccard"
     )]
-    pub metrics: Vec<MetricArg>,
+    pub metrics: Vec<MeasureArg>,
     /// Measure of the overall column (default: jaccard if shown, else the first).
     #[arg(long, value_enum, value_name = "METRIC")]
-    pub overall: Option<MetricArg>,
+    pub overall: Option<MeasureArg>,
     /// Class names for per-image CSVs in the legacy layout (which carry none).
     #[command(flatten)]
     pub classes: ClassArgs,
@@ -194,9 +197,9 @@ pub fn load_summary(
 
 /// The measures of `--metrics` (each once, in the order given) and the
 /// one `--overall` ranks by.
-fn chosen_metrics(args: &CompareArgs) -> Result<(Vec<Metric>, Metric), CliError> {
-    let mut metrics: Vec<Metric> = Vec::new();
-    for m in args.metrics.iter().map(|&m| Metric::from(m)) {
+fn chosen_metrics(args: &CompareArgs) -> Result<(Vec<Measure>, Measure), CliError> {
+    let mut metrics: Vec<Measure> = Vec::new();
+    for m in args.metrics.iter().map(|&m| Measure::from(m)) {
         if !metrics.contains(&m) {
             metrics.push(m);
         }
@@ -204,11 +207,20 @@ fn chosen_metrics(args: &CompareArgs) -> Result<(Vec<Metric>, Metric), CliError>
     if metrics.is_empty() {
         return Err(usage("--metrics needs at least one measure"));
     }
+    let jaccard = Measure::Region(Metric::Jaccard);
     let overall = match &args.overall {
-        Some(m) => Metric::from(*m),
-        None if metrics.contains(&Metric::Jaccard) => Metric::Jaccard,
+        Some(m) => Measure::from(*m),
+        None if metrics.contains(&jaccard) => jaccard,
         None => metrics[0],
     };
+    if args.paired {
+        if let Some(m) = metrics.iter().chain([&overall]).find(|m| m.is_boundary()) {
+            return Err(usage(format!(
+                "--paired tests the region measures only: the {} column comes from summary JSONs, and a per-image CSV holds no band counts to resample; drop --paired or the boundary measures",
+                m.name()
+            )));
+        }
+    }
     Ok((metrics, overall))
 }
 
@@ -234,7 +246,7 @@ fn check_paired(args: &CompareArgs) -> Result<(), CliError> {
 fn load_runs(
     args: &CompareArgs,
     specs: Vec<(String, String, PathBuf)>,
-    metrics: &[Metric],
+    metrics: &[Measure],
 ) -> Result<(Vec<Run>, Vec<PerImage>), CliError> {
     let mut runs = Vec::new();
     let mut per_image: Vec<PerImage> = Vec::new();
@@ -255,12 +267,17 @@ fn load_runs(
         per_image.push(images);
         for m in metrics {
             let has = match m {
-                Metric::Fwb => summary.metrics.fwb,
-                _ => summary.metrics.jaccard,
+                Measure::Region(Metric::Fwb) => summary.metrics.fwb,
+                Measure::Region(_) => summary.metrics.jaccard,
+                _ => summary.mean.boundary.is_some(),
             };
             if !has && !args.quiet {
+                let hint = match m.is_boundary() {
+                    true => " (the summary JSON of `score --metrics …,boundary` holds them)",
+                    false => "",
+                };
                 eprintln!(
-                    "warning: {} holds no {} values; its cells show -",
+                    "warning: {} holds no {} values{hint}; its cells show n/a",
                     path.display(),
                     m.name()
                 );
@@ -404,12 +421,15 @@ fn mark_significant(
                     v.insert(pc)
                 }
             };
+            let Measure::Region(metric) = column.metric else {
+                return Ok(None);
+            };
             let d = match &column.class {
                 Some(name) => match cb.names().iter().position(|n| n == name) {
-                    Some(id) => pc.class(id, column.metric),
+                    Some(id) => pc.class(id, metric),
                     None => return Ok(None),
                 },
-                None => pc.mean(column.metric),
+                None => pc.mean(metric),
             };
             Ok(Some(test_outcome(d, pc)))
         },

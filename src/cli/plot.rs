@@ -10,7 +10,7 @@ use affmetrics::plot::{self, BoxSeries, Value, YRange};
 use affmetrics::report::read_bin_means;
 use affmetrics::summary::Metric;
 
-use super::common::{CliError, CurveArg, InputArgs, MetricArg, usage};
+use super::common::{CliError, CurveArg, InputArgs, MeasureArg, MetricArg, usage};
 use super::figure::FigureArgs;
 use super::occupancy::{ObjectArgs, WhiskersArg, mask_occupancies};
 use super::plot_series::{class_series, sweep_series};
@@ -164,9 +164,11 @@ pub struct ClassesPlot {
     pub inputs: Vec<String>,
     #[command(flatten)]
     pub figure: FigureArgs,
-    /// The measure.
+    /// The measure: a region measure, or boundary-iou, bf, hd95, assd
+    /// (from summaries of `score --metrics …,boundary`; HD95 and ASSD are
+    /// drawn as distances, not percent).
     #[arg(long, value_enum, default_value = "jaccard")]
-    pub metric: MetricArg,
+    pub metric: MeasureArg,
     /// With a compare JSON: the test set to draw (default: the first).
     #[arg(long, value_name = "NAME")]
     pub test_set: Option<String>,
@@ -174,9 +176,10 @@ pub struct ClassesPlot {
     /// the `<measure>_ci` keys) as error bars.
     #[arg(long)]
     pub intervals: bool,
-    /// Value axis range.
-    #[arg(long, value_enum, default_value_t = RangeArg::Percent)]
-    pub y_range: RangeArg,
+    /// Value axis range (default: percent; auto for HD95 and ASSD, which
+    /// are distances).
+    #[arg(long, value_enum)]
+    pub y_range: Option<RangeArg>,
 }
 
 fn range(r: RangeArg) -> YRange {
@@ -360,10 +363,25 @@ fn classes(a: ClassesPlot) -> Result<(), CliError> {
         .collect::<Result<_, _>>()?;
     let inputs: Vec<&Path> = named.iter().map(|(_, p)| p.as_path()).collect();
     let target = a.figure.target(&inputs)?;
-    let metric = Metric::from(a.metric);
+    let metric = affmetrics::compare::Measure::from(a.metric);
+    let y_range = match (a.y_range, metric.is_fraction()) {
+        (Some(RangeArg::Percent), false) => {
+            return Err(usage(format!(
+                "--y-range percent: {} is a distance, not a percentage (use --y-range auto)",
+                metric.name()
+            )));
+        }
+        (Some(r), _) => r,
+        (None, true) => RangeArg::Percent,
+        (None, false) => RangeArg::Auto,
+    };
     let (labels, series) = class_series(&named, metric, a.test_set.as_deref(), a.intervals)?;
-    let opts = a.figure.options(None, range(a.y_range));
-    let ylabel = format!("{} (%)", metric.short());
+    let opts = a.figure.options(None, range(y_range));
+    let ylabel = match metric.is_fraction() {
+        true => format!("{} (%)", metric.short()),
+        // Pixels, or the units of the run's --spacing.
+        false => metric.short().to_string(),
+    };
     plot::class_bars_to(&labels, &series, &ylabel, &opts, &target).map_err(plot_err)
 }
 

@@ -5,8 +5,8 @@
 
 use std::path::{Path, PathBuf};
 
+use affmetrics::compare::Measure;
 use affmetrics::plot::{Series, Value};
-use affmetrics::summary::Metric;
 
 use super::common::CliError;
 
@@ -14,12 +14,21 @@ fn data_err(path: &Path, msg: impl std::fmt::Display) -> CliError {
     CliError::Data(anyhow::anyhow!("{}: {msg}", path.display()))
 }
 
-fn percent(v: Option<f64>) -> Value {
-    v.map_or(Value::Undefined, |x| Value::Number(100.0 * x))
-}
-
 fn percent_interval(iv: Option<[f64; 2]>) -> Option<[f64; 2]> {
     iv.map(|[a, b]| [100.0 * a, 100.0 * b])
+}
+
+/// How a measure is drawn: fractions in percent, distances as they are.
+fn axis_scale(m: Measure) -> f64 {
+    if m.is_fraction() { 100.0 } else { 1.0 }
+}
+
+fn scaled(v: Option<f64>, m: Measure) -> Value {
+    v.map_or(Value::Undefined, |x| Value::Number(axis_scale(m) * x))
+}
+
+fn scaled_interval(iv: Option<[f64; 2]>, m: Measure) -> Option<[f64; 2]> {
+    iv.map(|[a, b]| [axis_scale(m) * a, axis_scale(m) * b])
 }
 
 /// One run's values by class name, and its average.
@@ -43,7 +52,7 @@ fn file_label(path: &Path) -> String {
 /// `score --bootstrap`).
 pub fn class_series(
     inputs: &[(Option<String>, PathBuf)],
-    metric: Metric,
+    metric: Measure,
     test_set: Option<&str>,
     intervals: bool,
 ) -> Result<(Vec<String>, Vec<Series>), CliError> {
@@ -80,7 +89,7 @@ pub fn class_series(
 /// What the series show: the measure, the compare table's test set, and
 /// whether intervals are drawn.
 struct Wanted<'a> {
-    metric: Metric,
+    metric: Measure,
     test_set: Option<&'a str>,
     intervals: bool,
 }
@@ -114,7 +123,7 @@ fn compare_table_runs(
         .cells_of(group, wanted.metric)
         .map_err(|e| data_err(input, e))?;
     let cell_value = |c: Option<&affmetrics::compare::Cell>| match c {
-        Some(c) if !c.absent => percent(c.value),
+        Some(c) if !c.absent => scaled(c.value, wanted.metric),
         _ => Value::Absent,
     };
     let mut runs = Vec::new();
@@ -149,15 +158,24 @@ fn summary_run(
         classes: fg
             .iter()
             .map(|c| {
-                let iv = percent_interval(c.interval(metric));
-                (c.name.clone(), percent(c.value(metric)), iv)
+                let iv = scaled_interval(metric.interval_of_class(c), metric);
+                (c.name.clone(), scaled(metric.of_class(c), metric), iv)
             })
             .collect(),
         average: (
-            percent(summary.mean.value(metric)),
-            percent_interval(summary.mean.interval(metric)),
+            scaled(metric.of_mean(&summary.mean), metric),
+            scaled_interval(metric.interval_of_mean(&summary.mean), metric),
         ),
     };
+    if metric.is_boundary() && summary.mean.boundary.is_none() {
+        return Err(data_err(
+            input,
+            format!(
+                "no {} values: the summary of a `score --metrics …,boundary` run holds them",
+                metric.name()
+            ),
+        ));
+    }
     if wanted.intervals && run.average.1.is_none() && run.classes.iter().all(|c| c.2.is_none()) {
         return Err(data_err(
             input,

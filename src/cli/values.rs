@@ -53,6 +53,55 @@ pub enum MetricArg {
     Fwb,
 }
 
+/// A measure of a comparison table or a per-class plot: the region
+/// measures of [`MetricArg`] and the boundary measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum MeasureArg {
+    /// Jaccard index (IoU).
+    #[value(alias = "iou", alias = "miou", alias = "j")]
+    Jaccard,
+    /// Precision.
+    #[value(alias = "p")]
+    Precision,
+    /// Recall.
+    #[value(alias = "r")]
+    Recall,
+    /// Dice (F1).
+    #[value(alias = "f1")]
+    Dice,
+    /// Weighted F-beta.
+    #[value(alias = "fbw", alias = "wfm", alias = "fbeta", alias = "wfb")]
+    Fwb,
+    /// Boundary IoU (summaries of `--metrics …,boundary` runs).
+    #[value(name = "boundary-iou", alias = "biou", alias = "boundary_iou")]
+    BoundaryIou,
+    /// Boundary F-score (likewise).
+    #[value(alias = "boundary-f")]
+    Bf,
+    /// HD95, a distance: the smallest is best (likewise).
+    Hd95,
+    /// ASSD, a distance: the smallest is best (likewise).
+    Assd,
+}
+
+impl From<MeasureArg> for affmetrics::compare::Measure {
+    fn from(m: MeasureArg) -> Self {
+        use affmetrics::compare::Measure;
+        use affmetrics::summary::Metric;
+        match m {
+            MeasureArg::Jaccard => Measure::Region(Metric::Jaccard),
+            MeasureArg::Precision => Measure::Region(Metric::Precision),
+            MeasureArg::Recall => Measure::Region(Metric::Recall),
+            MeasureArg::Dice => Measure::Region(Metric::Dice),
+            MeasureArg::Fwb => Measure::Region(Metric::Fwb),
+            MeasureArg::BoundaryIou => Measure::BoundaryIou,
+            MeasureArg::Bf => Measure::Bf,
+            MeasureArg::Hd95 => Measure::Hd95,
+            MeasureArg::Assd => Measure::Assd,
+        }
+    }
+}
+
 /// A measure a sweep tabulates and `plot sweep` draws against scale.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum CurveArg {

@@ -1,16 +1,39 @@
 //! Renderers of comparison tables: text, Markdown, LaTeX (booktabs), CSV, JSON.
 
 use super::CsvDoc;
-use crate::compare::{Cell, CompareTable};
+use crate::compare::{Cell, CompareTable, Measure};
 use crate::text::{latex_escape, percent};
 
-/// A value in percent; `n/a` when the run has it but it is undefined, `-`
-/// when the run has no such class.
-fn cell_text(c: &Cell) -> String {
+/// A value in percent (a distance with two decimals); `n/a` when the run
+/// has it but it is undefined, `-` when the run has no such class.
+fn cell_text(c: &Cell, m: Measure) -> String {
     match c.value {
+        Some(v) if !m.is_fraction() => format!("{v:.2}"),
         Some(_) => percent(c.value),
         None if c.absent => "-".to_string(),
         None => "n/a".to_string(),
+    }
+}
+
+/// The cells of a row with the measure of each column.
+fn cells_with_measures<'a>(
+    t: &'a CompareTable,
+    cells: &'a [Cell],
+) -> impl Iterator<Item = (&'a Cell, Measure)> + 'a {
+    cells
+        .iter()
+        .enumerate()
+        .map(|(i, c)| (c, t.column(i).metric))
+}
+
+/// `" HD95 and ASSD: distances in pixels (or --spacing units), lower is
+/// best."`-like words for the legends, when the table shows a distance.
+fn distance_note(t: &CompareTable) -> &'static str {
+    let shown = t.metrics.iter().chain([&t.overall]);
+    if shown.clone().any(|m| !m.is_fraction()) {
+        "HD95 and ASSD in pixels or --spacing units, the smallest best"
+    } else {
+        ""
     }
 }
 
@@ -43,8 +66,8 @@ pub fn compare_text(t: &CompareTable) -> String {
                 },
                 r.model.clone(),
             ];
-            row.extend(r.cells.iter().map(|c| {
-                let mut s = cell_text(c);
+            row.extend(cells_with_measures(t, &r.cells).map(|(c, m)| {
+                let mut s = cell_text(c, m);
                 s.push(if c.best { '*' } else { ' ' });
                 if c.significant {
                     s.push('†');
@@ -89,8 +112,12 @@ pub fn compare_text(t: &CompareTable) -> String {
         out.push_str(&line(r, false));
         out.push('\n');
     }
+    let distances = match distance_note(t) {
+        "" => String::new(),
+        note => format!(", {note}"),
+    };
     out.push_str(&format!(
-        "values in %; * best of the defined values in its column within a test set; n/a undefined; - no such class in the run; overall = mean {} over the classes{}\n",
+        "values in %{distances}; * best of the defined values in its column within a test set; n/a undefined; - no such class in the run; overall = mean {} over the classes{}\n",
         t.overall.short(),
         significance_note(t)
     ));
@@ -115,16 +142,20 @@ pub fn compare_markdown(t: &CompareTable) -> String {
                 },
                 md_escape(&r.model),
             ];
-            cells.extend(r.cells.iter().map(|c| {
-                let s = cell_text(c);
+            cells.extend(cells_with_measures(t, &r.cells).map(|(c, m)| {
+                let s = cell_text(c, m);
                 let s = if c.best { format!("**{s}**") } else { s };
                 if c.significant { format!("{s}†") } else { s }
             }));
             out.push_str(&format!("| {} |\n", cells.join(" | ")));
         }
     }
+    let distances = match distance_note(t) {
+        "" => String::new(),
+        note => format!(" {note}."),
+    };
     out.push_str(&format!(
-        "\nValues in %. **Bold**: best of the defined values in its column within a test set. n/a: undefined; `-`: no such class in the run. Overall: mean {} over the classes{}.\n",
+        "\nValues in %.{distances} **Bold**: best of the defined values in its column within a test set. n/a: undefined; `-`: no such class in the run. Overall: mean {} over the classes{}.\n",
         t.overall.short(),
         significance_note(t)
     ));
@@ -209,13 +240,34 @@ fn paired_unit(t: &CompareTable) -> String {
     }
 }
 
-fn latex_metric(m: crate::summary::Metric) -> &'static str {
+fn latex_metric(m: Measure) -> &'static str {
+    use crate::summary::Metric;
     match m {
-        crate::summary::Metric::Precision => "$P$",
-        crate::summary::Metric::Recall => "$R$",
-        crate::summary::Metric::Jaccard => "$J$",
-        crate::summary::Metric::Dice => "Dice",
-        crate::summary::Metric::Fwb => "$F^w_\\beta$",
+        Measure::Region(Metric::Precision) => "$P$",
+        Measure::Region(Metric::Recall) => "$R$",
+        Measure::Region(Metric::Jaccard) => "$J$",
+        Measure::Region(Metric::Dice) => "Dice",
+        Measure::Region(Metric::Fwb) => "$F^w_\\beta$",
+        Measure::BoundaryIou => "BIoU",
+        Measure::Bf => "BF",
+        Measure::Hd95 => "HD95",
+        Measure::Assd => "ASSD",
+    }
+}
+
+/// The legend's key to a measure.
+fn latex_key(m: Measure) -> &'static str {
+    use crate::summary::Metric;
+    match m {
+        Measure::Region(Metric::Precision) => "P: per-class precision",
+        Measure::Region(Metric::Recall) => "R: per-class recall",
+        Measure::Region(Metric::Jaccard) => "J: per-class Jaccard index",
+        Measure::Region(Metric::Dice) => "Dice: per-class Dice coefficient",
+        Measure::Region(Metric::Fwb) => "$F^w_\\beta$: weighted F-beta measure",
+        Measure::BoundaryIou => "BIoU: per-class Boundary IoU",
+        Measure::Bf => "BF: per-class boundary F-score",
+        Measure::Hd95 => "HD95: per-class 95th-percentile Hausdorff distance (px, lower is better)",
+        Measure::Assd => "ASSD: per-class average symmetric surface distance (px, lower is better)",
     }
 }
 
@@ -270,8 +322,8 @@ pub fn compare_latex(t: &CompareTable) -> String {
         ));
         for r in &g.rows {
             let mut cells = vec![String::new(), latex_escape(&r.model)];
-            cells.extend(r.cells.iter().map(|c| {
-                let s = cell_text(c);
+            cells.extend(cells_with_measures(t, &r.cells).map(|(c, m)| {
+                let s = cell_text(c, m);
                 let s = if c.best {
                     format!("\\textbf{{{s}}}")
                 } else {
@@ -291,13 +343,7 @@ pub fn compare_latex(t: &CompareTable) -> String {
         .metrics
         .iter()
         .chain(std::iter::once(&t.overall))
-        .map(|m| match m {
-            crate::summary::Metric::Precision => "P: per-class precision",
-            crate::summary::Metric::Recall => "R: per-class recall",
-            crate::summary::Metric::Jaccard => "J: per-class Jaccard index",
-            crate::summary::Metric::Dice => "Dice: per-class Dice coefficient",
-            crate::summary::Metric::Fwb => "$F^w_\\beta$: weighted F-beta measure",
-        })
+        .map(|m| latex_key(*m))
         .fold(Vec::new(), |mut v, s| {
             if !v.iter().any(|x: &String| x == s) {
                 v.push(s.to_string());
@@ -313,7 +359,12 @@ pub fn compare_latex(t: &CompareTable) -> String {
         String::new()
     };
     out.push_str(&format!(
-        "\\multicolumn{{{ncols}}}{{l}}{{\\parbox{{0.95\\columnwidth}}{{\\scriptsize{{Values in \\%. Highlighted in \\textbf{{bold}} the best defined result per column within a testing set{}; n/a: undefined; -: no such class in the run. KEY -- {}; overall: mean over the classes.}}}}}}\n",
+        "\\multicolumn{{{ncols}}}{{l}}{{\\parbox{{0.95\\columnwidth}}{{\\scriptsize{{Values in \\%{}. Highlighted in \\textbf{{bold}} the best defined result per column within a testing set{}; n/a: undefined; -: no such class in the run. KEY -- {}; overall: mean over the classes.}}}}}}\n",
+        if distance_note(t).is_empty() {
+            ""
+        } else {
+            " (HD95, ASSD: pixels, the smallest best)"
+        },
         latex_dagger,
         keys.join(", ")
     ));
