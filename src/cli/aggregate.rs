@@ -69,6 +69,12 @@ fn read_and_merge(args: &AggregateArgs, keep_images: bool) -> Result<Merged, Cli
     let mut seen: HashMap<String, PathBuf> = HashMap::new();
     for file in &args.files {
         let table = read_per_image_csv(file)?;
+        if table.boundary_columns && !args.quiet {
+            eprintln!(
+                "note: {}: the boundary columns (biou, bf, hd95, assd) are not aggregated: a per-image CSV holds each image's Boundary IoU ratio, not the band counts the dataset value sums; merge the runs' saved states (score --save-state) for exact boundary measures",
+                file.display()
+            );
+        }
         for im in &table.images {
             if let Some(first) = seen.insert(im.key.clone(), file.clone()) {
                 return Err(CliError::Data(anyhow::anyhow!(

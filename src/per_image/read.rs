@@ -34,6 +34,10 @@ pub struct PerImageTable {
     pub metrics: MetricSet,
     /// One entry per image, in file order.
     pub images: Vec<ImageScores>,
+    /// Whether the file has the boundary columns (`biou`, `bf`, `hd95`,
+    /// `assd`). They are not read: an image's Boundary IoU ratio does not
+    /// give the band counts the dataset value sums (saved states hold them).
+    pub boundary_columns: bool,
 }
 
 impl PerImageTable {
@@ -416,7 +420,7 @@ fn read_long<R: std::io::Read>(
             chunk.iter().map(|r| r.fwb).collect(),
         )?);
     }
-    finish_table(
+    let table = finish_table(
         path,
         Layout::Long,
         Some(names),
@@ -424,7 +428,11 @@ fn read_long<R: std::io::Read>(
         images,
         any_counts,
         any_fwb,
-    )
+    )?;
+    Ok(PerImageTable {
+        boundary_columns: headers.iter().any(|h| h == "biou"),
+        ..table
+    })
 }
 
 /// One row of the long layout.
@@ -528,6 +536,7 @@ fn finish_table(
         classes,
         metrics,
         images,
+        boundary_columns: false,
     })
 }
 

@@ -174,6 +174,7 @@ fn a_hand_built_table_with_a_bad_value_is_an_error_naming_the_image() {
             fwb: Some(vec![Some(f64::NAN), None]),
             boundary: None,
         }],
+        boundary_columns: false,
     };
     let e = table.accumulate().unwrap_err();
     assert!(e.to_string().contains("image \"a/b\""), "{e}");

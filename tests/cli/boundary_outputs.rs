@@ -429,3 +429,50 @@ fn plot_classes_draws_boundary_measures_from_summaries_and_tables() {
         .stderr(predicates::str::contains("assd is a distance"));
     assert!(!d.path().join("x.svg").exists() && !d.path().join("y.svg").exists());
 }
+
+#[test]
+fn aggregate_says_it_cannot_rebuild_the_boundary_measures() {
+    let d = tempfile::tempdir().unwrap();
+    let (with, without) = (d.path().join("with.csv"), d.path().join("without.csv"));
+    score(&[
+        "--metrics",
+        "all,boundary",
+        "--per-image",
+        with.to_str().unwrap(),
+    ]);
+    score(&["--per-image", without.to_str().unwrap()]);
+    let aggregate = |file: &std::path::Path, quiet: bool| {
+        let mut cmd = affmetrics();
+        cmd.args(["aggregate", "--format", "json"]).arg(file);
+        if quiet {
+            cmd.arg("-q");
+        }
+        let out = cmd.output().unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        (out.stdout, String::from_utf8(out.stderr).unwrap())
+    };
+    let (doc, err) = aggregate(&with, false);
+    assert!(
+        err.contains("the boundary columns (biou, bf, hd95, assd) are not aggregated"),
+        "{err}"
+    );
+    assert!(err.contains("--save-state"), "{err}");
+    // The region measures are those of the file without the columns.
+    let (plain, plain_err) = aggregate(&without, false);
+    assert!(!plain_err.contains("boundary"), "{plain_err}");
+    let strip = |bytes: &[u8]| {
+        let mut v: Value = serde_json::from_slice(bytes).unwrap();
+        v.as_object_mut().unwrap().remove("inputs");
+        v.as_object_mut().unwrap().remove("input_sha256");
+        v
+    };
+    let (a, b) = (strip(&doc), strip(&plain));
+    assert_eq!(a["classes"], b["classes"]);
+    assert_eq!(a["mean"], b["mean"]);
+    assert!(a["mean"].get("boundary_iou").is_none());
+    assert!(aggregate(&with, true).1.is_empty(), "-q silences the note");
+}
