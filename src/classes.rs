@@ -391,6 +391,60 @@ impl ClassSet {
         self.mean_classes = Some(ids);
         Ok(self)
     }
+
+    /// Chooses the classes that enter the means from items that name them:
+    /// `id:N`, `name:TEXT`, or a bare id or name (surrounding blanks
+    /// trimmed), as `--mean-classes` and the Python `mean_classes=` take
+    /// them; then as [`with_mean_classes`](ClassSet::with_mean_classes).
+    ///
+    /// ```
+    /// let c = affmetrics::ClassSet::named(vec!["bg".into(), "cup".into(), "1".into()]).unwrap();
+    /// let c2 = c.clone().with_mean_class_items(&["cup", "name:1"]).unwrap();
+    /// assert_eq!(c2.foreground().collect::<Vec<_>>(), vec![1, 2]);
+    /// // "1" is class id 1 and also the name of class 2.
+    /// assert!(c.with_mean_class_items(&["1"]).is_err());
+    /// ```
+    pub fn with_mean_class_items<S: AsRef<str>>(self, items: &[S]) -> Result<Self> {
+        let ids = items
+            .iter()
+            .map(|item| self.mean_class_id(item.as_ref().trim()))
+            .collect::<Result<Vec<u16>>>()?;
+        self.with_mean_classes(&ids)
+    }
+
+    /// The class id an item of a mean-class list names: `id:N`,
+    /// `name:TEXT`, or a bare id or name. A bare item that is both an id and
+    /// the name of another class (`1` when class 2 is named "1") is
+    /// ambiguous and refused.
+    fn mean_class_id(&self, item: &str) -> Result<u16> {
+        let by_id = |s: &str| {
+            s.parse::<u16>()
+                .ok()
+                .filter(|&i| usize::from(i) < self.len())
+        };
+        let by_name = |s: &str| {
+            self.names
+                .iter()
+                .position(|n| n == s)
+                .and_then(|i| u16::try_from(i).ok())
+        };
+        let (id, name) = match (item.strip_prefix("id:"), item.strip_prefix("name:")) {
+            (Some(s), _) => (by_id(s.trim()), None),
+            (_, Some(s)) => (None, by_name(s.trim())),
+            _ => (by_id(item), by_name(item)),
+        };
+        match (id, name) {
+            (Some(i), Some(n)) if i != n => Err(Error::Config(format!(
+                "{item:?} is both class id {i} (named {:?}) and the name of class {n}: write id:{i} or name:{item}",
+                self.name(usize::from(i))
+            ))),
+            (Some(i), _) | (None, Some(i)) => Ok(i),
+            (None, None) => Err(Error::Config(format!(
+                "{item:?} is neither a class id (0..={}) nor a class name",
+                self.len() - 1
+            ))),
+        }
+    }
 }
 
 #[cfg(test)]

@@ -160,6 +160,31 @@ def _names(class_names: Any) -> Optional[List[str]]:
     return list(class_names)
 
 
+def _path(name: str, value: Any) -> Optional[str]:
+    """A path argument as text (``None`` stays ``None``)."""
+    if value is None:
+        return None
+    if isinstance(value, (str, _os.PathLike)):
+        return _os.fspath(value)
+    raise TypeError(f"{name} takes a path, not {type(value).__name__}")
+
+
+def _mean_classes(items: Any) -> Optional[List[Union[int, str]]]:
+    """The items of ``mean_classes=``: class ids (ints) or names / ``"id:N"`` /
+    ``"name:TEXT"`` text, resolved by the compiled module as ``--mean-classes``."""
+    if items is None:
+        return None
+    if isinstance(items, str):
+        raise TypeError("mean_classes takes a list of class ids or names, not one string")
+    out: List[Union[int, str]] = []
+    for item in items:
+        if isinstance(item, str):
+            out.append(item)
+        else:
+            out.append(_label(f"mean_classes item {item!r}", item))
+    return out
+
+
 def _spec(name: str, value: Any) -> Optional[str]:
     if value is None or isinstance(value, str):
         return value
@@ -225,13 +250,17 @@ class Evaluator:
     """Accumulates per-pair measures over a test set, exactly as
     ``affmetrics score`` does over two folders.
 
-    Classes: ``num_classes=N``, ``class_names=[...]`` or
+    Classes: ``num_classes=N``, ``class_names=[...]``,
+    ``class_names_file=PATH`` (one name per line, or a JSON list) or
     ``preset="umd"|"choc"|"cityscapes"|"ade20k"``;
     ``background`` (when not given: the preset's, else 0, left out of the means as by ``affmetrics
     score``; ``None``: every class counts in the means, as torchmetrics and
     mmseg average; ``compute()["mean_classes"]`` lists the classes a mean covers),
     ``ignore_index`` (annotation pixels that count nowhere, e.g. 255; when
-    not given, the preset's). Label conventions, applied to every pair as
+    not given, the preset's), ``mean_classes=[...]`` (the classes the means
+    are over, in place of all but the background: ids, names, ``"id:N"`` or
+    ``"name:TEXT"``; a bare text that is an id and another class's name is
+    refused). Label conventions, applied to every pair as
     it is added, as :func:`score` applies them to files: ``label_map=``,
     ``label_map_on=``, ``label_map_strict=``, ``reduce_zero_label=`` (the
     ``"ade20k"`` preset implies it); a side they rewrite may hold any id in
@@ -246,9 +275,11 @@ class Evaluator:
         num_classes: Optional[int] = None,
         *,
         class_names: Optional[Sequence[str]] = None,
+        class_names_file: Union[str, "_os.PathLike[str]", None] = None,
         preset: Optional[str] = None,
         background: Union[int, None, _Unset] = _UNSET,
         ignore_index: Optional[int] = None,
+        mean_classes: Optional[Sequence[Union[int, str]]] = None,
         label_map: Union[Dict[int, int], str, "_os.PathLike[str]", None] = None,
         label_map_on: str = "gt",
         label_map_strict: bool = False,
@@ -265,8 +296,10 @@ class Evaluator:
         self._inner = _affmetrics._Evaluator(
             num_classes=_int("num_classes", num_classes, 0, 1 << 62),
             class_names=_names(class_names),
+            class_names_file=_path("class_names_file", class_names_file),
             preset=preset,
             ignore_index=_label("ignore_index", ignore_index),
+            mean_classes=_mean_classes(mean_classes),
             jaccard=jaccard,
             **_background(background),
             **_label_map(label_map, label_map_on, label_map_strict, reduce_zero_label),

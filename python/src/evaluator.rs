@@ -26,15 +26,17 @@ pub struct PyEvaluator {
 impl PyEvaluator {
     /// See `affmetrics.Evaluator`.
     #[new]
-    #[pyo3(signature = (num_classes=None, class_names=None, preset=None, background=None, background_default=true, ignore_index=None, label_map=None, label_map_file=None, label_map_on="gt", label_map_strict=false, reduce_zero_label=false, jaccard=true, fwb=true, beta=1.0, fwb_legacy_beta=false, keep_per_image=true))]
+    #[pyo3(signature = (num_classes=None, class_names=None, class_names_file=None, preset=None, background=None, background_default=true, ignore_index=None, mean_classes=None, label_map=None, label_map_file=None, label_map_on="gt", label_map_strict=false, reduce_zero_label=false, jaccard=true, fwb=true, beta=1.0, fwb_legacy_beta=false, keep_per_image=true))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         num_classes: Option<usize>,
         class_names: Option<Vec<String>>,
+        class_names_file: Option<std::path::PathBuf>,
         preset: Option<&str>,
         background: Option<u16>,
         background_default: bool,
         ignore_index: Option<u16>,
+        mean_classes: Option<Vec<options::MeanClass>>,
         label_map: Option<Vec<(u16, u16)>>,
         label_map_file: Option<std::path::PathBuf>,
         label_map_on: &str,
@@ -47,8 +49,11 @@ impl PyEvaluator {
         keep_per_image: bool,
     ) -> PyResult<Self> {
         let background = options::Background::from_args(background, background_default);
+        let others = num_classes.is_some() || preset.is_some();
+        let class_names = options::class_names(class_names, class_names_file, others)?;
         let (classes, parsed) =
             options::class_set(num_classes, class_names, preset, background, ignore_index)?;
+        let classes = options::mean_classes(classes, mean_classes)?;
         let map = options::map_source(label_map, label_map_file)?;
         let (labels, labels_config) = options::label_mapping(
             &classes,

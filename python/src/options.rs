@@ -85,6 +85,57 @@ pub fn class_set(
     Ok((set, parsed))
 }
 
+/// The class names of `class_names=` (a list) or `class_names_file=` (a
+/// path in the command line's `--class-names-file` formats: one name per
+/// line, or a JSON list of strings for `.json`), at most one of them (and
+/// not with `num_classes=` or `preset=`: `others`); the file read and
+/// checked by the library, its errors naming the file.
+pub fn class_names(
+    names: Option<Vec<String>>,
+    file: Option<PathBuf>,
+    others: bool,
+) -> PyResult<Option<Vec<String>>> {
+    match (names, file) {
+        (Some(_), Some(_)) => Err(PyValueError::new_err(
+            "give class_names or class_names_file, not both",
+        )),
+        (None, Some(_)) if others => Err(PyValueError::new_err(
+            "give one of num_classes, class_names, class_names_file, preset (not several)",
+        )),
+        (names, None) => Ok(names),
+        (None, Some(path)) => ClassSet::read_names(&path).map(Some).map_err(py_err),
+    }
+}
+
+/// An item of `mean_classes=`: a class id (an `int`), or text as an item
+/// of `--mean-classes` (`"id:N"`, `"name:TEXT"`, or a bare id or name).
+#[derive(Debug, Clone, FromPyObject)]
+pub enum MeanClass {
+    /// A class id.
+    Id(u16),
+    /// An item as the command line takes it.
+    Text(String),
+}
+
+/// `classes` with the means over the classes `mean_classes=` names
+/// (`None`: every class but the background), resolved by the library as
+/// `--mean-classes` is; an ambiguous bare item is refused.
+pub fn mean_classes(classes: ClassSet, items: Option<Vec<MeanClass>>) -> PyResult<ClassSet> {
+    let Some(items) = items else {
+        return Ok(classes);
+    };
+    let items: Vec<String> = items
+        .into_iter()
+        .map(|item| match item {
+            MeanClass::Id(id) => format!("id:{id}"),
+            MeanClass::Text(text) => text,
+        })
+        .collect();
+    classes
+        .with_mean_class_items(&items)
+        .map_err(|e| PyValueError::new_err(format!("mean_classes: {e}")))
+}
+
 /// A label map as Python gives it: `{from: to}` pairs, or a file in the
 /// command line's formats (CSV rows, or JSON).
 #[derive(Debug, Clone)]
