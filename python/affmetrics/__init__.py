@@ -345,10 +345,17 @@ class Evaluator:
         seed: int = 0,
         level: float = 0.95,
         group_by: Optional[str] = None,
+        average: str = "dataset",
     ) -> Dict[str, Any]:
         """The summary: the schema of ``affmetrics score --json`` (fractions in
-        [0, 1], ``None`` where undefined), plus ``mean_classes``: the ids of
-        the classes the means are over (all but ``background``). ``bootstrap=B`` adds percentile
+        [0, 1], ``None`` where undefined; ``frequency_weighted_jaccard`` and
+        ``micro_jaccard`` included), plus ``mean_classes``: the ids of
+        the classes the means are over (all but ``background``).
+        ``average="images"`` or ``"both"`` adds ``mean_over_images`` (the
+        mean of the per-image J, P, R, Dice over the images where each is
+        defined) to every class and to the mean, as ``score --average
+        images|both --json`` does; ``"dataset"`` (default) leaves it out.
+        ``bootstrap=B`` adds percentile
         intervals (``jaccard_ci``: ``[lo, hi]``, ...) from ``B`` resamples of
         the images, as ``score --bootstrap B --seed S`` does; with
         ``group_by="dir:N"`` or ``"regex:PATTERN"`` (``--group-by``) the
@@ -361,8 +368,26 @@ class Evaluator:
             # Checked without bootstrap= too: a wrong level is never ignored.
             raise ValueError(f"level={level} must lie strictly between 0 and 1 (e.g. 0.95)")
         group_by = _spec("group_by", group_by)
+        if not isinstance(average, str):
+            raise TypeError(f"average must be 'dataset', 'images' or 'both', not {type(average).__name__}")
         with self._lock:
-            return self._inner.compute(bootstrap=bootstrap, seed=seed, level=level, group_by=group_by)
+            return self._inner.compute(
+                bootstrap=bootstrap, seed=seed, level=level, group_by=group_by, average=average
+            )
+
+    def confusion_matrix(self, normalize: Optional[str] = None) -> Any:
+        """The set's confusion matrix, exactly as ``score --confusion`` writes
+        it: row ``g`` the pixels annotated ``g``, column ``p`` those predicted
+        ``p``, and, when an ignore id is set, a last column of the pixels
+        predicted as the ignore id (pixels annotated with it count nowhere).
+        An ``int64`` ndarray of counts; ``normalize="gt"`` divides each row by
+        its sum (the diagonal is the recall), ``"pred"`` each column (the
+        precision), as ``--confusion-normalize``: ``float64``, NaN where the
+        row or column holds no pixel (the CLI's empty cell)."""
+        if normalize is not None and not isinstance(normalize, str):
+            raise TypeError(f"normalize must be None, 'gt' or 'pred', not {type(normalize).__name__}")
+        with self._lock:
+            return self._inner.confusion_matrix(normalize=normalize)
 
     get_results = compute
 

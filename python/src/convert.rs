@@ -59,6 +59,35 @@ pub fn session_err(e: affmetrics::session::SessionError) -> PyErr {
     PyValueError::new_err(e.to_string())
 }
 
+/// A string as Python's `repr` shows it: `'gt'`; with a single quote and
+/// no double quote, `"it's"`; backslashes and control characters escaped.
+/// For messages that quote what the caller passed (never Rust's `"…"`).
+pub fn py_repr(s: &str) -> String {
+    let quote = if s.contains('\'') && !s.contains('"') {
+        '"'
+    } else {
+        '\''
+    };
+    let mut out = String::with_capacity(s.len() + 2);
+    out.push(quote);
+    for ch in s.chars() {
+        match ch {
+            '\\' => out.push_str("\\\\"),
+            '\n' => out.push_str("\\n"),
+            '\r' => out.push_str("\\r"),
+            '\t' => out.push_str("\\t"),
+            c if c == quote => {
+                out.push('\\');
+                out.push(c);
+            }
+            c if c.is_control() => out.push_str(&format!("\\x{:02x}", u32::from(c))),
+            c => out.push(c),
+        }
+    }
+    out.push(quote);
+    out
+}
+
 /// Runs `f` with the GIL released; a panic inside it (a bug) becomes a
 /// `RuntimeError` instead of unwinding into Python.
 pub fn guarded<T, F>(py: Python<'_>, f: F) -> PyResult<T>

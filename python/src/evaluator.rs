@@ -5,9 +5,11 @@
 
 use std::sync::{Arc, Mutex};
 
+use affmetrics::metrics::Normalize;
 use affmetrics::session::MaskRole;
 use affmetrics::{BootstrapOptions, FbetaParams, Session, SessionOptions};
-use ndarray::{ArrayViewD, Dimension};
+use ndarray::{Array2, ArrayViewD, Dimension};
+use numpy::IntoPyArray;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
@@ -143,9 +145,10 @@ impl PyEvaluator {
     }
 
     /// The summary document (`score --json`'s schema) as JSON-like Python
-    /// objects; with `bootstrap=B`, percentile intervals over the images
-    /// (with `group_by`, over whole groups of them: `--group-by`).
-    #[pyo3(signature = (bootstrap=None, seed=0, level=0.95, group_by=None))]
+    /// objects; with `average="images"|"both"`, the means over images too
+    /// (`--average`); with `bootstrap=B`, percentile intervals over the
+    /// images (with `group_by`, over whole groups of them: `--group-by`).
+    #[pyo3(signature = (bootstrap=None, seed=0, level=0.95, group_by=None, average="dataset"))]
     fn compute<'py>(
         &self,
         py: Python<'py>,
@@ -153,22 +156,58 @@ impl PyEvaluator {
         seed: u64,
         level: f64,
         group_by: Option<&str>,
+        average: &str,
     ) -> PyResult<Bound<'py, PyAny>> {
         let resampling = options::resampling(group_by, bootstrap)?;
-        let doc = match bootstrap {
-            None => self.session.compute(),
-            Some(resamples) => {
-                let opts = BootstrapOptions {
-                    resamples,
-                    level,
-                    seed,
-                };
-                let session = &self.session;
-                guarded(py, || session.compute_with_bootstrap(&opts, &resampling))?
-                    .map_err(session_err)?
-            }
-        };
+        let average = options::average(average)?;
+        let opts = bootstrap.map(|resamples| BootstrapOptions {
+            resamples,
+            level,
+            seed,
+        });
+        let session = &self.session;
+        let doc = guarded(py, || {
+            session.compute_averaged(average, opts.as_ref().map(|o| (o, &resampling)))
+        })?
+        .map_err(session_err)?;
         to_py(py, &doc)
+    }
+
+    /// The set's confusion matrix as `score --confusion` writes it: rows the
+    /// annotated classes, columns the predicted classes and, when an ignore
+    /// id is set, a last column of the pixels predicted as it. `int64`
+    /// counts, or with `normalize="gt"|"pred"` `float64` shares of each row
+    /// or column (NaN where that row or column holds no pixel: the CLI's
+    /// empty cell).
+    #[pyo3(signature = (normalize=None))]
+    fn confusion_matrix<'py>(
+        &self,
+        py: Python<'py>,
+        normalize: Option<&str>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let how = options::normalize(normalize)?;
+        let m = self.session.confusion_matrix().map_err(session_err)?;
+        let classes = self.session.classes();
+        let (rows, width) = (
+            classes.len(),
+            classes.len() + usize::from(classes.ignore().is_some()),
+        );
+        if how == Normalize::None {
+            let mut out = Array2::<i64>::zeros((rows, width));
+            for (g, mut row) in out.rows_mut().into_iter().enumerate() {
+                for (cell, &v) in row.iter_mut().zip(&m.row(g)[..width]) {
+                    *cell = i64::try_from(v).map_err(|_| {
+                        PyValueError::new_err(format!(
+                            "a confusion matrix cell of {v} pixels does not fit int64"
+                        ))
+                    })?;
+                }
+            }
+            return Ok(out.into_pyarray(py).into_any());
+        }
+        let shares = m.normalized(how);
+        let out = Array2::from_shape_fn((rows, width), |(g, p)| shares[g][p].unwrap_or(f64::NAN));
+        Ok(out.into_pyarray(py).into_any())
     }
 
     /// The per-image values as the tidy CSV of `score --per-image`

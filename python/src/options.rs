@@ -4,13 +4,15 @@
 use std::path::PathBuf;
 
 use affmetrics::labels::{LabelConfig, LabelMap, LabelOptions, LabelOptionsError, MapSide};
+use affmetrics::metrics::Normalize;
+use affmetrics::session::Average;
 use affmetrics::{
     ClassSet, FbetaParams, LabelMapping, MetricSet, Preset, stats::GroupBy, stats::Resampling,
 };
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-use crate::convert::py_err;
+use crate::convert::{py_err, py_repr};
 
 /// The background id as the caller gave it: [`Background::Default`] when
 /// not given (the preset's, else 0, as `score` without `--background`),
@@ -48,7 +50,8 @@ pub fn class_set(
         None => None,
         Some(p) => Some(Preset::parse(p).ok_or_else(|| {
             PyValueError::new_err(format!(
-                "unknown preset {p:?}: the presets are umd, choc, cityscapes, ade20k"
+                "unknown preset {}: the presets are umd, choc, cityscapes, ade20k",
+                py_repr(p)
             ))
         })?),
     };
@@ -182,7 +185,8 @@ pub fn label_mapping(
         "both" => MapSide::Both,
         other => {
             return Err(PyValueError::new_err(format!(
-                "label_map_on must be 'gt', 'pred' or 'both', not {other:?}"
+                "label_map_on must be 'gt', 'pred' or 'both', not {}",
+                py_repr(other)
             )));
         }
     };
@@ -216,6 +220,34 @@ pub fn label_mapping(
             "reduce_zero_label=True sends annotation 0 to the ignore id: give one with ignore_index= (mmseg uses 255)",
         ),
     })
+}
+
+/// The averages of `average=`: `"dataset"`, `"images"` or `"both"`, as
+/// `--average` (the JSON holds the dataset values either way; `images` and
+/// `both` add `mean_over_images`).
+pub fn average(average: &str) -> PyResult<Average> {
+    match average {
+        "dataset" => Ok(Average::Dataset),
+        "images" | "both" => Ok(Average::Images),
+        other => Err(PyValueError::new_err(format!(
+            "average must be 'dataset', 'images' or 'both', not {}",
+            py_repr(other)
+        ))),
+    }
+}
+
+/// The scaling of `normalize=`: `None` (counts), `"gt"` (rows sum to 1)
+/// or `"pred"` (columns sum to 1), as `--confusion-normalize`.
+pub fn normalize(normalize: Option<&str>) -> PyResult<Normalize> {
+    match normalize {
+        None | Some("none") => Ok(Normalize::None),
+        Some("gt") => Ok(Normalize::Gt),
+        Some("pred") => Ok(Normalize::Pred),
+        Some(other) => Err(PyValueError::new_err(format!(
+            "normalize must be None, 'gt' or 'pred', not {}",
+            py_repr(other)
+        ))),
+    }
 }
 
 /// The measures from `jaccard` and `fwb` flags.

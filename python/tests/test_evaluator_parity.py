@@ -1,7 +1,9 @@
 """The Evaluator's CLI options beyond the label conventions give what
 `affmetrics score` gives on the same masks: `mean_classes=` and
 `class_names_file=` (resolved by the library as `--mean-classes` and
-`--class-names-file`)."""
+`--class-names-file`), `compute(average=)` (the JSON's `mean_over_images`
+and frequency-weighted IoU) and `confusion_matrix(normalize=)` (what
+`--confusion` writes)."""
 
 from __future__ import annotations
 
@@ -9,6 +11,7 @@ import json
 import pickle
 import subprocess
 
+import numpy as np
 import pytest
 
 import affmetrics
@@ -158,3 +161,171 @@ def test_class_names_file_errors_name_the_file(tmp_path):
     # A directory is no class name file.
     with pytest.raises(ValueError, match=rf"{tmp_path.name}: is a directory"):
         affmetrics.Evaluator(class_names_file=tmp_path)
+
+
+# -- compute(average=...) ---------------------------------------------------
+
+SUMMARY_NUMBERS = ("images", "pixel_accuracy", "frequency_weighted_jaccard", "micro_jaccard", "metrics",
+                   "classes", "mean")
+
+
+def summary_numbers(doc):
+    return {k: doc.get(k) for k in SUMMARY_NUMBERS}
+
+
+@pytest.mark.parametrize(
+    "pred, gt, kwargs, args",
+    [
+        (UMD_MINI / "pred", UMD_MINI / "gt", {"preset": "umd"}, ["--preset", "umd"]),
+        (CITY / "pred", CITY / "gt", {"preset": "cityscapes"}, ["--preset", "cityscapes"]),
+        (ADE / "pred", ADE / "gt", {"preset": "ade20k"}, ["--preset", "ade20k"]),
+    ],
+    ids=["umd", "cityscapes", "ade20k"],
+)
+@pytest.mark.parametrize("average", ["dataset", "images", "both"])
+def test_average_equals_the_cli_json(cli_json, pred, gt, kwargs, args, average):
+    theirs = cli_json(pred, gt, *args, "--average", average)
+    ev = evaluated(pred, gt, **kwargs)
+    ours = ev.compute(average=average)
+    assert summary_numbers(ours) == summary_numbers(theirs)
+    over = average != "dataset"
+    assert ("mean_over_images" in ours["mean"]) is over
+    assert all(("mean_over_images" in c) is over for c in ours["classes"])
+    assert theirs["frequency_weighted_jaccard"] is not None
+    if average == "dataset":
+        assert ours == ev.compute()
+    # Merged halves and a pickle give the same means over images.
+    pairs = mask_pairs(pred, gt)
+    a, b = affmetrics.Evaluator(**kwargs), affmetrics.Evaluator(**kwargs)
+    for i, (key, p, g) in enumerate(pairs):
+        (a if i % 2 else b).update(p, g, key=key)
+    merged = pickle.loads(pickle.dumps(a.merge(b)))
+    assert summary_numbers(merged.compute(average=average)) == summary_numbers(ours)
+
+
+def test_average_with_the_bootstrap_equals_the_cli(cli_json):
+    theirs = cli_json(UMD_MINI / "pred", UMD_MINI / "gt", "--preset", "umd", "--average", "both",
+                      "--bootstrap", "200", "--seed", "3")
+    ours = evaluated(UMD_MINI / "pred", UMD_MINI / "gt", preset="umd").compute(
+        average="both", bootstrap=200, seed=3)
+    assert summary_numbers(ours) == summary_numbers(theirs)
+    assert ours["bootstrap"] == theirs["bootstrap"]
+
+
+def test_average_refusals():
+    ev = affmetrics.Evaluator(num_classes=3)
+    with pytest.raises(ValueError, match=r"average must be 'dataset', 'images' or 'both', not 'image'"):
+        ev.compute(average="image")
+    with pytest.raises(TypeError, match="average must be"):
+        ev.compute(average=None)
+    fwb_only = affmetrics.Evaluator(num_classes=3, metrics="fwb")
+    with pytest.raises(ValueError, match=r"the means over images needs the confusion counts: include 'jaccard' in metrics="):
+        fwb_only.compute(average="images")
+    assert "mean_over_images" not in fwb_only.compute()["mean"]
+
+
+def restored(name):
+    """An Evaluator from a state an earlier version pickled (fixtures/session)."""
+    data = (FIXTURES / "session" / name).read_bytes()
+    ev = affmetrics.Evaluator.__new__(affmetrics.Evaluator)
+    ev.__setstate__({"state": data, "max_pixels": affmetrics.MAX_PIXELS})
+    return ev
+
+
+def test_a_state_of_an_earlier_version_answers_what_it_counted_and_says_what_it_did_not():
+    ev = restored("mixed.state")
+    expected = json.loads((FIXTURES / "session" / "mixed.json").read_text())
+    assert summary_numbers(ev.compute()) == summary_numbers(expected)
+    for call in (lambda: ev.compute(average="both"), lambda: ev.confusion_matrix()):
+        with pytest.raises(ValueError, match="was not counted: this evaluator was restored from"):
+            call()
+    # Merged with a new evaluator, it still cannot tell them.
+    fresh = affmetrics.Evaluator(num_classes=4, ignore_index=255)
+    fresh.update(np.zeros((2, 2), np.uint16), np.zeros((2, 2), np.uint16), key="new")
+    with pytest.raises(ValueError, match="was not counted"):
+        fresh.merge(ev).confusion_matrix()
+
+
+# -- confusion_matrix(normalize=...) ----------------------------------------
+
+
+def cli_confusion(cli, tmp_path, pred, gt, args, normalize):
+    out = tmp_path / f"m-{normalize}.json"
+    cmd = [cli, "score", str(pred), str(gt), "-q", *args, "--confusion", str(out),
+           "--confusion-normalize", normalize]
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    return json.loads(out.read_text())
+
+
+@pytest.mark.parametrize(
+    "pred, gt, kwargs, args",
+    [
+        (UMD_MINI / "pred", UMD_MINI / "gt", {"preset": "umd"}, ["--preset", "umd"]),
+        (UMD_MINI / "pred", UMD_MINI / "gt", {"preset": "umd", "ignore_index": 255},
+         ["--preset", "umd", "--ignore-index", "255"]),
+        (CITY / "pred", CITY / "gt", {"preset": "cityscapes"}, ["--preset", "cityscapes"]),
+        (CITY / "pred", CITY / "gt_labelids", {"preset": "cityscapes", "label_map": CITY / "labelid_to_trainid.csv"},
+         ["--preset", "cityscapes", "--label-map", str(CITY / "labelid_to_trainid.csv")]),
+        (ADE / "pred", ADE / "gt", {"preset": "ade20k"}, ["--preset", "ade20k"]),
+    ],
+    ids=["umd", "umd-ignore", "cityscapes", "city-label-ids", "ade20k"],
+)
+def test_confusion_matrix_equals_the_cli(cli, tmp_path, pred, gt, kwargs, args):
+    ev = evaluated(pred, gt, **kwargs)
+    classes = len(ev.class_names)
+    ignore = ev.compute()["config"]["ignore_index"]
+    for normalize in ("none", "gt", "pred"):
+        theirs = cli_confusion(cli, tmp_path, pred, gt, args, normalize)
+        ours = ev.confusion_matrix(normalize=None if normalize == "none" else normalize)
+        width = classes + (ignore is not None)
+        assert ours.shape == (classes, width) == (len(theirs["rows"]), len(theirs["columns"]))
+        assert (theirs["columns"][-1] == f"ignore:{ignore}") is (ignore is not None)
+        if normalize == "none":
+            assert ours.dtype == np.int64
+            assert ours.tolist() == theirs["matrix"]
+        else:
+            assert ours.dtype == np.float64
+            expected = np.array([[np.nan if v is None else v for v in row] for row in theirs["matrix"]])
+            # Bit for bit, NaN where the CLI leaves the cell empty.
+            assert np.array_equal(ours, expected, equal_nan=True)
+    # The counts agree with the per-class counts of compute().
+    m = ev.confusion_matrix()
+    doc = ev.compute()
+    for c, row in enumerate(doc["classes"]):
+        assert row["tp"] == m[c, c]
+        assert row["fn"] == m[c].sum() - m[c, c]
+        assert row["fp"] == m[:, c].sum() - m[c, c]
+
+
+def test_confusion_matrix_by_hand_with_an_ignore_column():
+    ev = affmetrics.Evaluator(num_classes=3, ignore_index=255)
+    gt = np.array([[0, 1, 1], [2, 2, 255]], np.uint16)
+    pred = np.array([[0, 1, 255], [2, 0, 1]], np.uint16)
+    ev.update(pred, gt)
+    ev.update(pred, gt)
+    m = ev.confusion_matrix()
+    assert m.tolist() == [[2, 0, 0, 0], [0, 2, 0, 2], [2, 0, 2, 0]]
+    g = ev.confusion_matrix(normalize="gt")
+    assert g.tolist() == [[1.0, 0.0, 0.0, 0.0], [0.0, 0.5, 0.0, 0.5], [0.5, 0.0, 0.5, 0.0]]
+    p = ev.confusion_matrix(normalize="pred")
+    # The ignore column holds 2 pixels (class 1); nothing predicted class 2 besides its own.
+    assert p[:, 0].tolist() == [0.5, 0.0, 0.5] and p[:, 3].tolist() == [0.0, 1.0, 0.0]
+    # A fresh evaluator: every row and column empty, NaN shares, zero counts.
+    empty = affmetrics.Evaluator(num_classes=2)
+    assert empty.confusion_matrix().tolist() == [[0, 0], [0, 0]]
+    assert np.isnan(empty.confusion_matrix(normalize="gt")).all()
+    # Reset forgets it; a pickle keeps it.
+    again = pickle.loads(pickle.dumps(ev))
+    assert again.confusion_matrix().tolist() == m.tolist()
+    ev.reset()
+    assert ev.confusion_matrix().sum() == 0
+
+
+def test_confusion_matrix_refusals():
+    ev = affmetrics.Evaluator(num_classes=2)
+    with pytest.raises(ValueError, match=r"normalize must be None, 'gt' or 'pred', not 'all'"):
+        ev.confusion_matrix(normalize="all")
+    with pytest.raises(TypeError, match="normalize must be"):
+        ev.confusion_matrix(normalize=True)
+    with pytest.raises(ValueError, match=r"the confusion matrix needs the confusion counts: include 'jaccard' in metrics="):
+        affmetrics.Evaluator(num_classes=2, metrics="fwb").confusion_matrix()

@@ -193,6 +193,8 @@ def test_a_batch_whose_second_pair_would_overflow_the_counts_counts_nothing():
     big = 2**64 - 3
     doc["state"]["accumulator"]["confusion"]["counts"] = [
         {"tp": big, "fp": 0, "fn": 0, "tn": 0}, {"tp": 0, "fp": 0, "fn": 0, "tn": big}]
+    # The confusion matrix the counts imply (the state is checked against it).
+    doc["state"]["accumulator"]["matrix"]["cells"] = [big, 0, 0, 0, 0, 0]
     state["state"] = json.dumps(doc).encode()
     ev.__setstate__(state)
     before = ev.__getstate__()

@@ -196,6 +196,15 @@ pub enum SessionError {
         "per-image values were not kept (keep_per_image off, or merged with a session that did not keep them)"
     )]
     PerImageNotKept,
+    /// A measure of the Jaccard family was asked for but not computed.
+    #[error("{0} needs the confusion counts: include 'jaccard' in metrics=")]
+    NeedsJaccard(&'static str),
+    /// A measure the session did not count from its first pair (it was
+    /// read from the state of an earlier version, or merged with one).
+    #[error(
+        "{0} was not counted: this evaluator was restored from (or merged with) the state of an earlier version"
+    )]
+    NotCounted(&'static str),
     /// The bootstrap was asked for but the per-image values were not kept.
     #[error("the bootstrap needs the per-image values: keep_per_image=True")]
     BootstrapNeedsPerImage,

@@ -48,7 +48,9 @@ use serde_json::{Value, json};
 use crate::classes::ClassSet;
 use crate::evaluate::measure_pair;
 use crate::labels::{LabelConfig, LabelMapping};
-use crate::metrics::{ClassCounts, FbetaParams, FbetaResult, FbetaScratch, MeasureError};
+use crate::metrics::{
+    ClassCounts, ConfusionMatrix, FbetaParams, FbetaResult, FbetaScratch, MeasureError,
+};
 use crate::per_image::{ImageScores, LongCsvWriter};
 use crate::report::{RunInfo, summary_json};
 use crate::run::MeasureConfig;
@@ -134,6 +136,21 @@ struct Measured {
     size: (usize, usize),
     counts: Option<Vec<ClassCounts>>,
     fwb: Option<Vec<Option<FbetaResult>>>,
+    /// The pair's full confusion matrix (with the Jaccard family).
+    matrix: Option<ConfusionMatrix>,
+}
+
+/// Which averages [`Session::compute_averaged`] reports, as `score
+/// --average` chooses them for the JSON document.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub enum Average {
+    /// The dataset averages only (`ΣTP/(ΣTP+ΣFP+ΣFN)`): `score`'s default.
+    #[default]
+    Dataset,
+    /// Also the means of the per-image values (`mean_over_images` on each
+    /// class and on the mean), as `--average images` and `--average both`
+    /// write them into the JSON.
+    Images,
 }
 
 /// The in-memory keyed evaluator (see the [module docs](self)).
@@ -177,8 +194,14 @@ impl Session {
     }
 
     fn empty(o: SessionOptions) -> Self {
+        let mut acc = Accumulator::new(o.classes.len(), o.metrics);
+        if o.metrics.jaccard {
+            // What `--confusion` and `--average images` need: a session
+            // counts both always, as `score --save-state` does.
+            acc = acc.with_matrix().with_image_means();
+        }
         Self {
-            acc: Accumulator::new(o.classes.len(), o.metrics),
+            acc,
             classes: o.classes,
             metrics: o.metrics,
             fbeta: o.fbeta,
@@ -304,6 +327,17 @@ impl Session {
                 key: key.clone(),
                 reason,
             })?;
+        // Every cell of the summed matrix is at most a summed TP or FN of
+        // its row's class, which did not overflow: this cannot fail after
+        // the counts were added.
+        if let Some(m) = &measured.matrix {
+            self.acc
+                .add_matrix(m)
+                .map_err(|reason| SessionError::Overflow {
+                    key: key.clone(),
+                    reason,
+                })?;
+        }
         self.next_auto = next_auto;
         self.keep(key, automatic, measured);
         Ok(())
@@ -337,11 +371,15 @@ impl Session {
             .collect::<Result<Vec<_>, _>>()?;
         let mut acc = self.acc.clone();
         for ((key, _), m) in new_keys.iter().zip(&measured) {
+            let overflow = |reason| SessionError::Overflow {
+                key: key.clone(),
+                reason,
+            };
             acc.add_image(m.counts.as_deref(), fbeta_values(&m.fwb).as_deref())
-                .map_err(|reason| SessionError::Overflow {
-                    key: key.clone(),
-                    reason,
-                })?;
+                .map_err(overflow)?;
+            if let Some(matrix) = &m.matrix {
+                acc.add_matrix(matrix).map_err(overflow)?;
+            }
         }
         self.acc = acc;
         self.next_auto = next_auto;
@@ -384,7 +422,7 @@ impl Session {
             self.metrics,
             &self.fbeta,
             scratch,
-            false,
+            self.metrics.jaccard,
         )
         .map_err(|e| {
             let problem = match e {
@@ -406,6 +444,7 @@ impl Session {
             size: (gt.ncols(), gt.nrows()),
             counts: m.counts,
             fwb: m.fwb,
+            matrix: m.matrix,
         })
     }
 
@@ -461,9 +500,9 @@ impl Session {
         }
     }
 
-    /// The dataset-level values.
+    /// The dataset-level values (without the means over images).
     pub fn summary(&self) -> Summary {
-        self.acc.finish(&self.classes)
+        self.acc.finish(&self.classes).without_image_means()
     }
 
     /// The summary document: the schema of `score --json` (its `config`
@@ -471,6 +510,58 @@ impl Session {
     /// of the classes the means are over.
     pub fn compute(&self) -> Value {
         self.document(&self.summary(), None)
+    }
+
+    /// The values of [`summary`](Self::summary), with the means over images
+    /// (`mean_over_images`, summed by the library's accumulator as `score
+    /// --average images` sums them) when `average` asks for them. These
+    /// need the Jaccard family, and a session that counted them from its
+    /// first pair (not one read from the state of an earlier version).
+    pub fn summary_averaged(&self, average: Average) -> Result<Summary, SessionError> {
+        match average {
+            Average::Dataset => Ok(self.summary()),
+            Average::Images => match self.acc.image_means() {
+                Some(_) => Ok(self.acc.finish(&self.classes)),
+                None if !self.metrics.jaccard => {
+                    Err(SessionError::NeedsJaccard("the means over images"))
+                }
+                None => Err(SessionError::NotCounted("the means over images")),
+            },
+        }
+    }
+
+    /// The summary document of [`compute`](Self::compute) with the
+    /// averages `average` chooses, and with percentile bootstrap intervals
+    /// when `bootstrap` is given (as
+    /// [`compute_with_bootstrap`](Self::compute_with_bootstrap)): `score
+    /// --json --average A --bootstrap B --group-by G`.
+    pub fn compute_averaged(
+        &self,
+        average: Average,
+        bootstrap: Option<(&BootstrapOptions, &Resampling)>,
+    ) -> Result<Value, SessionError> {
+        let summary = self.summary_averaged(average)?;
+        match bootstrap {
+            None => Ok(self.document(&summary, None)),
+            Some((options, resampling)) => {
+                let b = self.bootstrap(options, resampling)?;
+                Ok(self.document(&summary, Some(&b)))
+            }
+        }
+    }
+
+    /// The set's full confusion matrix (rows the annotated classes, columns
+    /// the predicted ones and then the ignore id), what `score --confusion`
+    /// writes. It needs the Jaccard family, and a session that counted it
+    /// from its first pair.
+    pub fn confusion_matrix(&self) -> Result<&ConfusionMatrix, SessionError> {
+        match self.acc.matrix() {
+            Some(m) => Ok(m),
+            None if !self.metrics.jaccard => {
+                Err(SessionError::NeedsJaccard("the confusion matrix"))
+            }
+            None => Err(SessionError::NotCounted("the confusion matrix")),
+        }
     }
 
     /// [`compute`](Self::compute) with percentile bootstrap intervals
@@ -483,14 +574,22 @@ impl Session {
         options: &BootstrapOptions,
         resampling: &Resampling,
     ) -> Result<Value, SessionError> {
+        let b = self.bootstrap(options, resampling)?;
+        Ok(self.document(&self.summary(), Some(&b)))
+    }
+
+    fn bootstrap(
+        &self,
+        options: &BootstrapOptions,
+        resampling: &Resampling,
+    ) -> Result<BootstrapSummary, SessionError> {
         let records = self
             .records
             .as_deref()
             .ok_or(SessionError::BootstrapNeedsPerImage)?;
         let images: Vec<ImageScores> = records.iter().map(SessionRecord::scores).collect();
-        let b = bootstrap_by(&images, &self.classes, self.metrics, options, resampling)
-            .map_err(SessionError::Library)?;
-        Ok(self.document(&self.summary(), Some(&b)))
+        bootstrap_by(&images, &self.classes, self.metrics, options, resampling)
+            .map_err(SessionError::Library)
     }
 
     fn document(&self, summary: &Summary, boot: Option<&BootstrapSummary>) -> Value {

@@ -94,9 +94,9 @@ impl Session {
             .map_err(|e| bad(e.to_string()))?;
         saved.fbeta.check().map_err(|e| bad(e.to_string()))?;
         let acc = &state.accumulator;
-        if acc.matrix().is_some() || acc.image_means().is_some() || acc.boundary().is_some() {
+        if acc.boundary().is_some() {
             return Err(bad(
-                "its counts hold measures a session does not compute (confusion matrix, means over images, boundary)",
+                "its counts hold measures a session does not compute (boundary)",
             ));
         }
         if state.shards.is_some() {
@@ -177,6 +177,9 @@ fn check_records(
     let total = &state.accumulator;
     let (metrics, n) = (total.metrics(), state.classes.len());
     let mut acc = Accumulator::new(n, metrics);
+    if total.image_means().is_some() {
+        acc = acc.with_image_means();
+    }
     let mut keys = HashSet::new();
     let mut all_keys = HashSet::new();
     for r in records {
@@ -218,7 +221,21 @@ fn check_records(
     let same_fwb = (0..n).all(|c| {
         a.images(c) == s.images(c) && a.mean(c).map(f64::to_bits) == s.mean(c).map(f64::to_bits)
     });
-    if acc.images() != total.images() || acc.confusion() != total.confusion() || !same_fwb {
+    let same_image_means = match (acc.image_means(), total.image_means()) {
+        (Some(a), Some(s)) => (0..n).all(|c| {
+            let bits = |v: Option<f64>| v.map(f64::to_bits);
+            bits(a.jaccard(c)) == bits(s.jaccard(c))
+                && bits(a.precision(c)) == bits(s.precision(c))
+                && bits(a.recall(c)) == bits(s.recall(c))
+                && bits(a.dice(c)) == bits(s.dice(c))
+        }),
+        _ => true,
+    };
+    if acc.images() != total.images()
+        || acc.confusion() != total.confusion()
+        || !same_fwb
+        || !same_image_means
+    {
         return Err(bad(
             "the per-image records do not add up to the counts (a tampered state)",
         ));

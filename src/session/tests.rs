@@ -8,6 +8,7 @@ use serde_json::Value;
 
 use super::*;
 use crate::stats::GroupBy;
+use crate::summary::PerMetric;
 
 fn session(classes: usize, ignore: Option<u16>) -> Session {
     let classes = ClassSet::numbered(classes)
@@ -361,10 +362,14 @@ fn tampered_states_are_refused_naming_what_is_wrong() {
     let matrix = |p: &Array2<u16>, g: &Array2<u16>| {
         crate::metrics::confusion_matrix(p.view(), g.view(), 3, None).unwrap()
     };
-    let both = matrix(&p, &g).checked_merge(&matrix(&g, &p)).unwrap();
-    d["state"]["accumulator"]["matrix"] = serde_json::to_value(both).unwrap();
+    // A confusion matrix of one of the two pairs: not the counts' matrix.
+    d["state"]["accumulator"]["matrix"] = serde_json::to_value(matrix(&p, &g)).unwrap();
     let e = Session::from_state_bytes(&serde_json::to_vec(&d).unwrap()).unwrap_err();
-    assert!(e.to_string().contains("a session does not compute"), "{e}");
+    assert!(
+        e.to_string()
+            .contains("its confusion matrix does not add up to its per-class counts"),
+        "{e}"
+    );
     let e = Session::from_state_bytes(b"{}").unwrap_err().to_string();
     assert!(
         e.starts_with("not an affmetrics evaluator state: missing field"),
@@ -509,6 +514,8 @@ fn a_batch_whose_second_pair_would_overflow_the_counts_counts_nothing() {
     let counts = &mut doc["state"]["accumulator"]["confusion"]["counts"];
     counts[0] = serde_json::json!({"tp": big, "fp": 0, "fn": 0, "tn": 0});
     counts[1] = serde_json::json!({"tp": 0, "fp": 0, "fn": 0, "tn": big});
+    // The confusion matrix the counts imply (the state is checked against it).
+    doc["state"]["accumulator"]["matrix"]["cells"] = serde_json::json!([big, 0, 0, 0, 0, 0]);
     let mut s = Session::from_state_bytes(&serde_json::to_vec(&doc).unwrap()).unwrap();
     let before = s.to_state_bytes().unwrap();
     let two = Array2::<u16>::zeros((1, 2));
@@ -519,4 +526,83 @@ fn a_batch_whose_second_pair_would_overflow_the_counts_counts_nothing() {
     // One pair still fits, exactly.
     s.update(None, two.view(), two.view()).unwrap();
     assert_eq!(s.len(), 2);
+}
+
+#[test]
+fn the_matrix_and_the_means_over_images_are_those_of_the_library_and_merge_and_save() {
+    let (gts, preds): (Vec<_>, Vec<_>) = (0..6)
+        .map(|i| (mask(i, 5, 7, 4), mask(i + 100, 5, 7, 4)))
+        .unzip();
+    let mut whole = session(4, Some(255));
+    let (mut a, mut b) = (session(4, Some(255)), session(4, Some(255)));
+    let mut matrix = crate::metrics::ConfusionMatrix::new(4);
+    let mut acc = Accumulator::new(4, MetricSet::default()).with_image_means();
+    for (i, (p, g)) in preds.iter().zip(&gts).enumerate() {
+        whole.update(None, p.view(), g.view()).unwrap();
+        let half = if i % 2 == 0 { &mut a } else { &mut b };
+        half.update(Some(&format!("k{i}")), p.view(), g.view())
+            .unwrap();
+        let m = crate::metrics::confusion_matrix(p.view(), g.view(), 4, Some(255)).unwrap();
+        acc.add_image(m.class_counts().as_deref(), None).unwrap();
+        matrix.add(&m).unwrap();
+    }
+    assert_eq!(whole.confusion_matrix().unwrap(), &matrix);
+    let over = whole.summary_averaged(Average::Images).unwrap();
+    let expected = acc.finish(whole.classes());
+    // J, P, R and Dice (the session's F-beta is a mean over images anyway).
+    let jprd = |m: &Option<PerMetric<Option<f64>>>| {
+        m.as_ref()
+            .map(|m| [m.jaccard, m.precision, m.recall, m.dice])
+    };
+    assert_eq!(
+        jprd(&over.mean.mean_over_images),
+        jprd(&expected.mean.mean_over_images)
+    );
+    for (ours, theirs) in over.classes.iter().zip(&expected.classes) {
+        assert_eq!(jprd(&ours.mean_over_images), jprd(&theirs.mean_over_images));
+    }
+    assert!(over.mean.mean_over_images.is_some());
+    assert_eq!(whole.summary().mean.mean_over_images, None);
+    a.merge(&b).unwrap();
+    assert_eq!(a.confusion_matrix().unwrap(), &matrix);
+    let doc = |s: &Session| s.compute_averaged(Average::Images, None).unwrap();
+    assert_eq!(doc(&a)["mean"], doc(&whole)["mean"]);
+    let back = Session::from_state_bytes(&a.to_state_bytes().unwrap()).unwrap();
+    assert_eq!(back.confusion_matrix().unwrap(), &matrix);
+    assert_eq!(doc(&back), doc(&a));
+    // Means over images that the records do not add up to are refused.
+    let mut state: Value = serde_json::from_slice(&a.to_state_bytes().unwrap()).unwrap();
+    let means = &mut state["state"]["accumulator"]["image_means"]["jaccard"]["fwb_images"];
+    let n = means[0].as_u64().unwrap();
+    means[0] = serde_json::json!(n - 1);
+    let e = Session::from_state_bytes(&serde_json::to_vec(&state).unwrap()).unwrap_err();
+    assert!(
+        e.to_string().contains("not an affmetrics evaluator state"),
+        "{e}"
+    );
+}
+
+#[test]
+fn the_matrix_and_the_means_over_images_need_the_jaccard_family_and_a_session_that_counted_them() {
+    let fwb_only = Session::new(SessionOptions {
+        metrics: MetricSet {
+            jaccard: false,
+            fwb: true,
+        },
+        ..SessionOptions::new(ClassSet::numbered(3).unwrap())
+    })
+    .unwrap();
+    assert_eq!(
+        fwb_only.confusion_matrix().unwrap_err().to_string(),
+        "the confusion matrix needs the confusion counts: include 'jaccard' in metrics="
+    );
+    let old = Session::from_state_bytes(&fixture("mixed.state")).unwrap();
+    assert!(
+        old.summary_averaged(Average::Images)
+            .unwrap_err()
+            .to_string()
+            .starts_with("the means over images was not counted")
+    );
+    assert!(old.confusion_matrix().is_err());
+    assert!(old.compute_averaged(Average::Dataset, None).is_ok());
 }
