@@ -76,7 +76,7 @@ def _array(x: Any, what: str = "mask", max_pixels: Optional[int] = MAX_PIXELS) -
             raise ValueError(
                 f"{what}: a batch of {x.size} pixels is above {_MAX_BATCH_PIXELS}: update in smaller batches"
             )
-    if x.dtype.kind in "iu" and not x.dtype.isnative:
+    if x.dtype.kind in "iuf" and not x.dtype.isnative:
         x = x.astype(x.dtype.newbyteorder("="))
     return x
 
@@ -317,11 +317,23 @@ class Evaluator:
         key: Union[str, Sequence[str], None] = None,
         *,
         keys: Optional[Sequence[str]] = None,
+        argmax: bool = False,
     ) -> None:
         """Adds one ``(H, W)`` pair, or a ``(N, H, W)`` batch (measured in
         parallel; give ``keys=[...]``, or a list as ``key``). Any integer
         dtype; ``uint16`` C-contiguous arrays are read without a copy. An
-        invalid pair raises ``ValueError`` and nothing of the call is added."""
+        invalid pair raises ``ValueError`` and nothing of the call is added.
+
+        ``argmax=True``: ``pred`` is float scores (logits or probabilities,
+        ``float32`` or ``float64``) of shape ``(C, H, W)`` for one pair or
+        ``(N, C, H, W)`` for a batch, one channel per class; the labels are
+        their argmax over ``C`` exactly as ``numpy.argmax(pred, axis=-3)``
+        gives it (ties to the lowest index; a NaN counts as the maximum, the
+        first NaN of a pixel wins), computed in parallel without the GIL and
+        without a copy of the scores. Float predictions without it are
+        refused, never rounded."""
+        if not isinstance(argmax, (bool, _np.bool_)):
+            raise TypeError(f"argmax must be True or False, not {type(argmax).__name__}")
         if key is not None and not isinstance(key, str):
             if isinstance(key, (list, tuple)) or getattr(key, "ndim", 0) > 0:
                 keys, key = key, None
@@ -333,8 +345,14 @@ class Evaluator:
             keys = [_key(k) for k in keys]
         pred = _array(pred, "prediction", self._max_pixels)
         gt = _array(gt, "annotation", self._max_pixels)
+        if argmax and isinstance(pred, _np.ndarray) and pred.ndim == 4:
+            labels = pred.shape[0] * pred.shape[2] * pred.shape[3]
+            if labels > _MAX_BATCH_PIXELS:
+                raise ValueError(
+                    f"prediction: a batch of {labels} pixels is above {_MAX_BATCH_PIXELS}: update in smaller batches"
+                )
         with self._lock:
-            self._inner.update(pred, gt, key=key, keys=keys)
+            self._inner.update(pred, gt, key=key, keys=keys, argmax=bool(argmax))
 
     step = update
 

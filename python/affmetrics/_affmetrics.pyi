@@ -63,6 +63,7 @@ class _Evaluator:
         gt: npt.ArrayLike,
         key: Optional[str] = None,
         keys: Optional[Sequence[str]] = None,
+        argmax: bool = False,
     ) -> bool: ...
     def compute(
         self,

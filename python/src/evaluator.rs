@@ -16,6 +16,7 @@ use pyo3::types::PyBytes;
 
 use crate::arrays::{Labels, Role, labels};
 use crate::convert::{guarded, session_err, to_py};
+use crate::logits::{Channels, argmax_labels, refuse_scores};
 use crate::options;
 
 /// The accumulating evaluator (wrapped by `affmetrics.Evaluator`).
@@ -82,9 +83,11 @@ impl PyEvaluator {
     }
 
     /// Measures one (H, W) pair or a (N, H, W) batch (in parallel) and adds
-    /// it. Nothing is added when any pair of the call is invalid. Returns
-    /// whether the prediction was read in place (no copy) — for tests.
-    #[pyo3(signature = (pred, gt, key=None, keys=None))]
+    /// it; with `argmax=True` the prediction is float scores, (C, H, W) or
+    /// (N, C, H, W), and its labels their argmax over C. Nothing is added
+    /// when any pair of the call is invalid. Returns whether the prediction
+    /// was read in place (no copy) — for tests.
+    #[pyo3(signature = (pred, gt, key=None, keys=None, argmax=false))]
     fn update<'py>(
         &mut self,
         py: Python<'py>,
@@ -92,6 +95,7 @@ impl PyEvaluator {
         gt: &Bound<'py, PyAny>,
         key: Option<String>,
         keys: Option<Vec<String>>,
+        argmax: bool,
     ) -> PyResult<bool> {
         let at = self.session.pair_at(key.as_deref());
         let context = at.to_string();
@@ -114,8 +118,17 @@ impl PyEvaluator {
             },
         };
         let gt_l: Labels<'py> = labels(py, gt, &[2, 3], &role("annotation", MaskRole::Annotation))?;
-        let pred_l: Labels<'py> =
-            labels(py, pred, &[2, 3], &role("prediction", MaskRole::Prediction))?;
+        let pred_role = role("prediction", MaskRole::Prediction);
+        let pred_l: Labels<'py> = if argmax {
+            // The argmax's ids are class ids unless a label map rewrites them.
+            let channels =
+                Channels((!session_ref.remaps(MaskRole::Prediction)).then(|| classes.len()));
+            let pool = batch_pool()?;
+            Labels::Owned(argmax_labels(py, pred, &pred_role, channels, &pool)?)
+        } else {
+            refuse_scores(pred, &pred_role)?;
+            labels(py, pred, &[2, 3], &pred_role)?
+        };
         let (pv, gv) = (pred_l.view(), gt_l.view());
         Session::check_shapes(&at, pv.shape(), gv.shape()).map_err(session_err)?;
         let borrowed = pred_l.is_borrowed();

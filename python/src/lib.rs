@@ -8,6 +8,7 @@ mod arrays;
 mod convert;
 mod evaluator;
 mod functions;
+mod logits;
 mod options;
 mod sod;
 
