@@ -70,7 +70,7 @@ def _array(x: Any, what: str = "mask", max_pixels: Optional[int] = MAX_PIXELS) -
         if h * w > max_pixels:
             raise ValueError(
                 f"{what}: {w}x{h} = {h * w} pixels is above the limit of {max_pixels} "
-                "(max_pixels=; the CLI's --max-pixels)"
+                "(raise it with max_pixels=)"
             )
         if x.ndim == 3 and x.size > _MAX_BATCH_PIXELS:
             raise ValueError(

@@ -11,6 +11,8 @@ use numpy::{PyArrayDyn, PyReadonlyArrayDyn, PyUntypedArray};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
+use crate::convert::py_shape;
+
 /// A label array: borrowed from NumPy, or converted to `u16`.
 pub enum Labels<'py> {
     /// A C-contiguous `uint16` array, read in place.
@@ -80,7 +82,7 @@ pub fn offending_u16(mask: ArrayViewD<'_, u16>, classes: usize, ignore: Option<u
 pub struct Role<'a> {
     /// `prediction` or `annotation`.
     pub which: &'a str,
-    /// Which pair: `key 'a'`, `batch index 3 (key 'a')`.
+    /// Which pair: `key 'a'`, `batch item 3 (key 'a')`.
     pub context: &'a str,
     /// Number of classes (for out-of-range messages).
     pub classes: usize,
@@ -324,8 +326,8 @@ fn check_ndim(arr: &Bound<'_, PyUntypedArray>, ndims: &[usize], role: &Role<'_>)
     Err(value_error(
         role,
         format!(
-            "has shape {:?} ({}-D); expected {want} of class ids{hint}",
-            arr.shape(),
+            "has shape {} ({}-D); expected {want} of class ids{hint}",
+            py_shape(arr.shape()),
             arr.ndim()
         ),
     ))

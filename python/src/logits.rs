@@ -14,6 +14,7 @@ use pyo3::prelude::*;
 use rayon::prelude::*;
 
 use crate::arrays::{Role, as_ndarray};
+use crate::convert::py_shape;
 
 /// What the argmax's ids must fit: the number of channels the scores must
 /// have (`None`: any number up to 65536, when a label map rewrites the
@@ -77,7 +78,8 @@ pub fn argmax_labels(
         return Err(value_error(
             role,
             format!(
-                "has shape {shape:?} ({}-D); argmax=True takes scores of shape (C, H, W) or (N, C, H, W)",
+                "has shape {} ({}-D); argmax=True takes scores of shape (C, H, W) or (N, C, H, W)",
+                py_shape(&shape),
                 shape.len()
             ),
         ));
@@ -95,8 +97,9 @@ pub fn argmax_labels(
         return Err(value_error(
             role,
             format!(
-                "has {c} channels on its class axis (axis {} of shape {shape:?}); argmax=True needs {want}",
-                shape.len() - 3
+                "has {c} channels on its class axis (axis {} of shape {}); argmax=True needs {want}",
+                shape.len() - 3,
+                py_shape(&shape)
             ),
         ));
     }

@@ -272,8 +272,6 @@ pub fn resampling(group_by: Option<&str>, bootstrap: Option<usize>) -> PyResult<
         Some(spec) => spec
             .parse::<GroupBy>()
             .map(Resampling::Groups)
-            .map_err(|e| {
-                PyValueError::new_err(e.to_string().replacen("--group-by", "group_by", 1))
-            }),
+            .map_err(py_err),
     }
 }

@@ -13,7 +13,7 @@ use pyo3::types::PyBytes;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
-use crate::convert::guarded;
+use crate::convert::{guarded, py_repr, py_shape};
 
 const PICKLE_FORMAT: &str = "affmetrics-python-sod-evaluator";
 const PICKLE_VERSION: u32 = 1;
@@ -207,9 +207,9 @@ impl PySodEvaluator {
         let g = annotation(gt, self.opts.gt_threshold)?;
         if p.shape() != g.shape() {
             return Err(PyValueError::new_err(format!(
-                "shape mismatch: the prediction has shape {:?} but the annotation {:?}",
-                p.shape(),
-                g.shape()
+                "shape mismatch: the prediction has shape {} but the annotation {}",
+                py_shape(p.shape()),
+                py_shape(g.shape())
             )));
         }
         let mut opts = self.opts;
@@ -234,9 +234,7 @@ impl PySodEvaluator {
                 })?;
                 let mut out = Vec::with_capacity(n);
                 for (i, r) in results.into_iter().enumerate() {
-                    out.push(
-                        r.map_err(|e| PyValueError::new_err(format!("batch index {i}: {e}")))?,
-                    );
+                    out.push(r.map_err(|e| PyValueError::new_err(format!("batch item {i}: {e}")))?);
                 }
                 out
             }
@@ -305,7 +303,11 @@ impl PySodEvaluator {
         };
         let p: Pickled = serde_json::from_slice(data).map_err(|e| bad(e.to_string()))?;
         if p.format != PICKLE_FORMAT || p.version != PICKLE_VERSION {
-            return Err(bad(format!("format {:?} version {}", p.format, p.version)));
+            return Err(bad(format!(
+                "format {} version {}",
+                py_repr(&p.format),
+                p.version
+            )));
         }
         if !p.accumulator.is_well_formed() {
             return Err(bad("the sums are malformed".into()));

@@ -34,7 +34,7 @@ def test_bool_and_object_arrays_refused():
 
 
 def test_shape_mismatch_names_both_shapes():
-    with pytest.raises(ValueError, match=r"key 'a': shape mismatch: the prediction has shape \[2, 2\] but the annotation \[2, 3\]"):
+    with pytest.raises(ValueError, match=r"key 'a': shape mismatch: the prediction has shape \(2, 2\) but the annotation \(2, 3\)"):
         ev3().update(GT[:, :2], GT, key="a")
 
 
@@ -75,10 +75,10 @@ def test_batch_error_names_index_and_key_and_adds_nothing():
     preds = np.stack([GT, GT, GT])
     preds[2, 0, 0] = 5
     ev = ev3()
-    with pytest.raises(ValueError, match=r"batch index 2 \(key 'c'\): the prediction holds .*id 5 \(1 px\)"):
+    with pytest.raises(ValueError, match=r"batch item 2 \(key 'c'\): the prediction holds .*id 5 \(1 px\)"):
         ev.update(preds, np.stack([GT] * 3), keys=["a", "b", "c"])
     assert ev.num_images == 0
-    with pytest.raises(ValueError, match=r"batch index 2: "):
+    with pytest.raises(ValueError, match=r"batch item 2: "):
         ev.update(preds, np.stack([GT] * 3))
     assert ev.num_images == 0 and ev.per_image() == []
 

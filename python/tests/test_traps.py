@@ -100,9 +100,9 @@ def test_update_refuses_masks_without_pixels(shape):
 
 
 def test_confusion_and_weighted_fbeta_refuse_masks_without_pixels():
-    with pytest.raises(ValueError, match="confusion: the annotation has shape \\[0, 3\\]: an empty mask"):
+    with pytest.raises(ValueError, match="confusion: the annotation has shape \\(0, 3\\): an empty mask"):
         affmetrics.confusion(zeros((0, 3)), zeros((0, 3)), 3)
-    with pytest.raises(ValueError, match="weighted_fbeta: the annotation has shape \\[3, 0\\]: an empty mask"):
+    with pytest.raises(ValueError, match="weighted_fbeta: the annotation has shape \\(3, 0\\): an empty mask"):
         affmetrics.weighted_fbeta(zeros((3, 0), bool), zeros((3, 0), bool))
 
 

@@ -3,7 +3,7 @@
 
 use std::fmt;
 
-use super::keys::{PairAt, Quoted};
+use super::keys::{PairAt, Quoted, python_shape};
 use crate::metrics::MeasureError;
 
 /// Which mask of a pair a message is about.
@@ -87,7 +87,7 @@ impl fmt::Display for OutOfRangeLabels {
 pub enum PairProblem {
     /// A mask without pixels (`(0, W)`, `(H, 0)`): it would count as an
     /// image with nothing in it.
-    #[error("the {role} has shape {shape:?}: an empty mask has no pixels to score")]
+    #[error("the {role} has shape {}: an empty mask has no pixels to score", python_shape(.shape))]
     Empty {
         /// The empty mask.
         role: MaskRole,
@@ -95,7 +95,11 @@ pub enum PairProblem {
         shape: Vec<usize>,
     },
     /// The prediction and the annotation differ in shape.
-    #[error("shape mismatch: the prediction has shape {pred:?} but the annotation {gt:?}")]
+    #[error(
+        "shape mismatch: the prediction has shape {} but the annotation {}",
+        python_shape(.pred),
+        python_shape(.gt)
+    )]
     ShapeMismatch {
         /// The prediction's shape.
         pred: Vec<usize>,
@@ -143,7 +147,7 @@ impl PairProblem {
     /// use affmetrics::session::{MaskRole, PairProblem};
     /// assert!(PairProblem::empty_mask(MaskRole::Mask, &[2, 3]).is_none());
     /// let p = PairProblem::empty_mask(MaskRole::Annotation, &[0, 3]).unwrap();
-    /// assert_eq!(p.to_string(), "the annotation has shape [0, 3]: an empty mask has no pixels to score");
+    /// assert_eq!(p.to_string(), "the annotation has shape (0, 3): an empty mask has no pixels to score");
     /// ```
     pub fn empty_mask(role: MaskRole, shape: &[usize]) -> Option<Self> {
         let n = shape.len();

@@ -24,17 +24,59 @@ pub(crate) fn auto_number(key: &str) -> Option<u64> {
     (format!("{n:06}") == key).then_some(n)
 }
 
-/// A key as Python shows a string: `'a'`; with a quote, a backslash or a
-/// control character, Rust's escaped form `"a'b"`.
+/// Text as Python's `repr` shows a string: `'a'`; `"a'b"` when it holds a
+/// single quote and no double quote; backslashes, the quote and control
+/// characters escaped (`'a\nb'`).
 pub(crate) struct Quoted<'a>(pub &'a str);
 
 impl fmt::Display for Quoted<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let key = self.0;
-        if key.contains('\'') || key.contains('\\') || key.chars().any(char::is_control) {
-            write!(f, "{key:?}")
+        let text = self.0;
+        let quote = if text.contains('\'') && !text.contains('"') {
+            '"'
         } else {
-            write!(f, "'{key}'")
+            '\''
+        };
+        write!(f, "{quote}")?;
+        for ch in text.chars() {
+            match ch {
+                '\\' => f.write_str("\\\\")?,
+                '\n' => f.write_str("\\n")?,
+                '\r' => f.write_str("\\r")?,
+                '\t' => f.write_str("\\t")?,
+                c if c == quote => write!(f, "\\{c}")?,
+                c if c.is_control() => write!(f, "\\x{:02x}", u32::from(c))?,
+                c => write!(f, "{c}")?,
+            }
+        }
+        write!(f, "{quote}")
+    }
+}
+
+/// Text as Python's `repr` shows a string (see the messages of the
+/// session): `'gt'`, `"it's"`.
+///
+/// ```
+/// assert_eq!(affmetrics::session::python_repr("a b"), "'a b'");
+/// assert_eq!(affmetrics::session::python_repr("a'b"), "\"a'b\"");
+/// assert_eq!(affmetrics::session::python_repr("a\nb"), "'a\\nb'");
+/// ```
+pub fn python_repr(text: &str) -> String {
+    Quoted(text).to_string()
+}
+
+/// A shape as Python shows a tuple: `(2, 3)`, `(5,)`.
+///
+/// ```
+/// assert_eq!(affmetrics::session::python_shape(&[2, 3]), "(2, 3)");
+/// assert_eq!(affmetrics::session::python_shape(&[5]), "(5,)");
+/// ```
+pub fn python_shape(shape: &[usize]) -> String {
+    match shape {
+        [one] => format!("({one},)"),
+        _ => {
+            let sides: Vec<String> = shape.iter().map(usize::to_string).collect();
+            format!("({})", sides.join(", "))
         }
     }
 }
@@ -46,8 +88,8 @@ impl fmt::Display for Quoted<'_> {
 /// assert_eq!(PairAt::Key("a".into()).to_string(), "key 'a'");
 /// assert_eq!(PairAt::Counted(3).to_string(), "pair 3");
 /// let at = PairAt::Batch { index: 2, key: Some("c".into()) };
-/// assert_eq!(at.to_string(), "batch index 2 (key 'c')");
-/// assert_eq!(PairAt::Batch { index: 2, key: None }.to_string(), "batch index 2");
+/// assert_eq!(at.to_string(), "batch item 2 (key 'c')");
+/// assert_eq!(PairAt::Batch { index: 2, key: None }.to_string(), "batch item 2");
 /// ```
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum PairAt {
@@ -70,11 +112,11 @@ impl fmt::Display for PairAt {
         match self {
             PairAt::Key(k) => write!(f, "key {}", Quoted(k)),
             PairAt::Counted(n) => write!(f, "pair {n}"),
-            PairAt::Batch { index, key: None } => write!(f, "batch index {index}"),
+            PairAt::Batch { index, key: None } => write!(f, "batch item {index}"),
             PairAt::Batch {
                 index,
                 key: Some(k),
-            } => write!(f, "batch index {index} (key {})", Quoted(k)),
+            } => write!(f, "batch item {index} (key {})", Quoted(k)),
         }
     }
 }
@@ -106,6 +148,9 @@ mod tests {
     fn keys_with_quotes_or_control_characters_are_escaped() {
         assert_eq!(Quoted("a b").to_string(), "'a b'");
         assert_eq!(Quoted("a'b").to_string(), "\"a'b\"");
-        assert_eq!(Quoted("a\nb").to_string(), "\"a\\nb\"");
+        assert_eq!(Quoted("a\nb").to_string(), "'a\\nb'");
+        assert_eq!(Quoted("a'b\"").to_string(), "'a\\'b\"'");
+        assert_eq!(Quoted("a\\b").to_string(), "'a\\\\b'");
+        assert_eq!(Quoted("\u{1b}").to_string(), "'\\x1b'");
     }
 }

@@ -130,7 +130,7 @@ fn refused_ids_name_the_pair_the_mask_and_the_id_and_count_nothing() {
         .unwrap_err()
         .to_string();
     assert!(
-        e.contains("batch index 1") && e.contains("id 6 (1 px)"),
+        e.contains("batch item 1") && e.contains("id 6 (1 px)"),
         "{e}"
     );
     assert_eq!(s.len(), 0);

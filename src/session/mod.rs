@@ -58,7 +58,7 @@ use crate::stats::{BootstrapOptions, BootstrapSummary, Resampling, bootstrap_by}
 use crate::summary::{Accumulator, MetricSet, Summary};
 
 pub use error::{MaskRole, OutOfRangeLabels, PairProblem, SessionError};
-pub use keys::PairAt;
+pub use keys::{PairAt, python_repr, python_shape};
 use keys::{Quoted, auto_number, next_free_auto};
 
 /// What a [`Session`] computes.
@@ -649,12 +649,15 @@ impl Session {
     /// both kept them. On error nothing changes.
     pub fn merge(&mut self, other: &Session) -> Result<(), SessionError> {
         if other.classes != self.classes {
+            // As Python literals: the names a list, the ids ints or None.
             let words = |c: &ClassSet| {
+                let id = |i: Option<u16>| i.map_or("None".to_string(), |i| i.to_string());
+                let names: Vec<String> = c.names().iter().map(|n| python_repr(n)).collect();
                 format!(
-                    "[{}] (background {:?}, ignore {:?})",
-                    c.names().join(", "),
-                    c.background(),
-                    c.ignore()
+                    "[{}] (background={}, ignore_index={})",
+                    names.join(", "),
+                    id(c.background()),
+                    id(c.ignore())
                 )
             };
             return Err(SessionError::MergeClasses {

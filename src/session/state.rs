@@ -10,7 +10,9 @@ use std::collections::HashSet;
 use serde::{Deserialize, Serialize};
 
 use super::keys::auto_number;
-use super::{Session, SessionError, SessionOptions, SessionRecord, fbeta_values, quoted};
+use super::{
+    Session, SessionError, SessionOptions, SessionRecord, fbeta_values, python_repr, quoted,
+};
 use crate::classes::ClassSet;
 use crate::labels::{LabelConfig, LabelMap, LabelMapping, LabelOptions};
 use crate::metrics::FbetaParams;
@@ -85,8 +87,9 @@ impl Session {
         let saved: Saved = serde_json::from_slice(data).map_err(|e| bad(e.to_string()))?;
         if saved.format != FORMAT || saved.version != VERSION {
             return Err(bad(format!(
-                "format {:?} version {}",
-                saved.format, saved.version
+                "format {} version {}",
+                python_repr(&saved.format),
+                saved.version
             )));
         }
         let text = serde_json::to_string(&saved.state).map_err(|e| bad(e.to_string()))?;

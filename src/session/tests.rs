@@ -111,7 +111,7 @@ fn invalid_pairs_are_refused_naming_the_pair_and_the_mask() {
     let cases = [
         (
             s.update(Some("a"), z.view(), Array2::zeros((2, 2)).view()),
-            "key 'a': shape mismatch: the prediction has shape [2, 3] but the annotation [2, 2]",
+            "key 'a': shape mismatch: the prediction has shape (2, 3) but the annotation (2, 2)",
         ),
         (
             s.update(
@@ -119,7 +119,7 @@ fn invalid_pairs_are_refused_naming_the_pair_and_the_mask() {
                 Array2::zeros((0, 3)).view(),
                 Array2::zeros((0, 3)).view(),
             ),
-            "pair 0: the annotation has shape [0, 3]: an empty mask has no pixels to score",
+            "pair 0: the annotation has shape (0, 3): an empty mask has no pixels to score",
         ),
         (
             s.update(Some("p"), (&z + 5).view(), z.view()),
@@ -147,11 +147,11 @@ fn a_batch_with_one_invalid_pair_names_the_first_and_counts_nothing() {
     let keys: Vec<String> = ["a", "b", "c"].map(String::from).to_vec();
     let e = message(s.update_batch(Some(&keys), pred.view(), gt.view()));
     assert!(
-        e.starts_with("batch index 1 (key 'b'): the prediction holds"),
+        e.starts_with("batch item 1 (key 'b'): the prediction holds"),
         "{e}"
     );
     let e = message(s.update_batch(None, pred.view(), gt.view()));
-    assert!(e.starts_with("batch index 1: the prediction"), "{e}");
+    assert!(e.starts_with("batch item 1: the prediction"), "{e}");
     assert!(s.is_empty());
     // Nothing was kept either: the keys and the automatic counter are free.
     s.update_batch(Some(&keys), gt.view(), gt.view()).unwrap();
@@ -160,7 +160,7 @@ fn a_batch_with_one_invalid_pair_names_the_first_and_counts_nothing() {
     let e = message(s.update_batch(None, gt.view(), batch(&[z.clone(), z.clone()]).view()));
     assert_eq!(
         e,
-        "pair 4: shape mismatch: the prediction has shape [3, 2, 3] but the annotation [2, 2, 3]"
+        "pair 4: shape mismatch: the prediction has shape (3, 2, 3) but the annotation (2, 2, 3)"
     );
 }
 
@@ -219,7 +219,7 @@ fn merging_refuses_other_settings_and_shared_keys_and_changes_nothing() {
     );
     assert_eq!(
         message(a.merge(&session(4, None))),
-        "cannot merge evaluators of different classes: [class0, class1, class2] (background Some(0), ignore Some(255)) and [class0, class1, class2, class3] (background Some(0), ignore None)"
+        "cannot merge evaluators of different classes: ['class0', 'class1', 'class2'] (background=0, ignore_index=255) and ['class0', 'class1', 'class2', 'class3'] (background=0, ignore_index=None)"
     );
     let jaccard_only = Session::new(SessionOptions {
         metrics: MetricSet {
