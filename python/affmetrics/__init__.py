@@ -70,13 +70,13 @@ def _array(x: Any, what: str = "mask", max_pixels: Optional[int] = MAX_PIXELS) -
         if h * w > max_pixels:
             raise ValueError(
                 f"{what}: {w}x{h} = {h * w} pixels is above the limit of {max_pixels} "
-                "(max_pixels=; the CLI's --max-pixels)"
+                "(raise it with max_pixels=)"
             )
         if x.ndim == 3 and x.size > _MAX_BATCH_PIXELS:
             raise ValueError(
                 f"{what}: a batch of {x.size} pixels is above {_MAX_BATCH_PIXELS}: update in smaller batches"
             )
-    if x.dtype.kind in "iu" and not x.dtype.isnative:
+    if x.dtype.kind in "iuf" and not x.dtype.isnative:
         x = x.astype(x.dtype.newbyteorder("="))
     return x
 
@@ -160,6 +160,31 @@ def _names(class_names: Any) -> Optional[List[str]]:
     return list(class_names)
 
 
+def _path(name: str, value: Any) -> Optional[str]:
+    """A path argument as text (``None`` stays ``None``)."""
+    if value is None:
+        return None
+    if isinstance(value, (str, _os.PathLike)):
+        return _os.fspath(value)
+    raise TypeError(f"{name} takes a path, not {type(value).__name__}")
+
+
+def _mean_classes(items: Any) -> Optional[List[Union[int, str]]]:
+    """The items of ``mean_classes=``: class ids (ints) or names / ``"id:N"`` /
+    ``"name:TEXT"`` text, resolved by the compiled module as ``--mean-classes``."""
+    if items is None:
+        return None
+    if isinstance(items, str):
+        raise TypeError("mean_classes takes a list of class ids or names, not one string")
+    out: List[Union[int, str]] = []
+    for item in items:
+        if isinstance(item, str):
+            out.append(item)
+        else:
+            out.append(_label(f"mean_classes item {item!r}", item))
+    return out
+
+
 def _spec(name: str, value: Any) -> Optional[str]:
     if value is None or isinstance(value, str):
         return value
@@ -225,13 +250,17 @@ class Evaluator:
     """Accumulates per-pair measures over a test set, exactly as
     ``affmetrics score`` does over two folders.
 
-    Classes: ``num_classes=N``, ``class_names=[...]`` or
+    Classes: ``num_classes=N``, ``class_names=[...]``,
+    ``class_names_file=PATH`` (one name per line, or a JSON list) or
     ``preset="umd"|"choc"|"cityscapes"|"ade20k"``;
     ``background`` (when not given: the preset's, else 0, left out of the means as by ``affmetrics
     score``; ``None``: every class counts in the means, as torchmetrics and
     mmseg average; ``compute()["mean_classes"]`` lists the classes a mean covers),
     ``ignore_index`` (annotation pixels that count nowhere, e.g. 255; when
-    not given, the preset's). Label conventions, applied to every pair as
+    not given, the preset's), ``mean_classes=[...]`` (the classes the means
+    are over, in place of all but the background: ids, names, ``"id:N"`` or
+    ``"name:TEXT"``; a bare text that is an id and another class's name is
+    refused). Label conventions, applied to every pair as
     it is added, as :func:`score` applies them to files: ``label_map=``,
     ``label_map_on=``, ``label_map_strict=``, ``reduce_zero_label=`` (the
     ``"ade20k"`` preset implies it); a side they rewrite may hold any id in
@@ -246,9 +275,11 @@ class Evaluator:
         num_classes: Optional[int] = None,
         *,
         class_names: Optional[Sequence[str]] = None,
+        class_names_file: Union[str, "_os.PathLike[str]", None] = None,
         preset: Optional[str] = None,
         background: Union[int, None, _Unset] = _UNSET,
         ignore_index: Optional[int] = None,
+        mean_classes: Optional[Sequence[Union[int, str]]] = None,
         label_map: Union[Dict[int, int], str, "_os.PathLike[str]", None] = None,
         label_map_on: str = "gt",
         label_map_strict: bool = False,
@@ -265,8 +296,10 @@ class Evaluator:
         self._inner = _affmetrics._Evaluator(
             num_classes=_int("num_classes", num_classes, 0, 1 << 62),
             class_names=_names(class_names),
+            class_names_file=_path("class_names_file", class_names_file),
             preset=preset,
             ignore_index=_label("ignore_index", ignore_index),
+            mean_classes=_mean_classes(mean_classes),
             jaccard=jaccard,
             **_background(background),
             **_label_map(label_map, label_map_on, label_map_strict, reduce_zero_label),
@@ -284,11 +317,23 @@ class Evaluator:
         key: Union[str, Sequence[str], None] = None,
         *,
         keys: Optional[Sequence[str]] = None,
+        argmax: bool = False,
     ) -> None:
         """Adds one ``(H, W)`` pair, or a ``(N, H, W)`` batch (measured in
         parallel; give ``keys=[...]``, or a list as ``key``). Any integer
         dtype; ``uint16`` C-contiguous arrays are read without a copy. An
-        invalid pair raises ``ValueError`` and nothing of the call is added."""
+        invalid pair raises ``ValueError`` and nothing of the call is added.
+
+        ``argmax=True``: ``pred`` is float scores (logits or probabilities,
+        ``float32`` or ``float64``) of shape ``(C, H, W)`` for one pair or
+        ``(N, C, H, W)`` for a batch, one channel per class; the labels are
+        their argmax over ``C`` exactly as ``numpy.argmax(pred, axis=-3)``
+        gives it (ties to the lowest index; a NaN counts as the maximum, the
+        first NaN of a pixel wins), computed in parallel without the GIL and
+        without a copy of the scores. Float predictions without it are
+        refused, never rounded."""
+        if not isinstance(argmax, (bool, _np.bool_)):
+            raise TypeError(f"argmax must be True or False, not {type(argmax).__name__}")
         if key is not None and not isinstance(key, str):
             if isinstance(key, (list, tuple)) or getattr(key, "ndim", 0) > 0:
                 keys, key = key, None
@@ -300,8 +345,14 @@ class Evaluator:
             keys = [_key(k) for k in keys]
         pred = _array(pred, "prediction", self._max_pixels)
         gt = _array(gt, "annotation", self._max_pixels)
+        if argmax and isinstance(pred, _np.ndarray) and pred.ndim == 4:
+            labels = pred.shape[0] * pred.shape[2] * pred.shape[3]
+            if labels > _MAX_BATCH_PIXELS:
+                raise ValueError(
+                    f"prediction: a batch of {labels} pixels is above {_MAX_BATCH_PIXELS}: update in smaller batches"
+                )
         with self._lock:
-            self._inner.update(pred, gt, key=key, keys=keys)
+            self._inner.update(pred, gt, key=key, keys=keys, argmax=bool(argmax))
 
     step = update
 
@@ -312,10 +363,17 @@ class Evaluator:
         seed: int = 0,
         level: float = 0.95,
         group_by: Optional[str] = None,
+        average: str = "dataset",
     ) -> Dict[str, Any]:
         """The summary: the schema of ``affmetrics score --json`` (fractions in
-        [0, 1], ``None`` where undefined), plus ``mean_classes``: the ids of
-        the classes the means are over (all but ``background``). ``bootstrap=B`` adds percentile
+        [0, 1], ``None`` where undefined; ``frequency_weighted_jaccard`` and
+        ``micro_jaccard`` included), plus ``mean_classes``: the ids of
+        the classes the means are over (all but ``background``).
+        ``average="images"`` or ``"both"`` adds ``mean_over_images`` (the
+        mean of the per-image J, P, R, Dice over the images where each is
+        defined) to every class and to the mean, as ``score --average
+        images|both --json`` does; ``"dataset"`` (default) leaves it out.
+        ``bootstrap=B`` adds percentile
         intervals (``jaccard_ci``: ``[lo, hi]``, ...) from ``B`` resamples of
         the images, as ``score --bootstrap B --seed S`` does; with
         ``group_by="dir:N"`` or ``"regex:PATTERN"`` (``--group-by``) the
@@ -328,8 +386,26 @@ class Evaluator:
             # Checked without bootstrap= too: a wrong level is never ignored.
             raise ValueError(f"level={level} must lie strictly between 0 and 1 (e.g. 0.95)")
         group_by = _spec("group_by", group_by)
+        if not isinstance(average, str):
+            raise TypeError(f"average must be 'dataset', 'images' or 'both', not {type(average).__name__}")
         with self._lock:
-            return self._inner.compute(bootstrap=bootstrap, seed=seed, level=level, group_by=group_by)
+            return self._inner.compute(
+                bootstrap=bootstrap, seed=seed, level=level, group_by=group_by, average=average
+            )
+
+    def confusion_matrix(self, normalize: Optional[str] = None) -> Any:
+        """The set's confusion matrix, exactly as ``score --confusion`` writes
+        it: row ``g`` the pixels annotated ``g``, column ``p`` those predicted
+        ``p``, and, when an ignore id is set, a last column of the pixels
+        predicted as the ignore id (pixels annotated with it count nowhere).
+        An ``int64`` ndarray of counts; ``normalize="gt"`` divides each row by
+        its sum (the diagonal is the recall), ``"pred"`` each column (the
+        precision), as ``--confusion-normalize``: ``float64``, NaN where the
+        row or column holds no pixel (the CLI's empty cell)."""
+        if normalize is not None and not isinstance(normalize, str):
+            raise TypeError(f"normalize must be None, 'gt' or 'pred', not {type(normalize).__name__}")
+        with self._lock:
+            return self._inner.confusion_matrix(normalize=normalize)
 
     get_results = compute
 

@@ -40,10 +40,12 @@ class _Evaluator:
         cls,
         num_classes: Optional[int] = None,
         class_names: Optional[Sequence[str]] = None,
+        class_names_file: Optional[_Path] = None,
         preset: Optional[str] = None,
         background: Optional[int] = None,
         background_default: bool = True,
         ignore_index: Optional[int] = None,
+        mean_classes: Optional[Sequence[Union[int, str]]] = None,
         label_map: Optional[Sequence[Tuple[int, int]]] = None,
         label_map_file: Optional[_Path] = None,
         label_map_on: str = "gt",
@@ -61,10 +63,17 @@ class _Evaluator:
         gt: npt.ArrayLike,
         key: Optional[str] = None,
         keys: Optional[Sequence[str]] = None,
+        argmax: bool = False,
     ) -> bool: ...
     def compute(
-        self, bootstrap: Optional[int] = None, seed: int = 0, level: float = 0.95, group_by: Optional[str] = None
+        self,
+        bootstrap: Optional[int] = None,
+        seed: int = 0,
+        level: float = 0.95,
+        group_by: Optional[str] = None,
+        average: str = "dataset",
     ) -> Dict[str, Any]: ...
+    def confusion_matrix(self, normalize: Optional[str] = None) -> Union[npt.NDArray[np.int64], npt.NDArray[np.float64]]: ...
     def per_image_csv(self) -> str: ...
     def merge(self, other: "_Evaluator") -> None: ...
     def reset(self) -> None: ...

@@ -5,15 +5,18 @@
 
 use std::sync::{Arc, Mutex};
 
+use affmetrics::metrics::Normalize;
 use affmetrics::session::MaskRole;
 use affmetrics::{BootstrapOptions, FbetaParams, Session, SessionOptions};
-use ndarray::{ArrayViewD, Dimension};
+use ndarray::{Array2, ArrayViewD, Dimension};
+use numpy::IntoPyArray;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
 use crate::arrays::{Labels, Role, labels};
 use crate::convert::{guarded, session_err, to_py};
+use crate::logits::{Channels, argmax_labels, refuse_scores};
 use crate::options;
 
 /// The accumulating evaluator (wrapped by `affmetrics.Evaluator`).
@@ -26,15 +29,17 @@ pub struct PyEvaluator {
 impl PyEvaluator {
     /// See `affmetrics.Evaluator`.
     #[new]
-    #[pyo3(signature = (num_classes=None, class_names=None, preset=None, background=None, background_default=true, ignore_index=None, label_map=None, label_map_file=None, label_map_on="gt", label_map_strict=false, reduce_zero_label=false, jaccard=true, fwb=true, beta=1.0, fwb_legacy_beta=false, keep_per_image=true))]
+    #[pyo3(signature = (num_classes=None, class_names=None, class_names_file=None, preset=None, background=None, background_default=true, ignore_index=None, mean_classes=None, label_map=None, label_map_file=None, label_map_on="gt", label_map_strict=false, reduce_zero_label=false, jaccard=true, fwb=true, beta=1.0, fwb_legacy_beta=false, keep_per_image=true))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         num_classes: Option<usize>,
         class_names: Option<Vec<String>>,
+        class_names_file: Option<std::path::PathBuf>,
         preset: Option<&str>,
         background: Option<u16>,
         background_default: bool,
         ignore_index: Option<u16>,
+        mean_classes: Option<Vec<options::MeanClass>>,
         label_map: Option<Vec<(u16, u16)>>,
         label_map_file: Option<std::path::PathBuf>,
         label_map_on: &str,
@@ -47,8 +52,11 @@ impl PyEvaluator {
         keep_per_image: bool,
     ) -> PyResult<Self> {
         let background = options::Background::from_args(background, background_default);
-        let conventions =
+        let others = num_classes.is_some() || preset.is_some();
+        let class_names = options::class_names(class_names, class_names_file, others)?;
+        let mut conventions =
             options::conventions(num_classes, class_names, preset, background, ignore_index)?;
+        conventions.classes = options::mean_classes(conventions.classes, mean_classes)?;
         let map = options::map_source(label_map, label_map_file)?;
         let (labels, labels_config) = options::label_mapping(
             &conventions,
@@ -75,9 +83,11 @@ impl PyEvaluator {
     }
 
     /// Measures one (H, W) pair or a (N, H, W) batch (in parallel) and adds
-    /// it. Nothing is added when any pair of the call is invalid. Returns
-    /// whether the prediction was read in place (no copy) — for tests.
-    #[pyo3(signature = (pred, gt, key=None, keys=None))]
+    /// it; with `argmax=True` the prediction is float scores, (C, H, W) or
+    /// (N, C, H, W), and its labels their argmax over C. Nothing is added
+    /// when any pair of the call is invalid. Returns whether the prediction
+    /// was read in place (no copy) — for tests.
+    #[pyo3(signature = (pred, gt, key=None, keys=None, argmax=false))]
     fn update<'py>(
         &mut self,
         py: Python<'py>,
@@ -85,6 +95,7 @@ impl PyEvaluator {
         gt: &Bound<'py, PyAny>,
         key: Option<String>,
         keys: Option<Vec<String>>,
+        argmax: bool,
     ) -> PyResult<bool> {
         let at = self.session.pair_at(key.as_deref());
         let context = at.to_string();
@@ -107,8 +118,17 @@ impl PyEvaluator {
             },
         };
         let gt_l: Labels<'py> = labels(py, gt, &[2, 3], &role("annotation", MaskRole::Annotation))?;
-        let pred_l: Labels<'py> =
-            labels(py, pred, &[2, 3], &role("prediction", MaskRole::Prediction))?;
+        let pred_role = role("prediction", MaskRole::Prediction);
+        let pred_l: Labels<'py> = if argmax {
+            // The argmax's ids are class ids unless a label map rewrites them.
+            let channels =
+                Channels((!session_ref.remaps(MaskRole::Prediction)).then(|| classes.len()));
+            let pool = batch_pool()?;
+            Labels::Owned(argmax_labels(py, pred, &pred_role, channels, &pool)?)
+        } else {
+            refuse_scores(pred, &pred_role)?;
+            labels(py, pred, &[2, 3], &pred_role)?
+        };
         let (pv, gv) = (pred_l.view(), gt_l.view());
         Session::check_shapes(&at, pv.shape(), gv.shape()).map_err(session_err)?;
         let borrowed = pred_l.is_borrowed();
@@ -138,9 +158,10 @@ impl PyEvaluator {
     }
 
     /// The summary document (`score --json`'s schema) as JSON-like Python
-    /// objects; with `bootstrap=B`, percentile intervals over the images
-    /// (with `group_by`, over whole groups of them: `--group-by`).
-    #[pyo3(signature = (bootstrap=None, seed=0, level=0.95, group_by=None))]
+    /// objects; with `average="images"|"both"`, the means over images too
+    /// (`--average`); with `bootstrap=B`, percentile intervals over the
+    /// images (with `group_by`, over whole groups of them: `--group-by`).
+    #[pyo3(signature = (bootstrap=None, seed=0, level=0.95, group_by=None, average="dataset"))]
     fn compute<'py>(
         &self,
         py: Python<'py>,
@@ -148,22 +169,58 @@ impl PyEvaluator {
         seed: u64,
         level: f64,
         group_by: Option<&str>,
+        average: &str,
     ) -> PyResult<Bound<'py, PyAny>> {
         let resampling = options::resampling(group_by, bootstrap)?;
-        let doc = match bootstrap {
-            None => self.session.compute(),
-            Some(resamples) => {
-                let opts = BootstrapOptions {
-                    resamples,
-                    level,
-                    seed,
-                };
-                let session = &self.session;
-                guarded(py, || session.compute_with_bootstrap(&opts, &resampling))?
-                    .map_err(session_err)?
-            }
-        };
+        let average = options::average(average)?;
+        let opts = bootstrap.map(|resamples| BootstrapOptions {
+            resamples,
+            level,
+            seed,
+        });
+        let session = &self.session;
+        let doc = guarded(py, || {
+            session.compute_averaged(average, opts.as_ref().map(|o| (o, &resampling)))
+        })?
+        .map_err(session_err)?;
         to_py(py, &doc)
+    }
+
+    /// The set's confusion matrix as `score --confusion` writes it: rows the
+    /// annotated classes, columns the predicted classes and, when an ignore
+    /// id is set, a last column of the pixels predicted as it. `int64`
+    /// counts, or with `normalize="gt"|"pred"` `float64` shares of each row
+    /// or column (NaN where that row or column holds no pixel: the CLI's
+    /// empty cell).
+    #[pyo3(signature = (normalize=None))]
+    fn confusion_matrix<'py>(
+        &self,
+        py: Python<'py>,
+        normalize: Option<&str>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let how = options::normalize(normalize)?;
+        let m = self.session.confusion_matrix().map_err(session_err)?;
+        let classes = self.session.classes();
+        let (rows, width) = (
+            classes.len(),
+            classes.len() + usize::from(classes.ignore().is_some()),
+        );
+        if how == Normalize::None {
+            let mut out = Array2::<i64>::zeros((rows, width));
+            for (g, mut row) in out.rows_mut().into_iter().enumerate() {
+                for (cell, &v) in row.iter_mut().zip(&m.row(g)[..width]) {
+                    *cell = i64::try_from(v).map_err(|_| {
+                        PyValueError::new_err(format!(
+                            "a confusion matrix cell of {v} pixels does not fit int64"
+                        ))
+                    })?;
+                }
+            }
+            return Ok(out.into_pyarray(py).into_any());
+        }
+        let shares = m.normalized(how);
+        let out = Array2::from_shape_fn((rows, width), |(g, p)| shares[g][p].unwrap_or(f64::NAN));
+        Ok(out.into_pyarray(py).into_any())
     }
 
     /// The per-image values as the tidy CSV of `score --per-image`

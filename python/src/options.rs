@@ -6,13 +6,15 @@ use std::path::PathBuf;
 use affmetrics::labels::{
     Conventions, LabelConfig, LabelMap, LabelOptions, LabelOptionsError, MapSide,
 };
+use affmetrics::metrics::Normalize;
+use affmetrics::session::Average;
 use affmetrics::{
     ClassSet, FbetaParams, LabelMapping, MetricSet, Preset, stats::GroupBy, stats::Resampling,
 };
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
-use crate::convert::py_err;
+use crate::convert::{py_err, py_repr};
 
 /// The background id as the caller gave it: [`Background::Default`] when
 /// not given (the preset's, else 0, as `score` without `--background`),
@@ -50,7 +52,8 @@ pub fn conventions(
         None => None,
         Some(p) => Some(Preset::parse(p).ok_or_else(|| {
             PyValueError::new_err(format!(
-                "unknown preset {p:?}: the presets are umd, choc, cityscapes, ade20k"
+                "unknown preset {}: the presets are umd, choc, cityscapes, ade20k",
+                py_repr(p)
             ))
         })?),
     };
@@ -88,6 +91,57 @@ pub fn conventions(
         classes: set,
         labels: conventions.labels,
     })
+}
+
+/// The class names of `class_names=` (a list) or `class_names_file=` (a
+/// path in the command line's `--class-names-file` formats: one name per
+/// line, or a JSON list of strings for `.json`), at most one of them (and
+/// not with `num_classes=` or `preset=`: `others`); the file read and
+/// checked by the library, its errors naming the file.
+pub fn class_names(
+    names: Option<Vec<String>>,
+    file: Option<PathBuf>,
+    others: bool,
+) -> PyResult<Option<Vec<String>>> {
+    match (names, file) {
+        (Some(_), Some(_)) => Err(PyValueError::new_err(
+            "give class_names or class_names_file, not both",
+        )),
+        (None, Some(_)) if others => Err(PyValueError::new_err(
+            "give one of num_classes, class_names, class_names_file, preset (not several)",
+        )),
+        (names, None) => Ok(names),
+        (None, Some(path)) => ClassSet::read_names(&path).map(Some).map_err(py_err),
+    }
+}
+
+/// An item of `mean_classes=`: a class id (an `int`), or text as an item
+/// of `--mean-classes` (`"id:N"`, `"name:TEXT"`, or a bare id or name).
+#[derive(Debug, Clone, FromPyObject)]
+pub enum MeanClass {
+    /// A class id.
+    Id(u16),
+    /// An item as the command line takes it.
+    Text(String),
+}
+
+/// `classes` with the means over the classes `mean_classes=` names
+/// (`None`: every class but the background), resolved by the library as
+/// `--mean-classes` is; an ambiguous bare item is refused.
+pub fn mean_classes(classes: ClassSet, items: Option<Vec<MeanClass>>) -> PyResult<ClassSet> {
+    let Some(items) = items else {
+        return Ok(classes);
+    };
+    let items: Vec<String> = items
+        .into_iter()
+        .map(|item| match item {
+            MeanClass::Id(id) => format!("id:{id}"),
+            MeanClass::Text(text) => text,
+        })
+        .collect();
+    classes
+        .with_mean_class_items(&items)
+        .map_err(|e| PyValueError::new_err(format!("mean_classes: {e}")))
 }
 
 /// A label map as Python gives it: `{from: to}` pairs, or a file in the
@@ -135,7 +189,8 @@ pub fn label_mapping(
         "both" => MapSide::Both,
         other => {
             return Err(PyValueError::new_err(format!(
-                "label_map_on must be 'gt', 'pred' or 'both', not {other:?}"
+                "label_map_on must be 'gt', 'pred' or 'both', not {}",
+                py_repr(other)
             )));
         }
     };
@@ -171,6 +226,34 @@ pub fn label_mapping(
     })
 }
 
+/// The averages of `average=`: `"dataset"`, `"images"` or `"both"`, as
+/// `--average` (the JSON holds the dataset values either way; `images` and
+/// `both` add `mean_over_images`).
+pub fn average(average: &str) -> PyResult<Average> {
+    match average {
+        "dataset" => Ok(Average::Dataset),
+        "images" | "both" => Ok(Average::Images),
+        other => Err(PyValueError::new_err(format!(
+            "average must be 'dataset', 'images' or 'both', not {}",
+            py_repr(other)
+        ))),
+    }
+}
+
+/// The scaling of `normalize=`: `None` (counts), `"gt"` (rows sum to 1)
+/// or `"pred"` (columns sum to 1), as `--confusion-normalize`.
+pub fn normalize(normalize: Option<&str>) -> PyResult<Normalize> {
+    match normalize {
+        None | Some("none") => Ok(Normalize::None),
+        Some("gt") => Ok(Normalize::Gt),
+        Some("pred") => Ok(Normalize::Pred),
+        Some(other) => Err(PyValueError::new_err(format!(
+            "normalize must be None, 'gt' or 'pred', not {}",
+            py_repr(other)
+        ))),
+    }
+}
+
 /// The measures from `jaccard` and `fwb` flags.
 pub fn metric_set(jaccard: bool, fwb: bool) -> MetricSet {
     MetricSet { jaccard, fwb }
@@ -193,8 +276,6 @@ pub fn resampling(group_by: Option<&str>, bootstrap: Option<usize>) -> PyResult<
         Some(spec) => spec
             .parse::<GroupBy>()
             .map(Resampling::Groups)
-            .map_err(|e| {
-                PyValueError::new_err(e.to_string().replacen("--group-by", "group_by", 1))
-            }),
+            .map_err(py_err),
     }
 }

@@ -188,13 +188,9 @@ impl ClassArgs {
                 .with_ignore(Some(ignore))
                 .map_err(|e| usage(e.to_string()))?;
         }
-        if let Some(list) = &self.mean_classes {
-            let ids = list
-                .iter()
-                .map(|item| mean_class_id(&set, item.trim()))
-                .collect::<Result<Vec<u16>, CliError>>()?;
+        if let Some(items) = &self.mean_classes {
             set = set
-                .with_mean_classes(&ids)
+                .with_mean_class_items(items)
                 .map_err(|e| usage(format!("--mean-classes: {e}")))?;
         }
         conventions.classes = set;
@@ -205,33 +201,5 @@ impl ClassArgs {
     /// output guard protects like every other input.
     pub fn files(&self) -> impl Iterator<Item = &Path> {
         self.choice.class_names_file.as_deref().into_iter()
-    }
-}
-
-/// The class id an item of `--mean-classes` names: `id:N`, `name:TEXT`, or
-/// a bare id or name. A bare item that is both an id and the name of
-/// another class (`1` when class 2 is named "1") is ambiguous and refused.
-fn mean_class_id(set: &ClassSet, item: &str) -> Result<u16, CliError> {
-    let by_id = |s: &str| {
-        s.parse::<u16>()
-            .ok()
-            .filter(|&i| usize::from(i) < set.len())
-    };
-    let by_name = |s: &str| set.names().iter().position(|n| n == s).map(|i| i as u16);
-    let (id, name) = match (item.strip_prefix("id:"), item.strip_prefix("name:")) {
-        (Some(s), _) => (by_id(s.trim()), None),
-        (_, Some(s)) => (None, by_name(s.trim())),
-        _ => (by_id(item), by_name(item)),
-    };
-    match (id, name) {
-        (Some(i), Some(n)) if i != n => Err(usage(format!(
-            "--mean-classes: {item:?} is both class id {i} (named {:?}) and the name of class {n}: write id:{i} or name:{item}",
-            set.name(usize::from(i))
-        ))),
-        (Some(i), _) | (None, Some(i)) => Ok(i),
-        (None, None) => Err(usage(format!(
-            "--mean-classes: {item:?} is neither a class id (0..={}) nor a class name",
-            set.len() - 1
-        ))),
     }
 }

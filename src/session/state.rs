@@ -10,7 +10,9 @@ use std::collections::HashSet;
 use serde::{Deserialize, Serialize};
 
 use super::keys::auto_number;
-use super::{Session, SessionError, SessionOptions, SessionRecord, fbeta_values, quoted};
+use super::{
+    Session, SessionError, SessionOptions, SessionRecord, fbeta_values, python_repr, quoted,
+};
 use crate::classes::ClassSet;
 use crate::labels::{LabelConfig, LabelMap, LabelMapping, LabelOptions};
 use crate::metrics::FbetaParams;
@@ -85,8 +87,9 @@ impl Session {
         let saved: Saved = serde_json::from_slice(data).map_err(|e| bad(e.to_string()))?;
         if saved.format != FORMAT || saved.version != VERSION {
             return Err(bad(format!(
-                "format {:?} version {}",
-                saved.format, saved.version
+                "format {} version {}",
+                python_repr(&saved.format),
+                saved.version
             )));
         }
         let text = serde_json::to_string(&saved.state).map_err(|e| bad(e.to_string()))?;
@@ -94,9 +97,9 @@ impl Session {
             .map_err(|e| bad(e.to_string()))?;
         saved.fbeta.check().map_err(|e| bad(e.to_string()))?;
         let acc = &state.accumulator;
-        if acc.matrix().is_some() || acc.image_means().is_some() || acc.boundary().is_some() {
+        if acc.boundary().is_some() {
             return Err(bad(
-                "its counts hold measures a session does not compute (confusion matrix, means over images, boundary)",
+                "its counts hold measures a session does not compute (boundary)",
             ));
         }
         if state.shards.is_some() {
@@ -177,6 +180,9 @@ fn check_records(
     let total = &state.accumulator;
     let (metrics, n) = (total.metrics(), state.classes.len());
     let mut acc = Accumulator::new(n, metrics);
+    if total.image_means().is_some() {
+        acc = acc.with_image_means();
+    }
     let mut keys = HashSet::new();
     let mut all_keys = HashSet::new();
     for r in records {
@@ -218,7 +224,21 @@ fn check_records(
     let same_fwb = (0..n).all(|c| {
         a.images(c) == s.images(c) && a.mean(c).map(f64::to_bits) == s.mean(c).map(f64::to_bits)
     });
-    if acc.images() != total.images() || acc.confusion() != total.confusion() || !same_fwb {
+    let same_image_means = match (acc.image_means(), total.image_means()) {
+        (Some(a), Some(s)) => (0..n).all(|c| {
+            let bits = |v: Option<f64>| v.map(f64::to_bits);
+            bits(a.jaccard(c)) == bits(s.jaccard(c))
+                && bits(a.precision(c)) == bits(s.precision(c))
+                && bits(a.recall(c)) == bits(s.recall(c))
+                && bits(a.dice(c)) == bits(s.dice(c))
+        }),
+        _ => true,
+    };
+    if acc.images() != total.images()
+        || acc.confusion() != total.confusion()
+        || !same_fwb
+        || !same_image_means
+    {
         return Err(bad(
             "the per-image records do not add up to the counts (a tampered state)",
         ));
