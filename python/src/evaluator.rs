@@ -9,13 +9,13 @@ use affmetrics::metrics::Normalize;
 use affmetrics::session::MaskRole;
 use affmetrics::{BootstrapOptions, FbetaParams, Session, SessionOptions};
 use ndarray::{Array2, ArrayViewD, Dimension};
-use numpy::IntoPyArray;
+use numpy::prelude::*;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyBytes;
 
 use crate::arrays::{Labels, Role, labels};
-use crate::convert::{guarded, session_err, to_py};
+use crate::convert::{guarded, py_shape, python_terms, session_err, to_py};
 use crate::logits::{Channels, argmax_labels, refuse_scores};
 use crate::options;
 
@@ -130,7 +130,18 @@ impl PyEvaluator {
             labels(py, pred, &[2, 3], &pred_role)?
         };
         let (pv, gv) = (pred_l.view(), gt_l.view());
-        Session::check_shapes(&at, pv.shape(), gv.shape()).map_err(session_err)?;
+        if let Err(e) = Session::check_shapes(&at, pv.shape(), gv.shape()) {
+            if !argmax {
+                return Err(session_err(e));
+            }
+            // The labels' shape is not the one passed: say both.
+            let scores = crate::arrays::as_ndarray(pred)?.shape().to_vec();
+            return Err(PyValueError::new_err(format!(
+                "{} (the prediction's labels: the argmax over the class axis of scores of shape {})",
+                python_terms(&e.to_string()),
+                py_shape(&scores)
+            )));
+        }
         let borrowed = pred_l.is_borrowed();
         let session = &mut self.session;
         if gv.ndim() == 2 {

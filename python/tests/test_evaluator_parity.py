@@ -329,3 +329,21 @@ def test_confusion_matrix_refusals():
         ev.confusion_matrix(normalize=True)
     with pytest.raises(ValueError, match=r"the confusion matrix needs the confusion counts: include 'jaccard' in metrics="):
         affmetrics.Evaluator(num_classes=2, metrics="fwb").confusion_matrix()
+
+
+def test_a_matrix_cell_past_int64_is_refused_not_wrapped():
+    m = np.zeros((1, 1), np.uint8)
+    ev = affmetrics.Evaluator(num_classes=2, metrics="jaccard", keep_per_image=False)
+    ev.update(m, m, key="big")
+    state = ev.__getstate__()
+    doc = json.loads(state["state"])
+    big = 2**64 - 3
+    doc["state"]["accumulator"]["confusion"]["counts"] = [
+        {"tp": big, "fp": 0, "fn": 0, "tn": 0}, {"tp": 0, "fp": 0, "fn": 0, "tn": big}]
+    doc["state"]["accumulator"]["matrix"]["cells"] = [big, 0, 0, 0, 0, 0]
+    state["state"] = json.dumps(doc).encode()
+    ev.__setstate__(state)
+    with pytest.raises(ValueError, match=f"a confusion matrix cell of {big} pixels does not fit int64"):
+        ev.confusion_matrix()
+    # The shares are still defined.
+    assert ev.confusion_matrix(normalize="gt")[0].tolist() == [1.0, 0.0]

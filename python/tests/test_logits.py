@@ -148,3 +148,30 @@ def test_torch_logits_when_torch_is_installed():
     ev = affmetrics.Evaluator(num_classes=4)
     ev.update(logits, gts, argmax=True)
     same(ev, by_labels(logits.argmax(1).numpy(), gts.numpy(), num_classes=4))
+
+
+def test_hostile_shapes_and_channel_counts():
+    ev = affmetrics.Evaluator(num_classes=3)
+    # The labels are (4, 4); the message says what the scores were.
+    with pytest.raises(ValueError) as e:
+        ev.update(np.zeros((3, 4, 4), np.float32), np.zeros((2, 4, 4), np.uint8), argmax=True)
+    assert str(e.value) == (
+        "pair 0: shape mismatch: the prediction has shape (4, 4) but the annotation (2, 4, 4) "
+        "(the prediction's labels: the argmax over the class axis of scores of shape (3, 4, 4))"
+    )
+    with pytest.raises(ValueError, match=r"the annotation has shape \(2, 0, 4\): an empty mask"):
+        ev.update(np.zeros((2, 3, 0, 4), np.float32), np.zeros((2, 0, 4), np.uint8), argmax=True)
+    # An empty batch counts nothing.
+    ev.update(np.zeros((0, 3, 4, 4), np.float32), np.zeros((0, 4, 4), np.uint8), argmax=True)
+    assert ev.num_images == 0
+    # Read-only scores are read in place.
+    x = np.zeros((3, 4, 4), np.float32)
+    x.flags.writeable = False
+    ev.update(x, np.zeros((4, 4), np.uint8), argmax=True)
+    assert ev.num_images == 1
+    # With a label map on the prediction, at most 65536 channels (ids fit 16 bits).
+    mapped = affmetrics.Evaluator(num_classes=3, label_map={0: 0}, label_map_on="pred")
+    with pytest.raises(ValueError, match=r"has 65537 channels on its class axis .*argmax=True needs 1 to 65536"):
+        mapped.update(np.zeros((1, 65537, 1, 1), np.float32), np.zeros((1, 1, 1), np.uint8), argmax=True)
+    with pytest.raises(ValueError, match=r"dtype complex64: argmax=True takes float scores"):
+        ev.update(np.zeros((3, 4, 4), np.complex64), np.zeros((4, 4), np.uint8), argmax=True)
