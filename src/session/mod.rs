@@ -30,6 +30,7 @@
 //!
 //! Every refusal is a [`SessionError`] and counts nothing of the call.
 
+mod compute;
 mod error;
 mod keys;
 #[cfg(test)]
@@ -43,7 +44,6 @@ use std::collections::HashSet;
 use ndarray::{ArrayView2, ArrayView3, Axis};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use serde_json::{Value, json};
 
 use crate::classes::ClassSet;
 use crate::evaluate::measure_pair;
@@ -51,12 +51,10 @@ use crate::labels::{LabelConfig, LabelMapping};
 use crate::metrics::{
     ClassCounts, ConfusionMatrix, FbetaParams, FbetaResult, FbetaScratch, MeasureError,
 };
-use crate::per_image::{ImageScores, LongCsvWriter};
-use crate::report::{RunInfo, summary_json};
-use crate::run::MeasureConfig;
-use crate::stats::{BootstrapOptions, BootstrapSummary, Resampling, bootstrap_by};
-use crate::summary::{Accumulator, MetricSet, Summary};
+use crate::per_image::ImageScores;
+use crate::summary::{Accumulator, MetricSet};
 
+pub use compute::Average;
 pub use error::{MaskRole, OutOfRangeLabels, PairProblem, SessionError};
 pub use keys::{PairAt, python_repr, python_shape};
 use keys::{Quoted, auto_number, next_free_auto};
@@ -138,19 +136,6 @@ struct Measured {
     fwb: Option<Vec<Option<FbetaResult>>>,
     /// The pair's full confusion matrix (with the Jaccard family).
     matrix: Option<ConfusionMatrix>,
-}
-
-/// Which averages [`Session::compute_averaged`] reports, as `score
-/// --average` chooses them for the JSON document.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub enum Average {
-    /// The dataset averages only (`ΣTP/(ΣTP+ΣFP+ΣFN)`): `score`'s default.
-    #[default]
-    Dataset,
-    /// Also the means of the per-image values (`mean_over_images` on each
-    /// class and on the mean), as `--average images` and `--average both`
-    /// write them into the JSON.
-    Images,
 }
 
 /// The in-memory keyed evaluator (see the [module docs](self)).
@@ -498,147 +483,6 @@ impl Session {
                 fwb: m.fwb,
             });
         }
-    }
-
-    /// The dataset-level values (without the means over images).
-    pub fn summary(&self) -> Summary {
-        self.acc.finish(&self.classes).without_image_means()
-    }
-
-    /// The summary document: the schema of `score --json` (its `config`
-    /// holds the classes and the measures), plus `mean_classes`, the ids
-    /// of the classes the means are over.
-    pub fn compute(&self) -> Value {
-        self.document(&self.summary(), None)
-    }
-
-    /// The values of [`summary`](Self::summary), with the means over images
-    /// (`mean_over_images`, summed by the library's accumulator as `score
-    /// --average images` sums them) when `average` asks for them. These
-    /// need the Jaccard family, and a session that counted them from its
-    /// first pair (not one read from the state of an earlier version).
-    pub fn summary_averaged(&self, average: Average) -> Result<Summary, SessionError> {
-        match average {
-            Average::Dataset => Ok(self.summary()),
-            Average::Images => match self.acc.image_means() {
-                Some(_) => Ok(self.acc.finish(&self.classes)),
-                None if !self.metrics.jaccard => {
-                    Err(SessionError::NeedsJaccard("the means over images"))
-                }
-                None => Err(SessionError::NotCounted("the means over images")),
-            },
-        }
-    }
-
-    /// The summary document of [`compute`](Self::compute) with the
-    /// averages `average` chooses, and with percentile bootstrap intervals
-    /// when `bootstrap` is given (as
-    /// [`compute_with_bootstrap`](Self::compute_with_bootstrap)): `score
-    /// --json --average A --bootstrap B --group-by G`.
-    pub fn compute_averaged(
-        &self,
-        average: Average,
-        bootstrap: Option<(&BootstrapOptions, &Resampling)>,
-    ) -> Result<Value, SessionError> {
-        let summary = self.summary_averaged(average)?;
-        match bootstrap {
-            None => Ok(self.document(&summary, None)),
-            Some((options, resampling)) => {
-                let b = self.bootstrap(options, resampling)?;
-                Ok(self.document(&summary, Some(&b)))
-            }
-        }
-    }
-
-    /// The set's full confusion matrix (rows the annotated classes, columns
-    /// the predicted ones and then the ignore id), what `score --confusion`
-    /// writes. It needs the Jaccard family, and a session that counted it
-    /// from its first pair.
-    pub fn confusion_matrix(&self) -> Result<&ConfusionMatrix, SessionError> {
-        match self.acc.matrix() {
-            Some(m) => Ok(m),
-            None if !self.metrics.jaccard => {
-                Err(SessionError::NeedsJaccard("the confusion matrix"))
-            }
-            None => Err(SessionError::NotCounted("the confusion matrix")),
-        }
-    }
-
-    /// [`compute`](Self::compute) with percentile bootstrap intervals
-    /// (`jaccard_ci`: `[lo, hi]`, … on each class and on the mean, absent
-    /// where undefined) and the `bootstrap` settings, over the images or
-    /// whole groups of their keys, as `score --bootstrap B --group-by G`.
-    /// It needs the per-image values.
-    pub fn compute_with_bootstrap(
-        &self,
-        options: &BootstrapOptions,
-        resampling: &Resampling,
-    ) -> Result<Value, SessionError> {
-        let b = self.bootstrap(options, resampling)?;
-        Ok(self.document(&self.summary(), Some(&b)))
-    }
-
-    fn bootstrap(
-        &self,
-        options: &BootstrapOptions,
-        resampling: &Resampling,
-    ) -> Result<BootstrapSummary, SessionError> {
-        let records = self
-            .records
-            .as_deref()
-            .ok_or(SessionError::BootstrapNeedsPerImage)?;
-        let images: Vec<ImageScores> = records.iter().map(SessionRecord::scores).collect();
-        bootstrap_by(&images, &self.classes, self.metrics, options, resampling)
-            .map_err(SessionError::Library)
-    }
-
-    fn document(&self, summary: &Summary, boot: Option<&BootstrapSummary>) -> Value {
-        let mut extra = serde_json::Map::new();
-        let mean_classes: Vec<usize> = self.classes.foreground().collect();
-        extra.insert("mean_classes".into(), json!(mean_classes));
-        let info = |extra| RunInfo {
-            config: self.config(),
-            extra,
-        };
-        match boot {
-            Some(b) => {
-                extra.insert("bootstrap".into(), b.settings_json());
-                let mut summary = summary.clone();
-                summary.attach_intervals(b);
-                summary_json(&summary, &info(extra))
-            }
-            None => summary_json(summary, &info(extra)),
-        }
-    }
-
-    /// The `config` of the summary document and of the saved state.
-    fn config(&self) -> Value {
-        let mut config = MeasureConfig::new(&self.classes, self.metrics, self.fbeta).to_json();
-        // The label conventions' keys, as a folder run's config has them.
-        if let (Some(labels), Some(map)) = (&self.labels_config, config.as_object_mut()) {
-            if let Ok(Value::Object(keys)) = serde_json::to_value(labels) {
-                map.extend(keys);
-            }
-        }
-        config
-    }
-
-    /// The per-image values as the tidy CSV of `score --per-image`
-    /// (`image,class,tp,fp,fn,tn,iou,tpw,fpw,fnw,fwb`), header included, in
-    /// the order counted.
-    pub fn per_image_csv(&self) -> Result<String, SessionError> {
-        let records = self
-            .records
-            .as_deref()
-            .ok_or(SessionError::PerImageNotKept)?;
-        let lib = SessionError::Library;
-        let mut w = LongCsvWriter::new(Vec::new(), &self.classes).map_err(lib)?;
-        for r in records {
-            w.write_measures(&r.key, r.counts.as_deref(), r.fwb.as_deref(), None)
-                .map_err(lib)?;
-        }
-        let bytes = w.finish().map_err(lib)?;
-        String::from_utf8(bytes).map_err(|e| lib(crate::error::Error::Config(e.to_string())))
     }
 
     /// Adds everything `other` counted (exact: the result equals one

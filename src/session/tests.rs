@@ -7,7 +7,7 @@ use proptest::prelude::*;
 use serde_json::Value;
 
 use super::*;
-use crate::stats::GroupBy;
+use crate::stats::{BootstrapOptions, GroupBy, Resampling};
 use crate::summary::PerMetric;
 
 fn session(classes: usize, ignore: Option<u16>) -> Session {
