@@ -152,7 +152,8 @@ impl Score for f64 {
 /// strictly greater, or NaN while the maximum is not.
 #[inline]
 fn replaces<T: Score>(best: T, v: T) -> bool {
-    !best.nan() && (v > best || v.nan())
+    // `&` and `|`, not `&&` and `||`: no branch, so the loop vectorises.
+    !best.nan() & ((v > best) | v.nan())
 }
 
 /// The argmax over axis `-3` of a 3-D or 4-D view (checked by the caller),
@@ -199,14 +200,25 @@ fn argmax_image<T: Score>(image: ArrayView3<'_, T>, mut labels: ArrayViewMut2<'_
     for (c, plane) in planes.enumerate() {
         // At most 65536 planes (checked by the caller): c + 1 fits u16.
         let id = (c + 1) as u16;
-        Zip::from(&mut best)
-            .and(&mut labels)
-            .and(&plane)
-            .for_each(|b, l, &v| {
-                if replaces(*b, v) {
-                    *b = v;
-                    *l = id;
+        match (best.as_slice_mut(), labels.as_slice_mut(), plane.as_slice()) {
+            // Contiguous planes (C-ordered scores): one pass of selects the
+            // compiler vectorises.
+            (Some(b), Some(l), Some(p)) => {
+                for ((b, l), &v) in b.iter_mut().zip(l.iter_mut()).zip(p) {
+                    let take = replaces(*b, v);
+                    *b = if take { v } else { *b };
+                    *l = if take { id } else { *l };
                 }
-            });
+            }
+            _ => Zip::from(&mut best)
+                .and(&mut labels)
+                .and(&plane)
+                .for_each(|b, l, &v| {
+                    if replaces(*b, v) {
+                        *b = v;
+                        *l = id;
+                    }
+                }),
+        }
     }
 }
