@@ -364,6 +364,7 @@ class Evaluator:
         level: float = 0.95,
         group_by: Optional[str] = None,
         average: str = "dataset",
+        undefined_as: str = "skip",
     ) -> Dict[str, Any]:
         """The summary: the schema of ``affmetrics score --json`` (fractions in
         [0, 1], ``None`` where undefined; ``frequency_weighted_jaccard`` and
@@ -378,7 +379,12 @@ class Evaluator:
         the images, as ``score --bootstrap B --seed S`` does; with
         ``group_by="dir:N"`` or ``"regex:PATTERN"`` (``--group-by``) the
         resamples draw whole groups of keys (the frames of one video) and
-        ``doc["bootstrap"]`` says ``resampling_unit`` and ``groups``."""
+        ``doc["bootstrap"]`` says ``resampling_unit`` and ``groups``.
+        ``undefined_as="zero"`` counts an undefined precision or recall of a
+        class annotated or predicted somewhere as 0 in the dataset means, as
+        torchmetrics' ``zero_division=0`` and ``score --undefined-as zero``
+        do (not with ``bootstrap=`` or the means over images); ``"skip"``
+        (default) leaves it undefined and out of the means."""
         bootstrap = _resamples(bootstrap)
         seed = _int("seed", seed, 0, (1 << 64) - 1, none_ok=False)
         level = _real("level", level)
@@ -388,9 +394,16 @@ class Evaluator:
         group_by = _spec("group_by", group_by)
         if not isinstance(average, str):
             raise TypeError(f"average must be 'dataset', 'images' or 'both', not {type(average).__name__}")
+        if not isinstance(undefined_as, str):
+            raise TypeError(f"undefined_as must be 'skip' or 'zero', not {type(undefined_as).__name__}")
         with self._lock:
             return self._inner.compute(
-                bootstrap=bootstrap, seed=seed, level=level, group_by=group_by, average=average
+                bootstrap=bootstrap,
+                seed=seed,
+                level=level,
+                group_by=group_by,
+                average=average,
+                undefined_as=undefined_as,
             )
 
     def confusion_matrix(self, normalize: Optional[str] = None) -> Any:

@@ -172,7 +172,7 @@ impl PyEvaluator {
     /// objects; with `average="images"|"both"`, the means over images too
     /// (`--average`); with `bootstrap=B`, percentile intervals over the
     /// images (with `group_by`, over whole groups of them: `--group-by`).
-    #[pyo3(signature = (bootstrap=None, seed=0, level=0.95, group_by=None, average="dataset"))]
+    #[pyo3(signature = (bootstrap=None, seed=0, level=0.95, group_by=None, average="dataset", undefined_as="skip"))]
     fn compute<'py>(
         &self,
         py: Python<'py>,
@@ -181,9 +181,11 @@ impl PyEvaluator {
         level: f64,
         group_by: Option<&str>,
         average: &str,
+        undefined_as: &str,
     ) -> PyResult<Bound<'py, PyAny>> {
         let resampling = options::resampling(group_by, bootstrap)?;
         let average = options::average(average)?;
+        let undefined_as = options::undefined_as(undefined_as)?;
         let opts = bootstrap.map(|resamples| BootstrapOptions {
             resamples,
             level,
@@ -191,7 +193,11 @@ impl PyEvaluator {
         });
         let session = &self.session;
         let doc = guarded(py, || {
-            session.compute_averaged(average, opts.as_ref().map(|o| (o, &resampling)))
+            session.compute_averaged(
+                average,
+                undefined_as,
+                opts.as_ref().map(|o| (o, &resampling)),
+            )
         })?
         .map_err(session_err)?;
         to_py(py, &doc)

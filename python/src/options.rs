@@ -8,6 +8,7 @@ use affmetrics::labels::{
 };
 use affmetrics::metrics::Normalize;
 use affmetrics::session::Average;
+use affmetrics::summary::UndefinedAs;
 use affmetrics::{
     ClassSet, FbetaParams, LabelMapping, MetricSet, Preset, stats::GroupBy, stats::Resampling,
 };
@@ -235,6 +236,21 @@ pub fn average(average: &str) -> PyResult<Average> {
         "images" | "both" => Ok(Average::Images),
         other => Err(PyValueError::new_err(format!(
             "average must be 'dataset', 'images' or 'both', not {}",
+            py_repr(other)
+        ))),
+    }
+}
+
+/// How `undefined_as=` counts an undefined precision or recall of a class
+/// annotated or predicted somewhere: `"skip"` (left out of the means, the
+/// default) or `"zero"` (as torchmetrics' `zero_division=0`), as
+/// `--undefined-as`.
+pub fn undefined_as(undefined_as: &str) -> PyResult<UndefinedAs> {
+    match undefined_as {
+        "skip" => Ok(UndefinedAs::Skip),
+        "zero" => Ok(UndefinedAs::Zero),
+        other => Err(PyValueError::new_err(format!(
+            "undefined_as must be 'skip' or 'zero', not {}",
             py_repr(other)
         ))),
     }

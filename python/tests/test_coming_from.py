@@ -92,6 +92,26 @@ def test_every_class():
     assert not close(default["mean"]["jaccard"], want)
 
 
+def test_zero_division():
+    # On ADE20K some classes are predicted but never annotated: their
+    # recall is 0/0, which torchmetrics counts as 0 and the default leaves out.
+    for root, preset in ((CITY, "cityscapes"), (ADE, "ade20k")):
+        want = golden(root / "expected.json")["torchmetrics_macro_zero_division"]
+        ev = evaluate(root, preset=preset)
+        doc = ev.compute(undefined_as="zero")
+        assert close(doc["mean"]["precision"], want["precision"]), preset
+        assert close(doc["mean"]["recall"], want["recall"]), preset
+        assert doc["config"]["undefined_as"] == "zero"
+        assert "undefined_as" not in ev.compute()["config"]
+    skip = ev.compute()
+    assert not close(skip["mean"]["recall"], want["recall"])
+    for bad in ({"bootstrap": 100}, {"average": "images"}):
+        with pytest.raises(ValueError, match="undefined_as='zero'"):
+            ev.compute(undefined_as="zero", **bad)
+    with pytest.raises(ValueError, match="'skip' or 'zero'"):
+        ev.compute(undefined_as="nan")
+
+
 def test_micro():
     want = golden(CITY / "expected.json")["micro_iou"]
     assert close(evaluate(CITY, preset="cityscapes").compute()["micro_jaccard"], want)

@@ -10,7 +10,7 @@ use crate::per_image::{ImageScores, LongCsvWriter};
 use crate::report::{RunInfo, summary_json};
 use crate::run::MeasureConfig;
 use crate::stats::{BootstrapOptions, BootstrapSummary, Resampling, bootstrap_by};
-use crate::summary::Summary;
+use crate::summary::{Summary, UndefinedAs};
 
 /// Which averages [`Session::compute_averaged`] reports, as `score
 /// --average` chooses them for the JSON document.
@@ -57,23 +57,46 @@ impl Session {
     }
 
     /// The summary document of [`compute`](Self::compute) with the
-    /// averages `average` chooses, and with percentile bootstrap intervals
-    /// when `bootstrap` is given (as
+    /// averages `average` chooses, undefined precisions and recalls as
+    /// `undefined_as` says, and with percentile bootstrap intervals when
+    /// `bootstrap` is given (as
     /// [`compute_with_bootstrap`](Self::compute_with_bootstrap)): `score
-    /// --json --average A --bootstrap B --group-by G`.
+    /// --json --average A --undefined-as U --bootstrap B --group-by G`.
+    /// As there, [`UndefinedAs::Zero`] applies to the dataset means only:
+    /// with the means over images or the bootstrap it is refused.
     pub fn compute_averaged(
         &self,
         average: Average,
+        undefined_as: UndefinedAs,
         bootstrap: Option<(&BootstrapOptions, &Resampling)>,
     ) -> Result<Value, SessionError> {
-        let summary = self.summary_averaged(average)?;
-        match bootstrap {
-            None => Ok(self.document(&summary, None)),
-            Some((options, resampling)) => {
-                let b = self.bootstrap(options, resampling)?;
-                Ok(self.document(&summary, Some(&b)))
+        if undefined_as == UndefinedAs::Zero {
+            if bootstrap.is_some() {
+                return Err(SessionError::UndefinedAsZero(
+                    "the bootstrap intervals are of the means that leave undefined values out; drop bootstrap= or undefined_as=",
+                ));
+            }
+            if average == Average::Images {
+                return Err(SessionError::UndefinedAsZero(
+                    "average='images' or 'both' would mix the two conventions",
+                ));
             }
         }
+        let summary = self
+            .summary_averaged(average)?
+            .with_undefined_as(undefined_as, &self.classes);
+        let boot = match bootstrap {
+            None => None,
+            Some((options, resampling)) => Some(self.bootstrap(options, resampling)?),
+        };
+        let mut doc = self.document(&summary, boot.as_ref());
+        if undefined_as == UndefinedAs::Zero {
+            // Recorded as a folder run's config records it.
+            if let Some(config) = doc.get_mut("config").and_then(Value::as_object_mut) {
+                config.insert("undefined_as".into(), json!(undefined_as));
+            }
+        }
+        Ok(doc)
     }
 
     /// The set's full confusion matrix (rows the annotated classes, columns

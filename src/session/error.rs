@@ -209,6 +209,9 @@ pub enum SessionError {
         "{0} was not counted: this evaluator was restored from (or merged with) the state of an earlier version"
     )]
     NotCounted(&'static str),
+    /// `undefined_as="zero"` was combined with what it cannot apply to.
+    #[error("undefined_as='zero' applies to the dataset means: {0}")]
+    UndefinedAsZero(&'static str),
     /// The bootstrap was asked for but the per-image values were not kept.
     #[error("the bootstrap needs the per-image values: keep_per_image=True")]
     BootstrapNeedsPerImage,

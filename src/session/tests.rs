@@ -8,7 +8,7 @@ use serde_json::Value;
 
 use super::*;
 use crate::stats::{BootstrapOptions, GroupBy, Resampling};
-use crate::summary::PerMetric;
+use crate::summary::{PerMetric, UndefinedAs};
 
 fn session(classes: usize, ignore: Option<u16>) -> Session {
     let classes = ClassSet::numbered(classes)
@@ -565,7 +565,10 @@ fn the_matrix_and_the_means_over_images_are_those_of_the_library_and_merge_and_s
     assert_eq!(whole.summary().mean.mean_over_images, None);
     a.merge(&b).unwrap();
     assert_eq!(a.confusion_matrix().unwrap(), &matrix);
-    let doc = |s: &Session| s.compute_averaged(Average::Images, None).unwrap();
+    let doc = |s: &Session| {
+        s.compute_averaged(Average::Images, UndefinedAs::Skip, None)
+            .unwrap()
+    };
     assert_eq!(doc(&a)["mean"], doc(&whole)["mean"]);
     let back = Session::from_state_bytes(&a.to_state_bytes().unwrap()).unwrap();
     assert_eq!(back.confusion_matrix().unwrap(), &matrix);
@@ -604,5 +607,8 @@ fn the_matrix_and_the_means_over_images_need_the_jaccard_family_and_a_session_th
             .starts_with("the means over images was not counted")
     );
     assert!(old.confusion_matrix().is_err());
-    assert!(old.compute_averaged(Average::Dataset, None).is_ok());
+    assert!(
+        old.compute_averaged(Average::Dataset, UndefinedAs::Skip, None)
+            .is_ok()
+    );
 }
