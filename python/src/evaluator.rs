@@ -173,6 +173,8 @@ impl PyEvaluator {
     /// (`--average`); with `bootstrap=B`, percentile intervals over the
     /// images (with `group_by`, over whole groups of them: `--group-by`).
     #[pyo3(signature = (bootstrap=None, seed=0, level=0.95, group_by=None, average="dataset", undefined_as="skip"))]
+    // The keywords of Python's compute(), one argument each.
+    #[allow(clippy::too_many_arguments)]
     fn compute<'py>(
         &self,
         py: Python<'py>,
