@@ -26,13 +26,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             jaccard: true,
             fwb: false,
         },
-        fbeta: Default::default(),
-        occupancy: None,
-        max_pixels: affmetrics::io::DEFAULT_MAX_PIXELS,
-        confusion_matrix: false,
-        image_means: false,
-        labels: Default::default(),
-        boundary: None,
+        ..EvalOptions::new(classes.clone())
     });
 
     // Per-image records stream in key order; keep the five worst.

@@ -55,6 +55,15 @@ pub enum Error {
         /// Offending ids with their pixel counts, ascending by id.
         offending: Vec<(u16, u64)>,
     },
+    /// The classes could not be inferred from a mask's ids (an id too large
+    /// to be a class, or above the ignore id).
+    #[error("{path}: {reason}")]
+    ClassInference {
+        /// The mask file.
+        path: PathBuf,
+        /// What is wrong with its ids.
+        reason: String,
+    },
     /// Pairing the prediction and annotation directories failed.
     #[error("{0}")]
     Pairing(String),

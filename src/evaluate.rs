@@ -6,6 +6,8 @@ use std::path::PathBuf;
 
 use rayon::prelude::*;
 
+pub use crate::class_inference::{InferredClasses, MAX_INFERRED_CLASSES};
+use crate::class_inference::{pair_classes, widen_record};
 use crate::classes::ClassSet;
 use crate::dataset::Pair;
 use crate::error::{Error, Result};
@@ -81,12 +83,26 @@ pub(crate) fn measure_labels<L: Label>(
     scratch: &mut FbetaScratch,
     matrix: bool,
 ) -> std::result::Result<PairMeasures, LabelError> {
+    let n = (classes.len(), classes.ignore());
+    measure_ids(pred, gt, n, metrics, fbeta, scratch, matrix)
+}
+
+/// [`measure_labels`] with the classes given as their count and ignore id
+/// (`(n, ignore)`): ids `0..n` are classes.
+fn measure_ids<L: Label>(
+    pred: ndarray::ArrayView2<L>,
+    gt: ndarray::ArrayView2<L>,
+    (n, ignore): (usize, Option<u16>),
+    metrics: MetricSet,
+    fbeta: &FbetaParams,
+    scratch: &mut FbetaScratch,
+    matrix: bool,
+) -> std::result::Result<PairMeasures, LabelError> {
     assert_eq!(
         pred.dim(),
         gt.dim(),
         "prediction and annotation differ in size"
     );
-    let (n, ignore) = (classes.len(), classes.ignore());
     let slots = Slots::new(n, ignore);
     let cells = scratch.pair_pass(pred, gt, &slots, metrics.fwb);
     let hist = match Histogram::from_pass(n, cells, pred, gt, ignore) {
@@ -120,11 +136,11 @@ pub(crate) fn measure_labels<L: Label>(
 fn boundary_of<L: Label>(
     pred: ndarray::ArrayView2<L>,
     gt: ndarray::ArrayView2<L>,
-    classes: &ClassSet,
+    (n, ignore): (usize, Option<u16>),
     params: &BoundaryParams,
     buffers: &mut BoundaryBuffers,
 ) -> BoundaryMeasures {
-    let slots = Slots::new(classes.len(), classes.ignore());
+    let slots = Slots::new(n, ignore);
     measure_boundary(pred, gt, &slots, params, buffers)
 }
 
@@ -159,6 +175,14 @@ pub struct EvalOptions {
     /// Also compute the boundary measures, with these settings (`None`:
     /// not computed).
     pub boundary: Option<BoundaryParams>,
+    /// Infer the classes from the ids seen: `classes` then gives the
+    /// background, the ignore id and the fewest classes, each pair is
+    /// measured with the classes `0..=` its largest id (at most
+    /// [`MAX_INFERRED_CLASSES`]; an id above the ignore id is refused), and
+    /// [`Evaluator::run`] widens its sums as larger ids are met, so its
+    /// accumulator holds the classes `0..=` the largest id of the run.
+    /// Label conventions need the classes up front and are refused then.
+    pub infer_classes: bool,
 }
 
 impl EvalOptions {
@@ -178,6 +202,7 @@ impl EvalOptions {
             image_means: false,
             labels: LabelMapping::default(),
             boundary: None,
+            infer_classes: false,
         }
     }
 }
@@ -292,7 +317,7 @@ impl Evaluator {
 
     /// Reads one pair and computes its measures.
     pub fn evaluate_pair(&self, pair: &Pair, scratch: &mut EvalScratch) -> Result<ImageRecord> {
-        self.check_fbeta()?;
+        self.check_options()?;
         let EvalScratch {
             reader,
             fbeta,
@@ -316,10 +341,11 @@ impl Evaluator {
                 return Err(self.size_mismatch(pair, p.dim(), g.dim()));
             }
             let o = &self.opts;
-            let mut measures = measure_labels(
+            let classes = self.pair_classes(pair, p.view(), g.view())?;
+            let mut measures = measure_ids(
                 p.view(),
                 g.view(),
-                &o.classes,
+                classes,
                 o.metrics,
                 &o.fbeta,
                 fbeta,
@@ -329,7 +355,7 @@ impl Evaluator {
             measures.boundary = o
                 .boundary
                 .as_ref()
-                .map(|b| boundary_of(p.view(), g.view(), &o.classes, b, boundary));
+                .map(|b| boundary_of(p.view(), g.view(), classes, b, boundary));
             *narrow = true;
             let occupancy = o.occupancy.as_ref().and_then(|objects| {
                 gt_labels.widen_into(gt);
@@ -346,6 +372,22 @@ impl Evaluator {
             .labels
             .apply(false, pred, &pair.pred, &self.opts.classes)?;
         self.measure_masks(pair, pred, gt, fbeta, boundary)
+    }
+
+    /// The classes a pair is measured with, as `(count, ignore id)`: the
+    /// run's, or when they are inferred `0..=` the pair's largest id.
+    fn pair_classes<L: Label + Ord>(
+        &self,
+        pair: &Pair,
+        pred: ndarray::ArrayView2<L>,
+        gt: ndarray::ArrayView2<L>,
+    ) -> Result<(usize, Option<u16>)> {
+        let (n, ignore) = (self.opts.classes.len(), self.opts.classes.ignore());
+        if !self.opts.infer_classes {
+            return Ok((n, ignore));
+        }
+        let n = pair_classes((pred, &pair.pred), (gt, &pair.gt), n, ignore)?;
+        Ok((n, ignore))
     }
 
     fn size_mismatch(&self, pair: &Pair, pred: (usize, usize), gt: (usize, usize)) -> Error {
@@ -410,20 +452,25 @@ impl Evaluator {
             return Err(self.size_mismatch(pair, pred.dim(), gt.dim()));
         }
         let o = &self.opts;
-        let mut measures = measure_pair(
+        let classes = self.pair_classes(pair, pred.view(), gt.view())?;
+        if o.metrics.fwb {
+            // As measure_pair checks them (evaluate_masks is called alone).
+            o.fbeta.check().map_err(|e| self.measure_error(pair, e))?;
+        }
+        let mut measures = measure_ids(
             pred.view(),
             gt.view(),
-            &o.classes,
+            classes,
             o.metrics,
             &o.fbeta,
             fbeta,
             o.confusion_matrix,
         )
-        .map_err(|e| self.measure_error(pair, e))?;
+        .map_err(|e| self.label_error(pair, e))?;
         measures.boundary = o
             .boundary
             .as_ref()
-            .map(|b| boundary_of(pred.view(), gt.view(), &o.classes, b, boundary));
+            .map(|b| boundary_of(pred.view(), gt.view(), classes, b, boundary));
         let occupancy = o
             .occupancy
             .as_ref()
@@ -458,8 +505,15 @@ impl Evaluator {
     }
 
     /// The F-beta parameters, checked when F-beta is computed: a bad kernel
-    /// or β is a configuration error before any pair is read.
-    fn check_fbeta(&self) -> Result<()> {
+    /// or β is a configuration error before any pair is read. So are label
+    /// conventions with inferred classes.
+    fn check_options(&self) -> Result<()> {
+        let labels = &self.opts.labels;
+        if self.opts.infer_classes && (labels.gt.is_some() || labels.pred.is_some()) {
+            return Err(Error::Config(
+                "label conventions (a label map, reduce-zero-label) need the classes up front: name the classes rather than infer them".into(),
+            ));
+        }
         if self.opts.metrics.fwb {
             self.opts
                 .fbeta
@@ -479,7 +533,7 @@ impl Evaluator {
         progress: &(dyn Fn() + Sync),
         mut on_record: impl FnMut(&ImageRecord) -> Result<()>,
     ) -> Result<Accumulator> {
-        self.check_fbeta()?;
+        self.check_options()?;
         let classes = self.opts.classes.len();
         let mut acc = Accumulator::new(classes, self.opts.metrics);
         if self.opts.image_means && self.opts.metrics.jaccard {
@@ -510,7 +564,12 @@ impl Evaluator {
                 )
                 .collect();
             for record in records {
-                let record = record?;
+                let mut record = record?;
+                if self.opts.infer_classes {
+                    let width = record_classes(&record).unwrap_or(0);
+                    acc.widen(width);
+                    widen_record(&mut record, acc.confusion().classes());
+                }
                 let internal = |e: MeasureError| Error::Config(format!("{}: {e}", record.key));
                 acc.add_image(record.counts.as_deref(), record.fwb_values().as_deref())
                     .map_err(internal)?;
@@ -526,6 +585,15 @@ impl Evaluator {
         Ok(acc)
     }
 }
+/// The classes a record was measured with (from its counts or its F-beta
+/// values), if it holds either.
+fn record_classes(rec: &ImageRecord) -> Option<usize> {
+    rec.counts
+        .as_ref()
+        .map(Vec::len)
+        .or(rec.fwb.as_ref().map(Vec::len))
+}
+
 // The writers' methods for a record live here, beside the record, so that
 // the per-image writers (a module below this one) never import it.
 impl<W: std::io::Write> LongCsvWriter<W> {

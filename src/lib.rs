@@ -58,6 +58,7 @@
 #![warn(missing_docs)]
 
 mod boundary_summary;
+mod class_inference;
 mod error;
 mod measure;
 mod text;

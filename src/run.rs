@@ -31,10 +31,11 @@ use std::path::{Path, PathBuf};
 use serde::{Deserialize, Serialize};
 use serde_json::{Map, Value, json};
 
+use crate::class_inference::widen_scores;
 use crate::classes::ClassSet;
 use crate::dataset::{Pair, PairOptions, Pairing, Shard, pair_directories};
 use crate::error::Result;
-use crate::evaluate::{EvalOptions, Evaluator, ImageRecord};
+use crate::evaluate::{EvalOptions, Evaluator, ImageRecord, InferredClasses};
 use crate::labels::LabelConfig;
 use crate::metrics::{BoundaryParams, FbetaParams};
 use crate::occupancy::ObjectSet;
@@ -115,6 +116,10 @@ pub struct RunConfig {
     /// How undefined values enter the means, when not the default.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub undefined_as: Option<UndefinedAs>,
+    /// The classes were inferred from the ids seen (absent when they were
+    /// named).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub classes_inferred: bool,
 }
 
 /// What `aggregate`'s JSON `config` records, typed: the per-image files it
@@ -230,8 +235,15 @@ impl FolderRun {
         }
     }
 
-    /// The config its documents record.
+    /// The config its documents record (when the classes are inferred,
+    /// those known before the run: [`RunResult::info`] holds the classes
+    /// inferred).
     pub fn config(&self) -> RunConfig {
+        self.config_of(&self.eval.classes)
+    }
+
+    /// The config, with these classes.
+    fn config_of(&self, classes: &ClassSet) -> RunConfig {
         let e = &self.eval;
         RunConfig {
             command: self.command.clone(),
@@ -239,17 +251,23 @@ impl FolderRun {
             gt_dir: self.gt_dir.clone(),
             pred_suffix: self.pairing.pred_suffix.clone(),
             gt_suffix: self.pairing.gt_suffix.clone(),
-            measures: MeasureConfig::new(&e.classes, e.metrics, e.fbeta),
+            measures: MeasureConfig::new(classes, e.metrics, e.fbeta),
             boundary: self.eval.boundary,
             labels: self.labels_config.clone(),
             undefined_as: (self.undefined_as != UndefinedAs::default())
                 .then_some(self.undefined_as),
+            classes_inferred: e.infer_classes,
         }
     }
 
     /// Pairs the folders (when the bootstrap resamples groups, every key of
     /// the run's pairs must have one), before any mask is read.
     pub fn pair(self) -> Result<PairedRun> {
+        if self.eval.infer_classes && self.worst.is_some() {
+            return Err(crate::Error::Config(
+                "the worst lists are kept per class as the run goes: name the classes rather than infer them".into(),
+            ));
+        }
         let pairing = pair_directories(&self.pred_dir, &self.gt_dir, &self.pairing)?;
         let paired = PairedRun { run: self, pairing };
         if let Some((_, Resampling::Groups(by))) = &paired.run.bootstrap {
@@ -293,6 +311,10 @@ pub struct RunResult {
     pub state: Option<SavedState>,
     /// The pairs evaluated.
     pub pairs: Vec<Pair>,
+    /// The classes of the run: those it was given, or those it inferred.
+    pub classes: ClassSet,
+    /// What was inferred, when the classes were.
+    pub inferred: Option<InferredClasses>,
 }
 
 impl RunResult {
@@ -325,8 +347,6 @@ impl PairedRun {
         progress: &(dyn Fn() + Sync),
         mut on_record: impl FnMut(&ImageRecord) -> Result<()>,
     ) -> Result<RunResult> {
-        let run_config = self.run.config();
-        let config = run_config.to_json();
         let extra = self.provenance()?;
         let sources = match self.run.save_state {
             true => Some(RunSources {
@@ -352,7 +372,18 @@ impl PairedRun {
             }
             on_record(rec)
         })?;
-        let classes = &run.eval.classes;
+        let inferred = run.eval.infer_classes.then(|| InferredClasses::of(&acc));
+        let classes = &match &inferred {
+            Some(found) => {
+                for s in &mut images {
+                    widen_scores(s, found.count);
+                }
+                crate::class_inference::inferred_set(&run.eval.classes, found.count)?
+            }
+            None => run.eval.classes.clone(),
+        };
+        let run_config = run.config_of(classes);
+        let config = run_config.to_json();
         let mut summary = acc
             .finish(classes)
             .with_undefined_as(run.undefined_as, classes);
@@ -406,6 +437,8 @@ impl PairedRun {
             worst,
             state,
             pairs,
+            classes: classes.clone(),
+            inferred,
         })
     }
 

@@ -404,13 +404,20 @@ impl StateMerger {
     /// and adds it to the running sum.
     pub fn add(&mut self, path: &Path, state: &SavedState) -> Result<()> {
         let index = self.paths.len();
-        let Some(first) = &self.merged else {
+        if self.merged.is_none() {
             self.paths.push(path.to_path_buf());
             self.claim_shards(index, state)?;
             self.merged = Some(state.clone());
             return Ok(());
-        };
-        check_same_run(&self.paths[0], first, path, state)?;
+        }
+        let widened = self
+            .merged
+            .as_mut()
+            .and_then(|first| widen_inferred(first, state));
+        let state = widened.as_ref().unwrap_or(state);
+        if let Some(first) = &self.merged {
+            check_same_run(&self.paths[0], first, path, state)?;
+        }
         self.paths.push(path.to_path_buf());
         self.claim_shards(index, state)?;
         if let Some(merged) = self.merged.as_mut() {
@@ -485,6 +492,40 @@ impl StateMerger {
         merged.affmetrics_version = env!("CARGO_PKG_VERSION").to_string();
         Ok(merged)
     }
+}
+
+/// Whether a state's classes were inferred from the ids its run saw.
+fn classes_inferred(state: &SavedState) -> bool {
+    state.config.get("classes_inferred") == Some(&serde_json::Value::Bool(true))
+}
+
+/// When both states' classes were inferred and `state` inferred more
+/// (shards whose largest ids differ), widens `merged` to as many; when it
+/// inferred fewer, the widened copy of `state` to merge. Exact, as a class
+/// a shard never met counted no pixel of it there. A background or ignore
+/// id that differs is left to [`check_same_run`] to refuse.
+fn widen_inferred(merged: &mut SavedState, state: &SavedState) -> Option<SavedState> {
+    if !(classes_inferred(merged) && classes_inferred(state)) {
+        return None;
+    }
+    let widen = |s: &mut SavedState, count: usize| {
+        if let Ok(classes) = crate::class_inference::inferred_set(&s.classes, count) {
+            s.accumulator.widen(count);
+            if let Some(config) = s.config.as_object_mut() {
+                config.insert("classes".into(), serde_json::json!(classes.names()));
+            }
+            s.classes = classes;
+        }
+    };
+    let (have, other) = (merged.classes.len(), state.classes.len());
+    if other > have {
+        widen(merged, other);
+    }
+    (other < have).then(|| {
+        let mut s = state.clone();
+        widen(&mut s, have);
+        s
+    })
 }
 
 /// Checks that `state` (from `path`) is of the same run as `first` (from

@@ -171,6 +171,34 @@ impl Accumulator {
         Ok(())
     }
 
+    /// Widens to `classes` classes (nothing changes if it has as many): the
+    /// new classes are ones no image counted so far held in its annotation
+    /// or prediction (TP = FP = FN = 0, TN = every pixel counted, every
+    /// per-image value undefined). The result equals counting the same
+    /// images with `classes` classes from the start, which is how a run
+    /// that infers its classes meets a class late and loses nothing.
+    pub fn widen(&mut self, classes: usize) {
+        if classes <= self.confusion.classes() {
+            return;
+        }
+        self.confusion.widen(classes);
+        self.fwb.widen(classes);
+        if let Some(m) = &mut self.matrix {
+            *m = m.widened(classes);
+        }
+        if let Some(m) = &mut self.image_means {
+            m.widen(classes);
+        }
+        if let Some(b) = &mut self.boundary {
+            b.counts.resize(classes, Default::default());
+            for sums in [&mut b.hd95_sum, &mut b.assd_sum, &mut b.bf_sum] {
+                sums.resize(classes, Default::default());
+            }
+            b.distance_images.resize(classes, 0);
+            b.bf_images.resize(classes, 0);
+        }
+    }
+
     /// Merges another accumulator of the same class count and measures;
     /// anything else, or a count that would overflow, is an error and
     /// merges nothing (as [`checked_merge`](Accumulator::checked_merge)).

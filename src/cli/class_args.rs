@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
+use affmetrics::evaluate::{InferredClasses, MAX_INFERRED_CLASSES};
 use affmetrics::{ClassSet, Preset};
 
 use super::error::{CliError, usage};
@@ -15,7 +16,15 @@ use super::values::PresetArg;
 #[derive(Debug, Clone, Args)]
 #[group(required = false, multiple = false)]
 pub struct ClassChoice {
-    /// Number of classes (ids 0..N-1, named class0, class1, …).
+    /// Number of classes (ids 0..N-1, named class0, class1, …). With none
+    /// of --classes, --class-names, --class-names-file, --preset, `score`
+    /// and `report` infer the classes from the ids seen in the masks as they
+    /// read them: 0..=the largest id (the ignore id aside; at most 1024),
+    /// said on stderr and as `config.classes_inferred` in the JSON. Options
+    /// that need the classes before the first mask (--per-image, --worst,
+    /// --mean-classes, label maps) then ask for them, as do `sweep` (its
+    /// runs share one class list) and `overlay` (it colours classes as it
+    /// draws).
     #[arg(long, value_name = "N")]
     pub classes: Option<usize>,
     /// Comma-separated class names in id order (the count is implied).
@@ -143,15 +152,7 @@ impl ClassArgs {
         }
         .map_err(|e| usage(e.to_string()))?;
         let preset = c.preset.map(Preset::from);
-        let background = match self.background.as_deref().map(str::trim) {
-            Some("none" | "None" | "") => None,
-            Some(s) => Some(s.parse::<u16>().map_err(|_| {
-                usage(format!(
-                    "--background takes a class id or `none`, not {s:?}"
-                ))
-            })?),
-            None => preset.map_or(Some(0), Preset::background),
-        };
+        let background = self.background_id(preset)?;
         let ignore = self.ignore_index.or(preset.and_then(Preset::ignore));
         let set = set
             .with_background(background)
@@ -170,6 +171,64 @@ impl ClassArgs {
         }
     }
 
+    /// The class set, and whether the run infers it: with no option naming
+    /// the classes (`--classes`, `--class-names`, `--class-names-file`,
+    /// `--preset`), the fewest classes an inferring run starts from (those
+    /// up to the background id), with `--background` and `--ignore-index`.
+    pub fn class_set_or_inferred(&self) -> Result<(ClassSet, bool), CliError> {
+        let c = &self.choice;
+        let named = c.classes.is_some()
+            || c.class_names.is_some()
+            || c.class_names_file.is_some()
+            || c.preset.is_some();
+        if named {
+            return Ok((self.class_set()?, false));
+        }
+        if self.mean_classes.is_some() {
+            return Err(usage(
+                "--mean-classes picks among named classes: name them too (--classes N, --class-names, --preset)",
+            ));
+        }
+        let background = self.background_id(None)?;
+        let least = background.map_or(1, |b| usize::from(b) + 1);
+        if least > MAX_INFERRED_CLASSES {
+            return Err(usage(format!(
+                "--background {}: the classes inferred are at most {MAX_INFERRED_CLASSES}; name them with --classes N",
+                least - 1
+            )));
+        }
+        let set = ClassSet::numbered(least)
+            .and_then(|s| s.with_background(background))
+            .and_then(|s| s.with_ignore(self.ignore_index))
+            .map_err(|e| usage(e.to_string()))?;
+        Ok((set, true))
+    }
+
+    /// The class set, for a command that needs the classes named: with no
+    /// option naming them, a usage error that says `why` they cannot be
+    /// inferred there.
+    pub fn named_class_set(&self, why: &str) -> Result<ClassSet, CliError> {
+        match self.class_set_or_inferred()? {
+            (set, false) => Ok(set),
+            (_, true) => Err(usage(format!(
+                "say which classes the masks hold: --classes N, --class-names a,b,c, --class-names-file FILE, or --preset umd|choc|cityscapes|ade20k ({why})"
+            ))),
+        }
+    }
+
+    /// `--background`, or the preset's background (0 without one).
+    fn background_id(&self, preset: Option<Preset>) -> Result<Option<u16>, CliError> {
+        Ok(match self.background.as_deref().map(str::trim) {
+            Some("none" | "None" | "") => None,
+            Some(s) => Some(s.parse::<u16>().map_err(|_| {
+                usage(format!(
+                    "--background takes a class id or `none`, not {s:?}"
+                ))
+            })?),
+            None => preset.map_or(Some(0), Preset::background),
+        })
+    }
+
     /// The files the class options read (`--class-names-file`), which the
     /// output guard protects like every other input.
     pub fn files(&self) -> impl Iterator<Item = &Path> {
@@ -179,6 +238,28 @@ impl ClassArgs {
     /// The preset given, if any.
     pub fn preset(&self) -> Option<Preset> {
         self.choice.preset.map(Preset::from)
+    }
+}
+
+/// Says on stderr (unless `quiet`) what classes a run inferred, and warns
+/// of an id that looks like an ignore label.
+pub fn tell_inferred(found: Option<&InferredClasses>, quiet: bool) {
+    if let (Some(found), false) = (found, quiet) {
+        eprintln!("note: {}", found.message());
+        if let Some(w) = found.warning() {
+            eprintln!("warning: {w}");
+        }
+    }
+}
+
+/// Refuses, when the classes are inferred, each option given that needs
+/// them up front: `options` pairs a flag with whether it was given.
+pub fn refuse_when_inferred(inferred: bool, options: &[(&str, bool)]) -> Result<(), CliError> {
+    match options.iter().find(|(_, given)| inferred && *given) {
+        Some((flag, _)) => Err(usage(format!(
+            "{flag} needs the classes before the first image is read, but with no class option they are inferred from the ids seen as the run goes: name them with --classes N, --class-names or --preset"
+        ))),
+        None => Ok(()),
     }
 }
 

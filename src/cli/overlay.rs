@@ -273,7 +273,9 @@ impl Drawing<'_> {
 }
 
 pub fn run(args: OverlayArgs) -> Result<(), CliError> {
-    let classes = args.classes.class_set()?;
+    let classes = args.classes.named_class_set(
+        "overlays are drawn as each pair is read, with the colours and the --class choice of classes known up front",
+    )?;
     args.input.check()?;
     let chosen = chosen_classes(&args.class, &classes)?;
     check_only_worst(&args)?;

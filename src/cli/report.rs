@@ -17,6 +17,7 @@ use affmetrics::stats::Resampling;
 use affmetrics::summary::Summary;
 use affmetrics::{ClassSet, EvalOptions, FolderRun, Metric, PairOptions, WorstImages};
 
+use super::class_args::{refuse_when_inferred, tell_inferred};
 use super::common::PairArgs;
 use super::common::{
     BootstrapArgs, ClassArgs, CliError, InputArgs, MetricArgs, OutputPlan, RunArgs,
@@ -194,11 +195,18 @@ fn pair_options(args: &ReportArgs) -> PairOptions {
 
 /// Scores the folders as `score` does (with occupancy and the bootstrap).
 fn score(args: &ReportArgs, dirs: Option<&(PathBuf, PathBuf)>) -> Result<Run, CliError> {
-    let classes = args.classes.class_set()?;
+    let (classes, inferred) = args.classes.class_set_or_inferred()?;
     let metrics = args.metrics.metric_set();
     let Some((pred, gt)) = dirs else {
         return Err(usage("give PRED_DIR and GT_DIR"));
     };
+    refuse_when_inferred(
+        inferred,
+        &[
+            ("--label-map", args.labels.label_map.is_some()),
+            ("--reduce-zero-label", args.labels.reduce_zero_label),
+        ],
+    )?;
     let (labels, labels_config) = args.labels.mapping(&classes, args.classes.preset())?;
     let run = FolderRun {
         pairing: pair_options(args),
@@ -210,6 +218,7 @@ fn score(args: &ReportArgs, dirs: Option<&(PathBuf, PathBuf)>) -> Result<Run, Cl
             confusion_matrix: metrics.jaccard,
             labels: labels.clone(),
             boundary: args.metrics.boundary()?,
+            infer_classes: inferred,
             ..EvalOptions::new(classes.clone())
         },
         labels_config,
@@ -223,8 +232,9 @@ fn score(args: &ReportArgs, dirs: Option<&(PathBuf, PathBuf)>) -> Result<Run, Cl
     let result = paired.evaluate(&|| bar.inc(1), |_| check_interrupt());
     bar.finish_and_clear();
     let result = result?;
+    tell_inferred(result.inferred.as_ref(), args.run.quiet);
     Ok(Run {
-        classes,
+        classes: result.classes.clone(),
         document: result.document(),
         matrix: result.accumulator.matrix().cloned(),
         summary: result.summary,

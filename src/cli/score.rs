@@ -11,6 +11,7 @@ use affmetrics::report;
 use affmetrics::stats::BinEdges;
 use affmetrics::{ClassSet, EvalOptions, FolderRun, RunResult};
 
+use super::class_args::{refuse_when_inferred, tell_inferred};
 use super::common::PairArgs;
 use super::common::{
     AverageArgs, BootstrapArgs, ClassArgs, CliError, FormatArg, InputArgs, MetricArgs, OutputPlan,
@@ -92,14 +93,27 @@ pub struct ScoreArgs {
 }
 
 pub fn run(args: ScoreArgs) -> Result<(), CliError> {
-    let classes = args.classes.class_set()?;
+    let (classes, inferred) = args.classes.class_set_or_inferred()?;
+    let labels = &args.labels;
+    refuse_when_inferred(
+        inferred,
+        &[
+            ("--per-image", args.per_image.is_some()),
+            ("--per-image-legacy", args.per_image_legacy.is_some()),
+            ("--worst", args.worst.worst.is_some()),
+            ("--label-map", labels.label_map.is_some()),
+            ("--reduce-zero-label", labels.reduce_zero_label),
+        ],
+    )?;
     args.input.check()?;
     args.worst.collector(&classes, args.metrics.metric_set())?;
     args.confusion.check()?;
     let mut out = check_paths(&args)?;
-    let run = folder_run(&args, classes.clone())?;
+    let run = folder_run(&args, classes, inferred)?;
     let metrics = run.eval.metrics;
     let (result, PerImageFiles { long, legacy }) = evaluate(&args, run, &out)?;
+    tell_inferred(result.inferred.as_ref(), args.run.quiet);
+    let classes = result.classes.clone();
     if let Some(b) = &result.bootstrap {
         warn_few_groups("", &b.unit, args.run.quiet);
     }
@@ -181,9 +195,9 @@ fn check_paths(args: &ScoreArgs) -> Result<OutputPlan, CliError> {
     Ok(plan)
 }
 
-/// The run the arguments describe, every argument checked before any file
-/// is read.
-fn folder_run(args: &ScoreArgs, classes: ClassSet) -> Result<FolderRun, CliError> {
+/// The run the arguments describe (inferring its classes when `inferred`),
+/// every argument checked before any file is read.
+fn folder_run(args: &ScoreArgs, classes: ClassSet, inferred: bool) -> Result<FolderRun, CliError> {
     // Every argument is checked before any file is read.
     let metrics = args.metrics.metric_set();
     let fbeta = args.metrics.fbeta()?;
@@ -209,7 +223,10 @@ fn folder_run(args: &ScoreArgs, classes: ClassSet) -> Result<FolderRun, CliError
     };
     let objects = match &args.object_classes {
         Some(ids) => {
-            if let Some(bad) = ids.iter().find(|&&i| usize::from(i) >= classes.len()) {
+            // Inferred classes are not known yet: an id no mask holds
+            // counts no pixel.
+            let known = |i: u16| inferred || usize::from(i) < classes.len();
+            if let Some(bad) = ids.iter().find(|&&i| !known(i)) {
                 return Err(usage(format!("--object-classes: {bad} is not a class id")));
             }
             ObjectSet::classes(ids)
@@ -233,6 +250,7 @@ fn folder_run(args: &ScoreArgs, classes: ClassSet) -> Result<FolderRun, CliError
             image_means: args.average.over_images() || args.save_state.is_some(),
             labels,
             boundary,
+            infer_classes: inferred,
         },
         labels_config,
         shard: args.shard,

@@ -206,7 +206,9 @@ fn terminal_table(pgf: &str, metric: CurveMeasure) -> String {
 }
 
 pub fn run(args: SweepArgs) -> Result<(), CliError> {
-    let classes = args.classes.class_set()?;
+    let classes = args.classes.named_class_set(
+        "a sweep's runs share one class list, so its per-class rows line up; each run would infer its own",
+    )?;
     args.input.check()?;
     let metric = CurveMeasure::from(args.metric);
     let metrics = args.metrics.metric_set();

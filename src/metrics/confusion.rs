@@ -103,6 +103,22 @@ impl Confusion {
         Some(Confusion { counts })
     }
 
+    /// Widens to `classes` classes (nothing changes if it has as many):
+    /// each new class is one that no pixel counted so far was annotated or
+    /// predicted as, so its TP, FP and FN are 0 and its TN is every pixel
+    /// counted. The result equals counting the same images with `classes`
+    /// classes from the start.
+    pub fn widen(&mut self, classes: usize) {
+        let total = self.counts.first().map_or(0, ClassCounts::total);
+        let absent = ClassCounts {
+            tn: total,
+            ..ClassCounts::default()
+        };
+        if classes > self.counts.len() {
+            self.counts.resize(classes, absent);
+        }
+    }
+
     /// The summed counts of class `c`.
     pub fn class(&self, c: usize) -> ClassCounts {
         self.counts[c]

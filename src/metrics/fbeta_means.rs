@@ -45,6 +45,15 @@ impl FbetaMeans {
         self.fwb_sum.len()
     }
 
+    /// Widens to `classes` classes (nothing changes if it has as many): the
+    /// new classes were held by no image counted so far.
+    pub fn widen(&mut self, classes: usize) {
+        if classes > self.fwb_sum.len() {
+            self.fwb_sum.resize(classes, ExactSum::default());
+            self.fwb_images.resize(classes, 0);
+        }
+    }
+
     /// Counts one image's per-class values (`None` where its annotation does
     /// not hold the class). A slice without one entry per class, or a
     /// value that is negative, NaN or infinite, is an error and counts

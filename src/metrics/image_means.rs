@@ -41,6 +41,20 @@ impl ImageMeans {
         [&self.jaccard, &self.precision, &self.recall, &self.dice]
     }
 
+    /// Widens to `classes` classes (nothing changes if it has as many): the
+    /// new classes were in no image counted so far, so every per-image
+    /// value of theirs was undefined.
+    pub fn widen(&mut self, classes: usize) {
+        for part in [
+            &mut self.jaccard,
+            &mut self.precision,
+            &mut self.recall,
+            &mut self.dice,
+        ] {
+            part.widen(classes);
+        }
+    }
+
     /// Counts one image's per-class counts in; a slice without one entry
     /// per class is an error and counts nothing.
     pub fn add_image(&mut self, counts: &[ClassCounts]) -> Result<(), MeasureError> {

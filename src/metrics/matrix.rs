@@ -94,6 +94,24 @@ impl ConfusionMatrix {
         (cells.len() == want).then_some(Self { classes, cells })
     }
 
+    /// The same counts as a matrix of `classes` classes (itself if it has
+    /// as many or more): the new rows and columns are zero, the ignore
+    /// column stays last. Exact when no pixel was annotated or predicted as
+    /// a new class, as when the classes are inferred from the ids seen.
+    pub fn widened(&self, classes: usize) -> ConfusionMatrix {
+        if classes <= self.classes {
+            return self.clone();
+        }
+        let mut out = ConfusionMatrix::new(classes);
+        for g in 0..self.classes {
+            let row = self.row(g);
+            let w = classes + 1;
+            out.cells[g * w..g * w + self.classes].copy_from_slice(&row[..self.classes]);
+            out.cells[g * w + classes] = row[self.classes];
+        }
+        out
+    }
+
     /// Number of classes (rows).
     pub fn classes(&self) -> usize {
         self.classes

@@ -30,6 +30,7 @@ mod report_cli;
 mod rescale_cli;
 mod score_errors;
 mod score_golden;
+mod score_infer;
 mod score_stats;
 mod semseg_golden;
 mod shell_cli;

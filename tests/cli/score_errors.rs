@@ -181,12 +181,15 @@ fn empty_directory_and_duplicate_stems_are_errors() {
 #[test]
 fn usage_errors_exit_2() {
     let d = tiny_dataset();
-    // No class option.
+    // No class option names the classes that --mean-classes picks from.
     affmetrics()
         .current_dir(d.path())
-        .args(["score", "pred", "gt"])
+        .args(["score", "pred", "gt", "--mean-classes", "1"])
         .assert()
-        .code(2);
+        .code(2)
+        .stderr(predicate::str::contains(
+            "--mean-classes picks among named classes",
+        ));
     // Two class options.
     affmetrics()
         .current_dir(d.path())
