@@ -20,7 +20,7 @@ use crate::summary::Accumulator;
 /// ignore id) is refused, with the advice to name the classes. Inferring
 /// them bounds the per-image work (the joint histogram has classes² cells)
 /// and the memory of the sums.
-pub const MAX_INFERRED_CLASSES: usize = 1024;
+pub const MAX_INFERRED_CLASSES: usize = crate::metrics::MAX_CLASSES;
 
 /// The largest id of `mask` other than `ignore`, or `None` when every pixel
 /// is the ignore id.

@@ -546,8 +546,13 @@ impl Evaluator {
         if self.opts.confusion_matrix {
             acc = acc.with_matrix();
             // Each record of a batch holds classes × (classes + 1) counts:
-            // keep a batch's matrices within MATRIX_BATCH_BYTES.
-            let bytes = classes * (classes + 1) * 8;
+            // keep a batch's matrices within MATRIX_BATCH_BYTES (when the
+            // classes are inferred, as many as any image may make).
+            let most = match self.opts.infer_classes {
+                true => MAX_INFERRED_CLASSES,
+                false => classes,
+            };
+            let bytes = most * (most + 1) * 8;
             batch =
                 (MATRIX_BATCH_BYTES / bytes.max(1)).clamp(2 * rayon::current_num_threads(), BATCH);
         }

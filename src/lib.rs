@@ -2,7 +2,7 @@
 //!
 //! Exact, fast evaluation of semantic and affordance segmentation masks.
 //!
-//! Data flows one way, one (private) module per stage:
+//! Data flows one way, one public module per stage:
 //!
 //! ```text
 //! read masks ─► pair files ─► per-image measures (in parallel)
