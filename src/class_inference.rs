@@ -102,7 +102,7 @@ fn pad_undefined<T: Clone>(values: &mut Option<Vec<Option<T>>>, classes: usize) 
 pub(crate) fn widen_record(rec: &mut ImageRecord, classes: usize) {
     pad_counts(&mut rec.counts, classes);
     pad_undefined(&mut rec.fwb, classes);
-    if let Some(m) = rec.matrix.as_mut() {
+    if let Some(m) = rec.matrix.as_mut().filter(|m| m.classes() < classes) {
         *m = m.widened(classes);
     }
     if let Some(b) = rec.boundary.as_mut().filter(|b| b.counts.len() < classes) {
@@ -158,8 +158,9 @@ impl InferredClasses {
     /// the ids seen: 0..=7 (8 classes); name them with --classes N,
     /// --class-names or --preset`.
     pub fn message(&self) -> String {
+        let plural = if self.count == 1 { "" } else { "es" };
         format!(
-            "classes inferred from the ids seen: 0..={} ({} classes); name them with --classes N, --class-names or --preset",
+            "classes inferred from the ids seen: 0..={} ({} class{plural}); name them with --classes N, --class-names or --preset",
             self.count.saturating_sub(1),
             self.count
         )

@@ -433,3 +433,45 @@ fn sweep_and_overlay_say_why_they_need_the_classes_named() {
         .stderr(predicate::str::contains("--classes N").and(predicate::str::contains("colours")));
     assert!(!t.path().join("ov").exists());
 }
+
+#[test]
+fn an_empty_shard_infers_the_fewest_classes_and_still_merges() {
+    let d = tempfile::tempdir().unwrap();
+    let p = d.path();
+    write_gray(&p.join("gt/a.png"), &[vec![0, 3]]);
+    write_gray(&p.join("pred/a.png"), &[vec![0, 3]]);
+    // One pair, two shards: shard 1/2 is empty.
+    let (_, err) = score_ok(
+        p,
+        &["pred", "gt", "--shard", "1/2", "--save-state", "s1.json"],
+    );
+    assert!(err.contains("0..=0 (1 class);"), "{err}");
+    score_ok(
+        p,
+        &[
+            "pred",
+            "gt",
+            "--shard",
+            "2/2",
+            "--save-state",
+            "s2.json",
+            "-q",
+        ],
+    );
+    score_ok(p, &["pred", "gt", "--json", "whole.json", "-q"]);
+    let out = affmetrics()
+        .current_dir(p)
+        .args(["merge", "s1.json", "s2.json", "--json", "merged.json", "-q"])
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let numbers = |f: &str| {
+        let doc = read_json(&p.join(f));
+        (doc["classes"].clone(), doc["mean"].clone())
+    };
+    assert_eq!(numbers("merged.json"), numbers("whole.json"));
+}
