@@ -263,11 +263,6 @@ impl FolderRun {
     /// Pairs the folders (when the bootstrap resamples groups, every key of
     /// the run's pairs must have one), before any mask is read.
     pub fn pair(self) -> Result<PairedRun> {
-        if self.eval.infer_classes && self.worst.is_some() {
-            return Err(crate::Error::Config(
-                "the worst lists are kept per class as the run goes: name the classes rather than infer them".into(),
-            ));
-        }
         let pairing = pair_directories(&self.pred_dir, &self.gt_dir, &self.pairing)?;
         let paired = PairedRun { run: self, pairing };
         if let Some((_, Resampling::Groups(by))) = &paired.run.bootstrap {
@@ -357,10 +352,13 @@ impl PairedRun {
             false => None,
         };
         let run = &self.run;
-        let keep = run.keep_images || run.bootstrap.is_some() || run.bins.is_some();
+        // With inferred classes the worst lists are ranked at the end, from
+        // every image's scores: their classes are known only then.
+        let rank_at_end = run.eval.infer_classes && run.worst.is_some();
+        let keep = run.keep_images || run.bootstrap.is_some() || run.bins.is_some() || rank_at_end;
         let measure_occupancy = run.eval.occupancy.is_some();
         let (mut images, mut occupancies) = (Vec::new(), Vec::new());
-        let mut worst = run.worst.clone();
+        let mut worst = run.worst.clone().filter(|_| !rank_at_end);
         let evaluator = Evaluator::new(run.eval.clone());
         let acc = evaluator.run(self.pairs(), progress, |rec| {
             if let Some(w) = worst.as_mut() {
@@ -382,6 +380,12 @@ impl PairedRun {
             }
             None => run.eval.classes.clone(),
         };
+        if rank_at_end {
+            worst = run
+                .worst
+                .as_ref()
+                .map(|w| worst_of(&images, classes, run.eval.metrics, w.k()));
+        }
         let run_config = run.config_of(classes);
         let config = run_config.to_json();
         let mut summary = acc
@@ -491,6 +495,21 @@ impl RunConfig {
         self.undefined_as = None;
         self
     }
+}
+
+/// The worst lists of `images` (in key order) over `classes`: what a
+/// [`WorstImages`] fed during the run holds.
+fn worst_of(
+    images: &[ImageScores],
+    classes: &ClassSet,
+    metrics: MetricSet,
+    k: usize,
+) -> WorstImages {
+    let mut worst = WorstImages::new(classes, metrics, k);
+    for s in images {
+        worst.add(&s.key, s.counts.as_deref(), s.fwb.as_deref());
+    }
+    worst
 }
 
 /// The default object classes of occupancy: every class but the

@@ -21,7 +21,7 @@ pub struct ClassChoice {
     /// and `report` infer the classes from the ids seen in the masks as they
     /// read them: 0..=the largest id (the ignore id aside; at most 1024),
     /// said on stderr and as `config.classes_inferred` in the JSON. Options
-    /// that need the classes before the first mask (--per-image, --worst,
+    /// that need the classes before the first mask (--per-image,
     /// --mean-classes, label maps) then ask for them, as do `sweep` (its
     /// runs share one class list) and `overlay` (it colours classes as it
     /// draws).

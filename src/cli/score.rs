@@ -100,7 +100,6 @@ pub fn run(args: ScoreArgs) -> Result<(), CliError> {
         &[
             ("--per-image", args.per_image.is_some()),
             ("--per-image-legacy", args.per_image_legacy.is_some()),
-            ("--worst", args.worst.worst.is_some()),
             ("--label-map", labels.label_map.is_some()),
             ("--reduce-zero-label", labels.reduce_zero_label),
         ],

@@ -104,6 +104,8 @@ fn a_class_met_only_in_the_last_image_loses_nothing() {
         "0,50,100",
         "--metrics",
         "all,boundary",
+        "--worst",
+        "2",
     ];
     let mut inf: Vec<&str> = vec!["pred", "gt", "--json", "inf.json", "--confusion", "inf.csv"];
     inf.extend(extra);
@@ -263,7 +265,6 @@ fn options_that_need_the_classes_up_front_say_so() {
     for args in [
         ["--per-image", "x.csv"],
         ["--per-image-legacy", "x.csv"],
-        ["--worst", "3"],
         ["--mean-classes", "1,2"],
     ] {
         affmetrics()
@@ -474,4 +475,41 @@ fn an_empty_shard_infers_the_fewest_classes_and_still_merges() {
         (doc["classes"].clone(), doc["mean"].clone())
     };
     assert_eq!(numbers("merged.json"), numbers("whole.json"));
+}
+
+#[test]
+fn worst_lists_of_inferred_classes_are_those_of_the_named_classes() {
+    let dir = root().join("fixtures/umd-mini");
+    let t = tempfile::tempdir().unwrap();
+    let (inf, exp) = (t.path().join("inf.json"), t.path().join("exp.json"));
+    let (inf_out, _) = score_ok(
+        &dir,
+        &[
+            "pred",
+            "gt",
+            "--worst",
+            "3",
+            "-q",
+            "--json",
+            inf.to_str().unwrap(),
+        ],
+    );
+    let (exp_out, _) = score_ok(
+        &dir,
+        &[
+            "pred",
+            "gt",
+            "--classes",
+            "8",
+            "--worst",
+            "3",
+            "-q",
+            "--json",
+            exp.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(inf_out, exp_out);
+    let doc = without_inferred_key(read_json(&inf));
+    assert_eq!(doc, read_json(&exp));
+    assert_eq!(doc["worst"]["jaccard"].as_array().unwrap().len(), 8);
 }
