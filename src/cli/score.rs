@@ -31,7 +31,7 @@ use super::labels::LabelArgs;
 /// mean is over the non-background classes whose value is defined.
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Examples:\n  affmetrics score preds/ gt/ --preset umd\n  affmetrics score preds/ gt/ --class-names background,graspable,contain,arm \\\n      --per-image per_image.csv --json summary.json\n  affmetrics score preds/ gt/ --classes 8 --gt-suffix _label \\\n      --per-image-legacy legacy.csv --format markdown\n  affmetrics score preds/ gt/ --preset umd --worst 10 --json summary.json"
+    after_help = "Examples:\n  affmetrics score preds/ gt/ --preset umd\n  affmetrics score preds/ gt/   # classes inferred from the ids seen\n  affmetrics score preds/ gt/ --class-names background,graspable,contain,arm \\\n      --per-image per_image.csv --json summary.json\n  affmetrics score preds/ gt/ --classes 8 --gt-suffix _label \\\n      --per-image-legacy legacy.csv --format markdown\n  affmetrics score preds/ gt/ --preset umd --worst 10 --json summary.json"
 )]
 pub struct ScoreArgs {
     /// Directory of predicted masks (searched recursively).
