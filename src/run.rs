@@ -370,16 +370,7 @@ impl PairedRun {
             }
             on_record(rec)
         })?;
-        let inferred = run.eval.infer_classes.then(|| InferredClasses::of(&acc));
-        let classes = &match &inferred {
-            Some(found) => {
-                for s in &mut images {
-                    widen_scores(s, found.count);
-                }
-                crate::class_inference::inferred_set(&run.eval.classes, found.count)?
-            }
-            None => run.eval.classes.clone(),
-        };
+        let (classes, inferred) = &run_classes(&run.eval, &acc, &mut images)?;
         if rank_at_end {
             worst = run
                 .worst
@@ -442,7 +433,7 @@ impl PairedRun {
             state,
             pairs,
             classes: classes.clone(),
-            inferred,
+            inferred: inferred.clone(),
         })
     }
 
@@ -495,6 +486,24 @@ impl RunConfig {
         self.undefined_as = None;
         self
     }
+}
+
+/// The classes of a run once it is over: those it was given, or those it
+/// inferred and what it saw (the kept `images` then widened to them).
+fn run_classes(
+    eval: &EvalOptions,
+    acc: &Accumulator,
+    images: &mut [ImageScores],
+) -> Result<(ClassSet, Option<InferredClasses>)> {
+    if !eval.infer_classes {
+        return Ok((eval.classes.clone(), None));
+    }
+    let found = InferredClasses::of(acc);
+    for s in images.iter_mut() {
+        widen_scores(s, found.count);
+    }
+    let classes = crate::class_inference::inferred_set(&eval.classes, found.count)?;
+    Ok((classes, Some(found)))
 }
 
 /// The worst lists of `images` (in key order) over `classes`: what a
