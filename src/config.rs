@@ -85,6 +85,10 @@ pub struct RunConfig {
     /// How undefined values enter the means, when not the default.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub undefined_as: Option<UndefinedAs>,
+    /// The classes were inferred from the ids seen (absent when they were
+    /// named).
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub classes_inferred: bool,
 }
 
 /// What `aggregate`'s JSON `config` records, typed: the per-image files it

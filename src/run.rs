@@ -30,17 +30,18 @@ use std::path::{Path, PathBuf};
 
 use serde_json::{Map, Value, json};
 
+use crate::class_inference::widen_scores;
 use crate::classes::ClassSet;
 use crate::dataset::{Pair, PairOptions, Pairing, Shard, pair_directories};
 use crate::error::Result;
-use crate::evaluate::{EvalOptions, Evaluator, ImageRecord};
+use crate::evaluate::{EvalOptions, Evaluator, ImageRecord, InferredClasses};
 use crate::labels::LabelConfig;
 use crate::occupancy::ObjectSet;
 use crate::per_image::ImageScores;
 use crate::report::{RunInfo, bins_json, summary_json};
 use crate::state::{RunSources, SavedState};
 use crate::stats::{BinEdges, BootstrapOptions, BootstrapSummary, OccupancyBins, Resampling};
-use crate::summary::{Accumulator, Summary, UndefinedAs};
+use crate::summary::{Accumulator, MetricSet, Summary, UndefinedAs};
 use crate::worst::WorstImages;
 
 pub use crate::config::{AggregateConfig, MeasureConfig, RunConfig};
@@ -103,8 +104,15 @@ impl FolderRun {
         }
     }
 
-    /// The config its documents record.
+    /// The config its documents record (when the classes are inferred,
+    /// those known before the run: [`RunResult::info`] holds the classes
+    /// inferred).
     pub fn config(&self) -> RunConfig {
+        self.config_of(&self.eval.classes)
+    }
+
+    /// The config, with these classes.
+    fn config_of(&self, classes: &ClassSet) -> RunConfig {
         let e = &self.eval;
         RunConfig {
             command: self.command.clone(),
@@ -112,11 +120,12 @@ impl FolderRun {
             gt_dir: self.gt_dir.clone(),
             pred_suffix: self.pairing.pred_suffix.clone(),
             gt_suffix: self.pairing.gt_suffix.clone(),
-            measures: MeasureConfig::new(&e.classes, e.metrics, e.fbeta),
+            measures: MeasureConfig::new(classes, e.metrics, e.fbeta),
             boundary: self.eval.boundary,
             labels: self.labels_config.clone(),
             undefined_as: (self.undefined_as != UndefinedAs::default())
                 .then_some(self.undefined_as),
+            classes_inferred: e.infer_classes,
         }
     }
 
@@ -166,6 +175,10 @@ pub struct RunResult {
     pub state: Option<SavedState>,
     /// The pairs evaluated.
     pub pairs: Vec<Pair>,
+    /// The classes of the run: those it was given, or those it inferred.
+    pub classes: ClassSet,
+    /// What was inferred, when the classes were.
+    pub inferred: Option<InferredClasses>,
 }
 
 impl RunResult {
@@ -198,8 +211,6 @@ impl PairedRun {
         progress: &(dyn Fn() + Sync),
         mut on_record: impl FnMut(&ImageRecord) -> Result<()>,
     ) -> Result<RunResult> {
-        let run_config = self.run.config();
-        let config = run_config.to_json();
         let extra = self.provenance()?;
         let sources = match self.run.save_state {
             true => Some(RunSources {
@@ -210,10 +221,13 @@ impl PairedRun {
             false => None,
         };
         let run = &self.run;
-        let keep = run.keep_images || run.bootstrap.is_some() || run.bins.is_some();
+        // With inferred classes the worst lists are ranked at the end, from
+        // every image's scores: their classes are known only then.
+        let rank_at_end = run.eval.infer_classes && run.worst.is_some();
+        let keep = run.keep_images || run.bootstrap.is_some() || run.bins.is_some() || rank_at_end;
         let measure_occupancy = run.eval.occupancy.is_some();
         let (mut images, mut occupancies) = (Vec::new(), Vec::new());
-        let mut worst = run.worst.clone();
+        let mut worst = run.worst.clone().filter(|_| !rank_at_end);
         let evaluator = Evaluator::new(run.eval.clone());
         let acc = evaluator.run(self.pairs(), progress, |rec| {
             if let Some(w) = worst.as_mut() {
@@ -225,7 +239,15 @@ impl PairedRun {
             }
             on_record(rec)
         })?;
-        let classes = &run.eval.classes;
+        let (classes, inferred) = &run_classes(&run.eval, &acc, &mut images)?;
+        if rank_at_end {
+            worst = run
+                .worst
+                .as_ref()
+                .map(|w| worst_of(&images, classes, run.eval.metrics, w.k()));
+        }
+        let run_config = run.config_of(classes);
+        let config = run_config.to_json();
         let mut summary = acc
             .finish(classes)
             .with_undefined_as(run.undefined_as, classes);
@@ -279,6 +301,8 @@ impl PairedRun {
             worst,
             state,
             pairs,
+            classes: classes.clone(),
+            inferred: inferred.clone(),
         })
     }
 
@@ -331,6 +355,39 @@ impl RunConfig {
         self.undefined_as = None;
         self
     }
+}
+
+/// The classes of a run once it is over: those it was given, or those it
+/// inferred and what it saw (the kept `images` then widened to them).
+fn run_classes(
+    eval: &EvalOptions,
+    acc: &Accumulator,
+    images: &mut [ImageScores],
+) -> Result<(ClassSet, Option<InferredClasses>)> {
+    if !eval.infer_classes {
+        return Ok((eval.classes.clone(), None));
+    }
+    let found = InferredClasses::of(acc);
+    for s in images.iter_mut() {
+        widen_scores(s, found.count);
+    }
+    let classes = crate::class_inference::inferred_set(&eval.classes, found.count)?;
+    Ok((classes, Some(found)))
+}
+
+/// The worst lists of `images` (in key order) over `classes`: what a
+/// [`WorstImages`] fed during the run holds.
+fn worst_of(
+    images: &[ImageScores],
+    classes: &ClassSet,
+    metrics: MetricSet,
+    k: usize,
+) -> WorstImages {
+    let mut worst = WorstImages::new(classes, metrics, k);
+    for s in images {
+        worst.add(&s.key, s.counts.as_deref(), s.fwb.as_deref());
+    }
+    worst
 }
 
 /// The default object classes of occupancy: every class but the

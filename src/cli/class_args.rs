@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 
 use affmetrics::ClassSet;
+use affmetrics::evaluate::{InferredClasses, MAX_INFERRED_CLASSES};
 use affmetrics::labels::Conventions;
 
 use super::error::{CliError, usage};
@@ -16,7 +17,15 @@ use super::values::PresetArg;
 #[derive(Debug, Clone, Args)]
 #[group(required = false, multiple = false)]
 pub struct ClassChoice {
-    /// Number of classes (ids 0..N-1, named class0, class1, …).
+    /// Number of classes (ids 0..N-1, named class0, class1, …). With none
+    /// of --classes, --class-names, --class-names-file, --preset, `score`
+    /// and `report` infer the classes from the ids seen in the masks as they
+    /// read them: 0..=the largest id (the ignore id aside; at most 1024),
+    /// said on stderr and as `config.classes_inferred` in the JSON. Options
+    /// that need the classes before the first mask (--per-image,
+    /// --mean-classes, label maps) then ask for them, as do `sweep` (its
+    /// runs share one class list) and `overlay` (it colours classes as it
+    /// draws).
     #[arg(long, value_name = "N")]
     pub classes: Option<usize>,
     /// Comma-separated class names in id order (the count is implied).
@@ -170,15 +179,7 @@ impl ClassArgs {
         // Given options override the preset's (or a class list's background
         // 0 and no ignore id).
         let mut set = conventions.classes;
-        if let Some(given) = self.background.as_deref().map(str::trim) {
-            let background = match given {
-                "none" | "None" | "" => None,
-                s => Some(s.parse::<u16>().map_err(|_| {
-                    usage(format!(
-                        "--background takes a class id or `none`, not {s:?}"
-                    ))
-                })?),
-            };
+        if let Some(background) = self.background_given()? {
             set = set
                 .with_background(background)
                 .map_err(|e| usage(e.to_string()))?;
@@ -197,9 +198,90 @@ impl ClassArgs {
         Ok(conventions)
     }
 
+    /// The conventions, and whether the run infers the classes: with no
+    /// option naming them (`--classes`, `--class-names`,
+    /// `--class-names-file`, `--preset`), the fewest classes an inferring
+    /// run starts from (those up to the background id), with
+    /// `--background` and `--ignore-index`.
+    pub fn conventions_or_inferred(&self) -> Result<(Conventions, bool), CliError> {
+        let c = &self.choice;
+        let named = c.classes.is_some()
+            || c.class_names.is_some()
+            || c.class_names_file.is_some()
+            || c.preset.is_some();
+        if named {
+            return Ok((self.conventions()?, false));
+        }
+        if self.mean_classes.is_some() {
+            return Err(usage(
+                "--mean-classes picks among named classes: name them too (--classes N, --class-names, --preset)",
+            ));
+        }
+        let background = self.background_given()?.unwrap_or(Some(0));
+        let least = background.map_or(1, |b| usize::from(b) + 1);
+        if least > MAX_INFERRED_CLASSES {
+            return Err(usage(format!(
+                "--background {}: the classes inferred are at most {MAX_INFERRED_CLASSES}; name them with --classes N",
+                least - 1
+            )));
+        }
+        let set = ClassSet::numbered(least)
+            .and_then(|s| s.with_background(background))
+            .and_then(|s| s.with_ignore(self.ignore_index))
+            .map_err(|e| usage(e.to_string()))?;
+        Ok((Conventions::new(set), true))
+    }
+
+    /// The conventions, for a command that needs the classes named: with
+    /// no option naming them, a usage error that says `why` they cannot be
+    /// inferred there.
+    pub fn named_conventions(&self, why: &str) -> Result<Conventions, CliError> {
+        match self.conventions_or_inferred()? {
+            (conventions, false) => Ok(conventions),
+            (_, true) => Err(usage(format!(
+                "say which classes the masks hold: --classes N, --class-names a,b,c, --class-names-file FILE, or --preset umd|choc|cityscapes|ade20k ({why})"
+            ))),
+        }
+    }
+
+    /// `--background` as given (`Some(None)`: `none`), `None` when not given.
+    fn background_given(&self) -> Result<Option<Option<u16>>, CliError> {
+        Ok(match self.background.as_deref().map(str::trim) {
+            None => None,
+            Some("none" | "None" | "") => Some(None),
+            Some(s) => Some(Some(s.parse::<u16>().map_err(|_| {
+                usage(format!(
+                    "--background takes a class id or `none`, not {s:?}"
+                ))
+            })?)),
+        })
+    }
+
     /// The files the class options read (`--class-names-file`), which the
     /// output guard protects like every other input.
     pub fn files(&self) -> impl Iterator<Item = &Path> {
         self.choice.class_names_file.as_deref().into_iter()
+    }
+}
+
+/// Says on stderr (unless `quiet`) what classes a run inferred, and warns
+/// of an id that looks like an ignore label.
+pub fn tell_inferred(found: Option<&InferredClasses>, quiet: bool) {
+    if let (Some(found), false) = (found, quiet) {
+        eprintln!("note: {}", found.message());
+        if let Some(w) = found.warning() {
+            eprintln!("warning: {w}");
+        }
+    }
+}
+
+/// Refuses, when the classes are inferred, each option given that needs
+/// them up front: `options` pairs a flag with whether it was given.
+pub fn refuse_when_inferred(inferred: bool, options: &[(&str, bool)]) -> Result<(), CliError> {
+    match options.iter().find(|(_, given)| inferred && *given) {
+        Some((flag, _)) => Err(usage(format!(
+            "{flag} needs the classes before the first image is read, but with no class option they are inferred from the ids seen as the run goes: name them with --classes N, --class-names or --preset"
+        ))),
+        None => Ok(()),
     }
 }

@@ -273,7 +273,9 @@ impl Drawing<'_> {
 }
 
 pub fn run(args: OverlayArgs) -> Result<(), CliError> {
-    let conventions = args.classes.conventions()?;
+    let conventions = args.classes.named_conventions(
+        "overlays are drawn as each pair is read, with the colours and the --class choice of classes known up front",
+    )?;
     let classes = conventions.classes.clone();
     args.input.check()?;
     let chosen = chosen_classes(&args.class, &classes)?;

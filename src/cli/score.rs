@@ -12,6 +12,7 @@ use affmetrics::report;
 use affmetrics::stats::BinEdges;
 use affmetrics::{EvalOptions, FolderRun, RunResult};
 
+use super::class_args::{refuse_when_inferred, tell_inferred};
 use super::common::PairArgs;
 use super::common::{
     AverageArgs, BootstrapArgs, ClassArgs, CliError, FormatArg, InputArgs, MetricArgs, OutputPlan,
@@ -31,7 +32,7 @@ use super::labels::LabelArgs;
 /// mean is over the non-background classes whose value is defined.
 #[derive(Debug, Args)]
 #[command(
-    after_help = "Examples:\n  affmetrics score preds/ gt/ --preset umd\n  affmetrics score preds/ gt/ --class-names background,graspable,contain,arm \\\n      --per-image per_image.csv --json summary.json\n  affmetrics score preds/ gt/ --classes 8 --gt-suffix _label \\\n      --per-image-legacy legacy.csv --format markdown\n  affmetrics score preds/ gt/ --preset umd --worst 10 --json summary.json"
+    after_help = "Examples:\n  affmetrics score preds/ gt/ --preset umd\n  affmetrics score preds/ gt/   # classes inferred from the ids seen\n  affmetrics score preds/ gt/ --class-names background,graspable,contain,arm \\\n      --per-image per_image.csv --json summary.json\n  affmetrics score preds/ gt/ --classes 8 --gt-suffix _label \\\n      --per-image-legacy legacy.csv --format markdown\n  affmetrics score preds/ gt/ --preset umd --worst 10 --json summary.json"
 )]
 pub struct ScoreArgs {
     /// Directory of predicted masks (searched recursively).
@@ -93,15 +94,27 @@ pub struct ScoreArgs {
 }
 
 pub fn run(args: ScoreArgs) -> Result<(), CliError> {
-    let conventions = args.classes.conventions()?;
+    let (conventions, inferred) = args.classes.conventions_or_inferred()?;
     let classes = conventions.classes.clone();
+    let labels = &args.labels;
+    refuse_when_inferred(
+        inferred,
+        &[
+            ("--per-image", args.per_image.is_some()),
+            ("--per-image-legacy", args.per_image_legacy.is_some()),
+            ("--label-map", labels.label_map.is_some()),
+            ("--reduce-zero-label", labels.reduce_zero_label),
+        ],
+    )?;
     args.input.check()?;
     args.worst.collector(&classes, args.metrics.metric_set())?;
     args.confusion.check()?;
     let mut out = check_paths(&args)?;
-    let run = folder_run(&args, &conventions)?;
+    let run = folder_run(&args, &conventions, inferred)?;
     let metrics = run.eval.metrics;
     let (result, PerImageFiles { long, legacy }) = evaluate(&args, run, &out)?;
+    tell_inferred(result.inferred.as_ref(), args.run.quiet);
+    let classes = result.classes.clone();
     if let Some(b) = &result.bootstrap {
         warn_few_groups("", &b.unit, args.run.quiet);
     }
@@ -183,9 +196,13 @@ fn check_paths(args: &ScoreArgs) -> Result<OutputPlan, CliError> {
     Ok(plan)
 }
 
-/// The run the arguments describe, every argument checked before any file
-/// is read.
-fn folder_run(args: &ScoreArgs, conventions: &Conventions) -> Result<FolderRun, CliError> {
+/// The run the arguments describe (inferring its classes when `inferred`),
+/// every argument checked before any file is read.
+fn folder_run(
+    args: &ScoreArgs,
+    conventions: &Conventions,
+    inferred: bool,
+) -> Result<FolderRun, CliError> {
     let classes = &conventions.classes;
     // Every argument is checked before any file is read.
     let metrics = args.metrics.metric_set();
@@ -212,7 +229,10 @@ fn folder_run(args: &ScoreArgs, conventions: &Conventions) -> Result<FolderRun, 
     };
     let objects = match &args.object_classes {
         Some(ids) => {
-            if let Some(bad) = ids.iter().find(|&&i| usize::from(i) >= classes.len()) {
+            // Inferred classes are not known yet: an id no mask holds
+            // counts no pixel.
+            let known = |i: u16| inferred || usize::from(i) < classes.len();
+            if let Some(bad) = ids.iter().find(|&&i| !known(i)) {
                 return Err(usage(format!("--object-classes: {bad} is not a class id")));
             }
             ObjectSet::classes(ids)
@@ -236,6 +256,7 @@ fn folder_run(args: &ScoreArgs, conventions: &Conventions) -> Result<FolderRun, 
             image_means: args.average.over_images() || args.save_state.is_some(),
             labels,
             boundary,
+            infer_classes: inferred,
         },
         labels_config,
         shard: args.shard,

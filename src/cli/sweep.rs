@@ -206,7 +206,9 @@ fn terminal_table(pgf: &str, metric: CurveMeasure) -> String {
 }
 
 pub fn run(args: SweepArgs) -> Result<(), CliError> {
-    let conventions = args.classes.conventions()?;
+    let conventions = args.classes.named_conventions(
+        "a sweep's runs share one class list, so its per-class rows line up; each run would infer its own",
+    )?;
     let classes = conventions.classes.clone();
     args.input.check()?;
     let metric = CurveMeasure::from(args.metric);
