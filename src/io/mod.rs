@@ -3,6 +3,7 @@
 
 mod atomic;
 mod encode;
+mod guard;
 mod image;
 mod leftovers;
 mod mask;
@@ -13,6 +14,7 @@ mod table;
 
 pub use atomic::{AtomicFile, commit_all, write_atomic};
 pub use encode::{MaskFormat, PngMaskFormat, encode_mask, encode_npy, encode_png_mask};
+pub use guard::{Overlap, check_inputs_exist, check_outputs, input_reach, overlap};
 pub use image::{
     ImageFormat, ImagePixels, decode_image, decode_image_limited, encode_image, is_image_file,
     read_image,
