@@ -107,7 +107,7 @@ pub use metrics::{
 };
 pub use occupancy::{BoxStats, occupancy};
 pub use rescale::{Factor, rescale_mask};
-pub use run::{FolderRun, RunConfig, RunResult};
+pub use run::{FolderRun, RunConfig, RunRequest, RunResult};
 pub use session::{Session, SessionOptions};
 pub use state::{SavedState, merge_states};
 pub use stats::{BootstrapOptions, bootstrap};

@@ -26,6 +26,12 @@
 //! assert_eq!(result.document()["config"]["classes"], serde_json::json!(["class0", "class1"]));
 //! ```
 
+mod request;
+
+pub use request::{
+    BoundaryRequest, ConfusionForm, MAX_WORST, OptionError, RunRequest, Spelling, with_mean_classes,
+};
+
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};

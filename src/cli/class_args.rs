@@ -159,14 +159,8 @@ impl ClassArgs {
             .map_err(|e| usage(e.to_string()))?;
         match &self.mean_classes {
             None => Ok(set),
-            Some(list) => {
-                let ids = list
-                    .iter()
-                    .map(|item| mean_class_id(&set, item.trim()))
-                    .collect::<Result<Vec<u16>, CliError>>()?;
-                set.with_mean_classes(&ids)
-                    .map_err(|e| usage(format!("--mean-classes: {e}")))
-            }
+            Some(list) => affmetrics::run::with_mean_classes(set, list)
+                .map_err(|e| usage(e.message(affmetrics::run::Spelling::Flags))),
         }
     }
 
@@ -179,33 +173,5 @@ impl ClassArgs {
     /// The preset given, if any.
     pub fn preset(&self) -> Option<Preset> {
         self.choice.preset.map(Preset::from)
-    }
-}
-
-/// The class id an item of `--mean-classes` names: `id:N`, `name:TEXT`, or
-/// a bare id or name. A bare item that is both an id and the name of
-/// another class (`1` when class 2 is named "1") is ambiguous and refused.
-fn mean_class_id(set: &ClassSet, item: &str) -> Result<u16, CliError> {
-    let by_id = |s: &str| {
-        s.parse::<u16>()
-            .ok()
-            .filter(|&i| usize::from(i) < set.len())
-    };
-    let by_name = |s: &str| set.names().iter().position(|n| n == s).map(|i| i as u16);
-    let (id, name) = match (item.strip_prefix("id:"), item.strip_prefix("name:")) {
-        (Some(s), _) => (by_id(s.trim()), None),
-        (_, Some(s)) => (None, by_name(s.trim())),
-        _ => (by_id(item), by_name(item)),
-    };
-    match (id, name) {
-        (Some(i), Some(n)) if i != n => Err(usage(format!(
-            "--mean-classes: {item:?} is both class id {i} (named {:?}) and the name of class {n}: write id:{i} or name:{item}",
-            set.name(usize::from(i))
-        ))),
-        (Some(i), _) | (None, Some(i)) => Ok(i),
-        (None, None) => Err(usage(format!(
-            "--mean-classes: {item:?} is neither a class id (0..={}) nor a class name",
-            set.len() - 1
-        ))),
     }
 }

@@ -7,6 +7,7 @@ use clap::{Args, ValueEnum};
 
 use affmetrics::ClassSet;
 use affmetrics::metrics::{ConfusionMatrix, Normalize};
+use affmetrics::run::{ConfusionForm, Spelling};
 
 use super::common::{CliError, is_stdout, usage};
 
@@ -47,13 +48,6 @@ pub struct ConfusionArgs {
     pub confusion_normalize: NormalizeArg,
 }
 
-/// The two file forms.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Form {
-    Csv,
-    Json,
-}
-
 impl ConfusionArgs {
     /// Checks the file name's extension (before any work).
     pub fn check(&self) -> Result<(), CliError> {
@@ -72,37 +66,16 @@ impl ConfusionArgs {
         let Some(p) = &self.confusion else {
             return Ok(None);
         };
-        let how = self.confusion_normalize.into();
-        let text = match form(p)? {
-            Form::Csv => affmetrics::report::confusion_csv(m, classes, how),
-            Form::Json => {
-                let mut t = serde_json::to_string_pretty(&affmetrics::report::confusion_json(
-                    m, classes, how,
-                ))
-                .map_err(|e| CliError::Data(e.into()))?;
-                t.push('\n');
-                t
-            }
-        };
+        let text = form(p)?.render(m, classes, self.confusion_normalize.into());
         Ok(Some(text.into_bytes()))
     }
 }
 
-fn form(p: &Path) -> Result<Form, CliError> {
+/// The form of `p`: CSV on standard output for `-`, else by extension.
+fn form(p: &Path) -> Result<ConfusionForm, CliError> {
     if is_stdout(p) {
-        return Ok(Form::Csv);
+        return Ok(ConfusionForm::Csv);
     }
-    match p
-        .extension()
-        .and_then(|e| e.to_str())
-        .map(str::to_ascii_lowercase)
-        .as_deref()
-    {
-        Some("csv") => Ok(Form::Csv),
-        Some("json") => Ok(Form::Json),
-        _ => Err(usage(format!(
-            "--confusion {}: name a .csv or .json file (or - for CSV on standard output)",
-            p.display()
-        ))),
-    }
+    ConfusionForm::of_path(p)
+        .map_err(|e| usage(e.message(Spelling::Flags) + " (or - for CSV on standard output)"))
 }

@@ -5,7 +5,8 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use affmetrics::metrics::{BfTolerance, BoundaryParams, BoundaryWidth, FbetaParams};
+use affmetrics::metrics::{BoundaryParams, FbetaParams};
+use affmetrics::run::{BoundaryRequest, Spelling};
 use affmetrics::summary::MetricSet;
 
 use super::error::{CliError, usage};
@@ -199,61 +200,26 @@ impl MetricArgs {
         metric_set(&self.metrics)
     }
 
+    /// The boundary settings as given, for the library to check
+    /// ([`BoundaryRequest::params`]).
+    pub fn boundary_request(&self) -> BoundaryRequest {
+        BoundaryRequest {
+            asked: self.metrics.contains(&MetricSetArg::Boundary),
+            ratio: self.boundary_ratio,
+            px: self.boundary_px,
+            spacing: self.spacing.clone(),
+            bf_tolerance: self.bf_tolerance,
+        }
+    }
+
     /// The settings of the boundary measures when `boundary` is asked for
     /// (Boundary IoU's band at the paper's ratio 0.02 unless set, distances
     /// in pixels unless `--spacing`), or a usage error for a bad setting or
     /// a setting given without `boundary`.
     pub fn boundary(&self) -> Result<Option<BoundaryParams>, CliError> {
-        let asked = self.metrics.contains(&MetricSetArg::Boundary);
-        let set = self.boundary_ratio.is_some() || self.boundary_px.is_some();
-        if !asked && (set || self.spacing.is_some() || self.bf_tolerance.is_some()) {
-            return Err(usage(
-                "--boundary-ratio, --boundary-px, --spacing and --bf-tolerance set the boundary measures: add boundary to --metrics",
-            ));
-        }
-        let bf_tolerance = match self.bf_tolerance {
-            None => BfTolerance::default(),
-            Some(t) if t > 0.0 && t < 1.0 => BfTolerance::Fraction(t),
-            Some(t) if t >= 1.0 && t <= f64::from(u32::MAX) && t.fract() == 0.0 => {
-                BfTolerance::Pixels(t as u32)
-            }
-            Some(t) => {
-                return Err(usage(format!(
-                    "--bf-tolerance must be a fraction of the diagonal in (0, 1) or a whole number of pixels, not {t}"
-                )));
-            }
-        };
-        let spacing = match self.spacing.as_deref() {
-            None => None,
-            Some(&[sy, sx])
-                if [sy, sx]
-                    .iter()
-                    .all(|v| v.is_finite() && *v > 0.0 && *v <= 1e100) =>
-            {
-                Some([sy, sx])
-            }
-            Some(s) => {
-                return Err(usage(format!(
-                    "--spacing takes two positive numbers SY,SX (row height, column width), not {s:?}"
-                )));
-            }
-        };
-        let width = match (self.boundary_ratio, self.boundary_px) {
-            (Some(r), _) if !(r.is_finite() && r > 0.0 && r <= 1.0) => {
-                return Err(usage(format!(
-                    "--boundary-ratio must be a fraction of the diagonal in (0, 1], not {r}"
-                )));
-            }
-            (Some(r), _) => BoundaryWidth::Ratio(r),
-            (None, Some(0)) => return Err(usage("--boundary-px must be at least 1")),
-            (None, Some(d)) => BoundaryWidth::Pixels(d),
-            (None, None) => BoundaryWidth::default(),
-        };
-        Ok(asked.then_some(BoundaryParams {
-            width,
-            spacing,
-            bf_tolerance,
-        }))
+        self.boundary_request()
+            .params()
+            .map_err(|e| usage(e.message(Spelling::Flags)))
     }
 
     /// The F-beta parameters, or a usage error for a bad β.

@@ -5,11 +5,11 @@ use std::path::PathBuf;
 use clap::Args;
 
 use affmetrics::dataset::Shard;
-use affmetrics::occupancy::ObjectSet;
 use affmetrics::per_image::{LegacyCsvWriter, LongCsvWriter};
 use affmetrics::report;
-use affmetrics::stats::BinEdges;
-use affmetrics::{ClassSet, EvalOptions, FolderRun, RunResult};
+use affmetrics::run::{OptionError, Spelling};
+use affmetrics::stats::{BinEdges, Resampling};
+use affmetrics::{ClassSet, FolderRun, RunRequest, RunResult};
 
 use super::common::PairArgs;
 use super::common::{
@@ -181,69 +181,39 @@ fn check_paths(args: &ScoreArgs) -> Result<OutputPlan, CliError> {
     Ok(plan)
 }
 
-/// The run the arguments describe, every argument checked before any file
-/// is read.
+/// The run the arguments describe, every argument checked (by the
+/// library's [`RunRequest`]) before any file is read.
 fn folder_run(args: &ScoreArgs, classes: ClassSet) -> Result<FolderRun, CliError> {
-    // Every argument is checked before any file is read.
-    let metrics = args.metrics.metric_set();
-    let fbeta = args.metrics.fbeta()?;
-    let boundary = args.metrics.boundary()?;
-    let (labels, labels_config) = args.labels.mapping(&classes, args.classes.preset())?;
-    if args.average.over_images() && !metrics.jaccard {
-        return Err(usage(
-            "--average images|both averages the per-image J, P, R and Dice: add jaccard to --metrics (F-beta is a mean over images already)",
-        ));
-    }
-    if args.confusion.confusion.is_some() && !metrics.jaccard {
-        return Err(usage(
-            "--confusion needs the confusion counts: add jaccard to --metrics",
-        ));
-    }
-    let bootstrap = args.bootstrap.options()?;
-    args.average.check_undefined_as(bootstrap.is_some())?;
-    let resampling = args.groups.resampling()?;
-    args.groups.require(bootstrap.is_some(), "--bootstrap N")?;
+    let spelled = |e: OptionError| usage(e.message(Spelling::Flags));
     let bins = match &args.occupancy_bins {
         Some(s) => Some(BinEdges::parse(s).map_err(|e| usage(format!("--occupancy-bins: {e}")))?),
         None => None,
     };
-    let objects = match &args.object_classes {
-        Some(ids) => {
-            if let Some(bad) = ids.iter().find(|&&i| usize::from(i) >= classes.len()) {
-                return Err(usage(format!("--object-classes: {bad} is not a class id")));
-            }
-            ObjectSet::classes(ids)
-        }
-        None => ObjectSet::non_background(classes.background(), classes.ignore()),
+    let group_by = match args.groups.resampling()? {
+        Resampling::Groups(g) => Some(g),
+        Resampling::Images => None,
     };
-    Ok(FolderRun {
+    let request = RunRequest {
         pairing: args.pairing.options(args.input.hidden),
-        eval: EvalOptions {
-            classes: classes.clone(),
-            metrics,
-            fbeta,
-            occupancy: bins.is_some().then_some(objects),
-            max_pixels: args.input.max_pixels,
-            // Counted for --confusion, and into every saved state (so `merge
-            // --confusion` can write the matrix of sharded runs).
-            confusion_matrix: metrics.jaccard
-                && (args.confusion.confusion.is_some() || args.save_state.is_some()),
-            // Kept for --average images|both, and in every saved state (so
-            // `merge --average` can report them).
-            image_means: args.average.over_images() || args.save_state.is_some(),
-            labels,
-            boundary,
-        },
-        labels_config,
-        shard: args.shard,
-        bootstrap: bootstrap.map(|b| (b, resampling)),
-        bins,
-        worst: args.worst.collector(&classes, metrics)?,
-        over_images: args.average.over_images(),
+        metrics: args.metrics.metric_set(),
+        fbeta: args.metrics.fbeta()?,
+        boundary: args.metrics.boundary_request(),
+        max_pixels: args.input.max_pixels,
+        labels: args.labels.mapping(&classes, args.classes.preset())?,
+        average: args.average.average(),
         undefined_as: args.average.undefined_as(),
+        confusion: args.confusion.confusion.is_some(),
         save_state: args.save_state.is_some(),
-        ..FolderRun::new(&args.pred_dir, &args.gt_dir, classes.clone())
-    })
+        shard: args.shard,
+        bootstrap: args.bootstrap.options()?,
+        group_by,
+        occupancy_bins: bins,
+        object_classes: args.object_classes.clone(),
+        bins_csv: args.bins_csv.is_some(),
+        worst: args.worst.worst,
+        ..RunRequest::new(&args.pred_dir, &args.gt_dir, classes)
+    };
+    request.folder_run().map_err(spelled)
 }
 
 /// Pairs the folders (warning of what was left unpaired), then evaluates,

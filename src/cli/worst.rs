@@ -3,13 +3,13 @@
 
 use clap::Args;
 
+use affmetrics::run::{OptionError, Spelling};
 use affmetrics::summary::MetricSet;
-use affmetrics::{ClassSet, WorstImages};
+use affmetrics::{ClassSet, RunRequest, WorstImages};
 
 use super::common::{CliError, FormatArg, usage};
 
-/// The most images a worst list may hold.
-pub const MAX_WORST: usize = 100_000;
+pub use affmetrics::run::MAX_WORST;
 
 /// `--worst K`.
 #[derive(Debug, Clone, Args)]
@@ -26,27 +26,28 @@ impl WorstArgs {
     /// Checks K (1 to [`MAX_WORST`]) before any file is read.
     pub fn check(&self) -> Result<(), CliError> {
         match self.worst {
-            Some(k) if !(1..=MAX_WORST).contains(&k) => Err(usage(format!(
-                "--worst {k}: give a number of images between 1 and {MAX_WORST}"
-            ))),
+            Some(k) if !(1..=MAX_WORST).contains(&k) => Err(usage(
+                OptionError::WorstOutOfRange(k).message(Spelling::Flags),
+            )),
             _ => Ok(()),
         }
     }
 
-    /// The collector, or `None` without `--worst`.
+    /// The collector, or `None` without `--worst` (K checked by the
+    /// library: 1 to [`MAX_WORST`], and a measure to rank by).
     pub fn collector(
         &self,
         classes: &ClassSet,
         metrics: MetricSet,
     ) -> Result<Option<WorstImages>, CliError> {
-        self.check()?;
-        let Some(k) = self.worst else { return Ok(None) };
-        if !(metrics.jaccard || metrics.fwb) {
-            return Err(usage(
-                "--worst ranks images by IoU or F-beta: it needs --metrics jaccard, fwb or all",
-            ));
-        }
-        Ok(Some(WorstImages::new(classes, metrics, k)))
+        let request = RunRequest {
+            metrics,
+            worst: self.worst,
+            ..RunRequest::new("", "", classes.clone())
+        };
+        request
+            .worst_images()
+            .map_err(|e| usage(e.message(Spelling::Flags)))
     }
 }
 
