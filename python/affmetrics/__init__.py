@@ -420,15 +420,94 @@ class Evaluator:
         return f"Evaluator({len(names)} classes, {self._inner.num_images} images)"
 
 
+def _score_metrics(metrics: Union[str, Sequence[str]]) -> "tuple[bool, bool, bool]":
+    """``metrics=`` of ``score()``: ``--metrics``' names (a comma-separated
+    string or a list), ``boundary`` among them."""
+    items = [metrics] if isinstance(metrics, str) else list(metrics)
+    names = [str(part).strip().lower() for m in items for part in str(m).split(",")]
+    boundary = "boundary" in names
+    jaccard, fwb = _metric_flags([n for n in names if n != "boundary"] or ["none"])
+    return jaccard, fwb, boundary
+
+
+def _out_path(name: str, v: Any) -> Optional[str]:
+    """An output file keyword: a path, or ``None``."""
+    if v is None:
+        return None
+    if isinstance(v, (str, _os.PathLike)):
+        return _os.fspath(v)
+    raise TypeError(f"{name} must be a path (str or os.PathLike), not {type(v).__name__}")
+
+
+def _text(name: str, v: Any, example: str) -> Optional[str]:
+    """A string keyword (e.g. ``shard="2/4"``), or ``None``."""
+    if v is None:
+        return None
+    return _word(name, v, example)
+
+
+def _word(name: str, v: Any, example: str) -> str:
+    """A string keyword that has no ``None`` (e.g. ``average="images"``)."""
+    if isinstance(v, str):
+        return v
+    raise TypeError(f"{name} must be a string such as {example!r}, not {type(v).__name__}")
+
+
+def _bin_edges(v: Any) -> Optional[str]:
+    """``occupancy_bins=``: ``"0,1,5,100"`` or a list of numbers."""
+    if v is None or isinstance(v, str):
+        return v
+    return ",".join(repr(_real("occupancy_bins[]", e)) for e in v)
+
+
+def _mean_classes(v: Any) -> Optional[List[str]]:
+    """``mean_classes=``: ids (ints) and names (strings), as ``--mean-classes``;
+    an int is always an id."""
+    if v is None:
+        return None
+    if isinstance(v, (str, int)):
+        v = [v]
+    out = []
+    for item in v:
+        if isinstance(item, bool):
+            raise TypeError("mean_classes items are class ids (int) or names (str), not bool")
+        if isinstance(item, (int, _np.integer)):
+            out.append(f"id:{_label('mean_classes[]', int(item))}")
+        elif isinstance(item, str):
+            out.append(item)
+        else:
+            raise TypeError(f"mean_classes items are class ids (int) or names (str), not {type(item).__name__}")
+    return out
+
+
+def _parse_score_rows(text: str) -> List[Dict[str, Any]]:
+    """The rows of ``--per-image``: ints for the counts, floats (or
+    ``None``) for every measure column, the boundary ones included."""
+    rows = []
+    for row in _csv.DictReader(_io.StringIO(text)):
+        out: Dict[str, Any] = {}
+        for k, v in row.items():
+            if k in ("image", "class"):
+                out[k] = v
+            elif k in _PER_IMAGE_INT:
+                out[k] = int(v) if v != "" else None
+            else:
+                out[k] = float(v) if v != "" else None
+        rows.append(out)
+    return rows
+
+
 def score(
     pred_dir: Union[str, "_os.PathLike[str]"],
     gt_dir: Union[str, "_os.PathLike[str]"],
     *,
     num_classes: Optional[int] = None,
     class_names: Optional[Sequence[str]] = None,
+    class_names_file: Union[str, "_os.PathLike[str]", None] = None,
     preset: Optional[str] = None,
     background: Union[int, None, _Unset] = _UNSET,
     ignore_index: Optional[int] = None,
+    mean_classes: Union[Sequence[Union[int, str]], None] = None,
     label_map: Union[Dict[int, int], str, "_os.PathLike[str]", None] = None,
     label_map_on: str = "gt",
     label_map_strict: bool = False,
@@ -438,64 +517,111 @@ def score(
     allow_missing: bool = False,
     hidden: bool = False,
     metrics: Union[str, Sequence[str]] = "all",
+    boundary_ratio: Optional[float] = None,
+    boundary_px: Optional[int] = None,
+    spacing: Optional[Sequence[float]] = None,
+    bf_tolerance: Optional[float] = None,
     beta: float = 1.0,
     fwb_legacy_beta: bool = False,
     jobs: int = 0,
     bootstrap: Optional[int] = None,
     seed: int = 0,
-    level: float = 0.95,
+    ci: float = 0.95,
+    level: Optional[float] = None,
     max_pixels: Optional[int] = None,
-    per_image: bool = False,
+    per_image: Union[bool, str, "_os.PathLike[str]"] = False,
+    per_image_legacy: Union[str, "_os.PathLike[str]", None] = None,
+    shard: Optional[str] = None,
+    save_state: Union[str, "_os.PathLike[str]", None] = None,
     group_by: Optional[str] = None,
+    occupancy_bins: Union[str, Sequence[float], None] = None,
+    object_classes: Optional[Sequence[int]] = None,
+    bins_csv: Union[str, "_os.PathLike[str]", None] = None,
+    worst: Optional[int] = None,
+    average: str = "dataset",
+    undefined_as: str = "skip",
+    confusion: Union[str, "_os.PathLike[str]", None] = None,
+    confusion_normalize: str = "none",
 ) -> Any:
     """Scores two folders of masks as ``affmetrics score PRED GT --json`` does
-    (same pairing, reading, engine and options) and returns the summary
-    document; with ``per_image=True``, ``(summary, rows)`` where the rows are
-    those of ``score --per-image``. ``jobs=0`` uses every core.
-    ``group_by="dir:N"|"regex:PATTERN"`` is ``--group-by``: the bootstrap
-    resamples whole groups of images.
+    and returns the summary document. Every keyword is the ``score`` option
+    of the same name (``--gt-suffix`` is ``gt_suffix=``) with the same
+    meaning and the same checks; docs/python.md lists them.
 
-    Label conventions, as ``score``'s: ``preset=`` any of ``"umd"``,
-    ``"choc"``, ``"cityscapes"``, ``"ade20k"`` (its background and ignore id
-    when ``background=`` / ``ignore_index=`` are not given; ``"ade20k"``
-    implies ``reduce_zero_label=True``); ``background=None`` counts every
-    class in the means. ``label_map=`` rewrites ids as masks are read: a dict
-    ``{from: to}`` or a path to a map file (CSV ``from,to`` rows, or JSON);
-    ``label_map_on="gt"|"pred"|"both"`` says which masks, and
-    ``label_map_strict=True`` makes an unlisted id an error.
-    ``reduce_zero_label=True`` reads annotations as mmseg does (0 becomes the
-    ignore id, every other id − 1; needs ``ignore_index=``), before the map."""
-    jaccard, fwb = _metric_flags(metrics)
+    Files: ``per_image="rows.csv"``, ``per_image_legacy=``, ``save_state=``,
+    ``bins_csv=``, ``confusion="m.csv"|"m.json"`` write what the options
+    write, checked before any work (never onto an input, also through a
+    link) and committed together once everything succeeded: a failed run
+    leaves no file. ``per_image=True`` instead returns ``(summary, rows)``,
+    the rows of ``--per-image`` as dicts.
+
+    Classes: ``num_classes=``, ``class_names=``, ``class_names_file=`` or
+    ``preset="umd"|"choc"|"cityscapes"|"ade20k"``; ``background=None``
+    counts every class in the means; ``mean_classes=[1, "cut"]`` (ids or
+    names). Label conventions: ``label_map=`` (a dict ``{from: to}`` or a
+    map file), ``label_map_on="gt"|"pred"|"both"``, ``label_map_strict=``,
+    ``reduce_zero_label=`` (needs ``ignore_index=``). ``metrics="all"``,
+    ``"jaccard"``, ``"fwb"``, ``"none"``, with ``"boundary"`` added
+    (``"all,boundary"`` or a list). ``bootstrap=1000, seed=1, ci=0.95``
+    (``level=`` is another name of ``ci``), ``group_by="dir:1"``;
+    ``shard="2/4"``; ``worst=10`` (the JSON's ``worst``);
+    ``occupancy_bins="0,1,5,100"`` (or a list), ``object_classes=``;
+    ``average="dataset"|"images"|"both"``, ``undefined_as="skip"|"zero"``.
+    ``jobs=0`` uses every core."""
+    if level is not None and ci != 0.95:
+        raise ValueError("ci= and level= are one setting (the confidence level): give one of them")
+    jaccard, fwb, boundary = _score_metrics(metrics)
     kwargs: Dict[str, Any] = {}
     if max_pixels is not None:
-        kwargs["max_pixels"] = _int("max_pixels", max_pixels, 1, 1 << 62)
+        kwargs["max_pixels"] = _int("max_pixels", max_pixels, 0, 1 << 62)
+    if isinstance(per_image, bool):
+        kwargs["per_image_rows"] = per_image
+    else:
+        kwargs["per_image"] = _out_path("per_image", per_image)
     doc, text = _affmetrics.score(
         _os.fspath(pred_dir),
         _os.fspath(gt_dir),
         num_classes=_int("num_classes", num_classes, 0, 1 << 62),
         class_names=_names(class_names),
+        class_names_file=_out_path("class_names_file", class_names_file),
         preset=preset,
         ignore_index=_label("ignore_index", ignore_index),
+        mean_classes=_mean_classes(mean_classes),
         pred_suffix=pred_suffix,
         gt_suffix=gt_suffix,
         allow_missing=allow_missing,
         hidden=hidden,
-        jaccard=jaccard,
-        fwb=fwb,
+        boundary_ratio=None if boundary_ratio is None else _real("boundary_ratio", boundary_ratio),
+        boundary_px=_int("boundary_px", boundary_px, 0, (1 << 32) - 1),
+        spacing=None if spacing is None else [_real("spacing[]", v) for v in spacing],
+        bf_tolerance=None if bf_tolerance is None else _real("bf_tolerance", bf_tolerance),
         beta=_real("beta", beta),
         fwb_legacy_beta=fwb_legacy_beta,
         jobs=_int("jobs", jobs, 0, _MAX_JOBS, none_ok=False),
         bootstrap=_resamples(bootstrap),
         seed=_int("seed", seed, 0, (1 << 64) - 1, none_ok=False),
-        level=level,
-        per_image=per_image,
+        level=_real("ci", ci if level is None else level),
+        per_image_legacy=_out_path("per_image_legacy", per_image_legacy),
+        shard=_text("shard", shard, "2/4"),
+        save_state=_out_path("save_state", save_state),
         group_by=_spec("group_by", group_by),
+        occupancy_bins=_bin_edges(occupancy_bins),
+        object_classes=[_label("object_classes[]", c) for c in object_classes] if object_classes is not None else None,
+        bins_csv=_out_path("bins_csv", bins_csv),
+        worst=_int("worst", worst, 0, 1 << 62),
+        average=_word("average", average, "images"),
+        undefined_as=_word("undefined_as", undefined_as, "zero"),
+        confusion=_out_path("confusion", confusion),
+        confusion_normalize=_word("confusion_normalize", confusion_normalize, "gt"),
+        jaccard=jaccard,
+        fwb=fwb,
+        boundary=boundary,
         **_background(background),
         **_label_map(label_map, label_map_on, label_map_strict, reduce_zero_label),
         **kwargs,
     )
-    if per_image and text is not None:
-        return doc, _parse_per_image(text)
+    if per_image is True and text is not None:
+        return doc, _parse_score_rows(text)
     return doc
 
 

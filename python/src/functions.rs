@@ -1,12 +1,11 @@
 //! Single functions (confusion matrix, weighted F-beta, rescaling,
-//! occupancy) and `score`, the whole-folder evaluation of the command line.
+//! occupancy, reading a mask); `score` is in `score.rs`.
 
 use std::path::PathBuf;
 
 use affmetrics::{
-    BootstrapOptions, EvalOptions, Factor, FolderRun, PairOptions, io::DEFAULT_MAX_PIXELS,
-    metrics::FbetaScratch, occupancy::ObjectSet, per_image::LongCsvWriter, rescale::MaskOptions,
-    weighted_fbeta_class,
+    Factor, io::DEFAULT_MAX_PIXELS, metrics::FbetaScratch, occupancy::ObjectSet,
+    rescale::MaskOptions, weighted_fbeta_class,
 };
 use ndarray::{Array2, Ix2};
 use numpy::{IntoPyArray, PyArray2};
@@ -14,7 +13,7 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
 use crate::arrays::{Role, binary, check_labels, check_not_empty, labels};
-use crate::convert::{guarded, py_err, to_py};
+use crate::convert::{guarded, py_err};
 use crate::options;
 
 fn two_d<'a>(a: ndarray::ArrayViewD<'a, u16>) -> PyResult<ndarray::ArrayView2<'a, u16>> {
@@ -184,127 +183,6 @@ pub fn occupancy<'py>(
         None => ObjectSet::non_background(background, ignore_index),
     };
     guarded(py, || affmetrics::occupancy(v, &objects))
-}
-
-/// `pred_dir` and `gt_dir` are directories, or a `FileNotFoundError` names
-/// the argument.
-fn check_dirs(pred_dir: &std::path::Path, gt_dir: &std::path::Path) -> PyResult<()> {
-    for (name, dir) in [("pred_dir", pred_dir), ("gt_dir", gt_dir)] {
-        if !dir.is_dir() {
-            return Err(pyo3::exceptions::PyFileNotFoundError::new_err(format!(
-                "{name}: {} is not a directory",
-                dir.display()
-            )));
-        }
-    }
-    Ok(())
-}
-
-/// Scores two folders as `affmetrics score PRED GT --json` does (pairing,
-/// reading, the engine, the bootstrap); returns the summary document and,
-/// when `per_image`, the tidy per-image CSV text.
-#[pyfunction]
-#[pyo3(signature = (pred_dir, gt_dir, num_classes=None, class_names=None, preset=None, background=None, background_default=true, ignore_index=None, label_map=None, label_map_file=None, label_map_on="gt", label_map_strict=false, reduce_zero_label=false, pred_suffix=None, gt_suffix=None, allow_missing=false, hidden=false, jaccard=true, fwb=true, beta=1.0, fwb_legacy_beta=false, jobs=0, bootstrap=None, seed=0, level=0.95, max_pixels=DEFAULT_MAX_PIXELS, per_image=false, group_by=None))]
-#[allow(clippy::too_many_arguments)]
-pub fn score<'py>(
-    py: Python<'py>,
-    pred_dir: PathBuf,
-    gt_dir: PathBuf,
-    num_classes: Option<usize>,
-    class_names: Option<Vec<String>>,
-    preset: Option<&str>,
-    background: Option<u16>,
-    background_default: bool,
-    ignore_index: Option<u16>,
-    label_map: Option<Vec<(u16, u16)>>,
-    label_map_file: Option<PathBuf>,
-    label_map_on: &str,
-    label_map_strict: bool,
-    reduce_zero_label: bool,
-    pred_suffix: Option<String>,
-    gt_suffix: Option<String>,
-    allow_missing: bool,
-    hidden: bool,
-    jaccard: bool,
-    fwb: bool,
-    beta: f64,
-    fwb_legacy_beta: bool,
-    jobs: usize,
-    bootstrap: Option<usize>,
-    seed: u64,
-    level: f64,
-    max_pixels: u64,
-    per_image: bool,
-    group_by: Option<&str>,
-) -> PyResult<(Bound<'py, PyAny>, Option<String>)> {
-    let resampling = options::resampling(group_by, bootstrap)?;
-    let background = options::Background::from_args(background, background_default);
-    let (classes, preset) =
-        options::class_set(num_classes, class_names, preset, background, ignore_index)?;
-    let map = options::map_source(label_map, label_map_file)?;
-    let (labels, labels_config) = options::label_mapping(
-        &classes,
-        preset,
-        map,
-        label_map_on,
-        label_map_strict,
-        reduce_zero_label,
-    )?;
-    let metrics = options::metric_set(jaccard, fwb);
-    let fbeta = options::fbeta_params(beta, fwb_legacy_beta)?;
-    // Checked before any file is read, by the library's own rules (the
-    // level also without a bootstrap: a wrong one is never silently unused).
-    let checked = BootstrapOptions::new(bootstrap.unwrap_or(1), level, seed).map_err(py_err)?;
-    let boot = bootstrap.map(|_| checked);
-    check_dirs(&pred_dir, &gt_dir)?;
-    let run = FolderRun {
-        pairing: PairOptions {
-            pred_suffix,
-            gt_suffix,
-            allow_missing,
-            hidden,
-        },
-        eval: EvalOptions {
-            metrics,
-            fbeta,
-            max_pixels,
-            labels,
-            ..EvalOptions::new(classes.clone())
-        },
-        labels_config,
-        bootstrap: boot.map(|opts| (opts, resampling)),
-        ..FolderRun::new(&pred_dir, &gt_dir, classes.clone())
-    };
-    let work = || -> Result<_, PyErr> {
-        let paired = run.pair().map_err(py_err)?;
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(jobs)
-            .build()
-            .map_err(|e| PyValueError::new_err(format!("jobs={jobs}: {e}")))?;
-        let mut csv = match per_image {
-            true => Some(LongCsvWriter::new(Vec::new(), &classes).map_err(py_err)?),
-            false => None,
-        };
-        let result = pool
-            .install(|| {
-                paired.evaluate(&|| {}, |rec| match csv.as_mut() {
-                    Some(w) => w.write(rec),
-                    None => Ok(()),
-                })
-            })
-            .map_err(py_err)?;
-        let text = match csv {
-            Some(w) => {
-                let bytes = w.finish().map_err(py_err)?;
-                Some(String::from_utf8(bytes).map_err(|e| PyValueError::new_err(e.to_string()))?)
-            }
-            None => None,
-        };
-        Ok((result.document(), text))
-    };
-    // PyErr is Send: the whole run happens with the GIL released.
-    let (doc, text) = guarded(py, work)??;
-    Ok((to_py(py, &doc)?, text))
 }
 
 /// A label mask read from a PNG (8/16-bit gray, palette indices) or a 2-D

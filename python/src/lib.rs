@@ -9,6 +9,7 @@ mod convert;
 mod evaluator;
 mod functions;
 mod options;
+mod score;
 mod sod;
 
 use pyo3::prelude::*;
@@ -29,7 +30,7 @@ fn _affmetrics(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(functions::weighted_fbeta, m)?)?;
     m.add_function(wrap_pyfunction!(functions::rescale_mask, m)?)?;
     m.add_function(wrap_pyfunction!(functions::occupancy, m)?)?;
-    m.add_function(wrap_pyfunction!(functions::score, m)?)?;
+    m.add_function(wrap_pyfunction!(score::score, m)?)?;
     m.add_function(wrap_pyfunction!(functions::read_mask, m)?)?;
     m.add_function(wrap_pyfunction!(functions::_panic_for_tests, m)?)?;
     Ok(())
