@@ -465,7 +465,7 @@ def _mean_classes(v: Any) -> Optional[List[str]]:
     an int is always an id."""
     if v is None:
         return None
-    if isinstance(v, (str, int)):
+    if isinstance(v, (str, int, _np.integer)):
         v = [v]
     out = []
     for item in v:

@@ -248,3 +248,14 @@ def test_level_is_another_name_of_ci():
     assert a == b and a["bootstrap"]["level"] == 0.8
     with pytest.raises(ValueError, match="one setting"):
         affmetrics.score(PRED, GT, preset="umd", bootstrap=100, level=0.8, ci=0.9)
+
+
+def test_odd_argument_types_are_refused_by_name_or_taken_as_meant():
+    import numpy as np
+
+    assert affmetrics.score(PRED, GT, preset="umd", mean_classes=np.int64(2))["mean_classes"] == [2]
+    for kwargs, name in ((dict(per_image=0), "per_image"), (dict(shard=2), "shard"),
+                         (dict(worst=True), "worst"), (dict(confusion=3), "confusion"),
+                         (dict(mean_classes=[True]), "mean_classes"), (dict(average=None), "average")):
+        with pytest.raises(TypeError, match=name):
+            affmetrics.score(PRED, GT, preset="umd", **kwargs)
