@@ -116,7 +116,11 @@ pub(crate) fn widen_record(rec: &mut ImageRecord, classes: usize) {
 pub(crate) fn widen_scores(scores: &mut ImageScores, classes: usize) {
     pad_counts(&mut scores.counts, classes);
     pad_undefined(&mut scores.fwb, classes);
-    if let Some(b) = scores.boundary.as_mut().filter(|b| b.counts.len() < classes) {
+    if let Some(b) = scores
+        .boundary
+        .as_mut()
+        .filter(|b| b.counts.len() < classes)
+    {
         // A class in neither mask has no boundary pixel and no distances.
         b.counts.resize(classes, Default::default());
         b.distances.resize(classes, None);
