@@ -44,6 +44,8 @@ __all__ = [
 
 _PER_IMAGE_INT = ("tp", "fp", "fn", "tn")
 _PER_IMAGE_FLOAT = ("iou", "tpw", "fpw", "fnw", "fwb")
+# The columns of a run with the boundary measures.
+_PER_IMAGE_BOUNDARY = ("biou", "bf", "hd95", "assd")
 
 
 #: The default pixel limit of one mask, as the CLI's ``--max-pixels``.
@@ -181,9 +183,12 @@ def _key(k: Any) -> str:
     return str(k)
 
 
-def _metric_flags(metrics: Union[str, Sequence[str]]) -> "tuple[bool, bool]":
+def _metric_flags(metrics: Union[str, Sequence[str]]) -> "tuple[bool, bool, bool]":
+    """(jaccard, fwb, boundary) of a ``metrics=`` value, as ``--metrics``
+    reads it: ``"all"`` is J and F-beta; ``"boundary"`` adds the boundary
+    measures (Boundary IoU, boundary F, HD95, ASSD)."""
     items = [metrics] if isinstance(metrics, str) else list(metrics)
-    jaccard = fwb = False
+    jaccard = fwb = boundary = False
     for m in items:
         m = str(m).strip().lower()
         if m == "all":
@@ -192,13 +197,15 @@ def _metric_flags(metrics: Union[str, Sequence[str]]) -> "tuple[bool, bool]":
             jaccard = True
         elif m in ("fwb", "fbeta"):
             fwb = True
+        elif m == "boundary":
+            boundary = True
         elif m == "none":
             pass
         else:
             raise ValueError(
-                f"unknown measure {m!r}: say 'all', 'jaccard', 'fwb' or 'none' (or a list)"
+                f"unknown measure {m!r}: say 'all', 'jaccard', 'fwb', 'boundary' or 'none' (or a list)"
             )
-    return jaccard, fwb
+    return jaccard, fwb, boundary
 
 
 def _parse_per_image(text: str) -> List[Dict[str, Any]]:
@@ -209,6 +216,9 @@ def _parse_per_image(text: str) -> List[Dict[str, Any]]:
             out[k] = int(row[k]) if row[k] != "" else None
         for k in _PER_IMAGE_FLOAT:
             out[k] = float(row[k]) if row[k] != "" else None
+        for k in _PER_IMAGE_BOUNDARY:
+            if k in row:
+                out[k] = float(row[k]) if row[k] != "" else None
         rows.append(out)
     return rows
 
@@ -259,7 +269,13 @@ class Evaluator:
         keep_per_image: bool = True,
         max_pixels: int = MAX_PIXELS,
     ) -> None:
-        jaccard, fwb = _metric_flags(metrics)
+        jaccard, fwb, boundary = _metric_flags(metrics)
+        if boundary:
+            raise ValueError(
+                "metrics=[..., 'boundary']: the Evaluator computes J, P, R, Dice and F-beta; "
+                "for the boundary measures score the folders with affmetrics.score(..., "
+                "metrics=['all', 'boundary'])"
+            )
         self._lock = _threading.RLock()
         self._max_pixels = _int("max_pixels", max_pixels, 1, 1 << 62)
         self._inner = _affmetrics._Evaluator(
@@ -453,7 +469,11 @@ def score(
     document; with ``per_image=True``, ``(summary, rows)`` where the rows are
     those of ``score --per-image``. ``jobs=0`` uses every core.
     ``group_by="dir:N"|"regex:PATTERN"`` is ``--group-by``: the bootstrap
-    resamples whole groups of images.
+    resamples whole groups of images. ``metrics=["all", "boundary"]`` (or
+    ``"boundary"`` alone) adds the boundary measures with their default
+    settings, as ``--metrics all,boundary``: Boundary IoU, boundary F, HD95
+    and ASSD in the document (and the per-image rows' ``biou``, ``bf``,
+    ``hd95``, ``assd``).
 
     Label conventions, as ``score``'s: ``preset=`` any of ``"umd"``,
     ``"choc"``, ``"cityscapes"``, ``"ade20k"`` (its background and ignore id
@@ -465,7 +485,7 @@ def score(
     ``label_map_strict=True`` makes an unlisted id an error.
     ``reduce_zero_label=True`` reads annotations as mmseg does (0 becomes the
     ignore id, every other id − 1; needs ``ignore_index=``), before the map."""
-    jaccard, fwb = _metric_flags(metrics)
+    jaccard, fwb, boundary = _metric_flags(metrics)
     kwargs: Dict[str, Any] = {}
     if max_pixels is not None:
         kwargs["max_pixels"] = _int("max_pixels", max_pixels, 1, 1 << 62)
@@ -490,6 +510,7 @@ def score(
         level=level,
         per_image=per_image,
         group_by=_spec("group_by", group_by),
+        boundary=boundary,
         **_background(background),
         **_label_map(label_map, label_map_on, label_map_strict, reduce_zero_label),
         **kwargs,

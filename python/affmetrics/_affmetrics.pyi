@@ -133,5 +133,6 @@ def score(
     max_pixels: int = ...,
     per_image: bool = False,
     group_by: Optional[str] = None,
+    boundary: bool = False,
 ) -> Tuple[Dict[str, Any], Optional[str]]: ...
 def _panic_for_tests() -> None: ...

@@ -204,7 +204,7 @@ fn check_dirs(pred_dir: &std::path::Path, gt_dir: &std::path::Path) -> PyResult<
 /// reading, the engine, the bootstrap); returns the summary document and,
 /// when `per_image`, the tidy per-image CSV text.
 #[pyfunction]
-#[pyo3(signature = (pred_dir, gt_dir, num_classes=None, class_names=None, preset=None, background=None, background_default=true, ignore_index=None, label_map=None, label_map_file=None, label_map_on="gt", label_map_strict=false, reduce_zero_label=false, pred_suffix=None, gt_suffix=None, allow_missing=false, hidden=false, jaccard=true, fwb=true, beta=1.0, fwb_legacy_beta=false, jobs=0, bootstrap=None, seed=0, level=0.95, max_pixels=DEFAULT_MAX_PIXELS, per_image=false, group_by=None))]
+#[pyo3(signature = (pred_dir, gt_dir, num_classes=None, class_names=None, preset=None, background=None, background_default=true, ignore_index=None, label_map=None, label_map_file=None, label_map_on="gt", label_map_strict=false, reduce_zero_label=false, pred_suffix=None, gt_suffix=None, allow_missing=false, hidden=false, jaccard=true, fwb=true, beta=1.0, fwb_legacy_beta=false, jobs=0, bootstrap=None, seed=0, level=0.95, max_pixels=DEFAULT_MAX_PIXELS, per_image=false, group_by=None, boundary=false))]
 #[allow(clippy::too_many_arguments)]
 pub fn score<'py>(
     py: Python<'py>,
@@ -236,6 +236,7 @@ pub fn score<'py>(
     max_pixels: u64,
     per_image: bool,
     group_by: Option<&str>,
+    boundary: bool,
 ) -> PyResult<(Bound<'py, PyAny>, Option<String>)> {
     let resampling = options::resampling(group_by, bootstrap)?;
     let background = options::Background::from_args(background, background_default);
@@ -269,6 +270,8 @@ pub fn score<'py>(
             fbeta,
             max_pixels,
             labels,
+            // `--metrics …,boundary` with its default settings.
+            boundary: boundary.then(affmetrics::metrics::BoundaryParams::default),
             ..EvalOptions::new(classes.clone())
         },
         labels_config,
@@ -282,7 +285,9 @@ pub fn score<'py>(
             .build()
             .map_err(|e| PyValueError::new_err(format!("jobs={jobs}: {e}")))?;
         let mut csv = match per_image {
-            true => Some(LongCsvWriter::new(Vec::new(), &classes).map_err(py_err)?),
+            true => Some(
+                LongCsvWriter::with_boundary(Vec::new(), &classes, boundary).map_err(py_err)?,
+            ),
             false => None,
         };
         let result = pool
