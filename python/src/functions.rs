@@ -285,9 +285,9 @@ pub fn score<'py>(
             .build()
             .map_err(|e| PyValueError::new_err(format!("jobs={jobs}: {e}")))?;
         let mut csv = match per_image {
-            true => Some(
-                LongCsvWriter::with_boundary(Vec::new(), &classes, boundary).map_err(py_err)?,
-            ),
+            true => {
+                Some(LongCsvWriter::with_boundary(Vec::new(), &classes, boundary).map_err(py_err)?)
+            }
             false => None,
         };
         let result = pool

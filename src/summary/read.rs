@@ -16,7 +16,8 @@ pub struct SummaryDocument {
 /// Parses and checks a JSON summary document (`path` names it in errors):
 /// the classes must be numbered `0..n` in order (at most
 /// [`MAX_CLASSES`](crate::classes::MAX_CLASSES)), at most one of them the
-/// background, and every ratio a number in `[0, 1]` or `null`.
+/// background, every ratio a number in `[0, 1]` or `null`, and the boundary
+/// measures, when present, in their domains (distances finite, at least 0).
 ///
 /// ```
 /// use affmetrics::parse_summary_json;
@@ -74,6 +75,16 @@ pub fn parse_summary_json(
                 c.name
             )));
         }
+        if let Some(b) = c.boundary {
+            let counts_ok = b.boundary_intersection <= b.boundary_union;
+            if !(counts_ok && boundary_ok([b.boundary_iou, b.bf], [b.hd95, b.assd])) {
+                return Err(bad(format!(
+                    "class {i} ({}) has a boundary value outside its domain (Boundary IoU and BF in [0, 1], \
+                     HD95 and ASSD finite and at least 0, the band intersection at most the union)",
+                    c.name
+                )));
+            }
+        }
     }
     let m = &summary.mean;
     if ![
@@ -88,8 +99,24 @@ pub fn parse_summary_json(
     {
         return Err(bad("a mean outside [0, 1]".into()));
     }
+    if let Some(b) = m.boundary {
+        if !boundary_ok([b.boundary_iou, b.bf], [b.hd95, b.assd]) {
+            return Err(bad("a mean boundary value outside its domain".into()));
+        }
+    }
     Ok(SummaryDocument {
         summary,
         input_sha256,
     })
+}
+
+/// Whether boundary fractions lie in `[0, 1]` and distances are finite and
+/// at least 0 (`None`: undefined, always fine).
+fn boundary_ok(fractions: [Option<f64>; 2], distances: [Option<f64>; 2]) -> bool {
+    fractions
+        .into_iter()
+        .all(|v| v.is_none_or(|x| (0.0..=1.0).contains(&x)))
+        && distances
+            .into_iter()
+            .all(|v| v.is_none_or(|x| x.is_finite() && x >= 0.0))
 }

@@ -476,3 +476,48 @@ fn aggregate_says_it_cannot_rebuild_the_boundary_measures() {
     assert!(a["mean"].get("boundary_iou").is_none());
     assert!(aggregate(&with, true).1.is_empty(), "-q silences the note");
 }
+
+#[test]
+fn a_summary_with_boundary_values_out_of_their_domain_is_refused() {
+    let d = tempfile::tempdir().unwrap();
+    summaries(d.path());
+    let good = read_json(&d.path().join("pred.json"));
+    let tampered = [
+        (
+            "/classes/1/hd95",
+            serde_json::json!(-5.0),
+            "class 1 (class1) has a boundary value",
+        ),
+        (
+            "/classes/2/boundary_iou",
+            serde_json::json!(3.0),
+            "class 2 (class2) has a boundary value",
+        ),
+        (
+            "/classes/2/boundary_intersection",
+            serde_json::json!(1u64 << 40),
+            "class 2 (class2) has a boundary value",
+        ),
+        (
+            "/mean/bf",
+            serde_json::json!(1.5),
+            "a mean boundary value outside its domain",
+        ),
+    ];
+    for (pointer, value, message) in tampered {
+        let mut doc = good.clone();
+        *doc.pointer_mut(pointer).unwrap() = value;
+        let bad = d.path().join("bad.json");
+        std::fs::write(&bad, doc.to_string()).unwrap();
+        affmetrics()
+            .args(["compare", &format!("--run=A:S={}", bad.display())])
+            .arg(format!(
+                "--run=B:S={}",
+                d.path().join("perfect.json").display()
+            ))
+            .args(["--metrics", "biou,hd95"])
+            .assert()
+            .code(1)
+            .stderr(predicates::str::contains(message));
+    }
+}
