@@ -152,7 +152,8 @@ pub struct SweepPoint {
 /// precision, empty where undefined. When the summaries carry bootstrap
 /// intervals (`sweep --bootstrap`), the columns `jaccard_lo, jaccard_hi, …,
 /// fwb_lo, fwb_hi` follow (what `plot sweep --intervals` draws). When they
-/// carry the boundary measures, the columns `boundary_iou,bf` come last.
+/// carry the boundary measures, the columns `boundary_iou,bf` come last,
+/// with intervals then `boundary_iou_lo,boundary_iou_hi,bf_lo,bf_hi`.
 pub fn sweep_csv(points: &[SweepPoint]) -> String {
     const SHOWN: [Metric; 4] = [
         Metric::Jaccard,
@@ -172,6 +173,11 @@ pub fn sweep_csv(points: &[SweepPoint]) -> String {
     let boundary = points.iter().any(|p| p.summary.mean.boundary.is_some());
     if boundary {
         header.extend(BOUNDARY.map(|m| m.name().to_string()));
+        if with_ci {
+            for m in BOUNDARY {
+                header.extend([format!("{}_lo", m.name()), format!("{}_hi", m.name())]);
+            }
+        }
     }
     let bounds = |iv: Option<[f64; 2]>| [cell(iv.map(|i| i[0])), cell(iv.map(|i| i[1]))];
     let mut doc = CsvDoc::new(header);
@@ -186,6 +192,10 @@ pub fn sweep_csv(points: &[SweepPoint]) -> String {
             }
             if boundary {
                 row.extend(BOUNDARY.map(|m| cell(m.of_class(c))));
+                if with_ci {
+                    let iv = c.boundary.map(|b| b.intervals).unwrap_or_default();
+                    row.extend([iv.boundary_iou_ci, iv.bf_ci].into_iter().flat_map(bounds));
+                }
             }
             doc.row(row);
         }
@@ -201,6 +211,15 @@ pub fn sweep_csv(points: &[SweepPoint]) -> String {
         }
         if boundary {
             row.extend(BOUNDARY.map(|m| cell(m.of_mean(&p.summary.mean))));
+            if with_ci {
+                let iv = p
+                    .summary
+                    .mean
+                    .boundary
+                    .map(|b| b.intervals)
+                    .unwrap_or_default();
+                row.extend([iv.boundary_iou_ci, iv.bf_ci].into_iter().flat_map(bounds));
+            }
         }
         doc.row(row);
     }

@@ -521,3 +521,68 @@ fn a_summary_with_boundary_values_out_of_their_domain_is_refused() {
             .stderr(predicates::str::contains(message));
     }
 }
+
+#[cfg(feature = "plot")]
+#[test]
+fn a_bootstrapped_sweep_gives_boundary_intervals_against_scale() {
+    let d = tempfile::tempdir().unwrap();
+    let (gt_root, pred_root) = (d.path().join("gt"), d.path().join("pred"));
+    for (masks, out) in [(fixture("gt"), &gt_root), (fixture("pred"), &pred_root)] {
+        affmetrics()
+            .args(["rescale", "--factors", "0.5,1", "--masks", &masks, "--out"])
+            .arg(out)
+            .assert()
+            .success();
+    }
+    let csv_path = d.path().join("sweep.csv");
+    affmetrics()
+        .args(["sweep", "--gt-root", gt_root.to_str().unwrap()])
+        .arg(format!("--model=M={}", pred_root.display()))
+        .args(["--classes", "4", "--ignore-index", "255", "-q"])
+        .args([
+            "--metrics",
+            "all,boundary",
+            "--bootstrap",
+            "100",
+            "--metric",
+            "biou",
+            "--out",
+        ])
+        .arg(&csv_path)
+        .assert()
+        .success();
+    let mut r = csv::Reader::from_path(&csv_path).unwrap();
+    let h = r.headers().unwrap().clone();
+    let col = |n: &str| {
+        h.iter()
+            .position(|x| x == n)
+            .unwrap_or_else(|| panic!("{n}"))
+    };
+    let rows: Vec<csv::StringRecord> = r.records().map(Result::unwrap).collect();
+    let mean_at_1 = rows
+        .iter()
+        .find(|x| &x[col("factor")] == "1" && &x[col("class")] == "mean")
+        .unwrap();
+    // At scale 1 the sweep resamples the fixture's own images with the same seed.
+    let whole = json(&["--metrics", "all,boundary", "--bootstrap", "100"]);
+    for (m, key) in [("boundary_iou", "boundary_iou_ci"), ("bf", "bf_ci")] {
+        for (end, i) in [("lo", 0), ("hi", 1)] {
+            let cell: f64 = mean_at_1[col(&format!("{m}_{end}"))].parse().unwrap();
+            assert_eq!(Some(cell), whole["mean"][key][i].as_f64(), "{m}_{end}");
+        }
+    }
+    let fig = d.path().join("curve.svg");
+    affmetrics()
+        .args([
+            "plot",
+            "sweep",
+            csv_path.to_str().unwrap(),
+            "--metric",
+            "boundary-iou",
+            "--intervals",
+            "-o",
+        ])
+        .arg(&fig)
+        .assert()
+        .success();
+}
