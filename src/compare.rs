@@ -156,10 +156,11 @@ impl CompareTable {
             .iter()
             .position(|&m| m == metric)
             .ok_or_else(|| {
+                let names: Vec<&str> = self.metrics.iter().map(|m| m.name()).collect();
                 format!(
-                    "the table holds no {} values (it has {:?})",
+                    "the table holds no {} values (it has {})",
                     metric.name(),
-                    self.metrics
+                    names.join(", ")
                 )
             })?;
         let per_class = self.metrics.len();

@@ -389,6 +389,22 @@ fn plot_classes_draws_boundary_measures_from_summaries_and_tables() {
             .code(1)
             .stderr(predicates::str::contains(what));
     }
+    // A measure the table does not hold is named with the ones it does.
+    affmetrics()
+        .args([
+            "plot",
+            "classes",
+            table.to_str().unwrap(),
+            "--metric",
+            "assd",
+            "-o",
+        ])
+        .arg(d.path().join("z.svg"))
+        .assert()
+        .code(1)
+        .stderr(predicates::str::contains(
+            "holds no assd values (it has boundary_iou, hd95)",
+        ));
     let intervals = d.path().join("iv.svg");
     affmetrics()
         .args([
