@@ -244,31 +244,8 @@ pub fn render_csv(summary: &Summary) -> String {
     }
     let boundary = summary.mean.boundary.is_some();
     if boundary {
-        header.extend(
-            [
-                "boundary_iou",
-                "boundary_intersection",
-                "boundary_union",
-                "bf",
-                "bf_images",
-                "hd95",
-                "assd",
-                "distance_images",
-            ]
-            .map(String::from),
-        );
-        if with_ci {
-            for name in ["boundary_iou", "bf", "hd95", "assd"] {
-                header.extend([format!("{name}_lo"), format!("{name}_hi")]);
-            }
-        }
+        header.extend(boundary_header(with_ci));
     }
-    let boundary_bounds = |iv: crate::summary::BoundaryIntervals| {
-        [iv.boundary_iou_ci, iv.bf_ci, iv.hd95_ci, iv.assd_ci]
-            .into_iter()
-            .flat_map(bounds)
-            .collect::<Vec<_>>()
-    };
     let mut doc = CsvDoc::new(header);
     for c in &summary.classes {
         let mut row = vec![c.id.to_string(), c.name.clone()];
@@ -282,18 +259,7 @@ pub fn render_csv(summary: &Summary) -> String {
         }
         row.extend(unit.iter().flatten().cloned());
         if boundary {
-            let b = c.boundary;
-            row.push(csv_value(b.and_then(|b| b.boundary_iou)));
-            row.push(u(b.map(|b| b.boundary_intersection)));
-            row.push(u(b.map(|b| b.boundary_union)));
-            row.push(csv_value(b.and_then(|b| b.bf)));
-            row.push(u(b.map(|b| b.bf_images)));
-            row.push(csv_value(b.and_then(|b| b.hd95)));
-            row.push(csv_value(b.and_then(|b| b.assd)));
-            row.push(u(b.map(|b| b.distance_images)));
-            if with_ci {
-                row.extend(boundary_bounds(b.map(|b| b.intervals).unwrap_or_default()));
-            }
+            row.extend(class_boundary_cells(c.boundary, with_ci));
         }
         doc.row(row);
     }
@@ -316,11 +282,60 @@ pub fn render_csv(summary: &Summary) -> String {
         row.extend([csv_value(b.bf), String::new()]);
         row.extend([csv_value(b.hd95), csv_value(b.assd), String::new()]);
         if with_ci {
-            row.extend(boundary_bounds(b.intervals));
+            row.extend(interval_cells(b.intervals));
         }
     }
     doc.row(row);
     doc.finish()
+}
+
+/// The CSV summary's boundary columns, with their intervals' when `with_ci`.
+fn boundary_header(with_ci: bool) -> Vec<String> {
+    let mut h: Vec<String> = [
+        "boundary_iou",
+        "boundary_intersection",
+        "boundary_union",
+        "bf",
+        "bf_images",
+        "hd95",
+        "assd",
+        "distance_images",
+    ]
+    .map(String::from)
+    .to_vec();
+    if with_ci {
+        for name in ["boundary_iou", "bf", "hd95", "assd"] {
+            h.extend([format!("{name}_lo"), format!("{name}_hi")]);
+        }
+    }
+    h
+}
+
+/// A class's cells under [`boundary_header`] (empty where not computed).
+fn class_boundary_cells(b: Option<crate::summary::ClassBoundary>, with_ci: bool) -> Vec<String> {
+    let u = |v: Option<u64>| v.map(|x| x.to_string()).unwrap_or_default();
+    let mut row = vec![
+        csv_value(b.and_then(|b| b.boundary_iou)),
+        u(b.map(|b| b.boundary_intersection)),
+        u(b.map(|b| b.boundary_union)),
+        csv_value(b.and_then(|b| b.bf)),
+        u(b.map(|b| b.bf_images)),
+        csv_value(b.and_then(|b| b.hd95)),
+        csv_value(b.and_then(|b| b.assd)),
+        u(b.map(|b| b.distance_images)),
+    ];
+    if with_ci {
+        row.extend(interval_cells(b.map(|b| b.intervals).unwrap_or_default()));
+    }
+    row
+}
+
+/// `lo, hi` of each boundary interval, empty where there is none.
+fn interval_cells(iv: crate::summary::BoundaryIntervals) -> Vec<String> {
+    [iv.boundary_iou_ci, iv.bf_ci, iv.hd95_ci, iv.assd_ci]
+        .into_iter()
+        .flat_map(|i| [csv_value(i.map(|i| i[0])), csv_value(i.map(|i| i[1]))])
+        .collect()
 }
 
 /// The width (in characters) of each column of an aligned text table: the
