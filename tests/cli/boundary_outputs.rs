@@ -389,6 +389,22 @@ fn plot_classes_draws_boundary_measures_from_summaries_and_tables() {
             .code(1)
             .stderr(predicates::str::contains(what));
     }
+    // A measure the table does not hold is named with the ones it does.
+    affmetrics()
+        .args([
+            "plot",
+            "classes",
+            table.to_str().unwrap(),
+            "--metric",
+            "assd",
+            "-o",
+        ])
+        .arg(d.path().join("z.svg"))
+        .assert()
+        .code(1)
+        .stderr(predicates::str::contains(
+            "holds no assd values (it has boundary_iou, hd95)",
+        ));
     let intervals = d.path().join("iv.svg");
     affmetrics()
         .args([
@@ -475,4 +491,114 @@ fn aggregate_says_it_cannot_rebuild_the_boundary_measures() {
     assert_eq!(a["mean"], b["mean"]);
     assert!(a["mean"].get("boundary_iou").is_none());
     assert!(aggregate(&with, true).1.is_empty(), "-q silences the note");
+}
+
+#[test]
+fn a_summary_with_boundary_values_out_of_their_domain_is_refused() {
+    let d = tempfile::tempdir().unwrap();
+    summaries(d.path());
+    let good = read_json(&d.path().join("pred.json"));
+    let tampered = [
+        (
+            "/classes/1/hd95",
+            serde_json::json!(-5.0),
+            "class 1 (class1) has a boundary value",
+        ),
+        (
+            "/classes/2/boundary_iou",
+            serde_json::json!(3.0),
+            "class 2 (class2) has a boundary value",
+        ),
+        (
+            "/classes/2/boundary_intersection",
+            serde_json::json!(1u64 << 40),
+            "class 2 (class2) has a boundary value",
+        ),
+        (
+            "/mean/bf",
+            serde_json::json!(1.5),
+            "a mean boundary value outside its domain",
+        ),
+    ];
+    for (pointer, value, message) in tampered {
+        let mut doc = good.clone();
+        *doc.pointer_mut(pointer).unwrap() = value;
+        let bad = d.path().join("bad.json");
+        std::fs::write(&bad, doc.to_string()).unwrap();
+        affmetrics()
+            .args(["compare", &format!("--run=A:S={}", bad.display())])
+            .arg(format!(
+                "--run=B:S={}",
+                d.path().join("perfect.json").display()
+            ))
+            .args(["--metrics", "biou,hd95"])
+            .assert()
+            .code(1)
+            .stderr(predicates::str::contains(message));
+    }
+}
+
+#[cfg(feature = "plot")]
+#[test]
+fn a_bootstrapped_sweep_gives_boundary_intervals_against_scale() {
+    let d = tempfile::tempdir().unwrap();
+    let (gt_root, pred_root) = (d.path().join("gt"), d.path().join("pred"));
+    for (masks, out) in [(fixture("gt"), &gt_root), (fixture("pred"), &pred_root)] {
+        affmetrics()
+            .args(["rescale", "--factors", "0.5,1", "--masks", &masks, "--out"])
+            .arg(out)
+            .assert()
+            .success();
+    }
+    let csv_path = d.path().join("sweep.csv");
+    affmetrics()
+        .args(["sweep", "--gt-root", gt_root.to_str().unwrap()])
+        .arg(format!("--model=M={}", pred_root.display()))
+        .args(["--classes", "4", "--ignore-index", "255", "-q"])
+        .args([
+            "--metrics",
+            "all,boundary",
+            "--bootstrap",
+            "100",
+            "--metric",
+            "biou",
+            "--out",
+        ])
+        .arg(&csv_path)
+        .assert()
+        .success();
+    let mut r = csv::Reader::from_path(&csv_path).unwrap();
+    let h = r.headers().unwrap().clone();
+    let col = |n: &str| {
+        h.iter()
+            .position(|x| x == n)
+            .unwrap_or_else(|| panic!("{n}"))
+    };
+    let rows: Vec<csv::StringRecord> = r.records().map(Result::unwrap).collect();
+    let mean_at_1 = rows
+        .iter()
+        .find(|x| &x[col("factor")] == "1" && &x[col("class")] == "mean")
+        .unwrap();
+    // At scale 1 the sweep resamples the fixture's own images with the same seed.
+    let whole = json(&["--metrics", "all,boundary", "--bootstrap", "100"]);
+    for (m, key) in [("boundary_iou", "boundary_iou_ci"), ("bf", "bf_ci")] {
+        for (end, i) in [("lo", 0), ("hi", 1)] {
+            let cell: f64 = mean_at_1[col(&format!("{m}_{end}"))].parse().unwrap();
+            assert_eq!(Some(cell), whole["mean"][key][i].as_f64(), "{m}_{end}");
+        }
+    }
+    let fig = d.path().join("curve.svg");
+    affmetrics()
+        .args([
+            "plot",
+            "sweep",
+            csv_path.to_str().unwrap(),
+            "--metric",
+            "boundary-iou",
+            "--intervals",
+            "-o",
+        ])
+        .arg(&fig)
+        .assert()
+        .success();
 }
