@@ -172,12 +172,16 @@ def _path(name: str, value: Any) -> Optional[str]:
 
 
 def _mean_classes(items: Any) -> Optional[List[Union[int, str]]]:
-    """The items of ``mean_classes=``: class ids (ints) or names / ``"id:N"`` /
-    ``"name:TEXT"`` text, resolved by the compiled module as ``--mean-classes``."""
+    """The items of ``mean_classes=``: class ids (ints; one id alone too) or
+    names / ``"id:N"`` / ``"name:TEXT"`` text, resolved by the compiled
+    module as ``--mean-classes``. One string is refused: ``"1,2"`` could be
+    one name or two items."""
     if items is None:
         return None
     if isinstance(items, str):
         raise TypeError("mean_classes takes a list of class ids or names, not one string")
+    if isinstance(items, (int, _np.integer)) and not isinstance(items, bool):
+        items = [items]
     out: List[Union[int, str]] = []
     for item in items:
         if isinstance(item, str):
@@ -185,6 +189,13 @@ def _mean_classes(items: Any) -> Optional[List[Union[int, str]]]:
         else:
             out.append(_label(f"mean_classes item {item!r}", item))
     return out
+
+
+def _as_items(ids: Optional[List[Union[int, str]]]) -> Optional[List[str]]:
+    """Mean-class items as ``--mean-classes`` text: an int is ``"id:N"``."""
+    if ids is None:
+        return None
+    return [f"id:{i}" if isinstance(i, int) else i for i in ids]
 
 
 def _spec(name: str, value: Any) -> Optional[str]:
@@ -530,9 +541,7 @@ def _score_metrics(metrics: Union[str, Sequence[str]]) -> "tuple[bool, bool, boo
     string or a list), ``boundary`` among them."""
     items = [metrics] if isinstance(metrics, str) else list(metrics)
     names = [str(part).strip().lower() for m in items for part in str(m).split(",")]
-    boundary = "boundary" in names
-    jaccard, fwb = _metric_flags([n for n in names if n != "boundary"] or ["none"])
-    return jaccard, fwb, boundary
+    return _metric_flags(names or ["none"])
 
 
 def _out_path(name: str, v: Any) -> Optional[str]:
@@ -563,26 +572,6 @@ def _bin_edges(v: Any) -> Optional[str]:
     if v is None or isinstance(v, str):
         return v
     return ",".join(repr(_real("occupancy_bins[]", e)) for e in v)
-
-
-def _mean_classes(v: Any) -> Optional[List[str]]:
-    """``mean_classes=``: ids (ints) and names (strings), as ``--mean-classes``;
-    an int is always an id."""
-    if v is None:
-        return None
-    if isinstance(v, (str, int, _np.integer)):
-        v = [v]
-    out = []
-    for item in v:
-        if isinstance(item, bool):
-            raise TypeError("mean_classes items are class ids (int) or names (str), not bool")
-        if isinstance(item, (int, _np.integer)):
-            out.append(f"id:{_label('mean_classes[]', int(item))}")
-        elif isinstance(item, str):
-            out.append(item)
-        else:
-            raise TypeError(f"mean_classes items are class ids (int) or names (str), not {type(item).__name__}")
-    return out
 
 
 def _parse_score_rows(text: str) -> List[Dict[str, Any]]:
@@ -691,7 +680,7 @@ def score(
         class_names_file=_out_path("class_names_file", class_names_file),
         preset=preset,
         ignore_index=_label("ignore_index", ignore_index),
-        mean_classes=_mean_classes(mean_classes),
+        mean_classes=_as_items(_mean_classes(mean_classes)),
         pred_suffix=pred_suffix,
         gt_suffix=gt_suffix,
         allow_missing=allow_missing,

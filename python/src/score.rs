@@ -320,9 +320,8 @@ pub fn score<'py>(
         None => None,
     };
     let group_by = match group_by {
-        Some(s) => Some(s.parse::<GroupBy>().map_err(|e| {
-            PyValueError::new_err(e.to_string().replacen("--group-by", "group_by", 1))
-        })?),
+        // The library's error, in Python terms (group_by='dir:x').
+        Some(s) => Some(s.parse::<GroupBy>().map_err(py_err)?),
         None => None,
     };
     let occupancy_bins = match occupancy_bins {
