@@ -140,6 +140,25 @@ impl DistanceTransform {
         true
     }
 
+    /// Only the first pass of [`fill`](Self::fill): for every pixel of the
+    /// row-major `rows × cols` map, the nearest feature row in its own
+    /// column (`u32::MAX` where the column has none; ties to the upper one).
+    /// The transform is left empty (`rows() == 0`) until the next `fill`.
+    /// Read them with [`column_rows`](Self::column_rows); a later `fill` of
+    /// the same map keeps them.
+    pub(crate) fn fill_columns(&mut self, features: &[bool], rows: usize, cols: usize) {
+        self.rows = 0;
+        self.cols = 0;
+        self.column_pass(features, rows, cols);
+    }
+
+    /// The first pass's nearest feature rows (row-major, `u32::MAX` for
+    /// none) of the map last given to [`fill_columns`](Self::fill_columns)
+    /// or [`fill`](Self::fill).
+    pub(crate) fn column_rows(&self) -> &[u32] {
+        &self.col_pass
+    }
+
     /// For every pixel, the nearest feature row in its column; ties (one
     /// above, one below at the same distance) go to the upper one.
     fn column_pass(&mut self, features: &[bool], rows: usize, cols: usize) {

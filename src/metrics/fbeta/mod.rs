@@ -70,7 +70,9 @@ use super::errors::{MeasureError, same_size};
 use super::exact_sum::ExactSum;
 use super::filter::GaussianFilter;
 
+mod columns;
 mod dense;
+mod listed;
 #[cfg(test)]
 mod pass_tests;
 mod reference;
@@ -232,6 +234,11 @@ pub struct FbetaScratch {
     et_memo: Vec<u8>,
     /// Whether `dt` holds the transform of the current window.
     full_edt: bool,
+    /// Columns read by the nearest-pixel searches of the current window
+    /// (listed path).
+    search_reads: u64,
+    /// The sums of the 2-D kernel's taps by mask (listed path).
+    taps: listed::TapSums,
     /// Which evaluation the cost model may pick (calibration forces one).
     path: FbetaPath,
     /// The joint histogram of the evaluator's pass, reused.
@@ -293,6 +300,8 @@ impl Default for FbetaScratch {
             e: Vec::new(),
             et_memo: Vec::new(),
             full_edt: false,
+            search_reads: 0,
+            taps: listed::TapSums::default(),
             path: FbetaPath::Auto,
             cells: Vec::new(),
             sums: [ExactSum::unallocated(), ExactSum::unallocated()],

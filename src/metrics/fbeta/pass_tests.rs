@@ -193,3 +193,95 @@ fn an_ignore_id_inside_the_class_range_is_never_judged() {
         }
     }
 }
+
+/// A seeded pair for the sparse paths: `h × w` up to 150 × 170, objects,
+/// a shifted and noisy prediction, and spurious blobs of the prediction
+/// far from any object (false positives whose nearest annotation pixel
+/// is tens of pixels away).
+fn pair_with_far_blobs(seed: u64) -> (Array2<u16>, Array2<u16>, Option<u16>) {
+    let (mut gt, mut pred, ignore) = random_pair(seed, 8);
+    let mut st = seed.wrapping_mul(0x2545_F491_4F6C_DD1D) | 1;
+    let mut rnd = move |n: u64| {
+        st ^= st << 13;
+        st ^= st >> 7;
+        st ^= st << 17;
+        st % n.max(1)
+    };
+    let (h, w) = (
+        gt.nrows() * (1 + rnd(3) as usize),
+        gt.ncols() * (1 + rnd(3) as usize),
+    );
+    let (gh, gw) = gt.dim();
+    // Upscaled by nearest neighbour (thick missed regions), then blobs.
+    let up = |a: &Array2<u16>| Array2::from_shape_fn((h, w), |(r, c)| a[[r * gh / h, c * gw / w]]);
+    (gt, pred) = (up(&gt), up(&pred));
+    for _ in 0..rnd(4) {
+        let label = rnd(8) as u16;
+        let (r0, c0) = (rnd(h as u64) as usize, rnd(w as u64) as usize);
+        let (r1, c1) = (
+            (r0 + 1 + rnd(20) as usize).min(h),
+            (c0 + 1 + rnd(30) as usize).min(w),
+        );
+        pred.slice_mut(ndarray::s![r0..r1, c0..c1]).fill(label);
+    }
+    (gt, pred, ignore)
+}
+
+#[test]
+fn the_listed_sparse_path_equals_the_per_pixel_one_bit_for_bit() {
+    // Both scratches forced to the sparse evaluation: the evaluator's
+    // listed path (sliding tap masks, run searches, the transform once the
+    // searches exceed their budget) against the per-pixel direct sums and
+    // square searches, for kernels with fewer taps than a mask holds and
+    // more (9 × 9 sums tap by tap).
+    let (mut shared, mut per_class) = (FbetaScratch::new(), FbetaScratch::new());
+    shared.set_path(FbetaPath::Sparse);
+    per_class.set_path(FbetaPath::Sparse);
+    let mut judged = 0;
+    for seed in 0..160u64 {
+        let (gt, pred, ignore) = pair_with_far_blobs(seed);
+        let kernel_size = [7, 7, 7, 3, 1, 9][(seed % 6) as usize];
+        let params = FbetaParams {
+            kernel_size,
+            sigma: [5.0, 1.5][(seed % 2) as usize],
+            ..FbetaParams::default()
+        };
+        let all = weighted_fbeta_all(pred.view(), gt.view(), 8, ignore, &params, &mut shared)
+            .expect("valid input");
+        for c in 0..8u16 {
+            let one =
+                weighted_fbeta_class(pred.view(), gt.view(), c, ignore, &params, &mut per_class)
+                    .expect("valid input");
+            assert_eq!(
+                all[usize::from(c)].map(bits),
+                one.map(bits),
+                "pair {seed} class {c} kernel {kernel_size}"
+            );
+            judged += usize::from(one.is_some_and(|r| r.fpw > 0.0 && r.fnw > 0.0));
+        }
+    }
+    assert!(judged > 300, "{judged}");
+}
+
+#[test]
+fn far_false_positives_fall_back_to_the_transform_with_the_same_bits() {
+    // A 12 × 12 annotation in one corner, a 40 × 60 false positive in the
+    // other: the run searches exceed the window's area and the transform
+    // answers the rest.
+    let mut gt = Array2::<u16>::zeros((200, 220));
+    gt.slice_mut(ndarray::s![2..14, 3..15]).fill(1);
+    let mut pred = gt.clone();
+    pred.slice_mut(ndarray::s![5..9, 3..15]).fill(0);
+    pred.slice_mut(ndarray::s![150..190, 150..210]).fill(1);
+    let params = FbetaParams::default();
+    let (mut shared, mut per_class) = (FbetaScratch::new(), FbetaScratch::new());
+    shared.set_path(FbetaPath::Sparse);
+    per_class.set_path(FbetaPath::Sparse);
+    let all = weighted_fbeta_all(pred.view(), gt.view(), 2, None, &params, &mut shared)
+        .expect("valid input");
+    assert!(shared.full_edt, "the searches stayed within their budget");
+    let one = weighted_fbeta_class(pred.view(), gt.view(), 1, None, &params, &mut per_class)
+        .expect("valid input");
+    assert_eq!(all[1].map(bits), one.map(bits));
+    assert!(one.is_some_and(|r| r.fpw > 2000.0 && r.fnw > 10.0));
+}

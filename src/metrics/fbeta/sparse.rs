@@ -93,7 +93,7 @@ impl FbetaScratch {
             2.0 - (a * (d2 as f64).sqrt()).exp()
         };
         let (fnw, fpw) = if listed {
-            self.listed_weighted_errors(class, win, missed_at, false_pos_at)
+            self.listed_sparse_errors(class, win, h, w, params)
         } else {
             self.weighted_errors(
                 h,
@@ -115,38 +115,6 @@ impl FbetaScratch {
             false_pos += if d.pred == u32::from(class) { n } else { 0 };
         }
         (missed, false_pos)
-    }
-
-    /// `(FNw, FPw)` over the listed disagreeing pixels of `class`, in window
-    /// coordinates of `win` (which holds them all: it is the class's crop).
-    fn listed_weighted_errors(
-        &mut self,
-        class: u16,
-        win: Rect,
-        mut missed: impl FnMut(&mut Self, usize, usize) -> f64,
-        mut false_pos: impl FnMut(&mut Self, usize, usize) -> f64,
-    ) -> (f64, f64) {
-        let (mut fnw, mut fpw) = self.take_sums();
-        let list = std::mem::take(&mut self.extents.disagreements);
-        for d in &list {
-            let is_missed = d.gt == u32::from(class);
-            if !is_missed && d.pred != u32::from(class) {
-                continue;
-            }
-            let r = d.r as usize - win.r0;
-            for c in d.c0 as usize..d.c1 as usize {
-                let c = c - win.c0;
-                if is_missed {
-                    fnw.add_value(missed(self, r, c));
-                } else {
-                    fpw.add_value(false_pos(self, r, c));
-                }
-            }
-        }
-        self.extents.disagreements = list;
-        let sums = (fnw.value(), fpw.value());
-        self.sums = [fnw, fpw];
-        sums
     }
 
     /// `(missed annotation pixels, false positives)` of the filled window.
@@ -220,6 +188,18 @@ impl FbetaScratch {
                 return (d2, rr * w + cc);
             }
         }
+        self.nearest_by_transform(r, c, h, w)
+    }
+
+    /// [`FbetaScratch::nearest`] from the exact distance transform of the
+    /// whole window (computed on first use).
+    pub(super) fn nearest_by_transform(
+        &mut self,
+        r: usize,
+        c: usize,
+        h: usize,
+        w: usize,
+    ) -> (u64, usize) {
         if !self.full_edt {
             self.dt.fill(&self.y, h, w);
             self.full_edt = true;

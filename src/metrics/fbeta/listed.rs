@@ -1,0 +1,236 @@
+//! The sparse evaluation along the pass's list of disagreeing runs, the
+//! evaluator's path: the same values as the per-pixel evaluation of
+//! `sparse` (its reference, held to it bit for bit by the tests), computed
+//! with less work per pixel.
+//!
+//! - **`EA` from a sliding tap mask.** Along a run of missed pixels the 7×7
+//!   neighbourhood moves one column at a time: the `k²` bits "`Et ≠ 0` at
+//!   this tap" shift by one and take in one new column of `k` memoised `Et`
+//!   values. `EA` is the sum of the kernel's taps at the set bits, added in
+//!   ascending bit order — row by row, the direct sum's order, so the same
+//!   bits. A mask of every tap (inside a missed region) is one constant,
+//!   and the sums of the other masks met are cached by mask.
+//! - **Nearest annotation pixels from the transform's first pass**
+//!   ([`nearest_by_columns`]): `O(d)` reads for a pixel `d` away, so a
+//!   false positive far from the annotation no longer forces the window's
+//!   whole distance transform. Only when the reads of one class-image
+//!   exceed [`READS_PER_PIXEL`] times its window's area is the transform
+//!   completed (and used from then on): the same answers either way.
+
+use super::columns::nearest_by_columns;
+use super::{FbetaParams, FbetaScratch, Rect, UNKNOWN, alpha};
+use crate::metrics::exact_sum::ExactSum;
+
+/// Entries of the cache of tap sums (direct-mapped by a hash of the mask).
+const TAP_CACHE: usize = 1 << 12;
+
+/// Column reads of the nearest-pixel searches per window pixel after which
+/// the whole transform is computed instead (a read costs a fraction of a
+/// transform's pixel).
+const READS_PER_PIXEL: u64 = 4;
+
+/// A mask no kernel of at most 63 taps has: an empty cache entry.
+const NO_MASK: u64 = u64::MAX;
+
+/// Sums of the kernel's taps by mask of taps, for kernels of fewer than 64
+/// taps.
+#[derive(Debug, Clone, Default)]
+pub(super) struct TapSums {
+    /// `(side, σ bits)` of the kernel summed.
+    kernel: Option<(usize, u64)>,
+    /// The mask of every tap, and its sum.
+    all: u64,
+    full: f64,
+    cache: Vec<(u64, f64)>,
+}
+
+impl TapSums {
+    /// Ready for the `k × k` kernel `kern` (row-major) of width `σ`.
+    fn prepare(&mut self, k: usize, sigma: f64, kern: &[f64]) {
+        if self.kernel == Some((k, sigma.to_bits())) {
+            return;
+        }
+        self.kernel = Some((k, sigma.to_bits()));
+        self.all = (1u64 << (k * k)) - 1;
+        self.full = Self::sum(self.all, kern);
+        self.cache.clear();
+        self.cache.resize(TAP_CACHE, (NO_MASK, 0.0));
+    }
+
+    /// `Σ kern[b]` over the set bits `b` of `mask`, ascending from `0.0`:
+    /// the taps in the order the direct sum adds them.
+    fn sum(mask: u64, kern: &[f64]) -> f64 {
+        let (mut ea, mut m) = (0.0, mask);
+        while m != 0 {
+            ea += kern[m.trailing_zeros() as usize];
+            m &= m - 1;
+        }
+        ea
+    }
+
+    /// [`TapSums::sum`] of `mask`, from the cache when it holds it.
+    #[inline]
+    fn get(&mut self, mask: u64, kern: &[f64]) -> f64 {
+        if mask == self.all {
+            return self.full;
+        }
+        let slot = (mask.wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 52) as usize % TAP_CACHE;
+        let (key, v) = self.cache[slot];
+        if key == mask {
+            return v;
+        }
+        let v = Self::sum(mask, kern);
+        self.cache[slot] = (mask, v);
+        v
+    }
+}
+
+impl FbetaScratch {
+    /// `(FNw, FPw)` of class `class` over its listed disagreeing pixels, in
+    /// window coordinates of `win` (its crop, `h × w`, filled), with the
+    /// 2-D kernel and the memo of `Et` already set up by the caller.
+    pub(super) fn listed_sparse_errors(
+        &mut self,
+        class: u16,
+        win: Rect,
+        h: usize,
+        w: usize,
+        params: &FbetaParams,
+    ) -> (f64, f64) {
+        let k = params.kernel_size;
+        let sliding = k * k < 64;
+        if sliding {
+            let kern = &self.kernel.as_ref().expect("set by the caller").2;
+            self.taps.prepare(k, params.sigma, kern);
+        }
+        self.dt.fill_columns(&self.y, h, w);
+        self.search_reads = 0;
+        let a = alpha();
+        let class = u32::from(class);
+        let (mut fnw, mut fpw) = self.take_sums();
+        let list = std::mem::take(&mut self.extents.disagreements);
+        for d in &list {
+            let is_missed = d.gt == class;
+            if !is_missed && d.pred != class {
+                continue;
+            }
+            let r = d.r as usize - win.r0;
+            let (c0, c1) = (d.c0 as usize - win.c0, d.c1 as usize - win.c0);
+            if !is_missed {
+                for c in c0..c1 {
+                    let d2 = self.squared_distance_by_columns(r, c, h, w);
+                    fpw.add_value(2.0 - (a * (d2 as f64).sqrt()).exp());
+                }
+            } else if sliding {
+                self.missed_run(r, c0, c1, h, w, k, &mut fnw);
+            } else {
+                for c in c0..c1 {
+                    fnw.add_value(1.0f64.min(self.ea_at(r, c, h, w, k / 2, k)));
+                }
+            }
+        }
+        self.extents.disagreements = list;
+        let sums = (fnw.value(), fpw.value());
+        self.sums = [fnw, fpw];
+        sums
+    }
+
+    /// Adds `min(1, EA)` of the missed pixels `c0..c1` of window row `r` to
+    /// `fnw`, `EA` from the sliding mask of the `k × k` taps (bit
+    /// `ki·k + kj` = tap `(ki, kj)`, `k² < 64`).
+    #[allow(clippy::too_many_arguments)]
+    fn missed_run(
+        &mut self,
+        r: usize,
+        c0: usize,
+        c1: usize,
+        h: usize,
+        w: usize,
+        k: usize,
+        fnw: &mut ExactSum,
+    ) {
+        let (half, last) = (k / 2, k - 1);
+        let last_col = (0..k).fold(0u64, |m, ki| m | 1 << (ki * k + last));
+        let mut mask = 0u64;
+        for kj in 0..last {
+            mask |= self.tap_column(r, (c0 + kj).checked_sub(half), h, w, k) << kj;
+        }
+        for c in c0..c1 {
+            mask |= self.tap_column(r, Some(c + half), h, w, k) << last;
+            let kern = &self.kernel.as_ref().expect("set by the caller").2;
+            fnw.add_value(1.0f64.min(self.taps.get(mask, kern)));
+            mask = (mask >> 1) & !last_col;
+        }
+    }
+
+    /// The bits `ki·k` (`ki = 0..k`) set where `Et ≠ 0` in window column
+    /// `cc`, rows `r − k/2 ..= r + k/2`; 0 outside the window (zero padding).
+    #[inline]
+    fn tap_column(&mut self, r: usize, cc: Option<usize>, h: usize, w: usize, k: usize) -> u64 {
+        let Some(cc) = cc.filter(|&v| v < w) else {
+            return 0;
+        };
+        let half = k / 2;
+        let mut bits = 0u64;
+        for ki in 0..k {
+            let Some(rr) = (r + ki).checked_sub(half).filter(|&v| v < h) else {
+                continue;
+            };
+            bits |= u64::from(self.et_by_columns(rr, cc, h, w)) << (ki * k);
+        }
+        bits
+    }
+
+    /// `Et` at one window pixel (0 or 1, memoised), the nearest annotation
+    /// pixel found by [`nearest_by_columns`].
+    #[inline]
+    fn et_by_columns(&mut self, r: usize, c: usize, h: usize, w: usize) -> u8 {
+        let i = r * w + c;
+        let m = self.et_memo[i];
+        if m != UNKNOWN {
+            return m;
+        }
+        let v = if self.y[i] {
+            u8::from(self.e[i])
+        } else {
+            let j = match self.nearest_in_budget(r, c, w) {
+                Some((_, rr, cc)) => rr * w + cc,
+                None => self.nearest_by_transform(r, c, h, w).1,
+            };
+            u8::from(self.e[j])
+        };
+        self.et_memo[i] = v;
+        v
+    }
+
+    /// Whether the searches may still read columns (the transform is not
+    /// complete and they stayed within their budget).
+    fn searches_in_budget(&self) -> bool {
+        !self.full_edt && self.search_reads <= READS_PER_PIXEL * self.et_memo.len() as u64
+    }
+
+    /// The nearest annotation pixel of `(r, c)` by [`nearest_by_columns`]
+    /// within the budget; `None` after it (or when the window has no
+    /// annotation): the transform answers instead.
+    fn nearest_in_budget(&mut self, r: usize, c: usize, w: usize) -> Option<(u64, usize, usize)> {
+        if !self.searches_in_budget() {
+            return None;
+        }
+        let (near, reads) = nearest_by_columns(self.dt.column_rows(), w, r, c, true);
+        self.search_reads += reads;
+        near
+    }
+
+    /// The squared distance from `(r, c)` to the nearest annotation pixel:
+    /// by [`nearest_by_columns`] within the budget, else from the transform.
+    fn squared_distance_by_columns(&mut self, r: usize, c: usize, h: usize, w: usize) -> u64 {
+        if self.searches_in_budget() {
+            let (near, reads) = nearest_by_columns(self.dt.column_rows(), w, r, c, false);
+            self.search_reads += reads;
+            if let Some((d2, _, _)) = near {
+                return d2;
+            }
+        }
+        self.nearest_by_transform(r, c, h, w).0
+    }
+}
