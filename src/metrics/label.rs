@@ -7,6 +7,8 @@
 pub(crate) trait Label: Copy + Eq + Send + Sync + 'static {
     /// The id as an index.
     fn id(self) -> usize;
+    /// The label of id `id`; `None` when this type cannot hold it.
+    fn of_id(id: usize) -> Option<Self>;
 }
 
 impl Label for u8 {
@@ -14,12 +16,20 @@ impl Label for u8 {
     fn id(self) -> usize {
         usize::from(self)
     }
+    #[inline(always)]
+    fn of_id(id: usize) -> Option<Self> {
+        u8::try_from(id).ok()
+    }
 }
 
 impl Label for u16 {
     #[inline(always)]
     fn id(self) -> usize {
         usize::from(self)
+    }
+    #[inline(always)]
+    fn of_id(id: usize) -> Option<Self> {
+        u16::try_from(id).ok()
     }
 }
 

@@ -60,6 +60,63 @@ pub(super) fn nearest_by_columns(
     (best.map(|(d2, cc, rr)| (d2, rr as usize, cc)), reads)
 }
 
+/// The squared distances of the pixels `a..b` of window row `r` to the
+/// nearest annotation pixel, into `out`, from the row `row` of the first
+/// pass: the lower envelope of the parabolas `c ↦ g(j)² + (c − j)²` of the
+/// columns `j` within `reach` of the run (Felzenszwalb and Huttenlocher's
+/// second pass on that stretch alone). Exact when every pixel of the run
+/// lies less than `reach` from the annotation; false (and `out` empty) when
+/// no column of the stretch holds annotation. Sides below `2²⁰` (products
+/// below `2⁶²`).
+pub(super) fn run_squared_distances(
+    row: &[u32],
+    r: usize,
+    (a, b): (usize, usize),
+    reach: usize,
+    env: &mut Vec<(i64, i64, i64)>,
+    out: &mut Vec<u64>,
+) -> bool {
+    env.clear();
+    out.clear();
+    let (lo, hi) = (a.saturating_sub(reach), (b + reach).min(row.len()));
+    let r64 = r as i64;
+    for (j, &fr) in row[lo..hi].iter().enumerate() {
+        if fr == NONE {
+            continue;
+        }
+        let q = (lo + j) as i64;
+        let dr = i64::from(fr) - r64;
+        let (f, g) = (dr * dr, dr * dr + q * q);
+        // Pop the top while its interval on the envelope is empty.
+        while let [.., (pa, _, ga), (pb, _, gb)] = env[..] {
+            if (g - gb) * (pb - pa) <= (gb - ga) * (q - pb) {
+                env.pop();
+            } else {
+                break;
+            }
+        }
+        env.push((q, f, g));
+    }
+    if env.is_empty() {
+        return false;
+    }
+    let mut k = 0;
+    for c in a..b {
+        let ci = c as i64;
+        let (pc, pf, _) = env[k];
+        let mut best = pf + (ci - pc) * (ci - pc);
+        while let Some(&(qc, qf, _)) = env.get(k + 1) {
+            let d = qf + (ci - qc) * (ci - qc);
+            if d > best {
+                break;
+            }
+            (best, k) = (d, k + 1);
+        }
+        out.push(best as u64);
+    }
+    true
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -102,6 +159,20 @@ mod tests {
                     let want = (dt.squared_distance(r, c), nr, nc);
                     prop_assert_eq!(near, Some(want), "pixel ({}, {})", r, c);
                     prop_assert_eq!(d2.map(|n| n.0), Some(want.0));
+                }
+                if !any {
+                    continue;
+                }
+                // Every run of the row, with the reach its two ends give.
+                let (mut env, mut out) = (Vec::new(), Vec::new());
+                for a in 0..w {
+                    let b = (a + 1 + (seed as usize + r) % 9).min(w);
+                    let ends = [a, b - 1].map(|c| dt.squared_distance(r, c).isqrt() + 1);
+                    let reach = ((ends[0] + ends[1]) as usize + (b - 1 - a)) / 2 + 1;
+                    let row = &col_rows[r * w..(r + 1) * w];
+                    prop_assert!(run_squared_distances(row, r, (a, b), reach, &mut env, &mut out));
+                    let want: Vec<u64> = (a..b).map(|c| dt.squared_distance(r, c)).collect();
+                    prop_assert_eq!(&out, &want, "row {} run {}..{}", r, a, b);
                 }
             }
         }

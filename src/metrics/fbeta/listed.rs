@@ -17,8 +17,9 @@
 //!   exceed [`READS_PER_PIXEL`] times its window's area is the transform
 //!   completed (and used from then on): the same answers either way.
 
-use super::columns::nearest_by_columns;
-use super::{FbetaParams, FbetaScratch, Rect, UNKNOWN, alpha};
+use super::columns::{nearest_by_columns, run_squared_distances};
+use super::{FbetaParams, FbetaScratch, LOCAL_SEARCH_MAX, Rect, UNKNOWN, alpha};
+use crate::metrics::edt::nearest_feature_local;
 use crate::metrics::exact_sum::ExactSum;
 
 /// Entries of the cache of tap sums (direct-mapped by a hash of the mask).
@@ -29,8 +30,45 @@ const TAP_CACHE: usize = 1 << 12;
 /// transform's pixel).
 const READS_PER_PIXEL: u64 = 4;
 
+/// Radius of the square searches for a false positive before the window's
+/// first pass is computed (a distance below 5 settles within it).
+const FALSE_POSITIVE_SQUARE: usize = 4;
+
 /// A mask no kernel of at most 63 taps has: an empty cache entry.
 const NO_MASK: u64 = u64::MAX;
+
+/// Which rows of the `Et` memo the current window has cleared: the memo is
+/// cleared a row at a time when the missed pixels first need it, not over
+/// the whole window.
+#[derive(Debug, Clone, Default)]
+pub(super) struct MemoRows {
+    /// Per row, the window (epoch) that last cleared it.
+    cleared: Vec<u32>,
+    epoch: u32,
+}
+
+impl MemoRows {
+    /// A new window of `h` rows: no row cleared.
+    fn start(&mut self, h: usize) {
+        self.epoch = self.epoch.wrapping_add(1);
+        if self.epoch == 0 {
+            self.cleared.fill(0);
+            self.epoch = 1;
+        }
+        if self.cleared.len() < h {
+            self.cleared.resize(h, 0);
+        }
+    }
+
+    /// Whether row `r` is met for the first time in this window (and is
+    /// then to be cleared).
+    #[inline]
+    fn first_use(&mut self, r: usize) -> bool {
+        let first = self.cleared[r] != self.epoch;
+        self.cleared[r] = self.epoch;
+        first
+    }
+}
 
 /// Sums of the kernel's taps by mask of taps, for kernels of fewer than 64
 /// taps.
@@ -103,8 +141,9 @@ impl FbetaScratch {
             let kern = &self.kernel.as_ref().expect("set by the caller").2;
             self.taps.prepare(k, params.sigma, kern);
         }
-        self.dt.fill_columns(&self.y, h, w);
+        self.columns_ready = false;
         self.search_reads = 0;
+        self.memo_rows.start(h);
         let a = alpha();
         let class = u32::from(class);
         let (mut fnw, mut fpw) = self.take_sums();
@@ -117,13 +156,11 @@ impl FbetaScratch {
             let r = d.r as usize - win.r0;
             let (c0, c1) = (d.c0 as usize - win.c0, d.c1 as usize - win.c0);
             if !is_missed {
-                for c in c0..c1 {
-                    let d2 = self.squared_distance_by_columns(r, c, h, w);
-                    fpw.add_value(2.0 - (a * (d2 as f64).sqrt()).exp());
-                }
+                self.false_positive_run(r, (c0, c1), h, w, a, &mut fpw);
             } else if sliding {
                 self.missed_run(r, c0, c1, h, w, k, &mut fnw);
             } else {
+                self.clear_memo_rows(r, k / 2, h, w);
                 for c in c0..c1 {
                     fnw.add_value(1.0f64.min(self.ea_at(r, c, h, w, k / 2, k)));
                 }
@@ -150,6 +187,7 @@ impl FbetaScratch {
         fnw: &mut ExactSum,
     ) {
         let (half, last) = (k / 2, k - 1);
+        self.clear_memo_rows(r, half, h, w);
         let last_col = (0..k).fold(0u64, |m, ki| m | 1 << (ki * k + last));
         let mut mask = 0u64;
         for kj in 0..last {
@@ -160,6 +198,16 @@ impl FbetaScratch {
             let kern = &self.kernel.as_ref().expect("set by the caller").2;
             fnw.add_value(1.0f64.min(self.taps.get(mask, kern)));
             mask = (mask >> 1) & !last_col;
+        }
+    }
+
+    /// Clears the memo's rows `r − half ..= r + half` (within the window)
+    /// that this window has not cleared yet.
+    fn clear_memo_rows(&mut self, r: usize, half: usize, h: usize, w: usize) {
+        for rr in r.saturating_sub(half)..(r + half + 1).min(h) {
+            if self.memo_rows.first_use(rr) {
+                self.et_memo[rr * w..(rr + 1) * w].fill(UNKNOWN);
+            }
         }
     }
 
@@ -193,7 +241,14 @@ impl FbetaScratch {
         let v = if self.y[i] {
             u8::from(self.e[i])
         } else {
-            let j = match self.nearest_in_budget(r, c, w) {
+            let near = if self.columns_ready {
+                self.nearest_in_budget(r, c, w)
+            } else if self.full_edt {
+                None
+            } else {
+                nearest_feature_local(&self.y, h, w, r, c, LOCAL_SEARCH_MAX)
+            };
+            let j = match near {
                 Some((_, rr, cc)) => rr * w + cc,
                 None => self.nearest_by_transform(r, c, h, w).1,
             };
@@ -201,6 +256,63 @@ impl FbetaScratch {
         };
         self.et_memo[i] = v;
         v
+    }
+
+    /// Adds the importance `B = 2 − exp(α·Δ)` of the false positives
+    /// `c0..c1` of window row `r` to `fpw`. Near pixels by square searches
+    /// on the window; from the first one that does not settle on, by the
+    /// window's first pass: the two ends of the run by column reads, the rest
+    /// from the lower envelope of the columns within reach of the run
+    /// (`O(run + reach)`, not `O(run · reach)`).
+    fn false_positive_run(
+        &mut self,
+        r: usize,
+        (c0, c1): (usize, usize),
+        h: usize,
+        w: usize,
+        a: f64,
+        fpw: &mut ExactSum,
+    ) {
+        let importance = |d2: u64| 2.0 - (a * (d2 as f64).sqrt()).exp();
+        let mut c = c0;
+        if !self.columns_ready && !self.full_edt {
+            while c < c1 {
+                match nearest_feature_local(&self.y, h, w, r, c, FALSE_POSITIVE_SQUARE) {
+                    Some((d2, _, _)) => fpw.add_value(importance(d2)),
+                    None => break,
+                }
+                c += 1;
+            }
+            if c == c1 {
+                return;
+            }
+            self.dt.fill_columns(&self.y, h, w);
+            self.columns_ready = true;
+        }
+        let ends = if c + 2 < c1 && self.searches_in_budget() && h.max(w) < 1 << 20 {
+            let cols = self.dt.column_rows();
+            let (first, n1) = nearest_by_columns(cols, w, r, c, false);
+            let (last, n2) = nearest_by_columns(cols, w, r, c1 - 1, false);
+            self.search_reads += n1 + n2;
+            first.zip(last)
+        } else {
+            None
+        };
+        if let Some(((d2a, _, _), (d2b, _, _))) = ends {
+            let up = |d2: u64| d2.isqrt() as usize + 1;
+            let reach = (up(d2a) + up(d2b) + (c1 - 1 - c)) / 2 + 1;
+            let row = &self.dt.column_rows()[r * w..(r + 1) * w];
+            if run_squared_distances(row, r, (c, c1), reach, &mut self.env, &mut self.run_d2) {
+                self.search_reads += (c1 - c + 2 * reach) as u64;
+                for &d2 in &self.run_d2 {
+                    fpw.add_value(importance(d2));
+                }
+                return;
+            }
+        }
+        for c in c..c1 {
+            fpw.add_value(importance(self.squared_distance_by_columns(r, c, h, w)));
+        }
     }
 
     /// Whether the searches may still read columns (the transform is not

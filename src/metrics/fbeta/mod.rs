@@ -232,11 +232,18 @@ pub struct FbetaScratch {
     y: Vec<bool>,
     e: Vec<bool>,
     et_memo: Vec<u8>,
+    /// The rows of `et_memo` cleared for the current window (listed path).
+    memo_rows: listed::MemoRows,
     /// Whether `dt` holds the transform of the current window.
     full_edt: bool,
     /// Columns read by the nearest-pixel searches of the current window
     /// (listed path).
     search_reads: u64,
+    /// Whether `dt` holds the first pass of the current window (listed path).
+    columns_ready: bool,
+    /// The lower envelope and the distances of a run of false positives.
+    env: Vec<(i64, i64, i64)>,
+    run_d2: Vec<u64>,
     /// The sums of the 2-D kernel's taps by mask (listed path).
     taps: listed::TapSums,
     /// Which evaluation the cost model may pick (calibration forces one).
@@ -299,8 +306,12 @@ impl Default for FbetaScratch {
             y: Vec::new(),
             e: Vec::new(),
             et_memo: Vec::new(),
+            memo_rows: listed::MemoRows::default(),
             full_edt: false,
             search_reads: 0,
+            columns_ready: false,
+            env: Vec::new(),
+            run_d2: Vec::new(),
             taps: listed::TapSums::default(),
             path: FbetaPath::Auto,
             cells: Vec::new(),

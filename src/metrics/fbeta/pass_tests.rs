@@ -264,24 +264,34 @@ fn the_listed_sparse_path_equals_the_per_pixel_one_bit_for_bit() {
 }
 
 #[test]
-fn far_false_positives_fall_back_to_the_transform_with_the_same_bits() {
-    // A 12 × 12 annotation in one corner, a 40 × 60 false positive in the
-    // other: the run searches exceed the window's area and the transform
-    // answers the rest.
+fn far_false_positives_take_the_envelope_or_the_transform_with_the_same_bits() {
+    // A 12 × 12 annotation in one corner and, in the other, a 40 × 60 false
+    // positive (long runs: the envelope of each run) or the same area in a
+    // checkerboard (runs of one pixel, each searched: the searches exceed
+    // their budget and the transform answers the rest).
     let mut gt = Array2::<u16>::zeros((200, 220));
     gt.slice_mut(ndarray::s![2..14, 3..15]).fill(1);
-    let mut pred = gt.clone();
-    pred.slice_mut(ndarray::s![5..9, 3..15]).fill(0);
-    pred.slice_mut(ndarray::s![150..190, 150..210]).fill(1);
     let params = FbetaParams::default();
-    let (mut shared, mut per_class) = (FbetaScratch::new(), FbetaScratch::new());
-    shared.set_path(FbetaPath::Sparse);
-    per_class.set_path(FbetaPath::Sparse);
-    let all = weighted_fbeta_all(pred.view(), gt.view(), 2, None, &params, &mut shared)
-        .expect("valid input");
-    assert!(shared.full_edt, "the searches stayed within their budget");
-    let one = weighted_fbeta_class(pred.view(), gt.view(), 1, None, &params, &mut per_class)
-        .expect("valid input");
-    assert_eq!(all[1].map(bits), one.map(bits));
-    assert!(one.is_some_and(|r| r.fpw > 2000.0 && r.fnw > 10.0));
+    for checkerboard in [false, true] {
+        let mut pred = gt.clone();
+        pred.slice_mut(ndarray::s![5..9, 3..15]).fill(0);
+        for r in 150..190 {
+            for c in 150..210 {
+                if !checkerboard || (r + c) % 2 == 0 {
+                    pred[[r, c]] = 1;
+                }
+            }
+        }
+        let (mut shared, mut per_class) = (FbetaScratch::new(), FbetaScratch::new());
+        shared.set_path(FbetaPath::Sparse);
+        per_class.set_path(FbetaPath::Sparse);
+        let all = weighted_fbeta_all(pred.view(), gt.view(), 2, None, &params, &mut shared)
+            .expect("valid input");
+        assert_eq!(shared.full_edt, checkerboard, "checkerboard {checkerboard}");
+        assert!(shared.columns_ready);
+        let one = weighted_fbeta_class(pred.view(), gt.view(), 1, None, &params, &mut per_class)
+            .expect("valid input");
+        assert_eq!(all[1].map(bits), one.map(bits));
+        assert!(one.is_some_and(|r| r.fpw > 1000.0 && r.fnw > 10.0));
+    }
 }

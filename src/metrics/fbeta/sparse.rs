@@ -80,9 +80,14 @@ impl FbetaScratch {
             self.kernel = Some((k, params.sigma, kern.iter().copied().collect()));
         }
         // Et is needed only around the missed annotation pixels; memoised
-        // (0 or 1 once known, UNKNOWN before).
-        self.et_memo.clear();
-        self.et_memo.resize(h * w, UNKNOWN);
+        // (0 or 1 once known, UNKNOWN before: the listed path clears the
+        // rows it reads as it meets them).
+        if listed {
+            self.et_memo.resize(h * w, UNKNOWN);
+        } else {
+            self.et_memo.clear();
+            self.et_memo.resize(h * w, UNKNOWN);
+        }
         self.full_edt = false;
         let a = alpha();
         // 5.–8. Only pixels with E = 1 have Ew > 0: there Ew = min(1, EA) on

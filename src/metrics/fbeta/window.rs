@@ -342,6 +342,12 @@ impl FbetaScratch {
             ys[0] = y;
             es[0] = gv.id() != ignore && y != (pv.id() == class);
         };
+        // The class and the ignore id as labels (`judged_all`: no ignore id
+        // this label type can hold); `None` when the class does not fit.
+        let narrow = L::of_id(class).map(|cl| match L::of_id(ignore) {
+            Some(ig) => (cl, ig, false),
+            None => (cl, cl, true),
+        });
         for (i, r) in (win.r0..win.r1).enumerate() {
             let g = gt.slice(s![r, win.c0..win.c1]);
             let p = pred.slice(s![r, win.c0..win.c1]);
@@ -349,12 +355,13 @@ impl FbetaScratch {
                 &mut self.y[i * w..(i + 1) * w],
                 &mut self.e[i * w..(i + 1) * w],
             );
-            match (g.as_slice(), p.as_slice()) {
-                (Some(g), Some(p)) => {
+            match (g.as_slice(), p.as_slice(), narrow) {
+                (Some(g), Some(p), Some((cl, ig, judged_all))) => {
+                    // Compared in the labels' own width (vectorised).
                     for (((y, e), &gv), &pv) in ys.iter_mut().zip(es.iter_mut()).zip(g).zip(p) {
-                        let is = gv.id() == class;
+                        let is = gv == cl;
                         *y = is;
-                        *e = gv.id() != ignore && is != (pv.id() == class);
+                        *e = (judged_all | (gv != ig)) & (is != (pv == cl));
                     }
                 }
                 _ => {
