@@ -3,6 +3,7 @@
 //! while accumulating the dataset-level summary.
 
 use std::path::PathBuf;
+use std::sync::Mutex;
 
 use rayon::prelude::*;
 
@@ -273,6 +274,58 @@ impl EvalScratch {
     }
 }
 
+/// Buffers that outlive the pieces of work of a run: rayon's `map_init`
+/// makes a new state for every piece it splits a batch into, and new
+/// buffers grow again (allocation, page faults, zeroing) to the largest crop
+/// on every piece — tens of MB at 1920 × 1440, and page faults of two
+/// threads serialise in the kernel. Each piece takes grown buffers from the
+/// pool and gives them back when done. Results never depend on what a
+/// buffer held before.
+struct ScratchPool {
+    free: Mutex<Vec<EvalScratch>>,
+    max_pixels: u64,
+}
+
+/// A piece's buffers, back to their pool when dropped.
+struct PooledScratch<'a> {
+    pool: &'a ScratchPool,
+    scratch: Option<EvalScratch>,
+}
+
+impl ScratchPool {
+    fn new(max_pixels: u64) -> Self {
+        Self {
+            free: Mutex::new(Vec::new()),
+            max_pixels,
+        }
+    }
+
+    /// Grown buffers if the pool holds some, else new ones.
+    fn take(&self) -> PooledScratch<'_> {
+        let reused = self.free.lock().unwrap_or_else(|e| e.into_inner()).pop();
+        PooledScratch {
+            pool: self,
+            scratch: Some(reused.unwrap_or_else(|| EvalScratch::with_max_pixels(self.max_pixels))),
+        }
+    }
+}
+
+impl PooledScratch<'_> {
+    fn get(&mut self) -> &mut EvalScratch {
+        self.scratch
+            .get_or_insert_with(|| EvalScratch::with_max_pixels(self.pool.max_pixels))
+    }
+}
+
+impl Drop for PooledScratch<'_> {
+    fn drop(&mut self) {
+        if let Some(s) = self.scratch.take() {
+            let mut free = self.pool.free.lock().unwrap_or_else(|e| e.into_inner());
+            free.push(s);
+        }
+    }
+}
+
 /// Runs the measures of [`EvalOptions`] over pairs of mask files.
 #[derive(Debug, Clone)]
 pub struct Evaluator {
@@ -497,13 +550,14 @@ impl Evaluator {
             batch =
                 (MATRIX_BATCH_BYTES / bytes.max(1)).clamp(2 * rayon::current_num_threads(), BATCH);
         }
+        let pool = ScratchPool::new(self.opts.max_pixels);
         for batch in pairs.chunks(batch) {
             let records: Vec<Result<ImageRecord>> = batch
                 .par_iter()
                 .map_init(
-                    || EvalScratch::with_max_pixels(self.opts.max_pixels),
+                    || pool.take(),
                     |scratch, pair| {
-                        let r = self.evaluate_pair(pair, scratch);
+                        let r = self.evaluate_pair(pair, scratch.get());
                         progress();
                         r
                     },
