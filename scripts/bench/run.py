@@ -57,6 +57,7 @@ VENV = os.path.join(HERE, ".venv")
 REQUIREMENTS = os.path.join(HERE, "requirements.txt")
 RESULTS = os.path.join(HERE, "results")
 GENERATOR = os.path.join(ROOT, "scripts", "make_dataset.py")
+UPSCALE = os.path.join(HERE, "upscale.py")
 NUMPY_EVAL = os.path.join(HERE, "numpy_eval.py")
 PYSOD_EVAL = os.path.join(HERE, "pysod_eval.py")
 
@@ -249,6 +250,23 @@ def subset(base: str, n: int) -> str:
                 shutil.copy2(src, dst)
     open(done, "w").close()
     return d
+
+
+def upscaled(d: str, factor: int, py: str) -> str:
+    """d upscaled `factor`x by nearest neighbour (scripts/bench/upscale.py), cached beside d."""
+    if factor <= 1:
+        return d
+    out = f"{d.rstrip(os.sep)}-x{factor}"
+    done = os.path.join(out, ".complete")
+    if os.path.exists(done):
+        return out
+    shutil.rmtree(out, ignore_errors=True)
+    log(f"[data] upscaling {d} {factor}x into {out} ...")
+    r = run_quiet([py, UPSCALE, d, out, "--factor", str(factor)])
+    if r.returncode:
+        die("upscaling failed", r.stdout)
+    open(done, "w").close()
+    return out
 
 
 # ------------------------------------------------------------------ running
@@ -553,6 +571,9 @@ def parse_args(argv=None):
                     help="the paper's evaluator, ms per image on this machine (default 258, measured for "
                          "issue 16; the NumPy evaluator's own figure is used instead when it runs)")
     ap.add_argument("--width", type=int, default=640)
+    ap.add_argument("--upscale", type=int, default=1, metavar="N",
+                    help="time every set upscaled N x by nearest neighbour (3: 1920x1440, 6: 3840x2880), "
+                         "made once by scripts/bench/upscale.py and cached beside the set")
     ap.add_argument("--height", type=int, default=480)
     ap.add_argument("--classes", type=int, default=8)
     ap.add_argument("--seed", type=int, default=1)
@@ -598,9 +619,11 @@ def main(argv=None) -> int:
     if not args.skip_baselines:
         sizes += [args.numpy_pairs, args.pysod_pairs]
     base = ensure_dataset(args, gen_py, max(sizes))
-    main_dir = subset(base, args.pairs)
+    main_dir = upscaled(subset(base, args.pairs), args.upscale, gen_py)
     with open(os.path.join(base, ".complete.json")) as f:
         gen_cmd = "python3 " + json.load(f)["command"]
+    if args.upscale > 1:
+        gen_cmd += f", then python3 scripts/bench/upscale.py SET SET-x{args.upscale} --factor {args.upscale}"
 
     # Untimed: the reference JSON (class-image count), which also warms the page cache.
     ref = affmetrics_json(binary, main_dir, args.classes)
@@ -671,7 +694,7 @@ def main(argv=None) -> int:
 
         for name, script, n, rep, extra in (("numpy", NUMPY_EVAL, args.numpy_pairs, args.numpy_repeat, []),
                                             ("pysod", PYSOD_EVAL, args.pysod_pairs, args.pysod_repeat, [])):
-            d = subset(base, n)
+            d = upscaled(subset(base, n), args.upscale, gen_py)
             ref_sub = affmetrics_json(binary, d, args.classes)
             label = "NumPy/SciPy evaluator" if name == "numpy" else "PySODMetrics WeightedFmeasure"
             log(f"[{name}] {rep} runs on {n} pairs ...")
@@ -724,7 +747,7 @@ def main(argv=None) -> int:
     # ---- RSS
     if not args.skip_rss:
         for n in args.rss_pairs:
-            d = subset(base, n)
+            d = upscaled(subset(base, n), args.upscale, gen_py)
             for j in args.rss_jobs:
                 log(f"[rss] {n} pairs, --jobs {j} ...")
                 rec = peak_rss(binary, d, args.classes, j)
