@@ -58,9 +58,11 @@
 //!
 //! The module family: `reference` (the literal definition), `window` (crop
 //! geometry and the pass that finds every class's box), `sparse` (evaluation
-//! at the disagreeing pixels only), `dense` (distance transform and filter
-//! over the whole window); the cost model that picks one of the last two is
-//! in [`FbetaScratch`]'s private constants.
+//! at the disagreeing pixels only, pixel by pixel), `listed` (the same
+//! values along the pass's list of disagreeing runs: sliding tap masks,
+//! nearest pixels from `columns`, the transform's first pass), `dense`
+//! (distance transform and filter over the whole window); the cost model
+//! that picks sparse or dense is in [`FbetaScratch`]'s private constants.
 
 use ndarray::ArrayView2;
 use serde::{Deserialize, Serialize};
