@@ -58,9 +58,11 @@
 //!
 //! The module family: `reference` (the literal definition), `window` (crop
 //! geometry and the pass that finds every class's box), `sparse` (evaluation
-//! at the disagreeing pixels only), `dense` (distance transform and filter
-//! over the whole window); the cost model that picks one of the last two is
-//! in [`FbetaScratch`]'s private constants.
+//! at the disagreeing pixels only, pixel by pixel), `listed` (the same
+//! values along the pass's list of disagreeing runs: sliding tap masks,
+//! nearest pixels from `columns`, the transform's first pass), `dense`
+//! (distance transform and filter over the whole window); the cost model
+//! that picks sparse or dense is in [`FbetaScratch`]'s private constants.
 
 use ndarray::ArrayView2;
 use serde::{Deserialize, Serialize};
@@ -70,7 +72,9 @@ use super::errors::{MeasureError, same_size};
 use super::exact_sum::ExactSum;
 use super::filter::GaussianFilter;
 
+mod columns;
 mod dense;
+mod listed;
 #[cfg(test)]
 mod pass_tests;
 mod reference;
@@ -230,8 +234,20 @@ pub struct FbetaScratch {
     y: Vec<bool>,
     e: Vec<bool>,
     et_memo: Vec<u8>,
+    /// The rows of `et_memo` cleared for the current window (listed path).
+    memo_rows: listed::MemoRows,
     /// Whether `dt` holds the transform of the current window.
     full_edt: bool,
+    /// Columns read by the nearest-pixel searches of the current window
+    /// (listed path).
+    search_reads: u64,
+    /// Whether `dt` holds the first pass of the current window (listed path).
+    columns_ready: bool,
+    /// The lower envelope and the distances of a run of false positives.
+    env: Vec<(i64, i64, i64)>,
+    run_d2: Vec<u64>,
+    /// The sums of the 2-D kernel's taps by mask (listed path).
+    taps: listed::TapSums,
     /// Which evaluation the cost model may pick (calibration forces one).
     path: FbetaPath,
     /// The joint histogram of the evaluator's pass, reused.
@@ -292,7 +308,13 @@ impl Default for FbetaScratch {
             y: Vec::new(),
             e: Vec::new(),
             et_memo: Vec::new(),
+            memo_rows: listed::MemoRows::default(),
             full_edt: false,
+            search_reads: 0,
+            columns_ready: false,
+            env: Vec::new(),
+            run_d2: Vec::new(),
+            taps: listed::TapSums::default(),
             path: FbetaPath::Auto,
             cells: Vec::new(),
             sums: [ExactSum::unallocated(), ExactSum::unallocated()],
