@@ -5,6 +5,11 @@ confusion matrix mmseg and torchmetrics compute, summed over the batch.
 
     python scripts/bench/logits_update.py                       # cityscapes-like and ade20k-like batches
     python scripts/bench/logits_update.py --repeat 10 --threads 1
+    python scripts/bench/logits_update.py --only numpy --batches 20 --case ade20k-like
+
+`--only numpy|affmetrics|setup` runs one side `--batches` times (no check,
+nothing printed), so that a whole-command timer can pair the two sides on
+the same batches (`setup` times the data generation and imports both share).
 
 Needs the package installed in release mode (`pip install ./python`). The
 data is random (fixed seed), generated in memory. Printed: milliseconds per
@@ -53,6 +58,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--threads", type=int, default=0, help="RAYON_NUM_THREADS (0: every core)")
+    ap.add_argument("--only", choices=["numpy", "affmetrics", "setup"], help="run one side, silently")
+    ap.add_argument("--batches", type=int, default=10, help="with --only: how many batch updates")
+    ap.add_argument("--case", default="cityscapes-like", help="with --only: cityscapes-like or ade20k-like")
     args = ap.parse_args()
     if args.threads:
         os.environ["RAYON_NUM_THREADS"] = str(args.threads)
@@ -62,6 +70,10 @@ def main() -> None:
     cases = [("cityscapes-like", 8, 19, 256, 512), ("ade20k-like", 8, 150, 128, 128)]
     print(f"affmetrics {affmetrics.__version__}, {os.cpu_count()} cores, threads={args.threads or 'all'}, "
           f"best of {args.repeat}")
+    if args.only:
+        cases = [case for case in cases if case[0] == args.case]
+        if not cases:
+            ap.error(f"--case: {args.case!r} is not cityscapes-like or ade20k-like")
     for name, n, c, h, w in cases:
         logits = rng.standard_normal((n, c, h, w), dtype=np.float32)
         gts = rng.integers(0, c, size=(n, h, w)).astype(np.uint8 if c < 256 else np.uint16)
@@ -74,6 +86,15 @@ def main() -> None:
             ev.update(pred, gts, argmax=argmax)
             return ev
 
+        if args.only:
+            ev = affmetrics.Evaluator(num_classes=c, background=None, ignore_index=255, metrics="jaccard",
+                                      keep_per_image=False)
+            for _ in range(args.batches):
+                if args.only == "numpy":
+                    numpy_loop(logits, gts, c, 255)
+                elif args.only == "affmetrics":
+                    ev.update(logits, gts, argmax=True)
+            return
         ref = numpy_loop(logits, gts, c, 255)
         ours = ev_update("jaccard", logits, True).confusion_matrix()[:, :c]
         assert (ours == ref).all(), "the confusion matrices differ"
