@@ -7,7 +7,7 @@ use affmetrics::labels::{
     Conventions, LabelConfig, LabelMap, LabelOptions, LabelOptionsError, MapSide,
 };
 use affmetrics::metrics::Normalize;
-use affmetrics::session::Average;
+use affmetrics::report::Average;
 use affmetrics::summary::UndefinedAs;
 use affmetrics::{
     ClassSet, FbetaParams, LabelMapping, MetricSet, Preset, stats::GroupBy, stats::Resampling,
@@ -233,7 +233,8 @@ pub fn label_mapping(
 pub fn average(average: &str) -> PyResult<Average> {
     match average {
         "dataset" => Ok(Average::Dataset),
-        "images" | "both" => Ok(Average::Images),
+        "images" => Ok(Average::Images),
+        "both" => Ok(Average::Both),
         other => Err(PyValueError::new_err(format!(
             "average must be 'dataset', 'images' or 'both', not {}",
             py_repr(other)

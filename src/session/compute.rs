@@ -7,23 +7,10 @@ use serde_json::{Value, json};
 use super::{Session, SessionError, SessionRecord};
 use crate::metrics::ConfusionMatrix;
 use crate::per_image::{ImageScores, LongCsvWriter};
-use crate::report::{RunInfo, summary_json};
+use crate::report::{Average, RunInfo, summary_json};
 use crate::run::MeasureConfig;
 use crate::stats::{BootstrapOptions, BootstrapSummary, Resampling, bootstrap_by};
 use crate::summary::{Summary, UndefinedAs};
-
-/// Which averages [`Session::compute_averaged`] reports, as `score
-/// --average` chooses them for the JSON document.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
-pub enum Average {
-    /// The dataset averages only (`ΣTP/(ΣTP+ΣFP+ΣFN)`): `score`'s default.
-    #[default]
-    Dataset,
-    /// Also the means of the per-image values (`mean_over_images` on each
-    /// class and on the mean), as `--average images` and `--average both`
-    /// write them into the JSON.
-    Images,
-}
 
 impl Session {
     /// The dataset-level values (without the means over images).
@@ -46,7 +33,9 @@ impl Session {
     pub fn summary_averaged(&self, average: Average) -> Result<Summary, SessionError> {
         match average {
             Average::Dataset => Ok(self.summary()),
-            Average::Images => match self.acc.image_means() {
+            // The JSON holds the dataset values either way: `images` and
+            // `both` add the same `mean_over_images` blocks.
+            Average::Images | Average::Both => match self.acc.image_means() {
                 Some(_) => Ok(self.acc.finish(&self.classes)),
                 None if !self.metrics.jaccard => {
                     Err(SessionError::NeedsJaccard("the means over images"))
@@ -76,7 +65,7 @@ impl Session {
                     "the bootstrap intervals are of the means that leave undefined values out; drop bootstrap= or undefined_as=",
                 ));
             }
-            if average == Average::Images {
+            if average != Average::Dataset {
                 return Err(SessionError::UndefinedAsZero(
                     "average='images' or 'both' would mix the two conventions",
                 ));

@@ -54,7 +54,9 @@ use crate::metrics::{
 use crate::per_image::ImageScores;
 use crate::summary::{Accumulator, MetricSet};
 
-pub use compute::Average;
+/// Which averages [`Session::compute_averaged`] reports (`score
+/// --average`'s choice; `Images` and `Both` give the same document).
+pub use crate::report::Average;
 pub use error::{MaskRole, OutOfRangeLabels, PairProblem, SessionError};
 pub use keys::{PairAt, python_repr, python_shape};
 use keys::{Quoted, auto_number, next_free_auto};
