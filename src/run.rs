@@ -28,9 +28,7 @@
 
 mod request;
 
-pub use request::{
-    BoundaryRequest, ConfusionForm, MAX_WORST, OptionError, RunRequest, Spelling, with_mean_classes,
-};
+pub use request::{BoundaryRequest, ConfusionForm, MAX_WORST, OptionError, RunRequest, Spelling};
 
 use std::path::{Path, PathBuf};
 

@@ -163,12 +163,13 @@ def _names(class_names: Any) -> Optional[List[str]]:
 
 
 def _path(name: str, value: Any) -> Optional[str]:
-    """A path argument as text (``None`` stays ``None``)."""
+    """A path argument (an input or an output file) as text (``None``
+    stays ``None``)."""
     if value is None:
         return None
     if isinstance(value, (str, _os.PathLike)):
         return _os.fspath(value)
-    raise TypeError(f"{name} takes a path, not {type(value).__name__}")
+    raise TypeError(f"{name} takes a path (str or os.PathLike), not {type(value).__name__}")
 
 
 def _mean_classes(items: Any) -> Optional[List[Union[int, str]]]:
@@ -544,15 +545,6 @@ def _score_metrics(metrics: Union[str, Sequence[str]]) -> "tuple[bool, bool, boo
     return _metric_flags(names or ["none"])
 
 
-def _out_path(name: str, v: Any) -> Optional[str]:
-    """An output file keyword: a path, or ``None``."""
-    if v is None:
-        return None
-    if isinstance(v, (str, _os.PathLike)):
-        return _os.fspath(v)
-    raise TypeError(f"{name} must be a path (str or os.PathLike), not {type(v).__name__}")
-
-
 def _text(name: str, v: Any, example: str) -> Optional[str]:
     """A string keyword (e.g. ``shard="2/4"``), or ``None``."""
     if v is None:
@@ -671,13 +663,13 @@ def score(
     if isinstance(per_image, bool):
         kwargs["per_image_rows"] = per_image
     else:
-        kwargs["per_image"] = _out_path("per_image", per_image)
+        kwargs["per_image"] = _path("per_image", per_image)
     doc, text = _affmetrics.score(
         _os.fspath(pred_dir),
         _os.fspath(gt_dir),
         num_classes=_int("num_classes", num_classes, 0, 1 << 62),
         class_names=_names(class_names),
-        class_names_file=_out_path("class_names_file", class_names_file),
+        class_names_file=_path("class_names_file", class_names_file),
         preset=preset,
         ignore_index=_label("ignore_index", ignore_index),
         mean_classes=_as_items(_mean_classes(mean_classes)),
@@ -695,17 +687,17 @@ def score(
         bootstrap=_resamples(bootstrap),
         seed=_int("seed", seed, 0, (1 << 64) - 1, none_ok=False),
         level=_real("ci", ci if level is None else level),
-        per_image_legacy=_out_path("per_image_legacy", per_image_legacy),
+        per_image_legacy=_path("per_image_legacy", per_image_legacy),
         shard=_text("shard", shard, "2/4"),
-        save_state=_out_path("save_state", save_state),
+        save_state=_path("save_state", save_state),
         group_by=_spec("group_by", group_by),
         occupancy_bins=_bin_edges(occupancy_bins),
         object_classes=[_label("object_classes[]", c) for c in object_classes] if object_classes is not None else None,
-        bins_csv=_out_path("bins_csv", bins_csv),
+        bins_csv=_path("bins_csv", bins_csv),
         worst=_int("worst", worst, 0, 1 << 62),
         average=_word("average", average, "images"),
         undefined_as=_word("undefined_as", undefined_as, "zero"),
-        confusion=_out_path("confusion", confusion),
+        confusion=_path("confusion", confusion),
         confusion_normalize=_word("confusion_normalize", confusion_normalize, "gt"),
         jaccard=jaccard,
         fwb=fwb,

@@ -57,15 +57,8 @@ fn choice(name: &str, value: &str, choices: &[&str]) -> PyResult<usize> {
 /// (one name a line, or a JSON list) and counts as one of the four ways
 /// to give the classes; `mean_classes` items are ids or names.
 fn conventions(c: ClassKeywords, background: options::Background) -> PyResult<Conventions> {
-    let mut names = c.class_names;
-    if let Some(file) = &c.class_names_file {
-        if names.is_some() || c.num_classes.is_some() || c.preset.is_some() {
-            return Err(PyValueError::new_err(
-                "give one of num_classes, class_names, class_names_file, preset (not several)",
-            ));
-        }
-        names = Some(ClassSet::read_names(file).map_err(py_err)?);
-    }
+    let others = c.num_classes.is_some() || c.preset.is_some();
+    let names = options::class_names(c.class_names, c.class_names_file, others)?;
     let mut conventions = options::conventions(
         c.num_classes,
         names,
@@ -73,10 +66,10 @@ fn conventions(c: ClassKeywords, background: options::Background) -> PyResult<Co
         background,
         c.ignore_index,
     )?;
-    if let Some(items) = &c.mean_classes {
-        conventions.classes =
-            affmetrics::run::with_mean_classes(conventions.classes, items).map_err(option_err)?;
-    }
+    let items = c
+        .mean_classes
+        .map(|items| items.into_iter().map(options::MeanClass::Text).collect());
+    conventions.classes = options::mean_classes(conventions.classes, items)?;
     Ok(conventions)
 }
 

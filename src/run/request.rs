@@ -295,15 +295,6 @@ impl ConfusionForm {
     }
 }
 
-/// `set` with its means over the classes `items` name (ids, names, `id:N`
-/// or `name:TEXT`; an ambiguous bare item refused), in place of every
-/// class but the background: [`ClassSet::with_mean_class_items`], its
-/// error spelled by each front door.
-pub fn with_mean_classes(set: ClassSet, items: &[String]) -> Result<ClassSet, OptionError> {
-    set.with_mean_class_items(items)
-        .map_err(|e| OptionError::Refused("mean_classes", e.to_string()))
-}
-
 /// A `score` run as a front door receives it, every value typed but not yet
 /// checked against the others: [`RunRequest::folder_run`] checks and
 /// combines them as `affmetrics score` does. [`RunRequest::new`] gives
@@ -578,23 +569,6 @@ mod tests {
         assert_eq!(
             ok.params().unwrap().unwrap().width,
             BoundaryWidth::Pixels(2)
-        );
-    }
-
-    #[test]
-    fn mean_classes_by_id_or_name() {
-        let set = ClassSet::named(vec!["bg".into(), "a".into(), "1".into()]).unwrap();
-        let by = |items: &[&str]| {
-            with_mean_classes(
-                set.clone(),
-                &items.iter().map(|s| s.to_string()).collect::<Vec<_>>(),
-            )
-        };
-        assert!(by(&["a", "id:2"]).is_ok());
-        let e = by(&["1"]).unwrap_err().message(Spelling::Keywords);
-        assert!(
-            e.starts_with("mean_classes: \"1\" is both class id 1"),
-            "{e}"
         );
     }
 }
