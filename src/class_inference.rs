@@ -11,8 +11,7 @@ use ndarray::ArrayView2;
 
 use crate::classes::ClassSet;
 use crate::error::{Error, Result};
-use crate::evaluate::ImageRecord;
-use crate::metrics::{ClassCounts, Label};
+use crate::metrics::{BoundaryMeasures, ClassCounts, Label};
 use crate::per_image::ImageScores;
 use crate::summary::Accumulator;
 
@@ -82,7 +81,7 @@ fn absent(total: u64) -> ClassCounts {
 
 /// Pads an image's per-class counts to `classes` classes: the classes
 /// added are in neither mask, so every pixel counted is their TN.
-fn pad_counts(counts: &mut Option<Vec<ClassCounts>>, classes: usize) {
+pub(crate) fn pad_counts(counts: &mut Option<Vec<ClassCounts>>, classes: usize) {
     if let Some(c) = counts.as_mut().filter(|c| c.len() < classes) {
         let total = c.first().map_or(0, ClassCounts::total);
         c.resize(classes, absent(total));
@@ -90,42 +89,29 @@ fn pad_counts(counts: &mut Option<Vec<ClassCounts>>, classes: usize) {
 }
 
 /// Pads per-class values to `classes` classes with `None` (undefined).
-fn pad_undefined<T: Clone>(values: &mut Option<Vec<Option<T>>>, classes: usize) {
+pub(crate) fn pad_undefined<T: Clone>(values: &mut Option<Vec<Option<T>>>, classes: usize) {
     if let Some(v) = values.as_mut().filter(|v| v.len() < classes) {
         v.resize(classes, None);
     }
 }
 
-/// Pads a record measured with fewer classes to `classes` classes (the
-/// classes it lacks are in neither of its masks), as if it had been
-/// measured with them.
-pub(crate) fn widen_record(rec: &mut ImageRecord, classes: usize) {
-    pad_counts(&mut rec.counts, classes);
-    pad_undefined(&mut rec.fwb, classes);
-    if let Some(m) = rec.matrix.as_mut().filter(|m| m.classes() < classes) {
-        *m = m.widened(classes);
-    }
-    if let Some(b) = rec.boundary.as_mut().filter(|b| b.counts.len() < classes) {
+/// Pads an image's boundary measures to `classes` classes: a class in
+/// neither mask has no boundary pixel and no distances.
+pub(crate) fn pad_boundary(boundary: &mut Option<BoundaryMeasures>, classes: usize) {
+    if let Some(b) = boundary.as_mut().filter(|b| b.counts.len() < classes) {
         b.counts.resize(classes, Default::default());
         b.distances.resize(classes, None);
         b.bf.resize(classes, None);
     }
 }
 
-/// Pads an image's scores to `classes` classes, as [`widen_record`] does.
+/// Pads an image's scores measured with fewer classes to `classes` classes
+/// (the classes it lacks are in neither of its masks), as if it had been
+/// measured with them.
 pub(crate) fn widen_scores(scores: &mut ImageScores, classes: usize) {
     pad_counts(&mut scores.counts, classes);
     pad_undefined(&mut scores.fwb, classes);
-    if let Some(b) = scores
-        .boundary
-        .as_mut()
-        .filter(|b| b.counts.len() < classes)
-    {
-        // A class in neither mask has no boundary pixel and no distances.
-        b.counts.resize(classes, Default::default());
-        b.distances.resize(classes, None);
-        b.bf.resize(classes, None);
-    }
+    pad_boundary(&mut scores.boundary, classes);
 }
 
 /// The class set of `count` inferred classes: numbered, with the background

@@ -8,7 +8,7 @@ use std::sync::Mutex;
 use rayon::prelude::*;
 
 pub use crate::class_inference::{InferredClasses, MAX_INFERRED_CLASSES};
-use crate::class_inference::{pair_classes, widen_record};
+use crate::class_inference::{pad_boundary, pad_counts, pad_undefined, pair_classes};
 use crate::classes::ClassSet;
 use crate::dataset::Pair;
 use crate::error::{Error, Result};
@@ -233,6 +233,18 @@ pub struct ImageRecord {
 }
 
 impl ImageRecord {
+    /// Pads a record measured with fewer classes to `classes` classes (the
+    /// classes it lacks are in neither of its masks), as if it had been
+    /// measured with them.
+    pub(crate) fn widen(&mut self, classes: usize) {
+        pad_counts(&mut self.counts, classes);
+        pad_undefined(&mut self.fwb, classes);
+        if let Some(m) = self.matrix.as_mut().filter(|m| m.classes() < classes) {
+            *m = m.widened(classes);
+        }
+        pad_boundary(&mut self.boundary, classes);
+    }
+
     /// The per-image values the dataset-level numbers (and the bootstrap)
     /// are made from.
     pub fn scores(&self) -> ImageScores {
@@ -628,7 +640,7 @@ impl Evaluator {
                 if self.opts.infer_classes {
                     let width = record_classes(&record).unwrap_or(0);
                     acc.widen(width);
-                    widen_record(&mut record, acc.confusion().classes());
+                    record.widen(acc.confusion().classes());
                 }
                 let internal = |e: MeasureError| Error::Config(format!("{}: {e}", record.key));
                 acc.add_image(record.counts.as_deref(), record.fwb_values().as_deref())
