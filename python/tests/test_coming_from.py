@@ -110,6 +110,8 @@ def test_zero_division():
             ev.compute(undefined_as="zero", **bad)
     with pytest.raises(ValueError, match="'skip' or 'zero'"):
         ev.compute(undefined_as="nan")
+    with pytest.raises(TypeError, match="undefined_as must be 'skip' or 'zero', not NoneType"):
+        ev.compute(undefined_as=None)
 
 
 def test_micro():
