@@ -152,9 +152,15 @@ impl Session {
     /// The `config` of the summary document and of the saved state.
     pub(super) fn config(&self) -> Value {
         let mut config = MeasureConfig::new(&self.classes, self.metrics, self.fbeta).to_json();
-        // The label conventions' keys, as a folder run's config has them.
-        if let (Some(labels), Some(map)) = (&self.labels_config, config.as_object_mut()) {
-            if let Ok(Value::Object(keys)) = serde_json::to_value(labels) {
+        // The boundary settings' keys (`boundary`, `spacing`, `bf_tolerance`)
+        // and the label conventions' keys, as a folder run's config has them.
+        if let Some(map) = config.as_object_mut() {
+            if let Some(Ok(Value::Object(keys))) = self.boundary.map(serde_json::to_value) {
+                map.extend(keys);
+            }
+            if let Some(Ok(Value::Object(keys))) =
+                self.labels_config.as_ref().map(serde_json::to_value)
+            {
                 map.extend(keys);
             }
         }
@@ -162,17 +168,21 @@ impl Session {
     }
 
     /// The per-image values as the tidy CSV of `score --per-image`
-    /// (`image,class,tp,fp,fn,tn,iou,tpw,fpw,fnw,fwb`), header included, in
-    /// the order counted.
+    /// (`image,class,tp,fp,fn,tn,iou,tpw,fpw,fnw,fwb`, then
+    /// `biou,bf,hd95,assd` when the boundary measures are computed), header
+    /// included, in the order counted.
     pub fn per_image_csv(&self) -> Result<String, SessionError> {
         let records = self
             .records
             .as_deref()
             .ok_or(SessionError::PerImageNotKept)?;
         let lib = SessionError::Library;
-        let mut w = LongCsvWriter::new(Vec::new(), &self.classes).map_err(lib)?;
+        let boundary = self.boundary.is_some();
+        let mut w =
+            LongCsvWriter::with_boundary(Vec::new(), &self.classes, boundary).map_err(lib)?;
         for r in records {
-            w.write_measures(&r.key, r.counts.as_deref(), r.fwb.as_deref(), None)
+            let (counts, fwb) = (r.counts.as_deref(), r.fwb.as_deref());
+            w.write_measures(&r.key, counts, fwb, r.boundary.as_ref())
                 .map_err(lib)?;
         }
         let bytes = w.finish().map_err(lib)?;

@@ -4,7 +4,8 @@
 use std::fmt;
 
 use super::keys::{PairAt, Quoted, python_shape};
-use crate::metrics::MeasureError;
+use crate::metrics::{BfTolerance, BoundaryParams, BoundaryWidth, MeasureError};
+use crate::text::python_float;
 
 /// Which mask of a pair a message is about.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -230,6 +231,16 @@ pub enum SessionError {
     /// Merging sessions of different measures or F-beta settings.
     #[error("cannot merge evaluators that compute different measures (metrics, beta)")]
     MergeMeasures,
+    /// Merging sessions whose boundary measures have other settings: the
+    /// first setting that differs, as each session has it
+    /// (`bf_tolerance=0.008`, …).
+    #[error("cannot merge evaluators of different boundary settings: {mine} and {theirs}")]
+    MergeBoundary {
+        /// This session's setting, as `keyword=value`.
+        mine: String,
+        /// The other session's setting, as `keyword=value`.
+        theirs: String,
+    },
     /// Merging sessions of different label conventions.
     #[error(
         "cannot merge evaluators that apply different label conventions (label_map, reduce_zero_label)"
@@ -247,4 +258,33 @@ pub enum SessionError {
     /// State bytes that no session wrote, or that were changed since.
     #[error("not an affmetrics evaluator state: {0}")]
     State(String),
+}
+
+/// The first boundary setting in which `mine` and `theirs` differ, each as
+/// `keyword=value` in the Python keywords' words (`None`: they are equal).
+///
+/// The band width comes first (`boundary_ratio=` or `boundary_px=`), then
+/// `spacing=`, then `bf_tolerance=`.
+pub(super) fn differing_boundary(
+    mine: &BoundaryParams,
+    theirs: &BoundaryParams,
+) -> Option<(String, String)> {
+    let width = |w: BoundaryWidth| match w {
+        BoundaryWidth::Ratio(r) => format!("boundary_ratio={}", python_float(r)),
+        BoundaryWidth::Pixels(d) => format!("boundary_px={d}"),
+    };
+    let spacing = |s: Option<[f64; 2]>| match s {
+        None => "spacing=None".to_string(),
+        Some([y, x]) => format!("spacing=[{}, {}]", python_float(y), python_float(x)),
+    };
+    let tolerance = |t: BfTolerance| match t {
+        BfTolerance::Fraction(f) => format!("bf_tolerance={}", python_float(f)),
+        BfTolerance::Pixels(p) => format!("bf_tolerance={p}"),
+    };
+    let pairs = [
+        (width(mine.width), width(theirs.width)),
+        (spacing(mine.spacing), spacing(theirs.spacing)),
+        (tolerance(mine.bf_tolerance), tolerance(theirs.bf_tolerance)),
+    ];
+    pairs.into_iter().find(|(a, b)| a != b)
 }

@@ -22,19 +22,25 @@
 //! `000001`, …, skipping every number a given key spells). A key is counted
 //! once: a repeat is refused, across [`merge`](Session::merge)s too, so
 //! that a sampler padding its last batch cannot count a pair twice. The
-//! session keeps the per-image measures (counts and F-beta values, never
-//! masks) unless told not to; they feed [`per_image_csv`](Session::per_image_csv)
-//! and the bootstrap. Sessions merge exactly (integer counts, exact F-beta
-//! sums) and save to bytes ([`to_state_bytes`](Session::to_state_bytes)), the
+//! session keeps the per-image measures (counts, F-beta and boundary values,
+//! never masks) unless told not to; they feed [`per_image_csv`](Session::per_image_csv)
+//! and the bootstrap. With [`SessionOptions::boundary`] set, each pair's
+//! boundary measures (Boundary IoU, boundary F, HD95, ASSD) are computed by
+//! the kernel `score --metrics …,boundary` calls, and the document holds
+//! them where the folder run's does. Sessions merge exactly (integer
+//! counts, exact F-beta and distance sums) and save to bytes ([`to_state_bytes`](Session::to_state_bytes)), the
 //! format the Python `Evaluator` pickles.
 //!
 //! Every refusal is a [`SessionError`] and counts nothing of the call.
 
+#[cfg(test)]
+mod boundary_tests;
 mod compute;
 mod error;
 mod keys;
 #[cfg(test)]
 mod label_tests;
+mod record;
 mod state;
 #[cfg(test)]
 mod tests;
@@ -43,15 +49,14 @@ use std::collections::HashSet;
 
 use ndarray::{ArrayView2, ArrayView3, Axis};
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
 
 use crate::classes::ClassSet;
 use crate::evaluate::measure_pair;
 use crate::labels::{LabelConfig, LabelMapping};
 use crate::metrics::{
-    ClassCounts, ConfusionMatrix, FbetaParams, FbetaResult, FbetaScratch, MeasureError,
+    BoundaryBuffers, BoundaryMeasures, BoundaryParams, ClassCounts, ConfusionMatrix, FbetaParams,
+    FbetaResult, FbetaScratch, MeasureError, Slots, measure_boundary,
 };
-use crate::per_image::ImageScores;
 use crate::summary::{Accumulator, MetricSet};
 
 /// Which averages [`Session::compute_averaged`] reports (`score
@@ -60,6 +65,8 @@ pub use crate::report::Average;
 pub use error::{MaskRole, OutOfRangeLabels, PairProblem, SessionError};
 pub use keys::{PairAt, python_repr, python_shape};
 use keys::{Quoted, auto_number, next_free_auto};
+pub use record::SessionRecord;
+use record::fbeta_values;
 
 /// What a [`Session`] computes.
 #[derive(Debug, Clone, PartialEq)]
@@ -79,10 +86,15 @@ pub struct SessionOptions {
     pub labels: LabelMapping,
     /// What the config records of them (`None`: nothing is remapped).
     pub labels_config: Option<LabelConfig>,
+    /// Also compute the boundary measures (Boundary IoU, boundary F, HD95,
+    /// ASSD), with these settings, as `score --metrics …,boundary` does
+    /// (`None`: not computed). Checked by [`Session::new`].
+    pub boundary: Option<BoundaryParams>,
 }
 
 impl SessionOptions {
-    /// Every measure, the paper's F-beta settings, per-image values kept.
+    /// Every measure but the boundary ones, the paper's F-beta settings,
+    /// per-image values kept.
     /// Change fields with struct-update syntax:
     /// `SessionOptions { keep_per_image: false, ..SessionOptions::new(c) }`.
     pub fn new(classes: ClassSet) -> Self {
@@ -93,43 +105,9 @@ impl SessionOptions {
             keep_per_image: true,
             labels: LabelMapping::default(),
             labels_config: None,
-        }
-    }
-}
-
-/// The measures of one pair that a [`Session`] keeps (counts and F-beta
-/// values, never masks).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-pub struct SessionRecord {
-    /// The pair's key.
-    pub key: String,
-    /// The key was made up (`000000`, …): numbered again when merged.
-    #[serde(rename = "auto")]
-    pub automatic: bool,
-    /// Width and height in pixels.
-    pub size: (usize, usize),
-    /// Per-class confusion counts, when the Jaccard family is computed.
-    pub counts: Option<Vec<ClassCounts>>,
-    /// Per-class weighted F-beta, when computed: `None` for the classes
-    /// absent from the pair's annotation.
-    pub fwb: Option<Vec<Option<FbetaResult>>>,
-}
-
-impl SessionRecord {
-    /// The values the dataset-level numbers (and the bootstrap) are made of.
-    fn scores(&self) -> ImageScores {
-        ImageScores {
-            key: self.key.clone(),
-            counts: self.counts.clone(),
-            fwb: fbeta_values(&self.fwb),
             boundary: None,
         }
     }
-}
-
-fn fbeta_values(fwb: &Option<Vec<Option<FbetaResult>>>) -> Option<Vec<Option<f64>>> {
-    fwb.as_ref()
-        .map(|v| v.iter().map(|r| r.map(|r| r.fbeta)).collect())
 }
 
 /// One measured pair, before it is counted.
@@ -139,6 +117,37 @@ struct Measured {
     fwb: Option<Vec<Option<FbetaResult>>>,
     /// The pair's full confusion matrix (with the Jaccard family).
     matrix: Option<ConfusionMatrix>,
+    /// The boundary measures (when computed).
+    boundary: Option<BoundaryMeasures>,
+}
+
+/// Buffers reused from one pair to the next (one set per thread).
+#[derive(Debug, Clone, Default)]
+struct PairScratch {
+    fbeta: FbetaScratch,
+    boundary: BoundaryBuffers,
+}
+
+/// Counts one measured pair into `acc`. Refused (an overflow of corrupt
+/// counts) it may have counted part of the pair: callers count into a copy
+/// when a later part can fail.
+fn count(acc: &mut Accumulator, key: &str, m: &Measured) -> Result<(), SessionError> {
+    let overflow = |reason| SessionError::Overflow {
+        key: key.to_string(),
+        reason,
+    };
+    acc.add_image(m.counts.as_deref(), fbeta_values(&m.fwb).as_deref())
+        .map_err(overflow)?;
+    // Every cell of the summed matrix is at most a summed TP or FN of its
+    // row's class, which did not overflow: this cannot fail after the
+    // counts were added.
+    if let Some(matrix) = &m.matrix {
+        acc.add_matrix(matrix).map_err(overflow)?;
+    }
+    if let Some(b) = &m.boundary {
+        acc.add_boundary(b).map_err(overflow)?;
+    }
+    Ok(())
 }
 
 /// The in-memory keyed evaluator (see the [module docs](self)).
@@ -149,6 +158,7 @@ pub struct Session {
     fbeta: FbetaParams,
     labels: LabelMapping,
     labels_config: Option<LabelConfig>,
+    boundary: Option<BoundaryParams>,
     acc: Accumulator,
     /// Per-image records (`None` when not kept).
     records: Option<Vec<SessionRecord>>,
@@ -156,7 +166,7 @@ pub struct Session {
     keys: HashSet<String>,
     /// The counter of automatic keys.
     next_auto: u64,
-    scratch: FbetaScratch,
+    scratch: PairScratch,
 }
 
 impl std::fmt::Debug for Session {
@@ -166,6 +176,7 @@ impl std::fmt::Debug for Session {
             .field("classes", &self.classes)
             .field("metrics", &self.metrics)
             .field("fbeta", &self.fbeta)
+            .field("boundary", &self.boundary)
             .field("pairs", &self.acc.images())
             .field("records", &self.records.as_ref().map(Vec::len))
             .field("given_keys", &self.keys.len())
@@ -175,9 +186,14 @@ impl std::fmt::Debug for Session {
 }
 
 impl Session {
-    /// An empty session; F-beta parameters outside their domain are refused.
+    /// An empty session; F-beta parameters or boundary settings outside
+    /// their domain are refused.
     pub fn new(options: SessionOptions) -> Result<Self, SessionError> {
         options.fbeta.check().map_err(SessionError::Options)?;
+        if let Some(b) = &options.boundary {
+            b.check()
+                .map_err(|e| SessionError::Options(MeasureError::Invalid(e)))?;
+        }
         Ok(Self::empty(options))
     }
 
@@ -188,6 +204,9 @@ impl Session {
             // counts both always, as `score --save-state` does.
             acc = acc.with_matrix().with_image_means();
         }
+        if let Some(params) = o.boundary {
+            acc = acc.with_boundary(params);
+        }
         Self {
             acc,
             classes: o.classes,
@@ -195,10 +214,11 @@ impl Session {
             fbeta: o.fbeta,
             labels: o.labels,
             labels_config: o.labels_config,
+            boundary: o.boundary,
             records: o.keep_per_image.then(Vec::new),
             keys: HashSet::new(),
             next_auto: 0,
-            scratch: FbetaScratch::new(),
+            scratch: PairScratch::default(),
         }
     }
 
@@ -211,6 +231,7 @@ impl Session {
             keep_per_image: self.records.is_some(),
             labels: self.labels.clone(),
             labels_config: self.labels_config.clone(),
+            boundary: self.boundary,
         }
     }
 
@@ -306,25 +327,15 @@ impl Session {
         self.scratch = scratch;
         let measured = measured?;
         let (key, automatic) = keys.into_iter().next().unwrap_or_default();
-        self.acc
-            .add_image(
-                measured.counts.as_deref(),
-                fbeta_values(&measured.fwb).as_deref(),
-            )
-            .map_err(|reason| SessionError::Overflow {
-                key: key.clone(),
-                reason,
-            })?;
-        // Every cell of the summed matrix is at most a summed TP or FN of
-        // its row's class, which did not overflow: this cannot fail after
-        // the counts were added.
-        if let Some(m) = &measured.matrix {
-            self.acc
-                .add_matrix(m)
-                .map_err(|reason| SessionError::Overflow {
-                    key: key.clone(),
-                    reason,
-                })?;
+        if measured.boundary.is_some() {
+            // The boundary sums come after the counts: into a copy, so that
+            // a refusal counts nothing.
+            let mut acc = self.acc.clone();
+            count(&mut acc, &key, &measured)?;
+            self.acc = acc;
+        } else {
+            // Only the first step can fail, before anything is counted.
+            count(&mut self.acc, &key, &measured)?;
         }
         self.next_auto = next_auto;
         self.keep(key, automatic, measured);
@@ -347,7 +358,7 @@ impl Session {
         let (new_keys, next_auto) = self.new_keys(keys, n)?;
         let measured = (0..n)
             .into_par_iter()
-            .map_init(FbetaScratch::new, |scratch, i| {
+            .map_init(PairScratch::default, |scratch, i| {
                 let (p, g) = (pred.index_axis(Axis(0), i), gt.index_axis(Axis(0), i));
                 self.measure(p, g, scratch, || PairAt::Batch {
                     index: i,
@@ -359,15 +370,7 @@ impl Session {
             .collect::<Result<Vec<_>, _>>()?;
         let mut acc = self.acc.clone();
         for ((key, _), m) in new_keys.iter().zip(&measured) {
-            let overflow = |reason| SessionError::Overflow {
-                key: key.clone(),
-                reason,
-            };
-            acc.add_image(m.counts.as_deref(), fbeta_values(&m.fwb).as_deref())
-                .map_err(overflow)?;
-            if let Some(matrix) = &m.matrix {
-                acc.add_matrix(matrix).map_err(overflow)?;
-            }
+            count(&mut acc, key, m)?;
         }
         self.acc = acc;
         self.next_auto = next_auto;
@@ -378,12 +381,13 @@ impl Session {
     }
 
     /// The measures of one pair of equal shape, through the library's
-    /// [`measure_pair`] (what the folder evaluator computes from files).
+    /// [`measure_pair`] and, when asked for, the boundary kernel the
+    /// folder evaluator calls after it (what it computes from files).
     fn measure(
         &self,
         pred: ArrayView2<'_, u16>,
         gt: ArrayView2<'_, u16>,
-        scratch: &mut FbetaScratch,
+        scratch: &mut PairScratch,
         at: impl FnOnce() -> PairAt,
     ) -> Result<Measured, SessionError> {
         let (classes, ignore) = (self.classes.len(), self.classes.ignore());
@@ -409,7 +413,7 @@ impl Session {
             &self.classes,
             self.metrics,
             &self.fbeta,
-            scratch,
+            &mut scratch.fbeta,
             self.metrics.jaccard,
         )
         .map_err(|e| {
@@ -428,11 +432,17 @@ impl Session {
             };
             SessionError::Pair { at: at(), problem }
         })?;
+        // Every id passed the validating pass above.
+        let boundary = self.boundary.as_ref().map(|params| {
+            let slots = Slots::new(classes, ignore);
+            measure_boundary(pred, gt, &slots, params, &mut scratch.boundary)
+        });
         Ok(Measured {
             size: (gt.ncols(), gt.nrows()),
             counts: m.counts,
             fwb: m.fwb,
             matrix: m.matrix,
+            boundary,
         })
     }
 
@@ -484,13 +494,14 @@ impl Session {
                 size: m.size,
                 counts: m.counts,
                 fwb: m.fwb,
+                boundary: m.boundary,
             });
         }
     }
 
     /// Adds everything `other` counted (exact: the result equals one
     /// session that saw every pair). Both must have the same classes,
-    /// measures and F-beta settings, and no key given to both. The
+    /// measures, F-beta and boundary settings, and no key given to both. The
     /// automatic keys of both are numbered again in order (this session's
     /// first) past every given key. Per-image values stay kept only when
     /// both kept them. On error nothing changes.
@@ -512,8 +523,14 @@ impl Session {
                 theirs: words(&other.classes),
             });
         }
-        if other.metrics != self.metrics || other.fbeta != self.fbeta {
+        let boundary_differs = other.boundary.is_some() != self.boundary.is_some();
+        if other.metrics != self.metrics || other.fbeta != self.fbeta || boundary_differs {
             return Err(SessionError::MergeMeasures);
+        }
+        if let (Some(mine), Some(theirs)) = (&self.boundary, &other.boundary) {
+            if let Some((mine, theirs)) = error::differing_boundary(mine, theirs) {
+                return Err(SessionError::MergeBoundary { mine, theirs });
+            }
         }
         if other.labels_config != self.labels_config {
             return Err(SessionError::MergeLabels);

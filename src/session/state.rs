@@ -1,6 +1,6 @@
 //! A [`Session`] as bytes and back: the library's saved state of the
-//! accumulator (classes, settings, exact sums; what `score --save-state`
-//! writes) plus what that state does not hold: the F-beta settings, the
+//! accumulator (classes, settings, exact sums, the boundary sums included;
+//! what `score --save-state` writes) plus what that state does not hold: the F-beta settings, the
 //! per-image records, the given keys and the automatic counter. The Python
 //! `Evaluator` pickles these bytes, so the layout stays as it is: states
 //! written by earlier versions load.
@@ -96,12 +96,6 @@ impl Session {
         let state = SavedState::parse("<evaluator state>".as_ref(), &text)
             .map_err(|e| bad(e.to_string()))?;
         saved.fbeta.check().map_err(|e| bad(e.to_string()))?;
-        let acc = &state.accumulator;
-        if acc.boundary().is_some() {
-            return Err(bad(
-                "its counts hold measures a session does not compute (boundary)",
-            ));
-        }
         if state.shards.is_some() {
             return Err(bad("it is a shard of a folder run, not a session"));
         }
@@ -135,6 +129,7 @@ impl Session {
             keep_per_image: saved.records.is_some(),
             labels,
             labels_config: saved.labels,
+            boundary: state.accumulator.boundary().map(|b| b.params),
         });
         session.keys = given;
         session.acc = state.accumulator;
@@ -168,8 +163,8 @@ fn mapping(config: &LabelConfig, classes: &ClassSet) -> Result<LabelMapping, Ses
     }
 }
 
-/// The records must hold one value per class of the measures computed,
-/// keys that appear once (automatic ones handed out by the counter, given
+/// The records must hold one value per class of the measures computed
+/// (boundary F at most 1), keys that appear once (automatic ones handed out by the counter, given
 /// ones those listed) and add up to the saved counts exactly.
 fn check_records(
     records: &[SessionRecord],
@@ -183,6 +178,9 @@ fn check_records(
     if total.image_means().is_some() {
         acc = acc.with_image_means();
     }
+    if let Some(b) = total.boundary() {
+        acc = acc.with_boundary(b.params);
+    }
     let mut keys = HashSet::new();
     let mut all_keys = HashSet::new();
     for r in records {
@@ -194,7 +192,11 @@ fn check_records(
             Some(f) => metrics.fwb && f.len() == n,
             None => !metrics.fwb,
         };
-        if !counts_ok || !fwb_ok {
+        let boundary_ok = match &r.boundary {
+            Some(b) => total.boundary().is_some() && b.bf.iter().flatten().all(|f| *f <= 1.0),
+            None => total.boundary().is_none(),
+        };
+        if !counts_ok || !fwb_ok || !boundary_ok {
             return Err(bad(format!(
                 "the record of key {} does not hold one value per class of the measures computed",
                 quoted(&r.key)
@@ -212,8 +214,12 @@ fn check_records(
         if !r.automatic {
             keys.insert(r.key.clone());
         }
+        let refused = |e| bad(format!("the record of key {}: {e}", quoted(&r.key)));
         acc.add_image(r.counts.as_deref(), fbeta_values(&r.fwb).as_deref())
-            .map_err(|e| bad(format!("the record of key {}: {e}", quoted(&r.key))))?;
+            .map_err(refused)?;
+        if let Some(b) = &r.boundary {
+            acc.add_boundary(b).map_err(refused)?;
+        }
     }
     if &keys != given {
         return Err(bad("the records' keys differ from the keys counted"));
@@ -238,6 +244,7 @@ fn check_records(
         || acc.confusion() != total.confusion()
         || !same_fwb
         || !same_image_means
+        || acc.boundary() != total.boundary()
     {
         return Err(bad(
             "the per-image records do not add up to the counts (a tampered state)",
