@@ -154,6 +154,19 @@ def _label_map(label_map: Any, label_map_on: Any, label_map_strict: Any, reduce_
     return out
 
 
+def _boundary(boundary_ratio: Any, boundary_px: Any, spacing: Any, bf_tolerance: Any) -> Dict[str, Any]:
+    """The native boundary arguments of ``Evaluator`` and ``score()``, their
+    types checked here (a real number, an integer, two numbers); the values
+    are checked by the library as ``--boundary-ratio``, ``--boundary-px``,
+    ``--spacing`` and ``--bf-tolerance`` are, the errors naming the keyword."""
+    return {
+        "boundary_ratio": None if boundary_ratio is None else _real("boundary_ratio", boundary_ratio),
+        "boundary_px": _int("boundary_px", boundary_px, 0, (1 << 32) - 1),
+        "spacing": None if spacing is None else [_real("spacing[]", v) for v in spacing],
+        "bf_tolerance": None if bf_tolerance is None else _real("bf_tolerance", bf_tolerance),
+    }
+
+
 def _names(class_names: Any) -> Optional[List[str]]:
     if class_names is None:
         return None
@@ -265,7 +278,10 @@ def _as_frame(rows: List[Dict[str, Any]]) -> Any:
         import pandas as pd  # type: ignore[import-not-found, import-untyped, unused-ignore]
     except ImportError as e:  # pragma: no cover - depends on the environment
         raise ImportError("as_frame=True needs pandas (pip install pandas)") from e
-    return pd.DataFrame(rows, columns=["image", "class", *_PER_IMAGE_INT, *_PER_IMAGE_FLOAT])
+    columns = ["image", "class", *_PER_IMAGE_INT, *_PER_IMAGE_FLOAT]
+    if rows and "biou" in rows[0]:
+        columns.extend(_PER_IMAGE_BOUNDARY)
+    return pd.DataFrame(rows, columns=columns)
 
 
 class Evaluator:
@@ -287,7 +303,14 @@ class Evaluator:
     ``label_map_on=``, ``label_map_strict=``, ``reduce_zero_label=`` (the
     ``"ade20k"`` preset implies it); a side they rewrite may hold any id in
     0..=65535.
-    ``metrics``: ``"all"`` (default), ``"jaccard"``, ``"fwb"``, or a list.
+    ``metrics``: ``"all"`` (default), ``"jaccard"``, ``"fwb"``, or a list;
+    with ``"boundary"`` in the list (``["all", "boundary"]``) each pair's
+    boundary measures too (Boundary IoU, boundary F, HD95, ASSD), as
+    ``score --metrics all,boundary`` computes them, set by
+    ``boundary_ratio=`` or ``boundary_px=`` (the band width; 0.02 of the
+    diagonal by default), ``spacing=[sy, sx]`` (the pixel size of the
+    distances) and ``bf_tolerance=`` (a fraction of the diagonal below 1, or
+    whole pixels), with the checks and meaning of :func:`score`'s keywords.
     ``keep_per_image`` keeps each pair's counts (a few hundred bytes per pair,
     never masks) for :meth:`per_image` and the bootstrap.
     """
@@ -307,18 +330,16 @@ class Evaluator:
         label_map_strict: bool = False,
         reduce_zero_label: bool = False,
         metrics: Union[str, Sequence[str]] = "all",
+        boundary_ratio: Optional[float] = None,
+        boundary_px: Optional[int] = None,
+        spacing: Optional[Sequence[float]] = None,
+        bf_tolerance: Optional[float] = None,
         beta: float = 1.0,
         fwb_legacy_beta: bool = False,
         keep_per_image: bool = True,
         max_pixels: int = MAX_PIXELS,
     ) -> None:
         jaccard, fwb, boundary = _metric_flags(metrics)
-        if boundary:
-            raise ValueError(
-                "metrics=[..., 'boundary']: the Evaluator computes J, P, R, Dice and F-beta; "
-                "for the boundary measures score the folders with affmetrics.score(..., "
-                "metrics=['all', 'boundary'])"
-            )
         self._lock = _threading.RLock()
         self._max_pixels = _int("max_pixels", max_pixels, 1, 1 << 62)
         self._inner = _affmetrics._Evaluator(
@@ -332,6 +353,8 @@ class Evaluator:
             **_background(background),
             **_label_map(label_map, label_map_on, label_map_strict, reduce_zero_label),
             fwb=fwb,
+            boundary=boundary,
+            **_boundary(boundary_ratio, boundary_px, spacing, bf_tolerance),
             beta=_real("beta", beta),
             fwb_legacy_beta=fwb_legacy_beta,
             keep_per_image=keep_per_image,
@@ -452,8 +475,9 @@ class Evaluator:
 
     def per_image(self, as_frame: bool = False) -> Any:
         """One row per pair and class, as the tidy CSV of ``score --per-image``:
-        ``image, class, tp, fp, fn, tn, iou, tpw, fpw, fnw, fwb`` (``None``
-        where undefined). A ``pandas.DataFrame`` with ``as_frame=True``."""
+        ``image, class, tp, fp, fn, tn, iou, tpw, fpw, fnw, fwb`` and, with
+        the boundary measures, ``biou, bf, hd95, assd`` (``None`` where
+        undefined). A ``pandas.DataFrame`` with ``as_frame=True``."""
         rows = _parse_per_image(self.per_image_csv())
         return _as_frame(rows) if as_frame else rows
 
@@ -677,10 +701,7 @@ def score(
         gt_suffix=gt_suffix,
         allow_missing=allow_missing,
         hidden=hidden,
-        boundary_ratio=None if boundary_ratio is None else _real("boundary_ratio", boundary_ratio),
-        boundary_px=_int("boundary_px", boundary_px, 0, (1 << 32) - 1),
-        spacing=None if spacing is None else [_real("spacing[]", v) for v in spacing],
-        bf_tolerance=None if bf_tolerance is None else _real("bf_tolerance", bf_tolerance),
+        **_boundary(boundary_ratio, boundary_px, spacing, bf_tolerance),
         beta=_real("beta", beta),
         fwb_legacy_beta=fwb_legacy_beta,
         jobs=_int("jobs", jobs, 0, _MAX_JOBS, none_ok=False),

@@ -29,7 +29,7 @@ pub struct PyEvaluator {
 impl PyEvaluator {
     /// See `affmetrics.Evaluator`.
     #[new]
-    #[pyo3(signature = (num_classes=None, class_names=None, class_names_file=None, preset=None, background=None, background_default=true, ignore_index=None, mean_classes=None, label_map=None, label_map_file=None, label_map_on="gt", label_map_strict=false, reduce_zero_label=false, jaccard=true, fwb=true, beta=1.0, fwb_legacy_beta=false, keep_per_image=true))]
+    #[pyo3(signature = (num_classes=None, class_names=None, class_names_file=None, preset=None, background=None, background_default=true, ignore_index=None, mean_classes=None, label_map=None, label_map_file=None, label_map_on="gt", label_map_strict=false, reduce_zero_label=false, jaccard=true, fwb=true, boundary=false, boundary_ratio=None, boundary_px=None, spacing=None, bf_tolerance=None, beta=1.0, fwb_legacy_beta=false, keep_per_image=true))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         num_classes: Option<usize>,
@@ -47,6 +47,11 @@ impl PyEvaluator {
         reduce_zero_label: bool,
         jaccard: bool,
         fwb: bool,
+        boundary: bool,
+        boundary_ratio: Option<f64>,
+        boundary_px: Option<u32>,
+        spacing: Option<Vec<f64>>,
+        bf_tolerance: Option<f64>,
         beta: f64,
         fwb_legacy_beta: bool,
         keep_per_image: bool,
@@ -66,6 +71,9 @@ impl PyEvaluator {
             reduce_zero_label,
         )?;
         let classes = conventions.classes;
+        let request =
+            options::boundary_request(boundary, boundary_ratio, boundary_px, spacing, bf_tolerance);
+        let boundary = options::boundary_params(&request)?;
         let session = Session::new(SessionOptions {
             classes,
             metrics: options::metric_set(jaccard, fwb),
@@ -77,6 +85,7 @@ impl PyEvaluator {
             keep_per_image,
             labels,
             labels_config,
+            boundary,
         })
         .map_err(session_err)?;
         Ok(Self { session })
@@ -243,14 +252,16 @@ impl PyEvaluator {
     }
 
     /// The per-image values as the tidy CSV of `score --per-image`
-    /// (`image,class,tp,fp,fn,tn,iou,tpw,fpw,fnw,fwb`), header included.
+    /// (`image,class,tp,fp,fn,tn,iou,tpw,fpw,fnw,fwb`, then
+    /// `biou,bf,hd95,assd` with the boundary measures), header included.
     fn per_image_csv(&self, py: Python<'_>) -> PyResult<String> {
         let session = &self.session;
         guarded(py, || session.per_image_csv())?.map_err(session_err)
     }
 
     /// Adds everything `other` counted (exact: integer counts and exact
-    /// F-beta sums). Both must have the same classes and settings; keys
+    /// F-beta and boundary sums). Both must have the same classes and
+    /// settings (the boundary ones too); keys
     /// given by the caller must not repeat across the two.
     fn merge(&mut self, other: &PyEvaluator) -> PyResult<()> {
         self.session.merge(&other.session).map_err(session_err)

@@ -6,8 +6,10 @@ use std::path::PathBuf;
 use affmetrics::labels::{
     Conventions, LabelConfig, LabelMap, LabelOptions, LabelOptionsError, MapSide,
 };
+use affmetrics::metrics::BoundaryParams;
 use affmetrics::metrics::Normalize;
 use affmetrics::report::Average;
+use affmetrics::run::{BoundaryRequest, OptionError, Spelling};
 use affmetrics::summary::UndefinedAs;
 use affmetrics::{
     ClassSet, FbetaParams, LabelMapping, MetricSet, Preset, stats::GroupBy, stats::Resampling,
@@ -269,6 +271,37 @@ pub fn normalize(normalize: Option<&str>) -> PyResult<Normalize> {
             py_repr(other)
         ))),
     }
+}
+
+/// An [`OptionError`] as the `ValueError` naming the Python keywords.
+pub fn option_err(e: OptionError) -> PyErr {
+    PyValueError::new_err(e.message(Spelling::Keywords))
+}
+
+/// The boundary keywords as the library's [`BoundaryRequest`] (`asked`:
+/// `boundary` is among the measures), what `score()` hands its run.
+pub fn boundary_request(
+    asked: bool,
+    ratio: Option<f64>,
+    px: Option<u32>,
+    spacing: Option<Vec<f64>>,
+    bf_tolerance: Option<f64>,
+) -> BoundaryRequest {
+    BoundaryRequest {
+        asked,
+        ratio,
+        px,
+        spacing,
+        bf_tolerance,
+    }
+}
+
+/// The boundary settings of those keywords (`None`: not computed),
+/// checked by the library as `score()`'s run checks them: a setting
+/// without `boundary` among the measures, both widths, or a value out of
+/// its domain is a `ValueError` naming the keyword.
+pub fn boundary_params(request: &BoundaryRequest) -> PyResult<Option<BoundaryParams>> {
+    request.params().map_err(option_err)
 }
 
 /// The measures from `jaccard` and `fwb` flags.

@@ -13,7 +13,7 @@ use affmetrics::labels::Conventions;
 use affmetrics::metrics::Normalize;
 use affmetrics::per_image::{LegacyCsvWriter, LongCsvWriter};
 use affmetrics::report::Average;
-use affmetrics::run::{BoundaryRequest, ConfusionForm, OptionError, Spelling};
+use affmetrics::run::{ConfusionForm, OptionError};
 use affmetrics::stats::{BinEdges, GroupBy};
 use affmetrics::summary::UndefinedAs;
 use affmetrics::{BootstrapOptions, ClassSet, PairOptions, RunRequest, RunResult};
@@ -21,12 +21,7 @@ use pyo3::exceptions::{PyFileNotFoundError, PyValueError};
 use pyo3::prelude::*;
 
 use crate::convert::{guarded, py_err, to_py};
-use crate::options;
-
-/// An [`OptionError`] as the `ValueError` naming the Python keywords.
-fn option_err(e: OptionError) -> PyErr {
-    PyValueError::new_err(e.message(Spelling::Keywords))
-}
+use crate::options::{self, option_err};
 
 /// `pred_dir` and `gt_dir` are directories, or a `FileNotFoundError` names
 /// the argument.
@@ -357,13 +352,13 @@ pub fn score<'py>(
         },
         metrics: options::metric_set(jaccard, fwb),
         fbeta: options::fbeta_params(beta, fwb_legacy_beta)?,
-        boundary: BoundaryRequest {
-            asked: boundary,
-            ratio: boundary_ratio,
-            px: boundary_px,
+        boundary: options::boundary_request(
+            boundary,
+            boundary_ratio,
+            boundary_px,
             spacing,
             bf_tolerance,
-        },
+        ),
         max_pixels,
         labels,
         average,

@@ -347,3 +347,105 @@ def test_a_matrix_cell_past_int64_is_refused_not_wrapped():
         ev.confusion_matrix()
     # The shares are still defined.
     assert ev.confusion_matrix(normalize="gt")[0].tolist() == [1.0, 0.0]
+
+
+# -- metrics=[..., "boundary"] ----------------------------------------------
+
+BOUNDARY = FIXTURES / "boundary"
+# fixtures/boundary: thin parts, border pixels, empty masks, an empty
+# class and ignore pixels (scripts/make_boundary_fixtures.py).
+BOUNDARY_CLASSES = dict(num_classes=4, ignore_index=255)
+BOUNDARY_SETTINGS = [
+    ({}, []),
+    (dict(boundary_px=3, spacing=[0.5, 0.25], bf_tolerance=2),
+     ["--boundary-px", "3", "--spacing", "0.5,0.25", "--bf-tolerance", "2"]),
+    (dict(boundary_ratio=0.05, bf_tolerance=0.02), ["--boundary-ratio", "0.05", "--bf-tolerance", "0.02"]),
+]
+BOUNDARY_CONFIG = ("boundary", "spacing", "bf_tolerance")
+
+
+def boundary_evaluator(metrics=("all", "boundary"), pairs=None, **kwargs):
+    ev = affmetrics.Evaluator(metrics=list(metrics), **BOUNDARY_CLASSES, **kwargs)
+    for key, p, g in pairs if pairs is not None else mask_pairs(BOUNDARY / "pred", BOUNDARY / "gt"):
+        ev.update(p, g, key=key)
+    return ev
+
+
+@pytest.mark.parametrize("kwargs, args", BOUNDARY_SETTINGS, ids=["default", "px-spacing", "ratio"])
+@pytest.mark.parametrize("metrics, flag", [(("all", "boundary"), "all,boundary"), (("jaccard", "boundary"), "jaccard,boundary")])
+def test_evaluator_with_boundary_equals_the_cli_json_and_per_image_csv(run_cli, kwargs, args, metrics, flag):
+    theirs, csv_text = run_cli(BOUNDARY / "pred", BOUNDARY / "gt", "--classes", "4", "--ignore-index", "255",
+                               "--metrics", flag, *args)
+    ev = boundary_evaluator(metrics, **kwargs)
+    ours = ev.compute()
+    assert numbers(ours) == numbers(theirs)
+    assert ours["classes"][1]["boundary_iou"] is not None and "hd95" in ours["mean"]
+    for k in BOUNDARY_CONFIG:
+        assert ours["config"][k] == theirs["config"][k], k
+    # Byte for byte what --per-image writes, the boundary columns included.
+    assert ev.per_image_csv() == csv_text
+    assert ev.per_image_csv().splitlines()[0].endswith(",biou,bf,hd95,assd")
+
+
+def test_evaluator_with_boundary_averages_and_bootstrap_equal_the_cli(cli_json):
+    args = ["--classes", "4", "--ignore-index", "255", "--metrics", "all,boundary"]
+    ev = boundary_evaluator()
+    both = cli_json(BOUNDARY / "pred", BOUNDARY / "gt", *args, "--average", "both")
+    assert summary_numbers(ev.compute(average="both")) == summary_numbers(both)
+    boot = cli_json(BOUNDARY / "pred", BOUNDARY / "gt", *args, "--bootstrap", "200", "--seed", "5")
+    ours = ev.compute(bootstrap=200, seed=5)
+    assert summary_numbers(ours) == summary_numbers(boot)
+    assert ours["mean"]["boundary_iou_ci"] == boot["mean"]["boundary_iou_ci"]
+    assert ours["classes"][1]["hd95_ci"] == boot["classes"][1]["hd95_ci"]
+
+
+def test_evaluator_with_boundary_pickles_and_merges_exactly():
+    pairs = mask_pairs(BOUNDARY / "pred", BOUNDARY / "gt")
+    one = boundary_evaluator(pairs=pairs, boundary_px=2)
+    again = pickle.loads(pickle.dumps(one))
+    assert again.__getstate__() == one.__getstate__()
+    assert again.compute() == one.compute()
+    assert again.per_image_csv() == one.per_image_csv()
+    a = boundary_evaluator(pairs=pairs[:4], boundary_px=2)
+    b = boundary_evaluator(pairs=pairs[4:], boundary_px=2)
+    merged = affmetrics.Evaluator.merged([a, b])
+    assert merged.__getstate__() == one.__getstate__()
+    assert merged.compute() == one.compute()
+    assert merged.per_image_csv() == one.per_image_csv()
+    # A merge through pickles, as DDP's all_gather_object does.
+    merged = pickle.loads(pickle.dumps(a)).merge(pickle.loads(pickle.dumps(b)))
+    assert merged.compute() == one.compute()
+    rows = merged.per_image(as_frame=True)
+    assert list(rows.columns[-4:]) == ["biou", "bf", "hd95", "assd"]
+    assert len(rows) == len(pairs) * 4
+
+
+def test_merging_other_boundary_settings_is_refused_naming_the_setting():
+    pairs = mask_pairs(BOUNDARY / "pred", BOUNDARY / "gt")
+    a = boundary_evaluator(pairs=pairs[:2])
+    cases = [
+        (dict(bf_tolerance=3), "bf_tolerance=0.008 and bf_tolerance=3"),
+        (dict(boundary_px=3), "boundary_ratio=0.02 and boundary_px=3"),
+        (dict(spacing=[1, 2]), "spacing=None and spacing=[1.0, 2.0]"),
+    ]
+    before = a.__getstate__()
+    for kwargs, words in cases:
+        b = boundary_evaluator(pairs=pairs[2:4], **kwargs)
+        with pytest.raises(ValueError) as e:
+            a.merge(b)
+        assert str(e.value) == f"cannot merge evaluators of different boundary settings: {words}"
+    with pytest.raises(ValueError, match=r"cannot merge evaluators that compute different measures"):
+        a.merge(boundary_evaluator(metrics=["all"], pairs=pairs[2:4]))
+    assert a.__getstate__() == before
+
+
+def test_the_confusion_matrix_with_boundary_is_the_one_without():
+    pairs = mask_pairs(BOUNDARY / "pred", BOUNDARY / "gt")
+    with_b = boundary_evaluator(pairs=pairs)
+    without = boundary_evaluator(metrics=["all"], pairs=pairs)
+    assert with_b.confusion_matrix().tolist() == without.confusion_matrix().tolist()
+    # The numbers without boundary are those of an evaluator without it.
+    plain, full = without.compute(), with_b.compute()
+    for ours, theirs in zip(full["classes"], plain["classes"]):
+        assert {k: ours[k] for k in theirs} == theirs
+    assert "boundary" not in plain["config"] and "biou" not in without.per_image_csv()

@@ -365,3 +365,67 @@ fn tampered_boundary_records_are_refused() {
         assert!(e.contains(want), "{want:?} not in {e}");
     }
 }
+
+#[test]
+fn the_boundary_measures_alone_give_the_runs_document() {
+    let none = MetricSet {
+        jaccard: false,
+        fwb: false,
+    };
+    let mut s = Session::new(SessionOptions {
+        metrics: none,
+        boundary: Some(BoundaryParams::default()),
+        ..SessionOptions::new(classes())
+    })
+    .unwrap();
+    for (key, pred, gt) in pairs() {
+        s.update(Some(&key), pred.view(), gt.view()).unwrap();
+    }
+    let mut run = FolderRun::new(fixtures().join("pred"), fixtures().join("gt"), classes());
+    run.eval.metrics = none;
+    run.eval.boundary = Some(BoundaryParams::default());
+    let result = run.pair().unwrap().evaluate(&|| {}, |_| Ok(())).unwrap();
+    let doc = result.document();
+    assert!(doc["mean"]["bf"].is_number(), "{doc}");
+    assert_eq!(comparable(s.compute()), comparable(doc));
+}
+
+#[test]
+fn a_pair_whose_boundary_counts_would_overflow_counts_nothing() {
+    let o = SessionOptions {
+        boundary: Some(BoundaryParams::default()),
+        keep_per_image: false,
+        ..SessionOptions::new(classes())
+    };
+    let mut s = Session::new(o).unwrap();
+    let (p, g) = crafted(0);
+    s.update(Some("a"), p.view(), g.view()).unwrap();
+    let mut doc: Value = serde_json::from_slice(&s.to_state_bytes().unwrap()).unwrap();
+    doc["state"]["accumulator"]["boundary"]["counts"][1]["union"] = (u64::MAX - 1).into();
+    let mut s = Session::from_state_bytes(&serde_json::to_vec(&doc).unwrap()).unwrap();
+    let before = s.to_state_bytes().unwrap();
+    let e = s
+        .update(Some("b"), p.view(), g.view())
+        .unwrap_err()
+        .to_string();
+    assert_eq!(e, "key 'b': the boundary counts would overflow 64 bits");
+    assert!(
+        s.to_state_bytes().unwrap() == before,
+        "the refused pair was counted"
+    );
+    assert_eq!(s.len(), 1);
+    // Nor does a batch, nor does it keep the key.
+    let stacked = stack(Axis(0), &[g.view(), g.view()]).unwrap();
+    let keys = ["c".to_string(), "d".to_string()];
+    assert!(
+        s.update_batch(Some(&keys), stacked.view(), stacked.view())
+            .is_err()
+    );
+    assert!(
+        s.to_state_bytes().unwrap() == before,
+        "the refused batch was counted"
+    );
+    let zero = Array2::<u16>::zeros((13, 17));
+    s.update(Some("b"), zero.view(), zero.view()).unwrap();
+    assert_eq!(s.len(), 2);
+}
