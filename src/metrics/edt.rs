@@ -159,6 +159,54 @@ impl DistanceTransform {
         &self.col_pass
     }
 
+    /// Row `r` of the transform of the map last given to
+    /// [`fill_columns`](Self::fill_columns), as runs, without keeping the
+    /// whole image's indices: `runs` receives `(first column, nearest
+    /// column)` for each run of pixels whose nearest feature pixel is the
+    /// same, left to right (the first run starts at column 0, each lasts
+    /// until the next one starts or the row ends). The nearest pixel of a
+    /// run is `(column_rows()[r · cols + nearest column], nearest column)`:
+    /// the same pixels, and tie rule, as [`fill`](Self::fill). `false`,
+    /// with `runs` empty, when the map has no feature pixel or `r` lies
+    /// outside it.
+    pub(crate) fn nearest_runs_in_row(
+        &mut self,
+        r: usize,
+        cols: usize,
+        runs: &mut Vec<(u32, u32)>,
+    ) -> bool {
+        runs.clear();
+        let Some(vrow) = self.col_pass.get(r * cols..(r + 1) * cols) else {
+            return false;
+        };
+        if cols == 0 || vrow.iter().all(|&v| v == NONE) {
+            return false;
+        }
+        let rows = self.col_pass.len() / cols;
+        if rows.max(cols) >= 1 << 20 {
+            Self::envelope::<true>(vrow, r, &mut self.env);
+        } else {
+            Self::envelope::<false>(vrow, r, &mut self.env);
+        }
+        // Where `row_envelope`'s walk moves from parabola p to the next, q:
+        // at the first column c with f(q) + (c − q)² < f(p) + (c − p)², i.e.
+        // c > s(p, q) = (g_q − g_p) / 2(q − p), the first integer above the
+        // intersection. The envelope keeps the intersections strictly
+        // increasing, so these starts never decrease; a parabola whose
+        // run is empty is passed over at once, as the walk passes it.
+        let env = &self.env;
+        runs.push((0, env[0].0 as u32));
+        for w in env.windows(2) {
+            let ((p, _, gp), (q, _, gq)) = (w[0], w[1]);
+            let start = (gq - gp).div_euclid(2 * (q - p)) + 1;
+            if start >= cols as i64 {
+                break;
+            }
+            runs.push((start.max(0) as u32, q as u32));
+        }
+        true
+    }
+
     /// For every pixel, the nearest feature row in its column; ties (one
     /// above, one below at the same distance) go to the upper one.
     fn column_pass(&mut self, features: &[bool], rows: usize, cols: usize) {
@@ -203,17 +251,11 @@ impl DistanceTransform {
 
     /// Lower envelope along row `r` of the parabolas `c ↦ f(j) + (c − j)²` of
     /// the non-empty columns `j` (`f(j)` = squared distance to the column's
-    /// nearest feature), then the nearest one for every column.
+    /// nearest feature) into `env`: `(j, f(j), f(j) + j²)` left to right.
     ///
     /// `WIDE`: cross-multiply in `i128`, needed once a side reaches 2²⁰
     /// (below that the products stay under 2⁶²).
-    fn row_envelope<const WIDE: bool>(
-        vrow: &[u32],
-        r: usize,
-        env: &mut Vec<(i64, i64, i64)>,
-        near_row: &mut [u32],
-        near_col: &mut [u32],
-    ) {
+    fn envelope<const WIDE: bool>(vrow: &[u32], r: usize, env: &mut Vec<(i64, i64, i64)>) {
         env.clear();
         let r64 = r as i64;
         for (j, &fr) in vrow.iter().enumerate() {
@@ -244,6 +286,22 @@ impl DistanceTransform {
             }
             env.push((q, f, g));
         }
+    }
+
+    /// Lower envelope along row `r` of the parabolas `c ↦ f(j) + (c − j)²` of
+    /// the non-empty columns `j` (`f(j)` = squared distance to the column's
+    /// nearest feature), then the nearest one for every column.
+    ///
+    /// `WIDE`: cross-multiply in `i128`, needed once a side reaches 2²⁰
+    /// (below that the products stay under 2⁶²).
+    fn row_envelope<const WIDE: bool>(
+        vrow: &[u32],
+        r: usize,
+        env: &mut Vec<(i64, i64, i64)>,
+        near_row: &mut [u32],
+        near_col: &mut [u32],
+    ) {
+        Self::envelope::<WIDE>(vrow, r, env);
         // Walk the envelope left to right, moving on only to a strictly
         // nearer parabola (ties keep the smaller column).
         let mut k = 0;
@@ -482,6 +540,64 @@ mod tests {
             let mut dt = DistanceTransform::new();
             check(&y, &mut dt)?;
         }
+    }
+
+    /// The rows as runs give every pixel the nearest pixel of the whole
+    /// transform (so the same ties), and nothing for an empty map.
+    fn check_runs(y: &Array2<bool>, dt: &mut DistanceTransform) -> Result<(), TestCaseError> {
+        let (rows, cols) = y.dim();
+        let cells: Vec<bool> = y.iter().copied().collect();
+        let mut whole = DistanceTransform::new();
+        let any = whole.compute_slice(&cells, rows, cols).unwrap();
+        dt.fill_columns(&cells, rows, cols);
+        let mut runs = Vec::new();
+        for r in 0..rows {
+            let found = dt.nearest_runs_in_row(r, cols, &mut runs);
+            prop_assert_eq!(found, any);
+            if !any {
+                prop_assert!(runs.is_empty());
+                continue;
+            }
+            prop_assert_eq!(runs[0].0, 0);
+            for (j, &(first, nc)) in runs.iter().enumerate() {
+                let end = runs.get(j + 1).map_or(cols, |&(next, _)| next as usize);
+                prop_assert!(first as usize <= end && end <= cols);
+                for c in first as usize..end {
+                    let nr = dt.column_rows()[r * cols + nc as usize] as usize;
+                    prop_assert_eq!(
+                        (nr, nc as usize),
+                        whole.nearest(r, c),
+                        "pixel ({}, {})",
+                        r,
+                        c
+                    );
+                }
+            }
+        }
+        prop_assert!(!dt.nearest_runs_in_row(rows, cols, &mut runs));
+        Ok(())
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(2000))]
+        #[test]
+        fn runs_of_a_row_equal_the_transform(y in mask_strategy()) {
+            check_runs(&y, &mut DistanceTransform::new())?;
+        }
+    }
+
+    #[test]
+    fn runs_of_a_row_with_far_features_and_reused_buffers() {
+        let mut dt = DistanceTransform::new();
+        let mut y = Array2::from_elem((9, 300), false);
+        y[[8, 0]] = true;
+        y[[0, 299]] = true;
+        y[[4, 150]] = true;
+        check_runs(&y, &mut dt).unwrap();
+        let mut small = Array2::from_elem((3, 2), false);
+        small[[1, 1]] = true;
+        check_runs(&small, &mut dt).unwrap();
+        check_runs(&Array2::from_elem((4, 5), false), &mut dt).unwrap();
     }
 
     #[test]

@@ -51,6 +51,45 @@ impl Sum {
     }
 }
 
+/// [`LANES`] compensated sums taken in turn, so that consecutive terms do
+/// not wait on one another: term `j` of a slice goes to lane `j % LANES`,
+/// and [`Lanes::value`] combines the lanes in lane order, so the result
+/// depends only on the terms and their order, never on timing.
+#[derive(Debug, Clone, Copy, Default)]
+pub(crate) struct Lanes([Sum; LANES]);
+
+/// Lanes of [`Lanes`].
+const LANES: usize = 4;
+
+impl Lanes {
+    /// Adds the terms of `terms`, the first to lane 0.
+    #[inline]
+    pub(crate) fn add_slice(&mut self, terms: &[f64]) {
+        let mut chunks = terms.chunks_exact(LANES);
+        for chunk in &mut chunks {
+            for (lane, &t) in self.0.iter_mut().zip(chunk) {
+                lane.add(t);
+            }
+        }
+        for (lane, &t) in self.0.iter_mut().zip(chunks.remainder()) {
+            lane.add(t);
+        }
+    }
+
+    /// The sum: the lanes' sums added in lane order with compensation,
+    /// then their compensations.
+    pub(crate) fn value(self) -> f64 {
+        let mut total = Sum::default();
+        for lane in &self.0 {
+            total.add(lane.sum);
+        }
+        for lane in &self.0 {
+            total.add(lane.comp);
+        }
+        total.value()
+    }
+}
+
 /// A view as one row-major slice (copied when it is not contiguous).
 pub(crate) fn contiguous<T: Clone>(a: ArrayView2<'_, T>) -> std::borrow::Cow<'_, [T]> {
     match a.to_slice() {

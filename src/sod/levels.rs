@@ -13,7 +13,7 @@
 
 use super::curves::{THRESHOLDS, ThresholdCounts, emeasure_from_counts, fmeasure_from_counts};
 use super::kernels::{centroid_split, quadrant_weights, s_object, ssim_from_moments};
-use super::wfm::{WfmScratch, from_errors};
+use super::wfm::{Errors, WfmScratch, from_errors};
 use super::{SodOptions, SodScores};
 use crate::metrics::{FbetaParams, MeasureError};
 
@@ -139,12 +139,17 @@ impl LevelScratch {
     fn rank_integers(&mut self, levels: &[u16], max: u16, normalize: bool) -> bool {
         self.present.clear();
         self.present.resize(usize::from(max) + 1, false);
+        // A level above `max` is out of the table: take the other path.
+        // Its mark goes to `max` meanwhile; the slice is borrowed once, so
+        // its length stays in a register rather than being read back
+        // after every store.
+        let (present, mut above) = (&mut self.present[..], false);
         for &v in levels {
-            // A level above `max` is out of the table: take the other path.
-            match self.present.get_mut(usize::from(v)) {
-                Some(p) => *p = true,
-                None => return false,
-            }
+            above |= v > max;
+            present[usize::from(v.min(max))] = true;
+        }
+        if above {
+            return false;
         }
         let used: Vec<u16> = (0..=max)
             .filter(|&v| self.present[usize::from(v)])
@@ -263,26 +268,33 @@ impl Counts<'_> {
 pub(crate) struct Histogram {
     copies: Vec<u32>,
     total: Vec<u64>,
+    /// `E` per index of the map ([`IndexedErrors`]).
+    by_index: Vec<[f64; 2]>,
 }
 
 /// Interleaved copies of the counts.
 const COPIES: usize = 4;
 
 /// Counts the pixels of `map` per quadrant (split at `(cy, cx)`), class and
-/// rank into `hist.total` (`(q·2 + y)·L + k`), and writes every pixel's
-/// `e_of[k][y]` into `e` (row-major). Fewer than 2³² pixels.
+/// rank into `hist.total` (`(q·2 + y)·L + k`). Fewer than 2³² pixels.
 fn count_pixels(
     map: &Indexed<'_>,
     gt: &[bool],
     (rows, cols): (usize, usize),
     (cy, cx): (usize, usize),
     hist: &mut Histogram,
-    (e_of, e): (&[[f64; 2]], &mut [f64]),
 ) {
     let levels = map.values.len();
     let stride = 8 * levels;
     hist.copies.clear();
     hist.copies.resize(COPIES * stride, 0);
+    // The copies as separate slices, and every table borrowed once: their
+    // lengths stay in registers rather than being read back after every
+    // increment.
+    let (a, rest) = hist.copies.split_at_mut(stride);
+    let (b, rest) = rest.split_at_mut(stride);
+    let (c, d) = rest.split_at_mut(stride);
+    let rank = map.rank;
     let split = cx.min(cols);
     for r in 0..rows {
         let top = if r < cy { 0 } else { 2 };
@@ -290,12 +302,20 @@ fn count_pixels(
         for (q, range) in [(top, 0..split), (top + 1, split..cols)] {
             let span = start + range.start..start + range.end;
             let base = q * 2 * levels;
-            let pixels = map.index[span.clone()].iter().zip(&gt[span.clone()]);
-            for (j, ((&ix, &y), e)) in pixels.zip(&mut e[span]).enumerate() {
-                let k = usize::from(map.rank[usize::from(ix)]);
-                let y = usize::from(y);
-                hist.copies[(j % COPIES) * stride + base + y * levels + k] += 1;
-                *e = e_of[k][y];
+            let slot = |ix: u16, y: bool| {
+                base + usize::from(y) * levels + usize::from(rank[usize::from(ix)])
+            };
+            let (index, classes) = (&map.index[span.clone()], &gt[span]);
+            let mut quads = index.chunks_exact(COPIES).zip(classes.chunks_exact(COPIES));
+            for (ix, y) in &mut quads {
+                a[slot(ix[0], y[0])] += 1;
+                b[slot(ix[1], y[1])] += 1;
+                c[slot(ix[2], y[2])] += 1;
+                d[slot(ix[3], y[3])] += 1;
+            }
+            let done = index.len() / COPIES * COPIES;
+            for (&ix, &y) in index[done..].iter().zip(&classes[done..]) {
+                a[slot(ix, y)] += 1;
             }
         }
     }
@@ -305,6 +325,20 @@ fn count_pixels(
         for (t, &c) in hist.total.iter_mut().zip(copy) {
             *t += u64::from(c);
         }
+    }
+}
+
+/// `E = |p − y|` of an indexed map: per index (not rank), the error where
+/// the annotation is 0 and where it is 1.
+struct IndexedErrors<'a> {
+    index: &'a [u16],
+    by_index: &'a [[f64; 2]],
+}
+
+impl Errors for IndexedErrors<'_> {
+    #[inline]
+    fn at(&self, i: usize, y: bool) -> f64 {
+        self.by_index[usize::from(self.index[i])][usize::from(y)]
     }
 }
 
@@ -324,18 +358,14 @@ fn measure_indexed(
     params.check()?;
     let n = gt.len();
     let (fg, (cy, cx)) = annotation_split(gt, (rows, cols));
-    // One pass: the counts, the annotation and E = |Ŷ − Y| for the weighted F-measure.
+    // One pass: the counts per quadrant, class and value.
     let levels = map.values.len();
     let e_of: Vec<[f64; 2]> = map
         .values
         .iter()
         .map(|&v| [(v - 0.0).abs(), (v - 1.0).abs()])
         .collect();
-    wfm.gt.clear();
-    wfm.gt.extend_from_slice(gt);
-    // Every value is written: a buffer of the same size needs no clearing.
-    wfm.e.resize(n, 0.0);
-    count_pixels(map, gt, (rows, cols), (cy, cx), hist, (&e_of, &mut wfm.e));
+    count_pixels(map, gt, (rows, cols), (cy, cx), hist);
     let counts = Counts {
         hist: &hist.total,
         levels,
@@ -362,7 +392,15 @@ fn measure_indexed(
         let region = region_score(&counts, v, (cy, cx), (rows, cols)) * (1.0 - opts.alpha);
         (object + region).max(0.0)
     };
-    let wfmeasure = from_errors(wfm, rows, cols, &params)?.map(|r| r.fbeta);
+    // The weighted F-measure reads E = |Ŷ − Y| through the values.
+    hist.by_index.clear();
+    hist.by_index
+        .extend(map.rank.iter().map(|&k| e_of[usize::from(k)]));
+    let errors = IndexedErrors {
+        index: map.index,
+        by_index: &hist.by_index,
+    };
+    let wfmeasure = from_errors(wfm, gt, &errors, (rows, cols), &params)?.map(|r| r.fbeta);
     Ok(SodScores {
         mae: if n == 0 {
             0.0

@@ -10,7 +10,7 @@
 
 use ndarray::ArrayView2;
 
-use super::kernels::{Sum, contiguous};
+use super::kernels::{Lanes, Sum, contiguous};
 use crate::metrics::{DistanceTransform, FbetaParams, FbetaResult, GaussianFilter, MeasureError};
 
 /// Reusable buffers of [`weighted_fmeasure`]: keep one per thread.
@@ -18,11 +18,30 @@ use crate::metrics::{DistanceTransform, FbetaParams, FbetaResult, GaussianFilter
 pub struct WfmScratch {
     dt: DistanceTransform,
     filter: Option<GaussianFilter>,
-    pub(super) gt: Vec<bool>,
-    /// `E = |Ŷ − Y|`, row-major.
-    pub(super) e: Vec<f64>,
+    /// `E = |Ŷ − Y|`, row-major (maps measured pixel by pixel).
+    e: Vec<f64>,
     et: Vec<f64>,
     ea: Vec<f64>,
+    /// One row's runs of pixels with the same nearest annotation pixel.
+    runs: Vec<(u32, u32)>,
+    /// One row's terms of `FPw`.
+    terms: Vec<f64>,
+}
+
+/// Where [`from_errors`] reads `E = |Ŷ − Y|`.
+pub(super) trait Errors {
+    /// `E` at pixel `i` (row-major), whose annotation is `y`.
+    fn at(&self, i: usize, y: bool) -> f64;
+}
+
+/// `E` of every pixel, row-major.
+struct Dense<'a>(&'a [f64]);
+
+impl Errors for Dense<'_> {
+    #[inline]
+    fn at(&self, i: usize, _y: bool) -> f64 {
+        self.0[i]
+    }
 }
 
 /// Rows and columns of offsets whose importance is tabulated.
@@ -97,17 +116,19 @@ pub fn weighted_fmeasure(
     params.check()?;
     let (rows, cols) = gt.dim();
     let s = scratch;
-    s.gt.clear();
-    s.gt.extend_from_slice(&contiguous(gt));
+    let gt = contiguous(gt);
     // E = |Ŷ − Y|.
-    s.e.clear();
-    s.e.extend(
+    let mut e = std::mem::take(&mut s.e);
+    e.clear();
+    e.extend(
         contiguous(pred)
             .iter()
-            .zip(&s.gt)
+            .zip(gt.iter())
             .map(|(&p, &y)| (p - f64::from(u8::from(y))).abs()),
     );
-    from_errors(s, rows, cols, params)
+    let out = from_errors(s, &gt, &Dense(&e), (rows, cols), params);
+    s.e = e;
+    out
 }
 
 /// The rows and columns (inclusive) of the annotation's bounding box, or
@@ -115,8 +136,7 @@ pub fn weighted_fmeasure(
 fn bounding_box(gt: &[bool], cols: usize) -> Option<(usize, usize, usize, usize)> {
     let mut bbox: Option<(usize, usize, usize, usize)> = None;
     for (r, row) in gt.chunks_exact(cols).enumerate() {
-        let (Some(first), Some(last)) = (row.iter().position(|&y| y), row.iter().rposition(|&y| y))
-        else {
+        let Some((first, last)) = first_and_last(row) else {
             continue;
         };
         bbox = Some(match bbox {
@@ -127,38 +147,112 @@ fn bounding_box(gt: &[bool], cols: usize) -> Option<(usize, usize, usize, usize)
     bbox
 }
 
-/// [`weighted_fmeasure`] from the annotation `s.gt` and the errors `s.e`
-/// (both row-major `rows × cols`, filled by the caller); `params` checked.
+/// The first and last `true` of `row`, looked for a block at a time (a
+/// block's OR is one vector operation; most rows hold none).
+fn first_and_last(row: &[bool]) -> Option<(usize, usize)> {
+    const BLOCK: usize = 32;
+    let any = |b: &[bool]| b.iter().fold(false, |a, &y| a | y);
+    let first_block = row.chunks(BLOCK).position(any)?;
+    let first = first_block * BLOCK + row[first_block * BLOCK..].iter().position(|&y| y)?;
+    // `rchunks` aligns its blocks to the end of the row.
+    let from_end = row.rchunks(BLOCK).position(any)?;
+    let last = row[..row.len() - from_end * BLOCK]
+        .iter()
+        .rposition(|&y| y)?;
+    Some((first, last))
+}
+
+/// [`weighted_fmeasure`] of the annotation `gt` (row-major `rows × cols`)
+/// with the errors `e`; `params` checked.
+///
+/// One sweep down the rows finds each pixel's nearest annotation pixel a
+/// row at a time (`DistanceTransform::nearest_runs_in_row`) and adds the
+/// background's `E·B` to `FPw` as it goes, in row-major order; the rows of
+/// the filter's window also gather `Et` there. `FNw` is then summed over
+/// the annotation's box, also in row-major order: the sums of the
+/// whole-image formula, term for term.
 pub(super) fn from_errors(
     s: &mut WfmScratch,
-    rows: usize,
-    cols: usize,
+    gt: &[bool],
+    e: &impl Errors,
+    (rows, cols): (usize, usize),
     params: &FbetaParams,
 ) -> Result<Option<FbetaResult>, MeasureError> {
-    let Some((r0, r1, c0, c1)) = bounding_box(&s.gt, cols.max(1)) else {
+    let Some((r0, r1, c0, c1)) = bounding_box(gt, cols.max(1)) else {
         return Ok(None);
     };
-    let sum_y = s.gt.iter().filter(|&&y| y).count();
-    if !s.dt.compute_slice(&s.gt, rows, cols)? {
-        return Ok(None);
+    if rows >= 1 << 31 || cols >= 1 << 31 {
+        return Err(MeasureError::invalid(format!(
+            "a {rows} × {cols} map: the distance transform takes sides below 2^31"
+        )));
     }
-    let (near_r, near_c) = (s.dt.nearest_rows(), s.dt.nearest_cols());
+    let sum_y: usize = gt.iter().map(|&y| usize::from(y)).sum();
+    s.dt.fill_columns(gt, rows, cols);
     // The filter's window: the box widened by the kernel radius.
     let radius = params.kernel_size / 2;
     let (wr0, wr1) = (r0.saturating_sub(radius), (r1 + radius).min(rows - 1));
     let (wc0, wc1) = (c0.saturating_sub(radius), (c1 + radius).min(cols - 1));
     let (wrows, wcols) = (wr1 - wr0 + 1, wc1 - wc0 + 1);
-    // Et(x) = E(x) on the annotation, else E at its nearest pixel.
     s.et.clear();
-    let e = &s.e;
-    for r in wr0..=wr1 {
-        let span = r * cols + wc0..r * cols + wc1 + 1;
-        s.et.extend(
-            near_r[span.clone()]
-                .iter()
-                .zip(&near_c[span])
-                .map(|(&nr, &nc)| e[nr as usize * cols + nc as usize]),
-        );
+    s.et.reserve(wrows * wcols);
+    s.terms.resize(cols, 0.0);
+    let table = importance_rows(rows);
+    let mut fpw = Lanes::default();
+    for r in 0..rows {
+        if !s.dt.nearest_runs_in_row(r, cols, &mut s.runs) {
+            return Ok(None);
+        }
+        let start = r * cols;
+        let near_rows = &s.dt.column_rows()[start..start + cols];
+        let in_window = (wr0..=wr1).contains(&r);
+        // The row's terms E·B first, then their sum: the compensated sum
+        // alone is the loop that carries a dependency. An annotation
+        // pixel's term is +0, which leaves both parts of the sum as they
+        // were (as does E = +0 where the prediction is right): the sum
+        // over the background alone, without a branch.
+        for (j, &(first, nc)) in s.runs.iter().enumerate() {
+            let end = s.runs.get(j + 1).map_or(cols, |&(next, _)| next as usize);
+            let (first, nc) = (first as usize, nc as usize);
+            let nr = near_rows[nc] as usize;
+            let dr = r.abs_diff(nr);
+            let row_b = table.get(dr).copied();
+            let term = |c: usize, b: f64| {
+                let i = start + c;
+                let e = if gt[i] { 0.0 } else { e.at(i, false) };
+                e * b
+            };
+            // Left of the nearest column the offsets fall, right of it they rise.
+            let mid = nc.clamp(first, end);
+            for c in first..mid {
+                let dc = nc - c;
+                let b = match row_b {
+                    Some(row) if dc < TABLE_SIDE => row[dc],
+                    _ => importance_of(dr, dc),
+                };
+                s.terms[c] = term(c, b);
+            }
+            match row_b {
+                _ if mid == end => {}
+                Some(row) if end - nc <= TABLE_SIDE => {
+                    let bs = &row[mid - nc..end - nc];
+                    for ((c, t), &b) in (mid..).zip(&mut s.terms[mid..end]).zip(bs) {
+                        *t = term(c, b);
+                    }
+                }
+                _ => {
+                    for c in mid..end {
+                        s.terms[c] = term(c, importance_of(dr, c - nc));
+                    }
+                }
+            }
+            // Et(x) = E(x) on the annotation, else E at its nearest pixel.
+            let (lo, hi) = (first.max(wc0), end.min(wc1 + 1));
+            if in_window && lo < hi {
+                let et = e.at(nr * cols + nc, true);
+                s.et.extend(std::iter::repeat_n(et, hi - lo));
+            }
+        }
+        fpw.add_slice(&s.terms);
     }
     // EA = Et ∗ K on the window.
     let filter = match &mut s.filter {
@@ -166,29 +260,13 @@ pub(super) fn from_errors(
         slot => slot.insert(GaussianFilter::new(params.kernel_size, params.sigma)?),
     };
     filter.apply(&s.et, wrows, wcols, &mut s.ea)?;
-    let table = importance_rows(rows);
-    let (mut fnw, mut fpw) = (Sum::default(), Sum::default());
-    for r in 0..rows {
-        let start = r * cols;
-        let row_e = &s.e[start..start + cols];
-        let row_gt = &s.gt[start..start + cols];
-        let (row_nr, row_nc) = (&near_r[start..start + cols], &near_c[start..start + cols]);
-        let pixels = row_e.iter().zip(row_gt).zip(row_nr.iter().zip(row_nc));
-        for (c, ((&e, &y), (&nr, &nc))) in pixels.enumerate() {
+    let mut fnw = Sum::default();
+    for r in r0..=r1 {
+        let row_gt = &gt[r * cols + c0..=r * cols + c1];
+        let row_ea = &s.ea[(r - wr0) * wcols + (c0 - wc0)..];
+        for (c, (&y, &ea)) in (c0..).zip(row_gt.iter().zip(row_ea)) {
             if y {
-                fnw.add(e.min(s.ea[(r - wr0) * wcols + (c - wc0)]));
-            } else {
-                // Where the prediction is right (E = +0) the term is +0,
-                // which leaves both parts of the sum as they were: adding
-                // it rather than branching on it is the same sum, without
-                // a branch that a noisy map mispredicts half the time.
-                let dr = r.abs_diff(nr as usize);
-                let dc = c.abs_diff(nc as usize);
-                let b = match table.get(dr) {
-                    Some(row) if dc < TABLE_SIDE => row[dc],
-                    _ => importance_of(dr, dc),
-                };
-                fpw.add(e * b);
+                fnw.add(e.at(r * cols + c, true).min(ea));
             }
         }
     }
@@ -198,4 +276,46 @@ pub(super) fn from_errors(
         fpw.value(),
         params,
     )))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{bounding_box, first_and_last};
+
+    /// The blockwise search finds what a pixel-by-pixel one finds, for
+    /// rows shorter than, equal to and longer than a block, with the
+    /// pixels at every place.
+    #[test]
+    fn first_and_last_equal_a_plain_search() {
+        for len in [1usize, 5, 31, 32, 33, 64, 65, 100] {
+            for a in 0..len {
+                for b in [a, (a + 7).min(len - 1), len - 1] {
+                    let mut row = vec![false; len];
+                    row[a] = true;
+                    row[b] = true;
+                    let plain = (
+                        row.iter().position(|&y| y).unwrap(),
+                        row.iter().rposition(|&y| y).unwrap(),
+                    );
+                    assert_eq!(
+                        first_and_last(&row),
+                        Some(plain),
+                        "len {len}, pixels {a} {b}"
+                    );
+                }
+            }
+            assert_eq!(first_and_last(&vec![false; len]), None);
+        }
+    }
+
+    #[test]
+    fn bounding_box_of_pixels_in_several_rows() {
+        let cols = 70;
+        let mut gt = vec![false; 4 * cols];
+        gt[cols + 40] = true;
+        gt[3 * cols + 2] = true;
+        gt[3 * cols + 69] = true;
+        assert_eq!(bounding_box(&gt, cols), Some((1, 3, 2, 69)));
+        assert_eq!(bounding_box(&vec![false; 4 * cols], cols), None);
+    }
 }
