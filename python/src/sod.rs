@@ -116,11 +116,9 @@ fn annotation(obj: &Bound<'_, PyAny>, threshold: u8) -> PyResult<ArrayD<bool>> {
         return Ok(a.as_array().to_owned());
     }
     if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'_, u8>>() {
-        return Ok(gt_foreground(
-            a.as_array().mapv(u16::from).view(),
-            255,
-            threshold,
-        ));
+        // `gt_foreground` at 8 bits (v · 255 > t · 255), in one pass
+        // without widening the array first.
+        return Ok(a.as_array().mapv(|v| v > threshold));
     }
     if let Ok(a) = obj.extract::<PyReadonlyArrayDyn<'_, u16>>() {
         return Ok(gt_foreground(a.as_array(), u16::MAX, threshold));

@@ -340,6 +340,16 @@ impl Errors for IndexedErrors<'_> {
     fn at(&self, i: usize, y: bool) -> f64 {
         self.by_index[usize::from(self.index[i])][usize::from(y)]
     }
+
+    // Not inlined: alone, the loop keeps its slices in registers.
+    #[inline(never)]
+    fn background_terms(&self, start: usize, gt: &[bool], b: &[f64], out: &mut [f64]) {
+        let (index, table) = (&self.index[start..start + gt.len()], self.by_index);
+        for (((t, &ix), &y), &b) in out.iter_mut().zip(index).zip(gt).zip(b) {
+            // E·1 is E and E·0 is +0 (E ≥ 0): a select without a branch.
+            *t = table[usize::from(ix)][0] * f64::from(u8::from(!y)) * b;
+        }
+    }
 }
 
 /// Every measure of one indexed map.

@@ -24,7 +24,8 @@ pub struct WfmScratch {
     ea: Vec<f64>,
     /// One row's runs of pixels with the same nearest annotation pixel.
     runs: Vec<(u32, u32)>,
-    /// One row's terms of `FPw`.
+    /// One row's importances `B` and terms of `FPw`.
+    bs: Vec<f64>,
     terms: Vec<f64>,
 }
 
@@ -32,6 +33,10 @@ pub struct WfmScratch {
 pub(super) trait Errors {
     /// `E` at pixel `i` (row-major), whose annotation is `y`.
     fn at(&self, i: usize, y: bool) -> f64;
+
+    /// For the pixels `start..start + gt.len()`: `out[j] = E·b[j]` where
+    /// `gt[j]` is background, `+0` on the annotation (slices of one length).
+    fn background_terms(&self, start: usize, gt: &[bool], b: &[f64], out: &mut [f64]);
 }
 
 /// `E` of every pixel, row-major.
@@ -41,6 +46,16 @@ impl Errors for Dense<'_> {
     #[inline]
     fn at(&self, i: usize, _y: bool) -> f64 {
         self.0[i]
+    }
+
+    // Not inlined: alone, the loop keeps its slices in registers.
+    #[inline(never)]
+    fn background_terms(&self, start: usize, gt: &[bool], b: &[f64], out: &mut [f64]) {
+        let e = &self.0[start..start + gt.len()];
+        for (((t, &e), &y), &b) in out.iter_mut().zip(e).zip(gt).zip(b) {
+            // E·1 is E and E·0 is +0 (E ≥ 0): a select without a branch.
+            *t = e * f64::from(u8::from(!y)) * b;
+        }
     }
 }
 
@@ -196,6 +211,7 @@ pub(super) fn from_errors(
     s.et.clear();
     s.et.reserve(wrows * wcols);
     s.terms.resize(cols, 0.0);
+    s.bs.resize(cols, 0.0);
     let table = importance_rows(rows);
     let mut fpw = Lanes::default();
     for r in 0..rows {
@@ -205,43 +221,39 @@ pub(super) fn from_errors(
         let start = r * cols;
         let near_rows = &s.dt.column_rows()[start..start + cols];
         let in_window = (wr0..=wr1).contains(&r);
-        // The row's terms E·B first, then their sum: the compensated sum
-        // alone is the loop that carries a dependency. An annotation
-        // pixel's term is +0, which leaves both parts of the sum as they
-        // were (as does E = +0 where the prediction is right): the sum
-        // over the background alone, without a branch.
+        // The row's importances B from the runs, then its terms E·B, then
+        // their sum: three simple loops, the compensated sum alone
+        // carrying a dependency.
         for (j, &(first, nc)) in s.runs.iter().enumerate() {
             let end = s.runs.get(j + 1).map_or(cols, |&(next, _)| next as usize);
             let (first, nc) = (first as usize, nc as usize);
             let nr = near_rows[nc] as usize;
             let dr = r.abs_diff(nr);
             let row_b = table.get(dr).copied();
-            let term = |c: usize, b: f64| {
-                let i = start + c;
-                let e = if gt[i] { 0.0 } else { e.at(i, false) };
-                e * b
-            };
             // Left of the nearest column the offsets fall, right of it they rise.
             let mid = nc.clamp(first, end);
-            for c in first..mid {
-                let dc = nc - c;
-                let b = match row_b {
-                    Some(row) if dc < TABLE_SIDE => row[dc],
-                    _ => importance_of(dr, dc),
-                };
-                s.terms[c] = term(c, b);
+            match row_b {
+                _ if mid == first => {}
+                Some(row) if nc - first < TABLE_SIDE => {
+                    let bs = &row[nc + 1 - mid..=nc - first];
+                    for (out, &b) in s.bs[first..mid].iter_mut().zip(bs.iter().rev()) {
+                        *out = b;
+                    }
+                }
+                _ => {
+                    for c in first..mid {
+                        s.bs[c] = importance_of(dr, nc - c);
+                    }
+                }
             }
             match row_b {
                 _ if mid == end => {}
                 Some(row) if end - nc <= TABLE_SIDE => {
-                    let bs = &row[mid - nc..end - nc];
-                    for ((c, t), &b) in (mid..).zip(&mut s.terms[mid..end]).zip(bs) {
-                        *t = term(c, b);
-                    }
+                    s.bs[mid..end].copy_from_slice(&row[mid - nc..end - nc]);
                 }
                 _ => {
                     for c in mid..end {
-                        s.terms[c] = term(c, importance_of(dr, c - nc));
+                        s.bs[c] = importance_of(dr, c - nc);
                     }
                 }
             }
@@ -252,6 +264,10 @@ pub(super) fn from_errors(
                 s.et.extend(std::iter::repeat_n(et, hi - lo));
             }
         }
+        // An annotation pixel's term is +0, which leaves both parts of the
+        // sum as they were (as does E = +0 where the prediction is right):
+        // the sum over the background alone, without a branch.
+        e.background_terms(start, &gt[start..start + cols], &s.bs, &mut s.terms);
         fpw.add_slice(&s.terms);
     }
     // EA = Et ∗ K on the window.
