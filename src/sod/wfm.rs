@@ -181,11 +181,12 @@ fn first_and_last(row: &[bool]) -> Option<(usize, usize)> {
 /// with the errors `e`; `params` checked.
 ///
 /// One sweep down the rows finds each pixel's nearest annotation pixel a
-/// row at a time (`DistanceTransform::nearest_runs_in_row`) and adds the
-/// background's `E·B` to `FPw` as it goes, in row-major order; the rows of
-/// the filter's window also gather `Et` there. `FNw` is then summed over
-/// the annotation's box, also in row-major order: the sums of the
-/// whole-image formula, term for term.
+/// row at a time (`DistanceTransform::nearest_runs_in_row`, as runs of
+/// pixels sharing one) and adds the background's `E·B` to `FPw` as it
+/// goes, in row-major order over four compensated lanes (`Lanes`); the
+/// rows of the filter's window also gather `Et` there. `FNw` is then summed
+/// over the annotation's box in row-major order: the terms of the
+/// whole-image formula, each once.
 pub(super) fn from_errors(
     s: &mut WfmScratch,
     gt: &[bool],
