@@ -164,7 +164,8 @@ impl SummaryOutputArgs {
 pub struct MetricArgs {
     /// Measures to compute, comma-separated: `jaccard` (J, P, R, Dice and the
     /// confusion counts), `fwb` (weighted F-beta), `all` (both), `boundary`
-    /// (Boundary IoU, boundary F, HD95, ASSD; not part of `all`: `--metrics all,boundary`), or `none`
+    /// (Boundary IoU, boundary F, HD95, ASSD; not part of `all`: `--metrics all,boundary`),
+    /// `boundary-iou` (Boundary IoU alone; BF, HD95 and ASSD left out), or `none`
     /// (only read and validate the masks: the floor of the job's cost).
     #[arg(long, value_enum, value_delimiter = ',', default_value = "all")]
     pub metrics: Vec<MetricSetArg>,
@@ -204,7 +205,8 @@ impl MetricArgs {
     /// ([`BoundaryRequest::params`]).
     pub fn boundary_request(&self) -> BoundaryRequest {
         BoundaryRequest {
-            asked: self.metrics.contains(&MetricSetArg::Boundary),
+            asked: self.metrics.contains(&MetricSetArg::Boundary)
+                || self.metrics.contains(&MetricSetArg::BoundaryIou),
             ratio: self.boundary_ratio,
             px: self.boundary_px,
             spacing: self.spacing.clone(),
@@ -212,14 +214,22 @@ impl MetricArgs {
         }
     }
 
-    /// The settings of the boundary measures when `boundary` is asked for
+    /// The settings of the boundary measures when `boundary` (or
+    /// `boundary-iou`, then Boundary IoU alone) is asked for
     /// (Boundary IoU's band at the paper's ratio 0.02 unless set, distances
     /// in pixels unless `--spacing`), or a usage error for a bad setting or
     /// a setting given without `boundary`.
     pub fn boundary(&self) -> Result<Option<BoundaryParams>, CliError> {
         self.boundary_request()
-            .params()
+            .params_for(self.boundary_iou_only())
             .map_err(|e| usage(e.message(Spelling::Flags)))
+    }
+
+    /// Whether `boundary-iou` narrows the boundary measures to Boundary
+    /// IoU (it does unless `boundary` is asked for too).
+    pub fn boundary_iou_only(&self) -> bool {
+        !self.metrics.contains(&MetricSetArg::Boundary)
+            && self.metrics.contains(&MetricSetArg::BoundaryIou)
     }
 
     /// The F-beta parameters, or a usage error for a bad β.

@@ -218,6 +218,7 @@ fn folder_run(
         metrics: args.metrics.metric_set(),
         fbeta: args.metrics.fbeta()?,
         boundary: args.metrics.boundary_request(),
+        boundary_iou_only: args.metrics.boundary_iou_only(),
         max_pixels: args.input.max_pixels,
         labels: args.labels.mapping(conventions)?,
         average: args.average.average(),

@@ -223,6 +223,9 @@ pub enum MetricSetArg {
     All,
     /// The boundary measures: Boundary IoU, boundary F, HD95, ASSD.
     Boundary,
+    /// Boundary IoU alone, of the boundary measures (`boundary` includes it).
+    #[value(name = "boundary-iou", alias = "biou")]
+    BoundaryIou,
     /// Nothing: read and validate only.
     None,
 }

@@ -197,6 +197,22 @@ impl BoundaryRequest {
     /// or the setting that does not fit (also a setting given without
     /// `boundary`).
     pub fn params(&self) -> Result<Option<BoundaryParams>, OptionError> {
+        self.params_for(false)
+    }
+
+    /// [`BoundaryRequest::params`], narrowed to Boundary IoU alone when
+    /// `iou_only` (`--metrics boundary-iou`): a pixel spacing or a boundary
+    /// F tolerance, which only the measures left out read, is refused then.
+    pub fn params_for(&self, iou_only: bool) -> Result<Option<BoundaryParams>, OptionError> {
+        if iou_only && self.asked {
+            let unused = "sets HD95, ASSD or the boundary F, which Boundary IoU alone does not compute: ask for all the boundary measures";
+            if self.spacing.is_some() {
+                return Err(OptionError::Boundary("spacing", unused.into()));
+            }
+            if self.bf_tolerance.is_some() {
+                return Err(OptionError::Boundary("bf_tolerance", unused.into()));
+            }
+        }
         let set = self.ratio.is_some() || self.px.is_some();
         if !self.asked && (set || self.spacing.is_some() || self.bf_tolerance.is_some()) {
             return Err(OptionError::BoundaryWithoutMetric);
@@ -252,6 +268,7 @@ impl BoundaryRequest {
             width,
             spacing,
             bf_tolerance,
+            iou_only,
         }))
     }
 }
@@ -315,6 +332,9 @@ pub struct RunRequest {
     pub fbeta: FbetaParams,
     /// The boundary settings.
     pub boundary: BoundaryRequest,
+    /// Of the boundary measures, compute Boundary IoU alone
+    /// (`--metrics boundary-iou`; see [`BoundaryRequest::params_for`]).
+    pub boundary_iou_only: bool,
     /// The pixel limit of one mask.
     pub max_pixels: u64,
     /// The label conventions, resolved, and what the config records of them.
@@ -358,6 +378,7 @@ impl RunRequest {
             metrics: MetricSet::default(),
             fbeta: FbetaParams::default(),
             boundary: BoundaryRequest::default(),
+            boundary_iou_only: false,
             max_pixels: crate::io::DEFAULT_MAX_PIXELS,
             labels: (LabelMapping::default(), None),
             average: Average::Dataset,
@@ -398,7 +419,7 @@ impl RunRequest {
             return Err(OptionError::MaxPixelsZero);
         }
         let worst = self.worst_images()?;
-        let boundary = self.boundary.params()?;
+        let boundary = self.boundary.params_for(self.boundary_iou_only)?;
         if over_images && !metrics.jaccard {
             return Err(OptionError::ImageAverageNeedsJaccard);
         }

@@ -15,8 +15,9 @@ use super::sums::BoundaryCounts;
 use crate::metrics::{Label, Slots};
 
 /// A bit map of `rows × cols` pixels, each row a whole number of words.
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub(crate) struct Bits {
+    cols: usize,
     words: usize,
     data: Vec<u64>,
 }
@@ -24,8 +25,17 @@ pub(crate) struct Bits {
 impl Bits {
     /// Clears the map to `rows × cols` zeros.
     pub(crate) fn reset(&mut self, rows: usize, cols: usize) {
+        self.cols = cols;
         self.words = cols.div_ceil(64);
         self.data.clear();
+        self.data.resize(rows * self.words, 0);
+    }
+
+    /// Sizes the map to `rows × cols` pixels, its words left as they are
+    /// (for a map whose every word is written next).
+    pub(crate) fn shape(&mut self, rows: usize, cols: usize) {
+        self.cols = cols;
+        self.words = cols.div_ceil(64);
         self.data.resize(rows * self.words, 0);
     }
 
@@ -38,6 +48,18 @@ impl Bits {
         if off > 0 && m >> (64 - off) != 0 {
             self.data[w + 1] |= m >> (64 - off);
         }
+    }
+
+    /// Row `to` set as row `from`.
+    pub(crate) fn copy_row(&mut self, from: usize, to: usize) {
+        let w = self.words;
+        self.data.copy_within(from * w..(from + 1) * w, to * w);
+    }
+
+    /// Whether pixel `(r, c)` is set.
+    #[inline]
+    pub(crate) fn get(&self, r: usize, c: usize) -> bool {
+        self.data[r * self.words + c / 64] >> (c % 64) & 1 == 1
     }
 
     /// Pixels `(r, s .. s + len)` as the low `len` bits (`len ≤ 64`).
@@ -56,7 +78,7 @@ impl Bits {
         &self.data[r * self.words..(r + 1) * self.words]
     }
 
-    fn row_mut(&mut self, r: usize) -> &mut [u64] {
+    pub(crate) fn row_mut(&mut self, r: usize) -> &mut [u64] {
         &mut self.data[r * self.words..(r + 1) * self.words]
     }
 }
@@ -85,23 +107,6 @@ fn ones(row: &[u64]) -> impl Iterator<Item = usize> + '_ {
                 m &= m - 1;
                 j * 64 + t
             })
-        })
-    })
-}
-
-/// The runs `(start, length)` of set bits of one word.
-fn runs(w: u64) -> impl Iterator<Item = (usize, usize)> {
-    let mut m = w;
-    std::iter::from_fn(move || {
-        (m != 0).then(|| {
-            let t = m.trailing_zeros() as usize;
-            let len = ((!(m >> t)).trailing_zeros() as usize).min(64 - t);
-            m = if t + len >= 64 {
-                0
-            } else {
-                m & !((1u64 << (t + len)) - 1)
-            };
-            (t, len)
         })
     })
 }
@@ -143,52 +148,73 @@ fn band(seeds: &Bits, rows: usize, cols: usize, d: usize, work: &mut BandMaps, o
         }
     }
     let w = k.saturating_mul(2).saturating_add(1);
-    prefix.reset(rows, cols);
-    suffix.reset(rows, cols);
+    // Every word of these maps is written below: no clearing.
+    prefix.shape(rows, cols);
+    suffix.shape(rows, cols);
+    out.shape(rows, cols);
     let words = h.words;
+    // `pos` = r mod w, kept by counting (no division a row).
+    let mut pos = 0;
     for r in 0..rows {
-        let start = r % w == 0;
-        for j in 0..words {
-            let v = h.data[r * words + j];
-            prefix.data[r * words + j] = if start {
-                v
-            } else {
-                prefix.data[(r - 1) * words + j] | v
-            };
-        }
-    }
-    for r in (0..rows).rev() {
-        let end = r % w == w - 1 || r + 1 == rows;
-        for j in 0..words {
-            let v = h.data[r * words + j];
-            suffix.data[r * words + j] = if end {
-                v
-            } else {
-                suffix.data[(r + 1) * words + j] | v
-            };
-        }
-    }
-    out.reset(rows, cols);
-    let edge = d.min(cols);
-    for r in 0..rows {
-        let (a, b) = (r.saturating_sub(k), r.saturating_add(k).min(rows - 1));
         let o = r * words;
-        for j in 0..words {
-            out.data[o + j] = if a / w != b / w {
-                suffix.data[a * words + j] | prefix.data[b * words + j]
-            } else if a % w == 0 {
-                prefix.data[b * words + j]
-            } else {
-                suffix.data[a * words + j]
-            };
+        let src = &h.data[o..o + words];
+        let (done, rest) = prefix.data.split_at_mut(o);
+        let dst = &mut rest[..words];
+        if pos == 0 {
+            dst.copy_from_slice(src);
+        } else {
+            let above = &done[o - words..];
+            for ((x, &v), &a) in dst.iter_mut().zip(src).zip(above) {
+                *x = a | v;
+            }
         }
+        pos = if pos + 1 == w { 0 } else { pos + 1 };
+    }
+    // Counting down from the last row, at position (rows − 1) mod w.
+    let mut pos = (rows - 1) % w;
+    for r in (0..rows).rev() {
+        let end = pos + 1 == w || r + 1 == rows;
+        pos = if pos == 0 { w - 1 } else { pos - 1 };
+        let o = r * words;
+        let src = &h.data[o..o + words];
+        let (head, done) = suffix.data.split_at_mut(o + words);
+        let dst = &mut head[o..];
+        if end {
+            dst.copy_from_slice(src);
+        } else {
+            for ((x, &v), &b) in dst.iter_mut().zip(src).zip(&done[..words]) {
+                *x = b | v;
+            }
+        }
+    }
+    let edge = d.min(cols);
+    // Rows off the ring: d ≤ r < rows − d, so the window r − k ..= r + k
+    // (w rows, k = d − 1) lies inside the image. It is one block when it
+    // starts one (prefix of its last row), else the suffix of its first
+    // row and the prefix of its last.
+    let mut a_pos = 0;
+    for r in 0..rows {
         let row = out.row_mut(r);
         if r < d || r >= rows.saturating_sub(d) {
             set_range(row, 0, cols - 1);
-        } else {
-            set_range(row, 0, edge - 1);
-            set_range(row, cols - edge, cols - 1);
+            continue;
         }
+        let (a, b) = (r - k, r + k);
+        if r == d {
+            a_pos = a % w;
+        }
+        let last = &prefix.data[b * words..(b + 1) * words];
+        if a_pos == 0 {
+            row.copy_from_slice(last);
+        } else {
+            let first = &suffix.data[a * words..(a + 1) * words];
+            for ((x, &p), &q) in row.iter_mut().zip(last).zip(first) {
+                *x = p | q;
+            }
+        }
+        set_range(row, 0, edge - 1);
+        set_range(row, cols - edge, cols - 1);
+        a_pos = if a_pos + 1 == w { 0 } else { a_pos + 1 };
     }
 }
 
@@ -206,6 +232,7 @@ pub(crate) fn band_counts<L: Label>(
     slots: &Slots,
     d: usize,
     seeds: &[Bits; 2],
+    uniform: &[Bits; 2],
     work: &mut BandMaps,
     out: &mut [BoundaryCounts],
 ) {
@@ -226,38 +253,33 @@ pub(crate) fn band_counts<L: Label>(
         out,
     };
     let words = bands[0].words;
+    let known = uniform
+        .iter()
+        .all(|u| u.data.len() == rows * words.div_ceil(64));
+    let mut labels = WordLabels::default();
     for r in 0..rows {
         let (bg, bp) = (bands[0].row(r), bands[1].row(r));
         for j in 0..words {
+            let (wg, wp) = (bg[j], bp[j]);
+            if wg | wp == 0 {
+                continue;
+            }
             let base = r * cols + j * 64;
-            for (t, len) in runs(bg[j] & bp[j]) {
-                count.both(base + t, len);
+            let one = |side: usize| known && uniform[side].get(r, j);
+            let (g_one, p_one) = (one(0), one(1));
+            if g_one && p_one {
+                // One id in each mask: the counts are the bands' popcounts.
+                count.uniform(base, wg, wp);
+                continue;
             }
-            for (t, len) in runs(bg[j] & !bp[j]) {
-                count.gt_only(base + t, len);
-            }
-            for (t, len) in runs(bp[j] & !bg[j]) {
-                count.pred_only(base + t, len);
-            }
+            let len = (cols - j * 64).min(64);
+            count.word(base, len, [wg, wp], [g_one, p_one], &mut labels);
         }
     }
     work.bands = bands;
 }
 
-/// The end of the run of `v` in `x` from `j` on (blocks of 16 compared
-/// at once, then one by one).
-#[inline]
-fn same_until<L: Label>(x: &[L], v: L, mut j: usize) -> usize {
-    while j + 16 <= x.len() && x[j..j + 16].iter().fold(true, |a, &y| a & (y == v)) {
-        j += 16;
-    }
-    while j < x.len() && x[j] == v {
-        j += 1;
-    }
-    j
-}
-
-/// Adds the pixels of band runs to the counts.
+/// Adds the pixels of band words to the counts.
 struct Counter<'a, L> {
     pred: &'a [L],
     gt: &'a [L],
@@ -267,69 +289,157 @@ struct Counter<'a, L> {
 }
 
 impl<L: Label> Counter<'_, L> {
-    /// Pixels in both bands.
-    fn both(&mut self, start: usize, len: usize) {
-        let (g, p) = (&self.gt[start..start + len], &self.pred[start..start + len]);
-        let mut i = 0;
-        while i < len {
-            let (gl, pl) = (g[i], p[i]);
-            let j = same_until(g, gl, i + 1).min(same_until(p, pl, i + 1));
-            let m = (j - i) as u64;
-            i = j;
-            if self.slots.is_ignore(gl) {
-                continue;
-            }
-            let (gc, pc) = (gl.id(), pl.id());
-            let (in_g, in_p) = (gc < self.n, pc < self.n);
-            if in_g && in_p && gc == pc {
-                self.out[gc].intersection += m;
-                self.out[gc].union += m;
-                continue;
-            }
-            if in_g {
-                self.out[gc].union += m;
-            }
-            if in_p {
-                self.out[pc].union += m;
-            }
+    /// The band pixels of one word whose pixels (from `start`) hold one id
+    /// in each mask: `gt` and `pred` the bands' bits.
+    #[inline]
+    fn uniform(&mut self, start: usize, gt: u64, pred: u64) {
+        let (gl, pl) = (self.gt[start], self.pred[start]);
+        if self.slots.is_ignore(gl) || (gt | pred) == 0 {
+            return;
+        }
+        let (gc, pc) = (gl.id(), pl.id());
+        let both = u64::from((gt & pred).count_ones());
+        let (g_only, p_only) = (
+            u64::from((gt & !pred).count_ones()),
+            u64::from((pred & !gt).count_ones()),
+        );
+        let (in_g, in_p) = (gc < self.n, pc < self.n);
+        if in_g && in_p && gc == pc {
+            self.out[gc].intersection += both;
+            self.out[gc].union += both + g_only + p_only;
+            return;
+        }
+        if in_g {
+            self.out[gc].union += both + g_only;
+        }
+        if in_p {
+            self.out[pc].union += both + p_only;
         }
     }
 
-    /// Pixels in the annotation's band only.
-    fn gt_only(&mut self, start: usize, len: usize) {
-        let g = &self.gt[start..start + len];
-        let mut i = 0;
-        while i < len {
-            let gl = g[i];
-            let j = same_until(g, gl, i + 1);
-            let gc = gl.id();
-            if gc < self.n && !self.slots.is_ignore(gl) {
-                self.out[gc].union += (j - i) as u64;
-            }
-            i = j;
-        }
-    }
-
-    /// Pixels in the prediction's band only.
-    fn pred_only(&mut self, start: usize, len: usize) {
+    /// The band pixels of one word `start .. start + len` (`bands`: the
+    /// annotation's and the prediction's bits; `one`: whether each mask is
+    /// known to hold one id there). Per id `c` of each mask, `M_c` the bits
+    /// of its pixels: `I_c += |Bg ∩ Gm_c ∩ Bp ∩ Pm_c|`, `U_c += |(Bg ∩ Gm_c)
+    /// ∪ (Bp ∩ Pm_c)|`, the annotation's ignore pixels left out.
+    fn word(
+        &mut self,
+        start: usize,
+        len: usize,
+        [bg, bp]: [u64; 2],
+        one: [bool; 2],
+        labels: &mut WordLabels<L>,
+    ) {
+        let all = if len == 64 {
+            u64::MAX
+        } else {
+            (1u64 << len) - 1
+        };
         let (g, p) = (&self.gt[start..start + len], &self.pred[start..start + len]);
-        let mut i = 0;
-        while i < len {
-            let (ig, pl) = (self.slots.is_ignore(g[i]), p[i]);
-            let j = same_until(p, pl, i + 1).min(same_until(g, g[i], i + 1));
-            let pc = pl.id();
-            if pc < self.n && !ig {
-                self.out[pc].union += (j - i) as u64;
+        labels.split(g, all, one[0], 0);
+        labels.split(p, all, one[1], 1);
+        let ignored = labels.sides[0]
+            .iter()
+            .filter(|(l, _)| self.slots.is_ignore(*l))
+            .fold(0u64, |a, &(_, m)| a | m);
+        let keep = !ignored;
+        for &(l, m) in &labels.sides[0] {
+            let c = l.id();
+            if c >= self.n || self.slots.is_ignore(l) {
+                continue;
             }
-            i = j;
+            let gc = bg & m;
+            let pc = labels.sides[1]
+                .iter()
+                .find(|(pl, _)| *pl == l)
+                .map_or(0, |&(_, pm)| bp & pm & keep);
+            self.out[c].intersection += u64::from((gc & pc).count_ones());
+            self.out[c].union += u64::from((gc | pc).count_ones());
+        }
+        for &(l, m) in &labels.sides[1] {
+            let c = l.id();
+            // Classes the annotation also holds here were counted above
+            // (unless the id is the ignore id, whose annotated pixels the
+            // annotation's loop leaves out).
+            let counted =
+                !self.slots.is_ignore(l) && labels.sides[0].iter().any(|(gl, _)| *gl == l);
+            if c >= self.n || counted {
+                continue;
+            }
+            self.out[c].union += u64::from((bp & m & keep).count_ones());
         }
     }
+}
+
+/// The ids of one word of each mask with the bits of their pixels.
+#[derive(Debug)]
+struct WordLabels<L> {
+    sides: [Vec<(L, u64)>; 2],
+}
+
+impl<L> Default for WordLabels<L> {
+    fn default() -> Self {
+        Self {
+            sides: [Vec::new(), Vec::new()],
+        }
+    }
+}
+
+impl<L: Label> WordLabels<L> {
+    /// Splits the pixels `x` (bits `all`) of one mask by id (`one`: known
+    /// to hold one id).
+    fn split(&mut self, x: &[L], all: u64, one: bool, side: usize) {
+        let out = &mut self.sides[side];
+        out.clear();
+        if one {
+            out.push((x[0], all));
+            return;
+        }
+        let mut left = all;
+        while left != 0 {
+            let v = x[left.trailing_zeros() as usize];
+            let m = eq_bits(x, v);
+            out.push((v, m));
+            left &= !m;
+        }
+    }
+}
+
+/// Bit `k` set where `x[k] == v` (`x` at most 64 long).
+#[inline]
+fn eq_bits<L: Label>(x: &[L], v: L) -> u64 {
+    let mut flags = [0u8; 64];
+    // A whole word has a length known here, so the compares vectorise.
+    if let Ok(x) = <&[L; 64]>::try_from(x) {
+        for k in 0..64 {
+            flags[k] = u8::from(x[k] == v);
+        }
+    } else {
+        for (f, &y) in flags.iter_mut().zip(x) {
+            *f = u8::from(y == v);
+        }
+    }
+    pack(&flags)
+}
+
+/// Flags of 0 or 1 as bits (flag `k` the bit `k`).
+#[inline]
+pub(crate) fn pack(flags: &[u8; 64]) -> u64 {
+    let mut m = 0u64;
+    for (k, chunk) in flags.chunks_exact(8).enumerate() {
+        let bytes: [u8; 8] = std::array::from_fn(|i| chunk[i]);
+        // Bytes of 0 or 1: the multiply gathers bit 8i into bit 56 + i
+        // (the partial products fall on distinct bits, so nothing carries).
+        let b = u64::from_le_bytes(bytes).wrapping_mul(0x0102_0408_1020_4080) >> 56;
+        m |= b << (8 * k);
+    }
+    m
 }
 
 #[cfg(test)]
 mod tests {
     use super::super::band::{BoundaryScratch, boundary_counts};
-    use super::super::scan::{PairScan, scan_pair};
+    use super::super::scan::{PairScan, scan_pair, scan_seeds};
     use super::super::test_masks;
     use super::*;
     use proptest::prelude::*;
@@ -344,8 +454,10 @@ mod tests {
         fn bit_bands_count_as_the_dense_bands(
             (g, p) in test_masks::pair(4),
             d in prop_oneof![1usize..10, 30usize..100, Just(usize::MAX / 2)],
+            // The ignore id apart from the classes, or shared with one.
+            ignore in prop_oneof![3 => Just(test_masks::IGNORE), 1 => Just(3u8)],
         ) {
-            let slots = Slots::new(4, Some(test_masks::IGNORE.into()));
+            let slots = Slots::new(4, Some(ignore.into()));
             let (rows, cols) = g.dim();
             let mut want = vec![BoundaryCounts::default(); 4];
             boundary_counts(p.view(), g.view(), &slots, d, &mut BoundaryScratch::default(), &mut want);
@@ -353,8 +465,38 @@ mod tests {
             let (gs, ps) = (g.as_slice().unwrap(), p.as_slice().unwrap());
             scan_pair(ps, gs, rows, cols, &slots, &mut scan);
             let mut got = vec![BoundaryCounts::default(); 4];
-            band_counts(ps, gs, rows, cols, &slots, d, &scan.seeds, &mut BandMaps::default(), &mut got);
-            prop_assert_eq!(got, want);
+            band_counts(ps, gs, rows, cols, &slots, d, &scan.seeds, &scan.uniform, &mut BandMaps::default(), &mut got);
+            prop_assert_eq!(&got, &want);
+            // The seeds-only scan: the same seeds, and the words it knows to
+            // hold one id counted whole give the same counts.
+            let full = scan.seeds.clone();
+            scan_seeds(ps, gs, rows, cols, &mut scan);
+            prop_assert_eq!(&scan.seeds, &full);
+            let mut got = vec![BoundaryCounts::default(); 4];
+            band_counts(ps, gs, rows, cols, &slots, d, &scan.seeds, &scan.uniform, &mut BandMaps::default(), &mut got);
+            prop_assert_eq!(&got, &want);
+        }
+
+        /// The words the seeds-only scan marks as holding one id do, and
+        /// every row of one id is marked whole.
+        #[test]
+        fn uniform_words_hold_one_id((g, p) in test_masks::pair(4)) {
+            let (rows, cols) = g.dim();
+            let mut scan = PairScan::default();
+            let (gs, ps) = (g.as_slice().unwrap(), p.as_slice().unwrap());
+            scan_seeds(ps, gs, rows, cols, &mut scan);
+            for (m, u) in [gs, ps].into_iter().zip(&scan.uniform) {
+                for r in 0..rows {
+                    let row = &m[r * cols..(r + 1) * cols];
+                    for (j, w) in row.chunks(64).enumerate() {
+                        let one = w.iter().all(|&x| x == w[0]);
+                        prop_assert!(one || !u.get(r, j), "row {} word {}", r, j);
+                        if row.iter().all(|&x| x == row[0]) {
+                            prop_assert!(u.get(r, j));
+                        }
+                    }
+                }
+            }
         }
     }
 
@@ -366,9 +508,11 @@ mod tests {
             ones(&row).collect::<Vec<_>>(),
             (60..=130).collect::<Vec<_>>()
         );
-        assert_eq!(runs(u64::MAX).collect::<Vec<_>>(), [(0, 64)]);
-        assert_eq!(runs(0b1110_0110).collect::<Vec<_>>(), [(1, 2), (5, 3)]);
-        assert_eq!(runs(1 << 63).collect::<Vec<_>>(), [(63, 1)]);
+        assert_eq!(
+            pack(&std::array::from_fn(|k| u8::from(k % 3 == 0))),
+            0x9249_2492_4924_9249
+        );
+        assert_eq!(eq_bits(&[1u8, 2, 1, 1], 1), 0b1101);
         let mut b = Bits::default();
         b.reset(2, 130);
         b.or_bits(1, 50, 0b1011 << 12);

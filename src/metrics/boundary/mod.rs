@@ -21,7 +21,7 @@ pub use band::{BoundaryWidth, boundary_width, edge_distance, mask_boundary};
 use bf::{BfScratch, f_of_counts};
 pub use bf::{BfTolerance, boundary_f};
 use bits::{BandMaps, band_counts};
-use scan::{ClassPixels, PairScan, scan_pair};
+use scan::{ClassPixels, PairScan, scan_pair, scan_seeds};
 use sparse::{Budget, RowIndex};
 pub use sums::{BoundaryCounts, BoundaryMeasures, BoundarySums};
 pub use surface::{SurfaceDistances, surface_distances};
@@ -40,6 +40,16 @@ pub struct BoundaryParams {
     /// The boundary F-score's match tolerance.
     #[serde(default)]
     pub bf_tolerance: BfTolerance,
+    /// Only Boundary IoU is computed (`--metrics boundary-iou`): the
+    /// boundary F and the surface distances are left out (`None`), and the
+    /// settings record `boundary_iou_only: true` (absent when `false`, so
+    /// the documents of the whole family are unchanged).
+    #[serde(
+        default,
+        rename = "boundary_iou_only",
+        skip_serializing_if = "std::ops::Not::not"
+    )]
+    pub iou_only: bool,
 }
 
 impl BoundaryParams {
@@ -124,7 +134,11 @@ fn measure<L: Label>(
     let (rows, cols) = gt.dim();
     let n = slots.classes();
     let (g, p) = (contiguous(gt), contiguous(pred));
-    scan_pair(&p, &g, rows, cols, slots, &mut buffers.scan);
+    if params.iou_only {
+        scan_seeds(&p, &g, rows, cols, &mut buffers.scan);
+    } else {
+        scan_pair(&p, &g, rows, cols, slots, &mut buffers.scan);
+    }
     let mut counts = vec![BoundaryCounts::default(); n];
     let d = params.width.pixels(rows, cols);
     let seeds = &buffers.scan.seeds;
@@ -136,9 +150,17 @@ fn measure<L: Label>(
         slots,
         d,
         seeds,
+        &buffers.scan.uniform,
         &mut buffers.bands,
         &mut counts,
     );
+    if params.iou_only {
+        return BoundaryMeasures {
+            counts,
+            distances: vec![None; n],
+            bf: vec![None; n],
+        };
+    }
     let radius = params.bf_tolerance.radius(rows, cols);
     let mut distances = Vec::with_capacity(n);
     let mut bf = Vec::with_capacity(n);

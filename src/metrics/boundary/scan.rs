@@ -9,7 +9,7 @@
 //! seed, a surface or a `seg2bmap` pixel. Only the blocks an edge crosses and
 //! the image's frame are read pixel by pixel.
 
-use super::bits::Bits;
+use super::bits::{Bits, pack};
 use crate::metrics::{Label, Slots};
 
 /// The effective label of a pixel that belongs to no class.
@@ -96,6 +96,13 @@ pub(crate) struct PairScan {
     /// Boundary IoU's seeds of the annotation and of the prediction: the
     /// pixels off the frame with an 8-neighbour of another id.
     pub(crate) seeds: [Bits; 2],
+    /// Per mask, the 64-column words of each row known to hold one id (bit
+    /// `j` of row `r`: columns `64j .. 64j + 64` of row `r`), so that the
+    /// band counts take them whole. [`scan_seeds`] fills them; [`scan_pair`]
+    /// leaves them empty (nothing known).
+    pub(crate) uniform: [Bits; 2],
+    /// Working rows of [`scan_seeds`].
+    rows: SeedRows,
 }
 
 impl PairScan {
@@ -148,12 +155,188 @@ pub(crate) fn scan_pair<L: Label>(
             class_of(pred[i])
         }
     };
+    let words = cols.div_ceil(64);
+    out.uniform.iter_mut().for_each(|u| u.reset(rows, words));
     let mut seeds = std::mem::take(&mut out.seeds);
     let img = Image { rows, cols };
     let [gt_seeds, pred_seeds] = &mut seeds;
     img.scan(gt, None, None, eff_gt, 0, gt_seeds, out);
     img.scan(pred, Some(gt), Some(gt_seeds), eff_pred, 1, pred_seeds, out);
     out.seeds = seeds;
+}
+
+/// Finds only Boundary IoU's seeds of a pair (the raw ids of each mask, as
+/// [`scan_pair`] finds them) and the words of each row that hold one id;
+/// the per-class lists are left as they are (stale).
+pub(crate) fn scan_seeds<L: Label>(
+    pred: &[L],
+    gt: &[L],
+    rows: usize,
+    cols: usize,
+    out: &mut PairScan,
+) {
+    let [gs, ps] = &mut out.seeds;
+    let [gu, pu] = &mut out.uniform;
+    seeds_of(gt, rows, cols, gs, gu, &mut out.rows);
+    seeds_of(pred, rows, cols, ps, pu, &mut out.rows);
+}
+
+/// The seeds of one mask (pixels off the frame with an 8-neighbour of
+/// another id) and its words of one id, by word operations on two kinds of
+/// difference bits, each pair of pixels compared once: `h` (pixel `c`
+/// differs from `c + 1` of its row) and `v` (pixel `c` of row `r` differs
+/// from pixel `c` of row `r + 1`). Pixel `(r, c)` is a seed exactly when it
+/// is `c` or `c + 1` of a set `h` bit of row `r`, or within one column of a
+/// set `v` bit between rows `r` and `r ± 1`: a diagonal neighbour `(r + 1,
+/// c + 1)` of another id either differs from `(r, c + 1)` (a `v` bit one
+/// column over) or `(r, c + 1)` differs from `(r, c)` (an `h` bit), and
+/// conversely a `v` bit at `c + 1` makes `(r + 1, c + 1)` or `(r, c + 1)`
+/// differ from `(r, c)`. Rows equal to the next skip their `v` bits by one
+/// slice compare.
+fn seeds_of<L: Label>(
+    raw: &[L],
+    rows: usize,
+    cols: usize,
+    seeds: &mut Bits,
+    uniform: &mut Bits,
+    work: &mut SeedRows,
+) {
+    seeds.reset(rows, cols);
+    let words = cols.div_ceil(64);
+    uniform.reset(rows, words);
+    if rows == 0 || cols == 0 {
+        return;
+    }
+    let row = |r: usize| &raw[r * cols..(r + 1) * cols];
+    let SeedRows {
+        h,
+        v_above,
+        v_below,
+    } = work;
+    for b in [&mut *h, &mut *v_above, &mut *v_below] {
+        b.clear();
+        b.resize(words, 0);
+    }
+    // Columns 1 ..= cols − 2 of a row: the pixels off the frame.
+    let inner = |j: usize| {
+        let mut m = u64::MAX;
+        if j == 0 {
+            m &= !1;
+        }
+        let last = cols - 1;
+        if j == last / 64 {
+            m &= (1u64 << (last % 64)) - 1;
+        }
+        m
+    };
+    let one_id = |x: &[L]| x.iter().fold(true, |a, &y| a & (y == x[0]));
+    // Whether the row equals the one above, whether `h` is all zero, and
+    // whether `v_above` and `v_below` are.
+    let (mut same_as_above, mut h_zero) = (false, true);
+    let (mut above_zero, mut below_zero) = (true, true);
+    for r in 0..rows {
+        let x = row(r);
+        if same_as_above {
+            // The row above's pairs and words, unchanged.
+            uniform.copy_row(r - 1, r);
+        } else {
+            h_zero = true;
+            for (j, w) in h.iter_mut().enumerate() {
+                let lo = 64 * j;
+                let end = (lo + 64).min(cols);
+                let hi = (lo + 64).min(cols - 1);
+                if one_id(&x[lo..end]) {
+                    // Only the pair across to the next word can differ.
+                    *w = if hi == lo + 64 {
+                        u64::from(x[hi - 1] != x[hi]) << 63
+                    } else {
+                        0
+                    };
+                    uniform.or_bits(r, j, 1);
+                } else {
+                    *w = ne_bits(&x[lo..hi], &x[lo + 1..=hi]);
+                }
+                h_zero &= *w == 0;
+            }
+        }
+        // The flags follow their rows.
+        std::mem::swap(v_above, v_below);
+        std::mem::swap(&mut above_zero, &mut below_zero);
+        let below = r + 1 < rows;
+        same_as_above = below && x == row(r + 1);
+        if below && !same_as_above {
+            let y = row(r + 1);
+            below_zero = true;
+            for (j, w) in v_below.iter_mut().enumerate() {
+                let (lo, hi) = (64 * j, (64 * j + 64).min(cols));
+                *w = if x[lo..hi] == y[lo..hi] {
+                    0
+                } else {
+                    ne_bits(&x[lo..hi], &y[lo..hi])
+                };
+                below_zero &= *w == 0;
+            }
+        } else if !below_zero {
+            v_below.iter_mut().for_each(|w| *w = 0);
+            below_zero = true;
+        }
+        if r == 0 || !below || cols < 3 {
+            continue;
+        }
+        if h_zero && above_zero && below_zero {
+            continue;
+        }
+        let out = seeds.row_mut(r);
+        for j in 0..words {
+            let vert = v_above[j] | v_below[j];
+            let prev = if j > 0 {
+                v_above[j - 1] | v_below[j - 1]
+            } else {
+                0
+            };
+            let next = if j + 1 < words {
+                v_above[j + 1] | v_below[j + 1]
+            } else {
+                0
+            };
+            let h_prev = if j > 0 { h[j - 1] } else { 0 };
+            // Bit c from c − 1 (`<< 1`, carrying the previous word's top bit)
+            // and from c + 1 (`>> 1`, carrying the next word's low bit).
+            let from_left = |w: u64, p: u64| (w << 1) | (p >> 63);
+            let from_right = |w: u64, n: u64| (w >> 1) | (n << 63);
+            out[j] = (h[j]
+                | from_left(h[j], h_prev)
+                | vert
+                | from_left(vert, prev)
+                | from_right(vert, next))
+                & inner(j);
+        }
+    }
+}
+
+/// Per-row difference bits of [`seeds_of`], reused across masks.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct SeedRows {
+    h: Vec<u64>,
+    v_above: Vec<u64>,
+    v_below: Vec<u64>,
+}
+
+/// Bit `k` set where `a[k] != b[k]` (slices of equal length, at most 64).
+#[inline]
+fn ne_bits<L: Label>(a: &[L], b: &[L]) -> u64 {
+    let mut flags = [0u8; 64];
+    // A whole word has a length known here, so the compares vectorise.
+    if let (Ok(a), Ok(b)) = (<&[L; 64]>::try_from(a), <&[L; 64]>::try_from(b)) {
+        for k in 0..64 {
+            flags[k] = u8::from(a[k] != b[k]);
+        }
+    } else {
+        for (f, (x, y)) in flags.iter_mut().zip(a.iter().zip(b)) {
+            *f = u8::from(x != y);
+        }
+    }
+    pack(&flags)
 }
 
 /// The shape of the pair.
@@ -326,7 +509,13 @@ impl Image {
 /// `out[k]` = whether pixel `k + 1` of row `b` differs from one of its 8
 /// neighbours in rows `a`, `b` and `d` (each `len + 2` long).
 #[inline(always)]
-fn mark_changes<L: Label>(a: &[L], b: &[L], d: &[L], len: usize, out: &mut [bool; CHUNK]) {
+fn mark_changes<L: Label, const N: usize>(
+    a: &[L],
+    b: &[L],
+    d: &[L],
+    len: usize,
+    out: &mut [bool; N],
+) {
     let (a0, a1, a2) = (&a[..len], &a[1..=len], &a[2..len + 2]);
     let (b0, b1, b2) = (&b[..len], &b[1..=len], &b[2..len + 2]);
     let (d0, d1, d2) = (&d[..len], &d[1..=len], &d[2..len + 2]);
