@@ -98,6 +98,7 @@ fn set_range(row: &mut [u64], lo: usize, hi: usize) {
 }
 
 /// The set bits of a row, ascending.
+#[cfg(test)]
 fn ones(row: &[u64]) -> impl Iterator<Item = usize> + '_ {
     row.iter().enumerate().flat_map(|(j, &w)| {
         let mut m = w;
@@ -107,6 +108,23 @@ fn ones(row: &[u64]) -> impl Iterator<Item = usize> + '_ {
                 m &= m - 1;
                 j * 64 + t
             })
+        })
+    })
+}
+
+/// The runs `(start, length)` of set bits of one word, ascending.
+fn runs(w: u64) -> impl Iterator<Item = (usize, usize)> {
+    let mut m = w;
+    std::iter::from_fn(move || {
+        (m != 0).then(|| {
+            let t = m.trailing_zeros() as usize;
+            let len = ((!(m >> t)).trailing_zeros() as usize).min(64 - t);
+            m = if t + len >= 64 {
+                0
+            } else {
+                m & !((1u64 << (t + len)) - 1)
+            };
+            (t, len)
         })
     })
 }
@@ -131,20 +149,30 @@ fn band(seeds: &Bits, rows: usize, cols: usize, d: usize, work: &mut BandMaps, o
     } = work;
     h.reset(rows, cols);
     for r in 0..rows {
+        let src = seeds.row(r);
+        if src.iter().all(|&w| w == 0) {
+            continue;
+        }
+        let dst = h.row_mut(r);
+        // Each run of seeds `c0 ..= c1` becomes `c0 − k ..= c1 + k`;
+        // overlapping or touching intervals are merged before they are set.
         let mut open: Option<(usize, usize)> = None;
-        for c in ones(seeds.row(r)) {
-            let (lo, hi) = (c.saturating_sub(k), c.saturating_add(k).min(cols - 1));
-            open = match open {
-                Some((a, b)) if lo <= b.saturating_add(1) => Some((a, hi)),
-                Some((a, b)) => {
-                    set_range(h.row_mut(r), a, b);
-                    Some((lo, hi))
-                }
-                None => Some((lo, hi)),
-            };
+        for (j, &word) in src.iter().enumerate() {
+            for (t, len) in runs(word) {
+                let (c0, c1) = (j * 64 + t, j * 64 + t + len - 1);
+                let (lo, hi) = (c0.saturating_sub(k), c1.saturating_add(k).min(cols - 1));
+                open = match open {
+                    Some((a, b)) if lo <= b.saturating_add(1) => Some((a, hi)),
+                    Some((a, b)) => {
+                        set_range(dst, a, b);
+                        Some((lo, hi))
+                    }
+                    None => Some((lo, hi)),
+                };
+            }
         }
         if let Some((a, b)) = open {
-            set_range(h.row_mut(r), a, b);
+            set_range(dst, a, b);
         }
     }
     let w = k.saturating_mul(2).saturating_add(1);

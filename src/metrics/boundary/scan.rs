@@ -210,116 +210,151 @@ fn seeds_of<L: Label>(
     let row = |r: usize| &raw[r * cols..(r + 1) * cols];
     let SeedRows {
         h,
+        h_next,
         v_above,
         v_below,
+        vert,
     } = work;
-    for b in [&mut *h, &mut *v_above, &mut *v_below] {
+    for b in [
+        &mut *h,
+        &mut *h_next,
+        &mut *v_above,
+        &mut *v_below,
+        &mut *vert,
+    ] {
         b.clear();
         b.resize(words, 0);
     }
-    // Columns 1 ..= cols − 2 of a row: the pixels off the frame.
-    let inner = |j: usize| {
-        let mut m = u64::MAX;
-        if j == 0 {
-            m &= !1;
+    // The bits of a word's columns.
+    let valid = |j: usize| {
+        let len = (cols - 64 * j).min(64);
+        if len == 64 {
+            u64::MAX
+        } else {
+            (1u64 << len) - 1
         }
-        let last = cols - 1;
-        if j == last / 64 {
-            m &= (1u64 << (last % 64)) - 1;
-        }
-        m
     };
-    let one_id = |x: &[L]| x.iter().fold(true, |a, &y| a & (y == x[0]));
-    // Whether the row equals the one above, whether `h` is all zero, and
-    // whether `v_above` and `v_below` are.
-    let (mut same_as_above, mut h_zero) = (false, true);
-    let (mut above_zero, mut below_zero) = (true, true);
+    // Row r's pairs are in `h` at the top of the loop; whether `h` and
+    // `v_above` are all zero.
+    let mut h_zero = pairs(row(0), h, uniform.row_mut(0));
+    let mut above_zero = true;
     for r in 0..rows {
         let x = row(r);
-        if same_as_above {
-            // The row above's pairs and words, unchanged.
-            uniform.copy_row(r - 1, r);
-        } else {
-            h_zero = true;
-            for (j, w) in h.iter_mut().enumerate() {
-                let lo = 64 * j;
-                let end = (lo + 64).min(cols);
-                let hi = (lo + 64).min(cols - 1);
-                if one_id(&x[lo..end]) {
-                    // Only the pair across to the next word can differ.
-                    *w = if hi == lo + 64 {
-                        u64::from(x[hi - 1] != x[hi]) << 63
-                    } else {
-                        0
-                    };
-                    uniform.or_bits(r, j, 1);
-                } else {
-                    *w = ne_bits(&x[lo..hi], &x[lo + 1..=hi]);
-                }
-                h_zero &= *w == 0;
-            }
-        }
-        // The flags follow their rows.
-        std::mem::swap(v_above, v_below);
-        std::mem::swap(&mut above_zero, &mut below_zero);
-        let below = r + 1 < rows;
-        same_as_above = below && x == row(r + 1);
-        if below && !same_as_above {
+        let (mut next_zero, mut below_zero) = (true, true);
+        if r + 1 < rows {
+            // Row r + 1's pairs and words, then its differences to row r:
+            // none when the rows are equal, one compare for a word that
+            // holds one id in both rows.
             let y = row(r + 1);
-            below_zero = true;
-            for (j, w) in v_below.iter_mut().enumerate() {
-                let (lo, hi) = (64 * j, (64 * j + 64).min(cols));
-                *w = if x[lo..hi] == y[lo..hi] {
-                    0
-                } else {
-                    ne_bits(&x[lo..hi], &y[lo..hi])
-                };
-                below_zero &= *w == 0;
+            if x == y {
+                h_next.copy_from_slice(h);
+                next_zero = h_zero;
+                uniform.copy_row(r, r + 1);
+                v_below.fill(0);
+            } else {
+                next_zero = pairs(y, h_next, uniform.row_mut(r + 1));
+                for (j, w) in v_below.iter_mut().enumerate() {
+                    let (lo, hi) = (64 * j, (64 * j + 64).min(cols));
+                    *w = if uniform.get(r, j) && uniform.get(r + 1, j) {
+                        if x[lo] == y[lo] { 0 } else { valid(j) }
+                    } else if same(&x[lo..hi], &y[lo..hi]) {
+                        0
+                    } else {
+                        ne_bits(&x[lo..hi], &y[lo..hi])
+                    };
+                    below_zero &= *w == 0;
+                }
             }
-        } else if !below_zero {
-            v_below.iter_mut().for_each(|w| *w = 0);
-            below_zero = true;
+        } else {
+            v_below.fill(0);
         }
-        if r == 0 || !below || cols < 3 {
-            continue;
+        let inner = r > 0 && r + 1 < rows && cols >= 3;
+        if inner && !(h_zero && above_zero && below_zero) {
+            seed_row(h, v_above, v_below, vert, cols, seeds.row_mut(r));
         }
-        if h_zero && above_zero && below_zero {
-            continue;
-        }
-        let out = seeds.row_mut(r);
-        for j in 0..words {
-            let vert = v_above[j] | v_below[j];
-            let prev = if j > 0 {
-                v_above[j - 1] | v_below[j - 1]
-            } else {
-                0
-            };
-            let next = if j + 1 < words {
-                v_above[j + 1] | v_below[j + 1]
-            } else {
-                0
-            };
-            let h_prev = if j > 0 { h[j - 1] } else { 0 };
-            // Bit c from c − 1 (`<< 1`, carrying the previous word's top bit)
-            // and from c + 1 (`>> 1`, carrying the next word's low bit).
-            let from_left = |w: u64, p: u64| (w << 1) | (p >> 63);
-            let from_right = |w: u64, n: u64| (w >> 1) | (n << 63);
-            out[j] = (h[j]
-                | from_left(h[j], h_prev)
-                | vert
-                | from_left(vert, prev)
-                | from_right(vert, next))
-                & inner(j);
-        }
+        // Down one row.
+        std::mem::swap(h, h_next);
+        h_zero = next_zero;
+        std::mem::swap(v_above, v_below);
+        above_zero = below_zero;
     }
+}
+
+/// Row `r`'s seeds into `out` from its pairs `h` and its differences to
+/// the rows above and below (`vert` a working row).
+fn seed_row(
+    h: &[u64],
+    v_above: &[u64],
+    v_below: &[u64],
+    vert: &mut [u64],
+    cols: usize,
+    out: &mut [u64],
+) {
+    for (o, (a, b)) in vert.iter_mut().zip(v_above.iter().zip(v_below)) {
+        *o = a | b;
+    }
+    // Bit c from c − 1 (`<< 1`, carrying the previous word's top bit) and
+    // from c + 1 (`>> 1`, carrying the next word's low bit).
+    let mut prev = (0u64, 0u64);
+    for j in 0..out.len() {
+        let (hj, vj) = (h[j], vert[j]);
+        let next = vert.get(j + 1).map_or(0, |&n| n << 63);
+        out[j] =
+            hj | (hj << 1) | (prev.0 >> 63) | vj | (vj << 1) | (prev.1 >> 63) | (vj >> 1) | next;
+        prev = (hj, vj);
+    }
+    // Only the pixels off the frame: columns 1 ..= cols − 2.
+    out[0] &= !1;
+    let last = cols - 1;
+    out[last / 64] &= (1u64 << (last % 64)) - 1;
+}
+
+/// The differences of each pixel of a row `x` to the next (`h`, bit `k`
+/// of word `j` for columns `64j + k` and `64j + k + 1`) and the words that
+/// hold one id (set in `uniform_row`); whether `h` is all zero.
+fn pairs<L: Label>(x: &[L], h: &mut [u64], uniform_row: &mut [u64]) -> bool {
+    let cols = x.len();
+    let one_id = |w: &[L]| w.iter().fold(true, |a, &y| a & (y == w[0]));
+    let mut zero = true;
+    for (j, w) in h.iter_mut().enumerate() {
+        let lo = 64 * j;
+        let end = (lo + 64).min(cols);
+        let hi = (lo + 64).min(cols - 1);
+        if one_id(&x[lo..end]) {
+            // Only the pair across to the next word can differ.
+            *w = if hi == lo + 64 {
+                u64::from(x[hi - 1] != x[hi]) << 63
+            } else {
+                0
+            };
+            uniform_row[j / 64] |= 1 << (j % 64);
+        } else {
+            *w = ne_bits(&x[lo..hi], &x[lo + 1..=hi]);
+        }
+        zero &= *w == 0;
+    }
+    zero
 }
 
 /// Per-row difference bits of [`seeds_of`], reused across masks.
 #[derive(Debug, Clone, Default)]
 pub(crate) struct SeedRows {
     h: Vec<u64>,
+    h_next: Vec<u64>,
     v_above: Vec<u64>,
     v_below: Vec<u64>,
+    /// `v_above | v_below`.
+    vert: Vec<u64>,
+}
+
+/// Whether two slices of equal length (at most 64) are equal: a whole
+/// word is compared as arrays of a length known here, inline.
+#[inline]
+fn same<L: Label>(a: &[L], b: &[L]) -> bool {
+    match (<&[L; 64]>::try_from(a), <&[L; 64]>::try_from(b)) {
+        (Ok(a), Ok(b)) => a.iter().zip(b).fold(true, |e, (x, y)| e & (x == y)),
+        _ => a == b,
+    }
 }
 
 /// Bit `k` set where `a[k] != b[k]` (slices of equal length, at most 64).
