@@ -7,6 +7,7 @@ mod aggregate_merge;
 mod api_accumulate;
 mod api_errors;
 mod boundary_golden;
+mod boundary_iou_only;
 mod boundary_outputs;
 mod compare_sweep;
 mod confusion_cli;

@@ -224,6 +224,9 @@ fn band(seeds: &Bits, rows: usize, cols: usize, d: usize, work: &mut BandMaps, o
     for r in 0..rows {
         let row = out.row_mut(r);
         if r < d || r >= rows.saturating_sub(d) {
+            // The words were left from an earlier map: the bits past the
+            // last column too.
+            row.fill(0);
             set_range(row, 0, cols - 1);
             continue;
         }
@@ -503,6 +506,17 @@ mod tests {
             let mut got = vec![BoundaryCounts::default(); 4];
             band_counts(ps, gs, rows, cols, &slots, d, &scan.seeds, &scan.uniform, &mut BandMaps::default(), &mut got);
             prop_assert_eq!(&got, &want);
+            // Maps and scans reused from a larger pair carry nothing over.
+            let (big_g, big_p) = (ndarray::Array2::<u8>::from_elem((rows + 3, cols + 70), 1), ndarray::Array2::<u8>::zeros((rows + 3, cols + 70)));
+            let (bg, bp) = (big_g.as_slice().unwrap(), big_p.as_slice().unwrap());
+            let mut maps = BandMaps::default();
+            let mut big = vec![BoundaryCounts::default(); 4];
+            scan_seeds(bp, bg, rows + 3, cols + 70, &mut scan);
+            band_counts(bp, bg, rows + 3, cols + 70, &slots, d, &scan.seeds, &scan.uniform, &mut maps, &mut big);
+            scan_seeds(ps, gs, rows, cols, &mut scan);
+            let mut again = vec![BoundaryCounts::default(); 4];
+            band_counts(ps, gs, rows, cols, &slots, d, &scan.seeds, &scan.uniform, &mut maps, &mut again);
+            prop_assert_eq!(&again, &want);
         }
 
         /// The words the seeds-only scan marks as holding one id do, and
