@@ -95,7 +95,9 @@ pub(crate) struct BoundaryBuffers {
 /// class. `G_c = [G == c]`; for the distances and F, `P_c = [P == c]`
 /// without the pixels annotated with the ignore id (DAVIS's void pixels).
 ///
-/// One scan of each mask finds the seeds of Boundary IoU's bands and, per
+/// With [`BoundaryParams::iou_only`], one word-level pass of each mask
+/// finds the seeds alone and the distances and F are `None`. Otherwise
+/// one scan of each mask finds the seeds of Boundary IoU's bands and, per
 /// class, the surface and `seg2bmap` pixels as sparse lists; distances
 /// and matches are then searched among those pixels (exact integers). A
 /// class whose search would cost more than a distance transform of its

@@ -8,6 +8,10 @@
 //! skipped whole: no pixel in them differs from a neighbour, so none is a
 //! seed, a surface or a `seg2bmap` pixel. Only the blocks an edge crosses and
 //! the image's frame are read pixel by pixel.
+//!
+//! When only Boundary IoU is computed, [`scan_seeds`] finds the seeds alone
+//! by word operations on difference bits (see `seeds_of`), and the words of
+//! each row that hold one id.
 
 use super::bits::{Bits, pack};
 use crate::metrics::{Label, Slots};
