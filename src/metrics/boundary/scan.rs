@@ -8,8 +8,12 @@
 //! skipped whole: no pixel in them differs from a neighbour, so none is a
 //! seed, a surface or a `seg2bmap` pixel. Only the blocks an edge crosses and
 //! the image's frame are read pixel by pixel.
+//!
+//! When only Boundary IoU is computed, [`scan_seeds`] finds the seeds alone
+//! by word operations on difference bits (see `seeds_of`), and the words of
+//! each row that hold one id.
 
-use super::bits::Bits;
+use super::bits::{Bits, pack};
 use crate::metrics::{Label, Slots};
 
 /// The effective label of a pixel that belongs to no class.
@@ -96,6 +100,13 @@ pub(crate) struct PairScan {
     /// Boundary IoU's seeds of the annotation and of the prediction: the
     /// pixels off the frame with an 8-neighbour of another id.
     pub(crate) seeds: [Bits; 2],
+    /// Per mask, the 64-column words of each row known to hold one id (bit
+    /// `j` of row `r`: columns `64j .. 64j + 64` of row `r`), so that the
+    /// band counts take them whole. [`scan_seeds`] fills them; [`scan_pair`]
+    /// leaves them empty (nothing known).
+    pub(crate) uniform: [Bits; 2],
+    /// Working rows of [`scan_seeds`].
+    rows: SeedRows,
 }
 
 impl PairScan {
@@ -148,12 +159,223 @@ pub(crate) fn scan_pair<L: Label>(
             class_of(pred[i])
         }
     };
+    let words = cols.div_ceil(64);
+    out.uniform.iter_mut().for_each(|u| u.reset(rows, words));
     let mut seeds = std::mem::take(&mut out.seeds);
     let img = Image { rows, cols };
     let [gt_seeds, pred_seeds] = &mut seeds;
     img.scan(gt, None, None, eff_gt, 0, gt_seeds, out);
     img.scan(pred, Some(gt), Some(gt_seeds), eff_pred, 1, pred_seeds, out);
     out.seeds = seeds;
+}
+
+/// Finds only Boundary IoU's seeds of a pair (the raw ids of each mask, as
+/// [`scan_pair`] finds them) and the words of each row that hold one id;
+/// the per-class lists are left as they are (stale).
+pub(crate) fn scan_seeds<L: Label>(
+    pred: &[L],
+    gt: &[L],
+    rows: usize,
+    cols: usize,
+    out: &mut PairScan,
+) {
+    let [gs, ps] = &mut out.seeds;
+    let [gu, pu] = &mut out.uniform;
+    seeds_of(gt, rows, cols, gs, gu, &mut out.rows);
+    seeds_of(pred, rows, cols, ps, pu, &mut out.rows);
+}
+
+/// The seeds of one mask (pixels off the frame with an 8-neighbour of
+/// another id) and its words of one id, by word operations on two kinds of
+/// difference bits, each pair of pixels compared once: `h` (pixel `c`
+/// differs from `c + 1` of its row) and `v` (pixel `c` of row `r` differs
+/// from pixel `c` of row `r + 1`). Pixel `(r, c)` is a seed exactly when it
+/// is `c` or `c + 1` of a set `h` bit of row `r`, or within one column of a
+/// set `v` bit between rows `r` and `r ± 1`: a diagonal neighbour `(r + 1,
+/// c + 1)` of another id either differs from `(r, c + 1)` (a `v` bit one
+/// column over) or `(r, c + 1)` differs from `(r, c)` (an `h` bit), and
+/// conversely a `v` bit at `c + 1` makes `(r + 1, c + 1)` or `(r, c + 1)`
+/// differ from `(r, c)`. Rows equal to the next skip their `v` bits by one
+/// slice compare.
+fn seeds_of<L: Label>(
+    raw: &[L],
+    rows: usize,
+    cols: usize,
+    seeds: &mut Bits,
+    uniform: &mut Bits,
+    work: &mut SeedRows,
+) {
+    seeds.reset(rows, cols);
+    let words = cols.div_ceil(64);
+    uniform.reset(rows, words);
+    if rows == 0 || cols == 0 {
+        return;
+    }
+    let row = |r: usize| &raw[r * cols..(r + 1) * cols];
+    let SeedRows {
+        h,
+        h_next,
+        v_above,
+        v_below,
+        vert,
+    } = work;
+    for b in [
+        &mut *h,
+        &mut *h_next,
+        &mut *v_above,
+        &mut *v_below,
+        &mut *vert,
+    ] {
+        b.clear();
+        b.resize(words, 0);
+    }
+    // The bits of a word's columns.
+    let valid = |j: usize| {
+        let len = (cols - 64 * j).min(64);
+        if len == 64 {
+            u64::MAX
+        } else {
+            (1u64 << len) - 1
+        }
+    };
+    // Row r's pairs are in `h` at the top of the loop; whether `h` and
+    // `v_above` are all zero.
+    let mut h_zero = pairs(row(0), h, uniform.row_mut(0));
+    let mut above_zero = true;
+    for r in 0..rows {
+        let x = row(r);
+        let (mut next_zero, mut below_zero) = (true, true);
+        if r + 1 < rows {
+            // Row r + 1's pairs and words, then its differences to row r:
+            // none when the rows are equal, one compare for a word that
+            // holds one id in both rows.
+            let y = row(r + 1);
+            if x == y {
+                h_next.copy_from_slice(h);
+                next_zero = h_zero;
+                uniform.copy_row(r, r + 1);
+                v_below.fill(0);
+            } else {
+                next_zero = pairs(y, h_next, uniform.row_mut(r + 1));
+                for (j, w) in v_below.iter_mut().enumerate() {
+                    let (lo, hi) = (64 * j, (64 * j + 64).min(cols));
+                    *w = if uniform.get(r, j) && uniform.get(r + 1, j) {
+                        if x[lo] == y[lo] { 0 } else { valid(j) }
+                    } else if same(&x[lo..hi], &y[lo..hi]) {
+                        0
+                    } else {
+                        ne_bits(&x[lo..hi], &y[lo..hi])
+                    };
+                    below_zero &= *w == 0;
+                }
+            }
+        } else {
+            v_below.fill(0);
+        }
+        let inner = r > 0 && r + 1 < rows && cols >= 3;
+        if inner && !(h_zero && above_zero && below_zero) {
+            seed_row(h, v_above, v_below, vert, cols, seeds.row_mut(r));
+        }
+        // Down one row.
+        std::mem::swap(h, h_next);
+        h_zero = next_zero;
+        std::mem::swap(v_above, v_below);
+        above_zero = below_zero;
+    }
+}
+
+/// Row `r`'s seeds into `out` from its pairs `h` and its differences to
+/// the rows above and below (`vert` a working row).
+fn seed_row(
+    h: &[u64],
+    v_above: &[u64],
+    v_below: &[u64],
+    vert: &mut [u64],
+    cols: usize,
+    out: &mut [u64],
+) {
+    for (o, (a, b)) in vert.iter_mut().zip(v_above.iter().zip(v_below)) {
+        *o = a | b;
+    }
+    // Bit c from c − 1 (`<< 1`, carrying the previous word's top bit) and
+    // from c + 1 (`>> 1`, carrying the next word's low bit).
+    let mut prev = (0u64, 0u64);
+    for j in 0..out.len() {
+        let (hj, vj) = (h[j], vert[j]);
+        let next = vert.get(j + 1).map_or(0, |&n| n << 63);
+        out[j] =
+            hj | (hj << 1) | (prev.0 >> 63) | vj | (vj << 1) | (prev.1 >> 63) | (vj >> 1) | next;
+        prev = (hj, vj);
+    }
+    // Only the pixels off the frame: columns 1 ..= cols − 2.
+    out[0] &= !1;
+    let last = cols - 1;
+    out[last / 64] &= (1u64 << (last % 64)) - 1;
+}
+
+/// The differences of each pixel of a row `x` to the next (`h`, bit `k`
+/// of word `j` for columns `64j + k` and `64j + k + 1`) and the words that
+/// hold one id (set in `uniform_row`); whether `h` is all zero.
+fn pairs<L: Label>(x: &[L], h: &mut [u64], uniform_row: &mut [u64]) -> bool {
+    let cols = x.len();
+    let one_id = |w: &[L]| w.iter().fold(true, |a, &y| a & (y == w[0]));
+    let mut zero = true;
+    for (j, w) in h.iter_mut().enumerate() {
+        let lo = 64 * j;
+        let end = (lo + 64).min(cols);
+        let hi = (lo + 64).min(cols - 1);
+        if one_id(&x[lo..end]) {
+            // Only the pair across to the next word can differ.
+            *w = if hi == lo + 64 {
+                u64::from(x[hi - 1] != x[hi]) << 63
+            } else {
+                0
+            };
+            uniform_row[j / 64] |= 1 << (j % 64);
+        } else {
+            *w = ne_bits(&x[lo..hi], &x[lo + 1..=hi]);
+        }
+        zero &= *w == 0;
+    }
+    zero
+}
+
+/// Per-row difference bits of [`seeds_of`], reused across masks.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct SeedRows {
+    h: Vec<u64>,
+    h_next: Vec<u64>,
+    v_above: Vec<u64>,
+    v_below: Vec<u64>,
+    /// `v_above | v_below`.
+    vert: Vec<u64>,
+}
+
+/// Whether two slices of equal length (at most 64) are equal: a whole
+/// word is compared as arrays of a length known here, inline.
+#[inline]
+fn same<L: Label>(a: &[L], b: &[L]) -> bool {
+    match (<&[L; 64]>::try_from(a), <&[L; 64]>::try_from(b)) {
+        (Ok(a), Ok(b)) => a.iter().zip(b).fold(true, |e, (x, y)| e & (x == y)),
+        _ => a == b,
+    }
+}
+
+/// Bit `k` set where `a[k] != b[k]` (slices of equal length, at most 64).
+#[inline]
+fn ne_bits<L: Label>(a: &[L], b: &[L]) -> u64 {
+    let mut flags = [0u8; 64];
+    // A whole word has a length known here, so the compares vectorise.
+    if let (Ok(a), Ok(b)) = (<&[L; 64]>::try_from(a), <&[L; 64]>::try_from(b)) {
+        for k in 0..64 {
+            flags[k] = u8::from(a[k] != b[k]);
+        }
+    } else {
+        for (f, (x, y)) in flags.iter_mut().zip(a.iter().zip(b)) {
+            *f = u8::from(x != y);
+        }
+    }
+    pack(&flags)
 }
 
 /// The shape of the pair.
@@ -326,7 +548,13 @@ impl Image {
 /// `out[k]` = whether pixel `k + 1` of row `b` differs from one of its 8
 /// neighbours in rows `a`, `b` and `d` (each `len + 2` long).
 #[inline(always)]
-fn mark_changes<L: Label>(a: &[L], b: &[L], d: &[L], len: usize, out: &mut [bool; CHUNK]) {
+fn mark_changes<L: Label, const N: usize>(
+    a: &[L],
+    b: &[L],
+    d: &[L],
+    len: usize,
+    out: &mut [bool; N],
+) {
     let (a0, a1, a2) = (&a[..len], &a[1..=len], &a[2..len + 2]);
     let (b0, b1, b2) = (&b[..len], &b[1..=len], &b[2..len + 2]);
     let (d0, d1, d2) = (&d[..len], &d[1..=len], &d[2..len + 2]);
