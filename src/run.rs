@@ -26,8 +26,10 @@
 //! assert_eq!(result.document()["config"]["classes"], serde_json::json!(["class0", "class1"]));
 //! ```
 
+mod measures;
 mod request;
 
+pub use measures::{MeasureList, MeasureName};
 pub use request::{BoundaryRequest, ConfusionForm, MAX_WORST, OptionError, RunRequest, Spelling};
 
 use std::path::{Path, PathBuf};

@@ -233,29 +233,11 @@ def _key(k: Any) -> str:
     return str(k)
 
 
-def _metric_flags(metrics: Union[str, Sequence[str]]) -> "tuple[bool, bool, bool]":
-    """(jaccard, fwb, boundary) of a ``metrics=`` value, as ``--metrics``
-    reads it: ``"all"`` is J and F-beta; ``"boundary"`` adds the boundary
-    measures (Boundary IoU, boundary F, HD95, ASSD)."""
+def _measure_names(metrics: Union[str, Sequence[str]]) -> List[str]:
+    """The names of a ``metrics=`` value (a comma-separated string or a
+    list), for the library to read as ``--metrics`` reads them."""
     items = [metrics] if isinstance(metrics, str) else list(metrics)
-    jaccard = fwb = boundary = False
-    for m in items:
-        m = str(m).strip().lower()
-        if m == "all":
-            jaccard = fwb = True
-        elif m in ("jaccard", "j", "iou"):
-            jaccard = True
-        elif m in ("fwb", "fbeta"):
-            fwb = True
-        elif m == "boundary":
-            boundary = True
-        elif m == "none":
-            pass
-        else:
-            raise ValueError(
-                f"unknown measure {m!r}: say 'all', 'jaccard', 'fwb', 'boundary' or 'none' (or a list)"
-            )
-    return jaccard, fwb, boundary
+    return [part for m in items for part in str(m).split(",")]
 
 
 def _parse_per_image(text: str) -> List[Dict[str, Any]]:
@@ -303,10 +285,12 @@ class Evaluator:
     ``label_map_on=``, ``label_map_strict=``, ``reduce_zero_label=`` (the
     ``"ade20k"`` preset implies it); a side they rewrite may hold any id in
     0..=65535.
-    ``metrics``: ``"all"`` (default), ``"jaccard"``, ``"fwb"``, or a list;
-    with ``"boundary"`` in the list (``["all", "boundary"]``) each pair's
+    ``metrics``: ``--metrics``' names, a list or a comma-separated string:
+    ``"all"`` (default), ``"jaccard"``, ``"fwb"``, ``"none"``; with
+    ``"boundary"`` among them (``["all", "boundary"]``) each pair's
     boundary measures too (Boundary IoU, boundary F, HD95, ASSD), as
-    ``score --metrics all,boundary`` computes them, set by
+    ``score --metrics all,boundary`` computes them (``"boundary-iou"``:
+    Boundary IoU alone), set by
     ``boundary_ratio=`` or ``boundary_px=`` (the band width; 0.02 of the
     diagonal by default), ``spacing=[sy, sx]`` (the pixel size of the
     distances) and ``bf_tolerance=`` (a fraction of the diagonal below 1, or
@@ -339,7 +323,6 @@ class Evaluator:
         keep_per_image: bool = True,
         max_pixels: int = MAX_PIXELS,
     ) -> None:
-        jaccard, fwb, boundary = _metric_flags(metrics)
         self._lock = _threading.RLock()
         self._max_pixels = _int("max_pixels", max_pixels, 1, 1 << 62)
         self._inner = _affmetrics._Evaluator(
@@ -349,11 +332,9 @@ class Evaluator:
             preset=preset,
             ignore_index=_label("ignore_index", ignore_index),
             mean_classes=_mean_classes(mean_classes),
-            jaccard=jaccard,
+            metrics=_measure_names(metrics),
             **_background(background),
             **_label_map(label_map, label_map_on, label_map_strict, reduce_zero_label),
-            fwb=fwb,
-            boundary=boundary,
             **_boundary(boundary_ratio, boundary_px, spacing, bf_tolerance),
             beta=_real("beta", beta),
             fwb_legacy_beta=fwb_legacy_beta,
@@ -561,14 +542,6 @@ class Evaluator:
         return f"Evaluator({len(names)} classes, {self._inner.num_images} images)"
 
 
-def _score_metrics(metrics: Union[str, Sequence[str]]) -> "tuple[bool, bool, bool]":
-    """``metrics=`` of ``score()``: ``--metrics``' names (a comma-separated
-    string or a list), ``boundary`` among them."""
-    items = [metrics] if isinstance(metrics, str) else list(metrics)
-    names = [str(part).strip().lower() for m in items for part in str(m).split(",")]
-    return _metric_flags(names or ["none"])
-
-
 def _text(name: str, v: Any, example: str) -> Optional[str]:
     """A string keyword (e.g. ``shard="2/4"``), or ``None``."""
     if v is None:
@@ -671,8 +644,9 @@ def score(
     names). Label conventions: ``label_map=`` (a dict ``{from: to}`` or a
     map file), ``label_map_on="gt"|"pred"|"both"``, ``label_map_strict=``,
     ``reduce_zero_label=`` (needs ``ignore_index=``). ``metrics="all"``,
-    ``"jaccard"``, ``"fwb"``, ``"none"``, with ``"boundary"`` added
-    (``"all,boundary"`` or a list). ``bootstrap=1000, seed=1, ci=0.95``
+    ``"jaccard"``, ``"fwb"``, ``"none"``, with ``"boundary"`` (or
+    ``"boundary-iou"``, Boundary IoU alone) added (``"all,boundary"`` or a
+    list). ``bootstrap=1000, seed=1, ci=0.95``
     (``level=`` is another name of ``ci``), ``group_by="dir:1"``;
     ``shard="2/4"``; ``worst=10`` (the JSON's ``worst``);
     ``occupancy_bins="0,1,5,100"`` (or a list), ``object_classes=``;
@@ -680,7 +654,6 @@ def score(
     ``jobs=0`` uses every core."""
     if level is not None and ci != 0.95:
         raise ValueError("ci= and level= are one setting (the confidence level): give one of them")
-    jaccard, fwb, boundary = _score_metrics(metrics)
     kwargs: Dict[str, Any] = {}
     if max_pixels is not None:
         kwargs["max_pixels"] = _int("max_pixels", max_pixels, 0, 1 << 62)
@@ -720,9 +693,7 @@ def score(
         undefined_as=_word("undefined_as", undefined_as, "zero"),
         confusion=_path("confusion", confusion),
         confusion_normalize=_word("confusion_normalize", confusion_normalize, "gt"),
-        jaccard=jaccard,
-        fwb=fwb,
-        boundary=boundary,
+        metrics=_measure_names(metrics),
         **_background(background),
         **_label_map(label_map, label_map_on, label_map_strict, reduce_zero_label),
         **kwargs,

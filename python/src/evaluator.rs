@@ -29,7 +29,7 @@ pub struct PyEvaluator {
 impl PyEvaluator {
     /// See `affmetrics.Evaluator`.
     #[new]
-    #[pyo3(signature = (num_classes=None, class_names=None, class_names_file=None, preset=None, background=None, background_default=true, ignore_index=None, mean_classes=None, label_map=None, label_map_file=None, label_map_on="gt", label_map_strict=false, reduce_zero_label=false, jaccard=true, fwb=true, boundary=false, boundary_ratio=None, boundary_px=None, spacing=None, bf_tolerance=None, beta=1.0, fwb_legacy_beta=false, keep_per_image=true))]
+    #[pyo3(signature = (num_classes=None, class_names=None, class_names_file=None, preset=None, background=None, background_default=true, ignore_index=None, mean_classes=None, label_map=None, label_map_file=None, label_map_on="gt", label_map_strict=false, reduce_zero_label=false, metrics=None, boundary_ratio=None, boundary_px=None, spacing=None, bf_tolerance=None, beta=1.0, fwb_legacy_beta=false, keep_per_image=true))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         num_classes: Option<usize>,
@@ -45,9 +45,7 @@ impl PyEvaluator {
         label_map_on: &str,
         label_map_strict: bool,
         reduce_zero_label: bool,
-        jaccard: bool,
-        fwb: bool,
-        boundary: bool,
+        metrics: Option<Vec<String>>,
         boundary_ratio: Option<f64>,
         boundary_px: Option<u32>,
         spacing: Option<Vec<f64>>,
@@ -71,12 +69,18 @@ impl PyEvaluator {
             reduce_zero_label,
         )?;
         let classes = conventions.classes;
-        let request =
-            options::boundary_request(boundary, boundary_ratio, boundary_px, spacing, bf_tolerance);
-        let boundary = options::boundary_params(&request)?;
+        let measures = options::measure_list(metrics)?;
+        let request = options::boundary_request(
+            measures.boundary,
+            boundary_ratio,
+            boundary_px,
+            spacing,
+            bf_tolerance,
+        );
+        let boundary = options::boundary_params(&request, measures.boundary_iou_only)?;
         let session = Session::new(SessionOptions {
             classes,
-            metrics: options::metric_set(jaccard, fwb),
+            metrics: measures.metrics,
             fbeta: FbetaParams {
                 beta,
                 legacy_beta: fwb_legacy_beta,

@@ -9,11 +9,9 @@ use affmetrics::labels::{
 use affmetrics::metrics::BoundaryParams;
 use affmetrics::metrics::Normalize;
 use affmetrics::report::Average;
-use affmetrics::run::{BoundaryRequest, OptionError, Spelling};
+use affmetrics::run::{BoundaryRequest, MeasureList, OptionError, Spelling};
 use affmetrics::summary::UndefinedAs;
-use affmetrics::{
-    ClassSet, FbetaParams, LabelMapping, MetricSet, Preset, stats::GroupBy, stats::Resampling,
-};
+use affmetrics::{ClassSet, FbetaParams, LabelMapping, Preset, stats::GroupBy, stats::Resampling};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 
@@ -298,15 +296,22 @@ pub fn boundary_request(
 
 /// The boundary settings of those keywords (`None`: not computed),
 /// checked by the library as `score()`'s run checks them: a setting
-/// without `boundary` among the measures, both widths, or a value out of
-/// its domain is a `ValueError` naming the keyword.
-pub fn boundary_params(request: &BoundaryRequest) -> PyResult<Option<BoundaryParams>> {
-    request.params().map_err(option_err)
+/// without `boundary` among the measures, both widths, a value out of its
+/// domain, or a setting Boundary IoU alone (`iou_only`) does not read is a
+/// `ValueError` naming the keyword.
+pub fn boundary_params(
+    request: &BoundaryRequest,
+    iou_only: bool,
+) -> PyResult<Option<BoundaryParams>> {
+    request.params_for(iou_only).map_err(option_err)
 }
 
-/// The measures from `jaccard` and `fwb` flags.
-pub fn metric_set(jaccard: bool, fwb: bool) -> MetricSet {
-    MetricSet { jaccard, fwb }
+/// The measures of `metrics=` (a list of `--metrics`' names; `None`:
+/// `["all"]`), read by the library's one vocabulary: an unknown name is a
+/// `ValueError` naming it and the choices.
+pub fn measure_list(metrics: Option<Vec<String>>) -> PyResult<MeasureList> {
+    let names = metrics.unwrap_or_else(|| vec!["all".to_string()]);
+    MeasureList::parse(&names).map_err(option_err)
 }
 
 /// F-beta parameters, β checked by the library (as `--beta` is).

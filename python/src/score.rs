@@ -217,7 +217,7 @@ fn finish(
 /// files asked for, all or none; returns the summary document and, when
 /// `per_image_rows`, the tidy per-image CSV text.
 #[pyfunction]
-#[pyo3(signature = (pred_dir, gt_dir, num_classes=None, class_names=None, class_names_file=None, preset=None, background=None, background_default=true, ignore_index=None, mean_classes=None, label_map=None, label_map_file=None, label_map_on="gt", label_map_strict=false, reduce_zero_label=false, pred_suffix=None, gt_suffix=None, allow_missing=false, hidden=false, jaccard=true, fwb=true, boundary=false, boundary_ratio=None, boundary_px=None, spacing=None, bf_tolerance=None, beta=1.0, fwb_legacy_beta=false, jobs=0, bootstrap=None, seed=0, level=0.95, max_pixels=DEFAULT_MAX_PIXELS, per_image_rows=false, per_image=None, per_image_legacy=None, shard=None, save_state=None, group_by=None, occupancy_bins=None, object_classes=None, bins_csv=None, worst=None, average="dataset", undefined_as="skip", confusion=None, confusion_normalize="none"))]
+#[pyo3(signature = (pred_dir, gt_dir, num_classes=None, class_names=None, class_names_file=None, preset=None, background=None, background_default=true, ignore_index=None, mean_classes=None, label_map=None, label_map_file=None, label_map_on="gt", label_map_strict=false, reduce_zero_label=false, pred_suffix=None, gt_suffix=None, allow_missing=false, hidden=false, metrics=None, boundary_ratio=None, boundary_px=None, spacing=None, bf_tolerance=None, beta=1.0, fwb_legacy_beta=false, jobs=0, bootstrap=None, seed=0, level=0.95, max_pixels=DEFAULT_MAX_PIXELS, per_image_rows=false, per_image=None, per_image_legacy=None, shard=None, save_state=None, group_by=None, occupancy_bins=None, object_classes=None, bins_csv=None, worst=None, average="dataset", undefined_as="skip", confusion=None, confusion_normalize="none"))]
 #[allow(clippy::too_many_arguments)]
 pub fn score<'py>(
     py: Python<'py>,
@@ -240,9 +240,7 @@ pub fn score<'py>(
     gt_suffix: Option<String>,
     allow_missing: bool,
     hidden: bool,
-    jaccard: bool,
-    fwb: bool,
-    boundary: bool,
+    metrics: Option<Vec<String>>,
     boundary_ratio: Option<f64>,
     boundary_px: Option<u32>,
     spacing: Option<Vec<f64>>,
@@ -269,6 +267,7 @@ pub fn score<'py>(
     confusion: Option<PathBuf>,
     confusion_normalize: &str,
 ) -> PyResult<(Bound<'py, PyAny>, Option<String>)> {
+    let measures = options::measure_list(metrics)?;
     let background = options::Background::from_args(background, background_default);
     let inputs_read: Vec<PathBuf> = [
         Some(pred_dir.clone()),
@@ -350,10 +349,11 @@ pub fn score<'py>(
             allow_missing,
             hidden,
         },
-        metrics: options::metric_set(jaccard, fwb),
+        metrics: measures.metrics,
         fbeta: options::fbeta_params(beta, fwb_legacy_beta)?,
+        boundary_iou_only: measures.boundary_iou_only,
         boundary: options::boundary_request(
-            boundary,
+            measures.boundary,
             boundary_ratio,
             boundary_px,
             spacing,

@@ -107,8 +107,8 @@ def test_settings_checked():
     assert len(affmetrics.Evaluator(preset="ade20k").class_names) == 150
     with pytest.raises(ValueError, match="beta must be a positive number"):
         affmetrics.Evaluator(3, beta=0.0)
-    with pytest.raises(ValueError, match="unknown measure"):
-        affmetrics.Evaluator(3, metrics="miou")
+    with pytest.raises(ValueError, match="unknown measure 'accuracy'"):
+        affmetrics.Evaluator(3, metrics="accuracy")
     with pytest.raises(ValueError):
         affmetrics.Evaluator(3, background=3)  # not a class id
     with pytest.raises(ValueError):

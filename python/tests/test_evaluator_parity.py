@@ -365,7 +365,8 @@ BOUNDARY_CONFIG = ("boundary", "spacing", "bf_tolerance")
 
 
 def boundary_evaluator(metrics=("all", "boundary"), pairs=None, **kwargs):
-    ev = affmetrics.Evaluator(metrics=list(metrics), **BOUNDARY_CLASSES, **kwargs)
+    names = metrics if isinstance(metrics, str) else list(metrics)
+    ev = affmetrics.Evaluator(metrics=names, **BOUNDARY_CLASSES, **kwargs)
     for key, p, g in pairs if pairs is not None else mask_pairs(BOUNDARY / "pred", BOUNDARY / "gt"):
         ev.update(p, g, key=key)
     return ev
@@ -449,3 +450,51 @@ def test_the_confusion_matrix_with_boundary_is_the_one_without():
     for ours, theirs in zip(full["classes"], plain["classes"]):
         assert {k: ours[k] for k in theirs} == theirs
     assert "boundary" not in plain["config"] and "biou" not in without.per_image_csv()
+
+
+# -- metrics=[..., "boundary-iou"]: Boundary IoU alone ------------------------
+
+@pytest.mark.parametrize(
+    "metrics, flag",
+    [(["all", "boundary-iou"], "all,boundary-iou"), ("jaccard,biou", "jaccard,biou"), (["boundary-iou"], "boundary-iou")],
+)
+def test_boundary_iou_alone_equals_the_cli(run_cli, tmp_path, metrics, flag):
+    args = ["--classes", "4", "--ignore-index", "255", "--metrics", flag, "--boundary-px", "2"]
+    theirs, csv_text = run_cli(BOUNDARY / "pred", BOUNDARY / "gt", *args)
+    ev = affmetrics.Evaluator(metrics=metrics, boundary_px=2, **BOUNDARY_CLASSES)
+    for key, p, g in mask_pairs(BOUNDARY / "pred", BOUNDARY / "gt"):
+        ev.update(p, g, key=key)
+    ours = ev.compute()
+    assert numbers(ours) == numbers(theirs)
+    assert ours["config"]["boundary_iou_only"] is True
+    assert ours["classes"][1]["boundary_iou"] is not None and ours["classes"][1]["hd95"] is None
+    assert ev.per_image_csv() == csv_text
+    doc = affmetrics.score(BOUNDARY / "pred", BOUNDARY / "gt", num_classes=4, ignore_index=255,
+                           metrics=metrics, boundary_px=2, per_image=tmp_path / "pi.csv")
+    assert numbers(doc) == numbers(theirs)
+    assert (tmp_path / "pi.csv").read_text() == csv_text
+
+
+def test_boundary_iou_alone_refuses_what_only_the_others_read_and_merges_only_with_its_own():
+    for kwargs in (dict(spacing=[1, 1]), dict(bf_tolerance=2)):
+        name = next(iter(kwargs))
+        with pytest.raises(ValueError, match=rf"^{name} sets HD95, ASSD or the boundary F"):
+            affmetrics.Evaluator(metrics=["all", "boundary-iou"], **BOUNDARY_CLASSES, **kwargs)
+        with pytest.raises(ValueError, match=rf"^{name} sets HD95, ASSD or the boundary F"):
+            affmetrics.score(BOUNDARY / "pred", BOUNDARY / "gt", num_classes=4, metrics="boundary-iou", **kwargs)
+    pairs = mask_pairs(BOUNDARY / "pred", BOUNDARY / "gt")
+    a = boundary_evaluator(pairs=pairs[:2])
+    with pytest.raises(ValueError) as e:
+        a.merge(boundary_evaluator(metrics=["all", "boundary-iou"], pairs=pairs[2:4]))
+    assert str(e.value) == (
+        "cannot merge evaluators of different boundary settings: metrics 'boundary' and metrics 'boundary-iou'"
+    )
+
+
+def test_metrics_names_are_the_cli_s_in_a_list_or_a_comma_string():
+    pairs = mask_pairs(BOUNDARY / "pred", BOUNDARY / "gt")
+    as_list = boundary_evaluator(metrics=["all", "boundary"], pairs=pairs).compute()
+    for metrics in ("all,boundary", " ALL , boundary", ["iou", "fbeta", "boundary"]):
+        assert boundary_evaluator(metrics=metrics, pairs=pairs).compute() == as_list
+    with pytest.raises(ValueError, match=r"^metrics: unknown measure 'boundry': say 'jaccard', "):
+        affmetrics.Evaluator(num_classes=3, metrics="all,boundry")

@@ -198,15 +198,14 @@ pub struct MetricArgs {
 impl MetricArgs {
     /// The measures asked for.
     pub fn metric_set(&self) -> MetricSet {
-        metric_set(&self.metrics)
+        measure_list(&self.metrics).metrics
     }
 
     /// The boundary settings as given, for the library to check
     /// ([`BoundaryRequest::params`]).
     pub fn boundary_request(&self) -> BoundaryRequest {
         BoundaryRequest {
-            asked: self.metrics.contains(&MetricSetArg::Boundary)
-                || self.metrics.contains(&MetricSetArg::BoundaryIou),
+            asked: measure_list(&self.metrics).boundary,
             ratio: self.boundary_ratio,
             px: self.boundary_px,
             spacing: self.spacing.clone(),
@@ -228,8 +227,7 @@ impl MetricArgs {
     /// Whether `boundary-iou` narrows the boundary measures to Boundary
     /// IoU (it does unless `boundary` is asked for too).
     pub fn boundary_iou_only(&self) -> bool {
-        !self.metrics.contains(&MetricSetArg::Boundary)
-            && self.metrics.contains(&MetricSetArg::BoundaryIou)
+        measure_list(&self.metrics).boundary_iou_only
     }
 
     /// The F-beta parameters, or a usage error for a bad β.

@@ -5,7 +5,7 @@ use clap::ValueEnum;
 
 use affmetrics::Preset;
 use affmetrics::report::Format;
-use affmetrics::summary::MetricSet;
+use affmetrics::run::MeasureList;
 
 /// Output formats on stdout.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -212,12 +212,16 @@ pub enum UndefinedArg {
     Zero,
 }
 
-/// A measure for `--metrics`.
+/// A measure name of `--metrics`: clap's spelling of the library's
+/// vocabulary ([`affmetrics::run::MeasureList`], which gives the meaning;
+/// a test holds the two lists of names and aliases equal).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum MetricSetArg {
     /// Jaccard index, precision, recall, Dice, confusion counts.
+    #[value(alias = "j", alias = "iou", alias = "miou")]
     Jaccard,
     /// Weighted F-beta.
+    #[value(alias = "fbeta", alias = "fbw", alias = "wfb", alias = "wfm")]
     Fwb,
     /// Jaccard and F-beta (not the boundary measures).
     All,
@@ -230,11 +234,55 @@ pub enum MetricSetArg {
     None,
 }
 
-/// The measures a `--metrics` list asks for.
-pub fn metric_set(list: &[MetricSetArg]) -> MetricSet {
-    let has = |m| list.contains(&m) || list.contains(&MetricSetArg::All);
-    MetricSet {
-        jaccard: has(MetricSetArg::Jaccard),
-        fwb: has(MetricSetArg::Fwb),
+/// What a `--metrics` list asks for, read by the library.
+pub fn measure_list(list: &[MetricSetArg]) -> MeasureList {
+    let names = list
+        .iter()
+        .filter_map(|m| m.to_possible_value())
+        .map(|v| v.get_name().to_string());
+    // Every clap name is one of the library's (`metric_names_are_the_library_s`).
+    MeasureList::parse(names).unwrap_or_else(|e| unreachable!("{e:?}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `--metrics` accepts exactly the library's names and aliases, each
+    /// meaning what the library reads it as.
+    #[test]
+    fn metric_names_are_the_library_s() {
+        let spelled = |v: &clap::builder::PossibleValue| {
+            let mut names: Vec<String> = v.get_name_and_aliases().map(str::to_string).collect();
+            names.sort();
+            names
+        };
+        let clap: Vec<Vec<String>> = MetricSetArg::value_variants()
+            .iter()
+            .filter_map(|m| m.to_possible_value())
+            .map(|v| spelled(&v))
+            .collect();
+        let library: Vec<Vec<String>> = MeasureList::vocabulary()
+            .map(|n| {
+                let mut names: Vec<String> = std::iter::once(n.name)
+                    .chain(n.aliases.iter().copied())
+                    .map(str::to_string)
+                    .collect();
+                names.sort();
+                names
+            })
+            .collect();
+        assert_eq!(clap, library);
+        for m in MetricSetArg::value_variants() {
+            let v = m.to_possible_value().unwrap();
+            for alias in v.get_name_and_aliases() {
+                let by_clap = MetricSetArg::from_str(alias, false).unwrap();
+                assert_eq!(by_clap, *m);
+                assert_eq!(
+                    measure_list(&[by_clap]),
+                    MeasureList::parse([alias]).unwrap()
+                );
+            }
+        }
     }
 }

@@ -35,6 +35,7 @@ fn settings() -> [BoundaryParams; 2] {
             width: BoundaryWidth::Pixels(3),
             spacing: Some([0.5, 0.25]),
             bf_tolerance: BfTolerance::Pixels(2),
+            ..BoundaryParams::default()
         },
     ]
 }
@@ -248,6 +249,13 @@ fn merging_other_boundary_settings_is_refused_naming_the_setting() {
     };
     let base = BoundaryParams::default();
     let cases = [
+        (
+            BoundaryParams {
+                iou_only: true,
+                ..base
+            },
+            "metrics 'boundary' and metrics 'boundary-iou'",
+        ),
         (
             BoundaryParams {
                 width: BoundaryWidth::Pixels(3),

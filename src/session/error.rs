@@ -263,8 +263,10 @@ pub enum SessionError {
 /// The first boundary setting in which `mine` and `theirs` differ, each as
 /// `keyword=value` in the Python keywords' words (`None`: they are equal).
 ///
-/// The band width comes first (`boundary_ratio=` or `boundary_px=`), then
-/// `spacing=`, then `bf_tolerance=`.
+/// Which boundary measures come first (`'boundary'`, the family, or
+/// `'boundary-iou'`, Boundary IoU alone), then the band width
+/// (`boundary_ratio=` or `boundary_px=`), then `spacing=`, then
+/// `bf_tolerance=`.
 pub(super) fn differing_boundary(
     mine: &BoundaryParams,
     theirs: &BoundaryParams,
@@ -281,7 +283,12 @@ pub(super) fn differing_boundary(
         BfTolerance::Fraction(f) => format!("bf_tolerance={}", python_float(f)),
         BfTolerance::Pixels(p) => format!("bf_tolerance={p}"),
     };
+    let measures = |iou_only: bool| match iou_only {
+        false => "metrics 'boundary'".to_string(),
+        true => "metrics 'boundary-iou'".to_string(),
+    };
     let pairs = [
+        (measures(mine.iou_only), measures(theirs.iou_only)),
         (width(mine.width), width(theirs.width)),
         (spacing(mine.spacing), spacing(theirs.spacing)),
         (tolerance(mine.bf_tolerance), tolerance(theirs.bf_tolerance)),
