@@ -169,6 +169,9 @@ impl DistanceTransform {
     /// the same pixels, and tie rule, as [`fill`](Self::fill). `false`,
     /// with `runs` empty, when the map has no feature pixel or `r` lies
     /// outside it.
+    ///
+    /// The reference of [`BoxColumns::nearest_runs_in_row`] in the tests.
+    #[cfg(test)]
     pub(crate) fn nearest_runs_in_row(
         &mut self,
         r: usize,
@@ -184,9 +187,9 @@ impl DistanceTransform {
         }
         let rows = self.col_pass.len() / cols;
         if rows.max(cols) >= 1 << 20 {
-            Self::envelope::<true>(vrow, r, &mut self.env);
+            Self::envelope::<true>(vrow, 0, r, &mut self.env);
         } else {
-            Self::envelope::<false>(vrow, r, &mut self.env);
+            Self::envelope::<false>(vrow, 0, r, &mut self.env);
         }
         // Where `row_envelope`'s walk moves from parabola p to the next, q:
         // at the first column c with f(q) + (c − q)² < f(p) + (c − p)², i.e.
@@ -194,16 +197,7 @@ impl DistanceTransform {
         // intersection. The envelope keeps the intersections strictly
         // increasing, so these starts never decrease; a parabola whose
         // run is empty is passed over at once, as the walk passes it.
-        let env = &self.env;
-        runs.push((0, env[0].0 as u32));
-        for w in env.windows(2) {
-            let ((p, _, gp), (q, _, gq)) = (w[0], w[1]);
-            let start = (gq - gp).div_euclid(2 * (q - p)) + 1;
-            if start >= cols as i64 {
-                break;
-            }
-            runs.push((start.max(0) as u32, q as u32));
-        }
+        runs_of_envelope(&self.env, cols, runs);
         true
     }
 
@@ -255,10 +249,16 @@ impl DistanceTransform {
     ///
     /// `WIDE`: cross-multiply in `i128`, needed once a side reaches 2²⁰
     /// (below that the products stay under 2⁶²).
-    fn envelope<const WIDE: bool>(vrow: &[u32], r: usize, env: &mut Vec<(i64, i64, i64)>) {
+    /// `vrow` holds the columns from `first_col` on.
+    fn envelope<const WIDE: bool>(
+        vrow: &[u32],
+        first_col: usize,
+        r: usize,
+        env: &mut Vec<(i64, i64, i64)>,
+    ) {
         env.clear();
         let r64 = r as i64;
-        for (j, &fr) in vrow.iter().enumerate() {
+        for (j, &fr) in (first_col..).zip(vrow) {
             if fr == NONE {
                 continue;
             }
@@ -301,7 +301,7 @@ impl DistanceTransform {
         near_row: &mut [u32],
         near_col: &mut [u32],
     ) {
-        Self::envelope::<WIDE>(vrow, r, env);
+        Self::envelope::<WIDE>(vrow, 0, r, env);
         // Walk the envelope left to right, moving on only to a strictly
         // nearer parabola (ties keep the smaller column).
         let mut k = 0;
@@ -365,6 +365,118 @@ impl DistanceTransform {
     /// Columns of the nearest feature pixels, row-major (`rows × cols`).
     pub fn nearest_cols(&self) -> &[u32] {
         &self.near_col[..self.rows * self.cols]
+    }
+}
+
+/// The runs of a row of `cols` pixels from its lower envelope (not empty):
+/// see `DistanceTransform::nearest_runs_in_row`.
+fn runs_of_envelope(env: &[(i64, i64, i64)], cols: usize, runs: &mut Vec<(u32, u32)>) {
+    runs.push((0, env[0].0 as u32));
+    for w in env.windows(2) {
+        let ((p, _, gp), (q, _, gq)) = (w[0], w[1]);
+        let start = (gq - gp).div_euclid(2 * (q - p)) + 1;
+        if start >= cols as i64 {
+            break;
+        }
+        runs.push((start.max(0) as u32, q as u32));
+    }
+}
+
+/// The first pass of the distance transform kept on the feature pixels'
+/// bounding box only, with the rows of `DistanceTransform::nearest_runs_in_row`.
+///
+/// Outside the box's columns a column holds no feature (its nearest row is
+/// none); above the box every column's nearest feature is its top one —
+/// the box's first row of the pass — and below it its bottom one, the
+/// box's last row. So the box holds the whole first pass, and the rows'
+/// envelopes are built over the box's columns alone: the same parabolas,
+/// in the same order, hence the same runs and ties.
+#[derive(Debug, Clone, Default)]
+pub(crate) struct BoxColumns {
+    /// Rows and columns of the map, and its box `(r0, r1, c0, c1)` (inclusive).
+    rows: usize,
+    cols: usize,
+    bbox: (usize, usize, usize, usize),
+    /// The first pass on the box, row-major (`NONE` for a column without a
+    /// feature), rows numbered in the whole map.
+    col_pass: Vec<u32>,
+    sweep: Vec<u32>,
+    env: Vec<(i64, i64, i64)>,
+}
+
+impl BoxColumns {
+    /// The first pass of the row-major `rows × cols` map `features`, whose
+    /// feature pixels all lie in `bbox = (r0, r1, c0, c1)` (inclusive, in
+    /// the map, at least one of them a feature pixel; sides below 2³¹).
+    pub(crate) fn fill(
+        &mut self,
+        features: &[bool],
+        rows: usize,
+        cols: usize,
+        bbox: (usize, usize, usize, usize),
+    ) {
+        let (r0, r1, c0, c1) = bbox;
+        debug_assert!(r0 <= r1 && r1 < rows && c0 <= c1 && c1 < cols);
+        (self.rows, self.cols, self.bbox) = (rows, cols, bbox);
+        let bw = c1 - c0 + 1;
+        let box_row = |i: usize| {
+            let r = r0 + i;
+            (r as u32, &features[r * cols + c0..=r * cols + c1])
+        };
+        self.col_pass.clear();
+        self.col_pass.resize((r1 - r0 + 1) * bw, NONE);
+        self.sweep.clear();
+        self.sweep.resize(bw, NONE);
+        // As `DistanceTransform::column_pass`, on the box: no feature lies
+        // above or below it.
+        let above = &mut self.sweep[..];
+        for (i, out) in self.col_pass.chunks_exact_mut(bw).enumerate() {
+            let (r32, f) = box_row(i);
+            for ((o, a), &is_f) in out.iter_mut().zip(above.iter_mut()).zip(f) {
+                *a = if is_f { r32 } else { *a };
+                *o = *a;
+            }
+        }
+        let below = above;
+        below.fill(NONE);
+        for (i, out) in self.col_pass.chunks_exact_mut(bw).enumerate().rev() {
+            let (r32, f) = box_row(i);
+            for ((o, b), &is_f) in out.iter_mut().zip(below.iter_mut()).zip(f) {
+                *b = if is_f { r32 } else { *b };
+                let down = b.wrapping_sub(r32);
+                let up = if *o == NONE { u32::MAX } else { r32 - *o };
+                *o = if down < up { *b } else { *o };
+            }
+        }
+    }
+
+    /// Row `r`'s nearest feature rows in their own columns, for the box's
+    /// columns (`u32::MAX` for a column without a feature): the row of the
+    /// whole first pass, from the first column of the box on.
+    pub(crate) fn column_rows(&self, r: usize) -> &[u32] {
+        let (r0, r1, c0, c1) = self.bbox;
+        let bw = c1 - c0 + 1;
+        let br = r.clamp(r0, r1) - r0;
+        &self.col_pass[br * bw..(br + 1) * bw]
+    }
+
+    /// Row `r` of the transform as runs, as
+    /// `DistanceTransform::nearest_runs_in_row` gives them: `(first
+    /// column, nearest column)`, the nearest row of a run
+    /// `column_rows(r)[nearest column − c0]` (`c0` the box's first column). `r` lies in the map.
+    pub(crate) fn nearest_runs_in_row(&mut self, r: usize, runs: &mut Vec<(u32, u32)>) {
+        runs.clear();
+        let c0 = self.bbox.2;
+        let wide = self.rows.max(self.cols) >= 1 << 20;
+        let mut env = std::mem::take(&mut self.env);
+        let vrow = self.column_rows(r);
+        if wide {
+            DistanceTransform::envelope::<true>(vrow, c0, r, &mut env);
+        } else {
+            DistanceTransform::envelope::<false>(vrow, c0, r, &mut env);
+        }
+        runs_of_envelope(&env, self.cols, runs);
+        self.env = env;
     }
 }
 
@@ -575,6 +687,40 @@ mod tests {
             }
         }
         prop_assert!(!dt.nearest_runs_in_row(rows, cols, &mut runs));
+        check_box_runs(y, &cells, dt)
+    }
+
+    /// The first pass on the bounding box gives each row the runs, and the
+    /// nearest rows, of the whole first pass (`dt` holds it).
+    fn check_box_runs(
+        y: &Array2<bool>,
+        cells: &[bool],
+        dt: &mut DistanceTransform,
+    ) -> Result<(), TestCaseError> {
+        let (rows, cols) = y.dim();
+        let on = y.indexed_iter().filter(|&(_, &v)| v).map(|(i, _)| i);
+        let Some(bbox) = on.fold(None, |b: Option<(usize, usize, usize, usize)>, (r, c)| {
+            Some(b.map_or((r, r, c, c), |(r0, r1, c0, c1)| {
+                (r0.min(r), r1.max(r), c0.min(c), c1.max(c))
+            }))
+        }) else {
+            return Ok(());
+        };
+        let mut boxed = BoxColumns::default();
+        // Twice: a second map through the same buffers.
+        for _ in 0..2 {
+            boxed.fill(cells, rows, cols, bbox);
+            let (mut runs, mut box_runs) = (Vec::new(), Vec::new());
+            for r in 0..rows {
+                dt.nearest_runs_in_row(r, cols, &mut runs);
+                boxed.nearest_runs_in_row(r, &mut box_runs);
+                prop_assert_eq!(&runs, &box_runs, "row {}", r);
+                let whole = &dt.column_rows()[r * cols..(r + 1) * cols];
+                prop_assert_eq!(&whole[bbox.2..=bbox.3], boxed.column_rows(r), "row {}", r);
+                let outside = whole[..bbox.2].iter().chain(&whole[bbox.3 + 1..]);
+                prop_assert!(outside.into_iter().all(|&v| v == NONE));
+            }
+        }
         Ok(())
     }
 

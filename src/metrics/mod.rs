@@ -21,6 +21,7 @@ pub use boundary::{
 pub(crate) use boundary::{BoundaryBuffers, measure_boundary};
 pub use confusion::Confusion;
 pub use counts::ClassCounts;
+pub(crate) use edt::BoxColumns;
 pub use edt::{DistanceMaps, DistanceTransform, distance_transform};
 pub use errors::{LabelError, MAX_CLASSES, MeasureError};
 pub(crate) use errors::{one_per_class, same_size};

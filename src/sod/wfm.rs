@@ -11,12 +11,12 @@
 use ndarray::ArrayView2;
 
 use super::kernels::{Lanes, Sum, contiguous};
-use crate::metrics::{DistanceTransform, FbetaParams, FbetaResult, GaussianFilter, MeasureError};
+use crate::metrics::{BoxColumns, FbetaParams, FbetaResult, GaussianFilter, MeasureError};
 
 /// Reusable buffers of [`weighted_fmeasure`]: keep one per thread.
 #[derive(Debug, Clone, Default)]
 pub struct WfmScratch {
-    dt: DistanceTransform,
+    dt: BoxColumns,
     filter: Option<GaussianFilter>,
     /// `E = |Ŷ − Y|`, row-major (maps measured pixel by pixel).
     e: Vec<f64>,
@@ -180,9 +180,12 @@ fn first_and_last(row: &[bool]) -> Option<(usize, usize)> {
 /// [`weighted_fmeasure`] of the annotation `gt` (row-major `rows × cols`)
 /// with the errors `e`; `params` checked.
 ///
-/// One sweep down the rows finds each pixel's nearest annotation pixel a
-/// row at a time (`DistanceTransform::nearest_runs_in_row`, as runs of
-/// pixels sharing one) and adds the background's `E·B` to `FPw` as it
+/// The distance transform's first pass runs on the annotation's bounding
+/// box alone (`BoxColumns`: the rows above and below it read its first and
+/// last row, the columns beside it hold no annotation pixel). One sweep
+/// down the rows finds each pixel's nearest annotation pixel a row at a
+/// time (`BoxColumns::nearest_runs_in_row`, as runs of pixels sharing one,
+/// from an envelope over the box's columns) and adds the background's `E·B` to `FPw` as it
 /// goes, in row-major order over four compensated lanes (`Lanes`); the
 /// rows of the filter's window also gather `Et` there. `FNw` is then summed
 /// over the annotation's box in row-major order: the terms of the
@@ -203,7 +206,7 @@ pub(super) fn from_errors(
         )));
     }
     let sum_y: usize = gt.iter().map(|&y| usize::from(y)).sum();
-    s.dt.fill_columns(gt, rows, cols);
+    s.dt.fill(gt, rows, cols, (r0, r1, c0, c1));
     // The filter's window: the box widened by the kernel radius.
     let radius = params.kernel_size / 2;
     let (wr0, wr1) = (r0.saturating_sub(radius), (r1 + radius).min(rows - 1));
@@ -216,11 +219,10 @@ pub(super) fn from_errors(
     let table = importance_rows(rows);
     let mut fpw = Lanes::default();
     for r in 0..rows {
-        if !s.dt.nearest_runs_in_row(r, cols, &mut s.runs) {
-            return Ok(None);
-        }
+        s.dt.nearest_runs_in_row(r, &mut s.runs);
         let start = r * cols;
-        let near_rows = &s.dt.column_rows()[start..start + cols];
+        // The nearest rows of the box's columns c0..=c1.
+        let near_rows = s.dt.column_rows(r);
         let in_window = (wr0..=wr1).contains(&r);
         // The row's importances B from the runs, then its terms E·B, then
         // their sum: three simple loops, the compensated sum alone
@@ -228,7 +230,7 @@ pub(super) fn from_errors(
         for (j, &(first, nc)) in s.runs.iter().enumerate() {
             let end = s.runs.get(j + 1).map_or(cols, |&(next, _)| next as usize);
             let (first, nc) = (first as usize, nc as usize);
-            let nr = near_rows[nc] as usize;
+            let nr = near_rows[nc - c0] as usize;
             let dr = r.abs_diff(nr);
             let row_b = table.get(dr).copied();
             // Left of the nearest column the offsets fall, right of it they rise.
