@@ -164,6 +164,23 @@ impl MaskReader {
         Ok(())
     }
 
+    /// [`MaskReader::decode_into`] with the storage format, as
+    /// [`MaskReader::decode_with_format`] gives it.
+    pub(crate) fn decode_into_with_format(
+        &mut self,
+        path: &Path,
+        bytes: &[u8],
+        out: &mut Mask,
+    ) -> Result<MaskFormat> {
+        if is_png(path) {
+            let format = self.decode_png_into(path, std::io::Cursor::new(bytes), out)?;
+            return Ok(MaskFormat::Png(format));
+        }
+        let (mask, format) = self.decode_with_format(path, bytes)?;
+        *out = mask;
+        Ok(format)
+    }
+
     /// Reads the mask at `path` into `out`, reusing its allocation (the hot
     /// path of an evaluation: no allocation per image once the buffers have
     /// grown). On error `out` holds unspecified labels.

@@ -54,6 +54,13 @@ pub(crate) fn read_limited(
     let len = std::fs::metadata(path)
         .map_err(|e| crate::error::Error::io(path, e))?
         .len();
+    check_file_len(path, len, max_pixels)?;
+    std::fs::read(path).map_err(|e| crate::error::Error::io(path, e))
+}
+
+/// Refuses a file of `len` bytes larger than any of at most `max_pixels`
+/// pixels can be (see [`read_limited`]).
+fn check_file_len(path: &std::path::Path, len: u64, max_pixels: u64) -> crate::error::Result<()> {
     let cap = max_pixels.saturating_mul(8).saturating_add(16 << 20);
     if len > cap {
         return Err(crate::error::Error::decode(
@@ -64,7 +71,24 @@ pub(crate) fn read_limited(
             ),
         ));
     }
-    std::fs::read(path).map_err(|e| crate::error::Error::io(path, e))
+    Ok(())
+}
+
+/// [`read_limited`] into `bytes`, reusing its allocation (its old contents
+/// are dropped; on error it holds unspecified bytes).
+pub(crate) fn read_limited_into(
+    path: &std::path::Path,
+    max_pixels: u64,
+    bytes: &mut Vec<u8>,
+) -> crate::error::Result<()> {
+    use std::io::Read;
+    let io = |e| crate::error::Error::io(path, e);
+    let mut file = std::fs::File::open(path).map_err(io)?;
+    let len = file.metadata().map_err(io)?.len();
+    check_file_len(path, len, max_pixels)?;
+    bytes.clear();
+    file.read_to_end(bytes).map_err(io)?;
+    Ok(())
 }
 
 /// Reads a text file of at most `max_bytes` (a saved state, a JSON summary):

@@ -2,7 +2,7 @@
 
 use std::path::Path;
 
-use ndarray::{Array, Array2, ArrayView, Dimension};
+use ndarray::{Array, Array2, ArrayView, ArrayView2, Dimension};
 
 use super::npy::{NpyKind, parse_npy_f64};
 use crate::error::{Error, Result};
@@ -15,7 +15,16 @@ use crate::io::{MaskFormat, MaskReader};
 #[derive(Debug, Default)]
 pub struct SoftReader {
     masks: MaskReader,
+    /// The last PNG file's bytes, their allocation kept for the next.
+    bytes: Vec<u8>,
+    /// Level buffers given back, decoded into by the next PNGs.
+    spare_levels: Vec<Array2<u16>>,
+    /// A foreground buffer given back, filled by the next annotation.
+    spare_foreground: Option<Array2<bool>>,
 }
+
+/// Level buffers kept for reuse (a prediction's and an annotation's).
+const SPARE_LEVELS: usize = 2;
 
 /// A prediction as read: integer levels `0..=max`, or a float map in `[0, 1]`.
 pub(crate) enum Prediction {
@@ -48,6 +57,7 @@ impl SoftReader {
     pub fn with_max_pixels(max_pixels: u64) -> Self {
         Self {
             masks: MaskReader::with_max_pixels(max_pixels),
+            ..Self::default()
         }
     }
 
@@ -72,15 +82,20 @@ impl SoftReader {
                 NpyKind::OtherInt => int(u16::MAX, true),
             });
         }
-        let bytes = crate::io::read_limited(path, self.masks.max_pixels())?;
-        let (values, format) = match self.masks.decode_with_format(path, &bytes) {
-            Ok(decoded) => decoded,
-            Err(e) => return gray_from_colour(path, &bytes, self.masks.max_pixels()).ok_or(e)?,
+        crate::io::read_limited_into(path, self.masks.max_pixels(), &mut self.bytes)?;
+        let bytes = &self.bytes;
+        let mut values = self
+            .spare_levels
+            .pop()
+            .unwrap_or_else(|| Array2::zeros((0, 0)));
+        let format = match self.masks.decode_into_with_format(path, bytes, &mut values) {
+            Ok(format) => format,
+            Err(e) => return gray_from_colour(path, bytes, self.masks.max_pixels()).ok_or(e)?,
         };
         match format {
             // A palette of grays reads as its gray levels.
             MaskFormat::Png(f) if f.palette.is_some() => {
-                gray_from_colour(path, &bytes, self.masks.max_pixels()).unwrap_or_else(|| {
+                gray_from_colour(path, bytes, self.masks.max_pixels()).unwrap_or_else(|| {
                     Err(Error::decode(
                         path,
                         "is a palette PNG that cannot be decoded",
@@ -149,7 +164,12 @@ impl SoftReader {
                 npy_other: true,
                 ..
             } => Ok(values.mapv(|v| v > u16::from(threshold))),
-            Levels::Integer { values, max, .. } => Ok(gt_foreground(values.view(), max, threshold)),
+            Levels::Integer { values, max, .. } => {
+                let out = self.spare_foreground.take().unwrap_or_default();
+                let fg = foreground_into(values.view(), max, threshold, out);
+                self.give_back(Some(values), None);
+                Ok(fg)
+            }
             Levels::Float(map) => {
                 if let Some(((r, c), v)) = map.indexed_iter().find(|(_, v)| !v.is_finite()) {
                     return Err(Error::decode(
@@ -162,6 +182,40 @@ impl SoftReader {
             }
         }
     }
+}
+
+impl SoftReader {
+    /// Gives back a prediction's levels and an annotation's foreground once
+    /// measured: the next reads decode into them (no allocation once they
+    /// have grown). What they hold never changes what is read.
+    pub(crate) fn give_back(&mut self, levels: Option<Array2<u16>>, fg: Option<Array2<bool>>) {
+        if let Some(levels) = levels.filter(|_| self.spare_levels.len() < SPARE_LEVELS) {
+            self.spare_levels.push(levels);
+        }
+        if fg.is_some() {
+            self.spare_foreground = fg;
+        }
+    }
+}
+
+/// [`gt_foreground`] of a 2-D array into the allocation of `out`.
+fn foreground_into(
+    values: ArrayView2<u16>,
+    max: u16,
+    threshold: u8,
+    out: Array2<bool>,
+) -> Array2<bool> {
+    let (t, max32) = (u32::from(threshold), u32::from(max));
+    let (mut cells, _) = out.into_raw_vec_and_offset();
+    cells.clear();
+    let above = |&v: &u16| u32::from(v) * 255 > t * max32;
+    // A slice's iterator knows its length: one vector loop, no growth checks.
+    match values.as_slice() {
+        Some(v) => cells.extend(v.iter().map(above)),
+        None => cells.extend(values.iter().map(above)),
+    }
+    Array2::from_shape_vec(values.dim(), cells)
+        .unwrap_or_else(|_| gt_foreground(values, max, threshold))
 }
 
 /// The foreground of an annotation of levels `0..=max`: on the 8-bit

@@ -1,6 +1,8 @@
 //! A folder evaluation of soft maps: read, prepare, measure in parallel,
 //! accumulate in the order of the pairs.
 
+use std::sync::Mutex;
+
 use rayon::prelude::*;
 
 use super::read::Prediction;
@@ -66,7 +68,9 @@ impl SodRun {
         }
         let scores = match pred {
             Prediction::Levels { values, max } => {
-                measure_levels(values.view(), max, gt.view(), &self.opts, scratch)
+                let scores = measure_levels(values.view(), max, gt.view(), &self.opts, scratch);
+                reader.give_back(Some(values), Some(gt));
+                scores
             }
             Prediction::Map(map) if self.opts.normalize => {
                 let map = super::normalize_prediction(map.view());
@@ -90,17 +94,17 @@ impl SodRun {
         mut on_record: impl FnMut(&SodImageRecord) -> Result<()>,
     ) -> Result<SodAccumulator> {
         let mut acc = SodAccumulator::new();
+        let pool = Pool {
+            free: Mutex::new(Vec::new()),
+            max_pixels: self.max_pixels,
+        };
         for batch in pairs.chunks(BATCH) {
             let records: Vec<Result<SodImageRecord>> = batch
                 .par_iter()
                 .map_init(
-                    || {
-                        (
-                            SoftReader::with_max_pixels(self.max_pixels),
-                            SodScratch::default(),
-                        )
-                    },
-                    |(reader, scratch), pair| {
+                    || pool.take(),
+                    |buffers, pair| {
+                        let (reader, scratch) = buffers.get();
                         let r = self.evaluate_pair(pair, reader, scratch);
                         progress();
                         r
@@ -115,5 +119,54 @@ impl SodRun {
             }
         }
         Ok(acc)
+    }
+}
+
+/// A reader and scratch buffers of one piece of work.
+type Buffers = (SoftReader, SodScratch);
+
+/// Buffers that outlive rayon's pieces of work: `map_init` makes a new
+/// state for every piece it splits a batch into, and new buffers would grow
+/// again on each. A piece takes grown ones from the pool and gives them back
+/// when done; no result depends on what a buffer held before.
+struct Pool {
+    free: Mutex<Vec<Buffers>>,
+    max_pixels: u64,
+}
+
+/// A piece's buffers, back to their pool when dropped.
+struct Pooled<'a> {
+    pool: &'a Pool,
+    buffers: Option<Buffers>,
+}
+
+impl Pool {
+    fn take(&self) -> Pooled<'_> {
+        let reused = self.free.lock().unwrap_or_else(|e| e.into_inner()).pop();
+        Pooled {
+            pool: self,
+            buffers: reused,
+        }
+    }
+}
+
+impl Pooled<'_> {
+    fn get(&mut self) -> &mut Buffers {
+        let max_pixels = self.pool.max_pixels;
+        self.buffers.get_or_insert_with(|| {
+            (
+                SoftReader::with_max_pixels(max_pixels),
+                SodScratch::default(),
+            )
+        })
+    }
+}
+
+impl Drop for Pooled<'_> {
+    fn drop(&mut self) {
+        if let Some(b) = self.buffers.take() {
+            let mut free = self.pool.free.lock().unwrap_or_else(|e| e.into_inner());
+            free.push(b);
+        }
     }
 }
