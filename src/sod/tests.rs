@@ -124,3 +124,55 @@ fn an_empty_quadrant_adds_nothing() {
     let s = smeasure(pred.view(), gt.view(), 0.5);
     assert!(s.is_finite() && s > 0.0, "{s}");
 }
+
+/// One file of a reused-reader sequence: its size, bit depth and levels.
+fn level_file_strategy() -> impl Strategy<Value = (usize, usize, u8, Vec<u16>)> {
+    (
+        1usize..9,
+        1usize..9,
+        prop_oneof![Just(1u8), Just(4), Just(8), Just(16)],
+    )
+        .prop_flat_map(|(h, w, depth)| {
+            let max = ((1u32 << depth) - 1) as u16;
+            proptest::collection::vec(0..=max, h * w).prop_map(move |v| (h, w, depth, v))
+        })
+}
+
+fn levels_of(p: read::Prediction) -> (Array2<u16>, u16) {
+    match p {
+        read::Prediction::Levels { values, max } => (values, max),
+        read::Prediction::Map(_) => panic!("a PNG read as a float map"),
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(64))]
+    /// One reader reading PNGs of changing sizes and depths in turn, its
+    /// buffers given back after each, reads what a new reader reads.
+    #[test]
+    fn a_reused_reader_reads_what_a_new_one_reads(
+        files in proptest::collection::vec(level_file_strategy(), 1..6),
+        threshold in 0u8..=255,
+    ) {
+        let dir = tempfile::tempdir().unwrap();
+        let mut reused = SoftReader::default();
+        for (i, (h, w, depth, values)) in files.into_iter().enumerate() {
+            let mask = Array2::from_shape_vec((h, w), values).unwrap();
+            let format = crate::io::PngMaskFormat { bit_depth: depth, palette: None, trns: None };
+            let png = crate::io::encode_png_mask(mask.view(), &format).unwrap();
+            let path = dir.path().join(format!("{i}.png"));
+            std::fs::write(&path, png).unwrap();
+            let (levels, max) = levels_of(reused.read_prediction_levels(&path).unwrap());
+            let (fresh, fresh_max) =
+                levels_of(SoftReader::default().read_prediction_levels(&path).unwrap());
+            prop_assert_eq!(&levels, &fresh);
+            prop_assert_eq!(&levels, &mask);
+            prop_assert_eq!(max, fresh_max);
+            let gt = reused.read_annotation(&path, threshold).unwrap();
+            let fresh_gt = SoftReader::default().read_annotation(&path, threshold).unwrap();
+            prop_assert_eq!(&gt, &fresh_gt);
+            prop_assert_eq!(&gt, &gt_foreground(mask.view(), max, threshold));
+            reused.give_back(Some(levels), Some(gt));
+        }
+    }
+}
