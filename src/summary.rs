@@ -92,6 +92,19 @@ impl Accumulator {
         }
     }
 
+    /// Whether [`Accumulator::add_boundary`] would take `m`, without adding
+    /// it (so that an image can be refused before any of its parts is
+    /// counted).
+    ///
+    /// # Errors
+    /// What `add_boundary` refuses.
+    pub fn check_boundary(&self, m: &BoundaryMeasures) -> Result<(), MeasureError> {
+        match &self.boundary {
+            Some(b) => b.check_image(m),
+            None => Ok(()),
+        }
+    }
+
     /// The summed boundary measures, if the run computed them.
     pub fn boundary(&self) -> Option<&BoundarySums> {
         self.boundary.as_ref()

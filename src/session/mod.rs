@@ -128,14 +128,18 @@ struct PairScratch {
     boundary: BoundaryBuffers,
 }
 
-/// Counts one measured pair into `acc`. Refused (an overflow of corrupt
-/// counts) it may have counted part of the pair: callers count into a copy
-/// when a later part can fail.
+/// Counts one measured pair into `acc`, all of it or (refused: an overflow
+/// of corrupt counts) none of it.
 fn count(acc: &mut Accumulator, key: &str, m: &Measured) -> Result<(), SessionError> {
     let overflow = |reason| SessionError::Overflow {
         key: key.to_string(),
         reason,
     };
+    // The boundary sums are checked first and the counts added next, which
+    // fail before anything is counted; after them nothing can fail.
+    if let Some(b) = &m.boundary {
+        acc.check_boundary(b).map_err(overflow)?;
+    }
     acc.add_image(m.counts.as_deref(), fbeta_values(&m.fwb).as_deref())
         .map_err(overflow)?;
     // Every cell of the summed matrix is at most a summed TP or FN of its
@@ -327,16 +331,7 @@ impl Session {
         self.scratch = scratch;
         let measured = measured?;
         let (key, automatic) = keys.into_iter().next().unwrap_or_default();
-        if measured.boundary.is_some() {
-            // The boundary sums come after the counts: into a copy, so that
-            // a refusal counts nothing.
-            let mut acc = self.acc.clone();
-            count(&mut acc, &key, &measured)?;
-            self.acc = acc;
-        } else {
-            // Only the first step can fail, before anything is counted.
-            count(&mut self.acc, &key, &measured)?;
-        }
+        count(&mut self.acc, &key, &measured)?;
         self.next_auto = next_auto;
         self.keep(key, automatic, measured);
         Ok(())

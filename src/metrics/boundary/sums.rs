@@ -82,13 +82,15 @@ impl BoundarySums {
         }
     }
 
-    /// Adds one image's per-class measures.
+    /// Whether [`BoundarySums::add_image`] would take `m`, without adding
+    /// it: the same checks, so that a caller adding several parts of one
+    /// image can refuse the image before any part is counted.
     ///
     /// # Errors
     /// Measures without one entry per class, a union smaller than its
     /// intersection, a negative or non-finite distance or F, or a sum that
-    /// would overflow: nothing is added then.
-    pub fn add_image(&mut self, m: &BoundaryMeasures) -> Result<(), MeasureError> {
+    /// would overflow.
+    pub fn check_image(&self, m: &BoundaryMeasures) -> Result<(), MeasureError> {
         let n = self.counts.len();
         if m.counts.len() != n || m.distances.len() != n || m.bf.len() != n {
             return Err(MeasureError::Invalid(format!(
@@ -110,21 +112,32 @@ impl BoundarySums {
                 "a boundary distance or F that is negative or not finite".into(),
             ));
         }
-        let mut counts = self.counts.clone();
-        for (a, b) in counts.iter_mut().zip(&m.counts) {
+        for (a, b) in self.counts.iter().zip(&m.counts) {
             if b.union < b.intersection {
                 return Err(MeasureError::Invalid(format!(
                     "a boundary union of {} below its intersection {}",
                     b.union, b.intersection
                 )));
             }
-            a.intersection = a
-                .intersection
+            a.intersection
                 .checked_add(b.intersection)
                 .ok_or_else(overflow)?;
-            a.union = a.union.checked_add(b.union).ok_or_else(overflow)?;
+            a.union.checked_add(b.union).ok_or_else(overflow)?;
         }
-        self.counts = counts;
+        Ok(())
+    }
+
+    /// Adds one image's per-class measures.
+    ///
+    /// # Errors
+    /// What [`BoundarySums::check_image`] refuses: nothing is added then.
+    pub fn add_image(&mut self, m: &BoundaryMeasures) -> Result<(), MeasureError> {
+        self.check_image(m)?;
+        for (a, b) in self.counts.iter_mut().zip(&m.counts) {
+            // Checked above: neither sum overflows.
+            a.intersection += b.intersection;
+            a.union += b.union;
+        }
         for (c, d) in m.distances.iter().enumerate() {
             if let Some(d) = d {
                 self.hd95_sum[c].add_value(d.hd95);
